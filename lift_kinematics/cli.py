@@ -1,0 +1,222 @@
+"""The ``lift-kinematics`` command: plan, sample, plot and tabulate ideal lift journeys.
+
+    lift-kinematics plan 8 -v 2.5 -a 1 -j 2 [--json]
+    lift-kinematics sample 8 --period 0.01 [-o journey.csv]
+    lift-kinematics plot 8 -o journey.png
+    lift-kinematics table --interfloor-height 3.5 --floors 10 --start-delay 0.3 [--json]
+
+Bag recording and checking (``record``, ``check-bag``) are added by :mod:`lift_kinematics.bag`.
+Bad arguments print one line on stderr and exit with status 2; nothing prints a traceback.
+"""
+
+import argparse
+import json
+import sys
+
+import numpy as np
+
+from lift_kinematics import defaults
+from lift_kinematics.kinematics import LiftLimits, plan_journey
+from lift_kinematics.traffic import flight_time_table
+
+CONDITION_NAMES = {
+    'A': 'full speed reached',
+    'B': 'full acceleration reached, not full speed',
+    'C': 'neither full speed nor full acceleration reached',
+}
+
+
+class CommandError(Exception):
+    """A user-facing error: printed as one line, exit status 2."""
+
+
+def _add_limit_arguments(parser):
+    """Add -v/-a/-j (the paper's v, a, j) with the library defaults."""
+    parser.add_argument('-v', '--max-velocity', type=float, default=defaults.MAX_VELOCITY,
+                        metavar='V', help='v, maximum velocity in m/s (default %(default)s)')
+    parser.add_argument('-a', '--max-acceleration', type=float,
+                        default=defaults.MAX_ACCELERATION, metavar='A',
+                        help='a, maximum acceleration in m/s^2 (default %(default)s)')
+    parser.add_argument('-j', '--max-jerk', type=float, default=defaults.MAX_JERK, metavar='J',
+                        help='j, maximum jerk in m/s^3 (default %(default)s)')
+
+
+def _limits(args):
+    """Build LiftLimits from parsed -v/-a/-j."""
+    return LiftLimits(args.max_velocity, args.max_acceleration, args.max_jerk)
+
+
+def _journey_arguments(parser):
+    """Add the journey distance and the limits to a sub-command."""
+    parser.add_argument('distance', type=float,
+                        help='d, travel distance in m (negative: downward journey)')
+    _add_limit_arguments(parser)
+
+
+def _journey(args):
+    """Plan the journey the arguments describe."""
+    return plan_journey(args.distance, _limits(args))
+
+
+def journey_summary(journey):
+    """Return a JSON-ready dict of a journey's condition, times and peaks (SI units)."""
+    limits = journey.limits
+    return {
+        'distance': journey.distance,
+        'max_velocity': limits.max_velocity,
+        'max_acceleration': limits.max_acceleration,
+        'max_jerk': limits.max_jerk,
+        'condition': journey.condition,
+        'switch_times': journey.switch_times.tolist(),
+        'journey_time': journey.duration,
+        'peak_velocity': journey.peak_velocity,
+        'peak_acceleration': journey.peak_acceleration,
+    }
+
+
+def command_plan(args, out):
+    """Print the condition, switch times, duration and peaks of one journey."""
+    journey = _journey(args)
+    summary = journey_summary(journey)
+    if args.json:
+        json.dump(summary, out, indent=2)
+        out.write('\n')
+        return
+    switch = '  '.join(f't{i}={t:.6g}' for i, t in enumerate(summary['switch_times'], 1))
+    out.write(f"distance:          {journey.distance:.6g} m\n"
+              f"limits:            v={summary['max_velocity']:.6g} m/s  "
+              f"a={summary['max_acceleration']:.6g} m/s^2  j={summary['max_jerk']:.6g} m/s^3\n"
+              f"condition:         {journey.condition} ({CONDITION_NAMES[journey.condition]})\n"
+              f"switch times (s):  {switch}\n"
+              f"journey time:      {journey.duration:.6g} s\n"
+              f"peak velocity:     {journey.peak_velocity:.6g} m/s\n"
+              f"peak acceleration: {journey.peak_acceleration:.6g} m/s^2\n")
+
+
+def _uniform_sample(args):
+    """Plan the journey and sample it on the requested period, within the sample cap."""
+    journey = _journey(args)
+    return journey, journey.sample_uniform(args.period, max_samples=args.max_samples)
+
+
+def command_sample(args, out):
+    """Write t,J,A,V,D as CSV at full float64 precision."""
+    _, sample = _uniform_sample(args)
+    table = np.column_stack(sample)
+    if args.output is None:
+        np.savetxt(out, table, fmt='%.17g', delimiter=',', header='t,J,A,V,D', comments='')
+        return
+    np.savetxt(args.output, table, fmt='%.17g', delimiter=',', header='t,J,A,V,D', comments='')
+    out.write(f'wrote {table.shape[0]} samples to {args.output}\n')
+
+
+def command_plot(args, out):
+    """Draw J, A, V and D against time with the phase boundaries marked (the paper's Fig. 3)."""
+    import matplotlib
+    matplotlib.use('Agg')
+    import matplotlib.pyplot as plt
+
+    journey, sample = _uniform_sample(args)
+    rows = [('J(t)', 'm/s³', sample.jerk), ('A(t)', 'm/s²', sample.acceleration),
+            ('V(t)', 'm/s', sample.velocity), ('D(t)', 'm', sample.position)]
+    figure, axes = plt.subplots(len(rows), 1, sharex=True, figsize=(8, 9))
+    for axis, (label, unit, values) in zip(axes, rows):
+        axis.plot(sample.time, values, drawstyle='steps-post' if label == 'J(t)' else 'default')
+        axis.set_ylabel(f'{label} [{unit}]')
+        axis.grid(True, alpha=0.3)
+        for number, switch_time in enumerate(journey.switch_times, 1):
+            axis.axvline(switch_time, color='grey', linestyle='--', linewidth=0.8)
+            if axis is axes[0]:
+                axis.annotate(f't{number}', (switch_time, 1.0), xycoords=('data', 'axes fraction'),
+                              ha='center', va='bottom', fontsize=8)
+    axes[-1].set_xlabel('t [s]')
+    limits = journey.limits
+    figure.suptitle(f'd={journey.distance:g} m, v={limits.max_velocity:g} m/s, '
+                    f'a={limits.max_acceleration:g} m/s², j={limits.max_jerk:g} m/s³: '
+                    f'condition {journey.condition}, journey {journey.duration:.4g} s')
+    figure.savefig(args.output, dpi=args.dpi)
+    plt.close(figure)
+    out.write(f'wrote {args.output}\n')
+
+
+def command_table(args, out):
+    """Print the flight-time table for 1..N floor runs."""
+    rows = flight_time_table(_limits(args), floor_levels=args.levels,
+                             interfloor_height=args.interfloor_height, floors=args.floors,
+                             start_delay=args.start_delay)
+    if args.json:
+        json.dump([row._asdict() for row in rows], out, indent=2)
+        out.write('\n')
+        return
+    out.write(f'{"floors":>6} {"distance_m":>11} {"time_s":>9} {"min_s":>9} {"max_s":>9} '
+              f'{"condition":>9} {"peak_v_m/s":>10}\n')
+    for row in rows:
+        out.write(f'{row.floors:>6} {row.distance:>11.4f} {row.journey_time:>9.4f} '
+                  f'{row.shortest_time:>9.4f} {row.longest_time:>9.4f} {row.condition:>9} '
+                  f'{row.peak_velocity:>10.4f}\n')
+
+
+def _sampling_arguments(parser):
+    """Add --period and --max-samples to a sub-command that samples a journey."""
+    parser.add_argument('--period', type=float, default=defaults.SAMPLE_PERIOD,
+                        help='sampling period in s (default %(default)s)')
+    parser.add_argument('--max-samples', type=int, default=10_000_000,
+                        help='refuse to write more samples than this (default %(default)s)')
+
+
+def build_parser():
+    """Return the argument parser with every sub-command."""
+    parser = argparse.ArgumentParser(
+        prog='lift-kinematics',
+        description='Ideal lift kinematics (Peters): time-optimal, jerk-limited journeys.')
+    commands = parser.add_subparsers(dest='command', required=True, metavar='COMMAND')
+
+    plan = commands.add_parser('plan', help='condition, switch times, duration and peaks')
+    _journey_arguments(plan)
+    plan.add_argument('--json', action='store_true', help='print JSON')
+    plan.set_defaults(handler=command_plan)
+
+    sample = commands.add_parser('sample', help='CSV of t,J,A,V,D on a uniform period')
+    _journey_arguments(sample)
+    _sampling_arguments(sample)
+    sample.add_argument('-o', '--output', help='CSV file (default: standard output)')
+    sample.set_defaults(handler=command_sample)
+
+    plot = commands.add_parser('plot', help='PNG of J, A, V, D against time')
+    _journey_arguments(plot)
+    _sampling_arguments(plot)
+    plot.add_argument('-o', '--output', required=True, help='PNG file to write')
+    plot.add_argument('--dpi', type=int, default=120, help='resolution (default %(default)s)')
+    plot.set_defaults(handler=command_plot)
+
+    table = commands.add_parser('table', help='flight times of 1, 2, ... N floor runs')
+    floors = table.add_mutually_exclusive_group(required=True)
+    floors.add_argument('--interfloor-height', type=float, metavar='H',
+                        help='height between floors in m (with --floors)')
+    floors.add_argument('--levels', type=float, nargs='+', metavar='L',
+                        help='floor levels in m, ascending')
+    table.add_argument('--floors', type=int, metavar='N', help='number of floors to tabulate')
+    table.add_argument('--start-delay', type=float, default=0.0, metavar='S',
+                       help='start-up delay in s added to each run (CIBSE: 0.2-0.5)')
+    _add_limit_arguments(table)
+    table.add_argument('--json', action='store_true', help='print JSON')
+    table.set_defaults(handler=command_table)
+    return parser
+
+
+def main(argv=None, out=None):
+    """Run the command line; return the exit status (0 ok, 2 bad arguments)."""
+    out = out or sys.stdout
+    parser = build_parser()
+    args = parser.parse_args(argv)
+    try:
+        status = args.handler(args, out)
+    except (ValueError, TypeError, CommandError, OSError) as error:
+        parser.exit(2, f'{parser.prog} {args.command}: error: {error}\n')
+    except KeyboardInterrupt:
+        return 130
+    return status or 0
+
+
+if __name__ == '__main__':
+    sys.exit(main())

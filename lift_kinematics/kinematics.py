@@ -1,0 +1,306 @@
+"""Closed-form, time-optimal, jerk-limited lift motion (Peters, *Ideal Lift Kinematics*).
+
+A journey of distance d under limits v (velocity, m/s), a (acceleration, m/s^2) and
+j (jerk, m/s^3) follows the symmetric seven-phase jerk template
+
+    +j, 0, -j, 0, -j, 0, +j      (phase boundaries t1..t7)
+
+with three conditions (the paper's section 3.1):
+
+- ``'A'``: full speed v is reached (a cruise phase t3..t4 exists);
+- ``'B'``: full acceleration a is reached but not full speed (no cruise; t1..t6);
+- ``'C'``: neither is reached (t1..t4).
+
+The paper assumes a^2 <= v*j. For a^2 > v*j (slow lifts) the time-optimal profile reaches
+speed with the acceleration peaking at sqrt(v*j) < a: condition A with no constant-
+acceleration phase (t2 = t1, t6 = t5), or condition C for short journeys; B cannot occur.
+
+Evaluation is done phase by phase in local time from the exact state at the phase start,
+over the first half of the journey only; the second half is its mirror image
+(V(t) = V(T-t), D(t) = d - D(T-t)), so the end state is exactly (d, 0, 0).
+All quantities are SI (REP 103) and float64.
+"""
+
+from dataclasses import dataclass, field
+import math
+from typing import NamedTuple
+
+import numpy as np
+
+CONDITION_FULL_SPEED = 'A'
+CONDITION_FULL_ACCELERATION = 'B'
+CONDITION_NEITHER = 'C'
+
+# Relative slack when cutting a uniform sampling grid at the journey end: a grid point this
+# close to the end is replaced by the end itself, so no interval is a rounding sliver.
+_GRID_END_SLACK = 1e-9
+
+
+def _require_finite(name, value):
+    """Return ``value`` as a float, or raise ValueError naming ``name`` if it is not finite."""
+    if isinstance(value, bool) or not isinstance(value, (int, float, np.integer, np.floating)):
+        raise ValueError(f'{name} must be a real number, got {value!r}')
+    value = float(value)
+    if not math.isfinite(value):
+        raise ValueError(f'{name} must be finite, got {value!r}')
+    return value
+
+
+def _require_positive(name, value):
+    """Return ``value`` as a float, or raise ValueError unless it is finite and > 0."""
+    value = _require_finite(name, value)
+    if value <= 0.0:
+        raise ValueError(f'{name} must be > 0, got {value!r}')
+    return value
+
+
+@dataclass(frozen=True, slots=True)
+class LiftLimits:
+    """Motion limits of a lift car: the paper's v, a and j.
+
+    :param max_velocity: v, rated speed in m/s (finite, > 0)
+    :param max_acceleration: a, acceleration and deceleration limit in m/s^2 (finite, > 0)
+    :param max_jerk: j, jerk limit in m/s^3 (finite, > 0)
+    :raises ValueError: naming the field and the value when a limit is not finite and > 0
+    """
+
+    max_velocity: float
+    max_acceleration: float
+    max_jerk: float
+    # The speed-up to full speed, derived once per limit set (used by plan_journey).
+    speed_up_jerk_time: float = field(init=False, repr=False, compare=False)
+    speed_up_constant_time: float = field(init=False, repr=False, compare=False)
+    speed_up_peak_acceleration: float = field(init=False, repr=False, compare=False)
+    full_speed_distance: float = field(init=False, repr=False, compare=False)
+    full_acceleration_distance: float = field(init=False, repr=False, compare=False)
+
+    def __post_init__(self):
+        """Validate the limits, store them as floats and derive the condition thresholds."""
+        for name in ('max_velocity', 'max_acceleration', 'max_jerk'):
+            object.__setattr__(self, name, _require_positive(name, getattr(self, name)))
+        v, a, j = self.max_velocity, self.max_acceleration, self.max_jerk
+        if a * a <= v * j:  # the paper's case: acceleration a is reached on the way to v
+            t_jerk, t_const, a_peak = a / j, max(v / a - a / j, 0.0), a
+        else:  # slow lift: speed v is reached with the acceleration peaking at sqrt(v*j)
+            t_jerk, t_const, a_peak = math.sqrt(v / j), 0.0, math.sqrt(v * j)
+        derived = {
+            'speed_up_jerk_time': t_jerk,  # T1, s
+            'speed_up_constant_time': t_const,  # T2, s
+            'speed_up_peak_acceleration': a_peak,  # m/s^2
+            # A from d = v*(2*T1 + T2) = (a^2 v + v^2 j)/(j a); B from d = 2 j T1^3 = 2a^3/j^2
+            # (for a slow lift both are 2 v sqrt(v/j), so B never occurs).
+            'full_speed_distance': v * (2.0 * t_jerk + t_const),
+            'full_acceleration_distance': 2.0 * j * t_jerk ** 3,
+        }
+        for name, value in derived.items():
+            if not math.isfinite(value):
+                raise ValueError(f'limits v={v!r}, a={a!r}, j={j!r} are too far apart for '
+                                 f'float64 ({name} overflows)')
+            object.__setattr__(self, name, value)
+
+
+class Sample(NamedTuple):
+    """Kinematic state at one or more times; float64 arrays of the same shape, signed."""
+
+    time: np.ndarray  # s since the journey start
+    jerk: np.ndarray  # J(t), m/s^3
+    acceleration: np.ndarray  # A(t), m/s^2
+    velocity: np.ndarray  # V(t), m/s
+    position: np.ndarray  # D(t), distance travelled from the start, m
+
+
+class Journey(NamedTuple):
+    """One planned, time-optimal journey: an immutable record. Build it with :func:`plan_journey`.
+
+    :ivar distance: d, signed travel in m (up positive; negative is a downward journey)
+    :ivar limits: the :class:`LiftLimits` the journey respects
+    :ivar condition: ``'A'``, ``'B'`` or ``'C'`` (module docstring)
+    :ivar jerk_time: T1, length of each jerk phase, s
+    :ivar constant_acceleration_time: T2, length of each constant-acceleration phase, s
+    :ivar cruise_time: T4, length of the constant-speed phase, s
+    :ivar peak_acceleration: largest |A(t)|, m/s^2
+    :ivar peak_velocity: largest |V(t)|, m/s
+    """
+
+    distance: float
+    limits: LiftLimits
+    condition: str
+    jerk_time: float
+    constant_acceleration_time: float
+    cruise_time: float
+    peak_acceleration: float
+    peak_velocity: float
+
+    @property
+    def duration(self):
+        """Journey time T in s (the last switch time)."""
+        return 4.0 * self.jerk_time + 2.0 * self.constant_acceleration_time + self.cruise_time
+
+    @property
+    def direction(self):
+        """+1 for an upward journey, -1 for a downward one, 0 for a zero-length one."""
+        return (self.distance > 0.0) - (self.distance < 0.0)
+
+    def _phase_lengths(self):
+        """Lengths of the paper's phases for this condition, in s (t1..t7, t1..t6 or t1..t4)."""
+        t1, t2, t4 = self.jerk_time, self.constant_acceleration_time, self.cruise_time
+        if self.condition == CONDITION_FULL_SPEED:
+            return (t1, t2, t1, t4, t1, t2, t1)
+        if self.condition == CONDITION_FULL_ACCELERATION:
+            return (t1, t2, t1, t1, t2, t1)
+        return (t1, t1, t1, t1)
+
+    @property
+    def switch_times(self):
+        """Phase boundary times t1..tn in s as a read-only array; the last is the duration."""
+        times = np.cumsum(self._phase_lengths())
+        times[-1] = self.duration
+        times.flags.writeable = False
+        return times
+
+    def sample(self, time):
+        """Evaluate J, A, V and D at ``time`` (s since the start; scalar or array).
+
+        Before t = 0 the car is at rest at 0, from t = duration on at rest at ``distance``.
+        Jerk is right-continuous: at a phase boundary it takes the next phase's value.
+
+        :raises ValueError: if any time is not finite
+        """
+        times = np.asarray(time, dtype=np.float64)
+        t = times.reshape(-1)
+        if not math.isfinite(t.sum()) and not np.all(np.isfinite(t)):
+            raise ValueError('sample times must be finite')
+        duration = self.duration
+        second_half = t > 0.5 * duration
+        # Local time of the mirrored first half: min(t, T - t), clipped to the rest at 0.
+        local = np.subtract(duration, t)
+        np.minimum(local, t, out=local)
+        if local.size and local.min() < 0.0:
+            np.maximum(local, 0.0, out=local)
+        origins, jerks, accelerations, velocities, positions = self._first_half_phases()
+        phase = np.searchsorted(origins[1:], local, side='right')
+        u = np.subtract(local, origins.take(phase), out=local)  # time into the phase, s
+        jk, ak, vk = jerks.take(phase), accelerations.take(phase), velocities.take(phase)
+        # Taylor polynomials from the phase start, written in terms of the new A(t) to save
+        # passes: V = vk + u*(ak + A)/2, D = dk + u*(vk + u*(2*ak + A)/6).
+        acc = np.multiply(jk, u, out=jk)
+        acc += ak
+        vel = np.add(acc, ak)
+        vel *= u
+        vel *= 0.5
+        vel += vk
+        pos = np.add(ak, ak, out=ak)
+        pos += acc
+        pos *= u
+        pos *= 1.0 / 6.0
+        pos += vk
+        pos *= u
+        pos += positions.take(phase)
+        np.subtract(0.0, acc, out=acc, where=second_half)  # 0.0 - x: no -0.0 at rest
+        np.subtract(abs(self.distance), pos, out=pos, where=second_half)
+
+        boundaries = np.concatenate(([0.0], self.switch_times))
+        jerk_by_phase = np.array((0.0,) + self._phase_jerks() + (0.0,))
+        jerk = jerk_by_phase.take(np.searchsorted(boundaries, t, side='right'))
+        if self.direction < 0:
+            for values in (jerk, acc, vel, pos):
+                np.subtract(0.0, values, out=values)
+        shape = times.shape
+        return Sample(times, jerk.reshape(shape), acc.reshape(shape), vel.reshape(shape),
+                      pos.reshape(shape))
+
+    def _first_half_phases(self):
+        """Start time (s) and J, A, V, D at the start of phases +j, 0, -j and the cruise.
+
+        Each is a float64 array of four entries, in units of s, m/s^3, m/s^2, m/s and m,
+        for the first half of an upward journey.
+        """
+        j, a_peak, v_peak = self.limits.max_jerk, self.peak_acceleration, self.peak_velocity
+        t_jerk, t_const = self.jerk_time, self.constant_acceleration_time
+        t2 = t_jerk + t_const
+        t3 = t2 + t_jerk
+        v1 = 0.5 * a_peak * t_jerk
+        d1 = a_peak * t_jerk * t_jerk / 6.0
+        v2 = v1 + a_peak * t_const
+        d2 = d1 + (v1 + 0.5 * a_peak * t_const) * t_const
+        d3 = 0.5 * v_peak * t3  # the speed-up's V(t) is point-symmetric about (t3/2, vp/2)
+        return (np.array([0.0, t_jerk, t2, t3]), np.array([j, 0.0, -j, 0.0]),
+                np.array([0.0, a_peak, a_peak, 0.0]), np.array([0.0, v1, v2, v_peak]),
+                np.array([0.0, d1, d2, d3]))
+
+    def _phase_jerks(self):
+        """Jerk of each of the paper's phases, m/s^3 (matches :meth:`_phase_lengths`)."""
+        j = self.limits.max_jerk
+        if self.condition == CONDITION_FULL_SPEED:
+            return (j, 0.0, -j, 0.0, -j, 0.0, j)
+        if self.condition == CONDITION_FULL_ACCELERATION:
+            return (j, 0.0, -j, -j, 0.0, j)
+        return (j, -j, -j, j)
+
+    def sample_count(self, period):
+        """Count the samples :meth:`sample_uniform` returns for ``period`` (s), allocating nothing.
+
+        :raises ValueError: if ``period`` is not finite and > 0, or the count is not finite
+        """
+        period = _require_positive('sample_period', period)
+        ratio = self.duration / period
+        if not math.isfinite(ratio):
+            raise ValueError(f'sample_period {period!r} s gives too many samples')
+        whole = math.floor(ratio)
+        if whole > 0 and ratio - whole <= _GRID_END_SLACK * ratio:
+            whole -= 1  # grid point within rounding of the end: the end replaces it
+        return whole + 1 + (self.duration > 0.0)
+
+    def sample_uniform(self, period, max_samples=None):
+        """Sample at t = 0, p, 2p, ... and at exactly t = duration; times strictly increase.
+
+        :param period: p, sampling period in s (finite, > 0)
+        :param max_samples: if given, refuse (ValueError) to return more samples than this
+        """
+        count = self.sample_count(period)
+        if max_samples is not None and count > max_samples:
+            raise ValueError(f'{count} samples at sample_period {period!r} s exceed the cap '
+                             f'of {max_samples} (journey time {self.duration:.6g} s)')
+        times = np.arange(count, dtype=np.float64) * float(period)
+        times[-1] = self.duration
+        return self.sample(times)
+
+
+def plan_journey(distance, limits):
+    """Plan the time-optimal journey of ``distance`` m (signed, up positive) under ``limits``.
+
+    :param distance: d in m; negative is a downward journey (the mirror image), 0 a journey
+        of zero length and duration
+    :param limits: a :class:`LiftLimits`
+    :raises ValueError: if ``distance`` is not a finite number, or the journey time would
+        overflow float64
+    :raises TypeError: if ``limits`` is not a LiftLimits
+    """
+    if type(distance) is not float or not math.isfinite(distance):
+        distance = _require_finite('distance', distance)
+    if type(limits) is not LiftLimits:
+        raise TypeError(f'limits must be a LiftLimits, got {type(limits).__name__}')
+    # Inline on purpose: this runs once per journey in traffic studies and control loops.
+    d = abs(distance)
+    t_jerk = limits.speed_up_jerk_time  # T1, s
+    if d >= limits.full_speed_distance:
+        condition, v_peak = CONDITION_FULL_SPEED, limits.max_velocity
+        t_const, a_peak = limits.speed_up_constant_time, limits.speed_up_peak_acceleration
+        t_cruise = (d - limits.full_speed_distance) / v_peak
+    elif d >= limits.full_acceleration_distance:
+        condition, a_peak, t_cruise = CONDITION_FULL_ACCELERATION, limits.max_acceleration, 0.0
+        # Positive root of T2^2 + 3*T1*T2 + 2*T1^2 - d/a = 0, in the form that does not
+        # cancel near the B/C boundary (d = 2a^3/j^2, where T2 -> 0).
+        t_const = max(2.0 * (d / a_peak - 2.0 * t_jerk * t_jerk)
+                      / (3.0 * t_jerk + math.sqrt(t_jerk * t_jerk + 4.0 * d / a_peak)), 0.0)
+        v_peak = a_peak * (t_jerk + t_const)
+    else:  # d = 2 j T1^3
+        condition, t_const, t_cruise, j = CONDITION_NEITHER, 0.0, 0.0, limits.max_jerk
+        t_jerk = math.cbrt(0.5 * d / j)
+        a_peak, v_peak = j * t_jerk, j * t_jerk * t_jerk
+    if not math.isfinite(4.0 * t_jerk + 2.0 * t_const + t_cruise):
+        raise ValueError(f'journey of {distance!r} m at these limits takes longer than float64 '
+                         'can hold')
+    # tuple.__new__ is what Journey._make calls, without its length check.
+    return tuple.__new__(Journey, (distance, limits, condition, t_jerk, t_const, t_cruise,
+                                   a_peak, v_peak))

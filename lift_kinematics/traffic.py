@@ -1,0 +1,122 @@
+"""Journey-time formulae for lift traffic analysis (Peters, section 4.2), vectorised.
+
+The paper's closed forms, with the condition-B denominator corrected to j*sqrt(a) (see
+the seed errata) and the a^2 > v*j regime added:
+
+- A (d >= v*(a/j + v/a)):      T = d/v + a/j + v/a
+- B (2a^3/j^2 <= d < ...):     T = a/j + sqrt(a^3 + 4*d*j^2) / (j*sqrt(a))
+- C (d < 2a^3/j^2):            T = (32*d/j)^(1/3)
+- a^2 > v*j: A for d >= 2*v*sqrt(v/j) with T = d/v + 2*sqrt(v/j), else C.
+
+CIBSE Guide D recommends adding a start-up delay of 0.2 to 0.5 s for motor start and
+deviations from the optimum profile (``start_delay``).
+"""
+
+from typing import NamedTuple
+
+import numpy as np
+
+from lift_kinematics.kinematics import LiftLimits, plan_journey
+
+
+def _finite_array(name, values):
+    """Return ``values`` as a float64 array, or raise ValueError naming the first bad entry."""
+    try:
+        array = np.asarray(values, dtype=np.float64)
+    except (TypeError, ValueError) as error:
+        raise ValueError(f'{name} must be real numbers: {error}') from None
+    bad = ~np.isfinite(array)
+    if bad.any():
+        index = tuple(int(i) for i in np.argwhere(bad)[0])
+        where = f' at index {index[0] if len(index) == 1 else index}' if index else ''
+        raise ValueError(f'{name} must be finite, got {array[bad].flat[0]!r}{where}')
+    return array
+
+
+def journey_time(distances, limits, start_delay=0.0):
+    """Time-optimal journey time in s for each distance in m (sign ignored).
+
+    :param distances: d, scalar or array in m
+    :param limits: a :class:`LiftLimits`
+    :param start_delay: s added to every non-zero journey (CIBSE: 0.2 to 0.5 s), >= 0
+    :return: float for a scalar, else a float64 array of the same shape
+    :raises ValueError: for a non-finite distance or a negative/non-finite start delay
+    """
+    if not isinstance(limits, LiftLimits):
+        raise TypeError(f'limits must be a LiftLimits, got {type(limits).__name__}')
+    delay = float(_finite_array('start_delay', start_delay))
+    if delay < 0.0:
+        raise ValueError(f'start_delay must be >= 0, got {delay!r}')
+    distances = _finite_array('distances', distances)
+    d = np.abs(distances.reshape(-1))
+    v, a, j = limits.max_velocity, limits.max_acceleration, limits.max_jerk
+    # Condition A everywhere first (d/v + a/j + v/a, or d/v + 2 sqrt(v/j) for a slow lift),
+    # then the shorter journeys only: cbrt costs ten times a division, so run it on few.
+    time = d / v
+    time += 2.0 * limits.speed_up_jerk_time + limits.speed_up_constant_time
+    short = d < limits.full_speed_distance
+    if short.any():
+        d_short = d[short]
+        time_short = np.empty_like(d_short)
+        full_acc = d_short >= limits.full_acceleration_distance  # never for a slow lift
+        time_short[full_acc] = a / j + (np.sqrt(a ** 3 + (4.0 * j * j) * d_short[full_acc])
+                                        / (j * np.sqrt(a)))
+        neither = ~full_acc
+        time_short[neither] = np.cbrt(d_short[neither] * (32.0 / j))
+        time[short] = time_short
+    if delay:
+        time[d > 0.0] += delay
+    return float(time[0]) if distances.ndim == 0 else time.reshape(distances.shape)
+
+
+class FlightTime(NamedTuple):
+    """One row of a flight-time table: the journey over ``floors`` floors."""
+
+    floors: int  # n, floors travelled
+    distance: float  # m (mean over all n-floor runs for unequal floor heights)
+    journey_time: float  # s, including the start delay (mean over all n-floor runs)
+    shortest_time: float  # s, quickest n-floor run (equal to journey_time for equal floors)
+    longest_time: float  # s, slowest n-floor run
+    condition: str  # 'A', 'B', 'C', or e.g. 'A/B' when the n-floor runs differ
+    peak_velocity: float  # m/s, highest peak speed over the n-floor runs
+
+
+def flight_time_table(limits, floor_levels=None, interfloor_height=None, floors=None,
+                      start_delay=0.0):
+    """Journey time, condition and peak speed of 1, 2, ... N floor runs.
+
+    Give either ``floor_levels`` (m, ascending, one per floor) or ``interfloor_height`` (m)
+    with ``floors`` (N, the number of floors to run over). For unequal floor heights every
+    n-floor run (floor i to i+n) is planned and the row gives their mean, shortest and
+    longest time.
+
+    :return: list of :class:`FlightTime`, one per n = 1..N
+    :raises ValueError: for a missing, non-finite, non-positive or non-ascending input
+    """
+    if (floor_levels is None) == (interfloor_height is None):
+        raise ValueError('give either floor_levels or interfloor_height (with floors)')
+    if floor_levels is None:
+        height = float(_finite_array('interfloor_height', interfloor_height))
+        if height <= 0.0:
+            raise ValueError(f'interfloor_height must be > 0, got {height!r}')
+        if isinstance(floors, bool) or not isinstance(floors, (int, np.integer)) or floors < 1:
+            raise ValueError(f'floors must be a whole number >= 1, got {floors!r}')
+        levels = height * np.arange(int(floors) + 1, dtype=np.float64)
+    else:
+        if floors is not None:
+            raise ValueError('floors goes with interfloor_height, not floor_levels')
+        levels = _finite_array('floor_levels', floor_levels)
+        if levels.ndim != 1 or levels.size < 2:
+            raise ValueError('floor_levels needs at least two levels in a flat list')
+        if np.any(np.diff(levels) <= 0.0):
+            raise ValueError('floor_levels must be strictly ascending')
+    rows = []
+    for n in range(1, levels.size):
+        distances = levels[n:] - levels[:-n]
+        times = np.atleast_1d(journey_time(distances, limits, start_delay))
+        journeys = [plan_journey(d, limits) for d in distances]
+        conditions = sorted({journey.condition for journey in journeys})
+        rows.append(FlightTime(n, float(distances.mean()), float(times.mean()),
+                               float(times.min()), float(times.max()), '/'.join(conditions),
+                               max(journey.peak_velocity for journey in journeys)))
+    return rows

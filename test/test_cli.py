@@ -1,0 +1,111 @@
+"""Tests of the lift-kinematics command line (plan, sample, plot, table and its errors)."""
+
+import io
+import json
+import os
+import subprocess
+import sys
+
+import numpy as np
+import pytest
+
+from lift_kinematics import LiftLimits, plan_journey
+from lift_kinematics.cli import main
+
+
+def run(argv):
+    """Run the CLI in-process; return (status, stdout text)."""
+    out = io.StringIO()
+    status = main(argv, out=out)
+    return status, out.getvalue()
+
+
+def test_plan_prints_the_paper_example():
+    """`plan 8` with the default limits is the section 3.3 example."""
+    status, text = run(['plan', '8'])
+    assert status == 0
+    assert 'condition:         A (full speed reached)' in text
+    assert 't1=0.5  t2=2.5  t3=3  t4=3.2  t5=3.7  t6=5.7  t7=6.2' in text
+    assert 'journey time:      6.2 s' in text
+
+
+def test_plan_json_is_exact():
+    """--json carries full float64 values equal to the library's."""
+    status, text = run(['plan', '-5', '-v', '1.6', '-a', '0.8', '-j', '1.2', '--json'])
+    journey = plan_journey(-5.0, LiftLimits(1.6, 0.8, 1.2))
+    summary = json.loads(text)
+    assert status == 0
+    assert summary['condition'] == journey.condition
+    assert summary['switch_times'] == journey.switch_times.tolist()
+    assert summary['journey_time'] == journey.duration
+    assert summary['distance'] == -5.0
+
+
+def test_sample_csv_round_trips(tmp_path):
+    """The CSV holds t,J,A,V,D at full precision, equal to sample_uniform."""
+    target = tmp_path / 'journey.csv'
+    status, text = run(['sample', '8', '--period', '0.05', '-o', str(target)])
+    assert status == 0 and 'wrote 125 samples' in text
+    table = np.loadtxt(target, delimiter=',', skiprows=1)
+    expected = np.column_stack(plan_journey(8.0, LiftLimits(2.5, 1.0, 2.0)).sample_uniform(0.05))
+    np.testing.assert_array_equal(table, expected)
+    assert target.read_text().splitlines()[0] == 't,J,A,V,D'
+
+
+def test_plot_writes_a_png(tmp_path):
+    """`plot` writes a PNG file."""
+    pytest.importorskip('matplotlib')
+    target = tmp_path / 'journey.png'
+    status, _ = run(['plot', '3', '-o', str(target)])
+    assert status == 0
+    assert target.read_bytes()[:8] == b'\x89PNG\r\n\x1a\n'
+
+
+def test_table_rows():
+    """`table` lists 1..N floor runs with times from the library."""
+    status, text = run(['table', '--interfloor-height', '3.5', '--floors', '3',
+                        '--start-delay', '0.3', '--json'])
+    rows = json.loads(text)
+    assert status == 0 and [row['floors'] for row in rows] == [1, 2, 3]
+    limits = LiftLimits(2.5, 1.0, 2.0)
+    for row in rows:
+        journey = plan_journey(3.5 * row['floors'], limits)
+        assert row['journey_time'] == pytest.approx(journey.duration + 0.3, rel=1e-12)
+        assert row['condition'] == journey.condition
+
+
+@pytest.mark.parametrize('argv, message', [
+    (['plan', 'nan'], 'distance must be finite'),
+    (['plan', 'inf'], 'distance must be finite'),
+    (['plan', '8', '-v', '0'], 'max_velocity must be > 0'),
+    (['plan', '8', '-j', '-2'], 'max_jerk must be > 0'),
+    (['plan', 'up'], "invalid float value: 'up'"),
+    (['sample', '100', '--period', '1e-9'], 'exceed the cap'),
+    (['sample', '8', '--period', '0'], 'sample_period must be > 0'),
+    (['table', '--levels', '0', '3', '2'], 'strictly ascending'),
+    (['table', '--interfloor-height', '3'], 'floors must be a whole number'),
+    (['table', '--interfloor-height', '3', '--floors', '2', '--start-delay', '-1'],
+     'start_delay must be >= 0'),
+    (['sample', '8', '-o', '/nonexistent/dir/x.csv'], 'No such file or directory'),
+    ([], 'required: COMMAND'),
+])
+def test_bad_arguments_are_one_line_errors(argv, message, capsys):
+    """Every bad argument exits with status 2 and a message, never a traceback."""
+    with pytest.raises(SystemExit) as exit_:
+        main(argv, out=io.StringIO())
+    assert exit_.value.code == 2
+    err = capsys.readouterr().err
+    assert message in err and 'Traceback' not in err
+
+
+def test_console_script_runs():
+    """The installed entry point works end to end as a subprocess."""
+    script = os.path.join(os.path.dirname(sys.executable), 'lift-kinematics')
+    if not os.path.exists(script):
+        pytest.skip('lift-kinematics console script not installed in this environment')
+    done = subprocess.run([script, 'plan', '1', '--json'], capture_output=True, text=True,
+                          timeout=60)
+    assert done.returncode == 0, done.stderr
+    assert json.loads(done.stdout)['condition'] == 'B'
+    bad = subprocess.run([script, 'plan', 'nan'], capture_output=True, text=True, timeout=60)
+    assert bad.returncode == 2 and 'Traceback' not in bad.stderr
