@@ -1,0 +1,34 @@
+<?xml version="1.0"?>
+<?xml-model href="http://download.ros.org/schema/package_format3.xsd" schematypens="http://www.w3.org/2001/XMLSchema"?>
+<package format="3">
+  <name>lift_kinematics</name>
+  <version>0.1.0</version>
+  <description>
+    Peters' "Ideal Lift Kinematics": closed-form, jerk-limited, time-optimal lift motion
+    (a numpy library, a command line tool and an rclpy node that plans and streams journeys).
+  </description>
+  <maintainer email="lift-kinematics@users.noreply.github.com">lift_kinematics maintainers</maintainer>
+  <license>Apache-2.0</license>
+
+  <exec_depend>builtin_interfaces</exec_depend>
+  <exec_depend>lift_kinematics_interfaces</exec_depend>
+  <exec_depend>python3-matplotlib</exec_depend>
+  <exec_depend>python3-numpy</exec_depend>
+  <exec_depend>rclpy</exec_depend>
+  <exec_depend>std_msgs</exec_depend>
+  <!-- The pure-Python `rosbags` package (bag recording/checking) has no rosdep key:
+       it comes from PyPI, pinned in requirements.txt. -->
+
+  <test_depend>ament_copyright</test_depend>
+  <test_depend>ament_flake8</test_depend>
+  <test_depend>ament_pep257</test_depend>
+  <test_depend>python3-hypothesis</test_depend>
+  <test_depend>python3-psutil</test_depend>
+  <test_depend>python3-pytest</test_depend>
+  <!-- `ruckig` (independent cross-check of the profiles) and `colcon` (build test) come from
+       PyPI, pinned in requirements-dev.txt / constraints.txt. -->
+
+  <export>
+    <build_type>ament_python</build_type>
+  </export>
+</package>

@@ -1,0 +1,131 @@
+"""`colcon build` (colcon from PyPI) builds both packages against the venv's ROS wheels.
+
+The repository root is the ament_python package ``lift_kinematics`` and the ament_cmake
+package ``lift_kinematics_interfaces`` is nested inside it. colcon's crawler stops at the
+first package it finds, so it never looks inside a package's folder: a workspace holding
+this repo as ``src/lift_kinematics`` must name both base paths::
+
+    colcon build --base-paths src/lift_kinematics src/lift_kinematics/lift_kinematics_interfaces
+
+These tests copy the two packages' sources into that layout in a temporary workspace and
+run exactly that, with the venv (``sys.prefix``) as the only ROS prefix, as a user whose
+ROS comes from PyPI would. No node is started; the only ROS call serialises a message.
+"""
+
+import os
+import pathlib
+import shutil
+import subprocess
+import sys
+
+import pytest
+
+REPO = pathlib.Path(__file__).resolve().parent.parent
+VENV = pathlib.Path(sys.prefix)
+COLCON = VENV / 'bin' / 'colcon'
+# What a checkout of the repo holds for the two packages (tests, tools and docs stay out).
+PACKAGE_SOURCES = ['package.xml', 'setup.py', 'setup.cfg', 'resource', 'config',
+                   'lift_kinematics', 'lift_kinematics_interfaces']
+IGNORED = shutil.ignore_patterns('__pycache__', '*.egg-info', 'build', 'install', 'log')
+BASE_PATHS = ['src/lift_kinematics', 'src/lift_kinematics/lift_kinematics_interfaces']
+
+
+def _venv_env():
+    """Environment of a shell that uses only the venv as its ROS installation."""
+    env = {key: value for key, value in os.environ.items()
+           if key not in ('PYTHONPATH', 'COLCON_PREFIX_PATH', 'COLCON_DEFAULTS_FILE',
+                          'COLCON_HOME')}
+    env.update(
+        PATH=f"{VENV / 'bin'}{os.pathsep}{env.get('PATH', '')}",
+        VIRTUAL_ENV=str(VENV),
+        AMENT_PREFIX_PATH=str(VENV),
+        CMAKE_PREFIX_PATH=str(VENV),
+        ROS_AUTOMATIC_DISCOVERY_RANGE='LOCALHOST',
+        ROS_DOMAIN_ID=env.get('ROS_DOMAIN_ID', '74'),
+    )
+    return env
+
+
+@pytest.fixture(scope='module')
+def workspace(tmp_path_factory):
+    """Make a colcon workspace whose src/lift_kinematics is a copy of the repo's packages."""
+    if not COLCON.exists():
+        pytest.fail(f'{COLCON} is missing: run tools/setup.sh (it installs colcon)')
+    ws = tmp_path_factory.mktemp('colcon_ws')
+    src = ws / 'src' / 'lift_kinematics'
+    src.mkdir(parents=True)
+    for name in PACKAGE_SOURCES:
+        source = REPO / name
+        if source.is_dir():
+            shutil.copytree(source, src / name, ignore=IGNORED)
+        else:
+            shutil.copy2(source, src / name)
+    return ws
+
+
+@pytest.fixture(scope='module')
+def colcon_build(workspace):
+    """Run `colcon build` once in the workspace; return the completed process."""
+    result = subprocess.run(
+        [str(COLCON), 'build', '--base-paths', *BASE_PATHS,
+         '--event-handlers', 'console_direct-', 'console_cohesion+',
+         '--cmake-args', '-DBUILD_TESTING=OFF'],
+        cwd=workspace, env=_venv_env(), capture_output=True, text=True, timeout=600,
+        stdin=subprocess.DEVNULL)
+    return result
+
+
+def test_colcon_discovers_both_packages(workspace):
+    result = subprocess.run(
+        [str(COLCON), 'list', '--base-paths', *BASE_PATHS],
+        cwd=workspace, env=_venv_env(), capture_output=True, text=True, timeout=120,
+        stdin=subprocess.DEVNULL, check=True)
+    types = dict(line.split('\t')[::2] for line in result.stdout.splitlines())
+    assert types == {'lift_kinematics': '(ros.ament_python)',
+                     'lift_kinematics_interfaces': '(ros.ament_cmake)'}
+
+
+def test_colcon_build_succeeds(colcon_build):
+    assert colcon_build.returncode == 0, colcon_build.stdout + colcon_build.stderr
+    assert 'Summary: 2 packages finished' in colcon_build.stdout
+
+
+def test_install_tree_holds_interfaces_and_node(workspace, colcon_build):
+    assert colcon_build.returncode == 0, colcon_build.stdout + colcon_build.stderr
+    install = workspace / 'install'
+    site = f'lib/python{sys.version_info.major}.{sys.version_info.minor}/site-packages'
+    iface = install / 'lift_kinematics_interfaces' / site / 'lift_kinematics_interfaces'
+    for module in ('srv/_plan_journey.py', 'msg/_lift_reference.py', 'msg/_journey.py'):
+        assert (iface / module).is_file(), module
+    assert list(iface.glob('*__rosidl_typesupport_c*.so')), 'no compiled type support'
+    node = install / 'lift_kinematics' / 'lib' / 'lift_kinematics' / 'lift_kinematics_node'
+    assert node.is_file() and os.access(node, os.X_OK)
+    assert (install / 'lift_kinematics' / 'lib' / 'lift_kinematics' / 'lift-kinematics').is_file()
+    share = install / 'lift_kinematics' / 'share'
+    assert (share / 'ament_index' / 'resource_index' / 'packages' / 'lift_kinematics').is_file()
+    assert (share / 'lift_kinematics' / 'config' / 'lift_kinematics.yaml').is_file()
+
+
+def test_sourced_install_tree_is_used(workspace, colcon_build):
+    """After `source install/setup.bash`, Python takes both packages from the install tree."""
+    assert colcon_build.returncode == 0, colcon_build.stdout + colcon_build.stderr
+    probe = (
+        'import lift_kinematics, lift_kinematics_interfaces.msg as m\n'
+        'from ament_index_python.packages import get_package_share_directory as share\n'
+        'from rclpy.serialization import deserialize_message, serialize_message\n'
+        'data = serialize_message(m.LiftReference(journey_id=3, velocity=-1.25))\n'
+        'back = deserialize_message(data, m.LiftReference)\n'
+        'assert (back.journey_id, back.velocity) == (3, -1.25), back\n'
+        'print(lift_kinematics.__file__)\n'
+        'print(m.__file__)\n'
+        "print(share('lift_kinematics'))\n"
+    )
+    result = subprocess.run(
+        ['bash', '-c', 'source install/setup.bash && exec python -c "$0"', probe],
+        cwd=workspace, env=_venv_env(), capture_output=True, text=True, timeout=120,
+        stdin=subprocess.DEVNULL)
+    assert result.returncode == 0, result.stdout + result.stderr
+    paths = result.stdout.split()
+    assert len(paths) == 3, result.stdout
+    for path in paths:
+        assert pathlib.Path(path).is_relative_to(workspace / 'install'), path

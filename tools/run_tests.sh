@@ -1,0 +1,23 @@
+#!/usr/bin/env bash
+# Set up (quick when already done), then run the whole test suite from the repo root.
+# Extra arguments go to pytest, e.g.  tools/run_tests.sh -m 'not linter' -x test/test_node.py
+# Exit code: pytest's, except that "no tests collected" (pytest's 5) is a failure too.
+set -euo pipefail
+ROOT=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
+"$ROOT/tools/setup.sh"
+cd "$ROOT"
+# Tests that start nodes keep DDS on loopback and in a domain of their own: 70-79 are this
+# project's; the pid spreads runs started side by side over them. test/conftest.py takes
+# LIFT_TEST_DOMAIN_ID (set it to choose); the user's ROS_DOMAIN_ID is not used for tests.
+export LIFT_TEST_DOMAIN_ID="${LIFT_TEST_DOMAIN_ID:-$((70 + $$ % 10))}"
+export ROS_DOMAIN_ID="$LIFT_TEST_DOMAIN_ID"
+export ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST
+echo "run_tests: ROS_DOMAIN_ID=$ROS_DOMAIN_ID ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST"
+export AMENT_PREFIX_PATH="$ROOT/.venv${AMENT_PREFIX_PATH:+:$AMENT_PREFIX_PATH}"
+status=0
+"$ROOT/.venv/bin/python" -m pytest -q -ra "$@" || status=$?
+if [ "$status" -eq 5 ]; then
+  echo "run_tests: pytest collected no tests: counted as a failure" >&2
+  exit 1
+fi
+exit "$status"
