@@ -14,17 +14,20 @@
   <exec_depend>lift_kinematics_interfaces</exec_depend>
   <exec_depend>python3-matplotlib</exec_depend>
   <exec_depend>python3-numpy</exec_depend>
+  <exec_depend>rcl_interfaces</exec_depend>
   <exec_depend>rclpy</exec_depend>
   <exec_depend>std_msgs</exec_depend>
   <!-- The pure-Python `rosbags` package (bag recording/checking) has no rosdep key:
        it comes from PyPI, pinned in requirements.txt. -->
 
-  <test_depend>ament_copyright</test_depend>
-  <test_depend>ament_flake8</test_depend>
-  <test_depend>ament_pep257</test_depend>
+  <!-- test/test_lint.py runs flake8 and pydocstyle directly, with ament's settings. -->
+  <test_depend>python3-flake8</test_depend>
   <test_depend>python3-hypothesis</test_depend>
   <test_depend>python3-psutil</test_depend>
+  <test_depend>python3-pydocstyle</test_depend>
   <test_depend>python3-pytest</test_depend>
+  <test_depend>python3-yaml</test_depend>
+  <test_depend>rosgraph_msgs</test_depend>
   <!-- `ruckig` (independent cross-check of the profiles) and `colcon` (build test) come from
        PyPI, pinned in requirements-dev.txt / constraints.txt. -->
 

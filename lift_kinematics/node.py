@@ -1,0 +1,433 @@
+"""ROS 2 node ``lift_kinematics_node``: plans lift journeys on request and streams them.
+
+Thin glue around the :mod:`lift_kinematics` library; the node does no kinematics of its own,
+only clock arithmetic. Every name is private (``~/``), so remapping, renaming
+(``-r __node:=car_2``) and namespaces (``-r __ns:=/bank_a``) let several lifts run side by side.
+
+Interface
+    ``~/plan_journey`` (lift_kinematics_interfaces/srv/PlanJourney)
+        Plans a journey; a request limit or period of 0 means "use the parameter". A bad
+        request gets ``success: false`` and a message naming the field and the value. With
+        ``start: true`` the journey also begins streaming, unless one still streams (refused
+        with the remaining time and the end time). ``journey_id`` counts started journeys
+        (1, 2, ...); a plan-only answer has ``journey_id`` 0.
+    ``~/journey`` (lift_kinematics_interfaces/msg/Journey)
+        One message per started journey (reliable, transient local, depth 10).
+    ``~/reference`` (LiftReference) and ``~/reference_velocity`` (std_msgs/Float64)
+        Published at ``publish_rate`` from the node clock (so ``use_sim_time`` with ``/clock``
+        drives it). Each message is the closed form at t = (now - journey start), with
+        ``time_from_start`` exactly that t in whole ns and ``header.stamp`` = now:
+
+        - before any journey: ``journey_id`` 0, ``time_from_start`` 0, at rest at
+          ``start_position``;
+        - during a journey: J, A, V, D of the journey at t, position = start + D;
+        - after the journey ended: still that journey's id and t since its start, which the
+          closed form turns into rest at start + d, so every message can be checked the same
+          way; this lasts until the next journey starts or the car is re-homed.
+
+Parameters (defaults in config/lift_kinematics.yaml; see :data:`PARAMETERS`)
+    Limits, ``sample_period`` and ``max_samples`` are read when a journey is planned, so a
+    change applies to the next journey; the streaming journey is immutable. ``publish_rate``
+    changes the timer period at once (values come from the clock, not from counting ticks).
+    ``start_position`` and ``frame_id`` are refused while a journey streams; at rest a new
+    ``start_position`` re-homes the car there (the stream goes back to ``journey_id`` 0) and
+    a new ``frame_id`` applies from the next message. Journeys chain: each starts where the
+    previous one ended, so ``start_position`` is the car's position only until it moves.
+
+Executor
+    A :class:`MultiThreadedExecutor` with the timer in its own callback group, so a large
+    response (e.g. 100,000 samples) does not hold up the stream (measured: see the tests).
+"""
+
+import array
+from dataclasses import dataclass
+import math
+import signal
+import sys
+import threading
+import traceback
+from typing import NamedTuple, Optional
+
+from lift_kinematics import Journey, LiftLimits, plan_journey
+from lift_kinematics_interfaces.msg import Journey as JourneyMsg
+from lift_kinematics_interfaces.msg import LiftReference
+from lift_kinematics_interfaces.srv import PlanJourney
+import numpy as np
+from rcl_interfaces.msg import FloatingPointRange, IntegerRange
+from rcl_interfaces.msg import ParameterDescriptor, SetParametersResult
+import rclpy
+from rclpy.callback_groups import MutuallyExclusiveCallbackGroup
+from rclpy.duration import Duration
+from rclpy.exceptions import ParameterException
+from rclpy.executors import ExternalShutdownException, MultiThreadedExecutor
+from rclpy.node import Node
+from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
+from rclpy.signals import SignalHandlerOptions
+from std_msgs.msg import Float64
+
+NODE_NAME = 'lift_kinematics'
+# Longest wait of the spin loop (s): how late a SIGINT or SIGTERM may be acted on.
+_SIGNAL_POLL_S = 0.1
+
+# The set-point stream: reliable, so a recorder or checker on the same host sees every message;
+# volatile, because a late subscriber wants the current set-point, not old ones; depth 10
+# rides out a short stall of a subscriber without blocking the node.
+REFERENCE_QOS = QoSProfile(
+    history=HistoryPolicy.KEEP_LAST, depth=10,
+    reliability=ReliabilityPolicy.RELIABLE, durability=DurabilityPolicy.VOLATILE)
+
+# One message per started journey: transient local, so a subscriber or recorder that joins
+# late still receives the latest (up to 10) journeys.
+JOURNEY_QOS = QoSProfile(
+    history=HistoryPolicy.KEEP_LAST, depth=10,
+    reliability=ReliabilityPolicy.RELIABLE, durability=DurabilityPolicy.TRANSIENT_LOCAL)
+
+
+class _Spec(NamedTuple):
+    """A node parameter: default (same as the config YAML), description, allowed range."""
+
+    default: object
+    description: str
+    low: Optional[float] = None
+    high: Optional[float] = None
+
+    def descriptor(self):
+        """Return a new ParameterDescriptor (rclpy checks its type and range on every set)."""
+        descriptor = ParameterDescriptor(description=self.description)
+        if isinstance(self.default, int):
+            descriptor.integer_range = [IntegerRange(
+                from_value=self.low, to_value=self.high, step=1)]
+        elif self.low is not None:
+            descriptor.floating_point_range = [FloatingPointRange(
+                from_value=self.low, to_value=self.high, step=0.0)]
+        return descriptor
+
+
+# The node's parameters, declared from this one table. The defaults repeat
+# config/lift_kinematics.yaml (a test keeps the two equal); users change the YAML.
+PARAMETERS = {
+    'max_velocity': _Spec(2.5, 'v: velocity limit (m/s, > 0)', 0.0, 100.0),
+    'max_acceleration': _Spec(1.0, 'a: acceleration limit (m/s^2, > 0)', 0.0, 100.0),
+    'max_jerk': _Spec(2.0, 'j: jerk limit (m/s^3, > 0)', 0.0, 1000.0),
+    'publish_rate': _Spec(100.0, 'rate of ~/reference and ~/reference_velocity (Hz)',
+                          1.0, 1000.0),
+    'sample_period': _Spec(0.01, 'default period of the samples ~/plan_journey returns (s, > 0)',
+                           0.0, 10.0),
+    'max_samples': _Spec(100000, 'most samples one ~/plan_journey response may hold', 1,
+                         1000000),
+    'start_position': _Spec(0.0, 'absolute car position before the first journey (m); '
+                            'setting it at rest re-homes the car, refused while a journey '
+                            'streams'),
+    'frame_id': _Spec('lift_shaft', 'header.frame_id of published messages (not empty); '
+                      'refused while a journey streams'),
+}
+LIMIT_NAMES = ('max_velocity', 'max_acceleration', 'max_jerk')
+# Parameters that must be > 0 (their ranges are closed intervals from 0).
+_POSITIVE = LIMIT_NAMES + ('sample_period',)
+# Parameters that change what the stream shows, so a journey in progress must not see them.
+_REST_ONLY = ('start_position', 'frame_id')
+
+
+@dataclass(frozen=True)
+class _Motion:
+    """What the reference stream follows; immutable, replaced whole on a start or re-home.
+
+    :ivar journey_id: 0 for the car at rest with no journey, else the started journey's id
+    :ivar start_position: absolute car position at the journey start (m)
+    :ivar start_ns: journey start on the node clock (ns)
+    :ivar journey: the journey, or None when at rest with no journey
+    """
+
+    journey_id: int
+    start_position: float
+    start_ns: int = 0
+    journey: Optional[Journey] = None
+
+    @property
+    def end_position(self):
+        """Absolute position where this motion leaves the car (m)."""
+        if self.journey is None:
+            return self.start_position
+        return self.start_position + self.journey.distance
+
+    def remaining(self, now_ns):
+        """Seconds of the journey left at ``now_ns`` (node clock, ns); <= 0 once it ended."""
+        if self.journey is None:
+            return 0.0
+        return self.journey.duration - (now_ns - self.start_ns) * 1e-9
+
+    def reference(self, now_ns):
+        """Return the LiftReference at ``now_ns`` (node clock, ns), header left empty."""
+        message = LiftReference(journey_id=self.journey_id, position=self.start_position)
+        if self.journey is None:
+            return message
+        t_ns = now_ns - self.start_ns
+        state = self.journey.sample(t_ns * 1e-9)
+        message.time_from_start = Duration(nanoseconds=t_ns).to_msg()
+        message.jerk = float(state.jerk)
+        message.acceleration = float(state.acceleration)
+        message.velocity = float(state.velocity)
+        message.distance = float(state.position)
+        message.position = self.start_position + message.distance
+        return message
+
+
+def _count_text(count):
+    """Return a sample count exactly, or in e-notation if it has more than 12 digits."""
+    return str(count) if count < 10 ** 12 else f'{count:.3e}'
+
+
+class _Refused(Exception):
+    """A request the node answers with ``success: false``; the text is the reason."""
+
+
+def _float64s(values):
+    """Return ``values`` (numpy float64) as array('d'), copied as one buffer (fast)."""
+    return array.array('d', np.ascontiguousarray(values, dtype=np.float64).tobytes())
+
+
+class LiftKinematicsNode(Node):
+    """Plans journeys on ``~/plan_journey`` and streams the started one on ``~/reference``."""
+
+    def __init__(self, **kwargs):
+        """Declare and validate the parameters, then create the interfaces.
+
+        :raises rclpy.exceptions.ParameterException: if a parameter override is refused
+        """
+        super().__init__(NODE_NAME, **kwargs)
+        # Guards the state the callbacks share: the streamed motion (changed on a journey
+        # start or a re-home, read by the timer), the journey count and the timer itself.
+        self._lock = threading.Lock()
+        self._motion = None  # set by the start_position declaration (a re-home)
+        self._timer = None
+        self._journey_count = 0
+        self.add_on_set_parameters_callback(self._on_set_parameters)
+        for name, spec in PARAMETERS.items():
+            self.declare_parameter(name, spec.default, spec.descriptor())
+
+        self._reference_pub = self.create_publisher(LiftReference, '~/reference', REFERENCE_QOS)
+        self._velocity_pub = self.create_publisher(Float64, '~/reference_velocity',
+                                                   REFERENCE_QOS)
+        self._journey_pub = self.create_publisher(JourneyMsg, '~/journey', JOURNEY_QOS)
+        # The service shares the default group with the parameter services; the timer has its
+        # own, so a long response does not delay the stream.
+        service = self.create_service(PlanJourney, '~/plan_journey', self._on_plan_journey)
+        rate = self._parameter('publish_rate')
+        self._timer = self.create_timer(1.0 / rate, self._publish_reference,
+                                        callback_group=MutuallyExclusiveCallbackGroup())
+        self.get_logger().info(f'ready: {self.resolve_service_name(service.srv_name)}, '
+                               f'streaming at {rate} Hz')
+
+    def _parameter(self, name):
+        """Return the current value of parameter ``name``."""
+        return self.get_parameter(name).value
+
+    # ------------------------------------------------------------------ parameters
+    def _on_set_parameters(self, parameters):
+        """Validate a set of parameters and apply the ones the node acts on at once.
+
+        rclpy has already checked type and range against the descriptors. The changes are
+        applied here, not in a post-set callback, so that "no journey streams" and the re-home
+        happen under one hold of the lock; this is the node's only on-set callback, so rclpy
+        stores the values once it returns success.
+        """
+        with self._lock:
+            now_ns = self.get_clock().now().nanoseconds
+            for parameter in parameters:
+                reason = self._refusal(parameter, now_ns)
+                if reason:
+                    return SetParametersResult(successful=False, reason=reason)
+            for parameter in parameters:
+                if parameter.name == 'start_position':
+                    self._motion = _Motion(journey_id=0, start_position=parameter.value)
+                    self.get_logger().info(f'car at rest at {parameter.value!r} m')
+                elif parameter.name == 'publish_rate' and self._timer is not None:
+                    self._timer.timer_period_ns = round(1e9 / parameter.value)
+        return SetParametersResult(successful=True)
+
+    def _refusal(self, parameter, now_ns):
+        """Return why ``parameter`` cannot be set now, or '' if it can."""
+        name, value = parameter.name, parameter.value
+        if name in _POSITIVE and not value > 0.0:
+            return f'{name} must be > 0, got {value!r}'
+        if name == 'start_position' and not math.isfinite(value):
+            return f'start_position must be finite, got {value!r}'
+        if name == 'frame_id' and not value:
+            return 'frame_id must not be empty'
+        if name in _REST_ONLY and self._motion is not None:
+            remaining = self._motion.remaining(now_ns)
+            if remaining > 0.0:
+                return (f'{name} cannot change while journey {self._motion.journey_id} '
+                        f'streams; it ends in {remaining:.3f} s')
+        return ''
+
+    # ------------------------------------------------------------------ service
+    def _on_plan_journey(self, request, response):
+        """Answer a PlanJourney request; never raises (a failure is an answer too)."""
+        try:
+            return self._plan(request, response)
+        except (ValueError, _Refused) as error:
+            self.get_logger().warning(f'plan_journey refused: {error}')
+            return PlanJourney.Response(success=False, message=str(error))
+        except Exception as error:  # noqa: B902 - the node must answer and keep serving
+            self.get_logger().error(f'plan_journey failed:\n{traceback.format_exc()}')
+            return PlanJourney.Response(success=False, message=f'internal error: {error!r}')
+
+    def _plan(self, request, response):
+        """Plan (and with ``start`` begin) the requested journey; fill ``response``.
+
+        :raises ValueError: for a bad field (the library's message names field and value)
+        :raises _Refused: if there are too many samples or a journey still streams
+        """
+        limits = LiftLimits(**{
+            name: self._or_parameter(getattr(request, name), name) for name in LIMIT_NAMES})
+        journey = plan_journey(request.distance, limits)
+        period = self._or_parameter(request.sample_period, 'sample_period')
+        count = journey.sample_count(period)
+        cap = self._parameter('max_samples')
+        if count > cap:
+            raise _Refused(
+                f'sample_period {period!r} s gives {_count_text(count)} samples over the '
+                f'{journey.duration:.6g} s journey, more than max_samples ({cap})')
+        samples = journey.sample_uniform(period)
+        journey_id = self._start(journey).journey_id if request.start else 0
+
+        response.success = True
+        response.message = (
+            f'condition {journey.condition}: {journey.distance!r} m in '
+            f'{journey.duration:.6g} s, {count} samples; '
+            + (f'started as journey {journey_id}' if journey_id else 'not started'))
+        response.condition = journey.condition
+        response.journey_time = journey.duration
+        response.peak_velocity = journey.peak_velocity
+        response.peak_acceleration = journey.peak_acceleration
+        response.switch_times = _float64s(journey.switch_times)
+        response.time = _float64s(samples.time)
+        response.jerk = _float64s(samples.jerk)
+        response.acceleration = _float64s(samples.acceleration)
+        response.velocity = _float64s(samples.velocity)
+        response.position = _float64s(samples.position)
+        response.journey_id = journey_id
+        return response
+
+    def _or_parameter(self, value, name):
+        """Return the request's ``value``, or parameter ``name`` if the request gave 0."""
+        return self._parameter(name) if value == 0.0 else value
+
+    def _start(self, journey):
+        """Make ``journey`` the streamed motion from now on and announce it on ~/journey.
+
+        The announcement is published under the lock, so it precedes the journey's first
+        set-point on ~/reference.
+
+        :raises _Refused: if the current journey has not ended yet
+        """
+        with self._lock:
+            now = self.get_clock().now()
+            current = self._motion
+            remaining = current.remaining(now.nanoseconds)
+            if remaining > 0.0:
+                end_s = current.start_ns * 1e-9 + current.journey.duration
+                raise _Refused(
+                    f'journey {current.journey_id} is still streaming: it ends in '
+                    f'{remaining:.3f} s, at t = {end_s:.3f} s on the node clock')
+            self._journey_count += 1
+            motion = _Motion(self._journey_count, current.end_position, now.nanoseconds,
+                             journey)
+            self._motion = motion
+            self._journey_pub.publish(self._announcement(motion, now))
+        self.get_logger().info(
+            f'journey {motion.journey_id}: {journey.distance!r} m from '
+            f'{motion.start_position!r} m, {journey.duration:.6g} s')
+        return motion
+
+    def _announcement(self, motion, start):
+        """Return the Journey message of ``motion``, stamped with its ``start`` (rclpy Time)."""
+        journey, limits = motion.journey, motion.journey.limits
+        message = JourneyMsg(
+            journey_id=motion.journey_id, start_position=motion.start_position,
+            distance=journey.distance, max_velocity=limits.max_velocity,
+            max_acceleration=limits.max_acceleration, max_jerk=limits.max_jerk,
+            condition=journey.condition, journey_time=journey.duration,
+            peak_velocity=journey.peak_velocity, peak_acceleration=journey.peak_acceleration,
+            switch_times=_float64s(journey.switch_times))
+        message.header.stamp = start.to_msg()
+        message.header.frame_id = self._parameter('frame_id')
+        return message
+
+    # ------------------------------------------------------------------ stream
+    def _publish_reference(self):
+        """Publish the set-point at the node clock's now (timer callback)."""
+        with self._lock:
+            if self._timer is None:
+                return  # the node is being destroyed
+            now = self.get_clock().now()
+            reference = self._motion.reference(now.nanoseconds)
+            reference.header.stamp = now.to_msg()
+            reference.header.frame_id = self._parameter('frame_id')
+            self._reference_pub.publish(reference)
+            self._velocity_pub.publish(Float64(data=reference.velocity))
+
+    def destroy_node(self):
+        """Stop the stream (waiting for a tick in progress), destroy the timer, then the node."""
+        with self._lock:
+            timer, self._timer = self._timer, None
+        if timer is not None:
+            timer.cancel()
+            self.destroy_timer(timer)
+        super().destroy_node()
+
+
+def _raise_keyboard_interrupt_on_first_signal():
+    """Make the first SIGINT or SIGTERM raise KeyboardInterrupt in the main thread.
+
+    rclpy's own signal handlers shut the context down at once from another thread while a
+    callback may be publishing ("publisher's context is invalid"); this way the node is taken
+    down in order before rclpy. Later signals (a terminal's Ctrl-C plus a launcher's SIGINT)
+    are ignored, so they cannot interrupt the clean-up.
+    """
+    received = []
+
+    def handler(signum, frame):
+        if not received:
+            received.append(signum)
+            raise KeyboardInterrupt
+
+    for signum in (signal.SIGINT, signal.SIGTERM):
+        signal.signal(signum, handler)
+
+
+def main(args=None):
+    """Run the node until SIGINT or SIGTERM.
+
+    :return: exit status: 0 after a signal, 1 if a parameter was refused, 2 for bad ROS arguments
+    """
+    _raise_keyboard_interrupt_on_first_signal()
+    try:
+        rclpy.init(args=args, signal_handler_options=SignalHandlerOptions.NO)
+    except Exception as error:  # noqa: B902 - bad --ros-args; rcl's error type is private
+        print(f'lift_kinematics_node: cannot start: {error}', file=sys.stderr)
+        return 2
+    node = None
+    executor = None
+    status = 0
+    try:
+        executor = MultiThreadedExecutor(num_threads=2)
+        node = LiftKinematicsNode()
+        executor.add_node(node)
+        while rclpy.ok():
+            # A bounded wait lets Python run its signal handler even when nothing is due
+            # (e.g. under use_sim_time with the clock paused).
+            executor.spin_once(timeout_sec=_SIGNAL_POLL_S)
+    except (KeyboardInterrupt, ExternalShutdownException):
+        pass
+    except ParameterException as error:
+        rclpy.logging.get_logger(NODE_NAME).fatal(str(error))
+        status = 1
+    finally:
+        if node is not None:
+            node.destroy_node()
+        if executor is not None:
+            executor.shutdown()
+        rclpy.try_shutdown()
+    return status

@@ -1,0 +1,351 @@
+"""Shared ROS test helpers: run ``lift_kinematics_node`` as a subprocess, talk to it with rclpy.
+
+DDS stays on loopback and on a domain of this test session's own, set here before any test
+module imports rclpy (the node subprocesses inherit both):
+
+- ``ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST``;
+- ``ROS_DOMAIN_ID`` = ``$LIFT_TEST_DOMAIN_ID`` if set (for CI and tools/run_tests.sh to
+  set), else ``10 + pid % 20`` (10..29), so that test runs started side by side rarely meet.
+
+This file imports rclpy inside its fixtures only, so a run of pure-Python tests loads no ROS.
+
+Fixtures (see each docstring):
+
+- ``ros_domain_id``: the domain of this session;
+- ``rclpy_context``: an initialised rclpy Context of the test process (session);
+- ``ros_probe``: a :class:`RosProbe`, an rclpy node in the test process with blocking helpers
+  (service calls, subscriptions, parameters), spun only while a helper waits (module);
+- ``start_lift_node``: starts nodes as subprocesses (name, namespace, parameters, domain) and
+  waits until each serves ``~/plan_journey`` (on another domain, with a probe of its own
+  there); at the end of the module every node still running is stopped with SIGINT, which
+  must give exit code 0 and no traceback.
+"""
+
+import contextlib
+from dataclasses import dataclass
+import os
+from pathlib import Path
+import signal
+import subprocess
+import sys
+import time
+
+import pytest
+
+
+def _session_domain_id():
+    """Return the ROS domain of this test session (see the module docstring)."""
+    configured = os.environ.get('LIFT_TEST_DOMAIN_ID')
+    if configured:
+        return int(configured)
+    return 10 + os.getpid() % 20
+
+
+DOMAIN_ID = _session_domain_id()
+os.environ['ROS_AUTOMATIC_DISCOVERY_RANGE'] = 'LOCALHOST'
+os.environ['ROS_DOMAIN_ID'] = str(DOMAIN_ID)
+
+REPO = Path(__file__).resolve().parents[1]
+CONFIG = REPO / 'config' / 'lift_kinematics.yaml'
+# The node's console script, next to the interpreter running the tests (the venv's bin/).
+NODE_EXECUTABLE = Path(sys.executable).with_name('lift_kinematics_node')
+
+# Generous: the machine is shared and noisy; these bound a wait, they are never measured.
+START_TIMEOUT_S = 30.0
+CALL_TIMEOUT_S = 30.0
+STOP_TIMEOUT_S = 20.0
+
+
+def ros_argument(value):
+    """Format a Python value for ``-p name:=value`` so that rcl reads back the same type."""
+    if isinstance(value, bool):
+        return 'true' if value else 'false'
+    if isinstance(value, float):
+        return repr(value)  # 2.0, 1e-05, nan, inf: rcl reads all of them as doubles
+    if isinstance(value, str):
+        return f"'{value}'"
+    return str(value)
+
+
+@dataclass
+class StopResult:
+    """How a node process ended: exit code and everything it wrote."""
+
+    returncode: int
+    stdout: str
+    stderr: str
+
+    def assert_clean(self, what='node'):
+        """Assert exit code 0 and no Python traceback or unretrieved exception on stderr."""
+        assert self.returncode == 0, f'{what} exited with {self.returncode}:\n{self.stderr}'
+        for marker in ('Traceback', 'never retrieved'):
+            assert marker not in self.stderr, f'{what} stderr shows {marker!r}:\n{self.stderr}'
+
+
+class LiftNodeProcess:
+    """One ``lift_kinematics_node`` subprocess; output goes to files in ``log_dir``."""
+
+    def __init__(self, name, namespace, params, domain_id, log_dir, extra_args=()):
+        """Start the process (does not wait for it; see :meth:`wait_ready`).
+
+        :param name: node name (``-r __node:=``)
+        :param namespace: node namespace, '' or '/...' (``-r __ns:=``)
+        :param params: dict of parameter overrides (``-p``), on top of the config YAML
+        :param domain_id: ROS_DOMAIN_ID of the process
+        :param extra_args: further ``--ros-args`` arguments
+        """
+        self.name = name
+        self.namespace = namespace.rstrip('/')
+        self.fqn = f'{self.namespace}/{name}'
+        args = [str(NODE_EXECUTABLE), '--ros-args', '--params-file', str(CONFIG),
+                '-r', f'__node:={name}']
+        if self.namespace:
+            args += ['-r', f'__ns:={self.namespace}']
+        for key, value in (params or {}).items():
+            args += ['-p', f'{key}:={ros_argument(value)}']
+        args += list(extra_args)
+        self.args = args
+        env = dict(os.environ, ROS_DOMAIN_ID=str(domain_id), PYTHONUNBUFFERED='1')
+        stem = (self.namespace.strip('/').replace('/', '_') + '_' + name).lstrip('_')
+        self._stdout_path = Path(log_dir) / f'{stem}.stdout'
+        self._stderr_path = Path(log_dir) / f'{stem}.stderr'
+        with open(self._stdout_path, 'w') as out, open(self._stderr_path, 'w') as err:
+            self.process = subprocess.Popen(args, stdout=out, stderr=err, env=env, cwd=REPO)
+        self.result = None
+
+    def topic(self, suffix):
+        """Return the absolute name of the node's private ``~/suffix``."""
+        return f'{self.fqn}/{suffix}'
+
+    def stderr(self):
+        """Return what the process wrote to stderr so far."""
+        return self._stderr_path.read_text()
+
+    def wait_ready(self, probe, timeout=START_TIMEOUT_S):
+        """Wait until ``~/plan_journey`` answers discovery; fail if the process dies first."""
+        from lift_kinematics_interfaces.srv import PlanJourney
+        client = probe.node.create_client(PlanJourney, self.topic('plan_journey'))
+        deadline = time.monotonic() + timeout
+        try:
+            while not client.wait_for_service(timeout_sec=0.2):
+                if self.process.poll() is not None:
+                    pytest.fail(f'{self.fqn} exited with {self.process.returncode} before '
+                                f'serving:\n{self.stderr()}')
+                if time.monotonic() > deadline:
+                    pytest.fail(f'{self.fqn} did not serve plan_journey within {timeout} s:\n'
+                                f'{self.stderr()}')
+        finally:
+            probe.node.destroy_client(client)
+        return self
+
+    def wait_exit(self, timeout=STOP_TIMEOUT_S):
+        """Wait for the process to end by itself; return a :class:`StopResult`."""
+        try:
+            self.process.wait(timeout=timeout)
+        except subprocess.TimeoutExpired:
+            self.process.kill()
+            self.process.wait()
+            pytest.fail(f'{self.fqn} did not exit within {timeout} s:\n{self.stderr()}')
+        self.result = StopResult(self.process.returncode, self._stdout_path.read_text(),
+                                 self.stderr())
+        return self.result
+
+    def send_signal(self, sig=signal.SIGINT):
+        """Send ``sig`` if the process still runs (see :meth:`wait_exit`)."""
+        if self.process.poll() is None:
+            self.process.send_signal(sig)
+
+    def stop(self, sig=signal.SIGINT, timeout=STOP_TIMEOUT_S):
+        """Send ``sig`` and wait for the exit; return a :class:`StopResult` (no checks)."""
+        self.send_signal(sig)
+        return self.wait_exit(timeout)
+
+
+class Inbox:
+    """Messages a subscription received, each with its receipt time (time.monotonic, s)."""
+
+    def __init__(self, node):
+        """Start empty; :meth:`RosProbe.subscribe` attaches the subscription of ``node``."""
+        self.messages = []
+        self.received = []
+        self.subscription = None
+        self._node = node
+
+    def close(self):
+        """Destroy the subscription (keeps the messages); a probe spins faster with fewer."""
+        if self.subscription is not None:
+            self._node.destroy_subscription(self.subscription)
+            self.subscription = None
+
+    def __call__(self, message):
+        """Record ``message`` (subscription callback)."""
+        self.received.append(time.monotonic())
+        self.messages.append(message)
+
+    def __len__(self):
+        """Return the number of messages so far."""
+        return len(self.messages)
+
+
+class RosProbe:
+    """An rclpy node in the test process; its helpers spin it until they have their answer."""
+
+    def __init__(self, context, name):
+        """Create node ``name`` in ``context`` with a single-threaded executor."""
+        import rclpy
+        from rclpy.executors import SingleThreadedExecutor
+        self.context = context
+        self.node = rclpy.create_node(name, context=context)
+        self.executor = SingleThreadedExecutor(context=context)
+        self.executor.add_node(self.node)
+
+    def destroy(self):
+        """Destroy the node and the executor."""
+        self.executor.shutdown()
+        self.node.destroy_node()
+
+    def spin_for(self, seconds):
+        """Process callbacks for ``seconds`` (s)."""
+        deadline = time.monotonic() + seconds
+        while time.monotonic() < deadline:
+            self.executor.spin_once(timeout_sec=min(0.01, max(deadline - time.monotonic(), 0)))
+
+    def spin_until(self, predicate, timeout=START_TIMEOUT_S):
+        """Process callbacks until ``predicate()`` is true; return it (False on timeout)."""
+        deadline = time.monotonic() + timeout
+        while not predicate():
+            if time.monotonic() > deadline:
+                return predicate()
+            self.executor.spin_once(timeout_sec=0.01)
+        return True
+
+    def client(self, srv_type, name, timeout=START_TIMEOUT_S):
+        """Return a client of service ``name``, once the service is discovered."""
+        client = self.node.create_client(srv_type, name)
+        assert client.wait_for_service(timeout_sec=timeout), f'no service {name}'
+        return client
+
+    def call(self, client, request, timeout=CALL_TIMEOUT_S):
+        """Call ``client`` with ``request`` and return the response (fails on timeout)."""
+        # Not executor.spin_until_future_complete: with a timeout, rclpy 7.1 (Jazzy) spins
+        # about 150 times per call here, which took a 1,000-sample call from ~2.5 to ~15 ms.
+        future = client.call_async(request)
+        deadline = time.monotonic() + timeout
+        while not future.done():
+            if time.monotonic() > deadline:
+                client.remove_pending_request(future)
+                pytest.fail(f'no answer from {client.srv_name} within {timeout} s')
+            self.executor.spin_once(timeout_sec=0.05)
+        return future.result()
+
+    def subscribe(self, msg_type, topic, qos):
+        """Subscribe to ``topic``; return the :class:`Inbox` that collects its messages."""
+        inbox = Inbox(self.node)
+        inbox.subscription = self.node.create_subscription(msg_type, topic, inbox, qos)
+        return inbox
+
+    def wait_for_publisher(self, inbox, count=1, timeout=START_TIMEOUT_S):
+        """Spin until ``inbox`` holds ``count`` messages; fail after ``timeout`` s."""
+        if not self.spin_until(lambda: len(inbox) >= count, timeout):
+            pytest.fail(f'{inbox.subscription.topic_name}: {len(inbox)} of {count} messages '
+                        f'within {timeout} s')
+
+    def set_parameters(self, node_fqn, **values):
+        """Set parameters of node ``node_fqn`` one by one; return the SetParametersResults."""
+        from rcl_interfaces.srv import SetParameters
+        from rclpy.parameter import Parameter
+        client = self._parameter_client(SetParameters, node_fqn, 'set_parameters')
+        request = SetParameters.Request(parameters=[
+            Parameter(name, value=value).to_parameter_msg() for name, value in values.items()])
+        return self.call(client, request).results
+
+    def get_parameters(self, node_fqn, *names):
+        """Return ``{name: value}`` of parameters of node ``node_fqn``."""
+        from rcl_interfaces.srv import GetParameters
+        from rclpy.parameter import parameter_value_to_python
+        client = self._parameter_client(GetParameters, node_fqn, 'get_parameters')
+        values = self.call(client, GetParameters.Request(names=list(names))).values
+        return {name: parameter_value_to_python(value) for name, value in zip(names, values)}
+
+    def _parameter_client(self, srv_type, node_fqn, service):
+        """Return a (cached) client of the node's parameter service."""
+        key = (node_fqn, service)
+        cache = self.__dict__.setdefault('_parameter_clients', {})
+        if key not in cache:
+            cache[key] = self.client(srv_type, f'{node_fqn}/{service}')
+        return cache[key]
+
+
+@contextlib.contextmanager
+def _probe_on_domain(domain_id, name):
+    """Yield a :class:`RosProbe` in a context of its own on ``domain_id``."""
+    import rclpy
+    from rclpy.signals import SignalHandlerOptions
+    context = rclpy.Context()
+    rclpy.init(context=context, domain_id=domain_id,
+               signal_handler_options=SignalHandlerOptions.NO)
+    probe = RosProbe(context, name)
+    try:
+        yield probe
+    finally:
+        probe.destroy()
+        context.try_shutdown()
+
+
+@pytest.fixture(scope='session')
+def ros_domain_id():
+    """Return the ROS_DOMAIN_ID of this session (every node started here uses it by default)."""
+    return DOMAIN_ID
+
+
+@pytest.fixture(scope='session')
+def rclpy_context():
+    """Yield an initialised rclpy Context for the test process (no rclpy signal handlers)."""
+    import rclpy
+    from rclpy.signals import SignalHandlerOptions
+    context = rclpy.Context()
+    rclpy.init(context=context, domain_id=DOMAIN_ID,
+               signal_handler_options=SignalHandlerOptions.NO)
+    yield context
+    context.try_shutdown()
+
+
+@pytest.fixture(scope='module')
+def ros_probe(rclpy_context, request):
+    """Yield a :class:`RosProbe` for this test module, its node name unique to the module."""
+    name = f'probe_{os.getpid()}_{request.module.__name__.replace(".", "_")}'
+    probe = RosProbe(rclpy_context, name)
+    yield probe
+    probe.destroy()
+
+
+@pytest.fixture(scope='module')
+def start_lift_node(ros_probe, tmp_path_factory):
+    """Return ``start(name, namespace='', params=None, domain_id=None, extra_args=(), wait=True)``.
+
+    ``start`` launches ``lift_kinematics_node`` with config/lift_kinematics.yaml plus the
+    given overrides and (with ``wait``) returns a :class:`LiftNodeProcess` once it serves
+    ``~/plan_journey``. Nodes still running when the module ends get SIGINT and must exit
+    with 0 and no traceback; a test may stop one earlier with ``process.stop(sig)``.
+    """
+    log_dir = tmp_path_factory.mktemp('lift_nodes')
+    started = []
+
+    def start(name, namespace='', params=None, domain_id=None, extra_args=(), wait=True):
+        domain_id = DOMAIN_ID if domain_id is None else domain_id
+        process = LiftNodeProcess(name, namespace, params, domain_id, log_dir, extra_args)
+        started.append(process)
+        if wait and domain_id == DOMAIN_ID:
+            process.wait_ready(ros_probe)
+        elif wait:  # the probe cannot see another domain: wait with one of its own there
+            with _probe_on_domain(domain_id, f'{ros_probe.node.get_name()}_d{domain_id}') \
+                    as probe:
+                process.wait_ready(probe)
+        return process
+
+    yield start
+    running = [process for process in started if process.result is None]
+    for process in running:  # all at once: they shut down in parallel
+        process.send_signal(signal.SIGINT)
+    for process in running:
+        process.wait_exit().assert_clean(process.fqn)

@@ -1,0 +1,638 @@
+"""Tests of ``lift_kinematics_node``: real node processes, real DDS on loopback (conftest.py).
+
+Each group of tests has its own node process, so no group depends on another's journeys:
+service and parameters (``/test_service``), one recorded stream of two chained journeys
+(``/test_stream``), a second lift beside the first (``/bank_2/car_b``), sim time
+(``/test_sim``), signals and bad start-up parameters. Streams are checked against the library's
+closed form at exactly each message's ``time_from_start``; the paper's printed numbers are the
+independent reference for the worked example. ``test_measure_*`` print figures, never gate.
+"""
+
+from dataclasses import dataclass
+import math
+from pathlib import Path
+import re
+import signal
+import statistics
+import time
+
+from lift_kinematics import LiftLimits, plan_journey
+from lift_kinematics.node import JOURNEY_QOS, PARAMETERS, REFERENCE_QOS
+from lift_kinematics_interfaces.msg import Journey as JourneyMsg
+from lift_kinematics_interfaces.msg import LiftReference
+from lift_kinematics_interfaces.srv import PlanJourney
+import numpy as np
+import pytest
+from rclpy.qos import QoSProfile
+from rosgraph_msgs.msg import Clock
+from std_msgs.msg import Float64
+import yaml
+
+# Peters, section 3.3: d = 8 m, v = 2.5 m/s, a = 1 m/s^2, j = 2 m/s^3 (as printed).
+PAPER_LIMITS = {'max_velocity': 2.5, 'max_acceleration': 1.0, 'max_jerk': 2.0}
+PAPER_DISTANCE = 8.0
+PAPER_SWITCH_TIMES = (0.5, 2.5, 3.0, 3.2, 3.7, 5.7, 6.2)
+PAPER_JOURNEY_TIME = 6.2
+CLOSED_FORM_ATOL = 1e-12
+# The test's subscriptions to the stream: as the node's REFERENCE_QOS (reliable, volatile) but
+# with a deep history, so a busy test process does not lose set-points before it reads them.
+STREAM_QOS = QoSProfile(depth=1000, reliability=REFERENCE_QOS.reliability,
+                        durability=REFERENCE_QOS.durability)
+NS = 1_000_000_000
+# config/lift_kinematics.yaml, read independently of the node's table.
+CONFIG = yaml.safe_load((Path(__file__).parents[1] / 'config' / 'lift_kinematics.yaml')
+                        .read_text())['/**']['ros__parameters']
+
+
+def stamp_ns(stamp):
+    """Return a builtin_interfaces Time or Duration message as integer nanoseconds."""
+    return stamp.sec * NS + stamp.nanosec
+
+
+def report(capsys, text):
+    """Print a measured figure past pytest's capture."""
+    with capsys.disabled():
+        print(f'\n[measure] {text}')
+
+
+def spread(values_s):
+    """Return 'min/median/max/std' of ``values_s`` (s) in ms."""
+    ms = np.asarray(values_s) * 1e3
+    return (f'min {ms.min():.2f} / median {np.median(ms):.2f} / max {ms.max():.2f} / '
+            f'std {ms.std():.2f} ms')
+
+
+def journey_of(message):
+    """Plan, with the library, the journey a Journey message announces."""
+    return plan_journey(message.distance, LiftLimits(
+        message.max_velocity, message.max_acceleration, message.max_jerk))
+
+
+def assert_follows_closed_form(references, announced):
+    """Assert each LiftReference is the closed form of ``announced`` at its time_from_start.
+
+    Also asserts stamp - time_from_start is exactly the announced journey start.
+    """
+    assert references, 'no reference messages of this journey'
+    journey = journey_of(announced)
+    start = stamp_ns(announced.header.stamp)
+    t_ns = np.array([stamp_ns(m.time_from_start) for m in references])
+    stamps = np.array([stamp_ns(m.header.stamp) for m in references])
+    np.testing.assert_array_equal(stamps - t_ns, start)
+    expected = journey.sample(t_ns * 1e-9)
+    got = np.array([[m.jerk, m.acceleration, m.velocity, m.distance, m.position]
+                    for m in references]).T
+    want = np.array([expected.jerk, expected.acceleration, expected.velocity,
+                     expected.position, announced.start_position + expected.position])
+    for row, name in enumerate(('jerk', 'acceleration', 'velocity', 'distance', 'position')):
+        np.testing.assert_allclose(got[row], want[row], rtol=0, atol=CLOSED_FORM_ATOL,
+                                   err_msg=name)
+
+
+def assert_at_rest(message, position):
+    """Assert a LiftReference shows the car at rest at ``position`` (m)."""
+    assert (message.jerk, message.acceleration, message.velocity) == (0.0, 0.0, 0.0)
+    assert message.position == pytest.approx(position, abs=CLOSED_FORM_ATOL)
+
+
+class Planner:
+    """Calls ``~/plan_journey`` of one node process."""
+
+    def __init__(self, probe, node):
+        """Create the client once the service is discovered."""
+        self.probe = probe
+        self.client = probe.client(PlanJourney, node.topic('plan_journey'))
+
+    def __call__(self, **fields):
+        """Send a PlanJourney request with ``fields``; return the response."""
+        return self.probe.call(self.client, PlanJourney.Request(**fields))
+
+
+# ---------------------------------------------------------------- service and parameters
+@pytest.fixture(scope='module')
+def lift(start_lift_node):
+    """Node for the service and parameter tests; it never starts a journey."""
+    return start_lift_node('lift_kinematics', namespace='/test_service')
+
+
+@pytest.fixture(scope='module')
+def plan(ros_probe, lift):
+    """Return a :class:`Planner` for ``lift``."""
+    return Planner(ros_probe, lift)
+
+
+def test_parameter_defaults_match_config_yaml():
+    """The node's declaration table and the config YAML hold the same defaults and types."""
+    declared = {name: spec.default for name, spec in PARAMETERS.items()}
+    assert declared == CONFIG
+    assert {name: type(value) for name, value in declared.items()} == \
+        {name: type(value) for name, value in CONFIG.items()}
+
+
+def test_paper_example_through_service(plan):
+    """Section 3.3's worked example: the printed switch times, and the library's samples."""
+    response = plan(distance=PAPER_DISTANCE, sample_period=0.01, **PAPER_LIMITS)
+    assert response.success, response.message
+    assert response.condition == 'A'
+    np.testing.assert_allclose(response.switch_times, PAPER_SWITCH_TIMES, rtol=0, atol=1e-12)
+    assert response.journey_time == pytest.approx(PAPER_JOURNEY_TIME, abs=1e-12)
+    assert response.peak_velocity == pytest.approx(2.5, abs=1e-12)
+    assert response.peak_acceleration == pytest.approx(1.0, abs=1e-12)
+    assert response.journey_id == 0
+
+    journey = plan_journey(PAPER_DISTANCE, LiftLimits(**PAPER_LIMITS))
+    np.testing.assert_array_equal(response.switch_times, journey.switch_times)
+    expected = journey.sample_uniform(0.01)
+    for field in ('time', 'jerk', 'acceleration', 'velocity', 'position'):
+        np.testing.assert_array_equal(getattr(response, field), getattr(expected, field),
+                                      err_msg=field)
+    assert len(response.time) == 621  # 0, 0.01, ..., 6.2 s
+    assert response.time[-1] == response.journey_time
+    assert response.position[-1] == PAPER_DISTANCE
+
+
+def test_zero_request_fields_use_parameters(plan):
+    """Limits and period of 0 take the node parameters (from the config YAML)."""
+    explicit = plan(distance=PAPER_DISTANCE, sample_period=CONFIG['sample_period'],
+                    max_velocity=CONFIG['max_velocity'],
+                    max_acceleration=CONFIG['max_acceleration'], max_jerk=CONFIG['max_jerk'])
+    defaulted = plan(distance=PAPER_DISTANCE)
+    assert explicit.success and defaulted.success, (explicit.message, defaulted.message)
+    for field in ('switch_times', 'time', 'jerk', 'acceleration', 'velocity', 'position'):
+        np.testing.assert_array_equal(getattr(defaulted, field), getattr(explicit, field))
+
+
+def test_downward_journey_mirrors_upward(plan):
+    """A journey of -d is the upward one with every signed quantity negated."""
+    up, down = plan(distance=PAPER_DISTANCE), plan(distance=-PAPER_DISTANCE)
+    assert up.success and down.success, (up.message, down.message)
+    np.testing.assert_array_equal(down.time, up.time)
+    for field in ('jerk', 'acceleration', 'velocity', 'position'):
+        np.testing.assert_array_equal(np.asarray(getattr(down, field)),
+                                      -np.asarray(getattr(up, field)), err_msg=field)
+    assert (down.peak_velocity, down.journey_time) == (up.peak_velocity, up.journey_time)
+
+
+def test_zero_distance_is_a_journey_of_no_time(plan):
+    """A journey of d = 0: condition C, journey time 0 and one sample, at t = 0."""
+    response = plan(distance=0.0)
+    assert response.success, response.message
+    assert (response.condition, response.journey_time) == ('C', 0.0)
+    assert list(response.time) == [0.0] and list(response.position) == [0.0]
+
+
+def test_publishers_use_the_documented_qos(ros_probe, lift):
+    """~/reference and ~/reference_velocity: reliable, volatile; ~/journey: transient local."""
+    for topic, qos in (('reference', REFERENCE_QOS), ('reference_velocity', REFERENCE_QOS),
+                       ('journey', JOURNEY_QOS)):
+        assert ros_probe.spin_until(
+            lambda: ros_probe.node.get_publishers_info_by_topic(lift.topic(topic)), 10.0)
+        (info,) = ros_probe.node.get_publishers_info_by_topic(lift.topic(topic))
+        assert (info.qos_profile.reliability, info.qos_profile.durability) == \
+            (qos.reliability, qos.durability), topic
+
+
+BAD_REQUESTS = [
+    ({'distance': math.nan}, ['distance', 'nan']),
+    ({'distance': math.inf}, ['distance', 'inf']),
+    ({'distance': -math.inf}, ['distance', '-inf']),
+    ({'max_velocity': -2.5}, ['max_velocity', '-2.5']),
+    ({'max_acceleration': math.nan}, ['max_acceleration', 'nan']),
+    ({'max_jerk': math.inf}, ['max_jerk', 'inf']),
+    ({'max_jerk': -1e-3}, ['max_jerk', '-0.001']),
+    ({'sample_period': -0.01}, ['sample_period', '-0.01']),
+    ({'sample_period': math.nan}, ['sample_period', 'nan']),
+    ({'sample_period': math.inf}, ['sample_period', 'inf']),
+]
+
+
+@pytest.mark.parametrize('fields, words', BAD_REQUESTS,
+                         ids=[next(iter(f.items())).__repr__() for f, _ in BAD_REQUESTS])
+def test_bad_request_refused(plan, fields, words):
+    """A bad field gets success false and a message naming the field and the value."""
+    request = {'distance': PAPER_DISTANCE, 'start': True, **fields}
+    response = plan(**request)
+    assert not response.success
+    assert response.journey_id == 0
+    for word in words:
+        assert word in response.message, response.message
+    assert len(response.time) == 0
+    assert plan(distance=1.0).success  # still serving
+
+
+def test_sample_count_over_cap_refused_before_sampling(plan):
+    """Too many samples is refused with the count and the cap, and nothing starts."""
+    period = 1e-6
+    count = plan_journey(PAPER_DISTANCE, LiftLimits(**PAPER_LIMITS)).sample_count(period)
+    response = plan(distance=PAPER_DISTANCE, sample_period=period, start=True)
+    assert not response.success
+    assert response.journey_id == 0
+    for word in (str(count), 'max_samples', str(CONFIG['max_samples']), repr(period)):
+        assert word in response.message, response.message
+    assert plan(distance=1.0).success
+
+
+def test_refused_requests_start_nothing(ros_probe, lift, plan):
+    """After the refused starts above, the lift still streams journey 0 (at rest)."""
+    plan(distance=math.nan, start=True)
+    inbox = ros_probe.subscribe(LiftReference, lift.topic('reference'), STREAM_QOS)
+    ros_probe.wait_for_publisher(inbox, 5)
+    inbox.close()
+    assert {m.journey_id for m in inbox.messages} == {0}
+    assert_at_rest(inbox.messages[-1], CONFIG['start_position'])
+
+
+BAD_PARAMETERS = [
+    ('max_velocity', 0.0), ('max_velocity', -1.0), ('max_velocity', 3), ('max_velocity', 'fast'),
+    ('max_acceleration', math.nan), ('max_acceleration', 0.0), ('max_jerk', math.inf),
+    ('max_jerk', -2.0), ('publish_rate', 0.0), ('publish_rate', 0.5), ('publish_rate', 5000.0),
+    ('publish_rate', math.nan), ('sample_period', 0.0), ('sample_period', -0.01),
+    ('max_samples', 0), ('max_samples', 10 ** 9), ('max_samples', 2.5),
+    ('start_position', math.nan), ('start_position', -math.inf), ('start_position', 'top'),
+    ('frame_id', ''), ('frame_id', 7),
+]
+
+
+@pytest.mark.parametrize('name, value', BAD_PARAMETERS,
+                         ids=[f'{n}={v!r}' for n, v in BAD_PARAMETERS])
+def test_bad_parameter_refused(ros_probe, lift, plan, name, value):
+    """set_parameters with a bad value is refused with a reason; the value stays."""
+    before = ros_probe.get_parameters(lift.fqn, name)
+    (result,) = ros_probe.set_parameters(lift.fqn, **{name: value})
+    assert not result.successful
+    assert name in result.reason or 'type' in result.reason, result.reason
+    assert ros_probe.get_parameters(lift.fqn, name) == before
+    assert plan(distance=1.0).success
+
+
+def test_good_parameter_applies_to_next_plan(ros_probe, lift, plan):
+    """A new max_velocity is used by the next plan that leaves max_velocity at 0."""
+    try:
+        (result,) = ros_probe.set_parameters(lift.fqn, max_velocity=2.0)
+        assert result.successful, result.reason
+        response = plan(distance=PAPER_DISTANCE)
+        expected = plan_journey(PAPER_DISTANCE, LiftLimits(2.0, 1.0, 2.0))
+        assert response.peak_velocity == pytest.approx(2.0, abs=1e-12)
+        assert response.journey_time == pytest.approx(expected.duration, abs=1e-12)
+    finally:
+        ros_probe.set_parameters(lift.fqn, max_velocity=CONFIG['max_velocity'])
+
+
+@pytest.mark.parametrize('params, words', [
+    ({'max_velocity': -1.0}, ['max_velocity', 'range']),
+    ({'max_velocity': 3}, ['max_velocity', 'DOUBLE']),
+    ({'frame_id': ''}, ['frame_id', 'empty']),
+], ids=['negative', 'integer', 'empty-frame'])
+def test_bad_startup_parameter_exits_with_message(start_lift_node, params, words):
+    """A refused override at start-up: exit status 1 and a clear message, no traceback."""
+    node = start_lift_node('lift_bad_start', namespace='/test_bad', params=params, wait=False)
+    result = node.wait_exit()
+    assert result.returncode == 1, result.stderr
+    assert 'Traceback' not in result.stderr, result.stderr
+    for word in words:
+        assert word in result.stderr, result.stderr
+
+
+def test_measure_service_latency(ros_probe, plan, capsys):
+    """Print the round-trip time of 200 plans of 1,000 samples (median, p99)."""
+    journey = plan_journey(PAPER_DISTANCE, LiftLimits(**PAPER_LIMITS))
+    period = journey.duration / 999
+    assert journey.sample_count(period) == 1000
+    latencies = []
+    for _ in range(200):
+        begin = time.perf_counter()
+        response = plan(distance=PAPER_DISTANCE, sample_period=period)
+        latencies.append(time.perf_counter() - begin)
+        assert response.success and len(response.time) == 1000
+    report(capsys, f'plan_journey round trip, 1,000 samples, 200 calls: median '
+                   f'{statistics.median(latencies) * 1e3:.2f} ms, p99 '
+                   f'{np.percentile(latencies, 99) * 1e3:.2f} ms, max '
+                   f'{max(latencies) * 1e3:.2f} ms')
+
+
+def test_measure_stream_during_big_responses(ros_probe, lift, plan, capsys):
+    """Print the stream's stamp gaps idle and while 100,000-sample responses are served."""
+    inbox = ros_probe.subscribe(LiftReference, lift.topic('reference'), STREAM_QOS)
+    ros_probe.wait_for_publisher(inbox, 2)
+    ros_probe.spin_for(1.0)
+    idle = len(inbox)
+    journey = plan_journey(PAPER_DISTANCE, LiftLimits(**PAPER_LIMITS))
+    period = journey.duration / (CONFIG['max_samples'] - 1)
+    for _ in range(10):
+        response = plan(distance=PAPER_DISTANCE, sample_period=period)
+        assert response.success and len(response.time) == CONFIG['max_samples']
+        ros_probe.spin_for(0.05)
+    inbox.close()
+    stamps = np.array([stamp_ns(m.header.stamp) for m in inbox.messages]) * 1e-9
+    report(capsys, f'stream stamp gaps idle: {spread(np.diff(stamps[:idle]))}')
+    report(capsys, f'stream stamp gaps during 10 responses of {CONFIG["max_samples"]} '
+                   f'samples: {spread(np.diff(stamps[idle:]))}')
+
+
+# ---------------------------------------------------------------- one recorded stream
+@dataclass
+class StreamRun:
+    """What the stream fixture saw and got back (see :func:`stream`)."""
+
+    references: object
+    velocities: object
+    journeys: object
+    first: object
+    refused_start: object
+    refused_parameters: dict
+    limit_change: object
+    plan_while_streaming: object
+    second: object
+
+
+SECOND_DISTANCE = -0.4  # m: condition C, about 1.9 s at the paper's a and j
+CHANGED_VELOCITY = 2.0  # m/s, set while the first journey streams
+
+
+@pytest.fixture(scope='module')
+def stream(ros_probe, start_lift_node):
+    """Record a node's stream over rest, journey 1 (the paper's) and journey 2 (chained).
+
+    While journey 1 streams: a second start, a start_position and a frame_id change are tried
+    (all must be refused), max_velocity is changed (for the next journey) and a plan-only
+    request is made. The ~/journey subscription joins after journey 1 started.
+    """
+    node = start_lift_node('lift_kinematics', namespace='/test_stream')
+    plan = Planner(ros_probe, node)
+    references = ros_probe.subscribe(LiftReference, node.topic('reference'), STREAM_QOS)
+    velocities = ros_probe.subscribe(Float64, node.topic('reference_velocity'), STREAM_QOS)
+    ros_probe.wait_for_publisher(references, 20)
+
+    first = plan(distance=PAPER_DISTANCE, start=True)
+    assert first.success, first.message
+    journeys = ros_probe.subscribe(JourneyMsg, node.topic('journey'), JOURNEY_QOS)
+    ros_probe.wait_for_publisher(journeys, 1)
+    refused_start = plan(distance=1.0, start=True)
+    refused_parameters = {
+        name: ros_probe.set_parameters(node.fqn, **{name: value})[0]
+        for name, value in (('start_position', 3.0), ('frame_id', 'elsewhere'))}
+    (limit_change,) = ros_probe.set_parameters(node.fqn, max_velocity=CHANGED_VELOCITY)
+    plan_while_streaming = plan(distance=PAPER_DISTANCE)
+
+    def past_end(journey_id, duration):
+        last = references.messages[-1]
+        return (last.journey_id == journey_id
+                and stamp_ns(last.time_from_start) * 1e-9 > duration + 0.3)
+
+    assert ros_probe.spin_until(lambda: past_end(1, first.journey_time), 60.0)
+    second = plan(distance=SECOND_DISTANCE, start=True)
+    assert second.success, second.message
+    assert ros_probe.spin_until(lambda: past_end(2, second.journey_time), 60.0)
+    ros_probe.wait_for_publisher(journeys, 2)
+    for inbox in (references, velocities, journeys):
+        inbox.close()
+    return StreamRun(references, velocities, journeys, first, refused_start,
+                     refused_parameters, limit_change, plan_while_streaming, second)
+
+
+def of_journey(run, journey_id):
+    """Return the reference messages of one journey id."""
+    return [m for m in run.references.messages if m.journey_id == journey_id]
+
+
+def test_stream_before_any_journey_is_rest_at_start_position(stream):
+    """Before the first journey: id 0, time_from_start 0, at rest at start_position."""
+    before = of_journey(stream, 0)
+    assert len(before) >= 20
+    for message in before:
+        assert stamp_ns(message.time_from_start) == 0
+        assert message.distance == 0.0
+        assert_at_rest(message, CONFIG['start_position'])
+        assert message.header.frame_id == CONFIG['frame_id']
+
+
+def test_journey_ids_and_announcements(stream):
+    """Started journeys get ids 1, 2; ~/journey (transient local) reached a late joiner."""
+    assert (stream.first.journey_id, stream.second.journey_id) == (1, 2)
+    assert [m.journey_id for m in stream.journeys.messages] == [1, 2]
+    first, second = stream.journeys.messages
+    assert first.start_position == CONFIG['start_position']
+    assert first.distance == PAPER_DISTANCE
+    assert first.condition == 'A'
+    assert (first.max_velocity, first.max_acceleration, first.max_jerk) == \
+        tuple(PAPER_LIMITS.values())
+    np.testing.assert_allclose(first.switch_times, PAPER_SWITCH_TIMES, rtol=0, atol=1e-12)
+    assert first.journey_time == pytest.approx(PAPER_JOURNEY_TIME, abs=1e-12)
+    assert first.header.frame_id == CONFIG['frame_id']
+    # Journeys chain: the second starts where the first ended.
+    assert second.start_position == CONFIG['start_position'] + PAPER_DISTANCE
+    assert second.distance == SECOND_DISTANCE
+    assert stamp_ns(second.header.stamp) > stamp_ns(first.header.stamp) + \
+        first.journey_time * NS
+
+
+def test_stream_matches_closed_form(stream):
+    """Every message of both journeys is the closed form at exactly its time_from_start."""
+    announced = {m.journey_id: m for m in stream.journeys.messages}
+    for journey_id in (1, 2):
+        messages = of_journey(stream, journey_id)
+        assert len(messages) > 50
+        assert stamp_ns(messages[0].time_from_start) < 0.2 * NS  # the start is covered
+        assert_follows_closed_form(messages, announced[journey_id])
+    stamps = [stamp_ns(m.header.stamp) for m in stream.references.messages]
+    assert all(b > a for a, b in zip(stamps, stamps[1:]))
+    assert any(abs(m.velocity) > 2.4 for m in of_journey(stream, 1))  # reached cruise
+
+
+def test_stream_ends_at_rest_at_start_plus_distance(stream):
+    """After each journey the stream keeps its id and shows rest at start + d."""
+    end_1 = CONFIG['start_position'] + PAPER_DISTANCE
+    after_1 = [m for m in of_journey(stream, 1)
+               if stamp_ns(m.time_from_start) * 1e-9 > stream.first.journey_time]
+    assert after_1
+    for message in after_1:
+        assert message.distance == pytest.approx(PAPER_DISTANCE, abs=CLOSED_FORM_ATOL)
+        assert_at_rest(message, end_1)
+    after_2 = [m for m in of_journey(stream, 2)
+               if stamp_ns(m.time_from_start) * 1e-9 > stream.second.journey_time]
+    assert after_2
+    for message in after_2:
+        assert_at_rest(message, end_1 + SECOND_DISTANCE)
+
+
+def test_reference_velocity_topic_matches_reference(stream):
+    """~/reference_velocity carries the same velocities as ~/reference."""
+    assert len(stream.velocities) > 100
+    velocities = {m.velocity for m in stream.references.messages}
+    assert all(m.data in velocities for m in stream.velocities.messages)
+
+
+def test_start_while_streaming_refused_with_end_time(stream):
+    """A start during journey 1 is refused, saying when journey 1 ends."""
+    response = stream.refused_start
+    assert not response.success and response.journey_id == 0
+    assert 'journey 1' in response.message, response.message
+    remaining = float(re.search(r'ends in ([0-9.]+) s', response.message).group(1))
+    assert 0.0 < remaining <= PAPER_JOURNEY_TIME
+    assert re.search(r'at t = [0-9.]+ s', response.message), response.message
+
+
+def test_stream_parameters_refused_while_streaming(stream):
+    """start_position and frame_id cannot change mid-journey (the stream would jump)."""
+    for name, result in stream.refused_parameters.items():
+        assert not result.successful, name
+        assert name in result.reason and 'journey 1' in result.reason, result.reason
+    assert all(m.header.frame_id == CONFIG['frame_id'] for m in stream.references.messages)
+
+
+def test_limit_change_mid_journey_applies_to_next_journey(stream):
+    """max_velocity set mid-journey: accepted, used by later plans, not by journey 1."""
+    assert stream.limit_change.successful, stream.limit_change.reason
+    response = stream.plan_while_streaming
+    assert response.success and response.journey_id == 0, response.message
+    assert response.peak_velocity == pytest.approx(CHANGED_VELOCITY, abs=1e-12)
+    first, second = stream.journeys.messages
+    assert first.max_velocity == PAPER_LIMITS['max_velocity']  # and the stream matched it
+    assert second.max_velocity == CHANGED_VELOCITY
+
+
+def test_measure_stream_rate(stream, capsys):
+    """Print the stream's rate and gap spread (on receipt and of header stamps) at 100 Hz."""
+    indices = [i for i, m in enumerate(stream.references.messages) if m.journey_id == 1]
+    received = np.array(stream.references.received)[indices]
+    stamps = np.array([stamp_ns(stream.references.messages[i].header.stamp)
+                       for i in indices]) * 1e-9
+    span = stamps[-1] - stamps[0]
+    report(capsys, f'stream at {CONFIG["publish_rate"]} Hz over {span:.2f} s: '
+                   f'{(len(stamps) - 1) / span:.2f} messages/s')
+    report(capsys, f'gaps on receipt: {spread(np.diff(received))}')
+    gaps = np.diff(stamps)
+    worst = int(np.argmax(gaps))
+    report(capsys, f'gaps of header stamps: {spread(gaps)}; {int((gaps > 0.02).sum())} of '
+                   f'{len(gaps)} over 20 ms, the longest at t = {stamps[worst] - stamps[0]:.2f} s')
+
+
+# ---------------------------------------------------------------- a second lift
+@pytest.fixture(scope='module')
+def car_b(start_lift_node):
+    """Start a second lift under another name and namespace, with its own parameters."""
+    return start_lift_node('car_b', namespace='/bank_2', params={
+        'start_position': 12.5, 'max_velocity': 1.6, 'frame_id': 'shaft_b'})
+
+
+def test_second_lift_runs_beside_the_first(ros_probe, lift, plan, car_b):
+    """Each lift keeps its own parameters, ids and stream; a journey of one leaves the other."""
+    plan_b = Planner(ros_probe, car_b)
+    assert plan(distance=PAPER_DISTANCE).peak_velocity == pytest.approx(2.5)
+    assert plan_b(distance=PAPER_DISTANCE).peak_velocity == pytest.approx(1.6)
+    refs_a = ros_probe.subscribe(LiftReference, lift.topic('reference'), STREAM_QOS)
+    refs_b = ros_probe.subscribe(LiftReference, car_b.topic('reference'), STREAM_QOS)
+    journeys_b = ros_probe.subscribe(JourneyMsg, car_b.topic('journey'), JOURNEY_QOS)
+    ros_probe.wait_for_publisher(refs_b, 5)
+    assert_at_rest(refs_b.messages[-1], 12.5)
+    assert refs_b.messages[-1].journey_id == 0
+
+    started = plan_b(distance=1.0, start=True)
+    assert started.success and started.journey_id == 1, started.message
+    ros_probe.wait_for_publisher(journeys_b, 1)
+    assert ros_probe.spin_until(
+        lambda: stamp_ns(refs_b.messages[-1].time_from_start) * 1e-9
+        > started.journey_time + 0.2, 30.0)
+    for inbox in (refs_a, refs_b, journeys_b):
+        inbox.close()
+    moving = [m for m in refs_b.messages if m.journey_id == 1]
+    assert_follows_closed_form(moving, journeys_b.messages[0])
+    assert_at_rest(moving[-1], 13.5)
+    assert {m.header.frame_id for m in refs_b.messages} == {'shaft_b'}
+    assert refs_a.messages, 'the first lift stopped streaming'
+    assert {m.journey_id for m in refs_a.messages} == {0}
+    assert {m.header.frame_id for m in refs_a.messages} == {CONFIG['frame_id']}
+    for message in refs_a.messages:
+        assert_at_rest(message, CONFIG['start_position'])
+
+
+def test_publish_rate_change_retimes_stream(ros_probe, car_b):
+    """publish_rate 50 Hz: the stamps come about 20 ms apart (median)."""
+    try:
+        (result,) = ros_probe.set_parameters(car_b.fqn, publish_rate=50.0)
+        assert result.successful, result.reason
+        ros_probe.spin_for(0.1)
+        inbox = ros_probe.subscribe(LiftReference, car_b.topic('reference'), STREAM_QOS)
+        ros_probe.wait_for_publisher(inbox, 40)
+        inbox.close()
+        gaps = np.diff([stamp_ns(m.header.stamp) for m in inbox.messages[5:]]) * 1e-9
+        assert 0.015 < np.median(gaps) < 0.03
+    finally:
+        ros_probe.set_parameters(car_b.fqn, publish_rate=CONFIG['publish_rate'])
+
+
+def test_rehome_at_rest_moves_start_position(ros_probe, car_b):
+    """At rest, a new start_position re-homes the car: stream back to id 0 at that position."""
+    (result,) = ros_probe.set_parameters(car_b.fqn, start_position=-3.25)
+    assert result.successful, result.reason
+    inbox = ros_probe.subscribe(LiftReference, car_b.topic('reference'), STREAM_QOS)
+    ros_probe.wait_for_publisher(inbox, 5)
+    inbox.close()
+    message = inbox.messages[-1]
+    assert message.journey_id == 0 and stamp_ns(message.time_from_start) == 0
+    assert_at_rest(message, -3.25)
+
+
+# ---------------------------------------------------------------- sim time
+def test_sim_time_drives_stream(ros_probe, start_lift_node):
+    """With use_sim_time the stream follows /clock: stamps and time_from_start from it."""
+    node = start_lift_node('lift_sim', namespace='/test_sim', params={'use_sim_time': True})
+    clock = ros_probe.node.create_publisher(Clock, '/clock', 10)
+    references = ros_probe.subscribe(LiftReference, node.topic('reference'), STREAM_QOS)
+    journeys = ros_probe.subscribe(JourneyMsg, node.topic('journey'), JOURNEY_QOS)
+    published = []
+
+    def tick(t_ns):
+        published.append(t_ns)
+        message = Clock()
+        message.clock.sec, message.clock.nanosec = divmod(t_ns, NS)
+        clock.publish(message)
+
+    t0 = 1000 * NS  # sim time far from the wall clock (~1.7e9 s)
+    assert ros_probe.spin_until(
+        lambda: tick(t0) or any(stamp_ns(m.header.stamp) == t0 for m in references.messages),
+        30.0), 'the node did not publish at the first /clock'
+    started = Planner(ros_probe, node)(distance=0.4, start=True)
+    assert started.success, started.message
+    ros_probe.wait_for_publisher(journeys, 1)
+    announced = journeys.messages[0]
+    assert stamp_ns(announced.header.stamp) == t0
+
+    step = 10_000_000  # 10 ms of sim time per /clock message
+    end = t0 + int((started.journey_time + 0.5) * NS)
+    t = t0
+    while t < end:
+        t += step
+        tick(t)
+        ros_probe.spin_for(0.004)
+    ros_probe.spin_for(0.3)
+    for inbox in (references, journeys):
+        inbox.close()
+    ros_probe.node.destroy_publisher(clock)
+
+    stamps = {stamp_ns(m.header.stamp) for m in references.messages}
+    assert stamps <= set(published), 'a stamp that was never on /clock'
+    moving = [m for m in references.messages if m.journey_id == 1]
+    assert len(moving) > 20
+    assert_follows_closed_form(moving, announced)
+    assert stamp_ns(moving[-1].time_from_start) * 1e-9 > started.journey_time
+    assert_at_rest(moving[-1], 0.4)
+
+
+# ---------------------------------------------------------------- signals
+@pytest.mark.parametrize('signals', [
+    (signal.SIGINT,), (signal.SIGTERM,), (signal.SIGINT, signal.SIGINT, signal.SIGTERM),
+], ids=['SIGINT', 'SIGTERM', 'repeated'])
+def test_signal_stops_streaming_node_cleanly(ros_probe, start_lift_node, signals):
+    """SIGINT or SIGTERM (or several at once) while a journey streams: exit 0, no traceback."""
+    node = start_lift_node(f'lift_{len(signals)}_{signals[0].name.lower()}',
+                           namespace='/test_signal')
+    assert Planner(ros_probe, node)(distance=PAPER_DISTANCE, start=True).success
+    inbox = ros_probe.subscribe(LiftReference, node.topic('reference'), STREAM_QOS)
+    ros_probe.wait_for_publisher(inbox, 10)
+    inbox.close()
+    for sig in signals:
+        node.send_signal(sig)
+    result = node.wait_exit()
+    result.assert_clean(node.fqn)
+    assert 'context is invalid' not in result.stderr, result.stderr
