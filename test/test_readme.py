@@ -1,0 +1,58 @@
+"""The README's commands and examples work as written."""
+
+import re
+import subprocess
+import sys
+
+from conftest import REPO, START_TIMEOUT_S
+
+README = (REPO / 'README.md').read_text()
+
+
+def code_blocks(language):
+    """Return the README's fenced code blocks of ``language`` ('' for untagged), in order."""
+    return re.findall(rf'^```{language}\n(.*?)^```', README, flags=re.S | re.M)
+
+
+def test_first_lines_give_the_two_commands():
+    """The first code block, right under the title, runs the node and runs the tests."""
+    first = README.split('\n\n', 2)[1]
+    commands = [line.split('#')[0].strip() for line in first.splitlines()[1:-1]]
+    assert commands == ['tools/run_node.sh', 'tools/run_tests.sh']
+    assert all((REPO / command).exists() for command in commands)
+    ci = (REPO / '.ci' / 'run').read_text()
+    assert 'tools/run_tests.sh' in ci
+
+
+def test_library_example_runs():
+    """The library example runs and shows what its comments say."""
+    (example,) = [block for block in code_blocks('python') if 'journey_time(' in block]
+    namespace = {}
+    exec(compile(example, 'README library example', 'exec'), namespace)  # noqa: S102
+    journey = namespace['journey']
+    assert journey.condition == 'A'
+    assert journey.switch_times.tolist() == [0.5, 2.5, 3.0, 3.2, 3.7, 5.7, 6.2]
+    assert namespace['grid'].time.size == 621
+
+
+def test_cli_transcript_matches():
+    """The `lift-kinematics plan 8` transcript is what the command prints."""
+    transcript = README.split('    $ .venv/bin/lift-kinematics plan 8\n', 1)[1].split('\n\n')[0]
+    expected = '\n'.join(line[4:] for line in transcript.splitlines())
+    done = subprocess.run([sys.executable, '-m', 'lift_kinematics.cli', 'plan', '8'],
+                          capture_output=True, text=True, timeout=60, cwd=REPO)
+    assert done.returncode == 0, done.stderr
+    assert done.stdout.strip() == expected.strip()
+
+
+def test_python_client_example_against_a_node(start_lift_node):
+    """The 'From Python' example talks to a running node and sees the journey end."""
+    start_lift_node('lift_kinematics')
+    (example,) = [block for block in code_blocks('python') if 'PlanJourney' in block]
+    done = subprocess.run([sys.executable, '-c', example], capture_output=True, text=True,
+                          timeout=4 * START_TIMEOUT_S, cwd=REPO)
+    assert done.returncode == 0, done.stderr
+    lines = done.stdout.splitlines()
+    assert lines[0].startswith('True condition A')
+    assert lines[1] == 'switch times: [0.5, 2.5, 3.0, 3.2, 3.7, 5.7, 6.2]'
+    assert lines[2].endswith('last at position 8.0 m')
