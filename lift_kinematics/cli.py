@@ -15,7 +15,7 @@ import sys
 
 import numpy as np
 
-from lift_kinematics import defaults
+from lift_kinematics import bag, defaults
 from lift_kinematics.kinematics import LiftLimits, plan_journey
 from lift_kinematics.traffic import flight_time_table
 
@@ -201,6 +201,8 @@ def build_parser():
     _add_limit_arguments(table)
     table.add_argument('--json', action='store_true', help='print JSON')
     table.set_defaults(handler=command_table)
+
+    bag.add_subcommands(commands)
     return parser
 
 

@@ -1,0 +1,728 @@
+"""Tests of ``lift-kinematics record`` and ``check-bag`` (lift_kinematics.bag / recorder).
+
+Real node runs are recorded by the record command (a subprocess, as a user runs it) into
+bags under pytest's tmp dirs, in both storages, and checked by check-bag. Tampered copies of
+a recorded bag (made with rosbags' reader and writer) must fail, saying why. The golden bag in
+test/golden/ was recorded once by the node; its values must keep matching the library.
+
+The node runs through conftest's fixtures (its ROS_DOMAIN_ID and loopback settings); the
+record and check-bag commands run as ``python -m lift_kinematics.cli`` subprocesses. Re-record
+the golden bag with (see test/golden/README.md)
+``LIFT_KINEMATICS_RECORD_GOLDEN=1 tools/run_tests.sh test/test_bag.py -k record_golden``.
+"""
+
+import dataclasses
+import json
+import os
+import pathlib
+import shutil
+import signal
+import sqlite3
+import subprocess
+import sys
+import threading
+import types
+
+from lift_kinematics import bag
+from lift_kinematics.kinematics import LiftLimits, plan_journey
+from lift_kinematics_interfaces.msg import LiftReference
+from lift_kinematics_interfaces.srv import PlanJourney
+import numpy as np
+import pytest
+from rosbags.highlevel import AnyReader
+from rosbags.rosbag2 import StoragePlugin, Writer
+
+REPO = pathlib.Path(__file__).resolve().parent.parent
+GOLDEN = REPO / 'test' / 'golden' / 'lift_kinematics_golden'
+NODE = '/lift_kinematics'
+TOPIC_REFERENCE = NODE + '/reference'
+TOPIC_VELOCITY = NODE + '/reference_velocity'
+TOPIC_JOURNEY = NODE + '/journey'
+TIMEOUT = 60.0  # s: generous deadline for anything that waits on another process
+REST_AFTER = 0.05  # s of rest set-points recorded after each journey's arrival
+
+# Journeys as (d, v, a, j) in m, m/s, m/s^2, m/s^3, short so the suite stays fast.
+SCENARIOS = {
+    'condition_A': [(2.0, 2.0, 4.0, 16.0)],
+    'condition_B': [(1.0, 5.0, 2.0, 8.0)],
+    'condition_C': [(0.1, 5.0, 2.0, 8.0)],
+    'downward': [(-1.0, 5.0, 2.0, 8.0)],
+    'slow_lift_a2_gt_vj': [(1.0, 0.5, 1.0, 1.0)],
+    'back_to_back': [(1.0, 5.0, 2.0, 8.0), (-0.1, 5.0, 2.0, 8.0), (2.0, 2.0, 4.0, 16.0)],
+}
+GOLDEN_JOURNEYS = [(2.0, 2.0, 4.0, 16.0), (-0.1, 5.0, 2.0, 8.0), (1.0, 5.0, 2.0, 8.0)]
+
+
+def _options(**overrides):
+    """Check-bag options as the command line's defaults, with ``overrides``."""
+    values = dict(tolerance=bag.DEFAULT_TOLERANCE, max_gap=bag.DEFAULT_MAX_GAP,
+                  allow_no_journey=False, node=None)
+    values.update(overrides)
+    return types.SimpleNamespace(**values)
+
+
+def _check(path, **overrides):
+    """Return the check-bag report of ``path`` as text, asserting it ran to a verdict."""
+    report = bag.check_bag(path, _options(**overrides))
+    text = report.text()
+    assert ('PASS:' in text) != bool(report.problems), text
+    return report, text
+
+
+# --- processes: the node (conftest's start_lift_node), the record command ---------------
+
+class Lift:
+    """The module's node, driven through conftest's probe: plans journeys, watches the stream."""
+
+    def __init__(self, probe, process):
+        self.probe = probe
+        self.process = process
+        self.plan = probe.client(PlanJourney, process.topic('plan_journey'), timeout=TIMEOUT)
+        self.stream = probe.subscribe(LiftReference, process.topic('reference'), 10)
+        probe.wait_for_publisher(self.stream, timeout=TIMEOUT)
+
+    def start(self, distance, v, a, j):
+        """Start a journey; return the response (asserting success)."""
+        response = self.probe.call(self.plan, PlanJourney.Request(
+            distance=distance, max_velocity=v, max_acceleration=a, max_jerk=j, start=True),
+            timeout=TIMEOUT)
+        assert response.success, response.message
+        return response
+
+    def progress(self, journey_id):
+        """Seconds since the start of journey ``journey_id`` in the latest set-point, or -1."""
+        m = self.stream.messages[-1]
+        if m.journey_id != journey_id:
+            return -1.0
+        return m.time_from_start.sec + m.time_from_start.nanosec * 1e-9
+
+    def wait_progress(self, journey_id, t):
+        """Wait until the stream shows journey ``journey_id`` at time_from_start >= ``t`` s."""
+        assert self.probe.spin_until(lambda: self.progress(journey_id) >= t, TIMEOUT), (
+            f'journey {journey_id} did not reach t = {t} s')
+        del self.stream.messages[:-1]
+
+    def run(self, journeys):
+        """Run ``journeys`` [(d, v, a, j)] one after the other; return their responses."""
+        responses = []
+        for journey in journeys:
+            response = self.start(*journey)
+            self.wait_progress(response.journey_id, response.journey_time + REST_AFTER)
+            responses.append(response)
+        return responses
+
+
+@pytest.fixture(scope='module')
+def lift(start_lift_node, ros_probe):
+    """Return the module's node (default name, so its topics are /lift_kinematics/...)."""
+    return Lift(ros_probe, start_lift_node(NODE[1:]))
+
+
+class Recording:
+    """``python -m lift_kinematics.cli record OUTPUT ...`` as a subprocess."""
+
+    def __init__(self, output, *options):
+        self.output = output
+        self.lines = []
+        self._changed = threading.Condition()
+        self.process = subprocess.Popen(
+            [sys.executable, '-m', 'lift_kinematics.cli', 'record', str(output), *options],
+            stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True,
+            stdin=subprocess.DEVNULL)
+        self._reader = threading.Thread(target=self._read, daemon=True)
+        self._reader.start()
+
+    def _read(self):
+        for line in self.process.stdout:
+            with self._changed:
+                self.lines.append(line.rstrip('\n'))
+                self._changed.notify_all()
+
+    def wait_line(self, start):
+        """Wait until the recorder has printed a line that starts with ``start``."""
+        with self._changed:
+            found = self._changed.wait_for(
+                lambda: any(line.startswith(start) for line in self.lines), TIMEOUT)
+        assert found, f'no line {start!r} from the recorder:\n' + self.output_text()
+
+    def wait_ready(self):
+        """Wait for ``record: ready`` (publishers matched, both streams coming in)."""
+        self.wait_line('record: ready')
+
+    def stop(self, sig=signal.SIGINT):
+        """Stop with ``sig``; return the exit code once the bag is closed."""
+        if self.process.poll() is None:
+            self.process.send_signal(sig)
+        try:
+            self.process.wait(timeout=TIMEOUT)
+        except subprocess.TimeoutExpired:
+            self.process.kill()
+            self.process.wait()
+        self._reader.join(TIMEOUT)
+        return self.process.returncode
+
+    def output_text(self):
+        return '\n'.join(self.lines)
+
+
+def record(lift, output, journeys, storage='mcap', sig=signal.SIGINT):
+    """Record ``journeys`` run by the node into bag ``output``; return the responses."""
+    recording = Recording(output, '--storage', storage)
+    try:
+        recording.wait_ready()
+        responses = lift.run(journeys)
+    finally:
+        code = recording.stop(sig)
+    text = recording.output_text()
+    assert code == 0, text
+    assert f'stopped on {sig.name}' in text, text
+    assert 'Traceback' not in text, text
+    return responses
+
+
+@pytest.fixture(scope='module')
+def recorded(lift, tmp_path_factory):
+    """Record the back-to-back journeys (mcap) once, for the tampering tests."""
+    path = tmp_path_factory.mktemp('recorded') / 'back_to_back'
+    responses = record(lift, path, SCENARIOS['back_to_back'])
+    return types.SimpleNamespace(path=path, responses=responses)
+
+
+# --- reading and rewriting bags with rosbags, independently of lift_kinematics.bag ---------
+
+def read_bag(path):
+    """Return {topic: [(log_ns, message)]} of a bag, decoded with rosbags' AnyReader."""
+    out = {}
+    with AnyReader([pathlib.Path(path)]) as reader:
+        for connection, log_ns, raw in reader.messages():
+            out.setdefault(connection.topic, []).append(
+                (log_ns, reader.deserialize(raw, connection.msgtype)))
+    return out
+
+
+def copy_bag(src, dst, transform=None, storage='mcap', rename=None, extra=()):
+    """Copy bag ``src`` to ``dst`` through rosbags, changing messages on the way.
+
+    :param transform: f(topic, index on topic, message) -> message, or None to drop it
+    :param rename: f(topic) -> topic of the copy
+    :param extra: (topic, msgtype, log_ns, message) to add, typed from the default typestore
+    """
+    with AnyReader([pathlib.Path(src)]) as reader, Writer(
+            dst, version=9, storage_plugin=StoragePlugin[storage.upper()]) as writer:
+        connections = {}
+        for c in reader.connections:
+            connections[c.id] = writer.add_connection(
+                (rename or str)(c.topic), c.msgtype, msgdef=c.msgdef.data, rihs01=c.digest,
+                offered_qos_profiles=c.ext.offered_qos_profiles)
+        counts = {}
+        for c, log_ns, raw in reader.messages():
+            message = reader.deserialize(raw, c.msgtype)
+            index = counts[c.topic] = counts.get(c.topic, -1) + 1
+            if transform is not None:
+                message = transform(c.topic, index, message)
+            if message is not None:
+                writer.write(connections[c.id], log_ns,
+                             reader.typestore.serialize_cdr(message, c.msgtype))
+        store = bag.installed_typestore()
+        added = {}
+        for topic, msgtype, log_ns, message in extra:
+            if topic not in added:
+                added[topic] = writer.add_connection(topic, msgtype, typestore=store)
+            writer.write(added[topic], log_ns, store.serialize_cdr(message, msgtype))
+    return dst
+
+
+def _journey_ids(responses):
+    return [r.journey_id for r in responses]
+
+
+# --- recording real runs --------------------------------------------------------------------
+
+@pytest.mark.parametrize('storage', bag.STORAGES)
+@pytest.mark.parametrize('scenario', sorted(SCENARIOS))
+def test_recorded_runs_pass_check_bag(lift, tmp_path, scenario, storage):
+    journeys = SCENARIOS[scenario]
+    path = tmp_path / scenario
+    sig = signal.SIGINT if storage == 'mcap' else signal.SIGTERM
+    responses = record(lift, path, journeys, storage, sig)
+
+    # The command line: exit 0 and PASS, no traceback.
+    result = subprocess.run(
+        [sys.executable, '-m', 'lift_kinematics.cli', 'check-bag', str(path)],
+        capture_output=True, text=True, timeout=TIMEOUT, stdin=subprocess.DEVNULL)
+    assert result.returncode == 0, result.stdout + result.stderr
+    assert 'PASS:' in result.stdout and not result.stderr
+
+    # What was checked: each journey planned as the library plans it, set-points up to arrival.
+    report, text = _check(path)
+    assert not report.problems
+    assert f'bag {path}: {storage},' in text
+    for (d, v, a, j), response in zip(journeys, responses):
+        planned = plan_journey(d, LiftLimits(v, a, j))
+        assert response.condition == planned.condition
+        assert (f'journey {response.journey_id}: condition {planned.condition}, '
+                f'd = {d:+.6g} m') in text
+        assert f'of {planned.duration:.3f} s (complete)' in text
+    if scenario.startswith('condition_'):
+        assert responses[0].condition == scenario[-1]
+    if scenario == 'slow_lift_a2_gt_vj':
+        v, a, j = journeys[0][1:]
+        assert a * a > v * j and responses[0].condition == 'A'
+
+    # Independently of the checker: the bag holds the journeys, set-points and velocities.
+    topics = read_bag(path)
+    recorded_ids = {m.journey_id for _, m in topics[TOPIC_JOURNEY]}
+    assert set(_journey_ids(responses)) <= recorded_ids
+    streamed = {m.journey_id for _, m in topics[TOPIC_REFERENCE]}
+    assert set(_journey_ids(responses)) <= streamed
+    assert abs(len(topics[TOPIC_VELOCITY]) - len(topics[TOPIC_REFERENCE])) <= 3
+
+
+def test_bag_embeds_definitions_and_hashes_as_rosbag2(recorded):
+    """Each topic carries its msgdef text and the RIHS01 hash rosidl computed for the type."""
+    share = bag.share_directory(bag.INTERFACE_PACKAGE)
+    with AnyReader([recorded.path]) as reader:
+        by_topic = {c.topic: c for c in reader.connections}
+    for topic, msgtype in ((TOPIC_REFERENCE, bag.REFERENCE_TYPE),
+                           (TOPIC_JOURNEY, bag.JOURNEY_TYPE)):
+        connection = by_topic[topic]
+        assert connection.msgtype == msgtype
+        rosidl = json.loads((share / 'msg' / (msgtype.rsplit('/', 1)[1] + '.json')).read_text())
+        assert connection.digest == rosidl['type_hashes'][0]['hash_string']
+        assert connection.msgdef.data.startswith('std_msgs/Header header\n')
+        assert '\nMSG: builtin_interfaces/Time\n' in connection.msgdef.data
+    journey_qos = by_topic[TOPIC_JOURNEY].ext.offered_qos_profiles
+    assert journey_qos and journey_qos[0].durability.name == 'TRANSIENT_LOCAL'
+    assert by_topic[TOPIC_REFERENCE].ext.offered_qos_profiles[0].reliability.name == 'RELIABLE'
+
+
+def test_recorder_started_late_gets_the_journey(lift, tmp_path):
+    """transient_local: a recorder started after a journey began still records its ~/journey."""
+    response = lift.start(2.0, 2.0, 4.0, 16.0)
+    lift.wait_progress(response.journey_id, 0.3)
+    recording = Recording(tmp_path / 'late')
+    try:
+        recording.wait_ready()
+        recording.wait_line(f'record: first message on {TOPIC_JOURNEY}')
+        # The history (up to 10 journeys) comes in one burst; give it stream time to land.
+        lift.wait_progress(response.journey_id,
+                           max(lift.progress(response.journey_id), response.journey_time) + 0.3)
+    finally:
+        assert recording.stop() == 0, recording.output_text()
+    report, text = _check(tmp_path / 'late')
+    assert not report.problems, text
+    assert f'journey {response.journey_id}: condition A' in text
+    assert f'journey {response.journey_id} set-points:' in text
+    assert 'set-points, t = 0.0' not in text  # it joined late
+
+
+def test_record_stops_after_duration(lift, tmp_path):
+    result = subprocess.run(
+        [sys.executable, '-m', 'lift_kinematics.cli', 'record', str(tmp_path / 'short'),
+         '--storage', 'sqlite3', '--duration', '5'],
+        capture_output=True, text=True, timeout=TIMEOUT, stdin=subprocess.DEVNULL)
+    assert result.returncode == 0, result.stdout + result.stderr
+    assert 'record: stopped after 5.0' in result.stdout
+    report, text = _check(tmp_path / 'short', allow_no_journey=True)
+    assert not report.problems, text
+    assert len(read_bag(tmp_path / 'short')[TOPIC_REFERENCE]) > 10
+
+
+def test_record_refuses_an_existing_output(tmp_path):
+    result = subprocess.run(
+        [sys.executable, '-m', 'lift_kinematics.cli', 'record', str(tmp_path)],
+        capture_output=True, text=True, timeout=TIMEOUT, stdin=subprocess.DEVNULL)
+    assert result.returncode == 1
+    assert 'cannot record into' in result.stderr and 'exists already' in result.stderr
+    assert 'Traceback' not in result.stderr
+
+
+# --- tampered bags fail, saying why ---------------------------------------------------------
+
+def _tamper(topic_suffix, index, **changes):
+    """Return a copy_bag transform that changes message ``index`` of the topic."""
+    def transform(topic, i, message):
+        if topic.endswith(topic_suffix) and i == index:
+            return dataclasses.replace(message, **changes)
+        return message
+    return transform
+
+
+def _middle_of_journey(recorded):
+    """Index on ~/reference of a set-point in the middle of the first recorded journey."""
+    first = recorded.responses[0]
+    for index, (_, m) in enumerate(read_bag(recorded.path)[TOPIC_REFERENCE]):
+        if m.journey_id == first.journey_id and m.time_from_start.nanosec > 400_000_000:
+            return index, m
+    raise AssertionError('the recorded journey has no set-point at t > 0.4 s')
+
+
+@pytest.mark.parametrize('storage', bag.STORAGES)
+def test_faithful_copy_passes(recorded, tmp_path, storage):
+    report, text = _check(copy_bag(recorded.path, tmp_path / 'copy', storage=storage))
+    assert not report.problems, text
+
+
+def test_changed_velocity_fails(recorded, tmp_path):
+    index, message = _middle_of_journey(recorded)
+    wrong = message.velocity + 1e-6
+    path = copy_bag(recorded.path, tmp_path / 'bad',
+                    _tamper('/reference', index, velocity=wrong))
+    report, text = _check(path)
+    assert report.problems
+    journey_id = recorded.responses[0].journey_id
+    problem = next(p for p in report.problems if p.startswith(f'journey {journey_id}: velocity'))
+    assert 'out of tolerance in 1 of' in problem
+    assert f'message #{index} on {TOPIC_REFERENCE}' in problem
+    assert f'expected {message.velocity!r} m/s, found {wrong!r} m/s' in problem
+    # The unchanged ~/reference_velocity value no longer has a matching set-point either.
+    assert any('match no ~/reference velocity' in p for p in report.problems)
+
+
+def test_changed_position_and_jerk_fail(recorded, tmp_path):
+    index, message = _middle_of_journey(recorded)
+    path = copy_bag(recorded.path, tmp_path / 'bad',
+                    _tamper('/reference', index, position=message.position + 0.01,
+                            jerk=-message.jerk or 1.0))
+    report, text = _check(path)
+    assert any(' position out of tolerance in 1 of' in p for p in report.problems), text
+    assert any(' jerk out of tolerance in 1 of' in p for p in report.problems), text
+
+
+def test_changed_reference_velocity_topic_fails(recorded, tmp_path):
+    _, message = _middle_of_journey(recorded)
+    values = [m.data for _, m in read_bag(recorded.path)[TOPIC_VELOCITY]]
+    index = values.index(message.velocity)  # the value published with that set-point
+    path = copy_bag(recorded.path, tmp_path / 'bad',
+                    _tamper('/reference_velocity', index, data=message.velocity + 0.5))
+    report, text = _check(path)
+    assert len(report.problems) == 1, text
+    assert 'values that match no ~/reference velocity (1)' in report.problems[0]
+    assert (f'message #{index} on {TOPIC_VELOCITY} (log time ' in report.problems[0]
+            and f'found {message.velocity + 0.5!r} m/s' in report.problems[0])
+
+
+def test_missing_journey_message_fails(recorded, tmp_path):
+    dropped = recorded.responses[1].journey_id
+    path = copy_bag(recorded.path, tmp_path / 'bad', lambda topic, i, m: None if (
+        topic == TOPIC_JOURNEY and m.journey_id == dropped) else m)
+    report, text = _check(path)
+    assert any(p.startswith(f'journey {dropped}: no ~/journey message in the bag, so its ')
+               and 'cannot be checked' in p for p in report.problems), text
+
+
+@pytest.mark.parametrize('field, value', [
+    ('condition', 'C'), ('journey_time', 1.0), ('switch_times', np.array([0.25, 0.5])),
+    ('peak_velocity', 5.0)])
+def test_changed_journey_message_fails(recorded, tmp_path, field, value):
+    target = recorded.responses[0].journey_id
+    planned = plan_journey(*SCENARIOS['back_to_back'][0][:1],
+                           LiftLimits(*SCENARIOS['back_to_back'][0][1:]))
+    expected = {
+        'condition': f"condition: expected {planned.condition!r}, found 'C'",
+        'journey_time': f'journey_time: expected {planned.duration!r} s, found 1.0 s',
+        'switch_times': (f'switch_times: expected {planned.switch_times.tolist()} s, found '
+                         '[0.25, 0.5] s'),
+        'peak_velocity': f'peak_velocity: expected {planned.peak_velocity!r} m/s, found 5.0',
+    }[field]
+
+    def transform(topic, i, message):
+        if topic == TOPIC_JOURNEY and message.journey_id == target:
+            return dataclasses.replace(message, **{field: value})
+        return message
+    report, text = _check(copy_bag(recorded.path, tmp_path / 'bad', transform))
+    assert any(p.startswith(f'journey {target} (~/journey message at log time')
+               and expected in p for p in report.problems), text
+
+
+def test_wrong_start_position_fails(recorded, tmp_path):
+    """A journey that does not start where the car stood breaks the chain and positions."""
+    target = recorded.responses[1].journey_id
+
+    def transform(topic, i, message):
+        if topic == TOPIC_JOURNEY and message.journey_id == target:
+            return dataclasses.replace(message, start_position=message.start_position + 1.0)
+        return message
+    report, text = _check(copy_bag(recorded.path, tmp_path / 'bad', transform))
+    assert any(p.startswith(f'journey {target}: start_position') and 'at rest at' in p
+               for p in report.problems), text
+    assert any(p.startswith(f'journey {target}: position out of tolerance')
+               for p in report.problems), text
+
+
+def test_dropped_set_points_are_reported_as_a_gap(recorded, tmp_path):
+    index, _ = _middle_of_journey(recorded)
+    path = copy_bag(recorded.path, tmp_path / 'gap', lambda topic, i, m: None if (
+        topic.endswith('/reference') and index <= i < index + 60) else m)
+    report, text = _check(path)
+    assert any(p.startswith('gaps longer than 0.5 s in the ~/reference stream by header '
+                            'stamps (set-points missing) (1): ') for p in report.problems), text
+    assert not bag.check_bag(path, _options(max_gap=1.0)).problems
+
+
+@pytest.mark.parametrize('storage', bag.STORAGES)
+@pytest.mark.parametrize('keep', [0.3, 0.9])
+def test_truncated_file_fails(recorded, tmp_path, storage, keep):
+    path = copy_bag(recorded.path, tmp_path / 'cut', storage=storage)
+    storage_file = next(p for p in path.iterdir() if p.suffix in ('.mcap', '.db3'))
+    size = storage_file.stat().st_size
+    with storage_file.open('r+b') as f:
+        f.truncate(int(size * keep))
+    for target in (path, storage_file):
+        report, text = _check(target)
+        assert len(report.problems) == 1, text
+        assert 'truncated or corrupt' in report.problems[0], text
+
+
+def test_garbage_and_missing_files_fail(tmp_path):
+    (tmp_path / 'garbage').mkdir()
+    (tmp_path / 'garbage' / 'metadata.yaml').write_text('rosbag2_bagfile_information: [\n')
+    report, _ = _check(tmp_path / 'garbage')
+    assert 'cannot read' in report.problems[0]
+    report, _ = _check(tmp_path / 'nothing')
+    assert report.problems == [f'{tmp_path / "nothing"} does not exist']
+    (tmp_path / 'no_metadata').mkdir()
+    report, _ = _check(tmp_path / 'no_metadata')
+    assert 'has no metadata.yaml' in report.problems[0]
+
+
+def test_corrupt_message_fails(recorded, tmp_path):
+    """A message whose bytes were cut is reported by number, not as a traceback."""
+    path = copy_bag(recorded.path, tmp_path / 'copy', storage='sqlite3')
+    database = next(path.glob('*.db3'))
+    with sqlite3.connect(database) as db:
+        (row,) = db.execute('SELECT messages.id FROM messages JOIN topics ON topic_id = '
+                            'topics.id WHERE name = ? LIMIT 1 OFFSET 5', (TOPIC_REFERENCE,))
+        db.execute('UPDATE messages SET data = substr(data, 1, 20) WHERE id = ?', row)
+    report, text = _check(path)
+    assert any(p.startswith('messages that cannot be decoded (1): message #5 on '
+                            f'{TOPIC_REFERENCE}') for p in report.problems), text
+
+
+def test_foreign_topics_are_reported_and_ignored(recorded, tmp_path):
+    store = bag.installed_typestore()
+    string = store.types['std_msgs/msg/String']
+    extra = [('/chatter', 'std_msgs/msg/String', 1, string(data='hello')),
+             (NODE + '/velocity_typo', 'std_msgs/msg/String', 2, string(data='x'))]
+    report, text = _check(copy_bag(recorded.path, tmp_path / 'foreign', extra=extra))
+    assert not report.problems, text
+    assert '/chatter [std_msgs/msg/String] 1 msgs: ignored (not a lift_kinematics topic)' in text
+
+
+def test_only_foreign_topics_fail(tmp_path):
+    store = bag.installed_typestore()
+    string = store.types['std_msgs/msg/String']
+    float64 = store.types['std_msgs/msg/Float64']
+    with Writer(tmp_path / 'foreign', version=9, storage_plugin=StoragePlugin.MCAP) as writer:
+        chatter = writer.add_connection('/chatter', 'std_msgs/msg/String', typestore=store)
+        writer.write(chatter, 1, store.serialize_cdr(string(data='hi'), 'std_msgs/msg/String'))
+        # Our name, the wrong type: not ours either.
+        wrong = writer.add_connection(NODE + '/journey', 'std_msgs/msg/Float64', typestore=store)
+        writer.write(wrong, 2, store.serialize_cdr(float64(data=1.0), 'std_msgs/msg/Float64'))
+    report, text = _check(tmp_path / 'foreign')
+    assert report.problems == ['no topic of a lift_kinematics node in the bag (looked for '
+                               '<node>/reference, <node>/reference_velocity and '
+                               '<node>/journey of their types)'], text
+    assert (f'{NODE}/journey [std_msgs/msg/Float64] 1 msgs: ignored (has type '
+            f'std_msgs/msg/Float64, expected {bag.JOURNEY_TYPE})') in text
+
+
+def test_empty_bag_fails_unless_allowed(recorded, tmp_path):
+    path = copy_bag(recorded.path, tmp_path / 'empty', lambda topic, i, m: None)
+    report, text = _check(path)
+    assert report.problems == [
+        'nothing was checked against a journey (0 set-point(s) checked against 0 journey(s) '
+        'at tolerance 1e-09); pass --allow-no-journey to accept a bag without one'], text
+    assert 'no ~/journey message' in text and 'no ~/reference set-point' in text
+    assert not bag.check_bag(path, _options(allow_no_journey=True)).problems
+
+
+def test_rest_only_bag_fails_unless_allowed(recorded, tmp_path):
+    """Set-points of journey_id 0 only (an idle node) check the rest state, not a journey."""
+    def transform(topic, i, message):
+        if topic == TOPIC_JOURNEY:
+            return None
+        if topic == TOPIC_REFERENCE:
+            return dataclasses.replace(
+                message, journey_id=0, jerk=0.0, acceleration=0.0, velocity=0.0,
+                distance=0.0, position=3.0, time_from_start=dataclasses.replace(
+                    message.time_from_start, sec=0, nanosec=0))
+        return dataclasses.replace(message, data=0.0)
+    path = copy_bag(recorded.path, tmp_path / 'rest', transform)
+    report, text = _check(path)
+    assert len(report.problems) == 1 and 'nothing was checked' in report.problems[0], text
+    assert 'rest (journey_id 0):' in text and 'at position 3.0 m' in text
+    report, text = _check(path, allow_no_journey=True)
+    assert not report.problems, text
+
+
+def test_moving_rest_state_fails(recorded, tmp_path):
+    def transform(topic, i, message):
+        if topic == TOPIC_REFERENCE and i == 3:
+            return dataclasses.replace(message, journey_id=0, velocity=0.25)
+        if topic == TOPIC_REFERENCE and i < 6:
+            return dataclasses.replace(message, journey_id=0, velocity=0.0,
+                                       time_from_start=dataclasses.replace(
+                                           message.time_from_start, sec=0, nanosec=0))
+        return message
+    report, text = _check(copy_bag(recorded.path, tmp_path / 'bad', transform))
+    assert any(p.startswith('rest (journey_id 0) from message #0') and 'velocity out of '
+               'tolerance in 1 of 6 set-points' in p for p in report.problems), text
+
+
+def test_installed_definitions_are_used_without_embedded_ones(recorded, tmp_path):
+    """Bags of recorders that embed no message definitions decode from our .msg files."""
+    path = copy_bag(recorded.path, tmp_path / 'bare', storage='sqlite3')
+    with sqlite3.connect(next(path.glob('*.db3'))) as db:
+        db.execute('DELETE FROM message_definitions')
+    report, text = _check(path)
+    assert not report.problems, text
+    assert 'definitions: installed .msg files for' in text
+
+
+def _ros2_bag_record_definition(msgtype, nested):
+    """Return ``msgtype``'s definition as ros2 bag record (Jazzy) embeds it: the raw .msg files.
+
+    :param nested: the nested types, in the order rosbag2 appends them
+    """
+    def text(name):
+        package, _, leaf = name.partition('/msg/')
+        return (bag.share_directory(package) / 'msg' / f'{leaf}.msg').read_text()
+    return text(msgtype) + ''.join(
+        f'\n{"=" * 80}\nMSG: {name.replace("/msg/", "/")}\n{text(name)}' for name in nested)
+
+
+@pytest.mark.parametrize('storage', bag.STORAGES)
+def test_bag_as_ros2_bag_record_writes_it_passes(recorded, tmp_path, storage):
+    """Raw .msg text with comments as the embedded definition, ros_distro jazzy: still ours."""
+    header = ['std_msgs/msg/Header', 'builtin_interfaces/msg/Time']
+    definitions = {
+        bag.REFERENCE_TYPE: _ros2_bag_record_definition(
+            bag.REFERENCE_TYPE, header + ['builtin_interfaces/msg/Duration']),
+        bag.JOURNEY_TYPE: _ros2_bag_record_definition(bag.JOURNEY_TYPE, header),
+        bag.VELOCITY_TYPE: _ros2_bag_record_definition(bag.VELOCITY_TYPE, []),
+    }
+    assert '# ' in definitions[bag.REFERENCE_TYPE]  # the comments are there
+    path = tmp_path / 'jazzy'
+    with AnyReader([recorded.path]) as reader, Writer(
+            path, version=9, storage_plugin=StoragePlugin[storage.upper()]) as writer:
+        for c in reader.connections:
+            out = writer.add_connection(c.topic, c.msgtype, msgdef=definitions[c.msgtype],
+                                        rihs01=c.digest,
+                                        offered_qos_profiles=c.ext.offered_qos_profiles)
+            for _, log_ns, raw in reader.messages([c]):
+                writer.write(out, log_ns, raw)
+    metadata = path / 'metadata.yaml'
+    metadata.write_text(metadata.read_text().replace('ros_distro: rosbags', 'ros_distro: jazzy'))
+    report, text = _check(path)
+    assert not report.problems, text
+    assert 'written by jazzy' in text
+
+
+def test_type_hash_mismatch_fails(recorded, tmp_path):
+    path = copy_bag(recorded.path, tmp_path / 'hash', storage='sqlite3')
+    real = bag.message_definition(bag.installed_typestore(), bag.REFERENCE_TYPE)[1]
+    fake = 'RIHS01_' + '0' * 64
+    with sqlite3.connect(next(path.glob('*.db3'))) as db:
+        db.execute('UPDATE topics SET type_description_hash = ? WHERE name = ?',
+                   (fake, TOPIC_REFERENCE))
+    metadata = path / 'metadata.yaml'
+    metadata.write_text(metadata.read_text().replace(real, fake))
+    report, text = _check(path)
+    assert report.problems == [f'{TOPIC_REFERENCE}: the bag says type hash {fake}, but the '
+                               f'definition used to decode it hashes to {real} (recorded '
+                               'with a different message definition)'], text
+
+
+def test_nodes_in_namespaces_are_checked_each(recorded, tmp_path):
+    """Two nodes (e.g. two cars) in one bag: each is found by its names and checked."""
+    car = copy_bag(recorded.path, tmp_path / 'car',
+                   rename=lambda topic: '/bank_a/car_2' + topic)
+    path = tmp_path / 'both'
+    with AnyReader([recorded.path]) as a, AnyReader([car]) as b, Writer(
+            path, version=9, storage_plugin=StoragePlugin.MCAP) as writer:
+        for reader in (a, b):
+            for c in reader.connections:
+                out = writer.add_connection(c.topic, c.msgtype, msgdef=c.msgdef.data,
+                                            rihs01=c.digest)
+                for _, log_ns, raw in reader.messages([c]):
+                    writer.write(out, log_ns, raw)
+    report, text = _check(path)
+    assert not report.problems, text
+    assert 'node /bank_a/car_2/lift_kinematics:' in text and f'node {NODE}:' in text
+    report, text = _check(path, node='/bank_a/car_2/lift_kinematics')
+    assert not report.problems and f'node {NODE}:' not in text
+
+
+def test_check_bag_command_line_errors(tmp_path):
+    result = subprocess.run(
+        [sys.executable, '-m', 'lift_kinematics.cli', 'check-bag', str(tmp_path / 'none')],
+        capture_output=True, text=True, timeout=TIMEOUT, stdin=subprocess.DEVNULL)
+    assert result.returncode == 1 and 'does not exist' in result.stdout
+    result = subprocess.run(
+        [sys.executable, '-m', 'lift_kinematics.cli', 'check-bag', 'x', '--tolerance', '-1'],
+        capture_output=True, text=True, timeout=TIMEOUT, stdin=subprocess.DEVNULL)
+    assert result.returncode == 2 and 'must be finite and > 0' in result.stderr
+    assert 'Traceback' not in result.stderr
+
+
+# --- the golden bag -------------------------------------------------------------------------
+
+def test_golden_bag_is_small_and_passes():
+    size = sum(p.stat().st_size for p in GOLDEN.iterdir())
+    assert size <= 200_000
+    report, text = _check(GOLDEN)
+    assert not report.problems, text
+    assert f'against {len(GOLDEN_JOURNEYS)} journey(s)' in text
+
+
+def test_golden_values_equal_the_library():
+    """Recorded set-points equal journey.sample(t) of today's library at the recorded times.
+
+    Decoded with rosbags alone and recomputed here, so a change to the math that alters the
+    stream (beyond 1e-12 of rounding) fails this test even if check-bag were wrong too.
+    """
+    topics = read_bag(GOLDEN)
+    journeys = {m.journey_id: m for _, m in topics[TOPIC_JOURNEY]}
+    assert [(m.distance, m.max_velocity, m.max_acceleration, m.max_jerk)
+            for m in journeys.values()] == GOLDEN_JOURNEYS
+    position = 0.0
+    checked = 0
+    for journey_id, m in sorted(journeys.items()):
+        planned = plan_journey(m.distance, LiftLimits(m.max_velocity, m.max_acceleration,
+                                                      m.max_jerk))
+        assert m.condition == planned.condition
+        assert m.start_position == position
+        np.testing.assert_allclose(m.switch_times, planned.switch_times, rtol=0, atol=1e-12)
+        assert m.journey_time == pytest.approx(planned.duration, rel=0, abs=1e-12)
+        samples = [s for _, s in topics[TOPIC_REFERENCE] if s.journey_id == journey_id]
+        t = np.array([s.time_from_start.sec * 1_000_000_000 + s.time_from_start.nanosec
+                      for s in samples]) * 1e-9
+        assert t[0] < 0.02 and t[-1] > planned.duration  # the whole journey is in the bag
+        expected = planned.sample(t)
+        for field, want in (('jerk', expected.jerk), ('acceleration', expected.acceleration),
+                            ('velocity', expected.velocity), ('distance', expected.position),
+                            ('position', m.start_position + expected.position)):
+            found = np.array([getattr(s, field) for s in samples])
+            np.testing.assert_allclose(found, want, rtol=0, atol=1e-12, err_msg=field)
+        checked += len(samples)
+        position = m.start_position + m.distance
+    assert checked > 100
+
+
+@pytest.mark.skipif(os.environ.get('LIFT_KINEMATICS_RECORD_GOLDEN') != '1',
+                    reason='re-records test/golden only with LIFT_KINEMATICS_RECORD_GOLDEN=1')
+def test_record_golden(start_lift_node, ros_probe, tmp_path):
+    """Re-record the golden bag with a fresh node (see test/golden/README.md).
+
+    Run it alone (``-k record_golden``): the fresh node must be the only one of its name.
+    """
+    running = ros_probe.node.get_node_names_and_namespaces()
+    assert (NODE[1:], '/') not in running, 'another /lift_kinematics runs: run this test alone'
+    lift = Lift(ros_probe, start_lift_node(NODE[1:]))
+    path = tmp_path / GOLDEN.name
+    record(lift, path, GOLDEN_JOURNEYS)
+    report, text = _check(path)
+    assert not report.problems, text
+    shutil.rmtree(GOLDEN, ignore_errors=True)
+    shutil.copytree(path, GOLDEN)
