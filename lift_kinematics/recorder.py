@@ -18,6 +18,7 @@ from lift_kinematics.bag import (
 import rclpy
 from rclpy.executors import SingleThreadedExecutor
 from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
+from rclpy.serialization import deserialize_message
 from rclpy.signals import SignalHandlerOptions
 from rosbags.interfaces import (
     Qos, QosDurability, QosHistory, QosLiveliness, QosReliability, QosTime)
@@ -84,6 +85,8 @@ class BagRecorder:
         self._typestore = typestore
         self.topics = {f'{target}/{kind}': msgtype for kind, msgtype in TOPIC_TYPES.items()}
         self._stream_topics = [t for t, msgtype in self.topics.items() if msgtype != JOURNEY_TYPE]
+        self._journey_topic = f'{target}/journey'
+        self._journey_class = classes[JOURNEY_TYPE]
         self.counts = dict.fromkeys(self.topics, 0)
         self._connections = {}
         self._subscriptions = [
@@ -106,6 +109,10 @@ class BagRecorder:
             print(f'record: first message on {topic}', flush=True)
         self._writer.write(connection, received_ns, data)
         self.counts[topic] += 1
+        if topic == self._journey_topic:  # rare: one per journey, worth a line
+            journey = deserialize_message(data, self._journey_class)
+            print(f'record: journey {journey.journey_id} ({journey.distance!r} m, condition '
+                  f'{journey.condition})', flush=True)
 
     def _add_connection(self, topic):
         """Add ``topic`` to the bag with its definition, type hash and offered QoS."""

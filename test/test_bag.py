@@ -303,10 +303,11 @@ def test_recorder_started_late_gets_the_journey(lift, tmp_path):
     recording = Recording(tmp_path / 'late')
     try:
         recording.wait_ready()
-        recording.wait_line(f'record: first message on {TOPIC_JOURNEY}')
-        # The history (up to 10 journeys) comes in one burst; give it stream time to land.
-        lift.wait_progress(response.journey_id,
-                           max(lift.progress(response.journey_id), response.journey_time) + 0.3)
+        # The history (up to 10 journeys) arrives as DDS repairs it, oldest first: wait for
+        # this journey's own message, then for some more stream.
+        recording.wait_line(f'record: journey {response.journey_id} ')
+        lift.probe.spin_for(0.1)  # refresh the probe's view of the stream
+        lift.wait_progress(response.journey_id, lift.progress(response.journey_id) + 0.3)
     finally:
         assert recording.stop() == 0, recording.output_text()
     report, text = _check(tmp_path / 'late')
