@@ -59,6 +59,13 @@ def main():
           f'ruckig calculate loop {ruckig_per_case * 1e9:.0f} ns/case; '
           f'speed-up {ruckig_per_case / ours_per_case:.0f}x')
 
+    short = rng.uniform(0.0, LIMITS.full_acceleration_distance, 1_000_000)  # all condition C
+    t_short = best_of(5, lambda: journey_time(short, LIMITS))
+    t_ruckig_short = best_of(3, lambda: ruckig_loop(short[:50_000]))
+    print(f'journey_time, all condition C (cbrt): {t_short / short.size * 1e9:.1f} ns/case; '
+          f'ruckig {t_ruckig_short / 50_000 * 1e9:.0f} ns/case; '
+          f'speed-up {t_ruckig_short / 50_000 / (t_short / short.size):.0f}x')
+
     few = distances[:20_000].tolist()
     t_plan = best_of(5, lambda: [plan_journey(d, LIMITS) for d in few])
     t_calc = best_of(5, lambda: ruckig_loop(few))
