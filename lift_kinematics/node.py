@@ -48,7 +48,7 @@ import threading
 import traceback
 from typing import NamedTuple, Optional
 
-from lift_kinematics import Journey, LiftLimits, plan_journey
+from lift_kinematics import defaults, Journey, LiftLimits, plan_journey
 from lift_kinematics_interfaces.msg import Journey as JourneyMsg
 from lift_kinematics_interfaces.msg import LiftReference
 from lift_kinematics_interfaces.srv import PlanJourney
@@ -103,15 +103,18 @@ class _Spec(NamedTuple):
         return descriptor
 
 
-# The node's parameters, declared from this one table. The defaults repeat
-# config/lift_kinematics.yaml (a test keeps the two equal); users change the YAML.
+# The node's parameters, declared from this one table; the limits and period default to the
+# library's (lift_kinematics.defaults). config/lift_kinematics.yaml repeats every default (a
+# test keeps the two equal); users change the YAML.
 PARAMETERS = {
-    'max_velocity': _Spec(2.5, 'v: velocity limit (m/s, > 0)', 0.0, 100.0),
-    'max_acceleration': _Spec(1.0, 'a: acceleration limit (m/s^2, > 0)', 0.0, 100.0),
-    'max_jerk': _Spec(2.0, 'j: jerk limit (m/s^3, > 0)', 0.0, 1000.0),
+    'max_velocity': _Spec(defaults.MAX_VELOCITY, 'v: velocity limit (m/s, > 0)', 0.0, 100.0),
+    'max_acceleration': _Spec(defaults.MAX_ACCELERATION, 'a: acceleration limit (m/s^2, > 0)',
+                              0.0, 100.0),
+    'max_jerk': _Spec(defaults.MAX_JERK, 'j: jerk limit (m/s^3, > 0)', 0.0, 1000.0),
     'publish_rate': _Spec(100.0, 'rate of ~/reference and ~/reference_velocity (Hz)',
                           1.0, 1000.0),
-    'sample_period': _Spec(0.01, 'default period of the samples ~/plan_journey returns (s, > 0)',
+    'sample_period': _Spec(defaults.SAMPLE_PERIOD,
+                           'default period of the samples ~/plan_journey returns (s, > 0)',
                            0.0, 10.0),
     'max_samples': _Spec(100000, 'most samples one ~/plan_journey response may hold', 1,
                          1000000),
