@@ -26,6 +26,10 @@ CONDITION_NAMES = {
 }
 
 
+# Highest --dpi of plot: the figure is 8 x 9 inches, so 1200 dpi is a 9600 x 10800 image.
+MAX_DPI = 1200
+
+
 class CommandError(Exception):
     """A user-facing error: printed as one line, exit status 2."""
 
@@ -116,6 +120,8 @@ def command_plot(args, out):
     matplotlib.use('Agg')
     import matplotlib.pyplot as plt
 
+    if not 1 <= args.dpi <= MAX_DPI:
+        raise CommandError(f'--dpi must be 1 to {MAX_DPI}, got {args.dpi}')
     journey, sample = _uniform_sample(args)
     rows = [('J(t)', 'm/s³', sample.jerk), ('A(t)', 'm/s²', sample.acceleration),
             ('V(t)', 'm/s', sample.velocity), ('D(t)', 'm', sample.position)]

@@ -23,6 +23,7 @@ All quantities are SI (REP 103) and float64.
 
 from dataclasses import dataclass, field
 import math
+import sys
 from typing import NamedTuple
 
 import numpy as np
@@ -44,7 +45,10 @@ def _require_finite(name, value):
     """Return ``value`` as a float, or raise ValueError naming ``name`` if it is not finite."""
     if isinstance(value, bool) or not isinstance(value, (int, float, np.integer, np.floating)):
         raise ValueError(f'{name} must be a real number, got {value!r}')
-    value = float(value)
+    try:
+        value = float(value)
+    except OverflowError:  # an int beyond float64
+        raise ValueError(f'{name} must be finite, got an integer too large for float64') from None
     if not math.isfinite(value):
         raise ValueError(f'{name} must be finite, got {value!r}')
     return value
@@ -106,8 +110,11 @@ class LiftLimits:
             # A from d = v*(2*T1 + T2) = (a^2 v + v^2 j)/(j a); B from d = 2 j T1^3 = 2a^3/j^2
             # (for a slow lift both are 2 v sqrt(v/j), so B never occurs).
             'full_speed_distance': v * (2.0 * t_jerk + t_const),
-            'full_acceleration_distance': 2.0 * j * t_jerk ** 3,
+            'full_acceleration_distance': 2.0 * j * t_jerk * t_jerk * t_jerk,
         }
+        if t_jerk == 0.0:  # a/j or sqrt(v/j) below float64: the speed-up would be a jump
+            raise ValueError(f'limits v={v!r}, a={a!r}, j={j!r} are too far apart for '
+                             'float64 (speed_up_jerk_time underflows to 0)')
         for name, value in derived.items():
             if not math.isfinite(value):
                 raise ValueError(f'limits v={v!r}, a={a!r}, j={j!r} are too far apart for '
@@ -170,6 +177,9 @@ class Journey(NamedTuple):
     def switch_times(self):
         """Phase boundary times t1..tn in s as a read-only array; the last is the duration."""
         times = np.cumsum(self._phase_lengths())
+        # The running sum can round past the duration when one phase dwarfs the others
+        # (a cruise 2^53 times a jerk phase): clip, so the boundaries never decrease.
+        np.minimum(times, self.duration, out=times)
         times[-1] = self.duration
         times.flags.writeable = False
         return times
@@ -182,7 +192,10 @@ class Journey(NamedTuple):
 
         :raises ValueError: if any time is not finite
         """
-        times = np.asarray(time, dtype=np.float64)
+        try:
+            times = np.asarray(time, dtype=np.float64)
+        except OverflowError:  # an int beyond float64
+            raise ValueError('sample times must be finite') from None
         t = times.reshape(-1)
         if not math.isfinite(t.sum()) and not np.all(np.isfinite(t)):
             raise ValueError('sample times must be finite')
@@ -277,6 +290,9 @@ class Journey(NamedTuple):
         :param max_samples: if given, refuse (ValueError) to return more samples than this
         """
         count = self.sample_count(period)
+        if max_samples is not None and (isinstance(max_samples, bool)
+                                        or not isinstance(max_samples, (int, np.integer))):
+            raise TypeError(f'max_samples must be a whole number, got {max_samples!r}')
         if max_samples is not None and count > max_samples:
             raise ValueError(f'{count} samples at sample_period {period!r} s exceed the cap '
                              f'of {max_samples} (journey time {self.duration:.6g} s)')
@@ -302,11 +318,13 @@ def plan_journey(distance, limits):
     # Inline on purpose: this runs once per journey in traffic studies and control loops.
     d = abs(distance)
     t_jerk = limits.speed_up_jerk_time  # T1, s
-    if d >= limits.full_speed_distance:
+    # d > 0: a journey of no length is condition C even when T1 underflows to 0 (and the
+    # thresholds with it), as the contract says.
+    if d > 0.0 and d >= limits.full_speed_distance:
         condition, v_peak = CONDITION_FULL_SPEED, limits.max_velocity
         t_const, a_peak = limits.speed_up_constant_time, limits.speed_up_peak_acceleration
         t_cruise = (d - limits.full_speed_distance) / v_peak
-    elif d >= limits.full_acceleration_distance:
+    elif d > 0.0 and d >= limits.full_acceleration_distance:
         condition, a_peak, t_cruise = CONDITION_FULL_ACCELERATION, limits.max_acceleration, 0.0
         # Positive root of T2^2 + 3*T1*T2 + 2*T1^2 - d/a = 0, in the form that does not
         # cancel near the B/C boundary (d = 2a^3/j^2, where T2 -> 0).
@@ -315,7 +333,13 @@ def plan_journey(distance, limits):
         v_peak = a_peak * (t_jerk + t_const)
     else:  # d = 2 j T1^3
         condition, t_const, t_cruise, j = CONDITION_NEITHER, 0.0, 0.0, limits.max_jerk
-        t_jerk = math.cbrt(0.5 * d / j)
+        ratio = 0.5 * d / j
+        # Below the normal range (d < ~1e-300 m) 0.5*d/j loses its digits or becomes 0 (a
+        # journey of no time that ends short of d): take the cube roots apart instead.
+        if ratio >= sys.float_info.min:
+            t_jerk = math.cbrt(ratio)
+        else:
+            t_jerk = math.cbrt(d) / math.cbrt(2.0 * j)
         a_peak, v_peak = j * t_jerk, j * t_jerk * t_jerk
     if not math.isfinite(4.0 * t_jerk + 2.0 * t_const + t_cruise):
         raise ValueError(f'journey of {distance!r} m at these limits takes longer than float64 '

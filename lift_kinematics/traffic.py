@@ -23,7 +23,7 @@ def _finite_array(name, values):
     """Return ``values`` as a float64 array, or raise ValueError naming the first bad entry."""
     try:
         array = np.asarray(values, dtype=np.float64)
-    except (TypeError, ValueError) as error:
+    except (TypeError, ValueError, OverflowError) as error:
         raise ValueError(f'{name} must be real numbers: {error}') from None
     bad = ~np.isfinite(array)
     if bad.any():
@@ -66,7 +66,15 @@ def journey_time(distances, limits, start_delay=0.0):
         time[short] = time_short
     if delay:
         time[d > 0.0] += delay
+    if not np.all(np.isfinite(time)):
+        index = int(np.argmin(np.isfinite(time)))
+        raise ValueError(f'journey of {d[index]!r} m at these limits takes longer than float64 '
+                         'can hold')
     return float(time[0]) if distances.ndim == 0 else time.reshape(distances.shape)
+
+
+# Most floors a table covers: the table plans every n-floor run, N^2/2 journeys for N floors.
+MAX_FLOORS = 1000
 
 
 class FlightTime(NamedTuple):
@@ -99,15 +107,17 @@ def flight_time_table(limits, floor_levels=None, interfloor_height=None, floors=
         height = float(_finite_array('interfloor_height', interfloor_height))
         if height <= 0.0:
             raise ValueError(f'interfloor_height must be > 0, got {height!r}')
-        if isinstance(floors, bool) or not isinstance(floors, (int, np.integer)) or floors < 1:
-            raise ValueError(f'floors must be a whole number >= 1, got {floors!r}')
+        if (isinstance(floors, bool) or not isinstance(floors, (int, np.integer))
+                or not 1 <= floors <= MAX_FLOORS):
+            raise ValueError(f'floors must be a whole number from 1 to {MAX_FLOORS}, '
+                             f'got {floors!r}')
         levels = height * np.arange(int(floors) + 1, dtype=np.float64)
     else:
         if floors is not None:
             raise ValueError('floors goes with interfloor_height, not floor_levels')
         levels = _finite_array('floor_levels', floor_levels)
-        if levels.ndim != 1 or levels.size < 2:
-            raise ValueError('floor_levels needs at least two levels in a flat list')
+        if levels.ndim != 1 or not 2 <= levels.size <= MAX_FLOORS + 1:
+            raise ValueError(f'floor_levels needs 2 to {MAX_FLOORS + 1} levels in a flat list')
         if np.any(np.diff(levels) <= 0.0):
             raise ValueError('floor_levels must be strictly ascending')
     rows = []
