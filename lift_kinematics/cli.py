@@ -6,7 +6,9 @@
     lift-kinematics table --interfloor-height 3.5 --floors 10 --start-delay 0.3 [--json]
 
 Bag recording and checking (``record``, ``check-bag``) are added by :mod:`lift_kinematics.bag`.
-Bad arguments print one line on stderr and exit with status 2; nothing prints a traceback.
+Bad arguments print an error line on stderr (after argparse's usage line for a malformed
+command line) and exit with status 2; ``check-bag`` exits 1 for a bag that fails or cannot
+be read. Nothing prints a traceback.
 """
 
 import argparse
