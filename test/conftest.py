@@ -23,6 +23,7 @@ Fixtures (see each docstring):
 
 import contextlib
 from dataclasses import dataclass
+import importlib.util
 import os
 from pathlib import Path
 import signal
@@ -30,7 +31,9 @@ import subprocess
 import sys
 import time
 
+import numpy as np
 import pytest
+import yaml
 
 
 def _session_domain_id():
@@ -47,6 +50,37 @@ os.environ['ROS_DOMAIN_ID'] = str(DOMAIN_ID)
 
 REPO = Path(__file__).resolve().parents[1]
 CONFIG = REPO / 'config' / 'lift_kinematics.yaml'
+# The node's defaults as the YAML gives them, read independently of the node's own table.
+CONFIG_VALUES = yaml.safe_load(CONFIG.read_text())['/**']['ros__parameters']
+
+
+def _load_bench_module(name):
+    """Import ``bench/<name>.py`` (bench/ is not a package) and return the module."""
+    path = REPO / 'bench' / f'{name}.py'
+    spec = importlib.util.spec_from_file_location(f'lift_bench_{name}', path)
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    return module
+
+
+# The load and fault client processes and stream checks the reliability tests share (imports
+# no rclpy at its top level).
+load_test = _load_bench_module('load_test')
+
+
+def report(capsys, text):
+    """Print a measured figure past pytest's capture, marked ``[measure]``."""
+    with capsys.disabled():
+        print(f'\n[measure] {text}')
+
+
+def spread(values_s):
+    """Return 'min / median / max / std' of ``values_s`` (s) in ms."""
+    ms = np.asarray(values_s) * 1e3
+    return (f'min {ms.min():.2f} / median {np.median(ms):.2f} / max {ms.max():.2f} / '
+            f'std {ms.std():.2f} ms')
+
+
 # The node's console script, next to the interpreter running the tests (the venv's bin/).
 NODE_EXECUTABLE = Path(sys.executable).with_name('lift_kinematics_node')
 

@@ -10,7 +10,6 @@ independent reference for the worked example. ``test_measure_*`` print figures, 
 
 from dataclasses import dataclass
 import math
-from pathlib import Path
 import re
 import signal
 import statistics
@@ -26,7 +25,7 @@ import pytest
 from rclpy.qos import QoSProfile
 from rosgraph_msgs.msg import Clock
 from std_msgs.msg import Float64
-import yaml
+from conftest import CONFIG_VALUES as CONFIG, report, spread
 
 # Peters, section 3.3: d = 8 m, v = 2.5 m/s, a = 1 m/s^2, j = 2 m/s^3 (as printed).
 PAPER_LIMITS = {'max_velocity': 2.5, 'max_acceleration': 1.0, 'max_jerk': 2.0}
@@ -39,27 +38,11 @@ CLOSED_FORM_ATOL = 1e-12
 STREAM_QOS = QoSProfile(depth=1000, reliability=REFERENCE_QOS.reliability,
                         durability=REFERENCE_QOS.durability)
 NS = 1_000_000_000
-# config/lift_kinematics.yaml, read independently of the node's table.
-CONFIG = yaml.safe_load((Path(__file__).parents[1] / 'config' / 'lift_kinematics.yaml')
-                        .read_text())['/**']['ros__parameters']
 
 
 def stamp_ns(stamp):
     """Return a builtin_interfaces Time or Duration message as integer nanoseconds."""
     return stamp.sec * NS + stamp.nanosec
-
-
-def report(capsys, text):
-    """Print a measured figure past pytest's capture."""
-    with capsys.disabled():
-        print(f'\n[measure] {text}')
-
-
-def spread(values_s):
-    """Return 'min/median/max/std' of ``values_s`` (s) in ms."""
-    ms = np.asarray(values_s) * 1e3
-    return (f'min {ms.min():.2f} / median {np.median(ms):.2f} / max {ms.max():.2f} / '
-            f'std {ms.std():.2f} ms')
 
 
 def journey_of(message):

@@ -10,9 +10,7 @@ are printed as ``[measure]`` lines; only the signal exit has a time bound (5 s, 
 ``ros2 launch`` waits after SIGTERM before it escalates).
 """
 
-import importlib.util
 import os
-from pathlib import Path
 import signal
 import subprocess
 import sys
@@ -25,14 +23,8 @@ from lift_kinematics_interfaces.srv import PlanJourney
 import numpy as np
 import pytest
 from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
-import yaml
+from conftest import CONFIG_VALUES as CONFIG, load_test, report, spread
 
-REPO = Path(__file__).resolve().parents[1]
-CONFIG = yaml.safe_load((REPO / 'config' / 'lift_kinematics.yaml').read_text())['/**'][
-    'ros__parameters']
-_SPEC = importlib.util.spec_from_file_location('lift_load_test', REPO / 'bench' / 'load_test.py')
-load_test = importlib.util.module_from_spec(_SPEC)
-_SPEC.loader.exec_module(load_test)
 
 STREAM_QOS = QoSProfile(depth=5000, reliability=ReliabilityPolicy.RELIABLE)
 JOURNEY_QOS = QoSProfile(depth=10, reliability=ReliabilityPolicy.RELIABLE,
@@ -49,19 +41,6 @@ WATCH_S = 3.0  # how long the stream is watched after a fault
 # when all compete (at equal priority the scheduler would share the CPU out fairly and the
 # node, which needs little, would hardly notice).
 NODE_NICE = 19
-
-
-def report(capsys, text):
-    """Print a measured figure past pytest's capture."""
-    with capsys.disabled():
-        print(f'\n[measure] {text}')
-
-
-def spread(values_s):
-    """Return 'min / median / max / std' of ``values_s`` (s) in ms."""
-    ms = np.asarray(values_s) * 1e3
-    return (f'min {ms.min():.1f} / median {np.median(ms):.1f} / max {ms.max():.1f} / '
-            f'std {ms.std():.1f} ms')
 
 
 class Lift:

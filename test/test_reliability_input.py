@@ -17,7 +17,6 @@ the test, so one node process, one rclpy client and counters span all its exampl
 
 import contextlib
 from decimal import Decimal
-import importlib.util
 import io
 import math
 from pathlib import Path
@@ -38,14 +37,8 @@ import pytest
 from rcl_interfaces.srv import SetParameters
 from rclpy.parameter import Parameter
 from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
-import yaml
+from conftest import CONFIG_VALUES as CONFIG, load_test, report
 
-REPO = Path(__file__).resolve().parents[1]
-CONFIG = yaml.safe_load((REPO / 'config' / 'lift_kinematics.yaml').read_text())['/**'][
-    'ros__parameters']
-_SPEC = importlib.util.spec_from_file_location('lift_load_test', REPO / 'bench' / 'load_test.py')
-load_test = importlib.util.module_from_spec(_SPEC)
-_SPEC.loader.exec_module(load_test)
 
 SERVICE_REQUESTS = 2000
 # A started journey refuses every other start until it ends, so the fuzz starts only journeys
@@ -63,12 +56,6 @@ def fuzz_settings(examples):
     return settings(max_examples=examples, deadline=None, derandomize=True, database=None,
                     suppress_health_check=[HealthCheck.too_slow, HealthCheck.data_too_large],
                     print_blob=False)
-
-
-def report(capsys, text):
-    """Print a measured figure past pytest's capture."""
-    with capsys.disabled():
-        print(f'\n[measure] {text}')
 
 
 # ---------------------------------------------------------------- value strategies

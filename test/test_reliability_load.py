@@ -8,8 +8,6 @@ printed (``[measure]`` lines, shown with or without ``-s``); the assertions are 
 bounds on ratios and counts, never on absolute latency.
 """
 
-import importlib.util
-from pathlib import Path
 
 from lift_kinematics.kinematics import LiftLimits, plan_journey
 from lift_kinematics_interfaces.msg import Journey as JourneyMsg
@@ -17,14 +15,8 @@ from lift_kinematics_interfaces.msg import LiftReference
 from lift_kinematics_interfaces.srv import PlanJourney
 import pytest
 from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
-import yaml
+from conftest import CONFIG_VALUES as CONFIG, load_test, report
 
-REPO = Path(__file__).resolve().parents[1]
-CONFIG = yaml.safe_load((REPO / 'config' / 'lift_kinematics.yaml').read_text())['/**'][
-    'ros__parameters']
-_SPEC = importlib.util.spec_from_file_location('lift_load_test', REPO / 'bench' / 'load_test.py')
-load_test = importlib.util.module_from_spec(_SPEC)
-_SPEC.loader.exec_module(load_test)
 
 # 8 client processes x 100 calls of 1,000-sample journeys, two equal rounds. rmw_fastrtps
 # delivers every response to every client, so a call costs about N times more with N clients:
@@ -43,12 +35,6 @@ JOURNEY_QOS = QoSProfile(depth=10, reliability=ReliabilityPolicy.RELIABLE,
 MIB = 1024  # KiB
 # Second-round growth allowed when the first round grew little (allocator noise, DDS pools).
 RSS_GROWTH_ALLOWANCE_KIB = 16 * MIB
-
-
-def report(capsys, text):
-    """Print a measured figure past pytest's capture."""
-    with capsys.disabled():
-        print(f'\n[measure] {text}')
 
 
 @pytest.fixture(scope='module')
