@@ -560,9 +560,12 @@ def _check_velocity_topic(stream, topic, tolerance, report):
     Float64 has no header, so a value's set-point is found by log time: it must equal the
     velocity of one of the _PAIR_WINDOW set-points either side of it in log order (the two
     subscriptions interleave with some jitter, and DDS can deliver the first messages after a
-    match in a burst). A value that matches none is a problem, unless those set-points reach
-    an end of the recording or span a gap in it (a step over _PAIR_STEPS median steps), where
-    its pair may not have been recorded: such a value is counted as not paired.
+    match in a burst). A value that matches none is a problem, unless its pair is missing
+    from the recording: the window reaches an end of it, or the value lies in a gap of the
+    set-points (a step over _PAIR_STEPS median steps) that holds two or more values, so that
+    set-points were lost there. Such a value is counted as not paired. A gap alone excuses
+    nothing: the node publishes both messages in one callback, so a stall delays both and a
+    stalled stretch holds at most the one value published with the set-point before it.
     """
     values = np.array([m.data for m in topic.messages], dtype=np.float64)
     log_ns = np.array(topic.log_ns, dtype=np.int64)
@@ -573,10 +576,12 @@ def _check_velocity_topic(stream, topic, tolerance, report):
     window = np.clip(near[:, None] + np.arange(-_PAIR_WINDOW, _PAIR_WINDOW + 1), 0, count - 1)
     paired = np.any(~_bad(reference[window] - values[:, None], tolerance), axis=1)
     steps = np.diff(stream.log_ns)
-    gaps_before = np.concatenate(([0], np.cumsum(steps > _PAIR_STEPS * np.median(steps))
-                                  if steps.size else []))
-    cut = (low < 0) | (high > count - 1) | (
-        gaps_before[np.clip(high, 0, count - 1)] > gaps_before[np.clip(low, 0, count - 1)])
+    gap_after = np.append(steps > _PAIR_STEPS * np.median(steps) if steps.size else [], False)
+    slot = np.clip(near - 1, 0, count - 1)  # the set-point before each value (log time)
+    in_gap = (near > 0) & gap_after[slot]
+    values_in_slot = np.bincount(slot[in_gap], minlength=count)
+    lost = in_gap & (values_in_slot[slot] >= 2)
+    cut = (low < 0) | (high > count - 1) | lost
     problems = []
     for k in np.flatnonzero(~paired & ~cut):
         closest = min(int(near[k]), count - 1)
@@ -590,7 +595,8 @@ def _check_velocity_topic(stream, topic, tolerance, report):
     excused = int(np.sum(~paired & cut))
     report.info(f'  {topic.name}: {int(paired.sum())} of {values.size} values paired with a '
                 'set-point of equal velocity' + (
-                    f', {excused} next to an end or a gap of the recording not paired'
+                    f', {excused} not paired (next to an end of the recording or where '
+                    'set-points are missing)'
                     if excused else ''))
     if problems:
         report.fail_each(f'{topic.name} values that match no ~/reference velocity', problems)

@@ -254,8 +254,17 @@ class RosProbe:
         return True
 
     def client(self, srv_type, name, timeout=START_TIMEOUT_S):
-        """Return a client of service ``name``, once the service is discovered."""
-        client = self.node.create_client(srv_type, name)
+        """Return a client of service ``name``, once the service is discovered.
+
+        Keep-all history: with Fast DDS every response of a service reaches every client of
+        it, so the default keep-last-10 can push this client's own answer out while other
+        clients (or an abandoned big call) are being answered (see bench/load_test.py).
+        """
+        from rclpy.qos import HistoryPolicy, qos_profile_services_default, QoSProfile
+        qos = QoSProfile(history=HistoryPolicy.KEEP_ALL, depth=1,
+                         reliability=qos_profile_services_default.reliability,
+                         durability=qos_profile_services_default.durability)
+        client = self.node.create_client(srv_type, name, qos_profile=qos)
         assert client.wait_for_service(timeout_sec=timeout), f'no service {name}'
         return client
 

@@ -451,6 +451,25 @@ def test_wrong_start_position_fails(recorded, tmp_path):
                for p in report.problems), text
 
 
+def test_changed_velocity_next_to_a_stall_fails(recorded, tmp_path):
+    """A stall (both topics silent for a while) excuses no wrong ~/reference_velocity value."""
+    index, message = _middle_of_journey(recorded)
+    values = [m.data for _, m in read_bag(recorded.path)[TOPIC_VELOCITY]]
+    v_index = values.index(message.velocity)  # the value published with that set-point
+
+    def stall(topic, i, m):
+        if topic.endswith('/reference_velocity'):
+            if i == v_index:
+                return dataclasses.replace(m, data=m.data + 0.5)
+            return None if v_index < i <= v_index + 30 else m
+        return None if topic.endswith('/reference') and index < i <= index + 30 else m
+
+    report, text = _check(copy_bag(recorded.path, tmp_path / 'stall', stall), max_gap=1.0)
+    assert len(report.problems) == 1, text
+    assert report.problems[0].startswith('/lift_kinematics/reference_velocity values that '
+                                         'match no ~/reference velocity (1): '), text
+
+
 def test_dropped_set_points_are_reported_as_a_gap(recorded, tmp_path):
     index, _ = _middle_of_journey(recorded)
     path = copy_bag(recorded.path, tmp_path / 'gap', lambda topic, i, m: None if (
