@@ -40,6 +40,16 @@ _GRID_END_SLACK = 1e-9
 # cache, large enough that the per-block Python overhead is negligible.
 _CHUNK = 8192
 
+# The paper's phases per condition: (length: T1 jerk, T2 constant acceleration, T4 cruise;
+# sign of the jerk). A: t1..t7; B: no cruise, t1..t6; C: no constant phases either, t1..t4.
+_PHASES = {
+    CONDITION_FULL_SPEED: (('T1', 1), ('T2', 0), ('T1', -1), ('T4', 0), ('T1', -1), ('T2', 0),
+                           ('T1', 1)),
+    CONDITION_FULL_ACCELERATION: (('T1', 1), ('T2', 0), ('T1', -1), ('T1', -1), ('T2', 0),
+                                  ('T1', 1)),
+    CONDITION_NEITHER: (('T1', 1), ('T1', -1), ('T1', -1), ('T1', 1)),
+}
+
 
 def _require_finite(name, value):
     """Return ``value`` as a float, or raise ValueError naming ``name`` if it is not finite."""
@@ -164,19 +174,22 @@ class Journey(NamedTuple):
         """+1 for an upward journey, -1 for a downward one, 0 for a zero-length one."""
         return (self.distance > 0.0) - (self.distance < 0.0)
 
-    def _phase_lengths(self):
-        """Lengths of the paper's phases for this condition, in s (t1..t7, t1..t6 or t1..t4)."""
-        t1, t2, t4 = self.jerk_time, self.constant_acceleration_time, self.cruise_time
-        if self.condition == CONDITION_FULL_SPEED:
-            return (t1, t2, t1, t4, t1, t2, t1)
-        if self.condition == CONDITION_FULL_ACCELERATION:
-            return (t1, t2, t1, t1, t2, t1)
-        return (t1, t1, t1, t1)
+    def _phases(self):
+        """Length (s) and jerk (m/s^3) of each of the paper's phases for this condition.
+
+        :return: two tuples, for t1..t7 (A), t1..t6 (B) or t1..t4 (C)
+        """
+        lengths = {'T1': self.jerk_time, 'T2': self.constant_acceleration_time,
+                   'T4': self.cruise_time}
+        j = self.limits.max_jerk
+        phases = _PHASES[self.condition]
+        return (tuple(lengths[name] for name, _ in phases),
+                tuple(sign * j for _, sign in phases))
 
     @property
     def switch_times(self):
         """Phase boundary times t1..tn in s as a read-only array; the last is the duration."""
-        times = np.cumsum(self._phase_lengths())
+        times = np.cumsum(self._phases()[0])
         # The running sum can round past the duration when one phase dwarfs the others
         # (a cruise 2^53 times a jerk phase): clip, so the boundaries never decrease.
         np.minimum(times, self.duration, out=times)
@@ -201,7 +214,7 @@ class Journey(NamedTuple):
             raise ValueError('sample times must be finite')
         phases = self._first_half_phases()
         boundaries = np.concatenate(([0.0], self.switch_times))
-        jerk_by_phase = np.array((0.0,) + self._phase_jerks() + (0.0,))
+        jerk_by_phase = np.array((0.0,) + self._phases()[1] + (0.0,))
         values = np.empty((4, t.size))  # J, A, V, D
         for start in range(0, t.size, _CHUNK):  # chunks keep the temporaries in cache
             chunk = slice(start, start + _CHUNK)
@@ -259,15 +272,6 @@ class Journey(NamedTuple):
         return (np.array([0.0, t_jerk, t2, t3]), np.array([j, 0.0, -j, 0.0]),
                 np.array([0.0, a_peak, a_peak, 0.0]), np.array([0.0, v1, v2, v_peak]),
                 np.array([0.0, d1, d2, d3]))
-
-    def _phase_jerks(self):
-        """Jerk of each of the paper's phases, m/s^3 (matches :meth:`_phase_lengths`)."""
-        j = self.limits.max_jerk
-        if self.condition == CONDITION_FULL_SPEED:
-            return (j, 0.0, -j, 0.0, -j, 0.0, j)
-        if self.condition == CONDITION_FULL_ACCELERATION:
-            return (j, 0.0, -j, -j, 0.0, j)
-        return (j, -j, -j, j)
 
     def sample_count(self, period):
         """Count the samples :meth:`sample_uniform` returns for ``period`` (s), allocating nothing.

@@ -66,6 +66,7 @@ def _load_bench_module(name):
 # The load and fault client processes and stream checks the reliability tests share (imports
 # no rclpy at its top level).
 load_test = _load_bench_module('load_test')
+stamp_ns = load_test.stamp_ns  # a Time or Duration message as integer nanoseconds
 
 
 def report(capsys, text):
