@@ -6,11 +6,13 @@ only clock arithmetic. Every name is private (``~/``), so remapping, renaming
 
 Interface
     ``~/plan_journey`` (lift_kinematics_interfaces/srv/PlanJourney)
-        Plans a journey; a request limit or period of 0 means "use the parameter". A bad
-        request gets ``success: false`` and a message naming the field and the value. With
-        ``start: true`` the journey also begins streaming, unless one still streams (refused
-        with the remaining time and the end time). ``journey_id`` counts started journeys
-        (1, 2, ...); a plan-only answer has ``journey_id`` 0.
+        Plans a journey. The limit parameters are the car's ratings: a request may ask for
+        less, never more (0 means the rating; above it is refused, naming the rating; see
+        :mod:`lift_kinematics.ratings`); a period of 0 means the ``sample_period``
+        parameter. A bad request gets ``success: false`` and a message naming the field and
+        the value. With ``start: true`` the journey also begins streaming, unless one still
+        streams (refused with the remaining time and the end time). ``journey_id`` counts
+        started journeys (1, 2, ...); a plan-only answer has ``journey_id`` 0.
     ``~/journey`` (lift_kinematics_interfaces/msg/Journey)
         One message per started journey (reliable, transient local, depth 10).
     ``~/reference`` (LiftReference) and ``~/reference_velocity`` (std_msgs/Float64)
@@ -26,7 +28,10 @@ Interface
           way; this lasts until the next journey starts or the car is re-homed.
 
 Parameters (defaults in config/lift_kinematics.yaml; see :data:`PARAMETERS`)
-    Limits, ``sample_period`` and ``max_samples`` are read when a journey is planned, so a
+    ``max_velocity``, ``max_acceleration`` and ``max_jerk`` are the car's rated limits (set
+    them when commissioning). A whole number is accepted for every float parameter, at
+    start-up (``-p max_velocity:=3``, a YAML ``3``) and on a set, and stored as a double.
+    Ratings, ``sample_period`` and ``max_samples`` are read when a journey is planned, so a
     change applies to the next journey; the streaming journey is immutable. ``publish_rate``
     changes the timer period at once (values come from the clock, not from counting ticks).
     ``start_position`` and ``frame_id`` are refused while a journey streams; at rest a new
@@ -49,6 +54,7 @@ import traceback
 from typing import NamedTuple, Optional
 
 from lift_kinematics import defaults, Journey, LiftLimits, plan_journey
+from lift_kinematics.ratings import LIMIT_NAMES, resolve_limits
 from lift_kinematics_interfaces.msg import Journey as JourneyMsg
 from lift_kinematics_interfaces.msg import LiftReference
 from lift_kinematics_interfaces.srv import PlanJourney
@@ -61,6 +67,7 @@ from rclpy.duration import Duration
 from rclpy.exceptions import ParameterException
 from rclpy.executors import ExternalShutdownException, MultiThreadedExecutor
 from rclpy.node import Node
+from rclpy.parameter import Parameter
 from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
 from rclpy.signals import SignalHandlerOptions
 from std_msgs.msg import Float64
@@ -107,10 +114,13 @@ class _Spec(NamedTuple):
 # library's (lift_kinematics.defaults). config/lift_kinematics.yaml repeats every default (a
 # test keeps the two equal); users change the YAML.
 PARAMETERS = {
-    'max_velocity': _Spec(defaults.MAX_VELOCITY, 'v: velocity limit (m/s, > 0)', 0.0, 100.0),
-    'max_acceleration': _Spec(defaults.MAX_ACCELERATION, 'a: acceleration limit (m/s^2, > 0)',
+    'max_velocity': _Spec(defaults.MAX_VELOCITY,
+                          'v: rated speed (m/s, > 0); no request may exceed it', 0.0, 100.0),
+    'max_acceleration': _Spec(defaults.MAX_ACCELERATION,
+                              'a: rated acceleration (m/s^2, > 0); no request may exceed it',
                               0.0, 100.0),
-    'max_jerk': _Spec(defaults.MAX_JERK, 'j: jerk limit (m/s^3, > 0)', 0.0, 1000.0),
+    'max_jerk': _Spec(defaults.MAX_JERK, 'j: rated jerk (m/s^3, > 0); no request may exceed it',
+                      0.0, 1000.0),
     'publish_rate': _Spec(100.0, 'rate of ~/reference and ~/reference_velocity (Hz)',
                           1.0, 1000.0),
     'sample_period': _Spec(defaults.SAMPLE_PERIOD,
@@ -124,9 +134,10 @@ PARAMETERS = {
     'frame_id': _Spec('lift_shaft', 'header.frame_id of published messages (not empty); '
                       'refused while a journey streams'),
 }
-LIMIT_NAMES = ('max_velocity', 'max_acceleration', 'max_jerk')
 # Parameters that must be > 0 (their ranges are closed intervals from 0).
 _POSITIVE = LIMIT_NAMES + ('sample_period',)
+# Parameters of type double (whole numbers are accepted for them).
+_FLOATS = tuple(name for name, spec in PARAMETERS.items() if isinstance(spec.default, float))
 # Parameters that change what the stream shows, so a journey in progress must not see them.
 _REST_ONLY = ('start_position', 'frame_id')
 
@@ -204,9 +215,10 @@ class LiftKinematicsNode(Node):
         self._motion = None  # set by the start_position declaration (a re-home)
         self._timer = None
         self._journey_count = 0
+        self.add_pre_set_parameters_callback(_whole_numbers_as_doubles)
         self.add_on_set_parameters_callback(self._on_set_parameters)
         for name, spec in PARAMETERS.items():
-            self.declare_parameter(name, spec.default, spec.descriptor())
+            self._declare(name, spec)
 
         self._reference_pub = self.create_publisher(LiftReference, '~/reference', REFERENCE_QOS)
         self._velocity_pub = self.create_publisher(Float64, '~/reference_velocity',
@@ -220,6 +232,23 @@ class LiftKinematicsNode(Node):
                                         callback_group=MutuallyExclusiveCallbackGroup())
         self.get_logger().info(f'ready: {self.resolve_service_name(service.srv_name)}, '
                                f'streaming at {rate} Hz')
+
+    def _declare(self, name, spec):
+        """Declare parameter ``name``, taking a whole-number override of a float as a double.
+
+        rclpy types a parameter by its default and refuses an INTEGER override of a DOUBLE
+        (``-p max_velocity:=3`` would end the node). Declaration calls no pre-set callback,
+        and rclpy has no public accessor for the overrides, so the override is read here
+        (``Node._parameter_overrides``, filled by Node.__init__ from the ROS arguments) and
+        declared as a double; the descriptor's range and the on-set callback still check it.
+        """
+        override = self._parameter_overrides.get(name)
+        if (isinstance(spec.default, float) and override is not None
+                and override.type_ == Parameter.Type.INTEGER):
+            self.declare_parameter(name, float(override.value), spec.descriptor(),
+                                   ignore_override=True)
+        else:
+            self.declare_parameter(name, spec.default, spec.descriptor())
 
     def _parameter(self, name):
         """Return the current value of parameter ``name``."""
@@ -280,12 +309,16 @@ class LiftKinematicsNode(Node):
         """Plan (and with ``start`` begin) the requested journey; fill ``response``.
 
         :raises ValueError: for a bad field (the library's message names field and value)
+            or a limit above the car's rating (the message names the rating)
         :raises _Refused: if there are too many samples or a journey still streams
         """
-        limits = LiftLimits(**{
-            name: self._or_parameter(getattr(request, name), name) for name in LIMIT_NAMES})
+        ratings = LiftLimits(**{name: self._parameter(name) for name in LIMIT_NAMES})
+        limits = resolve_limits(ratings, **{
+            name: getattr(request, name) for name in LIMIT_NAMES})
         journey = plan_journey(request.distance, limits)
-        period = self._or_parameter(request.sample_period, 'sample_period')
+        period = request.sample_period
+        if period == 0.0:
+            period = self._parameter('sample_period')
         count = journey.sample_count(period)
         cap = self._parameter('max_samples')
         if count > cap:
@@ -312,10 +345,6 @@ class LiftKinematicsNode(Node):
         response.position = _float64s(samples.position)
         response.journey_id = journey_id
         return response
-
-    def _or_parameter(self, value, name):
-        """Return the request's ``value``, or parameter ``name`` if the request gave 0."""
-        return self._parameter(name) if value == 0.0 else value
 
     def _start(self, journey):
         """Make ``journey`` the streamed motion from now on and announce it on ~/journey.
@@ -379,6 +408,17 @@ class LiftKinematicsNode(Node):
             timer.cancel()
             self.destroy_timer(timer)
         super().destroy_node()
+
+
+def _whole_numbers_as_doubles(parameters):
+    """Return ``parameters`` with each INTEGER value of a float parameter made a DOUBLE.
+
+    A pre-set callback: it runs before rclpy checks type and range, so ``ros2 param set
+    /lift_kinematics max_velocity 3`` sets 3.0, checked like any double.
+    """
+    return [Parameter(p.name, Parameter.Type.DOUBLE, float(p.value))
+            if p.type_ == Parameter.Type.INTEGER and p.name in _FLOATS else p
+            for p in parameters]
 
 
 def _raise_keyboard_interrupt_on_first_signal():

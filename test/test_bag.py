@@ -51,6 +51,8 @@ SCENARIOS = {
     'back_to_back': [(1.0, 5.0, 2.0, 8.0), (-0.1, 5.0, 2.0, 8.0), (2.0, 2.0, 4.0, 16.0)],
 }
 GOLDEN_JOURNEYS = [(2.0, 2.0, 4.0, 16.0), (-0.1, 5.0, 2.0, 8.0), (1.0, 5.0, 2.0, 8.0)]
+# The node's ratings here: no request may exceed them, so at least every limit above.
+RATINGS = {'max_velocity': 5.0, 'max_acceleration': 4.0, 'max_jerk': 16.0}
 
 
 def _options(**overrides):
@@ -115,7 +117,7 @@ class Lift:
 @pytest.fixture(scope='module')
 def lift(start_lift_node, ros_probe):
     """Return the module's node (default name, so its topics are /lift_kinematics/...)."""
-    return Lift(ros_probe, start_lift_node(NODE[1:]))
+    return Lift(ros_probe, start_lift_node(NODE[1:], params=RATINGS))
 
 
 class Recording:
@@ -739,7 +741,7 @@ def test_record_golden(start_lift_node, ros_probe, tmp_path):
     """
     running = ros_probe.node.get_node_names_and_namespaces()
     assert (NODE[1:], '/') not in running, 'another /lift_kinematics runs: run this test alone'
-    lift = Lift(ros_probe, start_lift_node(NODE[1:]))
+    lift = Lift(ros_probe, start_lift_node(NODE[1:], params=RATINGS))
     path = tmp_path / GOLDEN.name
     record(lift, path, GOLDEN_JOURNEYS)
     report, text = _check(path)

@@ -130,7 +130,7 @@ def test_paper_example_through_service(plan):
 
 
 def test_zero_request_fields_use_parameters(plan):
-    """Limits and period of 0 take the node parameters (from the config YAML)."""
+    """Limits of 0 take the car's ratings and a period of 0 the parameter (config YAML)."""
     explicit = plan(distance=PAPER_DISTANCE, sample_period=CONFIG['sample_period'],
                     max_velocity=CONFIG['max_velocity'],
                     max_acceleration=CONFIG['max_acceleration'], max_jerk=CONFIG['max_jerk'])
@@ -138,6 +138,33 @@ def test_zero_request_fields_use_parameters(plan):
     assert explicit.success and defaulted.success, (explicit.message, defaulted.message)
     for field in ('switch_times', 'time', 'jerk', 'acceleration', 'velocity', 'position'):
         np.testing.assert_array_equal(getattr(defaulted, field), getattr(explicit, field))
+
+
+@pytest.mark.parametrize('name', ['max_velocity', 'max_acceleration', 'max_jerk'])
+def test_request_below_a_rating_is_planned_with_it(plan, name):
+    """A request may ask for less than a rating: the plan uses exactly what it asked for."""
+    asked = CONFIG[name] * 0.5
+    response = plan(distance=PAPER_DISTANCE, **{name: asked})
+    assert response.success, response.message
+    limits = LiftLimits(**dict(PAPER_LIMITS, **{name: asked}))
+    expected = plan_journey(PAPER_DISTANCE, limits)
+    assert (response.journey_time, response.peak_velocity) == \
+        (expected.duration, expected.peak_velocity)
+    np.testing.assert_array_equal(response.switch_times, expected.switch_times)
+
+
+@pytest.mark.parametrize('name', ['max_velocity', 'max_acceleration', 'max_jerk'])
+@pytest.mark.parametrize('above', ['one-ulp', 'double'])
+def test_request_above_a_rating_is_refused_naming_it(plan, name, above):
+    """A request above a rating (even one float step) is refused naming the rating."""
+    rating = CONFIG[name]
+    asked = float(np.nextafter(rating, math.inf)) if above == 'one-ulp' else 2.0 * rating
+    response = plan(distance=PAPER_DISTANCE, start=True, **{name: asked})
+    assert not response.success and response.journey_id == 0
+    for word in (name, repr(asked), 'rating', repr(rating)):
+        assert word in response.message, response.message
+    assert len(response.time) == 0
+    assert plan(distance=PAPER_DISTANCE, **{name: rating}).success  # the rating itself: fine
 
 
 def test_downward_journey_mirrors_upward(plan):
@@ -221,7 +248,8 @@ def test_refused_requests_start_nothing(ros_probe, lift, plan):
 
 
 BAD_PARAMETERS = [
-    ('max_velocity', 0.0), ('max_velocity', -1.0), ('max_velocity', 3), ('max_velocity', 'fast'),
+    ('max_velocity', 0.0), ('max_velocity', -1.0), ('max_velocity', 0), ('max_velocity', 101),
+    ('max_velocity', 'fast'), ('max_velocity', True),
     ('max_acceleration', math.nan), ('max_acceleration', 0.0), ('max_jerk', math.inf),
     ('max_jerk', -2.0), ('publish_rate', 0.0), ('publish_rate', 0.5), ('publish_rate', 5000.0),
     ('publish_rate', math.nan), ('sample_period', 0.0), ('sample_period', -0.01),
@@ -244,7 +272,7 @@ def test_bad_parameter_refused(ros_probe, lift, plan, name, value):
 
 
 def test_good_parameter_applies_to_next_plan(ros_probe, lift, plan):
-    """A new max_velocity is used by the next plan that leaves max_velocity at 0."""
+    """A new rating (commissioning) binds the next plans: 0 means it, above it is refused."""
     try:
         (result,) = ros_probe.set_parameters(lift.fqn, max_velocity=2.0)
         assert result.successful, result.reason
@@ -252,15 +280,36 @@ def test_good_parameter_applies_to_next_plan(ros_probe, lift, plan):
         expected = plan_journey(PAPER_DISTANCE, LiftLimits(2.0, 1.0, 2.0))
         assert response.peak_velocity == pytest.approx(2.0, abs=1e-12)
         assert response.journey_time == pytest.approx(expected.duration, abs=1e-12)
+        refused = plan(distance=PAPER_DISTANCE, max_velocity=CONFIG['max_velocity'])
+        assert not refused.success and 'rating' in refused.message, refused.message
+        assert 'max_velocity 2.5 m/s' in refused.message and '2.0 m/s' in refused.message
     finally:
         ros_probe.set_parameters(lift.fqn, max_velocity=CONFIG['max_velocity'])
 
 
+@pytest.mark.parametrize('name, value', [
+    ('max_velocity', 2), ('max_acceleration', 1), ('publish_rate', 50), ('start_position', -4),
+    ('sample_period', 1)], ids=lambda value: repr(value))
+def test_whole_number_for_a_float_parameter_is_set_as_a_double(ros_probe, lift, plan, name,
+                                                               value):
+    """set_parameters with an INTEGER for a double parameter: stored as that double."""
+    before = ros_probe.get_parameters(lift.fqn, name)[name]
+    try:
+        (result,) = ros_probe.set_parameters(lift.fqn, **{name: value})
+        assert result.successful, result.reason
+        got = ros_probe.get_parameters(lift.fqn, name)[name]
+        assert type(got) is float and got == float(value)
+        if name == 'max_velocity':
+            assert plan(distance=PAPER_DISTANCE).peak_velocity == 2.0
+    finally:
+        ros_probe.set_parameters(lift.fqn, **{name: before})
+
+
 @pytest.mark.parametrize('params, words', [
     ({'max_velocity': -1.0}, ['max_velocity', 'range']),
-    ({'max_velocity': 3}, ['max_velocity', 'DOUBLE']),
+    ({'max_velocity': 101}, ['max_velocity', 'range']),
     ({'frame_id': ''}, ['frame_id', 'empty']),
-], ids=['negative', 'integer', 'empty-frame'])
+], ids=['negative', 'integer-out-of-range', 'empty-frame'])
 def test_bad_startup_parameter_exits_with_message(start_lift_node, params, words):
     """A refused override at start-up: exit status 1 and a clear message, no traceback."""
     node = start_lift_node('lift_bad_start', namespace='/test_bad', params=params, wait=False)
@@ -269,6 +318,29 @@ def test_bad_startup_parameter_exits_with_message(start_lift_node, params, words
     assert 'Traceback' not in result.stderr, result.stderr
     for word in words:
         assert word in result.stderr, result.stderr
+
+
+def test_whole_numbers_accepted_at_startup(ros_probe, start_lift_node):
+    """``-p max_velocity:=2`` and other whole numbers for float parameters start the node.
+
+    Each is stored as a double (get_parameters reads back floats) and used: the plan peaks
+    at 2.0 m/s, the stream runs at 50 Hz from -4.0 m.
+    """
+    node = start_lift_node('lift_whole', namespace='/test_whole', params={
+        'max_velocity': 2, 'max_jerk': 2, 'publish_rate': 50, 'start_position': -4})
+    values = ros_probe.get_parameters(node.fqn, 'max_velocity', 'max_jerk', 'publish_rate',
+                                      'start_position')
+    assert values == {'max_velocity': 2.0, 'max_jerk': 2.0, 'publish_rate': 50.0,
+                      'start_position': -4.0}
+    assert all(type(value) is float for value in values.values())
+    response = Planner(ros_probe, node)(distance=PAPER_DISTANCE)
+    assert response.success and response.peak_velocity == 2.0, response.message
+    inbox = ros_probe.subscribe(LiftReference, node.topic('reference'), STREAM_QOS)
+    ros_probe.wait_for_publisher(inbox, 10)
+    inbox.close()
+    assert_at_rest(inbox.messages[-1], -4.0)
+    assert 0.015 < np.median(np.diff([stamp_ns(m.header.stamp)
+                                      for m in inbox.messages]) * 1e-9) < 0.03
 
 
 def test_measure_service_latency(ros_probe, plan, capsys):

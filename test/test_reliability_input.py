@@ -79,39 +79,49 @@ def fuzz_lift(start_lift_node):
 
 
 def plan_requests():
-    """Return a strategy for PlanJourney request fields (about 1 in 25 asks to start)."""
-    def limit(low, high):
-        return mostly(st.one_of(st.just(0.0), st.floats(low, high)))
+    """Return a strategy for PlanJourney request fields (about 1 in 25 asks to start).
+
+    A limit is 0 (the rating), below its rating (the config YAML's), or above it (1 in 7).
+    """
+    def limit(name):
+        rating = CONFIG[name]
+        below = st.floats(0.04 * rating, rating)
+        return st.one_of(st.just(0.0), below, below, below, st.floats(rating, 4.0 * rating),
+                         special_floats, any_floats)
 
     return st.fixed_dictionaries({
         'distance': mostly(st.floats(-40.0, 40.0)),
-        'max_velocity': limit(0.1, 10.0),
-        'max_acceleration': limit(0.1, 5.0),
-        'max_jerk': limit(0.1, 20.0),
+        **{name: limit(name) for name in LIMIT_NAMES},
         'sample_period': mostly(st.one_of(st.just(0.0), st.floats(0.005, 1.0))),
         'start': st.integers(0, 24).map(lambda k: k == 0),
     })
 
 
 def library_answer(fields, parameters):
-    """Return what the library says about a request: (journey, period, samples, '') or why not.
+    """Return what the library says about a request: (journey, period, samples, []) or why not.
 
-    A request limit or period of 0 means the node's parameter (``parameters``), as the
-    service definition says; more samples than ``max_samples`` is a refusal.
+    As the service definition says: the limit parameters (``parameters``) are the car's
+    ratings, a request limit of 0 means the rating and one above it is refused; a period of
+    0 means the parameter; more samples than ``max_samples`` is a refusal. A refusal comes
+    with the words its message must hold.
     """
     limits = {name: parameters[name] if fields[name] == 0.0 else fields[name]
               for name in LIMIT_NAMES}
     period = fields['sample_period']
     period = parameters['sample_period'] if period == 0.0 else period
+    above = [name for name in LIMIT_NAMES if limits[name] > parameters[name]]
+    if above:  # (inf is above a rating too)
+        name = above[0]
+        return None, period, None, [name, repr(limits[name]), 'rating', repr(parameters[name])]
     try:
         journey = plan_journey(fields['distance'], LiftLimits(**limits))
         if journey.sample_count(period) > parameters['max_samples']:
-            return journey, period, None, 'max_samples'
-        return journey, period, journey.sample_uniform(period), ''
+            return journey, period, None, ['max_samples']
+        return journey, period, journey.sample_uniform(period), []
     except (ValueError, ArithmeticError) as error:
         # ArithmeticError is a library bug (the library fuzz below fails on it); the node
         # must still answer, with "internal error: ..." and this text.
-        return None, period, None, str(error)
+        return None, period, None, [str(error)]
 
 
 def assert_consistent(response, journey):
@@ -153,9 +163,10 @@ def check_plan_answer(fields, response, parameters, tally):
     journey, _, samples, refusal = library_answer(fields, parameters)
     if refusal:
         assert not response.success, f'accepted, but the library says: {refusal}'
-        assert refusal in response.message, response.message
+        for word in refusal:
+            assert word in response.message, response.message
         assert response.journey_id == 0 and len(response.time) == 0
-        tally['refused'] += 1
+        tally['refused: above a rating' if 'rating' in refusal else 'refused'] += 1
         return 0
     if fields['start'] and not response.success:
         assert 'still streaming' in response.message, response.message
@@ -181,7 +192,8 @@ def test_service_survives_generated_bad_requests(ros_probe, fuzz_lift, capsys):
     started journey's closed form.
     """
     client = ros_probe.client(PlanJourney, fuzz_lift.topic('plan_journey'))
-    tally = {'refused': 0, 'start refused: one streams': 0, 'started': 0, 'planned': 0}
+    tally = {'refused': 0, 'refused: above a rating': 0, 'start refused: one streams': 0,
+             'started': 0, 'planned': 0}
     started_ids = [0]
 
     @fuzz_settings(SERVICE_REQUESTS)
@@ -201,6 +213,7 @@ def test_service_survives_generated_bad_requests(ros_probe, fuzz_lift, capsys):
     report(capsys, f'~/plan_journey fuzz: {sum(tally.values())} requests: {tally}')
     assert sum(tally.values()) >= SERVICE_REQUESTS
     assert tally['planned'] + tally['started'] >= 200 and tally['refused'] >= 200
+    assert tally['refused: above a rating'] >= 200
 
     known = ros_probe.call(client, PlanJourney.Request(distance=8.0))  # the paper's example
     journey, _, samples, _ = library_answer({'distance': 8.0, 'sample_period': 0.0,
@@ -233,7 +246,8 @@ POSITIVE = set(LIMIT_NAMES) | {'sample_period'}  # > 0 (docs), within the declar
 ints64 = st.integers(-2 ** 63, 2 ** 63 - 1)
 frame_text = st.text(st.characters(blacklist_categories=('Cs',), blacklist_characters='\x00'),
                      min_size=1, max_size=12)
-wrong_for_double = st.one_of(ints64, st.booleans(), frame_text, st.just(''),
+# Whole numbers are not wrong for a double (the node takes them as doubles): see below.
+wrong_for_double = st.one_of(st.booleans(), frame_text, st.just(''),
                              st.lists(st.floats(allow_nan=False), min_size=1, max_size=3),
                              st.lists(ints64, min_size=1, max_size=3),
                              st.lists(st.booleans(), min_size=1, max_size=3))
@@ -250,12 +264,14 @@ def bad_values(name):
                          st.integers(spec.high + 1, 2 ** 63 - 1), any_floats, st.booleans(),
                          frame_text)
     not_finite = st.sampled_from([math.nan, math.inf, -math.inf])
-    if spec.low is None:  # start_position: any finite value
+    if spec.low is None:  # start_position: any finite value, any whole number
         return st.one_of(not_finite, wrong_for_double)
     low = 0.0 if name in POSITIVE else spec.low * (1.0 - 1e-5)
     return st.one_of(not_finite, wrong_for_double,
                      st.floats(max_value=low, allow_infinity=False),
-                     st.floats(min_value=spec.high * (1.0 + 1e-5), allow_infinity=False))
+                     st.floats(min_value=spec.high * (1.0 + 1e-5), allow_infinity=False),
+                     st.integers(-2 ** 63, math.ceil(spec.low) - (name not in POSITIVE)),
+                     st.integers(math.floor(spec.high) + 1, 2 ** 63 - 1))
 
 
 def good_values(name):
@@ -265,9 +281,10 @@ def good_values(name):
         return frame_text
     if name == 'max_samples':
         return st.integers(spec.low, spec.high)
-    if spec.low is None:
-        return st.floats(-1e6, 1e6)
-    return st.floats(max(spec.low, 1e-3), spec.high, exclude_max=True)
+    if spec.low is None:  # whole numbers up to 2^53 m are exact as doubles
+        return st.one_of(st.floats(-1e6, 1e6), st.integers(-2 ** 53, 2 ** 53))
+    return st.one_of(st.floats(max(spec.low, 1e-3), spec.high, exclude_max=True),
+                     st.integers(max(math.ceil(spec.low), 1), math.floor(spec.high)))
 
 
 def parameter_updates():
@@ -306,7 +323,9 @@ def test_parameter_updates_refused_or_applied(ros_probe, params_lift, capsys):
             assert result.reason.strip(), 'refused without a reason'
             assert name in result.reason or 'type' in result.reason, result.reason
             tally['refused'] += 1
-        assert ros_probe.get_parameters(node, name) == {name: current[name]}
+        got = ros_probe.get_parameters(node, name)
+        assert got == {name: current[name]}
+        assert type(got[name]) is type(PARAMETERS[name].default)  # a whole number: a double
         if good and name in POSITIVE | {'max_samples'}:
             fields = {'distance': 3.0, 'sample_period': 0.0, 'start': False,
                       **dict.fromkeys(LIMIT_NAMES, 0.0)}
