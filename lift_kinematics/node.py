@@ -20,12 +20,21 @@ Interface
         drives it). Each message is the closed form at t = (now - journey start), with
         ``time_from_start`` exactly that t in whole ns and ``header.stamp`` = now:
 
+        - while the node clock does not run (time 0: sim time and no ``/clock`` yet):
+          nothing, and a start is refused (the node waits for its clock), so the stream never
+          jumps from time 0 to the simulator's time;
+
         - before any journey: ``journey_id`` 0, ``time_from_start`` 0, at rest at
           ``start_position``;
         - during a journey: J, A, V, D of the journey at t, position = start + D;
         - after the journey ended: still that journey's id and t since its start, which the
           closed form turns into rest at start + d, so every message can be checked the same
           way; this lasts until the next journey starts or the car is re-homed.
+
+        If the node clock goes backwards (a simulator reset), the node logs a warning and
+        re-homes the car at rest at its reference position at the latest time it saw
+        (``journey_id`` 0; a journey in progress is dropped), so ``time_from_start`` is never
+        negative and a new start is accepted at once.
 
 Parameters (defaults in config/lift_kinematics.yaml; see :data:`PARAMETERS`)
     ``max_velocity``, ``max_acceleration`` and ``max_jerk`` are the car's rated limits (set
@@ -215,6 +224,7 @@ class LiftKinematicsNode(Node):
         self._motion = None  # set by the start_position declaration (a re-home)
         self._timer = None
         self._journey_count = 0
+        self._latest_ns = 0  # the latest node clock time seen (ns); see _clock_now
         self.add_pre_set_parameters_callback(_whole_numbers_as_doubles)
         self.add_on_set_parameters_callback(self._on_set_parameters)
         for name, spec in PARAMETERS.items():
@@ -264,7 +274,7 @@ class LiftKinematicsNode(Node):
         stores the values once it returns success.
         """
         with self._lock:
-            now_ns = self.get_clock().now().nanoseconds
+            now_ns = self._clock_now().nanoseconds
             for parameter in parameters:
                 reason = self._refusal(parameter, now_ns)
                 if reason:
@@ -352,10 +362,14 @@ class LiftKinematicsNode(Node):
         The announcement is published under the lock, so it precedes the journey's first
         set-point on ~/reference.
 
-        :raises _Refused: if the current journey has not ended yet
+        :raises _Refused: if the node clock does not run yet or the current journey has not
+            ended
         """
         with self._lock:
-            now = self.get_clock().now()
+            now = self._clock_now()
+            if now.nanoseconds == 0:
+                raise _Refused('the node clock is not running (time 0: use_sim_time is true and '
+                               'no /clock has arrived yet); the node waits for its clock')
             current = self._motion
             remaining = current.remaining(now.nanoseconds)
             if remaining > 0.0:
@@ -393,12 +407,35 @@ class LiftKinematicsNode(Node):
         with self._lock:
             if self._timer is None:
                 return  # the node is being destroyed
-            now = self.get_clock().now()
+            now = self._clock_now()
+            if now.nanoseconds == 0:
+                return  # the clock does not run yet (sim time, no /clock): nothing to stamp
             reference = self._motion.reference(now.nanoseconds)
             reference.header.stamp = now.to_msg()
             reference.header.frame_id = self._parameter('frame_id')
             self._reference_pub.publish(reference)
             self._velocity_pub.publish(Float64(data=reference.velocity))
+
+    def _clock_now(self):
+        """Return the node clock's now (rclpy Time); re-home the car if the clock went back.
+
+        Call with the lock held. A clock that goes backwards (a simulator reset) would put
+        the journey start in the future; the car is re-homed at rest where its reference was
+        at the latest time seen, so time_from_start stays >= 0 and a new start can follow.
+        """
+        now = self.get_clock().now()
+        if now.nanoseconds < self._latest_ns:
+            motion = self._motion
+            position = motion.reference(self._latest_ns).position
+            dropped = (f'journey {motion.journey_id} dropped'
+                       if motion.remaining(self._latest_ns) > 0.0 else 'at rest')
+            self.get_logger().warning(
+                f'node clock went back from {self._latest_ns * 1e-9:.9f} s to '
+                f'{now.nanoseconds * 1e-9:.9f} s (simulator reset?): {dropped}; car re-homed '
+                f'at rest at {position!r} m')
+            self._motion = _Motion(journey_id=0, start_position=position)
+        self._latest_ns = now.nanoseconds
+        return now
 
     def destroy_node(self):
         """Stop the stream (waiting for a tick in progress), destroy the timer, then the node."""

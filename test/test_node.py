@@ -669,6 +669,122 @@ def test_sim_time_drives_stream(ros_probe, start_lift_node):
     assert_at_rest(moving[-1], 0.4)
 
 
+class SimClock:
+    """Publishes /clock from the test process; remembers every time it published (ns)."""
+
+    STEP_NS = 10_000_000  # 10 ms of sim time per /clock message
+
+    def __init__(self, probe):
+        """Create the /clock publisher."""
+        self.probe = probe
+        self.publisher = probe.node.create_publisher(Clock, '/clock', 10)
+        self.published = []
+
+    def tick(self, t_ns):
+        """Publish /clock = ``t_ns``."""
+        self.published.append(t_ns)
+        message = Clock()
+        message.clock.sec, message.clock.nanosec = divmod(t_ns, NS)
+        self.publisher.publish(message)
+
+    def run(self, begin_ns, end_ns):
+        """Tick from ``begin_ns`` to ``end_ns`` in STEP_NS steps, spinning the probe between."""
+        for t_ns in range(begin_ns, end_ns + 1, self.STEP_NS):
+            self.tick(t_ns)
+            self.probe.spin_for(0.004)
+
+    def close(self):
+        """Destroy the publisher."""
+        self.probe.node.destroy_publisher(self.publisher)
+
+
+def test_sim_time_start_waits_for_the_clock(ros_probe, start_lift_node):
+    """use_sim_time, no /clock yet: nothing streams and a start is refused (node waits).
+
+    Once /clock runs the stream begins at rest at the clock's time and a start is accepted
+    as journey 1 from there: the stream never jumps from time 0.
+    """
+    node = start_lift_node('lift_sim_wait', namespace='/test_sim', params={
+        'use_sim_time': True})
+    plan = Planner(ros_probe, node)
+    references = ros_probe.subscribe(LiftReference, node.topic('reference'), STREAM_QOS)
+    ros_probe.spin_for(1.0)
+    refused = plan(distance=0.4, start=True)
+    assert not refused.success and refused.journey_id == 0
+    assert 'waits for its clock' in refused.message, refused.message
+    assert len(references) == 0, 'streamed before the clock ran'
+
+    clock = SimClock(ros_probe)
+    t0 = 500 * NS
+    try:
+        assert ros_probe.spin_until(lambda: clock.tick(t0) or len(references) > 0, 30.0)
+        started = plan(distance=0.4, start=True)
+        clock.run(t0, t0 + int((started.journey_time + 0.3) * NS))
+        ros_probe.spin_for(0.3)
+    finally:
+        clock.close()
+        references.close()
+    assert started.success and started.journey_id == 1, started.message
+    first = references.messages[0]
+    assert (stamp_ns(first.header.stamp), first.journey_id) == (t0, 0)
+    assert_at_rest(first, CONFIG['start_position'])
+    moving = [m for m in references.messages if m.journey_id == 1]
+    assert stamp_ns(moving[0].header.stamp) - stamp_ns(moving[0].time_from_start) == t0
+    assert_at_rest(moving[-1], 0.4)
+
+
+def test_sim_clock_jump_back_rehomes_at_the_last_reference(ros_probe, start_lift_node):
+    """/clock jumps back mid-journey (a simulator reset): logged, re-homed, restartable.
+
+    No set-point has a negative time_from_start; after the jump the stream shows rest at the
+    last reference position before it (journey_id 0), and a start right away is journey 2
+    from that position, streamed as its closed form.
+    """
+    node = start_lift_node('lift_sim_reset', namespace='/test_sim', params={
+        'use_sim_time': True})
+    plan = Planner(ros_probe, node)
+    references = ros_probe.subscribe(LiftReference, node.topic('reference'), STREAM_QOS)
+    journeys = ros_probe.subscribe(JourneyMsg, node.topic('journey'), JOURNEY_QOS)
+    clock = SimClock(ros_probe)
+    t0, reset = 1000 * NS, 400 * NS
+    try:
+        assert ros_probe.spin_until(lambda: clock.tick(t0) or len(references) > 0, 30.0)
+        first = plan(distance=PAPER_DISTANCE, start=True)
+        assert first.success, first.message
+        clock.run(t0, t0 + 2 * NS)  # mid-journey: cruising at 2 s of 6.2 s
+        ros_probe.spin_for(0.2)
+        before = len(references)
+        clock.run(reset, reset + NS // 2)
+        ros_probe.spin_for(0.2)
+        second = plan(distance=-1.0, start=True)
+        clock.run(reset + NS // 2, reset + int((0.5 + second.journey_time + 0.3) * NS))
+        ros_probe.spin_for(0.3)
+        ros_probe.wait_for_publisher(journeys, 2)
+    finally:
+        clock.close()
+        for inbox in (references, journeys):
+            inbox.close()
+
+    assert all(stamp_ns(m.time_from_start) >= 0 for m in references.messages)
+    last = references.messages[before - 1]
+    assert last.journey_id == 1 and abs(last.velocity) > 1.0  # moving when the clock went back
+    after = references.messages[before:]
+    rest = [m for m in after if m.journey_id == 0]
+    assert rest and all(stamp_ns(m.header.stamp) < t0 for m in after)
+    for message in rest:
+        assert stamp_ns(message.time_from_start) == 0
+        assert (message.jerk, message.acceleration, message.velocity, message.position) == \
+            (0.0, 0.0, 0.0, last.position)
+    assert second.success and second.journey_id == 2, second.message
+    announced = journeys.messages[1]
+    assert announced.start_position == last.position
+    moving = [m for m in after if m.journey_id == 2]
+    assert_follows_closed_form(moving, announced)
+    assert_at_rest(moving[-1], last.position - 1.0)
+    warning = [line for line in node.stderr().splitlines() if 'clock went back' in line]
+    assert len(warning) == 1 and 'journey 1 dropped' in warning[0], node.stderr()
+
+
 # ---------------------------------------------------------------- signals
 @pytest.mark.parametrize('signals', [
     (signal.SIGINT,), (signal.SIGTERM,), (signal.SIGINT, signal.SIGINT, signal.SIGTERM),
