@@ -150,6 +150,18 @@ _FLOATS = tuple(name for name, spec in PARAMETERS.items() if isinstance(spec.def
 # Parameters that change what the stream shows, so a journey in progress must not see them.
 _REST_ONLY = ('start_position', 'frame_id')
 
+# ~/plan_journey: keep all requests and all responses (rclpy's default, services_default,
+# keeps the last 10 of each). Requests: a burst of more than 10 concurrent calls would lose
+# the oldest unseen (measured: 12 of a burst of 50 answered). Responses: Fast DDS sends every
+# response to every client of the service; a client descheduled before it took its answer
+# lost it for good once 10 newer responses had gone out (the rare loss under load; the
+# tests reproduce both). The cost: each answer is held until every client's reader has
+# acknowledged it or left (a dead client when its participant's lease expires, 20 s by
+# default), so a stalled client makes the node hold the answers sent meanwhile.
+SERVICE_QOS = QoSProfile(
+    history=HistoryPolicy.KEEP_ALL, depth=1,
+    reliability=ReliabilityPolicy.RELIABLE, durability=DurabilityPolicy.VOLATILE)
+
 
 @dataclass(frozen=True)
 class _Motion:
@@ -236,7 +248,8 @@ class LiftKinematicsNode(Node):
         self._journey_pub = self.create_publisher(JourneyMsg, '~/journey', JOURNEY_QOS)
         # The service shares the default group with the parameter services; the timer has its
         # own, so a long response does not delay the stream.
-        service = self.create_service(PlanJourney, '~/plan_journey', self._on_plan_journey)
+        service = self.create_service(PlanJourney, '~/plan_journey', self._on_plan_journey,
+                                      qos_profile=SERVICE_QOS)
         rate = self._parameter('publish_rate')
         self._timer = self.create_timer(1.0 / rate, self._publish_reference,
                                         callback_group=MutuallyExclusiveCallbackGroup())

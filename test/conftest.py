@@ -23,7 +23,6 @@ Fixtures (see each docstring):
 
 import contextlib
 from dataclasses import dataclass
-import importlib.util
 import os
 from pathlib import Path
 import signal
@@ -31,6 +30,7 @@ import subprocess
 import sys
 import time
 
+import load_clients
 import numpy as np
 import pytest
 import yaml
@@ -54,19 +54,9 @@ CONFIG = REPO / 'config' / 'lift_kinematics.yaml'
 CONFIG_VALUES = yaml.safe_load(CONFIG.read_text())['/**']['ros__parameters']
 
 
-def _load_bench_module(name):
-    """Import ``bench/<name>.py`` (bench/ is not a package) and return the module."""
-    path = REPO / 'bench' / f'{name}.py'
-    spec = importlib.util.spec_from_file_location(f'lift_bench_{name}', path)
-    module = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(module)
-    return module
-
-
-# The load and fault client processes and stream checks the reliability tests share (imports
-# no rclpy at its top level).
-load_test = _load_bench_module('load_test')
-stamp_ns = load_test.stamp_ns  # a Time or Duration message as integer nanoseconds
+# load_clients (test/load_clients.py): the load and fault client processes and stream checks
+# the reliability tests share.
+stamp_ns = load_clients.stamp_ns  # a Time or Duration message as integer nanoseconds
 
 
 def report(capsys, text):
@@ -259,7 +249,7 @@ class RosProbe:
 
         Keep-all history: with Fast DDS every response of a service reaches every client of
         it, so the default keep-last-10 can push this client's own answer out while other
-        clients (or an abandoned big call) are being answered (see bench/load_test.py).
+        clients (or an abandoned big call) are being answered (see test/load_clients.py).
         """
         from rclpy.qos import HistoryPolicy, qos_profile_services_default, QoSProfile
         qos = QoSProfile(history=HistoryPolicy.KEEP_ALL, depth=1,

@@ -2,7 +2,7 @@
 
 Each test has a node process of its own (conftest.py starts them and, at the end of the
 module, stops the survivors with SIGINT: exit 0, no traceback). The misbehaving peers are
-``bench/load_test.py`` processes (``abandon``: sends requests for 100,000-sample answers and
+``test/load_clients.py`` processes (``abandon``: sends requests for 100,000-sample answers and
 is SIGKILLed before it takes any; ``slow-subscriber``: sleeps in every callback with a
 history of 1) and busy loops. Every reference message received is checked against the
 closed form of its journey (``reference_problems``: 1e-12, the announced limits). Figures
@@ -23,13 +23,13 @@ from lift_kinematics_interfaces.srv import PlanJourney
 import numpy as np
 import pytest
 from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
-from conftest import CONFIG_VALUES as CONFIG, load_test, report, spread
+from conftest import CONFIG_VALUES as CONFIG, load_clients, report, spread
 
 
 STREAM_QOS = QoSProfile(depth=5000, reliability=ReliabilityPolicy.RELIABLE)
 JOURNEY_QOS = QoSProfile(depth=10, reliability=ReliabilityPolicy.RELIABLE,
                          durability=DurabilityPolicy.TRANSIENT_LOCAL)
-LIMITS = load_test.LOAD_LIMITS  # the paper's v, a, j
+LIMITS = load_clients.LOAD_LIMITS  # the paper's v, a, j
 PAPER_DISTANCE = 8.0  # m: all seven phases, 6.2 s
 SIGNAL_EXIT_DEADLINE_S = 5.0
 BIG_SAMPLES = 100_000
@@ -66,11 +66,11 @@ class Lift:
     def assert_answers_right(self, distance=PAPER_DISTANCE, samples=1000):
         """Assert a plan of ``samples`` samples is exactly the library's; return the latency."""
         journey = plan_journey(distance, LiftLimits(**LIMITS))
-        period = load_test.period_for(journey, samples)
+        period = load_clients.period_for(journey, samples)
         begin = time.perf_counter()
         response = self.plan(distance=distance, sample_period=period, **LIMITS)
         latency = time.perf_counter() - begin
-        assert load_test.answer_problem(response, journey, journey.sample_uniform(period)) == ''
+        assert load_clients.answer_problem(response, journey, journey.sample_uniform(period)) == ''
         return latency
 
 
@@ -82,23 +82,23 @@ def lower_priority(pid, nice):
 
 def elapsed_t(references):
     """Return the time_from_start (s) of the newest reference message."""
-    return load_test.stamp_ns(references.messages[-1].time_from_start) * 1e-9
+    return load_clients.stamp_ns(references.messages[-1].time_from_start) * 1e-9
 
 
 def stream_since(references, first):
     """Return stream_figures of the reference messages from index ``first`` on."""
-    stamps = [load_test.stamp_ns(m.header.stamp) for m in references.messages[first:]]
-    return load_test.stream_figures(stamps, references.received[first:])
+    stamps = [load_clients.stamp_ns(m.header.stamp) for m in references.messages[first:]]
+    return load_clients.stream_figures(stamps, references.received[first:])
 
 
 def assert_journey_streamed_right(references, journeys, journey_id, distance):
     """Assert journey ``journey_id`` streamed as its closed form and ended at rest at d."""
     moving = [m for m in references.messages if m.journey_id == journey_id]
     assert moving, f'no reference message of journey {journey_id}'
-    assert load_test.reference_problems(moving, journeys.messages) == []
+    assert load_clients.reference_problems(moving, journeys.messages) == []
     announced = next(m for m in journeys.messages if m.journey_id == journey_id)
     last = moving[-1]
-    assert load_test.stamp_ns(last.time_from_start) * 1e-9 > announced.journey_time
+    assert load_clients.stamp_ns(last.time_from_start) * 1e-9 > announced.journey_time
     assert (last.jerk, last.acceleration, last.velocity) == (0.0, 0.0, 0.0)
     assert last.position == announced.start_position + distance
 
@@ -128,7 +128,7 @@ def test_signal_mid_journey_exits_promptly_then_restart_serves(ros_probe, start_
                    f'{started.journey_id}: exit {result.returncode} after {exit_s:.3f} s')
     result.assert_clean(lift.process.fqn)
     assert 'context is invalid' not in result.stderr, result.stderr
-    assert load_test.reference_problems(references.messages, journeys.messages) == []
+    assert load_clients.reference_problems(references.messages, journeys.messages) == []
 
     again = Lift(ros_probe, start_lift_node(name, namespace=namespace))
     again.assert_answers_right()
@@ -153,16 +153,16 @@ def test_client_killed_mid_call_stalls_neither_stream_nor_service(ros_probe, sta
     """
     lift = Lift(ros_probe, start_lift_node('lift_kinematics', namespace='/rel_faults_client'))
     references, journeys = lift.watch()
-    abandoning = load_test.spawn('abandon', lift.process.fqn, samples=BIG_SAMPLES,
-                                 requests=5, distance=PAPER_DISTANCE, timeout=60)
+    abandoning = load_clients.spawn('abandon', lift.process.fqn, samples=BIG_SAMPLES,
+                                    requests=5, distance=PAPER_DISTANCE, timeout=60)
     try:
-        assert load_test.wait_for_line(abandoning, 'sent', ros_probe.spin_for, 60.0), \
-            load_test.stderr_of(abandoning)
+        assert load_clients.wait_for_line(abandoning, 'sent', ros_probe.spin_for, 60.0), \
+            load_clients.stderr_of(abandoning)
         ros_probe.wait_for_publisher(journeys, 1)  # the node took its first request
         abandoning.send_signal(signal.SIGKILL)
         assert abandoning.wait(timeout=30) == -signal.SIGKILL
     finally:
-        load_test.stop(abandoning)
+        load_clients.stop(abandoning)
     killed_at = len(references)
 
     latencies = [lift.assert_answers_right(samples=BIG_SAMPLES)]
@@ -170,13 +170,8 @@ def test_client_killed_mid_call_stalls_neither_stream_nor_service(ros_probe, sta
     while time.monotonic() < deadline:
         latencies.append(lift.assert_answers_right())
         ros_probe.spin_for(0.05)
-    group = load_test.ClientGroup(lift.process.fqn, 1, 20, timeout=120.0)
-    try:
-        group.wait_ready(ros_probe.spin_for)
-        group.go()
-        (summary,) = group.wait_done(ros_probe.spin_for)
-    finally:
-        group.close()
+    (summary,), _ = load_clients.run_clients(lift.process.fqn, ros_probe.spin_for, 1, 20,
+                                             timeout=120.0)
     assert ros_probe.spin_until(
         lambda: elapsed_t(references) > journeys.messages[0].journey_time + 0.2, 60.0)
     for inbox in (references, journeys):
@@ -203,10 +198,10 @@ def test_slow_subscriber_stalls_neither_stream_nor_service(ros_probe, start_lift
     full. The stream keeps its rate for everyone else and calls are answered exactly.
     """
     lift = Lift(ros_probe, start_lift_node('lift_kinematics', namespace='/rel_faults_slow'))
-    slow = load_test.spawn('slow-subscriber', lift.process.fqn, sleep=0.5, timeout=120)
+    slow = load_clients.spawn('slow-subscriber', lift.process.fqn, sleep=0.5, timeout=120)
     try:
-        assert load_test.wait_for_line(slow, 'receiving', ros_probe.spin_for, 60.0), \
-            load_test.stderr_of(slow)
+        assert load_clients.wait_for_line(slow, 'receiving', ros_probe.spin_for, 60.0), \
+            load_clients.stderr_of(slow)
         references, journeys = lift.watch()
         started = lift.plan(distance=PAPER_DISTANCE, start=True, **LIMITS)
         assert started.success, started.message
@@ -217,7 +212,7 @@ def test_slow_subscriber_stalls_neither_stream_nor_service(ros_probe, start_lift
             ros_probe.spin_for(0.05)
         assert slow.poll() is None, 'the slow subscriber died'
     finally:
-        load_test.stop(slow)
+        load_clients.stop(slow)
     ros_probe.wait_for_publisher(journeys, 1)
     for inbox in (references, journeys):
         inbox.close()
@@ -263,7 +258,7 @@ def test_stream_exact_when_starved_of_cpu(ros_probe, start_lift_node, capsys):
         inbox.close()
 
     loaded = stream_since(references, loaded_from)
-    stamps = np.array([load_test.stamp_ns(m.header.stamp)
+    stamps = np.array([load_clients.stamp_ns(m.header.stamp)
                        for m in references.messages[loaded_from:]]) * 1e-9
     report(capsys, f'stream idle: {idle["text"]}')
     report(capsys, f'stream with {BUSY_PROCESSES} busy loops on {os.cpu_count()} cores, '

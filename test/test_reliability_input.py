@@ -37,7 +37,7 @@ import pytest
 from rcl_interfaces.srv import SetParameters
 from rclpy.parameter import Parameter
 from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
-from conftest import CONFIG_VALUES as CONFIG, load_test, report
+from conftest import CONFIG_VALUES as CONFIG, load_clients, report
 
 
 SERVICE_REQUESTS = 2000
@@ -231,7 +231,7 @@ def test_service_survives_generated_bad_requests(ros_probe, fuzz_lift, capsys):
     for inbox in (references, journeys):
         inbox.close()
     assert {m.journey_id for m in references.messages} == {started_ids[-1]}
-    assert load_test.reference_problems(references.messages, journeys.messages) == []
+    assert load_clients.reference_problems(references.messages, journeys.messages) == []
 
 
 # ---------------------------------------------------------------- parameters
@@ -387,14 +387,14 @@ def test_limit_change_mid_journey_applies_to_the_next_journey(ros_probe, params_
         meanwhile = plan(distance=FIRST_DISTANCE)
         refused_start = plan(distance=1.0, start=True)
         assert ros_probe.spin_until(
-            lambda: load_test.stamp_ns(references.messages[-1].time_from_start) * 1e-9
+            lambda: load_clients.stamp_ns(references.messages[-1].time_from_start) * 1e-9
             > first.journey_time + 0.2, 60.0)
         second = plan(distance=SECOND_DISTANCE, start=True)
         assert second.success, second.message
         ros_probe.wait_for_publisher(journeys, 2)
         assert ros_probe.spin_until(
             lambda: references.messages[-1].journey_id == second.journey_id
-            and load_test.stamp_ns(references.messages[-1].time_from_start) * 1e-9
+            and load_clients.stamp_ns(references.messages[-1].time_from_start) * 1e-9
             > second.journey_time + 0.2, 60.0)
     finally:
         ros_probe.set_parameters(node, max_velocity=CONFIG['max_velocity'])
@@ -412,7 +412,7 @@ def test_limit_change_mid_journey_applies_to_the_next_journey(ros_probe, params_
     assert new.start_position == old.start_position + FIRST_DISTANCE
 
     streamed = [m for m in references.messages if m.journey_id in announced]
-    assert load_test.reference_problems(streamed, journeys.messages) == []
+    assert load_clients.reference_problems(streamed, journeys.messages) == []
     after_change = [m for m in references.messages[changed_at:]
                     if m.journey_id == first.journey_id]
     assert max(abs(m.velocity) for m in after_change) > NEW_VELOCITY + 0.5  # still 2.5 m/s
