@@ -193,6 +193,7 @@ class Inbox:
         """Start empty; :meth:`RosProbe.subscribe` attaches the subscription of ``node``."""
         self.messages = []
         self.received = []
+        self.infos = []  # message info dicts, if subscribed with_info
         self.subscription = None
         self._node = node
 
@@ -206,6 +207,11 @@ class Inbox:
         """Record ``message`` (subscription callback)."""
         self.received.append(time.monotonic())
         self.messages.append(message)
+
+    def with_info(self, message, info):
+        """Record ``message`` and its message info (subscription callback with info)."""
+        self.infos.append(info)
+        self(message)
 
     def __len__(self):
         """Return the number of messages so far."""
@@ -272,10 +278,15 @@ class RosProbe:
             self.executor.spin_once(timeout_sec=0.05)
         return future.result()
 
-    def subscribe(self, msg_type, topic, qos):
-        """Subscribe to ``topic``; return the :class:`Inbox` that collects its messages."""
+    def subscribe(self, msg_type, topic, qos, with_info=False):
+        """Subscribe to ``topic``; return the :class:`Inbox` that collects its messages.
+
+        With ``with_info`` the inbox also keeps each message's info (``infos``: dicts with
+        ``publication_sequence_number``, ``source_timestamp``, ...).
+        """
         inbox = Inbox(self.node)
-        inbox.subscription = self.node.create_subscription(msg_type, topic, inbox, qos)
+        callback = inbox.with_info if with_info else inbox
+        inbox.subscription = self.node.create_subscription(msg_type, topic, callback, qos)
         return inbox
 
     def wait_for_publisher(self, inbox, count=1, timeout=START_TIMEOUT_S):

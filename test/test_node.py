@@ -409,8 +409,10 @@ def stream(ros_probe, start_lift_node):
     """
     node = start_lift_node('lift_kinematics', namespace='/test_stream')
     plan = Planner(ros_probe, node)
-    references = ros_probe.subscribe(LiftReference, node.topic('reference'), STREAM_QOS)
-    velocities = ros_probe.subscribe(Float64, node.topic('reference_velocity'), STREAM_QOS)
+    references = ros_probe.subscribe(LiftReference, node.topic('reference'), STREAM_QOS,
+                                     with_info=True)
+    velocities = ros_probe.subscribe(Float64, node.topic('reference_velocity'), STREAM_QOS,
+                                     with_info=True)
     ros_probe.wait_for_publisher(references, 20)
 
     first = plan(distance=PAPER_DISTANCE, start=True)
@@ -505,11 +507,27 @@ def test_stream_ends_at_rest_at_start_plus_distance(stream):
         assert_at_rest(message, end_1 + SECOND_DISTANCE)
 
 
+def by_publication(inbox):
+    """Return {publication sequence number: message} of an inbox subscribed with_info."""
+    return {info['publication_sequence_number']: message
+            for message, info in zip(inbox.messages, inbox.infos)}
+
+
 def test_reference_velocity_topic_matches_reference(stream):
-    """~/reference_velocity carries the same velocities as ~/reference."""
-    assert len(stream.velocities) > 100
-    velocities = {m.velocity for m in stream.references.messages}
-    assert all(m.data in velocities for m in stream.velocities.messages)
+    """Each ~/reference_velocity value is the velocity of its own ~/reference set-point.
+
+    The node publishes one message on each topic per tick, so the n-th of one is paired
+    with the n-th of the other by their publication sequence numbers (a lag of one
+    set-point, or a constant, fails), over rest and both journeys.
+    """
+    references = by_publication(stream.references)
+    velocities = by_publication(stream.velocities)
+    paired = sorted(set(references) & set(velocities))
+    assert len(paired) > 0.9 * len(stream.velocities) and len(paired) > 100
+    got = np.array([velocities[n].data for n in paired])
+    want = np.array([references[n].velocity for n in paired])
+    np.testing.assert_array_equal(got, want)
+    assert np.count_nonzero(want) > 100 and np.ptp(want) > 2.4  # moving, both ways
 
 
 def test_start_while_streaming_refused_with_end_time(stream):
