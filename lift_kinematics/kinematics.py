@@ -40,6 +40,9 @@ _GRID_END_SLACK = 1e-9
 # cache, large enough that the per-block Python overhead is negligible.
 _CHUNK = 8192
 
+# The smallest positive float64 (m): no threshold lies below it, so only d = 0 is short of both.
+_SMALLEST_DISTANCE = math.ulp(0.0)
+
 # The paper's phases per condition: (length: T1 jerk, T2 constant acceleration, T4 cruise;
 # sign of the jerk). A: t1..t7; B: no cruise, t1..t6; C: no constant phases either, t1..t4.
 _PHASES = {
@@ -97,7 +100,7 @@ class LiftLimits:
     max_velocity: float
     max_acceleration: float
     max_jerk: float
-    # The speed-up to full speed, derived once per limit set (used by plan_journey).
+    # The speed-up to full speed and the condition thresholds, derived once per limit set.
     speed_up_jerk_time: float = field(init=False, repr=False, compare=False)
     speed_up_constant_time: float = field(init=False, repr=False, compare=False)
     speed_up_peak_acceleration: float = field(init=False, repr=False, compare=False)
@@ -105,20 +108,26 @@ class LiftLimits:
     full_acceleration_distance: float = field(init=False, repr=False, compare=False)
 
     def __post_init__(self):
-        """Validate the limits, store them as floats and derive the condition thresholds."""
+        """Validate the limits, store them as floats and derive the condition thresholds.
+
+        The thresholds are the only place a condition is decided: a journey of |d| m is
+        A if |d| >= full_speed_distance, else B if |d| >= full_acceleration_distance, else C.
+        By construction 0 < full_acceleration_distance <= full_speed_distance, and for a slow
+        lift (a^2 > v*j) the two are the same float, so B cannot occur there.
+        """
         for name in ('max_velocity', 'max_acceleration', 'max_jerk'):
             object.__setattr__(self, name, _require_positive(name, getattr(self, name)))
         v, a, j = self.max_velocity, self.max_acceleration, self.max_jerk
-        if a * a <= v * j:  # the paper's case: acceleration a is reached on the way to v
-            t_jerk, t_const, a_peak = a / j, max(v / a - a / j, 0.0), a
-        else:  # slow lift: speed v is reached with the acceleration peaking at sqrt(v*j)
+        slow = a * a > v * j
+        if slow:  # speed v is reached with the acceleration peaking at sqrt(v*j) < a
             t_jerk, t_const, a_peak = math.sqrt(v / j), 0.0, math.sqrt(v * j)
+        else:  # the paper's case: acceleration a is reached on the way to v
+            t_jerk, t_const, a_peak = a / j, max(v / a - a / j, 0.0), a
         derived = {
             'speed_up_jerk_time': t_jerk,  # T1, s
             'speed_up_constant_time': t_const,  # T2, s
             'speed_up_peak_acceleration': a_peak,  # m/s^2
-            # A from d = v*(2*T1 + T2) = (a^2 v + v^2 j)/(j a); B from d = 2 j T1^3 = 2a^3/j^2
-            # (for a slow lift both are 2 v sqrt(v/j), so B never occurs).
+            # A from d = v*(2*T1 + T2) = (a^2 v + v^2 j)/(j a); B from d = 2 j T1^3 = 2a^3/j^2.
             'full_speed_distance': v * (2.0 * t_jerk + t_const),
             'full_acceleration_distance': 2.0 * j * t_jerk * t_jerk * t_jerk,
         }
@@ -129,6 +138,17 @@ class LiftLimits:
             if not math.isfinite(value):
                 raise ValueError(f'limits v={v!r}, a={a!r}, j={j!r} are too far apart for '
                                  f'float64 ({name} overflows)')
+        # One pair of thresholds that cannot cross. The two formulas meet at a^2 = v*j and,
+        # for a slow lift, are both 2 v sqrt(v/j): computed apart they can differ by a float
+        # step either way, and a B between them would break the speed limit. Both are at
+        # least the smallest float, so only d = 0 is below them (condition C, no time).
+        full_speed = max(derived['full_speed_distance'], _SMALLEST_DISTANCE)
+        full_acceleration = (full_speed if slow else
+                             max(min(derived['full_acceleration_distance'], full_speed),
+                                 _SMALLEST_DISTANCE))
+        derived.update(full_speed_distance=full_speed,
+                       full_acceleration_distance=full_acceleration)
+        for name, value in derived.items():
             object.__setattr__(self, name, value)
 
 
@@ -320,20 +340,16 @@ def plan_journey(distance, limits):
     if type(limits) is not LiftLimits:
         raise TypeError(f'limits must be a LiftLimits, got {type(limits).__name__}')
     # Inline on purpose: this runs once per journey in traffic studies and control loops.
+    # The condition and the phase lengths are computed as in journey_durations.
     d = abs(distance)
     t_jerk = limits.speed_up_jerk_time  # T1, s
-    # d > 0: a journey of no length is condition C even when T1 underflows to 0 (and the
-    # thresholds with it), as the contract says.
-    if d > 0.0 and d >= limits.full_speed_distance:
+    if d >= limits.full_speed_distance:
         condition, v_peak = CONDITION_FULL_SPEED, limits.max_velocity
         t_const, a_peak = limits.speed_up_constant_time, limits.speed_up_peak_acceleration
         t_cruise = (d - limits.full_speed_distance) / v_peak
-    elif d > 0.0 and d >= limits.full_acceleration_distance:
+    elif d >= limits.full_acceleration_distance:
         condition, a_peak, t_cruise = CONDITION_FULL_ACCELERATION, limits.max_acceleration, 0.0
-        # Positive root of T2^2 + 3*T1*T2 + 2*T1^2 - d/a = 0, in the form that does not
-        # cancel near the B/C boundary (d = 2a^3/j^2, where T2 -> 0).
-        t_const = max(2.0 * (d / a_peak - 2.0 * t_jerk * t_jerk)
-                      / (3.0 * t_jerk + math.sqrt(t_jerk * t_jerk + 4.0 * d / a_peak)), 0.0)
+        t_const = max(_full_acceleration_constant_time(d, t_jerk, a_peak, math.sqrt), 0.0)
         v_peak = a_peak * (t_jerk + t_const)
     else:  # d = 2 j T1^3
         condition, t_const, t_cruise, j = CONDITION_NEITHER, 0.0, 0.0, limits.max_jerk
@@ -351,3 +367,47 @@ def plan_journey(distance, limits):
     # tuple.__new__ is what Journey._make calls, without its length check.
     return tuple.__new__(Journey, (distance, limits, condition, t_jerk, t_const, t_cruise,
                                    a_peak, v_peak))
+
+
+def _full_acceleration_constant_time(d, t_jerk, a, sqrt):
+    """Condition B's T2 in s for distance(s) ``d`` in m (float or array; ``sqrt`` to match).
+
+    The positive root of T2^2 + 3*T1*T2 + 2*T1^2 - d/a = 0, in the form that does not cancel
+    near the B/C boundary (d = 2a^3/j^2, where T2 -> 0); below 0 by rounding there.
+    """
+    return (2.0 * (d / a - 2.0 * t_jerk * t_jerk)
+            / (3.0 * t_jerk + sqrt(t_jerk * t_jerk + 4.0 * d / a)))
+
+
+def journey_durations(distances, limits):
+    """Journey time T in s of each distance in ``distances`` (float64 array of m >= 0).
+
+    Vectorised :func:`plan_journey`: the same thresholds decide the condition, the same
+    formulas give T1, T2 and T4, and T = 4*T1 + 2*T2 + T4 as :attr:`Journey.duration` sums
+    it, so the two agree to the float step (the cube root of condition C is numpy's here,
+    the math module's there: they differ by up to 3 float steps).
+    """
+    t_jerk = limits.speed_up_jerk_time
+    # Condition A everywhere first, then the shorter journeys only: cbrt costs ten times a
+    # division, so run it on few.
+    time = distances - limits.full_speed_distance
+    time /= limits.max_velocity
+    time += 4.0 * t_jerk + 2.0 * limits.speed_up_constant_time
+    short = distances < limits.full_speed_distance
+    if short.any():
+        d_short = distances[short]
+        time_short = np.empty_like(d_short)
+        full_acc = d_short >= limits.full_acceleration_distance  # never for a slow lift
+        t_const = np.maximum(_full_acceleration_constant_time(
+            d_short[full_acc], t_jerk, limits.max_acceleration, np.sqrt), 0.0)
+        time_short[full_acc] = 4.0 * t_jerk + 2.0 * t_const
+        neither = ~full_acc
+        d_neither = d_short[neither]
+        ratio = 0.5 * d_neither / limits.max_jerk
+        t_neither = np.cbrt(ratio)
+        tiny = ratio < sys.float_info.min  # as in plan_journey
+        if tiny.any():
+            t_neither[tiny] = np.cbrt(d_neither[tiny]) / np.cbrt(2.0 * limits.max_jerk)
+        time_short[neither] = 4.0 * t_neither
+        time[short] = time_short
+    return time

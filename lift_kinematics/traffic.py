@@ -16,7 +16,7 @@ from typing import NamedTuple
 
 import numpy as np
 
-from lift_kinematics.kinematics import LiftLimits, plan_journey
+from lift_kinematics.kinematics import journey_durations, LiftLimits, plan_journey
 
 
 def _finite_array(name, values):
@@ -36,6 +36,9 @@ def _finite_array(name, values):
 def journey_time(distances, limits, start_delay=0.0):
     """Time-optimal journey time in s for each distance in m (sign ignored).
 
+    Equal to ``plan_journey(d, limits).duration`` (+ the delay) to the float step: the same
+    thresholds and formulas, vectorised (:func:`lift_kinematics.kinematics.journey_durations`).
+
     :param distances: d, scalar or array in m
     :param limits: a :class:`LiftLimits`
     :param start_delay: s added to every non-zero journey (CIBSE: 0.2 to 0.5 s), >= 0
@@ -49,21 +52,7 @@ def journey_time(distances, limits, start_delay=0.0):
         raise ValueError(f'start_delay must be >= 0, got {delay!r}')
     distances = _finite_array('distances', distances)
     d = np.abs(distances.reshape(-1))
-    v, a, j = limits.max_velocity, limits.max_acceleration, limits.max_jerk
-    # Condition A everywhere first (d/v + a/j + v/a, or d/v + 2 sqrt(v/j) for a slow lift),
-    # then the shorter journeys only: cbrt costs ten times a division, so run it on few.
-    time = d / v
-    time += 2.0 * limits.speed_up_jerk_time + limits.speed_up_constant_time
-    short = d < limits.full_speed_distance
-    if short.any():
-        d_short = d[short]
-        time_short = np.empty_like(d_short)
-        full_acc = d_short >= limits.full_acceleration_distance  # never for a slow lift
-        time_short[full_acc] = a / j + (np.sqrt(a ** 3 + (4.0 * j * j) * d_short[full_acc])
-                                        / (j * np.sqrt(a)))
-        neither = ~full_acc
-        time_short[neither] = np.cbrt(d_short[neither] * (32.0 / j))
-        time[short] = time_short
+    time = journey_durations(d, limits)
     if delay:
         time[d > 0.0] += delay
     if not np.all(np.isfinite(time)):

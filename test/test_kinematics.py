@@ -241,9 +241,9 @@ def test_journey_time_matches_plans():
         limits = LiftLimits(rng.uniform(0.2, 8), rng.uniform(0.2, 2), rng.uniform(0.2, 3))
         distances = 10.0 ** rng.uniform(-3, 2.5, 400) * rng.choice([-1, 1], 400)
         expected = [plan_journey(d, limits).duration for d in distances]
-        np.testing.assert_allclose(journey_time(distances, limits), expected, rtol=1e-12)
+        np.testing.assert_allclose(journey_time(distances, limits), expected, rtol=1e-15)
         np.testing.assert_allclose(journey_time(distances, limits, start_delay=0.3),
-                                   np.add(expected, 0.3), rtol=1e-12)
+                                   np.add(expected, 0.3), rtol=1e-15)
     assert isinstance(journey_time(8.0, PAPER_LIMITS), float)
     assert journey_time(0.0, PAPER_LIMITS, start_delay=0.5) == 0.0
     assert journey_time(np.zeros((2, 3)), PAPER_LIMITS).shape == (2, 3)
