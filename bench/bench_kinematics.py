@@ -1,9 +1,19 @@
-"""Benchmark the kinematics library against ruckig on the same cases; prints figures only.
+"""Benchmark the kinematics library against ruckig and numpy on the same cases; prints figures.
 
-Run: .venv/bin/python bench/bench_kinematics.py   (timings are ratios within one run; the
-machine is shared, so compare the columns, not absolute figures across runs)
+Run: .venv/bin/python bench/bench_kinematics.py [--quick]
+
+The machine is shared, so every figure is a ratio of two things timed in the same run,
+interleaved round by round (time.perf_counter_ns), and the median over the rounds is printed.
+Nothing here gates on wall time; the two ratios issue 8 asks for are printed with their goals:
+
+- one ``plan_journey`` call against one ruckig ``calculate`` on the same case (random
+  distances 0.01-100 m at the paper's limits v=2.5, a=1, j=2), goal ruckig / ours >= 1;
+- ``Journey.sample`` over 10^6 sorted times against writing its five output arrays with
+  ``np.full``, goal full / sample >= 0.3.
 """
 
+import statistics
+import sys
 import time
 
 import numpy as np
@@ -14,63 +24,153 @@ from lift_kinematics import journey_time, LiftLimits, plan_journey
 LIMITS = LiftLimits(max_velocity=2.5, max_acceleration=1.0, max_jerk=2.0)
 
 
-def best_of(repeats, function):
-    """Return the shortest wall time in s of ``repeats`` calls of ``function``."""
-    best = float('inf')
-    for _ in range(repeats):
-        start = time.perf_counter()
-        function()
-        best = min(best, time.perf_counter() - start)
-    return best
+def ruckig_inputs(distances):
+    """One ruckig InputParameter per distance (rest to rest at LIMITS), built beforehand."""
+    inputs = []
+    for distance in distances:
+        parameters = InputParameter(1)
+        parameters.current_position, parameters.target_position = [0.0], [distance]
+        parameters.max_velocity = [LIMITS.max_velocity]
+        parameters.max_acceleration = [LIMITS.max_acceleration]
+        parameters.max_jerk = [LIMITS.max_jerk]
+        inputs.append(parameters)
+    return inputs
 
 
-def ruckig_loop(distances):
-    """Time-optimal durations from ruckig's calculate, one call per distance."""
+def ruckig_durations(inputs):
+    """Time-optimal durations from ruckig's calculate, one call per prepared input."""
+    generator, trajectory = Ruckig(1), Trajectory(1)
+    durations = []
+    for parameters in inputs:
+        if generator.calculate(parameters, trajectory) != Result.Working:
+            raise RuntimeError(f'ruckig failed for {parameters.target_position}')
+        durations.append(trajectory.duration)
+    return np.array(durations)
+
+
+def time_plan_loop(distances, limits=LIMITS, plan=plan_journey):
+    """Wall time in ns of planning every distance once in a Python loop."""
+    start = time.perf_counter_ns()
+    for distance in distances:
+        plan(distance, limits)
+    return time.perf_counter_ns() - start
+
+
+def time_ruckig_loop(inputs):
+    """Wall time in ns of one ruckig calculate per prepared input in a Python loop."""
+    generator, trajectory = Ruckig(1), Trajectory(1)
+    calculate = generator.calculate
+    start = time.perf_counter_ns()
+    for parameters in inputs:
+        calculate(parameters, trajectory)
+    return time.perf_counter_ns() - start
+
+
+def time_ruckig_set_target_loop(distances):
+    """Wall time in ns of setting the target and calculating, one distance at a time."""
     generator, parameters, trajectory = Ruckig(1), InputParameter(1), Trajectory(1)
     parameters.max_velocity = [LIMITS.max_velocity]
     parameters.max_acceleration = [LIMITS.max_acceleration]
     parameters.max_jerk = [LIMITS.max_jerk]
-    durations = np.empty(len(distances))
-    for i, distance in enumerate(distances):
+    calculate = generator.calculate
+    start = time.perf_counter_ns()
+    for distance in distances:
         parameters.target_position = [distance]
-        if generator.calculate(parameters, trajectory) != Result.Working:
-            raise RuntimeError(f'ruckig failed for {distance}')
-        durations[i] = trajectory.duration
-    return durations
+        calculate(parameters, trajectory)
+    return time.perf_counter_ns() - start
 
 
-def main():
-    """Print samples/s, journey_time speed-up over ruckig and per-plan times."""
+def timed(function, *args):
+    """Wall time in ns of one call of ``function(*args)``."""
+    start = time.perf_counter_ns()
+    function(*args)
+    return time.perf_counter_ns() - start
+
+
+def interleaved(rounds, contenders):
+    """Time each named contender once per round, in turn; return the medians in ns."""
+    figures = {name: [] for name in contenders}
+    for _ in range(rounds):
+        for name, function in contenders.items():
+            figures[name].append(function())
+    return {name: statistics.median(values) for name, values in figures.items()}
+
+
+def bench_plan_against_ruckig(rounds, count):
+    """Print ns per call of plan_journey and ruckig calculate and the ratio ruckig / ours."""
     rng = np.random.default_rng(1)
-    distances = rng.uniform(0.05, 120.0, 1_000_000)
+    distances = rng.uniform(0.01, 100.0, count).tolist()
+    inputs = ruckig_inputs(distances)
+    ours = np.array([plan_journey(d, LIMITS).duration for d in distances])
+    np.testing.assert_allclose(ours, ruckig_durations(inputs), rtol=1e-9)
+    medians = interleaved(rounds, {
+        'ours': lambda: time_plan_loop(distances),
+        'ruckig': lambda: time_ruckig_loop(inputs),
+        'ruckig_set': lambda: time_ruckig_set_target_loop(distances),
+    })
+    per_call = {name: value / count for name, value in medians.items()}
+    print(f'plan_journey {per_call["ours"]:.0f} ns/call; ruckig calculate (inputs prepared) '
+          f'{per_call["ruckig"]:.0f} ns/call; ruckig set target + calculate '
+          f'{per_call["ruckig_set"]:.0f} ns/call ({count} distances 0.01-100 m, median of '
+          f'{rounds} rounds)')
+    print(f'  ratio ruckig calculate / plan_journey = {per_call["ruckig"] / per_call["ours"]:.2f}'
+          f' (goal >= 1); with set target {per_call["ruckig_set"] / per_call["ours"]:.2f}')
+
+
+def write_five_arrays(size):
+    """Write five float64 arrays of ``size``: what Journey.sample must at least do."""
+    return [np.full(size, 1.0) for _ in range(5)]
+
+
+def bench_sample(rounds, size):
+    """Print the rate of Journey.sample over sorted times relative to writing its outputs."""
     journey = plan_journey(30.0, LIMITS)
-    times = np.linspace(0.0, journey.duration, 1_000_000)
+    times = np.linspace(0.0, journey.duration, size)
+    medians = interleaved(rounds, {
+        'sample': lambda: timed(journey.sample, times),
+        'full': lambda: timed(write_five_arrays, size),
+    })
+    print(f'sample: {size / medians["sample"] * 1e3:.1f} million samples/s '
+          f'({medians["sample"] / 1e6:.2f} ms for {size} sorted times); five np.full '
+          f'{medians["full"] / 1e6:.2f} ms')
+    print(f'  ratio np.full / sample = {medians["full"] / medians["sample"]:.2f} (goal >= 0.3)')
+    shuffled = np.random.default_rng(2).permutation(times)
+    unsorted = interleaved(max(rounds // 3, 1), {
+        'sample': lambda: timed(journey.sample, shuffled),
+        'full': lambda: timed(write_five_arrays, size)})
+    print(f'  unsorted times: {size / unsorted["sample"] * 1e3:.1f} million samples/s, '
+          f'ratio {unsorted["full"] / unsorted["sample"]:.2f}')
 
-    t_sample = best_of(5, lambda: journey.sample(times))
-    print(f'sample: {times.size / t_sample / 1e6:.1f} million samples/s '
-          f'({t_sample * 1e3:.1f} ms for {times.size} points)')
 
-    t_ours = best_of(5, lambda: journey_time(distances, LIMITS))
-    subset = distances[:50_000]
-    t_ruckig = best_of(3, lambda: ruckig_loop(subset))
-    ours_per_case, ruckig_per_case = t_ours / distances.size, t_ruckig / subset.size
-    np.testing.assert_allclose(journey_time(subset, LIMITS), ruckig_loop(subset), rtol=1e-9)
-    print(f'journey_time: {ours_per_case * 1e9:.1f} ns/case over {distances.size} distances; '
-          f'ruckig calculate loop {ruckig_per_case * 1e9:.0f} ns/case; '
-          f'speed-up {ruckig_per_case / ours_per_case:.0f}x')
+def bench_journey_time(rounds, size):
+    """Print journey_time's ns per distance against a ruckig calculate per distance."""
+    rng = np.random.default_rng(3)
+    mixed = rng.uniform(0.05, 120.0, size)
+    short = rng.uniform(0.0, LIMITS.full_acceleration_distance, size)  # all condition C
+    subset = mixed[:20_000].tolist()
+    inputs = ruckig_inputs(subset)
+    np.testing.assert_allclose(journey_time(subset, LIMITS), ruckig_durations(inputs),
+                               rtol=1e-9)
+    medians = interleaved(rounds, {
+        'mixed': lambda: timed(journey_time, mixed, LIMITS),
+        'short': lambda: timed(journey_time, short, LIMITS),
+        'ruckig': lambda: time_ruckig_loop(inputs),
+    })
+    ruckig_per_case = medians['ruckig'] / len(subset)
+    for name, label in (('mixed', 'mixed distances'), ('short', 'all condition C (cbrt)')):
+        per_case = medians[name] / size
+        print(f'journey_time, {label}: {per_case:.1f} ns/distance; '
+              f'{ruckig_per_case / per_case:.0f}x a ruckig calculate')
 
-    short = rng.uniform(0.0, LIMITS.full_acceleration_distance, 1_000_000)  # all condition C
-    t_short = best_of(5, lambda: journey_time(short, LIMITS))
-    t_ruckig_short = best_of(3, lambda: ruckig_loop(short[:50_000]))
-    print(f'journey_time, all condition C (cbrt): {t_short / short.size * 1e9:.1f} ns/case; '
-          f'ruckig {t_ruckig_short / 50_000 * 1e9:.0f} ns/case; '
-          f'speed-up {t_ruckig_short / 50_000 / (t_short / short.size):.0f}x')
 
-    few = distances[:20_000].tolist()
-    t_plan = best_of(5, lambda: [plan_journey(d, LIMITS) for d in few])
-    t_calc = best_of(5, lambda: ruckig_loop(few))
-    print(f'plan_journey: {t_plan / len(few) * 1e6:.2f} us/call; ruckig set target + calculate '
-          f'{t_calc / len(few) * 1e6:.2f} us/call; ratio {t_calc / t_plan:.2f}x')
+def main(argv=None):
+    """Run the benchmarks; ``--quick`` runs fewer rounds on smaller inputs."""
+    quick = '--quick' in (sys.argv[1:] if argv is None else argv)
+    # Short rounds (a few ms each), many of them: the median skips the rounds a busy machine
+    # interrupted.
+    bench_plan_against_ruckig(rounds=31 if quick else 151, count=2_000)
+    bench_sample(rounds=5 if quick else 15, size=1_000_000)
+    bench_journey_time(rounds=3 if quick else 7, size=200_000 if quick else 1_000_000)
 
 
 if __name__ == '__main__':

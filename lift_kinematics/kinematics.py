@@ -17,7 +17,10 @@ acceleration phase (t2 = t1, t6 = t5), or condition C for short journeys; B cann
 
 Evaluation is done phase by phase in local time from the exact state at the phase start,
 over the first half of the journey only; the second half is its mirror image
-(V(t) = V(T-t), D(t) = d - D(T-t)), so the end state is exactly (d, 0, 0).
+(V(t) = V(T-t), D(t) = d - D(T-t)), so the end state is exactly (d, 0, 0). Each phase and
+each mirror image is one polynomial with its own coefficients (``Journey._pieces``): a sorted
+grid is evaluated run by run with them as scalars, other times by looking them up per time,
+with the same floats as the result.
 All quantities are SI (REP 103) and float64.
 """
 
@@ -36,22 +39,77 @@ CONDITION_NEITHER = 'C'
 # close to the end is replaced by the end itself, so no interval is a rounding sliver.
 _GRID_END_SLACK = 1e-9
 
-# Samples evaluated per block in Journey.sample: small enough for the temporaries to stay in
-# cache, large enough that the per-block Python overhead is negligible.
-_CHUNK = 8192
+# Samples evaluated per block in Journey.sample: small enough for the temporaries (five
+# arrays of 256 kB) to stay in a 2 MB cache, large enough that the per-block Python overhead
+# is small (measured: 8192 gives 0.7 of this rate, 65536 no more).
+_CHUNK = 32768
+
+# From this many sorted times on, Journey.sample evaluates each piece of the motion on its
+# contiguous run of times with scalar coefficients; below it one look-up per sample is quicker
+# (measured: the two break even near 4000 times).
+_SORTED_MINIMUM = 4096
 
 # The smallest positive float64 (m): no threshold lies below it, so only d = 0 is short of both.
 _SMALLEST_DISTANCE = math.ulp(0.0)
+_SMALLEST_NORMAL = sys.float_info.min
+_LARGEST = sys.float_info.max
 
-# The paper's phases per condition: (length: T1 jerk, T2 constant acceleration, T4 cruise;
-# sign of the jerk). A: t1..t7; B: no cruise, t1..t6; C: no constant phases either, t1..t4.
-_PHASES = {
-    CONDITION_FULL_SPEED: (('T1', 1), ('T2', 0), ('T1', -1), ('T4', 0), ('T1', -1), ('T2', 0),
-                           ('T1', 1)),
-    CONDITION_FULL_ACCELERATION: (('T1', 1), ('T2', 0), ('T1', -1), ('T1', -1), ('T2', 0),
-                                  ('T1', 1)),
-    CONDITION_NEITHER: (('T1', 1), ('T1', -1), ('T1', -1), ('T1', 1)),
+# What Journey._make calls, without its length check: plan_journey builds a Journey with it.
+_new_journey = tuple.__new__
+
+# Which of the seven-phase template's boundaries t1..t7 are a condition's switch times.
+_SWITCHES = {
+    CONDITION_FULL_SPEED: [0, 1, 2, 3, 4, 5, 6],
+    CONDITION_FULL_ACCELERATION: [0, 1, 2, 4, 5, 6],  # no cruise
+    CONDITION_NEITHER: [0, 2, 4, 6],  # no constant phases either
 }
+
+
+def _evaluate_piece(t, piece, u, acc, vel, pos):
+    """Write A, V, D at times ``t`` (s) on one piece of a journey into ``acc``, ``vel``, ``pos``.
+
+    :param piece: the piece's 12 coefficients (see :meth:`Journey._pieces`) as floats, or as
+        rows of per-sample coefficients of the length of ``t``
+    :param u: scratch array of the length of ``t``, for the time into the piece (s)
+    """
+    p, r, q, a0, a1, v0, v1, v2, d0, d1, d2, d3 = piece
+    # u = t - t_k, or (T - t) - t_k on a mirrored piece: >= 0 by the choice of the pieces.
+    if type(p) is float:  # one piece
+        if p > 0.0:
+            np.add(t, q, out=u)  # r = 0
+        else:
+            np.subtract(r, t, out=u)
+            u += q
+    else:  # the same arithmetic, per sample
+        np.multiply(t, p, out=u)
+        u += r
+        u += q
+    np.multiply(u, a1, out=acc)  # Horner, constant term last
+    acc += a0
+    np.multiply(u, v2, out=vel)
+    vel += v1
+    vel *= u
+    vel += v0
+    np.multiply(u, d3, out=pos)
+    pos += d2
+    pos *= u
+    pos += d1
+    pos *= u
+    pos += d0
+
+
+def _first_time_below(duration, origin):
+    """Return the smallest float t (s) with ``duration - t < origin`` as float64 rounds it.
+
+    Where a mirrored phase begins: the local time T - t of the mirror image drops below
+    the phase's start ``origin`` there (a float step or two from T - origin).
+    """
+    t = duration - origin
+    while duration - t < origin:
+        t = math.nextafter(t, -math.inf)
+    while duration - t >= origin:
+        t = math.nextafter(t, math.inf)
+    return t
 
 
 def _require_finite(name, value):
@@ -75,18 +133,6 @@ def _require_positive(name, value):
     return value
 
 
-def _count_at_or_before(boundaries, t):
-    """For each time in ``t``, how many of the sorted ``boundaries`` are <= it.
-
-    Equal to ``np.searchsorted(boundaries, t, side='right')``; for sorted times (every
-    uniform grid) it splits the array once instead of searching per element, 5x faster.
-    """
-    if t.size < 2 or np.any(t[1:] < t[:-1]):
-        return np.searchsorted(boundaries, t, side='right')
-    splits = np.searchsorted(t, boundaries, side='left')
-    return np.repeat(np.arange(boundaries.size + 1), np.diff(splits, prepend=0, append=t.size))
-
-
 @dataclass(frozen=True, slots=True)
 class LiftLimits:
     """Motion limits of a lift car: the paper's v, a and j.
@@ -106,6 +152,7 @@ class LiftLimits:
     speed_up_peak_acceleration: float = field(init=False, repr=False, compare=False)
     full_speed_distance: float = field(init=False, repr=False, compare=False)
     full_acceleration_distance: float = field(init=False, repr=False, compare=False)
+    full_speed_time: float = field(init=False, repr=False, compare=False)
 
     def __post_init__(self):
         """Validate the limits, store them as floats and derive the condition thresholds.
@@ -130,6 +177,8 @@ class LiftLimits:
             # A from d = v*(2*T1 + T2) = (a^2 v + v^2 j)/(j a); B from d = 2 j T1^3 = 2a^3/j^2.
             'full_speed_distance': v * (2.0 * t_jerk + t_const),
             'full_acceleration_distance': 2.0 * j * t_jerk * t_jerk * t_jerk,
+            # Journey time of full_speed_distance, summed as Journey.duration sums it, s.
+            'full_speed_time': 4.0 * t_jerk + 2.0 * t_const,
         }
         if t_jerk == 0.0:  # a/j or sqrt(v/j) below float64: the speed-up would be a jump
             raise ValueError(f'limits v={v!r}, a={a!r}, j={j!r} are too far apart for '
@@ -194,26 +243,26 @@ class Journey(NamedTuple):
         """+1 for an upward journey, -1 for a downward one, 0 for a zero-length one."""
         return (self.distance > 0.0) - (self.distance < 0.0)
 
-    def _phases(self):
-        """Length (s) and jerk (m/s^3) of each of the paper's phases for this condition.
+    def _boundaries(self):
+        """t1..t7 in s of the seven-phase template, zero-length phases included (a list).
 
-        :return: two tuples, for t1..t7 (A), t1..t6 (B) or t1..t4 (C)
+        B has no cruise (t4 = t3) and C no constant phases either (t2 = t1, t4 = t3,
+        t6 = t5); the running sum is the same one the condition's own t1..tn give.
         """
-        lengths = {'T1': self.jerk_time, 'T2': self.constant_acceleration_time,
-                   'T4': self.cruise_time}
-        j = self.limits.max_jerk
-        phases = _PHASES[self.condition]
-        return (tuple(lengths[name] for name, _ in phases),
-                tuple(sign * j for _, sign in phases))
+        duration, t_jerk, t_const = self.duration, self.jerk_time, self.constant_acceleration_time
+        times, total = [], 0.0
+        for length in (t_jerk, t_const, t_jerk, self.cruise_time, t_jerk, t_const):
+            total += length
+            # The running sum can round past the duration when one phase dwarfs the others
+            # (a cruise 2^53 times a jerk phase): clip, so the boundaries never decrease.
+            times.append(min(total, duration))
+        times.append(duration)
+        return times
 
     @property
     def switch_times(self):
         """Phase boundary times t1..tn in s as a read-only array; the last is the duration."""
-        times = np.cumsum(self._phases()[0])
-        # The running sum can round past the duration when one phase dwarfs the others
-        # (a cruise 2^53 times a jerk phase): clip, so the boundaries never decrease.
-        np.minimum(times, self.duration, out=times)
-        times[-1] = self.duration
+        times = np.array(self._boundaries())[_SWITCHES[self.condition]]
         times.flags.writeable = False
         return times
 
@@ -232,66 +281,77 @@ class Journey(NamedTuple):
         t = times.reshape(-1)
         if not math.isfinite(t.sum()) and not np.all(np.isfinite(t)):
             raise ValueError('sample times must be finite')
-        phases = self._first_half_phases()
-        boundaries = np.concatenate(([0.0], self.switch_times))
-        jerk_by_phase = np.array((0.0,) + self._phases()[1] + (0.0,))
+        boundaries, jerks, starts, pieces = self._pieces()
         values = np.empty((4, t.size))  # J, A, V, D
-        for start in range(0, t.size, _CHUNK):  # chunks keep the temporaries in cache
-            chunk = slice(start, start + _CHUNK)
-            values[0, chunk] = jerk_by_phase.take(_count_at_or_before(boundaries, t[chunk]))
-            self._evaluate_motion(t[chunk], phases, *values[1:, chunk])
-        if self.direction < 0:
-            np.subtract(0.0, values, out=values)  # 0.0 - x: no -0.0 at rest
+        scratch = np.empty(min(t.size, _CHUNK))  # u, the time into the piece
+        if t.size >= _SORTED_MINIMUM and not np.any(t[1:] < t[:-1]):
+            # Sorted times (every uniform grid): a contiguous run of times per phase and per
+            # piece, evaluated with scalar coefficients and no per-sample look-up.
+            edges = [0, *np.searchsorted(t, boundaries, side='left').tolist(), t.size]
+            for jerk, lo, hi in zip(jerks.tolist(), edges[:-1], edges[1:]):
+                values[0, lo:hi] = jerk
+            edges = [0, *np.searchsorted(t, starts[1:], side='left').tolist(), t.size]
+            for piece, lo, hi in zip(pieces.T.tolist(), edges[:-1], edges[1:]):
+                for start in range(lo, hi, _CHUNK):  # chunks keep the temporaries in cache
+                    stop = min(start + _CHUNK, hi)
+                    _evaluate_piece(t[start:stop], piece, scratch[:stop - start],
+                                    *values[1:, start:stop])
+        else:
+            for start in range(0, t.size, _CHUNK):
+                chunk = t[start:start + _CHUNK]
+                rows = values[:, start:start + _CHUNK]
+                jerks.take(np.searchsorted(boundaries, chunk, side='right'), out=rows[0])
+                which = np.searchsorted(starts, chunk, side='right') - 1
+                _evaluate_piece(chunk, pieces.take(which, axis=1), scratch[:chunk.size],
+                                *rows[1:])
         return Sample(times, *(row.reshape(times.shape) for row in values))
 
-    def _evaluate_motion(self, t, phases, acc, vel, pos):
-        """Write A, V, D of the upward journey at times ``t`` into ``acc``, ``vel``, ``pos``."""
-        duration = self.duration
-        second_half = t > 0.5 * duration
-        # Local time of the mirrored first half: min(t, T - t), clipped to the rest at 0.
-        local = np.subtract(duration, t)
-        np.minimum(local, t, out=local)
-        np.maximum(local, 0.0, out=local)
-        origins, jerks, accelerations, velocities, positions = phases
-        phase = np.searchsorted(origins[1:], local, side='right')
-        u = np.subtract(local, origins.take(phase), out=local)  # time into the phase, s
-        ak, vk = accelerations.take(phase), velocities.take(phase)
-        # Taylor polynomials from the phase start, written in terms of the new A(t) to save
-        # passes: V = vk + u*(ak + A)/2, D = dk + u*(vk + u*(2*ak + A)/6).
-        np.multiply(jerks.take(phase), u, out=acc)
-        acc += ak
-        np.add(acc, ak, out=vel)
-        vel *= u
-        vel *= 0.5
-        vel += vk
-        np.add(ak, ak, out=pos)
-        pos += acc
-        pos *= u
-        pos *= 1.0 / 6.0
-        pos += vk
-        pos *= u
-        pos += positions.take(phase)
-        np.subtract(0.0, acc, out=acc, where=second_half)  # 0.0 - x: no -0.0 at rest
-        np.subtract(abs(self.distance), pos, out=pos, where=second_half)
+    def _pieces(self):
+        """Return the journey's phases and pieces as the tables :meth:`sample` evaluates.
 
-    def _first_half_phases(self):
-        """Start time (s) and J, A, V, D at the start of phases +j, 0, -j and the cruise.
+        Jerk is taken per phase: from 0, t1, ..., t7 (s) on it is 0, +j, 0, -j, 0, -j, 0, +j,
+        0 (signed for the direction). A, V and D are taken per piece, of which there are ten:
+        rest at 0 before t = 0; the first half's phases +j, 0, -j and the cruise up to T/2,
+        each in the local time u = t - t_k from the exact state at its start t_k; their
+        mirror images in reverse order (V(t) = V(T - t), D(t) = d - D(T - t)), in
+        u = (T - t) - t_k, each where t_k <= T - t (as rounded) < t_(k+1); rest at exactly d
+        from T on.
 
-        Each is a float64 array of four entries, in units of s, m/s^3, m/s^2, m/s and m,
-        for the first half of an upward journey.
+        :return: the phase boundaries (9, s) and jerks (9, m/s^3); the pieces' start times
+            (10, s; the first is -inf) and a (12, 10) float64 table with a column per piece:
+            u = (p*t + r) + q (p, r, q), then A, V and D as polynomials in u, constant
+            term first (a0 a1, v0 v1 v2, d0 d1 d2 d3), signed for the direction
         """
         j, a_peak, v_peak = self.limits.max_jerk, self.peak_acceleration, self.peak_velocity
         t_jerk, t_const = self.jerk_time, self.constant_acceleration_time
-        t2 = t_jerk + t_const
-        t3 = t2 + t_jerk
+        duration, distance = self.duration, self.distance
+        sign = float(self.direction)
+        boundaries = self._boundaries()
+        t1, t2, t3 = boundaries[:3]
+        # A, V, D of the upward journey at the start of +j, 0, -j and the cruise.
         v1 = 0.5 * a_peak * t_jerk
         d1 = a_peak * t_jerk * t_jerk / 6.0
         v2 = v1 + a_peak * t_const
         d2 = d1 + (v1 + 0.5 * a_peak * t_const) * t_const
         d3 = 0.5 * v_peak * t3  # the speed-up's V(t) is point-symmetric about (t3/2, vp/2)
-        return (np.array([0.0, t_jerk, t2, t3]), np.array([j, 0.0, -j, 0.0]),
-                np.array([0.0, a_peak, a_peak, 0.0]), np.array([0.0, v1, v2, v_peak]),
-                np.array([0.0, d1, d2, d3]))
+        sj, sa = sign * j, sign * a_peak
+        # Start time, and signed J, A, V, D at the start, of +j, 0, -j and the cruise.
+        phases = ((0.0, sj, 0.0, 0.0, 0.0), (t1, 0.0, sa, sign * v1, sign * d1),
+                  (t2, -sj, sa, sign * v2, sign * d2), (t3, 0.0, 0.0, sign * v_peak, sign * d3))
+        columns = [(1.0, 0.0, 0.0) + (0.0,) * 9]  # rest at 0: u = t, all zero
+        for origin, jk, ak, vk, dk in phases:
+            columns.append((1.0, 0.0, -origin, ak, jk, vk, ak, 0.5 * jk,
+                            dk, vk, 0.5 * ak, jk / 6.0))
+        for origin, jk, ak, vk, dk in reversed(phases):  # mirrored: A and D - d flip sign
+            columns.append((-1.0, duration, -origin, -ak, -jk, vk, ak, 0.5 * jk,
+                            distance - dk, -vk, -0.5 * ak, -jk / 6.0))
+        columns.append((1.0, 0.0, 0.0) + (0.0,) * 5 + (distance, 0.0, 0.0, 0.0))  # rest at d
+        pieces = np.array(columns).T + 0.0  # x + 0.0: no -0.0, so none at rest
+        starts = [-math.inf, 0.0, t1, t2, t3, math.nextafter(0.5 * duration, math.inf),
+                  *(_first_time_below(duration, origin) for origin in (t3, t2, t1)), duration]
+        starts = np.minimum(np.maximum.accumulate(starts), duration)  # never decreasing
+        jerks = np.array([0.0, sj, 0.0, -sj, 0.0, -sj, 0.0, sj, 0.0]) + 0.0
+        return np.array([0.0, *boundaries]), jerks, starts, pieces
 
     def sample_count(self, period):
         """Count the samples :meth:`sample_uniform` returns for ``period`` (s), allocating nothing.
@@ -335,38 +395,48 @@ def plan_journey(distance, limits):
         overflow float64
     :raises TypeError: if ``limits`` is not a LiftLimits
     """
-    if type(distance) is not float or not math.isfinite(distance):
+    # Inline and branch by branch on purpose: this runs once per journey in traffic studies
+    # and control loops (issue 8 asks for it to be as quick as a ruckig calculate). The
+    # condition and the phase lengths are computed as in journey_durations.
+    if type(distance) is not float:
         distance = _require_finite('distance', distance)
-    if type(limits) is not LiftLimits:
-        raise TypeError(f'limits must be a LiftLimits, got {type(limits).__name__}')
-    # Inline on purpose: this runs once per journey in traffic studies and control loops.
-    # The condition and the phase lengths are computed as in journey_durations.
-    d = abs(distance)
-    t_jerk = limits.speed_up_jerk_time  # T1, s
-    if d >= limits.full_speed_distance:
-        condition, v_peak = CONDITION_FULL_SPEED, limits.max_velocity
-        t_const, a_peak = limits.speed_up_constant_time, limits.speed_up_peak_acceleration
-        t_cruise = (d - limits.full_speed_distance) / v_peak
-    elif d >= limits.full_acceleration_distance:
-        condition, a_peak, t_cruise = CONDITION_FULL_ACCELERATION, limits.max_acceleration, 0.0
-        t_const = max(_full_acceleration_constant_time(d, t_jerk, a_peak, math.sqrt), 0.0)
-        v_peak = a_peak * (t_jerk + t_const)
-    else:  # d = 2 j T1^3
-        condition, t_const, t_cruise, j = CONDITION_NEITHER, 0.0, 0.0, limits.max_jerk
+    # A float that is not finite takes no branch's return (inf: a cruise of no end; nan: no
+    # comparison holds) and is refused at the end, off the quick path.
+    try:
+        full_speed = limits.full_speed_distance
+    except AttributeError:
+        raise TypeError(f'limits must be a LiftLimits, got {type(limits).__name__}') from None
+    d = distance if distance > 0.0 else 0.0 - distance  # |d|, and +0.0 for -0.0
+    if d >= full_speed:  # A
+        t_cruise = (d - full_speed) / limits.max_velocity
+        if limits.full_speed_time + t_cruise <= _LARGEST:  # the duration, as Journey sums it
+            return _new_journey(Journey, (
+                distance, limits, CONDITION_FULL_SPEED, limits.speed_up_jerk_time,
+                limits.speed_up_constant_time, t_cruise, limits.speed_up_peak_acceleration,
+                limits.max_velocity))
+    elif d >= limits.full_acceleration_distance:  # B
+        t_jerk, a = limits.speed_up_jerk_time, limits.max_acceleration
+        t_const = _full_acceleration_constant_time(d, t_jerk, a, math.sqrt)
+        if t_const < 0.0:  # rounding at the B/C boundary
+            t_const = 0.0
+        if 4.0 * t_jerk + 2.0 * t_const <= _LARGEST:
+            return _new_journey(Journey, (distance, limits, CONDITION_FULL_ACCELERATION, t_jerk,
+                                          t_const, 0.0, a, a * (t_jerk + t_const)))
+    else:  # C: d = 2 j T1^3
+        j = limits.max_jerk
         ratio = 0.5 * d / j
         # Below the normal range (d < ~1e-300 m) 0.5*d/j loses its digits or becomes 0 (a
         # journey of no time that ends short of d): take the cube roots apart instead.
-        if ratio >= sys.float_info.min:
+        if ratio >= _SMALLEST_NORMAL:
             t_jerk = math.cbrt(ratio)
         else:
             t_jerk = math.cbrt(d) / math.cbrt(2.0 * j)
-        a_peak, v_peak = j * t_jerk, j * t_jerk * t_jerk
-    if not math.isfinite(4.0 * t_jerk + 2.0 * t_const + t_cruise):
-        raise ValueError(f'journey of {distance!r} m at these limits takes longer than float64 '
-                         'can hold')
-    # tuple.__new__ is what Journey._make calls, without its length check.
-    return tuple.__new__(Journey, (distance, limits, condition, t_jerk, t_const, t_cruise,
-                                   a_peak, v_peak))
+        if 4.0 * t_jerk <= _LARGEST:
+            return _new_journey(Journey, (distance, limits, CONDITION_NEITHER, t_jerk, 0.0, 0.0,
+                                          j * t_jerk, j * t_jerk * t_jerk))
+    _require_finite('distance', distance)
+    raise ValueError(f'journey of {distance!r} m at these limits takes longer than float64 '
+                     'can hold')
 
 
 def _full_acceleration_constant_time(d, t_jerk, a, sqrt):
@@ -392,7 +462,7 @@ def journey_durations(distances, limits):
     # division, so run it on few.
     time = distances - limits.full_speed_distance
     time /= limits.max_velocity
-    time += 4.0 * t_jerk + 2.0 * limits.speed_up_constant_time
+    time += limits.full_speed_time
     short = distances < limits.full_speed_distance
     if short.any():
         d_short = distances[short]
@@ -405,7 +475,7 @@ def journey_durations(distances, limits):
         d_neither = d_short[neither]
         ratio = 0.5 * d_neither / limits.max_jerk
         t_neither = np.cbrt(ratio)
-        tiny = ratio < sys.float_info.min  # as in plan_journey
+        tiny = ratio < _SMALLEST_NORMAL  # as in plan_journey
         if tiny.any():
             t_neither[tiny] = np.cbrt(d_neither[tiny]) / np.cbrt(2.0 * limits.max_jerk)
         time_short[neither] = 4.0 * t_neither

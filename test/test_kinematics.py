@@ -249,6 +249,36 @@ def test_journey_time_matches_plans():
     assert journey_time(np.zeros((2, 3)), PAPER_LIMITS).shape == (2, 3)
 
 
+def test_sorted_grids_and_scattered_times_agree_to_the_bit():
+    """A sorted grid (evaluated piece by piece) and scattered times give the same floats."""
+    for distance, limits in random_cases(60, seed=11):
+        journey = plan_journey(distance, limits)
+        marks = np.array([*journey.switch_times, 0.5 * journey.duration])
+        times = np.sort(np.concatenate((
+            np.linspace(-0.5, journey.duration + 0.5, 5000), marks,
+            np.nextafter(marks, -math.inf), np.nextafter(marks, math.inf))))
+        order = np.random.default_rng(0).permutation(times.size)
+        grid, scattered = journey.sample(times), journey.sample(times[order])
+        for on_grid, one_by_one in zip(grid[1:], scattered[1:]):
+            np.testing.assert_array_equal(on_grid[order], one_by_one)
+
+
+@pytest.mark.parametrize('distance, jerks', [
+    (8.0, [0, -1, 0, -1, 0, 1, 0]),  # A
+    (3.0, [0, -1, -1, 0, 1, 0]),  # B
+    (-0.3, [1, 1, -1, 0]),  # C, downward
+])
+def test_jerk_at_switch_times_is_the_next_phases(distance, jerks):
+    """J is right-continuous: at t1..tn it is the jerk of the phase that starts there."""
+    journey = plan_journey(distance, PAPER_LIMITS)
+    expected = [2.0 * sign for sign in jerks]
+    assert journey.sample(journey.switch_times).jerk.tolist() == expected
+    grid = np.sort(np.concatenate((np.linspace(0.0, journey.duration, 5000),
+                                   journey.switch_times)))
+    at_switches = np.searchsorted(grid, journey.switch_times)
+    assert journey.sample(grid).jerk[at_switches].tolist() == expected
+
+
 def test_downward_is_mirror_image():
     """A downward journey is the upward one with every signed quantity negated."""
     up, down = plan_journey(5.0, PAPER_LIMITS), plan_journey(-5.0, PAPER_LIMITS)
