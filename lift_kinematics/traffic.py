@@ -1,7 +1,8 @@
 """Journey-time formulae for lift traffic analysis (Peters, section 4.2), vectorised.
 
-The paper's closed forms, with the condition-B denominator corrected to j*sqrt(a) (see
-the seed errata) and the a^2 > v*j regime added:
+The paper's closed forms, with the condition-B denominator corrected to j*sqrt(a) (the
+paper prints sqrt(a*j); README, "Corrections to the paper's text") and the a^2 > v*j regime
+added:
 
 - A (d >= v*(a/j + v/a)):      T = d/v + a/j + v/a
 - B (2a^3/j^2 <= d < ...):     T = a/j + sqrt(a^3 + 4*d*j^2) / (j*sqrt(a))

@@ -53,8 +53,7 @@ def test_sample_csv_round_trips(tmp_path):
 
 
 def test_plot_writes_a_png(tmp_path):
-    """`plot` writes a PNG file."""
-    pytest.importorskip('matplotlib')
+    """`plot` writes a PNG file (matplotlib is pinned: missing, this fails)."""
     target = tmp_path / 'journey.png'
     status, _ = run(['plot', '3', '-o', str(target)])
     assert status == 0

@@ -5,6 +5,7 @@ import math
 
 import numpy as np
 import pytest
+import ruckig  # a pinned test dependency: missing, this module fails rather than skips
 
 from lift_kinematics import journey_time, LiftLimits, plan_journey
 
@@ -57,7 +58,7 @@ def appendix_a(t, d, v, a, j):
 
 
 def appendix_c(t, d, j):
-    """Appendix C's global-time A(t), V(t), D(t) (the t2..t3 line is A, as the errata say)."""
+    """Appendix C's global-time A(t), V(t), D(t) (its t2..t3 line labelled J is A: README)."""
     k = (4 * j * j * d) ** (1 / 3)  # j^(2/3) * 2^(2/3) * d^(1/3)
     m = (2 * j * d * d) ** (1 / 3)  # j^(1/3) * 2^(1/3) * d^(2/3)
     t1, t2, t3 = (0.5 * d / j) ** (1 / 3), (4 * d / j) ** (1 / 3), (13.5 * d / j) ** (1 / 3)
@@ -209,7 +210,6 @@ def test_random_cases_are_consistent():
 
 def test_against_ruckig():
     """Durations and sampled A, V, D agree with ruckig (1 DOF, rest to rest)."""
-    ruckig = pytest.importorskip('ruckig')
     generator = ruckig.Ruckig(1)
     parameters = ruckig.InputParameter(1)
     trajectory = ruckig.Trajectory(1)
@@ -217,7 +217,7 @@ def test_against_ruckig():
     for distance, limits in random_cases(1500, seed=7):
         v, a, j = limits.max_velocity, limits.max_acceleration, limits.max_jerk
         if a * a <= v * j and abs(abs(distance) / (2 * a ** 3 / j ** 2) - 1) < 1e-12:
-            continue  # ruckig errs exactly on the B/C boundary (seed errata)
+            continue  # ruckig reports an error within ~1e-15 relative of 2a^3/j^2
         parameters.current_position, parameters.target_position = [0.0], [distance]
         parameters.max_velocity, parameters.max_acceleration = [v], [a]
         parameters.max_jerk = [j]
