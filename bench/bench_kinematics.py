@@ -3,8 +3,10 @@
 Run: .venv/bin/python bench/bench_kinematics.py [--quick]
 
 The machine is shared, so every figure is a ratio of two things timed in the same run,
-interleaved round by round (time.perf_counter_ns), and the median over the rounds is printed.
-Nothing here gates on wall time; the two ratios issue 8 asks for are printed with their goals:
+interleaved round by round, and the median over the rounds is printed, on two clocks: wall
+time (time.perf_counter_ns) and this thread's CPU time (time.thread_time_ns, which leaves out
+the time other processes hold the core: on a loaded machine the steadier of the two).
+Nothing here gates on time; the two ratios issue 8 asks for are printed with their goals:
 
 - one ``plan_journey`` call against one ruckig ``calculate`` on the same case (random
   distances 0.01-100 m at the paper's limits v=2.5, a=1, j=2), goal ruckig / ours >= 1;
@@ -48,52 +50,73 @@ def ruckig_durations(inputs):
     return np.array(durations)
 
 
+def clocks():
+    """Return the wall time and this thread's CPU time, in ns."""
+    return time.perf_counter_ns(), time.thread_time_ns()
+
+
+def since(start):
+    """Return the wall and CPU time in ns since ``start`` (a :func:`clocks` pair)."""
+    wall, cpu = clocks()
+    return wall - start[0], cpu - start[1]
+
+
 def time_plan_loop(distances, limits=LIMITS, plan=plan_journey):
-    """Wall time in ns of planning every distance once in a Python loop."""
-    start = time.perf_counter_ns()
+    """Time (wall, CPU; ns) planning every distance once in a Python loop."""
+    start = clocks()
     for distance in distances:
         plan(distance, limits)
-    return time.perf_counter_ns() - start
+    return since(start)
 
 
 def time_ruckig_loop(inputs):
-    """Wall time in ns of one ruckig calculate per prepared input in a Python loop."""
+    """Time (wall, CPU; ns) one ruckig calculate per prepared input in a Python loop."""
     generator, trajectory = Ruckig(1), Trajectory(1)
     calculate = generator.calculate
-    start = time.perf_counter_ns()
+    start = clocks()
     for parameters in inputs:
         calculate(parameters, trajectory)
-    return time.perf_counter_ns() - start
+    return since(start)
 
 
 def time_ruckig_set_target_loop(distances):
-    """Wall time in ns of setting the target and calculating, one distance at a time."""
+    """Time (wall, CPU; ns) setting the target and calculating, one distance at a time."""
     generator, parameters, trajectory = Ruckig(1), InputParameter(1), Trajectory(1)
     parameters.max_velocity = [LIMITS.max_velocity]
     parameters.max_acceleration = [LIMITS.max_acceleration]
     parameters.max_jerk = [LIMITS.max_jerk]
     calculate = generator.calculate
-    start = time.perf_counter_ns()
+    start = clocks()
     for distance in distances:
         parameters.target_position = [distance]
         calculate(parameters, trajectory)
-    return time.perf_counter_ns() - start
+    return since(start)
 
 
 def timed(function, *args):
-    """Wall time in ns of one call of ``function(*args)``."""
-    start = time.perf_counter_ns()
+    """Time (wall, CPU; ns) one call of ``function(*args)``."""
+    start = clocks()
     function(*args)
-    return time.perf_counter_ns() - start
+    return since(start)
 
 
 def interleaved(rounds, contenders):
-    """Time each named contender once per round, in turn; return the medians in ns."""
+    """Time each named contender once per round, in turn.
+
+    :return: {name: (median wall ns, median CPU ns)}
+    """
     figures = {name: [] for name in contenders}
     for _ in range(rounds):
         for name, function in contenders.items():
             figures[name].append(function())
-    return {name: statistics.median(values) for name, values in figures.items()}
+    return {name: tuple(statistics.median(clock) for clock in zip(*values))
+            for name, values in figures.items()}
+
+
+def ratios(medians, numerator, denominator):
+    """Return 'wall X, CPU Y': medians[numerator] / medians[denominator] on each clock."""
+    wall, cpu = (top / bottom for top, bottom in zip(medians[numerator], medians[denominator]))
+    return f'wall {wall:.2f}, CPU {cpu:.2f}'
 
 
 def bench_plan_against_ruckig(rounds, count):
@@ -108,13 +131,13 @@ def bench_plan_against_ruckig(rounds, count):
         'ruckig': lambda: time_ruckig_loop(inputs),
         'ruckig_set': lambda: time_ruckig_set_target_loop(distances),
     })
-    per_call = {name: value / count for name, value in medians.items()}
+    per_call = {name: value[0] / count for name, value in medians.items()}
     print(f'plan_journey {per_call["ours"]:.0f} ns/call; ruckig calculate (inputs prepared) '
           f'{per_call["ruckig"]:.0f} ns/call; ruckig set target + calculate '
-          f'{per_call["ruckig_set"]:.0f} ns/call ({count} distances 0.01-100 m, median of '
-          f'{rounds} rounds)')
-    print(f'  ratio ruckig calculate / plan_journey = {per_call["ruckig"] / per_call["ours"]:.2f}'
-          f' (goal >= 1); with set target {per_call["ruckig_set"] / per_call["ours"]:.2f}')
+          f'{per_call["ruckig_set"]:.0f} ns/call (wall; {count} distances 0.01-100 m, median '
+          f'of {rounds} rounds)')
+    print(f'  ratio ruckig calculate / plan_journey: {ratios(medians, "ruckig", "ours")} '
+          f'(goal >= 1); with set target: {ratios(medians, "ruckig_set", "ours")}')
 
 
 def write_five_arrays(size):
@@ -130,16 +153,16 @@ def bench_sample(rounds, size):
         'sample': lambda: timed(journey.sample, times),
         'full': lambda: timed(write_five_arrays, size),
     })
-    print(f'sample: {size / medians["sample"] * 1e3:.1f} million samples/s '
-          f'({medians["sample"] / 1e6:.2f} ms for {size} sorted times); five np.full '
-          f'{medians["full"] / 1e6:.2f} ms')
-    print(f'  ratio np.full / sample = {medians["full"] / medians["sample"]:.2f} (goal >= 0.3)')
+    wall = medians['sample'][0]
+    print(f'sample: {size / wall * 1e3:.1f} million samples/s ({wall / 1e6:.2f} ms for {size} '
+          f'sorted times, wall); five np.full {medians["full"][0] / 1e6:.2f} ms')
+    print(f'  ratio np.full / sample: {ratios(medians, "full", "sample")} (goal >= 0.3)')
     shuffled = np.random.default_rng(2).permutation(times)
     unsorted = interleaved(max(rounds // 3, 1), {
         'sample': lambda: timed(journey.sample, shuffled),
         'full': lambda: timed(write_five_arrays, size)})
-    print(f'  unsorted times: {size / unsorted["sample"] * 1e3:.1f} million samples/s, '
-          f'ratio {unsorted["full"] / unsorted["sample"]:.2f}')
+    print(f'  unsorted times: {size / unsorted["sample"][0] * 1e3:.1f} million samples/s, '
+          f'ratio {ratios(unsorted, "full", "sample")}')
 
 
 def bench_journey_time(rounds, size):
@@ -156,10 +179,10 @@ def bench_journey_time(rounds, size):
         'short': lambda: timed(journey_time, short, LIMITS),
         'ruckig': lambda: time_ruckig_loop(inputs),
     })
-    ruckig_per_case = medians['ruckig'] / len(subset)
+    ruckig_per_case = medians['ruckig'][0] / len(subset)
     for name, label in (('mixed', 'mixed distances'), ('short', 'all condition C (cbrt)')):
-        per_case = medians[name] / size
-        print(f'journey_time, {label}: {per_case:.1f} ns/distance; '
+        per_case = medians[name][0] / size
+        print(f'journey_time, {label}: {per_case:.1f} ns/distance (wall); '
               f'{ruckig_per_case / per_case:.0f}x a ruckig calculate')
 
 

@@ -153,6 +153,10 @@ class LiftLimits:
     full_speed_distance: float = field(init=False, repr=False, compare=False)
     full_acceleration_distance: float = field(init=False, repr=False, compare=False)
     full_speed_time: float = field(init=False, repr=False, compare=False)
+    # v*(2 T1 + T2), m: full_speed_distance unless that is raised to the smallest float.
+    _speed_change_distance: float = field(init=False, repr=False, compare=False)
+    # What plan_journey's quick path reads in one go.
+    _quick_full_speed: tuple = field(init=False, repr=False, compare=False)
 
     def __post_init__(self):
         """Validate the limits, store them as floats and derive the condition thresholds.
@@ -196,9 +200,13 @@ class LiftLimits:
                              max(min(derived['full_acceleration_distance'], full_speed),
                                  _SMALLEST_DISTANCE))
         derived.update(full_speed_distance=full_speed,
-                       full_acceleration_distance=full_acceleration)
+                       full_acceleration_distance=full_acceleration,
+                       _speed_change_distance=derived['full_speed_distance'])
         for name, value in derived.items():
             object.__setattr__(self, name, value)
+        object.__setattr__(self, '_quick_full_speed', (
+            full_speed, _longest_quick_distance(v, derived['full_speed_time']),
+            derived['_speed_change_distance'], v, t_jerk, t_const, a_peak))
 
 
 class Sample(NamedTuple):
@@ -385,6 +393,19 @@ class Journey(NamedTuple):
         return self.sample(times)
 
 
+def _longest_quick_distance(max_velocity, full_speed_time):
+    """Return the longest distance (m) whose condition-A journey time surely fits float64.
+
+    Up to it, T4 = (d - v*(2 T1 + T2))/v stays below a quarter of the largest float,
+    and so does 4 T1 + 2 T2 (else it is 0: no journey takes the quick path), so their sum
+    is finite. Longer journeys take plan_journey's full path, which checks the sum.
+    """
+    quarter = 0.25 * _LARGEST
+    if full_speed_time > quarter:
+        return 0.0
+    return min(max_velocity * quarter * (1.0 - 1e-15), _LARGEST)
+
+
 def plan_journey(distance, limits):
     """Plan the time-optimal journey of ``distance`` m (signed, up positive) under ``limits``.
 
@@ -395,20 +416,30 @@ def plan_journey(distance, limits):
         overflow float64
     :raises TypeError: if ``limits`` is not a LiftLimits
     """
-    # Inline and branch by branch on purpose: this runs once per journey in traffic studies
-    # and control loops (issue 8 asks for it to be as quick as a ruckig calculate). The
-    # condition and the phase lengths are computed as in journey_durations.
+    # A quick path for condition A (most journeys in traffic studies and control loops;
+    # issue 8 asks for a plan as quick as a ruckig calculate): one read of the limits, no
+    # call. A float that is not finite, B, C and overlong journeys go to _plan_other.
     if type(distance) is not float:
         distance = _require_finite('distance', distance)
-    # A float that is not finite takes no branch's return (inf: a cruise of no end; nan: no
-    # comparison holds) and is refused at the end, off the quick path.
     try:
-        full_speed = limits.full_speed_distance
+        full_speed, longest, speed_change, v, t_jerk, t_const, a_peak = limits._quick_full_speed
     except AttributeError:
         raise TypeError(f'limits must be a LiftLimits, got {type(limits).__name__}') from None
     d = distance if distance > 0.0 else 0.0 - distance  # |d|, and +0.0 for -0.0
-    if d >= full_speed:  # A
-        t_cruise = (d - full_speed) / limits.max_velocity
+    if full_speed <= d <= longest:
+        return _new_journey(Journey, (distance, limits, CONDITION_FULL_SPEED, t_jerk, t_const,
+                                      (d - speed_change) / v, a_peak, v))
+    return _plan_other(distance, d, limits)
+
+
+def _plan_other(distance, d, limits):
+    """Plan what plan_journey's quick path leaves: B, C, overlong A, non-finite distances.
+
+    :param d: |distance| in m
+    """
+    # The condition and the phase lengths are computed as in journey_durations.
+    if d >= limits.full_speed_distance:  # A
+        t_cruise = (d - limits._speed_change_distance) / limits.max_velocity
         if limits.full_speed_time + t_cruise <= _LARGEST:  # the duration, as Journey sums it
             return _new_journey(Journey, (
                 distance, limits, CONDITION_FULL_SPEED, limits.speed_up_jerk_time,
@@ -434,6 +465,8 @@ def plan_journey(distance, limits):
         if 4.0 * t_jerk <= _LARGEST:
             return _new_journey(Journey, (distance, limits, CONDITION_NEITHER, t_jerk, 0.0, 0.0,
                                           j * t_jerk, j * t_jerk * t_jerk))
+    # A float that is not finite takes no branch's return (inf: a cruise of no end; nan: no
+    # comparison holds): refused here, off the quick path.
     _require_finite('distance', distance)
     raise ValueError(f'journey of {distance!r} m at these limits takes longer than float64 '
                      'can hold')
@@ -460,7 +493,7 @@ def journey_durations(distances, limits):
     t_jerk = limits.speed_up_jerk_time
     # Condition A everywhere first, then the shorter journeys only: cbrt costs ten times a
     # division, so run it on few.
-    time = distances - limits.full_speed_distance
+    time = distances - limits._speed_change_distance
     time /= limits.max_velocity
     time += limits.full_speed_time
     short = distances < limits.full_speed_distance
