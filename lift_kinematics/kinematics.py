@@ -425,11 +425,13 @@ def plan_journey(distance, limits):
         full_speed, longest, speed_change, v, t_jerk, t_const, a_peak = limits._quick_full_speed
     except AttributeError:
         raise TypeError(f'limits must be a LiftLimits, got {type(limits).__name__}') from None
-    d = distance if distance > 0.0 else 0.0 - distance  # |d|, and +0.0 for -0.0
-    if full_speed <= d <= longest:
-        return _new_journey(Journey, (distance, limits, CONDITION_FULL_SPEED, t_jerk, t_const,
-                                      (d - speed_change) / v, a_peak, v))
-    return _plan_other(distance, d, limits)
+    d = distance
+    if not full_speed <= d <= longest:  # not upward on the quick path: downward?
+        d = 0.0 - distance
+        if not full_speed <= d <= longest:
+            return _plan_other(distance, abs(distance), limits)
+    return _new_journey(Journey, (distance, limits, CONDITION_FULL_SPEED, t_jerk, t_const,
+                                  (d - speed_change) / v, a_peak, v))
 
 
 def _plan_other(distance, d, limits):
