@@ -14,6 +14,7 @@
   <exec_depend>lift_kinematics_interfaces</exec_depend>
   <exec_depend>python3-matplotlib</exec_depend>
   <exec_depend>python3-numpy</exec_depend>
+  <exec_depend>python3-yaml</exec_depend>
   <exec_depend>rcl_interfaces</exec_depend>
   <exec_depend>rclpy</exec_depend>
   <exec_depend>std_msgs</exec_depend>
@@ -26,7 +27,6 @@
   <test_depend>python3-psutil</test_depend>
   <test_depend>python3-pydocstyle</test_depend>
   <test_depend>python3-pytest</test_depend>
-  <test_depend>python3-yaml</test_depend>
   <test_depend>rosgraph_msgs</test_depend>
   <!-- `ruckig` (independent cross-check of the profiles) and `colcon` (build test) come from
        PyPI, pinned in requirements-dev.txt / constraints.txt. -->

@@ -4,6 +4,7 @@
     lift-kinematics sample 8 --period 0.01 [-o journey.csv]
     lift-kinematics plot 8 -o journey.png
     lift-kinematics table --interfloor-height 3.5 --floors 10 --start-delay 0.3 [--json]
+    lift-kinematics table --config config/lift_kinematics.yaml --door-close 3 --door-open 2.5
 
 Bag recording and checking (``record``, ``check-bag``) are added by :mod:`lift_kinematics.bag`.
 Bad arguments print an error line on stderr (after argparse's usage line for a malformed
@@ -147,21 +148,57 @@ def command_plot(args, out):
     out.write(f'wrote {args.output}\n')
 
 
+def config_floor_heights(path):
+    """Return the floor heights (m) in a node parameter file (``floor_heights``).
+
+    The file is the node's YAML (``/**: ros__parameters: floor_heights: [...]``, or a block
+    keyed by a node's name); with ``floor_names`` too, the two must be of the same length.
+
+    :raises CommandError: when the file cannot be read or parsed, or has no floor_heights
+    """
+    import yaml  # only this option reads YAML
+
+    try:
+        with open(path, encoding='utf-8') as stream:
+            document = yaml.safe_load(stream)
+    except (OSError, yaml.YAMLError) as error:
+        raise CommandError(f'cannot read --config {path}: {error}') from None
+    blocks = document.values() if isinstance(document, dict) else ()
+    found = [block['ros__parameters'] for block in blocks
+             if isinstance(block, dict) and isinstance(block.get('ros__parameters'), dict)
+             and 'floor_heights' in block['ros__parameters']]
+    if not found:
+        raise CommandError(f'--config {path} has no floor_heights under ros__parameters '
+                           '(the floors of the building: give them there, or use --levels)')
+    parameters = found[0]
+    heights, names = parameters['floor_heights'], parameters.get('floor_names')
+    if not isinstance(heights, list) or not all(
+            isinstance(h, (int, float)) and not isinstance(h, bool) for h in heights):
+        raise CommandError(f'--config {path}: floor_heights must be a list of numbers (m), '
+                           f'got {heights!r}')
+    if names is not None and (not isinstance(names, list) or len(names) != len(heights)):
+        raise CommandError(f'--config {path}: floor_names and floor_heights must be lists of '
+                           'the same length')
+    return [float(height) for height in heights]
+
+
 def command_table(args, out):
-    """Print the flight-time table for 1..N floor runs."""
-    rows = flight_time_table(_limits(args), floor_levels=args.levels,
+    """Print the flight-time and performance-time table for 1..N floor runs."""
+    levels = args.levels if args.config is None else config_floor_heights(args.config)
+    rows = flight_time_table(_limits(args), floor_levels=levels,
                              interfloor_height=args.interfloor_height, floors=args.floors,
-                             start_delay=args.start_delay)
+                             start_delay=args.start_delay, door_close=args.door_close,
+                             door_open=args.door_open, advance_opening=args.advance_opening)
     if args.json:
         json.dump([row._asdict() for row in rows], out, indent=2)
         out.write('\n')
         return
     out.write(f'{"floors":>6} {"distance_m":>11} {"time_s":>9} {"min_s":>9} {"max_s":>9} '
-              f'{"condition":>9} {"peak_v_m/s":>10}\n')
+              f'{"condition":>9} {"peak_v_m/s":>10} {"perf_s":>9}\n')
     for row in rows:
         out.write(f'{row.floors:>6} {row.distance:>11.4f} {row.journey_time:>9.4f} '
                   f'{row.shortest_time:>9.4f} {row.longest_time:>9.4f} {row.condition:>9} '
-                  f'{row.peak_velocity:>10.4f}\n')
+                  f'{row.peak_velocity:>10.4f} {row.performance_time:>9.4f}\n')
 
 
 def _sampling_arguments(parser):
@@ -203,9 +240,17 @@ def build_parser():
                         help='height between floors in m (with --floors)')
     floors.add_argument('--levels', type=float, nargs='+', metavar='L',
                         help='floor levels in m, ascending')
+    floors.add_argument('--config', metavar='YAML',
+                        help="floor heights from a node parameter file's floor_heights")
     table.add_argument('--floors', type=int, metavar='N', help='number of floors to tabulate')
     table.add_argument('--start-delay', type=float, default=0.0, metavar='S',
                        help='start-up delay in s added to each run (CIBSE: 0.2-0.5)')
+    table.add_argument('--door-close', type=float, default=0.0, metavar='S',
+                       help='door closing time in s (performance time)')
+    table.add_argument('--door-open', type=float, default=0.0, metavar='S',
+                       help='door opening time in s (performance time)')
+    table.add_argument('--advance-opening', type=float, default=0.0, metavar='S',
+                       help='s before the stop that the doors start to open')
     _add_limit_arguments(table)
     table.add_argument('--json', action='store_true', help='print JSON')
     table.set_defaults(handler=command_table)

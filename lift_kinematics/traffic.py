@@ -11,6 +11,11 @@ added:
 
 CIBSE Guide D recommends adding a start-up delay of 0.2 to 0.5 s for motor start and
 deviations from the optimum profile (``start_delay``).
+
+Peters' "Lift performance time" (2012) is a trip's time from the doors starting to close to
+the doors open at the next stop: door closing + start delay + flight time - advance door
+opening + door opening (``flight_time_table``'s ``performance_time``; the start delay
+counted once, inside the journey time).
 """
 
 from typing import NamedTuple
@@ -77,20 +82,39 @@ class FlightTime(NamedTuple):
     longest_time: float  # s, slowest n-floor run
     condition: str  # 'A', 'B', 'C', or e.g. 'A/B' when the n-floor runs differ
     peak_velocity: float  # m/s, highest peak speed over the n-floor runs
+    # s, door closing + journey_time - advance door opening + door opening (Peters 2012)
+    performance_time: float
+
+
+def _door_time(name, value):
+    """Return a door time in s as a float, or raise ValueError unless finite and >= 0."""
+    value = float(_finite_array(name, value))
+    if value < 0.0:
+        raise ValueError(f'{name} must be >= 0, got {value!r}')
+    return value
 
 
 def flight_time_table(limits, floor_levels=None, interfloor_height=None, floors=None,
-                      start_delay=0.0):
-    """Journey time, condition and peak speed of 1, 2, ... N floor runs.
+                      start_delay=0.0, door_close=0.0, door_open=0.0, advance_opening=0.0):
+    """Journey time, performance time, condition and peak speed of 1, 2, ... N floor runs.
 
     Give either ``floor_levels`` (m, ascending, one per floor) or ``interfloor_height`` (m)
     with ``floors`` (N, the number of floors to run over). For unequal floor heights every
     n-floor run (floor i to i+n) is planned and the row gives their mean, shortest and
     longest time.
 
+    :param start_delay: s added to every journey time (CIBSE: 0.2 to 0.5 s), >= 0
+    :param door_close: door closing time in s, >= 0
+    :param door_open: door opening time in s, >= 0
+    :param advance_opening: s before the car stops that the doors start to open, >= 0 and
+        no longer than any run's journey time
     :return: list of :class:`FlightTime`, one per n = 1..N
-    :raises ValueError: for a missing, non-finite, non-positive or non-ascending input
+    :raises ValueError: for a missing, non-finite, negative (non-positive for heights) or
+        non-ascending input, or an advance opening longer than a run
     """
+    door_close = _door_time('door_close', door_close)
+    door_open = _door_time('door_open', door_open)
+    advance_opening = _door_time('advance_opening', advance_opening)
     if (floor_levels is None) == (interfloor_height is None):
         raise ValueError('give either floor_levels or interfloor_height (with floors)')
     if floor_levels is None:
@@ -116,7 +140,12 @@ def flight_time_table(limits, floor_levels=None, interfloor_height=None, floors=
         times = np.atleast_1d(journey_time(distances, limits, start_delay))
         journeys = [plan_journey(d, limits) for d in distances]
         conditions = sorted({journey.condition for journey in journeys})
-        rows.append(FlightTime(n, float(distances.mean()), float(times.mean()),
+        if advance_opening > times.min():
+            raise ValueError(f'advance_opening {advance_opening!r} s is longer than the '
+                             f'{n}-floor journey time {float(times.min()):.6g} s')
+        mean_time = float(times.mean())
+        rows.append(FlightTime(n, float(distances.mean()), mean_time,
                                float(times.min()), float(times.max()), '/'.join(conditions),
-                               max(journey.peak_velocity for journey in journeys)))
+                               max(journey.peak_velocity for journey in journeys),
+                               door_close + mean_time - advance_opening + door_open))
     return rows

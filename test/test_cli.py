@@ -73,6 +73,63 @@ def test_table_rows():
         assert row['condition'] == journey.condition
 
 
+def test_table_performance_time():
+    """Peters' performance time, per row, from the library's journey times.
+
+    Door close + flight time (with the start delay, counted once) - advance opening + door
+    open.
+    """
+    status, text = run(['table', '--interfloor-height', '3.5', '--floors', '4',
+                        '--start-delay', '0.3', '--door-close', '3', '--door-open', '2.5',
+                        '--advance-opening', '0.5', '--json'])
+    assert status == 0
+    limits = LiftLimits(2.5, 1.0, 2.0)
+    for row in json.loads(text):
+        flight = plan_journey(3.5 * row['floors'], limits).duration
+        assert row['performance_time'] == pytest.approx(3.0 + 0.3 + flight - 0.5 + 2.5,
+                                                        rel=1e-12)
+    status, text = run(['table', '--interfloor-height', '3.5', '--floors', '1'])
+    assert text.splitlines()[0].split()[-1] == 'perf_s'
+    assert float(text.splitlines()[1].split()[-1]) == pytest.approx(
+        plan_journey(3.5, limits).duration, abs=1e-4)  # no door times: the flight time
+
+
+def write_config(path, parameters):
+    """Write a node parameter file with ``parameters`` under /**: ros__parameters."""
+    path.write_text(json.dumps({'/**': {'ros__parameters': parameters}}))  # JSON is YAML
+    return str(path)
+
+
+def test_table_reads_floors_from_a_node_config(tmp_path):
+    """--config takes floor_heights from the node's YAML: the same rows as --levels."""
+    heights = [-4.0, 0.0, 4.5, 8.0, 11.5, 16.0]
+    config = write_config(tmp_path / 'building.yaml', {
+        'max_velocity': 2.5, 'floor_names': ['B', 'G', '1', '2', '3', '4'],
+        'floor_heights': heights})
+    status, from_config = run(['table', '--config', config, '--door-close', '2', '--json'])
+    assert status == 0
+    _, from_levels = run(['table', '--levels', *map(str, heights), '--door-close', '2',
+                          '--json'])
+    assert json.loads(from_config) == json.loads(from_levels)
+    assert len(json.loads(from_config)) == len(heights) - 1
+
+
+@pytest.mark.parametrize('parameters, message', [
+    ({'max_velocity': 2.5}, 'has no floor_heights'),
+    ({'floor_heights': 'high'}, 'floor_heights must be a list of numbers'),
+    ({'floor_heights': [0.0, 3.0], 'floor_names': ['G']}, 'same length'),
+    ({'floor_heights': [0.0, 3.0, 2.0]}, 'strictly ascending'),
+])
+def test_table_config_errors(tmp_path, capsys, parameters, message):
+    """A parameter file without usable floors is a one-line error, exit status 2."""
+    config = write_config(tmp_path / 'node.yaml', parameters)
+    with pytest.raises(SystemExit) as exit_:
+        main(['table', '--config', config], out=io.StringIO())
+    assert exit_.value.code == 2
+    err = capsys.readouterr().err
+    assert message in err and 'Traceback' not in err
+
+
 @pytest.mark.parametrize('argv, message', [
     (['plan', 'nan'], 'distance must be finite'),
     (['plan', 'inf'], 'distance must be finite'),
@@ -85,6 +142,11 @@ def test_table_rows():
     (['table', '--interfloor-height', '3'], 'floors must be a whole number'),
     (['table', '--interfloor-height', '3', '--floors', '2', '--start-delay', '-1'],
      'start_delay must be >= 0'),
+    (['table', '--interfloor-height', '3', '--floors', '2', '--door-open', '-1'],
+     'door_open must be >= 0'),
+    (['table', '--interfloor-height', '3', '--floors', '2', '--advance-opening', '9'],
+     'advance_opening 9.0 s is longer than the 1-floor journey time'),
+    (['table', '--config', '/nonexistent/node.yaml'], 'cannot read --config'),
     (['sample', '8', '-o', '/nonexistent/dir/x.csv'], 'No such file or directory'),
     ([], 'required: COMMAND'),
 ])
