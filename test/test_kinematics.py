@@ -5,6 +5,7 @@ import math
 
 import numpy as np
 import pytest
+import ruckig  # a pinned test dependency: missing, this module fails rather than skips
 
 from lift_kinematics import journey_time, LiftLimits, plan_journey
 
@@ -57,7 +58,7 @@ def appendix_a(t, d, v, a, j):
 
 
 def appendix_c(t, d, j):
-    """Appendix C's global-time A(t), V(t), D(t) (the t2..t3 line is A, as the errata say)."""
+    """Appendix C's global-time A(t), V(t), D(t) (its t2..t3 line labelled J is A: README)."""
     k = (4 * j * j * d) ** (1 / 3)  # j^(2/3) * 2^(2/3) * d^(1/3)
     m = (2 * j * d * d) ** (1 / 3)  # j^(1/3) * 2^(1/3) * d^(2/3)
     t1, t2, t3 = (0.5 * d / j) ** (1 / 3), (4 * d / j) ** (1 / 3), (13.5 * d / j) ** (1 / 3)
@@ -209,7 +210,6 @@ def test_random_cases_are_consistent():
 
 def test_against_ruckig():
     """Durations and sampled A, V, D agree with ruckig (1 DOF, rest to rest)."""
-    ruckig = pytest.importorskip('ruckig')
     generator = ruckig.Ruckig(1)
     parameters = ruckig.InputParameter(1)
     trajectory = ruckig.Trajectory(1)
@@ -217,7 +217,7 @@ def test_against_ruckig():
     for distance, limits in random_cases(1500, seed=7):
         v, a, j = limits.max_velocity, limits.max_acceleration, limits.max_jerk
         if a * a <= v * j and abs(abs(distance) / (2 * a ** 3 / j ** 2) - 1) < 1e-12:
-            continue  # ruckig errs exactly on the B/C boundary (seed errata)
+            continue  # ruckig reports an error within ~1e-15 relative of 2a^3/j^2
         parameters.current_position, parameters.target_position = [0.0], [distance]
         parameters.max_velocity, parameters.max_acceleration = [v], [a]
         parameters.max_jerk = [j]
@@ -241,12 +241,42 @@ def test_journey_time_matches_plans():
         limits = LiftLimits(rng.uniform(0.2, 8), rng.uniform(0.2, 2), rng.uniform(0.2, 3))
         distances = 10.0 ** rng.uniform(-3, 2.5, 400) * rng.choice([-1, 1], 400)
         expected = [plan_journey(d, limits).duration for d in distances]
-        np.testing.assert_allclose(journey_time(distances, limits), expected, rtol=1e-12)
+        np.testing.assert_allclose(journey_time(distances, limits), expected, rtol=1e-15)
         np.testing.assert_allclose(journey_time(distances, limits, start_delay=0.3),
-                                   np.add(expected, 0.3), rtol=1e-12)
+                                   np.add(expected, 0.3), rtol=1e-15)
     assert isinstance(journey_time(8.0, PAPER_LIMITS), float)
     assert journey_time(0.0, PAPER_LIMITS, start_delay=0.5) == 0.0
     assert journey_time(np.zeros((2, 3)), PAPER_LIMITS).shape == (2, 3)
+
+
+def test_sorted_grids_and_scattered_times_agree_to_the_bit():
+    """A sorted grid (evaluated piece by piece) and scattered times give the same floats."""
+    for distance, limits in random_cases(60, seed=11):
+        journey = plan_journey(distance, limits)
+        marks = np.array([*journey.switch_times, 0.5 * journey.duration])
+        times = np.sort(np.concatenate((
+            np.linspace(-0.5, journey.duration + 0.5, 5000), marks,
+            np.nextafter(marks, -math.inf), np.nextafter(marks, math.inf))))
+        order = np.random.default_rng(0).permutation(times.size)
+        grid, scattered = journey.sample(times), journey.sample(times[order])
+        for on_grid, one_by_one in zip(grid[1:], scattered[1:]):
+            np.testing.assert_array_equal(on_grid[order], one_by_one)
+
+
+@pytest.mark.parametrize('distance, jerks', [
+    (8.0, [0, -1, 0, -1, 0, 1, 0]),  # A
+    (3.0, [0, -1, -1, 0, 1, 0]),  # B
+    (-0.3, [1, 1, -1, 0]),  # C, downward
+])
+def test_jerk_at_switch_times_is_the_next_phases(distance, jerks):
+    """J is right-continuous: at t1..tn it is the jerk of the phase that starts there."""
+    journey = plan_journey(distance, PAPER_LIMITS)
+    expected = [2.0 * sign for sign in jerks]
+    assert journey.sample(journey.switch_times).jerk.tolist() == expected
+    grid = np.sort(np.concatenate((np.linspace(0.0, journey.duration, 5000),
+                                   journey.switch_times)))
+    at_switches = np.searchsorted(grid, journey.switch_times)
+    assert journey.sample(grid).jerk[at_switches].tolist() == expected
 
 
 def test_downward_is_mirror_image():
