@@ -5,6 +5,10 @@ import subprocess
 import sys
 
 from conftest import REPO, START_TIMEOUT_S
+import numpy as np
+import pytest
+
+from lift_kinematics import MotionState
 
 README = (REPO / 'README.md').read_text()
 
@@ -33,6 +37,26 @@ def test_library_example_runs():
     assert journey.condition == 'A'
     assert journey.switch_times.tolist() == [0.5, 2.5, 3.0, 3.2, 3.7, 5.7, 6.2]
     assert namespace['grid'].time.size == 621
+
+
+def test_motion_example_runs():
+    """The motion example runs and shows what its comments say."""
+    (example,) = [block for block in code_blocks('python') if 'plan_move(' in block]
+    namespace = {}
+    exec(compile(example, 'README motion example', 'exec'), namespace)  # noqa: S102
+    motion, limits, state = namespace['motion'], namespace['limits'], namespace['state']
+    assert round(motion.duration, 4) == 7.4870
+    expected = [0.3, 1.14, 1.64, 4.487, 4.987, 6.987, 7.487]
+    assert np.round(motion.switch_times, 3).tolist() == expected
+    assert namespace['s'].position.tolist() == [3.5, 17.5]
+    assert round(namespace['stopping_position'](state, limits), 4) == 4.8241
+    assert namespace['plan_stop'](state, limits).duration == pytest.approx(1.94, abs=1e-12)
+    back = namespace['back']
+    assert np.min(back.sample(np.linspace(0.0, back.duration, 1001)).velocity) < 0.0
+    assert namespace['again'].sample(namespace['again'].duration).position == 10.0
+    vectorised = namespace['stopping_position'](MotionState(0.0, np.array([0.5, 1.0, 2.5]),
+                                                            0.0), limits)
+    np.testing.assert_allclose(vectorised, [0.25, 0.75, 3.75], rtol=1e-15)
 
 
 def test_cli_transcript_matches():
