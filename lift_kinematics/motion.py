@@ -58,16 +58,6 @@ class MotionState(NamedTuple):
     acceleration: float  # m/s^2
 
 
-class _Profile(NamedTuple):
-    """One member of the up-frame family (see the module docstring); all >= 0 except a1."""
-
-    a1: float  # acceleration after the first +j phase, m/s^2 (< 0 only while easing braking)
-    h1: float  # time at a1 = a, s
-    a2: float  # |acceleration| of the deceleration, m/s^2
-    h2: float  # time at -a2 = -a, s
-    cruise: float  # time at vp = v, s
-
-
 def _as_float(name, value):
     """Return ``value`` (a number or a 0-d array) as a float, or raise ValueError."""
     if isinstance(value, np.ndarray) and value.ndim == 0:
@@ -129,16 +119,40 @@ def _displacement(v0, a0, j, a1, h1, a2, h2):
     velocities forward from v0 up to the -j phase, backward from rest after it. Each phase
     of constant jerk J, length T moves T*(v_start + v_end)/2 - J*T^3/12.
     """
-    t_a = (a1 - a0) / j
-    v_a = v0 + 0.5 * t_a * (a0 + a1)
-    v_b = v_a + a1 * h1
-    t_m = (a1 + a2) / j
-    t_g = a2 / j
-    v_f = 0.5 * a2 * t_g
+    t_a, v_a, v_b, t_m, t_g, v_f = _phase_values(v0, a0, j, a1, h1, a2)
     v_e = v_f + a2 * h2
     return (0.5 * t_a * (v0 + v_a) - j * t_a * t_a * t_a / 12.0 + 0.5 * h1 * (v_a + v_b)
             + 0.5 * t_m * (v_b + v_e) + j * t_m * t_m * t_m / 12.0 + 0.5 * h2 * (v_e + v_f)
             + 0.5 * t_g * v_f - j * t_g * t_g * t_g / 12.0)
+
+
+def _phase_values(v0, a0, j, a1, h1, a2):
+    """Return t_a, V after it, V after the hold at a1, t_m, t_g, V before the last phase.
+
+    Lengths in s of the first +j, the -j and the last +j phase; velocities in m/s.
+    """
+    t_a = (a1 - a0) / j
+    v_a = v0 + 0.5 * t_a * (a0 + a1)
+    t_g = a2 / j
+    v_f = 0.5 * a2 * t_g
+    return t_a, v_a, v_a + a1 * h1, (a1 + a2) / j, t_g, v_f
+
+
+def _slope(v0, a0, j, member, direction):
+    """Return the derivative of _displacement (m per unit) along ``direction``.
+
+    ``direction`` is the rate of change of the member (a1, h1, a2, h2).
+    """
+    a1, h1, a2, h2 = member
+    t_a, v_a, v_b, t_m, t_g, v_f = _phase_values(v0, a0, j, a1, h1, a2)
+    v_e = v_f + a2 * h2
+    shared = 0.5 * (v_b + v_e) / j + 0.25 * t_m * t_m
+    d_a1 = (0.5 * (v0 + v_a + t_a * a1) / j - 0.25 * t_a * t_a + h1 * (a1 / j + 0.5 * h1)
+            + shared + 0.5 * t_m * (a1 / j + h1))
+    d_a2 = (shared + 0.5 * t_m * (a2 / j + h2) + h2 * (a2 / j + 0.5 * h2)
+            + 0.5 * (v_f + t_g * a2) / j - 0.25 * t_g * t_g)
+    da1, dh1, da2, dh2 = direction
+    return d_a1 * da1 + (v_b + 0.5 * t_m * a1) * dh1 + d_a2 * da2 + (v_e + 0.5 * t_m * a2) * dh2
 
 
 def _deceleration(vp, a, j):
@@ -152,53 +166,51 @@ def _at_a1(a1, a, j, k):
     """Return the family member with a1 (m/s^2) below the limit."""
     a2 = math.sqrt(max(a1 * a1 - k, 0.0))
     if a2 <= a:
-        return _Profile(a1, 0.0, a2, 0.0, 0.0)
+        return a1, 0.0, a2, 0.0
     peak = (a1 * a1 - k) / j  # the velocity where A would cross 0
-    return _Profile(a1, 0.0, a, max(peak / a - a / j, 0.0), 0.0)
+    return a1, 0.0, a, max(peak / a - a / j, 0.0)
 
 
 def _at_peak(vp, a, j, k):
     """Return the family member with a1 = a and peak velocity vp (m/s)."""
     h1 = max((vp - (a * a - k) / j) / a, 0.0)
-    return _Profile(a, h1, *_deceleration(vp, a, j), 0.0)
+    a2, h2 = _deceleration(vp, a, j)
+    return a, h1, a2, h2
 
 
 def _stop_profile(v0, a0, a, j):
     """Return the shortest stop from (v0, a0) in the up frame, as a family member."""
     vn, k = _family_constants(v0, a0, j)
     if vn >= 0.0:  # brake at once: no first +j phase
-        return _Profile(a0, 0.0, *_deceleration(vn + min(a0, 0.0) ** 2 / j, a, j), 0.0)
+        a2, h2 = _deceleration(vn + min(a0, 0.0) ** 2 / j, a, j)
+        return a0, 0.0, a2, h2
     if k <= a * a:  # +j to a1, -j to 0 ends at rest
-        return _Profile(math.sqrt(k), 0.0, 0.0, 0.0, 0.0)
-    return _Profile(a, max((k - a * a) / (j * a), 0.0), 0.0, 0.0, 0.0)
+        return math.sqrt(k), 0.0, 0.0, 0.0
+    return a, max((k - a * a) / (j * a), 0.0), 0.0, 0.0
 
 
 def _solve_increasing(f, lo, hi, f_lo, f_hi):
-    """Root of the increasing ``f`` on [lo, hi] (f_lo < 0 <= f_hi), to adjacent floats.
+    """Root of the increasing ``f`` on [lo, hi] (f_lo < 0 <= f_hi), to the last bits.
 
-    Illinois-modified regula falsi: superlinear, and always inside the bracket.
+    ``f(x)`` returns the value and the derivative. Newton steps from the secant point,
+    kept inside the bracket (which shrinks with every evaluation) by bisection.
     """
-    retained = 0
-    for _ in range(200):
-        if hi - lo <= 2.0 * math.ulp(max(abs(lo), abs(hi))):
-            break
-        x = lo - f_lo * (hi - lo) / (f_hi - f_lo) if f_hi > f_lo else 0.5 * (lo + hi)
+    x = lo - f_lo * (hi - lo) / (f_hi - f_lo)
+    for _ in range(100):
         if not lo < x < hi:
             x = 0.5 * (lo + hi)
-        value = f(x)
+        value, slope = f(x)
         if value < 0.0:
-            lo, f_lo = x, value
-            if retained < 0:
-                f_hi *= 0.5
-            retained = -1
+            lo = x
         elif value > 0.0:
-            hi, f_hi = x, value
-            if retained > 0:
-                f_lo *= 0.5
-            retained = 1
+            hi = x
         else:
             return x
-    return lo if -f_lo < f_hi else hi
+        step = value / slope if slope > 0.0 else math.inf
+        if abs(step) <= 2.0 * math.ulp(x) or hi - lo <= 2.0 * math.ulp(max(abs(lo), abs(hi))):
+            return min(max(x - step, lo), hi)
+        x -= step
+    return x
 
 
 def _plan_up(v0, a0, distance, v, a, j):
@@ -232,17 +244,20 @@ def _plan_up(v0, a0, distance, v, a, j):
     previous = None
     for point in points:
         kind, x, profile = point
-        gap = _displacement(v0, a0, j, *profile[:4]) - distance
+        gap = _displacement(v0, a0, j, *profile) - distance
         if gap >= 0.0:
             if gap == 0.0 or previous is None or previous[0] != kind:
-                return profile  # the stop itself, or where a1 reaches a (two names of one)
+                return profile, 0.0  # the stop, or where a1 reaches a (two names of one)
             return _solve_piece(previous, point, gap, v0, a0, distance, a, j, k)
         previous = point + (gap,)
-    return profile._replace(cruise=-gap / v)
+    return profile, -gap / v
 
 
 def _solve_piece(low, high, gap_high, v0, a0, distance, a, j, k):
-    """Solve for the family member between two points of the same kind (see _plan_up)."""
+    """Solve for the family member between two points of the same kind (see _plan_up).
+
+    Each branch gives the member at x and its derivative with respect to x.
+    """
     kind, x_low, profile_low, gap_low = low
     x_high, profile_high = high[1], high[2]
     middle = 0.5 * (x_low + x_high)
@@ -250,22 +265,30 @@ def _solve_piece(low, high, gap_high, v0, a0, distance, a, j, k):
         # a2 < a on the hyperbola a1^2 - a2^2 = k, where a2 may start at 0: in u = a1 + a2
         # both are smooth (a2 = sqrt(a1^2 - k) is not at a2 = 0).
         def member(u):
-            return _Profile(0.5 * (u + k / u), 0.0, max(0.5 * (u - k / u), 0.0), 0.0, 0.0)
-        x_low, x_high = profile_low.a1 + profile_low.a2, profile_high.a1 + profile_high.a2
+            ratio = k / (u * u)
+            return ((0.5 * (u + k / u), 0.0, max(0.5 * (u - k / u), 0.0), 0.0),
+                    (0.5 - 0.5 * ratio, 0.0, 0.5 + 0.5 * ratio, 0.0))
+        x_low, x_high = profile_low[0] + profile_low[2], profile_high[0] + profile_high[2]
     elif kind == 'a1':
         def member(a1):
-            return _at_a1(a1, a, j, k)
+            profile = _at_a1(a1, a, j, k)
+            if profile[3] > 0.0:  # a2 = a, held for (a1^2 - k)/(j*a) - a/j
+                return profile, (1.0, 0.0, 0.0, 2.0 * a1 / (j * a))
+            return profile, (1.0, 0.0, a1 / profile[2] if profile[2] > 0.0 else 0.0, 0.0)
     elif middle * j < a * a:  # a1 = a, a2 < a: smooth in a2 (vp = a2^2/j)
         def member(a2):
-            return _at_peak(a2 * a2 / j, a, j, k)._replace(a2=a2)
-        x_low, x_high = profile_low.a2, profile_high.a2
-    else:
+            return ((a, max((a2 * a2 - a * a + k) / (j * a), 0.0), a2, 0.0),
+                    (0.0, 2.0 * a2 / (j * a), 1.0, 0.0))
+        x_low, x_high = profile_low[2], profile_high[2]
+    else:  # a1 = a2 = a: both holds grow with vp
         def member(vp):
-            return _at_peak(vp, a, j, k)
+            return _at_peak(vp, a, j, k), (0.0, 1.0 / a, 0.0, 1.0 / a)
 
     def gap(x):
-        return _displacement(v0, a0, j, *member(x)[:4]) - distance
-    return member(_solve_increasing(gap, x_low, x_high, gap_low, gap_high))
+        profile, direction = member(x)
+        return (_displacement(v0, a0, j, *profile) - distance,
+                _slope(v0, a0, j, profile, direction))
+    return member(_solve_increasing(gap, x_low, x_high, gap_low, gap_high))[0], 0.0
 
 
 class Motion:
@@ -285,17 +308,20 @@ class Motion:
     __slots__ = ('state', 'end_position', 'limits', 'condition', 'duration', '_phases',
                  '_boundaries', '_arrays')
 
-    def __init__(self, state, end_position, limits, condition, phases, boundaries=None):
+    def __init__(self, state, end_position, limits, condition, phases, journey=None):
         """Store a motion of ``phases``: (length s, jerk, A at start, forward, exact V or None).
 
-        ``boundaries`` gives the phase end times (else the running sum of the lengths).
+        The phase end times are the running sum of the lengths, or ``journey``'s switch
+        times (computed on first use: they cost more than planning).
         """
-        if boundaries is None:
+        if journey is None:
             boundaries, elapsed = [], 0.0
             for phase in phases:
                 elapsed += phase[0]
                 boundaries.append(elapsed)
-        self.duration = boundaries[-1] if boundaries else 0.0
+            self.duration = elapsed
+        else:
+            boundaries, self.duration = journey, journey.duration
         if not math.isfinite(self.duration):
             raise ValueError(f'motion to {end_position!r} m takes longer than float64 can hold')
         self.state, self.end_position, self.limits = state, end_position, limits
@@ -315,7 +341,10 @@ class Motion:
         Built on first use.
         """
         if self._arrays is None:
-            tables = _chain(self.state, self.end_position, self._phases, self._boundaries)
+            boundaries = self._boundaries
+            if not isinstance(boundaries, list):  # a Journey
+                boundaries = boundaries.switch_times.tolist()
+            tables = _chain(self.state, self.end_position, self._phases, boundaries)
             self._arrays = [np.array(column, dtype=np.float64) for column in tables]
             for table in self._arrays:
                 table.flags.writeable = False
@@ -401,9 +430,12 @@ def _chain(state, end_position, phases, boundaries):
             [velocities[i] for i in anchored], [positions[i] for i in anchored], boundaries)
 
 
-def _family_phases(profile, a0, v, j, sign):
-    """Return the non-empty phases of an up-frame family member, in the frame of ``sign``."""
-    a1, h1, a2, h2, cruise = profile
+def _family_phases(member, cruise, a0, v, j, sign):
+    """Return the non-empty phases of an up-frame family member, in the frame of ``sign``.
+
+    ``cruise`` is the time at vp = v (s), ``sign`` +1 for the up frame, -1 for its mirror.
+    """
+    a1, h1, a2, h2 = member
     sj = sign * j
     if a1 >= 0.0:  # A crosses 0 during the deceleration: split there for the cruise
         phases = ((a1 - a0) / j, sj, sign * a0, True, None), (h1, 0.0, sign * a1, True, None), \
@@ -435,8 +467,7 @@ def _journey_motion(state, target, limits):
     if journey.condition != 'C':
         fall.append((t2, 0.0, -sa, False, None))
     fall.append((t1, sj, -sa, False, None))
-    return Motion(state, target, limits, journey.condition, rise + fall,
-                  journey.switch_times.tolist())
+    return Motion(state, target, limits, journey.condition, rise + fall, journey)
 
 
 def plan_move(state, target, limits):
@@ -463,13 +494,14 @@ def plan_move(state, target, limits):
     if v0 == 0.0 and a0 == 0.0:
         return _journey_motion(state, target, limits)
     stop = _stop_profile(v0, a0, a, j)
-    stop_distance = _displacement(v0, a0, j, *stop[:4])
+    stop_distance = _displacement(v0, a0, j, *stop)
     if abs(distance - stop_distance) <= _TARGET_RTOL * max(abs(p0), abs(target),
                                                            abs(stop_distance)):
-        return Motion(state, target, limits, None, _family_phases(stop, a0, v, j, 1.0))
+        return Motion(state, target, limits, None, _family_phases(stop, 0.0, a0, v, j, 1.0))
     sign = 1.0 if distance > stop_distance else -1.0
-    profile = _plan_up(sign * v0, sign * a0, sign * distance, v, a, j)
-    return Motion(state, target, limits, None, _family_phases(profile, sign * a0, v, j, sign))
+    member, cruise = _plan_up(sign * v0, sign * a0, sign * distance, v, a, j)
+    return Motion(state, target, limits, None,
+                  _family_phases(member, cruise, sign * a0, v, j, sign))
 
 
 def plan_stop(state, limits):
@@ -485,8 +517,8 @@ def plan_stop(state, limits):
     state = MotionState(p0, v0, a0)
     j = limits.max_jerk
     stop = _stop_profile(v0, a0, a, j)
-    end = p0 + _displacement(v0, a0, j, *stop[:4])
-    return Motion(state, end, limits, None, _family_phases(stop, a0, v, j, 1.0))
+    end = p0 + _displacement(v0, a0, j, *stop)
+    return Motion(state, end, limits, None, _family_phases(stop, 0.0, a0, v, j, 1.0))
 
 
 def stopping_position(state, limits):
@@ -502,7 +534,7 @@ def stopping_position(state, limits):
     if np.ndim(state.position) == np.ndim(state.velocity) == np.ndim(state.acceleration) == 0:
         p0, v0, a0, v, a = _checked_state(state, limits)
         stop = _stop_profile(v0, a0, a, limits.max_jerk)
-        return p0 + _displacement(v0, a0, limits.max_jerk, *stop[:4])
+        return p0 + _displacement(v0, a0, limits.max_jerk, *stop)
     if type(limits) is not LiftLimits:
         raise TypeError(f'limits must be a LiftLimits, got {type(limits).__name__}')
     try:

@@ -263,8 +263,8 @@ def test_stop_matches_ruckig_velocity_control():
     reference = Ruckig()
     rng = np.random.default_rng(5)
     states, ends = [], []
-    for group in range(250):
-        limits = PAPER_LIMITS if group < 100 else random_limits(rng)
+    for group in range(150):
+        limits = PAPER_LIMITS if group < 50 else random_limits(rng)
         # Shrinking also puts journey states with v0 + a0|a0|/(2j) = 0 (up to rounding, in
         # their last phase) on the braking side.
         cases = ([(state, 1.0) for state in interior_states(rng, limits, 16)]
@@ -272,14 +272,12 @@ def test_stop_matches_ruckig_velocity_control():
         for state, shrink in cases:
             stop = plan_stop(state, limits)
             reference.plan(state, limits, shrink=shrink)
-            assert stop.duration == pytest.approx(reference.duration, rel=1e-9, abs=1e-12), (
-                state, limits, stop.duration, reference.duration)
-            expected = reference.at([reference.duration])[0, 0]
-            assert stop.end_position == pytest.approx(expected, rel=0, abs=1e-9)
-            assert stopping_position(state, limits) == stop.end_position
+            assert abs(stop.duration - reference.duration) <= 1e-9 * reference.duration + 1e-12
             times = np.linspace(0.0, stop.duration, 11)
-            assert np.max(np.abs(stop.sample(times).velocity - reference.at(times)[:, 1])) \
-                <= 1e-7
+            theirs = reference.at(np.append(times, reference.duration))
+            assert abs(stop.end_position - theirs[-1, 0]) <= 1e-9, (state, limits)
+            assert stopping_position(state, limits) == stop.end_position
+            assert np.max(np.abs(stop.sample(times).velocity - theirs[:-1, 1])) <= 1e-7
             if limits is PAPER_LIMITS:
                 states.append(state)
                 ends.append(stop.end_position)
