@@ -217,8 +217,8 @@ def _plan_up(v0, a0, distance, v, a, j):
     """Return the up-frame family member moving ``distance`` m (beyond the stopping point)."""
     vn, k = _family_constants(v0, a0, j)
     a1_cruise = math.sqrt(max(k + j * v, 0.0))  # a1 reaching vp = v
-    # Points along the family where a limit starts or stops binding, as (kind, x, profile):
-    # kind 'a1' (x = a1 < a), or 'vp' (a1 = a, x = peak velocity).
+    # Points along the family where a limit starts or stops binding, as (kind, x): kind
+    # 'a1' (x = a1 < a) or 'vp' (a1 = a, x = peak velocity); the first is the stop.
     points = []
     if vn >= 0.0:
         a1_low = a0
@@ -232,34 +232,44 @@ def _plan_up(v0, a0, distance, v, a, j):
         if a * a + k > 0.0:  # a2 reaches a where a1 = -+sqrt(a^2 + k)
             edge = math.sqrt(a * a + k)
             turns += [x for x in (-edge, edge) if a1_low < x < a1_high]
-        for a1 in sorted(turns):
-            points.append(('a1', a1, _at_a1(a1, a, j, k)))
+        points += [('a1', a1) for a1 in sorted(turns)]
     if a1_low is None or a1_cruise > a:
         vp_low = 0.0 if a1_low is None else max((a * a - k) / j, 0.0)
         turns = [vp_low, v]
         if vp_low < a * a / j < v:
             turns.append(a * a / j)
-        for vp in sorted(turns):
-            points.append(('vp', vp, _at_peak(vp, a, j, k)))
-    previous = None
-    for point in points:
-        kind, x, profile = point
-        gap = _displacement(v0, a0, j, *profile) - distance
-        if gap >= 0.0:
-            if gap == 0.0 or previous is None or previous[0] != kind:
-                return profile, 0.0  # the stop, or where a1 reaches a (two names of one)
-            return _solve_piece(previous, point, gap, v0, a0, distance, a, j, k)
-        previous = point + (gap,)
-    return profile, -gap / v
+        points += [('vp', vp) for vp in sorted(turns)]
+
+    def point(index):  # (kind, x, member, gap), gap = its displacement - distance
+        kind, x = points[index]
+        member = _at_a1(x, a, j, k) if kind == 'a1' else _at_peak(x, a, j, k)
+        return kind, x, member, _displacement(v0, a0, j, *member) - distance
+
+    # The displacement grows along the points: past the last, cruise; else bisect.
+    high = point(len(points) - 1)
+    if high[3] < 0.0:
+        return high[2], -high[3] / v
+    low, bottom, top = None, 0, len(points) - 1
+    while top - bottom > 1:
+        middle = point((bottom + top) // 2)
+        if middle[3] >= 0.0:
+            high, top = middle, (bottom + top) // 2
+        else:
+            low, bottom = middle, (bottom + top) // 2
+    if low is None:
+        low = point(bottom)
+    if high[3] == 0.0 or low[3] >= 0.0 or low[0] != high[0]:
+        return high[2] if low[3] < 0.0 else low[2], 0.0  # a point itself (two names of one)
+    return _solve_piece(low, high, v0, a0, distance, a, j, k)
 
 
-def _solve_piece(low, high, gap_high, v0, a0, distance, a, j, k):
+def _solve_piece(low, high, v0, a0, distance, a, j, k):
     """Solve for the family member between two points of the same kind (see _plan_up).
 
     Each branch gives the member at x and its derivative with respect to x.
     """
     kind, x_low, profile_low, gap_low = low
-    x_high, profile_high = high[1], high[2]
+    x_high, profile_high, gap_high = high[1:]
     middle = 0.5 * (x_low + x_high)
     if kind == 'a1' and k > 0.0 and x_low >= 0.0 and middle * middle - k < a * a:
         # a2 < a on the hyperbola a1^2 - a2^2 = k, where a2 may start at 0: in u = a1 + a2
@@ -305,8 +315,7 @@ class Motion:
         plan_journey's switch times t1..tn exactly.
     """
 
-    __slots__ = ('state', 'end_position', 'limits', 'condition', 'duration', '_phases',
-                 '_boundaries', '_arrays')
+    __slots__ = ('_record', '_phases', '_boundaries', '_arrays')
 
     def __init__(self, state, end_position, limits, condition, phases, journey=None):
         """Store a motion of ``phases``: (length s, jerk, A at start, forward, exact V or None).
@@ -315,18 +324,22 @@ class Motion:
         times (computed on first use: they cost more than planning).
         """
         if journey is None:
-            boundaries, elapsed = [], 0.0
+            boundaries, duration = [], 0.0
             for phase in phases:
-                elapsed += phase[0]
-                boundaries.append(elapsed)
-            self.duration = elapsed
+                duration += phase[0]
+                boundaries.append(duration)
         else:
-            boundaries, self.duration = journey, journey.duration
-        if not math.isfinite(self.duration):
+            boundaries, duration = journey, journey.duration
+        if not math.isfinite(duration):
             raise ValueError(f'motion to {end_position!r} m takes longer than float64 can hold')
-        self.state, self.end_position, self.limits = state, end_position, limits
-        self.condition, self._phases, self._boundaries = condition, phases, boundaries
-        self._arrays = None
+        self._record = state, end_position, limits, condition, duration
+        self._phases, self._boundaries, self._arrays = phases, boundaries, None
+
+    state = property(lambda self: self._record[0], doc='The MotionState at time 0.')
+    end_position = property(lambda self: self._record[1], doc='Where it ends at rest, m.')
+    limits = property(lambda self: self._record[2], doc='The LiftLimits it keeps.')
+    condition = property(lambda self: self._record[3], doc="'A', 'B', 'C' from rest, or None.")
+    duration = property(lambda self: self._record[4], doc='Time to rest, s.')
 
     def __repr__(self):
         """Show where the motion goes and how long it takes."""

@@ -342,6 +342,9 @@ def test_sampling_before_and_after():
         motion.sample([0.0, math.nan])
     with pytest.raises(ValueError):
         motion.switch_times[0] = 1.0
+    with pytest.raises(AttributeError):
+        motion.duration = 1.0
+    assert repr(motion).startswith('Motion(state=MotionState(position=3.5')
 
 
 BEYOND_BY_FAR = [
