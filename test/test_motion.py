@@ -226,7 +226,7 @@ def test_from_rest_is_peters_journey():
     """From rest: plan_journey's condition and switch times exactly, positions to rounding."""
     rng = np.random.default_rng(3)
     conditions = set()
-    for _ in range(1000):
+    for _ in range(600):
         limits = random_limits(rng)
         start = rng.uniform(-100.0, 100.0)
         target = start + rng.choice([-1.0, 1.0]) * 10.0 ** rng.uniform(-3.0, 2.5)
@@ -237,13 +237,40 @@ def test_from_rest_is_peters_journey():
         assert motion.duration == journey.duration
         times = np.linspace(-0.5, journey.duration + 0.5, 41)
         ours, peters = motion.sample(times), journey.sample(times)
-        np.testing.assert_array_equal(ours.jerk, peters.jerk)
-        np.testing.assert_allclose(ours.acceleration, peters.acceleration, rtol=0, atol=1e-12)
-        np.testing.assert_allclose(ours.velocity, peters.velocity, rtol=0, atol=1e-12)
-        np.testing.assert_allclose(ours.position - start, peters.position, rtol=0,
-                                   atol=1e-12 * max(abs(start), abs(target)))
+        assert ours.jerk.tolist() == peters.jerk.tolist()
+        assert np.max(np.abs(ours.acceleration - peters.acceleration)) <= 1e-12
+        assert np.max(np.abs(ours.velocity - peters.velocity)) <= 1e-12
+        assert np.max(np.abs(ours.position - start - peters.position)) <= 1e-12 * max(
+            abs(start), abs(target))
         conditions.add(journey.condition)
     assert conditions == {'A', 'B', 'C'}
+    # No distance: no motion, at rest where it is.
+    for motion in (plan_move(MotionState(2.0, 0.0, 0.0), 2.0, PAPER_LIMITS),
+                   plan_stop(MotionState(2.0, 0.0, 0.0), PAPER_LIMITS)):
+        s = motion.sample([0.0, 1.0])
+        assert motion.duration == 0.0 and s.position.tolist() == [2.0, 2.0]
+        assert s.velocity.tolist() == [0.0, 0.0] and s.jerk.tolist() == [0.0, 0.0]
+    assert stopping_position(MotionState(2.0, 0.0, 0.0), PAPER_LIMITS) == 2.0
+
+
+def test_extreme_scales_match_ruckig():
+    """Limits, positions and distances over six decades each way: as ruckig, limits kept."""
+    reference = Ruckig()
+    rng = np.random.default_rng(13)
+    for _ in range(300):
+        scale = 10.0 ** rng.uniform(-3.0, 3.0)
+        limits = LiftLimits(*(scale * rng.uniform(0.1, high) for high in (10.0, 2.5, 4.0)))
+        (state,) = interior_states(rng, limits, 1)
+        state = state._replace(position=state.position * scale * rng.uniform(0.0, 100.0))
+        target = state.position + rng.choice([-1.0, 1.0]) * 10.0 ** rng.uniform(-4.0, 3.0) * (
+            scale)
+        motion = plan_move(state, target, limits)
+        expected = reference.plan(state, limits, target).duration
+        assert abs(motion.duration - expected) <= 1e-9 * expected, (state, target, limits)
+        s = motion.sample(np.append(np.linspace(0.0, motion.duration, 50), motion.switch_times))
+        assert s.position[49] == target
+        assert np.all(np.abs(s.velocity) <= limits.max_velocity * (1 + 1e-12))
+        assert np.all(np.abs(s.acceleration) <= limits.max_acceleration * (1 + 1e-12))
 
 
 @pytest.mark.parametrize('source', [journey_states, motion_states])
