@@ -19,11 +19,20 @@ with the constant-acceleration and cruise phases. For a0 < 0 and vn >= 0, a1 sta
 behind the stopping point is the mirror image (the down frame): the car reverses through
 zero velocity with the acceleration continuous.
 
-The displacement is a polynomial in the variable chosen per piece (a1 + a2, a1, a2 or vp)
-between the points where a limit starts to bind; the root in the bracketing piece is found
-by a safeguarded secant (Illinois) iteration to the last bits. Phases before the velocity
-extremum are evaluated forward from the start state, the later ones backward from the
-target, so a motion starts at its state exactly and ends exactly at (target, 0, 0).
+A member of the family is the tuple (a1, h1, a2, h2): the two peak accelerations (m/s^2)
+and the times held at them (s). Between the points where a limit starts to bind the
+displacement is a polynomial (rational in u) in the variable chosen per piece (u = a1 + a2,
+a1, a2 or vp), smooth where a square root would not be; the piece is found by bisection
+over the points, the root in it by Newton steps with the exact derivative, kept inside the
+bracket, to the last bits. No general-purpose optimiser is used. Phases before the velocity
+extremum are evaluated forward from the start state, the later ones (and the last one in
+any case) backward from the target, so a motion starts at its state exactly and ends
+exactly at (target, 0, 0).
+
+Two inputs are ill-conditioned at the root of their distance from a special value, and
+rounding is taken as that value: vn within 1e-12 (relative) of 0 is 0, as the states in a
+motion's last jerk phase have it; a target within 1e-12 of the stopping point is reached by
+the shortest stop.
 
 States within a relative 1e-12 of a limit (the states the library's own motions pass
 through, up to rounding) are accepted and planned as if on the edge: the limits used are
