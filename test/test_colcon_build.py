@@ -24,8 +24,8 @@ REPO = pathlib.Path(__file__).resolve().parent.parent
 VENV = pathlib.Path(sys.prefix)
 COLCON = VENV / 'bin' / 'colcon'
 # What a checkout of the repo holds for the two packages (tests, tools and docs stay out).
-PACKAGE_SOURCES = ['package.xml', 'setup.py', 'setup.cfg', 'resource', 'config',
-                   'lift_kinematics', 'lift_kinematics_interfaces']
+PACKAGE_SOURCES = ['package.xml', 'setup.py', 'setup.cfg', 'resource', 'config', 'urdf',
+                   'launch', 'lift_kinematics', 'lift_kinematics_interfaces']
 IGNORED = shutil.ignore_patterns('__pycache__', '*.egg-info', 'build', 'install', 'log')
 BASE_PATHS = ['src/lift_kinematics', 'src/lift_kinematics/lift_kinematics_interfaces']
 
@@ -103,7 +103,9 @@ def test_install_tree_holds_interfaces_and_node(workspace, colcon_build):
     assert (install / 'lift_kinematics' / 'lib' / 'lift_kinematics' / 'lift-kinematics').is_file()
     share = install / 'lift_kinematics' / 'share'
     assert (share / 'ament_index' / 'resource_index' / 'packages' / 'lift_kinematics').is_file()
-    assert (share / 'lift_kinematics' / 'config' / 'lift_kinematics.yaml').is_file()
+    for data in ('config/lift_kinematics.yaml', 'config/controllers.yaml', 'urdf/lift_car.urdf',
+                 'launch/lift_kinematics.launch.py'):
+        assert (share / 'lift_kinematics' / data).is_file(), data
 
 
 def test_sourced_install_tree_is_used(workspace, colcon_build):

@@ -14,7 +14,7 @@ import sys
 import pytest
 
 REPO = pathlib.Path(__file__).resolve().parent.parent
-CHECKED = ['setup.py', 'lift_kinematics', 'bench', 'test', *sorted(
+CHECKED = ['setup.py', 'lift_kinematics', 'bench', 'test', 'launch', *sorted(
     str(p.relative_to(REPO)) for p in (REPO / 'tools').glob('*.py'))]
 
 

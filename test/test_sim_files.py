@@ -1,0 +1,150 @@
+"""The files simulators and ros2_control plug in: URDF, controllers, launch (no ROS started).
+
+The URDF's joint and limits must equal what the node's config says (rating, frame, joint
+name, travel); the controllers must name that joint and interfaces the URDF offers; the
+launch file must compile and start this package's node with the documented arguments.
+"""
+
+import ast
+from pathlib import Path
+import xml.etree.ElementTree as ElementTree
+
+import pytest
+import yaml
+from conftest import CONFIG_VALUES as CONFIG, REPO
+
+URDF = REPO / 'urdf' / 'lift_car.urdf'
+CONTROLLERS = REPO / 'config' / 'controllers.yaml'
+LAUNCH = REPO / 'launch' / 'lift_kinematics.launch.py'
+JOINT = 'lift_car_joint'
+# The travel the URDF documents while config/lift_kinematics.yaml names no floors (m):
+# ten floors 3.5 m apart, as in the README's flight-time table.
+DOCUMENTED_TRAVEL = (0.0, 31.5)
+
+
+def expected_travel():
+    """Return (lower, upper) of the joint in m: the config's floors, or the documented travel."""
+    floors = CONFIG.get('floor_heights')
+    return (min(floors), max(floors)) if floors else DOCUMENTED_TRAVEL
+
+
+@pytest.fixture(scope='module')
+def robot():
+    return ElementTree.parse(URDF).getroot()
+
+
+def the_joint(robot):
+    (joint,) = [j for j in robot.findall('joint') if j.get('name') == JOINT]
+    return joint
+
+
+def control_joint(robot):
+    (system,) = robot.findall('ros2_control')
+    (joint,) = system.findall('joint')
+    return system, joint
+
+
+def interface_limits(joint, kind, name):
+    """Return {param name: float} of the joint's ``kind`` interface ``name``."""
+    (interface,) = [i for i in joint.findall(kind) if i.get('name') == name]
+    return {p.get('name'): float(p.text) for p in interface.findall('param')}
+
+
+def test_urdf_joint_joins_shaft_frame_and_car(robot):
+    """Prismatic, up (+z, REP 103), from the link named as the node's frame_id to the car."""
+    assert robot.tag == 'robot'
+    links = {link.get('name') for link in robot.findall('link')}
+    joint = the_joint(robot)
+    assert joint.get('type') == 'prismatic'
+    assert joint.find('parent').get('link') == CONFIG['frame_id']
+    assert joint.find('child').get('link') == 'lift_car'
+    assert {CONFIG['frame_id'], 'lift_car'} <= links
+    assert [float(x) for x in joint.find('axis').get('xyz').split()] == [0.0, 0.0, 1.0]
+    assert JOINT == CONFIG.get('joint_name', JOINT)
+
+
+def test_urdf_limits_equal_the_config(robot):
+    """<limit> velocity is the rated max_velocity; lower/upper the shaft's travel."""
+    limit = the_joint(robot).find('limit')
+    assert float(limit.get('velocity')) == CONFIG['max_velocity']
+    assert (float(limit.get('lower')), float(limit.get('upper'))) == expected_travel()
+    assert float(limit.get('effort')) > 0.0  # required by URDF
+    assert limit.get('acceleration') is None  # not a URDF attribute: see the URDF comment
+
+
+def test_ros2_control_block(robot):
+    """Mock hardware; position and velocity commands bounded as the <limit>; P, V, A states."""
+    system, joint = control_joint(robot)
+    assert system.find('hardware/plugin').text.strip() == 'mock_components/GenericSystem'
+    assert joint.get('name') == JOINT
+    assert {i.get('name') for i in joint.findall('command_interface')} == \
+        {'position', 'velocity'}
+    assert {i.get('name') for i in joint.findall('state_interface')} == \
+        {'position', 'velocity', 'acceleration'}
+    lower, upper = expected_travel()
+    assert interface_limits(joint, 'command_interface', 'position') == \
+        {'min': lower, 'max': upper}
+    assert interface_limits(joint, 'command_interface', 'velocity') == \
+        {'min': -CONFIG['max_velocity'], 'max': CONFIG['max_velocity']}
+
+
+def test_controllers_drive_the_urdf_joint(robot):
+    """Both controllers name the joint; the trajectory controller's interfaces exist."""
+    config = yaml.safe_load(CONTROLLERS.read_text())
+    manager = config['controller_manager']['ros__parameters']
+    assert manager['joint_trajectory_controller']['type'] == \
+        'joint_trajectory_controller/JointTrajectoryController'
+    assert manager['velocity_controller']['type'] == \
+        'velocity_controllers/JointGroupVelocityController'
+    assert manager['update_rate'] == CONFIG['publish_rate']
+    trajectory = config['joint_trajectory_controller']['ros__parameters']
+    velocity = config['velocity_controller']['ros__parameters']
+    assert trajectory['joints'] == velocity['joints'] == [JOINT]
+    assert trajectory['interpolation_method'] == 'splines'
+    assert trajectory['allow_nonzero_velocity_at_trajectory_end'] is False
+    _, joint = control_joint(robot)
+    offered = {kind: {i.get('name') for i in joint.findall(kind)}
+               for kind in ('command_interface', 'state_interface')}
+    assert set(trajectory['command_interfaces']) <= offered['command_interface']
+    assert set(trajectory['state_interfaces']) <= offered['state_interface']
+    assert 'velocity' in offered['command_interface']  # what the velocity controller claims
+
+
+def launch_calls():
+    """Return {callee name: [keyword dicts and first positional constants]} of the launch file."""
+    tree = ast.parse(LAUNCH.read_text(), str(LAUNCH))
+    calls = {}
+    for node in ast.walk(tree):
+        if isinstance(node, ast.Call) and isinstance(node.func, ast.Name):
+            keywords = {k.arg: k.value.value for k in node.keywords
+                        if isinstance(k.value, ast.Constant)}
+            if node.args and isinstance(node.args[0], ast.Constant):
+                keywords['_first'] = node.args[0].value
+            calls.setdefault(node.func.id, []).append(keywords)
+    return calls, tree
+
+
+def test_launch_file_compiles_and_starts_the_node():
+    """It compiles, defines generate_launch_description, declares the arguments, starts us."""
+    compile(LAUNCH.read_text(), str(LAUNCH), 'exec')
+    calls, tree = launch_calls()
+    functions = {n.name for n in tree.body if isinstance(n, ast.FunctionDef)}
+    assert 'generate_launch_description' in functions
+    arguments = {call['_first'] for call in calls['DeclareLaunchArgument']}
+    assert arguments == {'namespace', 'node_name', 'config', 'use_sim_time'}
+    (node,) = calls['Node']
+    assert (node['package'], node['executable']) == ('lift_kinematics', 'lift_kinematics_node')
+    setup = (REPO / 'setup.py').read_text()
+    assert 'lift_kinematics_node = lift_kinematics.node:main' in setup
+    configured = [call['_first'] for call in calls['LaunchConfiguration']]
+    assert set(configured) == arguments  # each argument is used
+    assert (REPO / 'config' / 'lift_kinematics.yaml').is_file()  # the default config's source
+
+
+def test_share_files_are_installed():
+    """tools/setup.sh installs setup.py's data files: the share/ folder holds ours."""
+    from ament_index_python.packages import get_package_share_directory
+    share = Path(get_package_share_directory('lift_kinematics'))
+    for data in ('urdf/lift_car.urdf', 'config/controllers.yaml',
+                 'launch/lift_kinematics.launch.py', 'config/lift_kinematics.yaml'):
+        assert (share / data).is_file(), data
