@@ -15,3 +15,9 @@
     max_samples: 100000      # PlanJourney refuses to return more samples than this
     start_position: 0.0      # absolute car position before the first journey (m)
     frame_id: "lift_shaft"   # header.frame_id of published messages
+    # Outputs for simulators and ros2_control (README: "Simulators and ros2_control").
+    joint_name: "lift_car_joint"     # joint of ~/joint_trajectory, ~/joint_states (urdf/)
+    publish_joint_trajectory: true   # ~/joint_trajectory, one per journey (transient local)
+    publish_joint_states: true       # ~/joint_states at publish_rate
+    publish_velocity_command: true   # ~/velocity_command at publish_rate; 0 when off/at exit
+    publish_markers: true            # ~/markers for RViz, about 10 Hz

@@ -24,6 +24,9 @@ Interface
         - after the journey ended: still that journey's id and t since its start, which the
           closed form turns into rest at start + d, so every message can be checked the same
           way; this lasts until the next journey starts or the car is re-homed.
+    ``~/joint_trajectory``, ``~/joint_states``, ``~/velocity_command``, ``~/markers``
+        Standard messages for ros2_control, simulators and RViz, each switched by a
+        ``publish_*`` parameter: see :mod:`lift_kinematics.ros_outputs`.
 
 Parameters (defaults in config/lift_kinematics.yaml; see :data:`PARAMETERS`)
     Limits, ``sample_period`` and ``max_samples`` are read when a journey is planned, so a
@@ -49,6 +52,8 @@ import traceback
 from typing import NamedTuple, Optional
 
 from lift_kinematics import defaults, Journey, LiftLimits, plan_journey
+from lift_kinematics.ros_outputs import StandardOutputs
+from lift_kinematics.trajectory import trajectory_knots
 from lift_kinematics_interfaces.msg import Journey as JourneyMsg
 from lift_kinematics_interfaces.msg import LiftReference
 from lift_kinematics_interfaces.srv import PlanJourney
@@ -94,7 +99,7 @@ class _Spec(NamedTuple):
     def descriptor(self):
         """Return a new ParameterDescriptor (rclpy checks its type and range on every set)."""
         descriptor = ParameterDescriptor(description=self.description)
-        if isinstance(self.default, int):
+        if isinstance(self.default, int) and not isinstance(self.default, bool):
             descriptor.integer_range = [IntegerRange(
                 from_value=self.low, to_value=self.high, step=1)]
         elif self.low is not None:
@@ -123,12 +128,20 @@ PARAMETERS = {
                             'streams'),
     'frame_id': _Spec('lift_shaft', 'header.frame_id of published messages (not empty); '
                       'refused while a journey streams'),
+    # The outputs for simulators and ros2_control (lift_kinematics.ros_outputs).
+    'joint_name': _Spec('lift_car_joint', 'joint of ~/joint_trajectory and ~/joint_states '
+                        '(not empty); refused while a journey streams'),
+    'publish_joint_trajectory': _Spec(True, 'publish ~/joint_trajectory for each journey'),
+    'publish_joint_states': _Spec(True, 'publish ~/joint_states at publish_rate'),
+    'publish_velocity_command': _Spec(True, 'publish ~/velocity_command at publish_rate '
+                                      '(and a 0 when switched off or shut down)'),
+    'publish_markers': _Spec(True, 'publish ~/markers (RViz) at about 10 Hz'),
 }
 LIMIT_NAMES = ('max_velocity', 'max_acceleration', 'max_jerk')
 # Parameters that must be > 0 (their ranges are closed intervals from 0).
 _POSITIVE = LIMIT_NAMES + ('sample_period',)
 # Parameters that change what the stream shows, so a journey in progress must not see them.
-_REST_ONLY = ('start_position', 'frame_id')
+_REST_ONLY = ('start_position', 'frame_id', 'joint_name')
 
 
 @dataclass(frozen=True)
@@ -212,6 +225,7 @@ class LiftKinematicsNode(Node):
         self._velocity_pub = self.create_publisher(Float64, '~/reference_velocity',
                                                    REFERENCE_QOS)
         self._journey_pub = self.create_publisher(JourneyMsg, '~/journey', JOURNEY_QOS)
+        self._outputs = StandardOutputs(self, REFERENCE_QOS)
         # The service shares the default group with the parameter services; the timer has its
         # own, so a long response does not delay the stream.
         service = self.create_service(PlanJourney, '~/plan_journey', self._on_plan_journey)
@@ -255,8 +269,8 @@ class LiftKinematicsNode(Node):
             return f'{name} must be > 0, got {value!r}'
         if name == 'start_position' and not math.isfinite(value):
             return f'start_position must be finite, got {value!r}'
-        if name == 'frame_id' and not value:
-            return 'frame_id must not be empty'
+        if name in ('frame_id', 'joint_name') and not value:
+            return f'{name} must not be empty'
         if name in _REST_ONLY and self._motion is not None:
             remaining = self._motion.remaining(now_ns)
             if remaining > 0.0:
@@ -339,6 +353,8 @@ class LiftKinematicsNode(Node):
                              journey)
             self._motion = motion
             self._journey_pub.publish(self._announcement(motion, now))
+            self._outputs.motion_started(trajectory_knots(journey, motion.start_position),
+                                         now.to_msg(), self._parameter('frame_id'))
         self.get_logger().info(
             f'journey {motion.journey_id}: {journey.distance!r} m from '
             f'{motion.start_position!r} m, {journey.duration:.6g} s')
@@ -370,6 +386,7 @@ class LiftKinematicsNode(Node):
             reference.header.frame_id = self._parameter('frame_id')
             self._reference_pub.publish(reference)
             self._velocity_pub.publish(Float64(data=reference.velocity))
+            self._outputs.tick(reference)
 
     def destroy_node(self):
         """Stop the stream (waiting for a tick in progress), destroy the timer, then the node."""
@@ -378,6 +395,7 @@ class LiftKinematicsNode(Node):
         if timer is not None:
             timer.cancel()
             self.destroy_timer(timer)
+            self._outputs.stop()  # a velocity controller holds the last command: send 0
         super().destroy_node()
 
 

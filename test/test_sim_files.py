@@ -60,7 +60,7 @@ def test_urdf_joint_joins_shaft_frame_and_car(robot):
     assert joint.find('child').get('link') == 'lift_car'
     assert {CONFIG['frame_id'], 'lift_car'} <= links
     assert [float(x) for x in joint.find('axis').get('xyz').split()] == [0.0, 0.0, 1.0]
-    assert JOINT == CONFIG.get('joint_name', JOINT)
+    assert JOINT == CONFIG['joint_name']
 
 
 def test_urdf_limits_equal_the_config(robot):

@@ -1,0 +1,205 @@
+"""The node's outputs for simulators, ros2_control and RViz: standard messages, no math.
+
+:class:`StandardOutputs` owns four publishers of a node (all private names, remappable):
+
+``~/joint_trajectory`` (trajectory_msgs/JointTrajectory, reliable, transient local, depth 1)
+    One message per motion that starts: ``header.stamp`` = its start on the node clock, the
+    knots of :func:`lift_kinematics.trajectory.trajectory_knots` as points (P, V, A, so
+    joint_trajectory_controller's quintic splines follow the closed form). Depth 1: a
+    controller that starts late gets the latest motion, not older ones it would reject as
+    ended. A motion of no duration (d = 0) sends none (its one point would end in the past).
+``~/joint_states`` (sensor_msgs/JointState)
+    The reference car's position and velocity at every stream tick, stamped with the tick.
+``~/velocity_command`` (std_msgs/Float64MultiArray, one element)
+    The reference velocity at every tick, for forward_command_controller /
+    JointGroupVelocityController ``~/commands``. They hold the last command, so a zero is
+    sent when the output is switched off and when the node shuts down.
+``~/markers`` (visualization_msgs/MarkerArray, at most every MARKER_PERIOD_S of node time)
+    The shaft, a labelled line at each floor (parameter ``floor_heights``, if the node has
+    it), the car at its reference position, coloured and labelled by its motion state.
+
+Each output is switched by a bool parameter (``publish_joint_trajectory`` ...), read through
+a post-set callback, so a tick reads no parameter. The joint is parameter ``joint_name``.
+"""
+
+from builtin_interfaces.msg import Duration as DurationMsg
+from geometry_msgs.msg import Point
+from rclpy.duration import Duration
+from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
+from sensor_msgs.msg import JointState
+from std_msgs.msg import ColorRGBA, Float64MultiArray
+from trajectory_msgs.msg import JointTrajectory, JointTrajectoryPoint
+from visualization_msgs.msg import Marker, MarkerArray
+
+NS_PER_S = 1_000_000_000
+# Switch parameter of each output, by topic.
+SWITCHES = {
+    'joint_trajectory': 'publish_joint_trajectory',
+    'joint_states': 'publish_joint_states',
+    'velocity_command': 'publish_velocity_command',
+    'markers': 'publish_markers',
+}
+MARKER_PERIOD_S = 0.1  # markers at about 10 Hz of node time
+# How long shutdown waits for subscribers to acknowledge the final zero command (s).
+ZERO_COMMAND_ACK_TIMEOUT_S = 1.0
+
+# One message per motion; a late subscriber gets the latest (see the module docstring).
+TRAJECTORY_QOS = QoSProfile(
+    history=HistoryPolicy.KEEP_LAST, depth=1,
+    reliability=ReliabilityPolicy.RELIABLE, durability=DurabilityPolicy.TRANSIENT_LOCAL)
+
+# Marker geometry (m): the car is a box whose floor is at the reference position.
+CAR_SIZE = (1.6, 1.4, 2.3)
+SHAFT_MARGIN = 0.5
+# Colours (r, g, b, a) of the car by motion state, and of shaft and floors.
+COLOURS = {
+    'at rest': (0.2, 0.7, 0.3, 1.0), 'up': (0.2, 0.4, 0.9, 1.0),
+    'down': (0.9, 0.5, 0.1, 1.0), 'shaft': (0.6, 0.6, 0.6, 0.25), 'floor': (0.9, 0.9, 0.9, 1.0),
+}
+
+
+def duration_msg(nanoseconds):
+    """Return a builtin_interfaces Duration of a whole number of ns (>= 0)."""
+    sec, nanosec = divmod(int(nanoseconds), NS_PER_S)
+    return DurationMsg(sec=sec, nanosec=nanosec)
+
+
+def joint_trajectory(knots, joint_name, stamp, frame_id):
+    """Return the JointTrajectory of ``knots`` (:class:`~lift_kinematics.trajectory.Knots`).
+
+    :param stamp: builtin_interfaces Time of the motion's start
+    """
+    message = JointTrajectory(joint_names=[joint_name])
+    message.header.stamp = stamp
+    message.header.frame_id = frame_id
+    message.points = [
+        JointTrajectoryPoint(positions=[p], velocities=[v], accelerations=[a],
+                             time_from_start=duration_msg(t))
+        for t, p, v, a in zip(knots.time_ns.tolist(), knots.position.tolist(),
+                              knots.velocity.tolist(), knots.acceleration.tolist())]
+    return message
+
+
+def motion_state(velocity):
+    """Return 'up', 'down' or 'at rest' for a reference velocity (m/s)."""
+    return 'up' if velocity > 0.0 else 'down' if velocity < 0.0 else 'at rest'
+
+
+def _marker(namespace, marker_id, marker_type, colour, scale):
+    """Return a Marker (ADD, identity orientation) with ``scale`` (x, y, z in m)."""
+    marker = Marker(ns=namespace, id=marker_id, type=marker_type, action=Marker.ADD)
+    marker.pose.orientation.w = 1.0
+    marker.scale.x, marker.scale.y, marker.scale.z = scale
+    marker.color = ColorRGBA(**dict(zip('rgba', colour)))
+    return marker
+
+
+def floor_markers(floor_heights):
+    """Return a line across the shaft and a text label for each floor height (m)."""
+    half_x, half_y = 0.5 * CAR_SIZE[0] + SHAFT_MARGIN, 0.5 * CAR_SIZE[1] + SHAFT_MARGIN
+    markers = []
+    for index, height in enumerate(floor_heights):
+        line = _marker('floors', index, Marker.LINE_STRIP, COLOURS['floor'], (0.03, 0.0, 0.0))
+        line.points = [Point(x=x, y=y, z=float(height)) for x, y in (
+            (-half_x, -half_y), (half_x, -half_y), (half_x, half_y), (-half_x, half_y),
+            (-half_x, -half_y))]
+        label = _marker('floor_labels', index, Marker.TEXT_VIEW_FACING, COLOURS['floor'],
+                        (0.0, 0.0, 0.3))
+        label.pose.position.x, label.pose.position.z = half_x + 0.6, float(height) + 0.2
+        label.text = f'floor {index}: {height:g} m'
+        markers += [line, label]
+    return markers
+
+
+class StandardOutputs:
+    """Publishers of the standard outputs of ``node`` and the messages they send."""
+
+    def __init__(self, node, stream_qos):
+        """Create the publishers (``stream_qos`` for the per-tick and marker topics).
+
+        The node must have declared ``joint_name`` and the switch parameters.
+        """
+        self._node = node
+        self._trajectory_pub = node.create_publisher(
+            JointTrajectory, '~/joint_trajectory', TRAJECTORY_QOS)
+        self._state_pub = node.create_publisher(JointState, '~/joint_states', stream_qos)
+        self._command_pub = node.create_publisher(
+            Float64MultiArray, '~/velocity_command', stream_qos)
+        self._marker_pub = node.create_publisher(MarkerArray, '~/markers', stream_qos)
+        self._enabled = {name: node.get_parameter(name).value for name in SWITCHES.values()}
+        self._joint_name = node.get_parameter('joint_name').value
+        self._markers_ns = None  # stamp of the last markers sent, ns
+        self._extent = None  # (lowest, highest) position the shaft marker spans, m
+        node.add_post_set_parameters_callback(self._on_parameters_set)
+
+    def _on_parameters_set(self, parameters):
+        """Take the new switches and joint name; a velocity output switched off sends 0."""
+        for parameter in parameters:
+            if parameter.name in self._enabled:
+                was = self._enabled[parameter.name]
+                self._enabled[parameter.name] = parameter.value
+                if parameter.name == SWITCHES['velocity_command'] and was and not parameter.value:
+                    self._command_pub.publish(Float64MultiArray(data=[0.0]))
+            elif parameter.name == 'joint_name':
+                self._joint_name = parameter.value
+
+    def motion_started(self, knots, stamp, frame_id):
+        """Publish the JointTrajectory of a motion starting at ``stamp`` (Time message)."""
+        self._widen(min(knots.position), max(knots.position))
+        if self._enabled[SWITCHES['joint_trajectory']] and len(knots.time_ns) > 1:
+            self._trajectory_pub.publish(
+                joint_trajectory(knots, self._joint_name, stamp, frame_id))
+
+    def tick(self, reference):
+        """Publish the per-tick outputs of a stream tick's LiftReference (header filled)."""
+        if self._enabled[SWITCHES['joint_states']]:
+            state = JointState(name=[self._joint_name], position=[reference.position],
+                               velocity=[reference.velocity])
+            state.header.stamp = reference.header.stamp
+            self._state_pub.publish(state)
+        if self._enabled[SWITCHES['velocity_command']]:
+            self._command_pub.publish(Float64MultiArray(data=[reference.velocity]))
+        if self._enabled[SWITCHES['markers']]:
+            stamp = reference.header.stamp
+            now_ns = stamp.sec * NS_PER_S + stamp.nanosec
+            last = self._markers_ns
+            # Due, or the clock jumped back (a simulator restarted /clock).
+            if last is None or not last <= now_ns < last + MARKER_PERIOD_S * NS_PER_S:
+                self._markers_ns = now_ns
+                self._marker_pub.publish(self.markers(reference))
+
+    def stop(self):
+        """Send a zero velocity command (if that output is on) and wait for its acks."""
+        if self._enabled[SWITCHES['velocity_command']]:
+            self._command_pub.publish(Float64MultiArray(data=[0.0]))
+            self._command_pub.wait_for_all_acked(Duration(seconds=ZERO_COMMAND_ACK_TIMEOUT_S))
+
+    def _widen(self, low, high):
+        """Make the shaft marker span positions ``low`` .. ``high`` (m) too."""
+        if self._extent is None:
+            self._extent = (low, high)
+        else:
+            self._extent = (min(self._extent[0], low), max(self._extent[1], high))
+
+    def markers(self, reference):
+        """Return the MarkerArray of the shaft, floors and car for ``reference``."""
+        floors = (self._node.get_parameter('floor_heights').value
+                  if self._node.has_parameter('floor_heights') else [])
+        self._widen(min([reference.position, *floors]), max([reference.position, *floors]))
+        low, high = self._extent[0] - SHAFT_MARGIN, self._extent[1] + CAR_SIZE[2] + SHAFT_MARGIN
+        shaft = _marker('shaft', 0, Marker.CUBE, COLOURS['shaft'], (
+            CAR_SIZE[0] + 2 * SHAFT_MARGIN, CAR_SIZE[1] + 2 * SHAFT_MARGIN, high - low))
+        shaft.pose.position.z = 0.5 * (low + high)
+        state = motion_state(reference.velocity)
+        car = _marker('car', 0, Marker.CUBE, COLOURS[state], CAR_SIZE)
+        car.pose.position.z = reference.position + 0.5 * CAR_SIZE[2]
+        label = _marker('car_label', 0, Marker.TEXT_VIEW_FACING, COLOURS[state],
+                        (0.0, 0.0, 0.35))
+        label.pose.position.z = reference.position + CAR_SIZE[2] + 0.4
+        label.text = (f'journey {reference.journey_id}: {state}, '
+                      f'{reference.position:.2f} m, {reference.velocity:+.2f} m/s')
+        # DELETEALL first: markers of floors that are no longer configured go too.
+        markers = [Marker(action=Marker.DELETEALL), shaft, *floor_markers(floors), car, label]
+        for marker in markers:
+            marker.header = reference.header
+        return MarkerArray(markers=markers)
