@@ -15,8 +15,9 @@
     JointGroupVelocityController ``~/commands``. They hold the last command, so a zero is
     sent when the output is switched off and when the node shuts down.
 ``~/markers`` (visualization_msgs/MarkerArray, at most every MARKER_PERIOD_S of node time)
-    The shaft, a labelled line at each floor (parameter ``floor_heights``, if the node has
-    it), the car at its reference position, coloured and labelled by its motion state.
+    The car at its reference position, coloured and labelled by its motion state, each
+    time; the shaft and a labelled line at each floor (parameter ``floor_heights``, if the
+    node has it) when they change and every STATIC_PERIOD_S.
 
 Each output is switched by a bool parameter (``publish_joint_trajectory`` ...), read through
 a post-set callback, so a tick reads no parameter. The joint is parameter ``joint_name``.
@@ -40,6 +41,7 @@ SWITCHES = {
     'markers': 'publish_markers',
 }
 MARKER_PERIOD_S = 0.1  # markers at about 10 Hz of node time
+STATIC_PERIOD_S = 1.0  # shaft and floor markers again at least this often (s of node time)
 # How long shutdown waits for subscribers to acknowledge the final zero command (s).
 ZERO_COMMAND_ACK_TIMEOUT_S = 1.0
 
@@ -128,8 +130,18 @@ class StandardOutputs:
         self._marker_pub = node.create_publisher(MarkerArray, '~/markers', stream_qos)
         self._enabled = {name: node.get_parameter(name).value for name in SWITCHES.values()}
         self._joint_name = node.get_parameter('joint_name').value
+        # The per-tick messages, kept and updated (publish serialises them at once).
+        self._state = JointState(name=[self._joint_name], position=[0.0], velocity=[0.0])
+        self._command = Float64MultiArray(data=[0.0])
         self._markers_ns = None  # stamp of the last markers sent, ns
         self._extent = None  # (lowest, highest) position the shaft marker spans, m
+        # Kept and updated (see markers()): the car and its label, and the static markers.
+        self._car = (_marker('car', 0, Marker.CUBE, COLOURS['at rest'], CAR_SIZE),
+                     _marker('car_label', 0, Marker.TEXT_VIEW_FACING, COLOURS['at rest'],
+                             (0.0, 0.0, 0.35)))
+        self._colours = {state: ColorRGBA(**dict(zip('rgba', COLOURS[state])))
+                         for state in ('at rest', 'up', 'down')}
+        self._static, self._static_key, self._static_ns = [], None, 0
         node.add_post_set_parameters_callback(self._on_parameters_set)
 
     def _on_parameters_set(self, parameters):
@@ -142,6 +154,7 @@ class StandardOutputs:
                     self._command_pub.publish(Float64MultiArray(data=[0.0]))
             elif parameter.name == 'joint_name':
                 self._joint_name = parameter.value
+                self._state.name = [parameter.value]
 
     def motion_started(self, knots, stamp, frame_id):
         """Publish the JointTrajectory of a motion starting at ``stamp`` (Time message)."""
@@ -153,12 +166,13 @@ class StandardOutputs:
     def tick(self, reference):
         """Publish the per-tick outputs of a stream tick's LiftReference (header filled)."""
         if self._enabled[SWITCHES['joint_states']]:
-            state = JointState(name=[self._joint_name], position=[reference.position],
-                               velocity=[reference.velocity])
+            state = self._state
             state.header.stamp = reference.header.stamp
+            state.position[0], state.velocity[0] = reference.position, reference.velocity
             self._state_pub.publish(state)
         if self._enabled[SWITCHES['velocity_command']]:
-            self._command_pub.publish(Float64MultiArray(data=[reference.velocity]))
+            self._command.data[0] = reference.velocity
+            self._command_pub.publish(self._command)
         if self._enabled[SWITCHES['markers']]:
             stamp = reference.header.stamp
             now_ns = stamp.sec * NS_PER_S + stamp.nanosec
@@ -182,24 +196,46 @@ class StandardOutputs:
             self._extent = (min(self._extent[0], low), max(self._extent[1], high))
 
     def markers(self, reference):
-        """Return the MarkerArray of the shaft, floors and car for ``reference``."""
-        floors = (self._node.get_parameter('floor_heights').value
-                  if self._node.has_parameter('floor_heights') else [])
-        self._widen(min([reference.position, *floors]), max([reference.position, *floors]))
-        low, high = self._extent[0] - SHAFT_MARGIN, self._extent[1] + CAR_SIZE[2] + SHAFT_MARGIN
-        shaft = _marker('shaft', 0, Marker.CUBE, COLOURS['shaft'], (
-            CAR_SIZE[0] + 2 * SHAFT_MARGIN, CAR_SIZE[1] + 2 * SHAFT_MARGIN, high - low))
-        shaft.pose.position.z = 0.5 * (low + high)
+        """Return the MarkerArray due at ``reference`` (its header's stamp and frame).
+
+        The car and its label every time; the shaft and floors when they changed (after a
+        DELETEALL if the floors did) and every STATIC_PERIOD_S, for an RViz that starts late.
+        Messages are kept and updated: building and serialising markers is the costly part.
+        """
+        floors = tuple(self._node.get_parameter('floor_heights').value
+                       if self._node.has_parameter('floor_heights') else ())
+        self._widen(min((reference.position, *floors)), max((reference.position, *floors)))
+        stamp = reference.header.stamp
+        now_ns = stamp.sec * NS_PER_S + stamp.nanosec
         state = motion_state(reference.velocity)
-        car = _marker('car', 0, Marker.CUBE, COLOURS[state], CAR_SIZE)
+        car, label = self._car
         car.pose.position.z = reference.position + 0.5 * CAR_SIZE[2]
-        label = _marker('car_label', 0, Marker.TEXT_VIEW_FACING, COLOURS[state],
-                        (0.0, 0.0, 0.35))
         label.pose.position.z = reference.position + CAR_SIZE[2] + 0.4
+        car.color = label.color = self._colours[state]
         label.text = (f'journey {reference.journey_id}: {state}, '
                       f'{reference.position:.2f} m, {reference.velocity:+.2f} m/s')
-        # DELETEALL first: markers of floors that are no longer configured go too.
-        markers = [Marker(action=Marker.DELETEALL), shaft, *floor_markers(floors), car, label]
+        markers = [car, label]
+        key = (floors, self._extent, reference.header.frame_id)
+        if key != self._static_key or not \
+                self._static_ns <= now_ns < self._static_ns + STATIC_PERIOD_S * NS_PER_S:
+            markers = self._static_markers(floors, key) + markers
+            self._static_ns = now_ns
         for marker in markers:
             marker.header = reference.header
         return MarkerArray(markers=markers)
+
+    def _static_markers(self, floors, key):
+        """Return the shaft and floor markers (built anew when ``key`` changed)."""
+        if key != self._static_key:
+            low = self._extent[0] - SHAFT_MARGIN
+            high = self._extent[1] + CAR_SIZE[2] + SHAFT_MARGIN
+            shaft = _marker('shaft', 0, Marker.CUBE, COLOURS['shaft'], (
+                CAR_SIZE[0] + 2 * SHAFT_MARGIN, CAR_SIZE[1] + 2 * SHAFT_MARGIN, high - low))
+            shaft.pose.position.z = 0.5 * (low + high)
+            # DELETEALL first when the floors changed: floors no longer configured go too.
+            clear = ([Marker(action=Marker.DELETEALL)]
+                     if self._static_key is None or key[0] != self._static_key[0] else [])
+            self._static = clear + [shaft, *floor_markers(floors)]
+            self._static_key = key
+            return self._static
+        return [m for m in self._static if m.action != Marker.DELETEALL]

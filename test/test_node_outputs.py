@@ -10,7 +10,7 @@ trajectory, and a second node must send a zero velocity command when it shuts do
 from dataclasses import dataclass
 import signal
 
-from lift_kinematics.ros_outputs import COLOURS, TRAJECTORY_QOS
+from lift_kinematics.ros_outputs import COLOURS, STATIC_PERIOD_S, TRAJECTORY_QOS
 from lift_kinematics.trajectory import trajectory_knots
 from lift_kinematics_interfaces.msg import Journey as JourneyMsg
 from lift_kinematics_interfaces.msg import LiftReference
@@ -168,16 +168,25 @@ def test_late_subscriber_gets_the_latest_trajectory(outputs):
 
 
 def test_markers_show_the_car_at_its_reference(outputs):
-    """About 10 Hz; the car cube at the reference position, coloured by its motion state."""
+    """About 10 Hz; the car cube at the reference position, coloured by its motion state.
+
+    The shaft comes at least every STATIC_PERIOD_S and when it grows.
+    """
     by_stamp = {stamp_ns(m.header.stamp): m for m in outputs.references.messages}
     arrays = outputs.markers.messages
     stamps = np.array([stamp_ns(a.markers[0].header.stamp) for a in arrays])
     assert 0.09 < np.median(np.diff(stamps)) * 1e-9 < 0.12
+    # The floors never change here: no DELETEALL after the node's first array.
+    assert all(m.action == Marker.ADD for a in arrays[1:] for m in a.markers)
+    shaft_stamps = []
     seen = set()
+    shaft = None
     for array in arrays:
         markers = {(m.ns, m.id): m for m in array.markers if m.action == Marker.ADD}
-        assert array.markers[0].action == Marker.DELETEALL
         assert {m.header.frame_id for m in array.markers} == {CONFIG['frame_id']}
+        if ('shaft', 0) in markers:
+            shaft = markers[('shaft', 0)]
+            shaft_stamps.append(stamp_ns(shaft.header.stamp))
         car = markers[('car', 0)]
         reference = by_stamp.get(stamp_ns(car.header.stamp))
         if reference is None:
@@ -188,10 +197,14 @@ def test_markers_show_the_car_at_its_reference(outputs):
         colour = (car.color.r, car.color.g, car.color.b, car.color.a)
         assert colour == pytest.approx(COLOURS[state])
         assert state in markers[('car_label', 0)].text
-        shaft = markers[('shaft', 0)]
-        assert shaft.pose.position.z - 0.5 * shaft.scale.z <= reference.position
+        if shaft is not None:  # the shaft may come up to STATIC_PERIOD_S after we joined
+            assert shaft.pose.position.z - 0.5 * shaft.scale.z <= reference.position
+            assert reference.position + car.scale.z <= \
+                shaft.pose.position.z + 0.5 * shaft.scale.z
         seen.add(state)
     assert seen == {'up', 'down', 'at rest'}
+    assert shaft_stamps[0] - stamps[0] <= STATIC_PERIOD_S * NS + 0.15 * NS
+    assert np.max(np.diff(shaft_stamps)) <= STATIC_PERIOD_S * NS + 0.15 * NS
 
 
 def test_publishers_use_the_documented_qos(ros_probe, outputs):
