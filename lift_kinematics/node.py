@@ -237,7 +237,7 @@ class LiftKinematicsNode(Node):
         self._velocity_pub = self.create_publisher(Float64, '~/reference_velocity',
                                                    REFERENCE_QOS)
         self._journey_pub = self.create_publisher(JourneyMsg, '~/journey', JOURNEY_QOS)
-        self._outputs = StandardOutputs(self, REFERENCE_QOS)
+        self._outputs = StandardOutputs(self, REFERENCE_QOS, self._lock)
         # The service shares the default group with the parameter services; the timer has its
         # own, so a long response does not delay the stream.
         service = self.create_service(PlanJourney, '~/plan_journey', self._on_plan_journey)

@@ -116,12 +116,15 @@ def floor_markers(floor_heights):
 class StandardOutputs:
     """Publishers of the standard outputs of ``node`` and the messages they send."""
 
-    def __init__(self, node, stream_qos):
+    def __init__(self, node, stream_qos, lock):
         """Create the publishers (``stream_qos`` for the per-tick and marker topics).
 
-        The node must have declared ``joint_name`` and the switch parameters.
+        The node must have declared ``joint_name`` and the switch parameters, and call
+        :meth:`tick` holding ``lock`` (a threading.Lock), which a parameter change takes
+        too: a switched-off velocity command's final 0 cannot be overtaken by a tick.
         """
         self._node = node
+        self._lock = lock
         self._trajectory_pub = node.create_publisher(
             JointTrajectory, '~/joint_trajectory', TRAJECTORY_QOS)
         self._state_pub = node.create_publisher(JointState, '~/joint_states', stream_qos)
@@ -146,15 +149,17 @@ class StandardOutputs:
 
     def _on_parameters_set(self, parameters):
         """Take the new switches and joint name; a velocity output switched off sends 0."""
-        for parameter in parameters:
-            if parameter.name in self._enabled:
-                was = self._enabled[parameter.name]
-                self._enabled[parameter.name] = parameter.value
-                if parameter.name == SWITCHES['velocity_command'] and was and not parameter.value:
-                    self._command_pub.publish(Float64MultiArray(data=[0.0]))
-            elif parameter.name == 'joint_name':
-                self._joint_name = parameter.value
-                self._state.name = [parameter.value]
+        with self._lock:
+            for parameter in parameters:
+                if parameter.name in self._enabled:
+                    was = self._enabled[parameter.name]
+                    self._enabled[parameter.name] = parameter.value
+                    if parameter.name == SWITCHES['velocity_command'] and was \
+                            and not parameter.value:
+                        self._command_pub.publish(Float64MultiArray(data=[0.0]))
+                elif parameter.name == 'joint_name':
+                    self._joint_name = parameter.value
+                    self._state.name = [parameter.value]
 
     def motion_started(self, knots, stamp, frame_id):
         """Publish the JointTrajectory of a motion starting at ``stamp`` (Time message)."""

@@ -243,6 +243,7 @@ def params_lift(start_lift_node):
 
 
 POSITIVE = set(LIMIT_NAMES) | {'sample_period'}  # > 0 (docs), within the declared range
+NAMES = ('frame_id', 'joint_name')  # strings: any but empty
 ints64 = st.integers(-2 ** 63, 2 ** 63 - 1)
 frame_text = st.text(st.characters(blacklist_categories=('Cs',), blacklist_characters='\x00'),
                      min_size=1, max_size=12)
@@ -256,9 +257,12 @@ wrong_for_double = st.one_of(st.booleans(), frame_text, st.just(''),
 def bad_values(name):
     """Return a strategy of values ``name`` must refuse: wrong type, not finite, out of range."""
     spec = PARAMETERS[name]
-    if name == 'frame_id':
+    if name in NAMES:
         return st.one_of(st.just(''), any_floats, ints64, st.booleans(),
                          st.lists(frame_text, min_size=1, max_size=2))
+    if isinstance(spec.default, bool):  # the output switches
+        return st.one_of(any_floats, ints64, frame_text,
+                         st.lists(st.booleans(), min_size=1, max_size=3))
     if name == 'max_samples':
         return st.one_of(st.integers(-2 ** 63, spec.low - 1),
                          st.integers(spec.high + 1, 2 ** 63 - 1), any_floats, st.booleans(),
@@ -277,8 +281,10 @@ def bad_values(name):
 def good_values(name):
     """Return a strategy of values ``name`` must accept."""
     spec = PARAMETERS[name]
-    if name == 'frame_id':
+    if name in NAMES:
         return frame_text
+    if isinstance(spec.default, bool):
+        return st.booleans()
     if name == 'max_samples':
         return st.integers(spec.low, spec.high)
     if spec.low is None:  # whole numbers up to 2^53 m are exact as doubles
