@@ -10,7 +10,8 @@ trajectory, and a second node must send a zero velocity command when it shuts do
 from dataclasses import dataclass
 import signal
 
-from lift_kinematics.ros_outputs import COLOURS, STATIC_PERIOD_S, TRAJECTORY_QOS
+from lift_kinematics.ros_outputs import (COLOURS, MARKER_PERIOD_S, STATIC_PERIOD_S,
+                                         TRAJECTORY_QOS)
 from lift_kinematics.trajectory import trajectory_knots
 from lift_kinematics_interfaces.msg import Journey as JourneyMsg
 from lift_kinematics_interfaces.msg import LiftReference
@@ -168,25 +169,33 @@ def test_late_subscriber_gets_the_latest_trajectory(outputs):
 
 
 def test_markers_show_the_car_at_its_reference(outputs):
-    """About 10 Hz; the car cube at the reference position, coloured by its motion state.
+    """At the first tick MARKER_PERIOD_S after the last; the car at the reference position.
 
-    The shaft comes at least every STATIC_PERIOD_S and when it grows.
+    The car is coloured by its motion state; the shaft comes again at the first marker time
+    STATIC_PERIOD_S after it was last sent (and when it grows). Checked tick by tick, so a
+    stalled node cannot fail it.
     """
     by_stamp = {stamp_ns(m.header.stamp): m for m in outputs.references.messages}
     arrays = outputs.markers.messages
-    stamps = np.array([stamp_ns(a.markers[0].header.stamp) for a in arrays])
-    assert 0.09 < np.median(np.diff(stamps)) * 1e-9 < 0.12
+    stamps = [stamp_ns(a.markers[0].header.stamp) for a in arrays]
+    due, last = [stamps[0]], stamps[0]
+    for tick in sorted(t for t in by_stamp if stamps[0] < t <= stamps[-1]):
+        if tick - last >= MARKER_PERIOD_S * NS:
+            due.append(tick)
+            last = tick
+    assert stamps == due
     # The floors never change here: no DELETEALL after the node's first array.
     assert all(m.action == Marker.ADD for a in arrays[1:] for m in a.markers)
-    shaft_stamps = []
     seen = set()
-    shaft = None
-    for array in arrays:
+    # Before the first shaft we see, the node's last one was at most at stamps[0].
+    shaft, shaft_ns = None, stamps[0]
+    for array, stamp in zip(arrays, stamps):
         markers = {(m.ns, m.id): m for m in array.markers if m.action == Marker.ADD}
         assert {m.header.frame_id for m in array.markers} == {CONFIG['frame_id']}
+        if stamp - shaft_ns >= STATIC_PERIOD_S * NS:
+            assert ('shaft', 0) in markers, f'no shaft {stamp - shaft_ns} ns after the last'
         if ('shaft', 0) in markers:
-            shaft = markers[('shaft', 0)]
-            shaft_stamps.append(stamp_ns(shaft.header.stamp))
+            shaft, shaft_ns = markers[('shaft', 0)], stamp
         car = markers[('car', 0)]
         reference = by_stamp.get(stamp_ns(car.header.stamp))
         if reference is None:
@@ -203,8 +212,6 @@ def test_markers_show_the_car_at_its_reference(outputs):
                 shaft.pose.position.z + 0.5 * shaft.scale.z
         seen.add(state)
     assert seen == {'up', 'down', 'at rest'}
-    assert shaft_stamps[0] - stamps[0] <= STATIC_PERIOD_S * NS + 0.15 * NS
-    assert np.max(np.diff(shaft_stamps)) <= STATIC_PERIOD_S * NS + 0.15 * NS
 
 
 def test_publishers_use_the_documented_qos(ros_probe, outputs):
