@@ -46,8 +46,7 @@ from typing import NamedTuple
 import numpy as np
 
 from lift_kinematics.kinematics import (
-    _count_at_or_before, _require_finite, CONDITION_FULL_SPEED, LiftLimits, plan_journey,
-    Sample)
+    _require_finite, CONDITION_FULL_SPEED, LiftLimits, plan_journey, Sample)
 
 # Relative slack on the limits for a start state: rounding puts a state taken from a running
 # motion up to a few ulps beyond the edge it rides on.
@@ -399,7 +398,7 @@ class Motion:
         starts, anchors, jerks, accelerations, velocities, positions, _ = self._tables()
         values = np.empty((4, t.size))  # J, A, V, D
         if starts.size:
-            phase = np.maximum(_count_at_or_before(starts, t) - 1, 0)
+            phase = np.maximum(np.searchsorted(starts, t, side='right') - 1, 0)
             u = t - anchors.take(phase)  # s from the phase's anchor (its start or its end)
             jerk, ak, vk = jerks.take(phase), accelerations.take(phase), velocities.take(phase)
             values[0] = jerk
