@@ -5,7 +5,11 @@
     lift-kinematics plot 8 -o journey.png
     lift-kinematics table --interfloor-height 3.5 --floors 10 --start-delay 0.3 [--json]
 
-Bag recording and checking (``record``, ``check-bag``) are added by :mod:`lift_kinematics.bag`.
+    lift-kinematics record BAG [--storage mcap|sqlite3] [--duration S]
+    lift-kinematics check-bag BAG
+
+The bag commands load their modules (:mod:`lift_kinematics.recorder`,
+:mod:`lift_kinematics.bag_check`) only when run, so the others never import rclpy or rosbags.
 Bad arguments print an error line on stderr (after argparse's usage line for a malformed
 command line) and exit with status 2; ``check-bag`` exits 1 for a bag that fails or cannot
 be read. Nothing prints a traceback.
@@ -17,8 +21,10 @@ import sys
 
 import numpy as np
 
-from lift_kinematics import bag, defaults
+from lift_kinematics import defaults
 from lift_kinematics.kinematics import LiftLimits, plan_journey
+from lift_kinematics.topics import (
+    DEFAULT_MAX_GAP, DEFAULT_NODE, DEFAULT_STORAGE, DEFAULT_TOLERANCE, STORAGES)
 from lift_kinematics.traffic import flight_time_table
 
 CONDITION_NAMES = {
@@ -164,6 +170,84 @@ def command_table(args, out):
                   f'{row.peak_velocity:>10.4f}\n')
 
 
+def _positive(text):
+    """Parse a finite float > 0 for argparse."""
+    try:
+        value = float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f'expected a number, got {text!r}') from None
+    if not np.isfinite(value) or value <= 0.0:
+        raise argparse.ArgumentTypeError(f'must be finite and > 0, got {text!r}')
+    return value
+
+
+def _node_name(text):
+    """Parse a fully qualified node name (``/ns/name``) for argparse."""
+    name = '/' + text.strip('/')
+    parts = name[1:].split('/')
+    if not all(p and (p[0].isalpha() or p[0] == '_') and p.replace('_', '').isalnum()
+               for p in parts):
+        raise argparse.ArgumentTypeError(f'not a node name: {text!r} (e.g. /lift_kinematics)')
+    return name
+
+
+def command_record(args, out):
+    """Record a node's topics into a bag until --duration or SIGINT/SIGTERM.
+
+    The recorder reports on stdout itself (``out`` is the CLI's, unused here).
+    """
+    from lift_kinematics import recorder  # imports rclpy and rosbags: only when recording
+    return recorder.record(args.output, storage=args.storage, duration=args.duration,
+                           node=args.node)
+
+
+def command_check_bag(args, out):
+    """Check a bag; write the report, return 0 only if it passes."""
+    from lift_kinematics.bag_check import check_bag  # imports rosbags: only when checking
+    report = check_bag(args.bag, args)
+    out.write(report.text() + '\n')
+    return 1 if report.problems else 0
+
+
+def _add_bag_commands(subparsers):
+    """Add the ``record`` and ``check-bag`` sub-commands (their modules load when run)."""
+    record = subparsers.add_parser(
+        'record', help='record a lift_kinematics node\'s topics into a rosbag2 bag',
+        description='Record NODE/reference, NODE/reference_velocity and NODE/journey into a '
+                    'new rosbag2 bag directory OUTPUT until --duration elapses or SIGINT/'
+                    'SIGTERM; the bag is closed cleanly either way (exit 0).')
+    record.add_argument('output', metavar='OUTPUT', help='bag directory to create (must not '
+                        'exist)')
+    record.add_argument('--storage', choices=STORAGES, default=DEFAULT_STORAGE,
+                        help=f'storage plugin (default {DEFAULT_STORAGE})')
+    record.add_argument('--duration', type=_positive, metavar='S',
+                        help='stop after S seconds (default: until SIGINT/SIGTERM)')
+    record.add_argument('--node', type=_node_name, default=DEFAULT_NODE,
+                        help=f'fully qualified name of the node (default {DEFAULT_NODE}; '
+                             'e.g. /car_2/lift_kinematics for a node in namespace /car_2)')
+    record.set_defaults(handler=command_record)
+
+    check = subparsers.add_parser(
+        'check-bag', help='check a recorded bag against the closed-form kinematics',
+        description='Check every journey and set-point in a rosbag2 bag (mcap or sqlite3, '
+                    'directory or storage file) against the library. Exit 0 only if all is '
+                    'within tolerance; 1 otherwise, with a report of what failed.')
+    check.add_argument('bag', metavar='BAG', help='bag directory (or its .mcap/.db3 file)')
+    check.add_argument('--tolerance', type=_positive, default=DEFAULT_TOLERANCE,
+                       help='largest accepted absolute error of any quantity, SI units '
+                            f'(default {DEFAULT_TOLERANCE:g})')
+    check.add_argument('--max-gap', type=_positive, default=DEFAULT_MAX_GAP, metavar='S',
+                       help='largest accepted time between consecutive set-points by header '
+                            'stamp; longer steps in log time are reported, not failed '
+                            f'(default {DEFAULT_MAX_GAP:g} s)')
+    check.add_argument('--node', type=_node_name, default=None,
+                       help='check only this node\'s topics (default: every node found)')
+    check.add_argument('--allow-no-journey', action='store_true',
+                       help='pass a bag in which no set-point belongs to a journey (e.g. an '
+                            'idle node); the rest state is still checked')
+    check.set_defaults(handler=command_check_bag)
+
+
 def _sampling_arguments(parser):
     """Add --period and --max-samples to a sub-command that samples a journey."""
     parser.add_argument('--period', type=float, default=defaults.SAMPLE_PERIOD,
@@ -210,7 +294,7 @@ def build_parser():
     table.add_argument('--json', action='store_true', help='print JSON')
     table.set_defaults(handler=command_table)
 
-    bag.add_subcommands(commands)
+    _add_bag_commands(commands)
     return parser
 
 

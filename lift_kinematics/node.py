@@ -49,6 +49,7 @@ import traceback
 from typing import NamedTuple, Optional
 
 from lift_kinematics import defaults, Journey, LiftLimits, plan_journey
+from lift_kinematics.qos import JOURNEY_QOS, REFERENCE_QOS
 from lift_kinematics_interfaces.msg import Journey as JourneyMsg
 from lift_kinematics_interfaces.msg import LiftReference
 from lift_kinematics_interfaces.srv import PlanJourney
@@ -61,26 +62,12 @@ from rclpy.duration import Duration
 from rclpy.exceptions import ParameterException
 from rclpy.executors import ExternalShutdownException, MultiThreadedExecutor
 from rclpy.node import Node
-from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
 from rclpy.signals import SignalHandlerOptions
 from std_msgs.msg import Float64
 
 NODE_NAME = 'lift_kinematics'
 # Longest wait of the spin loop (s): how late a SIGINT or SIGTERM may be acted on.
 _SIGNAL_POLL_S = 0.1
-
-# The set-point stream: reliable, so a recorder or checker on the same host sees every message;
-# volatile, because a late subscriber wants the current set-point, not old ones; depth 10
-# rides out a short stall of a subscriber without blocking the node.
-REFERENCE_QOS = QoSProfile(
-    history=HistoryPolicy.KEEP_LAST, depth=10,
-    reliability=ReliabilityPolicy.RELIABLE, durability=DurabilityPolicy.VOLATILE)
-
-# One message per started journey: transient local, so a subscriber or recorder that joins
-# late still receives the latest (up to 10) journeys.
-JOURNEY_QOS = QoSProfile(
-    history=HistoryPolicy.KEEP_LAST, depth=10,
-    reliability=ReliabilityPolicy.RELIABLE, durability=DurabilityPolicy.TRANSIENT_LOCAL)
 
 
 class _Spec(NamedTuple):

@@ -12,27 +12,17 @@ import signal
 import sys
 import time
 
-from lift_kinematics.bag import (
-    BagError, installed_typestore, JOURNEY_TYPE, message_definition, REFERENCE_TYPE,
-    TOPIC_TYPES, VELOCITY_TYPE)
+from lift_kinematics.bag_types import BagError, installed_typestore, message_definition
+from lift_kinematics.qos import RECORD_JOURNEY_QOS, RECORD_STREAM_QOS
+from lift_kinematics.topics import JOURNEY_TYPE, REFERENCE_TYPE, TOPIC_TYPES, VELOCITY_TYPE
 import rclpy
 from rclpy.executors import SingleThreadedExecutor
-from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
 from rclpy.serialization import deserialize_message
 from rclpy.signals import SignalHandlerOptions
 from rosbags.interfaces import (
     Qos, QosDurability, QosHistory, QosLiveliness, QosReliability, QosTime)
 from rosbags.rosbag2 import StoragePlugin, Writer, WriterError
 
-# Subscriptions match the node's publishers: reliable everywhere; the journey topic transient
-# local, so a recorder started late still gets the latest journeys. A deeper history than the
-# publishers' 10 lets the recorder ride out a longer stall before DDS drops anything.
-_STREAM_QOS = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=100,
-                         reliability=ReliabilityPolicy.RELIABLE,
-                         durability=DurabilityPolicy.VOLATILE)
-_JOURNEY_QOS = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=10,
-                          reliability=ReliabilityPolicy.RELIABLE,
-                          durability=DurabilityPolicy.TRANSIENT_LOCAL)
 _SPIN_PERIOD = 0.1  # s: longest wait before a signal or the deadline is noticed
 
 
@@ -92,7 +82,7 @@ class BagRecorder:
         self._subscriptions = [
             node.create_subscription(
                 classes[msgtype], topic, lambda data, topic=topic: self._on_message(topic, data),
-                _JOURNEY_QOS if msgtype == JOURNEY_TYPE else _STREAM_QOS, raw=True)
+                RECORD_JOURNEY_QOS if msgtype == JOURNEY_TYPE else RECORD_STREAM_QOS, raw=True)
             for topic, msgtype in self.topics.items()]
 
     def ready(self):

@@ -1,4 +1,4 @@
-"""Tests of ``lift-kinematics record`` and ``check-bag`` (lift_kinematics.bag / recorder).
+"""Tests of ``lift-kinematics record`` and ``check-bag`` (recorder, bag_read, bag_check).
 
 Real node runs are recorded by the record command (a subprocess, as a user runs it) into
 bags under pytest's tmp dirs, in both storages, and checked by check-bag. Tampered copies of
@@ -23,7 +23,8 @@ import sys
 import threading
 import types
 
-from lift_kinematics import bag
+from lift_kinematics import bag_types, topics
+from lift_kinematics.bag_check import check_bag
 from lift_kinematics.kinematics import LiftLimits, plan_journey
 from lift_kinematics_interfaces.msg import LiftReference
 from lift_kinematics_interfaces.srv import PlanJourney
@@ -55,7 +56,7 @@ GOLDEN_JOURNEYS = [(2.0, 2.0, 4.0, 16.0), (-0.1, 5.0, 2.0, 8.0), (1.0, 5.0, 2.0,
 
 def _options(**overrides):
     """Check-bag options as the command line's defaults, with ``overrides``."""
-    values = dict(tolerance=bag.DEFAULT_TOLERANCE, max_gap=bag.DEFAULT_MAX_GAP,
+    values = dict(tolerance=topics.DEFAULT_TOLERANCE, max_gap=topics.DEFAULT_MAX_GAP,
                   allow_no_journey=False, node=None)
     values.update(overrides)
     return types.SimpleNamespace(**values)
@@ -63,7 +64,7 @@ def _options(**overrides):
 
 def _check(path, **overrides):
     """Return the check-bag report of ``path`` as text, asserting it ran to a verdict."""
-    report = bag.check_bag(path, _options(**overrides))
+    report = check_bag(path, _options(**overrides))
     text = report.text()
     assert ('PASS:' in text) != bool(report.problems), text
     return report, text
@@ -188,7 +189,7 @@ def recorded(lift, tmp_path_factory):
     return types.SimpleNamespace(path=path, responses=responses)
 
 
-# --- reading and rewriting bags with rosbags, independently of lift_kinematics.bag ---------
+# --- reading and rewriting bags with rosbags, independently of the checker ---------------
 
 def read_bag(path):
     """Return {topic: [(log_ns, message)]} of a bag, decoded with rosbags' AnyReader."""
@@ -223,7 +224,7 @@ def copy_bag(src, dst, transform=None, storage='mcap', rename=None, extra=()):
             if message is not None:
                 writer.write(connections[c.id], log_ns,
                              reader.typestore.serialize_cdr(message, c.msgtype))
-        store = bag.installed_typestore()
+        store = bag_types.installed_typestore()
         added = {}
         for topic, msgtype, log_ns, message in extra:
             if topic not in added:
@@ -238,7 +239,7 @@ def _journey_ids(responses):
 
 # --- recording real runs --------------------------------------------------------------------
 
-@pytest.mark.parametrize('storage', bag.STORAGES)
+@pytest.mark.parametrize('storage', topics.STORAGES)
 @pytest.mark.parametrize('scenario', sorted(SCENARIOS))
 def test_recorded_runs_pass_check_bag(lift, tmp_path, scenario, storage):
     journeys = SCENARIOS[scenario]
@@ -280,11 +281,11 @@ def test_recorded_runs_pass_check_bag(lift, tmp_path, scenario, storage):
 
 def test_bag_embeds_definitions_and_hashes_as_rosbag2(recorded):
     """Each topic carries its msgdef text and the RIHS01 hash rosidl computed for the type."""
-    share = bag.share_directory(bag.INTERFACE_PACKAGE)
+    share = bag_types.share_directory(topics.INTERFACE_PACKAGE)
     with AnyReader([recorded.path]) as reader:
         by_topic = {c.topic: c for c in reader.connections}
-    for topic, msgtype in ((TOPIC_REFERENCE, bag.REFERENCE_TYPE),
-                           (TOPIC_JOURNEY, bag.JOURNEY_TYPE)):
+    for topic, msgtype in ((TOPIC_REFERENCE, topics.REFERENCE_TYPE),
+                           (TOPIC_JOURNEY, topics.JOURNEY_TYPE)):
         connection = by_topic[topic]
         assert connection.msgtype == msgtype
         rosidl = json.loads((share / 'msg' / (msgtype.rsplit('/', 1)[1] + '.json')).read_text())
@@ -338,6 +339,29 @@ def test_record_refuses_an_existing_output(tmp_path):
     assert 'Traceback' not in result.stderr
 
 
+@pytest.mark.parametrize('argv, unwanted', [
+    (['plan', '8'], ('rosbags', 'rclpy')),
+    (['sample', '1', '--period', '0.5'], ('rosbags', 'rclpy')),
+    (['table', '--interfloor-height', '3', '--floors', '2'], ('rosbags', 'rclpy')),
+    (['check-bag', str(GOLDEN)], ('rclpy',)),
+])
+def test_commands_import_only_what_they_use(argv, unwanted):
+    """The pure commands load neither rosbags nor rclpy; check-bag loads no rclpy."""
+    code = ('import io, sys\n'
+            'from lift_kinematics.cli import main\n'
+            f'status = main({argv!r}, out=io.StringIO())\n'
+            'print(status, sorted({m.split(".")[0] for m in sys.modules}))\n')
+    result = subprocess.run([sys.executable, '-c', code], capture_output=True, text=True,
+                            timeout=TIMEOUT, stdin=subprocess.DEVNULL)
+    assert result.returncode == 0, result.stderr
+    status, modules = result.stdout.split(' ', 1)
+    assert status in ('0', 'None'), result.stdout
+    for name in unwanted:
+        assert f"'{name}'" not in modules, f'{argv[0]} imports {name}'
+    if argv[0] == 'check-bag':
+        assert "'rosbags'" in modules  # the test sees imports at all
+
+
 # --- tampered bags fail, saying why ---------------------------------------------------------
 
 def _tamper(topic_suffix, index, **changes):
@@ -358,7 +382,7 @@ def _middle_of_journey(recorded):
     raise AssertionError('the recorded journey has no set-point at t > 0.4 s')
 
 
-@pytest.mark.parametrize('storage', bag.STORAGES)
+@pytest.mark.parametrize('storage', topics.STORAGES)
 def test_faithful_copy_passes(recorded, tmp_path, storage):
     report, text = _check(copy_bag(recorded.path, tmp_path / 'copy', storage=storage))
     assert not report.problems, text
@@ -477,10 +501,10 @@ def test_dropped_set_points_are_reported_as_a_gap(recorded, tmp_path):
     report, text = _check(path)
     assert any(p.startswith('gaps longer than 0.5 s in the ~/reference stream by header '
                             'stamps (set-points missing) (1): ') for p in report.problems), text
-    assert not bag.check_bag(path, _options(max_gap=1.0)).problems
+    assert not check_bag(path, _options(max_gap=1.0)).problems
 
 
-@pytest.mark.parametrize('storage', bag.STORAGES)
+@pytest.mark.parametrize('storage', topics.STORAGES)
 @pytest.mark.parametrize('keep', [0.3, 0.9])
 def test_truncated_file_fails(recorded, tmp_path, storage, keep):
     path = copy_bag(recorded.path, tmp_path / 'cut', storage=storage)
@@ -520,7 +544,7 @@ def test_corrupt_message_fails(recorded, tmp_path):
 
 
 def test_foreign_topics_are_reported_and_ignored(recorded, tmp_path):
-    store = bag.installed_typestore()
+    store = bag_types.installed_typestore()
     string = store.types['std_msgs/msg/String']
     extra = [('/chatter', 'std_msgs/msg/String', 1, string(data='hello')),
              (NODE + '/velocity_typo', 'std_msgs/msg/String', 2, string(data='x'))]
@@ -530,7 +554,7 @@ def test_foreign_topics_are_reported_and_ignored(recorded, tmp_path):
 
 
 def test_only_foreign_topics_fail(tmp_path):
-    store = bag.installed_typestore()
+    store = bag_types.installed_typestore()
     string = store.types['std_msgs/msg/String']
     float64 = store.types['std_msgs/msg/Float64']
     with Writer(tmp_path / 'foreign', version=9, storage_plugin=StoragePlugin.MCAP) as writer:
@@ -544,7 +568,7 @@ def test_only_foreign_topics_fail(tmp_path):
                                '<node>/reference, <node>/reference_velocity and '
                                '<node>/journey of their types)'], text
     assert (f'{NODE}/journey [std_msgs/msg/Float64] 1 msgs: ignored (has type '
-            f'std_msgs/msg/Float64, expected {bag.JOURNEY_TYPE})') in text
+            f'std_msgs/msg/Float64, expected {topics.JOURNEY_TYPE})') in text
 
 
 def test_empty_bag_fails_unless_allowed(recorded, tmp_path):
@@ -554,7 +578,7 @@ def test_empty_bag_fails_unless_allowed(recorded, tmp_path):
         'nothing was checked against a journey (0 set-point(s) checked against 0 journey(s) '
         'at tolerance 1e-09); pass --allow-no-journey to accept a bag without one'], text
     assert 'no ~/journey message' in text and 'no ~/reference set-point' in text
-    assert not bag.check_bag(path, _options(allow_no_journey=True)).problems
+    assert not check_bag(path, _options(allow_no_journey=True)).problems
 
 
 def test_rest_only_bag_fails_unless_allowed(recorded, tmp_path):
@@ -607,22 +631,22 @@ def _ros2_bag_record_definition(msgtype, nested):
     """
     def text(name):
         package, _, leaf = name.partition('/msg/')
-        return (bag.share_directory(package) / 'msg' / f'{leaf}.msg').read_text()
+        return (bag_types.share_directory(package) / 'msg' / f'{leaf}.msg').read_text()
     return text(msgtype) + ''.join(
         f'\n{"=" * 80}\nMSG: {name.replace("/msg/", "/")}\n{text(name)}' for name in nested)
 
 
-@pytest.mark.parametrize('storage', bag.STORAGES)
+@pytest.mark.parametrize('storage', topics.STORAGES)
 def test_bag_as_ros2_bag_record_writes_it_passes(recorded, tmp_path, storage):
     """Raw .msg text with comments as the embedded definition, ros_distro jazzy: still ours."""
     header = ['std_msgs/msg/Header', 'builtin_interfaces/msg/Time']
     definitions = {
-        bag.REFERENCE_TYPE: _ros2_bag_record_definition(
-            bag.REFERENCE_TYPE, header + ['builtin_interfaces/msg/Duration']),
-        bag.JOURNEY_TYPE: _ros2_bag_record_definition(bag.JOURNEY_TYPE, header),
-        bag.VELOCITY_TYPE: _ros2_bag_record_definition(bag.VELOCITY_TYPE, []),
+        topics.REFERENCE_TYPE: _ros2_bag_record_definition(
+            topics.REFERENCE_TYPE, header + ['builtin_interfaces/msg/Duration']),
+        topics.JOURNEY_TYPE: _ros2_bag_record_definition(topics.JOURNEY_TYPE, header),
+        topics.VELOCITY_TYPE: _ros2_bag_record_definition(topics.VELOCITY_TYPE, []),
     }
-    assert '# ' in definitions[bag.REFERENCE_TYPE]  # the comments are there
+    assert '# ' in definitions[topics.REFERENCE_TYPE]  # the comments are there
     path = tmp_path / 'jazzy'
     with AnyReader([recorded.path]) as reader, Writer(
             path, version=9, storage_plugin=StoragePlugin[storage.upper()]) as writer:
@@ -641,7 +665,7 @@ def test_bag_as_ros2_bag_record_writes_it_passes(recorded, tmp_path, storage):
 
 def test_type_hash_mismatch_fails(recorded, tmp_path):
     path = copy_bag(recorded.path, tmp_path / 'hash', storage='sqlite3')
-    real = bag.message_definition(bag.installed_typestore(), bag.REFERENCE_TYPE)[1]
+    real = bag_types.message_definition(bag_types.installed_typestore(), topics.REFERENCE_TYPE)[1]
     fake = 'RIHS01_' + '0' * 64
     with sqlite3.connect(next(path.glob('*.db3'))) as db:
         db.execute('UPDATE topics SET type_description_hash = ? WHERE name = ?',

@@ -1,0 +1,26 @@
+"""QoS of the node's topics: its publishers' profiles and the recorder's subscriptions.
+
+Defined once here for the node, the recorder and the tests (imports rclpy).
+"""
+
+from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
+
+# The set-point stream: reliable, so a recorder or checker on the same host sees every message;
+# volatile, because a late subscriber wants the current set-point, not old ones; depth 10
+# rides out a short stall of a subscriber without blocking the node.
+REFERENCE_QOS = QoSProfile(
+    history=HistoryPolicy.KEEP_LAST, depth=10,
+    reliability=ReliabilityPolicy.RELIABLE, durability=DurabilityPolicy.VOLATILE)
+
+# One message per started journey: transient local, so a subscriber or recorder that joins
+# late still receives the latest (up to 10) journeys.
+JOURNEY_QOS = QoSProfile(
+    history=HistoryPolicy.KEEP_LAST, depth=10,
+    reliability=ReliabilityPolicy.RELIABLE, durability=DurabilityPolicy.TRANSIENT_LOCAL)
+
+# The recorder's subscriptions match those publishers; a deeper history than the stream's 10
+# lets the recorder ride out a longer stall before DDS drops anything.
+RECORD_STREAM_QOS = QoSProfile(
+    history=HistoryPolicy.KEEP_LAST, depth=100,
+    reliability=REFERENCE_QOS.reliability, durability=REFERENCE_QOS.durability)
+RECORD_JOURNEY_QOS = JOURNEY_QOS
