@@ -7,24 +7,32 @@ its ``~/journey`` message with :func:`plan_journey`, and checks
 - every ``~/reference`` set-point against ``journey.sample(t)`` at its time_from_start
   (t = whole ns * 1e-9): jerk J, acceleration A, velocity V, distance D and
   position = start_position + D, and that its journey_id names a recorded journey;
-- the rest state before the first journey (journey_id 0);
-- ``~/reference_velocity`` against the reference velocity it was published with;
+- the rest state (journey_id 0) before the first journey and after each re-home;
+- each ``~/reference_velocity`` value against the velocity of its own set-point;
 - the stream: time order, rate and gaps, from header stamps and from log (receive) times.
+
+A bag may span a node restart (journey ids start again at 1): each run of the node is
+checked on its own. The structure is "rebuild each motion from its announcement (the
+``~/journey`` message), then compare every set-point of it with the rebuilt motion".
 
 Topics that are not a lift_kinematics node's are listed and ignored; a bag with none of ours,
 or (unless ``allow_no_journey``) with no journey and no set-point checked against one, fails.
 """
 
+import warnings
+
 import numpy as np
+from numpy.lib.stride_tricks import sliding_window_view
 
 from lift_kinematics.bag_read import read_bag, Report
 from lift_kinematics.bag_types import BagError
 from lift_kinematics.kinematics import LiftLimits, plan_journey
 
-# Set-points either side searched for a ~/reference_velocity value's pair (seen: DDS delivers
-# the first values after a match up to 10 set-points late).
-_PAIR_WINDOW = 25
-_PAIR_STEPS = 3  # a step between set-points longer than this many median steps is a gap
+# Messages either side over which a local median is taken: the stream's period around a step,
+# and the offset pairing ~/reference_velocity with ~/reference (seen: DDS delivers the first
+# values after a match up to 10 set-points late, in a burst of up to 16 values; 50 on one side
+# outvote such a burst).
+_NEIGHBOURS = 50
 
 
 def _ns(duration):
@@ -98,14 +106,18 @@ def _check_journey_message(journey, tolerance, report):
 
 
 def _journeys(topic, tolerance, report):
-    """Return the recorded journeys by id, each checked against the library."""
+    """Return the recorded journeys, each checked against the library.
+
+    They are keyed by (journey_id, start stamp in ns): a restarted node counts from 1 again,
+    so an id alone names a journey only within one run of the node.
+    """
     journeys = {}
     duplicates = 0
     for message, log_ns in zip(topic.messages, topic.log_ns):
         journey = _Journey(message, log_ns)
-        seen = journeys.get(journey.id)
+        seen = journeys.get((journey.id, journey.stamp_ns))
         if seen is None:
-            journeys[journey.id] = journey
+            journeys[journey.id, journey.stamp_ns] = journey
             report.info('  ' + journey.describe())
             _check_journey_message(journey, tolerance, report)
         elif seen.key() == journey.key():
@@ -114,7 +126,7 @@ def _journeys(topic, tolerance, report):
             report.fail(f'journey {journey.id}: two different ~/journey messages (log times '
                         f'{seen.log_ns} and {log_ns} ns): {seen.describe()} / '
                         f'{journey.describe()}')
-    if 0 in journeys:
+    if any(journey_id == 0 for journey_id, _ in journeys):
         report.fail('a ~/journey message has journey_id 0, which the node reserves for the '
                     'rest state before any journey')
     if duplicates:
@@ -166,23 +178,32 @@ def _compare(stream, indices, expected, label, tolerance, report):
     return errors
 
 
-def _check_rest(stream, indices, tolerance, report):
+def _check_rest(stream, indices, rehomed, tolerance, report):
     """Check one run of set-points with journey_id 0 (before any journey or after a re-home).
 
-    The car is at rest: J = A = V = D = 0, time_from_start 0, and one constant position.
+    The car is at rest: J = A = V = D = 0, time_from_start 0, at a finite position that
+    changes only where the car is re-homed (start_position set at rest: the stream shows the
+    new position from the next set-point on). Each re-home is reported.
+
+    :param rehomed: True if the run follows a journey (so it begins with a re-home)
     """
     zeros = np.zeros(indices.size)
     position = stream.values['position'][indices]
-    expected = {'jerk': zeros, 'acceleration': zeros, 'velocity': zeros, 'distance': zeros,
-                'position': np.full(indices.size, position[0])}
+    expected = {'jerk': zeros, 'acceleration': zeros, 'velocity': zeros, 'distance': zeros}
     label = f'rest (journey_id 0) from {stream.where(indices[0])}'
     _compare(stream, indices, expected, label, tolerance, report)
+    if not np.all(np.isfinite(position)):
+        bad = indices[np.flatnonzero(~np.isfinite(position))]
+        report.fail_each(f'{label}: position is not finite', [stream.where(i) for i in bad])
     moved = np.flatnonzero(stream.tfs_ns[indices] != 0)
     if moved.size:
         report.fail(f'{label}: time_from_start is not 0 in {moved.size} set-point(s); first '
                     f'{stream.where(indices[moved[0]])}')
     report.info(f'  rest (journey_id 0): {indices.size} set-points at position '
                 f'{_num(position[0])} m')
+    moves = np.flatnonzero(position[1:] != position[:-1]) + 1
+    for k in ([0] if rehomed else []) + moves.tolist():
+        report.info(f'    re-homed to {_num(position[k])} m from {stream.where(indices[k])}')
 
 
 def _check_journey_samples(stream, indices, journey, tolerance, report):
@@ -210,155 +231,248 @@ def _check_journey_samples(stream, indices, journey, tolerance, report):
                 + ', '.join(f'{f} {e:.3g} {_UNITS[f]}' for f, e in errors.items()))
 
 
-def _segments(stream):
-    """Split the stream into runs of one journey_id: a list of (journey_id, index array)."""
-    if stream.journey_id.size == 0:
+def _segments(stream, first, end):
+    """Split set-points first..end-1 into runs of one journey_id: [(journey_id, indices)]."""
+    if end <= first:
         return []
-    cuts = np.flatnonzero(np.diff(stream.journey_id)) + 1
-    return [(int(stream.journey_id[run[0]]), run)
-            for run in np.split(np.arange(stream.journey_id.size), cuts)]
+    ids = stream.journey_id[first:end]
+    cuts = np.flatnonzero(np.diff(ids)) + 1
+    return [(int(ids[run[0] - first]), run)
+            for run in np.split(np.arange(first, end), cuts)]
 
 
 def _check_order(stream, segments, report):
-    """Check that journey ids only grow (0, a re-home, may come between) and stamps do not fall.
+    """Check that journey ids only grow, and stamps never fall; return the node's restarts.
 
-    A journey's set-points must be one run: once the next journey (or a re-home) starts, the
-    node never streams the old one again.
+    Within one run of the node a journey's set-points are one run of its id: once the next
+    journey (or a re-home, journey_id 0) starts, the node never streams the old one again.
+    A restarted node counts from 1 again: a fall of the id to 1 is a restart, which begins
+    at the longest stamp step since the previous journey's last set-point (the node was down
+    there). Any other fall of the id fails.
+
+    :return: the index of the first set-point of each restarted run of the node
     """
-    previous = 0
+    restarts = []
+    previous, last = 0, 0
     for journey_id, run in segments:
         if journey_id == 0:
             continue
-        if journey_id <= previous:
+        if journey_id == 1 and previous:
+            restart = last + 1 + int(np.argmax(np.diff(stream.stamp_ns[last:run[0] + 1])))
+            restarts.append(restart)
+            report.info(f'  node restarted: journey ids start again at 1; the new run begins '
+                        f'at {stream.where(restart)}')
+        elif journey_id <= previous:
             report.fail(f'journey_id goes from {previous} to {journey_id} at '
-                        f'{stream.where(run[0])}; journeys must follow each other in order')
-        previous = max(previous, journey_id)
+                        f'{stream.where(run[0])}; journeys must follow each other in order '
+                        '(a restarted node starts again at 1)')
+        previous = journey_id if journey_id == 1 else max(previous, journey_id)
+        last = run[-1]
     back = np.flatnonzero(np.diff(stream.stamp_ns) < 0)
     if back.size:
         report.fail_each('header.stamp runs backwards', [stream.where(i + 1) for i in back])
+    return restarts
 
 
-def _check_chaining(stream, segments, journeys, tolerance, report):
+def _journey_of(stream, journey_id, run, journeys):
+    """Return the recorded journey that set-points ``run`` of ``journey_id`` follow, or None.
+
+    The journey whose start stamp is the first set-point's stamp - time_from_start; if none
+    is, the one of that id that started closest to it (its set-points then fail the
+    stamp check).
+    """
+    start_ns = stream.stamp_ns[run[0]] - stream.tfs_ns[run[0]]
+    candidates = [j for (i, _), j in journeys.items() if i == journey_id]
+    if not candidates:
+        return None
+    return min(candidates, key=lambda journey: abs(journey.stamp_ns - start_ns))
+
+
+def _check_chaining(stream, segments, tolerance, report):
     """Check that each journey starts where the car was at rest just before it.
 
     The node chains journeys (each starts at the previous one's end) and re-homes only at
     rest (journey_id 0 at the new position), so the last set-point before a journey's first
     one, when at rest, gives the journey's start_position.
+
+    :param segments: one run of the node as [(journey_id, indices, journey or None)]
     """
-    for (before_id, before), (journey_id, _) in zip(segments, segments[1:]):
-        journey = journeys.get(journey_id)
+    for (before_id, before, previous), (_, _, journey) in zip(segments, segments[1:]):
         last = before[-1]
         ended = before_id == 0 or (
-            before_id in journeys and journeys[before_id].planned is not None
-            and stream.tfs_ns[last] * 1e-9 >= journeys[before_id].planned.duration)
+            previous is not None and previous.planned is not None
+            and stream.tfs_ns[last] * 1e-9 >= previous.planned.duration)
         if journey is None or not ended:
             continue
         where_car = stream.values['position'][last]
         if _bad(journey.start_position - where_car, tolerance):
-            report.fail(f'journey {journey_id}: start_position {journey.start_position!r} m, '
+            report.fail(f'journey {journey.id}: start_position {journey.start_position!r} m, '
                         f'but the car was at rest at {_num(where_car)} m just before it '
                         f'({stream.where(last)})')
 
 
-def _check_timing(stream, max_gap, report):
-    """Report rate and gaps of the set-point stream; fail on stamp gaps over ``max_gap`` s.
+def _medians(values, first, end):
+    """Return, for each i, the median of values[i + first : i + end] (NaNs and outside skipped).
 
-    A gap in the header stamps means set-points were not published or not recorded, so it
-    fails. A gap in log times alone means they arrived late (a stalled or loaded recorder):
-    it is reported, with the receive latency, but does not fail the check.
+    NaN where that window holds no value.
+    """
+    width = end - first
+    padded = np.concatenate([np.full(width, np.nan), values, np.full(width, np.nan)])
+    windows = sliding_window_view(padded, width)[width + first:width + first + values.size]
+    with warnings.catch_warnings():
+        warnings.simplefilter('ignore', RuntimeWarning)  # an all-NaN window gives NaN
+        return np.nanmedian(windows, axis=1)
+
+
+def _shifted_medians(values, first, end):
+    """Return, for each i, the median of values[i + first : i + end] (no NaN).
+
+    A window that reaches past an end keeps its width and shifts inwards, so that a burst at
+    an end of the recording is outvoted there as well as in the middle.
+    """
+    width = min(end - first, values.size)
+    windows = sliding_window_view(values, width)
+    return np.median(windows[np.clip(np.arange(values.size) + first, 0, values.size - width)],
+                     axis=1)
+
+
+def _check_timing(stream, restarts, max_gap, report):
+    """Report rate and gaps of the set-point stream; fail on stamp gaps of set-points missing.
+
+    The node publishes at ``publish_rate`` (1 Hz to 1 kHz, changeable at any time), so the
+    stream's period around each step is taken from the steps themselves: the larger of the
+    medians of the _NEIGHBOURS steps before and after it. A step longer than that period +
+    ``max_gap`` s is a gap. A gap in the header stamps means set-points were not published
+    or not recorded, so it fails. A gap in log times alone means they arrived late (a
+    stalled or loaded recorder): it is reported, with the receive latency, but does not fail
+    the check. The steps into a restarted run of the node are neither.
     """
     if stream.log_ns.size < 2:
         return
     for label, times in (('header stamps', stream.stamp_ns), ('log times', stream.log_ns)):
         steps = np.diff(times) * 1e-9
-        span = (times[-1] - times[0]) * 1e-9
-        rate = (times.size - 1) / span if span > 0 else float('inf')
+        steps[np.asarray(restarts, dtype=np.int64) - 1] = np.nan
+        span = np.nansum(steps)
+        rate = np.sum(~np.isnan(steps)) / span if span > 0 else float('inf')
         report.info(f'  stream by {label}: {rate:.2f} Hz mean, median step '
-                    f'{np.median(steps) * 1e3:.3f} ms, largest gap {np.max(steps) * 1e3:.3f} ms')
-        gaps = [f'{steps[i]:.3f} s before {stream.where(i + 1)}'
-                for i in np.flatnonzero(steps > max_gap)]
+                    f'{np.nanmedian(steps) * 1e3:.3f} ms, largest gap '
+                    f'{np.nanmax(steps) * 1e3:.3f} ms')
+        period = np.fmax(_medians(steps, -_NEIGHBOURS, 0), _medians(steps, 1, _NEIGHBOURS + 1))
+        bound = np.nan_to_num(period) + max_gap
+        gaps = [f'{steps[i]:.3f} s (period {period[i]:.3f} s) before {stream.where(i + 1)}'
+                for i in np.flatnonzero(steps > bound)]
         if gaps and label == 'header stamps':
-            report.fail_each(f'gaps longer than {max_gap} s in the ~/reference stream by '
-                             'header stamps (set-points missing)', gaps)
+            report.fail_each(f'gaps longer than the stream\'s period + {max_gap:g} s in the '
+                             '~/reference stream by header stamps (set-points missing)', gaps)
         elif gaps:
-            report.info(f'  note: {len(gaps)} delivery stall(s) longer than {max_gap} s by log '
-                        f'times (set-points arrived late, none missing), first {gaps[0]}')
+            report.info(f'  note: {len(gaps)} delivery stall(s) longer than the period + '
+                        f'{max_gap:g} s by log times (set-points arrived late, none missing), '
+                        f'first {gaps[0]}')
     latency = (stream.log_ns - stream.stamp_ns) * 1e-6
     report.info(f'  receive latency (log time - header stamp): median {np.median(latency):.3f}'
                 f' ms, max {np.max(latency):.3f} ms')
 
 
-def _check_velocity_topic(stream, topic, tolerance, report):
-    """Pair each ~/reference_velocity value with a ~/reference set-point published with it.
+def _check_velocity_topic(stream, topic, restarts, tolerance, report):
+    """Check each ~/reference_velocity value against the velocity of its own set-point.
 
-    Float64 has no header, so a value's set-point is found by log time: it must equal the
-    velocity of one of the _PAIR_WINDOW set-points either side of it in log order (the two
-    subscriptions interleave with some jitter, and DDS can deliver the first messages after a
-    match in a burst). A value that matches none is a problem, unless its pair is missing
-    from the recording: the window reaches an end of it, or the value lies in a gap of the
-    set-points (a step over _PAIR_STEPS median steps) that holds two or more values, so that
-    set-points were lost there. Such a value is counted as not paired. A gap alone excuses
-    nothing: the node publishes both messages in one callback, so a stall delays both and a
-    stalled stretch holds at most the one value published with the set-point before it.
+    The node publishes a set-point and then its velocity in one callback, so within one run
+    of the node the n-th value is the velocity of the n-th set-point. The recorder may miss
+    the first messages of either topic, or (rarely) lose some of one. The pairing offset of
+    a run is the median over it of (index of the set-point nearest in log time - index of
+    the value): the two topics' delivery can differ by a tick for a while, so the nearest
+    set-point alone does not pair. Where the median offsets of the _NEIGHBOURS values before
+    and after a value differ from it, a message was lost on one topic, and the value may
+    pair with the set-point of either side's offset. A value must equal its set-point's
+    velocity. A value whose set-point lies beyond an end of the recording, or next to a
+    change of the offsets that matches neither, is counted as not paired; any other
+    mismatch fails, a lag of one set-point too.
     """
     values = np.array([m.data for m in topic.messages], dtype=np.float64)
     log_ns = np.array(topic.log_ns, dtype=np.int64)
     reference = stream.values['velocity']
-    count = reference.size
-    near = np.searchsorted(stream.log_ns, log_ns)
-    low, high = near - _PAIR_WINDOW, near + _PAIR_WINDOW
-    window = np.clip(near[:, None] + np.arange(-_PAIR_WINDOW, _PAIR_WINDOW + 1), 0, count - 1)
-    paired = np.any(~_bad(reference[window] - values[:, None], tolerance), axis=1)
-    steps = np.diff(stream.log_ns)
-    gap_after = np.append(steps > _PAIR_STEPS * np.median(steps) if steps.size else [], False)
-    slot = np.clip(near - 1, 0, count - 1)  # the set-point before each value (log time)
-    in_gap = (near > 0) & gap_after[slot]
-    values_in_slot = np.bincount(slot[in_gap], minlength=count)
-    lost = in_gap & (values_in_slot[slot] >= 2)
-    cut = (low < 0) | (high > count - 1) | lost
-    problems = []
-    for k in np.flatnonzero(~paired & ~cut):
-        closest = min(int(near[k]), count - 1)
-        if closest > 0 and log_ns[k] - stream.log_ns[closest - 1] < (
-                stream.log_ns[closest] - log_ns[k]):
-            closest -= 1
-        problems.append(f'message #{k} on {topic.name} (log time {log_ns[k]} ns): found '
-                        f'{_num(values[k])} m/s, but no set-point near it has that velocity '
-                        f'(nearest: {stream.where(closest)} with {_num(reference[closest])} '
-                        'm/s)')
-    excused = int(np.sum(~paired & cut))
-    report.info(f'  {topic.name}: {int(paired.sum())} of {values.size} values paired with a '
-                'set-point of equal velocity' + (
-                    f', {excused} not paired (next to an end of the recording or where '
-                    'set-points are missing)'
-                    if excused else ''))
+    # Each run of the node: set-points first..end-1, values from the middle of the gap.
+    firsts = [0] + list(restarts)
+    ends = list(restarts) + [reference.size]
+    splits = np.searchsorted(log_ns, [(stream.log_ns[i - 1] + stream.log_ns[i]) // 2
+                                      for i in restarts])
+    value_runs = np.split(np.arange(values.size), splits)
+    matched = np.zeros(values.size, dtype=bool)
+    unpaired = np.zeros(values.size, dtype=bool)
+    pair = np.full(values.size, -1, dtype=np.int64)
+    for first, end, run in zip(firsts, ends, value_runs):
+        if run.size == 0 or end <= first:
+            unpaired[run] = True
+            continue
+        own_log = stream.log_ns[first:end]
+        later = np.clip(np.searchsorted(own_log, log_ns[run]), 0, own_log.size - 1)
+        earlier = np.maximum(later - 1, 0)
+        near = np.where(np.abs(log_ns[run] - own_log[earlier])
+                        <= np.abs(own_log[later] - log_ns[run]), earlier, later)
+        lead = (near - np.arange(run.size)).astype(np.float64)
+        offset = int(np.rint(np.median(lead)))  # the run's pairing; it changes only at a loss
+        before = np.rint(_shifted_medians(lead, -_NEIGHBOURS, 0)).astype(int)
+        after = np.rint(_shifted_medians(lead, 1, _NEIGHBOURS + 1)).astype(int)
+        own = first + np.arange(run.size) + offset
+        inside = (own >= first) & (own < end)
+        pair[run] = np.where(inside, own, -1)
+        matched[run] = inside & ~_bad(reference[np.clip(own, 0, reference.size - 1)]
+                                      - values[run], tolerance)
+        # Where the pairing offsets on both sides of a value differ from the run's, a message
+        # was lost on one topic: its set-point is the one of either side's offset (or lost).
+        shifted = ~matched[run] & ((before != offset) | (after != offset))
+        for k in np.flatnonzero(shifted):
+            others = first + k + np.array([before[k], after[k]])
+            others = others[(others >= first) & (others < end)]
+            matched[run[k]] = np.any(~_bad(reference[others] - values[run[k]], tolerance))
+        unpaired[run] = shifted & ~matched[run] & (before != after)
+        unpaired[run] |= ~inside
+    problems = [f'message #{k} on {topic.name} (log time {log_ns[k]} ns): found '
+                f'{_num(values[k])} m/s, but its set-point has {_num(reference[pair[k]])} m/s '
+                f'({stream.where(pair[k])})'
+                for k in np.flatnonzero(~matched & ~unpaired)]
+    excused = int(unpaired.sum())
+    report.info(f'  {topic.name}: {int(matched.sum())} of {values.size} values equal the '
+                'velocity of their own set-point' + (
+                    f', {excused} not paired (beyond an end of the recording or next to a '
+                    'message lost on one topic)' if excused else ''))
     if problems:
-        report.fail_each(f'{topic.name} values that match no ~/reference velocity', problems)
+        report.fail_each(f'{topic.name} values that differ from the velocity of their own '
+                         'set-point', problems)
 
 
 def _check_stream(stream, journeys, options, report):
-    """Check the set-points of one node; return how many were checked against a journey."""
-    segments = _segments(stream)
-    _check_order(stream, segments, report)
+    """Check the set-points of one node.
+
+    :return: (set-points checked against a journey, start index of each restarted run)
+    """
+    segments = _segments(stream, 0, stream.journey_id.size)
+    restarts = _check_order(stream, segments, report)
     checked = 0
-    for journey_id, run in segments:
-        journey = journeys.get(journey_id)
-        if journey_id == 0:
-            _check_rest(stream, run, options.tolerance, report)
-        elif journey is None:
-            report.fail(f'journey {journey_id}: no ~/journey message in the bag, so its '
-                        f'{run.size} set-point(s) cannot be checked; first '
-                        f'{stream.where(run[0])}')
-        elif journey.planned is not None:
-            report.info(f'  journey {journey.id} set-points:')
-            _check_journey_samples(stream, run, journey, options.tolerance, report)
-            checked += run.size
-    _check_chaining(stream, segments, journeys, options.tolerance, report)
-    without = sorted(set(journeys) - {journey_id for journey_id, _ in segments})
+    followed = set()
+    for first, end in zip([0] + restarts, restarts + [stream.journey_id.size]):
+        run_of_node = []
+        for journey_id, run in _segments(stream, first, end):
+            journey = _journey_of(stream, journey_id, run, journeys) if journey_id else None
+            run_of_node.append((journey_id, run, journey))
+            if journey is not None:
+                followed.add((journey.id, journey.stamp_ns))
+            if journey_id == 0:
+                _check_rest(stream, run, len(run_of_node) > 1, options.tolerance, report)
+            elif journey is None:
+                report.fail(f'journey {journey_id}: no ~/journey message in the bag, so its '
+                            f'{run.size} set-point(s) cannot be checked; first '
+                            f'{stream.where(run[0])}')
+            elif journey.planned is not None:
+                report.info(f'  journey {journey.id} set-points:')
+                _check_journey_samples(stream, run, journey, options.tolerance, report)
+                checked += run.size
+        _check_chaining(stream, run_of_node, options.tolerance, report)
+    without = sorted(journey_id for journey_id, _ in set(journeys) - followed)
     if without:
         report.info(f'  journeys with no set-point in the bag (message checked only): {without}')
-    _check_timing(stream, options.max_gap, report)
-    return checked
+    _check_timing(stream, restarts, options.max_gap, report)
+    return checked, restarts
 
 
 def _check_node(node, topics, options, report):
@@ -372,10 +486,10 @@ def _check_node(node, topics, options, report):
     checked = 0
     if 'reference' in topics and topics['reference'].messages:
         stream = _Stream(topics['reference'])
-        checked = _check_stream(stream, journeys, options, report)
+        checked, restarts = _check_stream(stream, journeys, options, report)
         if 'reference_velocity' in topics:
-            _check_velocity_topic(stream, topics['reference_velocity'], options.tolerance,
-                                  report)
+            _check_velocity_topic(stream, topics['reference_velocity'], restarts,
+                                  options.tolerance, report)
     else:
         report.info('  no ~/reference set-point')
     return checked, len(journeys)

@@ -237,8 +237,9 @@ def _add_bag_commands(subparsers):
                        help='largest accepted absolute error of any quantity, SI units '
                             f'(default {DEFAULT_TOLERANCE:g})')
     check.add_argument('--max-gap', type=_positive, default=DEFAULT_MAX_GAP, metavar='S',
-                       help='largest accepted time between consecutive set-points by header '
-                            'stamp; longer steps in log time are reported, not failed '
+                       help='largest accepted time beyond the stream\'s own period (taken '
+                            'from the steps around it) between consecutive set-points by '
+                            'header stamp; longer steps in log time are reported, not failed '
                             f'(default {DEFAULT_MAX_GAP:g} s)')
     check.add_argument('--node', type=_node_name, default=None,
                        help='check only this node\'s topics (default: every node found)')

@@ -22,4 +22,5 @@ DEFAULT_STORAGE = 'mcap'
 # The node publishes journey.sample(t) itself, so a faithful bag matches to rounding (0 in
 # practice); the same absolute bound applies to every quantity (m, m/s, m/s^2, m/s^3, s).
 DEFAULT_TOLERANCE = 1e-9
-DEFAULT_MAX_GAP = 0.5  # s between consecutive set-points, in header stamps and in log times
+# s a step between consecutive set-points may exceed the stream's period by (check-bag)
+DEFAULT_MAX_GAP = 0.5

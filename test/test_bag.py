@@ -139,11 +139,11 @@ class Recording:
                 self.lines.append(line.rstrip('\n'))
                 self._changed.notify_all()
 
-    def wait_line(self, start):
-        """Wait until the recorder has printed a line that starts with ``start``."""
+    def wait_line(self, start, count=1):
+        """Wait until the recorder has printed ``count`` lines that start with ``start``."""
         with self._changed:
             found = self._changed.wait_for(
-                lambda: any(line.startswith(start) for line in self.lines), TIMEOUT)
+                lambda: sum(line.startswith(start) for line in self.lines) >= count, TIMEOUT)
         assert found, f'no line {start!r} from the recorder:\n' + self.output_text()
 
     def wait_ready(self):
@@ -339,6 +339,96 @@ def test_record_refuses_an_existing_output(tmp_path):
     assert 'Traceback' not in result.stderr
 
 
+# --- correct recordings that today's node makes: re-homes, low rates, restarts ---------------
+
+def _fresh_lift(start_lift_node, ros_probe, name, **params):
+    """Start a node of its own (journey ids from 1, at rest at start_position) for one test."""
+    return Lift(ros_probe, start_lift_node(name, params=params))
+
+
+def _rehome(lift, position):
+    """Set start_position at rest and wait until the stream shows the car there."""
+    (result,) = lift.probe.set_parameters(lift.process.fqn, start_position=position)
+    assert result.successful, result.reason
+    assert lift.probe.spin_until(lambda: lift.stream.messages[-1].journey_id == 0 and (
+        lift.stream.messages[-1].position == position), TIMEOUT)
+
+
+def _check_command(path, *options):
+    """Run ``check-bag PATH`` as a user does; return (exit code, stdout)."""
+    result = subprocess.run(
+        [sys.executable, '-m', 'lift_kinematics.cli', 'check-bag', str(path), *options],
+        capture_output=True, text=True, timeout=TIMEOUT, stdin=subprocess.DEVNULL)
+    assert 'Traceback' not in result.stderr, result.stderr
+    return result.returncode, result.stdout
+
+
+def test_rehomes_before_and_between_journeys_pass(start_lift_node, ros_probe, tmp_path):
+    lift = _fresh_lift(start_lift_node, ros_probe, 'rehome_car')
+    recording = Recording(tmp_path / 'rehome', '--node', lift.process.fqn)
+    try:
+        recording.wait_ready()
+        lift.probe.spin_for(0.2)  # some rest at the configured start_position first
+        _rehome(lift, 2.5)
+        lift.probe.spin_for(0.1)
+        first, = lift.run([(1.0, 5.0, 2.0, 8.0)])
+        _rehome(lift, -1.0)
+        lift.probe.spin_for(0.1)
+        second, = lift.run([(0.5, 5.0, 2.0, 8.0)])
+    finally:
+        assert recording.stop() == 0, recording.output_text()
+    code, text = _check_command(tmp_path / 'rehome')
+    assert code == 0, text
+    assert (first.journey_id, second.journey_id) == (1, 2)
+    assert 'journey 1: condition B, d = +1 m from 2.5 m' in text
+    assert 'journey 2: condition B, d = +0.5 m from -1 m' in text
+    assert 're-homed to 2.5 m' in text and 're-homed to -1.0 m' in text
+
+
+def test_one_hertz_stream_passes(start_lift_node, ros_probe, tmp_path):
+    """publish_rate 1 Hz (its lowest): one step is 1 s, so a fixed 0.5 s gap bound fails it."""
+    lift = _fresh_lift(start_lift_node, ros_probe, 'slow_car', publish_rate=1.0)
+    recording = Recording(tmp_path / 'slow', '--node', lift.process.fqn, '--storage', 'sqlite3')
+    try:
+        recording.wait_ready()
+        response, = lift.run([(2.0, 1.0, 1.0, 2.0)])
+        lift.wait_progress(response.journey_id, response.journey_time + 2.0)
+    finally:
+        assert recording.stop() == 0, recording.output_text()
+    code, text = _check_command(tmp_path / 'slow')
+    assert code == 0, text
+    assert 'stream by header stamps: 1.00 Hz mean' in text
+    # A lost set-point (one 2 s step) is still a gap at this rate.
+    path = copy_bag(tmp_path / 'slow', tmp_path / 'lost', lambda topic, i, m: None if (
+        topic.endswith('/reference') and i == 3) else m)
+    report, text = _check(path)
+    assert any(p.startswith('gaps longer than ') and '(1): 2.0' in p
+               for p in report.problems), text
+
+
+def test_bag_across_a_node_restart_passes(start_lift_node, ros_probe, tmp_path):
+    """The node is stopped and started again while recording: journey ids start again at 1."""
+    lift = _fresh_lift(start_lift_node, ros_probe, 'restart_car')
+    recording = Recording(tmp_path / 'restart', '--node', lift.process.fqn)
+    try:
+        recording.wait_ready()
+        before = lift.run([(1.0, 5.0, 2.0, 8.0), (-0.5, 5.0, 2.0, 8.0)])
+        lift.process.stop().assert_clean()
+        lift = _fresh_lift(start_lift_node, ros_probe, 'restart_car')
+        after = lift.run([(0.3, 5.0, 2.0, 8.0)])
+        # The recorder may match the new node's publishers only now: its journey message
+        # (transient local) tells when; the stream then goes on at rest with journey_id 1.
+        recording.wait_line('record: journey 1 ', count=2)
+        lift.wait_progress(1, lift.progress(1) + 0.3)
+    finally:
+        assert recording.stop() == 0, recording.output_text()
+    assert _journey_ids(before) == [1, 2] and _journey_ids(after) == [1]
+    code, text = _check_command(tmp_path / 'restart')
+    assert code == 0, text
+    assert 'node restarted: journey ids start again at 1' in text
+    assert text.count('journey 1: condition') == 2
+
+
 @pytest.mark.parametrize('argv, unwanted', [
     (['plan', '8'], ('rosbags', 'rclpy')),
     (['sample', '1', '--period', '0.5'], ('rosbags', 'rclpy')),
@@ -400,8 +490,8 @@ def test_changed_velocity_fails(recorded, tmp_path):
     assert 'out of tolerance in 1 of' in problem
     assert f'message #{index} on {TOPIC_REFERENCE}' in problem
     assert f'expected {message.velocity!r} m/s, found {wrong!r} m/s' in problem
-    # The unchanged ~/reference_velocity value no longer has a matching set-point either.
-    assert any('match no ~/reference velocity' in p for p in report.problems)
+    # The unchanged ~/reference_velocity value no longer matches its set-point either.
+    assert any('differ from the velocity of their own set-point' in p for p in report.problems)
 
 
 def test_changed_position_and_jerk_fail(recorded, tmp_path):
@@ -422,7 +512,8 @@ def test_changed_reference_velocity_topic_fails(recorded, tmp_path):
                     _tamper('/reference_velocity', index, data=message.velocity + 0.5))
     report, text = _check(path)
     assert len(report.problems) == 1, text
-    assert 'values that match no ~/reference velocity (1)' in report.problems[0]
+    assert 'values that differ from the velocity of their own set-point (1)' in (
+        report.problems[0])
     assert (f'message #{index} on {TOPIC_VELOCITY} (log time ' in report.problems[0]
             and f'found {message.velocity + 0.5!r} m/s' in report.problems[0])
 
@@ -490,8 +581,47 @@ def test_changed_velocity_next_to_a_stall_fails(recorded, tmp_path):
 
     report, text = _check(copy_bag(recorded.path, tmp_path / 'stall', stall), max_gap=1.0)
     assert len(report.problems) == 1, text
-    assert report.problems[0].startswith('/lift_kinematics/reference_velocity values that '
-                                         'match no ~/reference velocity (1): '), text
+    assert report.problems[0].startswith(f'{TOPIC_VELOCITY} values that differ from the '
+                                         'velocity of their own set-point (1): '), text
+
+
+@pytest.mark.parametrize('lag', [1, 5])
+def test_reference_velocity_lagging_its_set_points_fails(recorded, tmp_path, lag):
+    """Each value is the velocity of the set-point ``lag`` before its own: all moving ones fail.
+
+    The old pairing (any of the 25 set-points either side) passed a lag of up to 250 ms.
+    """
+    values = [m.data for _, m in read_bag(recorded.path)[TOPIC_VELOCITY]]
+
+    def lagging(topic, i, message):
+        if topic == TOPIC_VELOCITY and i >= lag:
+            return dataclasses.replace(message, data=values[i - lag])
+        return message
+    report, text = _check(copy_bag(recorded.path, tmp_path / 'lag', lagging))
+    moved = sum(values[i] != values[i - lag] for i in range(lag, len(values)))
+    assert moved > 50
+    assert len(report.problems) == 1, text
+    title = f'{TOPIC_VELOCITY} values that differ from the velocity of their own set-point ('
+    assert report.problems[0].startswith(title), text
+    failed = int(report.problems[0][len(title):].split(')', 1)[0])
+    assert moved - 2 <= failed <= moved, text  # all but the pairs beyond the recording's ends
+    assert 'but its set-point has' in report.problems[0]
+
+
+@pytest.mark.parametrize('topic_suffix', ['/reference_velocity', '/reference'])
+def test_a_message_lost_on_one_topic_passes(recorded, tmp_path, topic_suffix):
+    """One message lost on one topic (DDS may drop one under load): the rest still pair up."""
+    index, _ = _middle_of_journey(recorded)
+    path = copy_bag(recorded.path, tmp_path / 'lost', lambda topic, i, m: None if (
+        topic.endswith(topic_suffix) and i == index) else m)
+    report, text = _check(path)
+    assert not report.problems, text
+    values = len(read_bag(path)[TOPIC_VELOCITY])
+    if topic_suffix == '/reference':  # the value of the lost set-point has no pair
+        assert f'{values - 1} of {values} values equal the velocity of their own set-point, 1 ' \
+            'not paired' in text
+    else:
+        assert f'{values} of {values} values equal the velocity of their own set-point\n' in text
 
 
 def test_dropped_set_points_are_reported_as_a_gap(recorded, tmp_path):
@@ -499,8 +629,9 @@ def test_dropped_set_points_are_reported_as_a_gap(recorded, tmp_path):
     path = copy_bag(recorded.path, tmp_path / 'gap', lambda topic, i, m: None if (
         topic.endswith('/reference') and index <= i < index + 60) else m)
     report, text = _check(path)
-    assert any(p.startswith('gaps longer than 0.5 s in the ~/reference stream by header '
-                            'stamps (set-points missing) (1): ') for p in report.problems), text
+    assert any(p.startswith("gaps longer than the stream's period + 0.5 s in the ~/reference "
+                            'stream by header stamps (set-points missing) (1): ')
+               for p in report.problems), text
     assert not check_bag(path, _options(max_gap=1.0)).problems
 
 
