@@ -383,7 +383,7 @@ def _check_velocity_topic(stream, topic, restarts, tolerance, report):
     the value): the two topics' delivery can differ by a tick for a while, so the nearest
     set-point alone does not pair. Where the median offsets of the _NEIGHBOURS values before
     and after a value differ from it, a message was lost on one topic, and the value may
-    pair with the set-point of either side's offset. A value must equal its set-point's
+    pair with the set-point of any offset between those. A value must equal its set-point's
     velocity. A value whose set-point lies beyond an end of the recording, or next to a
     change of the offsets that matches neither, is counted as not paired; any other
     mismatch fails, a lag of one set-point too.
@@ -418,11 +418,12 @@ def _check_velocity_topic(stream, topic, restarts, tolerance, report):
         pair[run] = np.where(inside, own, -1)
         matched[run] = inside & ~_bad(reference[np.clip(own, 0, reference.size - 1)]
                                       - values[run], tolerance)
-        # Where the pairing offsets on both sides of a value differ from the run's, a message
-        # was lost on one topic: its set-point is the one of either side's offset (or lost).
+        # Where the pairing offsets on either side of a value differ from the run's, a message
+        # was lost on one topic: its set-point is one of those offsets' (or was lost).
         shifted = ~matched[run] & ((before != offset) | (after != offset))
         for k in np.flatnonzero(shifted):
-            others = first + k + np.array([before[k], after[k]])
+            offsets = (before[k], after[k], offset)
+            others = first + k + np.arange(min(offsets), max(offsets) + 1)
             others = others[(others >= first) & (others < end)]
             matched[run[k]] = np.any(~_bad(reference[others] - values[run[k]], tolerance))
         unpaired[run] = shifted & ~matched[run] & (before != after)
