@@ -499,6 +499,10 @@ def _check_node(node, topics, options, report):
 def check_bag(path, options):
     """Check the bag at ``path``; return a :class:`Report` (it passes when it has no problem).
 
+    A bag whose metadata marks it as cut (rebuilt by ``lift-kinematics reindex``) is checked
+    on what it holds, and the report's ``cut`` says so: set-points end before arrival there,
+    which is reported, not failed.
+
     :param options: an object with ``tolerance`` (absolute, SI units), ``max_gap`` (s),
         ``allow_no_journey`` (bool) and ``node`` (a node name or None for every node)
     """
@@ -523,6 +527,8 @@ def check_bag(path, options):
     if not checked and not options.allow_no_journey:
         report.fail(f'nothing was checked against a journey ({summary}); pass '
                     '--allow-no-journey to accept a bag without one')
+    if report.cut and not report.problems:
+        report.info(f'CUT: {report.cut}; every check passed on what the bag holds (exit 3)')
     if not report.problems:
         report.info(f'PASS: {summary}')
     return report

@@ -9,7 +9,8 @@ read raises :class:`~lift_kinematics.bag_types.BagError`.
 
 import pathlib
 
-from lift_kinematics.bag_types import BagError, installed_typestore, types_from_definition
+from lift_kinematics.bag_types import (
+    BagError, CUT_KEY, installed_typestore, types_from_definition)
 from lift_kinematics.topics import CUSTOM_TYPES, TOPIC_TYPES
 from rosbags.interfaces import MessageDefinitionFormat
 from rosbags.rosbag2 import Reader
@@ -26,6 +27,7 @@ class Report:
         """Start an empty report."""
         self.lines = []
         self.problems = []
+        self.cut = None  # what cut the recording short, if its metadata says so
 
     def info(self, text):
         """Add a line that states what was checked or found."""
@@ -158,9 +160,9 @@ def read_bag(path, report, node_filter):
     if not path.exists():
         raise BagError(f'{path} does not exist')
     if path.is_dir() and not (path / 'metadata.yaml').is_file():
-        raise BagError(f'{path} has no metadata.yaml, so it is not a complete rosbag2 bag (was '
-                       'the recording stopped cleanly?); its storage file can be checked '
-                       'on its own')
+        raise BagError(f'{path} has no metadata.yaml: the recording was cut (its recorder did '
+                       'not close the bag); `lift-kinematics reindex BAG` rebuilds the '
+                       'metadata from the storage file, then check-bag checks what it holds')
     try:
         with Reader(path) as reader:
             duration = reader.duration * 1e-9 if reader.message_count else 0.0
@@ -169,6 +171,9 @@ def read_bag(path, report, node_filter):
                                         if f.suffix in _STORAGE_SUFFIXES}))
             report.info(f'bag {path}: {storage}, {reader.message_count} messages, '
                         f'{duration:.3f} s, written by {reader.ros_distro or "unknown"}')
+            report.cut = (getattr(reader.storage.metadata, 'custom', None) or {}).get(CUT_KEY)
+            if report.cut:
+                report.info(f'recording cut: {report.cut}')
             report.info('topics:')
             groups = _classify(reader.connections, report, node_filter)
             if not groups:

@@ -14,6 +14,9 @@ from rosbags.interfaces import MessageDefinitionFormat
 from rosbags.typesys import get_types_from_idl, get_types_from_msg, get_typestore, Stores
 
 _SEPARATOR = '=' * 80 + '\n'
+# The custom_data key of metadata.yaml that marks a recording its recorder did not close
+# (written by lift-kinematics reindex, read by check-bag); its value says what happened.
+CUT_KEY = 'lift_kinematics.cut'
 
 
 class BagError(Exception):

@@ -7,12 +7,14 @@
 
     lift-kinematics record BAG [--storage mcap|sqlite3] [--duration S]
     lift-kinematics check-bag BAG
+    lift-kinematics reindex BAG
 
 The bag commands load their modules (:mod:`lift_kinematics.recorder`,
-:mod:`lift_kinematics.bag_check`) only when run, so the others never import rclpy or rosbags.
-Bad arguments print an error line on stderr (after argparse's usage line for a malformed
-command line) and exit with status 2; ``check-bag`` exits 1 for a bag that fails or cannot
-be read. Nothing prints a traceback.
+:mod:`lift_kinematics.bag_check`, :mod:`lift_kinematics.bag_reindex`) only when run, so the
+others never import rclpy or rosbags. Bad arguments print an error line on stderr (after
+argparse's usage line for a malformed command line) and exit with status 2; ``check-bag``
+exits 1 for a bag that fails or cannot be read, 3 for a cut recording whose checks all
+passed, and ``reindex`` 1 for a bag it cannot read. Nothing prints a traceback.
 """
 
 import argparse
@@ -206,11 +208,30 @@ def command_check_bag(args, out):
     from lift_kinematics.bag_check import check_bag  # imports rosbags: only when checking
     report = check_bag(args.bag, args)
     out.write(report.text() + '\n')
-    return 1 if report.problems else 0
+    if report.problems:
+        return 1
+    return 3 if report.cut else 0
+
+
+def command_reindex(args, out):
+    """Rebuild a bag's metadata.yaml from its storage file; say whether it was cut."""
+    from lift_kinematics.bag_reindex import reindex  # imports rosbags: only when reindexing
+    from lift_kinematics.bag_types import BagError
+    try:
+        cut, count, duration = reindex(args.bag)
+    except BagError as error:
+        print(f'reindex: {error}', file=sys.stderr)
+        return 1
+    out.write(f'reindex: {args.bag}: metadata.yaml rebuilt, {count} messages over '
+              f'{duration:.3f} s; ' + (
+                  'the recording was cut (its recorder did not close the bag): check-bag '
+                  'checks what it holds and exits 3 if all of that passes\n' if cut else
+                  'the recording was complete\n'))
+    return 0
 
 
 def _add_bag_commands(subparsers):
-    """Add the ``record`` and ``check-bag`` sub-commands (their modules load when run)."""
+    """Add the ``record``, ``check-bag`` and ``reindex`` sub-commands (modules load when run)."""
     record = subparsers.add_parser(
         'record', help='record a lift_kinematics node\'s topics into a rosbag2 bag',
         description='Record NODE/reference, NODE/reference_velocity and NODE/journey into a '
@@ -231,7 +252,8 @@ def _add_bag_commands(subparsers):
         'check-bag', help='check a recorded bag against the closed-form kinematics',
         description='Check every journey and set-point in a rosbag2 bag (mcap or sqlite3, '
                     'directory or storage file) against the library. Exit 0 only if all is '
-                    'within tolerance; 1 otherwise, with a report of what failed.')
+                    'within tolerance; 1 otherwise, with a report of what failed; 3 if all '
+                    'passed but the recording was cut (see reindex).')
     check.add_argument('bag', metavar='BAG', help='bag directory (or its .mcap/.db3 file)')
     check.add_argument('--tolerance', type=_positive, default=DEFAULT_TOLERANCE,
                        help='largest accepted absolute error of any quantity, SI units '
@@ -247,6 +269,15 @@ def _add_bag_commands(subparsers):
                        help='pass a bag in which no set-point belongs to a journey (e.g. an '
                             'idle node); the rest state is still checked')
     check.set_defaults(handler=command_check_bag)
+
+    reindex = subparsers.add_parser(
+        'reindex', help='rebuild metadata.yaml of a bag whose recorder did not close it',
+        description='Like ros2 bag reindex: finish the storage file of bag directory BAG '
+                    '(an mcap file cut by a kill gets its closing records; sqlite3 rolls '
+                    'back what was not committed) and write metadata.yaml from it, marking '
+                    'the recording as cut if it was. Exit 0, or 1 if the bag cannot be read.')
+    reindex.add_argument('bag', metavar='BAG', help='bag directory')
+    reindex.set_defaults(handler=command_reindex)
 
 
 def _sampling_arguments(parser):

@@ -5,6 +5,10 @@ Each message is written as the serialized CDR bytes rclpy received (``raw=True``
 recorder's clock at the callback as log time, like ``ros2 bag record``. A topic's connection
 is added to the bag on its first message, when its publishers' offered QoS (which
 ``ros2 bag play`` replays with) is known.
+
+What was received is in the storage file at most :data:`FLUSH_PERIOD` later, so a recorder
+killed outright (SIGKILL, a crash) loses at most that much: ``lift-kinematics reindex``
+rebuilds the bag's metadata from the storage file (:mod:`lift_kinematics.bag_reindex`).
 """
 
 import os
@@ -22,8 +26,11 @@ from rclpy.signals import SignalHandlerOptions
 from rosbags.interfaces import (
     Qos, QosDurability, QosHistory, QosLiveliness, QosReliability, QosTime)
 from rosbags.rosbag2 import StoragePlugin, Writer, WriterError
+from rosbags.rosbag2.storage_mcap import McapWriter
+from rosbags.rosbag2.storage_sqlite3 import Sqlite3Writer
 
 _SPIN_PERIOD = 0.1  # s: longest wait before a signal or the deadline is noticed
+FLUSH_PERIOD = 1.0  # s: longest time a received message waits before it is in the file
 
 
 def message_classes():
@@ -70,7 +77,7 @@ class BagRecorder:
         :param classes: {type name: rclpy message class} (:func:`message_classes`)
         """
         self._node = node
-        self._writer = writer
+        self.writer = writer
         self._clock = node.get_clock()
         self._typestore = typestore
         self.topics = {f'{target}/{kind}': msgtype for kind, msgtype in TOPIC_TYPES.items()}
@@ -97,7 +104,7 @@ class BagRecorder:
         if connection is None:
             connection = self._add_connection(topic)
             print(f'record: first message on {topic}', flush=True)
-        self._writer.write(connection, received_ns, data)
+        self.writer.write(connection, received_ns, data)
         self.counts[topic] += 1
         if topic == self._journey_topic:  # rare: one per journey, worth a line
             journey = deserialize_message(data, self._journey_class)
@@ -115,7 +122,7 @@ class BagRecorder:
                 print(f'record: warning: {topic} is published with type hash {advertised}, '
                       f'but the installed {msgtype} hashes to {rihs01}: the publisher uses a '
                       'different message definition', file=sys.stderr)
-        connection = self._writer.add_connection(
+        connection = self.writer.add_connection(
             topic, msgtype, msgdef=msgdef, rihs01=rihs01,
             offered_qos_profiles=[_bag_qos(info.qos_profile) for info in publishers])
         self._connections[topic] = connection
@@ -196,15 +203,42 @@ def record(output, storage='mcap', duration=None, node='/lift_kinematics'):
     return 0
 
 
+def flush(writer):
+    """Put everything ``writer`` (an open rosbags Writer) has been given into its file.
+
+    rosbags' writers hold it back until they close: sqlite3 in one open transaction, mcap in
+    a chunk of up to 1 MiB in memory. This commits the transaction, or writes the pending
+    chunk (with its message indexes) and flushes the file. What is in the file then survives
+    a kill of this process. It uses the storage objects of rosbags 0.11 (the version in
+    constraints.txt); test_bag's SIGKILL test fails if they change.
+    """
+    storage = writer.storage
+    if isinstance(storage, Sqlite3Writer):
+        storage.conn.commit()
+    elif isinstance(storage, McapWriter):
+        if storage.chunk.msgs:
+            storage.close_chunk()
+        storage.bio.flush()
+    else:
+        raise TypeError(f'cannot flush a {type(storage).__name__}')
+
+
 def _spin(executor, recorder, duration, stop):
-    """Spin until ``duration`` s have passed or ``stop`` is set; return the seconds spun."""
+    """Spin until ``duration`` s have passed or ``stop`` is set; return the seconds spun.
+
+    Flushes the bag every :data:`FLUSH_PERIOD` s.
+    """
     started = time.monotonic()
     deadline = started + duration if duration else None
+    flushed = started
     ready = False
     while stop.signal is None:
         now = time.monotonic()
         if deadline is not None and now >= deadline:
             break
+        if now - flushed >= FLUSH_PERIOD:
+            flush(recorder.writer)
+            flushed = now
         if not ready and recorder.ready():
             ready = True
             print('record: ready (every topic has a publisher; both streams arriving)',

@@ -21,11 +21,13 @@ import sqlite3
 import subprocess
 import sys
 import threading
+import time
 import types
 
 from lift_kinematics import bag_types, topics
 from lift_kinematics.bag_check import check_bag
 from lift_kinematics.kinematics import LiftLimits, plan_journey
+from conftest import report as measure
 from lift_kinematics_interfaces.msg import LiftReference
 from lift_kinematics_interfaces.srv import PlanJourney
 import numpy as np
@@ -837,6 +839,62 @@ def test_check_bag_command_line_errors(tmp_path):
         capture_output=True, text=True, timeout=TIMEOUT, stdin=subprocess.DEVNULL)
     assert result.returncode == 2 and 'must be finite and > 0' in result.stderr
     assert 'Traceback' not in result.stderr
+
+
+# --- a recorder killed outright: what it wrote survives, reindex and check-bag say it was cut --
+
+KILLED_JOURNEY = (3.0, 2.0, 2.0, 4.0)  # 3.0 s: the kill comes 1.5 s into it
+
+
+@pytest.mark.parametrize('storage', topics.STORAGES)
+def test_recorder_killed_loses_at_most_two_seconds(lift, tmp_path, storage, capsys):
+    path = tmp_path / 'killed'
+    recording = Recording(path, '--storage', storage)
+    try:
+        recording.wait_ready()
+        lift.probe.spin_for(1.0)
+        response = lift.start(*KILLED_JOURNEY)
+        lift.wait_progress(response.journey_id, 1.5)
+        killed_ns = time.time_ns()
+    finally:
+        assert recording.stop(signal.SIGKILL) == -signal.SIGKILL, recording.output_text()
+    lift.wait_progress(response.journey_id, response.journey_time)  # free for the next test
+
+    code, text = _check_command(path)
+    assert code == 1 and 'has no metadata.yaml' in text and 'lift-kinematics reindex' in text
+    result = subprocess.run(
+        [sys.executable, '-m', 'lift_kinematics.cli', 'reindex', str(path)],
+        capture_output=True, text=True, timeout=TIMEOUT, stdin=subprocess.DEVNULL)
+    assert result.returncode == 0, result.stdout + result.stderr
+    assert 'the recording was cut' in result.stdout, result.stdout
+
+    code, text = _check_command(path)
+    assert code == 3, text  # every check passed on what is there; the recording was cut
+    assert 'CUT: the recorder did not close this bag' in text and 'PASS: ' in text, text
+    planned = plan_journey(KILLED_JOURNEY[0], LiftLimits(*KILLED_JOURNEY[1:]))
+    assert f'of {planned.duration:.3f} s (ends before arrival)' in text, text
+
+    messages = read_bag(path)
+    last_ns = max(log_ns for received in messages.values() for log_ns, _ in received)
+    lost = (killed_ns - last_ns) * 1e-9
+    measure(capsys, f'recorder SIGKILLed ({storage}): the bag ends {lost:.3f} s before the '
+            f'kill, {len(messages[TOPIC_REFERENCE])} set-points kept')
+    assert lost <= 2.0
+    assert messages[TOPIC_JOURNEY][-1][1].journey_id == response.journey_id
+
+
+@pytest.mark.parametrize('storage', topics.STORAGES)
+def test_reindex_of_a_closed_bag_keeps_it_whole(recorded, tmp_path, storage):
+    path = copy_bag(recorded.path, tmp_path / 'closed', storage=storage)
+    (path / 'metadata.yaml').unlink()
+    result = subprocess.run(
+        [sys.executable, '-m', 'lift_kinematics.cli', 'reindex', str(path)],
+        capture_output=True, text=True, timeout=TIMEOUT, stdin=subprocess.DEVNULL)
+    assert result.returncode == 0 and 'the recording was complete' in result.stdout, (
+        result.stdout + result.stderr)
+    report, text = _check(path)
+    assert not report.problems and 'CUT:' not in text, text
+    assert f'{len(read_bag(recorded.path)[TOPIC_REFERENCE])} msgs' in text
 
 
 # --- the golden bag -------------------------------------------------------------------------
