@@ -6,16 +6,13 @@ a recorded bag (made with rosbags' reader and writer) must fail, saying why. The
 test/golden/ was recorded once by the node; its values must keep matching the library.
 
 The node runs through conftest's fixtures (its ROS_DOMAIN_ID and loopback settings); the
-record and check-bag commands run as ``python -m lift_kinematics.cli`` subprocesses. Re-record
-the golden bag with (see test/golden/README.md)
-``LIFT_KINEMATICS_RECORD_GOLDEN=1 tools/run_tests.sh test/test_bag.py -k record_golden``.
+record and check-bag commands run as ``python -m lift_kinematics.cli`` subprocesses. The
+golden bag is re-recorded by ``tools/record_golden.py`` (see test/golden/README.md).
 """
 
 import dataclasses
 import json
-import os
 import pathlib
-import shutil
 import signal
 import sqlite3
 import subprocess
@@ -53,7 +50,8 @@ SCENARIOS = {
     'slow_lift_a2_gt_vj': [(1.0, 0.5, 1.0, 1.0)],
     'back_to_back': [(1.0, 5.0, 2.0, 8.0), (-0.1, 5.0, 2.0, 8.0), (2.0, 2.0, 4.0, 16.0)],
 }
-GOLDEN_JOURNEYS = [(2.0, 2.0, 4.0, 16.0), (-0.1, 5.0, 2.0, 8.0), (1.0, 5.0, 2.0, 8.0)]
+# The golden bag's journeys [(d, v, a, j)], as tools/record_golden.py records them.
+GOLDEN_JOURNEYS = [tuple(j) for j in json.loads((GOLDEN.parent / 'journeys.json').read_text())]
 
 
 def _options(**overrides):
@@ -939,21 +937,3 @@ def test_golden_values_equal_the_library():
         checked += len(samples)
         position = m.start_position + m.distance
     assert checked > 100
-
-
-@pytest.mark.skipif(os.environ.get('LIFT_KINEMATICS_RECORD_GOLDEN') != '1',
-                    reason='re-records test/golden only with LIFT_KINEMATICS_RECORD_GOLDEN=1')
-def test_record_golden(start_lift_node, ros_probe, tmp_path):
-    """Re-record the golden bag with a fresh node (see test/golden/README.md).
-
-    Run it alone (``-k record_golden``): the fresh node must be the only one of its name.
-    """
-    running = ros_probe.node.get_node_names_and_namespaces()
-    assert (NODE[1:], '/') not in running, 'another /lift_kinematics runs: run this test alone'
-    lift = Lift(ros_probe, start_lift_node(NODE[1:]))
-    path = tmp_path / GOLDEN.name
-    record(lift, path, GOLDEN_JOURNEYS)
-    report, text = _check(path)
-    assert not report.problems, text
-    shutil.rmtree(GOLDEN, ignore_errors=True)
-    shutil.copytree(path, GOLDEN)
