@@ -373,20 +373,42 @@ def _check_timing(stream, restarts, max_gap, report):
                 f' ms, max {np.max(latency):.3f} ms')
 
 
+def _run_offset(lead, reference, values, tolerance):
+    """Return the pairing offset of one run of the node: value k is set-point k + offset's.
+
+    ``lead`` is (index of the set-point nearest in log time - index) of each value. The
+    candidates are the leads of at least a quarter of the values (a short recording can be
+    mostly a delivery burst); of those, the one with which most values equal their set-point's
+    velocity. An offset that log time does not support is never chosen, so a stream that
+    lags by a set-point cannot pair itself away.
+    """
+    leads, counts = np.unique(np.rint(lead).astype(int), return_counts=True)
+    candidates = leads[counts >= 0.25 * lead.size]
+    if candidates.size < 2:
+        return int(np.rint(np.median(lead)))
+    index = np.arange(values.size)
+
+    def matches(offset):
+        own = index + offset
+        inside = (own >= 0) & (own < reference.size)
+        return int(np.sum(~_bad(reference[own[inside]] - values[inside], tolerance)))
+    return int(max(candidates, key=matches))
+
+
 def _check_velocity_topic(stream, topic, restarts, tolerance, report):
     """Check each ~/reference_velocity value against the velocity of its own set-point.
 
     The node publishes a set-point and then its velocity in one callback, so within one run
     of the node the n-th value is the velocity of the n-th set-point. The recorder may miss
     the first messages of either topic, or (rarely) lose some of one. The pairing offset of
-    a run is the median over it of (index of the set-point nearest in log time - index of
-    the value): the two topics' delivery can differ by a tick for a while, so the nearest
-    set-point alone does not pair. Where the median offsets of the _NEIGHBOURS values before
-    and after a value differ from it, a message was lost on one topic, and the value may
-    pair with the set-point of any offset between those. A value must equal its set-point's
-    velocity. A value whose set-point lies beyond an end of the recording, or next to a
-    change of the offsets that matches neither, is counted as not paired; any other
-    mismatch fails, a lag of one set-point too.
+    a run comes from (index of the set-point nearest in log time - index of the value) over
+    the run (:func:`_run_offset`): the two topics' delivery can differ by a tick for a while,
+    so the nearest set-point alone does not pair. Where the median offsets of the
+    _NEIGHBOURS values before and after a value differ from it, a message was lost on one
+    topic, and the value may pair with the set-point of any offset between those. A value
+    must equal its set-point's velocity. A value whose set-point lies beyond an end of the
+    recording, or next to a change of the offsets that matches none, is counted as not
+    paired; any other mismatch fails, a lag of one set-point too.
     """
     values = np.array([m.data for m in topic.messages], dtype=np.float64)
     log_ns = np.array(topic.log_ns, dtype=np.int64)
@@ -410,7 +432,7 @@ def _check_velocity_topic(stream, topic, restarts, tolerance, report):
         near = np.where(np.abs(log_ns[run] - own_log[earlier])
                         <= np.abs(own_log[later] - log_ns[run]), earlier, later)
         lead = (near - np.arange(run.size)).astype(np.float64)
-        offset = int(np.rint(np.median(lead)))  # the run's pairing; it changes only at a loss
+        offset = _run_offset(lead, reference[first:end], values[run], tolerance)
         before = np.rint(_shifted_medians(lead, -_NEIGHBOURS, 0)).astype(int)
         after = np.rint(_shifted_medians(lead, 1, _NEIGHBOURS + 1)).astype(int)
         own = first + np.arange(run.size) + offset

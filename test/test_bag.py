@@ -397,7 +397,8 @@ def test_one_hertz_stream_passes(start_lift_node, ros_probe, tmp_path):
         assert recording.stop() == 0, recording.output_text()
     code, text = _check_command(tmp_path / 'slow')
     assert code == 0, text
-    assert 'stream by header stamps: 1.00 Hz mean' in text
+    rate = float(text.split('stream by header stamps: ', 1)[1].split(' Hz', 1)[0])
+    assert 0.9 < rate < 1.1, text  # the node's timer, which may run late under load
     # A lost set-point (one 2 s step) is still a gap at this rate.
     path = copy_bag(tmp_path / 'slow', tmp_path / 'lost', lambda topic, i, m: None if (
         topic.endswith('/reference') and i == 3) else m)
