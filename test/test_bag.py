@@ -403,8 +403,9 @@ def test_one_hertz_stream_passes(start_lift_node, ros_probe, tmp_path):
     path = copy_bag(tmp_path / 'slow', tmp_path / 'lost', lambda topic, i, m: None if (
         topic.endswith('/reference') and i == 3) else m)
     report, text = _check(path)
-    assert any(p.startswith('gaps longer than ') and '(1): 2.0' in p
-               for p in report.problems), text
+    gaps = [p for p in report.problems if p.startswith('gaps longer than ')]
+    assert len(gaps) == 1 and '(1): ' in gaps[0], text
+    assert 1.9 < float(gaps[0].split('(1): ', 1)[1].split(' s', 1)[0]) < 2.1, text
 
 
 def test_bag_across_a_node_restart_passes(start_lift_node, ros_probe, tmp_path):
