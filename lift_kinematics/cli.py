@@ -6,10 +6,16 @@
     lift-kinematics table --interfloor-height 3.5 --floors 10 --start-delay 0.3 [--json]
     lift-kinematics table --config config/lift_kinematics.yaml --door-close 3 --door-open 2.5
 
-Bag recording and checking (``record``, ``check-bag``) are added by :mod:`lift_kinematics.bag`.
-Bad arguments print an error line on stderr (after argparse's usage line for a malformed
-command line) and exit with status 2; ``check-bag`` exits 1 for a bag that fails or cannot
-be read. Nothing prints a traceback.
+    lift-kinematics record BAG [--storage mcap|sqlite3] [--duration S]
+    lift-kinematics check-bag BAG
+    lift-kinematics reindex BAG
+
+The bag commands load their modules (:mod:`lift_kinematics.recorder`,
+:mod:`lift_kinematics.bag_check`, :mod:`lift_kinematics.bag_reindex`) only when run, so the
+others never import rclpy or rosbags. Bad arguments print an error line on stderr (after
+argparse's usage line for a malformed command line) and exit with status 2; ``check-bag``
+exits 1 for a bag that fails or cannot be read, 3 for a cut recording whose checks all
+passed, and ``reindex`` 1 for a bag it cannot read. Nothing prints a traceback.
 """
 
 import argparse
@@ -18,8 +24,10 @@ import sys
 
 import numpy as np
 
-from lift_kinematics import bag, defaults
+from lift_kinematics import defaults
 from lift_kinematics.kinematics import LiftLimits, plan_journey
+from lift_kinematics.topics import (
+    DEFAULT_MAX_GAP, DEFAULT_NODE, DEFAULT_STORAGE, DEFAULT_TOLERANCE, STORAGES)
 from lift_kinematics.traffic import flight_time_table
 
 CONDITION_NAMES = {
@@ -201,6 +209,114 @@ def command_table(args, out):
                   f'{row.peak_velocity:>10.4f} {row.performance_time:>9.4f}\n')
 
 
+def _positive(text):
+    """Parse a finite float > 0 for argparse."""
+    try:
+        value = float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f'expected a number, got {text!r}') from None
+    if not np.isfinite(value) or value <= 0.0:
+        raise argparse.ArgumentTypeError(f'must be finite and > 0, got {text!r}')
+    return value
+
+
+def _node_name(text):
+    """Parse a fully qualified node name (``/ns/name``) for argparse."""
+    name = '/' + text.strip('/')
+    parts = name[1:].split('/')
+    if not all(p and (p[0].isalpha() or p[0] == '_') and p.replace('_', '').isalnum()
+               for p in parts):
+        raise argparse.ArgumentTypeError(f'not a node name: {text!r} (e.g. /lift_kinematics)')
+    return name
+
+
+def command_record(args, out):
+    """Record a node's topics into a bag until --duration or SIGINT/SIGTERM.
+
+    The recorder reports on stdout itself (``out`` is the CLI's, unused here).
+    """
+    from lift_kinematics import recorder  # imports rclpy and rosbags: only when recording
+    return recorder.record(args.output, storage=args.storage, duration=args.duration,
+                           node=args.node)
+
+
+def command_check_bag(args, out):
+    """Check a bag; write the report, return 0 only if it passes."""
+    from lift_kinematics.bag_check import check_bag  # imports rosbags: only when checking
+    report = check_bag(args.bag, args)
+    out.write(report.text() + '\n')
+    if report.problems:
+        return 1
+    return 3 if report.cut else 0
+
+
+def command_reindex(args, out):
+    """Rebuild a bag's metadata.yaml from its storage file; say whether it was cut."""
+    from lift_kinematics.bag_reindex import reindex  # imports rosbags: only when reindexing
+    from lift_kinematics.bag_types import BagError
+    try:
+        cut, count, duration = reindex(args.bag)
+    except BagError as error:
+        print(f'reindex: {error}', file=sys.stderr)
+        return 1
+    out.write(f'reindex: {args.bag}: metadata.yaml rebuilt, {count} messages over '
+              f'{duration:.3f} s; ' + (
+                  'the recording was cut (its recorder did not close the bag): check-bag '
+                  'checks what it holds and exits 3 if all of that passes\n' if cut else
+                  'the recording was complete\n'))
+    return 0
+
+
+def _add_bag_commands(subparsers):
+    """Add the ``record``, ``check-bag`` and ``reindex`` sub-commands (modules load when run)."""
+    record = subparsers.add_parser(
+        'record', help='record a lift_kinematics node\'s topics into a rosbag2 bag',
+        description='Record NODE/reference, NODE/reference_velocity and NODE/journey into a '
+                    'new rosbag2 bag directory OUTPUT until --duration elapses or SIGINT/'
+                    'SIGTERM; the bag is closed cleanly either way (exit 0).')
+    record.add_argument('output', metavar='OUTPUT', help='bag directory to create (must not '
+                        'exist)')
+    record.add_argument('--storage', choices=STORAGES, default=DEFAULT_STORAGE,
+                        help=f'storage plugin (default {DEFAULT_STORAGE})')
+    record.add_argument('--duration', type=_positive, metavar='S',
+                        help='stop after S seconds (default: until SIGINT/SIGTERM)')
+    record.add_argument('--node', type=_node_name, default=DEFAULT_NODE,
+                        help=f'fully qualified name of the node (default {DEFAULT_NODE}; '
+                             'e.g. /car_2/lift_kinematics for a node in namespace /car_2)')
+    record.set_defaults(handler=command_record)
+
+    check = subparsers.add_parser(
+        'check-bag', help='check a recorded bag against the closed-form kinematics',
+        description='Check every journey and set-point in a rosbag2 bag (mcap or sqlite3, '
+                    'directory or storage file) against the library. Exit 0 only if all is '
+                    'within tolerance; 1 otherwise, with a report of what failed; 3 if all '
+                    'passed but the recording was cut (see reindex).')
+    check.add_argument('bag', metavar='BAG', help='bag directory (or its .mcap/.db3 file)')
+    check.add_argument('--tolerance', type=_positive, default=DEFAULT_TOLERANCE,
+                       help='largest accepted absolute error of any quantity, SI units '
+                            f'(default {DEFAULT_TOLERANCE:g})')
+    check.add_argument('--max-gap', type=_positive, default=DEFAULT_MAX_GAP, metavar='S',
+                       help='largest accepted time beyond the stream\'s own period (taken '
+                            'from the steps around it) between consecutive set-points by '
+                            'header stamp; longer steps in log time are reported, not failed '
+                            f'(default {DEFAULT_MAX_GAP:g} s)')
+    check.add_argument('--node', type=_node_name, default=None,
+                       help='check only this node\'s topics (default: every node found)')
+    check.add_argument('--allow-no-journey', action='store_true',
+                       help='pass a bag in which no set-point belongs to a journey (e.g. an '
+                            'idle node); the rest state is still checked')
+    check.set_defaults(handler=command_check_bag)
+
+    reindex = subparsers.add_parser(
+        'reindex', help='rebuild metadata.yaml of a bag whose recorder did not close it',
+        description='Like ros2 bag reindex: finish the storage file of bag directory BAG '
+                    '(an mcap file cut by a kill gets its closing records; sqlite3 rolls '
+                    'back what was not committed) and write metadata.yaml from it, marking '
+                    'the recording as cut if it was. Exit 0, or 1 if the bag cannot be read.')
+    reindex.add_argument('bag', metavar='BAG', help='bag directory')
+    reindex.set_defaults(handler=command_reindex)
+
+
 def _sampling_arguments(parser):
     """Add --period and --max-samples to a sub-command that samples a journey."""
     parser.add_argument('--period', type=float, default=defaults.SAMPLE_PERIOD,
@@ -255,7 +371,7 @@ def build_parser():
     table.add_argument('--json', action='store_true', help='print JSON')
     table.set_defaults(handler=command_table)
 
-    bag.add_subcommands(commands)
+    _add_bag_commands(commands)
     return parser
 
 

@@ -69,6 +69,7 @@ from lift_kinematics import defaults, Journey, LiftLimits, plan_journey
 from lift_kinematics.ratings import LIMIT_NAMES, resolve_limits
 from lift_kinematics.ros_outputs import StandardOutputs
 from lift_kinematics.trajectory import trajectory_knots
+from lift_kinematics.qos import JOURNEY_QOS, REFERENCE_QOS, SERVICE_QOS
 from lift_kinematics_interfaces.msg import Journey as JourneyMsg
 from lift_kinematics_interfaces.msg import LiftReference
 from lift_kinematics_interfaces.srv import PlanJourney
@@ -82,26 +83,12 @@ from rclpy.exceptions import ParameterException
 from rclpy.executors import ExternalShutdownException, MultiThreadedExecutor
 from rclpy.node import Node
 from rclpy.parameter import Parameter
-from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
 from rclpy.signals import SignalHandlerOptions
 from std_msgs.msg import Float64
 
 NODE_NAME = 'lift_kinematics'
 # Longest wait of the spin loop (s): how late a SIGINT or SIGTERM may be acted on.
 _SIGNAL_POLL_S = 0.1
-
-# The set-point stream: reliable, so a recorder or checker on the same host sees every message;
-# volatile, because a late subscriber wants the current set-point, not old ones; depth 10
-# rides out a short stall of a subscriber without blocking the node.
-REFERENCE_QOS = QoSProfile(
-    history=HistoryPolicy.KEEP_LAST, depth=10,
-    reliability=ReliabilityPolicy.RELIABLE, durability=DurabilityPolicy.VOLATILE)
-
-# One message per started journey: transient local, so a subscriber or recorder that joins
-# late still receives the latest (up to 10) journeys.
-JOURNEY_QOS = QoSProfile(
-    history=HistoryPolicy.KEEP_LAST, depth=10,
-    reliability=ReliabilityPolicy.RELIABLE, durability=DurabilityPolicy.TRANSIENT_LOCAL)
 
 
 class _Spec(NamedTuple):
@@ -162,18 +149,6 @@ _POSITIVE = LIMIT_NAMES + ('sample_period',)
 _FLOATS = tuple(name for name, spec in PARAMETERS.items() if isinstance(spec.default, float))
 # Parameters that change what the stream shows, so a journey in progress must not see them.
 _REST_ONLY = ('start_position', 'frame_id', 'joint_name')
-
-# ~/plan_journey: keep all requests and all responses (rclpy's default, services_default,
-# keeps the last 10 of each). Requests: a burst of more than 10 concurrent calls would lose
-# the oldest unseen (measured: 12 of a burst of 50 answered). Responses: Fast DDS sends every
-# response to every client of the service; a client descheduled before it took its answer
-# lost it for good once 10 newer responses had gone out (the rare loss under load; the
-# tests reproduce both). The cost: each answer is held until every client's reader has
-# acknowledged it or left (a dead client when its participant's lease expires, 20 s by
-# default), so a stalled client makes the node hold the answers sent meanwhile.
-SERVICE_QOS = QoSProfile(
-    history=HistoryPolicy.KEEP_ALL, depth=1,
-    reliability=ReliabilityPolicy.RELIABLE, durability=DurabilityPolicy.VOLATILE)
 
 
 @dataclass(frozen=True)

@@ -1,4 +1,4 @@
-"""Tests of ``lift-kinematics record`` and ``check-bag`` (lift_kinematics.bag / recorder).
+"""Tests of ``lift-kinematics record`` and ``check-bag`` (recorder, bag_read, bag_check).
 
 Real node runs are recorded by the record command (a subprocess, as a user runs it) into
 bags under pytest's tmp dirs, in both storages, and checked by check-bag. Tampered copies of
@@ -6,25 +6,25 @@ a recorded bag (made with rosbags' reader and writer) must fail, saying why. The
 test/golden/ was recorded once by the node; its values must keep matching the library.
 
 The node runs through conftest's fixtures (its ROS_DOMAIN_ID and loopback settings); the
-record and check-bag commands run as ``python -m lift_kinematics.cli`` subprocesses. Re-record
-the golden bag with (see test/golden/README.md)
-``LIFT_KINEMATICS_RECORD_GOLDEN=1 tools/run_tests.sh test/test_bag.py -k record_golden``.
+record and check-bag commands run as ``python -m lift_kinematics.cli`` subprocesses. The
+golden bag is re-recorded by ``tools/record_golden.py`` (see test/golden/README.md).
 """
 
 import dataclasses
 import json
-import os
 import pathlib
-import shutil
 import signal
 import sqlite3
 import subprocess
 import sys
 import threading
+import time
 import types
 
-from lift_kinematics import bag
+from lift_kinematics import bag_types, topics
+from lift_kinematics.bag_check import check_bag
 from lift_kinematics.kinematics import LiftLimits, plan_journey
+from conftest import report as measure
 from lift_kinematics_interfaces.msg import LiftReference
 from lift_kinematics_interfaces.srv import PlanJourney
 import numpy as np
@@ -50,14 +50,15 @@ SCENARIOS = {
     'slow_lift_a2_gt_vj': [(1.0, 0.5, 1.0, 1.0)],
     'back_to_back': [(1.0, 5.0, 2.0, 8.0), (-0.1, 5.0, 2.0, 8.0), (2.0, 2.0, 4.0, 16.0)],
 }
-GOLDEN_JOURNEYS = [(2.0, 2.0, 4.0, 16.0), (-0.1, 5.0, 2.0, 8.0), (1.0, 5.0, 2.0, 8.0)]
+# The golden bag's journeys [(d, v, a, j)], as tools/record_golden.py records them.
+GOLDEN_JOURNEYS = [tuple(j) for j in json.loads((GOLDEN.parent / 'journeys.json').read_text())]
 # The node's ratings here: no request may exceed them, so at least every limit above.
 RATINGS = {'max_velocity': 5.0, 'max_acceleration': 4.0, 'max_jerk': 16.0}
 
 
 def _options(**overrides):
     """Check-bag options as the command line's defaults, with ``overrides``."""
-    values = dict(tolerance=bag.DEFAULT_TOLERANCE, max_gap=bag.DEFAULT_MAX_GAP,
+    values = dict(tolerance=topics.DEFAULT_TOLERANCE, max_gap=topics.DEFAULT_MAX_GAP,
                   allow_no_journey=False, node=None)
     values.update(overrides)
     return types.SimpleNamespace(**values)
@@ -65,7 +66,7 @@ def _options(**overrides):
 
 def _check(path, **overrides):
     """Return the check-bag report of ``path`` as text, asserting it ran to a verdict."""
-    report = bag.check_bag(path, _options(**overrides))
+    report = check_bag(path, _options(**overrides))
     text = report.text()
     assert ('PASS:' in text) != bool(report.problems), text
     return report, text
@@ -140,11 +141,11 @@ class Recording:
                 self.lines.append(line.rstrip('\n'))
                 self._changed.notify_all()
 
-    def wait_line(self, start):
-        """Wait until the recorder has printed a line that starts with ``start``."""
+    def wait_line(self, start, count=1):
+        """Wait until the recorder has printed ``count`` lines that start with ``start``."""
         with self._changed:
             found = self._changed.wait_for(
-                lambda: any(line.startswith(start) for line in self.lines), TIMEOUT)
+                lambda: sum(line.startswith(start) for line in self.lines) >= count, TIMEOUT)
         assert found, f'no line {start!r} from the recorder:\n' + self.output_text()
 
     def wait_ready(self):
@@ -190,7 +191,7 @@ def recorded(lift, tmp_path_factory):
     return types.SimpleNamespace(path=path, responses=responses)
 
 
-# --- reading and rewriting bags with rosbags, independently of lift_kinematics.bag ---------
+# --- reading and rewriting bags with rosbags, independently of the checker ---------------
 
 def read_bag(path):
     """Return {topic: [(log_ns, message)]} of a bag, decoded with rosbags' AnyReader."""
@@ -225,7 +226,7 @@ def copy_bag(src, dst, transform=None, storage='mcap', rename=None, extra=()):
             if message is not None:
                 writer.write(connections[c.id], log_ns,
                              reader.typestore.serialize_cdr(message, c.msgtype))
-        store = bag.installed_typestore()
+        store = bag_types.installed_typestore()
         added = {}
         for topic, msgtype, log_ns, message in extra:
             if topic not in added:
@@ -240,7 +241,7 @@ def _journey_ids(responses):
 
 # --- recording real runs --------------------------------------------------------------------
 
-@pytest.mark.parametrize('storage', bag.STORAGES)
+@pytest.mark.parametrize('storage', topics.STORAGES)
 @pytest.mark.parametrize('scenario', sorted(SCENARIOS))
 def test_recorded_runs_pass_check_bag(lift, tmp_path, scenario, storage):
     journeys = SCENARIOS[scenario]
@@ -282,11 +283,11 @@ def test_recorded_runs_pass_check_bag(lift, tmp_path, scenario, storage):
 
 def test_bag_embeds_definitions_and_hashes_as_rosbag2(recorded):
     """Each topic carries its msgdef text and the RIHS01 hash rosidl computed for the type."""
-    share = bag.share_directory(bag.INTERFACE_PACKAGE)
+    share = bag_types.share_directory(topics.INTERFACE_PACKAGE)
     with AnyReader([recorded.path]) as reader:
         by_topic = {c.topic: c for c in reader.connections}
-    for topic, msgtype in ((TOPIC_REFERENCE, bag.REFERENCE_TYPE),
-                           (TOPIC_JOURNEY, bag.JOURNEY_TYPE)):
+    for topic, msgtype in ((TOPIC_REFERENCE, topics.REFERENCE_TYPE),
+                           (TOPIC_JOURNEY, topics.JOURNEY_TYPE)):
         connection = by_topic[topic]
         assert connection.msgtype == msgtype
         rosidl = json.loads((share / 'msg' / (msgtype.rsplit('/', 1)[1] + '.json')).read_text())
@@ -340,6 +341,121 @@ def test_record_refuses_an_existing_output(tmp_path):
     assert 'Traceback' not in result.stderr
 
 
+# --- correct recordings that today's node makes: re-homes, low rates, restarts ---------------
+
+def _fresh_lift(start_lift_node, ros_probe, name, **params):
+    """Start a node of its own (journey ids from 1, at rest at start_position) for one test."""
+    return Lift(ros_probe, start_lift_node(name, params=params))
+
+
+def _rehome(lift, position):
+    """Set start_position at rest and wait until the stream shows the car there."""
+    (result,) = lift.probe.set_parameters(lift.process.fqn, start_position=position)
+    assert result.successful, result.reason
+    assert lift.probe.spin_until(lambda: lift.stream.messages[-1].journey_id == 0 and (
+        lift.stream.messages[-1].position == position), TIMEOUT)
+
+
+def _check_command(path, *options):
+    """Run ``check-bag PATH`` as a user does; return (exit code, stdout)."""
+    result = subprocess.run(
+        [sys.executable, '-m', 'lift_kinematics.cli', 'check-bag', str(path), *options],
+        capture_output=True, text=True, timeout=TIMEOUT, stdin=subprocess.DEVNULL)
+    assert 'Traceback' not in result.stderr, result.stderr
+    return result.returncode, result.stdout
+
+
+def test_rehomes_before_and_between_journeys_pass(start_lift_node, ros_probe, tmp_path):
+    lift = _fresh_lift(start_lift_node, ros_probe, 'rehome_car')
+    recording = Recording(tmp_path / 'rehome', '--node', lift.process.fqn)
+    try:
+        recording.wait_ready()
+        lift.probe.spin_for(0.2)  # some rest at the configured start_position first
+        _rehome(lift, 2.5)
+        lift.probe.spin_for(0.1)
+        first, = lift.run([(1.0, 5.0, 2.0, 8.0)])
+        _rehome(lift, -1.0)
+        lift.probe.spin_for(0.1)
+        second, = lift.run([(0.5, 5.0, 2.0, 8.0)])
+    finally:
+        assert recording.stop() == 0, recording.output_text()
+    code, text = _check_command(tmp_path / 'rehome')
+    assert code == 0, text
+    assert (first.journey_id, second.journey_id) == (1, 2)
+    assert 'journey 1: condition B, d = +1 m from 2.5 m' in text
+    assert 'journey 2: condition B, d = +0.5 m from -1 m' in text
+    assert 're-homed to 2.5 m' in text and 're-homed to -1.0 m' in text
+
+
+def test_one_hertz_stream_passes(start_lift_node, ros_probe, tmp_path):
+    """publish_rate 1 Hz (its lowest): one step is 1 s, so a fixed 0.5 s gap bound fails it."""
+    lift = _fresh_lift(start_lift_node, ros_probe, 'slow_car', publish_rate=1.0)
+    recording = Recording(tmp_path / 'slow', '--node', lift.process.fqn, '--storage', 'sqlite3')
+    try:
+        recording.wait_ready()
+        response, = lift.run([(2.0, 1.0, 1.0, 2.0)])
+        lift.wait_progress(response.journey_id, response.journey_time + 2.0)
+    finally:
+        assert recording.stop() == 0, recording.output_text()
+    code, text = _check_command(tmp_path / 'slow')
+    assert code == 0, text
+    rate = float(text.split('stream by header stamps: ', 1)[1].split(' Hz', 1)[0])
+    assert 0.9 < rate < 1.1, text  # the node's timer, which may run late under load
+    # A lost set-point (one 2 s step) is still a gap at this rate.
+    path = copy_bag(tmp_path / 'slow', tmp_path / 'lost', lambda topic, i, m: None if (
+        topic.endswith('/reference') and i == 3) else m)
+    report, text = _check(path)
+    gaps = [p for p in report.problems if p.startswith('gaps longer than ')]
+    assert len(gaps) == 1 and '(1): ' in gaps[0], text
+    assert 1.9 < float(gaps[0].split('(1): ', 1)[1].split(' s', 1)[0]) < 2.1, text
+
+
+def test_bag_across_a_node_restart_passes(start_lift_node, ros_probe, tmp_path):
+    """The node is stopped and started again while recording: journey ids start again at 1."""
+    lift = _fresh_lift(start_lift_node, ros_probe, 'restart_car')
+    recording = Recording(tmp_path / 'restart', '--node', lift.process.fqn)
+    try:
+        recording.wait_ready()
+        before = lift.run([(1.0, 5.0, 2.0, 8.0), (-0.5, 5.0, 2.0, 8.0)])
+        lift.process.stop().assert_clean()
+        lift = _fresh_lift(start_lift_node, ros_probe, 'restart_car')
+        after = lift.run([(0.3, 5.0, 2.0, 8.0)])
+        # The recorder may match the new node's publishers only now: its journey message
+        # (transient local) tells when; the stream then goes on at rest with journey_id 1.
+        recording.wait_line('record: journey 1 ', count=2)
+        lift.wait_progress(1, lift.progress(1) + 0.3)
+    finally:
+        assert recording.stop() == 0, recording.output_text()
+    assert _journey_ids(before) == [1, 2] and _journey_ids(after) == [1]
+    code, text = _check_command(tmp_path / 'restart')
+    assert code == 0, text
+    assert 'node restarted: journey ids start again at 1' in text
+    assert text.count('journey 1: condition') == 2
+
+
+@pytest.mark.parametrize('argv, unwanted', [
+    (['plan', '8'], ('rosbags', 'rclpy')),
+    (['sample', '1', '--period', '0.5'], ('rosbags', 'rclpy')),
+    (['table', '--interfloor-height', '3', '--floors', '2'], ('rosbags', 'rclpy')),
+    (['check-bag', str(GOLDEN)], ('rclpy',)),
+])
+def test_commands_import_only_what_they_use(argv, unwanted):
+    """The pure commands load neither rosbags nor rclpy; check-bag loads no rclpy."""
+    code = ('import io, sys\n'
+            'from lift_kinematics.cli import main\n'
+            f'status = main({argv!r}, out=io.StringIO())\n'
+            'print(status, sorted({m.split(".")[0] for m in sys.modules}))\n')
+    result = subprocess.run([sys.executable, '-c', code], capture_output=True, text=True,
+                            timeout=TIMEOUT, stdin=subprocess.DEVNULL)
+    assert result.returncode == 0, result.stderr
+    status, modules = result.stdout.split(' ', 1)
+    assert status in ('0', 'None'), result.stdout
+    for name in unwanted:
+        assert f"'{name}'" not in modules, f'{argv[0]} imports {name}'
+    if argv[0] == 'check-bag':
+        assert "'rosbags'" in modules  # the test sees imports at all
+
+
 # --- tampered bags fail, saying why ---------------------------------------------------------
 
 def _tamper(topic_suffix, index, **changes):
@@ -360,7 +476,7 @@ def _middle_of_journey(recorded):
     raise AssertionError('the recorded journey has no set-point at t > 0.4 s')
 
 
-@pytest.mark.parametrize('storage', bag.STORAGES)
+@pytest.mark.parametrize('storage', topics.STORAGES)
 def test_faithful_copy_passes(recorded, tmp_path, storage):
     report, text = _check(copy_bag(recorded.path, tmp_path / 'copy', storage=storage))
     assert not report.problems, text
@@ -378,8 +494,8 @@ def test_changed_velocity_fails(recorded, tmp_path):
     assert 'out of tolerance in 1 of' in problem
     assert f'message #{index} on {TOPIC_REFERENCE}' in problem
     assert f'expected {message.velocity!r} m/s, found {wrong!r} m/s' in problem
-    # The unchanged ~/reference_velocity value no longer has a matching set-point either.
-    assert any('match no ~/reference velocity' in p for p in report.problems)
+    # The unchanged ~/reference_velocity value no longer matches its set-point either.
+    assert any('differ from the velocity of their own set-point' in p for p in report.problems)
 
 
 def test_changed_position_and_jerk_fail(recorded, tmp_path):
@@ -400,7 +516,8 @@ def test_changed_reference_velocity_topic_fails(recorded, tmp_path):
                     _tamper('/reference_velocity', index, data=message.velocity + 0.5))
     report, text = _check(path)
     assert len(report.problems) == 1, text
-    assert 'values that match no ~/reference velocity (1)' in report.problems[0]
+    assert 'values that differ from the velocity of their own set-point (1)' in (
+        report.problems[0])
     assert (f'message #{index} on {TOPIC_VELOCITY} (log time ' in report.problems[0]
             and f'found {message.velocity + 0.5!r} m/s' in report.problems[0])
 
@@ -468,8 +585,45 @@ def test_changed_velocity_next_to_a_stall_fails(recorded, tmp_path):
 
     report, text = _check(copy_bag(recorded.path, tmp_path / 'stall', stall), max_gap=1.0)
     assert len(report.problems) == 1, text
-    assert report.problems[0].startswith('/lift_kinematics/reference_velocity values that '
-                                         'match no ~/reference velocity (1): '), text
+    assert report.problems[0].startswith(f'{TOPIC_VELOCITY} values that differ from the '
+                                         'velocity of their own set-point (1): '), text
+
+
+@pytest.mark.parametrize('lag', [1, 5])
+def test_reference_velocity_lagging_its_set_points_fails(recorded, tmp_path, lag):
+    """Each value is the velocity of the set-point ``lag`` before its own: all moving ones fail.
+
+    The old pairing (any of the 25 set-points either side) passed a lag of up to 250 ms.
+    """
+    values = [m.data for _, m in read_bag(recorded.path)[TOPIC_VELOCITY]]
+
+    def lagging(topic, i, message):
+        if topic == TOPIC_VELOCITY and i >= lag:
+            return dataclasses.replace(message, data=values[i - lag])
+        return message
+    report, text = _check(copy_bag(recorded.path, tmp_path / 'lag', lagging))
+    moved = sum(values[i] != values[i - lag] for i in range(lag, len(values)))
+    assert moved > 50
+    assert len(report.problems) == 1, text
+    title = f'{TOPIC_VELOCITY} values that differ from the velocity of their own set-point ('
+    assert report.problems[0].startswith(title), text
+    failed = int(report.problems[0][len(title):].split(')', 1)[0])
+    # All but a few: where the two topics' delivery wobbles (a loaded machine), the pairing
+    # follows log time and some values go unpaired instead.
+    assert 0.8 * moved <= failed <= moved, text
+    assert 'but its set-point has' in report.problems[0]
+
+
+@pytest.mark.parametrize('topic_suffix', ['/reference_velocity', '/reference'])
+def test_a_message_lost_on_one_topic_passes(recorded, tmp_path, topic_suffix):
+    """One message lost on one topic (DDS may drop one under load): the rest still pair up."""
+    index, _ = _middle_of_journey(recorded)
+    path = copy_bag(recorded.path, tmp_path / 'lost', lambda topic, i, m: None if (
+        topic.endswith(topic_suffix) and i == index) else m)
+    report, text = _check(path)
+    assert not report.problems, text
+    values = len(read_bag(path)[TOPIC_VELOCITY])
+    assert f' of {values} values equal the velocity of their own set-point' in text
 
 
 def test_dropped_set_points_are_reported_as_a_gap(recorded, tmp_path):
@@ -477,12 +631,13 @@ def test_dropped_set_points_are_reported_as_a_gap(recorded, tmp_path):
     path = copy_bag(recorded.path, tmp_path / 'gap', lambda topic, i, m: None if (
         topic.endswith('/reference') and index <= i < index + 60) else m)
     report, text = _check(path)
-    assert any(p.startswith('gaps longer than 0.5 s in the ~/reference stream by header '
-                            'stamps (set-points missing) (1): ') for p in report.problems), text
-    assert not bag.check_bag(path, _options(max_gap=1.0)).problems
+    assert any(p.startswith("gaps longer than the stream's period + 0.5 s in the ~/reference "
+                            'stream by header stamps (set-points missing) (1): ')
+               for p in report.problems), text
+    assert not check_bag(path, _options(max_gap=1.0)).problems
 
 
-@pytest.mark.parametrize('storage', bag.STORAGES)
+@pytest.mark.parametrize('storage', topics.STORAGES)
 @pytest.mark.parametrize('keep', [0.3, 0.9])
 def test_truncated_file_fails(recorded, tmp_path, storage, keep):
     path = copy_bag(recorded.path, tmp_path / 'cut', storage=storage)
@@ -522,7 +677,7 @@ def test_corrupt_message_fails(recorded, tmp_path):
 
 
 def test_foreign_topics_are_reported_and_ignored(recorded, tmp_path):
-    store = bag.installed_typestore()
+    store = bag_types.installed_typestore()
     string = store.types['std_msgs/msg/String']
     extra = [('/chatter', 'std_msgs/msg/String', 1, string(data='hello')),
              (NODE + '/velocity_typo', 'std_msgs/msg/String', 2, string(data='x'))]
@@ -532,7 +687,7 @@ def test_foreign_topics_are_reported_and_ignored(recorded, tmp_path):
 
 
 def test_only_foreign_topics_fail(tmp_path):
-    store = bag.installed_typestore()
+    store = bag_types.installed_typestore()
     string = store.types['std_msgs/msg/String']
     float64 = store.types['std_msgs/msg/Float64']
     with Writer(tmp_path / 'foreign', version=9, storage_plugin=StoragePlugin.MCAP) as writer:
@@ -546,7 +701,7 @@ def test_only_foreign_topics_fail(tmp_path):
                                '<node>/reference, <node>/reference_velocity and '
                                '<node>/journey of their types)'], text
     assert (f'{NODE}/journey [std_msgs/msg/Float64] 1 msgs: ignored (has type '
-            f'std_msgs/msg/Float64, expected {bag.JOURNEY_TYPE})') in text
+            f'std_msgs/msg/Float64, expected {topics.JOURNEY_TYPE})') in text
 
 
 def test_empty_bag_fails_unless_allowed(recorded, tmp_path):
@@ -556,7 +711,7 @@ def test_empty_bag_fails_unless_allowed(recorded, tmp_path):
         'nothing was checked against a journey (0 set-point(s) checked against 0 journey(s) '
         'at tolerance 1e-09); pass --allow-no-journey to accept a bag without one'], text
     assert 'no ~/journey message' in text and 'no ~/reference set-point' in text
-    assert not bag.check_bag(path, _options(allow_no_journey=True)).problems
+    assert not check_bag(path, _options(allow_no_journey=True)).problems
 
 
 def test_rest_only_bag_fails_unless_allowed(recorded, tmp_path):
@@ -609,22 +764,22 @@ def _ros2_bag_record_definition(msgtype, nested):
     """
     def text(name):
         package, _, leaf = name.partition('/msg/')
-        return (bag.share_directory(package) / 'msg' / f'{leaf}.msg').read_text()
+        return (bag_types.share_directory(package) / 'msg' / f'{leaf}.msg').read_text()
     return text(msgtype) + ''.join(
         f'\n{"=" * 80}\nMSG: {name.replace("/msg/", "/")}\n{text(name)}' for name in nested)
 
 
-@pytest.mark.parametrize('storage', bag.STORAGES)
+@pytest.mark.parametrize('storage', topics.STORAGES)
 def test_bag_as_ros2_bag_record_writes_it_passes(recorded, tmp_path, storage):
     """Raw .msg text with comments as the embedded definition, ros_distro jazzy: still ours."""
     header = ['std_msgs/msg/Header', 'builtin_interfaces/msg/Time']
     definitions = {
-        bag.REFERENCE_TYPE: _ros2_bag_record_definition(
-            bag.REFERENCE_TYPE, header + ['builtin_interfaces/msg/Duration']),
-        bag.JOURNEY_TYPE: _ros2_bag_record_definition(bag.JOURNEY_TYPE, header),
-        bag.VELOCITY_TYPE: _ros2_bag_record_definition(bag.VELOCITY_TYPE, []),
+        topics.REFERENCE_TYPE: _ros2_bag_record_definition(
+            topics.REFERENCE_TYPE, header + ['builtin_interfaces/msg/Duration']),
+        topics.JOURNEY_TYPE: _ros2_bag_record_definition(topics.JOURNEY_TYPE, header),
+        topics.VELOCITY_TYPE: _ros2_bag_record_definition(topics.VELOCITY_TYPE, []),
     }
-    assert '# ' in definitions[bag.REFERENCE_TYPE]  # the comments are there
+    assert '# ' in definitions[topics.REFERENCE_TYPE]  # the comments are there
     path = tmp_path / 'jazzy'
     with AnyReader([recorded.path]) as reader, Writer(
             path, version=9, storage_plugin=StoragePlugin[storage.upper()]) as writer:
@@ -643,7 +798,7 @@ def test_bag_as_ros2_bag_record_writes_it_passes(recorded, tmp_path, storage):
 
 def test_type_hash_mismatch_fails(recorded, tmp_path):
     path = copy_bag(recorded.path, tmp_path / 'hash', storage='sqlite3')
-    real = bag.message_definition(bag.installed_typestore(), bag.REFERENCE_TYPE)[1]
+    real = bag_types.message_definition(bag_types.installed_typestore(), topics.REFERENCE_TYPE)[1]
     fake = 'RIHS01_' + '0' * 64
     with sqlite3.connect(next(path.glob('*.db3'))) as db:
         db.execute('UPDATE topics SET type_description_hash = ? WHERE name = ?',
@@ -688,6 +843,62 @@ def test_check_bag_command_line_errors(tmp_path):
     assert 'Traceback' not in result.stderr
 
 
+# --- a recorder killed outright: what it wrote survives, reindex and check-bag say it was cut --
+
+KILLED_JOURNEY = (3.0, 2.0, 2.0, 4.0)  # 3.0 s: the kill comes 1.5 s into it
+
+
+@pytest.mark.parametrize('storage', topics.STORAGES)
+def test_recorder_killed_loses_at_most_two_seconds(lift, tmp_path, storage, capsys):
+    path = tmp_path / 'killed'
+    recording = Recording(path, '--storage', storage)
+    try:
+        recording.wait_ready()
+        lift.probe.spin_for(1.0)
+        response = lift.start(*KILLED_JOURNEY)
+        lift.wait_progress(response.journey_id, 1.5)
+        killed_ns = time.time_ns()
+    finally:
+        assert recording.stop(signal.SIGKILL) == -signal.SIGKILL, recording.output_text()
+    lift.wait_progress(response.journey_id, response.journey_time)  # free for the next test
+
+    code, text = _check_command(path)
+    assert code == 1 and 'has no metadata.yaml' in text and 'lift-kinematics reindex' in text
+    result = subprocess.run(
+        [sys.executable, '-m', 'lift_kinematics.cli', 'reindex', str(path)],
+        capture_output=True, text=True, timeout=TIMEOUT, stdin=subprocess.DEVNULL)
+    assert result.returncode == 0, result.stdout + result.stderr
+    assert 'the recording was cut' in result.stdout, result.stdout
+
+    code, text = _check_command(path)
+    assert code == 3, text  # every check passed on what is there; the recording was cut
+    assert 'CUT: the recorder did not close this bag' in text and 'PASS: ' in text, text
+    planned = plan_journey(KILLED_JOURNEY[0], LiftLimits(*KILLED_JOURNEY[1:]))
+    assert f'of {planned.duration:.3f} s (ends before arrival)' in text, text
+
+    messages = read_bag(path)
+    last_ns = max(log_ns for received in messages.values() for log_ns, _ in received)
+    lost = (killed_ns - last_ns) * 1e-9
+    measure(capsys, f'recorder SIGKILLed ({storage}): the bag ends {lost:.3f} s before the '
+            f'kill, {len(messages[TOPIC_REFERENCE])} set-points kept')
+    assert lost <= 2.0
+    assert messages[TOPIC_JOURNEY][-1][1].journey_id == response.journey_id
+
+
+@pytest.mark.parametrize('storage', topics.STORAGES)
+def test_reindex_of_a_closed_bag_keeps_it_whole(recorded, tmp_path, storage):
+    path = copy_bag(recorded.path, tmp_path / 'closed', storage=storage)
+    (path / 'metadata.yaml').unlink()
+    result = subprocess.run(
+        [sys.executable, '-m', 'lift_kinematics.cli', 'reindex', str(path)],
+        capture_output=True, text=True, timeout=TIMEOUT, stdin=subprocess.DEVNULL)
+    assert result.returncode == 0 and 'the recording was complete' in result.stdout, (
+        result.stdout + result.stderr)
+    report, text = _check(path)
+    assert not report.problems and 'CUT:' not in text, text
+    assert f'{len(read_bag(recorded.path)[TOPIC_REFERENCE])} msgs' in text
+
+
 # --- the golden bag -------------------------------------------------------------------------
 
 def test_golden_bag_is_small_and_passes():
@@ -730,21 +941,3 @@ def test_golden_values_equal_the_library():
         checked += len(samples)
         position = m.start_position + m.distance
     assert checked > 100
-
-
-@pytest.mark.skipif(os.environ.get('LIFT_KINEMATICS_RECORD_GOLDEN') != '1',
-                    reason='re-records test/golden only with LIFT_KINEMATICS_RECORD_GOLDEN=1')
-def test_record_golden(start_lift_node, ros_probe, tmp_path):
-    """Re-record the golden bag with a fresh node (see test/golden/README.md).
-
-    Run it alone (``-k record_golden``): the fresh node must be the only one of its name.
-    """
-    running = ros_probe.node.get_node_names_and_namespaces()
-    assert (NODE[1:], '/') not in running, 'another /lift_kinematics runs: run this test alone'
-    lift = Lift(ros_probe, start_lift_node(NODE[1:], params=RATINGS))
-    path = tmp_path / GOLDEN.name
-    record(lift, path, GOLDEN_JOURNEYS)
-    report, text = _check(path)
-    assert not report.problems, text
-    shutil.rmtree(GOLDEN, ignore_errors=True)
-    shutil.copytree(path, GOLDEN)
