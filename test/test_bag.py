@@ -345,7 +345,7 @@ def test_record_refuses_an_existing_output(tmp_path):
 
 def _fresh_lift(start_lift_node, ros_probe, name, **params):
     """Start a node of its own (journey ids from 1, at rest at start_position) for one test."""
-    return Lift(ros_probe, start_lift_node(name, params=params))
+    return Lift(ros_probe, start_lift_node(name, params={**RATINGS, **params}))
 
 
 def _rehome(lift, position):
