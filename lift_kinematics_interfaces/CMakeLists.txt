@@ -3,14 +3,17 @@ project(lift_kinematics_interfaces)
 
 find_package(ament_cmake REQUIRED)
 find_package(rosidl_default_generators REQUIRED)
+find_package(action_msgs REQUIRED)
 find_package(builtin_interfaces REQUIRED)
 find_package(std_msgs REQUIRED)
 
 rosidl_generate_interfaces(${PROJECT_NAME}
+  "action/GoToFloor.action"
+  "msg/CarState.msg"
   "msg/Journey.msg"
   "msg/LiftReference.msg"
   "srv/PlanJourney.srv"
-  DEPENDENCIES builtin_interfaces std_msgs
+  DEPENDENCIES action_msgs builtin_interfaces std_msgs
 )
 
 ament_export_dependencies(rosidl_default_runtime)

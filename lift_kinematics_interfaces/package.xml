@@ -4,8 +4,9 @@
   <name>lift_kinematics_interfaces</name>
   <version>0.1.0</version>
   <description>
-    Messages and services of lift_kinematics: the PlanJourney service, the streamed
-    LiftReference set-point and the Journey announcement (Peters' ideal lift kinematics).
+    Messages, services and actions of lift_kinematics: the PlanJourney service, the streamed
+    LiftReference set-point, the Journey announcement, the GoToFloor action and the CarState
+    of the lift car (Peters' ideal lift kinematics).
   </description>
   <maintainer email="lift-kinematics@users.noreply.github.com">lift_kinematics maintainers</maintainer>
   <license>Apache-2.0</license>
@@ -13,6 +14,7 @@
   <buildtool_depend>ament_cmake</buildtool_depend>
   <buildtool_depend>rosidl_default_generators</buildtool_depend>
 
+  <depend>action_msgs</depend>
   <depend>builtin_interfaces</depend>
   <depend>std_msgs</depend>
 

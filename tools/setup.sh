@@ -131,10 +131,11 @@ else
 fi
 
 if [ ! -f "$VENV/READY" ]; then
-  say "checking the venv: import rclpy, lift_kinematics_interfaces, rosbags, ruckig, numpy"
+  say "checking the venv: import rclpy, lift_kinematics_interfaces (msg, srv, action), rosbags, ruckig, numpy"
   ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST "$PY" -c 'import rclpy
 from lift_kinematics_interfaces.srv import PlanJourney
-from lift_kinematics_interfaces.msg import LiftReference, Journey
+from lift_kinematics_interfaces.msg import CarState, LiftReference, Journey
+from lift_kinematics_interfaces.action import GoToFloor
 import rosbags, ruckig, numpy' || die "the venv does not import what it should"
 fi
 touch "$VENV/READY"

@@ -1,0 +1,15 @@
+# The lift car's state for lift adapters (the vocabulary of Open-RMF's rmf_lift_msgs/LiftState),
+# published on every change and at least once a second.
+
+# motion_state values, equal to Open-RMF LiftState's MOTION_STOPPED, MOTION_UP, MOTION_DOWN.
+uint8 STOPPED=0
+uint8 UP=1
+uint8 DOWN=2
+
+std_msgs/Header header        # stamp: time of this state on the node clock; frame_id: the shaft frame
+string current_floor          # the floor nearest to the reference position (by height; '' with no floors)
+string destination_floor      # floor the car is going to ('' at rest, or during a stop between floors)
+string next_stoppable_floor   # first floor at or beyond the stopping position in the direction of travel (at rest: current_floor)
+uint8 motion_state            # STOPPED, UP or DOWN: the sign of the reference velocity
+float64 position              # absolute reference position (m, up positive)
+float64 velocity              # reference velocity (m/s, signed, up positive)
