@@ -17,6 +17,7 @@
   <exec_depend>rcl_interfaces</exec_depend>
   <exec_depend>rclpy</exec_depend>
   <exec_depend>std_msgs</exec_depend>
+  <exec_depend>std_srvs</exec_depend>
   <!-- The pure-Python `rosbags` package (bag recording/checking) has no rosdep key:
        it comes from PyPI, pinned in requirements.txt. -->
 

@@ -176,14 +176,24 @@ class Car:
         self.ratings = ratings
         self.check_home(position)
         self.segment = Segment.rest(float(position))
+        self._last = (None, None, None)  # (segment, ns, Reference): each tick asks several times
         self._motion_count = 0
         self._goal = None
         self._outcomes = {}  # token -> Outcome of goals that ended, until collected
 
     # ------------------------------------------------------------------ queries
     def reference(self, now_ns):
-        """Return the car's :class:`Reference` at ``now_ns``."""
-        return self.segment.reference(now_ns)
+        """Return the car's :class:`Reference` at ``now_ns`` (the last one is kept)."""
+        segment, at_ns, reference = self._last
+        if segment is not self.segment or at_ns != now_ns:
+            reference = self.segment.reference(now_ns)
+            self._last = (self.segment, now_ns, reference)
+        return reference
+
+    def _state(self, now_ns):
+        """Return the car's exact MotionState at ``now_ns``."""
+        r = self.reference(now_ns)
+        return MotionState(r.position, r.velocity, r.acceleration)
 
     def moving(self, now_ns):
         """Return whether the car's reference moves at ``now_ns``."""
@@ -200,8 +210,8 @@ class Car:
         """
         segment = self.segment
         if not segment.moving(now_ns):
-            return self.floors.nearest(segment.reference(now_ns).position)
-        state = segment.state(now_ns)
+            return self.floors.nearest(self.reference(now_ns).position)
+        state = self._state(now_ns)
         stop = stopping_position(state, segment.limits)
         direction = _sign(stop - state.position) if abs(stop - state.position) > ROUNDING_M \
             else self._direction(state)
@@ -216,10 +226,10 @@ class Car:
         """Return the :class:`CarStatus` at ``now_ns`` (for ~/car_state)."""
         self._settle(now_ns)
         segment = self.segment
-        reference = segment.reference(now_ns)
+        reference = self.reference(now_ns)
         direction = 0
         if segment.moving(now_ns):
-            direction = self._direction(segment.state(now_ns))
+            direction = self._direction(self._state(now_ns))
         return CarStatus(
             current_floor=self.floors.nearest(reference.position),
             destination_floor=self.floors.at(segment.end_position),
@@ -228,7 +238,7 @@ class Car:
 
     def feedback(self, now_ns):
         """Return the :class:`Feedback` of the goal the car serves at ``now_ns``."""
-        reference = self.segment.reference(now_ns)
+        reference = self.reference(now_ns)
         return Feedback(
             current_floor=self.floors.nearest(reference.position),
             next_stoppable_floor=self.next_stoppable_floor(now_ns),
@@ -243,7 +253,7 @@ class Car:
 
         :raises Refused: saying where the journey would end and what the shaft is
         """
-        position = self.segment.reference(now_ns).position
+        position = self.reference(now_ns).position
         end = position + journey.distance
         if not self.floors.inside(end):
             low, high = self.floors.bounds
@@ -259,7 +269,7 @@ class Car:
         """
         self.check_at_rest(now_ns)
         self.check_journey(journey, now_ns)
-        position = self.segment.reference(now_ns).position
+        position = self.reference(now_ns).position
         return self._begin(JOURNEY, now_ns, MotionState(position, 0.0, 0.0), journey,
                            journey.limits, position + journey.distance)
 
@@ -321,10 +331,10 @@ class Car:
         :param token: an opaque, hashable key for the goal (the node's goal id)
         """
         self._settle(now_ns)
-        reference = self.segment.reference(now_ns)
+        reference = self.reference(now_ns)
         try:
             target, limits = self._goal_target(floor, max_velocity, max_acceleration, max_jerk)
-            state = self.segment.state(now_ns)
+            state = self._state(now_ns)
             moving = self.segment.moving(now_ns)
             if not moving and self.floors.at(reference.position) == floor:
                 return self._end(token, Outcome(SUCCEEDED, f'the car is at floor {floor!r}',
@@ -367,7 +377,7 @@ class Car:
         if goal.canceled:
             return True
         floor = self.next_stoppable_floor(now_ns)
-        state, limits = self.segment.state(now_ns), self.segment.limits
+        state, limits = self._state(now_ns), self.segment.limits
         motion = plan_move(state, self.floors.height(floor), limits)
         self._begin(CANCEL, now_ns, state, motion, limits, self.floors.height(floor))
         goal.canceled = True
@@ -383,8 +393,8 @@ class Car:
         """
         self._settle(now_ns)
         if not self.segment.moving(now_ns):
-            return f'the car is at rest at {self.segment.reference(now_ns).position!r} m'
-        state = self.segment.state(now_ns)
+            return f'the car is at rest at {self.reference(now_ns).position!r} m'
+        state = self._state(now_ns)
         limits = self.ratings
         try:
             motion = plan_stop(state, limits)
@@ -445,7 +455,7 @@ class Car:
         if goal is None:
             return
         if position is None:
-            position = self.segment.reference(now_ns).position
+            position = self.reference(now_ns).position
         self._outcomes[goal.token] = Outcome(
             ABORTED, message, self.floors.nearest(position), position,
             (now_ns - goal.accepted_ns) * 1e-9)

@@ -6,6 +6,7 @@ strictly ascending; the lowest and highest floor bound the car's travel (the sha
 table is a shaft without bounds and without floors.
 """
 
+import bisect
 import math
 
 import numpy as np
@@ -48,6 +49,7 @@ class Floors:
                     f'{height!r} m is not above floor {names[index - 1]!r} at '
                     f'{heights[index - 1]!r} m')
         self.names = names
+        self._heights = tuple(float(h) for h in heights)  # for bisect: 10x numpy's scalar cost
         self.heights = np.array(heights, dtype=np.float64)
         self.heights.flags.writeable = False
 
@@ -84,19 +86,21 @@ class Floors:
 
     def at(self, position):
         """Return the name of the floor within :data:`ROUNDING_M` of ``position`` (m), or ''."""
+        if not self.names:
+            return ''
         name = self.nearest(position)
-        if name and abs(self.height(name) - position) <= ROUNDING_M:
-            return name
-        return ''
+        return name if abs(self._heights[self.names.index(name)] - position) <= ROUNDING_M \
+            else ''
 
     def nearest(self, position):
         """Return the name of the floor nearest to ``position`` (m), the lower on a tie; ''."""
         if not self.names:
             return ''
-        above = int(np.searchsorted(self.heights, position))
-        candidates = [i for i in (above - 1, above) if 0 <= i < len(self.names)]
-        best = min(candidates, key=lambda i: (abs(self.heights[i] - position), i))
-        return self.names[best]
+        above = bisect.bisect_left(self._heights, position)
+        if above == len(self._heights) or (
+                above and position - self._heights[above - 1] <= self._heights[above] - position):
+            above -= 1
+        return self.names[above]
 
     def first_at_or_beyond(self, position, direction):
         """Return the first floor at or beyond ``position`` (m) going ``direction`` (+1 or -1).
@@ -108,7 +112,7 @@ class Floors:
         if not self.names:
             return ''
         if direction > 0:
-            index = int(np.searchsorted(self.heights, position - ROUNDING_M, side='left'))
+            index = bisect.bisect_left(self._heights, position - ROUNDING_M)
             return self.names[min(index, len(self.names) - 1)]
-        index = int(np.searchsorted(self.heights, position + ROUNDING_M, side='right')) - 1
+        index = bisect.bisect_right(self._heights, position + ROUNDING_M) - 1
         return self.names[max(index, 0)]

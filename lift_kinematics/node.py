@@ -1,60 +1,88 @@
-"""ROS 2 node ``lift_kinematics_node``: plans lift journeys on request and streams them.
+"""ROS 2 node ``lift_kinematics_node``: a lift car that plans, streams and serves goals.
 
-Thin glue around the :mod:`lift_kinematics` library; the node does no kinematics of its own,
-only clock arithmetic. Every name is private (``~/``), so remapping, renaming
+Thin glue around the :mod:`lift_kinematics` library and the car's rules in
+:mod:`lift_kinematics.car`; the node does no kinematics of its own, only clock arithmetic
+and messages. Every name is private (``~/``), so remapping, renaming
 (``-r __node:=car_2``) and namespaces (``-r __ns:=/bank_a``) let several lifts run side by side.
 
 Interface
+    ``~/go_to_floor`` (lift_kinematics_interfaces/action/GoToFloor)
+        Sends the car to a floor from its exact current state. Every goal is accepted; one
+        the car cannot serve (unknown floor, a limit above a rating, limits below what the
+        car is doing now) is aborted at once with the reason in the result; the floor the car
+        rests at succeeds at once. A goal while the car moves preempts the goal (or journey)
+        it is on: that one ends aborted, "preempted by ...". A cancel takes the car to its
+        next stoppable floor (CANCELED there). Feedback every FEEDBACK_PERIOD_S. A goal
+        succeeds when the reference arrives (the node is open-loop).
+    ``~/stop`` (std_srvs/srv/Trigger)
+        The shortest jerk-limited stop of the reference under the ratings; a running goal is
+        aborted with that reason; at rest it succeeds and does nothing.
+    ``~/car_state`` (lift_kinematics_interfaces/msg/CarState)
+        Current, destination and next stoppable floor, motion state, position, velocity; on
+        every change of a floor or the motion state and at least every second.
     ``~/plan_journey`` (lift_kinematics_interfaces/srv/PlanJourney)
         Plans a journey. The limit parameters are the car's ratings: a request may ask for
         less, never more (0 means the rating; above it is refused, naming the rating; see
         :mod:`lift_kinematics.ratings`); a period of 0 means the ``sample_period``
         parameter. A bad request gets ``success: false`` and a message naming the field and
-        the value. With ``start: true`` the journey also begins streaming, unless one still
-        streams (refused with the remaining time and the end time). ``journey_id`` counts
-        started journeys (1, 2, ...); a plan-only answer has ``journey_id`` 0.
+        the value; so does a journey that would leave the shaft (checked from the car's
+        position now, plan-only too). With ``start: true`` the journey also begins streaming,
+        unless the car moves (refused with the remaining time and the end time); a goal
+        preempts it. ``journey_id`` counts the motions the stream followed (journeys, goals,
+        re-targets, cancels, stops: 1, 2, ...); a plan-only answer has ``journey_id`` 0.
     ``~/journey`` (lift_kinematics_interfaces/msg/Journey)
-        One message per started journey (reliable, transient local, depth 10).
+        One message per started ``~/plan_journey`` journey (reliable, transient local, depth
+        10); goals, cancels and stops are not announced on it yet.
     ``~/reference`` (LiftReference) and ``~/reference_velocity`` (std_msgs/Float64)
         Published at ``publish_rate`` from the node clock (so ``use_sim_time`` with ``/clock``
-        drives it). Each message is the closed form at t = (now - journey start), with
+        drives it). Each message is the closed form at t = (now - motion start), with
         ``time_from_start`` exactly that t in whole ns and ``header.stamp`` = now:
 
-        - before any journey: ``journey_id`` 0, ``time_from_start`` 0, at rest at
-          ``start_position``;
-        - during a journey: J, A, V, D of the journey at t, position = start + D;
-        - after the journey ended: still that journey's id and t since its start, which the
-          closed form turns into rest at start + d, so every message can be checked the same
-          way; this lasts until the next journey starts or the car is re-homed.
+        - before any motion: ``journey_id`` 0, ``time_from_start`` 0, at rest where the car
+          started (``initial_floor`` or ``start_position``);
+        - during a motion: J, A, V of the motion at t, its absolute position, and
+          ``distance`` = position - the motion's start position (for a journey: D(t));
+        - after the motion ended: still that motion's id and t since its start, which the
+          closed form turns into rest at its end; this lasts until the next motion starts
+          or the car is re-homed.
 
 Parameters (defaults in config/lift_kinematics.yaml; see :data:`PARAMETERS`)
-    ``max_velocity``, ``max_acceleration`` and ``max_jerk`` are the car's rated limits (set
-    them when commissioning). A whole number is accepted for every float parameter, at
-    start-up (``-p max_velocity:=3``, a YAML ``3``) and on a set, and stored as a double.
-    Ratings, ``sample_period`` and ``max_samples`` are read when a journey is planned, so a
-    change applies to the next journey; the streaming journey is immutable. ``publish_rate``
-    changes the timer period at once (values come from the clock, not from counting ticks).
-    ``start_position`` and ``frame_id`` are refused while a journey streams; at rest a new
-    ``start_position`` re-homes the car there (the stream goes back to ``journey_id`` 0) and
-    a new ``frame_id`` applies from the next message. Journeys chain: each starts where the
-    previous one ended, so ``start_position`` is the car's position only until it moves.
+    ``floor_names``, ``floor_heights`` and ``initial_floor`` are read once, at start-up (a
+    bad table ends the node with a FATAL line saying why); the lowest and highest floor bound
+    the car's travel. ``max_velocity``, ``max_acceleration`` and ``max_jerk`` are the car's
+    rated limits (set them when commissioning). A whole number is accepted for every float
+    parameter, at start-up (``-p max_velocity:=3``, a YAML ``3``) and on a set, and stored as
+    a double. Ratings, ``sample_period`` and ``max_samples`` are read when a motion is
+    planned, so a change applies to the next one; the moving one is immutable.
+    ``publish_rate`` changes the timer period at once (values come from the clock, not from
+    counting ticks). ``start_position`` and ``frame_id`` are refused while the car moves; at
+    rest a new ``start_position`` (inside the shaft) re-homes the car there (the stream goes
+    back to ``journey_id`` 0) and a new ``frame_id`` applies from the next message. At
+    start-up ``start_position`` may be given only with ``initial_floor`` '' or at the same
+    height. Motions chain: each starts where the car is.
 
 Executor
     A :class:`MultiThreadedExecutor` with the timer in its own callback group, so a large
-    response (e.g. 100,000 samples) does not hold up the stream (measured: see the tests).
+    response (e.g. 100,000 samples) does not hold up the stream (measured: see the tests);
+    goals, cancels and ``~/stop`` in a reentrant group, so a goal's feedback loop never
+    blocks the next goal, a cancel or a stop.
 """
 
 import array
-from dataclasses import dataclass
 import math
 import signal
 import sys
 import threading
+import time
 import traceback
 from typing import NamedTuple, Optional
 
-from lift_kinematics import defaults, Journey, LiftLimits, plan_journey
+from lift_kinematics import defaults, LiftLimits, plan_journey
+from lift_kinematics.car import ABORTED, CANCELED, Car, Outcome, Refused, SUCCEEDED
+from lift_kinematics.floors import Floors
 from lift_kinematics.ratings import LIMIT_NAMES, resolve_limits
+from lift_kinematics_interfaces.action import GoToFloor
+from lift_kinematics_interfaces.msg import CarState
 from lift_kinematics_interfaces.msg import Journey as JourneyMsg
 from lift_kinematics_interfaces.msg import LiftReference
 from lift_kinematics_interfaces.srv import PlanJourney
@@ -62,15 +90,17 @@ import numpy as np
 from rcl_interfaces.msg import FloatingPointRange, IntegerRange
 from rcl_interfaces.msg import ParameterDescriptor, SetParametersResult
 import rclpy
-from rclpy.callback_groups import MutuallyExclusiveCallbackGroup
+from rclpy.action import ActionServer, CancelResponse, GoalResponse
+from rclpy.callback_groups import MutuallyExclusiveCallbackGroup, ReentrantCallbackGroup
 from rclpy.duration import Duration
-from rclpy.exceptions import ParameterException
+from rclpy.exceptions import ParameterException, ParameterUninitializedException
 from rclpy.executors import ExternalShutdownException, MultiThreadedExecutor
 from rclpy.node import Node
 from rclpy.parameter import Parameter
 from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
 from rclpy.signals import SignalHandlerOptions
 from std_msgs.msg import Float64
+from std_srvs.srv import Trigger
 
 NODE_NAME = 'lift_kinematics'
 # Longest wait of the spin loop (s): how late a SIGINT or SIGTERM may be acted on.
@@ -89,6 +119,21 @@ JOURNEY_QOS = QoSProfile(
     history=HistoryPolicy.KEEP_LAST, depth=10,
     reliability=ReliabilityPolicy.RELIABLE, durability=DurabilityPolicy.TRANSIENT_LOCAL)
 
+# The car's state, published on every change and at least every second: reliable with depth
+# 10, so a subscriber that stalls briefly still sees every change; volatile, as Open-RMF's
+# /lift_states (a subscriber that joins has the current state within a second).
+CAR_STATE_QOS = REFERENCE_QOS
+CAR_STATE_PERIOD_NS = 1_000_000_000  # longest gap between two ~/car_state messages (ns)
+# How often the stream's timer works out the car state to see whether it changed (ns): a
+# floor passed is said within this (and a stream tick); the car starting or stopping at that
+# tick; a goal, cancel, stop, journey start or re-home at the next tick. Working it out at
+# every tick would slow the stream (measured: 77 against 49 Hz with 100,000-sample answers).
+CAR_STATE_CHECK_NS = 50_000_000
+# Period of a goal's feedback (s, wall clock): 20 Hz, twice the 10 Hz promised.
+FEEDBACK_PERIOD_S = 0.05
+_MOTION_STATES = {0: CarState.STOPPED, 1: CarState.UP, -1: CarState.DOWN}
+_GOAL_STATUS = {SUCCEEDED: 'succeed', ABORTED: 'abort', CANCELED: 'canceled'}
+
 
 class _Spec(NamedTuple):
     """A node parameter: default (same as the config YAML), description, allowed range."""
@@ -97,10 +142,12 @@ class _Spec(NamedTuple):
     description: str
     low: Optional[float] = None
     high: Optional[float] = None
+    read_only: bool = False
 
     def descriptor(self):
         """Return a new ParameterDescriptor (rclpy checks its type and range on every set)."""
-        descriptor = ParameterDescriptor(description=self.description)
+        descriptor = ParameterDescriptor(description=self.description,
+                                         read_only=self.read_only)
         if isinstance(self.default, int):
             descriptor.integer_range = [IntegerRange(
                 from_value=self.low, to_value=self.high, step=1)]
@@ -128,62 +175,33 @@ PARAMETERS = {
                            0.0, 10.0),
     'max_samples': _Spec(100000, 'most samples one ~/plan_journey response may hold', 1,
                          1000000),
-    'start_position': _Spec(0.0, 'absolute car position before the first journey (m); '
-                            'setting it at rest re-homes the car, refused while a journey '
-                            'streams'),
+    'start_position': _Spec(0.0, 'absolute car position at rest (m, inside the shaft); '
+                            'setting it at rest re-homes the car, refused while it moves; '
+                            'at start-up give it only with initial_floor \'\''),
     'frame_id': _Spec('lift_shaft', 'header.frame_id of published messages (not empty); '
-                      'refused while a journey streams'),
+                      'refused while the car moves'),
+    'floor_names': _Spec(
+        ['B1', 'G', '1', '2', '3', '4', '5', '6', '7', '8', '9', '10'],
+        "names of the floors, lowest first (strings: quote names such as '1' in YAML); "
+        'empty: no floors, an unbounded shaft', read_only=True),
+    'floor_heights': _Spec(
+        [-4.0, 0.0, 4.5, 8.0, 11.5, 15.0, 18.5, 22.0, 25.5, 29.0, 32.5, 36.0],
+        'heights of the floors (m, floats, strictly ascending, one per name); the lowest and '
+        'highest bound the car\'s travel', read_only=True),
+    'initial_floor': _Spec('G', "floor the car rests at at start-up ('': at start_position)",
+                           read_only=True),
 }
+# The floor table and the initial floor: read once, at start-up.
+FLOOR_PARAMETERS = ('floor_names', 'floor_heights', 'initial_floor')
+# Parameters the shipped config YAML leaves out on purpose: start_position, because giving
+# it at start-up with an initial_floor of another height is refused.
+NOT_IN_CONFIG = ('start_position',)
 # Parameters that must be > 0 (their ranges are closed intervals from 0).
 _POSITIVE = LIMIT_NAMES + ('sample_period',)
 # Parameters of type double (whole numbers are accepted for them).
 _FLOATS = tuple(name for name, spec in PARAMETERS.items() if isinstance(spec.default, float))
-# Parameters that change what the stream shows, so a journey in progress must not see them.
+# Parameters that change what the stream shows, so a motion in progress must not see them.
 _REST_ONLY = ('start_position', 'frame_id')
-
-
-@dataclass(frozen=True)
-class _Motion:
-    """What the reference stream follows; immutable, replaced whole on a start or re-home.
-
-    :ivar journey_id: 0 for the car at rest with no journey, else the started journey's id
-    :ivar start_position: absolute car position at the journey start (m)
-    :ivar start_ns: journey start on the node clock (ns)
-    :ivar journey: the journey, or None when at rest with no journey
-    """
-
-    journey_id: int
-    start_position: float
-    start_ns: int = 0
-    journey: Optional[Journey] = None
-
-    @property
-    def end_position(self):
-        """Absolute position where this motion leaves the car (m)."""
-        if self.journey is None:
-            return self.start_position
-        return self.start_position + self.journey.distance
-
-    def remaining(self, now_ns):
-        """Seconds of the journey left at ``now_ns`` (node clock, ns); <= 0 once it ended."""
-        if self.journey is None:
-            return 0.0
-        return self.journey.duration - (now_ns - self.start_ns) * 1e-9
-
-    def reference(self, now_ns):
-        """Return the LiftReference at ``now_ns`` (node clock, ns), header left empty."""
-        message = LiftReference(journey_id=self.journey_id, position=self.start_position)
-        if self.journey is None:
-            return message
-        t_ns = now_ns - self.start_ns
-        state = self.journey.sample(t_ns * 1e-9)
-        message.time_from_start = Duration(nanoseconds=t_ns).to_msg()
-        message.jerk = float(state.jerk)
-        message.acceleration = float(state.acceleration)
-        message.velocity = float(state.velocity)
-        message.distance = float(state.position)
-        message.position = self.start_position + message.distance
-        return message
 
 
 def _count_text(count):
@@ -195,43 +213,73 @@ class _Refused(Exception):
     """A request the node answers with ``success: false``; the text is the reason."""
 
 
+class StartupRefused(Exception):
+    """A parameter set the node cannot start with (a bad floor table, ...); the text says why."""
+
+
 def _float64s(values):
     """Return ``values`` (numpy float64) as array('d'), copied as one buffer (fast)."""
     return array.array('d', np.ascontiguousarray(values, dtype=np.float64).tobytes())
 
 
 class LiftKinematicsNode(Node):
-    """Plans journeys on ``~/plan_journey`` and streams the started one on ``~/reference``."""
+    """A lift car: ``~/go_to_floor``, ``~/stop``, ``~/plan_journey``, the reference stream.
+
+    The car's rules live in :class:`lift_kinematics.car.Car`; this class holds one and
+    translates parameters, requests, goals and messages for it, under one lock.
+    """
 
     def __init__(self, **kwargs):
-        """Declare and validate the parameters, then create the interfaces.
+        """Declare and validate the parameters, build the car, then create the interfaces.
 
         :raises rclpy.exceptions.ParameterException: if a parameter override is refused
+        :raises StartupRefused: if the floor table or the initial position is not valid
         """
         super().__init__(NODE_NAME, **kwargs)
-        # Guards the state the callbacks share: the streamed motion (changed on a journey
-        # start or a re-home, read by the timer), the journey count and the timer itself.
-        self._lock = threading.Lock()
-        self._motion = None  # set by the start_position declaration (a re-home)
+        # Guards the car (its motion and goals, changed by every request and read by the
+        # timer) and the timer itself; goal loops wait on it for a change of the car.
+        self._lock = threading.Condition()
+        self._car = None  # built once every parameter is declared
         self._timer = None
-        self._journey_count = 0
+        self._closing = False
+        self._executing = 0  # goal loops running
+        self._last_state = (None, 0)  # what ~/car_state said last, and when (ns)
+        self._state_check_ns = 0  # when the timer next works out the car state (ns)
+        self._was_moving = False  # whether the car moved at the last tick
         self.add_pre_set_parameters_callback(_whole_numbers_as_doubles)
         self.add_on_set_parameters_callback(self._on_set_parameters)
         for name, spec in PARAMETERS.items():
             self._declare(name, spec)
+        self._car = self._build_car()
+        if self._car.reference(0).position != self._parameter('start_position'):
+            self.set_parameters([Parameter('start_position',
+                                           value=self._car.reference(0).position)])
 
         self._reference_pub = self.create_publisher(LiftReference, '~/reference', REFERENCE_QOS)
         self._velocity_pub = self.create_publisher(Float64, '~/reference_velocity',
                                                    REFERENCE_QOS)
         self._journey_pub = self.create_publisher(JourneyMsg, '~/journey', JOURNEY_QOS)
+        self._car_state_pub = self.create_publisher(CarState, '~/car_state', CAR_STATE_QOS)
         # The service shares the default group with the parameter services; the timer has its
-        # own, so a long response does not delay the stream.
+        # own, so a long response does not delay the stream. Goals, cancels and ~/stop share a
+        # reentrant group: a goal's loop runs while the next goal or a cancel is taken.
         service = self.create_service(PlanJourney, '~/plan_journey', self._on_plan_journey)
+        car_group = ReentrantCallbackGroup()
+        self._stop_service = self.create_service(Trigger, '~/stop', self._on_stop,
+                                                 callback_group=car_group)
+        self._action_server = ActionServer(
+            self, GoToFloor, '~/go_to_floor', execute_callback=self._execute_goal,
+            goal_callback=lambda request: GoalResponse.ACCEPT,
+            handle_accepted_callback=self._accept_goal, cancel_callback=self._cancel_goal,
+            callback_group=car_group)
         rate = self._parameter('publish_rate')
         self._timer = self.create_timer(1.0 / rate, self._publish_reference,
                                         callback_group=MutuallyExclusiveCallbackGroup())
-        self.get_logger().info(f'ready: {self.resolve_service_name(service.srv_name)}, '
-                               f'streaming at {rate} Hz')
+        floors = self._car.floors
+        self.get_logger().info(
+            f'ready: {self.resolve_service_name(service.srv_name)}, streaming at {rate} Hz; '
+            + (f'{len(floors)} floors {floors.names[0]!r} to {floors.names[-1]!r}'
+               if floors else 'no floors') + f', car at {self._car.reference(0).position!r} m')
 
     def _declare(self, name, spec):
         """Declare parameter ``name``, taking a whole-number override of a float as a double.
@@ -247,6 +295,10 @@ class LiftKinematicsNode(Node):
                 and override.type_ == Parameter.Type.INTEGER):
             self.declare_parameter(name, float(override.value), spec.descriptor(),
                                    ignore_override=True)
+        elif (name == 'floor_heights' and override is not None
+                and override.type_ == Parameter.Type.INTEGER_ARRAY):  # [0, 3, 6]: metres too
+            self.declare_parameter(name, [float(x) for x in override.value], spec.descriptor(),
+                                   ignore_override=True)
         else:
             self.declare_parameter(name, spec.default, spec.descriptor())
 
@@ -254,27 +306,86 @@ class LiftKinematicsNode(Node):
         """Return the current value of parameter ``name``."""
         return self.get_parameter(name).value
 
+    def _now_ns(self):
+        """Return the node clock's now in ns."""
+        return self.get_clock().now().nanoseconds
+
+    def _build_car(self):
+        """Return the Car of the floor table, the ratings and the initial position.
+
+        :raises StartupRefused: saying what is wrong and how to write it
+        """
+        def listed(name):  # an empty YAML list or -p name:=[] leaves the parameter unset
+            try:
+                return self._parameter(name)
+            except ParameterUninitializedException:
+                return []
+
+        try:
+            floors = Floors(listed('floor_names'), listed('floor_heights'))
+        except ValueError as error:
+            raise StartupRefused(f'bad floor table: {error}') from None
+        position = self._parameter('start_position')
+        initial = self._parameter('initial_floor')
+        # rclpy has no public accessor for the overrides (the params file and -p arguments).
+        given = 'start_position' in self._parameter_overrides
+        if initial:
+            try:
+                height = floors.height(initial)
+            except ValueError as error:
+                raise StartupRefused(f'initial_floor: {error}') from None
+            if given and position != height:
+                raise StartupRefused(
+                    f'start_position {position!r} m and initial_floor {initial!r} '
+                    f'({height!r} m) disagree: give one of them (initial_floor:=\'\' to start '
+                    'at start_position)')
+            position = height
+        elif floors and not given:
+            raise StartupRefused("initial_floor is '' and start_position is not given: say "
+                                 'where the car rests at start-up')
+        try:
+            return Car(floors, self._ratings(), position)
+        except ValueError as error:
+            raise StartupRefused(str(error)) from None
+
+    def _ratings(self, **changes):
+        """Return the ratings (LiftLimits) from the parameters, with ``changes`` applied."""
+        return LiftLimits(**{name: changes.get(name, self._parameter(name))
+                             for name in LIMIT_NAMES})
+
     # ------------------------------------------------------------------ parameters
     def _on_set_parameters(self, parameters):
         """Validate a set of parameters and apply the ones the node acts on at once.
 
         rclpy has already checked type and range against the descriptors. The changes are
-        applied here, not in a post-set callback, so that "no journey streams" and the re-home
+        applied here, not in a post-set callback, so that "the car is at rest" and the re-home
         happen under one hold of the lock; this is the node's only on-set callback, so rclpy
-        stores the values once it returns success.
+        stores the values once it returns success. While the parameters are declared there
+        is no car yet: only the values are checked.
         """
         with self._lock:
-            now_ns = self.get_clock().now().nanoseconds
+            now_ns = self._now_ns()
             for parameter in parameters:
                 reason = self._refusal(parameter, now_ns)
                 if reason:
                     return SetParametersResult(successful=False, reason=reason)
+            if self._car is None:
+                return SetParametersResult(successful=True)
+            ratings = {p.name: p.value for p in parameters if p.name in LIMIT_NAMES}
+            if ratings:
+                try:
+                    new_ratings = self._ratings(**ratings)
+                except ValueError as error:
+                    return SetParametersResult(successful=False, reason=str(error))
             for parameter in parameters:
                 if parameter.name == 'start_position':
-                    self._motion = _Motion(journey_id=0, start_position=parameter.value)
+                    self._car.rehome(parameter.value, now_ns)
+                    self._state_check_ns = 0
                     self.get_logger().info(f'car at rest at {parameter.value!r} m')
                 elif parameter.name == 'publish_rate' and self._timer is not None:
                     self._timer.timer_period_ns = round(1e9 / parameter.value)
+            if ratings:
+                self._car.ratings = new_ratings
         return SetParametersResult(successful=True)
 
     def _refusal(self, parameter, now_ns):
@@ -286,11 +397,13 @@ class LiftKinematicsNode(Node):
             return f'start_position must be finite, got {value!r}'
         if name == 'frame_id' and not value:
             return 'frame_id must not be empty'
-        if name in _REST_ONLY and self._motion is not None:
-            remaining = self._motion.remaining(now_ns)
-            if remaining > 0.0:
-                return (f'{name} cannot change while journey {self._motion.journey_id} '
-                        f'streams; it ends in {remaining:.3f} s')
+        if name in _REST_ONLY and self._car is not None:
+            try:
+                self._car.check_at_rest(now_ns)
+                if name == 'start_position':
+                    self._car.check_home(value)
+            except Refused as error:
+                return f'{name} cannot change now: {error}'
         return ''
 
     # ------------------------------------------------------------------ service
@@ -308,12 +421,12 @@ class LiftKinematicsNode(Node):
     def _plan(self, request, response):
         """Plan (and with ``start`` begin) the requested journey; fill ``response``.
 
-        :raises ValueError: for a bad field (the library's message names field and value)
-            or a limit above the car's rating (the message names the rating)
-        :raises _Refused: if there are too many samples or a journey still streams
+        :raises ValueError: for a bad field (the library's message names field and value), a
+            limit above the car's rating (the message names the rating), a journey that would
+            leave the shaft or a start while the car moves (Refused)
+        :raises _Refused: if there are too many samples
         """
-        ratings = LiftLimits(**{name: self._parameter(name) for name in LIMIT_NAMES})
-        limits = resolve_limits(ratings, **{
+        limits = resolve_limits(self._ratings(), **{
             name: getattr(request, name) for name in LIMIT_NAMES})
         journey = plan_journey(request.distance, limits)
         period = request.sample_period
@@ -325,8 +438,13 @@ class LiftKinematicsNode(Node):
             raise _Refused(
                 f'sample_period {period!r} s gives {_count_text(count)} samples over the '
                 f'{journey.duration:.6g} s journey, more than max_samples ({cap})')
+        if request.start:
+            journey_id = self._start(journey)
+        else:
+            with self._lock:
+                self._car.check_journey(journey, self._now_ns())
+            journey_id = 0
         samples = journey.sample_uniform(period)
-        journey_id = self._start(journey).journey_id if request.start else 0
 
         response.success = True
         response.message = (
@@ -347,37 +465,28 @@ class LiftKinematicsNode(Node):
         return response
 
     def _start(self, journey):
-        """Make ``journey`` the streamed motion from now on and announce it on ~/journey.
+        """Make ``journey`` the streamed motion from now on and announce it; return its id.
 
         The announcement is published under the lock, so it precedes the journey's first
         set-point on ~/reference.
 
-        :raises _Refused: if the current journey has not ended yet
+        :raises Refused: while the car moves, or if the journey would leave the shaft
         """
         with self._lock:
             now = self.get_clock().now()
-            current = self._motion
-            remaining = current.remaining(now.nanoseconds)
-            if remaining > 0.0:
-                end_s = current.start_ns * 1e-9 + current.journey.duration
-                raise _Refused(
-                    f'journey {current.journey_id} is still streaming: it ends in '
-                    f'{remaining:.3f} s, at t = {end_s:.3f} s on the node clock')
-            self._journey_count += 1
-            motion = _Motion(self._journey_count, current.end_position, now.nanoseconds,
-                             journey)
-            self._motion = motion
-            self._journey_pub.publish(self._announcement(motion, now))
+            segment = self._car.start_journey(journey, now.nanoseconds)
+            self._journey_pub.publish(self._announcement(segment, now))
+            self._car_changed()
         self.get_logger().info(
-            f'journey {motion.journey_id}: {journey.distance!r} m from '
-            f'{motion.start_position!r} m, {journey.duration:.6g} s')
-        return motion
+            f'journey {segment.motion_id}: {journey.distance!r} m from '
+            f'{segment.start.position!r} m, {journey.duration:.6g} s')
+        return segment.motion_id
 
-    def _announcement(self, motion, start):
-        """Return the Journey message of ``motion``, stamped with its ``start`` (rclpy Time)."""
-        journey, limits = motion.journey, motion.journey.limits
+    def _announcement(self, segment, start):
+        """Return the Journey message of a journey ``segment``, stamped with its ``start``."""
+        journey, limits = segment.motion, segment.motion.limits
         message = JourneyMsg(
-            journey_id=motion.journey_id, start_position=motion.start_position,
+            journey_id=segment.motion_id, start_position=segment.start.position,
             distance=journey.distance, max_velocity=limits.max_velocity,
             max_acceleration=limits.max_acceleration, max_jerk=limits.max_jerk,
             condition=journey.condition, journey_time=journey.duration,
@@ -387,26 +496,135 @@ class LiftKinematicsNode(Node):
         message.header.frame_id = self._parameter('frame_id')
         return message
 
+    # ------------------------------------------------------------------ stop and goals
+    def _on_stop(self, request, response):
+        """Stop the car by the shortest jerk-limited stop under the ratings (~/stop)."""
+        with self._lock:
+            response.message = self._car.stop(self._now_ns())
+            self._car_changed()
+        response.success = True
+        self.get_logger().info(f'stop: {response.message}')
+        return response
+
+    def _accept_goal(self, goal_handle):
+        """Give an accepted goal to the car at once (the instant it was accepted), then run it."""
+        goal = goal_handle.request
+        with self._lock:
+            outcome = self._car.go_to_floor(
+                bytes(goal_handle.goal_id.uuid), goal.floor, self._now_ns(),
+                goal.max_velocity, goal.max_acceleration, goal.max_jerk)
+            self._car_changed()
+        if outcome is None:
+            self.get_logger().info(f'goal to floor {goal.floor!r}: moving')
+        goal_handle.execute()
+
+    def _cancel_goal(self, goal_handle):
+        """Cancel a goal: the car heads for its next stoppable floor (refused once it ended)."""
+        with self._lock:
+            accepted = self._car.cancel(bytes(goal_handle.goal_id.uuid), self._now_ns())
+            self._car_changed()
+        return CancelResponse.ACCEPT if accepted else CancelResponse.REJECT
+
+    def _execute_goal(self, goal_handle):
+        """Publish a goal's feedback until it ends; end it as the car says; return the result."""
+        with self._lock:
+            self._executing += 1
+        try:
+            outcome = self._follow(goal_handle, bytes(goal_handle.goal_id.uuid))
+            if outcome.status == CANCELED:  # rclpy marks it canceling after the cancel callback
+                deadline = time.monotonic() + 1.0
+                while not goal_handle.is_cancel_requested and time.monotonic() < deadline:
+                    time.sleep(0.001)
+                if not goal_handle.is_cancel_requested:
+                    outcome = outcome._replace(status=ABORTED)
+            getattr(goal_handle, _GOAL_STATUS[outcome.status])()
+            self.get_logger().info(f'goal {outcome.status}: {outcome.message}')
+            return GoToFloor.Result(
+                success=outcome.status == SUCCEEDED, message=outcome.message,
+                floor=outcome.floor, position=outcome.position,
+                journey_time=outcome.journey_time)
+        finally:
+            with self._lock:
+                self._executing -= 1
+                self._lock.notify_all()
+
+    def _follow(self, goal_handle, token):
+        """Publish feedback at FEEDBACK_PERIOD_S until the car ends goal ``token``; return how."""
+        while True:
+            with self._lock:
+                now_ns = self._now_ns()
+                outcome = self._car.goal_outcome(token, now_ns)
+                if outcome is not None:
+                    return outcome
+                feedback = self._car.feedback(now_ns)
+                if self._closing:
+                    return Outcome(ABORTED, 'the node is shutting down',
+                                   feedback.current_floor, feedback.position, math.nan)
+            goal_handle.publish_feedback(GoToFloor.Feedback(**feedback._asdict()))
+            with self._lock:
+                self._lock.wait(min(FEEDBACK_PERIOD_S, feedback.remaining_time + 1e-3))
+
     # ------------------------------------------------------------------ stream
     def _publish_reference(self):
-        """Publish the set-point at the node clock's now (timer callback)."""
+        """Publish the set-point (and the car state when due) at the node clock's now."""
         with self._lock:
             if self._timer is None:
                 return  # the node is being destroyed
             now = self.get_clock().now()
-            reference = self._motion.reference(now.nanoseconds)
+            r = self._car.reference(now.nanoseconds)
+            reference = LiftReference(
+                journey_id=r.motion_id, time_from_start=Duration(nanoseconds=r.time_ns).to_msg(),
+                jerk=r.jerk, acceleration=r.acceleration, velocity=r.velocity,
+                distance=r.distance, position=r.position)
             reference.header.stamp = now.to_msg()
             reference.header.frame_id = self._parameter('frame_id')
             self._reference_pub.publish(reference)
             self._velocity_pub.publish(Float64(data=reference.velocity))
+            moving = self._car.moving(now.nanoseconds)
+            if moving != self._was_moving:  # the car starts or stops: say it at this tick
+                self._state_check_ns, self._was_moving = 0, moving
+            if now.nanoseconds >= self._state_check_ns:
+                self._publish_car_state(now)
+                self._state_check_ns = now.nanoseconds + CAR_STATE_CHECK_NS
+
+    def _car_changed(self):
+        """Wake the goal loops and have the next tick work out the car state (under the lock)."""
+        self._state_check_ns = 0
+        self._lock.notify_all()
+
+    def _publish_car_state(self, now):
+        """Publish ~/car_state on a change, or a second after the last one (under the lock).
+
+        A change is one of a floor, the motion state, or the position at rest (a re-home).
+        """
+        status = self._car.status(now.nanoseconds)
+        said = status._replace(velocity=0.0, position=status.position if not status.direction
+                               else 0.0)
+        last, last_ns = self._last_state
+        if said == last and now.nanoseconds - last_ns < CAR_STATE_PERIOD_NS:
+            return
+        self._last_state = (said, now.nanoseconds)
+        message = CarState(
+            current_floor=status.current_floor, destination_floor=status.destination_floor,
+            next_stoppable_floor=status.next_stoppable_floor,
+            motion_state=_MOTION_STATES[status.direction], position=status.position,
+            velocity=status.velocity)
+        message.header.stamp = now.to_msg()
+        message.header.frame_id = self._parameter('frame_id')
+        self._car_state_pub.publish(message)
 
     def destroy_node(self):
-        """Stop the stream (waiting for a tick in progress), destroy the timer, then the node."""
+        """End running goals (a stop), stop the stream and the action server, then the node."""
         with self._lock:
+            self._closing = True
+            self._lock.notify_all()
+            self._lock.wait_for(lambda: self._executing == 0, timeout=2.0)
             timer, self._timer = self._timer, None
         if timer is not None:
             timer.cancel()
             self.destroy_timer(timer)
+        if getattr(self, '_action_server', None) is not None:
+            self._action_server.destroy()
         super().destroy_node()
 
 
@@ -440,6 +658,19 @@ def _raise_keyboard_interrupt_on_first_signal():
         signal.signal(signum, handler)
 
 
+def _yaml_hint(error):
+    """Return a hint for the YAML traps of the floor table that ``error`` shows, or ''."""
+    text = str(error)
+    if 'Sequence should be of same type' in text:
+        return (" (every value of a list has one type: quote floor names such as '1', write "
+                'heights as floats such as 3.0)')
+    if "'floor_names'" in text and 'expecting type' in text:
+        return " (floor names are strings: quote names such as '1')"
+    if "'floor_heights'" in text and 'expecting type' in text:
+        return ' (floor heights are floats: write 3.0, not 3)'
+    return ''
+
+
 def main(args=None):
     """Run the node until SIGINT or SIGTERM.
 
@@ -449,13 +680,16 @@ def main(args=None):
     try:
         rclpy.init(args=args, signal_handler_options=SignalHandlerOptions.NO)
     except Exception as error:  # noqa: B902 - bad --ros-args; rcl's error type is private
-        print(f'lift_kinematics_node: cannot start: {error}', file=sys.stderr)
+        print(f'lift_kinematics_node: cannot start: {error}{_yaml_hint(error)}',
+              file=sys.stderr)
         return 2
     node = None
     executor = None
     status = 0
     try:
-        executor = MultiThreadedExecutor(num_threads=2)
+        # Threads: the stream, services, and a goal's feedback loop (two while one preempts
+        # another) must not wait for each other.
+        executor = MultiThreadedExecutor(num_threads=4)
         node = LiftKinematicsNode()
         executor.add_node(node)
         while rclpy.ok():
@@ -464,8 +698,8 @@ def main(args=None):
             executor.spin_once(timeout_sec=_SIGNAL_POLL_S)
     except (KeyboardInterrupt, ExternalShutdownException):
         pass
-    except ParameterException as error:
-        rclpy.logging.get_logger(NODE_NAME).fatal(str(error))
+    except (ParameterException, StartupRefused) as error:
+        rclpy.logging.get_logger(NODE_NAME).fatal(f'{error}{_yaml_hint(error)}')
         status = 1
     finally:
         if node is not None:

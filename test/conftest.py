@@ -52,6 +52,10 @@ REPO = Path(__file__).resolve().parents[1]
 CONFIG = REPO / 'config' / 'lift_kinematics.yaml'
 # The node's defaults as the YAML gives them, read independently of the node's own table.
 CONFIG_VALUES = yaml.safe_load(CONFIG.read_text())['/**']['ros__parameters']
+# The config YAML's values for a car with no floors (an unbounded shaft, at rest at 0 m), for
+# tests whose journeys would leave the YAML's building. A params file of its own: rcl ignores
+# an empty list given with -p over a list from a params file.
+NO_FLOORS_VALUES = {**CONFIG_VALUES, 'floor_names': [], 'floor_heights': [], 'initial_floor': ''}
 
 
 def _load_bench_module(name):
@@ -120,19 +124,21 @@ class StopResult:
 class LiftNodeProcess:
     """One ``lift_kinematics_node`` subprocess; output goes to files in ``log_dir``."""
 
-    def __init__(self, name, namespace, params, domain_id, log_dir, extra_args=()):
+    def __init__(self, name, namespace, params, domain_id, log_dir, extra_args=(),
+                 config=CONFIG):
         """Start the process (does not wait for it; see :meth:`wait_ready`).
 
         :param name: node name (``-r __node:=``)
         :param namespace: node namespace, '' or '/...' (``-r __ns:=``)
-        :param params: dict of parameter overrides (``-p``), on top of the config YAML
+        :param params: dict of parameter overrides (``-p``), on top of ``config`` (a params
+            file, by default the config YAML)
         :param domain_id: ROS_DOMAIN_ID of the process
         :param extra_args: further ``--ros-args`` arguments
         """
         self.name = name
         self.namespace = namespace.rstrip('/')
         self.fqn = f'{self.namespace}/{name}'
-        args = [str(NODE_EXECUTABLE), '--ros-args', '--params-file', str(CONFIG),
+        args = [str(NODE_EXECUTABLE), '--ros-args', '--params-file', str(config),
                 '-r', f'__node:={name}']
         if self.namespace:
             args += ['-r', f'__ns:={self.namespace}']
@@ -365,19 +371,24 @@ def ros_probe(rclpy_context, request):
 
 @pytest.fixture(scope='module')
 def start_lift_node(ros_probe, tmp_path_factory):
-    """Return ``start(name, namespace='', params=None, domain_id=None, extra_args=(), wait=True)``.
+    """Return ``start(name, namespace='', params=None, ..., wait=True, floors=True)``.
 
-    ``start`` launches ``lift_kinematics_node`` with config/lift_kinematics.yaml plus the
-    given overrides and (with ``wait``) returns a :class:`LiftNodeProcess` once it serves
+    ``start`` launches ``lift_kinematics_node`` with config/lift_kinematics.yaml (with
+    ``floors=False``, the same values but no floors) plus the given overrides and (with
+    ``wait``) returns a :class:`LiftNodeProcess` once it serves
     ``~/plan_journey``. Nodes still running when the module ends get SIGINT and must exit
     with 0 and no traceback; a test may stop one earlier with ``process.stop(sig)``.
     """
     log_dir = tmp_path_factory.mktemp('lift_nodes')
+    no_floors = log_dir / 'no_floors.yaml'
+    no_floors.write_text(yaml.safe_dump({'/**': {'ros__parameters': NO_FLOORS_VALUES}}))
     started = []
 
-    def start(name, namespace='', params=None, domain_id=None, extra_args=(), wait=True):
+    def start(name, namespace='', params=None, domain_id=None, extra_args=(), wait=True,
+              floors=True):
         domain_id = DOMAIN_ID if domain_id is None else domain_id
-        process = LiftNodeProcess(name, namespace, params, domain_id, log_dir, extra_args)
+        process = LiftNodeProcess(name, namespace, params, domain_id, log_dir, extra_args,
+                                  CONFIG if floors else no_floors)
         started.append(process)
         if wait and domain_id == DOMAIN_ID:
             process.wait_ready(ros_probe)

@@ -16,7 +16,7 @@ import statistics
 import time
 
 from lift_kinematics import LiftLimits, plan_journey
-from lift_kinematics.node import JOURNEY_QOS, PARAMETERS, REFERENCE_QOS
+from lift_kinematics.node import JOURNEY_QOS, NOT_IN_CONFIG, PARAMETERS, REFERENCE_QOS
 from lift_kinematics_interfaces.msg import Journey as JourneyMsg
 from lift_kinematics_interfaces.msg import LiftReference
 from lift_kinematics_interfaces.srv import PlanJourney
@@ -38,6 +38,10 @@ CLOSED_FORM_ATOL = 1e-12
 STREAM_QOS = QoSProfile(depth=1000, reliability=REFERENCE_QOS.reliability,
                         durability=REFERENCE_QOS.durability)
 NS = 1_000_000_000
+# Where the car rests at start-up with the config YAML: its initial floor's height.
+INITIAL_POSITION = CONFIG['floor_heights'][CONFIG['floor_names'].index(CONFIG['initial_floor'])]
+# Where a car with no floors rests at start-up: start_position's default.
+NO_FLOORS_POSITION = PARAMETERS['start_position'].default
 
 
 def journey_of(message):
@@ -89,8 +93,8 @@ class Planner:
 # ---------------------------------------------------------------- service and parameters
 @pytest.fixture(scope='module')
 def lift(start_lift_node):
-    """Node for the service and parameter tests; it never starts a journey."""
-    return start_lift_node('lift_kinematics', namespace='/test_service')
+    """Node for the service and parameter tests (no floors: any distance); it never moves."""
+    return start_lift_node('lift_kinematics', namespace='/test_service', floors=False)
 
 
 @pytest.fixture(scope='module')
@@ -100,8 +104,14 @@ def plan(ros_probe, lift):
 
 
 def test_parameter_defaults_match_config_yaml():
-    """The node's declaration table and the config YAML hold the same defaults and types."""
-    declared = {name: spec.default for name, spec in PARAMETERS.items()}
+    """The node's declaration table and the config YAML hold the same defaults and types.
+
+    Except start_position, which the YAML leaves out on purpose (with initial_floor set it
+    may only be given at the same height).
+    """
+    declared = {name: spec.default for name, spec in PARAMETERS.items()
+                if name not in NOT_IN_CONFIG}
+    assert NOT_IN_CONFIG == ('start_position',) and 'start_position' not in CONFIG
     assert declared == CONFIG
     assert {name: type(value) for name, value in declared.items()} == \
         {name: type(value) for name, value in CONFIG.items()}
@@ -244,7 +254,7 @@ def test_refused_requests_start_nothing(ros_probe, lift, plan):
     ros_probe.wait_for_publisher(inbox, 5)
     inbox.close()
     assert {m.journey_id for m in inbox.messages} == {0}
-    assert_at_rest(inbox.messages[-1], CONFIG['start_position'])
+    assert_at_rest(inbox.messages[-1], NO_FLOORS_POSITION)
 
 
 BAD_PARAMETERS = [
@@ -327,7 +337,8 @@ def test_whole_numbers_accepted_at_startup(ros_probe, start_lift_node):
     at 2.0 m/s, the stream runs at 50 Hz from -4.0 m.
     """
     node = start_lift_node('lift_whole', namespace='/test_whole', params={
-        'max_velocity': 2, 'max_jerk': 2, 'publish_rate': 50, 'start_position': -4})
+        'max_velocity': 2, 'max_jerk': 2, 'publish_rate': 50, 'start_position': -4},
+        floors=False)
     values = ros_probe.get_parameters(node.fqn, 'max_velocity', 'max_jerk', 'publish_rate',
                                       'start_position')
     assert values == {'max_velocity': 2.0, 'max_jerk': 2.0, 'publish_rate': 50.0,
@@ -452,7 +463,7 @@ def test_stream_before_any_journey_is_rest_at_start_position(stream):
     for message in before:
         assert stamp_ns(message.time_from_start) == 0
         assert message.distance == 0.0
-        assert_at_rest(message, CONFIG['start_position'])
+        assert_at_rest(message, INITIAL_POSITION)
         assert message.header.frame_id == CONFIG['frame_id']
 
 
@@ -461,7 +472,7 @@ def test_journey_ids_and_announcements(stream):
     assert (stream.first.journey_id, stream.second.journey_id) == (1, 2)
     assert [m.journey_id for m in stream.journeys.messages] == [1, 2]
     first, second = stream.journeys.messages
-    assert first.start_position == CONFIG['start_position']
+    assert first.start_position == INITIAL_POSITION
     assert first.distance == PAPER_DISTANCE
     assert first.condition == 'A'
     assert (first.max_velocity, first.max_acceleration, first.max_jerk) == \
@@ -470,7 +481,7 @@ def test_journey_ids_and_announcements(stream):
     assert first.journey_time == pytest.approx(PAPER_JOURNEY_TIME, abs=1e-12)
     assert first.header.frame_id == CONFIG['frame_id']
     # Journeys chain: the second starts where the first ended.
-    assert second.start_position == CONFIG['start_position'] + PAPER_DISTANCE
+    assert second.start_position == INITIAL_POSITION + PAPER_DISTANCE
     assert second.distance == SECOND_DISTANCE
     assert stamp_ns(second.header.stamp) > stamp_ns(first.header.stamp) + \
         first.journey_time * NS
@@ -491,7 +502,7 @@ def test_stream_matches_closed_form(stream):
 
 def test_stream_ends_at_rest_at_start_plus_distance(stream):
     """After each journey the stream keeps its id and shows rest at start + d."""
-    end_1 = CONFIG['start_position'] + PAPER_DISTANCE
+    end_1 = INITIAL_POSITION + PAPER_DISTANCE
     after_1 = [m for m in of_journey(stream, 1)
                if stamp_ns(m.time_from_start) * 1e-9 > stream.first.journey_time]
     assert after_1
@@ -562,7 +573,8 @@ def test_measure_stream_rate(stream, capsys):
 def car_b(start_lift_node):
     """Start a second lift under another name and namespace, with its own parameters."""
     return start_lift_node('car_b', namespace='/bank_2', params={
-        'start_position': 12.5, 'max_velocity': 1.6, 'frame_id': 'shaft_b'})
+        'initial_floor': '', 'start_position': 12.5, 'max_velocity': 1.6,
+        'frame_id': 'shaft_b'})
 
 
 def test_second_lift_runs_beside_the_first(ros_probe, lift, plan, car_b):
@@ -593,7 +605,7 @@ def test_second_lift_runs_beside_the_first(ros_probe, lift, plan, car_b):
     assert {m.journey_id for m in refs_a.messages} == {0}
     assert {m.header.frame_id for m in refs_a.messages} == {CONFIG['frame_id']}
     for message in refs_a.messages:
-        assert_at_rest(message, CONFIG['start_position'])
+        assert_at_rest(message, NO_FLOORS_POSITION)
 
 
 def test_publish_rate_change_retimes_stream(ros_probe, car_b):

@@ -69,14 +69,33 @@ def test_cli_transcript_matches():
     assert done.stdout.strip() == expected.strip()
 
 
-def test_python_client_example_against_a_node(start_lift_node):
-    """The 'From Python' example talks to a running node and sees the journey end."""
-    start_lift_node('lift_kinematics')
-    (example,) = [block for block in code_blocks('python') if 'PlanJourney' in block]
+@pytest.fixture(scope='module')
+def readme_node(start_lift_node):
+    """Start the node the README's client examples talk to (default name, the YAML)."""
+    return start_lift_node('lift_kinematics')
+
+
+def run_client_example(keyword):
+    """Run the README's Python block that holds ``keyword``; return its output lines."""
+    (example,) = [block for block in code_blocks('python') if keyword in block]
     done = subprocess.run([sys.executable, '-c', example], capture_output=True, text=True,
                           timeout=4 * START_TIMEOUT_S, cwd=REPO)
     assert done.returncode == 0, done.stderr
-    lines = done.stdout.splitlines()
+    return done.stdout.splitlines()
+
+
+def test_python_client_example_against_a_node(readme_node):
+    """The 'From Python' example talks to a running node and sees the journey end."""
+    lines = run_client_example('PlanJourney')
     assert lines[0].startswith('True condition A')
     assert lines[1] == 'switch times: [0.5, 2.5, 3.0, 3.2, 3.7, 5.7, 6.2]'
     assert lines[2].endswith('last at position 8.0 m')
+
+
+def test_action_client_example_against_a_node(readme_node):
+    """The GoToFloor example sends the car to floor 5 and sees it arrive, with feedback."""
+    lines = run_client_example('GoToFloor')
+    assert lines[0] == "True arrived at floor '5' 5 18.5"
+    count, last = re.fullmatch(r'(\d+) feedback messages, the last ([0-9.]+) m to go',
+                               lines[1]).groups()
+    assert int(count) >= 30 and float(last) < 1.0  # >= 10 Hz over a journey of 6 s or more

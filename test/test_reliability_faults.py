@@ -109,7 +109,7 @@ def test_signal_mid_journey_exits_promptly_then_restart_serves(ros_probe, start_
                                                                sig, capsys):
     """SIGINT/SIGTERM mid-journey: exit 0 within 5 s, no traceback; restarted, it serves."""
     name, namespace = f'lift_{sig.name.lower()}', '/rel_faults_signal'
-    lift = Lift(ros_probe, start_lift_node(name, namespace=namespace))
+    lift = Lift(ros_probe, start_lift_node(name, namespace=namespace, floors=False))
     references, journeys = lift.watch()
     started = lift.plan(distance=PAPER_DISTANCE, start=True, **LIMITS)
     assert started.success, started.message
@@ -130,7 +130,7 @@ def test_signal_mid_journey_exits_promptly_then_restart_serves(ros_probe, start_
     assert 'context is invalid' not in result.stderr, result.stderr
     assert load_test.reference_problems(references.messages, journeys.messages) == []
 
-    again = Lift(ros_probe, start_lift_node(name, namespace=namespace))
+    again = Lift(ros_probe, start_lift_node(name, namespace=namespace, floors=False))
     again.assert_answers_right()
     references, journeys = again.watch()
     restarted = again.plan(distance=-0.4, start=True, **LIMITS)
@@ -151,7 +151,8 @@ def test_client_killed_mid_call_stalls_neither_stream_nor_service(ros_probe, sta
     killed before it takes any. The stream keeps its rate and follows that journey; the next
     calls, from this process and from a new client process, are answered exactly.
     """
-    lift = Lift(ros_probe, start_lift_node('lift_kinematics', namespace='/rel_faults_client'))
+    lift = Lift(ros_probe, start_lift_node('lift_kinematics', namespace='/rel_faults_client',
+                                           floors=False))
     references, journeys = lift.watch()
     abandoning = load_test.spawn('abandon', lift.process.fqn, samples=BIG_SAMPLES,
                                  requests=5, distance=PAPER_DISTANCE, timeout=60)
@@ -202,7 +203,8 @@ def test_slow_subscriber_stalls_neither_stream_nor_service(ros_probe, start_lift
     It sleeps 0.5 s per ~/reference message with a history of 1, so its queue is always
     full. The stream keeps its rate for everyone else and calls are answered exactly.
     """
-    lift = Lift(ros_probe, start_lift_node('lift_kinematics', namespace='/rel_faults_slow'))
+    lift = Lift(ros_probe, start_lift_node('lift_kinematics', namespace='/rel_faults_slow',
+                                           floors=False))
     slow = load_test.spawn('slow-subscriber', lift.process.fqn, sleep=0.5, timeout=120)
     try:
         assert load_test.wait_for_line(slow, 'receiving', ros_probe.spin_for, 60.0), \
@@ -239,7 +241,8 @@ def test_stream_exact_when_starved_of_cpu(ros_probe, start_lift_node, capsys):
     announced limits, and the journey ends at rest at 8 m. The gap spread is printed, idle
     and starved.
     """
-    lift = Lift(ros_probe, start_lift_node('lift_kinematics', namespace='/rel_faults_cpu'))
+    lift = Lift(ros_probe, start_lift_node('lift_kinematics', namespace='/rel_faults_cpu',
+                                           floors=False))
     references, journeys = lift.watch()
     ros_probe.spin_for(1.0)
     idle = stream_since(references, 0)

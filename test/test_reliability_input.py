@@ -28,7 +28,7 @@ from hypothesis import given, HealthCheck, note, settings
 from hypothesis import strategies as st
 from lift_kinematics import flight_time_table, journey_time, LiftLimits, plan_journey
 from lift_kinematics.cli import main as cli_main
-from lift_kinematics.node import LIMIT_NAMES, PARAMETERS
+from lift_kinematics.node import FLOOR_PARAMETERS, LIMIT_NAMES, PARAMETERS
 from lift_kinematics_interfaces.msg import Journey as JourneyMsg
 from lift_kinematics_interfaces.msg import LiftReference
 from lift_kinematics_interfaces.srv import PlanJourney
@@ -75,7 +75,7 @@ def mostly(plausible):
 @pytest.fixture(scope='module')
 def fuzz_lift(start_lift_node):
     """Start the node that receives the generated requests (one process for all of them)."""
-    return start_lift_node('lift_kinematics', namespace='/rel_input')
+    return start_lift_node('lift_kinematics', namespace='/rel_input', floors=False)
 
 
 def plan_requests():
@@ -239,9 +239,11 @@ def test_service_survives_generated_bad_requests(ros_probe, fuzz_lift, capsys):
 def params_lift(start_lift_node):
     """Start the node whose parameters are set (a quick lift: a = 2.5 m/s^2, j = 10 m/s^3)."""
     return start_lift_node('lift_kinematics', namespace='/rel_params',
-                           params={'max_acceleration': 2.5, 'max_jerk': 10.0})
+                           params={'max_acceleration': 2.5, 'max_jerk': 10.0}, floors=False)
 
 
+# The floor table is read-only (and unset for this node's car with no floors).
+SETTABLE = sorted(set(PARAMETERS) - set(FLOOR_PARAMETERS))
 POSITIVE = set(LIMIT_NAMES) | {'sample_period'}  # > 0 (docs), within the declared range
 ints64 = st.integers(-2 ** 63, 2 ** 63 - 1)
 frame_text = st.text(st.characters(blacklist_categories=('Cs',), blacklist_characters='\x00'),
@@ -293,7 +295,7 @@ def parameter_updates():
         values = good_values(name) if good else bad_values(name)
         return values.map(lambda value: (name, value, good))
 
-    return st.tuples(st.sampled_from(sorted(PARAMETERS)), st.integers(0, 3)).flatmap(
+    return st.tuples(st.sampled_from(SETTABLE), st.integers(0, 3)).flatmap(
         lambda choice: update(choice[0], choice[1] == 0))
 
 
@@ -304,7 +306,7 @@ def test_parameter_updates_refused_or_applied(ros_probe, params_lift, capsys):
     reads back and the next plan with zero fields uses it (checked against the library).
     """
     node = params_lift.fqn
-    initial = ros_probe.get_parameters(node, *PARAMETERS)
+    initial = ros_probe.get_parameters(node, *SETTABLE)
     current = dict(initial)
     client = ros_probe.client(PlanJourney, params_lift.topic('plan_journey'))
     tally = {'refused': 0, 'applied': 0}
@@ -337,7 +339,7 @@ def test_parameter_updates_refused_or_applied(ros_probe, params_lift, capsys):
     finally:
         ros_probe.set_parameters(node, **initial)
     report(capsys, f'set_parameters fuzz: {tally}')
-    assert ros_probe.get_parameters(node, *PARAMETERS) == initial
+    assert ros_probe.get_parameters(node, *SETTABLE) == initial
     assert tally['refused'] >= 50 and tally['applied'] >= 10
 
 

@@ -40,7 +40,7 @@ RSS_GROWTH_ALLOWANCE_KIB = 16 * MIB
 @pytest.fixture(scope='module')
 def lift(start_lift_node):
     """Start the node under load."""
-    return start_lift_node('lift_kinematics', namespace='/rel_load')
+    return start_lift_node('lift_kinematics', namespace='/rel_load', floors=False)
 
 
 @pytest.fixture(scope='module')

@@ -1,0 +1,417 @@
+"""Real-node tests of the lift car: ~/go_to_floor, ~/stop and ~/car_state (conftest.py).
+
+One node (the config YAML's building, quicker ratings) runs one scenario of every goal
+outcome: arrive, the floor it rests at, unknown floor, above a rating, preempt ahead, preempt
+behind (a reversal), below the current speed, cancel, stop, and a stop at rest. The test
+then rebuilds, with the library alone, every motion the stream followed: each from the
+previous motion's exact state at the instant the stream says the next one started, planned
+from what the test asked for. Every ~/reference and ~/car_state message must equal that
+chain exactly at its stamp, and every feedback message the goal's motion at its time.
+"""
+
+from dataclasses import dataclass, field
+import time
+
+from lift_kinematics import LiftLimits, MotionState, plan_move, plan_stop, stopping_position
+from lift_kinematics.node import CAR_STATE_CHECK_NS
+from lift_kinematics_interfaces.action import GoToFloor
+from lift_kinematics_interfaces.msg import CarState, LiftReference
+import numpy as np
+import pytest
+from rclpy.action import ActionClient
+from rclpy.qos import QoSProfile
+from std_srvs.srv import Trigger
+from conftest import CONFIG_VALUES as CONFIG, report, stamp_ns
+
+NS = 1_000_000_000
+NAMES = CONFIG['floor_names']
+HEIGHTS = CONFIG['floor_heights']
+RATINGS = {'max_velocity': 3.0, 'max_acceleration': 2.0, 'max_jerk': 8.0}
+LIMITS = LiftLimits(**RATINGS)
+DEEP = QoSProfile(depth=5000)  # reliable, volatile: keeps every message for the checks
+TIMEOUT = 60.0
+ROUNDING = 1e-9  # m: a floor within it of a position is at that position (floors.py)
+
+
+def height(floor):
+    """Return the height of ``floor`` in the YAML's building, m."""
+    return HEIGHTS[NAMES.index(floor)]
+
+
+def nearest(position):
+    """Return the floor nearest to ``position`` (the lower on a tie)."""
+    return NAMES[min(range(len(NAMES)), key=lambda i: (abs(HEIGHTS[i] - position), i))]
+
+
+def floor_at(position):
+    """Return the floor within ROUNDING of ``position``, or ''."""
+    name = nearest(position)
+    return name if abs(height(name) - position) <= ROUNDING else ''
+
+
+def next_stoppable(state, limits, heading):
+    """Return the first floor at or beyond the stopping position, the way the stop goes."""
+    stop = stopping_position(state, limits)
+    way = np.sign(stop - state.position) if abs(stop - state.position) > ROUNDING else (
+        np.sign(state.velocity) or np.sign(state.acceleration) or heading)
+    if way > 0:
+        return next(n for n, h in zip(NAMES, HEIGHTS) if h >= stop - ROUNDING)
+    return next(n for n, h in reversed(list(zip(NAMES, HEIGHTS))) if h <= stop + ROUNDING)
+
+
+@dataclass
+class Goal:
+    """A goal the test sent: its handle, feedback (receipt time, message), result."""
+
+    floor: str
+    handle: object
+    feedback: list = field(default_factory=list)
+    result: object = None
+
+
+class CarClient:
+    """The test's side of the car: action client, ~/stop client, stream subscriptions."""
+
+    def __init__(self, probe, node):
+        """Create the clients and subscriptions once the node serves them."""
+        self.probe = probe
+        self.action = ActionClient(probe.node, GoToFloor, node.topic('go_to_floor'))
+        assert self.action.wait_for_server(timeout_sec=TIMEOUT)
+        self.stop_client = probe.client(Trigger, node.topic('stop'))
+        self.references = probe.subscribe(LiftReference, node.topic('reference'), DEEP)
+        self.states = probe.subscribe(CarState, node.topic('car_state'), DEEP)
+        probe.wait_for_publisher(self.references, 5)
+        probe.wait_for_publisher(self.states, 1)  # at rest: within a second
+        self.goals = []
+
+    def send(self, floor, **limits):
+        """Send a goal; return its :class:`Goal` once accepted."""
+        goal = Goal(floor, None)
+        future = self.action.send_goal_async(
+            GoToFloor.Goal(floor=floor, **limits),
+            feedback_callback=lambda m: goal.feedback.append((time.monotonic(), m.feedback)))
+        assert self.probe.spin_until(future.done, TIMEOUT), 'no goal response'
+        goal.handle = future.result()
+        assert goal.handle.accepted, 'every goal is accepted (and maybe aborted at once)'
+        self.goals.append(goal)
+        return goal
+
+    def wait_result(self, goal):
+        """Spin until ``goal`` has its result; return it (status, result)."""
+        future = goal.handle.get_result_async()
+        assert self.probe.spin_until(future.done, TIMEOUT), f'no result for {goal.floor!r}'
+        goal.result = future.result()
+        return goal.result
+
+    def cancel(self, goal):
+        """Request a cancel of ``goal``; return the CancelGoal response."""
+        future = goal.handle.cancel_goal_async()
+        assert self.probe.spin_until(future.done, TIMEOUT), 'no cancel response'
+        return future.result()
+
+    def stop(self):
+        """Call ~/stop; return the Trigger response."""
+        return self.probe.call(self.stop_client, Trigger.Request())
+
+    def last(self):
+        """Return the latest ~/reference message."""
+        return self.references.messages[-1]
+
+    def wait_until(self, predicate, what):
+        """Spin until ``predicate(latest reference)`` holds."""
+        assert self.probe.spin_until(lambda: predicate(self.last()), TIMEOUT), what
+
+
+@dataclass
+class Scenario:
+    """What the scenario asked for (in order of the motions it caused) and got."""
+
+    client: CarClient
+    motions: list  # ('move', floor, limits) | ('cancel', None, None) | ('stop', None, None)
+    goals: dict
+    stop_moving: object
+    stop_at_rest: object
+    cancel: object
+
+
+@pytest.fixture(scope='module')
+def scenario(ros_probe, start_lift_node):
+    """Drive one car through every goal outcome (see the module docstring)."""
+    node = start_lift_node('lift_kinematics', namespace='/test_car', params=RATINGS)
+    car = CarClient(ros_probe, node)
+    goals, motions = {}, []
+    # Arrive: G -> 2, from rest.
+    goals['arrive'] = car.send('2')
+    motions.append(('move', '2', LIMITS))
+    car.wait_result(goals['arrive'])
+    # At rest at 2: the floor it rests at, an unknown floor, a limit above its rating.
+    goals['here'] = car.send('2')
+    goals['unknown'] = car.send('13')
+    goals['above'] = car.send('5', max_velocity=3.5)
+    for name in ('here', 'unknown', 'above'):
+        car.wait_result(goals[name])
+
+    def preempt(label, first, past, second):
+        """Send a goal to ``first``, and one to ``second`` once the car is above ``past`` m."""
+        goals[f'preempted_{label}'] = car.send(first)
+        car.wait_until(lambda m: m.position > past, f'the car did not pass {past} m')
+        goals[label] = car.send(second)
+        motions.extend([('move', first, LIMITS), ('move', second, LIMITS)])
+        car.wait_result(goals[label])
+
+    preempt('ahead', '8', 12.0, '6')  # 2 -> 8, then 6 while still below it
+    preempt('behind', '10', 27.0, '3')  # 6 -> 10, then 3 moving up past 27 m: a reversal
+    # Below the current speed (at cruise, 3 m/s), then cancel: 3 -> 9.
+    gentle = LiftLimits(1.0, 2.0, 8.0)
+    goals['canceled'] = car.send('9', max_velocity=gentle.max_velocity)
+    motions.append(('move', '9', gentle))
+    car.wait_until(lambda m: m.velocity > 0.999, 'the car did not reach 1 m/s')
+    goals['too_slow'] = car.send('7', max_velocity=0.5)
+    car.wait_result(goals['too_slow'])
+    cancel = car.cancel(goals['canceled'])
+    motions.append(('cancel', None, gentle))
+    car.wait_result(goals['canceled'])
+    # Stop: down to B1, ~/stop at cruise; then ~/stop at rest.
+    goals['stopped'] = car.send('B1')
+    motions.append(('move', 'B1', LIMITS))
+    car.wait_until(lambda m: m.velocity < -2.999, 'the car did not reach -3 m/s')
+    stop_moving = car.stop()
+    motions.append(('stop', None, LIMITS))
+    car.wait_result(goals['stopped'])
+    car.wait_until(lambda m: m.velocity == 0.0 and m.time_from_start.sec > 2,
+                   'the car did not stop')
+    stop_at_rest = car.stop()
+    for goal in goals.values():
+        if goal.result is None:
+            car.wait_result(goal)
+    ros_probe.spin_for(1.5)  # a car_state at rest, a second later
+    car.references.close()
+    car.states.close()
+    return Scenario(car, motions, goals, stop_moving, stop_at_rest, cancel)
+
+
+@dataclass
+class Rebuilt:
+    """One motion of the stream, rebuilt by the library."""
+
+    motion_id: int
+    start_ns: int
+    motion: object
+    limits: LiftLimits
+    end: float
+
+
+def rebuild(scenario):
+    """Rebuild every motion of the stream from the requests and the stream's start stamps."""
+    starts = {}
+    for m in scenario.client.references.messages:
+        if m.journey_id:
+            start = stamp_ns(m.header.stamp) - stamp_ns(m.time_from_start)
+            assert starts.setdefault(m.journey_id, start) == start, 'a motion changed start'
+    assert sorted(starts) == list(range(1, len(scenario.motions) + 1)), (
+        f'motion ids {sorted(starts)} for {len(scenario.motions)} requests')
+    chain = []
+    state = MotionState(0.0, 0.0, 0.0)  # at rest at G
+    for motion_id, (kind, floor, limits) in enumerate(scenario.motions, 1):
+        start = starts[motion_id]
+        if chain:
+            previous = chain[-1]
+            s = previous.motion.sample((start - previous.start_ns) * 1e-9)
+            state = MotionState(float(s.position), float(s.velocity), float(s.acceleration))
+        if kind == 'move':
+            motion = plan_move(state, height(floor), limits)
+        elif kind == 'cancel':
+            heading = np.sign(chain[-1].end - state.position)
+            floor = next_stoppable(state, limits, heading)
+            motion = plan_move(state, height(floor), limits)
+        else:
+            motion = plan_stop(state, limits)
+        chain.append(Rebuilt(motion_id, start, motion, limits, motion.end_position))
+    return chain
+
+
+def active(chain, stamp):
+    """Return the motion of ``chain`` the car followed at ``stamp`` (ns)."""
+    return [r for r in chain if r.start_ns <= stamp][-1]
+
+
+@pytest.fixture(scope='module')
+def chain(scenario):
+    """Return the rebuilt chain of motions."""
+    return rebuild(scenario)
+
+
+def test_goal_outcomes(scenario, chain):
+    """Each goal ends as it should, with the result's floor, position and time exact."""
+    g = scenario.goals
+    SUCCEEDED, ABORTED, CANCELED = 4, 6, 5  # action_msgs/GoalStatus
+    first = g['arrive'].result
+    assert first.status == SUCCEEDED and first.result.success
+    assert (first.result.floor, first.result.position) == ('2', 8.0)
+    assert first.result.journey_time == chain[0].motion.duration
+    here = g['here'].result
+    assert here.status == SUCCEEDED and here.result.journey_time == 0.0
+    assert here.result.message == "the car is at floor '2'"
+    unknown = g['unknown'].result
+    assert unknown.status == ABORTED and not unknown.result.success
+    assert "unknown floor '13'" in unknown.result.message
+    assert (unknown.result.floor, unknown.result.position) == ('2', 8.0)
+    above = g['above'].result
+    assert above.status == ABORTED and 'max_velocity 3.5' in above.result.message
+    assert 'rating' in above.result.message
+    for name, by in (('preempted_ahead', '6'), ('preempted_behind', '3')):
+        result = g[name].result
+        assert result.status == ABORTED, name
+        assert result.result.message == f'preempted by a goal to floor {by!r}'
+    for name, floor in (('ahead', '6'), ('behind', '3')):
+        result = g[name].result
+        assert result.status == SUCCEEDED, (name, result.result.message)
+        assert (result.result.floor, result.result.position) == (floor, height(floor))
+    too_slow = g['too_slow'].result
+    assert too_slow.status == ABORTED and 'cannot keep' in too_slow.result.message
+    canceled = g['canceled'].result
+    assert scenario.cancel.return_code == 0 and len(scenario.cancel.goals_canceling) == 1
+    assert canceled.status == CANCELED and not canceled.result.success
+    cancel_motion = chain[[kind for kind, _, _ in scenario.motions].index('cancel')]
+    assert canceled.result.position == cancel_motion.end
+    assert canceled.result.floor == floor_at(cancel_motion.end) != ''
+    stopped = g['stopped'].result
+    assert stopped.status == ABORTED
+    assert stopped.result.message.startswith('stopped by ~/stop')
+    assert stopped.result.position == chain[-1].end
+    assert scenario.stop_moving.success and 'between floors' in scenario.stop_moving.message
+    assert scenario.stop_at_rest.success
+    assert scenario.stop_at_rest.message == f'the car is at rest at {chain[-1].end!r} m'
+
+
+def test_stream_is_the_rebuilt_chain_at_every_message(scenario, chain):
+    """Every ~/reference message is the rebuilt chain at its time, exactly.
+
+    The chain is continuous at every switch instant and every motion keeps its limits.
+    """
+    references = scenario.client.references.messages
+    assert len(references) > 500
+    worst = 0.0
+    for m in references:
+        stamp = stamp_ns(m.header.stamp)
+        if not m.journey_id:
+            assert (m.position, m.velocity) == (0.0, 0.0)
+            continue
+        rebuilt = chain[m.journey_id - 1]
+        assert rebuilt.start_ns + stamp_ns(m.time_from_start) == stamp
+        s = rebuilt.motion.sample(stamp_ns(m.time_from_start) * 1e-9)
+        got = (m.jerk, m.acceleration, m.velocity, m.position)
+        want = tuple(float(x) for x in (s.jerk, s.acceleration, s.velocity, s.position))
+        worst = max(worst, max(abs(a - b) for a, b in zip(got, want)))
+    assert worst == 0.0, f'stream differs from the rebuilt chain by up to {worst:g}'
+    for before, after in zip(chain, chain[1:]):
+        s = before.motion.sample((after.start_ns - before.start_ns) * 1e-9)
+        assert (float(s.position), float(s.velocity), float(s.acceleration)) == \
+            after.motion.state, 'discontinuous at a re-target'
+        times = np.linspace(0.0, before.motion.duration, 1001)
+        v = before.motion.sample(times)
+        assert np.abs(v.velocity).max() <= before.limits.max_velocity * (1 + 1e-12)
+        assert np.abs(v.acceleration).max() <= before.limits.max_acceleration * (1 + 1e-12)
+    velocities = chain[4].motion.sample(np.linspace(0, chain[4].motion.duration, 999)).velocity
+    assert velocities.max() > 0.0 > velocities.min(), 'preempt behind reverses'
+
+
+def test_feedback_value_by_value(scenario, chain, capsys):
+    """Each feedback is its goal's motion at its time; feedback comes at >= 10 Hz.
+
+    The time is the motion's duration minus remaining_time; the floors and the distance to go
+    must be the ones that follow from the state.
+    """
+    goal_motions = {  # goal -> the motions it was served by (index into chain)
+        'arrive': [0], 'preempted_ahead': [1], 'ahead': [2], 'preempted_behind': [3],
+        'behind': [4], 'canceled': [5, 6], 'stopped': [7]}
+    rates = []
+    for name, indices in goal_motions.items():
+        feedback = scenario.goals[name].feedback
+        assert len(feedback) >= 3, name
+        for _, f in feedback:
+            matched = False
+            for rebuilt in (chain[i] for i in indices):
+                t = rebuilt.motion.duration - f.remaining_time
+                s = rebuilt.motion.sample(t)
+                if abs(float(s.position) - f.position) > 1e-9:
+                    continue
+                matched = True
+                assert f.velocity == pytest.approx(float(s.velocity), abs=1e-9)
+                assert f.acceleration == pytest.approx(float(s.acceleration), abs=1e-9)
+                assert f.distance_to_go == abs(rebuilt.end - f.position)
+                assert f.current_floor == nearest(f.position)
+                state = MotionState(f.position, f.velocity, f.acceleration)
+                assert f.next_stoppable_floor == next_stoppable(
+                    state, rebuilt.limits, np.sign(rebuilt.end - f.position))
+            assert matched, f'{name}: feedback at {f.position} m is on none of its motions'
+        received = [t for t, _ in feedback]
+        if received[-1] - received[0] > 1.0:
+            rates.append((len(received) - 1) / (received[-1] - received[0]))
+    report(capsys, f'feedback rate per goal (Hz): {", ".join(f"{r:.1f}" for r in rates)}')
+    assert min(rates) >= 10.0
+
+
+def expected_state(chain, stamp):
+    """Return what ~/car_state must say at ``stamp`` (ns) by the rebuilt chain.
+
+    :return: (current, destination, next stoppable floor, motion_state, position, velocity)
+    """
+    if stamp < chain[0].start_ns:
+        return ('G', 'G', 'G', CarState.STOPPED, 0.0, 0.0)
+    rebuilt = active(chain, stamp)
+    s = rebuilt.motion.sample((stamp - rebuilt.start_ns) * 1e-9)
+    state = MotionState(float(s.position), float(s.velocity), float(s.acceleration))
+    moving = stamp - rebuilt.start_ns < rebuilt.motion.duration * NS
+    heading = np.sign(rebuilt.end - state.position)
+    way = 0
+    if moving:
+        way = np.sign(state.velocity) or np.sign(state.acceleration) or heading
+    current = nearest(state.position)
+    stoppable = next_stoppable(state, rebuilt.limits, heading) if moving else current
+    return (current, floor_at(rebuilt.end), stoppable,
+            {0: CarState.STOPPED, 1: CarState.UP, -1: CarState.DOWN}[way],
+            state.position, state.velocity)
+
+
+def state_key(values):
+    """Return the part of a car state whose change must be published (at rest: position)."""
+    return values[:4] + ((values[4],) if values[3] == CarState.STOPPED else ())
+
+
+def test_car_state_follows_the_chain(scenario, chain):
+    """Every ~/car_state is the chain at its stamp, sent on every change and each second.
+
+    Position and velocity exactly, the motion state, the current, destination and next
+    stoppable floors as they follow from the rebuilt motion. A change at a stream tick (a
+    ~/reference stamp) is said within CAR_STATE_CHECK_NS and a tick; no second passes without
+    a state; the transitions are the scenario's.
+    """
+    states = scenario.client.states.messages
+    said = {stamp_ns(m.header.stamp): (m.current_floor, m.destination_floor,
+                                       m.next_stoppable_floor, m.motion_state, m.position,
+                                       m.velocity) for m in states}
+    for stamp, values in said.items():
+        assert values == expected_state(chain, stamp), stamp
+    # A change is said within one check period and a tick; the state repeats each second.
+    late = CAR_STATE_CHECK_NS + 0.02 * NS
+    ticks = [stamp_ns(m.header.stamp) for m in scenario.client.references.messages]
+    ticks = [t for t in ticks if min(said) <= t <= max(said) - late]
+    stamps = np.array(sorted(said))
+    keys = [state_key(expected_state(chain, tick)) for tick in ticks]
+    for tick, before, after in zip(ticks[1:], keys, keys[1:]):
+        if after != before:
+            first = stamps[np.searchsorted(stamps, tick)]
+            assert first - tick <= late, f'the change at {tick} ({after}): {first - tick} ns late'
+    for a, b in zip(stamps, stamps[1:]):
+        assert not any(a + NS + late <= t < b for t in ticks), f'no car state {a} to {b}'
+    transitions = []
+    for values in said.values():
+        if not transitions or transitions[-1] != (values[3], values[1]):
+            transitions.append((values[3], values[1]))
+    up, down, stopped = CarState.UP, CarState.DOWN, CarState.STOPPED
+    cancel_floor = floor_at(chain[6].end)
+    assert transitions == [  # motion state and destination as they change, in order
+        (stopped, 'G'), (up, '2'), (stopped, '2'), (up, '8'), (up, '6'), (stopped, '6'),
+        (up, '10'), (up, '3'), (down, '3'), (stopped, '3'), (up, '9'), (up, cancel_floor),
+        (stopped, cancel_floor), (down, 'B1'), (down, ''), (stopped, '')]
