@@ -410,6 +410,27 @@ class Car:
         self._begin(STOP, now_ns, state, motion, limits, end)
         return summary
 
+    def refuse_goal(self, token, reason, now_ns):
+        """End goal ``token`` at once, aborted with ``reason`` (the car is not disturbed)."""
+        reference = self.reference(now_ns)
+        return self._end(token, Outcome(ABORTED, reason, self.floors.nearest(reference.position),
+                                        reference.position, 0.0))
+
+    def clock_went_back(self, latest_ns, now_ns):
+        """Re-home at rest where the reference was at ``latest_ns``: the clock went back.
+
+        A simulator reset puts ``now_ns`` before the motion's start; the car rests where it
+        was at the latest instant the caller saw, a goal it served ends aborted, and a new
+        motion can start at once. Return a summary.
+        """
+        self._settle(latest_ns)
+        position = self.reference(latest_ns).position
+        what = (f'{self._what_moves()} dropped' if self.segment.moving(latest_ns)
+                else 'at rest')
+        self._end_goal(latest_ns, f'the clock went back (simulator reset?): {what}', position)
+        self.segment = Segment.rest(position, start_ns=now_ns)
+        return f'{what}; car re-homed at rest at {position!r} m'
+
     def goal_outcome(self, token, now_ns):
         """Return the :class:`Outcome` of goal ``token`` once it ended (once), else None."""
         self._settle(now_ns)

@@ -38,6 +38,10 @@ Interface
         drives it). Each message is the closed form at t = (now - motion start), with
         ``time_from_start`` exactly that t in whole ns and ``header.stamp`` = now:
 
+        - while the node clock does not run (time 0: sim time and no ``/clock`` yet):
+          nothing, and a start is refused (the node waits for its clock), so the stream never
+          jumps from time 0 to the simulator's time;
+
         - before any motion: ``journey_id`` 0, ``time_from_start`` 0, at rest where the car
           started (``initial_floor`` or ``start_position``);
         - during a motion: J, A, V of the motion at t, its absolute position, and
@@ -45,6 +49,11 @@ Interface
         - after the motion ended: still that motion's id and t since its start, which the
           closed form turns into rest at its end; this lasts until the next motion starts
           or the car is re-homed.
+
+        If the node clock goes backwards (a simulator reset), the node logs a warning and
+        re-homes the car at rest at its reference position at the latest time it saw
+        (``journey_id`` 0; a journey in progress is dropped), so ``time_from_start`` is never
+        negative and a new start is accepted at once.
 
 Parameters (defaults in config/lift_kinematics.yaml; see :data:`PARAMETERS`)
     ``floor_names``, ``floor_heights`` and ``initial_floor`` are read once, at start-up (a
@@ -103,6 +112,8 @@ from std_msgs.msg import Float64
 from std_srvs.srv import Trigger
 
 NODE_NAME = 'lift_kinematics'
+CLOCK_NOT_RUNNING = ('the node clock is not running (time 0: use_sim_time is true and no '
+                     '/clock has arrived yet); the node waits for its clock')
 # Longest wait of the spin loop (s): how late a SIGINT or SIGTERM may be acted on.
 _SIGNAL_POLL_S = 0.1
 
@@ -203,6 +214,18 @@ _FLOATS = tuple(name for name, spec in PARAMETERS.items() if isinstance(spec.def
 # Parameters that change what the stream shows, so a motion in progress must not see them.
 _REST_ONLY = ('start_position', 'frame_id')
 
+# ~/plan_journey: keep all requests and all responses (rclpy's default, services_default,
+# keeps the last 10 of each). Requests: a burst of more than 10 concurrent calls would lose
+# the oldest unseen (measured: 12 of a burst of 50 answered). Responses: Fast DDS sends every
+# response to every client of the service; a client descheduled before it took its answer
+# lost it for good once 10 newer responses had gone out (the rare loss under load; the
+# tests reproduce both). The cost: each answer is held until every client's reader has
+# acknowledged it or left (a dead client when its participant's lease expires, 20 s by
+# default), so a stalled client makes the node hold the answers sent meanwhile.
+SERVICE_QOS = QoSProfile(
+    history=HistoryPolicy.KEEP_ALL, depth=1,
+    reliability=ReliabilityPolicy.RELIABLE, durability=DurabilityPolicy.VOLATILE)
+
 
 def _count_text(count):
     """Return a sample count exactly, or in e-notation if it has more than 12 digits."""
@@ -246,6 +269,7 @@ class LiftKinematicsNode(Node):
         self._last_state = (None, 0)  # what ~/car_state said last, and when (ns)
         self._state_check_ns = 0  # when the timer next works out the car state (ns)
         self._was_moving = False  # whether the car moved at the last tick
+        self._latest_ns = 0  # the latest node clock time seen (ns); see _clock_now
         self.add_pre_set_parameters_callback(_whole_numbers_as_doubles)
         self.add_on_set_parameters_callback(self._on_set_parameters)
         for name, spec in PARAMETERS.items():
@@ -263,7 +287,8 @@ class LiftKinematicsNode(Node):
         # The service shares the default group with the parameter services; the timer has its
         # own, so a long response does not delay the stream. Goals, cancels and ~/stop share a
         # reentrant group: a goal's loop runs while the next goal or a cancel is taken.
-        service = self.create_service(PlanJourney, '~/plan_journey', self._on_plan_journey)
+        service = self.create_service(PlanJourney, '~/plan_journey', self._on_plan_journey,
+                                      qos_profile=SERVICE_QOS)
         car_group = ReentrantCallbackGroup()
         self._stop_service = self.create_service(Trigger, '~/stop', self._on_stop,
                                                  callback_group=car_group)
@@ -307,8 +332,8 @@ class LiftKinematicsNode(Node):
         return self.get_parameter(name).value
 
     def _now_ns(self):
-        """Return the node clock's now in ns."""
-        return self.get_clock().now().nanoseconds
+        """Return the node clock's now in ns (see _clock_now: call with the lock held)."""
+        return self._clock_now().nanoseconds
 
     def _build_car(self):
         """Return the Car of the floor table, the ratings and the initial position.
@@ -471,9 +496,12 @@ class LiftKinematicsNode(Node):
         set-point on ~/reference.
 
         :raises Refused: while the car moves, or if the journey would leave the shaft
+        :raises _Refused: if the node clock does not run yet
         """
         with self._lock:
-            now = self.get_clock().now()
+            now = self._clock_now()
+            if now.nanoseconds == 0:
+                raise _Refused(CLOCK_NOT_RUNNING)
             segment = self._car.start_journey(journey, now.nanoseconds)
             self._journey_pub.publish(self._announcement(segment, now))
             self._car_changed()
@@ -508,11 +536,14 @@ class LiftKinematicsNode(Node):
 
     def _accept_goal(self, goal_handle):
         """Give an accepted goal to the car at once (the instant it was accepted), then run it."""
-        goal = goal_handle.request
+        goal, token = goal_handle.request, bytes(goal_handle.goal_id.uuid)
         with self._lock:
-            outcome = self._car.go_to_floor(
-                bytes(goal_handle.goal_id.uuid), goal.floor, self._now_ns(),
-                goal.max_velocity, goal.max_acceleration, goal.max_jerk)
+            now_ns = self._now_ns()
+            if now_ns == 0:
+                outcome = self._car.refuse_goal(token, CLOCK_NOT_RUNNING, now_ns)
+            else:
+                outcome = self._car.go_to_floor(token, goal.floor, now_ns, goal.max_velocity,
+                                                goal.max_acceleration, goal.max_jerk)
             self._car_changed()
         if outcome is None:
             self.get_logger().info(f'goal to floor {goal.floor!r}: moving')
@@ -570,7 +601,9 @@ class LiftKinematicsNode(Node):
         with self._lock:
             if self._timer is None:
                 return  # the node is being destroyed
-            now = self.get_clock().now()
+            now = self._clock_now()
+            if now.nanoseconds == 0:
+                return  # the clock does not run yet (sim time, no /clock): nothing to stamp
             r = self._car.reference(now.nanoseconds)
             reference = LiftReference(
                 journey_id=r.motion_id, time_from_start=Duration(nanoseconds=r.time_ns).to_msg(),
@@ -612,6 +645,23 @@ class LiftKinematicsNode(Node):
         message.header.stamp = now.to_msg()
         message.header.frame_id = self._parameter('frame_id')
         self._car_state_pub.publish(message)
+
+    def _clock_now(self):
+        """Return the node clock's now (rclpy Time); re-home the car if the clock went back.
+
+        Call with the lock held. A clock that goes backwards (a simulator reset) would put
+        the journey start in the future; the car is re-homed at rest where its reference was
+        at the latest time seen, so time_from_start stays >= 0 and a new start can follow.
+        """
+        now = self.get_clock().now()
+        if now.nanoseconds < self._latest_ns and self._car is not None:
+            summary = self._car.clock_went_back(self._latest_ns, now.nanoseconds)
+            self.get_logger().warning(
+                f'node clock went back from {self._latest_ns * 1e-9:.9f} s to '
+                f'{now.nanoseconds * 1e-9:.9f} s (simulator reset?): {summary}')
+            self._car_changed()
+        self._latest_ns = now.nanoseconds
+        return now
 
     def destroy_node(self):
         """End running goals (a stop), stop the stream and the action server, then the node."""

@@ -23,7 +23,6 @@ Fixtures (see each docstring):
 
 import contextlib
 from dataclasses import dataclass
-import importlib.util
 import os
 from pathlib import Path
 import signal
@@ -31,6 +30,7 @@ import subprocess
 import sys
 import time
 
+import load_clients
 import numpy as np
 import pytest
 import yaml
@@ -58,19 +58,9 @@ CONFIG_VALUES = yaml.safe_load(CONFIG.read_text())['/**']['ros__parameters']
 NO_FLOORS_VALUES = {**CONFIG_VALUES, 'floor_names': [], 'floor_heights': [], 'initial_floor': ''}
 
 
-def _load_bench_module(name):
-    """Import ``bench/<name>.py`` (bench/ is not a package) and return the module."""
-    path = REPO / 'bench' / f'{name}.py'
-    spec = importlib.util.spec_from_file_location(f'lift_bench_{name}', path)
-    module = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(module)
-    return module
-
-
-# The load and fault client processes and stream checks the reliability tests share (imports
-# no rclpy at its top level).
-load_test = _load_bench_module('load_test')
-stamp_ns = load_test.stamp_ns  # a Time or Duration message as integer nanoseconds
+# load_clients (test/load_clients.py): the load and fault client processes and stream checks
+# the reliability tests share.
+stamp_ns = load_clients.stamp_ns  # a Time or Duration message as integer nanoseconds
 
 
 def report(capsys, text):
@@ -209,6 +199,7 @@ class Inbox:
         """Start empty; :meth:`RosProbe.subscribe` attaches the subscription of ``node``."""
         self.messages = []
         self.received = []
+        self.infos = []  # message info dicts, if subscribed with_info
         self.subscription = None
         self._node = node
 
@@ -222,6 +213,11 @@ class Inbox:
         """Record ``message`` (subscription callback)."""
         self.received.append(time.monotonic())
         self.messages.append(message)
+
+    def with_info(self, message, info):
+        """Record ``message`` and its message info (subscription callback with info)."""
+        self.infos.append(info)
+        self(message)
 
     def __len__(self):
         """Return the number of messages so far."""
@@ -265,7 +261,7 @@ class RosProbe:
 
         Keep-all history: with Fast DDS every response of a service reaches every client of
         it, so the default keep-last-10 can push this client's own answer out while other
-        clients (or an abandoned big call) are being answered (see bench/load_test.py).
+        clients (or an abandoned big call) are being answered (see test/load_clients.py).
         """
         from rclpy.qos import HistoryPolicy, qos_profile_services_default, QoSProfile
         qos = QoSProfile(history=HistoryPolicy.KEEP_ALL, depth=1,
@@ -288,10 +284,15 @@ class RosProbe:
             self.executor.spin_once(timeout_sec=0.05)
         return future.result()
 
-    def subscribe(self, msg_type, topic, qos):
-        """Subscribe to ``topic``; return the :class:`Inbox` that collects its messages."""
+    def subscribe(self, msg_type, topic, qos, with_info=False):
+        """Subscribe to ``topic``; return the :class:`Inbox` that collects its messages.
+
+        With ``with_info`` the inbox also keeps each message's info (``infos``: dicts with
+        ``publication_sequence_number``, ``source_timestamp``, ...).
+        """
         inbox = Inbox(self.node)
-        inbox.subscription = self.node.create_subscription(msg_type, topic, inbox, qos)
+        callback = inbox.with_info if with_info else inbox
+        inbox.subscription = self.node.create_subscription(msg_type, topic, callback, qos)
         return inbox
 
     def wait_for_publisher(self, inbox, count=1, timeout=START_TIMEOUT_S):
