@@ -489,3 +489,25 @@ def test_plan_move_matches_goal_motion(car):
     expected = plan_move(state, -4.0, RATINGS)
     assert car.segment.motion.duration == expected.duration
     np.testing.assert_array_equal(car.segment.motion.switch_times, expected.switch_times)
+
+
+def test_clock_going_back_rehomes_where_the_car_was(car):
+    """A clock jump back mid-goal: the goal ends aborted, the car rests where it was."""
+    car.go_to_floor('g', '5', T0)
+    latest = T0 + ns(3.0)
+    position = car.reference(latest).position
+    summary = car.clock_went_back(latest, T0 - NS)
+    assert summary == f"a goal to floor '5' dropped; car re-homed at rest at {position!r} m"
+    outcome = car.goal_outcome('g', T0 - NS)
+    assert outcome.status == ABORTED and outcome.position == position
+    reference = car.reference(T0 - NS)
+    assert (reference.motion_id, state_of(reference)) == (0, (position, 0.0, 0.0))
+    assert car.go_to_floor('h', '1', T0 - NS) is None  # a new goal at once
+
+
+def test_refused_goal_leaves_the_car_alone(car):
+    """refuse_goal ends a goal at once with the reason (the node's clock not running)."""
+    segment = car.segment
+    outcome = car.refuse_goal('g', 'the node clock is not running', 0)
+    assert outcome == (ABORTED, 'the node clock is not running', 'G', 0.0, 0.0)
+    assert car.goal_outcome('g', 0) == outcome and car.segment is segment
