@@ -17,15 +17,12 @@ URDF = REPO / 'urdf' / 'lift_car.urdf'
 CONTROLLERS = REPO / 'config' / 'controllers.yaml'
 LAUNCH = REPO / 'launch' / 'lift_kinematics.launch.py'
 JOINT = 'lift_car_joint'
-# The travel the URDF documents while config/lift_kinematics.yaml names no floors (m):
-# ten floors 3.5 m apart, as in the README's flight-time table.
-DOCUMENTED_TRAVEL = (0.0, 31.5)
 
 
 def expected_travel():
-    """Return (lower, upper) of the joint in m: the config's floors, or the documented travel."""
-    floors = CONFIG.get('floor_heights')
-    return (min(floors), max(floors)) if floors else DOCUMENTED_TRAVEL
+    """Return (lower, upper) of the joint in m: the lowest and highest of the config's floors."""
+    floors = CONFIG['floor_heights']
+    return min(floors), max(floors)
 
 
 @pytest.fixture(scope='module')

@@ -6,9 +6,9 @@
   lift_car        the car; its origin is the car floor, at the joint position above the shaft origin
   lift_car_joint  prismatic along +z (up, REP 103), the node's joint_name
 
-  <limit>: velocity = the node's rated max_velocity (2.5 m/s) and the travel 0 .. 31.5 m
-  (ten floors 3.5 m apart, as in the README's flight-time table: config/lift_kinematics.yaml
-  names no floors yet). test/test_sim_files.py keeps both equal to the config. URDF has no
+  <limit>: velocity = the node's rated max_velocity (2.5 m/s) and the travel -4 .. 36 m, the
+  lowest to the highest of floor_heights (B1 to 10 in config/lift_kinematics.yaml).
+  test/test_sim_files.py keeps both equal to the config. URDF has no
   acceleration or jerk limit: the ratings a and j are the node's max_acceleration and
   max_jerk in config/lift_kinematics.yaml, which bound every motion the node plans (the
   trajectories it sends already respect them). effort is required by URDF and not used here:
@@ -74,7 +74,7 @@
     <child link="lift_car"/>
     <origin xyz="0 0 0" rpy="0 0 0"/>
     <axis xyz="0 0 1"/>
-    <limit lower="0.0" upper="31.5" velocity="2.5" effort="20000.0"/>
+    <limit lower="-4.0" upper="36.0" velocity="2.5" effort="20000.0"/>
   </joint>
 
   <ros2_control name="LiftCarSystem" type="system">
@@ -85,8 +85,8 @@
     </hardware>
     <joint name="lift_car_joint">
       <command_interface name="position">
-        <param name="min">0.0</param>
-        <param name="max">31.5</param>
+        <param name="min">-4.0</param>
+        <param name="max">36.0</param>
       </command_interface>
       <command_interface name="velocity">
         <param name="min">-2.5</param>
