@@ -55,6 +55,9 @@ CONFIG_VALUES = yaml.safe_load(CONFIG.read_text())['/**']['ros__parameters']
 # The config YAML's values for a car with no floors (an unbounded shaft, at rest at 0 m), for
 # tests whose journeys would leave the YAML's building. A params file of its own: rcl ignores
 # an empty list given with -p over a list from a params file.
+# Where the shipped config's car rests at start-up: its initial floor's height (m).
+INITIAL_POSITION = CONFIG_VALUES['floor_heights'][
+    CONFIG_VALUES['floor_names'].index(CONFIG_VALUES['initial_floor'])]
 NO_FLOORS_VALUES = {**CONFIG_VALUES, 'floor_names': [], 'floor_heights': [], 'initial_floor': ''}
 
 

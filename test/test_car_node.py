@@ -14,6 +14,8 @@ import time
 
 from lift_kinematics import LiftLimits, MotionState, plan_move, plan_stop, stopping_position
 from lift_kinematics.node import CAR_STATE_CHECK_NS
+from lift_kinematics.ros_outputs import TRAJECTORY_QOS
+from lift_kinematics.trajectory import trajectory_knots
 from lift_kinematics_interfaces.action import GoToFloor
 from lift_kinematics_interfaces.msg import CarState, LiftReference
 import numpy as np
@@ -21,6 +23,7 @@ import pytest
 from rclpy.action import ActionClient
 from rclpy.qos import QoSProfile
 from std_srvs.srv import Trigger
+from trajectory_msgs.msg import JointTrajectory
 from conftest import CONFIG_VALUES as CONFIG, report, stamp_ns
 
 NS = 1_000_000_000
@@ -80,6 +83,12 @@ class CarClient:
         self.stop_client = probe.client(Trigger, node.topic('stop'))
         self.references = probe.subscribe(LiftReference, node.topic('reference'), DEEP)
         self.states = probe.subscribe(CarState, node.topic('car_state'), DEEP)
+        # Reliable, transient local (a late match still gets the latest) and deep: every
+        # motion's trajectory as it starts.
+        self.trajectories = probe.subscribe(
+            JointTrajectory, node.topic('joint_trajectory'),
+            QoSProfile(depth=DEEP.depth, reliability=TRAJECTORY_QOS.reliability,
+                       durability=TRAJECTORY_QOS.durability))
         probe.wait_for_publisher(self.references, 5)
         probe.wait_for_publisher(self.states, 1)  # at rest: within a second
         self.goals = []
@@ -314,6 +323,22 @@ def test_stream_is_the_rebuilt_chain_at_every_message(scenario, chain):
         assert np.abs(v.acceleration).max() <= before.limits.max_acceleration * (1 + 1e-12)
     velocities = chain[4].motion.sample(np.linspace(0, chain[4].motion.duration, 999)).velocity
     assert velocities.max() > 0.0 > velocities.min(), 'preempt behind reverses'
+
+
+def test_joint_trajectory_of_every_motion(scenario, chain):
+    """Each motion (goal, re-target, cancel, stop) sends its knots, stamped with its start."""
+    trajectories = scenario.client.trajectories.messages
+    assert len(trajectories) == len(chain)
+    for trajectory, rebuilt in zip(trajectories, chain):
+        assert stamp_ns(trajectory.header.stamp) == rebuilt.start_ns
+        assert list(trajectory.joint_names) == [CONFIG['joint_name']]
+        knots = trajectory_knots(rebuilt.motion)  # positions absolute
+        points = trajectory.points
+        assert [stamp_ns(p.time_from_start) for p in points] == knots.time_ns.tolist()
+        for name, want in (('positions', knots.position), ('velocities', knots.velocity),
+                           ('accelerations', knots.acceleration)):
+            assert [list(getattr(p, name)) for p in points] == [[x] for x in want], name
+        assert (points[-1].positions[0], points[-1].velocities[0]) == (rebuilt.end, 0.0)
 
 
 def test_feedback_value_by_value(scenario, chain, capsys):

@@ -25,7 +25,7 @@ import pytest
 from rclpy.qos import QoSProfile
 from rosgraph_msgs.msg import Clock
 from std_msgs.msg import Float64
-from conftest import CONFIG_VALUES as CONFIG, report, spread, stamp_ns
+from conftest import CONFIG_VALUES as CONFIG, INITIAL_POSITION, report, spread, stamp_ns
 
 # Peters, section 3.3: d = 8 m, v = 2.5 m/s, a = 1 m/s^2, j = 2 m/s^3 (as printed).
 PAPER_LIMITS = {'max_velocity': 2.5, 'max_acceleration': 1.0, 'max_jerk': 2.0}
@@ -38,8 +38,6 @@ CLOSED_FORM_ATOL = 1e-12
 STREAM_QOS = QoSProfile(depth=1000, reliability=REFERENCE_QOS.reliability,
                         durability=REFERENCE_QOS.durability)
 NS = 1_000_000_000
-# Where the car rests at start-up with the config YAML: its initial floor's height.
-INITIAL_POSITION = CONFIG['floor_heights'][CONFIG['floor_names'].index(CONFIG['initial_floor'])]
 # Where a car with no floors rests at start-up: start_position's default.
 NO_FLOORS_POSITION = PARAMETERS['start_position'].default
 

@@ -22,7 +22,7 @@ from std_msgs.msg import Float64MultiArray
 from test_node import journey_of, Planner, STREAM_QOS
 from trajectory_msgs.msg import JointTrajectory
 from visualization_msgs.msg import Marker, MarkerArray
-from conftest import CONFIG_VALUES as CONFIG, stamp_ns
+from conftest import CONFIG_VALUES as CONFIG, INITIAL_POSITION, stamp_ns
 
 CLOSED_FORM_ATOL = 1e-12
 NS = 1_000_000_000
@@ -83,7 +83,7 @@ def closed_form(run, references):
     position, velocity = [], []
     for message in references:
         if message.journey_id == 0:
-            position.append(CONFIG['start_position'])
+            position.append(INITIAL_POSITION)
             velocity.append(0.0)
             continue
         journey = announced[message.journey_id]
