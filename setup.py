@@ -25,7 +25,7 @@ setup(
     license='Apache-2.0',
     entry_points={
         'console_scripts': [
-            'lift_kinematics_node = lift_kinematics.node:main',
+            'lift_kinematics_node = lift_kinematics.node_entry:main',
             'lift-kinematics = lift_kinematics.cli:main',
         ],
     },

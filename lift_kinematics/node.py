@@ -66,6 +66,7 @@ import traceback
 from typing import NamedTuple, Optional
 
 from lift_kinematics import defaults, Journey, LiftLimits, plan_journey
+from lift_kinematics.node_entry import release_stop_signals, STOP_SIGNALS
 from lift_kinematics.ratings import LIMIT_NAMES, resolve_limits
 from lift_kinematics.ros_outputs import StandardOutputs
 from lift_kinematics.trajectory import trajectory_knots
@@ -479,7 +480,7 @@ def _raise_keyboard_interrupt_on_first_signal():
             received.append(signum)
             raise KeyboardInterrupt
 
-    for signum in (signal.SIGINT, signal.SIGTERM):
+    for signum in STOP_SIGNALS:
         signal.signal(signum, handler)
 
 
@@ -489,15 +490,16 @@ def main(args=None):
     :return: exit status: 0 after a signal, 1 if a parameter was refused, 2 for bad ROS arguments
     """
     _raise_keyboard_interrupt_on_first_signal()
-    try:
-        rclpy.init(args=args, signal_handler_options=SignalHandlerOptions.NO)
-    except Exception as error:  # noqa: B902 - bad --ros-args; rcl's error type is private
-        print(f'lift_kinematics_node: cannot start: {error}', file=sys.stderr)
-        return 2
     node = None
     executor = None
     status = 0
     try:
+        release_stop_signals()  # one held since start-up (node_entry) is raised here
+        try:
+            rclpy.init(args=args, signal_handler_options=SignalHandlerOptions.NO)
+        except Exception as error:  # noqa: B902 - bad --ros-args; rcl's error type is private
+            print(f'lift_kinematics_node: cannot start: {error}', file=sys.stderr)
+            return 2
         executor = MultiThreadedExecutor(num_threads=2)
         node = LiftKinematicsNode()
         executor.add_node(node)

@@ -820,3 +820,59 @@ def test_signal_stops_streaming_node_cleanly(ros_probe, start_lift_node, signals
     result = node.wait_exit()
     result.assert_clean(node.fqn)
     assert 'context is invalid' not in result.stderr, result.stderr
+
+
+# How long a node stopped during start-up may take to exit: it finishes its imports (~1 s
+# here), then stops before serving. A bound on a wait, never a measured figure.
+EARLY_EXIT_S = 10.0
+
+
+def entry_point_has_run(pid):
+    """Return True once ``lift_kinematics_node``'s own code runs in process ``pid``.
+
+    True when SIGINT is blocked (:mod:`lift_kinematics.node_entry` holds it during the
+    imports) or numpy's extension is mapped (imported only after that block). Before, the
+    process is still in the interpreters' start-up, which our code cannot cover.
+    """
+    status = open(f'/proc/{pid}/status').read()
+    blocked = int(re.search(r'^SigBlk:\s*([0-9a-f]+)$', status, re.M).group(1), 16)
+    return bool(blocked >> (signal.SIGINT - 1) & 1) or \
+        '_multiarray_umath' in open(f'/proc/{pid}/maps').read()
+
+
+@pytest.mark.parametrize('sig, delay_s', [
+    *((signal.SIGINT, delay_s) for delay_s in (0.02, 0.05, 0.1, 0.2, 0.4, 0.7, 1.0)),
+    (signal.SIGTERM, 0.2), (signal.SIGTERM, 0.7),
+], ids=lambda value: getattr(value, 'name', f'{value}s'))
+def test_early_signal_stops_node_cleanly(start_lift_node, capsys, sig, delay_s):
+    """A signal during start-up, once our entry point runs: exit 0, no traceback, promptly.
+
+    Excused (reported, must still stop the process): a signal before the entry point runs,
+    i.e. in the first interpreter, which ros_wheels_bootstrapper.pth replaces by
+    ``os.execve``, or in the second one's start-up. There Python's own SIGINT handler raises
+    KeyboardInterrupt inside ``site`` ("Fatal Python error: init_import_site", exit 1) or
+    the default action kills the process (-2, SIGTERM -15).
+    """
+    node = start_lift_node(f'early_{sig.name.lower()}_{round(delay_s * 1e3)}ms',
+                           namespace='/test_signal', wait=False)
+    time.sleep(delay_s)
+    ours = entry_point_has_run(node.process.pid)
+    sent = time.monotonic()
+    node.send_signal(sig)
+    result = node.wait_exit(timeout=EARLY_EXIT_S)
+    exit_s = time.monotonic() - sent
+    report(capsys, f'{sig.name} at {delay_s} s: exit {result.returncode} after {exit_s:.2f} s, '
+                   + ('entry point had run' if ours else 'EXCUSED: before the entry point'))
+    if ours:
+        result.assert_clean(node.fqn)
+
+
+def test_signal_held_during_imports_stops_node_cleanly(start_lift_node):
+    """A SIGINT while the entry point holds the signals (seen in /proc) ends in exit 0."""
+    node = start_lift_node('held_sigint', namespace='/test_signal', wait=False)
+    deadline = time.monotonic() + EARLY_EXIT_S
+    while not entry_point_has_run(node.process.pid):
+        assert time.monotonic() < deadline, 'the entry point never ran'
+        time.sleep(0.002)
+    node.send_signal(signal.SIGINT)
+    node.wait_exit(timeout=EARLY_EXIT_S).assert_clean(node.fqn)

@@ -135,7 +135,7 @@ def test_launch_file_compiles_and_starts_the_node():
     (node,) = calls['Node']
     assert (node['package'], node['executable']) == ('lift_kinematics', 'lift_kinematics_node')
     setup = (REPO / 'setup.py').read_text()
-    assert 'lift_kinematics_node = lift_kinematics.node:main' in setup
+    assert 'lift_kinematics_node = lift_kinematics.node_entry:main' in setup
     configured = [call['_first'] for call in calls['LaunchConfiguration']]
     assert set(configured) == arguments  # each argument is used
     assert (REPO / 'config' / 'lift_kinematics.yaml').is_file()  # the default config's source
