@@ -9,9 +9,12 @@ lost), then imports the node; the node's ``main`` installs its handler and calls
 cleanly (exit 0) before it serves. This module and the package's ``__init__`` import nothing
 heavy, so the signals are blocked within milliseconds of our code starting.
 
-Not covered: the interpreter's own start-up before this module runs, including the first
-interpreter that ``ros_wheels_bootstrapper.pth`` replaces with ``os.execve`` (see the test
-``test_early_signal_stops_node_cleanly``).
+Not covered: the interpreter's own start-up before this module runs (its ``site`` import,
+and, when started without ``_ROS_WHEELS_BOOTSTRAP_COMPLETE`` in the environment, e.g. from a
+shell, the whole first interpreter, which ``ros_wheels_bootstrapper.pth`` replaces with
+``os.execve``). A SIGINT there ends the process with Python's own "Fatal Python error:
+init_import_site" traceback (exit 1) or kills it (-2): see
+``test_early_signal_stops_node_cleanly``.
 """
 
 import signal

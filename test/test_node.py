@@ -848,10 +848,12 @@ def test_early_signal_stops_node_cleanly(start_lift_node, capsys, sig, delay_s):
     """A signal during start-up, once our entry point runs: exit 0, no traceback, promptly.
 
     Excused (reported, must still stop the process): a signal before the entry point runs,
-    i.e. in the first interpreter, which ros_wheels_bootstrapper.pth replaces by
-    ``os.execve``, or in the second one's start-up. There Python's own SIGINT handler raises
-    KeyboardInterrupt inside ``site`` ("Fatal Python error: init_import_site", exit 1) or
-    the default action kills the process (-2, SIGTERM -15).
+    in the interpreter's start-up. There Python's own SIGINT handler raises KeyboardInterrupt
+    inside ``site`` ("Fatal Python error: init_import_site", exit 1), or before it is
+    installed the default action kills the process (-2; SIGTERM -15). (This test's process
+    carries ros_wheels_bootstrapper's guard variable, so the node does not re-execute; started
+    from a shell, the first interpreter, which the bootstrapper's .pth replaces by
+    ``os.execve``, is such a start-up too.)
     """
     node = start_lift_node(f'early_{sig.name.lower()}_{round(delay_s * 1e3)}ms',
                            namespace='/test_signal', wait=False)
