@@ -93,6 +93,7 @@ from typing import NamedTuple, Optional
 from lift_kinematics import defaults, Journey, LiftLimits, plan_journey
 from lift_kinematics.car import ABORTED, CANCELED, Car, Outcome, Refused, SUCCEEDED
 from lift_kinematics.floors import Floors
+from lift_kinematics.node_entry import release_stop_signals, STOP_SIGNALS
 from lift_kinematics.qos import JOURNEY_QOS, REFERENCE_QOS, SERVICE_QOS
 from lift_kinematics.ratings import LIMIT_NAMES, resolve_limits
 from lift_kinematics.ros_outputs import StandardOutputs
@@ -709,7 +710,7 @@ def _raise_keyboard_interrupt_on_first_signal():
             received.append(signum)
             raise KeyboardInterrupt
 
-    for signum in (signal.SIGINT, signal.SIGTERM):
+    for signum in STOP_SIGNALS:
         signal.signal(signum, handler)
 
 
@@ -732,16 +733,17 @@ def main(args=None):
     :return: exit status: 0 after a signal, 1 if a parameter was refused, 2 for bad ROS arguments
     """
     _raise_keyboard_interrupt_on_first_signal()
-    try:
-        rclpy.init(args=args, signal_handler_options=SignalHandlerOptions.NO)
-    except Exception as error:  # noqa: B902 - bad --ros-args; rcl's error type is private
-        print(f'lift_kinematics_node: cannot start: {error}{_yaml_hint(error)}',
-              file=sys.stderr)
-        return 2
     node = None
     executor = None
     status = 0
     try:
+        release_stop_signals()  # one held since start-up (node_entry) is raised here
+        try:
+            rclpy.init(args=args, signal_handler_options=SignalHandlerOptions.NO)
+        except Exception as error:  # noqa: B902 - bad --ros-args; rcl's error type is private
+            print(f'lift_kinematics_node: cannot start: {error}{_yaml_hint(error)}',
+                  file=sys.stderr)
+            return 2
         # Threads: the stream, services, and a goal's feedback loop (two while one preempts
         # another) must not wait for each other.
         executor = MultiThreadedExecutor(num_threads=4)
