@@ -26,6 +26,7 @@ a post-set callback, so a tick reads no parameter. The joint is parameter ``join
 from builtin_interfaces.msg import Duration as DurationMsg
 from geometry_msgs.msg import Point
 from rclpy.duration import Duration
+from rclpy.exceptions import ParameterNotDeclaredException, ParameterUninitializedException
 from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
 from sensor_msgs.msg import JointState
 from std_msgs.msg import ColorRGBA, Float64MultiArray
@@ -193,6 +194,17 @@ class StandardOutputs:
             self._command_pub.publish(Float64MultiArray(data=[0.0]))
             self._command_pub.wait_for_all_acked(Duration(seconds=ZERO_COMMAND_ACK_TIMEOUT_S))
 
+    def _floor_heights(self):
+        """Return the configured floor heights (m); none for a car without floors.
+
+        An empty list leaves a parameter uninitialised in rclpy, so a car with no floors has
+        ``floor_heights`` declared but no value.
+        """
+        try:
+            return tuple(self._node.get_parameter('floor_heights').value)
+        except (ParameterNotDeclaredException, ParameterUninitializedException):
+            return ()
+
     def _widen(self, low, high):
         """Make the shaft marker span positions ``low`` .. ``high`` (m) too."""
         if self._extent is None:
@@ -207,8 +219,7 @@ class StandardOutputs:
         DELETEALL if the floors did) and every STATIC_PERIOD_S, for an RViz that starts late.
         Messages are kept and updated: building and serialising markers is the costly part.
         """
-        floors = tuple(self._node.get_parameter('floor_heights').value
-                       if self._node.has_parameter('floor_heights') else ())
+        floors = self._floor_heights()
         self._widen(min((reference.position, *floors)), max((reference.position, *floors)))
         stamp = reference.header.stamp
         now_ns = stamp.sec * NS_PER_S + stamp.nanosec

@@ -34,7 +34,7 @@ from rosgraph_msgs.msg import Clock
 from std_msgs.msg import Float64MultiArray
 from test_node import journey_of, Planner, STREAM_QOS
 from trajectory_msgs.msg import JointTrajectory
-from conftest import CONFIG_VALUES as CONFIG, report, stamp_ns
+from conftest import CONFIG_VALUES as CONFIG, INITIAL_POSITION, report, stamp_ns
 
 NS = 1_000_000_000
 STEP_NS = 1_000_000  # the car's integration step: 1 kHz of sim time
@@ -100,7 +100,7 @@ def run_loop(probe, node, clock):
         stamp_ns(m.header.stamp) == t_ns for m in references.messages), 30.0), \
         'the node did not publish at the first /clock'
     probe.spin_until(lambda: len(commands) > 0, WAIT_S)
-    car = Car(position=CONFIG['start_position'])
+    car = Car(position=INITIAL_POSITION)
     loop = Loop()
     plan = Planner(probe, node)
     for distance in DISTANCES:
