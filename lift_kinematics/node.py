@@ -576,9 +576,12 @@ class LiftKinematicsNode(Node):
         """Publish feedback at FEEDBACK_PERIOD_S until the car ends goal ``token``; return how."""
         while True:
             with self._lock:
-                now_ns = self._now_ns()
+                now = self._clock_now()
+                now_ns = now.nanoseconds
                 outcome = self._car.goal_outcome(token, now_ns)
                 if outcome is not None:
+                    if now_ns:  # say the state the goal ended in before its result goes out
+                        self._publish_car_state(now)
                     return outcome
                 feedback = self._car.feedback(now_ns)
                 if self._closing:

@@ -408,9 +408,10 @@ def test_car_state_follows_the_chain(scenario, chain):
     """Every ~/car_state is the chain at its stamp, sent on every change and each second.
 
     Position and velocity exactly, the motion state, the current, destination and next
-    stoppable floors as they follow from the rebuilt motion. A change at a stream tick (a
-    ~/reference stamp) is said within CAR_STATE_CHECK_NS and a tick; no second passes without
-    a state; the transitions are the scenario's.
+    stoppable floors as they follow from the rebuilt motion. A change seen at a stream tick
+    (a ~/reference stamp) is said after the tick before it and within CAR_STATE_CHECK_NS and
+    a tick of it (a goal's end is said as the goal ends, between ticks); no second passes
+    without a state; the transitions are the scenario's.
     """
     states = scenario.client.states.messages
     said = {stamp_ns(m.header.stamp): (m.current_floor, m.destination_floor,
@@ -424,9 +425,9 @@ def test_car_state_follows_the_chain(scenario, chain):
     ticks = [t for t in ticks if min(said) <= t <= max(said) - late]
     stamps = np.array(sorted(said))
     keys = [state_key(expected_state(chain, tick)) for tick in ticks]
-    for tick, before, after in zip(ticks[1:], keys, keys[1:]):
-        if after != before:
-            first = stamps[np.searchsorted(stamps, tick)]
+    for previous, tick, before, after in zip(ticks, ticks[1:], keys, keys[1:]):
+        if after != before:  # it changed after the previous tick: said from then on
+            first = stamps[np.searchsorted(stamps, previous, side='right')]
             assert first - tick <= late, f'the change at {tick} ({after}): {first - tick} ns late'
     for a, b in zip(stamps, stamps[1:]):
         assert not any(a + NS + late <= t < b for t in ticks), f'no car state {a} to {b}'

@@ -23,8 +23,8 @@ from lift_kinematics_interfaces.srv import PlanJourney
 import numpy as np
 import pytest
 from rclpy.qos import QoSProfile
-from rosgraph_msgs.msg import Clock
 from std_msgs.msg import Float64
+from sim_clock import SimClock
 from conftest import CONFIG_VALUES as CONFIG, INITIAL_POSITION, report, spread, stamp_ns
 
 # Peters, section 3.3: d = 8 m, v = 2.5 m/s, a = 1 m/s^2, j = 2 m/s^3 (as printed).
@@ -655,75 +655,30 @@ def test_rehome_at_rest_moves_start_position(ros_probe, car_b):
 def test_sim_time_drives_stream(ros_probe, start_lift_node):
     """With use_sim_time the stream follows /clock: stamps and time_from_start from it."""
     node = start_lift_node('lift_sim', namespace='/test_sim', params={'use_sim_time': True})
-    clock = ros_probe.node.create_publisher(Clock, '/clock', 10)
     references = ros_probe.subscribe(LiftReference, node.topic('reference'), STREAM_QOS)
     journeys = ros_probe.subscribe(JourneyMsg, node.topic('journey'), JOURNEY_QOS)
-    published = []
-
-    def tick(t_ns):
-        published.append(t_ns)
-        message = Clock()
-        message.clock.sec, message.clock.nanosec = divmod(t_ns, NS)
-        clock.publish(message)
-
-    t0 = 1000 * NS  # sim time far from the wall clock (~1.7e9 s)
-    assert ros_probe.spin_until(
-        lambda: tick(t0) or any(stamp_ns(m.header.stamp) == t0 for m in references.messages),
-        30.0), 'the node did not publish at the first /clock'
-    started = Planner(ros_probe, node)(distance=0.4, start=True)
-    assert started.success, started.message
-    ros_probe.wait_for_publisher(journeys, 1)
+    clock = SimClock(ros_probe)
+    try:
+        t0 = clock.start(1000 * NS, references)  # sim time far from the wall clock (~1.7e9 s)
+        started = Planner(ros_probe, node)(distance=0.4, start=True)
+        assert started.success, started.message
+        ros_probe.wait_for_publisher(journeys, 1)
+        clock.run(t0 + clock.STEP_NS, t0 + int((started.journey_time + 0.5) * NS))
+        ros_probe.spin_for(0.3)
+    finally:
+        clock.close()
+        for inbox in (references, journeys):
+            inbox.close()
     announced = journeys.messages[0]
     assert stamp_ns(announced.header.stamp) == t0
 
-    step = 10_000_000  # 10 ms of sim time per /clock message
-    end = t0 + int((started.journey_time + 0.5) * NS)
-    t = t0
-    while t < end:
-        t += step
-        tick(t)
-        ros_probe.spin_for(0.004)
-    ros_probe.spin_for(0.3)
-    for inbox in (references, journeys):
-        inbox.close()
-    ros_probe.node.destroy_publisher(clock)
-
     stamps = {stamp_ns(m.header.stamp) for m in references.messages}
-    assert stamps <= set(published), 'a stamp that was never on /clock'
+    assert stamps <= set(clock.published), 'a stamp that was never on /clock'
     moving = [m for m in references.messages if m.journey_id == 1]
     assert len(moving) > 20
     assert_follows_closed_form(moving, announced)
     assert stamp_ns(moving[-1].time_from_start) * 1e-9 > started.journey_time
     assert_at_rest(moving[-1], 0.4)
-
-
-class SimClock:
-    """Publishes /clock from the test process; remembers every time it published (ns)."""
-
-    STEP_NS = 10_000_000  # 10 ms of sim time per /clock message
-
-    def __init__(self, probe):
-        """Create the /clock publisher."""
-        self.probe = probe
-        self.publisher = probe.node.create_publisher(Clock, '/clock', 10)
-        self.published = []
-
-    def tick(self, t_ns):
-        """Publish /clock = ``t_ns``."""
-        self.published.append(t_ns)
-        message = Clock()
-        message.clock.sec, message.clock.nanosec = divmod(t_ns, NS)
-        self.publisher.publish(message)
-
-    def run(self, begin_ns, end_ns):
-        """Tick from ``begin_ns`` to ``end_ns`` in STEP_NS steps, spinning the probe between."""
-        for t_ns in range(begin_ns, end_ns + 1, self.STEP_NS):
-            self.tick(t_ns)
-            self.probe.spin_for(0.004)
-
-    def close(self):
-        """Destroy the publisher."""
-        self.probe.node.destroy_publisher(self.publisher)
 
 
 def test_sim_time_start_waits_for_the_clock(ros_probe, start_lift_node):
@@ -743,9 +698,8 @@ def test_sim_time_start_waits_for_the_clock(ros_probe, start_lift_node):
     assert len(references) == 0, 'streamed before the clock ran'
 
     clock = SimClock(ros_probe)
-    t0 = 500 * NS
     try:
-        assert ros_probe.spin_until(lambda: clock.tick(t0) or len(references) > 0, 30.0)
+        t0 = clock.start(500 * NS, references)
         started = plan(distance=0.4, start=True)
         clock.run(t0, t0 + int((started.journey_time + 0.3) * NS))
         ros_probe.spin_for(0.3)
@@ -753,8 +707,9 @@ def test_sim_time_start_waits_for_the_clock(ros_probe, start_lift_node):
         clock.close()
         references.close()
     assert started.success and started.journey_id == 1, started.message
-    first = references.messages[0]
-    assert (stamp_ns(first.header.stamp), first.journey_id) == (t0, 0)
+    first = references.messages[0]  # at t0, or at a tick before it that arrived late
+    assert first.journey_id == 0 and stamp_ns(first.header.stamp) in clock.published
+    assert stamp_ns(first.header.stamp) <= t0
     assert_at_rest(first, INITIAL_POSITION)
     moving = [m for m in references.messages if m.journey_id == 1]
     assert stamp_ns(moving[0].header.stamp) - stamp_ns(moving[0].time_from_start) == t0
@@ -776,7 +731,7 @@ def test_sim_clock_jump_back_rehomes_at_the_last_reference(ros_probe, start_lift
     clock = SimClock(ros_probe)
     t0, reset = 1000 * NS, 400 * NS
     try:
-        assert ros_probe.spin_until(lambda: clock.tick(t0) or len(references) > 0, 30.0)
+        t0 = clock.start(t0, references)
         first = plan(distance=PAPER_DISTANCE, start=True)
         assert first.success, first.message
         clock.run(t0, t0 + 2 * NS)  # mid-journey: cruising at 2 s of 6.2 s

@@ -30,7 +30,7 @@ from lift_kinematics_interfaces.msg import Journey as JourneyMsg
 from lift_kinematics_interfaces.msg import LiftReference
 import numpy as np
 import pytest
-from rosgraph_msgs.msg import Clock
+from sim_clock import SimClock
 from std_msgs.msg import Float64MultiArray
 from test_node import journey_of, Planner, STREAM_QOS
 from trajectory_msgs.msg import JointTrajectory
@@ -71,7 +71,7 @@ class Loop:
 
 
 def run_loop(probe, node, clock):
-    """Drive the node's clock and the car through DISTANCES; return a :class:`Loop`."""
+    """Drive the node's clock (a SimClock) and the car through DISTANCES; return a Loop."""
     references = probe.subscribe(LiftReference, node.topic('reference'), STREAM_QOS)
     commands = probe.subscribe(Float64MultiArray, f'{NAMESPACE}/velocity_controller/commands',
                                STREAM_QOS)
@@ -79,11 +79,6 @@ def run_loop(probe, node, clock):
     trajectories = probe.subscribe(
         JointTrajectory, f'{NAMESPACE}/joint_trajectory_controller/joint_trajectory',
         TRAJECTORY_QOS)
-
-    def publish(t_ns):
-        message = Clock()
-        message.clock.sec, message.clock.nanosec = divmod(t_ns, NS)
-        clock.publish(message)
 
     def wait_tick(t_ns, count):
         """Wait for the node's tick at ``t_ns``: its reference and its command."""
@@ -94,12 +89,9 @@ def run_loop(probe, node, clock):
         assert len(commands) == count + 1, 'more than one command in a tick'
         return commands.messages[-1].data[0]
 
-    t_ns = 1000 * NS  # sim time far from the wall clock, a whole number of ticks
     period_ns = round(NS / CONFIG['publish_rate'])
-    assert probe.spin_until(lambda: publish(t_ns) or any(
-        stamp_ns(m.header.stamp) == t_ns for m in references.messages), 30.0), \
-        'the node did not publish at the first /clock'
-    probe.spin_until(lambda: len(commands) > 0, WAIT_S)
+    # sim time far from the wall clock, a whole number of ticks
+    t_ns = clock.start(1000 * NS, references, commands, step_ns=period_ns)
     car = Car(position=INITIAL_POSITION)
     loop = Loop()
     plan = Planner(probe, node)
@@ -113,7 +105,7 @@ def run_loop(probe, node, clock):
             for _ in range(period_ns // STEP_NS):
                 car.step(command, STEP_NS / NS)
                 t_ns += STEP_NS
-                publish(t_ns)
+                clock.tick(t_ns)
                 loop.times_ns.append(t_ns)
                 loop.positions.append(car.position)
             command = wait_tick(t_ns, len(commands))
@@ -134,11 +126,11 @@ def loop(ros_probe, start_lift_node):
               f'{NAMESPACE}/velocity_controller/commands',
         '-r', f'{NAMESPACE}/lift_kinematics/joint_trajectory:='
               f'{NAMESPACE}/joint_trajectory_controller/joint_trajectory'])
-    clock = ros_probe.node.create_publisher(Clock, '/clock', 10)
+    clock = SimClock(ros_probe)
     try:
         return run_loop(ros_probe, node, clock)
     finally:
-        ros_probe.node.destroy_publisher(clock)
+        clock.close()
 
 
 def test_car_follows_velocity_commands_within_lag_bound(loop, capsys):
