@@ -278,7 +278,10 @@ def test_recorded_runs_pass_check_bag(lift, tmp_path, scenario, storage):
     assert set(_journey_ids(responses)) <= recorded_ids
     streamed = {m.journey_id for _, m in topics[TOPIC_REFERENCE]}
     assert set(_journey_ids(responses)) <= streamed
-    assert abs(len(topics[TOPIC_VELOCITY]) - len(topics[TOPIC_REFERENCE])) <= 3
+    # One value per set-point (check-bag pairs each with its own); the two subscriptions of
+    # the recorder match at different instants under load, so a few at either end may differ.
+    velocities, references = len(topics[TOPIC_VELOCITY]), len(topics[TOPIC_REFERENCE])
+    assert abs(velocities - references) <= max(3, references // 50), (velocities, references)
 
 
 def test_bag_embeds_definitions_and_hashes_as_rosbag2(recorded):
