@@ -2,10 +2,14 @@
 
 ``python bench/bench_outputs.py [--seconds 10] [--calls 5] [--domain N]``
 
-For each executor (rclpy's MultiThreadedExecutor with 2 threads, as ``node.main`` uses, and
-``rclpy.experimental.events_executor.EventsExecutor``) and each output set (every output on:
+For each executor set-up and each output set, a node process is started (mode ``serve``).
+Executors: ``split`` is ``node.main``'s (a MultiThreadedExecutor with 3 threads for the
+services and the action, the stream node's timer in a StreamThread of its own);
+``one-multi-threaded`` spins both nodes in one MultiThreadedExecutor (the design before);
+``events`` spins both in ``rclpy.experimental.events_executor.EventsExecutor`` (C++, one
+thread). Output sets: every output on:
 ~/reference, ~/reference_velocity, ~/joint_states, ~/velocity_command, ~/markers; or the
-publish_* switches off), a node process is started (mode ``serve``) and this process:
+publish_* switches off). This process then:
 
 1. subscribes to every topic the node publishes (a controller and RViz would), waits 2 s;
 2. measures the node's CPU over ``--seconds`` from /proc/<pid>/stat (utime + stime, as %
@@ -33,7 +37,7 @@ REPO = Path(__file__).resolve().parents[1]
 CONFIG = REPO / 'config' / 'lift_kinematics.yaml'
 SWITCHES = ('publish_joint_trajectory', 'publish_joint_states', 'publish_velocity_command',
             'publish_markers')
-EXECUTORS = ('multi-threaded', 'events')
+EXECUTORS = ('split', 'one-multi-threaded', 'events')
 NS = 1_000_000_000
 BIG_SAMPLES = 100_000
 
@@ -44,7 +48,7 @@ def serve(executor_name, outputs_on, name):
     from rclpy.executors import MultiThreadedExecutor
     from rclpy.experimental.events_executor import EventsExecutor
     from rclpy.signals import SignalHandlerOptions
-    from lift_kinematics.node import LiftKinematicsNode
+    from lift_kinematics.node import LiftKinematicsNode, StreamThread
 
     # A flag, not KeyboardInterrupt: the events executor runs callbacks in this thread, and
     # an exception raised inside one is logged as fatal there.
@@ -58,12 +62,21 @@ def serve(executor_name, outputs_on, name):
     rclpy.init(args=args, signal_handler_options=SignalHandlerOptions.NO)
     node = LiftKinematicsNode()
     executor = (EventsExecutor() if executor_name == 'events'
-                else MultiThreadedExecutor(num_threads=2))
+                else MultiThreadedExecutor(num_threads=3))
     executor.add_node(node)
+    stream = None
+    if executor_name == 'split':
+        stream = StreamThread(node)
+    else:
+        executor.add_node(node.stream_node)
     try:
         while rclpy.ok() and not stop_requested:
             executor.spin_once(timeout_sec=0.1)
     finally:
+        if stream is not None:
+            stream.stop()
+        else:
+            executor.remove_node(node.stream_node)
         node.destroy_node()
         executor.shutdown()
         rclpy.try_shutdown()
@@ -160,7 +173,7 @@ def run(seconds, calls, domain):
         for executor_name in EXECUTORS:
             for outputs_on in (True, False):
                 figures = measure(executor_name, outputs_on, seconds, calls, env)
-                print(f'{executor_name:>14} outputs {"on " if outputs_on else "off"}: '
+                print(f'{executor_name:>18} outputs {"on " if outputs_on else "off"}: '
                       f'CPU {figures["cpu"]:5.1f} % of a core; idle gaps '
                       f'{gap_text(figures["idle"])}; during responses: gaps '
                       f'{gap_text(figures["busy"])}, call median '

@@ -74,11 +74,13 @@ Parameters (defaults in config/lift_kinematics.yaml; see :data:`PARAMETERS`)
     start-up ``start_position`` may be given only with ``initial_floor`` '' or at the same
     height. Motions chain: each starts where the car is.
 
-Executor
-    A :class:`MultiThreadedExecutor` with the timer in its own callback group, so a large
-    response (e.g. 100,000 samples) does not hold up the stream (measured: see the tests);
-    goals, cancels and ``~/stop`` in a reentrant group, so a goal's feedback loop never
-    blocks the next goal, a cancel or a stop.
+Executors
+    A :class:`MultiThreadedExecutor` for the services and the action, with goals, cancels
+    and ``~/stop`` in a reentrant group, so a goal's feedback loop never blocks the next
+    goal, a cancel or a stop; the stream's timer on a hidden node of its own
+    (``_<name>_stream``) in a :class:`StreamThread`, so a large response (e.g. 100,000
+    samples) does not hold up the stream and the services' executor does not wake at every
+    tick.
 """
 
 import array
@@ -108,10 +110,11 @@ from rcl_interfaces.msg import FloatingPointRange, IntegerRange
 from rcl_interfaces.msg import ParameterDescriptor, SetParametersResult
 import rclpy
 from rclpy.action import ActionServer, CancelResponse, GoalResponse
-from rclpy.callback_groups import MutuallyExclusiveCallbackGroup, ReentrantCallbackGroup
+from rclpy.callback_groups import ReentrantCallbackGroup
 from rclpy.duration import Duration
 from rclpy.exceptions import ParameterException, ParameterUninitializedException
 from rclpy.executors import ExternalShutdownException, MultiThreadedExecutor
+from rclpy.executors import SingleThreadedExecutor
 from rclpy.node import Node
 from rclpy.parameter import Parameter
 from rclpy.time import Time
@@ -277,9 +280,9 @@ class LiftKinematicsNode(Node):
         self._car_state_pub = self.create_publisher(CarState, '~/car_state', CAR_STATE_QOS)
         self._outputs = StandardOutputs(self, REFERENCE_QOS, self._lock)
         self._trajectory_sent = None  # the segment whose ~/joint_trajectory went out last
-        # The service shares the default group with the parameter services; the timer has its
-        # own, so a long response does not delay the stream. Goals, cancels and ~/stop share a
-        # reentrant group: a goal's loop runs while the next goal or a cancel is taken.
+        # The service shares the default group with the parameter services. Goals, cancels and
+        # ~/stop share a reentrant group: a goal's loop runs while the next goal or a cancel
+        # is taken.
         service = self.create_service(PlanJourney, '~/plan_journey', self._on_plan_journey,
                                       qos_profile=SERVICE_QOS)
         car_group = ReentrantCallbackGroup()
@@ -291,8 +294,15 @@ class LiftKinematicsNode(Node):
             handle_accepted_callback=self._accept_goal, cancel_callback=self._cancel_goal,
             callback_group=car_group)
         rate = self._parameter('publish_rate')
-        self._timer = self.create_timer(1.0 / rate, self._publish_reference,
-                                        callback_group=MutuallyExclusiveCallbackGroup())
+        # The stream's timer is on a hidden node of its own (no parameters, no rosout, no
+        # remaps), on this node's clock (so sim time drives it), spun by an executor of its
+        # own (see StreamThread): this node's executor then wakes for requests only instead of
+        # building its wait set of every service at each tick (measured: about half the CPU).
+        self.stream_node = rclpy.create_node(
+            f'_{self.get_name()}_stream', namespace=self.get_namespace(), context=self.context,
+            use_global_arguments=False, start_parameter_services=False, enable_rosout=False)
+        self._timer = self.stream_node.create_timer(1.0 / rate, self._publish_reference,
+                                                    clock=self.get_clock())
         floors = self._car.floors
         self.get_logger().info(
             f'ready: {self.resolve_service_name(service.srv_name)}, streaming at {rate} Hz; '
@@ -672,7 +682,10 @@ class LiftKinematicsNode(Node):
         return now
 
     def destroy_node(self):
-        """End running goals (a stop), stop the stream and the action server, then the node."""
+        """End running goals (a stop), stop the stream and the action server, then the node.
+
+        Call after the stream node's executor has stopped (:meth:`StreamThread.stop`).
+        """
         with self._lock:
             self._closing = True
             self._lock.notify_all()
@@ -680,7 +693,8 @@ class LiftKinematicsNode(Node):
             timer, self._timer = self._timer, None
         if timer is not None:
             timer.cancel()
-            self.destroy_timer(timer)
+            self.stream_node.destroy_timer(timer)
+            self.stream_node.destroy_node()
             self._outputs.stop()  # a velocity controller holds the last command: send 0
         if getattr(self, '_action_server', None) is not None:
             self._action_server.destroy()
@@ -696,6 +710,47 @@ def _whole_numbers_as_doubles(parameters):
     return [Parameter(p.name, Parameter.Type.DOUBLE, float(p.value))
             if p.type_ == Parameter.Type.INTEGER and p.name in _FLOATS else p
             for p in parameters]
+
+
+class StreamThread:
+    """A thread spinning the node's stream node (its timer) in an executor of its own.
+
+    A callback that raises ends the thread: the exception is logged (FATAL) and
+    :attr:`failed` becomes True, so the node's main loop can end with an error.
+    """
+
+    def __init__(self, node):
+        """Start spinning ``node.stream_node``."""
+        self._executor = SingleThreadedExecutor(context=node.context)
+        self._executor.add_node(node.stream_node)
+        self._logger = node.get_logger()
+        self._stopping = threading.Event()
+        self.failed = False
+        self._thread = threading.Thread(target=self._spin, name='lift_kinematics_stream',
+                                        daemon=True)
+        self._thread.start()
+
+    @property
+    def running(self):
+        """Whether the thread still spins."""
+        return self._thread.is_alive()
+
+    def _spin(self):
+        """Spin until :meth:`stop` or rclpy shuts down."""
+        try:
+            while not self._stopping.is_set():
+                self._executor.spin_once(timeout_sec=_SIGNAL_POLL_S)
+        except ExternalShutdownException:
+            pass
+        except Exception:  # noqa: B902 - any error of a callback ends the node, said once
+            self.failed = True
+            self._logger.fatal(f'the stream failed:\n{traceback.format_exc()}')
+
+    def stop(self):
+        """Stop spinning (a tick under way finishes first) and shut the executor down."""
+        self._stopping.set()
+        self._thread.join()
+        self._executor.shutdown()
 
 
 def _raise_keyboard_interrupt_on_first_signal():
@@ -738,6 +793,7 @@ def main(args=None):
     _raise_keyboard_interrupt_on_first_signal()
     node = None
     executor = None
+    stream = None
     status = 0
     try:
         release_stop_signals()  # one held since start-up (node_entry) is raised here
@@ -747,21 +803,24 @@ def main(args=None):
             print(f'lift_kinematics_node: cannot start: {error}{_yaml_hint(error)}',
                   file=sys.stderr)
             return 2
-        # Threads: the stream, services, and a goal's feedback loop (two while one preempts
-        # another) must not wait for each other.
-        executor = MultiThreadedExecutor(num_threads=4)
+        # Threads: services and a goal's feedback loop (two while one preempts another) must
+        # not wait for each other; the stream has a thread of its own.
+        executor = MultiThreadedExecutor(num_threads=3)
         node = LiftKinematicsNode()
         executor.add_node(node)
-        while rclpy.ok():
-            # A bounded wait lets Python run its signal handler even when nothing is due
-            # (e.g. under use_sim_time with the clock paused).
+        stream = StreamThread(node)
+        while rclpy.ok() and stream.running:
+            # A bounded wait lets Python run its signal handler even when nothing is due.
             executor.spin_once(timeout_sec=_SIGNAL_POLL_S)
+        status = 1 if stream.failed else 0
     except (KeyboardInterrupt, ExternalShutdownException):
         pass
     except (ParameterException, StartupRefused) as error:
         rclpy.logging.get_logger(NODE_NAME).fatal(f'{error}{_yaml_hint(error)}')
         status = 1
     finally:
+        if stream is not None:
+            stream.stop()
         if node is not None:
             node.destroy_node()
         if executor is not None:

@@ -496,8 +496,10 @@ def test_stream_matches_closed_form(stream):
         assert stamp_ns(messages[0].time_from_start) < 0.2 * NS  # the start is covered
         assert_follows_closed_form(messages, announced[journey_id])
     stamps = [stamp_ns(m.header.stamp) for m in stream.references.messages]
-    assert all(b > a for a, b in zip(stamps, stamps[1:]))
-    assert any(abs(m.velocity) > 2.4 for m in of_journey(stream, 1))  # reached cruise
+    backwards = [(i, a, b) for i, (a, b) in enumerate(zip(stamps, stamps[1:])) if b <= a]
+    assert not backwards, f'stamps not increasing at (index, stamp, next): {backwards[:5]}'
+    top = max(abs(m.velocity) for m in of_journey(stream, 1))
+    assert top > 2.4, f'journey 1 peaked at {top} m/s'  # reached cruise
 
 
 def test_stream_ends_at_rest_at_start_plus_distance(stream):
