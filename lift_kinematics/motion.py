@@ -51,6 +51,7 @@ from lift_kinematics.kinematics import (
 # Relative slack on the limits for a start state: rounding puts a state taken from a running
 # motion up to a few ulps beyond the edge it rides on.
 _EDGE_RTOL = 1e-12
+_EDGE = 1.0 + _EDGE_RTOL
 
 # A target this close (relative to the positions involved) to the stopping point is the
 # stopping point: beyond it the time-optimal profile grows like the square or cube root of
@@ -75,11 +76,6 @@ def _as_float(name, value):
     return _require_finite(name, value)
 
 
-def _natural_velocity(v0, a0, j):
-    """Velocity (m/s) where A first reaches 0 when the jerk only brings a0 to 0."""
-    return v0 + 0.5 * a0 * abs(a0) / j
-
-
 def _family_constants(v0, a0, j):
     """Return vn (m/s) and k = a1^2 - a2^2 (m^2/s^4) of the up-frame family from (v0, a0).
 
@@ -94,73 +90,70 @@ def _family_constants(v0, a0, j):
 
 
 def _checked_state(state, limits):
-    """Validate ``state`` against ``limits``; return p0, v0, a0 and the limits v, a to plan with.
+    """Validate ``state`` against ``limits``; return it as floats and the limits to plan with.
 
+    :return: ``(state, p0, v0, a0, v, a)``: a MotionState of floats (``state`` itself if it
+        is one), its fields, and the limits v (m/s), a (m/s^2), widened to the state's own
+        speed and |a0| where rounding puts these beyond them
     :raises ValueError: if the state is not finite or the limits cannot be kept from it
     """
     if not isinstance(state, MotionState):
         raise TypeError(f'state must be a MotionState, got {type(state).__name__}')
     if type(limits) is not LiftLimits:
         raise TypeError(f'limits must be a LiftLimits, got {type(limits).__name__}')
-    p0 = _as_float('position', state.position)
-    v0 = _as_float('velocity', state.velocity)
-    a0 = _as_float('acceleration', state.acceleration)
+    p0, v0, a0 = state
+    # A finite sum of three floats has finite terms: one test for the common case.
+    if not (type(p0) is float and type(v0) is float and type(a0) is float
+            and math.isfinite(p0 + v0 + a0) and type(state) is MotionState):
+        p0 = _as_float('position', p0)
+        v0 = _as_float('velocity', v0)
+        a0 = _as_float('acceleration', a0)
+        state = MotionState(p0, v0, a0)
     v, a, j = limits.max_velocity, limits.max_acceleration, limits.max_jerk
-    vn = _natural_velocity(v0, a0, j)
-    speed = max(abs(v0), abs(vn))
-    if abs(v0) > v * (1.0 + _EDGE_RTOL):
+    vn = v0 + 0.5 * a0 * abs(a0) / j  # as _family_constants, before its rounding to 0
+    if abs(v0) > v * _EDGE:
         raise ValueError(f'velocity {v0!r} m/s exceeds max_velocity {v!r} m/s')
-    if abs(a0) > a * (1.0 + _EDGE_RTOL):
+    if abs(a0) > a * _EDGE:
         raise ValueError(f'acceleration {a0!r} m/s^2 exceeds max_acceleration {a!r} m/s^2')
-    if abs(vn) > v * (1.0 + _EDGE_RTOL):
+    if abs(vn) > v * _EDGE:
         raise ValueError(
             f'acceleration {a0!r} m/s^2 at velocity {v0!r} m/s carries the speed to '
             f'{abs(vn)!r} m/s before max_jerk {j!r} m/s^3 can bring it to 0: beyond '
             f'max_velocity {v!r} m/s')
-    return p0, v0, a0, max(v, speed), max(a, abs(a0))
+    return state, p0, v0, a0, max(v, abs(v0), abs(vn)), max(a, abs(a0))
 
 
-def _displacement(v0, a0, j, a1, h1, a2, h2):
+def _displacement(v0, a0, j, a1, h1, a2, h2, direction=None):
     """Displacement (m) of the up-frame profile without its cruise (floats or arrays).
 
     Phases +j (a0 -> a1), hold a1 for h1, -j (a1 -> -a2), hold -a2 for h2, +j (-a2 -> 0);
     velocities forward from v0 up to the -j phase, backward from rest after it. Each phase
     of constant jerk J, length T moves T*(v_start + v_end)/2 - J*T^3/12.
+
+    Given ``direction``, the rate of change of the member (a1, h1, a2, h2) (floats), return
+    the displacement and its derivative along ``direction`` (m per unit).
     """
-    t_a, v_a, v_b, t_m, t_g, v_f = _phase_values(v0, a0, j, a1, h1, a2)
-    v_e = v_f + a2 * h2
-    return (0.5 * t_a * (v0 + v_a) - j * t_a * t_a * t_a / 12.0 + 0.5 * h1 * (v_a + v_b)
-            + 0.5 * t_m * (v_b + v_e) + j * t_m * t_m * t_m / 12.0 + 0.5 * h2 * (v_e + v_f)
-            + 0.5 * t_g * v_f - j * t_g * t_g * t_g / 12.0)
-
-
-def _phase_values(v0, a0, j, a1, h1, a2):
-    """Return t_a, V after it, V after the hold at a1, t_m, t_g, V before the last phase.
-
-    Lengths in s of the first +j, the -j and the last +j phase; velocities in m/s.
-    """
-    t_a = (a1 - a0) / j
-    v_a = v0 + 0.5 * t_a * (a0 + a1)
-    t_g = a2 / j
-    v_f = 0.5 * a2 * t_g
-    return t_a, v_a, v_a + a1 * h1, (a1 + a2) / j, t_g, v_f
-
-
-def _slope(v0, a0, j, member, direction):
-    """Return the derivative of _displacement (m per unit) along ``direction``.
-
-    ``direction`` is the rate of change of the member (a1, h1, a2, h2).
-    """
-    a1, h1, a2, h2 = member
-    t_a, v_a, v_b, t_m, t_g, v_f = _phase_values(v0, a0, j, a1, h1, a2)
-    v_e = v_f + a2 * h2
+    t_a = (a1 - a0) / j  # s, the first +j phase
+    v_a = v0 + 0.5 * t_a * (a0 + a1)  # m/s after it
+    v_b = v_a + a1 * h1  # m/s after the hold at a1
+    t_m = (a1 + a2) / j  # s, the -j phase
+    t_g = a2 / j  # s, the last +j phase
+    v_f = 0.5 * a2 * t_g  # m/s before it
+    v_e = v_f + a2 * h2  # m/s before the hold at -a2
+    displacement = (
+        0.5 * t_a * (v0 + v_a) - j * t_a * t_a * t_a / 12.0 + 0.5 * h1 * (v_a + v_b)
+        + 0.5 * t_m * (v_b + v_e) + j * t_m * t_m * t_m / 12.0 + 0.5 * h2 * (v_e + v_f)
+        + 0.5 * t_g * v_f - j * t_g * t_g * t_g / 12.0)
+    if direction is None:
+        return displacement
     shared = 0.5 * (v_b + v_e) / j + 0.25 * t_m * t_m
     d_a1 = (0.5 * (v0 + v_a + t_a * a1) / j - 0.25 * t_a * t_a + h1 * (a1 / j + 0.5 * h1)
             + shared + 0.5 * t_m * (a1 / j + h1))
     d_a2 = (shared + 0.5 * t_m * (a2 / j + h2) + h2 * (a2 / j + 0.5 * h2)
             + 0.5 * (v_f + t_g * a2) / j - 0.25 * t_g * t_g)
     da1, dh1, da2, dh2 = direction
-    return d_a1 * da1 + (v_b + 0.5 * t_m * a1) * dh1 + d_a2 * da2 + (v_e + 0.5 * t_m * a2) * dh2
+    return displacement, (d_a1 * da1 + (v_b + 0.5 * t_m * a1) * dh1 + d_a2 * da2
+                          + (v_e + 0.5 * t_m * a2) * dh2)
 
 
 def _deceleration(vp, a, j):
@@ -186,9 +179,11 @@ def _at_peak(vp, a, j, k):
     return a, h1, a2, h2
 
 
-def _stop_profile(v0, a0, a, j):
-    """Return the shortest stop from (v0, a0) in the up frame, as a family member."""
-    vn, k = _family_constants(v0, a0, j)
+def _stop_profile(a0, a, j, vn, k):
+    """Return the shortest stop from (v0, a0) in the up frame, as a family member.
+
+    ``vn``, ``k``: :func:`_family_constants` of (v0, a0).
+    """
     if vn >= 0.0:  # brake at once: no first +j phase
         a2, h2 = _deceleration(vn + min(a0, 0.0) ** 2 / j, a, j)
         return a0, 0.0, a2, h2
@@ -197,17 +192,20 @@ def _stop_profile(v0, a0, a, j):
     return a, max((k - a * a) / (j * a), 0.0), 0.0, 0.0
 
 
-def _solve_increasing(f, lo, hi, f_lo, f_hi):
-    """Root of the increasing ``f`` on [lo, hi] (f_lo < 0 <= f_hi), to the last bits.
+def _solve_increasing(member, v0, a0, j, distance, lo, hi, f_lo, f_hi):
+    """Root x in [lo, hi] of f(x) = displacement of ``member(x)`` - ``distance``, to the last bits.
 
-    ``f(x)`` returns the value and the derivative. Newton steps from the secant point,
+    f is increasing, f_lo = f(lo) < 0 <= f_hi = f(hi); ``member(x)`` returns the family
+    member at x and its derivative with respect to x. Newton steps from the secant point,
     kept inside the bracket (which shrinks with every evaluation) by bisection.
     """
     x = lo - f_lo * (hi - lo) / (f_hi - f_lo)
     for _ in range(100):
         if not lo < x < hi:
             x = 0.5 * (lo + hi)
-        value, slope = f(x)
+        (a1, h1, a2, h2), direction = member(x)
+        value, slope = _displacement(v0, a0, j, a1, h1, a2, h2, direction)
+        value -= distance
         if value < 0.0:
             lo = x
         elif value > 0.0:
@@ -221,9 +219,12 @@ def _solve_increasing(f, lo, hi, f_lo, f_hi):
     return x
 
 
-def _plan_up(v0, a0, distance, v, a, j):
-    """Return the up-frame family member moving ``distance`` m (beyond the stopping point)."""
-    vn, k = _family_constants(v0, a0, j)
+def _plan_up(v0, a0, distance, v, a, j, vn, k):
+    """Return the up-frame family member moving ``distance`` m (beyond the stopping point).
+
+    ``vn``, ``k``: :func:`_family_constants` of (v0, a0). Returns the member and the time
+    at vp = v (s).
+    """
     a1_cruise = math.sqrt(max(k + j * v, 0.0))  # a1 reaching vp = v
     # Points along the family where a limit starts or stops binding, as (kind, x): kind
     # 'a1' (x = a1 < a) or 'vp' (a1 = a, x = peak velocity); the first is the stop.
@@ -299,14 +300,12 @@ def _solve_piece(low, high, v0, a0, distance, a, j, k):
                     (0.0, 2.0 * a2 / (j * a), 1.0, 0.0))
         x_low, x_high = profile_low[2], profile_high[2]
     else:  # a1 = a2 = a: both holds grow with vp
-        def member(vp):
-            return _at_peak(vp, a, j, k), (0.0, 1.0 / a, 0.0, 1.0 / a)
+        direction = (0.0, 1.0 / a, 0.0, 1.0 / a)
 
-    def gap(x):
-        profile, direction = member(x)
-        return (_displacement(v0, a0, j, *profile) - distance,
-                _slope(v0, a0, j, profile, direction))
-    return member(_solve_increasing(gap, x_low, x_high, gap_low, gap_high))[0], 0.0
+        def member(vp):
+            return _at_peak(vp, a, j, k), direction
+    x = _solve_increasing(member, v0, a0, j, distance, x_low, x_high, gap_low, gap_high)
+    return member(x)[0], 0.0
 
 
 class Motion:
@@ -505,24 +504,28 @@ def plan_move(state, target, limits):
         (|v0| > v, |a0| > a, or v0 + a0*|a0|/(2j) beyond +-v), saying why
     :raises TypeError: if ``state`` or ``limits`` has the wrong type
     """
-    p0, v0, a0, v, a = _checked_state(state, limits)
-    state = MotionState(p0, v0, a0)
-    target = _as_float('target', target)
+    state, p0, v0, a0, v, a = _checked_state(state, limits)
+    if type(target) is not float or not math.isfinite(target):
+        target = _as_float('target', target)
     j = limits.max_jerk
     distance = target - p0
     if not math.isfinite(distance):
         raise ValueError(f'target {target!r} m is too far from position {p0!r} m for float64')
     if v0 == 0.0 and a0 == 0.0:
         return _journey_motion(state, target, limits)
-    stop = _stop_profile(v0, a0, a, j)
+    vn, k = _family_constants(v0, a0, j)
+    stop = _stop_profile(a0, a, j, vn, k)
     stop_distance = _displacement(v0, a0, j, *stop)
     if abs(distance - stop_distance) <= _TARGET_RTOL * max(abs(p0), abs(target),
                                                            abs(stop_distance)):
         return Motion(state, target, limits, None, _family_phases(stop, 0.0, a0, v, j, 1.0))
-    sign = 1.0 if distance > stop_distance else -1.0
-    member, cruise = _plan_up(sign * v0, sign * a0, sign * distance, v, a, j)
-    return Motion(state, target, limits, None,
-                  _family_phases(member, cruise, sign * a0, v, j, sign))
+    if distance > stop_distance:
+        member, cruise = _plan_up(v0, a0, distance, v, a, j, vn, k)
+        return Motion(state, target, limits, None, _family_phases(member, cruise, a0, v, j, 1.0))
+    # Behind the stopping point: the mirror image, planned in the down frame.
+    vn, k = _family_constants(-v0, -a0, j)
+    member, cruise = _plan_up(-v0, -a0, -distance, v, a, j, vn, k)
+    return Motion(state, target, limits, None, _family_phases(member, cruise, -a0, v, j, -1.0))
 
 
 def plan_stop(state, limits):
@@ -534,10 +537,9 @@ def plan_stop(state, limits):
 
     :raises ValueError: as :func:`plan_move`
     """
-    p0, v0, a0, v, a = _checked_state(state, limits)
-    state = MotionState(p0, v0, a0)
+    state, p0, v0, a0, v, a = _checked_state(state, limits)
     j = limits.max_jerk
-    stop = _stop_profile(v0, a0, a, j)
+    stop = _stop_profile(a0, a, j, *_family_constants(v0, a0, j))
     end = p0 + _displacement(v0, a0, j, *stop)
     return Motion(state, end, limits, None, _family_phases(stop, 0.0, a0, v, j, 1.0))
 
@@ -553,9 +555,10 @@ def stopping_position(state, limits):
     if not isinstance(state, MotionState):
         raise TypeError(f'state must be a MotionState, got {type(state).__name__}')
     if np.ndim(state.position) == np.ndim(state.velocity) == np.ndim(state.acceleration) == 0:
-        p0, v0, a0, v, a = _checked_state(state, limits)
-        stop = _stop_profile(v0, a0, a, limits.max_jerk)
-        return p0 + _displacement(v0, a0, limits.max_jerk, *stop)
+        _, p0, v0, a0, v, a = _checked_state(state, limits)
+        j = limits.max_jerk
+        stop = _stop_profile(a0, a, j, *_family_constants(v0, a0, j))
+        return p0 + _displacement(v0, a0, j, *stop)
     if type(limits) is not LiftLimits:
         raise TypeError(f'limits must be a LiftLimits, got {type(limits).__name__}')
     try:
