@@ -226,15 +226,28 @@ def _plan_up(v0, a0, distance, v, a, j, vn, k):
     at vp = v (s).
     """
     a1_cruise = math.sqrt(max(k + j * v, 0.0))  # a1 reaching vp = v
-    # Points along the family where a limit starts or stops binding, as (kind, x): kind
-    # 'a1' (x = a1 < a) or 'vp' (a1 = a, x = peak velocity); the first is the stop.
-    points = []
     if vn >= 0.0:
         a1_low = a0
     elif k <= a * a:
         a1_low = math.sqrt(k)
     else:
         a1_low = None  # even the shortest stop holds a1 = a
+    reaches_a = a1_low is None or a1_cruise > a  # a1 = a before vp reaches v
+    if reaches_a:  # where a1 = a begins
+        vp_low = 0.0 if a1_low is None else max((a * a - k) / j, 0.0)
+
+    def point(kind, x):  # (kind, x, member, gap), gap = its displacement - distance
+        member = _at_a1(x, a, j, k) if kind == 'a1' else _at_peak(x, a, j, k)
+        return kind, x, member, _displacement(v0, a0, j, *member) - distance
+
+    # The displacement grows along the points (below) up to the last, where vp reaches v
+    # (vp_low <= v and a1_low <= a1_cruise but for rounding): past it, cruise; else bisect.
+    high = point('vp', max(vp_low, v)) if reaches_a else point('a1', max(a1_low, a1_cruise))
+    if high[3] < 0.0:
+        return high[2], -high[3] / v
+    # Points along the family where a limit starts or stops binding, as (kind, x): kind
+    # 'a1' (x = a1 < a) or 'vp' (a1 = a, x = peak velocity); the first is the stop.
+    points = []
     if a1_low is not None:
         a1_high = min(a, a1_cruise)
         turns = [a1_low, a1_high] + ([0.0] if a1_low < 0.0 < a1_high else [])
@@ -242,31 +255,20 @@ def _plan_up(v0, a0, distance, v, a, j, vn, k):
             edge = math.sqrt(a * a + k)
             turns += [x for x in (-edge, edge) if a1_low < x < a1_high]
         points += [('a1', a1) for a1 in sorted(turns)]
-    if a1_low is None or a1_cruise > a:
-        vp_low = 0.0 if a1_low is None else max((a * a - k) / j, 0.0)
+    if reaches_a:
         turns = [vp_low, v]
         if vp_low < a * a / j < v:
             turns.append(a * a / j)
         points += [('vp', vp) for vp in sorted(turns)]
-
-    def point(index):  # (kind, x, member, gap), gap = its displacement - distance
-        kind, x = points[index]
-        member = _at_a1(x, a, j, k) if kind == 'a1' else _at_peak(x, a, j, k)
-        return kind, x, member, _displacement(v0, a0, j, *member) - distance
-
-    # The displacement grows along the points: past the last, cruise; else bisect.
-    high = point(len(points) - 1)
-    if high[3] < 0.0:
-        return high[2], -high[3] / v
     low, bottom, top = None, 0, len(points) - 1
     while top - bottom > 1:
-        middle = point((bottom + top) // 2)
+        middle = point(*points[(bottom + top) // 2])
         if middle[3] >= 0.0:
             high, top = middle, (bottom + top) // 2
         else:
             low, bottom = middle, (bottom + top) // 2
     if low is None:
-        low = point(bottom)
+        low = point(*points[bottom])
     if high[3] == 0.0 or low[3] >= 0.0 or low[0] != high[0]:
         return high[2] if low[3] < 0.0 else low[2], 0.0  # a point itself (two names of one)
     return _solve_piece(low, high, v0, a0, distance, a, j, k)
