@@ -24,10 +24,11 @@ and the times held at them (s). Between the points where a limit starts to bind 
 displacement is a polynomial (rational in u) in the variable chosen per piece (u = a1 + a2,
 a1, a2 or vp), smooth where a square root would not be; the piece is found by bisection
 over the points, the root in it by Newton steps with the exact derivative, kept inside the
-bracket, to the last bits. No general-purpose optimiser is used. Phases before the velocity
-extremum are evaluated forward from the start state, the later ones (and the last one in
-any case) backward from the target, so a motion starts at its state exactly and ends
-exactly at (target, 0, 0).
+bracket, to the last bits; where the displacement is a quadratic (a1 = a2 = a, in vp) they
+start from its root, else from the secant point. No general-purpose optimiser is used.
+Phases before the velocity extremum are evaluated forward from the start state, the later
+ones (and the last one in any case) backward from the target, so a motion starts at its
+state exactly and ends exactly at (target, 0, 0).
 
 Two inputs are ill-conditioned at the root of their distance from a special value, and
 rounding is taken as that value: vn within 1e-12 (relative) of 0 is 0, as the states in a
@@ -192,14 +193,21 @@ def _stop_profile(a0, a, j, vn, k):
     return a, max((k - a * a) / (j * a), 0.0), 0.0, 0.0
 
 
-def _solve_increasing(member, v0, a0, j, distance, lo, hi, f_lo, f_hi):
+def _solve_increasing(member, v0, a0, j, distance, lo, hi, f_lo, f_hi, quadratic=0.0):
     """Root x in [lo, hi] of f(x) = displacement of ``member(x)`` - ``distance``, to the last bits.
 
     f is increasing, f_lo = f(lo) < 0 <= f_hi = f(hi); ``member(x)`` returns the family
-    member at x and its derivative with respect to x. Newton steps from the secant point,
-    kept inside the bracket (which shrinks with every evaluation) by bisection.
+    member at x and its derivative with respect to x. ``quadratic`` > 0: f is a quadratic
+    in x with this coefficient of x^2, and Newton starts from its root (through the two
+    ends), else from the secant point; the steps are kept inside the bracket (which shrinks
+    with every evaluation) by bisection.
     """
-    x = lo - f_lo * (hi - lo) / (f_hi - f_lo)
+    if quadratic > 0.0:
+        width = hi - lo
+        slope = (f_hi - f_lo) / width - quadratic * width  # f'(lo), >= 0: no cancellation
+        x = lo - 2.0 * f_lo / (slope + math.sqrt(slope * slope - 4.0 * quadratic * f_lo))
+    else:
+        x = lo - f_lo * (hi - lo) / (f_hi - f_lo)
     for _ in range(100):
         if not lo < x < hi:
             x = 0.5 * (lo + hi)
@@ -277,11 +285,13 @@ def _plan_up(v0, a0, distance, v, a, j, vn, k):
 def _solve_piece(low, high, v0, a0, distance, a, j, k):
     """Solve for the family member between two points of the same kind (see _plan_up).
 
-    Each branch gives the member at x and its derivative with respect to x.
+    Each branch gives the member at x and its derivative with respect to x, and the
+    coefficient of x^2 where the displacement is a quadratic in x (else 0).
     """
     kind, x_low, profile_low, gap_low = low
     x_high, profile_high, gap_high = high[1:]
     middle = 0.5 * (x_low + x_high)
+    quadratic = 0.0
     if kind == 'a1' and k > 0.0 and x_low >= 0.0 and middle * middle - k < a * a:
         # a2 < a on the hyperbola a1^2 - a2^2 = k, where a2 may start at 0: in u = a1 + a2
         # both are smooth (a2 = sqrt(a1^2 - k) is not at a2 = 0).
@@ -301,12 +311,14 @@ def _solve_piece(low, high, v0, a0, distance, a, j, k):
             return ((a, max((a2 * a2 - a * a + k) / (j * a), 0.0), a2, 0.0),
                     (0.0, 2.0 * a2 / (j * a), 1.0, 0.0))
         x_low, x_high = profile_low[2], profile_high[2]
-    else:  # a1 = a2 = a: both holds grow with vp
+    else:  # a1 = a2 = a: both holds grow as vp/a, the displacement as vp^2/a
         direction = (0.0, 1.0 / a, 0.0, 1.0 / a)
+        quadratic = 1.0 / a
 
         def member(vp):
             return _at_peak(vp, a, j, k), direction
-    x = _solve_increasing(member, v0, a0, j, distance, x_low, x_high, gap_low, gap_high)
+    x = _solve_increasing(member, v0, a0, j, distance, x_low, x_high, gap_low, gap_high,
+                          quadratic)
     return member(x)[0], 0.0
 
 
