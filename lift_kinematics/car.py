@@ -3,9 +3,11 @@
 ROS-free (the node translates messages and keeps a lock around every call); times are integer
 nanoseconds of the caller's clock, passed in, so the rules are tested in process. The car
 follows one *segment* at a time: a motion (a ``plan_journey`` journey, a goal's motion to a
-floor, a cancel's motion to the next stoppable floor, or a stop) from an exact start state at
-a start instant. Every new segment starts from the exact state of the one it replaces at that
-instant, so position, velocity and acceleration are continuous across every re-target.
+floor, taken at rest or as a re-target, a cancel's motion to the next stoppable floor, or a
+stop) from an exact start state at a start instant; what ``~/journey`` says of it is
+:meth:`Segment.announcement`. Every new segment starts from the exact state of the one it
+replaces at that instant, so position, velocity and acceleration are continuous across every
+re-target.
 
 Rules (each method's docstring has the detail):
 
@@ -21,8 +23,9 @@ from dataclasses import dataclass
 import math
 from typing import NamedTuple, Optional
 
-from lift_kinematics import (
-    Journey, LiftLimits, MotionState, plan_move, plan_stop, stopping_position)
+from lift_kinematics import LiftLimits, MotionState, plan_move, plan_stop, stopping_position
+from lift_kinematics.announcement import (
+    announce, CANCEL, GOAL, JOURNEY, RETARGET, STOP, stream_values)
 from lift_kinematics.floors import ROUNDING_M
 from lift_kinematics.ratings import resolve_limits
 
@@ -30,8 +33,9 @@ SUCCEEDED = 'succeeded'
 ABORTED = 'aborted'
 CANCELED = 'canceled'
 
-# What a segment is, for the messages and CarState (see Segment.kind).
-REST, JOURNEY, GOAL, CANCEL, STOP = 'rest', 'journey', 'goal', 'cancel', 'stop'
+# What a segment is (see Segment.kind): at rest, or one of the announced kinds of motion
+# (lift_kinematics.announcement: JOURNEY, GOAL, RETARGET, CANCEL, STOP).
+REST = 'rest'
 
 
 class Refused(ValueError):
@@ -88,13 +92,15 @@ class Segment:
     """One motion the reference follows: immutable, replaced whole.
 
     :ivar motion_id: 0 for rest before any motion (or after a re-home), else 1, 2, ...
-    :ivar kind: REST, JOURNEY, GOAL, CANCEL or STOP
+    :ivar kind: REST, JOURNEY, GOAL (taken at rest), RETARGET (a goal taken while the car
+        moved), CANCEL or STOP
     :ivar start_ns: start instant on the caller's clock (ns)
     :ivar start: the exact state at ``start_ns`` (MotionState, absolute, SI)
     :ivar motion: the planned motion: a Motion (``sample(t)`` in absolute position), a
         Journey (``sample(t)`` in distance from ``start``), or None at rest
     :ivar limits: the limits the motion keeps (LiftLimits), None at rest
     :ivar end_position: where the motion leaves the car at rest (m)
+    :ivar goal_floor: the goal's floor (GOAL, RETARGET), the floor a CANCEL stops at, else ''
     """
 
     motion_id: int
@@ -104,6 +110,7 @@ class Segment:
     motion: object = None
     limits: Optional[LiftLimits] = None
     end_position: float = math.nan
+    goal_floor: str = ''
 
     @classmethod
     def rest(cls, position, motion_id=0, start_ns=0):
@@ -127,15 +134,13 @@ class Segment:
         if self.motion is None:
             return Reference(self.motion_id, 0, 0.0, 0.0, 0.0, self.start.position, 0.0)
         t_ns = now_ns - self.start_ns
-        s = self.motion.sample(t_ns * 1e-9)
-        if isinstance(self.motion, Journey):  # as the node always streamed it: start + D
-            distance = float(s.position)
-            position = self.start.position + distance
-        else:
-            position = float(s.position)
-            distance = position - self.start.position
-        return Reference(self.motion_id, t_ns, float(s.jerk), float(s.acceleration),
-                         float(s.velocity), position, distance)
+        values = stream_values(self.motion, self.start.position, t_ns * 1e-9)
+        return Reference(self.motion_id, t_ns, *(float(x) for x in values))
+
+    def announcement(self):
+        """Return the :class:`~lift_kinematics.announcement.Announcement` of this motion."""
+        return announce(self.motion_id, self.kind, self.goal_floor, self.start_ns, self.start,
+                        self.motion)
 
     def state(self, now_ns):
         """Return the exact MotionState at ``now_ns`` (for a re-target from it)."""
@@ -326,7 +331,8 @@ class Car:
         cannot keep (the car moves faster, or accelerates harder, than the goal allows);
         such a goal does not disturb the car. A goal for the floor the car rests at succeeds
         at once. Otherwise the goal the car served (if any) ends aborted, "preempted by ...",
-        a journey streaming is replaced, and the car re-targets from its exact state now.
+        a journey streaming is replaced, and the car re-targets from its exact state now
+        (a RETARGET segment; a GOAL one when the car was at rest).
 
         :param token: an opaque, hashable key for the goal (the node's goal id)
         """
@@ -349,7 +355,7 @@ class Car:
                 ABORTED, f'goal to floor {floor!r} refused: {error}',
                 self.floors.nearest(reference.position), reference.position, 0.0))
         self._end_goal(now_ns, f'preempted by a goal to floor {floor!r}')
-        self._begin(GOAL, now_ns, state, motion, limits, target)
+        self._begin(RETARGET if moving else GOAL, now_ns, state, motion, limits, target, floor)
         self._goal = _Goal(token, floor, now_ns)
         return None
 
@@ -379,7 +385,7 @@ class Car:
         floor = self.next_stoppable_floor(now_ns)
         state, limits = self._state(now_ns), self.segment.limits
         motion = plan_move(state, self.floors.height(floor), limits)
-        self._begin(CANCEL, now_ns, state, motion, limits, self.floors.height(floor))
+        self._begin(CANCEL, now_ns, state, motion, limits, self.floors.height(floor), floor)
         goal.canceled = True
         goal.floor = floor
         return True
@@ -446,11 +452,11 @@ class Car:
         self._outcomes[token] = outcome
         return outcome
 
-    def _begin(self, kind, now_ns, state, motion, limits, end_position):
+    def _begin(self, kind, now_ns, state, motion, limits, end_position, goal_floor=''):
         """Make a new segment from ``state`` at ``now_ns`` the one the car follows; return it."""
         self._motion_count += 1
         self.segment = Segment(self._motion_count, kind, now_ns, state, motion, limits,
-                               end_position)
+                               end_position, goal_floor)
         return self.segment
 
     def _settle(self, now_ns):

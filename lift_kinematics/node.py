@@ -30,9 +30,15 @@ Interface
         unless the car moves (refused with the remaining time and the end time); a goal
         preempts it. ``journey_id`` counts the motions the stream followed (journeys, goals,
         re-targets, cancels, stops: 1, 2, ...); a plan-only answer has ``journey_id`` 0.
+        ``start_time`` is the started journey's start on the node clock (its ``~/journey``
+        stamp; 0 plan-only), ``start_position`` the car's position it starts from (m).
     ``~/journey`` (lift_kinematics_interfaces/msg/Journey)
-        One message per started ``~/plan_journey`` journey (reliable, transient local, depth
-        10); goals, cancels and stops are not announced on it yet.
+        One message per motion the stream follows, as it starts and before its first
+        set-point (reliable, transient local, depth 10): a started journey, a goal (taken at
+        rest), a re-target (a goal taken while the car moved), a cancel or a stop. Each
+        carries its kind, goal floor, start stamp, exact start state (position, velocity,
+        acceleration), target, limits, duration and switch times, so a recorded bag is
+        rebuilt exactly (:mod:`lift_kinematics.announcement`).
     ``~/joint_trajectory``, ``~/joint_states``, ``~/velocity_command``, ``~/markers``
         Standard messages for ros2_control, simulators and RViz, each switched by a
         ``publish_*`` parameter: see :mod:`lift_kinematics.ros_outputs`. A trajectory goes
@@ -91,6 +97,7 @@ import traceback
 from typing import NamedTuple, Optional
 
 from lift_kinematics import defaults, Journey, LiftLimits, plan_journey
+from lift_kinematics.announcement import KIND_CODES
 from lift_kinematics.car import ABORTED, CANCELED, Car, Outcome, Refused, SUCCEEDED
 from lift_kinematics.floors import Floors
 from lift_kinematics.node_entry import release_stop_signals, STOP_SIGNALS
@@ -276,7 +283,7 @@ class LiftKinematicsNode(Node):
         self._journey_pub = self.create_publisher(JourneyMsg, '~/journey', JOURNEY_QOS)
         self._car_state_pub = self.create_publisher(CarState, '~/car_state', CAR_STATE_QOS)
         self._outputs = StandardOutputs(self, REFERENCE_QOS, self._lock)
-        self._trajectory_sent = None  # the segment whose ~/joint_trajectory went out last
+        self._announced = None  # the segment announced last (~/journey, ~/joint_trajectory)
         # The service shares the default group with the parameter services; the timer has its
         # own, so a long response does not delay the stream. Goals, cancels and ~/stop share a
         # reentrant group: a goal's loop runs while the next goal or a cancel is taken.
@@ -457,11 +464,15 @@ class LiftKinematicsNode(Node):
                 f'sample_period {period!r} s gives {_count_text(count)} samples over the '
                 f'{journey.duration:.6g} s journey, more than max_samples ({cap})')
         if request.start:
-            journey_id = self._start(journey)
+            segment = self._start(journey)
+            journey_id, start_ns = segment.motion_id, segment.start_ns
+            start_position = segment.start.position
         else:
             with self._lock:
-                self._car.check_journey(journey, self._now_ns())
-            journey_id = 0
+                now_ns = self._now_ns()
+                self._car.check_journey(journey, now_ns)
+                start_position = self._car.reference(now_ns).position
+            journey_id, start_ns = 0, 0
         samples = journey.sample_uniform(period)
 
         response.success = True
@@ -480,13 +491,12 @@ class LiftKinematicsNode(Node):
         response.velocity = _float64s(samples.velocity)
         response.position = _float64s(samples.position)
         response.journey_id = journey_id
+        response.start_time = Time(nanoseconds=start_ns).to_msg()
+        response.start_position = start_position
         return response
 
     def _start(self, journey):
-        """Make ``journey`` the streamed motion from now on and announce it; return its id.
-
-        The announcement is published under the lock, so it precedes the journey's first
-        set-point on ~/reference.
+        """Make ``journey`` the streamed motion from now on and announce it; return its segment.
 
         :raises Refused: while the car moves, or if the journey would leave the shaft
         :raises _Refused: if the node clock does not run yet
@@ -496,24 +506,24 @@ class LiftKinematicsNode(Node):
             if now.nanoseconds == 0:
                 raise _Refused(CLOCK_NOT_RUNNING)
             segment = self._car.start_journey(journey, now.nanoseconds)
-            self._journey_pub.publish(self._announcement(segment, now))
             self._car_changed()
         self.get_logger().info(
             f'journey {segment.motion_id}: {journey.distance!r} m from '
             f'{segment.start.position!r} m, {journey.duration:.6g} s')
-        return segment.motion_id
+        return segment
 
-    def _announcement(self, segment, start):
-        """Return the Journey message of a journey ``segment``, stamped with its ``start``."""
-        journey, limits = segment.motion, segment.motion.limits
+    def _announcement(self, segment):
+        """Return the ~/journey message of a moving ``segment``, stamped with its start."""
+        a = segment.announcement()
         message = JourneyMsg(
-            journey_id=segment.motion_id, start_position=segment.start.position,
-            distance=journey.distance, max_velocity=limits.max_velocity,
-            max_acceleration=limits.max_acceleration, max_jerk=limits.max_jerk,
-            condition=journey.condition, journey_time=journey.duration,
-            peak_velocity=journey.peak_velocity, peak_acceleration=journey.peak_acceleration,
-            switch_times=_float64s(journey.switch_times))
-        message.header.stamp = start.to_msg()
+            journey_id=a.motion_id, kind=KIND_CODES[a.kind], goal_floor=a.goal_floor,
+            start_position=a.start.position, start_velocity=a.start.velocity,
+            start_acceleration=a.start.acceleration, target_position=a.target,
+            distance=a.distance, max_velocity=a.limits.max_velocity,
+            max_acceleration=a.limits.max_acceleration, max_jerk=a.limits.max_jerk,
+            condition=a.condition, journey_time=a.duration, peak_velocity=a.peak_velocity,
+            peak_acceleration=a.peak_acceleration, switch_times=array.array('d', a.switch_times))
+        message.header.stamp = Time(nanoseconds=a.start_ns).to_msg()
         message.header.frame_id = self._parameter('frame_id')
         return message
 
@@ -617,14 +627,16 @@ class LiftKinematicsNode(Node):
     def _car_changed(self):
         """Wake the goal loops and have the next tick work out the car state (under the lock).
 
-        A motion that has just started (a journey, goal, re-target, cancel or stop) goes out
-        on ~/joint_trajectory, stamped with its start on the node clock.
+        A motion that has just started (a journey, goal, re-target, cancel or stop) is
+        announced on ~/journey and goes out on ~/joint_trajectory, stamped with its start on
+        the node clock; under the lock, so both precede its first set-point on ~/reference.
         """
         self._state_check_ns = 0
         self._lock.notify_all()
         segment = self._car.segment
-        if segment is not self._trajectory_sent and segment.motion is not None:
-            self._trajectory_sent = segment
+        if segment is not self._announced and segment.motion is not None:
+            self._announced = segment
+            self._journey_pub.publish(self._announcement(segment))
             offset = segment.start.position if isinstance(segment.motion, Journey) else 0.0
             self._outputs.motion_started(trajectory_knots(segment.motion, offset),
                                          Time(nanoseconds=segment.start_ns).to_msg(),

@@ -16,6 +16,7 @@ import signal
 import sys
 import time
 
+from lift_kinematics.announcement import KIND_NAMES
 from lift_kinematics.bag_types import BagError, installed_typestore, message_definition
 from lift_kinematics.qos import RECORD_JOURNEY_QOS, RECORD_STREAM_QOS
 from lift_kinematics.topics import JOURNEY_TYPE, REFERENCE_TYPE, TOPIC_TYPES, VELOCITY_TYPE
@@ -106,10 +107,11 @@ class BagRecorder:
             print(f'record: first message on {topic}', flush=True)
         self.writer.write(connection, received_ns, data)
         self.counts[topic] += 1
-        if topic == self._journey_topic:  # rare: one per journey, worth a line
+        if topic == self._journey_topic:  # rare: one per motion, worth a line
             journey = deserialize_message(data, self._journey_class)
-            print(f'record: journey {journey.journey_id} ({journey.distance!r} m, condition '
-                  f'{journey.condition})', flush=True)
+            kind = KIND_NAMES.get(journey.kind, journey.kind)
+            print(f'record: journey {journey.journey_id} ({kind}, to {journey.target_position!r} '
+                  'm)', flush=True)
 
     def _add_connection(self, topic):
         """Add ``topic`` to the bag with its definition, type hash and offered QoS."""

@@ -10,7 +10,7 @@ import math
 
 from lift_kinematics import LiftLimits, plan_journey, plan_move, plan_stop, stopping_position
 from lift_kinematics.car import (
-    ABORTED, CANCEL, CANCELED, Car, GOAL, JOURNEY, Refused, REST, STOP, SUCCEEDED)
+    ABORTED, CANCEL, CANCELED, Car, GOAL, JOURNEY, Refused, REST, RETARGET, STOP, SUCCEEDED)
 from lift_kinematics.floors import Floors
 import numpy as np
 import pytest
@@ -229,7 +229,8 @@ def test_preempt_ahead(car):
     assert outcome.message == "preempted by a goal to floor '4'"
     assert outcome.position == car.reference(switch).position
     assert outcome.journey_time == pytest.approx(3.3, abs=1e-9)
-    assert car.segment.kind == GOAL and car.segment.motion_id == 2
+    assert car.segment.kind == RETARGET and car.segment.motion_id == 2
+    assert car.segment.goal_floor == '4'
     assert_keeps_limits(car.segment, RATINGS)
     end_ns, outcome = arrive(car, 'new')
     assert (outcome.status, outcome.floor, outcome.position) == (SUCCEEDED, '4', 15.0)
@@ -312,7 +313,7 @@ def test_random_retargets_continuous_and_exact():
             assert_keeps_limits(car.segment, car.segment.limits)
             end = car.segment.start_ns + math.ceil(car.segment.motion.duration * NS)
             assert state_of(car.reference(end)) == (car.segment.end_position, 0.0, 0.0)
-            if car.segment.kind in (GOAL, CANCEL):
+            if car.segment.kind in (GOAL, RETARGET, CANCEL):
                 assert car.segment.end_position in BUILDING.heights
         now += int(rng.integers(1, 8 * NS))
     assert counts['moving'] > 120 and counts['refused'] > 5, counts

@@ -9,21 +9,16 @@ from what the test asked for. Every ~/reference and ~/car_state message must equ
 chain exactly at its stamp, and every feedback message the goal's motion at its time.
 """
 
-from dataclasses import dataclass, field
-import time
+from dataclasses import dataclass
 
-from lift_kinematics import LiftLimits, MotionState, plan_move, plan_stop, stopping_position
+from car_client import CarClient
+from lift_kinematics import (
+    LiftLimits, MotionState, plan_journey, plan_move, plan_stop, stopping_position)
 from lift_kinematics.node import CAR_STATE_CHECK_NS
-from lift_kinematics.ros_outputs import TRAJECTORY_QOS
 from lift_kinematics.trajectory import trajectory_knots
-from lift_kinematics_interfaces.action import GoToFloor
-from lift_kinematics_interfaces.msg import CarState, LiftReference
+from lift_kinematics_interfaces.msg import CarState, Journey
 import numpy as np
 import pytest
-from rclpy.action import ActionClient
-from rclpy.qos import QoSProfile
-from std_srvs.srv import Trigger
-from trajectory_msgs.msg import JointTrajectory
 from conftest import CONFIG_VALUES as CONFIG, report, stamp_ns
 
 NS = 1_000_000_000
@@ -31,8 +26,6 @@ NAMES = CONFIG['floor_names']
 HEIGHTS = CONFIG['floor_heights']
 RATINGS = {'max_velocity': 3.0, 'max_acceleration': 2.0, 'max_jerk': 8.0}
 LIMITS = LiftLimits(**RATINGS)
-DEEP = QoSProfile(depth=5000)  # reliable, volatile: keeps every message for the checks
-TIMEOUT = 60.0
 ROUNDING = 1e-9  # m: a floor within it of a position is at that position (floors.py)
 
 
@@ -60,75 +53,6 @@ def next_stoppable(state, limits, heading):
     if way > 0:
         return next(n for n, h in zip(NAMES, HEIGHTS) if h >= stop - ROUNDING)
     return next(n for n, h in reversed(list(zip(NAMES, HEIGHTS))) if h <= stop + ROUNDING)
-
-
-@dataclass
-class Goal:
-    """A goal the test sent: its handle, feedback (receipt time, message), result."""
-
-    floor: str
-    handle: object
-    feedback: list = field(default_factory=list)
-    result: object = None
-
-
-class CarClient:
-    """The test's side of the car: action client, ~/stop client, stream subscriptions."""
-
-    def __init__(self, probe, node):
-        """Create the clients and subscriptions once the node serves them."""
-        self.probe = probe
-        self.action = ActionClient(probe.node, GoToFloor, node.topic('go_to_floor'))
-        assert self.action.wait_for_server(timeout_sec=TIMEOUT)
-        self.stop_client = probe.client(Trigger, node.topic('stop'))
-        self.references = probe.subscribe(LiftReference, node.topic('reference'), DEEP)
-        self.states = probe.subscribe(CarState, node.topic('car_state'), DEEP)
-        # Reliable, transient local (a late match still gets the latest) and deep: every
-        # motion's trajectory as it starts.
-        self.trajectories = probe.subscribe(
-            JointTrajectory, node.topic('joint_trajectory'),
-            QoSProfile(depth=DEEP.depth, reliability=TRAJECTORY_QOS.reliability,
-                       durability=TRAJECTORY_QOS.durability))
-        probe.wait_for_publisher(self.references, 5)
-        probe.wait_for_publisher(self.states, 1)  # at rest: within a second
-        self.goals = []
-
-    def send(self, floor, **limits):
-        """Send a goal; return its :class:`Goal` once accepted."""
-        goal = Goal(floor, None)
-        future = self.action.send_goal_async(
-            GoToFloor.Goal(floor=floor, **limits),
-            feedback_callback=lambda m: goal.feedback.append((time.monotonic(), m.feedback)))
-        assert self.probe.spin_until(future.done, TIMEOUT), 'no goal response'
-        goal.handle = future.result()
-        assert goal.handle.accepted, 'every goal is accepted (and maybe aborted at once)'
-        self.goals.append(goal)
-        return goal
-
-    def wait_result(self, goal):
-        """Spin until ``goal`` has its result; return it (status, result)."""
-        future = goal.handle.get_result_async()
-        assert self.probe.spin_until(future.done, TIMEOUT), f'no result for {goal.floor!r}'
-        goal.result = future.result()
-        return goal.result
-
-    def cancel(self, goal):
-        """Request a cancel of ``goal``; return the CancelGoal response."""
-        future = goal.handle.cancel_goal_async()
-        assert self.probe.spin_until(future.done, TIMEOUT), 'no cancel response'
-        return future.result()
-
-    def stop(self):
-        """Call ~/stop; return the Trigger response."""
-        return self.probe.call(self.stop_client, Trigger.Request())
-
-    def last(self):
-        """Return the latest ~/reference message."""
-        return self.references.messages[-1]
-
-    def wait_until(self, predicate, what):
-        """Spin until ``predicate(latest reference)`` holds."""
-        assert self.probe.spin_until(lambda: predicate(self.last()), TIMEOUT), what
 
 
 @dataclass
@@ -194,8 +118,9 @@ def scenario(ros_probe, start_lift_node):
         if goal.result is None:
             car.wait_result(goal)
     ros_probe.spin_for(1.5)  # a car_state at rest, a second later
-    car.references.close()
-    car.states.close()
+    ros_probe.wait_for_publisher(car.journeys, len(motions))
+    for inbox in (car.references, car.states, car.journeys):
+        inbox.close()
     return Scenario(car, motions, goals, stop_moving, stop_at_rest, cancel)
 
 
@@ -323,6 +248,45 @@ def test_stream_is_the_rebuilt_chain_at_every_message(scenario, chain):
         assert np.abs(v.acceleration).max() <= before.limits.max_acceleration * (1 + 1e-12)
     velocities = chain[4].motion.sample(np.linspace(0, chain[4].motion.duration, 999)).velocity
     assert velocities.max() > 0.0 > velocities.min(), 'preempt behind reverses'
+
+
+def test_journey_announces_every_motion_exactly(scenario, chain):
+    """~/journey announces each motion once: kind, floor, start stamp and state, plan, exactly.
+
+    The start state is the rebuilt chain's (the previous motion's at that instant); the
+    plan's fields are the library's for the motion rebuilt from the test's own requests.
+    """
+    announced = scenario.client.journeys.messages
+    assert [m.journey_id for m in announced] == [r.motion_id for r in chain]
+    kinds = []
+    for m, rebuilt, (kind, floor, limits) in zip(announced, chain, scenario.motions):
+        motion, start = rebuilt.motion, rebuilt.motion.state
+        previous = chain[rebuilt.motion_id - 2] if rebuilt.motion_id > 1 else None
+        moving = previous is not None and (
+            (rebuilt.start_ns - previous.start_ns) * 1e-9 < previous.motion.duration)
+        code = {'move': Journey.RETARGET if moving else Journey.GOAL, 'cancel': Journey.CANCEL,
+                'stop': Journey.STOP}[kind]
+        kinds.append(code)
+        assert m.kind == code
+        assert m.goal_floor == {'move': floor, 'cancel': floor_at(rebuilt.end),
+                                'stop': ''}[kind]
+        assert stamp_ns(m.header.stamp) == rebuilt.start_ns
+        assert (m.start_position, m.start_velocity, m.start_acceleration) == tuple(start)
+        assert (m.target_position, m.distance) == (rebuilt.end, rebuilt.end - start.position)
+        assert (m.max_velocity, m.max_acceleration, m.max_jerk) == (
+            limits.max_velocity, limits.max_acceleration, limits.max_jerk)
+        assert m.journey_time == motion.duration
+        assert list(m.switch_times) == motion.switch_times.tolist()
+        assert m.condition == (motion.condition or '')
+        if motion.condition:  # from rest: Peters' journey over the same distance
+            journey = plan_journey(rebuilt.end - start.position, limits)
+            assert (m.peak_velocity, m.peak_acceleration) == (
+                journey.peak_velocity, journey.peak_acceleration)
+        else:
+            assert (m.peak_velocity, m.peak_acceleration) == (0.0, 0.0)
+        assert m.header.frame_id == CONFIG['frame_id']
+    g, r = Journey.GOAL, Journey.RETARGET
+    assert kinds == [g, g, r, g, r, g, Journey.CANCEL, g, Journey.STOP]
 
 
 def test_joint_trajectory_of_every_motion(scenario, chain):

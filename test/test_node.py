@@ -125,6 +125,9 @@ def test_paper_example_through_service(plan):
     assert response.peak_velocity == pytest.approx(2.5, abs=1e-12)
     assert response.peak_acceleration == pytest.approx(1.0, abs=1e-12)
     assert response.journey_id == 0
+    # Plan-only: no start time; planned from where the car rests (the initial floor).
+    assert stamp_ns(response.start_time) == 0
+    assert response.start_position == INITIAL_POSITION
 
     journey = plan_journey(PAPER_DISTANCE, LiftLimits(**PAPER_LIMITS))
     np.testing.assert_array_equal(response.switch_times, journey.switch_times)
@@ -485,6 +488,18 @@ def test_journey_ids_and_announcements(stream):
     assert second.distance == SECOND_DISTANCE
     assert stamp_ns(second.header.stamp) > stamp_ns(first.header.stamp) + \
         first.journey_time * NS
+    # A journey is announced as one: from rest, to start + d, with the journey's peaks.
+    for announced, distance in ((first, PAPER_DISTANCE), (second, SECOND_DISTANCE)):
+        assert (announced.kind, announced.goal_floor) == (JourneyMsg.JOURNEY, '')
+        assert (announced.start_velocity, announced.start_acceleration) == (0.0, 0.0)
+        assert announced.target_position == announced.start_position + distance
+    assert (first.peak_velocity, first.peak_acceleration) == pytest.approx((2.5, 1.0), abs=1e-12)
+    # ~/plan_journey says when and where each started journey starts: as its announcement.
+    for response, announced, position in (
+            (stream.first, first, INITIAL_POSITION),
+            (stream.second, second, INITIAL_POSITION + PAPER_DISTANCE)):
+        assert stamp_ns(response.start_time) == stamp_ns(announced.header.stamp) > 0
+        assert response.start_position == position
 
 
 def test_stream_matches_closed_form(stream):
@@ -563,6 +578,9 @@ def test_limit_change_mid_journey_applies_to_next_journey(stream):
     response = stream.plan_while_streaming
     assert response.success and response.journey_id == 0, response.message
     assert response.peak_velocity == pytest.approx(CHANGED_VELOCITY, abs=1e-12)
+    # Plan-only while journey 1 moves the car: no start time, from where the car is then.
+    assert stamp_ns(response.start_time) == 0
+    assert INITIAL_POSITION < response.start_position < INITIAL_POSITION + PAPER_DISTANCE
     first, second = stream.journeys.messages
     assert first.max_velocity == PAPER_LIMITS['max_velocity']  # and the stream matched it
     assert second.max_velocity == CHANGED_VELOCITY

@@ -1,0 +1,103 @@
+"""What ``~/journey`` says about a motion, and the motion rebuilt from what it says.
+
+ROS-free and shared: the car (:meth:`lift_kinematics.car.Segment.announcement`) and so the
+node announce each motion the stream follows with :func:`announce`; check-bag rebuilds a
+recorded motion with :func:`rebuild` from the announced kind, start state, target and limits,
+announces the rebuilt one and compares field by field, then compares every set-point with
+:func:`stream_values` of it. A motion is either a :class:`~lift_kinematics.Journey` (a
+``~/plan_journey`` journey: positions are start + D(t)) or a
+:class:`~lift_kinematics.Motion` (a goal, re-target, cancel or stop: positions absolute).
+Every quantity is SI (m, m/s, m/s^2, m/s^3, s) and float64.
+"""
+
+from typing import NamedTuple
+
+from lift_kinematics.kinematics import Journey, LiftLimits, plan_journey
+from lift_kinematics.motion import MotionState, plan_move, plan_stop
+
+# The kinds of motion; KIND_CODES are the Journey message's constants of the same names.
+JOURNEY, GOAL, RETARGET, CANCEL, STOP = 'journey', 'goal', 'retarget', 'cancel', 'stop'
+KIND_CODES = {JOURNEY: 1, GOAL: 2, RETARGET: 3, CANCEL: 4, STOP: 5}
+KIND_NAMES = {code: kind for kind, code in KIND_CODES.items()}
+# Kinds that start at rest by definition (a journey; a goal taken while the car rests).
+FROM_REST = (JOURNEY, GOAL)
+
+
+class Announcement(NamedTuple):
+    """What ``~/journey`` says about one motion (see lift_kinematics_interfaces Journey)."""
+
+    motion_id: int  # the stream's counter: 1, 2, ...
+    kind: str  # JOURNEY, GOAL, RETARGET, CANCEL or STOP
+    goal_floor: str  # the goal's floor (GOAL, RETARGET), the floor a CANCEL stops at, or ''
+    start_ns: int  # start instant on the node clock (ns)
+    start: MotionState  # exact state at start_ns (m, m/s, m/s^2)
+    target: float  # where the motion ends at rest (m, absolute)
+    distance: float  # JOURNEY: d; else target - start.position (m, signed)
+    limits: LiftLimits  # the limits used
+    condition: str  # 'A', 'B' or 'C' for a motion from rest, else ''
+    duration: float  # s from start_ns to rest
+    peak_velocity: float  # from rest: the journey's largest speed (m/s), else 0
+    peak_acceleration: float  # from rest: the journey's largest |A| (m/s^2), else 0
+    switch_times: tuple  # phase end times since the start (s); the last is the duration
+
+
+def announce(motion_id, kind, goal_floor, start_ns, start, motion):
+    """Return the :class:`Announcement` of ``motion`` (a Journey or a Motion) from ``start``.
+
+    A motion from rest (it has a condition) gets the peaks of its journey, planned over the
+    distance the motion covers, as plan_move plans it from rest.
+    """
+    if isinstance(motion, Journey):
+        distance = motion.distance
+        target = start.position + distance
+        journey = motion
+    else:
+        target = motion.end_position
+        distance = target - start.position
+        journey = plan_journey(distance, motion.limits) if motion.condition else None
+    return Announcement(
+        motion_id, kind, goal_floor, start_ns, start, target, distance, motion.limits,
+        motion.condition or '', motion.duration,
+        journey.peak_velocity if journey else 0.0, journey.peak_acceleration if journey else 0.0,
+        tuple(motion.switch_times.tolist()))
+
+
+def rebuild(kind, start, target, distance, limits):
+    """Plan the motion an announcement describes, as the car planned it.
+
+    JOURNEY: ``plan_journey(distance, limits)``; STOP: ``plan_stop(start, limits)``; GOAL,
+    RETARGET, CANCEL: ``plan_move(start, target, limits)``.
+
+    :param start: the announced MotionState; :param target: m; :param distance: m
+    :raises ValueError: for an unknown kind, a JOURNEY or GOAL that does not start at rest,
+        or a motion the library refuses (its reason)
+    """
+    if kind not in KIND_CODES:
+        raise ValueError(f'unknown kind of motion {kind!r}')
+    if kind in FROM_REST and (start.velocity, start.acceleration) != (0.0, 0.0):
+        raise ValueError(f'a {kind} starts at rest, but start_velocity is {start.velocity!r} '
+                         f'm/s and start_acceleration {start.acceleration!r} m/s^2')
+    if kind == JOURNEY:
+        return plan_journey(distance, limits)
+    if kind == STOP:
+        return plan_stop(start, limits)
+    return plan_move(start, target, limits)
+
+
+def stream_values(motion, start_position, time):
+    """Return the set-point values (J, A, V, position, distance) of ``motion`` at ``time``.
+
+    As ``~/reference`` carries them: for a Journey, position = ``start_position`` + D(t) and
+    distance = D(t); for a Motion, its absolute position and distance = position -
+    ``start_position``. ``time`` (s since the start) is a number or an array.
+    """
+    s = motion.sample(time)
+    if isinstance(motion, Journey):
+        return s.jerk, s.acceleration, s.velocity, start_position + s.position, s.position
+    return s.jerk, s.acceleration, s.velocity, s.position, s.position - start_position
+
+
+def state_at(motion, start_position, time):
+    """Return the exact MotionState of ``motion`` at ``time`` s (floats), as the stream has it."""
+    _, acceleration, velocity, position, _ = stream_values(motion, start_position, float(time))
+    return MotionState(float(position), float(velocity), float(acceleration))

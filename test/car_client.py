@@ -1,0 +1,94 @@
+"""The test's side of a lift car node: ~/go_to_floor goals, ~/stop, the streams it publishes.
+
+Shared by the real-node tests of the car (test_car_node.py) and of bags of goals
+(test_bag.py); it drives a node started by conftest's fixtures through its probe.
+"""
+
+from dataclasses import dataclass, field
+import time
+
+from lift_kinematics.node import JOURNEY_QOS
+from lift_kinematics.ros_outputs import TRAJECTORY_QOS
+from lift_kinematics_interfaces.action import GoToFloor
+from lift_kinematics_interfaces.msg import CarState, Journey, LiftReference
+from rclpy.action import ActionClient
+from rclpy.qos import QoSProfile
+from std_srvs.srv import Trigger
+from trajectory_msgs.msg import JointTrajectory
+
+DEEP = QoSProfile(depth=5000)  # reliable, volatile: keeps every message for the checks
+TIMEOUT = 60.0
+
+
+@dataclass
+class Goal:
+    """A goal the test sent: its handle, feedback (receipt time, message), result."""
+
+    floor: str
+    handle: object
+    feedback: list = field(default_factory=list)
+    result: object = None
+
+
+class CarClient:
+    """The test's side of the car: action client, ~/stop client, stream subscriptions."""
+
+    def __init__(self, probe, node):
+        """Create the clients and subscriptions once the node serves them."""
+        self.probe = probe
+        self.action = ActionClient(probe.node, GoToFloor, node.topic('go_to_floor'))
+        assert self.action.wait_for_server(timeout_sec=TIMEOUT)
+        self.stop_client = probe.client(Trigger, node.topic('stop'))
+        self.references = probe.subscribe(LiftReference, node.topic('reference'), DEEP)
+        self.states = probe.subscribe(CarState, node.topic('car_state'), DEEP)
+        # Reliable, transient local (a late match still gets the latest) and deep: every
+        # motion's trajectory as it starts.
+        self.trajectories = probe.subscribe(
+            JointTrajectory, node.topic('joint_trajectory'),
+            QoSProfile(depth=DEEP.depth, reliability=TRAJECTORY_QOS.reliability,
+                       durability=TRAJECTORY_QOS.durability))
+        # Every motion's announcement, as it starts (reliable, transient local, deep).
+        self.journeys = probe.subscribe(
+            Journey, node.topic('journey'),
+            QoSProfile(depth=DEEP.depth, reliability=JOURNEY_QOS.reliability,
+                       durability=JOURNEY_QOS.durability))
+        probe.wait_for_publisher(self.references, 5)
+        probe.wait_for_publisher(self.states, 1)  # at rest: within a second
+        self.goals = []
+
+    def send(self, floor, **limits):
+        """Send a goal; return its :class:`Goal` once accepted."""
+        goal = Goal(floor, None)
+        future = self.action.send_goal_async(
+            GoToFloor.Goal(floor=floor, **limits),
+            feedback_callback=lambda m: goal.feedback.append((time.monotonic(), m.feedback)))
+        assert self.probe.spin_until(future.done, TIMEOUT), 'no goal response'
+        goal.handle = future.result()
+        assert goal.handle.accepted, 'every goal is accepted (and maybe aborted at once)'
+        self.goals.append(goal)
+        return goal
+
+    def wait_result(self, goal):
+        """Spin until ``goal`` has its result; return it (status, result)."""
+        future = goal.handle.get_result_async()
+        assert self.probe.spin_until(future.done, TIMEOUT), f'no result for {goal.floor!r}'
+        goal.result = future.result()
+        return goal.result
+
+    def cancel(self, goal):
+        """Request a cancel of ``goal``; return the CancelGoal response."""
+        future = goal.handle.cancel_goal_async()
+        assert self.probe.spin_until(future.done, TIMEOUT), 'no cancel response'
+        return future.result()
+
+    def stop(self):
+        """Call ~/stop; return the Trigger response."""
+        return self.probe.call(self.stop_client, Trigger.Request())
+
+    def last(self):
+        """Return the latest ~/reference message."""
+        return self.references.messages[-1]
+
+    def wait_until(self, predicate, what):
+        """Spin until ``predicate(latest reference)`` holds."""
+        assert self.probe.spin_until(lambda: predicate(self.last()), TIMEOUT), what
