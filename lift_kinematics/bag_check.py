@@ -1,13 +1,19 @@
 """Check a recorded bag of a lift_kinematics node against the closed-form kinematics.
 
-:func:`check_bag` reads a bag (:mod:`lift_kinematics.bag_read`), rebuilds every journey from
-its ``~/journey`` message with :func:`plan_journey`, and checks
+:func:`check_bag` reads a bag (:mod:`lift_kinematics.bag_read`), rebuilds every motion the
+stream followed (a journey, goal, re-target, cancel or stop; "journey" below) from its
+``~/journey`` announcement with :func:`lift_kinematics.announcement.rebuild` (plan_journey,
+plan_move or plan_stop from the announced start state, target and limits), and checks
 
-- the journey message itself (condition, journey_time, switch_times t1..tn, peaks);
-- every ``~/reference`` set-point against ``journey.sample(t)`` at its time_from_start
-  (t = whole ns * 1e-9): jerk J, acceleration A, velocity V, distance D and
-  position = start_position + D, and that its journey_id names a recorded journey;
-- the rest state (journey_id 0) before the first journey and after each re-home;
+- the announcement itself against the library (target, distance, condition, journey_time,
+  switch_times, peaks);
+- every ``~/reference`` set-point against the rebuilt motion at its time_from_start
+  (t = whole ns * 1e-9): jerk J, acceleration A, velocity V, distance and position (for a
+  journey start_position + D(t), else the motion's absolute position), and that its
+  journey_id names a recorded motion;
+- continuity: each motion starts from the exact reference of the one before it at its start
+  stamp (a re-target mid-motion, or at rest where the previous one ended), and after rest
+  set-points (journey_id 0: before the first motion, after a re-home) where the car rested;
 - each ``~/reference_velocity`` value against the velocity of its own set-point;
 - the stream: time order, rate and gaps, from header stamps and from log (receive) times.
 
@@ -24,9 +30,12 @@ import warnings
 import numpy as np
 from numpy.lib.stride_tricks import sliding_window_view
 
+from lift_kinematics.announcement import (
+    announce, FROM_REST, JOURNEY, KIND_NAMES, rebuild, state_at, stream_values)
 from lift_kinematics.bag_read import read_bag, Report
 from lift_kinematics.bag_types import BagError
-from lift_kinematics.kinematics import LiftLimits, plan_journey
+from lift_kinematics.kinematics import LiftLimits
+from lift_kinematics.motion import MotionState
 
 # Messages either side over which a local median is taken: the stream's period around a step,
 # and the offset pairing ~/reference_velocity with ~/reference (seen: DDS delivers the first
@@ -51,57 +60,78 @@ def _bad(error, tolerance):
 
 
 class _Journey:
-    """A recorded ~/journey message and the journey the library plans from it."""
+    """A recorded ~/journey announcement and the motion the library rebuilds from it."""
 
     def __init__(self, message, log_ns):
         self.message = message
         self.log_ns = log_ns
         self.id = int(message.journey_id)
-        self.start_position = float(message.start_position)
+        self.kind = KIND_NAMES.get(message.kind)
+        self.start = MotionState(float(message.start_position), float(message.start_velocity),
+                                 float(message.start_acceleration))
+        self.start_position = self.start.position
         self.stamp_ns = _ns(message.header.stamp)
         self.planned = None
 
     def key(self):
         """Return every field of the message as a comparable tuple."""
         m = self.message
-        return (self.id, self.stamp_ns, m.header.frame_id, m.start_position, m.distance,
-                m.max_velocity, m.max_acceleration, m.max_jerk, m.condition, m.journey_time,
-                m.peak_velocity, m.peak_acceleration, tuple(m.switch_times))
+        return (self.id, self.stamp_ns, m.header.frame_id, m.kind, m.goal_floor, self.start,
+                m.target_position, m.distance, m.max_velocity, m.max_acceleration, m.max_jerk,
+                m.condition, m.journey_time, m.peak_velocity, m.peak_acceleration,
+                tuple(m.switch_times))
 
     def describe(self):
-        """Return a short line naming the journey's plan (from the message, not the library)."""
+        """Return a short line naming the motion's plan (from the message, not the library)."""
         m = self.message
-        return (f'journey {self.id}: condition {m.condition}, d = {m.distance:+.6g} m from '
-                f'{m.start_position:.6g} m, v = {m.max_velocity:g} m/s, '
+        what = [f'condition {m.condition}'] if self.kind == JOURNEY else [
+            (self.kind or f'kind {m.kind}')
+            + (f' to floor {m.goal_floor!r}' if m.goal_floor else '')]
+        if m.condition and self.kind != JOURNEY:
+            what.append(f'condition {m.condition}')
+        moving = (f' at {m.start_velocity:+.6g} m/s, {m.start_acceleration:+.6g} m/s^2'
+                  if self.kind not in FROM_REST else '')
+        return (f'journey {self.id}: {", ".join(what)}, d = {m.distance:+.6g} m from '
+                f'{m.start_position:.6g} m{moving}, v = {m.max_velocity:g} m/s, '
                 f'a = {m.max_acceleration:g} m/s^2, j = {m.max_jerk:g} m/s^3, '
                 f'T = {m.journey_time:.6f} s')
 
 
 def _check_journey_message(journey, tolerance, report):
-    """Plan ``journey`` with the library and compare the message's own fields with the plan."""
+    """Rebuild ``journey``'s motion with the library; compare the message's fields with it."""
     m = journey.message
     name = f'journey {journey.id} (~/journey message at log time {journey.log_ns} ns)'
+    if journey.kind is None:
+        report.fail(f'{name}: unknown kind {m.kind} (known: '
+                    + ', '.join(f'{code} {kind.upper()}' for code, kind in KIND_NAMES.items())
+                    + ')')
+        return
     try:
         limits = LiftLimits(max_velocity=m.max_velocity, max_acceleration=m.max_acceleration,
                             max_jerk=m.max_jerk)
-        journey.planned = plan_journey(m.distance, limits)
+        journey.planned = rebuild(journey.kind, journey.start, m.target_position, m.distance,
+                                  limits)
     except ValueError as error:
         report.fail(f'{name}: cannot be planned: {error}')
         return
-    planned = journey.planned
-    if m.condition != planned.condition:
-        report.fail(f'{name}: condition: expected {planned.condition!r}, found {m.condition!r}')
-    scalars = (('journey_time', m.journey_time, planned.duration, 's'),
-               ('peak_velocity', m.peak_velocity, planned.peak_velocity, 'm/s'),
-               ('peak_acceleration', m.peak_acceleration, planned.peak_acceleration, 'm/s^2'))
-    for field, found, expected, unit in scalars:
-        if _bad(found - expected, tolerance):
-            report.fail(f'{name}: {field}: expected {_num(expected)} {unit}, found {_num(found)} '
+    expected = announce(journey.id, journey.kind, m.goal_floor, journey.stamp_ns, journey.start,
+                        journey.planned)
+    if m.condition != expected.condition:
+        report.fail(f'{name}: condition: expected {expected.condition!r}, found '
+                    f'{m.condition!r}')
+    scalars = (('target_position', m.target_position, expected.target, 'm'),
+               ('distance', m.distance, expected.distance, 'm'),
+               ('journey_time', m.journey_time, expected.duration, 's'),
+               ('peak_velocity', m.peak_velocity, expected.peak_velocity, 'm/s'),
+               ('peak_acceleration', m.peak_acceleration, expected.peak_acceleration, 'm/s^2'))
+    for field, found, want, unit in scalars:
+        if _bad(found - want, tolerance):
+            report.fail(f'{name}: {field}: expected {_num(want)} {unit}, found {_num(found)} '
                         f'{unit}')
     found = np.asarray(m.switch_times, dtype=np.float64)
-    expected = planned.switch_times
-    if found.shape != expected.shape or np.any(_bad(found - expected, tolerance)):
-        report.fail(f'{name}: switch_times: expected {expected.tolist()} s, '
+    want = np.asarray(expected.switch_times, dtype=np.float64)
+    if found.shape != want.shape or np.any(_bad(found - want, tolerance)):
+        report.fail(f'{name}: switch_times: expected {want.tolist()} s, '
                     f'found {found.tolist()} s')
 
 
@@ -207,12 +237,10 @@ def _check_rest(stream, indices, rehomed, tolerance, report):
 
 
 def _check_journey_samples(stream, indices, journey, tolerance, report):
-    """Compare the set-points of one journey with journey.sample(t) at their time_from_start."""
+    """Compare the set-points of one motion with the rebuilt one at their time_from_start."""
     t = stream.tfs_ns[indices] * 1e-9
-    sample = journey.planned.sample(t)
-    expected = {'jerk': sample.jerk, 'acceleration': sample.acceleration,
-                'velocity': sample.velocity, 'distance': sample.position,
-                'position': journey.start_position + sample.position}
+    expected = dict(zip(('jerk', 'acceleration', 'velocity', 'position', 'distance'),
+                        stream_values(journey.planned, journey.start_position, t)))
     errors = _compare(stream, indices, expected, f'journey {journey.id}', tolerance, report)
     backwards = np.flatnonzero(np.diff(stream.tfs_ns[indices]) <= 0)
     if backwards.size:
@@ -289,26 +317,68 @@ def _journey_of(stream, journey_id, run, journeys):
 
 
 def _check_chaining(stream, segments, tolerance, report):
-    """Check that each journey starts where the car was at rest just before it.
+    """Check that a journey or goal after rest set-points starts where the car rested.
 
-    The node chains journeys (each starts at the previous one's end) and re-homes only at
-    rest (journey_id 0 at the new position), so the last set-point before a journey's first
-    one, when at rest, gives the journey's start_position.
+    The node re-homes only at rest (journey_id 0 at the new position), so the last set-point
+    before the first one of a motion that starts at rest gives its start_position. (After a
+    motion, :func:`_check_continuity` checks the start against the motion before.)
 
     :param segments: one run of the node as [(journey_id, indices, journey or None)]
     """
-    for (before_id, before, previous), (_, _, journey) in zip(segments, segments[1:]):
-        last = before[-1]
-        ended = before_id == 0 or (
-            previous is not None and previous.planned is not None
-            and stream.tfs_ns[last] * 1e-9 >= previous.planned.duration)
-        if journey is None or not ended:
+    for (before_id, before, _), (_, _, journey) in zip(segments, segments[1:]):
+        if before_id != 0 or journey is None or journey.kind not in FROM_REST:
             continue
+        last = before[-1]
         where_car = stream.values['position'][last]
         if _bad(journey.start_position - where_car, tolerance):
             report.fail(f'journey {journey.id}: start_position {journey.start_position!r} m, '
                         f'but the car was at rest at {_num(where_car)} m just before it '
                         f'({stream.where(last)})')
+
+
+def _announcement_runs(journeys):
+    """Split the announcements (in log order) into runs of the node: ids grow within one."""
+    runs = []
+    for journey in journeys.values():
+        if not runs or journey.id <= runs[-1][-1].id:
+            runs.append([])
+        runs[-1].append(journey)
+    return runs
+
+
+def _check_continuity(stream, journeys, tolerance, report):
+    """Check that each motion starts from the exact reference of the one before it.
+
+    For motions k - 1 and k of one run of the node, both in the bag: k's start state
+    (position, velocity, acceleration) must be motion k - 1's at k's start stamp, moving (a
+    re-target, a cancel or a stop) or at rest at its end. Where the stream shows rest
+    (journey_id 0) between their starts, the car was re-homed: :func:`_check_chaining` checks
+    that instead.
+    """
+    rest_ns = stream.stamp_ns[stream.journey_id == 0]
+    unchecked = []
+    for run in _announcement_runs(journeys):
+        for previous, journey in zip(run, run[1:]):
+            if journey.id != previous.id + 1 or previous.planned is None:
+                unchecked.append(journey.id)
+                continue
+            t_ns = journey.stamp_ns - previous.stamp_ns
+            if t_ns < 0 or np.any((rest_ns >= previous.stamp_ns) & (rest_ns < journey.stamp_ns)):
+                continue  # the clock went back, or a re-home: the car rested in between
+            t = t_ns * 1e-9
+            want = state_at(previous.planned, previous.start_position, t)
+            where = (f'journey {previous.id} at t = {t:.9f} s since its start'
+                     + (', at rest after its arrival' if t >= previous.planned.duration
+                        else ''))
+            for field, unit, found, expected in zip(
+                    ('start_position', 'start_velocity', 'start_acceleration'),
+                    ('m', 'm/s', 'm/s^2'), journey.start, want):
+                if _bad(found - expected, tolerance):
+                    report.fail(f'journey {journey.id}: {field} {_num(found)} {unit}, but the '
+                                f'reference at its start was {_num(expected)} {unit} ({where})')
+    if unchecked:
+        report.info(f'  continuity not checked (the motion before is not in the bag or cannot '
+                    f'be planned): journeys {unchecked}')
 
 
 def _medians(values, first, end):
@@ -491,6 +561,7 @@ def _check_stream(stream, journeys, options, report):
                 _check_journey_samples(stream, run, journey, options.tolerance, report)
                 checked += run.size
         _check_chaining(stream, run_of_node, options.tolerance, report)
+    _check_continuity(stream, journeys, options.tolerance, report)
     without = sorted(journey_id for journey_id, _ in set(journeys) - followed)
     if without:
         report.info(f'  journeys with no set-point in the bag (message checked only): {without}')

@@ -10,8 +10,8 @@ read raises :class:`~lift_kinematics.bag_types.BagError`.
 import pathlib
 
 from lift_kinematics.bag_types import (
-    BagError, CUT_KEY, installed_typestore, types_from_definition)
-from lift_kinematics.topics import CUSTOM_TYPES, TOPIC_TYPES
+    BagError, check_journey_type, CUT_KEY, installed_typestore, types_from_definition)
+from lift_kinematics.topics import CUSTOM_TYPES, JOURNEY_TYPE, TOPIC_TYPES
 from rosbags.interfaces import MessageDefinitionFormat
 from rosbags.rosbag2 import Reader
 from rosbags.typesys import get_typestore, Stores
@@ -92,7 +92,8 @@ def _classify(connections, report, node_filter):
 def _bag_typestore(topics, report):
     """Return a typestore that decodes our topics: embedded definitions, else installed ones.
 
-    :raises BagError: if a definition cannot be parsed or disagrees with the bag's type hash
+    :raises BagError: if a definition cannot be parsed or disagrees with the bag's type hash,
+        or the bag's Journey type is the old one, with no start state
     """
     embedded = {}
     for topic in topics:
@@ -114,6 +115,8 @@ def _bag_typestore(topics, report):
     if embedded:
         report.info(f'  definitions: embedded in the bag for {", ".join(sorted(embedded))}')
     for topic in topics:
+        if topic.connection.msgtype == JOURNEY_TYPE:
+            check_journey_type(typestore, topic.name)
         digest = topic.connection.digest
         if digest and digest.startswith('RIHS01_'):
             have = typestore.hash_rihs01(topic.connection.msgtype)

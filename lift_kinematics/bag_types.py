@@ -9,7 +9,7 @@ import os
 import pathlib
 import sys
 
-from lift_kinematics.topics import CUSTOM_TYPES, INTERFACE_PACKAGE
+from lift_kinematics.topics import CUSTOM_TYPES, INTERFACE_PACKAGE, JOURNEY_TYPE
 from rosbags.interfaces import MessageDefinitionFormat
 from rosbags.typesys import get_types_from_idl, get_types_from_msg, get_typestore, Stores
 
@@ -17,6 +17,9 @@ _SEPARATOR = '=' * 80 + '\n'
 # The custom_data key of metadata.yaml that marks a recording its recorder did not close
 # (written by lift-kinematics reindex, read by check-bag); its value says what happened.
 CUT_KEY = 'lift_kinematics.cut'
+# Fields of the Journey type since ~/journey announces every motion with its start state; a
+# bag whose Journey lacks them was recorded by an older node and cannot be rebuilt.
+JOURNEY_START_FIELDS = ('kind', 'start_velocity', 'start_acceleration', 'target_position')
 
 
 class BagError(Exception):
@@ -79,3 +82,14 @@ def types_from_definition(msgdef, msgtype):
     else:
         types.update(get_types_from_idl(msgdef.data))
     return types
+
+
+def check_journey_type(typestore, topic):
+    """Raise BagError if ``topic``'s Journey type in ``typestore`` is the old one (no start state).
+
+    :param topic: the ~/journey topic's name, for the message
+    """
+    fields = {name for name, _ in typestore.fielddefs[JOURNEY_TYPE][1]}
+    if not fields.issuperset(JOURNEY_START_FIELDS):
+        raise BagError(f"this bag's {topic} is the old {JOURNEY_TYPE} (no start state): "
+                       're-record it with this version')

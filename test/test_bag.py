@@ -21,16 +21,19 @@ import threading
 import time
 import types
 
+from car_client import CarClient
 from lift_kinematics import bag_types, topics
 from lift_kinematics.bag_check import check_bag
 from lift_kinematics.kinematics import LiftLimits, plan_journey
+from lift_kinematics.motion import MotionState, plan_move, plan_stop, stopping_position
 from conftest import report as measure
-from lift_kinematics_interfaces.msg import LiftReference
+from lift_kinematics_interfaces.msg import Journey, LiftReference
 from lift_kinematics_interfaces.srv import PlanJourney
 import numpy as np
 import pytest
 from rosbags.highlevel import AnyReader
 from rosbags.rosbag2 import StoragePlugin, Writer
+from rosbags.typesys import get_types_from_msg, get_typestore, Stores
 
 REPO = pathlib.Path(__file__).resolve().parent.parent
 GOLDEN = REPO / 'test' / 'golden' / 'lift_kinematics_golden'
@@ -292,7 +295,10 @@ def test_bag_embeds_definitions_and_hashes_as_rosbag2(recorded):
         assert connection.msgtype == msgtype
         rosidl = json.loads((share / 'msg' / (msgtype.rsplit('/', 1)[1] + '.json')).read_text())
         assert connection.digest == rosidl['type_hashes'][0]['hash_string']
-        assert connection.msgdef.data.startswith('std_msgs/Header header\n')
+        fields = connection.msgdef.data.split('=' * 80, 1)[0]  # constants, then the fields
+        assert fields.startswith({topics.REFERENCE_TYPE: 'std_msgs/Header header\n',
+                                  topics.JOURNEY_TYPE: 'uint8 JOURNEY=1\n'}[msgtype])
+        assert '\nstd_msgs/Header header\n' in '\n' + fields
         assert '\nMSG: builtin_interfaces/Time\n' in connection.msgdef.data
     journey_qos = by_topic[TOPIC_JOURNEY].ext.offered_qos_profiles
     assert journey_qos and journey_qos[0].durability.name == 'TRANSIENT_LOCAL'
@@ -556,16 +562,23 @@ def test_changed_journey_message_fails(recorded, tmp_path, field, value):
 
 
 def test_wrong_start_position_fails(recorded, tmp_path):
-    """A journey that does not start where the car stood breaks the chain and positions."""
+    """A journey that does not start where the car stood breaks the chain and positions.
+
+    The journey after it then does not continue it either: both are named.
+    """
     target = recorded.responses[1].journey_id
+    where = recorded.responses[0].start_position + SCENARIOS['back_to_back'][0][0]
 
     def transform(topic, i, message):
         if topic == TOPIC_JOURNEY and message.journey_id == target:
             return dataclasses.replace(message, start_position=message.start_position + 1.0)
         return message
     report, text = _check(copy_bag(recorded.path, tmp_path / 'bad', transform))
-    assert any(p.startswith(f'journey {target}: start_position') and 'at rest at' in p
+    assert any(p.startswith(f'journey {target}: start_position {where + 1.0!r} m, but the '
+                            f'reference at its start was {where!r} m (journey {target - 1} at t')
+               and p.endswith('since its start, at rest after its arrival)')
                for p in report.problems), text
+    assert any(p.startswith(f'journey {target + 1}: start_position ') for p in report.problems)
     assert any(p.startswith(f'journey {target}: position out of tolerance')
                for p in report.problems), text
 
@@ -897,6 +910,204 @@ def test_reindex_of_a_closed_bag_keeps_it_whole(recorded, tmp_path, storage):
     report, text = _check(path)
     assert not report.problems and 'CUT:' not in text, text
     assert f'{len(read_bag(recorded.path)[TOPIC_REFERENCE])} msgs' in text
+
+
+# --- bags of goals: a goal, re-targets ahead and behind, a cancel, a stop ----------------------
+
+# s: the gap bound of the checks of the goals' bag. On this shared machine a loaded node's
+# timer has missed up to 0.8 s (seen at a load of 14 on 2 cores); gaps are not what these tests
+# are about (test_dropped_set_points_are_reported_as_a_gap is).
+LOAD_GAP = 3.0
+# What each motion of drive_goals is announced as, in order.
+GOAL_KINDS = [Journey.GOAL, Journey.GOAL, Journey.RETARGET, Journey.GOAL, Journey.RETARGET,
+              Journey.GOAL, Journey.CANCEL, Journey.GOAL, Journey.STOP]
+
+
+def drive_goals(car):
+    """Drive ``car`` (a CarClient, at rest at G) through GOAL_KINDS; return the last motion id.
+
+    G -> 2 (arrive); 10, re-targeted to 6 past 12 m (ahead: it can still stop there); 10,
+    re-targeted to 4 past 27 m (behind: a reversal); 9, cancelled at 2 m/s; B1, ~/stop at
+    -2 m/s; then rest until the stop has ended.
+    """
+    car.wait_result(car.send('2'))
+    for first, past, second in (('10', 12.0, '6'), ('10', 27.0, '4')):
+        car.send(first)
+        car.wait_until(lambda m: m.position > past, f'the car did not pass {past} m')
+        car.wait_result(car.send(second))
+    canceled = car.send('9')
+    car.wait_until(lambda m: m.velocity > 2.0, 'the car did not reach 2 m/s')
+    car.cancel(canceled)
+    car.wait_result(canceled)
+    stopped = car.send('B1')
+    car.wait_until(lambda m: m.velocity < -2.0, 'the car did not reach -2 m/s')
+    assert car.stop().success
+    car.wait_result(stopped)
+    car.probe.wait_for_publisher(car.journeys, len(GOAL_KINDS))
+    stop = car.journeys.messages[-1]
+    car.wait_until(lambda m: m.journey_id == stop.journey_id and stamp_s(
+        m.time_from_start) > stop.journey_time + REST_AFTER, 'the stop did not end')
+    for goal in car.goals:
+        if goal.result is None:
+            car.wait_result(goal)
+    return stop.journey_id
+
+
+def stamp_s(time):
+    """Return a builtin_interfaces Time or Duration in s."""
+    return time.sec + time.nanosec * 1e-9
+
+
+@pytest.fixture(scope='module')
+def goals_recorded(start_lift_node, ros_probe, tmp_path_factory):
+    """Record a fresh car (ids from 1, at G) driven through GOAL_KINDS; return the bag."""
+    node = start_lift_node('goal_car', params=RATINGS)
+    car = CarClient(ros_probe, node)
+    path = tmp_path_factory.mktemp('goals') / 'goals'
+    recording = Recording(path, '--node', node.fqn)
+    try:
+        recording.wait_ready()
+        last = drive_goals(car)
+    finally:
+        assert recording.stop() == 0, recording.output_text()
+    for inbox in (car.references, car.states, car.journeys, car.trajectories):
+        inbox.close()
+    return types.SimpleNamespace(path=path, node=node.fqn, last=last)
+
+
+def _messages_of(bag, suffix):
+    return [m for topic, received in read_bag(bag.path).items() if topic.endswith(suffix)
+            for _, m in received]
+
+
+def test_bag_of_goals_retargets_cancel_and_stop_passes(goals_recorded):
+    """check-bag rebuilds each motion from its announcement and passes the bag.
+
+    Independently, from the bag alone: the kinds are the scenario's, each motion is the
+    library's from its announced start, which is the previous motion's state at that stamp.
+    """
+    code, text = _check_command(goals_recorded.path, '--max-gap', str(LOAD_GAP))
+    assert code == 0, text
+    assert goals_recorded.last == len(GOAL_KINDS)
+    announced = _messages_of(goals_recorded, '/journey')
+    assert [m.kind for m in announced] == GOAL_KINDS
+    assert [m.journey_id for m in announced] == list(range(1, len(GOAL_KINDS) + 1))
+    for m in announced:
+        assert f'journey {m.journey_id} set-points:' in text
+    assert "journey 3: retarget to floor '6', d = " in text
+    assert 'journey 7: cancel to floor ' in text and 'journey 9: stop, d = ' in text
+    moving = [m for m in _messages_of(goals_recorded, '/reference') if m.journey_id]
+    assert f'PASS: {len(moving)} set-point(s) checked against 9 journey(s)' in text
+    motions = []
+    for m in announced:
+        limits = LiftLimits(m.max_velocity, m.max_acceleration, m.max_jerk)
+        start = MotionState(m.start_position, m.start_velocity, m.start_acceleration)
+        motion = plan_stop(start, limits) if m.kind == Journey.STOP else plan_move(
+            start, m.target_position, limits)
+        assert (motion.end_position, motion.duration) == (m.target_position, m.journey_time)
+        if motions:
+            before, before_stamp = motions[-1]
+            t = (_stamp_ns(m.header.stamp) - before_stamp) * 1e-9
+            assert before.state_at(t) == start, f'journey {m.journey_id} does not continue'
+        motions.append((motion, _stamp_ns(m.header.stamp)))
+    ahead, behind = announced[2], announced[4]
+    for m, sign in ((ahead, 1.0), (behind, -1.0)):  # behind: reversing through V = 0
+        state = MotionState(m.start_position, m.start_velocity, m.start_acceleration)
+        stop = stopping_position(state, LiftLimits(m.max_velocity, m.max_acceleration,
+                                                   m.max_jerk))
+        assert m.start_velocity > 0.0 and sign * (m.target_position - stop) > 0.0
+    assert announced[-1].goal_floor == '' and announced[-1].start_velocity < -2.0
+
+
+def _stamp_ns(time):
+    return time.sec * 1_000_000_000 + time.nanosec
+
+
+def test_bag_of_goals_with_a_changed_set_point_fails(goals_recorded, tmp_path):
+    """One set-point of the reversal moved by 1 um: that message fails, by number."""
+    references = _messages_of(goals_recorded, '/reference')
+    index = next(i for i, m in enumerate(references) if m.journey_id == 5 and stamp_s(
+        m.time_from_start) > 0.5)
+    wrong = references[index].position + 1e-6
+    path = copy_bag(goals_recorded.path, tmp_path / 'bad',
+                    _tamper('/reference', index, position=wrong))
+    report, text = _check(path, max_gap=LOAD_GAP)
+    assert len(report.problems) == 1, text
+    assert report.problems[0].startswith('journey 5: position out of tolerance in 1 of '), text
+    assert f'message #{index} on {goals_recorded.node}/reference' in report.problems[0]
+    assert (f'expected {references[index].position!r} m, found {wrong!r} m'
+            in report.problems[0]), text
+
+
+def test_bag_of_goals_with_a_changed_start_velocity_fails(goals_recorded, tmp_path):
+    """A re-target announced with its start velocity off by 1 um/s: named, with both values.
+
+    At cruise the motion rebuilt from it regains 5 m/s within 0.5 ms, so its set-points
+    still match to 1e-9: the continuity check and the plan's switch times say what is wrong.
+    """
+    announced = _messages_of(goals_recorded, '/journey')[2]
+    wrong = announced.start_velocity - 1e-6  # (at cruise: + would exceed max_velocity)
+
+    def transform(topic, i, message):
+        if topic.endswith('/journey') and message.journey_id == announced.journey_id:
+            return dataclasses.replace(message, start_velocity=wrong)
+        return message
+    report, text = _check(copy_bag(goals_recorded.path, tmp_path / 'bad', transform),
+                          max_gap=LOAD_GAP)
+    assert any(p.startswith(f'journey 3: start_velocity {wrong!r} m/s, but the reference at '
+                            f'its start was {announced.start_velocity!r} m/s (journey 2 at t = ')
+               for p in report.problems), text
+    assert len(report.problems) == 2, text
+    assert any(p.startswith('journey 3 (~/journey message at log time ') and ': switch_times: '
+               in p for p in report.problems), text
+
+
+# The Journey message before every motion was announced: the old type check-bag refuses.
+OLD_JOURNEY_MSG = """std_msgs/Header header
+uint32 journey_id
+float64 start_position
+float64 distance
+float64 max_velocity
+float64 max_acceleration
+float64 max_jerk
+string condition
+float64 journey_time
+float64 peak_velocity
+float64 peak_acceleration
+float64[] switch_times
+"""
+
+
+@pytest.mark.parametrize('storage', topics.STORAGES)
+def test_bag_of_the_old_journey_type_is_refused(recorded, tmp_path, storage):
+    """A bag whose ~/journey is the old type (no start state) is refused in one line."""
+    store = bag_types.installed_typestore()
+    old = get_typestore(Stores.ROS2_JAZZY)
+    old.register(get_types_from_msg(OLD_JOURNEY_MSG, topics.JOURNEY_TYPE))
+    journey = old.types[topics.JOURNEY_TYPE]
+    header = old.types['std_msgs/msg/Header'](
+        stamp=old.types['builtin_interfaces/msg/Time'](sec=1, nanosec=0), frame_id='lift_shaft')
+    path = tmp_path / 'old'
+    with AnyReader([recorded.path]) as reader, Writer(
+            path, version=9, storage_plugin=StoragePlugin[storage.upper()]) as writer:
+        for c in reader.connections:
+            if c.topic == TOPIC_JOURNEY:
+                continue
+            out = writer.add_connection(c.topic, c.msgtype, typestore=store)
+            for _, log_ns, raw in reader.messages([c]):
+                writer.write(out, log_ns, raw)
+        out = writer.add_connection(TOPIC_JOURNEY, topics.JOURNEY_TYPE, typestore=old)
+        writer.write(out, 1, old.serialize_cdr(journey(
+            header=header, journey_id=1, start_position=0.0, distance=1.0, max_velocity=5.0,
+            max_acceleration=2.0, max_jerk=8.0, condition='B', journey_time=1.0,
+            peak_velocity=1.0, peak_acceleration=1.0, switch_times=np.array([1.0])),
+            topics.JOURNEY_TYPE))
+    line = (f"this bag's {TOPIC_JOURNEY} is the old {topics.JOURNEY_TYPE} (no start state): "
+            're-record it with this version')
+    report, text = _check(path)
+    assert report.problems == [line], text
+    code, out = _check_command(path)
+    assert code == 1 and f'  - {line}' in out, out
 
 
 # --- the golden bag -------------------------------------------------------------------------
