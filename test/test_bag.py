@@ -55,6 +55,8 @@ SCENARIOS = {
 }
 # The golden bag's journeys [(d, v, a, j)], as tools/record_golden.py records them.
 GOLDEN_JOURNEYS = [tuple(j) for j in json.loads((GOLDEN.parent / 'journeys.json').read_text())]
+# Its goals, then: each a goal, then a re-target, cancel or stop (test/golden/goals.json).
+GOLDEN_GOALS = json.loads((GOLDEN.parent / 'goals.json').read_text())
 # The node's ratings here: no request may exceed them, so at least every limit above.
 RATINGS = {'max_velocity': 5.0, 'max_acceleration': 4.0, 'max_jerk': 16.0}
 
@@ -1114,41 +1116,67 @@ def test_bag_of_the_old_journey_type_is_refused(recorded, tmp_path, storage):
 
 def test_golden_bag_is_small_and_passes():
     size = sum(p.stat().st_size for p in GOLDEN.iterdir())
-    assert size <= 200_000
+    assert size <= 300_000
     report, text = _check(GOLDEN)
     assert not report.problems, text
-    assert f'against {len(GOLDEN_JOURNEYS)} journey(s)' in text
+    assert f'against {len(GOLDEN_JOURNEYS) + 2 * len(GOLDEN_GOALS)} journey(s)' in text
 
 
 def test_golden_values_equal_the_library():
-    """Recorded set-points equal journey.sample(t) of today's library at the recorded times.
+    """Recorded set-points equal today's library at the recorded times, for every motion.
 
-    Decoded with rosbags alone and recomputed here, so a change to the math that alters the
-    stream (beyond 1e-12 of rounding) fails this test even if check-bag were wrong too.
+    Decoded with rosbags alone and recomputed here: a journey with plan_journey (position =
+    start + D), a goal, re-target or cancel with plan_move and a stop with plan_stop, each from
+    its announced start, which must be the motion before at that stamp (or rest at 0 m). A
+    change to the math that alters the stream (beyond 1e-12 of rounding) fails this test even
+    if check-bag were wrong too.
     """
     topics = read_bag(GOLDEN)
-    journeys = {m.journey_id: m for _, m in topics[TOPIC_JOURNEY]}
+    announced = [m for _, m in topics[TOPIC_JOURNEY]]
+    journeys = [m for m in announced if m.kind == Journey.JOURNEY]
     assert [(m.distance, m.max_velocity, m.max_acceleration, m.max_jerk)
-            for m in journeys.values()] == GOLDEN_JOURNEYS
-    position = 0.0
+            for m in journeys] == GOLDEN_JOURNEYS
+    goals = announced[len(journeys):]
+    followed = {'retarget': Journey.RETARGET, 'cancel': Journey.CANCEL, 'stop': Journey.STOP}
+    assert [m.kind for m in goals] == [
+        kind for step in GOLDEN_GOALS for kind in (Journey.GOAL, followed[step['then']])]
+    assert [m.goal_floor for m in goals[::2]] == [step['floor'] for step in GOLDEN_GOALS]
+    assert [m.journey_id for m in announced] == list(range(1, len(announced) + 1))
+    previous = None
     checked = 0
-    for journey_id, m in sorted(journeys.items()):
-        planned = plan_journey(m.distance, LiftLimits(m.max_velocity, m.max_acceleration,
-                                                      m.max_jerk))
-        assert m.condition == planned.condition
-        assert m.start_position == position
-        np.testing.assert_allclose(m.switch_times, planned.switch_times, rtol=0, atol=1e-12)
-        assert m.journey_time == pytest.approx(planned.duration, rel=0, abs=1e-12)
-        samples = [s for _, s in topics[TOPIC_REFERENCE] if s.journey_id == journey_id]
-        t = np.array([s.time_from_start.sec * 1_000_000_000 + s.time_from_start.nanosec
-                      for s in samples]) * 1e-9
-        assert t[0] < 0.02 and t[-1] > planned.duration  # the whole journey is in the bag
-        expected = planned.sample(t)
+    for m in announced:
+        limits = LiftLimits(m.max_velocity, m.max_acceleration, m.max_jerk)
+        start = MotionState(m.start_position, m.start_velocity, m.start_acceleration)
+        stamp = _stamp_ns(m.header.stamp)
+        if previous is None:
+            assert start == (0.0, 0.0, 0.0)
+        else:
+            motion, offset, since = previous
+            s = motion.sample((stamp - since) * 1e-9)
+            assert (offset + float(s.position), float(s.velocity), float(s.acceleration)) == \
+                pytest.approx(tuple(start), rel=0, abs=1e-12), m.journey_id
+        if m.kind == Journey.JOURNEY:
+            motion, offset = plan_journey(m.distance, limits), m.start_position
+            assert m.condition == motion.condition
+        else:
+            motion, offset = (plan_stop(start, limits) if m.kind == Journey.STOP
+                              else plan_move(start, m.target_position, limits)), 0.0
+            assert motion.end_position == pytest.approx(m.target_position, rel=0, abs=1e-12)
+        np.testing.assert_allclose(m.switch_times, motion.switch_times, rtol=0, atol=1e-12)
+        assert m.journey_time == pytest.approx(motion.duration, rel=0, abs=1e-12)
+        samples = [s for _, s in topics[TOPIC_REFERENCE] if s.journey_id == m.journey_id]
+        t = np.array([_stamp_ns(s.time_from_start) for s in samples]) * 1e-9
+        assert t[0] < 0.1  # the start of every motion is in the bag, a journey's end too
+        assert m.kind != Journey.JOURNEY or t[-1] > motion.duration
+        expected = motion.sample(t)
         for field, want in (('jerk', expected.jerk), ('acceleration', expected.acceleration),
-                            ('velocity', expected.velocity), ('distance', expected.position),
-                            ('position', m.start_position + expected.position)):
+                            ('velocity', expected.velocity),
+                            ('position', offset + expected.position),
+                            ('distance', offset + expected.position - m.start_position)):
             found = np.array([getattr(s, field) for s in samples])
             np.testing.assert_allclose(found, want, rtol=0, atol=1e-12, err_msg=field)
         checked += len(samples)
-        position = m.start_position + m.distance
+        previous = motion, offset, stamp
+    last = [s for _, s in topics[TOPIC_REFERENCE]][-1]
+    assert (last.journey_id, last.velocity) == (announced[-1].journey_id, 0.0)  # stopped
     assert checked > 100

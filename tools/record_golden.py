@@ -7,8 +7,10 @@ Starts ``lift_kinematics_node`` (config/lift_kinematics.yaml, default name, so j
 from 1 and the car at 0 m) and ``lift-kinematics record`` as subprocesses, on loopback only
 (ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST) and on ROS domain ``--domain`` (default
 $LIFT_TEST_DOMAIN_ID, else 79). It runs the journeys of test/golden/journeys.json back to
-back, each recorded to arrival plus :data:`REST_AFTER` s of rest, stops the recorder with
-SIGINT, checks the new bag with check-bag and only then replaces the golden bag. Commit the
+back, then the goals of test/golden/goals.json (each re-targeted, cancelled or stopped as
+it says), each motion recorded to its end plus :data:`REST_AFTER` s of rest, stops the
+recorder with SIGINT, checks the new bag with check-bag and only then replaces the golden
+bag. Commit the
 new bag with the change to the math that made it necessary (see test/golden/README.md).
 Exit 0 on success; 1 with a message otherwise (the golden bag is then left as it was).
 """
@@ -28,6 +30,9 @@ import types
 REPO = pathlib.Path(__file__).resolve().parent.parent
 GOLDEN = REPO / 'test' / 'golden' / 'lift_kinematics_golden'
 JOURNEYS = REPO / 'test' / 'golden' / 'journeys.json'  # [[d, v, a, j], ...] in SI units
+# [{"floor": F}, or with "then": "retarget" (and "to": floor), "cancel" or "stop", done once
+# the car moves at "at_speed" m/s or more], at the ratings
+GOALS = REPO / 'test' / 'golden' / 'goals.json'
 NODE = '/lift_kinematics'
 REST_AFTER = 0.05  # s of rest recorded after each journey's arrival
 TIMEOUT = 60.0  # s: longest wait for anything another process does
@@ -50,8 +55,63 @@ def _wait_line(process, start, timeout=TIMEOUT):
     raise GoldenError(f'no line {start!r} from the recorder:\n' + '\n'.join(lines))
 
 
-def _drive(journeys):
-    """Run ``journeys`` on the node, each until arrival + REST_AFTER s (rclpy in this process)."""
+def _until(executor, done, what):
+    """Spin ``executor`` until ``done()``; raise GoldenError after TIMEOUT s."""
+    deadline = time.monotonic() + TIMEOUT
+    while not done():
+        if time.monotonic() > deadline:
+            raise GoldenError(what)
+        executor.spin_once(timeout_sec=0.01)
+
+
+def _drive_goals(node, executor, latest, goals):
+    """Run ``goals`` (see GOALS) on the node, each until its last motion ended + REST_AFTER s."""
+    from lift_kinematics_interfaces.action import GoToFloor
+    from lift_kinematics_interfaces.msg import Journey
+    from rclpy.action import ActionClient
+    from rclpy.qos import DurabilityPolicy, QoSProfile
+    from std_srvs.srv import Trigger
+    announced = []
+    node.create_subscription(Journey, f'{NODE}/journey', announced.append, QoSProfile(
+        depth=100, durability=DurabilityPolicy.TRANSIENT_LOCAL))
+    action = ActionClient(node, GoToFloor, f'{NODE}/go_to_floor')
+    stop = node.create_client(Trigger, f'{NODE}/stop')
+    if not (action.wait_for_server(timeout_sec=TIMEOUT)
+            and stop.wait_for_service(timeout_sec=TIMEOUT)):
+        raise GoldenError(f'{NODE}/go_to_floor or {NODE}/stop did not appear')
+
+    def done(future, what):
+        _until(executor, future.done, what)
+        return future.result()
+
+    for step in goals:
+        count = len(announced)
+        handle = done(action.send_goal_async(GoToFloor.Goal(floor=step['floor'])),
+                      f'no answer to the goal to floor {step["floor"]!r}')
+        then = step.get('then')
+        if then:
+            _until(executor, lambda: len(announced) > count and latest and abs(
+                latest[-1].velocity) >= step['at_speed'], f'the car did not reach {step}')
+            if then == 'retarget':
+                handle = done(action.send_goal_async(GoToFloor.Goal(floor=step['to'])),
+                              f'no answer to the goal to floor {step["to"]!r}')
+            elif then == 'cancel':
+                done(handle.cancel_goal_async(), f'no answer to the cancel of {step}')
+            else:
+                done(stop.call_async(Trigger.Request()), f'no answer from {NODE}/stop')
+        done(handle.get_result_async(), f'no result for {step}')
+        _until(executor, lambda: len(announced) > count and latest and (
+            latest[-1].journey_id == announced[-1].journey_id) and (
+            latest[-1].time_from_start.sec + latest[-1].time_from_start.nanosec * 1e-9
+            >= announced[-1].journey_time + REST_AFTER), f'{step} did not end')
+        print(f'record_golden: goal {step} recorded', flush=True)
+
+
+def _drive(journeys, goals):
+    """Run ``journeys``, then ``goals``, on the node, each motion until its end + REST_AFTER s.
+
+    rclpy in this process.
+    """
     import rclpy
     from rclpy.executors import SingleThreadedExecutor
     from lift_kinematics_interfaces.msg import LiftReference
@@ -78,14 +138,12 @@ def _drive(journeys):
             if response is None or not response.success:
                 raise GoldenError(f'journey {d} m was not started: {response}')
             end = response.journey_time + REST_AFTER
-            deadline = time.monotonic() + TIMEOUT
-            while not (latest and latest[-1].journey_id == response.journey_id and (
-                    latest[-1].time_from_start.sec
-                    + latest[-1].time_from_start.nanosec * 1e-9 >= end)):
-                if time.monotonic() > deadline:
-                    raise GoldenError(f'journey {response.journey_id} did not arrive')
-                executor.spin_once(timeout_sec=0.01)
+            _until(executor, lambda: latest and latest[-1].journey_id == response.journey_id
+                   and (latest[-1].time_from_start.sec
+                        + latest[-1].time_from_start.nanosec * 1e-9 >= end),
+                   f'journey {response.journey_id} did not arrive')
             print(f'record_golden: journey {response.journey_id} ({d} m) recorded', flush=True)
+        _drive_goals(node, executor, latest, goals)
     finally:
         executor.shutdown()
         node.destroy_node()
@@ -104,10 +162,10 @@ def _ratings_arguments(journeys):
     return arguments
 
 
-def record(output, journeys, node_log):
-    """Record ``journeys`` run by a fresh node into bag directory ``output``.
+def record(output, journeys, goals, node_log):
+    """Record ``journeys`` then ``goals`` run by a fresh node into bag directory ``output``.
 
-    The recorder stops by itself after TIMEOUT s per journey at the latest, so nothing hangs.
+    The recorder stops by itself after TIMEOUT s per step at the latest, so nothing hangs.
     """
     with open(node_log, 'w') as log:
         node = subprocess.Popen(
@@ -119,11 +177,11 @@ def record(output, journeys, node_log):
     try:
         recorder = subprocess.Popen(
             [sys.executable, '-m', 'lift_kinematics.cli', 'record', str(output),
-             '--duration', str(TIMEOUT * (1 + len(journeys)))],
+             '--duration', str(TIMEOUT * (1 + len(journeys) + len(goals)))],
             stdin=subprocess.DEVNULL, stdout=subprocess.PIPE, stderr=subprocess.STDOUT,
             text=True)
         _wait_line(recorder, 'record: ready')
-        _drive(journeys)
+        _drive(journeys, goals)
         recorder.send_signal(signal.SIGINT)
         if recorder.wait(timeout=TIMEOUT) != 0:
             raise GoldenError(f'the recorder exited with {recorder.returncode}:\n'
@@ -149,11 +207,12 @@ def main(argv=None):
     from lift_kinematics.bag_check import check_bag
     from lift_kinematics.topics import DEFAULT_MAX_GAP, DEFAULT_TOLERANCE
     journeys = json.loads(JOURNEYS.read_text())
+    goals = json.loads(GOALS.read_text())
     with tempfile.TemporaryDirectory() as scratch:
         output = pathlib.Path(scratch) / GOLDEN.name
         node_log = pathlib.Path(scratch) / 'node.log'
         try:
-            record(output, journeys, node_log)
+            record(output, journeys, goals, node_log)
         except GoldenError as error:
             print(f'record_golden: {error}\nthe node wrote:\n{node_log.read_text()}',
                   file=sys.stderr)

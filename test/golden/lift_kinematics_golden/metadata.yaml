@@ -3,23 +3,23 @@ rosbag2_bagfile_information:
   compression_mode: ''
   custom_data: null
   duration:
-    nanoseconds: 4385748795
+    nanoseconds: 13262100176
   files:
   - duration:
-      nanoseconds: 4385748795
-    message_count: 898
+      nanoseconds: 13262100176
+    message_count: 2340
     path: lift_kinematics_golden.mcap
     starting_time:
-      nanoseconds_since_epoch: 1797177111799059076
-  message_count: 898
+      nanoseconds_since_epoch: 1797439130632898414
+  message_count: 2340
   relative_file_paths:
   - lift_kinematics_golden.mcap
   ros_distro: rosbags
   starting_time:
-    nanoseconds_since_epoch: 1797177111799059076
+    nanoseconds_since_epoch: 1797439130632898414
   storage_identifier: mcap
   topics_with_message_count:
-  - message_count: 448
+  - message_count: 1166
     topic_metadata:
       name: /lift_kinematics/reference
       offered_qos_profiles:
@@ -42,7 +42,7 @@ rosbag2_bagfile_information:
       type: lift_kinematics_interfaces/msg/LiftReference
       type_description_hash: 
         RIHS01_033e2bd6c7845bde2878b5a73474fa1af90d130c598b85862448a7d33187a05b
-  - message_count: 447
+  - message_count: 1165
     topic_metadata:
       name: /lift_kinematics/reference_velocity
       offered_qos_profiles:
@@ -65,7 +65,7 @@ rosbag2_bagfile_information:
       type: std_msgs/msg/Float64
       type_description_hash: 
         RIHS01_705ba9c3d1a09df43737eb67095534de36fd426c0587779bda2bc51fe790182a
-  - message_count: 3
+  - message_count: 9
     topic_metadata:
       name: /lift_kinematics/journey
       offered_qos_profiles:
@@ -87,5 +87,5 @@ rosbag2_bagfile_information:
       serialization_format: cdr
       type: lift_kinematics_interfaces/msg/Journey
       type_description_hash: 
-        RIHS01_43d3a068625c531678ebdb96e08f73b0acc944843ccf9c710f094a5fd485cba2
+        RIHS01_e3489475b5b0171b48e08982d13aa96c6850228f295dd24711ed905bc68ca18f
   version: 9
