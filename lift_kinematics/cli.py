@@ -287,8 +287,9 @@ def _add_bag_commands(subparsers):
 
     check = subparsers.add_parser(
         'check-bag', help='check a recorded bag against the closed-form kinematics',
-        description='Check every journey and set-point in a rosbag2 bag (mcap or sqlite3, '
-                    'directory or storage file) against the library. Exit 0 only if all is '
+        description='Check every announced motion (journey, goal, re-target, cancel, stop) '
+                    'and set-point in a rosbag2 bag (mcap or sqlite3, directory or storage '
+                    'file) against the library. Exit 0 only if all is '
                     'within tolerance; 1 otherwise, with a report of what failed; 3 if all '
                     'passed but the recording was cut (see reindex).')
     check.add_argument('bag', metavar='BAG', help='bag directory (or its .mcap/.db3 file)')

@@ -12,8 +12,9 @@ REFERENCE_QOS = QoSProfile(
     history=HistoryPolicy.KEEP_LAST, depth=10,
     reliability=ReliabilityPolicy.RELIABLE, durability=DurabilityPolicy.VOLATILE)
 
-# One message per started journey: transient local, so a subscriber or recorder that joins
-# late still receives the latest (up to 10) journeys.
+# One message per motion the stream follows (journey, goal, re-target, cancel, stop):
+# transient local, so a subscriber or recorder that joins late still receives the latest
+# (up to 10) announcements.
 JOURNEY_QOS = QoSProfile(
     history=HistoryPolicy.KEEP_LAST, depth=10,
     reliability=ReliabilityPolicy.RELIABLE, durability=DurabilityPolicy.TRANSIENT_LOCAL)
