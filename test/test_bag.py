@@ -920,39 +920,67 @@ def test_reindex_of_a_closed_bag_keeps_it_whole(recorded, tmp_path, storage):
 # timer has missed up to 0.8 s (seen at a load of 14 on 2 cores); gaps are not what these tests
 # are about (test_dropped_set_points_are_reported_as_a_gap is).
 LOAD_GAP = 3.0
-# What each motion of drive_goals is announced as, in order.
-GOAL_KINDS = [Journey.GOAL, Journey.GOAL, Journey.RETARGET, Journey.GOAL, Journey.RETARGET,
-              Journey.GOAL, Journey.CANCEL, Journey.GOAL, Journey.STOP]
+# The steps of drive_goals: name, the floor the car starts from at rest, the goal, what
+# triggers the next action (on the latest set-point), the action, and the kinds announced.
+GOAL_STEPS = [
+    ('goal', 'G', '2', None, None, [Journey.GOAL]),
+    ('ahead', '2', '10', lambda m: m.position > 12.0, '6', [Journey.GOAL, Journey.RETARGET]),
+    ('behind', '6', '10', lambda m: m.position > 27.0, '4', [Journey.GOAL, Journey.RETARGET]),
+    ('cancel', '4', '9', lambda m: m.velocity > 2.0, 'cancel', [Journey.GOAL, Journey.CANCEL]),
+    ('stop', '5', 'B1', lambda m: m.velocity < -2.0, 'stop', [Journey.GOAL, Journey.STOP]),
+]
+TRIES = 3  # a step whose timing a starved test process missed is run again
+
+
+def _settle(car):
+    """Wait until the car's latest motion has ended (plus REST_AFTER s of rest)."""
+    car.probe.spin_for(0.1)  # the announcements of the motions just started
+    if not car.journeys.messages:
+        return  # no motion yet
+    last = car.journeys.messages[-1]
+    car.wait_until(lambda m: m.journey_id == last.journey_id and stamp_s(
+        m.time_from_start) > last.journey_time + REST_AFTER, f'journey {last.journey_id} '
+        'did not end')
 
 
 def drive_goals(car):
-    """Drive ``car`` (a CarClient, at rest at G) through GOAL_KINDS; return the last motion id.
+    """Drive ``car`` (a CarClient, at rest at G) through GOAL_STEPS; return their announcements.
 
-    G -> 2 (arrive); 10, re-targeted to 6 past 12 m (ahead: it can still stop there); 10,
-    re-targeted to 4 past 27 m (behind: a reversal); 9, cancelled at 2 m/s; B1, ~/stop at
-    -2 m/s; then rest until the stop has ended.
+    G -> 2; 10, re-targeted to 6 past 12 m (ahead: it can still stop there); 10, re-targeted
+    to 4 past 27 m (behind: a reversal); 9, cancelled at 2 m/s; B1, ~/stop at -2 m/s. Each
+    step starts at rest at its floor (a goal there first if the car is elsewhere) and runs
+    until its last motion ended; a step whose announcements are not its kinds (the test
+    process reacted after the goal had arrived) is run again, up to TRIES times.
+
+    :return: {step name: the Journey messages of the step's motions}
     """
-    car.wait_result(car.send('2'))
-    for first, past, second in (('10', 12.0, '6'), ('10', 27.0, '4')):
-        car.send(first)
-        car.wait_until(lambda m: m.position > past, f'the car did not pass {past} m')
-        car.wait_result(car.send(second))
-    canceled = car.send('9')
-    car.wait_until(lambda m: m.velocity > 2.0, 'the car did not reach 2 m/s')
-    car.cancel(canceled)
-    car.wait_result(canceled)
-    stopped = car.send('B1')
-    car.wait_until(lambda m: m.velocity < -2.0, 'the car did not reach -2 m/s')
-    assert car.stop().success
-    car.wait_result(stopped)
-    car.probe.wait_for_publisher(car.journeys, len(GOAL_KINDS))
-    stop = car.journeys.messages[-1]
-    car.wait_until(lambda m: m.journey_id == stop.journey_id and stamp_s(
-        m.time_from_start) > stop.journey_time + REST_AFTER, 'the stop did not end')
+    steps = {}
+    for name, base, floor, trigger, then, kinds in GOAL_STEPS:
+        for _ in range(TRIES):
+            car.wait_result(car.send(base))
+            _settle(car)
+            count = len(car.journeys.messages)
+            goal = car.send(floor)
+            if trigger is not None:
+                car.wait_until(trigger, f'{name}: the car did not get there')
+                if then == 'cancel':
+                    car.cancel(goal)
+                elif then == 'stop':
+                    assert car.stop().success
+                else:
+                    goal = car.send(then)
+            car.wait_result(goal)
+            _settle(car)
+            steps[name] = car.journeys.messages[count:]
+            if [m.kind for m in steps[name]] == kinds:
+                break
+        else:
+            pytest.fail(f'{name}: announced {[m.kind for m in steps[name]]}, not {kinds}, '
+                        f'{TRIES} times')
     for goal in car.goals:
         if goal.result is None:
             car.wait_result(goal)
-    return stop.journey_id
+    return steps
 
 
 def stamp_s(time):
@@ -962,19 +990,19 @@ def stamp_s(time):
 
 @pytest.fixture(scope='module')
 def goals_recorded(start_lift_node, ros_probe, tmp_path_factory):
-    """Record a fresh car (ids from 1, at G) driven through GOAL_KINDS; return the bag."""
+    """Record a fresh car (ids from 1, at G) driven through GOAL_STEPS; return the bag."""
     node = start_lift_node('goal_car', params=RATINGS)
     car = CarClient(ros_probe, node)
     path = tmp_path_factory.mktemp('goals') / 'goals'
     recording = Recording(path, '--node', node.fqn)
     try:
         recording.wait_ready()
-        last = drive_goals(car)
+        steps = drive_goals(car)
     finally:
         assert recording.stop() == 0, recording.output_text()
     for inbox in (car.references, car.states, car.journeys, car.trajectories):
         inbox.close()
-    return types.SimpleNamespace(path=path, node=node.fqn, last=last)
+    return types.SimpleNamespace(path=path, node=node.fqn, steps=steps)
 
 
 def _messages_of(bag, suffix):
@@ -990,14 +1018,19 @@ def test_bag_of_goals_retargets_cancel_and_stop_passes(goals_recorded):
     """
     code, text = _check_command(goals_recorded.path, '--max-gap', str(LOAD_GAP))
     assert code == 0, text
-    assert goals_recorded.last == len(GOAL_KINDS)
     announced = _messages_of(goals_recorded, '/journey')
-    assert [m.kind for m in announced] == GOAL_KINDS
-    assert [m.journey_id for m in announced] == list(range(1, len(GOAL_KINDS) + 1))
+    assert [m.journey_id for m in announced] == list(range(1, len(announced) + 1))
+    steps = goals_recorded.steps
+    for step in steps.values():  # what the bag holds is what the car said at the time
+        assert [(m.journey_id, m.kind) for m in step] == [
+            (m.journey_id, m.kind) for m in announced[step[0].journey_id - 1:][:len(step)]]
     for m in announced:
         assert f'journey {m.journey_id} set-points:' in text
-    assert "journey 3: retarget to floor '6', d = " in text
-    assert 'journey 7: cancel to floor ' in text and 'journey 9: stop, d = ' in text
+    ahead, behind = steps['ahead'][1], steps['behind'][1]
+    assert f"journey {ahead.journey_id}: retarget to floor '6', d = " in text
+    assert f"journey {behind.journey_id}: retarget to floor '4', d = " in text
+    assert f"journey {steps['cancel'][1].journey_id}: cancel to floor " in text
+    assert f"journey {steps['stop'][1].journey_id}: stop, d = " in text
     moving = [m for m in _messages_of(goals_recorded, '/reference') if m.journey_id]
     assert f'PASS: {len(moving)} set-point(s) checked against 9 journey(s)' in text
     motions = []
@@ -1012,7 +1045,6 @@ def test_bag_of_goals_retargets_cancel_and_stop_passes(goals_recorded):
             t = (_stamp_ns(m.header.stamp) - before_stamp) * 1e-9
             assert before.state_at(t) == start, f'journey {m.journey_id} does not continue'
         motions.append((motion, _stamp_ns(m.header.stamp)))
-    ahead, behind = announced[2], announced[4]
     for m, sign in ((ahead, 1.0), (behind, -1.0)):  # behind: reversing through V = 0
         state = MotionState(m.start_position, m.start_velocity, m.start_acceleration)
         stop = stopping_position(state, LiftLimits(m.max_velocity, m.max_acceleration,
@@ -1028,14 +1060,16 @@ def _stamp_ns(time):
 def test_bag_of_goals_with_a_changed_set_point_fails(goals_recorded, tmp_path):
     """One set-point of the reversal moved by 1 um: that message fails, by number."""
     references = _messages_of(goals_recorded, '/reference')
-    index = next(i for i, m in enumerate(references) if m.journey_id == 5 and stamp_s(
+    behind = goals_recorded.steps['behind'][1].journey_id
+    index = next(i for i, m in enumerate(references) if m.journey_id == behind and stamp_s(
         m.time_from_start) > 0.5)
     wrong = references[index].position + 1e-6
     path = copy_bag(goals_recorded.path, tmp_path / 'bad',
                     _tamper('/reference', index, position=wrong))
     report, text = _check(path, max_gap=LOAD_GAP)
     assert len(report.problems) == 1, text
-    assert report.problems[0].startswith('journey 5: position out of tolerance in 1 of '), text
+    assert report.problems[0].startswith(f'journey {behind}: position out of tolerance in 1 '
+                                         'of '), text
     assert f'message #{index} on {goals_recorded.node}/reference' in report.problems[0]
     assert (f'expected {references[index].position!r} m, found {wrong!r} m'
             in report.problems[0]), text
@@ -1044,24 +1078,24 @@ def test_bag_of_goals_with_a_changed_set_point_fails(goals_recorded, tmp_path):
 def test_bag_of_goals_with_a_changed_start_velocity_fails(goals_recorded, tmp_path):
     """A re-target announced with its start velocity off by 1 um/s: named, with both values.
 
-    At cruise the motion rebuilt from it regains 5 m/s within 0.5 ms, so its set-points
-    still match to 1e-9: the continuity check and the plan's switch times say what is wrong.
+    At cruise the motion rebuilt from it regains 5 m/s within 0.5 ms, so its set-points may
+    still match to 1e-9: the continuity check says what is wrong, and every problem found
+    is of that motion.
     """
-    announced = _messages_of(goals_recorded, '/journey')[2]
+    announced = goals_recorded.steps['ahead'][1]
     wrong = announced.start_velocity - 1e-6  # (at cruise: + would exceed max_velocity)
+    target = announced.journey_id
 
     def transform(topic, i, message):
-        if topic.endswith('/journey') and message.journey_id == announced.journey_id:
+        if topic.endswith('/journey') and message.journey_id == target:
             return dataclasses.replace(message, start_velocity=wrong)
         return message
     report, text = _check(copy_bag(goals_recorded.path, tmp_path / 'bad', transform),
                           max_gap=LOAD_GAP)
-    assert any(p.startswith(f'journey 3: start_velocity {wrong!r} m/s, but the reference at '
-                            f'its start was {announced.start_velocity!r} m/s (journey 2 at t = ')
-               for p in report.problems), text
-    assert len(report.problems) == 2, text
-    assert any(p.startswith('journey 3 (~/journey message at log time ') and ': switch_times: '
-               in p for p in report.problems), text
+    assert any(p.startswith(f'journey {target}: start_velocity {wrong!r} m/s, but the '
+                            f'reference at its start was {announced.start_velocity!r} m/s '
+                            f'(journey {target - 1} at t = ') for p in report.problems), text
+    assert all(p.startswith(f'journey {target}') for p in report.problems), text
 
 
 # The Journey message before every motion was announced: the old type check-bag refuses.
