@@ -21,16 +21,19 @@ import threading
 import time
 import types
 
+from car_client import CarClient
 from lift_kinematics import bag_types, topics
 from lift_kinematics.bag_check import check_bag
 from lift_kinematics.kinematics import LiftLimits, plan_journey
+from lift_kinematics.motion import MotionState, plan_move, plan_stop, stopping_position
 from conftest import report as measure
-from lift_kinematics_interfaces.msg import LiftReference
+from lift_kinematics_interfaces.msg import Journey, LiftReference
 from lift_kinematics_interfaces.srv import PlanJourney
 import numpy as np
 import pytest
 from rosbags.highlevel import AnyReader
 from rosbags.rosbag2 import StoragePlugin, Writer
+from rosbags.typesys import get_types_from_msg, get_typestore, Stores
 
 REPO = pathlib.Path(__file__).resolve().parent.parent
 GOLDEN = REPO / 'test' / 'golden' / 'lift_kinematics_golden'
@@ -52,6 +55,8 @@ SCENARIOS = {
 }
 # The golden bag's journeys [(d, v, a, j)], as tools/record_golden.py records them.
 GOLDEN_JOURNEYS = [tuple(j) for j in json.loads((GOLDEN.parent / 'journeys.json').read_text())]
+# Its goals, then: each a goal, then a re-target, cancel or stop (test/golden/goals.json).
+GOLDEN_GOALS = json.loads((GOLDEN.parent / 'goals.json').read_text())
 # The node's ratings here: no request may exceed them, so at least every limit above.
 RATINGS = {'max_velocity': 5.0, 'max_acceleration': 4.0, 'max_jerk': 16.0}
 
@@ -295,7 +300,10 @@ def test_bag_embeds_definitions_and_hashes_as_rosbag2(recorded):
         assert connection.msgtype == msgtype
         rosidl = json.loads((share / 'msg' / (msgtype.rsplit('/', 1)[1] + '.json')).read_text())
         assert connection.digest == rosidl['type_hashes'][0]['hash_string']
-        assert connection.msgdef.data.startswith('std_msgs/Header header\n')
+        fields = connection.msgdef.data.split('=' * 80, 1)[0]  # constants, then the fields
+        assert fields.startswith({topics.REFERENCE_TYPE: 'std_msgs/Header header\n',
+                                  topics.JOURNEY_TYPE: 'uint8 JOURNEY=1\n'}[msgtype])
+        assert '\nstd_msgs/Header header\n' in '\n' + fields
         assert '\nMSG: builtin_interfaces/Time\n' in connection.msgdef.data
     journey_qos = by_topic[TOPIC_JOURNEY].ext.offered_qos_profiles
     assert journey_qos and journey_qos[0].durability.name == 'TRANSIENT_LOCAL'
@@ -559,16 +567,23 @@ def test_changed_journey_message_fails(recorded, tmp_path, field, value):
 
 
 def test_wrong_start_position_fails(recorded, tmp_path):
-    """A journey that does not start where the car stood breaks the chain and positions."""
+    """A journey that does not start where the car stood breaks the chain and positions.
+
+    The journey after it then does not continue it either: both are named.
+    """
     target = recorded.responses[1].journey_id
+    where = recorded.responses[0].start_position + SCENARIOS['back_to_back'][0][0]
 
     def transform(topic, i, message):
         if topic == TOPIC_JOURNEY and message.journey_id == target:
             return dataclasses.replace(message, start_position=message.start_position + 1.0)
         return message
     report, text = _check(copy_bag(recorded.path, tmp_path / 'bad', transform))
-    assert any(p.startswith(f'journey {target}: start_position') and 'at rest at' in p
+    assert any(p.startswith(f'journey {target}: start_position {where + 1.0!r} m, but the '
+                            f'reference at its start was {where!r} m (journey {target - 1} at t')
+               and p.endswith('since its start, at rest after its arrival)')
                for p in report.problems), text
+    assert any(p.startswith(f'journey {target + 1}: start_position ') for p in report.problems)
     assert any(p.startswith(f'journey {target}: position out of tolerance')
                for p in report.problems), text
 
@@ -902,45 +917,303 @@ def test_reindex_of_a_closed_bag_keeps_it_whole(recorded, tmp_path, storage):
     assert f'{len(read_bag(recorded.path)[TOPIC_REFERENCE])} msgs' in text
 
 
+# --- bags of goals: a goal, re-targets ahead and behind, a cancel, a stop ----------------------
+
+# s: the gap bound of the checks of the goals' bag. On this shared machine a loaded node's
+# timer has missed up to 0.8 s (seen at a load of 14 on 2 cores); gaps are not what these tests
+# are about (test_dropped_set_points_are_reported_as_a_gap is).
+LOAD_GAP = 3.0
+# The steps of drive_goals: name, the floor the car starts from at rest, the goal, what
+# triggers the next action (on the latest set-point), the action, and the kinds announced.
+GOAL_STEPS = [
+    ('goal', 'G', '2', None, None, [Journey.GOAL]),
+    ('ahead', '2', '10', lambda m: m.position > 12.0, '6', [Journey.GOAL, Journey.RETARGET]),
+    ('behind', '6', '10', lambda m: m.position > 27.0, '4', [Journey.GOAL, Journey.RETARGET]),
+    ('cancel', '4', '9', lambda m: m.velocity > 2.0, 'cancel', [Journey.GOAL, Journey.CANCEL]),
+    ('stop', '5', 'B1', lambda m: m.velocity < -2.0, 'stop', [Journey.GOAL, Journey.STOP]),
+]
+TRIES = 3  # a step whose timing a starved test process missed is run again
+
+
+def _settle(car):
+    """Wait until the car's latest motion has ended (plus REST_AFTER s of rest)."""
+    car.probe.spin_for(0.1)  # the announcements of the motions just started
+    if not car.journeys.messages:
+        return  # no motion yet
+    last = car.journeys.messages[-1]
+    car.wait_until(lambda m: m.journey_id == last.journey_id and stamp_s(
+        m.time_from_start) > last.journey_time + REST_AFTER, f'journey {last.journey_id} '
+        'did not end')
+
+
+def drive_goals(car):
+    """Drive ``car`` (a CarClient, at rest at G) through GOAL_STEPS; return their announcements.
+
+    G -> 2; 10, re-targeted to 6 past 12 m (ahead: it can still stop there); 10, re-targeted
+    to 4 past 27 m (behind: a reversal); 9, cancelled at 2 m/s; B1, ~/stop at -2 m/s. Each
+    step starts at rest at its floor (a goal there first if the car is elsewhere) and runs
+    until its last motion ended; a step whose announcements are not its kinds (the test
+    process reacted after the goal had arrived) is run again, up to TRIES times.
+
+    :return: {step name: the Journey messages of the step's motions}
+    """
+    steps = {}
+    for name, base, floor, trigger, then, kinds in GOAL_STEPS:
+        for _ in range(TRIES):
+            car.wait_result(car.send(base))
+            _settle(car)
+            count = len(car.journeys.messages)
+            goal = car.send(floor)
+            if trigger is not None:
+                car.wait_until(trigger, f'{name}: the car did not get there')
+                if then == 'cancel':
+                    car.cancel(goal)
+                elif then == 'stop':
+                    assert car.stop().success
+                else:
+                    goal = car.send(then)
+            car.wait_result(goal)
+            _settle(car)
+            steps[name] = car.journeys.messages[count:]
+            if [m.kind for m in steps[name]] == kinds:
+                break
+        else:
+            pytest.fail(f'{name}: announced {[m.kind for m in steps[name]]}, not {kinds}, '
+                        f'{TRIES} times')
+    for goal in car.goals:
+        if goal.result is None:
+            car.wait_result(goal)
+    return steps
+
+
+def stamp_s(time):
+    """Return a builtin_interfaces Time or Duration in s."""
+    return time.sec + time.nanosec * 1e-9
+
+
+@pytest.fixture(scope='module')
+def goals_recorded(start_lift_node, ros_probe, tmp_path_factory):
+    """Record a fresh car (ids from 1, at G) driven through GOAL_STEPS; return the bag."""
+    node = start_lift_node('goal_car', params=RATINGS)
+    car = CarClient(ros_probe, node)
+    path = tmp_path_factory.mktemp('goals') / 'goals'
+    recording = Recording(path, '--node', node.fqn)
+    try:
+        recording.wait_ready()
+        steps = drive_goals(car)
+    finally:
+        assert recording.stop() == 0, recording.output_text()
+    for inbox in (car.references, car.states, car.journeys, car.trajectories):
+        inbox.close()
+    return types.SimpleNamespace(path=path, node=node.fqn, steps=steps)
+
+
+def _messages_of(bag, suffix):
+    return [m for topic, received in read_bag(bag.path).items() if topic.endswith(suffix)
+            for _, m in received]
+
+
+def test_bag_of_goals_retargets_cancel_and_stop_passes(goals_recorded):
+    """check-bag rebuilds each motion from its announcement and passes the bag.
+
+    Independently, from the bag alone: the kinds are the scenario's, each motion is the
+    library's from its announced start, which is the previous motion's state at that stamp.
+    """
+    code, text = _check_command(goals_recorded.path, '--max-gap', str(LOAD_GAP))
+    assert code == 0, text
+    announced = _messages_of(goals_recorded, '/journey')
+    assert [m.journey_id for m in announced] == list(range(1, len(announced) + 1))
+    steps = goals_recorded.steps
+    for step in steps.values():  # what the bag holds is what the car said at the time
+        assert [(m.journey_id, m.kind) for m in step] == [
+            (m.journey_id, m.kind) for m in announced[step[0].journey_id - 1:][:len(step)]]
+    for m in announced:
+        assert f'journey {m.journey_id} set-points:' in text
+    ahead, behind = steps['ahead'][1], steps['behind'][1]
+    assert f"journey {ahead.journey_id}: retarget to floor '6', d = " in text
+    assert f"journey {behind.journey_id}: retarget to floor '4', d = " in text
+    assert f"journey {steps['cancel'][1].journey_id}: cancel to floor " in text
+    assert f"journey {steps['stop'][1].journey_id}: stop, d = " in text
+    moving = [m for m in _messages_of(goals_recorded, '/reference') if m.journey_id]
+    assert f'PASS: {len(moving)} set-point(s) checked against 9 journey(s)' in text
+    motions = []
+    for m in announced:
+        limits = LiftLimits(m.max_velocity, m.max_acceleration, m.max_jerk)
+        start = MotionState(m.start_position, m.start_velocity, m.start_acceleration)
+        motion = plan_stop(start, limits) if m.kind == Journey.STOP else plan_move(
+            start, m.target_position, limits)
+        assert (motion.end_position, motion.duration) == (m.target_position, m.journey_time)
+        if motions:
+            before, before_stamp = motions[-1]
+            t = (_stamp_ns(m.header.stamp) - before_stamp) * 1e-9
+            assert before.state_at(t) == start, f'journey {m.journey_id} does not continue'
+        motions.append((motion, _stamp_ns(m.header.stamp)))
+    for m, sign in ((ahead, 1.0), (behind, -1.0)):  # behind: reversing through V = 0
+        state = MotionState(m.start_position, m.start_velocity, m.start_acceleration)
+        stop = stopping_position(state, LiftLimits(m.max_velocity, m.max_acceleration,
+                                                   m.max_jerk))
+        assert m.start_velocity > 0.0 and sign * (m.target_position - stop) > 0.0
+    assert announced[-1].goal_floor == '' and announced[-1].start_velocity < -2.0
+
+
+def _stamp_ns(time):
+    return time.sec * 1_000_000_000 + time.nanosec
+
+
+def test_bag_of_goals_with_a_changed_set_point_fails(goals_recorded, tmp_path):
+    """One set-point of the reversal moved by 1 um: that message fails, by number."""
+    references = _messages_of(goals_recorded, '/reference')
+    behind = goals_recorded.steps['behind'][1].journey_id
+    index = next(i for i, m in enumerate(references) if m.journey_id == behind and stamp_s(
+        m.time_from_start) > 0.5)
+    wrong = references[index].position + 1e-6
+    path = copy_bag(goals_recorded.path, tmp_path / 'bad',
+                    _tamper('/reference', index, position=wrong))
+    report, text = _check(path, max_gap=LOAD_GAP)
+    assert len(report.problems) == 1, text
+    assert report.problems[0].startswith(f'journey {behind}: position out of tolerance in 1 '
+                                         'of '), text
+    assert f'message #{index} on {goals_recorded.node}/reference' in report.problems[0]
+    assert (f'expected {references[index].position!r} m, found {wrong!r} m'
+            in report.problems[0]), text
+
+
+def test_bag_of_goals_with_a_changed_start_velocity_fails(goals_recorded, tmp_path):
+    """A re-target announced with its start velocity off by 1 um/s: named, with both values.
+
+    At cruise the motion rebuilt from it regains 5 m/s within 0.5 ms, so its set-points may
+    still match to 1e-9: the continuity check says what is wrong, and every problem found
+    is of that motion.
+    """
+    announced = goals_recorded.steps['ahead'][1]
+    wrong = announced.start_velocity - 1e-6  # (at cruise: + would exceed max_velocity)
+    target = announced.journey_id
+
+    def transform(topic, i, message):
+        if topic.endswith('/journey') and message.journey_id == target:
+            return dataclasses.replace(message, start_velocity=wrong)
+        return message
+    report, text = _check(copy_bag(goals_recorded.path, tmp_path / 'bad', transform),
+                          max_gap=LOAD_GAP)
+    assert any(p.startswith(f'journey {target}: start_velocity {wrong!r} m/s, but the '
+                            f'reference at its start was {announced.start_velocity!r} m/s '
+                            f'(journey {target - 1} at t = ') for p in report.problems), text
+    assert all(p.startswith(f'journey {target}') for p in report.problems), text
+
+
+# The Journey message before every motion was announced: the old type check-bag refuses.
+OLD_JOURNEY_MSG = """std_msgs/Header header
+uint32 journey_id
+float64 start_position
+float64 distance
+float64 max_velocity
+float64 max_acceleration
+float64 max_jerk
+string condition
+float64 journey_time
+float64 peak_velocity
+float64 peak_acceleration
+float64[] switch_times
+"""
+
+
+@pytest.mark.parametrize('storage', topics.STORAGES)
+def test_bag_of_the_old_journey_type_is_refused(recorded, tmp_path, storage):
+    """A bag whose ~/journey is the old type (no start state) is refused in one line."""
+    store = bag_types.installed_typestore()
+    old = get_typestore(Stores.ROS2_JAZZY)
+    old.register(get_types_from_msg(OLD_JOURNEY_MSG, topics.JOURNEY_TYPE))
+    journey = old.types[topics.JOURNEY_TYPE]
+    header = old.types['std_msgs/msg/Header'](
+        stamp=old.types['builtin_interfaces/msg/Time'](sec=1, nanosec=0), frame_id='lift_shaft')
+    path = tmp_path / 'old'
+    with AnyReader([recorded.path]) as reader, Writer(
+            path, version=9, storage_plugin=StoragePlugin[storage.upper()]) as writer:
+        for c in reader.connections:
+            if c.topic == TOPIC_JOURNEY:
+                continue
+            out = writer.add_connection(c.topic, c.msgtype, typestore=store)
+            for _, log_ns, raw in reader.messages([c]):
+                writer.write(out, log_ns, raw)
+        out = writer.add_connection(TOPIC_JOURNEY, topics.JOURNEY_TYPE, typestore=old)
+        writer.write(out, 1, old.serialize_cdr(journey(
+            header=header, journey_id=1, start_position=0.0, distance=1.0, max_velocity=5.0,
+            max_acceleration=2.0, max_jerk=8.0, condition='B', journey_time=1.0,
+            peak_velocity=1.0, peak_acceleration=1.0, switch_times=np.array([1.0])),
+            topics.JOURNEY_TYPE))
+    line = (f"this bag's {TOPIC_JOURNEY} is the old {topics.JOURNEY_TYPE} (no start state): "
+            're-record it with this version')
+    report, text = _check(path)
+    assert report.problems == [line], text
+    code, out = _check_command(path)
+    assert code == 1 and f'  - {line}' in out, out
+
+
 # --- the golden bag -------------------------------------------------------------------------
 
 def test_golden_bag_is_small_and_passes():
     size = sum(p.stat().st_size for p in GOLDEN.iterdir())
-    assert size <= 200_000
+    assert size <= 300_000
     report, text = _check(GOLDEN)
     assert not report.problems, text
-    assert f'against {len(GOLDEN_JOURNEYS)} journey(s)' in text
+    assert f'against {len(GOLDEN_JOURNEYS) + 2 * len(GOLDEN_GOALS)} journey(s)' in text
 
 
 def test_golden_values_equal_the_library():
-    """Recorded set-points equal journey.sample(t) of today's library at the recorded times.
+    """Recorded set-points equal today's library at the recorded times, for every motion.
 
-    Decoded with rosbags alone and recomputed here, so a change to the math that alters the
-    stream (beyond 1e-12 of rounding) fails this test even if check-bag were wrong too.
+    Decoded with rosbags alone and recomputed here: a journey with plan_journey (position =
+    start + D), a goal, re-target or cancel with plan_move and a stop with plan_stop, each from
+    its announced start, which must be the motion before at that stamp (or rest at 0 m). A
+    change to the math that alters the stream (beyond 1e-12 of rounding) fails this test even
+    if check-bag were wrong too.
     """
     topics = read_bag(GOLDEN)
-    journeys = {m.journey_id: m for _, m in topics[TOPIC_JOURNEY]}
+    announced = [m for _, m in topics[TOPIC_JOURNEY]]
+    journeys = [m for m in announced if m.kind == Journey.JOURNEY]
     assert [(m.distance, m.max_velocity, m.max_acceleration, m.max_jerk)
-            for m in journeys.values()] == GOLDEN_JOURNEYS
-    position = 0.0
+            for m in journeys] == GOLDEN_JOURNEYS
+    goals = announced[len(journeys):]
+    followed = {'retarget': Journey.RETARGET, 'cancel': Journey.CANCEL, 'stop': Journey.STOP}
+    assert [m.kind for m in goals] == [
+        kind for step in GOLDEN_GOALS for kind in (Journey.GOAL, followed[step['then']])]
+    assert [m.goal_floor for m in goals[::2]] == [step['floor'] for step in GOLDEN_GOALS]
+    assert [m.journey_id for m in announced] == list(range(1, len(announced) + 1))
+    previous = None
     checked = 0
-    for journey_id, m in sorted(journeys.items()):
-        planned = plan_journey(m.distance, LiftLimits(m.max_velocity, m.max_acceleration,
-                                                      m.max_jerk))
-        assert m.condition == planned.condition
-        assert m.start_position == position
-        np.testing.assert_allclose(m.switch_times, planned.switch_times, rtol=0, atol=1e-12)
-        assert m.journey_time == pytest.approx(planned.duration, rel=0, abs=1e-12)
-        samples = [s for _, s in topics[TOPIC_REFERENCE] if s.journey_id == journey_id]
-        t = np.array([s.time_from_start.sec * 1_000_000_000 + s.time_from_start.nanosec
-                      for s in samples]) * 1e-9
-        assert t[0] < 0.02 and t[-1] > planned.duration  # the whole journey is in the bag
-        expected = planned.sample(t)
+    for m in announced:
+        limits = LiftLimits(m.max_velocity, m.max_acceleration, m.max_jerk)
+        start = MotionState(m.start_position, m.start_velocity, m.start_acceleration)
+        stamp = _stamp_ns(m.header.stamp)
+        if previous is None:
+            assert start == (0.0, 0.0, 0.0)
+        else:
+            motion, offset, since = previous
+            s = motion.sample((stamp - since) * 1e-9)
+            assert (offset + float(s.position), float(s.velocity), float(s.acceleration)) == \
+                pytest.approx(tuple(start), rel=0, abs=1e-12), m.journey_id
+        if m.kind == Journey.JOURNEY:
+            motion, offset = plan_journey(m.distance, limits), m.start_position
+            assert m.condition == motion.condition
+        else:
+            motion, offset = (plan_stop(start, limits) if m.kind == Journey.STOP
+                              else plan_move(start, m.target_position, limits)), 0.0
+            assert motion.end_position == pytest.approx(m.target_position, rel=0, abs=1e-12)
+        np.testing.assert_allclose(m.switch_times, motion.switch_times, rtol=0, atol=1e-12)
+        assert m.journey_time == pytest.approx(motion.duration, rel=0, abs=1e-12)
+        samples = [s for _, s in topics[TOPIC_REFERENCE] if s.journey_id == m.journey_id]
+        t = np.array([_stamp_ns(s.time_from_start) for s in samples]) * 1e-9
+        assert t[0] < 0.1  # the start of every motion is in the bag, a journey's end too
+        assert m.kind != Journey.JOURNEY or t[-1] > motion.duration
+        expected = motion.sample(t)
         for field, want in (('jerk', expected.jerk), ('acceleration', expected.acceleration),
-                            ('velocity', expected.velocity), ('distance', expected.position),
-                            ('position', m.start_position + expected.position)):
+                            ('velocity', expected.velocity),
+                            ('position', offset + expected.position),
+                            ('distance', offset + expected.position - m.start_position)):
             found = np.array([getattr(s, field) for s in samples])
             np.testing.assert_allclose(found, want, rtol=0, atol=1e-12, err_msg=field)
         checked += len(samples)
-        position = m.start_position + m.distance
+        previous = motion, offset, stamp
+    last = [s for _, s in topics[TOPIC_REFERENCE]][-1]
+    assert (last.journey_id, last.velocity) == (announced[-1].journey_id, 0.0)  # stopped
     assert checked > 100
