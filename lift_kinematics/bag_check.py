@@ -9,6 +9,9 @@ its ``~/journey`` message with :func:`plan_journey`, and checks
   position = start_position + D, and that its journey_id names a recorded journey;
 - the rest state (journey_id 0) before the first journey and after each re-home;
 - each ``~/reference_velocity`` value against the velocity of its own set-point;
+- the standard outputs, where the bag has them, against those set-points
+  (:mod:`lift_kinematics.bag_check_outputs`; ``~/velocity_command`` is paired here, as
+  ``~/reference_velocity``);
 - the stream: time order, rate and gaps, from header stamps and from log (receive) times.
 
 A bag may span a node restart (journey ids start again at 1): each run of the node is
@@ -24,7 +27,9 @@ import warnings
 import numpy as np
 from numpy.lib.stride_tricks import sliding_window_view
 
-from lift_kinematics.bag_read import read_bag, Report
+from lift_kinematics.bag_check_outputs import check_outputs, command_values
+from lift_kinematics.bag_read import (
+    num as _num, out_of_tolerance as _bad, read_bag, Report, time_ns as _ns)
 from lift_kinematics.bag_types import BagError
 from lift_kinematics.kinematics import LiftLimits, plan_journey
 
@@ -33,21 +38,6 @@ from lift_kinematics.kinematics import LiftLimits, plan_journey
 # values after a match up to 10 set-points late, in a burst of up to 16 values; 50 on one side
 # outvote such a burst).
 _NEIGHBOURS = 50
-
-
-def _ns(duration):
-    """Return the whole nanoseconds of a builtin_interfaces Time or Duration."""
-    return int(duration.sec) * 1_000_000_000 + int(duration.nanosec)
-
-
-def _num(value):
-    """Return ``value`` (a Python or numpy float) as its shortest exact repr."""
-    return repr(float(value))
-
-
-def _bad(error, tolerance):
-    """Return True where ``error`` exceeds ``tolerance`` or is NaN (NaN never passes)."""
-    return ~(np.abs(error) <= tolerance)
 
 
 class _Journey:
@@ -395,9 +385,12 @@ def _run_offset(lead, reference, values, tolerance):
     return int(max(candidates, key=matches))
 
 
-def _check_velocity_topic(stream, topic, restarts, tolerance, report):
-    """Check each ~/reference_velocity value against the velocity of its own set-point.
+def check_velocity_values(stream, topic, values, restarts, tolerance, report,
+                          final_zero=False):
+    """Check each value of a velocity topic against the velocity of its own set-point.
 
+    For ~/reference_velocity and ~/velocity_command: ``values`` holds the value of each
+    message of ``topic`` (m/s), in log-time order.
     The node publishes a set-point and then its velocity in one callback, so within one run
     of the node the n-th value is the velocity of the n-th set-point. The recorder may miss
     the first messages of either topic, or (rarely) lose some of one. The pairing offset of
@@ -408,9 +401,11 @@ def _check_velocity_topic(stream, topic, restarts, tolerance, report):
     topic, and the value may pair with the set-point of any offset between those. A value
     must equal its set-point's velocity. A value whose set-point lies beyond an end of the
     recording, or next to a change of the offsets that matches none, is counted as not
-    paired; any other mismatch fails, a lag of one set-point too.
+    paired; any other mismatch fails, a lag of one set-point too. With ``final_zero``
+    (~/velocity_command, whose node sends a 0 when it shuts down), a 0 that is the last value
+    of a run of the node and arrived after the run's last set-point is that zero: accepted
+    and counted apart, never paired.
     """
-    values = np.array([m.data for m in topic.messages], dtype=np.float64)
     log_ns = np.array(topic.log_ns, dtype=np.int64)
     reference = stream.values['velocity']
     # Each run of the node: set-points first..end-1, values from the middle of the gap.
@@ -422,7 +417,13 @@ def _check_velocity_topic(stream, topic, restarts, tolerance, report):
     matched = np.zeros(values.size, dtype=bool)
     unpaired = np.zeros(values.size, dtype=bool)
     pair = np.full(values.size, -1, dtype=np.int64)
+    shutdown = []
     for first, end, run in zip(firsts, ends, value_runs):
+        if final_zero and run.size and end > first and values[run[-1]] == 0.0 \
+                and log_ns[run[-1]] > stream.log_ns[end - 1]:
+            shutdown.append(run[-1])
+            matched[run[-1]] = True
+            run = run[:-1]
         if run.size == 0 or end <= first:
             unpaired[run] = True
             continue
@@ -455,8 +456,9 @@ def _check_velocity_topic(stream, topic, restarts, tolerance, report):
                 f'({stream.where(pair[k])})'
                 for k in np.flatnonzero(~matched & ~unpaired)]
     excused = int(unpaired.sum())
-    report.info(f'  {topic.name}: {int(matched.sum())} of {values.size} values equal the '
-                'velocity of their own set-point' + (
+    report.info(f'  {topic.name}: {int(matched.sum()) - len(shutdown)} of {values.size} values '
+                'equal the velocity of their own set-point' + (
+                    f', {len(shutdown)} the zero at shutdown' if shutdown else '') + (
                     f', {excused} not paired (beyond an end of the recording or next to a '
                     'message lost on one topic)' if excused else ''))
     if problems:
@@ -511,8 +513,15 @@ def _check_node(node, topics, options, report):
         stream = _Stream(topics['reference'])
         checked, restarts = _check_stream(stream, journeys, options, report)
         if 'reference_velocity' in topics:
-            _check_velocity_topic(stream, topics['reference_velocity'], restarts,
-                                  options.tolerance, report)
+            topic = topics['reference_velocity']
+            check_velocity_values(stream, topic, np.array([m.data for m in topic.messages],
+                                                          dtype=np.float64),
+                                  restarts, options.tolerance, report)
+        check_outputs(stream, topics, options, report)
+        if 'velocity_command' in topics and topics['velocity_command'].messages:
+            topic = topics['velocity_command']
+            check_velocity_values(stream, topic, command_values(topic, report), restarts,
+                                  options.tolerance, report, final_zero=True)
     else:
         report.info('  no ~/reference set-point')
     return checked, len(journeys)
@@ -526,7 +535,8 @@ def check_bag(path, options):
     which is reported, not failed.
 
     :param options: an object with ``tolerance`` (absolute, SI units), ``max_gap`` (s),
-        ``allow_no_journey`` (bool) and ``node`` (a node name or None for every node)
+        ``allow_no_journey`` (bool), ``node`` (a node name or None for every node) and
+        ``joint_name`` (the joint the node's outputs must name)
     """
     report = Report()
     try:

@@ -1,14 +1,18 @@
 """Read a rosbag2 bag (mcap or sqlite3, directory or storage file) for check-bag.
 
 Finds the topics of lift_kinematics nodes (``<node>/reference``, ``<node>/reference_velocity``,
-``<node>/journey`` of their types), lists and ignores the others, and decodes our messages in
-log-time order with the bag's embedded definitions (else the installed .msg files), checking
-the bag's RIHS01 type hashes. What it finds goes into a :class:`Report`; a bag that cannot be
-read raises :class:`~lift_kinematics.bag_types.BagError`.
+``<node>/journey`` and the standard outputs ``<node>/joint_states``,
+``<node>/velocity_command``, ``<node>/joint_trajectory`` of their types), lists and ignores
+the others, and decodes our messages in log-time order with the bag's embedded definitions
+(else the installed .msg files), checking the bag's RIHS01 type hashes. What it finds goes
+into a :class:`Report`; a bag that cannot be read raises
+:class:`~lift_kinematics.bag_types.BagError`. The helpers below are shared by check-bag's
+modules (:mod:`lift_kinematics.bag_check`, :mod:`lift_kinematics.bag_check_outputs`).
 """
 
 import pathlib
 
+import numpy as np
 from lift_kinematics.bag_types import (
     BagError, CUT_KEY, installed_typestore, types_from_definition)
 from lift_kinematics.topics import CUSTOM_TYPES, TOPIC_TYPES
@@ -18,6 +22,21 @@ from rosbags.typesys import get_typestore, Stores
 
 _STORAGE_SUFFIXES = {'.mcap': 'mcap', '.db3': 'sqlite3'}
 _LISTED = 5  # offending messages listed per problem; the rest are counted
+
+
+def time_ns(duration):
+    """Return the whole nanoseconds of a builtin_interfaces Time or Duration."""
+    return int(duration.sec) * 1_000_000_000 + int(duration.nanosec)
+
+
+def num(value):
+    """Return ``value`` (a Python or numpy float) as its shortest exact repr."""
+    return repr(float(value))
+
+
+def out_of_tolerance(error, tolerance):
+    """Return True where ``error`` exceeds ``tolerance`` or is NaN (NaN never passes)."""
+    return ~(np.abs(error) <= tolerance)
 
 
 class Report:

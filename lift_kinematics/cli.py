@@ -27,7 +27,8 @@ import numpy as np
 from lift_kinematics import defaults
 from lift_kinematics.kinematics import LiftLimits, plan_journey
 from lift_kinematics.topics import (
-    DEFAULT_MAX_GAP, DEFAULT_NODE, DEFAULT_STORAGE, DEFAULT_TOLERANCE, STORAGES)
+    DEFAULT_JOINT_NAME, DEFAULT_MAX_GAP, DEFAULT_NODE, DEFAULT_STORAGE, DEFAULT_TOLERANCE,
+    STORAGES)
 from lift_kinematics.traffic import flight_time_table
 
 CONDITION_NAMES = {
@@ -271,9 +272,11 @@ def _add_bag_commands(subparsers):
     """Add the ``record``, ``check-bag`` and ``reindex`` sub-commands (modules load when run)."""
     record = subparsers.add_parser(
         'record', help='record a lift_kinematics node\'s topics into a rosbag2 bag',
-        description='Record NODE/reference, NODE/reference_velocity and NODE/journey into a '
-                    'new rosbag2 bag directory OUTPUT until --duration elapses or SIGINT/'
-                    'SIGTERM; the bag is closed cleanly either way (exit 0).')
+        description='Record NODE/reference, NODE/reference_velocity, NODE/journey and the '
+                    'standard outputs NODE/joint_states, NODE/velocity_command and '
+                    'NODE/joint_trajectory (where the node publishes them) into a new rosbag2 '
+                    'bag directory OUTPUT until --duration elapses or SIGINT/SIGTERM; the bag '
+                    'is closed cleanly either way (exit 0).')
     record.add_argument('output', metavar='OUTPUT', help='bag directory to create (must not '
                         'exist)')
     record.add_argument('--storage', choices=STORAGES, default=DEFAULT_STORAGE,
@@ -288,7 +291,8 @@ def _add_bag_commands(subparsers):
     check = subparsers.add_parser(
         'check-bag', help='check a recorded bag against the closed-form kinematics',
         description='Check every journey and set-point in a rosbag2 bag (mcap or sqlite3, '
-                    'directory or storage file) against the library. Exit 0 only if all is '
+                    'directory or storage file) against the library, and the standard outputs '
+                    'against the set-points. Exit 0 only if all is '
                     'within tolerance; 1 otherwise, with a report of what failed; 3 if all '
                     'passed but the recording was cut (see reindex).')
     check.add_argument('bag', metavar='BAG', help='bag directory (or its .mcap/.db3 file)')
@@ -302,6 +306,9 @@ def _add_bag_commands(subparsers):
                             f'(default {DEFAULT_MAX_GAP:g} s)')
     check.add_argument('--node', type=_node_name, default=None,
                        help='check only this node\'s topics (default: every node found)')
+    check.add_argument('--joint-name', default=DEFAULT_JOINT_NAME, metavar='NAME',
+                       help='the node\'s joint_name parameter, the joint ~/joint_states and '
+                            '~/joint_trajectory must name (default %(default)s)')
     check.add_argument('--allow-no-journey', action='store_true',
                        help='pass a bag in which no set-point belongs to a journey (e.g. an '
                             'idle node); the rest state is still checked')

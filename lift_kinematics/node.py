@@ -97,6 +97,7 @@ from lift_kinematics.node_entry import release_stop_signals, STOP_SIGNALS
 from lift_kinematics.qos import JOURNEY_QOS, REFERENCE_QOS, SERVICE_QOS
 from lift_kinematics.ratings import LIMIT_NAMES, resolve_limits
 from lift_kinematics.ros_outputs import StandardOutputs
+from lift_kinematics.topics import DEFAULT_JOINT_NAME
 from lift_kinematics.trajectory import trajectory_knots
 from lift_kinematics_interfaces.action import GoToFloor
 from lift_kinematics_interfaces.msg import CarState
@@ -197,7 +198,7 @@ PARAMETERS = {
     'initial_floor': _Spec('G', "floor the car rests at at start-up ('': at start_position)",
                            read_only=True),
     # The outputs for simulators and ros2_control (lift_kinematics.ros_outputs).
-    'joint_name': _Spec('lift_car_joint', 'joint of ~/joint_trajectory and ~/joint_states '
+    'joint_name': _Spec(DEFAULT_JOINT_NAME, 'joint of ~/joint_trajectory and ~/joint_states '
                         '(not empty); refused while the car moves'),
     'publish_joint_trajectory': _Spec(True, 'publish ~/joint_trajectory for each motion'),
     'publish_joint_states': _Spec(True, 'publish ~/joint_states at publish_rate'),

@@ -18,6 +18,12 @@ JOURNEY_QOS = QoSProfile(
     history=HistoryPolicy.KEEP_LAST, depth=10,
     reliability=ReliabilityPolicy.RELIABLE, durability=DurabilityPolicy.TRANSIENT_LOCAL)
 
+# ~/joint_trajectory, one message per motion that starts: transient local, depth 1, so a
+# controller that starts late gets the latest motion, not older ones it would reject as ended.
+TRAJECTORY_QOS = QoSProfile(
+    history=HistoryPolicy.KEEP_LAST, depth=1,
+    reliability=ReliabilityPolicy.RELIABLE, durability=DurabilityPolicy.TRANSIENT_LOCAL)
+
 # ~/plan_journey: keep all requests and all responses (rclpy's default, services_default,
 # keeps the last 10 of each). Requests: a burst of more than 10 concurrent calls would lose
 # the oldest unseen (measured: 12 of a burst of 50 answered). Responses: Fast DDS sends every
@@ -36,3 +42,9 @@ RECORD_STREAM_QOS = QoSProfile(
     history=HistoryPolicy.KEEP_LAST, depth=100,
     reliability=REFERENCE_QOS.reliability, durability=REFERENCE_QOS.durability)
 RECORD_JOURNEY_QOS = JOURNEY_QOS
+# Reliable and transient local as published (a recorder started mid-motion gets that
+# motion's trajectory); depth 10, so motions that start in quick succession (a goal, then a
+# preempting one) all wait for the recorder, as on ~/journey.
+RECORD_TRAJECTORY_QOS = QoSProfile(
+    history=HistoryPolicy.KEEP_LAST, depth=10,
+    reliability=TRAJECTORY_QOS.reliability, durability=TRAJECTORY_QOS.durability)

@@ -17,8 +17,10 @@ import sys
 import time
 
 from lift_kinematics.bag_types import BagError, installed_typestore, message_definition
-from lift_kinematics.qos import RECORD_JOURNEY_QOS, RECORD_STREAM_QOS
-from lift_kinematics.topics import JOURNEY_TYPE, REFERENCE_TYPE, TOPIC_TYPES, VELOCITY_TYPE
+from lift_kinematics.qos import RECORD_JOURNEY_QOS, RECORD_STREAM_QOS, RECORD_TRAJECTORY_QOS
+from lift_kinematics.topics import (
+    COMMAND_TYPE, JOINT_STATE_TYPE, JOURNEY_TYPE, OUTPUT_TOPICS, REFERENCE_TYPE,
+    TOPIC_TYPES, TRAJECTORY_TYPE, VELOCITY_TYPE)
 import rclpy
 from rclpy.executors import SingleThreadedExecutor
 from rclpy.serialization import deserialize_message
@@ -31,6 +33,7 @@ from rosbags.rosbag2.storage_sqlite3 import Sqlite3Writer
 
 _SPIN_PERIOD = 0.1  # s: longest wait before a signal or the deadline is noticed
 FLUSH_PERIOD = 1.0  # s: longest time a received message waits before it is in the file
+DRAIN_PERIOD = 1.0  # s: longest time spent, once stopped, on messages still waiting
 
 
 def message_classes():
@@ -43,8 +46,16 @@ def message_classes():
     except ImportError as error:
         raise BagError(f'cannot import lift_kinematics_interfaces ({error}); build it first '
                        '(tools/setup.sh)') from None
-    from std_msgs.msg import Float64
-    return {REFERENCE_TYPE: LiftReference, JOURNEY_TYPE: Journey, VELOCITY_TYPE: Float64}
+    from sensor_msgs.msg import JointState
+    from std_msgs.msg import Float64, Float64MultiArray
+    from trajectory_msgs.msg import JointTrajectory
+    return {REFERENCE_TYPE: LiftReference, JOURNEY_TYPE: Journey, VELOCITY_TYPE: Float64,
+            JOINT_STATE_TYPE: JointState, COMMAND_TYPE: Float64MultiArray,
+            TRAJECTORY_TYPE: JointTrajectory}
+
+
+# The recorder's subscription QoS by topic kind, matching the node's publishers.
+_RECORD_QOS = {'journey': RECORD_JOURNEY_QOS, 'joint_trajectory': RECORD_TRAJECTORY_QOS}
 
 
 def _qos_time(duration):
@@ -81,21 +92,43 @@ class BagRecorder:
         self._clock = node.get_clock()
         self._typestore = typestore
         self.topics = {f'{target}/{kind}': msgtype for kind, msgtype in TOPIC_TYPES.items()}
-        self._stream_topics = [t for t, msgtype in self.topics.items() if msgtype != JOURNEY_TYPE]
+        self.outputs = [f'{target}/{kind}' for kind in OUTPUT_TOPICS]
+        self._target = target.rsplit('/', 1)  # (namespace, name)
+        self._stream_topics = [f'{target}/reference', f'{target}/reference_velocity']
         self._journey_topic = f'{target}/journey'
         self._journey_class = classes[JOURNEY_TYPE]
         self.counts = dict.fromkeys(self.topics, 0)
         self._connections = {}
-        self._subscriptions = [
-            node.create_subscription(
+        self._subscriptions = {
+            topic: node.create_subscription(
                 classes[msgtype], topic, lambda data, topic=topic: self._on_message(topic, data),
-                RECORD_JOURNEY_QOS if msgtype == JOURNEY_TYPE else RECORD_STREAM_QOS, raw=True)
-            for topic, msgtype in self.topics.items()]
+                _RECORD_QOS.get(topic.rsplit('/', 1)[1], RECORD_STREAM_QOS), raw=True)
+            for topic, msgtype in self.topics.items()}
 
     def ready(self):
-        """Return True once every topic has a matched publisher and both streams deliver."""
-        return (all(s.get_publisher_count() > 0 for s in self._subscriptions)
-                and all(self.counts[topic] > 0 for topic in self._stream_topics))
+        """Return True once what the node publishes is being recorded.
+
+        Both streams (reference, reference_velocity) have delivered a message, so the node's
+        writers have matched the recorder's readers (a reader can match a writer before the
+        writer matches it); ~/journey has a matched publisher; and so has each standard
+        output that the node itself publishes, by the graph. An older node has no output
+        publishers, and a switched-off output keeps its publisher but sends nothing, so
+        output messages are not waited for; a motion's ~/joint_trajectory (transient local)
+        comes on the match. Publishers of other nodes on these names are never waited for.
+        """
+        if not all(self.counts[topic] for topic in self._stream_topics):
+            return False
+        for topic, subscription in self._subscriptions.items():
+            if subscription.get_publisher_count() == 0 and (
+                    topic not in self.outputs or self._published_by_node(topic)):
+                return False
+        return True
+
+    def _published_by_node(self, topic):
+        """Return True if the graph shows a publisher of the recorded node on ``topic``."""
+        namespace, name = self._target
+        return any(info.node_name == name and info.node_namespace == (namespace or '/')
+                   for info in self._node.get_publishers_info_by_topic(topic))
 
     def _on_message(self, topic, data):
         """Write one received message (CDR bytes) at the receive time (ns)."""
@@ -130,9 +163,9 @@ class BagRecorder:
 
     def destroy(self):
         """Destroy the subscriptions (before the node)."""
-        for subscription in self._subscriptions:
+        for subscription in self._subscriptions.values():
             self._node.destroy_subscription(subscription)
-        self._subscriptions = []
+        self._subscriptions = {}
 
 
 class _StopFlag:
@@ -150,8 +183,8 @@ class _StopFlag:
 def record(output, storage='mcap', duration=None, node='/lift_kinematics'):
     """Record the topics of ``node`` into a new bag ``output`` until ``duration`` or a signal.
 
-    Prints ``record: ready`` once every topic has a matched publisher and a message of each
-    stream (reference, reference_velocity) is in, and a summary at the end. Returns 0 with a
+    Prints ``record: ready`` once the node's topics are being recorded
+    (:meth:`BagRecorder.ready`), and a summary at the end. Returns 0 with a
     closed, valid bag; 1 if the bag cannot be created or written, or the interfaces are
     missing (the message says which).
     """
@@ -197,7 +230,10 @@ def record(output, storage='mcap', duration=None, node='/lift_kinematics'):
     print(f'record: stopped{why} after {elapsed:.2f} s: {total} messages ({counts}) in '
           f'{output}', flush=True)
     for topic, count in recorder.counts.items():
-        if not count:
+        if not count and topic in recorder.outputs:
+            print(f'record: note: no message on {topic} (an output the node has switched '
+                  'off, or does not have)', flush=True)
+        elif not count:
             print(f'record: warning: no message on {topic} (is the node running, named '
                   f'{node}, in this ROS_DOMAIN_ID?)', file=sys.stderr)
     return 0
@@ -226,7 +262,8 @@ def flush(writer):
 def _spin(executor, recorder, duration, stop):
     """Spin until ``duration`` s have passed or ``stop`` is set; return the seconds spun.
 
-    Flushes the bag every :data:`FLUSH_PERIOD` s.
+    Flushes the bag every :data:`FLUSH_PERIOD` s. At the end, takes the messages that arrived
+    before it and still wait (at most :data:`DRAIN_PERIOD` s of them).
     """
     started = time.monotonic()
     deadline = started + duration if duration else None
@@ -241,8 +278,17 @@ def _spin(executor, recorder, duration, stop):
             flushed = now
         if not ready and recorder.ready():
             ready = True
-            print('record: ready (every topic has a publisher; both streams arriving)',
+            print('record: ready (both streams arriving; the node\'s other publishers matched)',
                   flush=True)
         wait = _SPIN_PERIOD if deadline is None else min(_SPIN_PERIOD, deadline - now)
         executor.spin_once(timeout_sec=wait)
-    return time.monotonic() - started
+    elapsed = time.monotonic() - started
+    # A loaded recorder lags the stream: write what already waits in the subscriptions'
+    # queues, until none is waiting or DRAIN_PERIOD has passed.
+    drain_end = time.monotonic() + DRAIN_PERIOD
+    while time.monotonic() < drain_end:
+        taken = sum(recorder.counts.values())
+        executor.spin_once(timeout_sec=0.0)
+        if sum(recorder.counts.values()) == taken:
+            break
+    return elapsed

@@ -25,9 +25,9 @@ a post-set callback, so a tick reads no parameter. The joint is parameter ``join
 
 from builtin_interfaces.msg import Duration as DurationMsg
 from geometry_msgs.msg import Point
+from lift_kinematics.qos import TRAJECTORY_QOS
 from rclpy.duration import Duration
 from rclpy.exceptions import ParameterNotDeclaredException, ParameterUninitializedException
-from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
 from sensor_msgs.msg import JointState
 from std_msgs.msg import ColorRGBA, Float64MultiArray
 from trajectory_msgs.msg import JointTrajectory, JointTrajectoryPoint
@@ -45,11 +45,6 @@ MARKER_PERIOD_S = 0.1  # markers at about 10 Hz of node time
 STATIC_PERIOD_S = 1.0  # shaft and floor markers again at least this often (s of node time)
 # How long shutdown waits for subscribers to acknowledge the final zero command (s).
 ZERO_COMMAND_ACK_TIMEOUT_S = 1.0
-
-# One message per motion; a late subscriber gets the latest (see the module docstring).
-TRAJECTORY_QOS = QoSProfile(
-    history=HistoryPolicy.KEEP_LAST, depth=1,
-    reliability=ReliabilityPolicy.RELIABLE, durability=DurabilityPolicy.TRANSIENT_LOCAL)
 
 # Marker geometry (m): the car is a box whose floor is at the reference position.
 CAR_SIZE = (1.6, 1.4, 2.3)

@@ -17,6 +17,9 @@ spline's ends are exact and only its time base is stretched by < 1 ns per segmen
 error below v * 1 ns, 2.5e-9 m at 2.5 m/s). Switch times that round to the same ns (a
 zero-length phase, e.g. t2 = t1 of a slow lift with a^2 > v*j) give one knot, the state at
 the later one, so ``time_ns`` strictly increases as the controller requires.
+
+:func:`interpolate` samples the controller's quintic spline through knots (check-bag compares
+a recorded ~/joint_trajectory's spline with the set-points of its motion).
 """
 
 from typing import NamedTuple
@@ -71,3 +74,50 @@ def trajectory_knots(motion, position_offset=0.0):
                          f'acceleration {acceleration[-1]!r} m/s^2 at its end')
     velocity[-1] = acceleration[-1] = 0.0
     return Knots(time_ns, position, velocity, acceleration)
+
+
+def interpolate(knots, t_ns):
+    """Sample the quintic spline through ``knots`` at ``t_ns``, as joint_trajectory_controller.
+
+    Between two knots the spline is the polynomial of degree <= 5 with both knots' position,
+    velocity and acceleration at its ends (the controller's ``splines`` interpolation of points
+    that carry all three); from the last knot on it is the last knot (the controller holds
+    it), before the first the first, exactly. Written in the segment's normalised time
+    tau = (t - t_k) / (t_k+1 - t_k) with the quintic Hermite residuals, evaluated by Horner's
+    scheme: a formulation of its own, not the controller's power sums (test/jtc_quintic.py
+    keeps those, as the tests' independent reference).
+
+    :param knots: :class:`Knots` (or any with ``time_ns`` strictly increasing, whole ns, and
+        ``position``, ``velocity``, ``acceleration`` of the same length >= 1)
+    :param t_ns: time(s) since the trajectory's start, whole ns (int or int array)
+    :return: position (m), velocity (m/s), acceleration (m/s^2) at ``t_ns``, float64 arrays
+        of its shape
+    """
+    time_ns = np.asarray(knots.time_ns, dtype=np.int64)
+    t_ns = np.asarray(t_ns, dtype=np.int64)
+    p, v, a = (np.asarray(x, dtype=np.float64)
+               for x in (knots.position, knots.velocity, knots.acceleration))
+    if time_ns.size == 1:
+        return tuple(np.full(t_ns.shape, x[0]) for x in (p, v, a))
+    k = np.clip(np.searchsorted(time_ns, t_ns, side='right') - 1, 0, time_ns.size - 2)
+    span_ns = time_ns[k + 1] - time_ns[k]
+    T = span_ns / NS_PER_S  # segment length, s
+    tau = (t_ns - time_ns[k]) / span_ns
+    p0, v0, a0, p1, v1, a1 = p[k], v[k], a[k], p[k + 1], v[k + 1], a[k + 1]
+    # What the quadratic from the first end misses at the second, in position units.
+    d_p = p1 - p0 - T * (v0 + 0.5 * a0 * T)
+    d_v = T * (v1 - v0 - a0 * T)
+    d_a = T * T * (a1 - a0)
+    c3 = 10.0 * d_p - 4.0 * d_v + 0.5 * d_a
+    c4 = -15.0 * d_p + 7.0 * d_v - d_a
+    c5 = 6.0 * d_p - 3.0 * d_v + 0.5 * d_a
+    b1, b2 = T * v0, 0.5 * a0 * T * T
+    position = p0 + tau * (b1 + tau * (b2 + tau * (c3 + tau * (c4 + tau * c5))))
+    velocity = (b1 + tau * (2.0 * b2 + tau * (3.0 * c3 + tau * (4.0 * c4 + tau * 5.0 * c5)))) / T
+    acceleration = (2.0 * b2 + tau * (6.0 * c3 + tau * (12.0 * c4 + tau * 20.0 * c5))) / (T * T)
+    # Outside the knots: the end knot itself, exactly.
+    end = np.where(t_ns <= time_ns[0], 0, np.where(t_ns >= time_ns[-1], -1, -2))
+    held = end != -2
+    for sampled, knot in ((position, p), (velocity, v), (acceleration, a)):
+        sampled[held] = knot[end[held]]
+    return position, velocity, acceleration

@@ -1,8 +1,9 @@
 """Tests of ``lift-kinematics record`` and ``check-bag`` (recorder, bag_read, bag_check).
 
 Real node runs are recorded by the record command (a subprocess, as a user runs it) into
-bags under pytest's tmp dirs, in both storages, and checked by check-bag. Tampered copies of
-a recorded bag (made with rosbags' reader and writer) must fail, saying why. The golden bag in
+bags under pytest's tmp dirs, in both storages, and checked by check-bag, the standard
+outputs (joint_states, velocity_command, joint_trajectory) too. Tampered copies of a recorded
+bag (made with rosbags' reader and writer) must fail, saying why. The golden bag in
 test/golden/ was recorded once by the node; its values must keep matching the library.
 
 The node runs through conftest's fixtures (its ROS_DOMAIN_ID and loopback settings); the
@@ -24,11 +25,15 @@ import types
 from lift_kinematics import bag_types, topics
 from lift_kinematics.bag_check import check_bag
 from lift_kinematics.kinematics import LiftLimits, plan_journey
+from lift_kinematics.ros_outputs import SWITCHES
 from conftest import report as measure
+from jtc_quintic import sample_points
+from lift_kinematics_interfaces.action import GoToFloor
 from lift_kinematics_interfaces.msg import LiftReference
 from lift_kinematics_interfaces.srv import PlanJourney
 import numpy as np
 import pytest
+from rclpy.action import ActionClient
 from rosbags.highlevel import AnyReader
 from rosbags.rosbag2 import StoragePlugin, Writer
 
@@ -38,6 +43,11 @@ NODE = '/lift_kinematics'
 TOPIC_REFERENCE = NODE + '/reference'
 TOPIC_VELOCITY = NODE + '/reference_velocity'
 TOPIC_JOURNEY = NODE + '/journey'
+TOPIC_STATES = NODE + '/joint_states'
+TOPIC_COMMAND = NODE + '/velocity_command'
+TOPIC_TRAJECTORY = NODE + '/joint_trajectory'
+OUTPUTS = (TOPIC_STATES, TOPIC_COMMAND, TOPIC_TRAJECTORY)
+NS = 1_000_000_000
 TIMEOUT = 60.0  # s: generous deadline for anything that waits on another process
 REST_AFTER = 0.05  # s of rest set-points recorded after each journey's arrival
 
@@ -59,7 +69,7 @@ RATINGS = {'max_velocity': 5.0, 'max_acceleration': 4.0, 'max_jerk': 16.0}
 def _options(**overrides):
     """Check-bag options as the command line's defaults, with ``overrides``."""
     values = dict(tolerance=topics.DEFAULT_TOLERANCE, max_gap=topics.DEFAULT_MAX_GAP,
-                  allow_no_journey=False, node=None)
+                  allow_no_journey=False, node=None, joint_name=topics.DEFAULT_JOINT_NAME)
     values.update(overrides)
     return types.SimpleNamespace(**values)
 
@@ -128,6 +138,7 @@ class Recording:
         self.output = output
         self.lines = []
         self._changed = threading.Condition()
+        self.started = time.monotonic()
         self.process = subprocess.Popen(
             [sys.executable, '-m', 'lift_kinematics.cli', 'record', str(output), *options],
             stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True,
@@ -149,8 +160,14 @@ class Recording:
         assert found, f'no line {start!r} from the recorder:\n' + self.output_text()
 
     def wait_ready(self):
-        """Wait for ``record: ready`` (publishers matched, both streams coming in)."""
+        """Wait for ``record: ready``; return the seconds since the recorder was started.
+
+        Ready: both streams coming in, the node's other publishers matched (recorder.py).
+        The wait covers the interpreter's start and DDS discovery, on a loaded machine:
+        TIMEOUT only stops a hung test (measured: see the [measure] lines).
+        """
         self.wait_line('record: ready')
+        return time.monotonic() - self.started
 
     def stop(self, sig=signal.SIGINT):
         """Stop with ``sig``; return the exit code once the bag is closed."""
@@ -279,6 +296,13 @@ def test_recorded_runs_pass_check_bag(lift, tmp_path, scenario, storage):
     streamed = {m.journey_id for _, m in topics[TOPIC_REFERENCE]}
     assert set(_journey_ids(responses)) <= streamed
     assert abs(len(topics[TOPIC_VELOCITY]) - len(topics[TOPIC_REFERENCE])) <= 3
+    # The standard outputs were recorded, and checked against the set-points: a trajectory
+    # for each journey (a slow lift's drops its zero-length phases) followed by them all.
+    assert f' of {len(topics[TOPIC_STATES])} joint states have the stamp of a set-point' in text
+    assert f' of {len(topics[TOPIC_COMMAND])} values equal the velocity of their own' in text
+    trajectories = len(topics[TOPIC_TRAJECTORY])
+    assert trajectories >= len(journeys), text
+    assert f'{TOPIC_TRAJECTORY}: {trajectories} of {trajectories} trajectories follow' in text
 
 
 def test_bag_embeds_definitions_and_hashes_as_rosbag2(recorded):
@@ -467,11 +491,16 @@ def _tamper(topic_suffix, index, **changes):
     return transform
 
 
-def _middle_of_journey(recorded):
-    """Index on ~/reference of a set-point in the middle of the first recorded journey."""
-    first = recorded.responses[0]
+def _middle_of_journey(recorded, which=0):
+    """Index on ~/reference of a set-point in the middle of recorded journey ``which``.
+
+    The last journey (``which=-1``) lies over 150 set-points from the recording's start,
+    beyond the reach of what a delivery burst at the start does to the pairing of velocity
+    values (the pairing's local medians span 50 values).
+    """
+    journey = recorded.responses[which]
     for index, (_, m) in enumerate(read_bag(recorded.path)[TOPIC_REFERENCE]):
-        if m.journey_id == first.journey_id and m.time_from_start.nanosec > 400_000_000:
+        if m.journey_id == journey.journey_id and m.time_from_start.nanosec > 400_000_000:
             return index, m
     raise AssertionError('the recorded journey has no set-point at t > 0.4 s')
 
@@ -589,23 +618,26 @@ def test_changed_velocity_next_to_a_stall_fails(recorded, tmp_path):
                                          'velocity of their own set-point (1): '), text
 
 
-@pytest.mark.parametrize('lag', [1, 5])
-def test_reference_velocity_lagging_its_set_points_fails(recorded, tmp_path, lag):
+@pytest.mark.parametrize('topic, lag', [(TOPIC_VELOCITY, 1), (TOPIC_VELOCITY, 5),
+                                        (TOPIC_COMMAND, 1)])
+def test_velocity_values_lagging_their_set_points_fail(recorded, tmp_path, topic, lag):
     """Each value is the velocity of the set-point ``lag`` before its own: all moving ones fail.
 
-    The old pairing (any of the 25 set-points either side) passed a lag of up to 250 ms.
+    ~/reference_velocity and ~/velocity_command are paired with their set-points alike. The
+    old pairing (any of the 25 set-points either side) passed a lag of up to 250 ms.
     """
-    values = [m.data for _, m in read_bag(recorded.path)[TOPIC_VELOCITY]]
+    messages = [m for _, m in read_bag(recorded.path)[topic]]
+    values = [float(np.squeeze(m.data)) for m in messages]
 
-    def lagging(topic, i, message):
-        if topic == TOPIC_VELOCITY and i >= lag:
-            return dataclasses.replace(message, data=values[i - lag])
+    def lagging(name, i, message):
+        if name == topic and i >= lag:
+            return dataclasses.replace(message, data=messages[i - lag].data)
         return message
     report, text = _check(copy_bag(recorded.path, tmp_path / 'lag', lagging))
     moved = sum(values[i] != values[i - lag] for i in range(lag, len(values)))
     assert moved > 50
     assert len(report.problems) == 1, text
-    title = f'{TOPIC_VELOCITY} values that differ from the velocity of their own set-point ('
+    title = f'{topic} values that differ from the velocity of their own set-point ('
     assert report.problems[0].startswith(title), text
     failed = int(report.problems[0][len(title):].split(')', 1)[0])
     # All but a few: where the two topics' delivery wobbles (a loaded machine), the pairing
@@ -614,16 +646,22 @@ def test_reference_velocity_lagging_its_set_points_fails(recorded, tmp_path, lag
     assert 'but its set-point has' in report.problems[0]
 
 
-@pytest.mark.parametrize('topic_suffix', ['/reference_velocity', '/reference'])
+@pytest.mark.parametrize('topic_suffix', ['/reference_velocity', '/reference',
+                                          '/joint_states', '/velocity_command'])
 def test_a_message_lost_on_one_topic_passes(recorded, tmp_path, topic_suffix):
     """One message lost on one topic (DDS may drop one under load): the rest still pair up."""
-    index, _ = _middle_of_journey(recorded)
+    outputs = ('/joint_states', '/velocity_command')
+    index, _ = _middle_of_journey(recorded, -1 if topic_suffix in outputs else 0)
     path = copy_bag(recorded.path, tmp_path / 'lost', lambda topic, i, m: None if (
         topic.endswith(topic_suffix) and i == index) else m)
     report, text = _check(path)
     assert not report.problems, text
-    values = len(read_bag(path)[TOPIC_VELOCITY])
-    assert f' of {values} values equal the velocity of their own set-point' in text
+    kept = read_bag(path)
+    for topic in (TOPIC_VELOCITY, TOPIC_COMMAND):
+        assert f' of {len(kept[topic])} values equal the velocity of their own set-point' in text
+    # A joint state whose set-point was lost is excused, by stamps alone.
+    lost = ' 1 where ~/reference lost its set-point' in text
+    assert lost == (topic_suffix == '/reference'), text
 
 
 def test_dropped_set_points_are_reported_as_a_gap(recorded, tmp_path):
@@ -717,7 +755,7 @@ def test_empty_bag_fails_unless_allowed(recorded, tmp_path):
 def test_rest_only_bag_fails_unless_allowed(recorded, tmp_path):
     """Set-points of journey_id 0 only (an idle node) check the rest state, not a journey."""
     def transform(topic, i, message):
-        if topic == TOPIC_JOURNEY:
+        if topic == TOPIC_JOURNEY or topic in OUTPUTS:
             return None
         if topic == TOPIC_REFERENCE:
             return dataclasses.replace(
@@ -778,6 +816,11 @@ def test_bag_as_ros2_bag_record_writes_it_passes(recorded, tmp_path, storage):
             topics.REFERENCE_TYPE, header + ['builtin_interfaces/msg/Duration']),
         topics.JOURNEY_TYPE: _ros2_bag_record_definition(topics.JOURNEY_TYPE, header),
         topics.VELOCITY_TYPE: _ros2_bag_record_definition(topics.VELOCITY_TYPE, []),
+        topics.JOINT_STATE_TYPE: _ros2_bag_record_definition(topics.JOINT_STATE_TYPE, header),
+        topics.COMMAND_TYPE: _ros2_bag_record_definition(topics.COMMAND_TYPE, [
+            'std_msgs/msg/MultiArrayLayout', 'std_msgs/msg/MultiArrayDimension']),
+        topics.TRAJECTORY_TYPE: _ros2_bag_record_definition(topics.TRAJECTORY_TYPE, header + [
+            'trajectory_msgs/msg/JointTrajectoryPoint', 'builtin_interfaces/msg/Duration']),
     }
     assert '# ' in definitions[topics.REFERENCE_TYPE]  # the comments are there
     path = tmp_path / 'jazzy'
@@ -843,6 +886,289 @@ def test_check_bag_command_line_errors(tmp_path):
     assert 'Traceback' not in result.stderr
 
 
+# --- the standard outputs: joint_states, velocity_command, joint_trajectory ------------------
+
+def _ns(time):
+    """Return a Time or Duration message (rosbags) as whole nanoseconds."""
+    return time.sec * NS + time.nanosec
+
+
+def _motions(messages):
+    """Return {motion start ns: [set-points]} of a bag's ~/reference (journey_id != 0)."""
+    motions = {}
+    for _, m in messages[TOPIC_REFERENCE]:
+        if m.journey_id:
+            motions.setdefault(_ns(m.header.stamp) - _ns(m.time_from_start), []).append(m)
+    return motions
+
+
+def _spline_errors(points, start_ns, set_points):
+    """Return |controller spline (jtc_quintic) - set-point position| (m) at each set-point."""
+    p, _, _ = sample_points([_ns(q.time_from_start) for q in points],
+                            *([float(getattr(q, f)[0]) for q in points]
+                              for f in ('positions', 'velocities', 'accelerations')),
+                            [_ns(m.header.stamp) - start_ns for m in set_points])
+    return np.abs(p - np.array([m.position for m in set_points]))
+
+
+def test_outputs_are_recorded_with_their_types_and_qos(recorded):
+    """Each output carries rosidl's type hash; ~/joint_trajectory its publisher's QoS."""
+    with AnyReader([recorded.path]) as reader:
+        by_topic = {c.topic: c for c in reader.connections}
+    for topic, msgtype in ((TOPIC_STATES, topics.JOINT_STATE_TYPE),
+                           (TOPIC_COMMAND, topics.COMMAND_TYPE),
+                           (TOPIC_TRAJECTORY, topics.TRAJECTORY_TYPE)):
+        connection = by_topic[topic]
+        assert connection.msgtype == msgtype and connection.msgcount > 0, topic
+        package, _, name = msgtype.split('/')
+        rosidl = json.loads((bag_types.share_directory(package) / 'msg' / f'{name}.json')
+                            .read_text())
+        assert connection.digest == rosidl['type_hashes'][0]['hash_string'], topic
+    qos = by_topic[TOPIC_TRAJECTORY].ext.offered_qos_profiles[0]
+    assert (qos.durability.name, qos.reliability.name) == ('TRANSIENT_LOCAL', 'RELIABLE')
+    assert NODE + '/markers' not in by_topic  # not recorded (topics.py says why)
+
+
+def test_outputs_equal_their_set_points(recorded, capsys):
+    """Read with rosbags alone: each output is what its set-points say; check-bag agrees.
+
+    Each joint state has a set-point's stamp, position and velocity; each trajectory starts
+    where a recorded journey does, and the test's own controller spline through it meets the
+    set-points of its motion to 1e-8 m.
+    """
+    messages = read_bag(recorded.path)
+    by_stamp = {_ns(m.header.stamp): m for _, m in messages[TOPIC_REFERENCE]}
+    states = [m for _, m in messages[TOPIC_STATES]]
+    paired = [(m, by_stamp[_ns(m.header.stamp)]) for m in states
+              if _ns(m.header.stamp) in by_stamp]
+    assert len(paired) >= len(states) - 6  # unpaired only beyond the ends of ~/reference
+    for state, set_point in paired:
+        assert list(state.name) == [topics.DEFAULT_JOINT_NAME]
+        assert (state.position.tolist(), state.velocity.tolist()) == (
+            [set_point.position], [set_point.velocity])
+    motions = _motions(messages)
+    starts = {_ns(m.header.stamp): m.journey_id for _, m in messages[TOPIC_JOURNEY]}
+    followed, worst, count = set(), 0.0, 0
+    for _, trajectory in messages[TOPIC_TRAJECTORY]:
+        start = _ns(trajectory.header.stamp)
+        followed.add(starts[start])
+        errors = _spline_errors(trajectory.points, start, motions[start])
+        worst, count = max(worst, float(errors.max())), count + errors.size
+    assert set(_journey_ids(recorded.responses)) <= followed
+    assert worst <= topics.TRAJECTORY_TOLERANCE
+    measure(capsys, f'{len(messages[TOPIC_TRAJECTORY])} recorded trajectories, the controller '
+            f'spline at {count} set-points: max position error {worst:.2e} m')
+    report, text = _check(recorded.path)
+    assert not report.problems, text
+    trajectories = len(messages[TOPIC_TRAJECTORY])
+    assert (f'{TOPIC_STATES}: {len(paired)} of {len(states)} joint states have the stamp of '
+            'a set-point; max |error| position 0 m, velocity 0 m/s') in text, text
+    assert (f'{TOPIC_TRAJECTORY}: {trajectories} of {trajectories} trajectories follow the '
+            'set-points of their motion') in text, text
+
+
+def _middle_joint_state(recorded):
+    """Index on ~/joint_states and message of the joint state of the middle set-point."""
+    _, set_point = _middle_of_journey(recorded)
+    for index, (_, m) in enumerate(read_bag(recorded.path)[TOPIC_STATES]):
+        if m.header.stamp == set_point.header.stamp:
+            return index, m
+    raise AssertionError('no joint state has the stamp of the middle set-point')
+
+
+def test_changed_joint_state_position_fails(recorded, tmp_path):
+    index, message = _middle_joint_state(recorded)
+    wrong = message.position + 1e-6
+    report, text = _check(copy_bag(recorded.path, tmp_path / 'bad',
+                                   _tamper('/joint_states', index, position=wrong)))
+    assert len(report.problems) == 1, text
+    assert report.problems[0].startswith(
+        f'{TOPIC_STATES} position differs from that of the set-point of its stamp (1): '
+        f'message #{index} on {TOPIC_STATES} (log time '), text
+    assert (f'expected {float(message.position[0])!r} m, found {float(wrong[0])!r} m'
+            in report.problems[0]), text
+
+
+def test_joint_states_of_no_set_point_fail_each(recorded, tmp_path):
+    """Stamps 1 ns off, every 10th joint state: each fails, wherever it lies in the stream.
+
+    Whether a joint state without a set-point is excused (its set-point lost) is decided on
+    stamps alone: a shifted stamp leaves its own set-point without a joint state, so it is
+    never excused, however the stream's steps jitter around it.
+    """
+    count = len(read_bag(recorded.path)[TOPIC_STATES])
+    shifted = set(range(10, count - 10, 10))
+
+    def transform(topic, i, m):
+        if topic != TOPIC_STATES or i not in shifted:
+            return m
+        stamp = dataclasses.replace(m.header.stamp, nanosec=m.header.stamp.nanosec ^ 1)
+        return dataclasses.replace(m, header=dataclasses.replace(m.header, stamp=stamp))
+    report, text = _check(copy_bag(recorded.path, tmp_path / 'bad', transform))
+    assert len(report.problems) == 1, text
+    assert report.problems[0].startswith(
+        f'{TOPIC_STATES} messages whose header.stamp is that of no ~/reference set-point '
+        f'({len(shifted)}): message #10 on {TOPIC_STATES} (log time '), text
+
+
+def test_changed_velocity_command_fails(recorded, tmp_path):
+    _, message = _middle_of_journey(recorded, -1)
+    commands = [float(m.data[0]) for _, m in read_bag(recorded.path)[TOPIC_COMMAND]]
+    index = commands.index(message.velocity)  # the command published with that set-point
+    wrong = message.velocity + 0.5
+    report, text = _check(copy_bag(recorded.path, tmp_path / 'bad', _tamper(
+        '/velocity_command', index, data=np.array([wrong]))))
+    assert len(report.problems) == 1, text
+    assert report.problems[0].startswith(
+        f'{TOPIC_COMMAND} values that differ from the velocity of their own set-point (1): '
+        f'message #{index} on {TOPIC_COMMAND} (log time '), text
+    assert f'found {wrong!r} m/s, but its set-point has {message.velocity!r} m/s' in text
+
+
+def _first_journeys_trajectory(recorded):
+    """Index on ~/joint_trajectory and message of the first recorded journey's trajectory."""
+    messages = read_bag(recorded.path)
+    start = next(_ns(m.header.stamp) for _, m in messages[TOPIC_JOURNEY]
+                 if m.journey_id == recorded.responses[0].journey_id)
+    return next((i, m) for i, (_, m) in enumerate(messages[TOPIC_TRAJECTORY])
+                if _ns(m.header.stamp) == start), _motions(messages)[start]
+
+
+def test_changed_trajectory_knot_fails(recorded, tmp_path):
+    """Knot 2 moved by 1 um: the spline misses the set-points near it, named with the values."""
+    (index, trajectory), set_points = _first_journeys_trajectory(recorded)
+    points = list(trajectory.points)
+    points[2] = dataclasses.replace(points[2], positions=points[2].positions + 1e-6)
+    tampered = dataclasses.replace(trajectory, points=points)
+    report, text = _check(copy_bag(recorded.path, tmp_path / 'bad', lambda topic, i, m: (
+        tampered if topic == TOPIC_TRAJECTORY and i == index else m)))
+    assert len(report.problems) == 1, text
+    problem = report.problems[0]
+    assert problem.startswith(f'message #{index} on {TOPIC_TRAJECTORY} (log time '), text
+    # Where and by how much, from the test's own spline through the tampered points.
+    errors = _spline_errors(points, _ns(trajectory.header.stamp), set_points)
+    worst = int(np.argmax(errors))
+    assert 1e-7 < errors[worst] <= 1e-6
+    assert (f'by more than 1e-08 m in {int(np.sum(errors > 1e-8))} of {len(set_points)}; '
+            in problem), text
+    assert f'the set-point has {set_points[worst].position!r} m' in problem, text
+    interpolated = float(problem.split('interpolated ', 1)[1].split(' m', 1)[0])
+    assert abs(interpolated - set_points[worst].position) == pytest.approx(
+        errors[worst], abs=1e-12)
+    assert ('between points 1 and 2' in problem) or ('between points 2 and 3' in problem)
+
+
+@pytest.mark.parametrize('change, expected', [
+    ('stamp', 'ns is the start of no motion in the ~/reference stream'),
+    ('moving_end', 'the last point is not at rest: velocity 0.25 m/s, acceleration 0.0 m/s^2'),
+    ('time_order', 'time_from_start does not increase strictly at point 2'),
+])
+def test_trajectory_unlike_the_nodes_fails(recorded, tmp_path, change, expected):
+    (index, trajectory), _ = _first_journeys_trajectory(recorded)
+    points = list(trajectory.points)
+    header = trajectory.header
+    if change == 'stamp':
+        header = dataclasses.replace(header, stamp=dataclasses.replace(
+            header.stamp, nanosec=header.stamp.nanosec ^ 1))
+    elif change == 'moving_end':
+        points[-1] = dataclasses.replace(points[-1], velocities=np.array([0.25]))
+    else:
+        points[2] = dataclasses.replace(points[2], time_from_start=points[1].time_from_start)
+    tampered = dataclasses.replace(trajectory, header=header, points=points)
+    report, text = _check(copy_bag(recorded.path, tmp_path / 'bad', lambda topic, i, m: (
+        tampered if topic == TOPIC_TRAJECTORY and i == index else m)))
+    assert len(report.problems) == 1, text
+    assert report.problems[0].startswith(f'message #{index} on {TOPIC_TRAJECTORY} (log time ')
+    assert expected in report.problems[0], text
+
+
+def test_other_joint_name_fails_unless_given(recorded):
+    report, text = _check(recorded.path, joint_name='car_7_joint')
+    assert len(report.problems) == 2, text
+    for topic in (TOPIC_STATES, TOPIC_TRAJECTORY):
+        assert any(p.startswith(f"{topic} messages not naming ['car_7_joint'] (")
+                   and "'lift_car_joint'" in p for p in report.problems), text
+
+
+def test_bag_without_the_outputs_passes(recorded, tmp_path):
+    """An older node's bag, or one whose node had the outputs off, lacks these topics."""
+    path = copy_bag(recorded.path, tmp_path / 'old', lambda topic, i, m: (
+        None if topic in OUTPUTS else m))
+    report, text = _check(path)
+    assert not report.problems, text
+    assert ('not in the bag, not checked: ~/joint_states, ~/velocity_command, '
+            '~/joint_trajectory') in text, text
+
+
+def _go_to_floor(probe, process, floor):
+    """Send a goal to ``floor`` on the node's ~/go_to_floor; return its result once done."""
+    client = ActionClient(probe.node, GoToFloor, process.topic('go_to_floor'))
+    try:
+        assert client.wait_for_server(timeout_sec=TIMEOUT), 'no ~/go_to_floor'
+        sent = client.send_goal_async(GoToFloor.Goal(floor=floor))
+        assert probe.spin_until(sent.done, TIMEOUT), 'no goal response'
+        done = sent.result().get_result_async()
+        assert probe.spin_until(done.done, TIMEOUT), f'no result for the goal to {floor!r}'
+        return done.result().result
+    finally:
+        client.destroy()
+
+
+def test_journey_goal_and_zero_at_shutdown_pass(start_lift_node, ros_probe, tmp_path):
+    """A node with a joint of its own: a journey, a goal, a journey cut by the node's stop."""
+    lift = _fresh_lift(start_lift_node, ros_probe, 'goal_car', joint_name='car_7_joint')
+    fqn = lift.process.fqn
+    recording = Recording(tmp_path / 'goal', '--node', fqn)
+    try:
+        recording.wait_ready()
+        first, = lift.run([(1.0, 5.0, 2.0, 8.0)])
+        result = _go_to_floor(lift.probe, lift.process, '1')
+        assert result.success and result.floor == '1', result.message
+        last = lift.start(-1.0, 5.0, 2.0, 8.0)
+        lift.wait_progress(last.journey_id, 0.5)
+        lift.process.stop().assert_clean()  # mid-journey: the node sends a zero command
+    finally:
+        assert recording.stop() == 0, recording.output_text()
+    goal_id = first.journey_id + 1
+    assert last.journey_id == goal_id + 1
+    messages = read_bag(tmp_path / 'goal')
+    commands = [float(m.data[0]) for _, m in messages[fqn + '/velocity_command']]
+    assert commands[-1] == 0.0 and commands[-2] < -0.1, commands[-3:]
+    assert len(messages[fqn + '/joint_trajectory']) == 3
+    report, text = _check(tmp_path / 'goal', joint_name='car_7_joint')
+    # Until ~/journey announces goals too, the goal's set-points fail that check alone;
+    # every check of the outputs passes, the goal's trajectory against its set-points too.
+    assert all(p.startswith(f'journey {goal_id}: no ~/journey message in the bag')
+               for p in report.problems), text
+    assert (f'{fqn}/joint_trajectory: 3 of 3 trajectories follow the set-points of their '
+            'motion') in text, text
+    assert ', 1 the zero at shutdown' in text, text
+    report, text = _check(tmp_path / 'goal')  # the default joint: both topics name another
+    assert sum(f"messages not naming ['{topics.DEFAULT_JOINT_NAME}']" in p
+               for p in report.problems) == 2, text
+
+
+def test_node_with_outputs_off_is_recorded_and_passes(start_lift_node, ros_probe, tmp_path,
+                                                      capsys):
+    """Its output publishers exist but send nothing: the recorder is ready all the same."""
+    lift = _fresh_lift(start_lift_node, ros_probe, 'quiet_car',
+                       **{switch: False for switch in SWITCHES.values()})
+    fqn = lift.process.fqn
+    recording = Recording(tmp_path / 'quiet', '--node', fqn)
+    try:
+        ready = recording.wait_ready()
+        lift.run([(1.0, 5.0, 2.0, 8.0)])
+    finally:
+        assert recording.stop() == 0, recording.output_text()
+    measure(capsys, f'recorder of a node with its outputs off: ready {ready:.2f} s after start')
+    for kind in ('joint_states', 'velocity_command', 'joint_trajectory'):
+        assert f'record: note: no message on {fqn}/{kind}' in recording.output_text()
+    code, text = _check_command(tmp_path / 'quiet')
+    assert code == 0, text
+    assert ('not in the bag, not checked: ~/joint_states, ~/velocity_command, '
+            '~/joint_trajectory') in text, text
+
+
 # --- a recorder killed outright: what it wrote survives, reindex and check-bag say it was cut --
 
 KILLED_JOURNEY = (3.0, 2.0, 2.0, 4.0)  # 3.0 s: the kill comes 1.5 s into it
@@ -853,7 +1179,7 @@ def test_recorder_killed_loses_at_most_two_seconds(lift, tmp_path, storage, caps
     path = tmp_path / 'killed'
     recording = Recording(path, '--storage', storage)
     try:
-        recording.wait_ready()
+        ready = recording.wait_ready()
         lift.probe.spin_for(1.0)
         response = lift.start(*KILLED_JOURNEY)
         lift.wait_progress(response.journey_id, 1.5)
@@ -879,8 +1205,9 @@ def test_recorder_killed_loses_at_most_two_seconds(lift, tmp_path, storage, caps
     messages = read_bag(path)
     last_ns = max(log_ns for received in messages.values() for log_ns, _ in received)
     lost = (killed_ns - last_ns) * 1e-9
-    measure(capsys, f'recorder SIGKILLed ({storage}): the bag ends {lost:.3f} s before the '
-            f'kill, {len(messages[TOPIC_REFERENCE])} set-points kept')
+    measure(capsys, f'recorder SIGKILLed ({storage}): ready {ready:.2f} s after its start; the '
+            f'bag ends {lost:.3f} s before the kill, {len(messages[TOPIC_REFERENCE])} '
+            'set-points kept')
     assert lost <= 2.0
     assert messages[TOPIC_JOURNEY][-1][1].journey_id == response.journey_id
 
@@ -907,6 +1234,9 @@ def test_golden_bag_is_small_and_passes():
     report, text = _check(GOLDEN)
     assert not report.problems, text
     assert f'against {len(GOLDEN_JOURNEYS)} journey(s)' in text
+    # Recorded before the outputs were: a bag without them passes, saying so.
+    assert ('not in the bag, not checked: ~/joint_states, ~/velocity_command, '
+            '~/joint_trajectory') in text, text
 
 
 def test_golden_values_equal_the_library():

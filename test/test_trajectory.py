@@ -3,14 +3,15 @@
 The controller's spline (jtc_quintic.py) through the knots must reproduce the library's
 closed form at >= 10,000 instants per motion, to 1e-8 m, for journeys of every condition,
 both directions and the slow-lift regime (a^2 > v*j); the knots themselves are the exact
-switch-time states on whole-ns times that strictly increase. No ROS.
+switch-time states on whole-ns times that strictly increase. The library's own spline
+(``interpolate``, which check-bag uses) must agree with the test's controller spline. No ROS.
 """
 
 import math
 
 from jtc_quintic import quintic_coefficients, sample_points
 from lift_kinematics import LiftLimits, plan_journey
-from lift_kinematics.trajectory import Knots, NS_PER_S, trajectory_knots
+from lift_kinematics.trajectory import interpolate, Knots, NS_PER_S, trajectory_knots
 import numpy as np
 import pytest
 from conftest import report
@@ -165,3 +166,31 @@ def test_spline_helper_matches_its_ends_and_reproduces_a_quintic():
     for got_k, k in ((p, 0), (v, 1), (a, 2)):
         np.testing.assert_allclose(got_k, poly(t, k), rtol=0, atol=1e-12)
     assert math.isclose(p[-1], ends[3])
+
+
+def test_library_spline_equals_the_controllers():
+    """interpolate (Horner, normalised time) against the controller's power sums, and holds.
+
+    Seeded random journeys of every condition: positions agree to 1e-12 m, velocities to
+    1e-9 m/s; before the first knot and from the last one on it is that knot, exactly.
+    """
+    rng = np.random.default_rng(20261217)
+    worst_p = worst_v = 0.0
+    for _ in range(100):
+        limits = LiftLimits(*rng.uniform([0.3, 0.3, 0.3], [10.0, 3.0, 5.0]))
+        journey = plan_journey(float(rng.choice([-1, 1]) * 10 ** rng.uniform(-2, 2.3)), limits)
+        knots = trajectory_knots(journey, float(rng.uniform(-50, 50)))
+        t_ns = instants_ns(knots)
+        ours = interpolate(knots, t_ns)
+        theirs = sample_points(*knots, t_ns)
+        worst_p = max(worst_p, np.max(np.abs(ours[0] - theirs[0])))
+        worst_v = max(worst_v, np.max(np.abs(ours[1] - theirs[1])))
+        end = knots.time_ns[-1]
+        for sampled, values in zip(interpolate(knots, [end, end + NS_PER_S]), knots[1:]):
+            assert sampled.tolist() == [values[-1]] * 2
+        for sampled, values in zip(interpolate(knots, [-1, 0]), knots[1:]):
+            assert sampled.tolist() == [values[0]] * 2
+    assert worst_p <= 1e-12 and worst_v <= 1e-9, (worst_p, worst_v)
+    one = Knots(np.array([0]), np.array([4.5]), np.array([0.0]), np.array([0.0]))
+    assert [x.tolist() for x in interpolate(one, [0, 5])] == [[4.5, 4.5], [0.0, 0.0],
+                                                               [0.0, 0.0]]

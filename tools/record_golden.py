@@ -147,7 +147,7 @@ def main(argv=None):
     os.environ.update(ROS_DOMAIN_ID=str(args.domain), ROS_AUTOMATIC_DISCOVERY_RANGE='LOCALHOST',
                       AMENT_PREFIX_PATH=str(REPO / '.venv'))
     from lift_kinematics.bag_check import check_bag
-    from lift_kinematics.topics import DEFAULT_MAX_GAP, DEFAULT_TOLERANCE
+    from lift_kinematics.topics import DEFAULT_JOINT_NAME, DEFAULT_MAX_GAP, DEFAULT_TOLERANCE
     journeys = json.loads(JOURNEYS.read_text())
     with tempfile.TemporaryDirectory() as scratch:
         output = pathlib.Path(scratch) / GOLDEN.name
@@ -160,7 +160,7 @@ def main(argv=None):
             return 1
         report = check_bag(output, types.SimpleNamespace(
             tolerance=DEFAULT_TOLERANCE, max_gap=DEFAULT_MAX_GAP, allow_no_journey=False,
-            node=NODE))
+            node=NODE, joint_name=DEFAULT_JOINT_NAME))
         print(report.text())
         if report.problems:
             print('record_golden: the new bag fails check-bag; the golden bag is unchanged',
