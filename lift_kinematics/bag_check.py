@@ -385,7 +385,7 @@ def _run_offset(lead, reference, values, tolerance):
     return int(max(candidates, key=matches))
 
 
-def check_velocity_values(stream, topic, values, restarts, tolerance, report,
+def _check_velocity_topic(stream, topic, values, restarts, tolerance, report,
                           final_zero=False):
     """Check each value of a velocity topic against the velocity of its own set-point.
 
@@ -514,13 +514,13 @@ def _check_node(node, topics, options, report):
         checked, restarts = _check_stream(stream, journeys, options, report)
         if 'reference_velocity' in topics:
             topic = topics['reference_velocity']
-            check_velocity_values(stream, topic, np.array([m.data for m in topic.messages],
+            _check_velocity_topic(stream, topic, np.array([m.data for m in topic.messages],
                                                           dtype=np.float64),
                                   restarts, options.tolerance, report)
         check_outputs(stream, topics, options, report)
         if 'velocity_command' in topics and topics['velocity_command'].messages:
             topic = topics['velocity_command']
-            check_velocity_values(stream, topic, command_values(topic, report), restarts,
+            _check_velocity_topic(stream, topic, command_values(topic, report), restarts,
                                   options.tolerance, report, final_zero=True)
     else:
         report.info('  no ~/reference set-point')
