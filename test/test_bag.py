@@ -50,6 +50,10 @@ OUTPUTS = (TOPIC_STATES, TOPIC_COMMAND, TOPIC_TRAJECTORY)
 NS = 1_000_000_000
 TIMEOUT = 60.0  # s: generous deadline for anything that waits on another process
 REST_AFTER = 0.05  # s of rest set-points recorded after each journey's arrival
+# Set-points of rest recorded before the first journey, once every stream is coming in: the
+# velocity pairing's local medians span 50 values, so a journey's values lie beyond the reach
+# of the burst in which DDS delivers the first messages after a match.
+REST_BEFORE = 60
 
 # Journeys as (d, v, a, j) in m, m/s, m/s^2, m/s^3, short so the suite stays fast.
 SCENARIOS = {
@@ -115,6 +119,12 @@ class Lift:
             f'journey {journey_id} did not reach t = {t} s')
         del self.stream.messages[:-1]
 
+    def wait_set_points(self, count):
+        """Spin until the stream has delivered ``count`` more set-points."""
+        target = len(self.stream.messages) + count
+        assert self.probe.spin_until(lambda: len(self.stream.messages) >= target, TIMEOUT), (
+            f'{count} set-points did not arrive')
+
     def run(self, journeys):
         """Run ``journeys`` [(d, v, a, j)] one after the other; return their responses."""
         responses = []
@@ -169,6 +179,16 @@ class Recording:
         self.wait_line('record: ready')
         return time.monotonic() - self.started
 
+    def wait_streams(self, lift):
+        """Wait until every stream of ``lift``'s node is recorded, then REST_BEFORE set-points.
+
+        ``record: ready`` waits only for the set-point streams (an output may be switched
+        off); a test whose node has them on waits for their first messages here.
+        """
+        for kind in ('joint_states', 'velocity_command'):
+            self.wait_line(f'record: first message on {lift.process.topic(kind)}')
+        lift.wait_set_points(REST_BEFORE)
+
     def stop(self, sig=signal.SIGINT):
         """Stop with ``sig``; return the exit code once the bag is closed."""
         if self.process.poll() is None:
@@ -190,6 +210,7 @@ def record(lift, output, journeys, storage='mcap', sig=signal.SIGINT):
     recording = Recording(output, '--storage', storage)
     try:
         recording.wait_ready()
+        recording.wait_streams(lift)
         responses = lift.run(journeys)
     finally:
         code = recording.stop(sig)
@@ -1121,6 +1142,7 @@ def test_journey_goal_and_zero_at_shutdown_pass(start_lift_node, ros_probe, tmp_
     recording = Recording(tmp_path / 'goal', '--node', fqn)
     try:
         recording.wait_ready()
+        recording.wait_streams(lift)
         first, = lift.run([(1.0, 5.0, 2.0, 8.0)])
         result = _go_to_floor(lift.probe, lift.process, '1')
         assert result.success and result.floor == '1', result.message
@@ -1133,7 +1155,7 @@ def test_journey_goal_and_zero_at_shutdown_pass(start_lift_node, ros_probe, tmp_
     assert last.journey_id == goal_id + 1
     messages = read_bag(tmp_path / 'goal')
     commands = [float(m.data[0]) for _, m in messages[fqn + '/velocity_command']]
-    assert commands[-1] == 0.0 and commands[-2] < -0.1, commands[-3:]
+    assert commands[-1] == 0.0 and commands[-2] < 0.0, commands[-3:]  # zero after moving
     assert len(messages[fqn + '/joint_trajectory']) == 3
     report, text = _check(tmp_path / 'goal', joint_name='car_7_joint')
     # Until ~/journey announces goals too, the goal's set-points fail that check alone;

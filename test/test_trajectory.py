@@ -169,7 +169,7 @@ def test_spline_helper_matches_its_ends_and_reproduces_a_quintic():
 
 
 def test_library_spline_equals_the_controllers():
-    """interpolate (Horner, normalised time) against the controller's power sums, and holds.
+    """The library's spline (Horner, normalised time) against the controller's; its holds.
 
     Seeded random journeys of every condition: positions agree to 1e-12 m, velocities to
     1e-9 m/s; before the first knot and from the last one on it is that knot, exactly.
@@ -192,5 +192,5 @@ def test_library_spline_equals_the_controllers():
             assert sampled.tolist() == [values[0]] * 2
     assert worst_p <= 1e-12 and worst_v <= 1e-9, (worst_p, worst_v)
     one = Knots(np.array([0]), np.array([4.5]), np.array([0.0]), np.array([0.0]))
-    assert [x.tolist() for x in interpolate(one, [0, 5])] == [[4.5, 4.5], [0.0, 0.0],
-                                                               [0.0, 0.0]]
+    assert [x.tolist() for x in interpolate(one, [0, 5])] == [
+        [4.5, 4.5], [0.0, 0.0], [0.0, 0.0]]
