@@ -661,9 +661,12 @@ def test_velocity_values_lagging_their_set_points_fail(recorded, tmp_path, topic
     title = f'{topic} values that differ from the velocity of their own set-point ('
     assert report.problems[0].startswith(title), text
     failed = int(report.problems[0][len(title):].split(')', 1)[0])
-    # All but a few: where the two topics' delivery wobbles (a loaded machine), the pairing
-    # follows log time and some values go unpaired instead.
-    assert 0.8 * moved <= failed <= moved, text
+    # Most: where the two topics' delivery wobbles (a loaded machine), the pairing follows
+    # log time and some values go unpaired instead. With the standard outputs recorded too,
+    # one recorder thread takes four 100 Hz streams in turn, and a value is logged nearer the
+    # next set-point more often: 76-78 % of the moving values failed in runs at load 3 and
+    # 11 (over 80 % with two streams).
+    assert 0.7 * moved <= failed <= moved, text
     assert 'but its set-point has' in report.problems[0]
 
 
