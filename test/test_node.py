@@ -808,8 +808,9 @@ def test_signal_stops_streaming_node_cleanly(ros_probe, start_lift_node, signals
 
 
 # How long a node stopped during start-up may take to exit: it finishes its imports (~1 s
-# here), then stops before serving. A bound on a wait, never a measured figure.
-EARLY_EXIT_S = 10.0
+# here, but over 10 s seen at a load of 15 on 2 cores), then stops before serving. A bound
+# on a wait, never a measured figure.
+EARLY_EXIT_S = 30.0
 
 
 def entry_point_has_run(pid):
