@@ -84,6 +84,7 @@ NODE_EXECUTABLE = Path(sys.executable).with_name('lift_kinematics_node')
 
 # Generous: the machine is shared and noisy; these bound a wait, they are never measured.
 START_TIMEOUT_S = 30.0
+PING_TIMEOUT_S = 2.0  # how long a client's ping waits before it is sent again (s)
 CALL_TIMEOUT_S = 30.0
 STOP_TIMEOUT_S = 20.0
 
@@ -259,12 +260,18 @@ class RosProbe:
             self.executor.spin_once(timeout_sec=0.01)
         return True
 
-    def client(self, srv_type, name, timeout=START_TIMEOUT_S):
+    def client(self, srv_type, name, timeout=START_TIMEOUT_S, ping=None):
         """Return a client of service ``name``, once the service is discovered.
 
         Keep-all history: with Fast DDS every response of a service reaches every client of
         it, so the default keep-last-10 can push this client's own answer out while other
         clients (or an abandoned big call) are being answered (see test/load_clients.py).
+
+        ``wait_for_service`` says only that this client found the server: an answer the
+        server sends before it has matched this client's reader is dropped (the node logs
+        "failed to send response (timeout)"; seen on a test's first call, a journey start).
+        With ``ping`` (a request that changes nothing) the client sends it, again each
+        PING_TIMEOUT_S, until it is answered: from then on the server has this client.
         """
         from rclpy.qos import HistoryPolicy, qos_profile_services_default, QoSProfile
         qos = QoSProfile(history=HistoryPolicy.KEEP_ALL, depth=1,
@@ -272,7 +279,19 @@ class RosProbe:
                          durability=qos_profile_services_default.durability)
         client = self.node.create_client(srv_type, name, qos_profile=qos)
         assert client.wait_for_service(timeout_sec=timeout), f'no service {name}'
+        deadline = time.monotonic() + timeout
+        while ping is not None:
+            future = client.call_async(ping)
+            if self.spin_until(future.done, PING_TIMEOUT_S):
+                break
+            client.remove_pending_request(future)
+            assert time.monotonic() < deadline, f'no answer from {name} within {timeout} s'
         return client
+
+    def plan_client(self, name, timeout=START_TIMEOUT_S):
+        """Return a ``~/plan_journey`` client, pinged with a plan-only request (d = 0)."""
+        from lift_kinematics_interfaces.srv import PlanJourney
+        return self.client(PlanJourney, name, timeout, ping=PlanJourney.Request(distance=0.0))
 
     def call(self, client, request, timeout=CALL_TIMEOUT_S):
         """Call ``client`` with ``request`` and return the response (fails on timeout)."""

@@ -79,9 +79,9 @@ class Planner:
     """Calls ``~/plan_journey`` of one node process."""
 
     def __init__(self, probe, node):
-        """Create the client once the service is discovered."""
+        """Create the client once the service is discovered and has answered a plan-only ping."""
         self.probe = probe
-        self.client = probe.client(PlanJourney, node.topic('plan_journey'))
+        self.client = probe.plan_client(node.topic('plan_journey'))
 
     def __call__(self, **fields):
         """Send a PlanJourney request with ``fields``; return the response."""

@@ -49,7 +49,7 @@ class Lift:
     def __init__(self, ros_probe, process):
         """Create the client once the service is discovered."""
         self.probe, self.process = ros_probe, process
-        self.client = ros_probe.client(PlanJourney, process.topic('plan_journey'))
+        self.client = ros_probe.plan_client(process.topic('plan_journey'))
 
     def plan(self, **fields):
         """Send a PlanJourney request with ``fields``; return the response."""

@@ -191,7 +191,7 @@ def test_service_survives_generated_bad_requests(ros_probe, fuzz_lift, capsys):
     Afterwards the paper's example is answered exactly, and the stream follows the last
     started journey's closed form.
     """
-    client = ros_probe.client(PlanJourney, fuzz_lift.topic('plan_journey'))
+    client = ros_probe.plan_client(fuzz_lift.topic('plan_journey'))
     tally = {'refused': 0, 'refused: above a rating': 0, 'start refused: one streams': 0,
              'started': 0, 'planned': 0}
     started_ids = [0]
@@ -314,7 +314,7 @@ def test_parameter_updates_refused_or_applied(ros_probe, params_lift, capsys):
     node = params_lift.fqn
     initial = ros_probe.get_parameters(node, *SETTABLE)
     current = dict(initial)
-    client = ros_probe.client(PlanJourney, params_lift.topic('plan_journey'))
+    client = ros_probe.plan_client(params_lift.topic('plan_journey'))
     tally = {'refused': 0, 'applied': 0}
 
     @fuzz_settings(150)
@@ -377,7 +377,7 @@ def test_limit_change_mid_journey_applies_to_the_next_journey(ros_probe, params_
     the new value; a bad value meanwhile is refused.
     """
     node = params_lift.fqn
-    plan_client = ros_probe.client(PlanJourney, params_lift.topic('plan_journey'))
+    plan_client = ros_probe.plan_client(params_lift.topic('plan_journey'))
 
     def plan(**fields):
         return ros_probe.call(plan_client, PlanJourney.Request(**fields))

@@ -50,7 +50,7 @@ def lift(start_lift_node):
 @pytest.fixture(scope='module')
 def plan(ros_probe, lift):
     """Return a function that sends one ~/plan_journey request (keyword fields) and answers."""
-    client = ros_probe.client(PlanJourney, lift.topic('plan_journey'))
+    client = ros_probe.plan_client(lift.topic('plan_journey'))
     return lambda **fields: ros_probe.call(client, PlanJourney.Request(**fields))
 
 
@@ -140,7 +140,7 @@ def test_client_stalled_before_its_answer_still_gets_it(ros_probe, start_lift_no
     # 1,000 samples, 40 kB an answer: 30 of them fill Fast DDS's shared-memory segment
     # (512 kB) twice over, so a dropped answer's buffer is reused, not read late by luck.
     period = load_clients.period_for(plan_journey(8.0, LiftLimits(**CONFIG_LIMITS)), SAMPLES)
-    client = ros_probe.client(PlanJourney, lift.topic('plan_journey'))
+    client = ros_probe.plan_client(lift.topic('plan_journey'))
     group = load_clients.ClientGroup(lift.fqn, 1, 1, timeout=30.0, announce_first_send=True)
     (stalled,) = group.processes
     answered = 0
