@@ -321,10 +321,12 @@ def test_recorded_runs_pass_check_bag(lift, tmp_path, scenario, storage):
     assert set(_journey_ids(responses)) <= recorded_ids
     streamed = {m.journey_id for _, m in topics[TOPIC_REFERENCE]}
     assert set(_journey_ids(responses)) <= streamed
-    # One value per set-point (check-bag pairs each with its own); the recorder's
-    # subscriptions match at different instants (seen: 10 of 254 values fewer, six topics).
-    velocities, references = len(topics[TOPIC_VELOCITY]), len(topics[TOPIC_REFERENCE])
-    assert references - 30 <= velocities <= references + 3, (velocities, references)
+    # One value per set-point while the car moves (check-bag pairs each with its own). At
+    # rest before the journeys they may differ: each of the recorder's subscriptions gets a
+    # backlog of its own when it matches (seen: 38 set-points 0.38 s late, 3 velocities).
+    moving = sum(m.velocity != 0.0 for _, m in topics[TOPIC_REFERENCE])
+    moving_values = sum(m.data != 0.0 for _, m in topics[TOPIC_VELOCITY])
+    assert moving > 50 and abs(moving_values - moving) <= 3, (moving_values, moving)
     # The standard outputs were recorded, and checked against the set-points: a trajectory
     # for each journey (a slow lift's drops its zero-length phases) followed by them all.
     assert f' of {len(topics[TOPIC_STATES])} joint states have the stamp of a set-point' in text
