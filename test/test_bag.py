@@ -1278,13 +1278,19 @@ def test_reindex_of_a_closed_bag_keeps_it_whole(recorded, tmp_path, storage):
 # are about (test_dropped_set_points_are_reported_as_a_gap is).
 LOAD_GAP = 3.0
 # The steps of drive_goals: name, the floor the car starts from at rest, the goal, what
-# triggers the next action (on the latest set-point), the action, and the kinds announced.
+# triggers the next action (on the latest set-point), the action, the kinds announced, and
+# for a re-target the side of the car's stopping point its target must be on (+1 ahead, -1
+# behind: a reversal).
 GOAL_STEPS = [
-    ('goal', 'G', '2', None, None, [Journey.GOAL]),
-    ('ahead', '2', '10', lambda m: m.position > 12.0, '6', [Journey.GOAL, Journey.RETARGET]),
-    ('behind', '6', '10', lambda m: m.position > 27.0, '4', [Journey.GOAL, Journey.RETARGET]),
-    ('cancel', '4', '9', lambda m: m.velocity > 2.0, 'cancel', [Journey.GOAL, Journey.CANCEL]),
-    ('stop', '5', 'B1', lambda m: m.velocity < -2.0, 'stop', [Journey.GOAL, Journey.STOP]),
+    ('goal', 'G', '2', None, None, [Journey.GOAL], None),
+    ('ahead', '2', '10', lambda m: m.position > 12.0, '6', [Journey.GOAL, Journey.RETARGET],
+     1.0),
+    ('behind', '6', '10', lambda m: m.position > 27.0, '4', [Journey.GOAL, Journey.RETARGET],
+     -1.0),
+    ('cancel', '4', '9', lambda m: m.velocity > 2.0, 'cancel', [Journey.GOAL, Journey.CANCEL],
+     None),
+    ('stop', '5', 'B1', lambda m: m.velocity < -2.0, 'stop', [Journey.GOAL, Journey.STOP],
+     None),
 ]
 TRIES = 3  # a step whose timing a starved test process missed is run again
 
@@ -1300,19 +1306,32 @@ def _settle(car):
         'did not end')
 
 
+def target_side(announced):
+    """Return +1 if a re-target's target is ahead of the car's stopping point, else -1.
+
+    :param announced: its Journey message (start state, target, limits)
+    """
+    state = MotionState(announced.start_position, announced.start_velocity,
+                        announced.start_acceleration)
+    stop = stopping_position(state, LiftLimits(announced.max_velocity,
+                                               announced.max_acceleration, announced.max_jerk))
+    return 1.0 if np.sign(announced.target_position - stop) == np.sign(state.velocity) else -1.0
+
+
 def drive_goals(car):
     """Drive ``car`` (a CarClient, at rest at G) through GOAL_STEPS; return their announcements.
 
     G -> 2; 10, re-targeted to 6 past 12 m (ahead: it can still stop there); 10, re-targeted
     to 4 past 27 m (behind: a reversal); 9, cancelled at 2 m/s; B1, ~/stop at -2 m/s. Each
     step starts at rest at its floor (a goal there first if the car is elsewhere) and runs
-    until its last motion ended; a step whose announcements are not its kinds (the test
-    process reacted after the goal had arrived) is run again, up to TRIES times.
+    until its last motion ended; a step whose announcements are not its kinds, or whose
+    re-target is on the wrong side of the stopping point (the test process reacted late),
+    is run again, up to TRIES times.
 
     :return: {step name: the Journey messages of the step's motions}
     """
     steps = {}
-    for name, base, floor, trigger, then, kinds in GOAL_STEPS:
+    for name, base, floor, trigger, then, kinds, side in GOAL_STEPS:
         for _ in range(TRIES):
             car.wait_result(car.send(base))
             _settle(car)
@@ -1329,10 +1348,12 @@ def drive_goals(car):
             car.wait_result(goal)
             _settle(car)
             steps[name] = car.journeys.messages[count:]
-            if [m.kind for m in steps[name]] == kinds:
+            if [m.kind for m in steps[name]] == kinds and (
+                    side is None or target_side(steps[name][-1]) == side):
                 break
         else:
-            pytest.fail(f'{name}: announced {[m.kind for m in steps[name]]}, not {kinds}, '
+            pytest.fail(f'{name}: announced {[m.kind for m in steps[name]]} (want {kinds}), '
+                        f'the last on side {target_side(steps[name][-1])} (want {side}), '
                         f'{TRIES} times')
     for goal in car.goals:
         if goal.result is None:
