@@ -2,7 +2,7 @@
 
 from glob import glob
 
-from setuptools import setup
+from setuptools import Extension, setup
 
 package_name = 'lift_kinematics'
 
@@ -10,6 +10,10 @@ setup(
     name=package_name,
     version='0.1.0',
     packages=[package_name],
+    # plan_journey's quick path, compiled (kinematics.py has the same function in Python).
+    # No fused multiply-add may change a rounding: the two must agree to the bit.
+    ext_modules=[Extension(f'{package_name}._quick_plan', [f'{package_name}/_quick_plan.c'],
+                           extra_compile_args=['-ffp-contract=off'])],
     data_files=[
         ('share/ament_index/resource_index/packages', ['resource/' + package_name]),
         ('share/' + package_name, ['package.xml']),
@@ -18,7 +22,7 @@ setup(
         ('share/' + package_name + '/launch', glob('launch/*.launch.py')),
     ],
     install_requires=['setuptools'],
-    zip_safe=True,
+    zip_safe=False,
     maintainer='lift_kinematics maintainers',
     maintainer_email='lift-kinematics@users.noreply.github.com',
     description="Peters' ideal lift kinematics: closed-form jerk-limited lift motion.",

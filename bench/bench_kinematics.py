@@ -9,7 +9,9 @@ the time other processes hold the core: on a loaded machine the steadier of the 
 Nothing here gates on time; the two ratios issue 8 asks for are printed with their goals:
 
 - one ``plan_journey`` call against one ruckig ``calculate`` on the same case (random
-  distances 0.01-100 m at the paper's limits v=2.5, a=1, j=2), goal ruckig / ours >= 1;
+  distances 0.01-100 m at the paper's limits v=2.5, a=1, j=2), goal ruckig / ours >= 1
+  (with the compiled quick path; the Python one, which a source tree without a build runs,
+  is timed beside it);
 - ``Journey.sample`` over 10^6 sorted times against writing its five output arrays with
   ``np.full``, goal full / sample >= 0.3.
 """
@@ -21,7 +23,7 @@ import time
 import numpy as np
 from ruckig import InputParameter, Result, Ruckig, Trajectory
 
-from lift_kinematics import journey_time, LiftLimits, plan_journey
+from lift_kinematics import journey_time, kinematics, LiftLimits, plan_journey
 
 LIMITS = LiftLimits(max_velocity=2.5, max_acceleration=1.0, max_jerk=2.0)
 
@@ -67,6 +69,16 @@ def time_plan_loop(distances, limits=LIMITS, plan=plan_journey):
     for distance in distances:
         plan(distance, limits)
     return since(start)
+
+
+def time_plan_loop_python_quick_path(distances):
+    """Time (wall, CPU; ns) the plan loop with the Python quick path instead of the compiled."""
+    compiled = kinematics._full_speed_journey
+    kinematics._full_speed_journey = kinematics._full_speed_journey_python
+    try:
+        return time_plan_loop(distances)
+    finally:
+        kinematics._full_speed_journey = compiled
 
 
 def time_ruckig_loop(inputs):
@@ -128,6 +140,7 @@ def bench_plan_against_ruckig(rounds, count):
     np.testing.assert_allclose(ours, ruckig_durations(inputs), rtol=1e-9)
     medians = interleaved(rounds, {
         'ours': lambda: time_plan_loop(distances),
+        'ours_python': lambda: time_plan_loop_python_quick_path(distances),
         'ruckig': lambda: time_ruckig_loop(inputs),
         'ruckig_set': lambda: time_ruckig_set_target_loop(distances),
     })
@@ -136,8 +149,12 @@ def bench_plan_against_ruckig(rounds, count):
           f'{per_call["ruckig"]:.0f} ns/call; ruckig set target + calculate '
           f'{per_call["ruckig_set"]:.0f} ns/call (wall; {count} distances 0.01-100 m, median '
           f'of {rounds} rounds)')
+    compiled = kinematics._full_speed_journey is not kinematics._full_speed_journey_python
     print(f'  ratio ruckig calculate / plan_journey: {ratios(medians, "ruckig", "ours")} '
-          f'(goal >= 1); with set target: {ratios(medians, "ruckig_set", "ours")}')
+          f'(goal >= 1; quick path {"compiled" if compiled else "in Python: NOT BUILT"}); '
+          f'with set target: {ratios(medians, "ruckig_set", "ours")}')
+    print(f'  with the Python quick path: {per_call["ours_python"]:.0f} ns/call, ratio '
+          f'{ratios(medians, "ruckig", "ours_python")}')
 
 
 def write_five_arrays(size):

@@ -54,7 +54,7 @@ _SMALLEST_DISTANCE = math.ulp(0.0)
 _SMALLEST_NORMAL = sys.float_info.min
 _LARGEST = sys.float_info.max
 
-# What Journey._make calls, without its length check: plan_journey builds a Journey with it.
+# What Journey._make calls, without its length check: the full path builds a Journey with it.
 _new_journey = tuple.__new__
 
 # Which of the seven-phase template's boundaries t1..t7 are a condition's switch times.
@@ -155,7 +155,10 @@ class LiftLimits:
     full_speed_time: float = field(init=False, repr=False, compare=False)
     # v*(2 T1 + T2), m: full_speed_distance unless that is raised to the smallest float.
     _speed_change_distance: float = field(init=False, repr=False, compare=False)
-    # What plan_journey's quick path reads in one go.
+    # What plan_journey's quick path reads in one go: (full_speed_distance, the longest
+    # quick distance, _speed_change_distance, max_velocity, CONDITION_FULL_SPEED,
+    # speed_up_jerk_time, speed_up_constant_time, speed_up_peak_acceleration). _quick_plan.c
+    # reads it by position: change both together.
     _quick_full_speed: tuple = field(init=False, repr=False, compare=False)
 
     def __post_init__(self):
@@ -206,7 +209,8 @@ class LiftLimits:
             object.__setattr__(self, name, value)
         object.__setattr__(self, '_quick_full_speed', (
             full_speed, _longest_quick_distance(v, derived['full_speed_time']),
-            derived['_speed_change_distance'], v, t_jerk, t_const, a_peak))
+            derived['_speed_change_distance'], v, CONDITION_FULL_SPEED, t_jerk, t_const,
+            a_peak))
 
 
 class Sample(NamedTuple):
@@ -416,29 +420,50 @@ def plan_journey(distance, limits):
         overflow float64
     :raises TypeError: if ``limits`` is not a LiftLimits
     """
-    # A quick path for condition A (most journeys in traffic studies and control loops;
-    # issue 8 asks for a plan as quick as a ruckig calculate): one read of the limits, no
-    # call. A float that is not finite, B, C and overlong journeys go to _plan_other.
+    # The quick path (issue 8 asks for a plan as quick as a ruckig calculate) takes a float
+    # distance of condition A, most journeys in traffic studies and control loops; anything
+    # else, errors included, takes the full path.
+    journey = _full_speed_journey(Journey, distance, limits)
+    if journey is None:
+        journey = _plan_any(distance, limits)
+    return journey
+
+
+def _full_speed_journey_python(journey_type, distance, limits):
+    """Return plan_journey's condition-A ``journey_type`` of ``distance`` m, or None.
+
+    None when ``distance`` is not a float, ``limits`` has no ``_quick_full_speed``, or
+    |distance| is outside the quick range (below full speed, overlong, not finite). This is
+    the reference of the compiled ``_quick_plan.full_speed_journey``, which does the same
+    float operations in the same order (and is what plan_journey calls when it is built).
+    """
     if type(distance) is not float:
-        distance = _require_finite('distance', distance)
-    try:
-        full_speed, longest, speed_change, v, t_jerk, t_const, a_peak = limits._quick_full_speed
-    except AttributeError:
-        raise TypeError(f'limits must be a LiftLimits, got {type(limits).__name__}') from None
+        return None
+    quick = getattr(limits, '_quick_full_speed', None)
+    if type(quick) is not tuple or len(quick) != 8:
+        return None
+    full_speed, longest, speed_change, v, condition, t_jerk, t_const, a_peak = quick
     d = distance
     if not full_speed <= d <= longest:  # not upward on the quick path: downward?
         d = 0.0 - distance
         if not full_speed <= d <= longest:
-            return _plan_other(distance, abs(distance), limits)
-    return _new_journey(Journey, (distance, limits, CONDITION_FULL_SPEED, t_jerk, t_const,
-                                  (d - speed_change) / v, a_peak, v))
+            return None
+    return tuple.__new__(journey_type, (distance, limits, condition, t_jerk, t_const,
+                                        (d - speed_change) / v, a_peak, v))
 
 
-def _plan_other(distance, d, limits):
-    """Plan what plan_journey's quick path leaves: B, C, overlong A, non-finite distances.
+try:  # the compiled quick path, which setup.py builds; without it, the same in Python
+    from lift_kinematics._quick_plan import full_speed_journey as _full_speed_journey
+except ImportError:  # a source tree used without a build
+    _full_speed_journey = _full_speed_journey_python
 
-    :param d: |distance| in m
-    """
+
+def _plan_any(distance, limits):
+    """Plan any journey as plan_journey does, or raise its errors; no quick path."""
+    distance = _require_finite('distance', distance)
+    if not isinstance(limits, LiftLimits):
+        raise TypeError(f'limits must be a LiftLimits, got {type(limits).__name__}')
+    d = abs(distance)
     # The condition and the phase lengths are computed as in journey_durations.
     if d >= limits.full_speed_distance:  # A
         t_cruise = (d - limits._speed_change_distance) / limits.max_velocity
@@ -467,9 +492,6 @@ def _plan_other(distance, d, limits):
         if 4.0 * t_jerk <= _LARGEST:
             return _new_journey(Journey, (distance, limits, CONDITION_NEITHER, t_jerk, 0.0, 0.0,
                                           j * t_jerk, j * t_jerk * t_jerk))
-    # A float that is not finite takes no branch's return (inf: a cruise of no end; nan: no
-    # comparison holds): refused here, off the quick path.
-    _require_finite('distance', distance)
     raise ValueError(f'journey of {distance!r} m at these limits takes longer than float64 '
                      'can hold')
 

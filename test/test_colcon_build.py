@@ -26,7 +26,8 @@ COLCON = VENV / 'bin' / 'colcon'
 # What a checkout of the repo holds for the two packages (tests, tools and docs stay out).
 PACKAGE_SOURCES = ['package.xml', 'setup.py', 'setup.cfg', 'resource', 'config', 'urdf',
                    'launch', 'lift_kinematics', 'lift_kinematics_interfaces']
-IGNORED = shutil.ignore_patterns('__pycache__', '*.egg-info', 'build', 'install', 'log')
+# (*.so: the editable install's build of lift_kinematics._quick_plan; colcon builds its own.)
+IGNORED = shutil.ignore_patterns('__pycache__', '*.egg-info', 'build', 'install', 'log', '*.so')
 BASE_PATHS = ['src/lift_kinematics', 'src/lift_kinematics/lift_kinematics_interfaces']
 
 
@@ -113,12 +114,14 @@ def test_sourced_install_tree_is_used(workspace, colcon_build):
     assert colcon_build.returncode == 0, colcon_build.stdout + colcon_build.stderr
     probe = (
         'import lift_kinematics, lift_kinematics_interfaces.msg as m\n'
+        'import lift_kinematics._quick_plan as quick\n'
         'from ament_index_python.packages import get_package_share_directory as share\n'
         'from rclpy.serialization import deserialize_message, serialize_message\n'
         'data = serialize_message(m.LiftReference(journey_id=3, velocity=-1.25))\n'
         'back = deserialize_message(data, m.LiftReference)\n'
         'assert (back.journey_id, back.velocity) == (3, -1.25), back\n'
         'print(lift_kinematics.__file__)\n'
+        'print(quick.__file__)\n'
         'print(m.__file__)\n'
         "print(share('lift_kinematics'))\n"
     )
@@ -128,6 +131,6 @@ def test_sourced_install_tree_is_used(workspace, colcon_build):
         stdin=subprocess.DEVNULL)
     assert result.returncode == 0, result.stdout + result.stderr
     paths = result.stdout.split()
-    assert len(paths) == 3, result.stdout
+    assert len(paths) == 4, result.stdout
     for path in paths:
         assert pathlib.Path(path).is_relative_to(workspace / 'install'), path

@@ -106,7 +106,7 @@ else
 fi
 
 # ------------------------- 4. lift_kinematics itself (editable) and its data files
-PKG_FILES=(setup.py setup.cfg package.xml resource/lift_kinematics)
+PKG_FILES=(setup.py setup.cfg package.xml resource/lift_kinematics lift_kinematics/_quick_plan.c)
 mapfile -t CONFIGS < <(find config -maxdepth 1 -name '*.yaml' | LC_ALL=C sort)
 PKG_KEY=$(hash_text "$DEPS_KEY $(hash_files "${PKG_FILES[@]}" "${CONFIGS[@]}")")
 if up_to_date package "$PKG_KEY"; then

@@ -1,0 +1,207 @@
+"""plan_journey's quick path: the compiled one, its Python twin and the full path agree.
+
+``lift_kinematics._quick_plan.full_speed_journey`` (C, built by setup.py) and
+``kinematics._full_speed_journey_python`` must return the same Journey to the bit, or both
+None, for every input; and a journey either returns must equal the full path's
+(``kinematics._plan_any``, which classifies by the thresholds and computes T4 its own way).
+"""
+
+import math
+import sys
+
+import numpy as np
+import pytest
+
+from lift_kinematics import kinematics
+from lift_kinematics.kinematics import Journey, LiftLimits
+
+
+def _compiled_quick_path():
+    """Return the compiled full_speed_journey; fail (not skip) if it was not built."""
+    try:
+        from lift_kinematics._quick_plan import full_speed_journey
+    except ImportError as error:
+        pytest.fail(f'lift_kinematics._quick_plan is not built ({error}): run tools/setup.sh')
+    return full_speed_journey
+
+
+QUICK = _compiled_quick_path()
+TWIN = kinematics._full_speed_journey_python
+
+
+def _bits(journey):
+    """Every field of a Journey (or None) in a form where -0.0 != 0.0 and nan == nan."""
+    if journey is None:
+        return None
+    assert type(journey) is Journey
+    return tuple(value.hex() if type(value) is float else value for value in journey)
+
+
+def _limit_sets(count, seed):
+    """Random limit sets over wide scales, both regimes (a^2 < vj and a^2 > vj) included."""
+    rng = np.random.default_rng(seed)
+    sets = [LiftLimits(2.5, 1.0, 2.0), LiftLimits(1.0, 2.0, 1.0), LiftLimits(1.0, 1.0, 1.0)]
+    for v, a, j in 10.0 ** rng.uniform(-3.0, 3.0, (count, 3)):
+        sets.append(LiftLimits(float(v), float(a), float(j)))
+    return sets
+
+
+def _distances(limits, rng):
+    """Distances in m around every edge of the quick path, both signs, plus random ones."""
+    quick = limits._quick_full_speed
+    edges = [limits.full_speed_distance, limits.full_acceleration_distance, quick[1],
+             limits._speed_change_distance]
+    near = []
+    for edge in edges:
+        below = above = edge
+        for _ in range(3):
+            below, above = math.nextafter(below, -math.inf), math.nextafter(above, math.inf)
+            near += [below, above]
+        near.append(edge)
+    random = (limits.full_speed_distance * 10.0 ** rng.uniform(-3.0, 6.0, 200)).tolist()
+    specials = [0.0, math.ulp(0.0), 1e-300, 1e300, sys.float_info.max, math.inf, math.nan]
+    values = near + random + specials
+    return values + [-value for value in values]
+
+
+@pytest.mark.parametrize('seed', range(4))
+def test_compiled_and_python_quick_paths_agree_to_the_bit(seed):
+    rng = np.random.default_rng(100 + seed)
+    taken = declined = 0
+    for limits in _limit_sets(50, seed):
+        for distance in _distances(limits, rng):
+            compiled_journey = QUICK(Journey, distance, limits)
+            assert _bits(compiled_journey) == _bits(TWIN(Journey, distance, limits)), (
+                limits, distance)
+            if compiled_journey is None:
+                declined += 1
+                continue
+            taken += 1
+            # The journey holds the very objects it was given, not copies.
+            assert compiled_journey.distance is distance
+            assert compiled_journey.limits is limits
+    assert taken > 10_000 and declined > 5_000, (taken, declined)
+
+
+@pytest.mark.parametrize('seed', range(4))
+def test_a_quick_journey_is_the_full_paths_journey(seed):
+    rng = np.random.default_rng(200 + seed)
+    compared = 0
+    for limits in _limit_sets(50, seed):
+        full_speed, longest = limits.full_speed_distance, limits._quick_full_speed[1]
+        for distance in _distances(limits, rng):
+            journey = QUICK(Journey, distance, limits)
+            on_quick_path = full_speed <= abs(distance) <= longest
+            assert (journey is not None) == on_quick_path, (limits, distance)
+            if journey is not None:
+                assert _bits(journey) == _bits(kinematics._plan_any(distance, limits))
+                assert journey.condition == 'A'
+                compared += 1
+    assert compared > 10_000
+
+
+def test_plan_journey_uses_the_compiled_quick_path():
+    assert kinematics._full_speed_journey is QUICK
+
+
+def test_plan_journey_is_the_same_with_the_python_quick_path(monkeypatch):
+    limits = LiftLimits(2.5, 1.0, 2.0)
+    distances = np.random.default_rng(7).uniform(-100.0, 100.0, 2_000).tolist()
+    distances += [8.0, -8.0, 7.5, 8, np.float64(8.0), 1.0, 0.0]
+    with_compiled = [_bits(kinematics.plan_journey(d, limits)) for d in distances]
+    monkeypatch.setattr(kinematics, '_full_speed_journey', TWIN)
+    assert [_bits(kinematics.plan_journey(d, limits)) for d in distances] == with_compiled
+    # The paper's example, through the quick path (condition A).
+    assert kinematics.plan_journey(8.0, limits).switch_times.tolist() == pytest.approx(
+        [0.5, 2.5, 3.0, 3.2, 3.7, 5.7, 6.2], abs=1e-12)
+
+
+class _FloatSubclass(float):
+    """A float that is not exactly a float: the quick path leaves it to the full path."""
+
+
+class _NoQuick:
+    """Limits-like object without the quick tuple."""
+
+
+class _WrongQuick:
+    """An object whose quick tuple has the wrong length or item types."""
+
+    def __init__(self, quick):
+        self._quick_full_speed = quick
+
+
+class _Raising:
+    """An object whose attributes raise something other than AttributeError."""
+
+    def __getattr__(self, name):
+        raise RuntimeError(f'no {name} here')
+
+
+@pytest.mark.parametrize('distance', [8, True, np.float64(8.0), _FloatSubclass(8.0), '8', None])
+def test_a_distance_that_is_not_exactly_a_float_is_declined(distance):
+    limits = LiftLimits(2.5, 1.0, 2.0)
+    assert QUICK(Journey, distance, limits) is None
+    assert TWIN(Journey, distance, limits) is None
+
+
+@pytest.mark.parametrize('limits', [
+    None, _NoQuick(), _WrongQuick((1.0,) * 7), _WrongQuick([1.0] * 8), _WrongQuick((1.0,) * 9),
+])
+def test_limits_without_a_quick_tuple_are_declined(limits):
+    assert QUICK(Journey, 8.0, limits) is None
+    assert TWIN(Journey, 8.0, limits) is None
+
+
+def test_compiled_quick_path_reads_only_floats():
+    """A quick tuple with an int where a float is read is declined, not misread as a double.
+
+    (LiftLimits only ever stores floats there; the Python twin, which does not read raw
+    doubles, has no such check.)
+    """
+    for position in (0, 1, 2, 3, 5, 6, 7):
+        quick = [1.0, 100.0, 1.0, 1.0, 'A', 1.0, 1.0, 1.0]
+        quick[position] = 1
+        assert QUICK(Journey, 8.0, _WrongQuick(tuple(quick))) is None, position
+    valid = _WrongQuick((1.0, 100.0, 1.0, 1.0, 'A', 1.0, 1.0, 1.0))
+    assert _bits(QUICK(Journey, 8.0, valid)) == _bits(TWIN(Journey, 8.0, valid))
+
+
+def test_an_error_other_than_attribute_error_propagates():
+    with pytest.raises(RuntimeError, match='no _quick_full_speed here'):
+        QUICK(Journey, 8.0, _Raising())
+    with pytest.raises(RuntimeError, match='no _quick_full_speed here'):
+        TWIN(Journey, 8.0, _Raising())
+
+
+@pytest.mark.parametrize('args, message', [
+    ((Journey, 8.0), r'takes 3 arguments \(2 given\)'),
+    ((Journey, 8.0, LiftLimits(2.5, 1.0, 2.0), None), r'takes 3 arguments \(4 given\)'),
+    ((list, 8.0, LiftLimits(2.5, 1.0, 2.0)), 'journey_type must be a subclass of tuple'),
+    ((None, 8.0, LiftLimits(2.5, 1.0, 2.0)), 'journey_type must be a subclass of tuple'),
+])
+def test_compiled_quick_path_refuses_wrong_arguments(args, message):
+    with pytest.raises(TypeError, match=message):
+        QUICK(*args)
+
+
+def test_compiled_quick_path_keeps_reference_counts():
+    """A leak or a missing reference shows as a changed count after many journeys."""
+    limits = LiftLimits(2.5, 1.0, 2.0)
+    distance = 8.0
+    quick = limits._quick_full_speed
+    # (The condition string is left out: interned strings are immortal from Python 3.12.)
+    watched = [limits, distance, *quick[:4], *quick[5:]]
+    before = [sys.getrefcount(value) for value in watched]
+    journeys = [QUICK(Journey, distance, limits) for _ in range(1_000)]
+    during = [sys.getrefcount(value) for value in watched]
+    del journeys
+    assert [sys.getrefcount(value) for value in watched] == before
+    # Each journey holds limits, distance, the velocity and the three speed-up figures, but
+    # not the range bounds or the speed-change distance.
+    held = [1, 1, 0, 0, 0, 1, 1, 1, 1]
+    assert [after - start for start, after in zip(before, during)] == [
+        1_000 * count for count in held]
+    declined = [QUICK(Journey, 1.0, limits) for _ in range(1_000)]  # condition B: None
+    assert all(value is None for value in declined)
+    assert [sys.getrefcount(value) for value in watched] == before
