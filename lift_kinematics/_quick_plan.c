@@ -21,6 +21,31 @@ enum {
 #define JOURNEY_SIZE 8
 
 static PyObject *quick_name; /* "_quick_full_speed", interned */
+static PyObject *safe_type;  /* the last journey_type that tuple.__new__ accepted */
+
+/* Return 0 if tuple.__new__ may make a journey_type (as tp_alloc does here), else -1 with
+ * its TypeError: not a type, not a tuple, or a tuple type of its own layout (a struct
+ * sequence such as time.struct_time would crash when freed). Checked once per type. */
+static int
+check_journey_type(PyObject *journey_type)
+{
+    if (journey_type == safe_type) {
+        return 0;
+    }
+    if (!PyType_Check(journey_type)
+            || !PyType_IsSubtype((PyTypeObject *)journey_type, &PyTuple_Type)) {
+        PyErr_SetString(PyExc_TypeError, "journey_type must be a subclass of tuple");
+        return -1;
+    }
+    PyObject *probe = PyObject_CallMethod((PyObject *)&PyTuple_Type, "__new__", "O",
+                                          journey_type);
+    if (probe == NULL) {
+        return -1;
+    }
+    Py_DECREF(probe);
+    Py_XSETREF(safe_type, Py_NewRef(journey_type));
+    return 0;
+}
 
 /* Return 1 if every item of the quick tuple but the condition is an exact float. */
 static int
@@ -67,21 +92,23 @@ quick_journey(PyTypeObject *journey_type, PyObject *distance, PyObject *limits,
         }
         PyTuple_SET_ITEM(journey, i, fields[i]);
     }
+#if PY_VERSION_HEX >= 0x030E0000
+    ((PyTupleObject *)journey)->ob_hash = -1; /* 3.14's hash cache: not computed yet */
+#endif
     return journey;
 }
 
 static PyObject *
 full_speed_journey(PyObject *module, PyObject *const *args, Py_ssize_t nargs)
 {
+    (void)module;
     if (nargs != 3) {
         PyErr_Format(PyExc_TypeError,
                      "full_speed_journey takes 3 arguments (%zd given)", nargs);
         return NULL;
     }
     PyObject *journey_type = args[0], *distance = args[1], *limits = args[2];
-    if (!PyType_Check(journey_type)
-            || !PyType_IsSubtype((PyTypeObject *)journey_type, &PyTuple_Type)) {
-        PyErr_SetString(PyExc_TypeError, "journey_type must be a subclass of tuple");
+    if (check_journey_type(journey_type) < 0) {
         return NULL;
     }
     if (!PyFloat_CheckExact(distance)) {
@@ -136,5 +163,9 @@ PyInit__quick_plan(void)
     if (quick_name == NULL) {
         return NULL;
     }
-    return PyModule_Create(&quick_plan_module);
+    PyObject *module = PyModule_Create(&quick_plan_module);
+    if (module == NULL) {
+        Py_CLEAR(quick_name);
+    }
+    return module;
 }

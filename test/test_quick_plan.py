@@ -7,7 +7,9 @@ None, for every input; and a journey either returns must equal the full path's
 """
 
 import math
+import os
 import sys
+import time
 
 import numpy as np
 import pytest
@@ -30,17 +32,24 @@ TWIN = kinematics._full_speed_journey_python
 
 
 def _bits(journey):
-    """Every field of a Journey (or None) in a form where -0.0 != 0.0 and nan == nan."""
+    """Every field of a Journey (or None) in a form where -0.0 != 0.0 and nan == nan.
+
+    Also checks that the journey is a Journey and hashes as a tuple of its fields does.
+    """
     if journey is None:
         return None
     assert type(journey) is Journey
+    assert hash(journey) == hash(tuple(journey))
     return tuple(value.hex() if type(value) is float else value for value in journey)
 
 
 def _limit_sets(count, seed):
     """Random limit sets over wide scales, both regimes (a^2 < vj and a^2 > vj) included."""
     rng = np.random.default_rng(seed)
-    sets = [LiftLimits(2.5, 1.0, 2.0), LiftLimits(1.0, 2.0, 1.0), LiftLimits(1.0, 1.0, 1.0)]
+    sets = [LiftLimits(2.5, 1.0, 2.0), LiftLimits(1.0, 2.0, 1.0), LiftLimits(1.0, 1.0, 1.0),
+            # full_speed_distance underflows, raised to the smallest float, so it is not the
+            # speed-change distance (0.0); and a journey time too long for any quick path
+            LiftLimits(1e-300, 1.0, 1.0), LiftLimits(1.0, 2e-308, 1.0)]
     for v, a, j in 10.0 ** rng.uniform(-3.0, 3.0, (count, 3)):
         sets.append(LiftLimits(float(v), float(a), float(j)))
     return sets
@@ -58,7 +67,8 @@ def _distances(limits, rng):
             below, above = math.nextafter(below, -math.inf), math.nextafter(above, math.inf)
             near += [below, above]
         near.append(edge)
-    random = (limits.full_speed_distance * 10.0 ** rng.uniform(-3.0, 6.0, 200)).tolist()
+    with np.errstate(over='ignore'):  # beyond the largest float: inf, declined by both
+        random = (limits.full_speed_distance * 10.0 ** rng.uniform(-3.0, 6.0, 200)).tolist()
     specials = [0.0, math.ulp(0.0), 1e-300, 1e300, sys.float_info.max, math.inf, math.nan]
     values = near + random + specials
     return values + [-value for value in values]
@@ -163,8 +173,11 @@ def test_compiled_quick_path_reads_only_floats():
         quick = [1.0, 100.0, 1.0, 1.0, 'A', 1.0, 1.0, 1.0]
         quick[position] = 1
         assert QUICK(Journey, 8.0, _WrongQuick(tuple(quick))) is None, position
-    valid = _WrongQuick((1.0, 100.0, 1.0, 1.0, 'A', 1.0, 1.0, 1.0))
-    assert _bits(QUICK(Journey, 8.0, valid)) == _bits(TWIN(Journey, 8.0, valid))
+    # Every item in its place: a swap of two would show in the journey's fields.
+    valid = _WrongQuick((1.0, 100.0, 0.5, 4.0, 'A', 0.25, 0.75, 3.0))
+    journey = QUICK(Journey, 8.0, valid)
+    assert _bits(journey) == _bits(TWIN(Journey, 8.0, valid))
+    assert tuple(journey)[2:] == ('A', 0.25, 0.75, (8.0 - 0.5) / 4.0, 3.0, 4.0)
 
 
 def test_an_error_other_than_attribute_error_propagates():
@@ -179,6 +192,10 @@ def test_an_error_other_than_attribute_error_propagates():
     ((Journey, 8.0, LiftLimits(2.5, 1.0, 2.0), None), r'takes 3 arguments \(4 given\)'),
     ((list, 8.0, LiftLimits(2.5, 1.0, 2.0)), 'journey_type must be a subclass of tuple'),
     ((None, 8.0, LiftLimits(2.5, 1.0, 2.0)), 'journey_type must be a subclass of tuple'),
+    # A tuple of another layout, which tuple.__new__ refuses too (made here, it would crash
+    # the interpreter when freed).
+    ((time.struct_time, 8.0, LiftLimits(2.5, 1.0, 2.0)), 'is not safe'),
+    ((os.stat_result, 8.0, LiftLimits(2.5, 1.0, 2.0)), 'is not safe'),
 ])
 def test_compiled_quick_path_refuses_wrong_arguments(args, message):
     with pytest.raises(TypeError, match=message):
@@ -191,17 +208,27 @@ def test_compiled_quick_path_keeps_reference_counts():
     distance = 8.0
     quick = limits._quick_full_speed
     # (The condition string is left out: interned strings are immortal from Python 3.12.)
-    watched = [limits, distance, *quick[:4], *quick[5:]]
+    watched = [limits, distance, quick, *quick[:4], *quick[5:]]
     before = [sys.getrefcount(value) for value in watched]
     journeys = [QUICK(Journey, distance, limits) for _ in range(1_000)]
     during = [sys.getrefcount(value) for value in watched]
-    del journeys
-    assert [sys.getrefcount(value) for value in watched] == before
     # Each journey holds limits, distance, the velocity and the three speed-up figures, but
-    # not the range bounds or the speed-change distance.
-    held = [1, 1, 0, 0, 0, 1, 1, 1, 1]
+    # not the quick tuple, its range bounds or its speed-change distance.
+    held = [1, 1, 0, 0, 0, 0, 1, 1, 1, 1]
     assert [after - start for start, after in zip(before, during)] == [
         1_000 * count for count in held]
+    # Its new cruise time is held by the journey alone (and by getrefcount's argument).
+    assert {sys.getrefcount(journey.cruise_time) for journey in journeys} == {2}
+    del journeys
+    assert [sys.getrefcount(value) for value in watched] == before
     declined = [QUICK(Journey, 1.0, limits) for _ in range(1_000)]  # condition B: None
     assert all(value is None for value in declined)
     assert [sys.getrefcount(value) for value in watched] == before
+
+
+def test_compiled_quick_path_keeps_reference_counts_when_it_declines():
+    wrong = (1.0, 100.0, 1.0, 1.0, 'A', 1, 1.0, 1.0)  # an int where a float is read
+    limits = _WrongQuick(wrong)
+    before = sys.getrefcount(wrong), sys.getrefcount(limits)
+    assert [QUICK(Journey, 8.0, limits) for _ in range(1_000)] == [None] * 1_000
+    assert (sys.getrefcount(wrong), sys.getrefcount(limits)) == before
