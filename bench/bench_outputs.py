@@ -48,13 +48,9 @@ def serve(executor_name, outputs_on, name):
     from rclpy.executors import MultiThreadedExecutor
     from rclpy.experimental.events_executor import EventsExecutor
     from rclpy.signals import SignalHandlerOptions
-    from lift_kinematics.node import LiftKinematicsNode, StreamThread
+    from lift_kinematics.node import LiftKinematicsNode, record_stop_signals, StreamThread
 
-    # A flag, not KeyboardInterrupt: the events executor runs callbacks in this thread, and
-    # an exception raised inside one is logged as fatal there.
-    stop_requested = []
-    for signum in (signal.SIGINT, signal.SIGTERM):
-        signal.signal(signum, lambda signum, frame: stop_requested.append(signum))
+    stop_requested = record_stop_signals()  # as the node's main does
     value = 'true' if outputs_on else 'false'
     args = ['--ros-args', '--params-file', str(CONFIG), '-r', f'__node:={name}']
     for switch in SWITCHES:

@@ -766,23 +766,24 @@ class StreamThread:
         self._executor.shutdown()
 
 
-def _raise_keyboard_interrupt_on_first_signal():
-    """Make the first SIGINT or SIGTERM raise KeyboardInterrupt in the main thread.
+def record_stop_signals():
+    """Return a list to which SIGINT and SIGTERM append their numbers; the handler does no more.
 
-    rclpy's own signal handlers shut the context down at once from another thread while a
-    callback may be publishing ("publisher's context is invalid"); this way the node is taken
-    down in order before rclpy. Later signals (a terminal's Ctrl-C plus a launcher's SIGINT)
-    are ignored, so they cannot interrupt the clean-up.
+    The main loop looks at the list between waits of _SIGNAL_POLL_S and takes the node down
+    in order, before rclpy. (rclpy's own handlers shut the context down at once from another
+    thread while a callback may be publishing: "publisher's context is invalid".) The handler
+    raises nothing: an exception from it lands wherever the main thread is, in rclpy's
+    executor too, and once inside a lock's ``__enter__`` it leaves the lock held for good,
+    which a callback thread then waits on at exit (a node that never exits).
     """
     received = []
 
     def handler(signum, frame):
-        if not received:
-            received.append(signum)
-            raise KeyboardInterrupt
+        received.append(signum)
 
     for signum in STOP_SIGNALS:
         signal.signal(signum, handler)
+    return received
 
 
 def _yaml_hint(error):
@@ -803,13 +804,15 @@ def main(args=None):
 
     :return: exit status: 0 after a signal, 1 if a parameter was refused, 2 for bad ROS arguments
     """
-    _raise_keyboard_interrupt_on_first_signal()
+    stop_signals = record_stop_signals()
     node = None
     executor = None
     stream = None
     status = 0
     try:
-        release_stop_signals()  # one held since start-up (node_entry) is raised here
+        release_stop_signals()  # one held since start-up (node_entry) is recorded here
+        if stop_signals:
+            return 0
         try:
             rclpy.init(args=args, signal_handler_options=SignalHandlerOptions.NO)
         except Exception as error:  # noqa: B902 - bad --ros-args; rcl's error type is private
@@ -822,11 +825,11 @@ def main(args=None):
         node = LiftKinematicsNode()
         executor.add_node(node)
         stream = StreamThread(node)
-        while rclpy.ok() and stream.running:
-            # A bounded wait lets Python run its signal handler even when nothing is due.
+        while not stop_signals and rclpy.ok() and stream.running:
+            # A bounded wait: a signal is seen within _SIGNAL_POLL_S even when nothing is due.
             executor.spin_once(timeout_sec=_SIGNAL_POLL_S)
         status = 1 if stream.failed else 0
-    except (KeyboardInterrupt, ExternalShutdownException):
+    except ExternalShutdownException:
         pass
     except (ParameterException, StartupRefused) as error:
         rclpy.logging.get_logger(NODE_NAME).fatal(f'{error}{_yaml_hint(error)}')

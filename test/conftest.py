@@ -87,6 +87,8 @@ START_TIMEOUT_S = 30.0
 PING_TIMEOUT_S = 2.0  # how long a client's ping waits before it is sent again (s)
 CALL_TIMEOUT_S = 30.0
 STOP_TIMEOUT_S = 20.0
+# s: how long a hung node may take to write its tracebacks after SIGABRT before it is killed.
+ABORT_DUMP_S = 10.0
 
 
 def ros_argument(value):
@@ -140,7 +142,10 @@ class LiftNodeProcess:
             args += ['-p', f'{key}:={ros_argument(value)}']
         args += list(extra_args)
         self.args = args
-        env = dict(os.environ, ROS_DOMAIN_ID=str(domain_id), PYTHONUNBUFFERED='1')
+        # PYTHONFAULTHANDLER: a node that hangs is sent SIGABRT (wait_exit), on which Python
+        # writes every thread's traceback to stderr, so the failure says where it hung.
+        env = dict(os.environ, ROS_DOMAIN_ID=str(domain_id), PYTHONUNBUFFERED='1',
+                   PYTHONFAULTHANDLER='1')
         stem = (self.namespace.strip('/').replace('/', '_') + '_' + name).lstrip('_')
         self._stdout_path = Path(log_dir) / f'{stem}.stdout'
         self._stderr_path = Path(log_dir) / f'{stem}.stderr'
@@ -178,9 +183,14 @@ class LiftNodeProcess:
         try:
             self.process.wait(timeout=timeout)
         except subprocess.TimeoutExpired:
-            self.process.kill()
-            self.process.wait()
-            pytest.fail(f'{self.fqn} did not exit within {timeout} s:\n{self.stderr()}')
+            self.process.send_signal(signal.SIGABRT)  # the threads' tracebacks, then the end
+            try:
+                self.process.wait(timeout=ABORT_DUMP_S)
+            except subprocess.TimeoutExpired:
+                self.process.kill()
+                self.process.wait()
+            pytest.fail(f'{self.fqn} did not exit within {timeout} s; its stderr, with the '
+                        f"threads' tracebacks at SIGABRT:\n{self.stderr()}")
         self.result = StopResult(self.process.returncode, self._stdout_path.read_text(),
                                  self.stderr())
         return self.result
