@@ -7,6 +7,8 @@ Shared by the real-node tests of the car (test_car_node.py) and of bags of goals
 from dataclasses import dataclass, field
 import time
 
+from lift_kinematics import LiftLimits, MotionState
+from lift_kinematics.announcement import KIND_NAMES, rebuild, state_at
 from lift_kinematics.node import JOURNEY_QOS
 from lift_kinematics.ros_outputs import TRAJECTORY_QOS
 from lift_kinematics_interfaces.action import GoToFloor
@@ -92,3 +94,26 @@ class CarClient:
     def wait_until(self, predicate, what):
         """Spin until ``predicate(latest reference)`` holds."""
         assert self.probe.spin_until(lambda: predicate(self.last()), TIMEOUT), what
+
+    def wait_until_now(self, count, predicate, what):
+        """Spin until ``predicate(the car's state now)`` holds, once motion ``count`` began.
+
+        The state now is the closed form of the latest announced motion (``count`` + 1 of
+        ~/journey) at this instant of the system clock, which the node's clock is: unlike
+        the latest ~/reference received, it does not lag when this process falls behind a
+        deep 100 Hz stream (a backlog of seconds, seen under load).
+
+        :param predicate: called with a MotionState (position m, velocity m/s, ...)
+        """
+        assert self.probe.spin_until(lambda: len(self.journeys.messages) > count, TIMEOUT), (
+            f'{what}: motion {count + 1} was not announced')
+        m = self.journeys.messages[-1]
+        start = MotionState(m.start_position, m.start_velocity, m.start_acceleration)
+        motion = rebuild(KIND_NAMES[m.kind], start, m.target_position, m.distance,
+                         LiftLimits(m.max_velocity, m.max_acceleration, m.max_jerk))
+        start_s = m.header.stamp.sec + m.header.stamp.nanosec * 1e-9
+
+        def holds():
+            elapsed = min(max(time.time() - start_s, 0.0), motion.duration)
+            return predicate(state_at(motion, m.start_position, elapsed))
+        assert self.probe.spin_until(holds, TIMEOUT), what

@@ -1278,7 +1278,7 @@ def test_reindex_of_a_closed_bag_keeps_it_whole(recorded, tmp_path, storage):
 # are about (test_dropped_set_points_are_reported_as_a_gap is).
 LOAD_GAP = 3.0
 # The steps of drive_goals: name, the floor the car starts from at rest, the goal, what
-# triggers the next action (on the latest set-point), the action, the kinds announced, and
+# triggers the next action (on the car's state now), the action, the kinds announced, and
 # for a re-target the side of the car's stopping point its target must be on (+1 ahead, -1
 # behind: a reversal).
 GOAL_STEPS = [
@@ -1338,7 +1338,7 @@ def drive_goals(car):
             count = len(car.journeys.messages)
             goal = car.send(floor)
             if trigger is not None:
-                car.wait_until(trigger, f'{name}: the car did not get there')
+                car.wait_until_now(count, trigger, f'{name}: the car did not get there')
                 if then == 'cancel':
                     car.cancel(goal)
                 elif then == 'stop':
