@@ -533,13 +533,12 @@ def plan_move(state, target, limits):
     if abs(distance - stop_distance) <= _TARGET_RTOL * max(abs(p0), abs(target),
                                                            abs(stop_distance)):
         return Motion(state, target, limits, None, _family_phases(stop, 0.0, a0, v, j, 1.0))
-    if distance > stop_distance:
-        member, cruise = _plan_up(v0, a0, distance, v, a, j, vn, k)
-        return Motion(state, target, limits, None, _family_phases(member, cruise, a0, v, j, 1.0))
-    # Behind the stopping point: the mirror image, planned in the down frame.
-    vn, k = _family_constants(-v0, -a0, j)
-    member, cruise = _plan_up(-v0, -a0, -distance, v, a, j, vn, k)
-    return Motion(state, target, limits, None, _family_phases(member, cruise, -a0, v, j, -1.0))
+    sign = 1.0
+    if distance < stop_distance:  # behind the stopping point: the mirror image, down frame
+        sign, v0, a0, distance = -1.0, -v0, -a0, -distance
+        vn, k = _family_constants(v0, a0, j)
+    member, cruise = _plan_up(v0, a0, distance, v, a, j, vn, k)
+    return Motion(state, target, limits, None, _family_phases(member, cruise, a0, v, j, sign))
 
 
 def plan_stop(state, limits):

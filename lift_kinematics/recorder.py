@@ -103,8 +103,8 @@ class BagRecorder:
         self._subscriptions = {
             topic: node.create_subscription(
                 classes[msgtype], topic, lambda data, topic=topic: self._on_message(topic, data),
-                _RECORD_QOS.get(topic.rsplit('/', 1)[1], RECORD_STREAM_QOS), raw=True)
-            for topic, msgtype in self.topics.items()}
+                _RECORD_QOS.get(kind, RECORD_STREAM_QOS), raw=True)
+            for kind, msgtype in TOPIC_TYPES.items() for topic in [f'{target}/{kind}']}
 
     def ready(self):
         """Return True once what the node publishes is being recorded.

@@ -17,6 +17,7 @@ from rclpy.action import ActionClient
 from rclpy.qos import QoSProfile
 from std_srvs.srv import Trigger
 from trajectory_msgs.msg import JointTrajectory
+from conftest import stamp_ns
 
 DEEP = QoSProfile(depth=5000)  # reliable, volatile: keeps every message for the checks
 TIMEOUT = 60.0
@@ -111,7 +112,7 @@ class CarClient:
         start = MotionState(m.start_position, m.start_velocity, m.start_acceleration)
         motion = rebuild(KIND_NAMES[m.kind], start, m.target_position, m.distance,
                          LiftLimits(m.max_velocity, m.max_acceleration, m.max_jerk))
-        start_s = m.header.stamp.sec + m.header.stamp.nanosec * 1e-9
+        start_s = stamp_ns(m.header.stamp) * 1e-9
 
         def holds():
             elapsed = min(max(time.time() - start_s, 0.0), motion.duration)

@@ -28,7 +28,7 @@ from lift_kinematics.bag_check import check_bag
 from lift_kinematics.kinematics import LiftLimits, plan_journey
 from lift_kinematics.motion import MotionState, plan_move, plan_stop, stopping_position
 from lift_kinematics.ros_outputs import SWITCHES
-from conftest import report as measure
+from conftest import report as measure, stamp_ns
 from jtc_quintic import sample_points
 from lift_kinematics_interfaces.action import GoToFloor
 from lift_kinematics_interfaces.msg import Journey, LiftReference
@@ -75,6 +75,11 @@ GOLDEN_GOALS = json.loads((GOLDEN.parent / 'goals.json').read_text())
 RATINGS = {'max_velocity': 5.0, 'max_acceleration': 4.0, 'max_jerk': 16.0}
 
 
+def stamp_s(time):
+    """Return a builtin_interfaces Time or Duration in s."""
+    return time.sec + time.nanosec * 1e-9
+
+
 def _options(**overrides):
     """Check-bag options as the command line's defaults, with ``overrides``."""
     values = dict(tolerance=topics.DEFAULT_TOLERANCE, max_gap=topics.DEFAULT_MAX_GAP,
@@ -116,7 +121,7 @@ class Lift:
         m = self.stream.messages[-1]
         if m.journey_id != journey_id:
             return -1.0
-        return m.time_from_start.sec + m.time_from_start.nanosec * 1e-9
+        return stamp_s(m.time_from_start)
 
     def wait_progress(self, journey_id, t):
         """Wait until the stream shows journey ``journey_id`` at time_from_start >= ``t`` s."""
@@ -932,26 +937,22 @@ def test_check_bag_command_line_errors(tmp_path):
 
 # --- the standard outputs: joint_states, velocity_command, joint_trajectory ------------------
 
-def _ns(time):
-    """Return a Time or Duration message (rosbags) as whole nanoseconds."""
-    return time.sec * NS + time.nanosec
-
-
 def _motions(messages):
     """Return {motion start ns: [set-points]} of a bag's ~/reference (journey_id != 0)."""
     motions = {}
     for _, m in messages[TOPIC_REFERENCE]:
         if m.journey_id:
-            motions.setdefault(_ns(m.header.stamp) - _ns(m.time_from_start), []).append(m)
+            start = stamp_ns(m.header.stamp) - stamp_ns(m.time_from_start)
+            motions.setdefault(start, []).append(m)
     return motions
 
 
 def _spline_errors(points, start_ns, set_points):
     """Return |controller spline (jtc_quintic) - set-point position| (m) at each set-point."""
-    p, _, _ = sample_points([_ns(q.time_from_start) for q in points],
+    p, _, _ = sample_points([stamp_ns(q.time_from_start) for q in points],
                             *([float(getattr(q, f)[0]) for q in points]
                               for f in ('positions', 'velocities', 'accelerations')),
-                            [_ns(m.header.stamp) - start_ns for m in set_points])
+                            [stamp_ns(m.header.stamp) - start_ns for m in set_points])
     return np.abs(p - np.array([m.position for m in set_points]))
 
 
@@ -981,20 +982,20 @@ def test_outputs_equal_their_set_points(recorded, capsys):
     set-points of its motion to 1e-8 m.
     """
     messages = read_bag(recorded.path)
-    by_stamp = {_ns(m.header.stamp): m for _, m in messages[TOPIC_REFERENCE]}
+    by_stamp = {stamp_ns(m.header.stamp): m for _, m in messages[TOPIC_REFERENCE]}
     states = [m for _, m in messages[TOPIC_STATES]]
-    paired = [(m, by_stamp[_ns(m.header.stamp)]) for m in states
-              if _ns(m.header.stamp) in by_stamp]
+    paired = [(m, by_stamp[stamp_ns(m.header.stamp)]) for m in states
+              if stamp_ns(m.header.stamp) in by_stamp]
     assert len(paired) >= len(states) - 6  # unpaired only beyond the ends of ~/reference
     for state, set_point in paired:
         assert list(state.name) == [topics.DEFAULT_JOINT_NAME]
         assert (state.position.tolist(), state.velocity.tolist()) == (
             [set_point.position], [set_point.velocity])
     motions = _motions(messages)
-    starts = {_ns(m.header.stamp): m.journey_id for _, m in messages[TOPIC_JOURNEY]}
+    starts = {stamp_ns(m.header.stamp): m.journey_id for _, m in messages[TOPIC_JOURNEY]}
     followed, worst, count = set(), 0.0, 0
     for _, trajectory in messages[TOPIC_TRAJECTORY]:
-        start = _ns(trajectory.header.stamp)
+        start = stamp_ns(trajectory.header.stamp)
         followed.add(starts[start])
         errors = _spline_errors(trajectory.points, start, motions[start])
         worst, count = max(worst, float(errors.max())), count + errors.size
@@ -1072,10 +1073,10 @@ def test_changed_velocity_command_fails(recorded, tmp_path):
 def _first_journeys_trajectory(recorded):
     """Index on ~/joint_trajectory and message of the first recorded journey's trajectory."""
     messages = read_bag(recorded.path)
-    start = next(_ns(m.header.stamp) for _, m in messages[TOPIC_JOURNEY]
+    start = next(stamp_ns(m.header.stamp) for _, m in messages[TOPIC_JOURNEY]
                  if m.journey_id == recorded.responses[0].journey_id)
     return next((i, m) for i, (_, m) in enumerate(messages[TOPIC_TRAJECTORY])
-                if _ns(m.header.stamp) == start), _motions(messages)[start]
+                if stamp_ns(m.header.stamp) == start), _motions(messages)[start]
 
 
 def test_changed_trajectory_knot_fails(recorded, tmp_path):
@@ -1090,7 +1091,7 @@ def test_changed_trajectory_knot_fails(recorded, tmp_path):
     problem = report.problems[0]
     assert problem.startswith(f'message #{index} on {TOPIC_TRAJECTORY} (log time '), text
     # Where and by how much, from the test's own spline through the tampered points.
-    errors = _spline_errors(points, _ns(trajectory.header.stamp), set_points)
+    errors = _spline_errors(points, stamp_ns(trajectory.header.stamp), set_points)
     worst = int(np.argmax(errors))
     assert 1e-7 < errors[worst] <= 1e-6
     assert (f'by more than 1e-08 m in {int(np.sum(errors > 1e-8))} of {len(set_points)}; '
@@ -1361,11 +1362,6 @@ def drive_goals(car):
     return steps
 
 
-def stamp_s(time):
-    """Return a builtin_interfaces Time or Duration in s."""
-    return time.sec + time.nanosec * 1e-9
-
-
 @pytest.fixture(scope='module')
 def goals_recorded(start_lift_node, ros_probe, tmp_path_factory):
     """Record a fresh car (ids from 1, at G) driven through GOAL_STEPS; return the bag."""
@@ -1420,19 +1416,15 @@ def test_bag_of_goals_retargets_cancel_and_stop_passes(goals_recorded):
         assert (motion.end_position, motion.duration) == (m.target_position, m.journey_time)
         if motions:
             before, before_stamp = motions[-1]
-            t = (_stamp_ns(m.header.stamp) - before_stamp) * 1e-9
+            t = (stamp_ns(m.header.stamp) - before_stamp) * 1e-9
             assert before.state_at(t) == start, f'journey {m.journey_id} does not continue'
-        motions.append((motion, _stamp_ns(m.header.stamp)))
+        motions.append((motion, stamp_ns(m.header.stamp)))
     for m, sign in ((ahead, 1.0), (behind, -1.0)):  # behind: reversing through V = 0
         state = MotionState(m.start_position, m.start_velocity, m.start_acceleration)
         stop = stopping_position(state, LiftLimits(m.max_velocity, m.max_acceleration,
                                                    m.max_jerk))
         assert m.start_velocity > 0.0 and sign * (m.target_position - stop) > 0.0
     assert announced[-1].goal_floor == '' and announced[-1].start_velocity < -2.0
-
-
-def _stamp_ns(time):
-    return time.sec * 1_000_000_000 + time.nanosec
 
 
 def test_bag_of_goals_with_a_changed_set_point_fails(goals_recorded, tmp_path):
@@ -1569,7 +1561,7 @@ def test_golden_values_equal_the_library():
     for m in announced:
         limits = LiftLimits(m.max_velocity, m.max_acceleration, m.max_jerk)
         start = MotionState(m.start_position, m.start_velocity, m.start_acceleration)
-        stamp = _stamp_ns(m.header.stamp)
+        stamp = stamp_ns(m.header.stamp)
         if previous is None:
             assert start == (0.0, 0.0, 0.0)
         else:
@@ -1587,7 +1579,7 @@ def test_golden_values_equal_the_library():
         np.testing.assert_allclose(m.switch_times, motion.switch_times, rtol=0, atol=1e-12)
         assert m.journey_time == pytest.approx(motion.duration, rel=0, abs=1e-12)
         samples = [s for _, s in topics[TOPIC_REFERENCE] if s.journey_id == m.journey_id]
-        t = np.array([_stamp_ns(s.time_from_start) for s in samples]) * 1e-9
+        t = np.array([stamp_ns(s.time_from_start) for s in samples]) * 1e-9
         assert t[0] < 0.1  # the start of every motion is in the bag, a journey's end too
         assert m.kind != Journey.JOURNEY or t[-1] > motion.duration
         expected = motion.sample(t)

@@ -64,6 +64,12 @@ def _until(executor, done, what):
         executor.spin_once(timeout_sec=0.01)
 
 
+def _past(latest, journey_id, t):
+    """Whether the latest set-point in ``latest`` is of ``journey_id`` at t s or later."""
+    return bool(latest) and latest[-1].journey_id == journey_id and (
+        latest[-1].time_from_start.sec + latest[-1].time_from_start.nanosec * 1e-9 >= t)
+
+
 def _drive_goals(node, executor, latest, goals):
     """Run ``goals`` (see GOALS) on the node, each until its last motion ended + REST_AFTER s."""
     from lift_kinematics_interfaces.action import GoToFloor
@@ -100,10 +106,9 @@ def _drive_goals(node, executor, latest, goals):
             else:
                 done(stop.call_async(Trigger.Request()), f'no answer from {NODE}/stop')
         done(handle.get_result_async(), f'no result for {step}')
-        _until(executor, lambda: len(announced) > count and latest and (
-            latest[-1].journey_id == announced[-1].journey_id) and (
-            latest[-1].time_from_start.sec + latest[-1].time_from_start.nanosec * 1e-9
-            >= announced[-1].journey_time + REST_AFTER), f'{step} did not end')
+        _until(executor, lambda: len(announced) > count and _past(
+            latest, announced[-1].journey_id, announced[-1].journey_time + REST_AFTER),
+            f'{step} did not end')
         print(f'record_golden: goal {step} recorded', flush=True)
 
 
@@ -138,9 +143,7 @@ def _drive(journeys, goals):
             if response is None or not response.success:
                 raise GoldenError(f'journey {d} m was not started: {response}')
             end = response.journey_time + REST_AFTER
-            _until(executor, lambda: latest and latest[-1].journey_id == response.journey_id
-                   and (latest[-1].time_from_start.sec
-                        + latest[-1].time_from_start.nanosec * 1e-9 >= end),
+            _until(executor, lambda: _past(latest, response.journey_id, end),
                    f'journey {response.journey_id} did not arrive')
             print(f'record_golden: journey {response.journey_id} ({d} m) recorded', flush=True)
         _drive_goals(node, executor, latest, goals)
