@@ -432,7 +432,7 @@ class LiftKinematicsNode(Node):
         self._timer = self.stream_node.create_timer(1.0 / rate, self._tick,
                                                     clock=self.get_clock())
         if measured is not None:
-            # On the stream node (resolved here: it takes no remaps), so goal loops and
+            # On the stream node (resolved here: it takes no other remaps), so goal loops and
             # large answers never hold a measurement up; the stream's thread takes it.
             self.stream_node.create_subscription(
                 JointState, self._measured_topic, self._on_measured, MEASURED_QOS)

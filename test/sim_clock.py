@@ -89,12 +89,15 @@ class SimClock:
         message since that time was published.
 
         The node is the one whose private topic ``stamped`` is (``<node>/reference``): its
-        own /clock subscription must show, not only another node's (say an earlier test's
+        own /clock subscription (its stream node's, ``_<name>_stream``: see
+        lift_kinematics.stream) must show, not only another node's (say an earlier test's
         under sim time, still running), or the first tick is lost and TICK_WAIT_S with it.
         """
         inboxes = (stamped, *others)
         node = stamped.subscription.topic_name.rsplit('/', 1)[0]
-        if not self.probe.spin_until(lambda: node in self._clock_subscribers() and all(
+        namespace, name = node.rsplit('/', 1)
+        reader = f'{namespace}/_{name}_stream'
+        if not self.probe.spin_until(lambda: reader in self._clock_subscribers() and all(
                 inbox.subscription.get_publisher_count() > 0 for inbox in inboxes),
                 START_TIMEOUT_S):
             raise AssertionError(f'{node} did not match /clock and the test\'s subscriptions')

@@ -30,6 +30,46 @@ def test_stream_node_is_hidden_beside_its_node(node):
         ('_test_stream_owner_stream', '/')
 
 
+@pytest.mark.parametrize('clock_topic', ['/clock', '/sim_7/clock'])
+def test_clock_is_read_on_the_stream_node_and_drives_the_nodes_clock(
+        rclpy_context, clock_topic):
+    """Under sim time /clock (as remapped) is read once, on the stream node; the clock runs."""
+    import rclpy
+    from rclpy.parameter import Parameter
+    from rosgraph_msgs.msg import Clock
+
+    def _clock_readers(node):
+        return [sub for sub in node.subscriptions if sub.topic_name in ('/clock', clock_topic)]
+
+    owner = rclpy.create_node('test_stream_sim_owner', context=rclpy_context,
+                              cli_args=['--ros-args', '-r', f'/clock:={clock_topic}'],
+                              start_parameter_services=False,
+                              parameter_overrides=[Parameter('use_sim_time', value=True)])
+    owner.stream_node = create_stream_node(owner)
+    clock = owner.get_clock()
+    publisher = owner.create_publisher(Clock, clock_topic, 10)
+    stream = StreamThread(owner)
+    try:
+        readers = _clock_readers(owner.stream_node)
+        assert [r.topic_name for r in readers] == [clock_topic] and not _clock_readers(owner)
+        assert clock.ros_time_is_active and clock.now().nanoseconds == 0
+        for t_ns in (5 * NS + 3, 7 * NS):
+            message = Clock()
+            message.clock.sec, message.clock.nanosec = divmod(t_ns, NS)
+            assert wait_for(lambda: publisher.publish(message) or
+                            clock.now().nanoseconds == t_ns), clock.now()
+        owner.set_parameters([Parameter('use_sim_time', value=False)])  # passed on
+        assert not clock.ros_time_is_active and not _clock_readers(owner.stream_node)
+        assert owner.stream_node.get_parameter('use_sim_time').value is False
+        owner.set_parameters([Parameter('use_sim_time', value=True)])
+        assert clock.ros_time_is_active and clock.now().nanoseconds == 7 * NS
+        assert len(_clock_readers(owner.stream_node)) == 1 and not _clock_readers(owner)
+    finally:
+        stream.stop()
+        owner.stream_node.destroy_node()
+        owner.destroy_node()
+
+
 def test_stream_executor_is_single_threaded_under_sim_time_only():
     from rclpy.clock import Clock, ClockType, ROSClock
     from rclpy.executors import SingleThreadedExecutor
