@@ -4,8 +4,9 @@ The node runs with ``use_sim_time`` and the README's remaps (``~/velocity_comman
 ``/<ns>/velocity_controller/commands``, ``~/joint_trajectory`` to
 ``/<ns>/joint_trajectory_controller/joint_trajectory``). The test owns /clock: it steps a
 simulated car (a velocity-commanded prismatic joint with a first-order lag tau,
-tau u' = c - u) at 1 kHz of sim time and, at each of the node's 100 Hz ticks, waits for
-the node's command c and holds it for the tick period h (as a controller does).
+tau u' = c - u) at 1 kHz of sim time and, at each of the node's 100 Hz ticks, publishes
+/clock, waits for the node's command c and holds it for the tick period h (as a controller
+does). (/clock goes out at the ticks only: the node acts at nothing in between.)
 
 Bound on the position error e = X - x (X the closed form, x the car), for a journey from
 rest that starts on a tick:
@@ -105,9 +106,9 @@ def run_loop(probe, node, clock):
             for _ in range(period_ns // STEP_NS):
                 car.step(command, STEP_NS / NS)
                 t_ns += STEP_NS
-                clock.tick(t_ns)
                 loop.times_ns.append(t_ns)
                 loop.positions.append(car.position)
+            clock.tick(t_ns)
             command = wait_tick(t_ns, len(commands))
     probe.wait_for_publisher(journeys, len(DISTANCES))
     probe.wait_for_publisher(trajectories, len(DISTANCES))
