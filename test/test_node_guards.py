@@ -198,9 +198,10 @@ def test_the_stream_tick(ros_probe, lift, car, plan, monkeypatch):
         real()
 
     monkeypatch.setattr(lift.node._controller, 'tick', failing_tick)
+    # (Not counted in references: some published before the patch may still be on the way.)
+    assert ros_probe.spin_until(lambda: len(failures) >= 8, 10.0), f'{len(failures)} ticks'
     seen = len(car.references)
-    ros_probe.wait_for_publisher(car.references, seen + 3)
-    assert len(failures) >= 8
+    ros_probe.wait_for_publisher(car.references, seen + 3)  # the stream goes on
     errors = [text for level, text in lift.log.lines if level == 'error']
     assert errors and all(text.startswith('stream tick failed') for text in errors)
     lift.log.lines.clear()
