@@ -5,7 +5,9 @@ module imports rclpy (the node subprocesses inherit both):
 
 - ``ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST``;
 - ``ROS_DOMAIN_ID`` = ``$LIFT_TEST_DOMAIN_ID`` if set (for CI and tools/run_tests.sh to
-  set), else ``10 + pid % 20`` (10..29), so that test runs started side by side rarely meet.
+  set), else ``10 + pid % 20`` (10..29), so that test runs started side by side rarely meet;
+  plus 10 per pytest-xdist worker (``gw1`` adds 10), so that the workers of one run, which
+  run different test files side by side, never see each other's nodes.
 
 This file imports rclpy inside its fixtures only, so a run of pure-Python tests loads no ROS.
 
@@ -40,9 +42,9 @@ import yaml
 def _session_domain_id():
     """Return the ROS domain of this test session (see the module docstring)."""
     configured = os.environ.get('LIFT_TEST_DOMAIN_ID')
-    if configured:
-        return int(configured)
-    return 10 + os.getpid() % 20
+    base = int(configured) if configured else 10 + os.getpid() % 20
+    worker = os.environ.get('PYTEST_XDIST_WORKER', 'gw0')  # gw0, gw1, ...
+    return base + 10 * int(worker.removeprefix('gw'))
 
 
 DOMAIN_ID = _session_domain_id()
@@ -61,6 +63,10 @@ INITIAL_POSITION = CONFIG_VALUES['floor_heights'][
     CONFIG_VALUES['floor_names'].index(CONFIG_VALUES['initial_floor'])]
 NO_FLOORS_VALUES = {**CONFIG_VALUES, 'floor_names': [], 'floor_heights': [], 'initial_floor': ''}
 
+
+# The test helper modules imported after this one: pytest rewrites their asserts too (as in
+# test files) only if told before their first import (a test file's or a pytest_plugins').
+pytest.register_assert_rewrite('car_client', 'sim_clock', 'sim_process')
 
 # load_clients (test/load_clients.py): the load and fault client processes and stream checks
 # the reliability tests share.
