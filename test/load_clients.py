@@ -45,6 +45,9 @@ import numpy as np
 LOAD_LIMITS = {'max_velocity': 2.5, 'max_acceleration': 1.0, 'max_jerk': 2.0}
 SCRIPT = Path(__file__).resolve()
 NS = 1_000_000_000
+# Wall seconds a client may take to end after writing its summary (it destroys its node and
+# shuts its context down); then it is killed (ClientGroup.wait_done).
+TEARDOWN_S = 10.0
 # rmw_fastrtps sends every response of a service to the response reader of every client of
 # it; each client's listener keeps its own and drops the rest (custom_client_info.hpp). With
 # the default service QoS (keep last 10) a client's own response can be pushed out of its
@@ -180,9 +183,11 @@ def client_main(args):
                 client.remove_pending_request(future)
                 lost += 1
                 failures.append(f'call {index} ({distance!r} m): no answer in {args.timeout} s')
-    Path(args.result).write_text(json.dumps({
+    partial = Path(f'{args.result}.partial')  # renamed: the parent never reads half a file
+    partial.write_text(json.dumps({
         'pid': os.getpid(), 'calls': args.calls, 'answered': len(latencies), 'lost': lost,
         'latencies': latencies, 'failures': failures}))
+    partial.replace(args.result)
     ros.close()
 
 
@@ -315,18 +320,38 @@ class ClientGroup:
             process.stdin.flush()
 
     def wait_done(self, spin):
-        """Wait for every client to end; return their summaries (dicts, see ``client``)."""
+        """Wait for every client to end; return their summaries (dicts, see ``client``).
+
+        A client still running TEARDOWN_S after it wrote its summary is killed, and its
+        summary says so (``hung_in_teardown``): seen once in 8 clients x 100 calls, a client
+        busy in Fast DDS's DomainParticipant::set_listener, called from rclpy's
+        Node.destroy_node, for minutes (the middleware's defect; its calls were all answered).
+        """
         deadline = time.monotonic() + self.round_timeout
-        while any(p.poll() is None for p in self.processes):
-            if time.monotonic() > deadline:
+        summarised = {}  # process -> when its summary was first seen (monotonic s)
+        hung = set()
+        while True:
+            now = time.monotonic()
+            running = [p for p in self.processes if p.poll() is None]
+            for process, path in zip(self.processes, self.results):
+                if process in running and path.exists():
+                    summarised.setdefault(process, now)
+                    if now - summarised[process] > TEARDOWN_S:
+                        process.kill()
+                        process.wait()
+                        hung.add(process)
+            if not running:
+                break
+            if now > deadline:
                 raise RuntimeError(f'load clients still running after {self.round_timeout} s')
             spin(0.05)
         summaries = []
         for process, path in zip(self.processes, self.results):
-            if process.returncode != 0 or not path.exists():
+            if process not in hung and (process.returncode != 0 or not path.exists()):
                 raise RuntimeError(f'load client {process.pid} exited with '
                                    f'{process.returncode}:\n{stderr_of(process)}')
-            summaries.append(json.loads(path.read_text()))
+            summaries.append({**json.loads(path.read_text()),
+                              'hung_in_teardown': process in hung})
         return summaries
 
     def close(self):
@@ -358,13 +383,19 @@ def run_clients(node_fqn, spin, count, calls, on_go=None, **options):
 
 
 def latency_figures(summaries):
-    """Return (all latencies in s, 'median / p99 / max' text) over client summaries."""
+    """Return (all latencies in s, 'median / p99 / max' text) over client summaries.
+
+    The text also counts the clients killed after their summary (``hung_in_teardown``).
+    """
     latencies = np.array([t for summary in summaries for t in summary['latencies']])
+    hung = sum(summary['hung_in_teardown'] for summary in summaries)
+    killed = f'; {hung} client(s) killed, hung in DDS teardown after the last answer' * (
+        hung > 0)
     if latencies.size == 0:
-        return latencies, 'no answer at all'
+        return latencies, 'no answer at all' + killed
     text = (f'median {statistics.median(latencies) * 1e3:.2f} ms, p99 '
             f'{np.percentile(latencies, 99) * 1e3:.2f} ms, max {latencies.max() * 1e3:.2f} ms')
-    return latencies, text
+    return latencies, text + killed
 
 
 def stream_figures(stamps_ns, received_s):
