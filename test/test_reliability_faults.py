@@ -38,10 +38,13 @@ BUSY_LOOP = 'import sys, time\nend = time.monotonic() + float(sys.argv[1])\n' \
             'while time.monotonic() < end:\n    pass\n'
 WATCH_S = 3.0  # how long the stream is watched after a fault
 OWN_CLIENT_WAIT_S = 10.0  # s: how long this process's client waits for its first answer
-# The starved node runs at nice 19 beside the busy loops at 0: about 1/70 of a core's time
-# when all compete (at equal priority the scheduler would share the CPU out fairly and the
-# node, which needs little, would hardly notice).
+# The starved node runs at nice 19 beside the busy loops at 10: about 1/16 of a core's time
+# when two loops compete for its core (CFS weights 15 against 2 x 110), less than its stream
+# needs at 100 Hz; at equal priority the scheduler would share the CPU out fairly and the
+# node, which needs little, would hardly notice. The loops at 10, not 0, leave the tests
+# that run beside this one (the other pytest-xdist worker, at 0) most of a core each.
 NODE_NICE = 19
+BUSY_NICE = 10
 
 
 class Lift:
@@ -267,17 +270,18 @@ def test_slow_subscriber_stalls_neither_stream_nor_service(ros_probe, start_lift
 def test_stream_exact_when_starved_of_cpu(ros_probe, start_lift_node, capsys):
     """Starved of CPU, the stream stays on the closed form and within the limits.
 
-    Four busy loops on two cores, the node at nice 19, while the paper's journey streams:
-    every message received is the closed form at its time_from_start (1e-12), within the
-    announced limits, and the journey ends at rest at 8 m. The gap spread is printed, idle
-    and starved.
+    Four busy loops on two cores at nice 10, the node at nice 19, while the paper's journey
+    streams: every message received is the closed form at its time_from_start (1e-12),
+    within the announced limits, and the journey ends at rest at 8 m. The gap spread is
+    printed, idle and starved.
     """
     lift = Lift(ros_probe, start_lift_node('lift_kinematics', namespace='/rel_faults_cpu',
                                            floors=False))
     references, journeys = lift.watch()
     ros_probe.spin_for(1.0)
     idle = stream_since(references, 0)
-    busy = [subprocess.Popen([sys.executable, '-c', BUSY_LOOP, '60'], stdin=subprocess.DEVNULL)
+    busy = [subprocess.Popen([sys.executable, '-c', BUSY_LOOP, '60'], stdin=subprocess.DEVNULL,
+                             preexec_fn=lambda: os.nice(BUSY_NICE))
             for _ in range(BUSY_PROCESSES)]
     lower_priority(lift.process.process.pid, NODE_NICE)
     try:
@@ -300,8 +304,8 @@ def test_stream_exact_when_starved_of_cpu(ros_probe, start_lift_node, capsys):
     stamps = np.array([load_clients.stamp_ns(m.header.stamp)
                        for m in references.messages[loaded_from:]]) * 1e-9
     report(capsys, f'stream idle: {idle["text"]}')
-    report(capsys, f'stream with {BUSY_PROCESSES} busy loops on {os.cpu_count()} cores, '
-                   f'node at nice {NODE_NICE}: '
+    report(capsys, f'stream with {BUSY_PROCESSES} busy loops at nice {BUSY_NICE} on '
+                   f'{os.cpu_count()} cores, node at nice {NODE_NICE}: '
                    f'{loaded["text"]}; stamp gaps {spread(np.diff(stamps))}; receipt gaps '
                    f'{spread(np.diff(references.received[loaded_from:]))}')
     assert np.all(np.diff(stamps) > 0.0)
