@@ -45,6 +45,9 @@ def _venv_env():
         CMAKE_PREFIX_PATH=str(VENV),
         ROS_AUTOMATIC_DISCOVERY_RANGE='LOCALHOST',
         ROS_DOMAIN_ID=env.get('ROS_DOMAIN_ID', '74'),
+        # One compiler at a time (colcon-cmake would run make -j<cores>): the tests beside
+        # this file (the other pytest-xdist worker) keep a core.
+        MAKEFLAGS='-j1',
     )
     return env
 
