@@ -47,10 +47,11 @@ def create_stream_node(node):
 
     ``node``'s clock is driven from then on by the stream node's time source: under sim time
     /clock is subscribed on the stream node, so each /clock message reaches the timer in the
-    stream's thread, not through ``node``'s MultiThreadedExecutor (measured: one /clock per
-    10 ms tick, the tick published a median 11.3 ms after its /clock that way, 2.7 ms this
-    way; p90 44 against 8 ms). ``node``'s own time source keeps its ``use_sim_time``
-    parameter (its clock's flag) but no subscription; a change of the parameter is passed on.
+    stream's thread, not through ``node``'s MultiThreadedExecutor (bench/bench_sim_clock.py,
+    the node in lockstep with one /clock a tick: 669 against 60 ticks per wall second, 1.15
+    against 16.6 ms of the node's CPU a tick). ``node``'s own time source keeps its
+    ``use_sim_time`` parameter (its clock's flag) but no subscription; a change of the
+    parameter is passed on.
     The stream node takes one remap, ``node``'s of /clock (if any).
     """
     sim_time = Parameter(USE_SIM_TIME, value=node.get_parameter(USE_SIM_TIME).value)
