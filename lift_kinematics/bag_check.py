@@ -487,8 +487,10 @@ def _check_velocity_topic(stream, topic, values, restarts, tolerance, report,
     _NEIGHBOURS values before and after a value differ from it, a message was lost on one
     topic, and the value may pair with the set-point of any offset between those. A value
     must equal its set-point's velocity. A value whose set-point lies beyond an end of the
-    recording, or next to a change of the offsets that matches none, is counted as not
-    paired; any other mismatch fails, a lag of one set-point too. With ``final_zero``
+    recording, or next to a change of the offsets that matches none, or whose set-point
+    nearest in log time lies across lost set-points from its paired one (both topics lost
+    messages in one stall, not the same ones), is counted as not paired; any other mismatch
+    fails, a lag of one set-point too. With ``final_zero``
     (~/velocity_command, whose node sends a 0 when it shuts down), a 0 that is the last value
     of a run of the node and arrived after the run's last set-point is that zero: accepted
     and counted apart, never paired.
@@ -536,6 +538,16 @@ def _check_velocity_topic(stream, topic, values, restarts, tolerance, report,
             matched[run[k]] = np.any(~_bad(reference[others] - values[run[k]], tolerance))
         unpaired[run] = shifted & ~matched[run] & (before != after)
         unpaired[run] |= ~inside
+        # A value whose set-point nearest in log time lies across lost set-points (a stamp step
+        # there longer than a period a set-point) from its paired one may be the velocity of
+        # one of those: the two topics lost around the same stall, but not the same messages.
+        nearest = first + near
+        paired = np.clip(own, first, end - 1)
+        low, high = np.minimum(paired, nearest), np.maximum(paired, nearest)
+        step_ns = np.median(np.diff(stream.stamp_ns[first:end])) if end - first > 1 else 0
+        across = (high > low) & (
+            stream.stamp_ns[high] - stream.stamp_ns[low] > 1.5 * step_ns * (high - low))
+        unpaired[run] |= ~matched[run] & inside & across
     problems = [f'message #{k} on {topic.name} (log time {log_ns[k]} ns): found '
                 f'{_num(values[k])} m/s, but its set-point has {_num(reference[pair[k]])} m/s '
                 f'({stream.where(pair[k])})'

@@ -951,6 +951,38 @@ def test_changed_velocity_next_to_a_stall_fails(recorded, tmp_path):
                                          'velocity of their own set-point (1): '), text
 
 
+def test_stretches_lost_in_one_stall_but_a_message_apart_pass(recorded, tmp_path):
+    """Both topics lose a stretch in one stall, a message apart: the value left alone passes.
+
+    As a recorder at a load did (a clean-clone run, 26 messages): ~/reference_velocity loses
+    the values of set-points k..k+11 and ~/reference the set-points k+1..k+12, so the value
+    of set-point k+12 arrives while that set-point was lost. It is counted as not paired; a
+    wrong value a few messages later still fails.
+    """
+    index, message = _middle_of_journey(recorded, -1)
+    values = [m.data for _, m in read_bag(recorded.path)[TOPIC_VELOCITY]]
+    v_index = values.index(message.velocity)  # the value published with set-point ``index``
+    lost = 12
+
+    def stall(changed):
+        def transform(topic, i, m):
+            if topic.endswith('/reference_velocity'):
+                if i == v_index + lost + 4 and changed:
+                    return dataclasses.replace(m, data=m.data + 0.5)
+                return None if v_index <= i < v_index + lost else m
+            return None if topic.endswith('/reference') and index < i <= index + lost else m
+        return transform
+
+    report, text = _check(copy_bag(recorded.path, tmp_path / 'stall', stall(False)))
+    assert not report.problems, text
+    assert f'{TOPIC_VELOCITY}: {len(values) - lost - 1} of {len(values) - lost} values equal ' \
+        'the velocity of their own set-point, 1 not paired' in text, text
+    report, text = _check(copy_bag(recorded.path, tmp_path / 'changed', stall(True)))
+    assert len(report.problems) == 1, text
+    assert report.problems[0].startswith(f'{TOPIC_VELOCITY} values that differ from the '
+                                         'velocity of their own set-point (1): '), text
+
+
 @pytest.mark.parametrize('topic, lag', [(TOPIC_VELOCITY, 1), (TOPIC_VELOCITY, 5),
                                         (TOPIC_COMMAND, 1)])
 def test_velocity_values_lagging_their_set_points_fail(recorded, tmp_path, topic, lag):
