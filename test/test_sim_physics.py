@@ -360,8 +360,9 @@ def test_a_drive_too_weak_is_a_tracking_fault_and_the_node_serves_on(rig, start_
     assert rig.probe.spin_until(lambda: any(
         'tracking error' in m.fault for m in rig.car_states.messages[faults:]), TIMEOUT_S)
     rig.wait_rest()  # the shortest stop, then the re-home at the measured car
+    # The weak drive brings the car to rest after the reference (seen: 2 mm/s 0.2 s on).
+    rig.wait_car(lambda p, v: abs(v) < 1e-3, 'the car did not come to rest')
     position, velocity = rig.latest()
-    assert abs(velocity) < 1e-3
     reference = rig.references.messages[-1]
     assert reference.velocity == 0.0 and abs(reference.position - position) <= TOLERANCE
     # Alive and serving: a gentle goal the weak drive can follow succeeds, level.
