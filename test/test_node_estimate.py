@@ -49,8 +49,12 @@ def estimated(probe, client, clock, floors):
 
 
 def assert_counts_down_to(goal, clock, end_ns):
-    """Each feedback's remaining_time ends at ``end_ns``, from an instant the clock stood at."""
-    assert len(goal.feedback) > 10
+    """Each feedback's remaining_time ends at ``end_ns``, from an instant the clock stood at.
+
+    Feedback comes every 50 ms of the node clock but never twice within 40 ms of wall time,
+    and the lockstep runs the clock at up to ~600 ticks a wall second: a 3.3 s goal got 9.
+    """
+    assert len(goal.feedback) >= 3
     for _, feedback in goal.feedback:
         assert any(abs(feedback.remaining_time - (end_ns - t_ns) * 1e-9) < 1e-9
                    for t_ns in clock.published), feedback
