@@ -354,6 +354,15 @@ def test_a_drive_too_weak_is_a_tracking_fault_and_the_node_serves_on(rig, start_
     assert rig.probe.spin_until(lambda: len(rig.references) > count + 10
                                 and rig.references.messages[-1].position == 0.0,
                                 TIMEOUT_S), 'the node did not stream on the new simulator'
+    # The new simulator must take the node's commands before the goal: a per-tick velocity
+    # command sent before it matched is lost, and it ran its car on none (seen once: the car
+    # stood at 0 m while the reference rose, so a goal back to G did not move the car).
+    command = rig.node.topic('velocity_command' if rig.mode == 'velocity' else
+                             'joint_trajectory')
+    assert rig.probe.spin_until(lambda: any(
+        info.node_name == 'lift_sim'
+        for info in rig.probe.node.get_subscriptions_info_by_topic(command)), TIMEOUT_S)
+    rig.settle(0.2)
     faults = len(rig.car_states)
     status, result = rig.result(rig.send('1'))
     assert status == ABORTED and 'tracking error' in result.message, result.message
@@ -367,6 +376,8 @@ def test_a_drive_too_weak_is_a_tracking_fault_and_the_node_serves_on(rig, start_
     assert reference.velocity == 0.0 and abs(reference.position - position) <= TOLERANCE
     # Alive and serving: a gentle goal the weak drive can follow succeeds, level.
     rig.go('G', max_acceleration=A / 4)
-    assert rig.car_states.messages[-1].fault == ''
+    # (~/car_state is a topic apart from the goal's result: its clear may come after it.)
+    assert rig.probe.spin_until(lambda: rig.car_states.messages[-1].fault == '', TIMEOUT_S), \
+        rig.car_states.messages[-1].fault
     report(capsys, f'sim physics, {rig.mode} mode, weak drive ({WEAK_FORCE:.0f} N): '
            f'{result.message}; {time.monotonic() - rig.began:.1f} wall s since the start')
