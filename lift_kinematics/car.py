@@ -501,9 +501,8 @@ class Car:
         if outcome is not None:  # refused, or at the floor with the door open already
             return Estimate(floor, outcome.message, -1, -1) if outcome.status != SUCCEEDED \
                 else Estimate(floor, '', now_ns, now_ns)
-        if not trial._goal.moves:  # at the floor: the door opens from where it is
-            return Estimate(floor, '', now_ns, trial.door.open(now_ns).when_open())
-        arrival_ns = trial._segment().end_ns()
+        # At the floor already (no motion), the door opens from where it is now.
+        arrival_ns = trial._segment().end_ns() if trial._goal.moves else now_ns
         return Estimate(floor, '', arrival_ns, trial.door.open(arrival_ns).when_open())
 
     def _at_floor(self, token, floor, now_ns, open_door):

@@ -103,21 +103,22 @@ def _marker(namespace, marker_id, marker_type, colour, scale):
 
 
 def door_marker():
-    """Return the door panel's Marker (placed by :func:`place_door`)."""
-    return _marker('door', 0, Marker.CUBE, DOOR_COLOURS[CLOSED], DOOR_SIZE)
+    """Return the door panel's Marker on the car's front face (placed by :func:`place_door`)."""
+    marker = _marker('door', 0, Marker.CUBE, DOOR_COLOURS[CLOSED], DOOR_SIZE)
+    marker.pose.position.y = -0.5 * CAR_SIZE[1]
+    return marker
 
 
-def place_door(marker, position, state, fraction):
+def place_door(marker, position, colour, fraction):
     """Place the door panel ``marker`` on the car at ``position`` (m), in place.
 
-    :param state: the door's state, CLOSED, OPENING, OPEN or CLOSING (its colour)
+    :param colour: the ColorRGBA of the door's state (DOOR_COLOURS)
     :param fraction: how far open it is, 0.0 closed to 1.0 open: the panel is (1 - fraction)
         of DOOR_SIZE wide (a sliver when open, so RViz still draws it)
     """
-    marker.pose.position.y = -0.5 * CAR_SIZE[1]
     marker.pose.position.z = position + 0.5 * DOOR_SIZE[2]
     marker.scale.x = max(1.0 - fraction, 0.01) * DOOR_SIZE[0]
-    marker.color = ColorRGBA(**dict(zip('rgba', DOOR_COLOURS[state])))
+    marker.color = colour
     return marker
 
 
@@ -171,6 +172,8 @@ class StandardOutputs:
                              (0.0, 0.0, 0.35)), door_marker())
         self._colours = {state: ColorRGBA(**dict(zip('rgba', COLOURS[state])))
                          for state in ('at rest', 'up', 'down')}
+        self._door_colours = {state: ColorRGBA(**dict(zip('rgba', colour)))
+                              for state, colour in DOOR_COLOURS.items()}
         self._static, self._static_key, self._static_ns = [], None, 0
         node.add_post_set_parameters_callback(self._on_parameters_set)
 
@@ -275,7 +278,7 @@ class StandardOutputs:
         label.text = (f'journey {reference.journey_id}: {state}, '
                       f'{reference.position:.2f} m, {reference.velocity:+.2f} m/s, '
                       f'door {door}')
-        place_door(door_panel, reference.position, door, fraction)
+        place_door(door_panel, reference.position, self._door_colours[door], fraction)
         markers = [car, label, door_panel]
         key = (floors, self._extent, reference.header.frame_id)
         if key != self._static_key or not \

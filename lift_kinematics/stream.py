@@ -33,13 +33,17 @@ import rclpy
 from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
 from rclpy.experimental.events_executor import EventsExecutor
 from rclpy.parameter import Parameter
-from rclpy.time_source import CLOCK_TOPIC
+from rclpy.time_source import CLOCK_TOPIC, USE_SIM_TIME_NAME
 from std_msgs.msg import Float64
 
 # Longest wait of the stream thread's spin (s): how late it sees a stop.
 SPIN_TIMEOUT_S = 0.1
-USE_SIM_TIME = 'use_sim_time'  # the parameter of every rclpy node
 NS_PER_S = 1_000_000_000
+
+
+def stream_node_name(name):
+    """Return the name of the stream node of the node named ``name``: ``_<name>_stream``."""
+    return f'_{name}_stream'
 
 
 def create_stream_node(node):
@@ -54,12 +58,12 @@ def create_stream_node(node):
     parameter is passed on.
     The stream node takes one remap, ``node``'s of /clock (if any).
     """
-    sim_time = Parameter(USE_SIM_TIME, value=node.get_parameter(USE_SIM_TIME).value)
+    sim_time = Parameter(USE_SIM_TIME_NAME, value=node.get_parameter(USE_SIM_TIME_NAME).value)
     clock_topic = node.resolve_topic_name(CLOCK_TOPIC)
     remap = [] if clock_topic == CLOCK_TOPIC else [
         '--ros-args', '-r', f'{CLOCK_TOPIC}:={clock_topic}']
     stream_node = rclpy.create_node(
-        f'_{node.get_name()}_stream', namespace=node.get_namespace(), context=node.context,
+        stream_node_name(node.get_name()), namespace=node.get_namespace(), context=node.context,
         cli_args=remap, use_global_arguments=False, start_parameter_services=False,
         enable_rosout=False, parameter_overrides=[sim_time])
     # rclpy (7.1, Jazzy) has no public call for this: Node._time_source is each node's.
@@ -67,7 +71,9 @@ def create_stream_node(node):
     stream_node._time_source.attach_clock(node.get_clock())
 
     def pass_on(parameters):
-        stream_node.set_parameters([p for p in parameters if p.name == USE_SIM_TIME])
+        changed = [p for p in parameters if p.name == USE_SIM_TIME_NAME]
+        if changed:
+            stream_node.set_parameters(changed)
 
     node.add_post_set_parameters_callback(pass_on)
     return stream_node

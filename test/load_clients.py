@@ -389,8 +389,8 @@ def latency_figures(summaries):
     """
     latencies = np.array([t for summary in summaries for t in summary['latencies']])
     hung = sum(summary['hung_in_teardown'] for summary in summaries)
-    killed = f'; {hung} client(s) killed, hung in DDS teardown after the last answer' * (
-        hung > 0)
+    killed = (f'; {hung} client(s) killed, hung in DDS teardown after the last answer'
+              if hung else '')
     if latencies.size == 0:
         return latencies, 'no answer at all' + killed
     text = (f'median {statistics.median(latencies) * 1e3:.2f} ms, p99 '

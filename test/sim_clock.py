@@ -1,5 +1,6 @@
 """/clock from the test process, for nodes under ``use_sim_time``."""
 
+from lift_kinematics.stream import stream_node_name
 from rosgraph_msgs.msg import Clock
 from conftest import stamp_ns, START_TIMEOUT_S
 
@@ -89,14 +90,14 @@ class SimClock:
         message since that time was published.
 
         The node is the one whose private topic ``stamped`` is (``<node>/reference``): its
-        own /clock subscription (its stream node's, ``_<name>_stream``: see
-        lift_kinematics.stream) must show, not only another node's (say an earlier test's
-        under sim time, still running), or the first tick is lost and TICK_WAIT_S with it.
+        own /clock subscription (its stream node's: see lift_kinematics.stream) must show,
+        not only another node's (say an earlier test's under sim time, still running), or the
+        first tick is lost and TICK_WAIT_S with it.
         """
         inboxes = (stamped, *others)
         node = stamped.subscription.topic_name.rsplit('/', 1)[0]
         namespace, name = node.rsplit('/', 1)
-        reader = f'{namespace}/_{name}_stream'
+        reader = f'{namespace}/{stream_node_name(name)}'
         if not self.probe.spin_until(lambda: reader in self._clock_subscribers() and all(
                 inbox.subscription.get_publisher_count() > 0 for inbox in inboxes),
                 START_TIMEOUT_S):

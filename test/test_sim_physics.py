@@ -357,8 +357,9 @@ def test_a_drive_too_weak_is_a_tracking_fault_and_the_node_serves_on(rig, start_
     # The new simulator must take the node's commands before the goal: a per-tick velocity
     # command sent before it matched is lost, and it ran its car on none (seen once: the car
     # stood at 0 m while the reference rose, so a goal back to G did not move the car).
-    command = rig.node.topic('velocity_command' if rig.mode == 'velocity' else
-                             'joint_trajectory')
+    from lift_kinematics import sim_node
+    command = '/' + (sim_node.VELOCITY_TOPIC if rig.mode == 'velocity' else
+                     sim_node.TRAJECTORY_TOPIC)  # the simulator's, in the root namespace
     assert rig.probe.spin_until(lambda: any(
         info.node_name == 'lift_sim'
         for info in rig.probe.node.get_subscriptions_info_by_topic(command)), TIMEOUT_S)
