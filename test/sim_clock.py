@@ -1,5 +1,8 @@
 """/clock from the test process, for nodes under ``use_sim_time``."""
 
+import math
+import time
+
 from lift_kinematics.stream import stream_node_name
 from rosgraph_msgs.msg import Clock
 from conftest import stamp_ns, START_TIMEOUT_S
@@ -14,20 +17,28 @@ class SimClock:
 
     STEP_NS = 10_000_000  # 10 ms of sim time per /clock message: one tick at 100 Hz
 
-    def __init__(self, probe, step_ns=STEP_NS, topic='/clock'):
+    def __init__(self, probe, step_ns=STEP_NS, topic='/clock', tick_wall_s=0.0):
         """Create the /clock publisher.
 
         :param step_ns: sim time per step of the clock (ns): one tick of the node's stream,
             ``1e9 / publish_rate`` (STEP_NS at the config's 100 Hz)
         :param topic: the clock's topic (a node remapped to a clock of its own)
+        :param tick_wall_s: least wall time between two ticks (s). In lockstep the node's
+            stream can take ~700 ticks a wall second, and then its other threads (goal loops,
+            whose feedback is capped at 25 Hz of wall time) and a recorder's delivery hardly
+            get a turn.
         """
         self.probe = probe
         self.step_ns = step_ns
         self.publisher = probe.node.create_publisher(Clock, topic, 10)
         self.published = []
+        self.tick_wall_s = tick_wall_s
+        self._ticked = -math.inf  # when the last tick was published (monotonic s)
 
     def tick(self, t_ns):
-        """Publish /clock = ``t_ns``."""
+        """Publish /clock = ``t_ns``, no sooner than ``tick_wall_s`` after the tick before."""
+        time.sleep(max(0.0, self._ticked + self.tick_wall_s - time.monotonic()))
+        self._ticked = time.monotonic()
         self.published.append(t_ns)
         message = Clock()
         message.clock.sec, message.clock.nanosec = divmod(t_ns, NS)

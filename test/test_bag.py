@@ -22,7 +22,6 @@ import dataclasses
 import functools
 import io
 import json
-import math
 import pathlib
 import re
 import signal
@@ -293,21 +292,15 @@ class RecordedClock(SimClock):
 
     def __init__(self, probe, topic, step_ns=SimClock.STEP_NS):
         """Create the clock; ``step_ns``: its step, one tick of the node's timer (ns)."""
-        super().__init__(probe, step_ns, topic)
+        super().__init__(probe, step_ns, topic, tick_wall_s=TICK_WALL_S)
         self.recordings = []
-        self._ticked = -math.inf  # when the last tick was published (monotonic s)
 
     def tick(self, t_ns):
-        """Publish /clock = ``t_ns``, once the recorders have kept up (every GATE_TICKS).
-
-        Never sooner than TICK_WALL_S after the tick before.
-        """
+        """Publish /clock = ``t_ns``, once the recorders have kept up (every GATE_TICKS)."""
         if len(self.published) % GATE_TICKS == 0:
             for recording in self.recordings:
                 recording.wait_idle()
-        time.sleep(max(0.0, self._ticked + TICK_WALL_S - time.monotonic()))
         super().tick(t_ns)
-        self._ticked = time.monotonic()
 
 
 class Recording:

@@ -79,7 +79,9 @@ def scenario(ros_probe, start_lift_node):
     """Drive one car through every goal outcome (see the module docstring)."""
     node = start_lift_node('lift_kinematics', namespace='/test_car',
                            params={**RATINGS, 'use_sim_time': True, 'publish_rate': RATE_HZ})
-    clock = SimClock(ros_probe, TICK_NS)
+    # At most 500 ticks a wall second: the goal loops get their turns (the feedback of a
+    # short goal, 'stopped', was once 2 messages at the stream's full lockstep pace).
+    clock = SimClock(ros_probe, TICK_NS, tick_wall_s=0.002)
     try:
         return run_scenario(CarClient(ros_probe, node, clock))
     finally:
