@@ -10,7 +10,7 @@
   <maintainer email="lift-kinematics@users.noreply.github.com">lift_kinematics maintainers</maintainer>
   <license>Apache-2.0</license>
 
-  <!-- plan_journey's quick path is a small C extension (lift_kinematics/_quick_plan.c). -->
+  <!-- plan_journey's quick path is a small C extension (lift_kinematics/plan/_quick_plan.c). -->
   <build_depend>python3-dev</build_depend>
 
   <exec_depend>builtin_interfaces</exec_depend>

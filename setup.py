@@ -2,17 +2,18 @@
 
 from glob import glob
 
-from setuptools import Extension, setup
+from setuptools import Extension, find_packages, setup
 
 package_name = 'lift_kinematics'
 
 setup(
     name=package_name,
     version='0.1.0',
-    packages=[package_name],
-    # plan_journey's quick path, compiled (kinematics.py has the same function in Python).
+    packages=find_packages(include=[package_name, package_name + '.*']),
+    # plan_journey's quick path, compiled (plan/journey.py has the same function in Python).
     # No fused multiply-add may change a rounding: the two must agree to the bit.
-    ext_modules=[Extension(f'{package_name}._quick_plan', [f'{package_name}/_quick_plan.c'],
+    ext_modules=[Extension(f'{package_name}.plan._quick_plan',
+                           [f'{package_name}/plan/_quick_plan.c'],
                            extra_compile_args=['-ffp-contract=off'])],
     data_files=[
         ('share/ament_index/resource_index/packages', ['resource/' + package_name]),
@@ -29,8 +30,8 @@ setup(
     license='Apache-2.0',
     entry_points={
         'console_scripts': [
-            'lift_kinematics_node = lift_kinematics.node_entry:main',
-            'lift_sim_node = lift_kinematics.sim_entry:main',
+            'lift_kinematics_node = lift_kinematics.ros.entry:main',
+            'lift_sim_node = lift_kinematics.sim.entry:main',
             'lift-kinematics = lift_kinematics.cli:main',
         ],
     },

@@ -51,7 +51,7 @@ RATE_TOPICS = ('reference', 'markers', 'car_state')
 def floor(name):
     """Publish what the idle node publishes, from a bare node, until SIGINT or SIGTERM."""
     import rclpy
-    from lift_kinematics.qos import JOURNEY_QOS, REFERENCE_QOS
+    from lift_kinematics.ros.qos import JOURNEY_QOS, REFERENCE_QOS
     from rclpy.experimental.events_executor import EventsExecutor
     from rclpy.signals import SignalHandlerOptions
     from std_msgs.msg import ColorRGBA

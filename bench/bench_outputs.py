@@ -58,7 +58,7 @@ def serve(executor_name, outputs_on, name):
 
     ``split`` is the node's own ``main``, so the bench measures what users run.
     """
-    from lift_kinematics import node as node_module
+    from lift_kinematics.ros import node as node_module
     args = node_arguments(name, outputs_on)
     if executor_name == 'split':
         sys.exit(node_module.main(args))
@@ -67,7 +67,7 @@ def serve(executor_name, outputs_on, name):
     from rclpy.experimental.events_executor import EventsExecutor
     from rclpy.signals import SignalHandlerOptions
 
-    from lift_kinematics.stop_signals import record_stop_signals
+    from lift_kinematics.ros.signals import record_stop_signals
     stop_requested = record_stop_signals()  # as the node's main does
     rclpy.init(args=args, signal_handler_options=SignalHandlerOptions.NO)
     node = node_module.LiftKinematicsNode()
@@ -123,7 +123,7 @@ def subscribe_outputs(node, name, callbacks=None, raw=False):
     :param raw: take serialised messages (the probe then spends no time deserialising)
     :return: the subscriptions, by topic
     """
-    from lift_kinematics.qos import JOURNEY_QOS
+    from lift_kinematics.ros.qos import JOURNEY_QOS
     from rclpy.qos import QoSProfile, ReliabilityPolicy
     qos = QoSProfile(depth=1000, reliability=ReliabilityPolicy.RELIABLE)
     callbacks = callbacks or {}

@@ -19,8 +19,8 @@ import time
 import numpy as np
 
 from lift_kinematics import LiftLimits, MotionState, plan_move
-from lift_kinematics.car import Car
-from lift_kinematics.floors import Floors
+from lift_kinematics.car.rules import Car
+from lift_kinematics.plan.floors import Floors
 
 LIMITS = LiftLimits(max_velocity=2.5, max_acceleration=1.0, max_jerk=2.0)
 BUILDING = Floors(('B1', 'G', '1', '2', '3', '4', '5', '6', '7', '8', '9', '10'),

@@ -2,7 +2,7 @@
 
 Run: LIFT_TEST_DOMAIN_ID=<id> AMENT_PREFIX_PATH=$PWD/.venv .venv/bin/python bench/bench_sim.py
 
-1. The core alone (lift_kinematics.sim_car in process): the paper's 8 m journey plus 1 s at
+1. The core alone (lift_kinematics.sim.car in process): the paper's 8 m journey plus 1 s at
    rest, per command mode (velocity: a command every 10 ms, as the lift node at 100 Hz).
 2. The whole loop over DDS: lift_sim_node and lift_kinematics_node (use_sim_time, following
    the simulator's /joint_states) as processes, the journey started with ~/plan_journey,
@@ -30,8 +30,8 @@ import conftest  # noqa: E402 - the tests' node processes and probe (sets DDS to
 from sim_process import SimProcess  # noqa: E402
 
 from lift_kinematics import LiftLimits, plan_journey  # noqa: E402
-from lift_kinematics.sim_car import SimCar  # noqa: E402
-from lift_kinematics.trajectory import trajectory_knots  # noqa: E402
+from lift_kinematics.sim.car import SimCar  # noqa: E402
+from lift_kinematics.plan.knots import trajectory_knots  # noqa: E402
 
 JOURNEY = plan_journey(8.0, LiftLimits(2.5, 1.0, 2.0))
 URDF = (conftest.REPO / 'urdf' / 'lift_car.urdf').read_text()
@@ -64,7 +64,7 @@ def bench_core():
 def bench_loop(probe, log_dir, command, lockstep, rtf):
     """Run the sim and the lift node over DDS; print speed and tracking error."""
     from lift_kinematics_interfaces.srv import PlanJourney
-    from lift_kinematics.qos import RECORD_STREAM_QOS
+    from lift_kinematics.ros.qos import RECORD_STREAM_QOS
     from rosgraph_msgs.msg import Clock
     from sensor_msgs.msg import JointState
     clock = probe.subscribe(Clock, '/clock', RECORD_STREAM_QOS)

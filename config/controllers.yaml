@@ -27,7 +27,7 @@ joint_trajectory_controller:
       - position
       - velocity
     # Points carry position, velocity and acceleration: quintic splines, which reproduce the
-    # closed form between the node's knots (lift_kinematics/trajectory.py).
+    # closed form between the node's knots (lift_kinematics/plan/knots.py).
     interpolation_method: splines
     # The node's trajectories end at rest (the default, stated because it matters here).
     allow_nonzero_velocity_at_trajectory_end: false

@@ -1,22 +1,24 @@
 """Ideal lift kinematics (Peters): closed-form, time-optimal, jerk-limited lift motion.
 
-The library (this package's ``kinematics``, ``motion``, ``arrival`` and ``traffic``
-modules) is pure numpy; the ROS 2 node, bag tools and CLI sit on it in their own modules and
-are not imported here. The names below are loaded on first use (PEP 562), so importing the
-package is cheap: ``lift_kinematics_node``'s entry point (:mod:`lift_kinematics.node_entry`)
-must run before numpy loads.
+The library is the subpackage ``plan`` (pure numpy); above it stand ``car`` (the ROS-free
+car), ``ros`` (the node), ``sim`` (the MuJoCo car) and ``bags`` (record, check), with
+``cli`` on top; arrows only run downward, and none of them is imported here. The names
+below are loaded on first use (PEP 562), so importing the package is cheap:
+``lift_kinematics_node``'s entry point (:mod:`lift_kinematics.ros.entry`) must run before
+numpy loads.
 """
 
 import importlib
 
 _MODULE_OF = {
-    'CONDITION_FULL_ACCELERATION': 'kinematics', 'CONDITION_FULL_SPEED': 'kinematics',
-    'CONDITION_NEITHER': 'kinematics', 'Journey': 'kinematics', 'LiftLimits': 'kinematics',
-    'plan_journey': 'kinematics', 'Sample': 'kinematics',
-    'Motion': 'motion', 'MotionState': 'motion', 'plan_move': 'motion', 'plan_stop': 'motion',
-    'stopping_position': 'motion',
-    'arrival_times': 'arrival', 'Arrivals': 'arrival',
-    'flight_time_table': 'traffic', 'FlightTime': 'traffic', 'journey_time': 'traffic',
+    'CONDITION_FULL_ACCELERATION': 'plan.journey', 'CONDITION_FULL_SPEED': 'plan.journey',
+    'CONDITION_NEITHER': 'plan.journey', 'Journey': 'plan.journey', 'LiftLimits': 'plan.journey',
+    'plan_journey': 'plan.journey', 'Sample': 'plan.journey',
+    'Motion': 'plan.move', 'MotionState': 'plan.move', 'plan_move': 'plan.move',
+    'plan_stop': 'plan.move', 'stopping_position': 'plan.move',
+    'arrival_times': 'plan.arrival', 'Arrivals': 'plan.arrival',
+    'flight_time_table': 'plan.traffic', 'FlightTime': 'plan.traffic',
+    'journey_time': 'plan.traffic',
 }
 
 __all__ = list(_MODULE_OF)

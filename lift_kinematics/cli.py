@@ -10,8 +10,8 @@
     lift-kinematics check-bag BAG [--max-tracking-error M]
     lift-kinematics reindex BAG
 
-The bag commands load their modules (:mod:`lift_kinematics.recorder`,
-:mod:`lift_kinematics.bag_check`, :mod:`lift_kinematics.bag_reindex`) only when run, so the
+The bag commands load their modules (:mod:`lift_kinematics.bags.record`,
+:mod:`lift_kinematics.bags.check`, :mod:`lift_kinematics.bags.reindex`) only when run, so the
 others never import rclpy or rosbags. Bad arguments print an error line on stderr (after
 argparse's usage line for a malformed command line) and exit with status 2; ``check-bag``
 exits 1 for a bag that fails or cannot be read, 3 for a cut recording whose checks all
@@ -24,13 +24,13 @@ import sys
 
 import numpy as np
 
-from lift_kinematics import defaults
-from lift_kinematics.door import check_door_time
-from lift_kinematics.kinematics import LiftLimits, plan_journey
-from lift_kinematics.topics import (
+from lift_kinematics.plan import defaults
+from lift_kinematics.plan.door_times import check_door_time
+from lift_kinematics.plan.journey import LiftLimits, plan_journey
+from lift_kinematics.ros.topics import (
     DEFAULT_JOINT_NAME, DEFAULT_MAX_GAP, DEFAULT_NODE, DEFAULT_STORAGE, DEFAULT_TOLERANCE,
     MEASURED_TOPIC, STORAGES, TOPIC_TYPES)
-from lift_kinematics.traffic import flight_time_table
+from lift_kinematics.plan.traffic import flight_time_table
 
 CONDITION_NAMES = {
     'A': 'full speed reached',
@@ -206,10 +206,10 @@ def config_door_times(parameters, path):
     """Return (door_close_time, door_open_time) in s of a node's parameters.
 
     Each is the file's value where it has one, else the node's default
-    (:data:`lift_kinematics.defaults.DOOR_CLOSE_TIME`, ``DOOR_OPEN_TIME``).
+    (:data:`lift_kinematics.plan.defaults.DOOR_CLOSE_TIME`, ``DOOR_OPEN_TIME``).
 
     :raises CommandError: for a value that is not a door time (see
-        :func:`lift_kinematics.door.check_door_time`)
+        :func:`lift_kinematics.plan.door_times.check_door_time`)
     """
     times = []
     for name, default in (('door_close_time', defaults.DOOR_CLOSE_TIME),
@@ -290,14 +290,14 @@ def command_record(args, out):
         raise CommandError(f'--joint-states {args.joint_states} is a topic of the node '
                            f'{args.node}, recorded anyway: give the measured car\'s (e.g. '
                            f'{MEASURED_TOPIC})')
-    from lift_kinematics import recorder  # imports rclpy and rosbags: only when recording
-    return recorder.record(args.output, storage=args.storage, duration=args.duration,
-                           node=args.node, joint_states=args.joint_states)
+    from lift_kinematics.bags import record  # imports rclpy and rosbags: only when recording
+    return record.record(args.output, storage=args.storage, duration=args.duration,
+                         node=args.node, joint_states=args.joint_states)
 
 
 def command_check_bag(args, out):
     """Check a bag; write the report, return 0 only if it passes."""
-    from lift_kinematics.bag_check import check_bag  # imports rosbags: only when checking
+    from lift_kinematics.bags.check import check_bag  # imports rosbags: only when checking
     report = check_bag(args.bag, args)
     out.write(report.text() + '\n')
     if report.problems:
@@ -307,8 +307,8 @@ def command_check_bag(args, out):
 
 def command_reindex(args, out):
     """Rebuild a bag's metadata.yaml from its storage file; say whether it was cut."""
-    from lift_kinematics.bag_reindex import reindex  # imports rosbags: only when reindexing
-    from lift_kinematics.bag_types import BagError
+    from lift_kinematics.bags.reindex import reindex  # imports rosbags: only when reindexing
+    from lift_kinematics.bags.typestore import BagError
     try:
         cut, count, duration = reindex(args.bag)
     except BagError as error:

@@ -8,10 +8,10 @@ from dataclasses import dataclass, field
 import time
 
 from lift_kinematics import LiftLimits, MotionState
-from lift_kinematics.announcement import KIND_NAMES, rebuild
-from lift_kinematics.car import Segment
-from lift_kinematics.node import JOURNEY_QOS
-from lift_kinematics.ros_outputs import TRAJECTORY_QOS
+from lift_kinematics.car.announcement import KIND_NAMES, rebuild
+from lift_kinematics.car.rules import Segment
+from lift_kinematics.ros.node import JOURNEY_QOS
+from lift_kinematics.ros.outputs import TRAJECTORY_QOS
 from lift_kinematics_interfaces.action import GoToFloor
 from lift_kinematics_interfaces.msg import CarState, Journey, LiftReference
 from rclpy.action import ActionClient

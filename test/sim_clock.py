@@ -3,7 +3,7 @@
 import math
 import time
 
-from lift_kinematics.stream import stream_node_name
+from lift_kinematics.ros.stream import stream_node_name
 from rosgraph_msgs.msg import Clock
 from conftest import stamp_ns, START_TIMEOUT_S
 
@@ -101,7 +101,7 @@ class SimClock:
         message since that time was published.
 
         The node is the one whose private topic ``stamped`` is (``<node>/reference``): its
-        own /clock subscription (its stream node's: see lift_kinematics.stream) must show,
+        own /clock subscription (its stream node's: see lift_kinematics.ros.stream) must show,
         not only another node's (say an earlier test's under sim time, still running), or the
         first tick is lost and TICK_WAIT_S with it.
         """

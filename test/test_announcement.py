@@ -1,4 +1,4 @@
-"""Tests of what ~/journey says of each motion and of rebuilding it (lift_kinematics.announcement).
+"""Tests of what ~/journey says of each motion and of rebuilding it (car.announcement).
 
 In process, no node: a Car (the node's rules, clock passed in) runs a journey, a goal, a
 re-target ahead and one behind (a reversal), a cancel and a stop. Each announcement is
@@ -8,10 +8,10 @@ announcement alone must give the car's reference exactly at every ns sampled.
 """
 
 from lift_kinematics import LiftLimits, MotionState, plan_journey, plan_move, plan_stop
-from lift_kinematics.announcement import announce, KIND_CODES, KIND_NAMES, rebuild
-from lift_kinematics.car import CANCEL, Car, GOAL, JOURNEY, RETARGET, STOP
-from lift_kinematics.floors import Floors
-from lift_kinematics.placed import PlacedJourney
+from lift_kinematics.car.announcement import announce, KIND_CODES, KIND_NAMES, rebuild
+from lift_kinematics.car.rules import CANCEL, Car, GOAL, JOURNEY, RETARGET, STOP
+from lift_kinematics.plan.floors import Floors
+from lift_kinematics.plan.placed import PlacedJourney
 from lift_kinematics_interfaces.msg import Journey as JourneyMsg
 import numpy as np
 import pytest

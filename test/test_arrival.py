@@ -1,4 +1,4 @@
-"""Tests of arrival_times (lift_kinematics.arrival) against plan_move, case by case.
+"""Tests of arrival_times (lift_kinematics.plan.arrival) against plan_move, case by case.
 
 Durations must equal plan_move's to 1e-12 relative; the extreme positions are checked
 against plan_move's motions sampled densely (and again finely around the sampled extreme).
@@ -13,8 +13,8 @@ from test_motion import (edge_states, edge_velocity, interior_states, journey_st
 
 from lift_kinematics import (arrival_times, Arrivals, LiftLimits, MotionState, plan_move,
                              stopping_position)
-import lift_kinematics.arrival
-from lift_kinematics.floors import SHAFT_SLACK_M
+import lift_kinematics.plan.arrival
+from lift_kinematics.plan.floors import SHAFT_SLACK_M
 
 
 def case_states(rng, limits):
@@ -102,9 +102,9 @@ def test_the_scalar_fallback_gives_the_same_durations(monkeypatch):
     limits, _, states, targets = next(random_groups(1, seed=5))
     full = arrival_times(as_arrays(states), np.array(targets), limits)
     handed = []
-    scalar = lift_kinematics.arrival._solve_piece
-    monkeypatch.setattr(lift_kinematics.arrival, '_NEWTON_STEPS', 1)
-    monkeypatch.setattr(lift_kinematics.arrival, '_solve_piece',
+    scalar = lift_kinematics.plan.arrival._solve_piece
+    monkeypatch.setattr(lift_kinematics.plan.arrival, '_NEWTON_STEPS', 1)
+    monkeypatch.setattr(lift_kinematics.plan.arrival, '_solve_piece',
                         lambda *arguments: handed.append(1) or scalar(*arguments))
     short = arrival_times(as_arrays(states), np.array(targets), limits)
     assert len(handed) >= 10
@@ -119,21 +119,21 @@ def test_vectorised_and_scalar_newton_agree_bit_for_bit(monkeypatch):
     pieces include every kind (u, a1 and a2 below the limit, vp with a1 = a2 = a).
     """
     groups = list(random_groups(8, seed=23))
-    newton, kinds = lift_kinematics.arrival._newton, set()
+    newton, kinds = lift_kinematics.plan.arrival._newton, set()
 
     def recording(member, kind, *arguments):
         kinds.update(kind.tolist())
         return newton(member, kind, *arguments)
 
     def run(vector_minimum):
-        monkeypatch.setattr(lift_kinematics.arrival, '_VECTOR_MINIMUM', vector_minimum)
+        monkeypatch.setattr(lift_kinematics.plan.arrival, '_VECTOR_MINIMUM', vector_minimum)
         return [arrival_times(as_arrays(states), np.array(targets), limits)
                 for limits, _, states, targets in groups]
-    monkeypatch.setattr(lift_kinematics.arrival, '_newton', recording)
-    monkeypatch.setattr(lift_kinematics.arrival, '_NEWTON_STEPS', 100)
+    monkeypatch.setattr(lift_kinematics.plan.arrival, '_newton', recording)
+    monkeypatch.setattr(lift_kinematics.plan.arrival, '_NEWTON_STEPS', 100)
     vectorised = run(0)
-    assert kinds == {lift_kinematics.arrival._U, lift_kinematics.arrival._A1,
-                     lift_kinematics.arrival._A2, lift_kinematics.arrival._VP}
+    assert kinds == {lift_kinematics.plan.arrival._U, lift_kinematics.plan.arrival._A1,
+                     lift_kinematics.plan.arrival._A2, lift_kinematics.plan.arrival._VP}
     for ours, theirs in zip(vectorised, run(10 ** 9)):
         for field in ('duration', 'lowest', 'highest'):
             np.testing.assert_array_equal(getattr(ours, field), getattr(theirs, field))

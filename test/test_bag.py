@@ -33,11 +33,14 @@ import time
 import types
 
 from car_client import CarClient, SIM_START_NS
-from lift_kinematics import bag_types, cli, topics
-from lift_kinematics.bag_check import check_bag
-from lift_kinematics.kinematics import LiftLimits, plan_journey
-from lift_kinematics.motion import MotionState, plan_move, plan_stop, stopping_position
-from lift_kinematics.ros_outputs import SWITCHES
+from lift_kinematics import cli
+from lift_kinematics.bags import typestore as bag_types
+from lift_kinematics.ros import topics
+from lift_kinematics.ros.share import share_directory
+from lift_kinematics.bags.check import check_bag
+from lift_kinematics.plan.journey import LiftLimits, plan_journey
+from lift_kinematics.plan.move import MotionState, plan_move, plan_stop, stopping_position
+from lift_kinematics.ros.outputs import SWITCHES
 from conftest import report as measure, stamp_ns
 from jtc_quintic import sample_points
 from lift_kinematics_interfaces.action import GoToFloor
@@ -652,7 +655,7 @@ def test_recorded_runs_pass_check_bag(journey_bags, scenario, storage):
 
 def test_bag_embeds_definitions_and_hashes_as_rosbag2(recorded):
     """Each topic carries its msgdef text and the RIHS01 hash rosidl computed for the type."""
-    share = bag_types.share_directory(topics.INTERFACE_PACKAGE)
+    share = share_directory(topics.INTERFACE_PACKAGE)
     with AnyReader([recorded.path]) as reader:
         by_topic = {c.topic: c for c in reader.connections}
     for topic, msgtype in ((TOPIC_REFERENCE, topics.REFERENCE_TYPE),
@@ -1176,7 +1179,7 @@ def _ros2_bag_record_definition(msgtype, nested):
     """
     def text(name):
         package, _, leaf = name.partition('/msg/')
-        return (bag_types.share_directory(package) / 'msg' / f'{leaf}.msg').read_text()
+        return (share_directory(package) / 'msg' / f'{leaf}.msg').read_text()
     return text(msgtype) + ''.join(
         f'\n{"=" * 80}\nMSG: {name.replace("/msg/", "/")}\n{text(name)}' for name in nested)
 
@@ -1292,7 +1295,7 @@ def test_outputs_are_recorded_with_their_types_and_qos(recorded):
         connection = by_topic[topic]
         assert connection.msgtype == msgtype and connection.msgcount > 0, topic
         package, _, name = msgtype.split('/')
-        rosidl = json.loads((bag_types.share_directory(package) / 'msg' / f'{name}.json')
+        rosidl = json.loads((share_directory(package) / 'msg' / f'{name}.json')
                             .read_text())
         assert connection.digest == rosidl['type_hashes'][0]['hash_string'], topic
     qos = by_topic[TOPIC_TRAJECTORY].ext.offered_qos_profiles[0]

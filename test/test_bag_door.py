@@ -1,6 +1,6 @@
 """The door in bags: ``record`` records ``~/car_state``, check-bag checks the door.
 
-check-bag (lift_kinematics.bag_check_door) fails a set-point that moves while the door is not
+check-bag (lift_kinematics.bags.check_door) fails a set-point that moves while the door is not
 CLOSED. The synthetic bags are the golden bag (a real recording of journeys and goals, with no
 ~/car_state) copied by test_bag's ``copy_bag``, with car states added at chosen stamps: the
 door's state then holds from each car state's stamp to the next. One test records a real
@@ -11,9 +11,11 @@ import dataclasses
 import json
 
 from conftest import stamp_ns
-from lift_kinematics import bag_types, topics
-from lift_kinematics.bag_check_door import DOOR_STATES
-from lift_kinematics.door import CLOSED, CLOSING, OPEN, OPENING
+from lift_kinematics.bags import typestore as bag_types
+from lift_kinematics.ros import topics
+from lift_kinematics.ros.share import share_directory
+from lift_kinematics.bags.check_door import DOOR_STATES
+from lift_kinematics.car.door import CLOSED, CLOSING, OPEN, OPENING
 from lift_kinematics_interfaces.msg import CarState
 import numpy as np
 import pytest
@@ -88,7 +90,7 @@ def test_door_codes_are_car_states():
 
 def test_car_state_definition_and_hash_are_the_built_interfaces():
     """bag_types embeds CarState's fields (with door_state) and rosidl's RIHS01 hash."""
-    share = bag_types.share_directory(topics.INTERFACE_PACKAGE)
+    share = share_directory(topics.INTERFACE_PACKAGE)
     rosidl = json.loads((share / 'msg' / 'CarState.json').read_text())
     msgdef, rihs01 = bag_types.message_definition(STORE, topics.CAR_STATE_TYPE)
     assert rihs01 == rosidl['type_hashes'][0]['hash_string']
@@ -236,7 +238,7 @@ def test_door_state_ends_with_its_run_of_the_node(tmp_path):
 
 def test_car_state_of_before_the_door_is_not_checked(tmp_path):
     """A bag of a node older than the door: its CarState has no door_state."""
-    share = bag_types.share_directory(topics.INTERFACE_PACKAGE)
+    share = share_directory(topics.INTERFACE_PACKAGE)
     old = (share / 'msg' / 'CarState.msg').read_text().replace('uint8 door_state', '#')
     store = get_typestore(Stores.ROS2_JAZZY)
     store.register(get_types_from_msg(old, topics.CAR_STATE_TYPE))

@@ -13,12 +13,14 @@ import io
 import re
 import types
 
-from lift_kinematics import bag_types, cli, topics
-from lift_kinematics.announcement import KIND_NAMES, rebuild
-from lift_kinematics.bag_check import check_bag
-from lift_kinematics.bag_read import num
-from lift_kinematics.kinematics import LiftLimits
-from lift_kinematics.motion import MotionState
+from lift_kinematics import cli
+from lift_kinematics.bags import typestore as bag_types
+from lift_kinematics.ros import topics
+from lift_kinematics.car.announcement import KIND_NAMES, rebuild
+from lift_kinematics.bags.check import check_bag
+from lift_kinematics.bags.read import num
+from lift_kinematics.plan.journey import LiftLimits
+from lift_kinematics.plan.move import MotionState
 import numpy as np
 import pytest
 from rosbags.highlevel import AnyReader
@@ -253,8 +255,8 @@ def test_a_simulator_reset_starts_an_epoch():
 
     Each is judged against its own epoch's states only: 2 mm and 5 mm behind.
     """
-    from lift_kinematics.bag_check_measured import check_measured
-    from lift_kinematics.bag_read import Report
+    from lift_kinematics.bags.check_measured import check_measured
+    from lift_kinematics.bags.read import Report
     limits = LiftLimits(2.5, 1.0, 2.0)
     start_ns = 1 * NS
     motions, messages, log_ns = {}, [], []

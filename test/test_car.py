@@ -1,4 +1,4 @@
-"""Tests of the lift car's rules (lift_kinematics.car), in process, with the clock passed in.
+"""Tests of the lift car's rules (lift_kinematics.car.rules), in process, with the clock passed in.
 
 Every re-target is checked for continuity at its switch instant (position, velocity and
 acceleration of the new motion at t = 0 equal the old motion's at that instant, exactly),
@@ -9,9 +9,9 @@ floors a cancel or stop picks are recomputed here from the library's stopping_po
 import math
 
 from lift_kinematics import LiftLimits, plan_journey, plan_move, plan_stop, stopping_position
-from lift_kinematics.car import (
+from lift_kinematics.car.rules import (
     ABORTED, CANCEL, CANCELED, Car, GOAL, JOURNEY, Refused, REST, RETARGET, STOP, SUCCEEDED)
-from lift_kinematics.floors import Floors
+from lift_kinematics.plan.floors import Floors
 import numpy as np
 import pytest
 

@@ -9,10 +9,10 @@ open and 3.0 s to close (the defaults).
 import random
 
 from lift_kinematics import LiftLimits, plan_journey, plan_move
-from lift_kinematics.car import (
+from lift_kinematics.car.rules import (
     ABORTED, CANCELED, Car, GOAL, Refused, STOP, SUCCEEDED)
-from lift_kinematics.door import CLOSED, CLOSING, Door, OPEN, OPENING, Transition
-from lift_kinematics.floors import Floors
+from lift_kinematics.car.door import CLOSED, CLOSING, Door, OPEN, OPENING, Transition
+from lift_kinematics.plan.floors import Floors
 import pytest
 
 NS = 1_000_000_000

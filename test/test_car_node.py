@@ -18,8 +18,8 @@ from dataclasses import dataclass
 from car_client import CarClient
 from lift_kinematics import (
     LiftLimits, MotionState, plan_journey, plan_move, plan_stop, stopping_position)
-from lift_kinematics.controller import CAR_STATE_CHECK_NS
-from lift_kinematics.trajectory import trajectory_knots
+from lift_kinematics.car.controller import CAR_STATE_CHECK_NS
+from lift_kinematics.plan.knots import trajectory_knots
 from lift_kinematics_interfaces.msg import CarState, Journey
 import numpy as np
 import pytest

@@ -10,9 +10,10 @@ import math
 import re
 
 from lift_kinematics import LiftLimits, plan_journey, plan_move, stopping_position
-from lift_kinematics.announcement import announce, rebuild
-from lift_kinematics.car import ABORTED, Car, CANCEL, CANCELED, RETARGET, Refused, STOP, SUCCEEDED
-from lift_kinematics.floors import Floors, ROUNDING_M, SHAFT_SLACK_M
+from lift_kinematics.car.announcement import announce, rebuild
+from lift_kinematics.car.rules import (
+    ABORTED, Car, CANCEL, CANCELED, RETARGET, Refused, STOP, SUCCEEDED)
+from lift_kinematics.plan.floors import Floors, ROUNDING_M, SHAFT_SLACK_M
 import numpy as np
 import pytest
 from test_motion import refined_extremes as extremes

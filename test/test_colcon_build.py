@@ -28,7 +28,7 @@ COLCON = VENV / 'bin' / 'colcon'
 # What a checkout of the repo holds for the two packages (tests, tools and docs stay out).
 PACKAGE_SOURCES = ['package.xml', 'setup.py', 'setup.cfg', 'resource', 'config', 'urdf',
                    'launch', 'lift_kinematics', 'lift_kinematics_interfaces']
-# (*.so: the editable install's build of lift_kinematics._quick_plan; colcon builds its own.)
+# (*.so: the editable install's build of lift_kinematics.plan._quick_plan; colcon builds its own.)
 IGNORED = shutil.ignore_patterns('__pycache__', '*.egg-info', 'build', 'install', 'log', '*.so')
 BASE_PATHS = ['src/lift_kinematics', 'src/lift_kinematics/lift_kinematics_interfaces']
 
@@ -138,7 +138,7 @@ def test_sourced_install_tree_is_used(workspace, colcon_build):
     assert colcon_build.returncode == 0, colcon_build.stdout + colcon_build.stderr
     probe = (
         'import lift_kinematics, lift_kinematics_interfaces.msg as m\n'
-        'import lift_kinematics._quick_plan as quick\n'
+        'import lift_kinematics.plan._quick_plan as quick\n'
         'from ament_index_python.packages import get_package_share_directory as share\n'
         'from rclpy.serialization import deserialize_message, serialize_message\n'
         'data = serialize_message(m.LiftReference(journey_id=3, velocity=-1.25))\n'

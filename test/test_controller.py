@@ -1,4 +1,4 @@
-"""Tests of the car's controller (lift_kinematics.controller), in process: no ROS, no DDS.
+"""Tests of the car's controller (lift_kinematics.car.controller), in process: no ROS, no DDS.
 
 A controller around a Car of a small building, on a clock the test sets by hand (and a wall
 clock of its own), with a listener that records what it is told, in order. The node only
@@ -9,11 +9,12 @@ import threading
 import time
 
 from lift_kinematics import LiftLimits, plan_journey
-from lift_kinematics.car import ABORTED, CANCELED, Car, GOAL, JOURNEY, RETARGET, STOP, SUCCEEDED
-from lift_kinematics.controller import (
+from lift_kinematics.car.rules import (
+    ABORTED, CANCELED, Car, GOAL, JOURNEY, RETARGET, STOP, SUCCEEDED)
+from lift_kinematics.car.controller import (
     CAR_STATE_CHECK_NS, CAR_STATE_PERIOD_NS, CarController, CLOCK_NOT_RUNNING,
     FEEDBACK_GAP_S, FEEDBACK_PERIOD_NS, Listener)
-from lift_kinematics.floors import Floors
+from lift_kinematics.plan.floors import Floors
 import pytest
 
 NS = 1_000_000_000

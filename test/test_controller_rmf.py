@@ -6,9 +6,9 @@ the lift until resume; goals, journeys and door calls refused while a session ho
 lift's state said within CAR_STATE_CHECK_NS of each change and at least every second.
 """
 
-from lift_kinematics.car import ABORTED
-from lift_kinematics.controller import CAR_STATE_CHECK_NS, CAR_STATE_PERIOD_NS
-from lift_kinematics.rmf_session import (
+from lift_kinematics.car.rules import ABORTED
+from lift_kinematics.car.controller import CAR_STATE_CHECK_NS, CAR_STATE_PERIOD_NS
+from lift_kinematics.car.rmf_session import (
     DOOR_CLOSED, DOOR_MOVING, DOOR_OPEN, LiftSession, MODE_AGV, MODE_EMERGENCY, MODE_HUMAN,
     Request, REQUEST_AGV_MODE, REQUEST_END_SESSION, SERVE)
 import pytest

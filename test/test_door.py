@@ -1,4 +1,4 @@
-"""Tests of the car's door (lift_kinematics.door): exact instants, reversals, bad input.
+"""Tests of the car's door (lift_kinematics.car.door): exact instants, reversals, bad input.
 
 Every transition is checked at its instant and 1 ns either side; seeded random request
 sequences are checked against a reference model written here: the door's position in [0, 1]
@@ -10,9 +10,10 @@ from fractions import Fraction
 import math
 import random
 
-from lift_kinematics import defaults
-from lift_kinematics.door import (
-    CLOSED, CLOSING, Door, MAX_DOOR_TIME, OPEN, OPENING, seconds_to_ns, Transition)
+from lift_kinematics.car.door import (
+    CLOSED, CLOSING, Door, OPEN, OPENING, seconds_to_ns, Transition)
+from lift_kinematics.plan import defaults
+from lift_kinematics.plan.door_times import MAX_DOOR_TIME
 import numpy as np
 import pytest
 

@@ -9,9 +9,9 @@ after the arrival (the exact ns) if none came. The tolerance is tried at its val
 ulp beyond.
 """
 
-from lift_kinematics.car import ABORTED, Refused, SUCCEEDED
-from lift_kinematics.door import CLOSED, OPEN, OPENING
-from lift_kinematics.rmf_session import DOOR_OPEN, LiftSession, Request, REQUEST_AGV_MODE
+from lift_kinematics.car.rules import ABORTED, Refused, SUCCEEDED
+from lift_kinematics.car.door import CLOSED, OPEN, OPENING
+from lift_kinematics.car.rmf_session import DOOR_OPEN, LiftSession, Request, REQUEST_AGV_MODE
 import pytest
 from test_controller import TICK_NS
 from test_estimate import door_log

@@ -7,8 +7,8 @@ the car's label says the state; the door is asked for only when markers are due.
 
 from types import SimpleNamespace
 
-from lift_kinematics.door import CLOSED, CLOSING, OPEN, OPENING
-from lift_kinematics.ros_outputs import (
+from lift_kinematics.car.door import CLOSED, CLOSING, OPEN, OPENING
+from lift_kinematics.ros.outputs import (
     CAR_SIZE, DOOR_COLOURS, DOOR_SIZE, MARKER_PERIOD_S, NS_PER_S, StandardOutputs)
 from lift_kinematics_interfaces.msg import LiftReference
 import pytest

@@ -13,11 +13,11 @@ an estimate.
 import math
 import re
 
-from lift_kinematics.car import ABORTED, Refused, SUCCEEDED
-from lift_kinematics.controller import CLOCK_NOT_RUNNING
-from lift_kinematics.door import CLOSED, OPEN, OPENING
-from lift_kinematics.measured import NOT_MEASURED_YET
-from lift_kinematics.rmf_session import LiftSession, Request
+from lift_kinematics.car.rules import ABORTED, Refused, SUCCEEDED
+from lift_kinematics.car.controller import CLOCK_NOT_RUNNING
+from lift_kinematics.car.door import CLOSED, OPEN, OPENING
+from lift_kinematics.car.measured import NOT_MEASURED_YET
+from lift_kinematics.car.rmf_session import LiftSession, Request
 import numpy as np
 import pytest
 from test_controller import BUILDING, NS, Setup, T0, TICK_NS

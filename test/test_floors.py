@@ -1,8 +1,8 @@
-"""Tests of the floor table (lift_kinematics.floors): validation, nearest and stoppable floors."""
+"""Tests of the floor table (plan.floors): validation, nearest and stoppable floors."""
 
 import math
 
-from lift_kinematics.floors import Floors, ROUNDING_M
+from lift_kinematics.plan.floors import Floors, ROUNDING_M
 import numpy as np
 import pytest
 

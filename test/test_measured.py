@@ -1,4 +1,4 @@
-"""The controller following a measured car (lift_kinematics.measured), in process: no ROS.
+"""The controller following a measured car (lift_kinematics.car.measured), in process: no ROS.
 
 The controller of test_controller.py, with a MeasuredCar, on a clock the test sets by hand;
 a follower (a function of the instant and the reference there) gives the measured car at
@@ -8,9 +8,9 @@ one ns) beyond.
 
 import math
 
-from lift_kinematics.car import ABORTED, GOAL, REST, STOP, SUCCEEDED
-from lift_kinematics.controller import CarController, MEASURED_START
-from lift_kinematics.measured import MeasuredCar, NOT_MEASURED_YET, RESET_WAIT, Settings
+from lift_kinematics.car.rules import ABORTED, GOAL, REST, STOP, SUCCEEDED
+from lift_kinematics.car.controller import CarController, MEASURED_START
+from lift_kinematics.car.measured import MeasuredCar, NOT_MEASURED_YET, RESET_WAIT, Settings
 import numpy as np
 import pytest
 from test_controller import NS, Recorder, Setup, T0, TICK_NS

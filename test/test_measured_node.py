@@ -13,8 +13,9 @@ fault, the node alive); a simulator reset mid-journey. Other nodes: the node's o
 import math
 import time
 
-from lift_kinematics.controller import CAR_STATE_CHECK_NS, CAR_STATE_PERIOD_NS, CLOCK_NOT_RUNNING
-from lift_kinematics.measured import NOT_MEASURED_YET
+from lift_kinematics.car.controller import (
+    CAR_STATE_CHECK_NS, CAR_STATE_PERIOD_NS, CLOCK_NOT_RUNNING)
+from lift_kinematics.car.measured import NOT_MEASURED_YET
 from lift_kinematics_interfaces.action import GoToFloor
 from lift_kinematics_interfaces.msg import CarState, LiftReference
 import pytest

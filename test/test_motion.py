@@ -1,4 +1,4 @@
-"""Tests of motion from a moving state (lift_kinematics.motion) against ruckig and integration.
+"""Tests of motion from a moving state (lift_kinematics.plan.move) against ruckig and integration.
 
 ruckig (pinned in requirements-dev.txt) is imported plainly: without it these tests fail.
 ruckig plans a state exactly on the edge of the limits (v0 + a0|a0|/(2j) = +-v, as the

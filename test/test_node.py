@@ -16,7 +16,7 @@ import signal
 import time
 
 from lift_kinematics import LiftLimits, plan_journey
-from lift_kinematics.node import JOURNEY_QOS, NOT_IN_CONFIG, PARAMETERS, REFERENCE_QOS
+from lift_kinematics.ros.node import JOURNEY_QOS, NOT_IN_CONFIG, PARAMETERS, REFERENCE_QOS
 from lift_kinematics_interfaces.msg import Journey as JourneyMsg
 from lift_kinematics_interfaces.msg import LiftReference
 from lift_kinematics_interfaces.srv import PlanJourney
@@ -810,7 +810,7 @@ EARLY_EXIT_S = 30.0
 def entry_point_has_run(pid):
     """Return True once ``lift_kinematics_node``'s own code runs in process ``pid``.
 
-    True when SIGINT is blocked (:mod:`lift_kinematics.node_entry` holds it during the
+    True when SIGINT is blocked (:mod:`lift_kinematics.ros.entry` holds it during the
     imports) or numpy's extension is mapped (imported only after that block). Before, the
     process is still in the interpreters' start-up, which our code cannot cover.
     """

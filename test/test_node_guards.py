@@ -49,8 +49,8 @@ class _InProcess:
 @pytest.fixture(scope='module')
 def lift(rclpy_context):
     """Run a LiftKinematicsNode in this process on the default config (floors B1 .. 10)."""
-    from lift_kinematics.node import LiftKinematicsNode
-    from lift_kinematics.stream import StreamThread
+    from lift_kinematics.ros.node import LiftKinematicsNode
+    from lift_kinematics.ros.stream import StreamThread
     from rclpy.executors import MultiThreadedExecutor
     node = LiftKinematicsNode(context=rclpy_context, namespace=NAMESPACE)
     lift = _InProcess(node)

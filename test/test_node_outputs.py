@@ -1,4 +1,4 @@
-"""The node's standard outputs (lift_kinematics.ros_outputs) from a real node process.
+"""The node's standard outputs (lift_kinematics.ros.outputs) from a real node process.
 
 One node (``/test_outputs``, under the test's sim clock, at RATE_HZ: the lockstep costs per
 tick) streams rest, journey 1 (the paper's 8 m) and journey 2 (3 m down, condition B) while
@@ -13,9 +13,9 @@ from dataclasses import dataclass
 import signal
 import time
 
-from lift_kinematics.ros_outputs import (COLOURS, MARKER_PERIOD_S, STATIC_PERIOD_S,
+from lift_kinematics.ros.outputs import (COLOURS, MARKER_PERIOD_S, STATIC_PERIOD_S,
                                          TRAJECTORY_QOS)
-from lift_kinematics.trajectory import trajectory_knots
+from lift_kinematics.plan.knots import trajectory_knots
 from lift_kinematics_interfaces.msg import Journey as JourneyMsg
 from lift_kinematics_interfaces.msg import LiftReference
 import numpy as np

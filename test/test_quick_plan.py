@@ -1,6 +1,6 @@
 """plan_journey's quick path: the compiled one, its Python twin and the full path agree.
 
-``lift_kinematics._quick_plan.full_speed_journey`` (C, built by setup.py) and
+``lift_kinematics.plan._quick_plan.full_speed_journey`` (C, built by setup.py) and
 ``kinematics._full_speed_journey_python`` must return the same Journey to the bit, or both
 None, for every input; and a journey either returns must equal the full path's
 (``kinematics._plan_any``, which classifies by the thresholds and computes T4 its own way).
@@ -14,16 +14,16 @@ import time
 import numpy as np
 import pytest
 
-from lift_kinematics import kinematics
-from lift_kinematics.kinematics import Journey, LiftLimits
+from lift_kinematics.plan import journey as kinematics
+from lift_kinematics.plan.journey import Journey, LiftLimits
 
 
 def _compiled_quick_path():
     """Return the compiled full_speed_journey; fail (not skip) if it was not built."""
     try:
-        from lift_kinematics._quick_plan import full_speed_journey
+        from lift_kinematics.plan._quick_plan import full_speed_journey
     except ImportError as error:
-        pytest.fail(f'lift_kinematics._quick_plan is not built ({error}): run tools/setup.sh')
+        pytest.fail(f'lift_kinematics.plan._quick_plan is not built ({error}): run tools/setup.sh')
     return full_speed_journey
 
 

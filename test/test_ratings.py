@@ -1,9 +1,9 @@
-"""The car's ratings bind every request (lift_kinematics.ratings; no ROS)."""
+"""The car's ratings bind every request (lift_kinematics.car.ratings; no ROS)."""
 
 import math
 
 from lift_kinematics import LiftLimits
-from lift_kinematics.ratings import LIMIT_NAMES, resolve_limits
+from lift_kinematics.car.ratings import LIMIT_NAMES, resolve_limits
 import numpy as np
 import pytest
 

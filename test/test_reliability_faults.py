@@ -16,7 +16,7 @@ import subprocess
 import sys
 import time
 
-from lift_kinematics.kinematics import LiftLimits, plan_journey
+from lift_kinematics.plan.journey import LiftLimits, plan_journey
 from lift_kinematics_interfaces.msg import Journey as JourneyMsg
 from lift_kinematics_interfaces.msg import LiftReference
 from lift_kinematics_interfaces.srv import PlanJourney

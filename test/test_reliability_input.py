@@ -28,8 +28,8 @@ from hypothesis import given, HealthCheck, note, settings
 from hypothesis import strategies as st
 from lift_kinematics import flight_time_table, journey_time, LiftLimits, plan_journey
 from lift_kinematics.cli import main as cli_main
-from lift_kinematics.measured import SETTING_NAMES
-from lift_kinematics.node import FLOOR_PARAMETERS, LIMIT_NAMES, PARAMETERS
+from lift_kinematics.car.measured import SETTING_NAMES
+from lift_kinematics.ros.node import FLOOR_PARAMETERS, LIMIT_NAMES, PARAMETERS
 from lift_kinematics_interfaces.msg import Journey as JourneyMsg
 from lift_kinematics_interfaces.msg import LiftReference
 from lift_kinematics_interfaces.srv import PlanJourney

@@ -7,8 +7,8 @@ discovery carries), as the build installed them (share/rmf_lift_msgs/msg/*.json)
 recomputed here from the note's field table by the RIHS01 rules (sha256 of the compact JSON of
 the type description without default values), the rules themselves checked against
 builtin_interfaces/Time's shipped hash. Also: a round trip through rclpy's serialization,
-``lift_kinematics.rmf``'s error when the package is missing, tools/setup.sh leaving the build
-to another importable rmf_lift_msgs (a full ROS install's), and the package manifest.
+``lift_kinematics.ros.rmf_msgs``'s error when the package is missing, tools/setup.sh leaving
+the build to another importable rmf_lift_msgs (a full ROS install's), and the package manifest.
 """
 
 import hashlib
@@ -210,7 +210,7 @@ def test_serialization_round_trip(name, values):
 
 
 def test_import_rmf_lift_msgs_returns_the_types():
-    from lift_kinematics.rmf import import_rmf_lift_msgs
+    from lift_kinematics.ros.rmf_msgs import import_rmf_lift_msgs
 
     assert import_rmf_lift_msgs() == (_message_type('LiftRequest'), _message_type('LiftState'))
 
@@ -227,7 +227,7 @@ _BLOCKED_IMPORT = textwrap.dedent('''
 
 
     sys.meta_path.insert(0, Blocker())
-    from lift_kinematics.rmf import import_rmf_lift_msgs
+    from lift_kinematics.ros.rmf_msgs import import_rmf_lift_msgs
     try:
         import_rmf_lift_msgs()
     except ImportError as error:
@@ -237,7 +237,7 @@ _BLOCKED_IMPORT = textwrap.dedent('''
 
 
 def test_missing_package_says_how_to_get_it():
-    from lift_kinematics.rmf import MISSING_RMF_LIFT_MSGS
+    from lift_kinematics.ros.rmf_msgs import MISSING_RMF_LIFT_MSGS
 
     result = subprocess.run([sys.executable, '-c', _BLOCKED_IMPORT], capture_output=True,
                             text=True, timeout=60, cwd=REPO, stdin=subprocess.DEVNULL)

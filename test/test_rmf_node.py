@@ -20,7 +20,7 @@ the period while idle, and every set-point against the door.
 
 from car_client import CarClient, segment
 from conftest import report, stamp_ns
-from lift_kinematics.announcement import KIND_NAMES
+from lift_kinematics.car.announcement import KIND_NAMES
 from lift_kinematics_interfaces.srv import PlanJourney
 import pytest
 from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy

@@ -1,6 +1,6 @@
-"""Tests of the lift's side of Open-RMF's protocol (lift_kinematics.rmf_session), no ROS."""
+"""Tests of the lift's side of Open-RMF's protocol (lift_kinematics.car.rmf_session), no ROS."""
 
-from lift_kinematics.rmf_session import (
+from lift_kinematics.car.rmf_session import (
     DOOR_CLOSED, DOOR_OPEN, IGNORE, LiftSession, MODE_AGV, MODE_EMERGENCY, MODE_HUMAN, RELEASE,
     Request, REQUEST_AGV_MODE, REQUEST_END_SESSION, REQUEST_HUMAN_MODE, SERVE)
 

@@ -1,4 +1,4 @@
-"""The MuJoCo car (lift_kinematics.sim_car) in process: both drive laws, a weak drive, reset.
+"""The MuJoCo car (lift_kinematics.sim.car) in process: both drive laws, a weak drive, reset.
 
 The paper's example journey (d = 8 m under v = 2.5, a = 1, j = 2) is the reference; the car
 is compared with the closed form at every physics step. No ROS.
@@ -7,8 +7,8 @@ is compared with the closed form at every physics step. No ROS.
 from pathlib import Path
 
 from lift_kinematics import LiftLimits, plan_journey
-from lift_kinematics.sim_car import SimCar
-from lift_kinematics.trajectory import Knots, trajectory_knots
+from lift_kinematics.sim.car import SimCar
+from lift_kinematics.plan.knots import Knots, trajectory_knots
 import numpy as np
 import pytest
 from conftest import report

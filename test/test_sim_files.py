@@ -134,7 +134,7 @@ def test_launch_file_compiles_and_starts_the_node():
     (node,) = calls['Node']
     assert (node['package'], node['executable']) == ('lift_kinematics', 'lift_kinematics_node')
     setup = (REPO / 'setup.py').read_text()
-    assert 'lift_kinematics_node = lift_kinematics.node_entry:main' in setup
+    assert 'lift_kinematics_node = lift_kinematics.ros.entry:main' in setup
     configured = [call['_first'] for call in calls['LaunchConfiguration']]
     assert set(configured) == arguments  # each argument is used
     assert (REPO / 'config' / 'lift_kinematics.yaml').is_file()  # the default config's source
@@ -197,8 +197,8 @@ def test_sim_launch_wires_the_simulator_to_the_node(command, node_name):
     trajectory mode, a larger one for a velocity drive's lag.
     """
     from ament_index_python.packages import get_package_share_directory
-    from lift_kinematics import sim_node
-    from lift_kinematics.sim_car import DEFAULT_NATURAL_FREQUENCY
+    from lift_kinematics.sim import node as sim_node
+    from lift_kinematics.sim.car import DEFAULT_NATURAL_FREQUENCY
     sim, lift = sim_launch(command=command, node_name=node_name, lockstep='true',
                            real_time_factor='10.0')
     assert (sim.executable, sim.name, sim.namespace) == ('lift_sim_node', 'lift_sim', None)

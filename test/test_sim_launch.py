@@ -20,12 +20,12 @@ import time
 import types
 
 from lift_kinematics import cli, LiftLimits, MotionState
-from lift_kinematics.announcement import KIND_NAMES, rebuild
-from lift_kinematics.bag_check import check_bag
-from lift_kinematics.bag_read import num
-from lift_kinematics.controller import CLOCK_NOT_RUNNING
-from lift_kinematics.measured import NOT_MEASURED_YET
-from lift_kinematics.topics import MEASURED_TOPIC as MEASURED
+from lift_kinematics.car.announcement import KIND_NAMES, rebuild
+from lift_kinematics.bags.check import check_bag
+from lift_kinematics.bags.read import num
+from lift_kinematics.car.controller import CLOCK_NOT_RUNNING
+from lift_kinematics.car.measured import NOT_MEASURED_YET
+from lift_kinematics.ros.topics import MEASURED_TOPIC as MEASURED
 import numpy as np
 import pytest
 from car_client import DEEP_JOURNEYS

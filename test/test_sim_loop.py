@@ -26,7 +26,7 @@ from dataclasses import dataclass, field
 import math
 
 from jtc_quintic import sample_points
-from lift_kinematics.ros_outputs import TRAJECTORY_QOS
+from lift_kinematics.ros.outputs import TRAJECTORY_QOS
 from lift_kinematics_interfaces.msg import Journey as JourneyMsg
 from lift_kinematics_interfaces.msg import LiftReference
 import numpy as np

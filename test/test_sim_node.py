@@ -9,10 +9,10 @@ driving the simulator: test_sim_physics.py (both modes), test_sim_launch.py (as 
 import time
 
 from lift_kinematics import LiftLimits, plan_journey
-from lift_kinematics.qos import RECORD_STREAM_QOS, REFERENCE_QOS, TRAJECTORY_QOS
-from lift_kinematics.ros_outputs import joint_trajectory
-from lift_kinematics.sim_car import SimCar
-from lift_kinematics.trajectory import trajectory_knots
+from lift_kinematics.ros.qos import RECORD_STREAM_QOS, REFERENCE_QOS, TRAJECTORY_QOS
+from lift_kinematics.ros.outputs import joint_trajectory
+from lift_kinematics.sim.car import SimCar
+from lift_kinematics.plan.knots import trajectory_knots
 import numpy as np
 import pytest
 from rclpy.qos import QoSProfile

@@ -12,7 +12,7 @@ against the node's ~/reference at the same stamp (both on the 10 ms grid of the 
 the set-point is the closed form at its instant), epoch by epoch (a reset starts the stamps
 again).
 
-Bounds, from the drive (``lift_kinematics.sim_car``: w = 30 rad/s, dt = 1 ms) and the
+Bounds, from the drive (``lift_kinematics.sim.car``: w = 30 rad/s, dt = 1 ms) and the
 ratings, quicker than the config's to cut simulated seconds (the node's parameters
 a = 3 m/s^2, j = 10 m/s^3; v = 2.5 m/s as configured; h = 10 ms, the node's tick):
 
@@ -357,7 +357,7 @@ def test_a_drive_too_weak_is_a_tracking_fault_and_the_node_serves_on(rig, start_
     # The new simulator must take the node's commands before the goal: a per-tick velocity
     # command sent before it matched is lost, and it ran its car on none (seen once: the car
     # stood at 0 m while the reference rose, so a goal back to G did not move the car).
-    from lift_kinematics import sim_node
+    from lift_kinematics.sim import node as sim_node
     command = '/' + (sim_node.VELOCITY_TOPIC if rig.mode == 'velocity' else
                      sim_node.TRAJECTORY_TOPIC)  # the simulator's, in the root namespace
     assert rig.probe.spin_until(lambda: any(

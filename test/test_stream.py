@@ -1,12 +1,12 @@
-"""Tests of the node's stream (lift_kinematics.stream), in process: its timer and its thread."""
+"""Tests of the node's stream (ros.stream), in process: its timer and its thread."""
 
 import threading
 import time
 from types import SimpleNamespace
 
-from lift_kinematics.car import Reference
-from lift_kinematics.stream import create_stream_node, stream_executor, StreamMessages
-from lift_kinematics.stream import StreamThread
+from lift_kinematics.car.rules import Reference
+from lift_kinematics.ros.stream import create_stream_node, stream_executor, StreamMessages
+from lift_kinematics.ros.stream import StreamThread
 import pytest
 
 NS = 1_000_000_000

@@ -14,10 +14,11 @@ import numpy as np
 import pytest
 import yaml
 
-from lift_kinematics import defaults, LiftLimits, plan_journey
+from lift_kinematics import LiftLimits, plan_journey
+from lift_kinematics.plan import defaults
 from lift_kinematics.cli import main
-from lift_kinematics.door import MAX_DOOR_TIME
-from lift_kinematics.traffic import flight_time_table
+from lift_kinematics.plan.door_times import MAX_DOOR_TIME
+from lift_kinematics.plan.traffic import flight_time_table
 
 CONFIG = os.path.join(os.path.dirname(__file__), '..', 'config', 'lift_kinematics.yaml')
 PAPER = LiftLimits(2.5, 1.0, 2.0)

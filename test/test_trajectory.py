@@ -1,4 +1,4 @@
-"""Trajectory knots (lift_kinematics.trajectory) through joint_trajectory_controller's quintic.
+"""Trajectory knots (lift_kinematics.plan.knots) through joint_trajectory_controller's quintic.
 
 The controller's spline (jtc_quintic.py) through the knots must reproduce the library's
 closed form at >= 10,000 instants per motion, to 1e-8 m, for journeys of every condition,
@@ -11,7 +11,7 @@ import math
 
 from jtc_quintic import quintic_coefficients, sample_points
 from lift_kinematics import LiftLimits, plan_journey
-from lift_kinematics.trajectory import interpolate, Knots, NS_PER_S, trajectory_knots
+from lift_kinematics.plan.knots import interpolate, Knots, NS_PER_S, trajectory_knots
 import numpy as np
 import pytest
 from conftest import report

@@ -1,0 +1,674 @@
+"""Check a recorded bag of a lift_kinematics node against the closed-form kinematics.
+
+:func:`check_bag` reads a bag (:mod:`lift_kinematics.bags.read`), rebuilds every motion the
+stream followed (a journey, goal, re-target, cancel or stop; "journey" below) from its
+``~/journey`` announcement with :func:`lift_kinematics.car.announcement.rebuild` (plan_journey,
+plan_move or plan_stop from the announced start state, target and limits), and checks
+
+- the announcement itself against the library (target, distance, condition, journey_time,
+  switch_times, peaks);
+- every ``~/reference`` set-point against the rebuilt motion at its time_from_start
+  (t = whole ns * 1e-9): jerk J, acceleration A, velocity V, distance and position (for a
+  journey start_position + D(t), else the motion's absolute position), and that its
+  journey_id names a recorded motion;
+- continuity: each motion starts from the exact reference of the one before it at its start
+  stamp (a re-target mid-motion, or at rest where the previous one ended), and after rest
+  set-points (journey_id 0: before the first motion, after a re-home) where the car rested;
+- each ``~/reference_velocity`` value against the velocity of its own set-point;
+- the standard outputs, where the bag has them, against those set-points
+  (:mod:`lift_kinematics.bags.check_outputs`; ``~/velocity_command`` is paired here, as
+  ``~/reference_velocity``);
+- the door, where the bag has ``~/car_state``: no set-point moves while it is not CLOSED
+  (:mod:`lift_kinematics.bags.check_door`);
+- the measured car, where the bag has its joint states (``joint_states``, a topic name):
+  its tracking error and levelling per motion are reported, and fail only above
+  ``max_tracking_error`` if one is given (:mod:`lift_kinematics.bags.check_measured`);
+- the stream: time order, rate and gaps, from header stamps and from log (receive) times.
+
+A bag may span a node restart (journey ids start again at 1): each run of the node is
+checked on its own. The structure is "rebuild each motion from its announcement (the
+``~/journey`` message), then compare every set-point of it with the rebuilt motion".
+
+Topics that are not a lift_kinematics node's are listed and ignored; a bag with none of ours,
+or (unless ``allow_no_journey``) with no journey and no set-point checked against one, fails.
+"""
+
+import warnings
+
+import numpy as np
+from numpy.lib.stride_tricks import sliding_window_view
+
+from lift_kinematics.car.announcement import (
+    announce, FROM_REST, JOURNEY, KIND_NAMES, rebuild)
+from lift_kinematics.bags.check_door import check_door
+from lift_kinematics.bags.check_measured import check_measured
+from lift_kinematics.bags.check_outputs import check_outputs, command_values
+from lift_kinematics.bags.read import (
+    num as _num, out_of_tolerance as _bad, read_bag, Report, time_ns as _ns)
+from lift_kinematics.bags.typestore import BagError
+from lift_kinematics.plan.journey import LiftLimits
+from lift_kinematics.plan.move import MotionState
+from lift_kinematics.ros.topics import MEASURED_TOPIC
+
+# Messages either side over which a local median is taken: the stream's period around a step,
+# and the offset pairing ~/reference_velocity with ~/reference (seen: DDS delivers the first
+# values after a match up to 10 set-points late, in a burst of up to 16 values; 50 on one side
+# outvote such a burst).
+_NEIGHBOURS = 50
+
+
+class _Journey:
+    """A recorded ~/journey announcement and the motion the library rebuilds from it."""
+
+    def __init__(self, message, log_ns):
+        self.message = message
+        self.log_ns = log_ns
+        self.id = int(message.journey_id)
+        self.kind = KIND_NAMES.get(message.kind)
+        self.start = MotionState(float(message.start_position), float(message.start_velocity),
+                                 float(message.start_acceleration))
+        self.start_position = self.start.position
+        self.stamp_ns = _ns(message.header.stamp)
+        self.planned = None
+
+    def key(self):
+        """Return every field of the message as a comparable tuple."""
+        m = self.message
+        return (self.id, self.stamp_ns, m.header.frame_id, m.kind, m.goal_floor, self.start,
+                m.target_position, m.distance, m.max_velocity, m.max_acceleration, m.max_jerk,
+                m.condition, m.journey_time, m.peak_velocity, m.peak_acceleration,
+                tuple(m.switch_times))
+
+    def describe(self):
+        """Return a short line naming the motion's plan (from the message, not the library)."""
+        m = self.message
+        what = [f'condition {m.condition}'] if self.kind == JOURNEY else [
+            (self.kind or f'kind {m.kind}')
+            + (f' to floor {m.goal_floor!r}' if m.goal_floor else '')]
+        if m.condition and self.kind != JOURNEY:
+            what.append(f'condition {m.condition}')
+        moving = (f' at {m.start_velocity:+.6g} m/s, {m.start_acceleration:+.6g} m/s^2'
+                  if self.kind not in FROM_REST else '')
+        return (f'journey {self.id}: {", ".join(what)}, d = {m.distance:+.6g} m from '
+                f'{m.start_position:.6g} m{moving}, v = {m.max_velocity:g} m/s, '
+                f'a = {m.max_acceleration:g} m/s^2, j = {m.max_jerk:g} m/s^3, '
+                f'T = {m.journey_time:.6f} s')
+
+
+def _check_journey_message(journey, tolerance, report):
+    """Rebuild ``journey``'s motion with the library; compare the message's fields with it."""
+    m = journey.message
+    name = f'journey {journey.id} (~/journey message at log time {journey.log_ns} ns)'
+    if journey.kind is None:
+        report.fail(f'{name}: unknown kind {m.kind} (known: '
+                    + ', '.join(f'{code} {kind.upper()}' for code, kind in KIND_NAMES.items())
+                    + ')')
+        return
+    try:
+        limits = LiftLimits(max_velocity=m.max_velocity, max_acceleration=m.max_acceleration,
+                            max_jerk=m.max_jerk)
+        journey.planned = rebuild(journey.kind, journey.start, m.target_position, m.distance,
+                                  limits)
+    except ValueError as error:
+        report.fail(f'{name}: cannot be planned: {error}')
+        return
+    expected = announce(journey.id, journey.kind, m.goal_floor, journey.stamp_ns,
+                        journey.planned)
+    if m.condition != expected.condition:
+        report.fail(f'{name}: condition: expected {expected.condition!r}, found '
+                    f'{m.condition!r}')
+    scalars = (('target_position', m.target_position, expected.target, 'm'),
+               ('distance', m.distance, expected.distance, 'm'),
+               ('journey_time', m.journey_time, expected.duration, 's'),
+               ('peak_velocity', m.peak_velocity, expected.peak_velocity, 'm/s'),
+               ('peak_acceleration', m.peak_acceleration, expected.peak_acceleration, 'm/s^2'))
+    for field, found, want, unit in scalars:
+        if _bad(found - want, tolerance):
+            report.fail(f'{name}: {field}: expected {_num(want)} {unit}, found {_num(found)} '
+                        f'{unit}')
+    found = np.asarray(m.switch_times, dtype=np.float64)
+    want = np.asarray(expected.switch_times, dtype=np.float64)
+    if found.shape != want.shape or np.any(_bad(found - want, tolerance)):
+        report.fail(f'{name}: switch_times: expected {want.tolist()} s, '
+                    f'found {found.tolist()} s')
+
+
+def _journeys(topic, tolerance, report):
+    """Return the recorded journeys, each checked against the library.
+
+    They are keyed by (journey_id, start stamp in ns): a restarted node counts from 1 again,
+    so an id alone names a journey only within one run of the node.
+    """
+    journeys = {}
+    duplicates = 0
+    for message, log_ns in zip(topic.messages, topic.log_ns):
+        journey = _Journey(message, log_ns)
+        seen = journeys.get((journey.id, journey.stamp_ns))
+        if seen is None:
+            journeys[journey.id, journey.stamp_ns] = journey
+            report.info('  ' + journey.describe())
+            _check_journey_message(journey, tolerance, report)
+        elif seen.key() == journey.key():
+            duplicates += 1
+        else:
+            report.fail(f'journey {journey.id}: two different ~/journey messages (log times '
+                        f'{seen.log_ns} and {log_ns} ns): {seen.describe()} / '
+                        f'{journey.describe()}')
+    if any(journey_id == 0 for journey_id, _ in journeys):
+        report.fail('a ~/journey message has journey_id 0, which the node reserves for the '
+                    'rest state before any journey')
+    if duplicates:
+        report.info(f'  {duplicates} repeated identical ~/journey message(s) ignored')
+    return journeys
+
+
+class _Stream:
+    """The ~/reference set-points of one node as arrays, in log-time order."""
+
+    def __init__(self, topic):
+        messages = topic.messages
+        self.topic = topic.name
+        self.log_ns = np.array(topic.log_ns, dtype=np.int64)
+        self.stamp_ns = np.array([_ns(m.header.stamp) for m in messages], dtype=np.int64)
+        self.journey_id = np.array([m.journey_id for m in messages], dtype=np.int64)
+        self.tfs_ns = np.array([_ns(m.time_from_start) for m in messages], dtype=np.int64)
+        self.values = {
+            field: np.array([getattr(m, field) for m in messages], dtype=np.float64)
+            for field in ('jerk', 'acceleration', 'velocity', 'distance', 'position')
+        }
+
+    def run_splits(self, restarts, log_ns):
+        """Return where another topic's messages (log times ``log_ns``) part into node runs.
+
+        A message belongs to the run of the set-points around it in log time: the runs part
+        in the middle of the gap before each restarted run's first set-point (``restarts``).
+        """
+        return np.searchsorted(log_ns, [(self.log_ns[i - 1] + self.log_ns[i]) // 2
+                                        for i in restarts])
+
+    def where(self, index):
+        """Name message ``index`` for a report: its number, topic, log time, time_from_start."""
+        return (f'message #{index} on {self.topic} (log time {self.log_ns[index]} ns, '
+                f'journey_id {self.journey_id[index]}, time_from_start '
+                f'{self.tfs_ns[index] * 1e-9:.9f} s)')
+
+
+_UNITS = {'jerk': 'm/s^3', 'acceleration': 'm/s^2', 'velocity': 'm/s', 'distance': 'm',
+          'position': 'm'}
+
+
+def _compare(stream, indices, expected, label, tolerance, report):
+    """Compare stream values at ``indices`` with ``expected`` arrays; return max errors."""
+    errors = {}
+    for field, want in expected.items():
+        found = stream.values[field][indices]
+        error = found - want
+        bad = np.flatnonzero(_bad(error, tolerance))
+        errors[field] = float(np.max(np.abs(error))) if error.size else 0.0
+        if bad.size:
+            unit = _UNITS[field]
+            worst = bad[np.argmax(np.nan_to_num(np.abs(error[bad]), nan=np.inf))]
+            errors[field] = float(np.abs(error[worst]))
+            report.fail(f'{label}: {field} out of tolerance in {bad.size} of {indices.size} '
+                        f'set-points; worst {stream.where(indices[worst])}: expected '
+                        f'{_num(want[worst])} {unit}, found {_num(found[worst])} {unit}')
+    return errors
+
+
+def _check_rest(stream, indices, rehomed, tolerance, report):
+    """Check one run of set-points with journey_id 0 (before any journey or after a re-home).
+
+    The car is at rest: J = A = V = D = 0, time_from_start 0, at a finite position that
+    changes only where the car is re-homed (start_position set at rest: the stream shows the
+    new position from the next set-point on). Each re-home is reported.
+
+    :param rehomed: True if the run follows a journey (so it begins with a re-home)
+    """
+    zeros = np.zeros(indices.size)
+    position = stream.values['position'][indices]
+    expected = {'jerk': zeros, 'acceleration': zeros, 'velocity': zeros, 'distance': zeros}
+    label = f'rest (journey_id 0) from {stream.where(indices[0])}'
+    _compare(stream, indices, expected, label, tolerance, report)
+    if not np.all(np.isfinite(position)):
+        bad = indices[np.flatnonzero(~np.isfinite(position))]
+        report.fail_each(f'{label}: position is not finite', [stream.where(i) for i in bad])
+    moved = np.flatnonzero(stream.tfs_ns[indices] != 0)
+    if moved.size:
+        report.fail(f'{label}: time_from_start is not 0 in {moved.size} set-point(s); first '
+                    f'{stream.where(indices[moved[0]])}')
+    report.info(f'  rest (journey_id 0): {indices.size} set-points at position '
+                f'{_num(position[0])} m')
+    moves = np.flatnonzero(position[1:] != position[:-1]) + 1
+    for k in ([0] if rehomed else []) + moves.tolist():
+        report.info(f'    re-homed to {_num(position[k])} m from {stream.where(indices[k])}')
+
+
+def _check_journey_samples(stream, indices, journey, tolerance, report):
+    """Compare the set-points of one motion with the rebuilt one at their time_from_start."""
+    t = stream.tfs_ns[indices] * 1e-9
+    expected = dict(zip(('jerk', 'acceleration', 'velocity', 'position', 'distance'),
+                        journey.planned.stream_values(t)))
+    errors = _compare(stream, indices, expected, f'journey {journey.id}', tolerance, report)
+    backwards = np.flatnonzero(np.diff(stream.tfs_ns[indices]) <= 0)
+    if backwards.size:
+        report.fail_each(f'journey {journey.id}: time_from_start does not increase',
+                         [stream.where(indices[i + 1]) for i in backwards])
+    lag = stream.stamp_ns[indices] - journey.stamp_ns - stream.tfs_ns[indices]
+    off = np.flatnonzero(_bad(lag * 1e-9, tolerance))
+    if off.size:
+        worst = off[np.argmax(np.abs(lag[off]))]
+        report.fail(f'journey {journey.id}: header.stamp - journey start != time_from_start in '
+                    f'{off.size} set-point(s); worst {stream.where(indices[worst])}: differs by '
+                    f'{lag[worst] * 1e-9:.9f} s')
+    coverage = 'complete' if t[-1] >= journey.planned.duration else 'ends before arrival'
+    report.info(f'    {indices.size} set-points, t = {t[0]:.3f} .. {t[-1]:.3f} s of '
+                f'{journey.planned.duration:.3f} s ({coverage}); max |error|: '
+                + ', '.join(f'{f} {e:.3g} {_UNITS[f]}' for f, e in errors.items()))
+
+
+def _segments(stream, first, end):
+    """Split set-points first..end-1 into runs of one journey_id: [(journey_id, indices)]."""
+    if end <= first:
+        return []
+    ids = stream.journey_id[first:end]
+    cuts = np.flatnonzero(np.diff(ids)) + 1
+    return [(int(ids[run[0] - first]), run)
+            for run in np.split(np.arange(first, end), cuts)]
+
+
+def _check_order(stream, segments, report):
+    """Check that journey ids only grow, and stamps never fall; return the node's restarts.
+
+    Within one run of the node a journey's set-points are one run of its id: once the next
+    journey (or a re-home, journey_id 0) starts, the node never streams the old one again.
+    A restarted node counts from 1 again: a fall of the id to 1 is a restart, which begins
+    at the longest stamp step since the previous journey's last set-point (the node was down
+    there). Any other fall of the id fails.
+
+    :return: the index of the first set-point of each restarted run of the node
+    """
+    restarts = []
+    previous, last = 0, 0
+    for journey_id, run in segments:
+        if journey_id == 0:
+            continue
+        if journey_id == 1 and previous:
+            restart = last + 1 + int(np.argmax(np.diff(stream.stamp_ns[last:run[0] + 1])))
+            restarts.append(restart)
+            report.info(f'  node restarted: journey ids start again at 1; the new run begins '
+                        f'at {stream.where(restart)}')
+        elif journey_id <= previous:
+            report.fail(f'journey_id goes from {previous} to {journey_id} at '
+                        f'{stream.where(run[0])}; journeys must follow each other in order '
+                        '(a restarted node starts again at 1)')
+        previous = journey_id if journey_id == 1 else max(previous, journey_id)
+        last = run[-1]
+    back = np.flatnonzero(np.diff(stream.stamp_ns) < 0)
+    if back.size:
+        report.fail_each('header.stamp runs backwards', [stream.where(i + 1) for i in back])
+    return restarts
+
+
+def _journey_of(stream, journey_id, run, journeys):
+    """Return the recorded journey that set-points ``run`` of ``journey_id`` follow, or None.
+
+    The journey whose start stamp is the first set-point's stamp - time_from_start; if none
+    is, the one of that id that started closest to it (its set-points then fail the
+    stamp check).
+    """
+    start_ns = stream.stamp_ns[run[0]] - stream.tfs_ns[run[0]]
+    candidates = [j for (i, _), j in journeys.items() if i == journey_id]
+    if not candidates:
+        return None
+    return min(candidates, key=lambda journey: abs(journey.stamp_ns - start_ns))
+
+
+def _check_chaining(stream, segments, tolerance, report):
+    """Check that a journey or goal after rest set-points starts where the car rested.
+
+    The node re-homes only at rest (journey_id 0 at the new position), so the last set-point
+    before the first one of a motion that starts at rest gives its start_position. (After a
+    motion, :func:`_check_continuity` checks the start against the motion before.)
+
+    :param segments: one run of the node as [(journey_id, indices, journey or None)]
+    """
+    for (before_id, before, _), (_, _, journey) in zip(segments, segments[1:]):
+        if before_id != 0 or journey is None or journey.kind not in FROM_REST:
+            continue
+        last = before[-1]
+        where_car = stream.values['position'][last]
+        if _bad(journey.start_position - where_car, tolerance):
+            report.fail(f'journey {journey.id}: start_position {journey.start_position!r} m, '
+                        f'but the car was at rest at {_num(where_car)} m just before it '
+                        f'({stream.where(last)})')
+
+
+def _announcement_runs(journeys):
+    """Split the announcements (in log order) into runs of the node: ids grow within one."""
+    runs = []
+    for journey in journeys.values():
+        if not runs or journey.id <= runs[-1][-1].id:
+            runs.append([])
+        runs[-1].append(journey)
+    return runs
+
+
+def _check_continuity(stream, journeys, tolerance, report):
+    """Check that each motion starts from the exact reference of the one before it.
+
+    For motions k - 1 and k of one run of the node, both in the bag: k's start state
+    (position, velocity, acceleration) must be motion k - 1's at k's start stamp, moving (a
+    re-target, a cancel or a stop) or at rest at its end. Where the stream shows rest
+    (journey_id 0) between their starts, the car was re-homed: :func:`_check_chaining` checks
+    that instead.
+    """
+    rest_ns = stream.stamp_ns[stream.journey_id == 0]
+    unchecked = []
+    for run in _announcement_runs(journeys):
+        for previous, journey in zip(run, run[1:]):
+            if journey.id != previous.id + 1 or previous.planned is None:
+                unchecked.append(journey.id)
+                continue
+            t_ns = journey.stamp_ns - previous.stamp_ns
+            if t_ns < 0 or np.any((rest_ns >= previous.stamp_ns) & (rest_ns < journey.stamp_ns)):
+                continue  # the clock went back, or a re-home: the car rested in between
+            t = t_ns * 1e-9
+            want = previous.planned.state_at(t)
+            where = (f'journey {previous.id} at t = {t:.9f} s since its start'
+                     + (', at rest after its arrival' if t >= previous.planned.duration
+                        else ''))
+            for field, unit, found, expected in zip(
+                    ('start_position', 'start_velocity', 'start_acceleration'),
+                    ('m', 'm/s', 'm/s^2'), journey.start, want):
+                if _bad(found - expected, tolerance):
+                    report.fail(f'journey {journey.id}: {field} {_num(found)} {unit}, but the '
+                                f'reference at its start was {_num(expected)} {unit} ({where})')
+    if unchecked:
+        report.info(f'  continuity not checked (the motion before is not in the bag or cannot '
+                    f'be planned): journeys {unchecked}')
+
+
+def _medians(values, first, end):
+    """Return, for each i, the median of values[i + first : i + end] (NaNs and outside skipped).
+
+    NaN where that window holds no value.
+    """
+    width = end - first
+    padded = np.concatenate([np.full(width, np.nan), values, np.full(width, np.nan)])
+    windows = sliding_window_view(padded, width)[width + first:width + first + values.size]
+    with warnings.catch_warnings():
+        warnings.simplefilter('ignore', RuntimeWarning)  # an all-NaN window gives NaN
+        return np.nanmedian(windows, axis=1)
+
+
+def _shifted_medians(values, first, end):
+    """Return, for each i, the median of values[i + first : i + end] (no NaN).
+
+    A window that reaches past an end keeps its width and shifts inwards, so that a burst at
+    an end of the recording is outvoted there as well as in the middle.
+    """
+    width = min(end - first, values.size)
+    windows = sliding_window_view(values, width)
+    return np.median(windows[np.clip(np.arange(values.size) + first, 0, values.size - width)],
+                     axis=1)
+
+
+def _check_timing(stream, restarts, max_gap, report):
+    """Report rate and gaps of the set-point stream; fail on stamp gaps of set-points missing.
+
+    The node publishes at ``publish_rate`` (1 Hz to 1 kHz, changeable at any time), so the
+    stream's period around each step is taken from the steps themselves: the larger of the
+    medians of the _NEIGHBOURS steps before and after it. A step longer than that period +
+    ``max_gap`` s is a gap. A gap in the header stamps means set-points were not published
+    or not recorded, so it fails. A gap in log times alone means they arrived late (a
+    stalled or loaded recorder): it is reported, with the receive latency, but does not fail
+    the check. The steps into a restarted run of the node are neither.
+    """
+    if stream.log_ns.size < 2:
+        return
+    for label, times in (('header stamps', stream.stamp_ns), ('log times', stream.log_ns)):
+        steps = np.diff(times) * 1e-9
+        steps[np.asarray(restarts, dtype=np.int64) - 1] = np.nan
+        span = np.nansum(steps)
+        rate = np.sum(~np.isnan(steps)) / span if span > 0 else float('inf')
+        report.info(f'  stream by {label}: {rate:.2f} Hz mean, median step '
+                    f'{np.nanmedian(steps) * 1e3:.3f} ms, largest gap '
+                    f'{np.nanmax(steps) * 1e3:.3f} ms')
+        period = np.fmax(_medians(steps, -_NEIGHBOURS, 0), _medians(steps, 1, _NEIGHBOURS + 1))
+        bound = np.nan_to_num(period) + max_gap
+        gaps = [f'{steps[i]:.3f} s (period {period[i]:.3f} s) before {stream.where(i + 1)}'
+                for i in np.flatnonzero(steps > bound)]
+        if gaps and label == 'header stamps':
+            report.fail_each(f'gaps longer than the stream\'s period + {max_gap:g} s in the '
+                             '~/reference stream by header stamps (set-points missing)', gaps)
+        elif gaps:
+            report.info(f'  note: {len(gaps)} delivery stall(s) longer than the period + '
+                        f'{max_gap:g} s by log times (set-points arrived late, none missing), '
+                        f'first {gaps[0]}')
+    latency = (stream.log_ns - stream.stamp_ns) * 1e-6
+    report.info(f'  receive latency (log time - header stamp): median {np.median(latency):.3f}'
+                f' ms, max {np.max(latency):.3f} ms')
+
+
+def _run_offset(lead, reference, values, tolerance):
+    """Return the pairing offset of one run of the node: value k is set-point k + offset's.
+
+    ``lead`` is (index of the set-point nearest in log time - index) of each value. The
+    candidates are the leads of at least a quarter of the values (a short recording can be
+    mostly a delivery burst); of those, the one with which most values equal their set-point's
+    velocity. An offset that log time does not support is never chosen, so a stream that
+    lags by a set-point cannot pair itself away.
+    """
+    leads, counts = np.unique(np.rint(lead).astype(int), return_counts=True)
+    candidates = leads[counts >= 0.25 * lead.size]
+    if candidates.size < 2:
+        return int(np.rint(np.median(lead)))
+    index = np.arange(values.size)
+
+    def matches(offset):
+        own = index + offset
+        inside = (own >= 0) & (own < reference.size)
+        return int(np.sum(~_bad(reference[own[inside]] - values[inside], tolerance)))
+    return int(max(candidates, key=matches))
+
+
+def _check_velocity_topic(stream, topic, values, restarts, tolerance, report,
+                          final_zero=False):
+    """Check each value of a velocity topic against the velocity of its own set-point.
+
+    For ~/reference_velocity and ~/velocity_command: ``values`` holds the value of each
+    message of ``topic`` (m/s), in log-time order.
+    The node publishes a set-point and then its velocity in one callback, so within one run
+    of the node the n-th value is the velocity of the n-th set-point. The recorder may miss
+    the first messages of either topic, or (rarely) lose some of one. The pairing offset of
+    a run comes from (index of the set-point nearest in log time - index of the value) over
+    the run (:func:`_run_offset`): the two topics' delivery can differ by a tick for a while,
+    so the nearest set-point alone does not pair. Where the median offsets of the
+    _NEIGHBOURS values before and after a value differ from it, a message was lost on one
+    topic, and the value may pair with the set-point of any offset between those. A value
+    must equal its set-point's velocity. A value whose set-point lies beyond an end of the
+    recording, or next to a change of the offsets that matches none, or whose set-point
+    nearest in log time lies across lost set-points from its paired one (both topics lost
+    messages in one stall, not the same ones), is counted as not paired; any other mismatch
+    fails, a lag of one set-point too. With ``final_zero``
+    (~/velocity_command, whose node sends a 0 when it shuts down), a 0 that is the last value
+    of a run of the node and arrived after the run's last set-point is that zero: accepted
+    and counted apart, never paired.
+    """
+    log_ns = np.array(topic.log_ns, dtype=np.int64)
+    reference = stream.values['velocity']
+    # Each run of the node: set-points first..end-1, values from the middle of the gap.
+    firsts = [0] + list(restarts)
+    ends = list(restarts) + [reference.size]
+    value_runs = np.split(np.arange(values.size), stream.run_splits(restarts, log_ns))
+    matched = np.zeros(values.size, dtype=bool)
+    unpaired = np.zeros(values.size, dtype=bool)
+    pair = np.full(values.size, -1, dtype=np.int64)
+    shutdown = []
+    for first, end, run in zip(firsts, ends, value_runs):
+        if final_zero and run.size and end > first and values[run[-1]] == 0.0 \
+                and log_ns[run[-1]] > stream.log_ns[end - 1]:
+            shutdown.append(run[-1])
+            matched[run[-1]] = True
+            run = run[:-1]
+        if run.size == 0 or end <= first:
+            unpaired[run] = True
+            continue
+        own_log = stream.log_ns[first:end]
+        later = np.clip(np.searchsorted(own_log, log_ns[run]), 0, own_log.size - 1)
+        earlier = np.maximum(later - 1, 0)
+        near = np.where(np.abs(log_ns[run] - own_log[earlier])
+                        <= np.abs(own_log[later] - log_ns[run]), earlier, later)
+        lead = (near - np.arange(run.size)).astype(np.float64)
+        offset = _run_offset(lead, reference[first:end], values[run], tolerance)
+        before = np.rint(_shifted_medians(lead, -_NEIGHBOURS, 0)).astype(int)
+        after = np.rint(_shifted_medians(lead, 1, _NEIGHBOURS + 1)).astype(int)
+        own = first + np.arange(run.size) + offset
+        inside = (own >= first) & (own < end)
+        pair[run] = np.where(inside, own, -1)
+        matched[run] = inside & ~_bad(reference[np.clip(own, 0, reference.size - 1)]
+                                      - values[run], tolerance)
+        # Where the pairing offsets on either side of a value differ from the run's, a message
+        # was lost on one topic: its set-point is one of those offsets' (or was lost).
+        shifted = ~matched[run] & ((before != offset) | (after != offset))
+        for k in np.flatnonzero(shifted):
+            offsets = (before[k], after[k], offset)
+            others = first + k + np.arange(min(offsets), max(offsets) + 1)
+            others = others[(others >= first) & (others < end)]
+            matched[run[k]] = np.any(~_bad(reference[others] - values[run[k]], tolerance))
+        unpaired[run] = shifted & ~matched[run] & (before != after)
+        unpaired[run] |= ~inside
+        # A value whose set-point nearest in log time lies across lost set-points (a stamp step
+        # there longer than a period a set-point) from its paired one may be the velocity of
+        # one of those: the two topics lost around the same stall, but not the same messages.
+        nearest = first + near
+        paired = np.clip(own, first, end - 1)
+        low, high = np.minimum(paired, nearest), np.maximum(paired, nearest)
+        step_ns = np.median(np.diff(stream.stamp_ns[first:end])) if end - first > 1 else 0
+        across = (high > low) & (
+            stream.stamp_ns[high] - stream.stamp_ns[low] > 1.5 * step_ns * (high - low))
+        unpaired[run] |= ~matched[run] & inside & across
+    problems = [f'message #{k} on {topic.name} (log time {log_ns[k]} ns): found '
+                f'{_num(values[k])} m/s, but its set-point has {_num(reference[pair[k]])} m/s '
+                f'({stream.where(pair[k])})'
+                for k in np.flatnonzero(~matched & ~unpaired)]
+    excused = int(unpaired.sum())
+    report.info(f'  {topic.name}: {int(matched.sum()) - len(shutdown)} of {values.size} values '
+                'equal the velocity of their own set-point' + (
+                    f', {len(shutdown)} the zero at shutdown' if shutdown else '') + (
+                    f', {excused} not paired (beyond an end of the recording or next to a '
+                    'message lost on one topic)' if excused else ''))
+    if problems:
+        report.fail_each(f'{topic.name} values that differ from the velocity of their own '
+                         'set-point', problems)
+
+
+def _check_stream(stream, journeys, options, report):
+    """Check the set-points of one node.
+
+    :return: (set-points checked against a journey, start index of each restarted run)
+    """
+    segments = _segments(stream, 0, stream.journey_id.size)
+    restarts = _check_order(stream, segments, report)
+    checked = 0
+    followed = set()
+    for first, end in zip([0] + restarts, restarts + [stream.journey_id.size]):
+        run_of_node = []
+        for journey_id, run in _segments(stream, first, end):
+            journey = _journey_of(stream, journey_id, run, journeys) if journey_id else None
+            run_of_node.append((journey_id, run, journey))
+            if journey is not None:
+                followed.add((journey.id, journey.stamp_ns))
+            if journey_id == 0:
+                _check_rest(stream, run, len(run_of_node) > 1, options.tolerance, report)
+            elif journey is None:
+                report.fail(f'journey {journey_id}: no ~/journey message in the bag, so its '
+                            f'{run.size} set-point(s) cannot be checked; first '
+                            f'{stream.where(run[0])}')
+            elif journey.planned is not None:
+                report.info(f'  journey {journey.id} set-points:')
+                _check_journey_samples(stream, run, journey, options.tolerance, report)
+                checked += run.size
+        _check_chaining(stream, run_of_node, options.tolerance, report)
+    _check_continuity(stream, journeys, options.tolerance, report)
+    without = sorted(journey_id for journey_id, _ in set(journeys) - followed)
+    if without:
+        report.info(f'  journeys with no set-point in the bag (message checked only): {without}')
+    _check_timing(stream, restarts, options.max_gap, report)
+    return checked, restarts
+
+
+def _check_node(node, topics, measured, options, report):
+    """Run every check on the topics of one node; return (set-points checked, journeys).
+
+    :param measured: the measured car's bag_read Topic, or None
+    """
+    report.info(f'node {node}:')
+    journeys = {}
+    if 'journey' in topics:
+        journeys = _journeys(topics['journey'], options.tolerance, report)
+    if not journeys:
+        report.info('  no ~/journey message')
+    checked = 0
+    if 'reference' in topics and topics['reference'].messages:
+        stream = _Stream(topics['reference'])
+        checked, restarts = _check_stream(stream, journeys, options, report)
+        if 'reference_velocity' in topics:
+            topic = topics['reference_velocity']
+            _check_velocity_topic(stream, topic, np.array([m.data for m in topic.messages],
+                                                          dtype=np.float64),
+                                  restarts, options.tolerance, report)
+        check_outputs(stream, topics, options, report)
+        if 'velocity_command' in topics and topics['velocity_command'].messages:
+            topic = topics['velocity_command']
+            _check_velocity_topic(stream, topic, command_values(topic, report), restarts,
+                                  options.tolerance, report, final_zero=True)
+        check_door(stream, topics.get('car_state'), restarts, report)
+    else:
+        report.info('  no ~/reference set-point')
+    check_measured(journeys, measured, options.joint_name,
+                   getattr(options, 'max_tracking_error', None), report)
+    return checked, len(journeys)
+
+
+def check_bag(path, options):
+    """Check the bag at ``path``; return a :class:`Report` (it passes when it has no problem).
+
+    A bag whose metadata marks it as cut (rebuilt by ``lift-kinematics reindex``) is checked
+    on what it holds, and the report's ``cut`` says so: set-points end before arrival there,
+    which is reported, not failed.
+
+    :param options: an object with ``tolerance`` (absolute, SI units), ``max_gap`` (s),
+        ``allow_no_journey`` (bool), ``node`` (a node name or None for every node) and
+        ``joint_name`` (the joint the node's outputs must name); optionally
+        ``joint_states`` (the measured car's topic, default
+        :data:`~lift_kinematics.ros.topics.MEASURED_TOPIC`) and ``max_tracking_error`` (m, or
+        None: the measured car is reported, never failed)
+    """
+    report = Report()
+    try:
+        groups, measured = read_bag(path, report, options.node,
+                                    getattr(options, 'joint_states', MEASURED_TOPIC))
+    except BagError as error:
+        report.fail(str(error))
+        return report
+    if not groups:
+        wanted = f'node {options.node}' if options.node else 'a lift_kinematics node'
+        report.fail(f'no topic of {wanted} in the bag (looked for <node>/reference, '
+                    '<node>/reference_velocity and <node>/journey of their types)')
+        return report
+    checked = journeys = 0
+    for node, topics in sorted(groups.items()):
+        node_checked, node_journeys = _check_node(node, topics, measured, options, report)
+        checked += node_checked
+        journeys += node_journeys
+    summary = (f'{checked} set-point(s) checked against {journeys} journey(s) at tolerance '
+               f'{options.tolerance:g}')
+    if not checked and not options.allow_no_journey:
+        report.fail(f'nothing was checked against a journey ({summary}); pass '
+                    '--allow-no-journey to accept a bag without one')
+    if report.cut and not report.problems:
+        report.info(f'CUT: {report.cut}; every check passed on what the bag holds (exit 3)')
+    if not report.problems:
+        report.info(f'PASS: {summary}')
+    return report

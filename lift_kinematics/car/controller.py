@@ -1,0 +1,917 @@
+"""The car's controller: the car's rules made thread-safe, on one clock, saying what changed.
+
+ROS-free: :class:`CarController` holds a :class:`~lift_kinematics.car.rules.Car` and the policy
+around it that is not a message (the node, :mod:`lift_kinematics.ros.node`, only translates);
+tests drive it in process with a clock of their own. It holds
+
+- the lock: services, goals and the stream call it from several threads; every call of the
+  car is made under it;
+- the clock: every instant is read, under the lock, from the clock it is given (the node
+  clock, so sim time too): a clock that does not run yet (time 0: sim time before the first
+  ``/clock``) refuses journeys and goals, and a clock that went back (a simulator reset)
+  re-homes the car (:meth:`Car.clock_went_back`);
+- the stream tick (:meth:`tick`): the reference now, the car state on a change and at
+  least every CAR_STATE_PERIOD_NS, and one car state at each door transition, stamped with
+  its exact instant; a goal's motion that waited for the door is announced at the first
+  tick after the door closed, stamped with that instant, before its first set-point;
+- journeys (:meth:`plan_journey`): planned, the sample count capped, started, sampled;
+- goals: accepted, cancelled, followed with feedback paced by the clock, ended with their
+  outcome (:meth:`follow_goal`); a cancelled goal ends CANCELED only once the caller's
+  action layer has confirmed the cancel;
+- the stop (:meth:`stop`), which falls back to other limits if its plan fails;
+- the settings the node's parameters give (:meth:`set_parameters`): which may change now,
+  applied under the lock;
+- with an Open-RMF session (:class:`~lift_kinematics.car.rmf_session.LiftSession`), the
+  requests of fleets (:meth:`rmf_request`) and the lift's state for them, said within
+  CAR_STATE_CHECK_NS of a change and at least every CAR_STATE_PERIOD_NS; while a session
+  holds the lift, goals, started journeys and ~/door are refused; a stop in a session holds
+  the lift in emergency mode until :meth:`resume`.
+- with a :class:`~lift_kinematics.car.measured.MeasuredCar` (measured joint states on), the
+  measured car (:meth:`measured`) and the rules of :mod:`lift_kinematics.car.measured`: the
+  start-up wait, tracking and timeout faults (the shortest stop, the goal aborted, the fault
+  said in the car state, a re-home at the measured car once at rest), levelling, resets.
+
+It tells its :class:`Listener` what to publish, under the lock, so the order of events is the
+order on the wire: a motion is announced before its first set-point, and a goal's end is said
+in the car state before the goal's result goes out.
+
+When the clock stands still (sim time paused) everything on it pauses: the stream, the car
+state's period, goal feedback, and goals arriving (the reference does not move). Waits for
+shutdown run on the steady clock.
+"""
+
+import math
+import threading
+import time
+import traceback
+from typing import NamedTuple
+
+from lift_kinematics.car.announcement import announce
+from lift_kinematics.car.rules import ABORTED, CANCELED, Outcome, Refused, SUCCEEDED
+from lift_kinematics.car.door import CLOSED, OPEN
+from lift_kinematics.plan.door_times import check_door_time
+from lift_kinematics.car.rmf_session import (
+    DOOR_CLOSED, DOOR_MOVING, DOOR_OPEN, IGNORE, RELEASE, SERVE)
+from lift_kinematics.plan.journey import plan_journey
+from lift_kinematics.car.measured import (
+    at_once, clamp, Levelling, levelled, Measurement, RESET, SETTING_NAMES, START,
+    tracking_fault)
+from lift_kinematics.car.ratings import LIMIT_NAMES, resolve_limits
+
+CLOCK_NOT_RUNNING = ('the node clock is not running (time 0: use_sim_time is true and no '
+                     '/clock has arrived yet); the node waits for its clock')
+CAR_STATE_PERIOD_NS = 1_000_000_000  # longest gap between two car states said (ns)
+# How often the tick works out the car state to see whether it changed (ns): a floor passed
+# is said within this (and a tick); the car starting or stopping at that tick; a goal,
+# cancel, stop, journey start or re-home at the next tick. Working it out at every tick
+# would slow the stream (measured: 77 against 49 Hz with 100,000-sample answers).
+CAR_STATE_CHECK_NS = 50_000_000
+# A goal's feedback: every FEEDBACK_PERIOD_NS of the clock (20 Hz, twice the 10 Hz promised),
+# and never twice within FEEDBACK_GAP_S of wall time (at most 25 Hz: a fast sim clock does not
+# flood; shorter than the period, so in real time the clock's 20 Hz holds).
+FEEDBACK_PERIOD_NS = 50_000_000
+FEEDBACK_GAP_S = 0.04
+# Settings that change what the stream shows, so a motion in progress must not see them.
+REST_ONLY = ('start_position', 'frame_id', 'joint_name')
+# Settings that must be > 0.
+POSITIVE = LIMIT_NAMES + ('sample_period',) + SETTING_NAMES
+DOOR_TIMES = ('door_open_time', 'door_close_time')  # s, 0 to door_times.MAX_DOOR_TIME
+MEASURED_START = ('start_position cannot be set: measured_joint_states is on (the measured '
+                  'car decides where the car is)')
+
+
+class Listener:
+    """What the controller says, each called under its lock; the defaults do nothing."""
+
+    def motion_started(self, segment, announcement):
+        """Say that a motion started: its car segment and its :class:`Announcement`."""
+
+    def reference(self, reference, now_ns):
+        """Say the stream's set-point (a :class:`~lift_kinematics.car.rules.Reference`) then.
+
+        :param now_ns: the instant, ns of the node clock
+        """
+
+    def car_state(self, status, now_ns):
+        """Say the car state (:class:`~lift_kinematics.car.rules.CarStatus`) at ``now_ns``."""
+
+    def lift_state(self, status, now_ns):
+        """Say the lift's state for Open-RMF (:class:`LiftStatus`) at ``now_ns``."""
+
+    def clock_went_back(self, latest_ns, now_ns, summary):
+        """Say that the clock went back from ``latest_ns`` to ``now_ns`` (summary: the re-home)."""
+
+    def error(self, text):
+        """Say an unexpected error the controller recovered from (text with the traceback)."""
+
+    def measured_home(self, position, now_ns):
+        """Say that the first measurement came: the reference rests at ``position`` (m)."""
+
+    def rehomed(self, position, now_ns, reason):
+        """Say a re-home at the measured car (``position`` m): send a trajectory holding it."""
+
+    def fault(self, text, now_ns):
+        """Say a fault of the measured car (also in the car state until the next motion)."""
+
+
+class GoalResult(NamedTuple):
+    """How a goal ended (a :class:`~lift_kinematics.car.rules.Outcome`) and where the car was."""
+
+    status: str  # SUCCEEDED, ABORTED or CANCELED
+    message: str
+    floor: str  # where the car ended, or the nearest floor
+    position: float  # the reference, m
+    journey_time: float  # s from the goal's acceptance to its end
+    measured_position: float  # the measured car at the end (m), NaN if not measured
+
+
+class LiftStatus(NamedTuple):
+    """What Open-RMF's LiftState says of the lift (besides its name, floors and modes)."""
+
+    current_floor: str  # where the car rests, else the nearest floor
+    destination_floor: str  # where the session or goal sends the car, '' if none
+    door_state: int  # DOOR_CLOSED, DOOR_MOVING (opening or closing), DOOR_OPEN
+    motion_state: int  # 0 stopped, 1 up, 2 down (RMF's MOTION_STOPPED, _UP, _DOWN)
+    current_mode: int  # MODE_HUMAN, MODE_AGV or MODE_EMERGENCY
+    session_id: str  # the holder, '' when free
+
+
+_RMF_DOORS = {CLOSED: DOOR_CLOSED, OPEN: DOOR_OPEN}
+_RMF_MOTIONS = {0: 0, 1: 1, -1: 2}
+
+
+class JourneyPlan(NamedTuple):
+    """A planned (and perhaps started) journey, sampled."""
+
+    journey: object  # the plan_journey Journey
+    period: float  # s between samples
+    count: int  # number of samples
+    samples: object  # the Journey's Sample at that period
+    journey_id: int  # the motion id it streams as, 0 if not started
+    start_ns: int  # its start on the clock (ns), 0 if not started
+    start_position: float  # the car's position it starts from (m)
+
+
+def value_refusal(name, value):
+    """Return why setting ``name`` to ``value`` can never be taken, or '' (no car needed)."""
+    if name in POSITIVE and not value > 0.0:
+        return f'{name} must be > 0, got {value!r}'
+    if name == 'start_position' and not math.isfinite(value):
+        return f'start_position must be finite, got {value!r}'
+    if name in ('frame_id', 'joint_name') and not value:
+        return f'{name} must not be empty'
+    if name in DOOR_TIMES:
+        try:
+            check_door_time(name, value)
+        except (TypeError, ValueError) as error:
+            return str(error)
+    return ''
+
+
+def _count_text(count):
+    """Return a sample count exactly, or in e-notation if it has more than 12 digits."""
+    return str(count) if count < 10 ** 12 else f'{count:.3e}'
+
+
+class CarController:
+    """A car served from many threads on one clock; see the module docstring.
+
+    :param car: the :class:`~lift_kinematics.car.rules.Car`
+    :param clock: returns the clock's now in integer ns (the node clock)
+    :param listener: a :class:`Listener`
+    :param sample_period: default period of a journey's samples (s, > 0)
+    :param max_samples: most samples one plan may hold
+    :param wall_clock: the steady clock that caps feedback (s; time.monotonic)
+    :param session: a :class:`~lift_kinematics.car.rmf_session.LiftSession` to serve Open-RMF's
+        requests with, or None
+    :param measured: a :class:`~lift_kinematics.car.measured.MeasuredCar` to follow the measured
+        car, or None (measured joint states off: the reference is open-loop)
+    """
+
+    def __init__(self, car, clock, listener, sample_period, max_samples,
+                 wall_clock=time.monotonic, session=None, measured=None):
+        """Serve ``car``; nothing is said until the first tick."""
+        self.lock = threading.Condition()  # listeners publishing in order may take it too
+        self._car = car
+        self._clock = clock
+        self._wall = wall_clock
+        self._listener = listener
+        self.sample_period = sample_period
+        self.max_samples = max_samples
+        self._latest_ns = 0  # the latest clock time seen (ns)
+        self._said_ns = None  # the clock time of the latest set-point said (ns)
+        self._announced = None  # the segment announced last
+        self._said = (None, 0)  # the car state said last (velocity 0, position at rest), when
+        self._state_check_ns = 0  # when the tick next works out the car state (ns)
+        self._was_moving = False  # whether the car moved at the last tick
+        self._following = 0  # goal loops running
+        self._held = {}  # token -> CANCELED outcome waiting for the cancel's confirmation
+        self._closing = False
+        self.session = session
+        self._rmf_goal = None  # the token of the goal a session's request gave the car
+        self._lift_said = (None, 0)  # the LiftStatus said last, and when (ns)
+        self._measured = measured
+        if measured is not None:
+            measured.segment_changed(car.segment)
+            car.door_waits_level = True  # a goal's door opens once the car is level
+
+    @property
+    def floors(self):
+        """The car's :class:`~lift_kinematics.plan.floors.Floors`."""
+        return self._car.floors
+
+    # ------------------------------------------------------------------ clock
+    def _now(self):
+        """Return the clock's now (ns), re-homing the car if it went back (lock held)."""
+        now_ns = self._clock()
+        if now_ns < self._latest_ns:
+            self._said_ns = None
+            summary = self._car.clock_went_back(self._latest_ns, now_ns)
+            self._listener.clock_went_back(self._latest_ns, now_ns, summary)
+            if self._measured is not None:
+                self._measured_clock_went_back(now_ns)
+            self._changed()
+        self._latest_ns = now_ns
+        return now_ns
+
+    def _changed(self):
+        """After a change of the car: announce a new motion, wake goal loops, re-check state."""
+        self._state_check_ns = 0
+        self.lock.notify_all()
+        self._announce()
+
+    def _announce(self):
+        """Announce the car's motion if it is new."""
+        segment = self._car.segment
+        if self._measured is not None:
+            self._measured.segment_changed(segment)
+        if segment is not self._announced and segment.motion is not None:
+            self._announced = segment
+            self._listener.motion_started(segment, announce(
+                segment.motion_id, segment.kind, segment.goal_floor, segment.start_ns,
+                segment.motion))
+
+    def _say_door(self, now_ns):
+        """Say the car state at each door transition up to ``now_ns``, stamped with its instant.
+
+        The other fields are the car's at ``now_ns`` (said within a tick of the transition).
+        """
+        transitions = self._car.door_transitions(now_ns)
+        if not transitions:
+            return
+        status = self._status(now_ns)
+        for transition in transitions:
+            self._listener.car_state(status._replace(door=transition.state),
+                                     transition.instant_ns)
+        self._said = (self._said_form(status), now_ns)
+        self._say_lift(now_ns)  # at this tick too: the next check is CAR_STATE_CHECK_NS on
+        self._state_check_ns = now_ns + CAR_STATE_CHECK_NS
+        self.lock.notify_all()  # a goal may wait for its door
+
+    def _status(self, now_ns):
+        """Return the car's CarStatus at ``now_ns``, the measured car's fault in it."""
+        status = self._car.status(now_ns)
+        return status if self._measured is None else status._replace(fault=self._measured.fault)
+
+    @staticmethod
+    def _said_form(status):
+        """Return what a car state's change is judged by: velocity 0, position only at rest."""
+        return status._replace(velocity=0.0,
+                               position=status.position if not status.direction else 0.0)
+
+    def _say_state(self, now_ns):
+        """Say the car state if it changed, or if the last was said CAR_STATE_PERIOD_NS ago.
+
+        A change is one of a floor, the motion state, or the position at rest (a re-home).
+        """
+        self._say_door(now_ns)
+        status = self._status(now_ns)
+        said = self._said_form(status)
+        last, last_ns = self._said
+        if said == last and 0 <= now_ns - last_ns < CAR_STATE_PERIOD_NS:
+            return
+        self._said = (said, now_ns)
+        self._listener.car_state(status, now_ns)
+
+    def _say_lift(self, now_ns, force=False):
+        """Say the lift's state for RMF if it changed or CAR_STATE_PERIOD_NS passed."""
+        if self.session is None:
+            return
+        if self._rmf_goal is not None:  # nobody waits for its outcome: drop it once ended
+            if self._car.goal_outcome(self._rmf_goal, now_ns) is not None:
+                self._rmf_goal = None
+        status, session = self._car.status(now_ns), self.session
+        goal_floor = self._car.goal_floor()
+        lift = LiftStatus(
+            current_floor=self.floors.at(status.position) or status.current_floor,
+            destination_floor=session.destination_floor if session.holder else goal_floor,
+            door_state=_RMF_DOORS.get(status.door, DOOR_MOVING),
+            motion_state=_RMF_MOTIONS[status.direction], current_mode=session.mode,
+            session_id=session.holder)
+        last, last_ns = self._lift_said
+        if lift == last and 0 <= now_ns - last_ns < CAR_STATE_PERIOD_NS and not force:
+            return
+        self._lift_said = (lift, now_ns)
+        self._listener.lift_state(lift, now_ns)
+
+    # ------------------------------------------------------------------ stream
+    def tick(self):
+        """Say the reference at the clock's now, and the car state when it is due.
+
+        A tick at the instant of the latest set-point says nothing: under sim time the
+        stream's timer can fire twice at one /clock time (seen: a set-point stamped 0.9 s
+        twice, 2 ms apart, with lift_sim_node at real time).
+        """
+        with self.lock:
+            now_ns = self._now()
+            if now_ns == 0 or self._closing or now_ns == self._said_ns:
+                return  # the clock does not run yet (nothing to stamp), or this instant is said
+            if self._measured is not None:
+                self._measured_tick(now_ns)
+                if self._measured.waiting:
+                    return  # no measured car yet: nothing to rest at
+            reference = self._car.reference(now_ns)
+            self._announce()  # a motion that waited for its door starts
+            self._say_door(now_ns)
+            self._listener.reference(reference, now_ns)
+            self._said_ns = now_ns
+            moving = self._car.moving(now_ns)
+            if moving != self._was_moving:  # the car starts or stops: say it at this tick
+                self._state_check_ns, self._was_moving = 0, moving
+            if self._following:
+                self.lock.notify_all()  # goal loops pace their feedback by the clock
+            if now_ns >= self._state_check_ns:
+                self._say_state(now_ns)
+                self._say_lift(now_ns)
+                self._state_check_ns = now_ns + CAR_STATE_CHECK_NS
+            elif now_ns - self._lift_said[1] >= CAR_STATE_PERIOD_NS:
+                self._say_lift(now_ns)  # due off the check's grid (a change moved the grid)
+
+    # ------------------------------------------------------------------ journeys
+    def plan_journey(self, distance, max_velocity=0.0, max_acceleration=0.0, max_jerk=0.0,
+                     sample_period=0.0, start=False):
+        """Plan a journey of ``distance`` m, sample it, and with ``start`` begin streaming it.
+
+        Limits of 0 mean the car's ratings; a ``sample_period`` of 0 the default one. The
+        journey is checked against the shaft from the car's position now (plan-only too).
+        Sampling runs outside the lock.
+
+        :raises ValueError: for a bad value (naming field and value), a limit above a rating,
+            too many samples, a journey that would leave the shaft, a start while the car
+            moves or before the clock runs (:class:`Refused`, a ValueError)
+        """
+        with self.lock:
+            ratings = self._car.ratings
+        limits = resolve_limits(ratings, max_velocity, max_acceleration, max_jerk)
+        journey = plan_journey(distance, limits)
+        period = sample_period if sample_period != 0.0 else self.sample_period
+        count = journey.sample_count(period)
+        if count > self.max_samples:
+            raise Refused(
+                f'sample_period {period!r} s gives {_count_text(count)} samples over the '
+                f'{journey.duration:.6g} s journey, more than max_samples ({self.max_samples})')
+        with self.lock:
+            now_ns = self._now()
+            if start:
+                refusal = self._refusal(now_ns)
+                if refusal:
+                    raise Refused(refusal)
+                segment = self._car.start_journey(journey, now_ns)
+                self._end_levelling(f'preempted by journey {segment.motion_id}', now_ns)
+                self._changed()
+                journey_id, start_ns = segment.motion_id, segment.start_ns
+                start_position = segment.start.position
+            else:
+                self._car.check_journey(journey, now_ns)
+                journey_id, start_ns = 0, 0
+                start_position = self._car.reference(now_ns).position
+        return JourneyPlan(journey, period, count, journey.sample_uniform(period), journey_id,
+                           start_ns, start_position)
+
+    # ------------------------------------------------------------------ goals
+    def accept_goal(self, token, floor, max_velocity=0.0, max_acceleration=0.0, max_jerk=0.0,
+                    open_door=False):
+        """Give goal ``token`` to the car now; return its Outcome if it ended at once, else None.
+
+        Before the clock runs (or, measured, before a measured car, or while an RMF session
+        holds the lift) the goal ends at once, aborted (CLOCK_NOT_RUNNING, ...). With
+        ``open_door`` the door opens on arrival and the goal succeeds when it is open.
+        Measured, a goal to the floor the measured car is level at (within
+        levelling_tolerance) while the reference rests succeeds at once (without
+        ``open_door``).
+        """
+        with self.lock:
+            now_ns = self._now()
+            refusal = self._refusal(now_ns)
+            if refusal:
+                outcome = self._car.refuse_goal(token, refusal, now_ns)
+            else:
+                outcome = None if open_door else self._level_at_once(
+                    token, floor, now_ns, max_velocity, max_acceleration, max_jerk)
+                if outcome is None:
+                    outcome = self._car.go_to_floor(token, floor, now_ns, max_velocity,
+                                                    max_acceleration, max_jerk, open_door)
+                if outcome is None or outcome.status == SUCCEEDED:
+                    self._end_levelling(f'preempted by a goal to floor {floor!r}', now_ns)
+            self._changed()
+            return outcome
+
+    def _refusal(self, now_ns, held=True):
+        """Return why no motion (nor a door call) may start at ``now_ns`` ('' if one may).
+
+        Without ``held``, a session holding the lift is no reason (its own requests, a read).
+        """
+        if now_ns == 0:
+            return CLOCK_NOT_RUNNING
+        if held and self._held_by():
+            return self._held_by()
+        return self._measured.refusal(now_ns) if self._measured is not None else ''
+
+    def _level_at_once(self, token, floor, now_ns, *limits):
+        """Return (and hold) the outcome of a goal the measured car is level for, else None."""
+        outcome = self._level_outcome(floor, now_ns, *limits)
+        if outcome is not None:
+            self._held[token] = outcome
+        return outcome
+
+    def _level_outcome(self, floor, now_ns, *limits):
+        """Return the SUCCEEDED outcome of a goal the measured car is level for, else None.
+
+        Only at rest, for a known floor and limits the ratings allow (else the car answers).
+        """
+        m = self._measured
+        if m is None or self._car.moving(now_ns):
+            return None
+        try:
+            resolve_limits(self._car.ratings, *limits)
+        except ValueError:
+            return None
+        return at_once(self.floors, floor, m.latest.position,
+                       self._car.reference(now_ns).position, m.settings.levelling_tolerance)
+
+    def estimate(self, floors, max_velocity=0.0, max_acceleration=0.0, max_jerk=0.0):
+        """Estimate goals to each of ``floors`` taken now; return (now_ns, [Estimate]).
+
+        Each :class:`~lift_kinematics.car.rules.Estimate` is what :meth:`accept_goal` would do
+        with the goal at this instant (:meth:`Car.estimate`): arrival at the end of its
+        motion (measured: at once at a floor the measured car is level at, as a goal there
+        succeeds) and the door OPEN when a goal with ``open_door`` would succeed (measured:
+        the earliest, the car level at arrival). A read: answered while an RMF session holds
+        the lift, whose goals are refused then.
+
+        :raises Refused: before the clock runs, or measured, while motions wait for the
+            measured car (every goal would be refused alike)
+        """
+        with self.lock:
+            now_ns = self._now()
+            refusal = self._refusal(now_ns, held=False)
+            if refusal:
+                raise Refused(refusal)
+            limits = (max_velocity, max_acceleration, max_jerk)
+            estimates = []
+            for floor in floors:
+                estimate = self._car.estimate(floor, now_ns, *limits)
+                if not estimate.error and self._level_outcome(floor, now_ns, *limits):
+                    estimate = estimate._replace(arrival_ns=now_ns)
+                estimates.append(estimate)
+            return now_ns, estimates
+
+    def refuse_goal(self, token, reason):
+        """End goal ``token`` at once, aborted with ``reason``; the car is not disturbed."""
+        with self.lock:
+            outcome = self._car.refuse_goal(token, reason, self._now())
+            self.lock.notify_all()
+            return outcome
+
+    def cancel_goal(self, token):
+        """Cancel goal ``token``: the car heads for its next stoppable floor; True if accepted.
+
+        False once the goal has ended. The goal ends CANCELED when the car is there and the
+        cancel is confirmed (:meth:`follow_goal`).
+        """
+        with self.lock:
+            accepted = self._car.cancel(token, self._now())
+            self._changed()
+            return accepted
+
+    def follow_goal(self, token, publish_feedback, cancel_confirmed):
+        """Wait for goal ``token`` to end, publishing its feedback; return its GoalResult.
+
+        Feedback (:class:`~lift_kinematics.car.rules.Feedback`) goes to ``publish_feedback``,
+        outside the lock, every FEEDBACK_PERIOD_NS of the clock but never twice within
+        FEEDBACK_GAP_S of wall time. A CANCELED outcome is returned once
+        ``cancel_confirmed()`` is true (an action server marks a goal cancelling only after
+        its cancel callback returned). Before the outcome is returned the car state is said.
+        While the controller closes, the goal ends aborted.
+        """
+        next_ns, next_wall = 0, 0.0
+        with self.lock:
+            self._following += 1
+        try:
+            while True:
+                confirmed = cancel_confirmed()  # outside the lock: it takes the action's own
+                with self.lock:
+                    now_ns = self._now()
+                    outcome = self._held.pop(token, None) or self._goal_end(token, now_ns)
+                    if outcome is not None and outcome.status == CANCELED and not confirmed:
+                        self._held[token], outcome = outcome, None
+                    if outcome is not None:
+                        if now_ns:
+                            self._say_state(now_ns)
+                        return self._with_measured(outcome)
+                    if self._closing:
+                        reference = self._car.reference(now_ns)
+                        return self._with_measured(Outcome(
+                            ABORTED, 'the node is shutting down',
+                            self.floors.nearest(reference.position), reference.position,
+                            math.nan))
+                    wall = self._wall()
+                    feedback = None
+                    if now_ns >= next_ns and wall >= next_wall and now_ns:
+                        feedback = self._car.feedback(now_ns)
+                        # On the clock: on the period's grid (the rate holds), unless a
+                        # period behind it (the first, a paused clock); on the wall: a cap.
+                        next_ns += FEEDBACK_PERIOD_NS
+                        if next_ns <= now_ns:
+                            next_ns = now_ns + FEEDBACK_PERIOD_NS
+                        next_wall = wall + FEEDBACK_GAP_S
+                    else:  # woken by the next tick, a change of the car, or the wall cap
+                        self.lock.wait(max(next_wall - wall, 0.0) or FEEDBACK_PERIOD_NS * 1e-9)
+                if feedback is not None:
+                    publish_feedback(feedback)
+        finally:
+            with self.lock:
+                self._following -= 1
+                self.lock.notify_all()
+
+    # ------------------------------------------------------------------ the door
+    def set_door(self, open_door):
+        """Open (True) or close (False) the door now; return a summary.
+
+        :raises Refused: while the car moves, a goal is active, the car is between floors,
+            or the clock does not run yet
+        """
+        with self.lock:
+            now_ns = self._now()
+            refusal = self._refusal(now_ns) or (self._not_level(now_ns) if open_door else '')
+            if refusal:
+                raise Refused(refusal)
+            summary = self._car.set_door(open_door, now_ns)
+            self._changed()
+            return summary
+
+    def door(self, now_ns):
+        """Return the door's state and how far open it is (0.0 to 1.0) at ``now_ns``."""
+        with self.lock:
+            door = self._car.door
+            return door.state(now_ns), door.fraction(now_ns)
+
+    def _not_level(self, now_ns):
+        """Return why the door may not open (the measured car off the floor), or ''.
+
+        Only following a measured car, with the reference at a floor (else the car says).
+        """
+        m = self._measured
+        if m is None:
+            return ''
+        floor = self.floors.at(self._car.reference(now_ns).position)
+        if not floor:
+            return ''
+        error = m.latest.position - self.floors.height(floor)
+        tolerance = m.settings.levelling_tolerance
+        if abs(error) <= tolerance:
+            return ''
+        return (f'the measured car is {error * 1e3:+.2f} mm from floor {floor!r} (at '
+                f'{m.latest.position:.6g} m; levelling_tolerance {tolerance * 1e3:g} mm): the '
+                'door opens only with the car level')
+
+    # ------------------------------------------------------------------ Open-RMF
+    def _held_by(self):
+        """Return why a goal, journey or door call is refused while a session holds, or ''."""
+        if self.session is None or not self.session.holder:
+            return ''
+        return f'the lift is held by RMF session {self.session.holder!r}'
+
+    def rmf_request(self, request):
+        """Serve one of Open-RMF's requests (:class:`~lift_kinematics.car.rmf_session.Request`).
+
+        A request the session serves sends the car to its floor from its exact state now
+        (re-targeting a moving car), the door closed first if needed and opened there if
+        asked; the end of the session closes the door (at rest at a floor). Return the
+        session's :class:`~lift_kinematics.car.rmf_session.Decision` and, if the car could not
+        take the motion, its reason ('' otherwise).
+        """
+        with self.lock:
+            now_ns = self._now()
+            if self.session is None:
+                return None, 'RMF is off'
+            refusal = self._refusal(now_ns, held=False)
+            if refusal:
+                return None, refusal
+            decision = self.session.request(request)
+            reason = ''
+            if decision.action == SERVE:
+                token = ('rmf', request.session_id, now_ns)
+                outcome = self._car.go_to_floor(token, decision.floor, now_ns,
+                                                open_door=decision.open_door)
+                self._rmf_goal = token
+                if outcome is not None and outcome.status != SUCCEEDED:
+                    reason = outcome.message
+            elif decision.action == RELEASE:
+                if self._rmf_goal is not None:
+                    self._car.end_goal(self._rmf_goal, now_ns, 'the RMF session ended')
+                    self._car.goal_outcome(self._rmf_goal, now_ns)
+                    self._rmf_goal = None
+                try:
+                    self._car.set_door(False, now_ns)
+                except Refused as error:
+                    reason = f'the door stays as it is: {error}'
+            if decision.action != IGNORE:
+                self._changed()
+                self._say_lift(now_ns, force=True)
+            return decision, reason
+
+    def resume(self):
+        """Leave the emergency mode a stop put a session in; return a summary."""
+        with self.lock:
+            now_ns = self._now()
+            if self.session is None or not self.session.resume():
+                return 'nothing to resume'
+            self._say_lift(now_ns, force=True)
+            return (f'RMF session {self.session.holder!r} resumed: its next request is served '
+                    'from where the car stands')
+
+    # ------------------------------------------------------------------ stop
+    def stop(self):
+        """Stop the car by the shortest jerk-limited stop; return a summary of it.
+
+        If the car's stop cannot be planned (an unexpected error, told to the listener), it
+        falls back to the current motion's limits, then to the ratings; only if every plan
+        fails does the error propagate.
+        """
+        with self.lock:
+            now_ns = self._now()
+            summary = self._stop(now_ns)
+            self._end_levelling('stopped by ~/stop', now_ns)
+            if self.session is not None and self.session.holder:
+                self.session.stopped()
+                summary += f'; RMF session {self.session.holder!r} held until ~/resume'
+            self._changed()
+            self._say_lift(now_ns, force=True)
+            return summary
+
+    def _stop(self, now_ns):
+        """Stop the car (lock held), falling back if the plan fails; return a summary."""
+        try:
+            return self._car.stop(now_ns)
+        except Exception as error:  # noqa: B902 - a stop must stop the car even then
+            return self._fallback_stop(now_ns, error)
+
+    def _fallback_stop(self, now_ns, error):
+        """Stop under the motion's limits, else the ratings, after ``error``; return a summary."""
+        self._listener.error(f'stop failed, falling back:\n{traceback.format_exc()}')
+        for limits in (self._car.segment.limits, self._car.ratings):
+            if limits is None:
+                continue
+            try:
+                return self._car.stop(now_ns, limits)
+            except Exception:  # noqa: B902 - try the next limits
+                self._listener.error(f'fallback stop under {limits} failed:\n'
+                                     f'{traceback.format_exc()}')
+        raise error
+
+    # ------------------------------------------------------------------ the measured car
+    def measured(self, position, velocity, stamp_ns):
+        """Take a measurement of the car: ``position`` m, ``velocity`` m/s at ``stamp_ns``.
+
+        Ignored while the clock does not run. A ``stamp_ns`` of 0 (unstamped) is taken as
+        now. The first re-homes the reference exactly there; a stamp before the previous
+        one is a simulator reset (the goal ends, the reference re-homes at it); others are
+        judged against the reference at their stamp (a tracking fault: see the module
+        docstring of :mod:`lift_kinematics.car.measured`).
+
+        :raises ValueError: if there is no measured car to follow (measured off), or
+            ``position`` is not finite
+        """
+        m = self._measured
+        if m is None:
+            raise ValueError('measured joint states are off: there is no measured car')
+        if not math.isfinite(position):
+            raise ValueError(f'measured position must be finite, got {position!r}')
+        with self.lock:
+            now_ns = self._now()
+            if now_ns == 0 or self._closing:
+                return
+            stamp_ns = stamp_ns or now_ns
+            previous, m.latest = m.latest, Measurement(position, velocity, stamp_ns)
+            m.received_ns, m.stale = now_ns, False
+            self.lock.notify_all()  # goals levelling
+            if m.waiting == START:
+                self._rehome_measured(now_ns, '')
+                self._listener.measured_home(m.latest.position, now_ns)
+            elif previous is not None and stamp_ns < previous.stamp_ns:
+                self._measured_went_back(previous, now_ns)
+            elif not m.waiting:
+                self._measured_rest(now_ns)
+                if stamp_ns > m.judged_until_ns and not m.rehome_at_rest:
+                    reference = m.references.position(stamp_ns)
+                    fault = tracking_fault(m.latest, reference, m.settings.max_tracking_error)
+                    if fault:
+                        self._fault(now_ns, fault, rehome=True)
+                self._level_door(now_ns)
+
+    def _measured_went_back(self, previous, now_ns):
+        """Handle a reset seen as the measured car's time going back: end the goal, re-home."""
+        m = self._measured
+        if m.waiting != RESET:  # the node clock has not gone back yet: it will
+            m.clock_back_due = True
+            reason = (f"the measured car's time went back from {previous.stamp_ns * 1e-9:.3f} "
+                      f's to {m.latest.stamp_ns * 1e-9:.3f} s (simulator reset?)')
+            self._end_levelling(reason, now_ns)
+            m.rehome_at_rest = False
+        else:
+            reason = 'after a simulator reset'
+        m.references.reset(self._car.segment)
+        self._rehome_measured(now_ns, reason)
+
+    def _measured_clock_went_back(self, now_ns):
+        """Handle the node clock going back (the car re-homed): wait for the measured jump."""
+        m = self._measured
+        self._end_levelling('the clock went back (simulator reset?)', now_ns)
+        m.references.reset(self._car.segment)
+        m.rehome_at_rest = False
+        m.received_ns = now_ns  # the timeout counts from the jump
+        if m.clock_back_due:  # the measured car's time went back first: it re-homed there
+            m.clock_back_due = False
+            m.judged_until_ns = now_ns
+        elif m.waiting != START:
+            m.waiting = RESET
+
+    def _measured_tick(self, now_ns):
+        """At a tick: re-home once a fault's stop rests; a measurement timeout is a fault."""
+        m = self._measured
+        if m.waiting == START:
+            return
+        self._measured_rest(now_ns)
+        fault = m.timed_out(now_ns)
+        if fault:
+            m.stale = True
+            self._fault(now_ns, fault, rehome=False)
+        self._level_door(now_ns)
+
+    def _level_door(self, now_ns):
+        """Open the door of a goal waiting at its floor once the measured car is level there.
+
+        As a goal's arrival is judged (:func:`~lift_kinematics.car.measured.levelled`): by a
+        measurement stamped since the reference arrived, within levelling_tolerance; if
+        none is by levelling_timeout after the arrival, the goal is aborted, the door stays
+        closed and the reference re-homes at the measured car.
+        """
+        waiting = self._car.door_to_level(now_ns)
+        if waiting is None:
+            return
+        floor, since_ns = waiting
+        m = self._measured
+        decided = levelled(
+            Levelling(Outcome(SUCCEEDED, '', floor, 0.0, 0.0), self.floors.height(floor),
+                      since_ns), m.latest, now_ns, m.settings.levelling_tolerance,
+            m.settings.levelling_timeout)
+        if decided is None:
+            return
+        if decided.status == SUCCEEDED:
+            self._car.open_goal_door(now_ns)
+            self._changed()
+        else:
+            self._rehome_measured(now_ns, f'{decided.message}: the door stays closed')
+
+    def _measured_rest(self, now_ns):
+        """Re-home at the measured car if a tracking fault's stop has come to rest."""
+        m = self._measured
+        if m.rehome_at_rest and not self._car.moving(now_ns):
+            m.rehome_at_rest = False
+            self._rehome_measured(now_ns, m.fault)
+
+    def _fault(self, now_ns, text, rehome):
+        """Handle a fault: say it, end the goal, stop the car; ``rehome`` at the measured car."""
+        m = self._measured
+        m.fault = text
+        self._listener.fault(text, now_ns)
+        self._end_levelling(text, now_ns)
+        if self._car.moving(now_ns):
+            self._car.abort_goal(now_ns, text)
+            self._stop(now_ns)
+            m.rehome_at_rest = rehome
+        elif rehome:
+            self._rehome_measured(now_ns, text)
+        self._changed()
+
+    def _rehome_measured(self, now_ns, reason):
+        """Rest the reference at the latest measured position (inside the shaft) now.
+
+        A goal the car serves ends aborted with ``reason``; measurements stamped until now
+        are not judged again. With a ``reason`` (not the first measurement) the listener
+        sends a trajectory holding the car there.
+        """
+        m = self._measured
+        position = clamp(self.floors, m.latest.position)
+        self._car.rest_at(position, now_ns, reason)
+        m.waiting, m.judged_until_ns = '', now_ns
+        if reason:
+            self._listener.rehomed(position, now_ns, reason)
+        self._changed()
+
+    def _end_levelling(self, message, now_ns):
+        """End the goals waiting to be level, aborted with ``message``."""
+        m = self._measured
+        if m is None:
+            return
+        while m.levelling:
+            token, entry = m.levelling.popitem()
+            self._held[token] = entry.outcome._replace(
+                status=ABORTED, message=message,
+                journey_time=entry.outcome.journey_time + (now_ns - entry.since_ns) * 1e-9)
+
+    def _goal_end(self, token, now_ns):
+        """Return goal ``token``'s Outcome once it ended (measured: and once level), else None."""
+        outcome = self._car.goal_outcome(token, now_ns)
+        m = self._measured
+        if m is None:
+            return outcome
+        if outcome is not None and outcome.status == SUCCEEDED:
+            m.levelling[token] = Levelling(outcome, self.floors.height(outcome.floor), now_ns)
+            outcome = None
+        entry = m.levelling.get(token)
+        if entry is None:
+            return outcome
+        settings = m.settings
+        outcome = levelled(entry, m.latest, now_ns, settings.levelling_tolerance,
+                           settings.levelling_timeout)
+        if outcome is not None:
+            del m.levelling[token]
+            if outcome.status == ABORTED and not self._car.moving(now_ns):
+                self._rehome_measured(now_ns, outcome.message)
+        return outcome
+
+    def _with_measured(self, outcome):
+        """Return the :class:`GoalResult` of ``outcome``: the latest measured position too."""
+        m = self._measured
+        return GoalResult(*outcome, math.nan if m is None or m.latest is None
+                          else m.latest.position)
+
+    # ------------------------------------------------------------------ settings
+    def set_parameters(self, changes):
+        """Check ``changes`` ({name: value}) and apply them all, or none; return '' or why not.
+
+        Ratings (the limit names), ``sample_period`` and ``max_samples`` apply to the next
+        motion planned; ``start_position`` re-homes the car at rest; ``frame_id`` and
+        ``joint_name`` are only checked (refused while the car moves). Other names are not
+        the controller's and pass.
+        """
+        with self.lock:
+            now_ns = self._now()
+            for name, value in changes.items():
+                reason = value_refusal(name, value)
+                if not reason and name == 'start_position' and self._measured is not None:
+                    reason = MEASURED_START
+                if not reason and (name in REST_ONLY or name in DOOR_TIMES):
+                    try:
+                        if name == 'start_position':
+                            self._car.check_rehome(value, now_ns)
+                        elif name in DOOR_TIMES:
+                            self._car.check_door_resting(now_ns)
+                        else:
+                            self._car.check_at_rest(now_ns)
+                    except Refused as error:
+                        reason = f'{name} cannot change now: {error}'
+                if reason:
+                    return reason
+            ratings = self._car.ratings
+            limits = {name: changes.get(name, getattr(ratings, name)) for name in LIMIT_NAMES}
+            if any(name in changes for name in LIMIT_NAMES):
+                try:
+                    ratings = type(ratings)(**limits)
+                except ValueError as error:
+                    return str(error)
+            if any(name in changes for name in DOOR_TIMES):
+                door = self._car.door
+                self._car.set_door_times(changes.get('door_open_time', door.open_time),
+                                         changes.get('door_close_time', door.close_time), now_ns)
+            if 'start_position' in changes:
+                self._car.rehome(changes['start_position'], now_ns)
+                self._changed()
+            self._car.ratings = ratings
+            self.sample_period = changes.get('sample_period', self.sample_period)
+            self.max_samples = changes.get('max_samples', self.max_samples)
+            if self._measured is not None:
+                for name in SETTING_NAMES:
+                    if name in changes:
+                        setattr(self._measured.settings, name, changes[name])
+            return ''
+
+    # ------------------------------------------------------------------ shutdown
+    def close(self, timeout_s=2.0):
+        """End every goal being followed (aborted) and wait up to ``timeout_s`` (steady clock)."""
+        with self.lock:
+            self._closing = True
+            self.lock.notify_all()
+            self.lock.wait_for(lambda: self._following == 0, timeout=timeout_s)

@@ -1,0 +1,860 @@
+"""The lift car: the motion its reference follows and the rules of goals, stops and journeys.
+
+ROS-free and not thread-safe (:class:`lift_kinematics.car.controller.CarController` serialises
+the calls); times are integer nanoseconds of the caller's clock, passed in, so the rules are
+tested in process. The car
+follows one *segment* at a time: a motion (a ``plan_journey`` journey, a goal's motion to a
+floor, taken at rest or as a re-target, a cancel's motion to the next stoppable floor, or a
+stop) from an exact start state at a start instant, held as a motion with absolute positions
+(a :class:`~lift_kinematics.Motion`, or a :class:`~lift_kinematics.plan.placed.PlacedJourney`);
+what ``~/journey`` says of it is :func:`lift_kinematics.car.announcement.announce`. Every new
+segment starts from the exact state of the one it replaces at that instant, so position,
+velocity and acceleration are continuous across every re-target.
+
+Rules (each method's docstring has the detail):
+
+- a journey (``~/plan_journey`` with start) starts only at rest and inside the shaft;
+- a goal to a floor is refused (with the reason) for an unknown floor, limits above a rating,
+  or limits the car's current state cannot keep; the floor the car rests at succeeds at once;
+  a goal while the car moves preempts the goal (or journey) it is on and re-targets;
+- no motion the car takes leaves the shaft (it stays within [lowest, highest floor height] at
+  every instant, by its closed-form extent): a goal whose motion would is refused, saying
+  where it would reach, and the car keeps what it was doing;
+- a cancel takes the car to its next stoppable floor under the limits of the motion it is on;
+- a stop is the shortest jerk-limited stop under, limit by limit, the larger of the ratings and
+  the current motion's limits; at rest it does nothing.
+"""
+
+import copy
+from dataclasses import dataclass, replace
+import math
+from typing import NamedTuple, Optional
+
+from lift_kinematics.plan.journey import LiftLimits
+from lift_kinematics.plan.move import MotionState, plan_move, plan_stop, stopping_position
+from lift_kinematics.car.door import CLOSED, Door, OPEN, Transition
+from lift_kinematics.plan.floors import ROUNDING_M, SHAFT_SLACK_M
+from lift_kinematics.plan.placed import PlacedJourney
+from lift_kinematics.car.ratings import LIMIT_NAMES, resolve_limits
+
+SUCCEEDED = 'succeeded'
+ABORTED = 'aborted'
+CANCELED = 'canceled'
+
+# What a segment is (see Segment.kind): at rest, or one of the kinds of motion: a journey
+# (~/plan_journey with start), a goal taken at rest, a re-target (a goal taken while the car
+# moved), a cancel's motion to the next stoppable floor, a stop.
+REST = 'rest'
+JOURNEY, GOAL, RETARGET, CANCEL, STOP = 'journey', 'goal', 'retarget', 'cancel', 'stop'
+
+
+class Refused(ValueError):
+    """A request the car does not carry out; the text is the reason."""
+
+
+class Reference(NamedTuple):
+    """The car's reference at one instant; SI units, signed, up positive."""
+
+    motion_id: int  # the segment's id: 0 at rest before any motion, then 1, 2, ...
+    time_ns: int  # since the segment start (ns; 0 at rest before any motion)
+    jerk: float  # m/s^3
+    acceleration: float  # m/s^2
+    velocity: float  # m/s
+    position: float  # absolute, m
+    distance: float  # travelled since the segment start, m
+
+
+class CarStatus(NamedTuple):
+    """What the car's state says to a lift adapter (see lift_kinematics_interfaces CarState)."""
+
+    current_floor: str  # nearest floor by height ('' with no floors)
+    destination_floor: str  # floor where the segment ends ('' if it ends between floors)
+    next_stoppable_floor: str  # first floor at or beyond the stopping position
+    direction: int  # +1 moving up, -1 moving down, 0 stopped
+    position: float  # m
+    velocity: float  # m/s
+    door: str  # the door: CLOSED, OPENING, OPEN or CLOSING (lift_kinematics.car.door)
+    fault: str = ''  # the measured car's fault ('' when none; the controller fills it)
+
+
+class Feedback(NamedTuple):
+    """A goal's feedback (see lift_kinematics_interfaces GoToFloor)."""
+
+    current_floor: str
+    next_stoppable_floor: str
+    position: float  # m
+    velocity: float  # m/s
+    acceleration: float  # m/s^2
+    distance_to_go: float  # |destination height - position|, m
+    remaining_time: float  # s until the goal succeeds (at rest there, the door open if asked)
+
+
+class Estimate(NamedTuple):
+    """When a goal to one floor taken now would be served (see :meth:`Car.estimate`)."""
+
+    floor: str
+    error: str  # '' if the goal would be taken, else why it would be refused
+    arrival_ns: int  # first instant at rest at the floor, door closed (-1 with an error)
+    door_open_ns: int  # first instant at rest there with the door OPEN (-1 with an error)
+
+
+class Outcome(NamedTuple):
+    """How a goal ended."""
+
+    status: str  # SUCCEEDED, ABORTED or CANCELED
+    message: str
+    floor: str  # where the car ended, or the nearest floor
+    position: float  # m
+    journey_time: float  # s from the goal's acceptance to its end
+
+
+@dataclass(frozen=True)
+class Segment:
+    """One motion the reference follows: immutable, replaced whole.
+
+    :ivar motion_id: 0 for rest before any motion (or after a re-home), else 1, 2, ...
+    :ivar kind: REST, JOURNEY, GOAL (taken at rest), RETARGET (a goal taken while the car
+        moved), CANCEL or STOP
+    :ivar start_ns: start instant on the caller's clock (ns)
+    :ivar start: the exact state at ``start_ns`` (MotionState, absolute, SI)
+    :ivar motion: the planned motion, absolute positions: a Motion, a PlacedJourney (see
+        :mod:`lift_kinematics.plan.placed`), or None at rest
+    :ivar limits: the limits the motion keeps (LiftLimits), None at rest
+    :ivar end_position: where the motion leaves the car at rest (m)
+    :ivar goal_floor: the goal's floor (GOAL, RETARGET), the floor a CANCEL stops at, else ''
+    """
+
+    motion_id: int
+    kind: str
+    start_ns: int
+    start: MotionState
+    motion: object = None
+    limits: Optional[LiftLimits] = None
+    end_position: float = math.nan
+    goal_floor: str = ''
+
+    @classmethod
+    def rest(cls, position, motion_id=0, start_ns=0):
+        """Return the segment of the car at rest at ``position`` (m)."""
+        return cls(motion_id, REST, start_ns, MotionState(position, 0.0, 0.0),
+                   end_position=position)
+
+    def moving(self, now_ns):
+        """Return whether the motion still runs at ``now_ns`` (the end instant is rest)."""
+        return self.motion is not None and (now_ns - self.start_ns) * 1e-9 < \
+            self.motion.duration
+
+    def end_ns(self):
+        """Return the first instant (ns) at which the motion has ended (``start_ns`` at rest).
+
+        As :meth:`moving` decides it: the least t with (t - start_ns) * 1e-9 >= duration.
+        """
+        if self.motion is None:
+            return self.start_ns
+        duration = self.motion.duration
+        t_ns = math.ceil(duration * 1e9)
+        while t_ns > 0 and (t_ns - 1) * 1e-9 >= duration:
+            t_ns -= 1
+        while t_ns * 1e-9 < duration:
+            t_ns += 1
+        return self.start_ns + t_ns
+
+    def remaining(self, now_ns):
+        """Return the seconds of motion left at ``now_ns`` (0 at rest)."""
+        if self.motion is None:
+            return 0.0
+        return max(self.motion.duration - (now_ns - self.start_ns) * 1e-9, 0.0)
+
+    def reference(self, now_ns):
+        """Return the :class:`Reference` at ``now_ns``: the closed form at exactly that ns."""
+        if self.motion is None:
+            return Reference(self.motion_id, 0, 0.0, 0.0, 0.0, self.start.position, 0.0)
+        t_ns = now_ns - self.start_ns
+        values = self.motion.stream_values(t_ns * 1e-9)
+        return Reference(self.motion_id, t_ns, *(float(x) for x in values))
+
+    def state(self, now_ns):
+        """Return the exact MotionState at ``now_ns`` (for a re-target from it)."""
+        r = self.reference(now_ns)
+        return MotionState(position=r.position, velocity=r.velocity,
+                           acceleration=r.acceleration)
+
+
+@dataclass
+class _Goal:
+    """The goal the car serves: who asked (an opaque token), where to, since when."""
+
+    token: object
+    floor: str
+    accepted_ns: int
+    canceled: bool = False
+    door: str = CLOSED  # the door it ends with: OPEN (open_door), else CLOSED
+    moves: bool = True  # a motion was begun for it (else it is served at its floor)
+    door_asked: bool = False  # the door was told to go to ``door`` for it
+
+
+def _sign(value):
+    """Return +1, -1 or 0 for the sign of ``value``."""
+    return (value > 0.0) - (value < 0.0)
+
+
+class Car:
+    """A lift car in a shaft: floors, ratings, the segment it follows, the goal it serves.
+
+    Not thread-safe: the caller serialises calls (the controller holds its lock around each).
+
+    :param floors: the building's :class:`Floors` (empty: an unbounded shaft, no goals)
+    :param ratings: the car's rated limits (LiftLimits): no motion exceeds them
+    :param position: where the car rests at start-up (m, inside the shaft)
+    :param door: its :class:`~lift_kinematics.car.door.Door` (default times), CLOSED at start-up
+    :raises ValueError: if ``position`` is not finite or outside the shaft
+    """
+
+    def __init__(self, floors, ratings, position, door=None):
+        """Rest the car at ``position`` with its door closed; no goal, no motion yet."""
+        self.floors = floors
+        self.ratings = ratings
+        self.check_home(position)
+        self.segment = Segment.rest(float(position))
+        self.door = Door() if door is None else door
+        self._pending = None  # a goal's segment that starts when the door is CLOSED
+        self._last = (None, None, None)  # (segment, ns, Reference): each tick asks several times
+        self._motion_count = 0
+        self._goal = None
+        self._outcomes = {}  # token -> Outcome of goals that ended, until collected
+        # A goal's door opens only when told (:meth:`open_goal_door`): the controller, following
+        # a measured car, opens it once that car is level at the floor.
+        self.door_waits_level = False
+
+    # ------------------------------------------------------------------ queries
+    def reference(self, now_ns):
+        """Return the car's :class:`Reference` at ``now_ns`` (the last one is kept)."""
+        self._advance(now_ns)
+        segment, at_ns, reference = self._last
+        if segment is not self.segment or at_ns != now_ns:
+            reference = self.segment.reference(now_ns)
+            self._last = (self.segment, now_ns, reference)
+        return reference
+
+    def _state(self, now_ns):
+        """Return the car's exact MotionState at ``now_ns``."""
+        r = self.reference(now_ns)
+        return MotionState(r.position, r.velocity, r.acceleration)
+
+    def moving(self, now_ns):
+        """Return whether the car's reference moves at ``now_ns``."""
+        self._advance(now_ns)
+        return self.segment.moving(now_ns)
+
+    def next_stoppable_floor(self, now_ns):
+        """Return the first floor at or beyond the car's stopping position, going its way.
+
+        The stopping position is where the shortest stop under the limits of the current
+        motion ends; the way is the direction that stop moves the car (the direction of
+        travel, except in the instant before a reversal), else the direction the car moves
+        in. A floor within rounding of the stopping position counts. At rest: the nearest
+        floor. '' with no floors.
+        """
+        if not self.segment.moving(now_ns):
+            return self.floors.nearest(self.reference(now_ns).position)
+        return self.floors.first_at_or_beyond(*self._stopping(now_ns))
+
+    def _stopping(self, now_ns):
+        """Return the moving car's stopping position (m) and its way (+1, -1): see above."""
+        state = self._state(now_ns)
+        stop = stopping_position(state, self.segment.limits)
+        return stop, (_sign(stop - state.position) if abs(stop - state.position) > ROUNDING_M
+                      else self._direction(state))
+
+    def _direction(self, state):
+        """Return the way the moving car goes: sign of v, else of a, else to its end."""
+        return (_sign(state.velocity) or _sign(state.acceleration)
+                or _sign(self.segment.end_position - state.position))
+
+    def status(self, now_ns):
+        """Return the :class:`CarStatus` at ``now_ns`` (for ~/car_state)."""
+        self._settle(now_ns)
+        segment = self.segment
+        reference = self.reference(now_ns)
+        direction = 0
+        if segment.moving(now_ns):
+            direction = self._direction(self._state(now_ns))
+        return CarStatus(
+            current_floor=self.floors.nearest(reference.position),
+            destination_floor=self.floors.at(segment.end_position),
+            next_stoppable_floor=self.next_stoppable_floor(now_ns),
+            direction=direction, position=reference.position, velocity=reference.velocity,
+            door=self.door.state(now_ns))
+
+    def feedback(self, now_ns):
+        """Return the :class:`Feedback` of the goal the car serves at ``now_ns``."""
+        reference = self.reference(now_ns)
+        return Feedback(
+            current_floor=self.floors.nearest(reference.position),
+            next_stoppable_floor=self.next_stoppable_floor(now_ns),
+            position=reference.position, velocity=reference.velocity,
+            acceleration=reference.acceleration,
+            distance_to_go=abs(self._segment().end_position - reference.position),
+            remaining_time=self._remaining(now_ns))
+
+    def _segment(self):
+        """Return the segment the car follows or, if one waits for the door, that one."""
+        return self._pending or self.segment
+
+    def _remaining(self, now_ns):
+        """Return the s until the goal the car serves succeeds (the door counted), else 0."""
+        goal, pending = self._goal, self._pending
+        if pending is not None:
+            left = (pending.start_ns - now_ns) * 1e-9 + pending.motion.duration
+        else:
+            left = self.segment.remaining(now_ns)
+        if goal is None or goal.canceled or goal.door != OPEN:
+            return left
+        if goal.door_asked:
+            return max((self.door.when_open() - now_ns) * 1e-9, 0.0)
+        return left + self.door.opening_ns * 1e-9
+
+    # ------------------------------------------------------------------ journeys
+    def check_journey(self, journey, now_ns):
+        """Refuse a journey of ``journey.distance`` from the car's position that leaves the shaft.
+
+        A journey is monotone: its extent is [start, start + d] (in order), checked as every
+        motion's is (:meth:`_beyond_shaft`).
+
+        :raises Refused: saying where the journey would end and what the shaft is
+        """
+        position = self.reference(now_ns).position
+        end = position + journey.distance
+        beyond = self._beyond_shaft((min(position, end), max(position, end)))
+        if beyond:
+            low, high = self.floors.bounds
+            raise Refused(f'a journey of {journey.distance!r} m from the car at {position!r} m '
+                          f'would end at {end!r} m, outside the shaft [{low!r}, {high!r}] m '
+                          f'({beyond})')
+
+    def _beyond_shaft(self, extent):
+        """Say how a motion of ``extent`` (its lowest, highest position, m) leaves the shaft.
+
+        A motion leaves the shaft if an extreme lies more than :data:`SHAFT_SLACK_M` beyond
+        the lowest or highest floor; with no floors none does.
+
+        :return: '' if it stays inside, else a phrase naming the extreme and the overshoot (m)
+        """
+        if not self.floors:
+            return ''
+        (low, high), (bottom, top) = extent, self.floors.bounds
+        if high > top + SHAFT_SLACK_M:
+            return (f'it reaches {high!r} m, {high - top!r} m above the top floor '
+                    f'{self.floors.names[-1]!r} at {top!r} m')
+        if low < bottom - SHAFT_SLACK_M:
+            return (f'it reaches {low!r} m, {bottom - low!r} m below the lowest floor '
+                    f'{self.floors.names[0]!r} at {bottom!r} m')
+        return ''
+
+    def start_journey(self, journey, now_ns):
+        """Start ``journey`` (a plan_journey Journey) from where the car rests; return its segment.
+
+        The segment holds it as a PlacedJourney at the car's position.
+
+        :raises Refused: while the car moves (saying what moves it and when that ends), while
+            its door is not closed, or if the journey would leave the shaft
+        """
+        self.check_at_rest(now_ns)
+        door = self.door.state(now_ns)
+        if door != CLOSED:
+            raise Refused(f'the door is {door}: a journey starts only with the door closed')
+        self.check_journey(journey, now_ns)
+        position = self.reference(now_ns).position
+        placed = PlacedJourney(journey, position)
+        return self._begin(JOURNEY, now_ns, placed.state, placed, journey.limits,
+                           placed.end_position)
+
+    def check_at_rest(self, now_ns):
+        """Raise Refused, saying what moves the car and when that ends, if it moves.
+
+        A goal waiting for the door to close counts as moving.
+        """
+        self._settle(now_ns)
+        if self._pending is not None:
+            raise Refused(f'a goal to floor {self._pending.goal_floor!r} waits for the door to '
+                          f'close: it starts at t = {self._pending.start_ns * 1e-9:.3f} s on the '
+                          'node clock')
+        segment = self.segment
+        if not segment.moving(now_ns):
+            return
+        end_s = segment.start_ns * 1e-9 + segment.motion.duration
+        what = (f'journey {segment.motion_id} is still streaming' if segment.kind == JOURNEY
+                else f'the car is moving ({self._what_moves()})')
+        raise Refused(f'{what}: it ends in {segment.remaining(now_ns):.3f} s, at t = '
+                      f'{end_s:.3f} s on the node clock')
+
+    def _what_moves(self):
+        """Return a phrase for the moving segment: 'a goal to floor ...', 'a stop', ..."""
+        kind = self.segment.kind
+        if kind == STOP:
+            return 'stopping'
+        floor = self.floors.at(self.segment.end_position)
+        if kind == JOURNEY:
+            return f'journey {self.segment.motion_id}'
+        return f'{"cancelled, to" if kind == CANCEL else "a goal to"} floor {floor!r}'
+
+    def rehome(self, position, now_ns):
+        """Re-home the car at rest at ``position`` (m): the stream goes back to motion id 0.
+
+        :raises Refused: while the car moves, while its door is not closed, or if
+            ``position`` is outside the shaft
+        """
+        self.check_rehome(position, now_ns)
+        self.segment = Segment.rest(float(position), start_ns=now_ns)
+
+    def check_rehome(self, position, now_ns):
+        """Raise Refused, saying why, unless the car can be re-homed at ``position`` now."""
+        self.check_at_rest(now_ns)
+        door = self.door.state(now_ns)
+        if door != CLOSED:
+            raise Refused(f'the door is {door}: the car is re-homed only with the door closed')
+        self.check_home(position)
+
+    def check_home(self, position):
+        """Raise Refused unless ``position`` (m) is finite and inside the shaft."""
+        if not math.isfinite(position):
+            raise Refused(f'start_position must be finite, got {position!r}')
+        if not self.floors.inside(position):
+            low, high = self.floors.bounds
+            raise Refused(f'start_position {position!r} m is outside the shaft '
+                          f'[{low!r}, {high!r}] m (floors {self.floors.names[0]!r} to '
+                          f'{self.floors.names[-1]!r})')
+
+    # ------------------------------------------------------------------ goals
+    def go_to_floor(self, token, floor, now_ns, max_velocity=0.0, max_acceleration=0.0,
+                    max_jerk=0.0, open_door=False):
+        """Take a goal to ``floor``; return its :class:`Outcome` if it ends at once, else None.
+
+        An outcome at once is also kept for :meth:`goal_outcome`, as every goal's is.
+
+        A goal ends at once, aborted with the reason, for: no floors, an unknown floor, a
+        limit above a rating (0 = the rating) or not > 0, limits the car's current state
+        cannot keep (the car moves faster, or accelerates harder, than the goal allows), or
+        a motion that would leave the shaft (the message names its extreme and the
+        overshoot, m); such a goal does not disturb the car. A goal for the floor the car
+        rests at succeeds at once. Otherwise the goal the car served (if any) ends aborted,
+        "preempted by ...", a journey streaming is replaced, and the car re-targets from its
+        exact state now (a RETARGET segment; a GOAL one when the car was at rest).
+
+        The door: a goal taken while the door is not CLOSED (the car rests at a floor) is
+        planned now, closes the door, and its motion starts at the instant the door is
+        CLOSED (until then it waits, and the car rests). With ``open_door`` the door opens at
+        the instant of arrival and the goal succeeds when it is OPEN; it then stays open. A
+        goal for the floor the car rests at opens the door (``open_door``) or closes it, and
+        succeeds when the door is there (at once if it is).
+
+        :param token: an opaque, hashable key for the goal (the node's goal id)
+        """
+        self._settle(now_ns)
+        reference = self.reference(now_ns)
+        try:
+            target, limits = self._goal_target(floor, max_velocity, max_acceleration, max_jerk)
+            state = self._state(now_ns)
+            moving = self.segment.moving(now_ns)
+            if not moving and self.floors.at(reference.position) == floor:
+                return self._at_floor(token, floor, now_ns, open_door)
+            try:
+                motion = plan_move(state, target, limits)
+            except ValueError as error:
+                raise Refused(f'the car cannot keep these limits from its state now '
+                              f'({error})') from None
+            beyond = self._beyond_shaft(motion.extent)
+            if beyond:
+                raise Refused(f'its motion would leave the shaft: {beyond}')
+        except Refused as error:
+            return self._end(token, Outcome(
+                ABORTED, f'goal to floor {floor!r} refused: {error}',
+                self.floors.nearest(reference.position), reference.position, 0.0))
+        self._end_goal(now_ns, f'preempted by a goal to floor {floor!r}')
+        self._pending = None
+        start_ns = now_ns
+        if not moving and self.door.state(now_ns) != CLOSED:  # it waits for the door
+            self.door = self.door.close(now_ns)
+            start_ns = self.door.when_closed()
+        previous = self.segment
+        self._begin(RETARGET if moving else GOAL, start_ns, state, motion, limits, target, floor)
+        if start_ns > now_ns:
+            self.segment, self._pending = previous, self.segment
+        self._goal = _Goal(token, floor, now_ns, door=OPEN if open_door else CLOSED)
+        return None
+
+    def estimate(self, floor, now_ns, max_velocity=0.0, max_acceleration=0.0, max_jerk=0.0):
+        """Return the :class:`Estimate` of a goal to ``floor`` taken at ``now_ns``.
+
+        A copy of the car takes the goal, with ``open_door``, by :meth:`go_to_floor` itself
+        (the same plan from the exact state now, the same checks, the same door), and the
+        car is left as it was (settled at ``now_ns``, as any query does). Arrival is the end
+        of the goal's motion (:meth:`Segment.end_ns`, after the door closed if it had to),
+        or ``now_ns`` at the floor the car rests at; the door is OPEN when the copy's door,
+        told to open at arrival as :meth:`_settle` tells it (or at once at that floor),
+        says. A refused goal gives its refusal as the error.
+        """
+        self._settle(now_ns)
+        trial = copy.copy(self)
+        trial._goal, trial._outcomes = copy.copy(self._goal), {}
+        outcome = trial.go_to_floor(object(), floor, now_ns, max_velocity, max_acceleration,
+                                    max_jerk, open_door=True)
+        if outcome is not None:  # refused, or at the floor with the door open already
+            return Estimate(floor, outcome.message, -1, -1) if outcome.status != SUCCEEDED \
+                else Estimate(floor, '', now_ns, now_ns)
+        # At the floor already (no motion), the door opens from where it is now.
+        arrival_ns = trial._segment().end_ns() if trial._goal.moves else now_ns
+        return Estimate(floor, '', arrival_ns, trial.door.open(arrival_ns).when_open())
+
+    def _at_floor(self, token, floor, now_ns, open_door):
+        """Serve a goal for the floor the car rests at: the door there as the goal asks."""
+        self._end_goal(now_ns, f'preempted by a goal to floor {floor!r}')
+        self._pending = None
+        want = OPEN if open_door else CLOSED
+        if open_door and self.door_waits_level and self.door.state(now_ns) != OPEN:
+            self._goal = _Goal(token, floor, now_ns, door=OPEN, moves=False)
+            return None  # the door opens when the car is level (door_to_level)
+        self.door = self.door.open(now_ns) if open_door else self.door.close(now_ns)
+        position = self.reference(now_ns).position
+        if self.door.state(now_ns) == want:
+            said = f'the car is at floor {floor!r}' + (', door open' if open_door else '')
+            return self._end(token, Outcome(SUCCEEDED, said, floor, position, 0.0))
+        self._goal = _Goal(token, floor, now_ns, door=want, moves=False, door_asked=True)
+        return None
+
+    def _goal_target(self, floor, max_velocity, max_acceleration, max_jerk):
+        """Return (height m, LiftLimits) of a goal, or raise Refused saying why not."""
+        if not self.floors:
+            raise Refused('this car has no floors (set floor_names and floor_heights)')
+        try:
+            target = self.floors.height(floor)
+            limits = resolve_limits(self.ratings, max_velocity, max_acceleration, max_jerk)
+        except ValueError as error:
+            raise Refused(str(error)) from None
+        return target, limits
+
+    def cancel(self, token, now_ns):
+        """Cancel goal ``token``: the car goes to its next stoppable floor; True if accepted.
+
+        The motion keeps the limits of the motion the car is on; the goal ends CANCELED when
+        the car arrives there. False if ``token`` is not the goal the car serves (it ended).
+
+        A cancel always stays inside the shaft. The motion to the next stoppable floor (at
+        or beyond the stopping point) does but in the corners :meth:`stop` names, where the
+        goal's motion reverses close to an end: the stopping point may lie beyond the end,
+        or the cancel turn nearer it than the goal's motion. Then the car goes to the first
+        floor on from there (further the same way, then back the other way, nearest first)
+        whose motion stays inside, at the latest the goal's own floor: the motion to it
+        from the car's state is the motion the car is on (re-planning from a motion's own
+        state continues it, to rounding far below :data:`SHAFT_SLACK_M`), which stays inside
+        because it was checked when taken.
+        """
+        self._settle(now_ns)
+        goal = self._goal
+        if goal is None or goal.token != token:
+            return False
+        if goal.canceled:
+            return True
+        if self._pending is not None or not self.segment.moving(now_ns):
+            # Not moving (its motion waits for the door, or it waits for the door to open at
+            # its floor): it ends at once where the car rests; the door goes on as it was.
+            self._pending = None
+            position = self.reference(now_ns).position
+            where = self.floors.nearest(position)
+            self._outcomes[token] = Outcome(
+                CANCELED, f'cancelled at floor {where!r}', where, position,
+                (now_ns - goal.accepted_ns) * 1e-9)
+            self._goal = None
+            return True
+        state, limits = self._state(now_ns), self.segment.limits
+        for floor in self._cancel_floors(now_ns):  # every floor: the goal's among them
+            motion = plan_move(state, self.floors.height(floor), limits)
+            if floor == goal.floor or not self._beyond_shaft(motion.extent):
+                break
+        self._begin(CANCEL, now_ns, state, motion, limits, self.floors.height(floor), floor)
+        goal.canceled = True
+        goal.floor = floor
+        return True
+
+    def stop(self, now_ns, limits=None):
+        """Stop the car by the shortest jerk-limited stop; return a summary.
+
+        The stop's limits are, limit by limit, the larger of the ratings and the current
+        motion's limits: the state keeps the current motion's limits, so it keeps these,
+        and no limit is lower than the current motion's even after the ratings were lowered
+        mid-motion. Given ``limits`` (LiftLimits), the stop is planned under those instead
+        (the controller's fall-back when the plan fails). At rest this does nothing. A goal
+        the car serves ends aborted ("stopped by ~/stop").
+
+        A stop never leaves the shaft. The shortest stop from a state can pass the current
+        motion's extreme, and so an end of the shaft the motion stays inside, in two
+        corners: a motion reversing near the end reaches V = 0 with its braking at the peak,
+        short of where the shortest stop (which eases the braking first) ends, by up to
+        a^3/(24 j^2) m; and a car that must reverse anyway (v0 + a0|a0|/(2j) of the other
+        sign) turns later the faster a stop eases its braking (the larger jerk of the
+        ratings). There, the car comes to rest, under the current motion's limits, where
+        nearest that motion's own stopping point it can without leaving the shaft
+        (:meth:`_rest_inside`): the motion it is on is one way, so there always is one.
+        """
+        self._settle(now_ns)
+        if not self.segment.moving(now_ns):
+            position = self.reference(now_ns).position
+            waited = self._pending is not None
+            self._pending = None
+            self._end_goal(now_ns, 'stopped by ~/stop' + (
+                ' while the goal waited for the door to close' if waited else ''), position)
+            return f'the car is at rest at {position!r} m'
+        state, current = self._state(now_ns), self.segment.limits
+        if limits is None:
+            limits = LiftLimits(*(max(getattr(self.ratings, name), getattr(current, name))
+                                  for name in LIMIT_NAMES))
+        motion = plan_stop(state, limits)
+        if self._beyond_shaft(motion.extent):
+            limits = current
+            motion = self._rest_inside(state, limits)
+        end = motion.end_position
+        where = self.floors.at(end)
+        summary = (f'stopping from {state.velocity:.6g} m/s at {state.position:.6g} m: at '
+                   f'rest at {end:.6g} m ({f"floor {where!r}" if where else "between floors"}'
+                   f') in {motion.duration:.6g} s')
+        self._end_goal(now_ns, f'stopped by ~/stop; {summary}', end)
+        self._begin(STOP, now_ns, state, motion, limits, end)
+        return summary
+
+    def _rest_inside(self, state, limits):
+        """Return the motion to rest from ``state`` nearest its stopping point inside the shaft.
+
+        ``limits`` are the current motion's. The shortest stop if it stays inside, else the
+        motion to the rest position found by bisection (to :data:`ROUNDING_M`) between the
+        stopping point and where the current motion ends: the motion to there is the one the
+        car is on (re-planning from a motion's own state continues it, to rounding far
+        below :data:`SHAFT_SLACK_M`), inside because it was checked when taken.
+        """
+        stop = plan_stop(state, limits)
+        if not self._beyond_shaft(stop.extent):
+            return stop
+        out, inside = stop.end_position, self.segment.end_position
+        motion = plan_move(state, inside, limits)
+        while abs(out - inside) > ROUNDING_M:
+            middle = 0.5 * (out + inside)
+            candidate = plan_move(state, middle, limits)
+            if self._beyond_shaft(candidate.extent):
+                out = middle
+            else:
+                inside, motion = middle, candidate
+        return motion
+
+    def _cancel_floors(self, now_ns):
+        """Yield the floors a cancel tries, in order (see :meth:`cancel`).
+
+        The next stoppable floor, the floors beyond it the same way, then those back from it
+        the other way, nearest first.
+        """
+        stop, direction = self._stopping(now_ns)
+        names = self.floors.names
+        first = names.index(self.floors.first_at_or_beyond(stop, direction))
+        yield from names[first::direction]
+        yield from names[first - direction::-direction] if 0 <= first - direction < len(names) \
+            else ()
+
+    def refuse_goal(self, token, reason, now_ns):
+        """End goal ``token`` at once, aborted with ``reason`` (the car is not disturbed)."""
+        reference = self.reference(now_ns)
+        return self._end(token, Outcome(ABORTED, reason, self.floors.nearest(reference.position),
+                                        reference.position, 0.0))
+
+    def clock_went_back(self, latest_ns, now_ns):
+        """Re-home at rest where the reference was at ``latest_ns``: the clock went back.
+
+        A simulator reset puts ``now_ns`` before the motion's start; the car rests where it
+        was at the latest instant the caller saw, a goal it served ends aborted, the door is
+        CLOSED from ``now_ns`` (as a reset simulator has it; a transition says so if it was
+        not), and a new motion can start at once. Return a summary.
+        """
+        self._settle(latest_ns)
+        position = self.reference(latest_ns).position
+        what = (f'{self._what_moves()} dropped' if self.segment.moving(latest_ns)
+                else 'at rest')
+        self._end_goal(latest_ns, f'the clock went back (simulator reset?): {what}', position)
+        self._pending = None
+        self.segment = Segment.rest(position, start_ns=now_ns)
+        door = self.door
+        self.door = Door(door.open_time, door.close_time, now_ns, transitions=() if door.state(
+            latest_ns) == CLOSED else (Transition(now_ns, CLOSED),))
+        return f'{what}; car re-homed at rest at {position!r} m'
+
+    def goal_outcome(self, token, now_ns):
+        """Return the :class:`Outcome` of goal ``token`` once it ended (once), else None."""
+        self._settle(now_ns)
+        return self._outcomes.pop(token, None)
+
+    def goal_floor(self):
+        """Return the floor of the goal the car serves, '' if none."""
+        return self._goal.floor if self._goal is not None else ''
+
+    def end_goal(self, token, now_ns, message):
+        """End goal ``token``, if the car serves it, as aborted with ``message``.
+
+        The car's motion goes on (to the goal's floor); only the goal ends.
+        """
+        self._settle(now_ns)
+        if self.goal_active(token):
+            self._end_goal(now_ns, message)
+
+    def goal_active(self, token):
+        """Return whether ``token`` is the goal the car serves."""
+        return self._goal is not None and self._goal.token == token
+
+    # ------------------------------------------------------------------ the door
+    def set_door(self, open_door, now_ns):
+        """Open (True) or close (False) the door at ``now_ns``; return a summary.
+
+        :raises Refused: while the car moves or a goal waits for the door, while a goal is
+            active, or with the car between floors (the door opens only at a floor)
+        """
+        self._settle(now_ns)
+        self.check_at_rest(now_ns)
+        if self._goal is not None:
+            raise Refused(f'a goal to floor {self._goal.floor!r} is active')
+        position = self.reference(now_ns).position
+        floor = self.floors.at(position)
+        if not floor:
+            raise Refused(f'the car is between floors, at {position!r} m')
+        self.door = self.door.open(now_ns) if open_door else self.door.close(now_ns)
+        ends = self.door.when_open() if open_door else self.door.when_closed()
+        return (f'door {"opening" if open_door else "closing"} at floor {floor!r}: '
+                f'{"open" if open_door else "closed"} at t = {ends * 1e-9:.9f} s')
+
+    def door_to_level(self, now_ns):
+        """Return (floor, since ns) of the goal whose door waits for the car to be level.
+
+        With :attr:`door_waits_level`, a goal with ``open_door`` whose reference is at rest
+        at its floor waits there, door closed, until :meth:`open_goal_door`; since the
+        arrival (or the goal's acceptance, at the floor the car rested at). None if no goal
+        waits so.
+        """
+        self._settle(now_ns)
+        goal = self._goal
+        if goal is None or goal.door != OPEN or goal.door_asked or goal.canceled \
+                or self._pending is not None or self.segment.moving(now_ns):
+            return None
+        return goal.floor, self.segment.end_ns() if goal.moves else goal.accepted_ns
+
+    def open_goal_door(self, now_ns):
+        """Open the door of the goal that waits for it (:meth:`door_to_level`) at ``now_ns``."""
+        self.door = self.door.open(now_ns)
+        self._goal.door_asked = True
+
+    def door_transitions(self, now_ns):
+        """Return the door's transitions (:class:`~.door.Transition`) up to ``now_ns``, once.
+
+        Each is returned by one call only (then forgotten), in order, with its exact instant.
+        """
+        self._settle(now_ns)
+        happened = [t for t in self.door.transitions if t.instant_ns <= now_ns]
+        if happened:
+            self.door = self.door.forget(now_ns)
+        return happened
+
+    def set_door_times(self, open_time, close_time, now_ns):
+        """Take new door times (s) from ``now_ns``: they apply to the door's next motion.
+
+        :raises Refused: while the door opens or closes
+        :raises TypeError, ValueError: for a bad time (see
+            :func:`lift_kinematics.plan.door_times.check_door_time`)
+        """
+        self.check_door_resting(now_ns)
+        door = self.door
+        state = door.state(now_ns)
+        new = Door(open_time, close_time, now_ns, transitions=door.transitions)
+        self.door = replace(new, start_position=new.scale, target=OPEN) if state == OPEN \
+            else new
+
+    def check_door_resting(self, now_ns):
+        """Raise Refused while the door opens or closes (its times cannot change then)."""
+        state = self.door.state(now_ns)
+        if state not in (OPEN, CLOSED):
+            raise Refused(f'the door is {state}: door times change only while it is open or '
+                          'closed')
+
+    # ------------------------------------------------------------------ internals
+    def _end(self, token, outcome):
+        """Keep ``outcome`` of goal ``token`` for :meth:`goal_outcome`; return it."""
+        self._outcomes[token] = outcome
+        return outcome
+
+    def _begin(self, kind, now_ns, state, motion, limits, end_position, goal_floor=''):
+        """Make a new segment from ``state`` at ``now_ns`` the one the car follows; return it."""
+        self._motion_count += 1
+        self.segment = Segment(self._motion_count, kind, now_ns, state, motion, limits,
+                               end_position, goal_floor)
+        return self.segment
+
+    def _advance(self, now_ns):
+        """Start the motion that waited for the door once it is CLOSED (by ``now_ns``)."""
+        pending = self._pending
+        if pending is not None and now_ns >= pending.start_ns:
+            self.segment, self._pending = pending, None
+
+    def _settle(self, now_ns):
+        """End the goal the car served if it is done by ``now_ns``.
+
+        Done: its motion arrived (a cancel's too) and, for a goal with ``open_door`` or one
+        served at its floor, the door is where the goal wants it. The door is told to open
+        at the instant of arrival.
+        """
+        self._advance(now_ns)
+        goal = self._goal
+        if goal is None or self._pending is not None or self.segment.moving(now_ns):
+            return
+        segment = self.segment
+        position = float(segment.reference(now_ns).position)
+        if goal.canceled or (goal.moves and goal.door == CLOSED):
+            journey_time = (segment.start_ns - goal.accepted_ns) * 1e-9 + \
+                segment.motion.duration
+            outcome = (Outcome(CANCELED, f'cancelled: the car stopped at floor {goal.floor!r}',
+                               goal.floor, position, journey_time) if goal.canceled else
+                       Outcome(SUCCEEDED, f'arrived at floor {goal.floor!r}', goal.floor,
+                               position, journey_time))
+        else:
+            if not goal.door_asked:
+                if self.door_waits_level:
+                    return  # see door_to_level
+                self.door = self.door.open(segment.end_ns())
+                goal.door_asked = True
+            if self.door.state(now_ns) != goal.door:
+                return
+            done_ns = self.door.when_open() if goal.door == OPEN else self.door.when_closed()
+            outcome = Outcome(
+                SUCCEEDED, f'{"arrived" if goal.moves else "the car is"} at floor '
+                f'{goal.floor!r}, door {goal.door.lower()}', goal.floor, position,
+                (done_ns - goal.accepted_ns) * 1e-9)
+        self._outcomes[goal.token] = outcome
+        self._goal = None
+
+    def _end_goal(self, now_ns, message, position=None):
+        """End the goal the car serves (if any) as aborted with ``message``."""
+        goal = self._goal
+        if goal is None:
+            return
+        if position is None:
+            position = self.reference(now_ns).position
+        self._outcomes[goal.token] = Outcome(
+            ABORTED, message, self.floors.nearest(position), position,
+            (now_ns - goal.accepted_ns) * 1e-9)
+        self._goal = None
+
+    # ------------------------------------------------------------------ the measured car
+    def abort_goal(self, now_ns, message):
+        """End the goal the car serves (if any) aborted with ``message``; the motion goes on."""
+        self._settle(now_ns)
+        self._end_goal(now_ns, message)
+
+    def rest_at(self, position, now_ns, message):
+        """Rest at ``position`` (m, inside the shaft) from ``now_ns``, whatever the car does.
+
+        A goal it serves ends aborted with ``message``; the stream goes back to motion id 0.
+        For a re-home at the measured car (a simulator reset may come mid-motion).
+        """
+        self.abort_goal(now_ns, message)
+        self.segment = Segment.rest(float(position), start_ns=now_ns)

@@ -1,0 +1,674 @@
+"""Time-optimal, jerk-limited motion from any moving state to rest at a target.
+
+A car at position p0 (m) with velocity v0 (m/s) and acceleration a0 (m/s^2) is brought to
+rest, A = 0 and V = 0, at a target position under the limits |V| <= v, |A| <= a, |J| <= j,
+in the least time (the profile ruckig finds for target velocity and acceleration 0).
+
+The time-optimal profiles form one family per direction. For a target at or beyond the
+stopping point (the end of the shortest stop), in the "up" frame, the jerk pattern is
+
+    +j (a0 -> a1), 0 at a1 = a, -j (a1 -> -a2), 0 at -a2 = -a, +j (-a2 -> 0)
+
+with a cruise at +v inserted where A crosses 0 when the peak velocity vp reaches v. Its
+velocity must end at 0: with no constant-acceleration phases a1^2 - a2^2 = a0^2/2 - j*v0.
+The family starts at the shortest stop (the first phase empty if
+vn = v0 + a0*|a0|/(2j) >= 0, the velocity where a0 first reaches 0 when the jerk only brings
+it to 0; the last three phases empty otherwise) and its displacement grows with a1, then
+with the constant-acceleration and cruise phases. For a0 < 0 and vn >= 0, a1 starts below 0
+(the car eases its braking, then stops: there is no interior velocity extremum). A target
+behind the stopping point is the mirror image (the down frame): the car reverses through
+zero velocity with the acceleration continuous.
+
+A member of the family is the tuple (a1, h1, a2, h2): the two peak accelerations (m/s^2)
+and the times held at them (s). Between the points where a limit starts to bind the
+displacement is a polynomial (rational in u) in the variable chosen per piece (u = a1 + a2,
+a1, a2 or vp), smooth where a square root would not be; the piece is found by bisection
+over the points, the root in it by Newton steps with the exact derivative, kept inside the
+bracket, to the last bits; where the displacement is a quadratic (a1 = a2 = a, in vp) they
+start from its root, else from the secant point. No general-purpose optimiser is used.
+Phases before the velocity extremum are evaluated forward from the start state, the later
+ones (and the last one in any case) backward from the target, so a motion starts at its
+state exactly and ends exactly at (target, 0, 0).
+
+Two inputs are ill-conditioned at the root of their distance from a special value, and
+rounding is taken as that value: vn within 1e-12 (relative) of 0 is 0, as the states in a
+motion's last jerk phase have it; a target within 1e-12 of the stopping point is reached by
+the shortest stop.
+
+States within a relative 1e-12 of a limit (the states the library's own motions pass
+through, up to rounding) are accepted and planned as if on the edge: the limits used are
+widened to the state's own |v0|, |a0| and |vn| where these exceed them by rounding.
+All quantities are SI (REP 103) and float64.
+"""
+
+import math
+from typing import NamedTuple
+
+import numpy as np
+
+from lift_kinematics.plan.journey import (
+    _require_finite, CONDITION_FULL_SPEED, LiftLimits, plan_journey, Sample)
+
+# Relative slack on the limits for a start state: rounding puts a state taken from a running
+# motion up to a few ulps beyond the edge it rides on.
+_EDGE_RTOL = 1e-12
+_EDGE = 1.0 + _EDGE_RTOL
+
+# A target this close (relative to the positions involved) to the stopping point is the
+# stopping point: beyond it the time-optimal profile grows like the square or cube root of
+# the distance, so rounding of the inputs would otherwise add a tiny extra move.
+_TARGET_RTOL = 1e-12
+
+
+class MotionState(NamedTuple):
+    """Kinematic state of the car at one instant (absolute position, signed, SI)."""
+
+    position: float  # m
+    velocity: float  # m/s
+    acceleration: float  # m/s^2
+
+
+def _as_float(name, value):
+    """Return ``value`` (a number or a 0-d array) as a float, or raise ValueError."""
+    if isinstance(value, np.ndarray) and value.ndim == 0:
+        value = value[()]
+    if type(value) is float and math.isfinite(value):
+        return value
+    return _require_finite(name, value)
+
+
+def _family_constants(v0, a0, j):
+    """Return vn (m/s) and k = a1^2 - a2^2 (m^2/s^4) of the up-frame family from (v0, a0).
+
+    vn within rounding of 0 is taken as 0: states in the last jerk phase of a motion sit
+    there, and vn a few ulps off 0 would call for an acceleration bump of size
+    sqrt(|vn|*j) before rest.
+    """
+    vn = v0 + 0.5 * a0 * abs(a0) / j
+    if abs(vn) <= _EDGE_RTOL * (abs(v0) + 0.5 * a0 * a0 / j):
+        vn = 0.0
+    return vn, (a0 * a0 if a0 > 0.0 else 0.0) - j * vn
+
+
+def _checked_state(state, limits):
+    """Validate ``state`` against ``limits``; return it as floats and the limits to plan with.
+
+    :return: ``(state, p0, v0, a0, v, a)``: a MotionState of floats (``state`` itself if it
+        is one), its fields, and the limits v (m/s), a (m/s^2), widened to the state's own
+        speed and |a0| where rounding puts these beyond them
+    :raises ValueError: if the state is not finite or the limits cannot be kept from it
+    """
+    if not isinstance(state, MotionState):
+        raise TypeError(f'state must be a MotionState, got {type(state).__name__}')
+    if type(limits) is not LiftLimits:
+        raise TypeError(f'limits must be a LiftLimits, got {type(limits).__name__}')
+    p0, v0, a0 = state
+    # A finite sum of three floats has finite terms: one test for the common case.
+    if not (type(p0) is float and type(v0) is float and type(a0) is float
+            and math.isfinite(p0 + v0 + a0) and type(state) is MotionState):
+        p0 = _as_float('position', p0)
+        v0 = _as_float('velocity', v0)
+        a0 = _as_float('acceleration', a0)
+        state = MotionState(p0, v0, a0)
+    v, a, j = limits.max_velocity, limits.max_acceleration, limits.max_jerk
+    vn = v0 + 0.5 * a0 * abs(a0) / j  # as _family_constants, before its rounding to 0
+    if abs(v0) > v * _EDGE:
+        raise ValueError(f'velocity {v0!r} m/s exceeds max_velocity {v!r} m/s')
+    if abs(a0) > a * _EDGE:
+        raise ValueError(f'acceleration {a0!r} m/s^2 exceeds max_acceleration {a!r} m/s^2')
+    if abs(vn) > v * _EDGE:
+        raise ValueError(
+            f'acceleration {a0!r} m/s^2 at velocity {v0!r} m/s carries the speed to '
+            f'{abs(vn)!r} m/s before max_jerk {j!r} m/s^3 can bring it to 0: beyond '
+            f'max_velocity {v!r} m/s')
+    return state, p0, v0, a0, max(v, abs(v0), abs(vn)), max(a, abs(a0))
+
+
+def _displacement(v0, a0, j, a1, h1, a2, h2, direction=None):
+    """Displacement (m) of the up-frame profile without its cruise (floats or arrays).
+
+    Phases +j (a0 -> a1), hold a1 for h1, -j (a1 -> -a2), hold -a2 for h2, +j (-a2 -> 0);
+    velocities forward from v0 up to the -j phase, backward from rest after it. Each phase
+    of constant jerk J, length T moves T*(v_start + v_end)/2 - J*T^3/12.
+
+    Given ``direction``, the rate of change of the member (a1, h1, a2, h2) (floats), return
+    the displacement and its derivative along ``direction`` (m per unit). ``direction`` with
+    None for both peak accelerations (the holds alone move, as in the pieces with
+    a1 = a2 = a) skips their terms: the same derivative to the bit, fewer operations (the
+    vectorised callers, lift_kinematics.plan.arrival).
+    """
+    t_a = (a1 - a0) / j  # s, the first +j phase
+    v_a = v0 + 0.5 * t_a * (a0 + a1)  # m/s after it
+    v_b = v_a + a1 * h1  # m/s after the hold at a1
+    t_m = (a1 + a2) / j  # s, the -j phase
+    t_g = a2 / j  # s, the last +j phase
+    v_f = 0.5 * a2 * t_g  # m/s before it
+    v_e = v_f + a2 * h2  # m/s before the hold at -a2
+    displacement = (
+        0.5 * t_a * (v0 + v_a) - j * t_a * t_a * t_a / 12.0 + 0.5 * h1 * (v_a + v_b)
+        + 0.5 * t_m * (v_b + v_e) + j * t_m * t_m * t_m / 12.0 + 0.5 * h2 * (v_e + v_f)
+        + 0.5 * t_g * v_f - j * t_g * t_g * t_g / 12.0)
+    if direction is None:
+        return displacement
+    da1, dh1, da2, dh2 = direction
+    if da1 is None and da2 is None:
+        return displacement, (v_b + 0.5 * t_m * a1) * dh1 + (v_e + 0.5 * t_m * a2) * dh2
+    shared = 0.5 * (v_b + v_e) / j + 0.25 * t_m * t_m
+    d_a1 = (0.5 * (v0 + v_a + t_a * a1) / j - 0.25 * t_a * t_a + h1 * (a1 / j + 0.5 * h1)
+            + shared + 0.5 * t_m * (a1 / j + h1))
+    d_a2 = (shared + 0.5 * t_m * (a2 / j + h2) + h2 * (a2 / j + 0.5 * h2)
+            + 0.5 * (v_f + t_g * a2) / j - 0.25 * t_g * t_g)
+    return displacement, (d_a1 * da1 + (v_b + 0.5 * t_m * a1) * dh1 + d_a2 * da2
+                          + (v_e + 0.5 * t_m * a2) * dh2)
+
+
+def _deceleration(vp, a, j):
+    """Peak |A| (m/s^2) and constant-deceleration time (s) from (vp >= 0, 0) to rest."""
+    if vp * j <= a * a:
+        return math.sqrt(vp * j), 0.0
+    return a, vp / a - a / j
+
+
+def _at_a1(a1, a, j, k):
+    """Return the family member with a1 (m/s^2) below the limit."""
+    a2 = math.sqrt(max(a1 * a1 - k, 0.0))
+    if a2 <= a:
+        return a1, 0.0, a2, 0.0
+    peak = (a1 * a1 - k) / j  # the velocity where A would cross 0
+    return a1, 0.0, a, max(peak / a - a / j, 0.0)
+
+
+def _at_peak(vp, a, j, k):
+    """Return the family member with a1 = a and peak velocity vp (m/s)."""
+    h1 = max((vp - (a * a - k) / j) / a, 0.0)
+    a2, h2 = _deceleration(vp, a, j)
+    return a, h1, a2, h2
+
+
+def _stop_profile(a0, a, j, vn, k):
+    """Return the shortest stop from (v0, a0) in the up frame, as a family member.
+
+    ``vn``, ``k``: :func:`_family_constants` of (v0, a0).
+    """
+    if vn >= 0.0:  # brake at once: no first +j phase
+        a2, h2 = _deceleration(vn + min(a0, 0.0) ** 2 / j, a, j)
+        return a0, 0.0, a2, h2
+    if k <= a * a:  # +j to a1, -j to 0 ends at rest
+        return math.sqrt(k), 0.0, 0.0, 0.0
+    return a, max((k - a * a) / (j * a), 0.0), 0.0, 0.0
+
+
+def _solve_increasing(member, v0, a0, j, distance, lo, hi, f_lo, f_hi, quadratic=0.0):
+    """Root x in [lo, hi] of f(x) = displacement of ``member(x)`` - ``distance``, to the last bits.
+
+    f is increasing, f_lo = f(lo) < 0 <= f_hi = f(hi); ``member(x)`` returns the family
+    member at x and its derivative with respect to x. ``quadratic`` > 0: f is a quadratic
+    in x with this coefficient of x^2, and Newton starts from its root (through the two
+    ends), else from the secant point; the steps are kept inside the bracket (which shrinks
+    with every evaluation) by bisection.
+    """
+    if quadratic > 0.0:
+        width = hi - lo
+        slope = (f_hi - f_lo) / width - quadratic * width  # f'(lo), >= 0: no cancellation
+        x = lo - 2.0 * f_lo / (slope + math.sqrt(slope * slope - 4.0 * quadratic * f_lo))
+    else:
+        x = lo - f_lo * (hi - lo) / (f_hi - f_lo)
+    for _ in range(100):
+        if not lo < x < hi:
+            x = 0.5 * (lo + hi)
+        (a1, h1, a2, h2), direction = member(x)
+        value, slope = _displacement(v0, a0, j, a1, h1, a2, h2, direction)
+        value -= distance
+        if value < 0.0:
+            lo = x
+        elif value > 0.0:
+            hi = x
+        else:
+            return x
+        step = value / slope if slope > 0.0 else math.inf
+        if abs(step) <= 2.0 * math.ulp(x) or hi - lo <= 2.0 * math.ulp(max(abs(lo), abs(hi))):
+            return min(max(x - step, lo), hi)
+        x -= step
+    return x
+
+
+def _plan_up(v0, a0, distance, v, a, j, vn, k):
+    """Return the up-frame family member moving ``distance`` m (beyond the stopping point).
+
+    ``vn``, ``k``: :func:`_family_constants` of (v0, a0). Returns the member and the time
+    at vp = v (s).
+    """
+    a1_cruise = math.sqrt(max(k + j * v, 0.0))  # a1 reaching vp = v
+    if vn >= 0.0:
+        a1_low = a0
+    elif k <= a * a:
+        a1_low = math.sqrt(k)
+    else:
+        a1_low = None  # even the shortest stop holds a1 = a
+    reaches_a = a1_low is None or a1_cruise > a  # a1 = a before vp reaches v
+    if reaches_a:  # where a1 = a begins
+        vp_low = 0.0 if a1_low is None else max((a * a - k) / j, 0.0)
+
+    def point(kind, x):  # (kind, x, member, gap), gap = its displacement - distance
+        member = _at_a1(x, a, j, k) if kind == 'a1' else _at_peak(x, a, j, k)
+        return kind, x, member, _displacement(v0, a0, j, *member) - distance
+
+    # The displacement grows along the points (below) up to the last, where vp reaches v
+    # (vp_low <= v and a1_low <= a1_cruise but for rounding): past it, cruise; else bisect.
+    high = point('vp', max(vp_low, v)) if reaches_a else point('a1', max(a1_low, a1_cruise))
+    if high[3] < 0.0:
+        return high[2], -high[3] / v
+    # Points along the family where a limit starts or stops binding, as (kind, x): kind
+    # 'a1' (x = a1 < a) or 'vp' (a1 = a, x = peak velocity); the first is the stop.
+    points = []
+    if a1_low is not None:
+        a1_high = min(a, a1_cruise)
+        turns = [a1_low, a1_high] + ([0.0] if a1_low < 0.0 < a1_high else [])
+        if a * a + k > 0.0:  # a2 reaches a where a1 = -+sqrt(a^2 + k)
+            edge = math.sqrt(a * a + k)
+            turns += [x for x in (-edge, edge) if a1_low < x < a1_high]
+        points += [('a1', a1) for a1 in sorted(turns)]
+    if reaches_a:
+        turns = [vp_low, v]
+        if vp_low < a * a / j < v:
+            turns.append(a * a / j)
+        points += [('vp', vp) for vp in sorted(turns)]
+    low, bottom, top = None, 0, len(points) - 1
+    while top - bottom > 1:
+        middle = point(*points[(bottom + top) // 2])
+        if middle[3] >= 0.0:
+            high, top = middle, (bottom + top) // 2
+        else:
+            low, bottom = middle, (bottom + top) // 2
+    if low is None:
+        low = point(*points[bottom])
+    if high[3] == 0.0 or low[3] >= 0.0 or low[0] != high[0]:
+        return high[2] if low[3] < 0.0 else low[2], 0.0  # a point itself (two names of one)
+    return _solve_piece(low, high, v0, a0, distance, a, j, k)
+
+
+def _solve_piece(low, high, v0, a0, distance, a, j, k):
+    """Solve for the family member between two points of the same kind (see _plan_up).
+
+    Each branch gives the member at x and its derivative with respect to x, and the
+    coefficient of x^2 where the displacement is a quadratic in x (else 0).
+    """
+    kind, x_low, profile_low, gap_low = low
+    x_high, profile_high, gap_high = high[1:]
+    middle = 0.5 * (x_low + x_high)
+    quadratic = 0.0
+    if kind == 'a1' and k > 0.0 and x_low >= 0.0 and middle * middle - k < a * a:
+        # a2 < a on the hyperbola a1^2 - a2^2 = k, where a2 may start at 0: in u = a1 + a2
+        # both are smooth (a2 = sqrt(a1^2 - k) is not at a2 = 0).
+        def member(u):
+            ratio = k / (u * u)
+            return ((0.5 * (u + k / u), 0.0, max(0.5 * (u - k / u), 0.0), 0.0),
+                    (0.5 - 0.5 * ratio, 0.0, 0.5 + 0.5 * ratio, 0.0))
+        x_low, x_high = profile_low[0] + profile_low[2], profile_high[0] + profile_high[2]
+    elif kind == 'a1':
+        def member(a1):
+            profile = _at_a1(a1, a, j, k)
+            if profile[3] > 0.0:  # a2 = a, held for (a1^2 - k)/(j*a) - a/j
+                return profile, (1.0, 0.0, 0.0, 2.0 * a1 / (j * a))
+            return profile, (1.0, 0.0, a1 / profile[2] if profile[2] > 0.0 else 0.0, 0.0)
+    elif middle * j < a * a:  # a1 = a, a2 < a: smooth in a2 (vp = a2^2/j)
+        def member(a2):
+            return ((a, max((a2 * a2 - a * a + k) / (j * a), 0.0), a2, 0.0),
+                    (0.0, 2.0 * a2 / (j * a), 1.0, 0.0))
+        x_low, x_high = profile_low[2], profile_high[2]
+    else:  # a1 = a2 = a: both holds grow as vp/a, the displacement as vp^2/a
+        direction = (0.0, 1.0 / a, 0.0, 1.0 / a)
+        quadratic = 1.0 / a
+
+        def member(vp):
+            return _at_peak(vp, a, j, k), direction
+    x = _solve_increasing(member, v0, a0, j, distance, x_low, x_high, gap_low, gap_high,
+                          quadratic)
+    return member(x)[0], 0.0
+
+
+class Motion:
+    """A planned motion from a state to rest: an immutable record. See :func:`plan_move`.
+
+    :ivar state: the :class:`MotionState` it starts from (time 0)
+    :ivar end_position: where it ends at rest, m (the target of :func:`plan_move`)
+    :ivar limits: the :class:`LiftLimits` it keeps
+    :ivar condition: from rest, the journey's condition ``'A'``, ``'B'`` or ``'C'``
+        (:func:`lift_kinematics.plan_journey`); ``None`` for a motion from a moving state
+    :ivar duration: s from the state's instant to rest
+    :ivar switch_times: end time of each phase (s, read-only array; the last is the
+        duration). Phases of zero length are left out, except from rest, where these are
+        plan_journey's switch times t1..tn exactly.
+    """
+
+    __slots__ = ('_record', '_phases', '_boundaries', '_arrays', '_extent')
+
+    def __init__(self, state, end_position, limits, condition, phases, journey=None):
+        """Store a motion of ``phases``: (length s, jerk, A at start, forward, exact V or None).
+
+        The phase end times are the running sum of the lengths, or ``journey``'s switch
+        times (computed on first use: they cost more than planning).
+        """
+        if journey is None:
+            boundaries, duration = [], 0.0
+            for phase in phases:
+                duration += phase[0]
+                boundaries.append(duration)
+        else:
+            boundaries, duration = journey, journey.duration
+        if not math.isfinite(duration):
+            raise ValueError(f'motion to {end_position!r} m takes longer than float64 can hold')
+        self._record = state, end_position, limits, condition, duration
+        self._phases, self._boundaries, self._arrays = phases, boundaries, None
+        self._extent = None
+
+    state = property(lambda self: self._record[0], doc='The MotionState at time 0.')
+    end_position = property(lambda self: self._record[1], doc='Where it ends at rest, m.')
+    limits = property(lambda self: self._record[2], doc='The LiftLimits it keeps.')
+    condition = property(lambda self: self._record[3], doc="'A', 'B', 'C' from rest, or None.")
+    duration = property(lambda self: self._record[4], doc='Time to rest, s.')
+    journey = property(lambda self: None if isinstance(self._boundaries, list)
+                       else self._boundaries,
+                       doc='From rest, the plan_journey Journey it follows; else None.')
+
+    def __repr__(self):
+        """Show where the motion goes and how long it takes."""
+        return (f'Motion(state={self.state}, end_position={self.end_position!r}, '
+                f'duration={self.duration!r})')
+
+    def _tables(self):
+        """Phase start, anchor time, J, A, V, D at the anchor, phase end: read-only arrays.
+
+        Forward phases (before the velocity extremum) are anchored at their start and chained
+        from the state; the others at their end, chained back from rest at the end position.
+        Built on first use.
+        """
+        if self._arrays is None:
+            boundaries = self._boundaries
+            if not isinstance(boundaries, list):  # a Journey
+                boundaries = boundaries.switch_times.tolist()
+            tables = _chain(self.state, self.end_position, self._phases, boundaries)
+            self._arrays = [np.array(column, dtype=np.float64) for column in tables]
+            for table in self._arrays:
+                table.flags.writeable = False
+        return self._arrays
+
+    @property
+    def switch_times(self):
+        """Phase end times t1..tn in s (read-only); the last is the duration."""
+        return self._tables()[6]
+
+    def sample(self, time):
+        """Return J, A, V and D (absolute position) at ``time`` (s since the state's instant).
+
+        ``time`` is a number or an array (the Sample has its shape). At t = 0 the values are
+        the state's exactly, from t = duration on rest at ``end_position`` exactly; before
+        t = 0 the state is held with J = 0 (a consumer streaming from a clock may ask for an
+        instant just before the motion it switched to). J takes the next phase's value at a
+        phase boundary.
+
+        :raises ValueError: if a time is not finite
+        """
+        try:
+            times = np.asarray(time, dtype=np.float64)
+            t = times.reshape(-1)
+            finite = np.all(np.isfinite(t))
+        except OverflowError:  # an int beyond float64
+            finite = False
+        if not finite:
+            raise ValueError('sample times must be finite')
+        starts, anchors, jerks, accelerations, velocities, positions, _ = self._tables()
+        values = np.empty((4, t.size))  # J, A, V, D
+        if starts.size:
+            phase = np.maximum(np.searchsorted(starts, t, side='right') - 1, 0)
+            u = t - anchors.take(phase)  # s from the phase's anchor (its start or its end)
+            jerk, ak, vk = jerks.take(phase), accelerations.take(phase), velocities.take(phase)
+            values[0] = jerk
+            values[1] = ak + jerk * u
+            values[2] = vk + 0.5 * u * (ak + values[1])
+            values[3] = positions.take(phase) + u * (vk + u * (2.0 * ak + values[1]) / 6.0)
+        state = self.state
+        before, after = t <= 0.0, t >= self.duration
+        values[:, before] = np.array([[0.0], [state.acceleration], [state.velocity],
+                                      [state.position]])
+        if starts.size:
+            values[0, before & (t == 0.0)] = jerks[0]
+        values[:, after] = np.array([[0.0], [0.0], [0.0], [self.end_position]])
+        return Sample(times, *(row.reshape(times.shape) for row in values))
+
+    def stream_values(self, time):
+        """Return a set-point's (J, A, V, position, distance from the start) at ``time`` s."""
+        s = self.sample(time)
+        return s.jerk, s.acceleration, s.velocity, s.position, s.position - self.state.position
+
+    @property
+    def extent(self):
+        """The lowest and highest position the motion reaches, ``(low, high)`` in m (floats).
+
+        Exact, not sampled: the extremes of a continuous position lie at its start, its end or
+        an instant where the velocity is 0. Within each phase of constant jerk J the velocity
+        is the quadratic V(u) = V_k + A_k u + J u^2/2 in the time u since the phase's start,
+        so its zeros in the phase are closed-form roots, and the positions there give the
+        extremes to rounding (the position is stationary at a zero of V, so an error in the
+        root moves it to second order only).
+        A motion from rest (Peters' journey) is monotone: ``(start, end)`` in order. Computed
+        on first use, then kept.
+        """
+        if self._extent is None:
+            start, end = self.state.position, self.end_position
+            self._extent = ((min(start, end), max(start, end)) if self.condition is not None
+                            else _extent(self.state, end, self._phases))
+        return self._extent
+
+    def state_at(self, time):
+        """Return the :class:`MotionState` (floats) at ``time`` s, to re-plan from."""
+        s = self.sample(float(time))
+        return MotionState(float(s.position), float(s.velocity), float(s.acceleration))
+
+
+def _extent(state, end, phases):
+    """Return Motion.extent (m) of ``phases`` (Motion.__init__) from ``state`` to ``end``.
+
+    Only the forward phases, before the velocity extremum, can hold an extremum of the
+    position: after it the magnitude of V falls to 0 at rest with V of one sign, so the
+    position runs on monotonically to ``end`` (in the up frame A <= 0 from the peak
+    velocity, or throughout when a1 < 0, and V ends at 0). The forward phases are chained
+    from the state as Motion._tables chains them. In a phase of length T, jerk J, A = a and
+    V = v at its start, V(u) = v + a u + J u^2/2 has a zero in [0, T] only if V changes
+    sign between the ends or at the vertex u = -a/J; only then are its roots solved for
+    (stable form, clamped into the phase: every point evaluated is one the motion passes)
+    and the positions there compared.
+    """
+    p, v = state.position, state.velocity
+    low, high = min(p, end), max(p, end)
+    for (length, jerk, a, forward, exact), following in zip(phases, phases[1:]):
+        if not forward:
+            break
+        if exact is not None:
+            v = exact
+        v_end = v + 0.5 * length * (a + following[2])
+        if v * v_end <= 0.0 or (jerk != 0.0 and 0.0 < -a * jerk < length * jerk * jerk
+                                and v * (v - 0.5 * a * a / jerk) <= 0.0):
+            if jerk == 0.0:
+                roots = (-v / a,) if a != 0.0 else (0.0,)
+            else:
+                root = math.sqrt(max(a * a - 2.0 * jerk * v, 0.0))
+                q = -0.5 * (a + math.copysign(root, a))
+                roots = (q / (0.5 * jerk), v / q) if q != 0.0 else (0.0,)
+            for u in roots:
+                u = min(max(u, 0.0), length)
+                x = p + u * (v + u * (0.5 * a + jerk * u / 6.0))
+                low, high = min(low, x), max(high, x)
+        p += 0.5 * length * (v + v_end) - jerk * length * length * length / 12.0
+        v = v_end
+    return low, high
+
+
+def _chain(state, end_position, phases, boundaries):
+    """Compute the tables of Motion._tables, as lists."""
+    count = len(phases)
+    accelerations = [phase[2] for phase in phases] + [0.0]
+    velocities, positions = [0.0] * (count + 1), [0.0] * (count + 1)
+    p, v = state.position, state.velocity
+    forward = 0
+    while forward < count and phases[forward][3]:  # forward: V, D at each phase start
+        length, jerk, a_start, _, exact = phases[forward]
+        if exact is not None:
+            v = exact
+        velocities[forward], positions[forward] = v, p
+        a_end = accelerations[forward + 1]
+        v_end = v + 0.5 * length * (a_start + a_end)
+        p += 0.5 * length * (v + v_end) - jerk * length * length * length / 12.0
+        v = v_end
+        forward += 1
+    p, v = end_position, 0.0
+    for index in range(count - 1, forward - 1, -1):  # backward: V, D at each phase end
+        length, jerk = phases[index][:2]
+        velocities[index + 1], positions[index + 1] = v, p
+        v_start = v - 0.5 * length * (accelerations[index] + accelerations[index + 1])
+        p -= 0.5 * length * (v_start + v) - jerk * length * length * length / 12.0
+        v = v_start
+    starts = [0.0] + list(boundaries[:-1]) if count else []
+    anchored = [i if i < forward else i + 1 for i in range(count)]
+    return (starts, [starts[i] if i < forward else boundaries[i] for i in range(count)],
+            [phase[1] for phase in phases], [accelerations[i] for i in anchored],
+            [velocities[i] for i in anchored], [positions[i] for i in anchored], boundaries)
+
+
+def _family_phases(member, cruise, a0, v, j, sign):
+    """Return the non-empty phases of an up-frame family member, in the frame of ``sign``.
+
+    ``cruise`` is the time at vp = v (s), ``sign`` +1 for the up frame, -1 for its mirror.
+    """
+    a1, h1, a2, h2 = member
+    sj = sign * j
+    if a1 >= 0.0:  # A crosses 0 during the deceleration: split there for the cruise
+        phases = ((a1 - a0) / j, sj, sign * a0, True, None), (h1, 0.0, sign * a1, True, None), \
+            (a1 / j, -sj, sign * a1, True, None), (cruise, 0.0, 0.0, True, sign * v), \
+            (a2 / j, -sj, 0.0, False, None)
+    else:  # easing the braking, then a stop: no velocity extremum before rest
+        phases = ((a1 - a0) / j, sj, sign * a0, True, None), \
+            ((a1 + a2) / j, -sj, sign * a1, False, None)
+    phases += (h2, 0.0, -sign * a2, False, None), (a2 / j, sj, -sign * a2, False, None)
+    phases = [phase for phase in phases if phase[0] > 0.0]
+    if phases:  # the last phase is anchored at rest at the end in any case
+        phases[-1] = phases[-1][:3] + (False, None)
+    return phases
+
+
+def _journey_motion(state, target, limits):
+    """Plan from rest: plan_journey's motion, positions from the state's, ending at target."""
+    journey = plan_journey(target - state.position, limits)
+    sign = -1.0 if journey.distance < 0.0 else 1.0
+    t1, t2, t4 = journey.jerk_time, journey.constant_acceleration_time, journey.cruise_time
+    sj, sa = sign * limits.max_jerk, sign * journey.peak_acceleration
+    rise = [(t1, sj, 0.0, True, None)]
+    if journey.condition != 'C':
+        rise.append((t2, 0.0, sa, True, None))
+    rise.append((t1, -sj, sa, True, None))
+    if journey.condition == CONDITION_FULL_SPEED:
+        rise.append((t4, 0.0, 0.0, True, sign * journey.peak_velocity))
+    fall = [(t1, -sj, 0.0, False, None)]
+    if journey.condition != 'C':
+        fall.append((t2, 0.0, -sa, False, None))
+    fall.append((t1, sj, -sa, False, None))
+    return Motion(state, target, limits, journey.condition, rise + fall, journey)
+
+
+def plan_move(state, target, limits):
+    """Plan the time-optimal, jerk-limited motion from ``state`` to rest at ``target``.
+
+    From rest it is Peters' journey (:func:`lift_kinematics.plan_journey`: same condition
+    and switch times). A target behind the stopping point is reached by reversing through
+    zero velocity; one within rounding of it is the shortest stop, ending at ``target``.
+
+    :param state: a :class:`MotionState` (m, m/s, m/s^2)
+    :param target: where to come to rest, m (absolute)
+    :param limits: a :class:`LiftLimits`
+    :raises ValueError: if a value is not finite, or the limits cannot be kept from ``state``
+        (|v0| > v, |a0| > a, or v0 + a0*|a0|/(2j) beyond +-v), saying why
+    :raises TypeError: if ``state`` or ``limits`` has the wrong type
+    """
+    state, p0, v0, a0, v, a = _checked_state(state, limits)
+    if type(target) is not float or not math.isfinite(target):
+        target = _as_float('target', target)
+    j = limits.max_jerk
+    distance = target - p0
+    if not math.isfinite(distance):
+        raise ValueError(f'target {target!r} m is too far from position {p0!r} m for float64')
+    if v0 == 0.0 and a0 == 0.0:
+        return _journey_motion(state, target, limits)
+    vn, k = _family_constants(v0, a0, j)
+    stop = _stop_profile(a0, a, j, vn, k)
+    stop_distance = _displacement(v0, a0, j, *stop)
+    if abs(distance - stop_distance) <= _TARGET_RTOL * max(abs(p0), abs(target),
+                                                           abs(stop_distance)):
+        return Motion(state, target, limits, None, _family_phases(stop, 0.0, a0, v, j, 1.0))
+    sign = 1.0
+    if distance < stop_distance:  # behind the stopping point: the mirror image, down frame
+        sign, v0, a0, distance = -1.0, -v0, -a0, -distance
+        vn, k = _family_constants(v0, a0, j)
+    member, cruise = _plan_up(v0, a0, distance, v, a, j, vn, k)
+    return Motion(state, target, limits, None, _family_phases(member, cruise, a0, v, j, sign))
+
+
+def plan_stop(state, limits):
+    """Plan the shortest jerk-limited stop from ``state`` (a :class:`Motion` to rest).
+
+    The acceleration is taken to the deceleration's peak and back to 0 exactly as the
+    velocity reaches 0 (ruckig's velocity control to velocity 0): the velocity never changes
+    sign. It ends at :func:`stopping_position`.
+
+    :raises ValueError: as :func:`plan_move`
+    """
+    state, p0, v0, a0, v, a = _checked_state(state, limits)
+    j = limits.max_jerk
+    stop = _stop_profile(a0, a, j, *_family_constants(v0, a0, j))
+    end = p0 + _displacement(v0, a0, j, *stop)
+    return Motion(state, end, limits, None, _family_phases(stop, 0.0, a0, v, j, 1.0))
+
+
+def stopping_position(state, limits):
+    """Where the shortest stop from ``state`` ends, m; vectorised over arrays of states.
+
+    :param state: a :class:`MotionState` whose fields are numbers or arrays that broadcast
+    :return: a float for a scalar state, else a float64 array of the broadcast shape
+    :raises ValueError: if any state is not finite or the limits cannot be kept from it
+        (the message names the first such state's index)
+    """
+    if not isinstance(state, MotionState):
+        raise TypeError(f'state must be a MotionState, got {type(state).__name__}')
+    if np.ndim(state.position) == np.ndim(state.velocity) == np.ndim(state.acceleration) == 0:
+        _, p0, v0, a0, v, a = _checked_state(state, limits)
+        j = limits.max_jerk
+        stop = _stop_profile(a0, a, j, *_family_constants(v0, a0, j))
+        return p0 + _displacement(v0, a0, j, *stop)
+    if type(limits) is not LiftLimits:
+        raise TypeError(f'limits must be a LiftLimits, got {type(limits).__name__}')
+    try:
+        p0, v0, a0 = np.broadcast_arrays(*(np.asarray(x, dtype=np.float64) for x in state))
+    except (TypeError, ValueError) as error:
+        raise ValueError(f'state fields must be numbers or arrays that broadcast: {error}') \
+            from None
+    v, a, j = limits.max_velocity, limits.max_acceleration, limits.max_jerk
+    vn = v0 + 0.5 * a0 * np.abs(a0) / j
+    bad = ~(np.isfinite(p0) & np.isfinite(v0) & np.isfinite(a0))
+    bad |= np.abs(v0) > v * (1.0 + _EDGE_RTOL)
+    bad |= np.abs(a0) > a * (1.0 + _EDGE_RTOL)
+    bad |= np.abs(vn) > v * (1.0 + _EDGE_RTOL)
+    if np.any(bad):
+        index = tuple(int(i) for i in np.argwhere(bad)[0])
+        _checked_state(MotionState(*(float(x[index]) for x in (p0, v0, a0))), limits)
+    a = np.maximum(a, np.abs(a0))  # within rounding of the edge: plan as on it
+    # As _family_constants and _stop_profile, element by element.
+    vn = np.where(np.abs(vn) <= _EDGE_RTOL * (np.abs(v0) + 0.5 * a0 * a0 / j), 0.0, vn)
+    k = np.maximum(a0, 0.0) ** 2 - j * vn
+    brake = vn >= 0.0  # a1 = a0, a2 from the virtual peak vn + min(a0, 0)^2/j
+    peak = np.where(brake, vn + np.minimum(a0, 0.0) ** 2 / j, 0.0)
+    limited = peak * j > a * a
+    a2 = np.where(limited, a, np.sqrt(np.minimum(peak * j, a * a)))
+    h2 = np.where(limited, peak / a - a / j, 0.0)
+    held = ~brake & (k > a * a)  # else a1 = sqrt(k) up to a, a hold h1, ending at rest
+    a1 = np.where(brake, a0, np.sqrt(np.clip(k, 0.0, a * a)))
+    h1 = np.where(held, (k - a * a) / (j * a), 0.0)
+    return p0 + _displacement(v0, a0, j, a1, h1, a2, h2)

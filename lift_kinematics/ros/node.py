@@ -1,0 +1,905 @@
+"""ROS 2 node ``lift_kinematics_node``: a lift car that plans, streams and serves goals.
+
+Thin glue: the car's rules are :mod:`lift_kinematics.car.rules`, the lock, the clock policy, the
+car state's change detection and the goals' pacing are
+:mod:`lift_kinematics.car.controller`; the node declares parameters and translates requests,
+goals and the controller's events into messages. Every callback is guarded: an unexpected
+error is logged with its traceback and answered as a failure, and the node keeps serving
+and streaming. Every name is private (``~/``), so remapping, renaming
+(``-r __node:=car_2``) and namespaces (``-r __ns:=/bank_a``) let several lifts run side by side.
+
+Interface
+    ``~/go_to_floor`` (lift_kinematics_interfaces/action/GoToFloor)
+        Sends the car to a floor from its exact current state. Every goal is accepted; one
+        the car cannot serve (unknown floor, a limit above a rating, limits below what the
+        car is doing now) is aborted at once with the reason in the result; the floor the car
+        rests at succeeds at once. A goal while the car moves preempts the goal (or journey)
+        it is on: that one ends aborted, "preempted by ...". A cancel takes the car to its
+        next stoppable floor (CANCELED there). Feedback every 50 ms of the node clock (at most
+        20 Hz of wall time; none while sim time is paused). A goal succeeds when the
+        reference arrives (open-loop: ``measured_joint_states`` '') or, following the
+        measured car, when it has arrived and the car is level (below).
+    ``~/stop`` (std_srvs/srv/Trigger)
+        The shortest jerk-limited stop of the reference under the ratings; a running goal is
+        aborted with that reason; at rest it succeeds and does nothing. If that stop cannot
+        be planned, the current motion's limits, then the ratings, are tried before it
+        answers.
+    ``~/door`` (std_srvs/srv/SetBool)
+        Opens (``data`` true) or closes the car's door, at rest at a floor with no goal
+        active; refused with the reason otherwise. The car moves only with its door CLOSED:
+        a goal taken with the door not closed closes it and starts its motion at the instant
+        it is CLOSED; ``open_door`` in a goal opens it on arrival (the goal succeeds when it
+        is OPEN). ``door_open_time`` and ``door_close_time`` give how long that takes.
+    ``~/estimate`` (lift_kinematics_interfaces/srv/EstimateArrival)
+        For each floor asked, when a goal to it taken now would arrive (at rest, door
+        closed) and have its door open, from the car's exact state (moving or not, the door
+        closing first if it is not closed), exactly as the goal would be served (the same
+        plan and checks: the instants are the goal's to the nanosecond); a floor a goal to
+        which would be refused (unknown, a limit, the shaft) gets its reason. A read:
+        answered while an RMF session holds the lift.
+    ``~/car_state`` (lift_kinematics_interfaces/msg/CarState)
+        Current, destination and next stoppable floor, motion state, position, velocity, the
+        door's state; on every change of a floor, the motion state or the door and at least
+        every second, and one at each door transition stamped with its exact instant.
+    ``~/plan_journey`` (lift_kinematics_interfaces/srv/PlanJourney)
+        Plans a journey. The limit parameters are the car's ratings: a request may ask for
+        less, never more (0 means the rating; above it is refused, naming the rating; see
+        :mod:`lift_kinematics.car.ratings`); a period of 0 means the ``sample_period``
+        parameter. A bad request gets ``success: false`` and a message naming the field and
+        the value; so does a journey that would leave the shaft (checked from the car's
+        position now, plan-only too). With ``start: true`` the journey also begins streaming,
+        unless the car moves (refused with the remaining time and the end time); a goal
+        preempts it. ``journey_id`` counts the motions the stream followed (journeys, goals,
+        re-targets, cancels, stops: 1, 2, ...); a plan-only answer has ``journey_id`` 0.
+        ``start_time`` is the started journey's start on the node clock (its ``~/journey``
+        stamp; 0 plan-only), ``start_position`` the car's position it starts from (m).
+    ``~/journey`` (lift_kinematics_interfaces/msg/Journey)
+        One message per motion the stream follows, as it starts and before its first
+        set-point (reliable, transient local, depth 10): a started journey, a goal (taken at
+        rest), a re-target (a goal taken while the car moved), a cancel or a stop. Each
+        carries its kind, goal floor, start stamp, exact start state (position, velocity,
+        acceleration), target, limits, duration and switch times, so a recorded bag is
+        rebuilt exactly (:mod:`lift_kinematics.car.announcement`).
+    ``~/joint_trajectory``, ``~/joint_states``, ``~/velocity_command``, ``~/markers``
+        Standard messages for ros2_control, simulators and RViz, each switched by a
+        ``publish_*`` parameter: see :mod:`lift_kinematics.ros.outputs`. A trajectory goes
+        out for every motion that starts (journey, goal, re-target, cancel, stop).
+    ``~/reference`` (LiftReference) and ``~/reference_velocity`` (std_msgs/Float64)
+        Published at ``publish_rate`` from the node clock (so ``use_sim_time`` with ``/clock``
+        drives it). Each message is the closed form at t = (now - motion start), with
+        ``time_from_start`` exactly that t in whole ns and ``header.stamp`` = now:
+
+        - while the node clock does not run (time 0: sim time and no ``/clock`` yet):
+          nothing, and a start is refused (the node waits for its clock), so the stream never
+          jumps from time 0 to the simulator's time;
+
+        - before any motion: ``journey_id`` 0, ``time_from_start`` 0, at rest where the car
+          started (``initial_floor`` or ``start_position``);
+        - during a motion: J, A, V of the motion at t, its absolute position, and
+          ``distance`` = position - the motion's start position (for a journey: D(t));
+        - after the motion ended: still that motion's id and t since its start, which the
+          closed form turns into rest at its end; this lasts until the next motion starts
+          or the car is re-homed.
+
+        If the node clock goes backwards (a simulator reset), the node logs a warning and
+        re-homes the car at rest at its reference position at the latest time it saw
+        (``journey_id`` 0; a journey in progress is dropped), so ``time_from_start`` is never
+        negative and a new start is accepted at once.
+
+The measured car (``measured_joint_states``: a sensor_msgs/JointState topic; '' = off)
+    With a topic, the node reads ``joint_name``'s measured position and velocity there
+    (best effort, keep last 5: it matches reliable and best-effort publishers, and a late
+    measurement is worth less than the next one) and follows the rules of
+    :mod:`lift_kinematics.car.measured`: it streams nothing and refuses motions until the first
+    measurement, then rests the reference exactly there (``initial_floor`` ignored, with a
+    warning if it disagrees; ``start_position`` refused); a tracking error above
+    ``max_tracking_error`` or no measurement for ``measurement_timeout`` is a fault (the
+    shortest stop, the goal aborted with the reason, ``CarState.fault`` set until the next
+    motion, and at rest a re-home at the measured car with a one-point
+    ``~/joint_trajectory`` holding it); a goal succeeds once the measured car is within
+    ``levelling_tolerance`` of the floor, else it is aborted ``levelling_timeout`` after the
+    reference arrived and the reference re-homes at the car; the door opens only with the
+    measured car that close to the floor (``~/door`` refuses, giving the offset; a goal's
+    ``open_door`` waits for it as arrival does); a simulator reset re-homes at
+    the first measurement stamped after the jump. The node refuses to start if the topic is
+    the one its own ``~/joint_states`` publishes to.
+
+Parameters (defaults in config/lift_kinematics.yaml; see :data:`PARAMETERS`)
+    ``floor_names``, ``floor_heights`` and ``initial_floor`` are read once, at start-up (a
+    bad table ends the node with a FATAL line saying why); the lowest and highest floor bound
+    the car's travel. ``max_velocity``, ``max_acceleration`` and ``max_jerk`` are the car's
+    rated limits (set them when commissioning). A whole number is accepted for every float
+    parameter, at start-up (``-p max_velocity:=3``, a YAML ``3``) and on a set, and stored as
+    a double. Ratings, ``sample_period`` and ``max_samples`` are read when a motion is
+    planned, so a change applies to the next one; the moving one is immutable.
+    ``publish_rate`` changes the timer period at once (values come from the clock, not from
+    counting ticks). ``start_position`` and ``frame_id`` are refused while the car moves; at
+    rest a new ``start_position`` (inside the shaft) re-homes the car there (the stream goes
+    back to ``journey_id`` 0) and a new ``frame_id`` applies from the next message. At
+    start-up ``start_position`` may be given only with ``initial_floor`` '' or at the same
+    height. Motions chain: each starts where the car is.
+
+Executors
+    A :class:`MultiThreadedExecutor` for the services and the action, with goals, cancels
+    and ``~/stop`` in a reentrant group, so a goal's feedback loop never blocks the next
+    goal, a cancel or a stop; Open-RMF's requests in a mutually exclusive group of their
+    own, so they are served one at a time in the order they came; the stream's timer on a
+    hidden node of its own
+    (``_<name>_stream``) in a :class:`StreamThread`, so a large response (e.g. 100,000
+    samples) does not hold up the stream and the services' executor does not wake at every
+    tick.
+"""
+
+import array
+import functools
+import math
+import traceback
+from typing import NamedTuple, Optional
+
+from lift_kinematics.plan import defaults
+from lift_kinematics.plan.journey import LiftLimits
+from lift_kinematics.car.announcement import KIND_CODES
+from lift_kinematics.car.rules import ABORTED, CANCELED, Car, Refused, SUCCEEDED
+from lift_kinematics.car.controller import CarController, Listener, value_refusal
+from lift_kinematics.car.door import CLOSED, CLOSING, Door, OPEN, OPENING
+from lift_kinematics.plan.door_times import MAX_DOOR_TIME
+from lift_kinematics.plan.floors import Floors
+from lift_kinematics.car.measured import MeasuredCar, SETTING_NAMES, Settings
+from lift_kinematics.ros.qos import (
+    JOURNEY_QOS, LIFT_REQUEST_QOS, LIFT_STATE_QOS, NO_PUBLISHER_EVENTS, REFERENCE_QOS,
+    SERVICE_QOS)
+from lift_kinematics.car.ratings import LIMIT_NAMES
+from lift_kinematics.ros.rmf_msgs import import_rmf_lift_msgs, RmfLiftMsgsMissing
+from lift_kinematics.car.rmf_session import AVAILABLE_MODES, LiftSession, Request
+from lift_kinematics.ros.outputs import StandardOutputs
+from lift_kinematics.ros.signals import start_ros
+from lift_kinematics.ros.stream import create_stream_node, StreamMessages, StreamThread
+from lift_kinematics.ros.topics import DEFAULT_JOINT_NAME
+from lift_kinematics.plan.knots import trajectory_knots
+from lift_kinematics_interfaces.action import GoToFloor
+from lift_kinematics_interfaces.msg import CarState
+from lift_kinematics_interfaces.msg import Journey as JourneyMsg
+from lift_kinematics_interfaces.msg import LiftReference
+from lift_kinematics_interfaces.srv import EstimateArrival, PlanJourney
+import numpy as np
+from rcl_interfaces.msg import FloatingPointRange, IntegerRange
+from rcl_interfaces.msg import ParameterDescriptor, SetParametersResult
+import rclpy
+from rclpy.action import ActionServer, CancelResponse, GoalResponse
+from rclpy.callback_groups import MutuallyExclusiveCallbackGroup, ReentrantCallbackGroup
+from rclpy.exceptions import ParameterException, ParameterUninitializedException
+from rclpy.executors import ExternalShutdownException, MultiThreadedExecutor
+from rclpy.node import Node
+from rclpy.parameter import Parameter
+from rclpy.qos import qos_profile_sensor_data
+from rclpy.time import Time
+from sensor_msgs.msg import JointState
+from std_msgs.msg import Float64
+from std_srvs.srv import SetBool, Trigger
+
+NODE_NAME = 'lift_kinematics'
+# Longest wait of the spin loop (s): how late a SIGINT or SIGTERM may be acted on.
+_SIGNAL_POLL_S = 0.1
+
+# The car's state, published on every change and at least every second: reliable with depth
+# 10, so a subscriber that stalls briefly still sees every change; volatile, as Open-RMF's
+# /lift_states (a subscriber that joins has the current state within a second).
+CAR_STATE_QOS = REFERENCE_QOS
+_MOTION_STATES = {0: CarState.STOPPED, 1: CarState.UP, -1: CarState.DOWN}
+_DOOR_STATES = {CLOSED: CarState.DOOR_CLOSED, OPENING: CarState.DOOR_OPENING,
+                OPEN: CarState.DOOR_OPEN, CLOSING: CarState.DOOR_CLOSING}
+_GOAL_STATUS = {SUCCEEDED: 'succeed', ABORTED: 'abort', CANCELED: 'canceled'}
+# The measured joint states: best effort (matches a reliable publisher, such as
+# joint_state_broadcaster's, and a best-effort one), volatile, keep last 5: a measurement
+# that comes late is worth less than the next one.
+MEASURED_QOS = qos_profile_sensor_data
+
+
+class _Spec(NamedTuple):
+    """A node parameter: default (same as the config YAML), description, allowed range."""
+
+    default: object
+    description: str
+    low: Optional[float] = None
+    high: Optional[float] = None
+    read_only: bool = False
+
+    def descriptor(self):
+        """Return a new ParameterDescriptor (rclpy checks its type and range on every set)."""
+        descriptor = ParameterDescriptor(description=self.description,
+                                         read_only=self.read_only)
+        if isinstance(self.default, int) and not isinstance(self.default, bool):
+            descriptor.integer_range = [IntegerRange(
+                from_value=self.low, to_value=self.high, step=1)]
+        elif self.low is not None:
+            descriptor.floating_point_range = [FloatingPointRange(
+                from_value=self.low, to_value=self.high, step=0.0)]
+        return descriptor
+
+
+# The node's parameters, declared from this one table; the limits and period default to the
+# library's (lift_kinematics.plan.defaults). config/lift_kinematics.yaml repeats every default (a
+# test keeps the two equal); users change the YAML.
+PARAMETERS = {
+    'max_velocity': _Spec(defaults.MAX_VELOCITY,
+                          'v: rated speed (m/s, > 0); no request may exceed it', 0.0, 100.0),
+    'max_acceleration': _Spec(defaults.MAX_ACCELERATION,
+                              'a: rated acceleration (m/s^2, > 0); no request may exceed it',
+                              0.0, 100.0),
+    'max_jerk': _Spec(defaults.MAX_JERK, 'j: rated jerk (m/s^3, > 0); no request may exceed it',
+                      0.0, 1000.0),
+    'publish_rate': _Spec(100.0, 'rate of ~/reference and ~/reference_velocity (Hz)',
+                          1.0, 1000.0),
+    'sample_period': _Spec(defaults.SAMPLE_PERIOD,
+                           'default period of the samples ~/plan_journey returns (s, > 0)',
+                           0.0, 10.0),
+    'max_samples': _Spec(100000, 'most samples one ~/plan_journey response may hold', 1,
+                         1000000),
+    'start_position': _Spec(0.0, 'absolute car position at rest (m, inside the shaft); '
+                            'setting it at rest re-homes the car, refused while it moves; '
+                            'at start-up give it only with initial_floor \'\''),
+    'frame_id': _Spec('lift_shaft', 'header.frame_id of published messages (not empty); '
+                      'refused while the car moves'),
+    'floor_names': _Spec(
+        ['B1', 'G', '1', '2', '3', '4', '5', '6', '7', '8', '9', '10'],
+        "names of the floors, lowest first (strings: quote names such as '1' in YAML); "
+        'empty: no floors, an unbounded shaft', read_only=True),
+    'floor_heights': _Spec(
+        [-4.0, 0.0, 4.5, 8.0, 11.5, 15.0, 18.5, 22.0, 25.5, 29.0, 32.5, 36.0],
+        'heights of the floors (m, floats, strictly ascending, one per name); the lowest and '
+        'highest bound the car\'s travel', read_only=True),
+    'initial_floor': _Spec('G', "floor the car rests at at start-up ('': at start_position)",
+                           read_only=True),
+    # The outputs for simulators and ros2_control (lift_kinematics.ros.outputs).
+    'joint_name': _Spec(DEFAULT_JOINT_NAME, 'joint of ~/joint_trajectory and ~/joint_states '
+                        '(not empty); refused while the car moves'),
+    'publish_joint_trajectory': _Spec(True, 'publish ~/joint_trajectory for each motion'),
+    'publish_joint_states': _Spec(True, 'publish ~/joint_states at publish_rate'),
+    'publish_velocity_command': _Spec(True, 'publish ~/velocity_command at publish_rate '
+                                      '(and a 0 when switched off or shut down)'),
+    'publish_markers': _Spec(True, 'publish ~/markers (RViz) at about 10 Hz'),
+    # The car's door (lift_kinematics.car.door): CLOSED at start-up.
+    'door_open_time': _Spec(defaults.DOOR_OPEN_TIME, 'door_open_time: s from fully closed to '
+                            'fully open (>= 0); refused while the door moves', 0.0,
+                            MAX_DOOR_TIME),
+    'door_close_time': _Spec(defaults.DOOR_CLOSE_TIME, 'door_close_time: s from fully open to '
+                             'fully closed (>= 0); refused while the door moves', 0.0,
+                             MAX_DOOR_TIME),
+    # Open-RMF (lift_kinematics.car.rmf_session): '' is off.
+    'rmf_lift_name': _Spec('', "the lift's name for Open-RMF: serve /lift_requests and publish "
+                           "/lift_states ('': off; needs rmf_lift_msgs)", read_only=True),
+    # The measured car (lift_kinematics.car.measured).
+    'measured_joint_states': _Spec(
+        '', "sensor_msgs/JointState topic of the measured car (joint_name); '': off, the "
+        'node is open-loop; never its own ~/joint_states', read_only=True),
+    'max_tracking_error': _Spec(
+        0.02, '|measured - reference| above which the car is stopped (m, > 0); a velocity '
+        'drive lags by about its speed loop time constant times the speed', 0.0, 10.0),
+    'levelling_tolerance': _Spec(
+        0.01, 'a goal succeeds once the measured car is this close to the floor (m, > 0)',
+        0.0, 1.0),
+    'levelling_timeout': _Spec(
+        1.0, 'time after the reference arrived for the car to level (s, > 0)', 0.0, 600.0),
+    'measurement_timeout': _Spec(
+        0.5, 'longest time without a measurement before it is a fault (s, > 0)', 0.0, 600.0),
+}
+# The floor table and the initial floor: read once, at start-up.
+FLOOR_PARAMETERS = ('floor_names', 'floor_heights', 'initial_floor')
+# Parameters the shipped config YAML leaves out on purpose: start_position, because giving
+# it at start-up with an initial_floor of another height is refused.
+NOT_IN_CONFIG = ('start_position',)
+# Parameters of type double (whole numbers are accepted for them).
+_FLOATS = tuple(name for name, spec in PARAMETERS.items() if isinstance(spec.default, float))
+
+
+class StartupRefused(Exception):
+    """A parameter set the node cannot start with (a bad floor table, ...); the text says why."""
+
+
+def _float64s(values):
+    """Return ``values`` (numpy float64) as array('d'), copied as one buffer (fast)."""
+    return array.array('d', np.ascontiguousarray(values, dtype=np.float64).tobytes())
+
+
+def _guarded(what, failure):
+    """Return a decorator for a callback of the node: an unexpected error never ends the node.
+
+    rclpy's executor re-raises a callback's exception in ``spin_once``, which would end the
+    node. The wrapped callback logs the error with its traceback and returns
+    ``failure(node, error, *args)``, an answer that says the call failed.
+    """
+    def decorate(method):
+        @functools.wraps(method)
+        def guarded(self, *args):
+            try:
+                return method(self, *args)
+            except Exception as error:  # noqa: B902 - the node keeps serving and streaming
+                self.get_logger().error(f'{what} failed:\n{traceback.format_exc()}')
+                return failure(self, error, *args)
+        return guarded
+    return decorate
+
+
+def _internal(error):
+    """Return the message that answers an unexpected ``error``."""
+    return f'internal error: {error!r}'
+
+
+def _refused_goal(node, error, goal_handle):
+    """After a failed acceptance: end the goal, aborted, through its execute callback."""
+    node._controller.refuse_goal(bytes(goal_handle.goal_id.uuid), _internal(error))
+    goal_handle.execute()
+
+
+def _aborted_goal(node, error, goal_handle):
+    """After a failed goal loop: abort the goal, with a result that says why."""
+    goal_handle.abort()
+    return GoToFloor.Result(success=False, message=_internal(error), position=math.nan,
+                            journey_time=math.nan, measured_position=math.nan)
+
+
+class LiftKinematicsNode(Node):
+    """A lift car: ``~/go_to_floor``, ``~/stop``, ``~/plan_journey``, the reference stream.
+
+    The car's rules live in :class:`lift_kinematics.car.rules.Car`, the lock, clock policy and
+    what changed in :class:`lift_kinematics.car.controller.CarController`; this class declares
+    the parameters, builds the controller and translates requests, goals and its events
+    (:class:`lift_kinematics.car.controller.Listener`) into messages.
+    """
+
+    def __init__(self, **kwargs):
+        """Declare and validate the parameters, build the car, then create the interfaces.
+
+        :raises rclpy.exceptions.ParameterException: if a parameter override is refused
+        :raises StartupRefused: if the floor table or the initial position is not valid
+        """
+        super().__init__(NODE_NAME, **kwargs)
+        self._controller = None  # built once every parameter is declared
+        self._timer = None
+        self.add_pre_set_parameters_callback(_whole_numbers_as_doubles)
+        self.add_on_set_parameters_callback(self._on_set_parameters)
+        for name, spec in PARAMETERS.items():
+            self._declare(name, spec)
+        self._measured_topic = self._parameter('measured_joint_states')
+        car = self._build_car()
+        self._frame_id = self._parameter('frame_id')
+        self._joint_name = self._parameter('joint_name')
+        measured = None
+        if self._measured_topic:
+            measured = MeasuredCar(Settings(*(self._parameter(n) for n in SETTING_NAMES)))
+            self._measured_topic = self._resolve_measured_topic()
+        lift_name = self._parameter('rmf_lift_name')
+        session = None
+        if lift_name:
+            try:
+                self._rmf_types = import_rmf_lift_msgs()
+            except RmfLiftMsgsMissing as error:
+                raise StartupRefused(str(error)) from None
+            session = LiftSession(lift_name, car.floors.names)
+        self._controller = CarController(
+            car, lambda: self.get_clock().now().nanoseconds, _Publisher(self),
+            self._parameter('sample_period'), self._parameter('max_samples'),
+            session=session, measured=measured)
+        if measured is None and \
+                car.reference(0).position != self._parameter('start_position'):
+            self.set_parameters([Parameter('start_position', value=car.reference(0).position)])
+
+        quiet = {'event_callbacks': NO_PUBLISHER_EVENTS}
+        self._reference_pub = self.create_publisher(LiftReference, '~/reference', REFERENCE_QOS,
+                                                    **quiet)
+        self._velocity_pub = self.create_publisher(Float64, '~/reference_velocity',
+                                                   REFERENCE_QOS, **quiet)
+        self._journey_pub = self.create_publisher(JourneyMsg, '~/journey', JOURNEY_QOS, **quiet)
+        self._car_state_pub = self.create_publisher(CarState, '~/car_state', CAR_STATE_QOS,
+                                                    **quiet)
+        self._stream_messages = StreamMessages()  # a tick's messages, filled in place
+        self._outputs = StandardOutputs(self, REFERENCE_QOS, self._controller.lock)
+        # The service shares the default group with the parameter services. Goals, cancels and
+        # ~/stop share a reentrant group: a goal's loop runs while the next goal or a cancel
+        # is taken.
+        service = self.create_service(PlanJourney, '~/plan_journey', self._on_plan_journey,
+                                      qos_profile=SERVICE_QOS)
+        car_group = ReentrantCallbackGroup()
+        self._stop_service = self.create_service(Trigger, '~/stop', self._on_stop,
+                                                 callback_group=car_group)
+        self._door_service = self.create_service(SetBool, '~/door', self._on_door,
+                                                 callback_group=car_group)
+        self._resume_service = self.create_service(Trigger, '~/resume', self._on_resume,
+                                                   callback_group=car_group)
+        self._estimate_service = self.create_service(
+            EstimateArrival, '~/estimate', self._on_estimate, callback_group=car_group)
+        if session is not None:
+            # Open-RMF's absolute names (remappable). Requests volatile: a (re)started lift
+            # gets none of the supervisor's transient-local history of stale requests, and a
+            # holder re-sends within a second. Taken one at a time, in the order they came (a
+            # reentrant group ran two close requests in parallel threads, so the older could
+            # be served last: a fleet's boarding floor after its target floor).
+            request_type, state_type = self._rmf_types
+            self._lift_state_pub = self.create_publisher(state_type, '/lift_states',
+                                                         LIFT_STATE_QOS)
+            self.create_subscription(request_type, '/lift_requests', self._on_lift_request,
+                                     LIFT_REQUEST_QOS,
+                                     callback_group=MutuallyExclusiveCallbackGroup())
+        self._action_server = ActionServer(
+            self, GoToFloor, '~/go_to_floor', execute_callback=self._execute_goal,
+            goal_callback=lambda request: GoalResponse.ACCEPT,
+            handle_accepted_callback=self._accept_goal, cancel_callback=self._cancel_goal,
+            callback_group=car_group)
+        rate = self._parameter('publish_rate')
+        # The stream's timer is on a hidden node of its own (no parameters, no rosout, no
+        # remaps), on this node's clock (so sim time drives it), spun by an executor of its
+        # own (see StreamThread): this node's executor then wakes for requests only instead of
+        # building its wait set of every service at each tick (measured: about half the CPU).
+        self.stream_node = create_stream_node(self)
+        self._timer = self.stream_node.create_timer(1.0 / rate, self._tick,
+                                                    clock=self.get_clock())
+        if measured is not None:
+            # On the stream node (resolved here: it takes no other remaps), so goal loops and
+            # large answers never hold a measurement up; the stream's thread takes it.
+            self.stream_node.create_subscription(
+                JointState, self._measured_topic, self._on_measured, MEASURED_QOS)
+        floors = car.floors
+        self.get_logger().info(
+            f'ready: {self.resolve_service_name(service.srv_name)}, streaming at {rate} Hz; '
+            + (f'{len(floors)} floors {floors.names[0]!r} to {floors.names[-1]!r}'
+               if floors else 'no floors')
+            + (f', waiting for the measured car ({self._joint_name!r} on '
+               f'{self._measured_topic})' if measured is not None
+               else f', car at {car.reference(0).position!r} m'))
+
+    def _resolve_measured_topic(self):
+        """Return the measured topic's full name; refuse the node's own ~/joint_states.
+
+        :raises StartupRefused: if both resolve (remaps applied) to the same topic
+        """
+        try:
+            topic = self.resolve_topic_name(self._measured_topic)
+        except Exception as error:  # noqa: B902 - rclpy raises rcl's private error types
+            raise StartupRefused(f'measured_joint_states {self._measured_topic!r}: '
+                                 f'{error}') from None
+        own = self.resolve_topic_name('~/joint_states')
+        if topic == own:
+            raise StartupRefused(
+                f'measured_joint_states {self._measured_topic!r} is {own}, where this node '
+                'publishes its own reference joint states (~/joint_states): give the topic '
+                "the measured car's states come on (e.g. /joint_states)")
+        return topic
+
+    def _declare(self, name, spec):
+        """Declare parameter ``name``, taking a whole-number override of a float as a double.
+
+        rclpy types a parameter by its default and refuses an INTEGER override of a DOUBLE
+        (``-p max_velocity:=3`` would end the node). Declaration calls no pre-set callback,
+        and rclpy has no public accessor for the overrides, so the override is read here
+        (``Node._parameter_overrides``, filled by Node.__init__ from the ROS arguments) and
+        declared as a double; the descriptor's range and the on-set callback still check it.
+        """
+        override = self._parameter_overrides.get(name)
+        if (isinstance(spec.default, float) and override is not None
+                and override.type_ == Parameter.Type.INTEGER):
+            self.declare_parameter(name, float(override.value), spec.descriptor(),
+                                   ignore_override=True)
+        elif (name == 'floor_heights' and override is not None
+                and override.type_ == Parameter.Type.INTEGER_ARRAY):  # [0, 3, 6]: metres too
+            self.declare_parameter(name, [float(x) for x in override.value], spec.descriptor(),
+                                   ignore_override=True)
+        else:
+            self.declare_parameter(name, spec.default, spec.descriptor())
+
+    def _parameter(self, name):
+        """Return the current value of parameter ``name``."""
+        return self.get_parameter(name).value
+
+    def _build_car(self):
+        """Return the Car of the floor table, the ratings and the initial position.
+
+        :raises StartupRefused: saying what is wrong and how to write it
+        """
+        def listed(name):  # an empty YAML list or -p name:=[] leaves the parameter unset
+            try:
+                return self._parameter(name)
+            except ParameterUninitializedException:
+                return []
+
+        try:
+            floors = Floors(listed('floor_names'), listed('floor_heights'))
+        except ValueError as error:
+            raise StartupRefused(f'bad floor table: {error}') from None
+        position = self._parameter('start_position')
+        initial = self._parameter('initial_floor')
+        # rclpy has no public accessor for the overrides (the params file and -p arguments).
+        given = 'start_position' in self._parameter_overrides
+        if initial:
+            try:
+                height = floors.height(initial)
+            except ValueError as error:
+                raise StartupRefused(f'initial_floor: {error}') from None
+        if self._measured_topic:  # the measured car decides; inside the shaft until then
+            if given:
+                raise StartupRefused(
+                    'start_position is refused with measured_joint_states: the measured car '
+                    'decides where the car is')
+            position = height if initial else floors.bounds[0] if floors else 0.0
+        elif initial:
+            if given and position != height:
+                raise StartupRefused(
+                    f'start_position {position!r} m and initial_floor {initial!r} '
+                    f'({height!r} m) disagree: give one of them (initial_floor:=\'\' to start '
+                    'at start_position)')
+            position = height
+        elif floors and not given:
+            raise StartupRefused("initial_floor is '' and start_position is not given: say "
+                                 'where the car rests at start-up')
+        ratings = LiftLimits(**{name: self._parameter(name) for name in LIMIT_NAMES})
+        try:
+            door = Door(self._parameter('door_open_time'), self._parameter('door_close_time'))
+            return Car(floors, ratings, position, door)
+        except ValueError as error:
+            raise StartupRefused(str(error)) from None
+
+    # ------------------------------------------------------------------ parameters
+    @_guarded('setting parameters', lambda node, error, parameters: SetParametersResult(
+        successful=False, reason=_internal(error)))
+    def _on_set_parameters(self, parameters):
+        """Validate a set of parameters and apply the ones the node acts on at once.
+
+        rclpy has already checked type and range against the descriptors; the controller
+        checks and applies the car's settings under its lock (at rest, re-homes). This is
+        the node's only on-set callback, so rclpy stores the values once it returns success.
+        While the parameters are declared there is no controller yet: values are checked.
+        """
+        changes = {p.name: p.value for p in parameters}
+        if self._controller is None:
+            reason = next(filter(None, (value_refusal(n, v) for n, v in changes.items())), '')
+        else:
+            reason = self._controller.set_parameters(changes)
+        if reason:
+            return SetParametersResult(successful=False, reason=reason)
+        if self._controller is not None:
+            self._frame_id = changes.get('frame_id', self._frame_id)
+            self._joint_name = changes.get('joint_name', self._joint_name)
+            if 'start_position' in changes:
+                self.get_logger().info(f'car at rest at {changes["start_position"]!r} m')
+            if 'publish_rate' in changes and self._timer is not None:
+                self._timer.timer_period_ns = round(1e9 / changes['publish_rate'])
+        return SetParametersResult(successful=True)
+
+    # ------------------------------------------------------------------ service
+    @_guarded('plan_journey', lambda node, error, request, response: PlanJourney.Response(
+        success=False, message=_internal(error)))
+    def _on_plan_journey(self, request, response):
+        """Answer a PlanJourney request (a refusal is an answer too)."""
+        try:
+            plan = self._controller.plan_journey(
+                request.distance, *(getattr(request, name) for name in LIMIT_NAMES),
+                request.sample_period, request.start)
+        except ValueError as error:
+            self.get_logger().warning(f'plan_journey refused: {error}')
+            return PlanJourney.Response(success=False, message=str(error))
+        journey, samples = plan.journey, plan.samples
+        if plan.journey_id:
+            self.get_logger().info(
+                f'journey {plan.journey_id}: {journey.distance!r} m from '
+                f'{plan.start_position!r} m, {journey.duration:.6g} s')
+        response.success = True
+        response.message = (
+            f'condition {journey.condition}: {journey.distance!r} m in '
+            f'{journey.duration:.6g} s, {plan.count} samples; '
+            + (f'started as journey {plan.journey_id}' if plan.journey_id else 'not started'))
+        response.condition = journey.condition
+        response.journey_time = journey.duration
+        response.peak_velocity = journey.peak_velocity
+        response.peak_acceleration = journey.peak_acceleration
+        response.switch_times = _float64s(journey.switch_times)
+        response.time = _float64s(samples.time)
+        response.jerk = _float64s(samples.jerk)
+        response.acceleration = _float64s(samples.acceleration)
+        response.velocity = _float64s(samples.velocity)
+        response.position = _float64s(samples.position)
+        response.journey_id = plan.journey_id
+        response.start_time = Time(nanoseconds=plan.start_ns).to_msg()
+        response.start_position = plan.start_position
+        return response
+
+    # ------------------------------------------------------------------ stop and goals
+    @_guarded('stop', lambda node, error, request, response: Trigger.Response(
+        success=False, message=_internal(error)))
+    def _on_stop(self, request, response):
+        """Stop the car by the shortest jerk-limited stop (~/stop)."""
+        response.message = self._controller.stop()
+        response.success = True
+        self.get_logger().info(f'stop: {response.message}')
+        return response
+
+    @_guarded('door', lambda node, error, request, response: SetBool.Response(
+        success=False, message=_internal(error)))
+    def _on_door(self, request, response):
+        """Open (``data`` true) or close the door at rest at a floor (~/door)."""
+        try:
+            response.message = self._controller.set_door(request.data)
+            response.success = True
+        except Refused as error:
+            response.success, response.message = False, f'door refused: {error}'
+        self.get_logger().info(response.message)
+        return response
+
+    @_guarded('resume', lambda node, error, request, response: Trigger.Response(
+        success=False, message=_internal(error)))
+    def _on_resume(self, request, response):
+        """Leave the emergency mode a stop put an RMF session in (~/resume)."""
+        response.message = self._controller.resume()
+        response.success = response.message != 'nothing to resume'
+        self.get_logger().info(f'resume: {response.message}')
+        return response
+
+    @_guarded('estimate', lambda node, error, request, response: EstimateArrival.Response(
+        success=False, message=_internal(error)))
+    def _on_estimate(self, request, response):
+        """Answer when goals to the floors asked would arrive, from the car's state now."""
+        try:
+            now_ns, estimates = self._controller.estimate(
+                list(request.floors), *(getattr(request, name) for name in LIMIT_NAMES))
+        except Refused as error:
+            response.success, response.message = False, f'estimate refused: {error}'
+            return response
+        response.stamp = Time(nanoseconds=now_ns).to_msg()
+        for estimate in estimates:
+            fine = not estimate.error
+            response.error.append(estimate.error)
+            for instant, times, stamps in (
+                    (estimate.arrival_ns, response.arrival_time, response.arrival_stamp),
+                    (estimate.door_open_ns, response.door_open_time, response.door_open_stamp)):
+                times.append((instant - now_ns) * 1e-9 if fine else math.nan)
+                stamps.append(Time(nanoseconds=instant if fine else 0).to_msg())
+        refused = sum(bool(e.error) for e in estimates)
+        response.success = True
+        response.message = f'{len(estimates) - refused} of {len(estimates)} floors estimated' \
+            + (f'; {refused} refused' if refused else '')
+        return response
+
+    @_guarded('an RMF lift request', lambda node, error, message: None)
+    def _on_lift_request(self, message):
+        """Hand an Open-RMF LiftRequest to the controller; log what it did about it."""
+        decision, reason = self._controller.rmf_request(Request(
+            message.lift_name, message.session_id, message.request_type,
+            message.destination_floor, message.door_state))
+        if decision is not None and (decision.log or decision.action != 'ignore'):
+            self.get_logger().info(f'RMF: {decision.reason}')
+        if reason:
+            self.get_logger().warning(f'RMF: {reason}')
+
+    @_guarded('accepting a goal', _refused_goal)
+    def _accept_goal(self, goal_handle):
+        """Give an accepted goal to the car at once (the instant it was accepted), then run it."""
+        goal = goal_handle.request
+        outcome = self._controller.accept_goal(
+            bytes(goal_handle.goal_id.uuid), goal.floor, goal.max_velocity,
+            goal.max_acceleration, goal.max_jerk, goal.open_door)
+        if outcome is None:
+            self.get_logger().info(f'goal to floor {goal.floor!r}: moving')
+        goal_handle.execute()
+
+    @_guarded('cancelling a goal', lambda node, error, goal_handle: CancelResponse.REJECT)
+    def _cancel_goal(self, goal_handle):
+        """Cancel a goal: the car heads for its next stoppable floor (refused once it ended)."""
+        accepted = self._controller.cancel_goal(bytes(goal_handle.goal_id.uuid))
+        return CancelResponse.ACCEPT if accepted else CancelResponse.REJECT
+
+    @_guarded('a goal', _aborted_goal)
+    def _execute_goal(self, goal_handle):
+        """Publish a goal's feedback until it ends; end it as the car says; return the result."""
+        outcome = self._controller.follow_goal(
+            bytes(goal_handle.goal_id.uuid),
+            lambda f: goal_handle.publish_feedback(GoToFloor.Feedback(**f._asdict())),
+            lambda: goal_handle.is_cancel_requested)
+        getattr(goal_handle, _GOAL_STATUS[outcome.status])()
+        self.get_logger().info(f'goal {outcome.status}: {outcome.message}')
+        return GoToFloor.Result(
+            success=outcome.status == SUCCEEDED, message=outcome.message, floor=outcome.floor,
+            position=outcome.position, journey_time=outcome.journey_time,
+            measured_position=outcome.measured_position)
+
+    # ------------------------------------------------------------------ stream
+    def _tick(self):
+        """Publish the set-point (and the car state when due) at the node clock's now.
+
+        An unexpected error is logged (at most once a second) and the stream goes on.
+        """
+        try:
+            self._controller.tick()
+        except Exception:  # noqa: B902 - one bad tick must not end the stream
+            self.get_logger().error(f'stream tick failed:\n{traceback.format_exc()}',
+                                    throttle_duration_sec=1.0)
+
+    def _on_measured(self, message):
+        """Give ``joint_name``'s measured state to the controller (stamp on the node clock).
+
+        A message without the joint, or with a bad value, is logged (at most once a second)
+        and skipped.
+        """
+        try:
+            index = message.name.index(self._joint_name)
+            velocity = message.velocity[index] if index < len(message.velocity) else math.nan
+            self._controller.measured(message.position[index], velocity,
+                                      Time.from_msg(message.header.stamp).nanoseconds)
+        except (ValueError, IndexError) as error:
+            self.get_logger().warning(
+                f'measured state skipped: {error} (joint {self._joint_name!r}, names '
+                f'{list(message.name)!r})', throttle_duration_sec=1.0)
+        except Exception:  # noqa: B902 - one bad measurement must not end the stream
+            self.get_logger().error(f'measured state failed:\n{traceback.format_exc()}',
+                                    throttle_duration_sec=1.0)
+
+    def destroy_node(self):
+        """End running goals, stop the stream and the action server, then the node.
+
+        Call after the stream node's executor has stopped (:meth:`StreamThread.stop`).
+        """
+        self._controller.close()
+        timer, self._timer = self._timer, None
+        if timer is not None:
+            timer.cancel()
+            self.stream_node.destroy_timer(timer)
+            self.stream_node.destroy_node()
+            self._outputs.stop()  # a velocity controller holds the last command: send 0
+        if getattr(self, '_action_server', None) is not None:
+            self._action_server.destroy()
+        super().destroy_node()
+
+
+class _Publisher(Listener):
+    """The node's messages for what its controller says (called under the controller's lock)."""
+
+    def __init__(self, node):
+        """Publish on ``node``'s publishers."""
+        self._node = node
+
+    def _header(self, message, stamp_ns):
+        """Fill ``message.header``: the stamp (ns of the node clock) and the frame."""
+        message.header.stamp = Time(nanoseconds=stamp_ns).to_msg()
+        message.header.frame_id = self._node._frame_id
+        return message
+
+    def motion_started(self, segment, announcement):
+        """Announce the motion on ~/journey and send its ~/joint_trajectory."""
+        a, node = announcement, self._node
+        node._journey_pub.publish(self._header(JourneyMsg(
+            journey_id=a.motion_id, kind=KIND_CODES[a.kind], goal_floor=a.goal_floor,
+            start_position=a.start.position, start_velocity=a.start.velocity,
+            start_acceleration=a.start.acceleration, target_position=a.target,
+            distance=a.distance, max_velocity=a.limits.max_velocity,
+            max_acceleration=a.limits.max_acceleration, max_jerk=a.limits.max_jerk,
+            condition=a.condition, journey_time=a.duration, peak_velocity=a.peak_velocity,
+            peak_acceleration=a.peak_acceleration,
+            switch_times=array.array('d', a.switch_times)), a.start_ns))
+        node._outputs.motion_started(trajectory_knots(segment.motion),
+                                     Time(nanoseconds=a.start_ns).to_msg(), node._frame_id)
+
+    def reference(self, r, now_ns):
+        """Publish ~/reference, ~/reference_velocity and the per-tick standard outputs.
+
+        The two messages are kept and filled in place (StreamMessages: cheaper than new ones).
+        """
+        node = self._node
+        messages = node._stream_messages
+        reference = messages.fill(r, now_ns, node._frame_id)
+        node._reference_pub.publish(reference)
+        node._velocity_pub.publish(messages.velocity)
+        node._outputs.tick(reference, lambda: node._controller.door(now_ns))
+
+    def car_state(self, status, now_ns):
+        """Publish ~/car_state."""
+        self._node._car_state_pub.publish(self._header(CarState(
+            current_floor=status.current_floor, destination_floor=status.destination_floor,
+            next_stoppable_floor=status.next_stoppable_floor,
+            motion_state=_MOTION_STATES[status.direction], position=status.position,
+            velocity=status.velocity, door_state=_DOOR_STATES[status.door],
+            fault=status.fault), now_ns))
+
+    def lift_state(self, lift, now_ns):
+        """Publish Open-RMF's LiftState."""
+        node = self._node
+        message = node._rmf_types[1](
+            lift_name=node._controller.session.lift_name,
+            available_floors=list(node._controller.floors.names),
+            current_floor=lift.current_floor, destination_floor=lift.destination_floor,
+            door_state=lift.door_state, motion_state=lift.motion_state,
+            available_modes=list(AVAILABLE_MODES), current_mode=lift.current_mode,
+            session_id=lift.session_id)
+        message.lift_time = Time(nanoseconds=now_ns).to_msg()
+        node._lift_state_pub.publish(message)
+
+    def clock_went_back(self, latest_ns, now_ns, summary):
+        """Warn: the node clock went back (a simulator reset?)."""
+        self._node.get_logger().warning(
+            f'node clock went back from {latest_ns * 1e-9:.9f} s to {now_ns * 1e-9:.9f} s '
+            f'(simulator reset?): {summary}')
+
+    def error(self, text):
+        """Log an error the controller recovered from."""
+        self._node.get_logger().error(text)
+
+    def measured_home(self, position, now_ns):
+        """Log where the measured car is; warn if ``initial_floor`` disagrees."""
+        node = self._node
+        node.get_logger().info(f'measured car at {position!r} m: the reference rests there')
+        initial = node._parameter('initial_floor')
+        if initial:
+            height = node._controller.floors.height(initial)
+            if abs(position - height) > node._parameter('levelling_tolerance'):
+                node.get_logger().warning(
+                    f'initial_floor {initial!r} ({height!r} m) is ignored: the measured car is '
+                    f'at {position!r} m')
+
+    def rehomed(self, position, now_ns, reason):
+        """Log the re-home and send a ~/joint_trajectory holding the car there."""
+        node = self._node
+        node.get_logger().warning(f're-homed at the measured car, {position!r} m: {reason}')
+        node._outputs.hold(position, node._frame_id)
+
+    def fault(self, text, now_ns):
+        """Log a fault of the measured car."""
+        self._node.get_logger().error(f'fault: {text}')
+
+
+def _whole_numbers_as_doubles(parameters):
+    """Return ``parameters`` with each INTEGER value of a float parameter made a DOUBLE.
+
+    A pre-set callback: it runs before rclpy checks type and range, so ``ros2 param set
+    /lift_kinematics max_velocity 3`` sets 3.0, checked like any double.
+    """
+    return [Parameter(p.name, Parameter.Type.DOUBLE, float(p.value))
+            if p.type_ == Parameter.Type.INTEGER and p.name in _FLOATS else p
+            for p in parameters]
+
+
+def _yaml_hint(error):
+    """Return a hint for the YAML traps of the floor table that ``error`` shows, or ''."""
+    text = str(error)
+    if 'Sequence should be of same type' in text:
+        return (" (every value of a list has one type: quote floor names such as '1', write "
+                'heights as floats such as 3.0)')
+    if "'floor_names'" in text and 'expecting type' in text:
+        return " (floor names are strings: quote names such as '1')"
+    if "'floor_heights'" in text and 'expecting type' in text:
+        return ' (floor heights are floats: write 3.0, not 3)'
+    return ''
+
+
+def main(args=None):
+    """Run the node until SIGINT or SIGTERM.
+
+    :return: exit status: 0 after a signal, 1 if a parameter was refused, 2 for bad ROS arguments
+    """
+    stop_signals, status = start_ros('lift_kinematics_node', args, _yaml_hint)
+    if status is not None:
+        return status
+    node = None
+    executor = None
+    stream = None
+    status = 0
+    try:
+        # Threads: services and a goal's feedback loop (two while one preempts another) must
+        # not wait for each other; the stream has a thread of its own.
+        executor = MultiThreadedExecutor(num_threads=3)
+        node = LiftKinematicsNode()
+        executor.add_node(node)
+        stream = StreamThread(node)
+        while not stop_signals and rclpy.ok() and stream.running:
+            # A bounded wait: a signal is seen within _SIGNAL_POLL_S even when nothing is due.
+            executor.spin_once(timeout_sec=_SIGNAL_POLL_S)
+        status = 1 if stream.failed else 0
+    except ExternalShutdownException:
+        pass
+    except (ParameterException, StartupRefused) as error:
+        rclpy.logging.get_logger(NODE_NAME).fatal(f'{error}{_yaml_hint(error)}')
+        status = 1
+    finally:
+        if stream is not None:
+            stream.stop()
+        if node is not None:
+            node.destroy_node()
+        if executor is not None:
+            executor.shutdown()
+        rclpy.try_shutdown()
+    return status

@@ -1,0 +1,264 @@
+"""The car of a URDF in MuJoCo, with a drive that follows what ros2_control would send (no ROS).
+
+:class:`SimCar` builds the MuJoCo model from the URDF text (``MjSpec``: the car's mass,
+travel and rated force come from the file), adds one motor on the prismatic joint and steps
+the physics at a fixed rate with gravity on and the implicitfast integrator. The drive has
+one of two laws, chosen by ``command``, both here and nowhere else:
+
+``trajectory`` (as joint_trajectory_controller with an effort interface)
+    Follows the quintic splines through a trajectory's knots (position, velocity and
+    acceleration: :func:`lift_kinematics.plan.knots.interpolate`); a new trajectory replaces
+    the old one from its start time on. Force u = m (a_ref + g) + Kp e + Kd de/dt, with
+    e = p_ref - p: feed-forward of the reference acceleration and of gravity, PD on the error.
+``velocity`` (as JointGroupVelocityController with a velocity-controlled drive)
+    Holds the last velocity command v_cmd. Force u = m g + Kv (v_cmd - v) + Ki * integral of
+    (v_cmd - v) dt: feed-forward of gravity, PI on the velocity error (a plain P loop creeps
+    under gravity at rest). The integral is kept as the commanded position (the integral of
+    v_cmd) minus the car's position, so it does not drift with the step count.
+
+Gains from one natural frequency w (rad/s) and critical damping: Kp = m w^2, Kd = 2 m w;
+Kv = 2 m w, Ki = m w^2. The force is clamped to +-``force_limit`` (the joint's URDF
+``effort`` unless overridden), so a drive too weak for m (g + a) cannot follow. Time is whole
+ns, a multiple of the physics step.
+"""
+
+import re
+
+from lift_kinematics.ros.topics import DEFAULT_JOINT_NAME
+from lift_kinematics.plan.knots import interpolate, Knots
+import mujoco
+import numpy as np
+
+COMMANDS = ('trajectory', 'velocity')
+NS_PER_S = 1_000_000_000
+DEFAULT_PHYSICS_RATE = 1000.0  # Hz
+# rad/s: the drive's closed-loop natural frequency (critically damped); with 1 kHz steps it
+# tracked the paper's 8 m journey to about 0.03 mm in trajectory mode.
+DEFAULT_NATURAL_FREQUENCY = 30.0
+ACTUATOR_NAME = 'lift_drive'
+# Put before the URDF's links: MuJoCo's URDF import reads its compiler options at parse time
+# (setting them on the spec afterwards does nothing). No visuals (a headless simulation), and
+# the fixed shaft fused into the world body.
+_COMPILER = '<mujoco><compiler discardvisual="true" fusestatic="true"/></mujoco>'
+
+
+def _with_compiler_options(urdf_text):
+    """Return ``urdf_text`` with the MuJoCo compiler element right after ``<robot ...>``."""
+    text, count = re.subn(r'(<robot\b[^>]*>)', lambda m: m.group(1) + _COMPILER, urdf_text,
+                          count=1)
+    if not count:
+        raise ValueError('the URDF has no <robot> element')
+    return text
+
+
+def check_knots(knots):
+    """Raise ValueError unless ``knots`` is a trajectory the drive can follow.
+
+    :param knots: :class:`~lift_kinematics.plan.knots.Knots`: at least one point, the first at
+        time 0, times strictly increasing (whole ns), every value finite
+    """
+    time_ns = np.asarray(knots.time_ns)
+    columns = [np.asarray(x, dtype=np.float64)
+               for x in (knots.position, knots.velocity, knots.acceleration)]
+    if time_ns.ndim != 1 or time_ns.size == 0 or any(x.shape != time_ns.shape for x in columns):
+        raise ValueError('a trajectory needs >= 1 point, each with position, velocity and '
+                         'acceleration')
+    if time_ns[0] != 0:
+        raise ValueError(f'the first point must be at time_from_start 0, not {time_ns[0]} ns')
+    if np.any(np.diff(time_ns) <= 0):
+        raise ValueError('time_from_start must increase strictly')
+    if not all(np.all(np.isfinite(x)) for x in columns):
+        raise ValueError('every position, velocity and acceleration must be finite')
+
+
+class SimCar:
+    """One car on a prismatic joint in MuJoCo, driven in ``trajectory`` or ``velocity`` mode.
+
+    :param urdf_text: the URDF (text, not a path)
+    :param joint_name: the car's prismatic joint
+    :param command: 'trajectory' or 'velocity' (see the module docstring)
+    :param physics_rate: steps per second of simulated time (Hz, > 0); the step is rounded to
+        whole ns
+    :param force_limit: the drive's largest force (N, > 0), gravity's share included; None:
+        the joint's URDF ``effort``
+    :param initial_position: joint position (m) the car starts and is reset at, at rest
+    :param natural_frequency: w of the drive's loops (rad/s, > 0)
+    :raises ValueError: naming what is wrong (no such joint, not prismatic, a bad number, ...)
+    """
+
+    def __init__(self, urdf_text, joint_name=DEFAULT_JOINT_NAME, command='trajectory',
+                 physics_rate=DEFAULT_PHYSICS_RATE, force_limit=None, initial_position=0.0,
+                 natural_frequency=DEFAULT_NATURAL_FREQUENCY):
+        """Build and compile the model, then put the car at rest at ``initial_position``."""
+        if command not in COMMANDS:
+            raise ValueError(f'command must be one of {COMMANDS}, not {command!r}')
+        for name, value in (('physics_rate', physics_rate),
+                            ('natural_frequency', natural_frequency)):
+            if not (np.isfinite(value) and value > 0):
+                raise ValueError(f'{name} must be a finite number > 0, not {value!r}')
+        self.command = command
+        self.step_ns = int(round(NS_PER_S / physics_rate))
+        if self.step_ns < 1:
+            raise ValueError(f'physics_rate {physics_rate!r} Hz is above 1 GHz')
+        try:
+            spec = mujoco.MjSpec.from_string(_with_compiler_options(urdf_text))
+        except ValueError as error:
+            raise ValueError(f'MuJoCo cannot load the URDF: {error}') from None
+        joint = spec.joint(joint_name)
+        if joint is None:
+            raise ValueError(f'the URDF has no joint {joint_name!r} (it has '
+                             f'{[j.name for j in spec.joints]})')
+        if joint.type != mujoco.mjtJoint.mjJNT_SLIDE:
+            raise ValueError(f'joint {joint_name!r} is not prismatic')
+        if force_limit is None:
+            if joint.actfrclimited == mujoco.mjtLimited.mjLIMITED_FALSE or \
+                    not joint.actfrcrange[1] > 0:
+                raise ValueError(f'joint {joint_name!r} has no effort limit: give force_limit')
+            force_limit = float(joint.actfrcrange[1])
+        if not (np.isfinite(force_limit) and force_limit > 0):
+            raise ValueError(f'force_limit must be a finite number > 0 (N), not {force_limit!r}')
+        self.force_limit = float(force_limit)
+        # The drive's whole force, gravity's share included, is bounded by the limit.
+        joint.actfrclimited = mujoco.mjtLimited.mjLIMITED_TRUE
+        joint.actfrcrange = [-self.force_limit, self.force_limit]
+        actuator = spec.add_actuator(name=ACTUATOR_NAME, target=joint_name,
+                                     trntype=mujoco.mjtTrn.mjTRN_JOINT)
+        actuator.set_to_motor()
+        actuator.ctrllimited = mujoco.mjtLimited.mjLIMITED_TRUE
+        actuator.ctrlrange = [-self.force_limit, self.force_limit]
+        spec.option.timestep = self.step_ns / NS_PER_S
+        spec.option.integrator = mujoco.mjtIntegrator.mjINT_IMPLICITFAST
+        self._model = spec.compile()
+        self._data = mujoco.MjData(self._model)
+        model = self._model
+        joint_id = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_JOINT, joint_name)
+        self._qpos = int(model.jnt_qposadr[joint_id])
+        self._dof = int(model.jnt_dofadr[joint_id])
+        self.lower, self.upper = (float(x) for x in model.jnt_range[joint_id])
+        if not self.lower <= initial_position <= self.upper:
+            raise ValueError(f'initial_position {initial_position!r} m is outside the joint\'s '
+                             f'travel [{self.lower!r}, {self.upper!r}] m')
+        self.initial_position = float(initial_position)
+        self.mass = float(model.body_subtreemass[model.jnt_bodyid[joint_id]])  # kg
+        mujoco.mj_forward(model, self._data)
+        # m/s^2: gravity's pull against the joint's +axis (9.81 for a joint along +z).
+        self.gravity = float(-np.dot(model.opt.gravity, self._data.xaxis[joint_id]))
+        w = float(natural_frequency)
+        self._kp, self._kd = self.mass * w * w, 2.0 * self.mass * w  # trajectory: PD
+        self._kv, self._ki = 2.0 * self.mass * w, self.mass * w * w  # velocity: PI
+        self.reset()
+
+    # ------------------------------------------------------------------ state
+    @property
+    def time_ns(self):
+        """Simulated time since the start or the last reset (ns, int)."""
+        return self._steps * self.step_ns
+
+    @property
+    def position(self):
+        """The car's joint position, in m."""
+        return float(self._data.qpos[self._qpos])
+
+    @property
+    def velocity(self):
+        """The car's joint velocity, in m/s."""
+        return float(self._data.qvel[self._dof])
+
+    @property
+    def effort(self):
+        """The drive's force in the last step (N, clamped to the force limit)."""
+        return float(self._data.actuator_force[0])
+
+    def reset(self):
+        """Put the car at rest at its initial position, time 0, and drop every command."""
+        mujoco.mj_resetData(self._model, self._data)
+        self._data.qpos[self._qpos] = self.initial_position
+        mujoco.mj_forward(self._model, self._data)
+        self._steps = 0
+        # Trajectory mode: (start ns, Knots) in start order; none: hold the initial position.
+        self._trajectories = []
+        # Velocity mode: the held command (m/s) and its integral, the commanded position (m).
+        self._velocity_command = 0.0
+        self._command_position = self.initial_position
+
+    # --------------------------------------------------------------- commands
+    def set_trajectory(self, knots, start_ns=0):
+        """Follow ``knots`` from ``start_ns`` on (ns; 0: now), replacing what starts later.
+
+        As joint_trajectory_controller: trajectories received earlier are followed until this
+        one's start; one whose end lies in the past is refused.
+
+        :param knots: :class:`~lift_kinematics.plan.knots.Knots` (see :func:`check_knots`)
+        :return: the time its last point is reached (ns)
+        :raises ValueError: in velocity mode, for bad knots, or a trajectory already ended
+        """
+        if self.command != 'trajectory':
+            raise ValueError('this drive follows velocity commands, not trajectories')
+        check_knots(knots)
+        start_ns = int(start_ns) or self.time_ns
+        end_ns = start_ns + int(knots.time_ns[-1])
+        if end_ns < self.time_ns:
+            raise ValueError(f'the trajectory ended at {end_ns * 1e-9:.9f} s, before now '
+                             f'({self.time_ns * 1e-9:.9f} s)')
+        knots = Knots(*(np.array(x, dtype=dtype) for x, dtype in zip(
+            knots, (np.int64, np.float64, np.float64, np.float64))))
+        now_ns = self.time_ns
+        kept = [(s, k) for s, k in self._trajectories if s < start_ns]
+        # The one followed now and any starting later: older ones are done with.
+        current = max((i for i, (s, _) in enumerate(kept) if s <= now_ns), default=0)
+        self._trajectories = kept[current:] + [(start_ns, knots)]
+        return end_ns
+
+    def set_velocity(self, velocity):
+        """Hold velocity command ``velocity`` (m/s, finite) from now on."""
+        if self.command != 'velocity':
+            raise ValueError('this drive follows trajectories, not velocity commands')
+        if not np.isfinite(velocity):
+            raise ValueError(f'the velocity command must be finite, not {velocity!r}')
+        self._velocity_command = float(velocity)
+
+    def reference(self, t_ns):
+        """Return the trajectory drive's p, v, a (arrays) at times ``t_ns`` (ns).
+
+        Before any trajectory: the initial position at rest.
+        """
+        t_ns = np.atleast_1d(np.asarray(t_ns, dtype=np.int64))
+        p = np.full(t_ns.shape, self.initial_position)
+        v, a = np.zeros(t_ns.shape), np.zeros(t_ns.shape)
+        starts = np.array([s for s, _ in self._trajectories], dtype=np.int64)
+        active = np.searchsorted(starts, t_ns, side='right') - 1
+        for index in np.unique(active[active >= 0]):
+            start_ns, knots = self._trajectories[index]
+            now = active == index
+            p[now], v[now], a[now] = interpolate(knots, t_ns[now] - start_ns)
+        return p, v, a
+
+    # ---------------------------------------------------------------- physics
+    def advance(self, steps):
+        """Step the physics ``steps`` times (>= 0), the drive's law computed before each step."""
+        if steps <= 0:
+            return
+        data, model, q, dof = self._data, self._model, self._qpos, self._dof
+        qpos, qvel, ctrl = data.qpos, data.qvel, data.ctrl
+        limit, m_g = self.force_limit, self.mass * self.gravity
+        step = mujoco.mj_step
+        if self.command == 'trajectory':
+            t_ns = self.time_ns + self.step_ns * np.arange(steps, dtype=np.int64)
+            p_ref, v_ref, a_ref = (x.tolist() for x in self.reference(t_ns))
+            m, kp, kd = self.mass, self._kp, self._kd
+            for k in range(steps):
+                u = (m * a_ref[k] + m_g + kp * (p_ref[k] - qpos[q])
+                     + kd * (v_ref[k] - qvel[dof]))
+                ctrl[0] = min(max(u, -limit), limit)
+                step(model, data)
+        else:
+            v_cmd, kv, ki = self._velocity_command, self._kv, self._ki
+            dt = self.step_ns / NS_PER_S
+            command_position = self._command_position
+            for _ in range(steps):
+                u = m_g + kv * (v_cmd - qvel[dof]) + ki * (command_position - qpos[q])
+                ctrl[0] = min(max(u, -limit), limit)
+                step(model, data)
+                command_position += v_cmd * dt
+            self._command_position = command_position
+        self._steps += steps

@@ -1,0 +1,433 @@
+"""ROS 2 node ``lift_sim_node``: the car of ``urdf/lift_car.urdf`` in MuJoCo, owning ``/clock``.
+
+The physics and the drive are :class:`lift_kinematics.sim.car.SimCar`; this node feeds it the
+lift node's commands, paces it against the wall clock and publishes what it measures. It does
+not use sim time itself (it refuses ``use_sim_time: true``): every other node does.
+
+Interface
+    ``lift_kinematics/joint_trajectory`` (trajectory_msgs/JointTrajectory), command
+    ``trajectory``; or ``lift_kinematics/velocity_command`` (std_msgs/Float64MultiArray, one
+    value), command ``velocity``
+        The lift node's outputs (relative names: ``/lift_kinematics/...`` for a simulator in
+        the root namespace, the lift node's in a namespace the two share; remap them for
+        another node name). A trajectory needs the joint's positions, velocities and
+        accelerations, the first point at time_from_start 0; a zero stamp means now; one
+        that ended before now is refused (a warning), as joint_trajectory_controller does.
+        A velocity command is held until the next one.
+    ``/clock`` (rosgraph_msgs/Clock)
+        The simulation time, every 1/``clock_rate`` of it, and whenever lockstep pauses.
+    ``joint_states`` (sensor_msgs/JointState)
+        The measured joint (position, velocity, effort: the drive's force), stamped with the
+        simulation time, every 1/``joint_states_rate`` of it.
+    ``~/reset`` (std_srvs/Trigger)
+        The car back at ``initial_position`` at rest, time 0, commands dropped (those held,
+        and those sent before the reset that arrive after it). /clock = 0
+        goes out at once (a lift node's clock jumps back there, and its stream's timer is due
+        one period later, where a lockstep waiting for it may stand); joint_states go on from
+        their first period after 0 (see :meth:`LiftSimNode._restart`).
+
+Pacing and lockstep
+    The simulation runs ``real_time_factor`` simulated seconds per wall second, or as fast as
+    the machine allows when slower. With ``lockstep`` it also waits for the commands, so that
+    a command's latency costs no simulated time and the results do not depend on the
+    machine's load:
+
+    - ``velocity``: each velocity command received lets it advance ``command_period`` (the
+      lift node's 1/publish_rate: one command per tick of the lift node's stream). Until the
+      first command after start or a reset it runs freely (the lift node's clock must run
+      before it sends any).
+    - ``trajectory``: it advances to the first /clock tick (so the lift node's clock runs),
+      then waits; each trajectory lets it advance until one ``command_period`` after its
+      end, rounded up to a /clock tick (the lift node's stream ticks once the motion ended).
+      A motion therefore starts exactly at the simulation time the lift node stamped it.
+      While the simulator waits the lift node's stream does not tick (its timer's first
+      deadline is one period after the first /clock it sees); services and goals work, and
+      the stream resumes with the next motion. Once the lift node's stream ticks, its
+      velocity command (``lift_kinematics/velocity_command``, which it publishes in both
+      modes) paces the simulation as in ``velocity`` mode, one ``command_period`` per
+      command, from then on (after a reset it runs freely until the next that follows
+      the lift node's re-home, see :meth:`LiftSimNode._since_reset`): a motion that
+      replaces another mid-way (a re-target, a cancel, a stop) is then taken within a tick
+      or two of its stamp whatever the machine's load, where the trajectories alone would
+      let the simulation run on to the old motion's end, real_time_factor times the
+      latency ahead of the lift node.
+
+    While it waits, /clock and the latest joint_states are sent again every CLOCK_RESEND_S
+    of wall time (rclpy's clock subscription and a lift node's measured states are best
+    effort and may have joined late: a lift node waiting for its first measurement would
+    otherwise wait for ever); their time does not change.
+"""
+
+import math
+import time
+
+from lift_kinematics.ros.share import share_directory
+from lift_kinematics.ros.signals import start_ros
+from lift_kinematics.ros.qos import REFERENCE_QOS, TRAJECTORY_QOS
+from lift_kinematics.sim.car import COMMANDS, DEFAULT_PHYSICS_RATE, NS_PER_S, SimCar
+from lift_kinematics.ros.topics import DEFAULT_JOINT_NAME, DEFAULT_NODE
+from lift_kinematics.plan.knots import Knots
+import numpy as np
+from rcl_interfaces.msg import FloatingPointRange, ParameterDescriptor
+import rclpy
+from rclpy.exceptions import ParameterException
+from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
+from rclpy.node import Node
+from rclpy.qos import QoSProfile
+from rosgraph_msgs.msg import Clock
+from sensor_msgs.msg import JointState
+from std_msgs.msg import Float64MultiArray
+from std_srvs.srv import Trigger
+from trajectory_msgs.msg import JointTrajectory
+
+NODE_NAME = 'lift_sim'
+PACKAGE = 'lift_kinematics'
+# The lift node's outputs, relative to the simulator's namespace (see the module docstring).
+TRAJECTORY_TOPIC = f'{DEFAULT_NODE.lstrip("/")}/joint_trajectory'
+VELOCITY_TOPIC = f'{DEFAULT_NODE.lstrip("/")}/velocity_command'
+# /clock and joint_states: reliable and volatile as the lift node's stream (rclpy's time
+# source reads /clock best effort, depth 1), depth 1000: at 10 times real time (1,000
+# messages a wall second) a recorder that stalls for up to a second still gets every message
+# (depth 100 lost some in a whole-suite run on the loaded 2-core machine).
+CLOCK_QOS = JOINT_STATES_QOS = QoSProfile(
+    depth=1000, reliability=REFERENCE_QOS.reliability, durability=REFERENCE_QOS.durability)
+# Wall seconds: how often a waiting simulator sends /clock and joint_states again, and the
+# longest wait of the main loop (how late a SIGINT or SIGTERM may be acted on).
+CLOCK_RESEND_S = 0.1
+_POLL_S = 0.1
+# Wall seconds the simulation may fall behind its pace before it gives up catching up (a
+# slow machine: it runs as fast as it can instead of bursting).
+MAX_LAG_S = 0.1
+# Wall seconds the simulation may run between two looks at its commands (it takes one
+# executor pass per batch, not per chunk: faster than real time that pass is most of the
+# cost).
+BATCH_S = 0.002
+
+
+def _descriptor(description, low=None, high=None):
+    """Return a read-only ParameterDescriptor, with a closed range [low, high] if given."""
+    descriptor = ParameterDescriptor(description=description, read_only=True)
+    if low is not None:
+        descriptor.floating_point_range = [FloatingPointRange(
+            from_value=low, to_value=high, step=0.0)]
+    return descriptor
+
+
+def default_urdf():
+    """Return the installed urdf/lift_car.urdf of this package, or '' if it is not installed."""
+    share = share_directory(PACKAGE)
+    return str(share / 'urdf' / 'lift_car.urdf') if share is not None else ''
+
+
+# name: (default, description, low, high). Read at start-up only.
+PARAMETERS = {
+    'urdf': (None, 'path of the URDF to simulate (default: the installed urdf/lift_car.urdf)'),
+    'joint_name': (DEFAULT_JOINT_NAME, 'the car\'s prismatic joint in the URDF'),
+    'command': ('trajectory', 'how the drive is commanded: trajectory (the lift node\'s '
+                '~/joint_trajectory) or velocity (its ~/velocity_command)'),
+    'physics_rate': (DEFAULT_PHYSICS_RATE, 'physics steps per simulated second (Hz)',
+                     1.0, 100000.0),
+    'clock_rate': (100.0, '/clock messages per simulated second (Hz; at least the lift '
+                   'node\'s publish_rate)', 1.0, 10000.0),
+    'joint_states_rate': (100.0, 'joint_states messages per simulated second (Hz)',
+                          1.0, 10000.0),
+    'real_time_factor': (1.0, 'simulated seconds per wall second (at most)', 0.01, 1000.0),
+    'lockstep': (False, 'wait for the commands (see the module docstring)'),
+    'command_period': (0.01, 'lockstep: simulated time one velocity command lets pass, and '
+                       'how long a trajectory is followed past its end (s)', 1e-4, 10.0),
+    'initial_position': (0.0, 'joint position the car starts and is reset at, at rest (m)',
+                         -1e6, 1e6),
+    'force_limit': (0.0, 'the drive\'s largest force, gravity\'s share included (N); 0: the '
+                    'joint\'s URDF effort', 0.0, 1e9),
+}
+
+
+class StartupRefused(Exception):
+    """Parameters the simulator cannot start with; the text says why."""
+
+
+class LiftSimNode(Node):
+    """The simulator: a :class:`SimCar`, its command subscription, /clock and joint_states."""
+
+    def __init__(self, **kwargs):
+        """Declare the parameters, load the URDF into MuJoCo and create the interfaces.
+
+        :raises rclpy.exceptions.ParameterException: if a parameter override is refused
+        :raises StartupRefused: for a URDF, joint or mode the simulator cannot run
+        """
+        super().__init__(NODE_NAME, **kwargs)
+        for name, (default, description, *bounds) in PARAMETERS.items():
+            self.declare_parameter(name, default_urdf() if default is None else default,
+                                   _descriptor(description, *bounds))
+        value = {name: self.get_parameter(name).value for name in PARAMETERS}
+        if self.get_parameter('use_sim_time').value:
+            raise StartupRefused('lift_sim_node publishes /clock and must not use sim time '
+                                 '(use_sim_time: false)')
+        if value['command'] not in COMMANDS:
+            raise StartupRefused(f'command must be one of {COMMANDS}, not {value["command"]!r}')
+        if not value['urdf']:
+            raise StartupRefused(f'{PACKAGE} is not installed under AMENT_PREFIX_PATH or this '
+                                 'interpreter\'s prefix: give the parameter urdf')
+        try:
+            with open(value['urdf'], encoding='utf-8') as file:
+                urdf_text = file.read()
+            self.car = SimCar(urdf_text, value['joint_name'], value['command'],
+                              value['physics_rate'], value['force_limit'] or None,
+                              value['initial_position'])
+        except (OSError, ValueError) as error:
+            raise StartupRefused(f'cannot simulate {value["urdf"]}: {error}') from None
+        self._joint_name = value['joint_name']
+        self._rtf = value['real_time_factor']
+        self._lockstep = value['lockstep']
+        self._clock_ns = round(NS_PER_S / value['clock_rate'])
+        self._states_ns = round(NS_PER_S / value['joint_states_rate'])
+        self._period_ns = round(value['command_period'] * NS_PER_S)
+        self._clock_pub = self.create_publisher(Clock, '/clock', CLOCK_QOS)
+        self._states_pub = self.create_publisher(JointState, 'joint_states', JOINT_STATES_QOS)
+        self._state = JointState(name=[self._joint_name], position=[0.0], velocity=[0.0],
+                                 effort=[0.0])
+        # Lockstep: the lift node's ticks (its velocity commands) pace the simulation; in
+        # trajectory mode only once the first has come (see the module docstring).
+        self._paced = False
+        # Commands sent before this (wall ns: the start, then the last reset) are dropped: a
+        # transient-local trajectory the lift node sent for an earlier simulator's run would
+        # otherwise be replayed into this one as it matches.
+        self._reset_wall_ns = time.time_ns()
+        # Lockstep: the lift node has sent a trajectory since the last reset (its re-home
+        # holding the car there): until then its ticks and velocity commands are dropped.
+        self._rehomed = True
+        if self.car.command == 'trajectory':
+            subscription = self.create_subscription(
+                JointTrajectory, TRAJECTORY_TOPIC, self._since_reset(self._on_trajectory),
+                TRAJECTORY_QOS)
+            if self._lockstep:
+                self.create_subscription(Float64MultiArray, VELOCITY_TOPIC,
+                                         self._since_reset(lambda _: self._on_tick()),
+                                         REFERENCE_QOS)
+        else:
+            subscription = self.create_subscription(
+                Float64MultiArray, VELOCITY_TOPIC, self._since_reset(self._on_velocity),
+                REFERENCE_QOS)
+            if self._lockstep:  # only to see the lift node re-home after a reset
+                self.create_subscription(JointTrajectory, TRAJECTORY_TOPIC,
+                                         self._since_reset(self._on_rehomed), TRAJECTORY_QOS)
+        self.create_service(Trigger, '~/reset', self._on_reset)
+        self._restart()
+        car = self.car
+        self.get_logger().info(
+            f'ready: {value["urdf"]}, joint {self._joint_name!r} ({car.mass:g} kg, travel '
+            f'{car.lower:g} to {car.upper:g} m, force limit {car.force_limit:g} N), '
+            f'{car.command} from {subscription.topic_name}, physics at '
+            f'{NS_PER_S / car.step_ns:g} Hz, real_time_factor {self._rtf:g}'
+            + (', lockstep' if self._lockstep else ''))
+
+    # ------------------------------------------------------------- commands
+    def _restart(self):
+        """Start the schedule from the car's time 0: /clock and joint_states due a period on.
+
+        No joint state is stamped 0: ROS reads a JointState stamped 0 as unstamped (a lift
+        node takes it as measured now: after a reset, the car at its initial position at the
+        node's time before the jump, a tracking error of the whole way back).
+        """
+        self._next_clock_ns, self._next_states_ns = self._clock_ns, self._states_ns
+        self._state_sent = False  # a joint state went out since the start or the reset
+        self._anchor = None  # (wall s, sim ns) the pace is measured from; None: from now
+        self._resent_s = -math.inf  # when /clock was last sent again while waiting (wall s)
+        # Lockstep: the simulation time it may advance to (ns); None: freely.
+        if not self._lockstep or self.car.command == 'velocity' or self._paced:
+            self._budget_ns = None  # freely until the lift node's next tick
+        else:
+            self._budget_ns = self._clock_ns
+
+    def _since_reset(self, callback):
+        """Return a subscription callback: ``callback(message)`` if sent since the last reset.
+
+        A command the lift node sent before it saw a reset (in flight as the reset was
+        served) belongs to the old run: a velocity command applied would move the car from
+        its initial position (seen: 1.6 mm, then a tracking fault), and a tick would let the
+        new run stand one period on, where the lift node's timer, which skips its first tick
+        after its clock went back (rcl: one period after the time it jumped to), may never
+        tick: the two waited for each other. The publisher's source timestamp (the wall
+        clock of this machine) tells them, for those in flight; those the lift node sends
+        after the reset but before it saw it (answering an old /clock) are told by its
+        re-home: in lockstep its ticks and velocity commands are dropped until a trajectory
+        has come since the reset (the lift node, following the measured car, re-homes after
+        a reset and sends one holding the car there).
+        """
+        def take(message, info):
+            if info['source_timestamp'] >= self._reset_wall_ns:
+                callback(message)
+        return take
+
+    def _on_rehomed(self, message):
+        """Lockstep: a trajectory since the reset: the lift node has seen it and re-homed."""
+        self._rehomed = True
+
+    def _on_trajectory(self, message):
+        """Follow a JointTrajectory (replacing what it starts before); warn if unusable."""
+        self._on_rehomed(message)
+        try:
+            knots = self._knots(message)
+            start_ns = message.header.stamp.sec * NS_PER_S + message.header.stamp.nanosec
+            end_ns = self.car.set_trajectory(knots, start_ns)
+        except ValueError as error:
+            self.get_logger().warning(f'trajectory refused: {error}')
+            return
+        if self._lockstep and not self._paced:
+            grid = self._clock_ns
+            wanted = -(-(end_ns + self._period_ns) // grid) * grid  # up to a /clock tick
+            self._budget_ns = max(self._budget_ns, wanted)
+
+    def _knots(self, message):
+        """Return the Knots of this node's joint in ``message`` (ValueError if it lacks them)."""
+        if self._joint_name not in message.joint_names:
+            raise ValueError(f'no joint {self._joint_name!r} in {list(message.joint_names)}')
+        j = list(message.joint_names).index(self._joint_name)
+        n = len(message.joint_names)
+        points = message.points
+        if any(len(point.positions) != n or len(point.velocities) != n
+               or len(point.accelerations) != n for point in points):
+            raise ValueError('every point needs positions, velocities and accelerations of '
+                             'every joint (quintic splines)')
+        return Knots(
+            np.array([p.time_from_start.sec * NS_PER_S + p.time_from_start.nanosec
+                      for p in points], dtype=np.int64),
+            np.array([p.positions[j] for p in points]),
+            np.array([p.velocities[j] for p in points]),
+            np.array([p.accelerations[j] for p in points]))
+
+    def _on_velocity(self, message):
+        """Hold a velocity command; in lockstep, let the simulation advance one period."""
+        if self._lockstep:
+            if not self._rehomed:
+                return
+            self._on_tick()
+        if len(message.data) != 1:
+            self.get_logger().warning(
+                f'velocity command refused: {len(message.data)} values for one joint')
+            return
+        try:
+            self.car.set_velocity(message.data[0])
+        except ValueError as error:
+            self.get_logger().warning(f'velocity command refused: {error}')
+
+    def _on_tick(self):
+        """Lockstep: a tick of the lift node lets the simulation advance one command period.
+
+        The first (since the start or a reset) counts from the car's time now.
+        """
+        if not self._rehomed:
+            return
+        first = self._budget_ns is None or not self._paced
+        self._paced = True
+        self._budget_ns = (self.car.time_ns if first else self._budget_ns) + self._period_ns
+
+    def _on_reset(self, request, response):
+        """Reset the car and the time (a simulator reset)."""
+        self.car.reset()
+        self._reset_wall_ns = time.time_ns()
+        self._rehomed = not self._lockstep
+        self._restart()
+        self._publish_clock()
+        response.success = True
+        response.message = (f'car at rest at {self.car.initial_position!r} m, time 0, '
+                            'commands dropped')
+        return response
+
+    # ------------------------------------------------------------ simulation
+    def publish_due(self, clock=False):
+        """Publish /clock (also if ``clock``) and joint_states if due at the car's time."""
+        now_ns = self.car.time_ns
+        if clock or now_ns >= self._next_clock_ns:
+            self._publish_clock()
+            self._next_clock_ns = (now_ns // self._clock_ns + 1) * self._clock_ns
+        if now_ns >= self._next_states_ns:
+            state = self._state
+            state.header.stamp.sec, state.header.stamp.nanosec = divmod(now_ns, NS_PER_S)
+            state.position[0] = self.car.position
+            state.velocity[0] = self.car.velocity
+            state.effort[0] = self.car.effort
+            self._states_pub.publish(state)
+            self._state_sent = True
+            self._next_states_ns = (now_ns // self._states_ns + 1) * self._states_ns
+
+    def _publish_clock(self):
+        """Publish /clock = the car's time."""
+        message = Clock()
+        message.clock.sec, message.clock.nanosec = divmod(self.car.time_ns, NS_PER_S)
+        self._clock_pub.publish(message)
+
+    def run_due(self):
+        """Advance the physics while its time has come; return how long to wait (s).
+
+        Chunk by chunk (up to the next /clock or joint_states, or where lockstep stops), for
+        at most BATCH_S of wall time, so the caller takes the commands between batches.
+        """
+        started = time.monotonic()
+        while True:
+            wait_s = self._run_chunk()
+            if wait_s > 0.0 or time.monotonic() - started >= BATCH_S:
+                return wait_s
+
+    def _run_chunk(self):
+        """Advance the physics to the next output if its time has come; return the wait (s)."""
+        car = self.car
+        now_ns = car.time_ns
+        wall = time.monotonic()
+        target_ns = min(self._next_clock_ns, self._next_states_ns)
+        if self._budget_ns is not None:
+            if self._budget_ns <= now_ns:  # waiting for commands
+                self._anchor = None
+                if wall - self._resent_s >= CLOCK_RESEND_S:
+                    self._publish_clock()
+                    if self._state_sent:
+                        self._states_pub.publish(self._state)
+                    self._resent_s = wall
+                return min(CLOCK_RESEND_S, _POLL_S)
+            target_ns = min(target_ns, self._budget_ns)
+        if self._anchor is None:
+            self._anchor = (wall, now_ns)
+        wall_0, sim_0 = self._anchor
+        due = wall_0 + (target_ns - sim_0) / (self._rtf * NS_PER_S)
+        if wall < due:
+            return min(due - wall, _POLL_S)
+        car.advance(-(-(target_ns - now_ns) // car.step_ns))
+        # Where lockstep stops, /clock goes out: the lift node must see the time it waits at.
+        self.publish_due(clock=self._budget_ns is not None and car.time_ns >= self._budget_ns)
+        if wall - due > MAX_LAG_S:
+            self._anchor = None  # too far behind: run as fast as possible from here
+        return 0.0
+
+
+def main(args=None):
+    """Run the simulator until SIGINT or SIGTERM.
+
+    :return: exit status: 0 after a signal, 1 if it cannot start with its parameters, 2 for
+        bad ROS arguments
+    """
+    stop_signals, status = start_ros('lift_sim_node', args)
+    if status is not None:
+        return status
+    node = None
+    executor = None
+    status = 0
+    try:
+        executor = SingleThreadedExecutor()
+        node = LiftSimNode()
+        executor.add_node(node)
+        wait_s = 0.0
+        while not stop_signals and rclpy.ok():
+            executor.spin_once(timeout_sec=wait_s)
+            wait_s = node.run_due()
+    except ExternalShutdownException:
+        pass
+    except (ParameterException, StartupRefused) as error:
+        rclpy.logging.get_logger(NODE_NAME).fatal(str(error))
+        status = 1
+    finally:
+        if node is not None:
+            node.destroy_node()
+        if executor is not None:
+            executor.shutdown()
+        rclpy.try_shutdown()
+    return status
