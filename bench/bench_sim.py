@@ -26,15 +26,17 @@ import time
 import numpy as np
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1] / 'test'))
-import conftest  # noqa: E402 - the tests' node processes and probe (sets DDS to loopback)
-from sim_process import SimProcess  # noqa: E402
+from support import nodes  # noqa: E402 - the tests' node processes (sets DDS to loopback)
+from support.constants import REPO  # noqa: E402
+from support.load_clients import stamp_ns  # noqa: E402
+from support.sim_process import SimProcess  # noqa: E402
 
 from lift_kinematics import LiftLimits, plan_journey  # noqa: E402
 from lift_kinematics.sim.car import SimCar  # noqa: E402
 from lift_kinematics.plan.knots import trajectory_knots  # noqa: E402
 
 JOURNEY = plan_journey(8.0, LiftLimits(2.5, 1.0, 2.0))
-URDF = (conftest.REPO / 'urdf' / 'lift_car.urdf').read_text()
+URDF = (REPO / 'urdf' / 'lift_car.urdf').read_text()
 REST_S = 1.0  # simulated after the journey
 FREE_MAX_ERROR = 1.0  # m: the node's max_tracking_error when the simulator runs freely
 PERIOD_NS = 10_000_000
@@ -70,37 +72,37 @@ def bench_loop(probe, log_dir, command, lockstep, rtf):
     clock = probe.subscribe(Clock, '/clock', RECORD_STREAM_QOS)
     states = probe.subscribe(JointState, '/joint_states', RECORD_STREAM_QOS)
     sim = SimProcess('lift_sim', {'command': command, 'lockstep': lockstep,
-                                  'real_time_factor': rtf}, conftest.DOMAIN_ID, log_dir)
+                                  'real_time_factor': rtf}, nodes.DOMAIN_ID, log_dir)
     params = {'use_sim_time': True, 'measured_joint_states': '/joint_states'}
     if not lockstep:
         params['max_tracking_error'] = FREE_MAX_ERROR
-    node = conftest.LiftNodeProcess('lift_kinematics', '', params, conftest.DOMAIN_ID, log_dir)
+    node = nodes.LiftNodeProcess('lift_kinematics', '', params, nodes.DOMAIN_ID, log_dir)
     try:
         sim.wait_ready(probe)
         node.wait_ready(probe)
         plan = probe.plan_client(node.topic('plan_journey'))
         # Refused until the node has its clock and its first measured state (the simulator
         # in lockstep may stand at its first tick, sending it again every 0.1 s).
-        deadline = time.monotonic() + conftest.START_TIMEOUT_S
+        deadline = time.monotonic() + nodes.START_TIMEOUT_S
         while not (answer := probe.call(plan, PlanJourney.Request(distance=8.0, start=True))
                    ).success and time.monotonic() < deadline:
             probe.spin_for(0.1)
         assert answer.success, answer.message
-        start_ns = conftest.stamp_ns(answer.start_time)
+        start_ns = stamp_ns(answer.start_time)
         # Speed over the journey's second half (in trajectory mode the simulator runs freely
         # from the start until the node's first tick paces it); levelling after REST_S.
         end_ns = start_ns + round(JOURNEY.duration * 1e9)
         rest_ns = end_ns + round(REST_S * 1e9)
-        probe.spin_until(lambda: clock.messages and conftest.stamp_ns(
+        probe.spin_until(lambda: clock.messages and stamp_ns(
             clock.messages[-1].clock) >= (start_ns + end_ns) // 2, 120.0)
         first = len(clock)
-        probe.spin_until(lambda: conftest.stamp_ns(clock.messages[-1].clock) >= end_ns, 120.0)
+        probe.spin_until(lambda: stamp_ns(clock.messages[-1].clock) >= end_ns, 120.0)
         last = len(clock)
-        probe.spin_until(lambda: conftest.stamp_ns(clock.messages[-1].clock) >= rest_ns, 120.0)
-        ticks = [conftest.stamp_ns(m.clock) for m in clock.messages[first:last]]
+        probe.spin_until(lambda: stamp_ns(clock.messages[-1].clock) >= rest_ns, 120.0)
+        ticks = [stamp_ns(m.clock) for m in clock.messages[first:last]]
         wall = clock.received[last - 1] - clock.received[first]
-        rows = [(conftest.stamp_ns(m.header.stamp), m.position[0]) for m in states.messages
-                if start_ns <= conftest.stamp_ns(m.header.stamp) <= rest_ns]
+        rows = [(stamp_ns(m.header.stamp), m.position[0]) for m in states.messages
+                if start_ns <= stamp_ns(m.header.stamp) <= rest_ns]
         t_ns, position = (np.array(x) for x in zip(*rows))
         error = position - JOURNEY.sample((t_ns - start_ns) * 1e-9).position
         mode = f'{command}, {"lockstep" if lockstep else "free"}, rtf {rtf:g}'
@@ -120,9 +122,9 @@ def main():
     import rclpy
     from rclpy.signals import SignalHandlerOptions
     context = rclpy.Context()
-    rclpy.init(context=context, domain_id=conftest.DOMAIN_ID,
+    rclpy.init(context=context, domain_id=nodes.DOMAIN_ID,
                signal_handler_options=SignalHandlerOptions.NO)
-    probe = conftest.RosProbe(context, 'bench_sim')
+    probe = nodes.RosProbe(context, 'bench_sim')
     try:
         with tempfile.TemporaryDirectory() as log_dir:
             for command, lockstep, rtf in (('trajectory', True, 1000.0),

@@ -4,13 +4,14 @@
 --rounds 10 [--nice 10] [--client-qos default] [--pid PID]
 
 Set ``ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST`` and the node's ``ROS_DOMAIN_ID`` first. Each
-round starts ``--clients`` client processes (``test/load_clients.py client``: every answer
+round starts ``--clients`` client processes (``test/support/load_clients.py client``: every answer
 checked against the library exactly) and releases them at once, while this process
 subscribes to ``~/reference``. Per round it prints calls, answered, lost (no answer within
 ``--timeout``), wrong answers, the latency median / p99 / max, the rate (answers per second
 of the round), the stream's rate and worst gap and, with the node's ``--pid``, its memory;
 then the totals over all rounds. ``--nice`` lowers the clients' CPU priority (on 2 cores
-they otherwise starve the node); ``--client-qos`` see ``CLIENT_QOS`` in test/load_clients.py.
+they otherwise starve the node); ``--client-qos``: see ``CLIENT_QOS`` in
+test/support/load_clients.py.
 It prints figures and gates on nothing.
 """
 
@@ -22,7 +23,7 @@ import time
 import numpy as np
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1] / 'test'))
-import load_clients  # noqa: E402 - test/ holds the client processes the tests use too
+from support import load_clients  # noqa: E402 - the client processes the tests use too
 
 
 def run_main(args):

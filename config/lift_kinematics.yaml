@@ -1,5 +1,5 @@
 # Parameters of the lift_kinematics node. Their defaults are also declared in
-# lift_kinematics/ros/node.py (PARAMETERS), and test/test_node.py keeps the two equal: change both.
+# lift_kinematics/ros/node.py (PARAMETERS), and test/e2e/test_node.py keeps the two equal: change both.
 # Run with:  tools/run_node.sh   (= lift_kinematics_node --ros-args --params-file config/lift_kinematics.yaml)
 #
 # `/**:` matches every node name, so these values also apply to a node renamed at launch

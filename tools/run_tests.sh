@@ -1,6 +1,9 @@
 #!/usr/bin/env bash
 # Set up (quick when already done), then run the whole test suite from the repo root.
-# Extra arguments go to pytest, e.g.  tools/run_tests.sh -m 'not linter' -x test/test_node.py
+#   tools/run_tests.sh --quick    the quick lane: the in-process tests (test/plan, test/car,
+#                                 test/sim, test/bags, test/ros, test/test_cli.py), no node
+#                                 started, under a minute
+# Extra arguments go to pytest, e.g.  tools/run_tests.sh -m 'not linter' -x test/e2e/test_node.py
 # The test files run on LIFT_TEST_WORKERS pytest-xdist workers (default 2, one a core here),
 # each file whole on one worker (its module fixtures, the nodes they start, are shared by its
 # tests); -n 0 as an argument runs them in this process, one after another.
@@ -18,6 +21,11 @@ export ROS_DOMAIN_ID="$LIFT_TEST_DOMAIN_ID"
 export ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST
 echo "run_tests: ROS_DOMAIN_ID=$ROS_DOMAIN_ID ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST"
 export AMENT_PREFIX_PATH="$ROOT/.venv${AMENT_PREFIX_PATH:+:$AMENT_PREFIX_PATH}"
+QUICK_LANE=(test/plan test/car test/sim test/bags test/ros test/test_cli.py)
+if [ "${1:-}" = --quick ]; then
+  shift
+  set -- "${QUICK_LANE[@]}" "$@"
+fi
 status=0
 "$ROOT/.venv/bin/python" -m pytest -q -ra -n "${LIFT_TEST_WORKERS:-2}" --dist loadfile "$@" \
   || status=$?

@@ -2,7 +2,7 @@
  *
  * lift_kinematics.plan.journey._full_speed_journey_python is the same function in Python and
  * the reference: both do the same float operations in the same order, so they return
- * equal Journeys to the bit (test/test_quick_plan.py checks it). This one exists for speed
+ * equal Journeys to the bit (test/plan/test_quick_plan.py checks it). This one exists for speed
  * only (issue 8: a plan as quick as one ruckig calculate): it builds the Journey without
  * tuple.__new__'s argument tuples, which cost over half of a Python plan.
  *

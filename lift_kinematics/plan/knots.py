@@ -84,7 +84,7 @@ def interpolate(knots, t_ns):
     that carry all three); from the last knot on it is the last knot (the controller holds
     it), before the first the first, exactly. Written in the segment's normalised time
     tau = (t - t_k) / (t_k+1 - t_k) with the quintic Hermite residuals, evaluated by Horner's
-    scheme: a formulation of its own, not the controller's power sums (test/jtc_quintic.py
+    scheme: a formulation of its own, not the controller's power sums (test/support/jtc_quintic.py
     keeps those, as the tests' independent reference).
 
     :param knots: :class:`Knots` (or any with ``time_ns`` strictly increasing, whole ns, and

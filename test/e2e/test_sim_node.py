@@ -1,0 +1,263 @@
+"""lift_sim_node over DDS: trajectory and velocity commands in lockstep, /clock, ~/reset.
+
+The test process plays the lift node (it publishes the paper's journey as a JointTrajectory,
+or velocity commands one per paused /clock tick). Each checks the car from the recorded
+/joint_states. One simulator at a time: each owns /clock of the domain. The real lift node
+driving the simulator: test_sim_physics.py (both modes), test_sim_launch.py (as launched).
+"""
+
+import time
+
+from lift_kinematics import LiftLimits, plan_journey
+from lift_kinematics.ros.qos import RECORD_STREAM_QOS, REFERENCE_QOS, TRAJECTORY_QOS
+from lift_kinematics.ros.outputs import joint_trajectory
+from lift_kinematics.sim.car import SimCar
+from lift_kinematics.plan.knots import trajectory_knots
+import numpy as np
+import pytest
+from rclpy.qos import QoSProfile
+from support.nodes import CALL_TIMEOUT_S, report, START_TIMEOUT_S
+from support.constants import REPO
+from support.load_clients import stamp_ns
+
+pytest_plugins = ('support.sim_process',)  # the start_sim fixture
+
+JOINT = 'lift_car_joint'
+PAPER = LiftLimits(2.5, 1.0, 2.0)
+JOURNEY = plan_journey(8.0, PAPER)
+KNOTS = trajectory_knots(JOURNEY)
+# Reliable, volatile, deep: the probe keeps every joint state of a run at 10 times real time
+# even when it falls a second behind (the simulator's writer keeps 1,000 too). /clock keeps
+# RECORD_STREAM_QOS's 100: a deep backlog drained at once would make the pace test's receipt
+# times run faster than the simulator.
+DEEP = QoSProfile(depth=5000)
+PERIOD_NS = 10_000_000  # the simulator's default command period and /clock tick
+STANDING_S = 0.3  # wall s without a new /clock time: the simulator waits (it resends at 0.1)
+# The in-process bounds (test_sim_car.py): trajectory mode well under 1 mm; velocity mode the
+# 10 ms hold's T v / 2 plus the PI loop's a / w^2.
+TRAJECTORY_BOUND = 1e-4
+VELOCITY_BOUND = PERIOD_NS * 1e-9 * PAPER.max_velocity / 2 + PAPER.max_acceleration / 900.0
+LEVELLING = 0.01  # m: lift standards' stopping accuracy
+
+
+def _up_to_tick(t_ns):
+    """Return ``t_ns`` rounded up to a /clock tick (ns)."""
+    return -(-t_ns // PERIOD_NS) * PERIOD_NS
+
+
+@pytest.fixture
+def topics(ros_probe):
+    """Yield subscriptions of /clock and /joint_states and the command publishers."""
+    from rosgraph_msgs.msg import Clock
+    from sensor_msgs.msg import JointState
+    from std_msgs.msg import Float64MultiArray
+    from trajectory_msgs.msg import JointTrajectory
+    node = ros_probe.node
+    clock = ros_probe.subscribe(Clock, '/clock', RECORD_STREAM_QOS)  # the latest matters
+    states = ros_probe.subscribe(JointState, '/joint_states', DEEP)
+    trajectory = node.create_publisher(JointTrajectory, '/lift_kinematics/joint_trajectory',
+                                       TRAJECTORY_QOS)
+    velocity = node.create_publisher(Float64MultiArray, '/lift_kinematics/velocity_command',
+                                     REFERENCE_QOS)
+    yield clock, states, trajectory, velocity
+    for inbox in (clock, states):
+        inbox.close()
+    node.destroy_publisher(trajectory)
+    node.destroy_publisher(velocity)
+
+
+def clock_now(clock):
+    """Return the latest /clock time received (ns), None before any."""
+    return stamp_ns(clock.messages[-1].clock) if clock.messages else None
+
+
+def wait_standing(probe, clock):
+    """Spin until /clock stands still for STANDING_S; return its time (ns)."""
+    deadline = time.monotonic() + START_TIMEOUT_S
+    probe.wait_for_publisher(clock)
+    while time.monotonic() < deadline:
+        seen = clock_now(clock)
+        probe.spin_for(STANDING_S)
+        if clock_now(clock) == seen:
+            return seen
+    pytest.fail('the simulator did not stop advancing /clock (lockstep)')
+
+
+def wait_clock(probe, clock, t_ns):
+    """Spin until /clock reaches ``t_ns``."""
+    if not probe.spin_until(lambda: (clock_now(clock) or 0) >= t_ns, START_TIMEOUT_S):
+        pytest.fail(f'/clock at {clock_now(clock)} ns, not at {t_ns} ns')
+
+
+def recorded(states, begin_ns, end_ns):
+    """Return stamps (ns), positions, velocities of /joint_states in [begin_ns, end_ns].
+
+    Once per stamp: a waiting simulator sends its latest joint state again.
+    """
+    rows = {}
+    for m in states.messages:
+        t_ns = stamp_ns(m.header.stamp)
+        if m.name[0] == JOINT and begin_ns <= t_ns <= end_ns:
+            rows.setdefault(t_ns, (t_ns, m.position[0], m.velocity[0]))
+    rows = list(rows.values())
+    assert rows, f'no /joint_states between {begin_ns} and {end_ns} ns'
+    return tuple(np.array(column) for column in zip(*rows))
+
+
+def tracking(states, start_ns, end_ns):
+    """Return the car minus the journey started at ``start_ns`` (m), up to ``end_ns``."""
+    t_ns, position, _ = recorded(states, start_ns, end_ns)
+    return position - JOURNEY.sample((t_ns - start_ns) * 1e-9).position
+
+
+def test_trajectory_lockstep_tracks_then_reset(ros_probe, start_sim, topics, capsys):
+    clock, states, trajectory, _ = topics
+    began = time.monotonic()
+    sim = start_sim('lift_sim', lockstep=True, real_time_factor=10.0)
+    start_ns = wait_standing(ros_probe, clock)
+    assert start_ns == PERIOD_NS  # lockstep: one tick, then it waits for a trajectory
+    from builtin_interfaces.msg import Time
+    sec, nanosec = divmod(start_ns, 1_000_000_000)
+    trajectory.publish(joint_trajectory(KNOTS, JOINT, Time(sec=sec, nanosec=nanosec),
+                                        'lift_shaft'))
+    pause_ns = _up_to_tick(start_ns + int(KNOTS.time_ns[-1]) + PERIOD_NS)
+    wait_clock(ros_probe, clock, pause_ns)
+    assert wait_standing(ros_probe, clock) == pause_ns  # it waits again past the end
+    error = tracking(states, start_ns, pause_ns)
+    t_ns, _, _ = recorded(states, start_ns, pause_ns)
+    worst = np.abs(error).max()
+    report(capsys, f'lift_sim_node trajectory lockstep: worst error {worst * 1e3:.4f} mm, '
+           f'levelling {error[-1] * 1e3:.2e} mm, {len(error)} joint_states, '
+           f'{(pause_ns - start_ns) * 1e-9:.2f} sim s in {time.monotonic() - began:.2f} wall s '
+           'with start-up')
+    assert np.all(np.diff(t_ns) == PERIOD_NS)  # 100 Hz of sim time, none lost
+    assert worst < TRAJECTORY_BOUND
+    assert abs(error[-1]) < LEVELLING
+
+    from std_srvs.srv import Trigger
+    reset = ros_probe.client(Trigger, sim.topic('reset'))
+    count = len(states)
+    answer = ros_probe.call(reset, Trigger.Request())
+    assert answer.success, answer.message
+    # Back at rest at time 0, then one tick and waiting; nothing is stamped 0 (ROS reads it
+    # as unstamped).
+    assert ros_probe.spin_until(lambda: any(
+        stamp_ns(m.header.stamp) < pause_ns for m in states.messages[count:]), CALL_TIMEOUT_S)
+    first = next(m for m in states.messages[count:] if stamp_ns(m.header.stamp) < pause_ns)
+    assert stamp_ns(first.header.stamp) == PERIOD_NS
+    assert (first.position[0], first.velocity[0]) == (0.0, 0.0)
+    assert wait_standing(ros_probe, clock) == PERIOD_NS
+    sim.stop().assert_clean('lift_sim')
+
+
+def test_trajectory_lockstep_is_paced_by_the_ticks_once_they_come(ros_probe, start_sim,
+                                                                  topics):
+    """The lift node's velocity commands pace a trajectory-mode simulator too, from the first.
+
+    Before that it waits at its first tick, sending its latest joint state again for a late
+    subscriber (a lift node's best-effort measured states); after a reset it runs freely
+    until the next tick sent since.
+    """
+    from builtin_interfaces.msg import Time
+    from sensor_msgs.msg import JointState
+    from std_msgs.msg import Float64MultiArray
+    clock, _, trajectory, velocity = topics
+    sim = start_sim('lift_sim', lockstep=True, real_time_factor=50.0)
+    assert wait_standing(ros_probe, clock) == PERIOD_NS
+    late = ros_probe.subscribe(JointState, '/joint_states', DEEP)
+    ros_probe.wait_for_publisher(late)
+    assert stamp_ns(late.messages[0].header.stamp) == PERIOD_NS
+    late.close()
+    assert ros_probe.spin_until(lambda: velocity.get_subscription_count() > 0)
+    velocity.publish(Float64MultiArray(data=[0.0]))  # a tick: one period, then it waits
+    wait_clock(ros_probe, clock, 2 * PERIOD_NS)
+    sec, nanosec = divmod(2 * PERIOD_NS, 1_000_000_000)
+    trajectory.publish(joint_trajectory(KNOTS, JOINT, Time(sec=sec, nanosec=nanosec),
+                                        'lift_shaft'))
+    assert wait_standing(ros_probe, clock) == 2 * PERIOD_NS  # not to the trajectory's end
+    for t_ns in range(2 * PERIOD_NS, 50 * PERIOD_NS, PERIOD_NS):
+        velocity.publish(Float64MultiArray(data=[0.0]))
+        wait_clock(ros_probe, clock, t_ns + PERIOD_NS)
+        assert clock_now(clock) == t_ns + PERIOD_NS  # one period per tick, no more
+    assert wait_standing(ros_probe, clock) == 50 * PERIOD_NS
+    from std_srvs.srv import Trigger
+    reset = ros_probe.client(Trigger, sim.topic('reset'))
+    assert ros_probe.call(reset, Trigger.Request()).success
+    ros_probe.spin_for(STANDING_S)
+    assert clock_now(clock) > 50 * PERIOD_NS  # freely until the next tick
+    sim.stop().assert_clean('lift_sim')
+
+
+def test_velocity_lockstep_one_period_per_command(ros_probe, start_sim, topics, capsys):
+    """Each command lets the simulator advance 10 ms, so DDS costs no sim time.
+
+    The car's positions then equal those of the same commands in process, to the bit.
+    """
+    from std_msgs.msg import Float64MultiArray
+    clock, states, _, velocity = topics
+    sim = start_sim('lift_sim', command='velocity', lockstep=True, real_time_factor=50.0)
+    assert ros_probe.spin_until(lambda: velocity.get_subscription_count() > 0)
+    ros_probe.wait_for_publisher(clock)
+    velocity.publish(Float64MultiArray(data=[0.0]))  # lockstep from here
+    start_ns = wait_standing(ros_probe, clock)
+    end_ns = _up_to_tick(start_ns + int(KNOTS.time_ns[-1])) + 100 * PERIOD_NS
+    commands = []
+    began = time.monotonic()
+    for t_ns in range(start_ns, end_ns, PERIOD_NS):
+        command = float(JOURNEY.sample((t_ns - start_ns) * 1e-9).velocity)
+        commands.append(command)
+        velocity.publish(Float64MultiArray(data=[command]))
+        wait_clock(ros_probe, clock, t_ns + PERIOD_NS)
+        assert clock_now(clock) == t_ns + PERIOD_NS  # one period per command, no more
+    wall = time.monotonic() - began
+    ros_probe.spin_for(STANDING_S)
+    assert clock_now(clock) == end_ns
+    t_ns, position, _ = recorded(states, start_ns, end_ns)
+    assert np.all(np.diff(t_ns) == PERIOD_NS)
+    # The same in process: at rest until start_ns, then the same commands.
+    car = SimCar((REPO / 'urdf' / 'lift_car.urdf').read_text(), command='velocity')
+    car.advance(start_ns // car.step_ns)
+    expected = [car.position]
+    for command in commands:
+        car.set_velocity(command)
+        car.advance(PERIOD_NS // car.step_ns)
+        expected.append(car.position)
+    np.testing.assert_array_equal(position, expected)
+    error = tracking(states, start_ns, end_ns)
+    worst = np.abs(error).max()
+    report(capsys, f'lift_sim_node velocity lockstep: worst error {worst * 1e3:.2f} mm '
+           f'(bound {VELOCITY_BOUND * 1e3:.2f}), levelling {error[-1] * 1e3:.2e} mm, '
+           f'{len(commands)} commands in {wall:.2f} wall s ({len(commands) / wall:.0f} Hz)')
+    assert worst <= VELOCITY_BOUND
+    assert abs(error[-1]) < LEVELLING
+    sim.stop().assert_clean('lift_sim')
+
+
+def test_free_running_clock_keeps_its_pace(ros_probe, start_sim, topics, capsys):
+    clock, _, _, _ = topics
+    rtf = 5.0
+    sim = start_sim('lift_sim', real_time_factor=rtf)
+    ros_probe.wait_for_publisher(clock, 2)
+    ros_probe.spin_for(STANDING_S)  # what queued up as the probe matched: its receipt times
+    first, first_wall = clock_now(clock), clock.received[-1]  # would run ahead of the sim
+    ros_probe.spin_for(1.0)
+    advanced_s = (clock_now(clock) - first) * 1e-9
+    wall = clock.received[-1] - first_wall
+    report(capsys, f'lift_sim_node free-running at real_time_factor {rtf:g}: '
+           f'{advanced_s / wall:.2f} sim s per wall s')
+    # Never faster than asked (10 % for the jitter of the receipt times); slower on a loaded
+    # machine (a run beside five other test suites on 2 cores made 1.3 of the 5).
+    assert 0.0 < advanced_s <= 1.1 * rtf * wall
+    sim.stop().assert_clean('lift_sim')
+
+
+@pytest.mark.parametrize('params, says', [
+    ({'use_sim_time': True}, 'must not use sim time'),
+    ({'command': 'effort'}, "command must be one of ('trajectory', 'velocity'), not 'effort'"),
+    ({'urdf': '/no/such.urdf'}, 'cannot simulate /no/such.urdf'),
+    ({'joint_name': 'world_to_lift_shaft'}, "no joint 'world_to_lift_shaft'"),
+])
+def test_refused_parameters_end_the_simulator(start_sim, params, says):
+    result = start_sim('lift_sim', wait=False, **params).wait_exit()
+    assert result.returncode == 1, result.stderr
+    assert says in result.stderr and 'Traceback' not in result.stderr
