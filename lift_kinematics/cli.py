@@ -20,6 +20,8 @@ passed, and ``reindex`` 1 for a bag it cannot read. Nothing prints a traceback.
 
 import argparse
 import json
+import os
+import signal
 import sys
 
 import numpy as np
@@ -47,20 +49,41 @@ class CommandError(Exception):
     """A user-facing error: printed as one line, exit status 2."""
 
 
-def _add_limit_arguments(parser):
-    """Add -v/-a/-j (the paper's v, a, j) with the library defaults."""
-    parser.add_argument('-v', '--max-velocity', type=float, default=defaults.MAX_VELOCITY,
-                        metavar='V', help='v, maximum velocity in m/s (default %(default)s)')
-    parser.add_argument('-a', '--max-acceleration', type=float,
-                        default=defaults.MAX_ACCELERATION, metavar='A',
-                        help='a, maximum acceleration in m/s^2 (default %(default)s)')
-    parser.add_argument('-j', '--max-jerk', type=float, default=defaults.MAX_JERK, metavar='J',
-                        help='j, maximum jerk in m/s^3 (default %(default)s)')
+# The limits' options: (name in LiftLimits and the node's parameters, flags, the paper's symbol
+# and unit, the library default). An option not given takes --config's value, else the default.
+LIMIT_OPTIONS = (
+    ('max_velocity', ('-v', '--max-velocity'), 'v, maximum velocity in m/s',
+     defaults.MAX_VELOCITY),
+    ('max_acceleration', ('-a', '--max-acceleration'), 'a, maximum acceleration in m/s^2',
+     defaults.MAX_ACCELERATION),
+    ('max_jerk', ('-j', '--max-jerk'), 'j, maximum jerk in m/s^3', defaults.MAX_JERK),
+)
+# The library's argument names in its errors, and the options that set them.
+OPTION_OF_ARGUMENT = {
+    'max_velocity': '--max-velocity', 'max_acceleration': '--max-acceleration',
+    'max_jerk': '--max-jerk', 'sample_period': '--period', 'max_samples': '--max-samples',
+    'floor_levels': '--levels', 'interfloor_height': '--interfloor-height',
+    'floors': '--floors', 'start_delay': '--start-delay', 'door_close': '--door-close',
+    'door_open': '--door-open', 'advance_opening': '--advance-opening',
+}
 
 
-def _limits(args):
-    """Build LiftLimits from parsed -v/-a/-j."""
-    return LiftLimits(args.max_velocity, args.max_acceleration, args.max_jerk)
+def _add_limit_arguments(parser, config_too=False):
+    """Add -v/-a/-j (the paper's v, a, j); not given, they take the library defaults."""
+    for name, flags, text, default in LIMIT_OPTIONS:
+        where = "--config's, else " if config_too else ''
+        parser.add_argument(*flags, dest=name, type=float, default=None,
+                            metavar=name.split('_')[1][0].upper(),
+                            help=f'{text} (default {where}{default})')
+
+
+def _limits(args, parameters=None):
+    """Build LiftLimits from parsed -v/-a/-j, else ``parameters`` (a node's), else defaults."""
+    values = []
+    for name, _, _, default in LIMIT_OPTIONS:
+        given = getattr(args, name)
+        values.append(given if given is not None else (parameters or {}).get(name, default))
+    return LiftLimits(*values)
 
 
 def _journey_arguments(parser):
@@ -119,42 +142,75 @@ def _uniform_sample(args):
 def command_sample(args, out):
     """Write t,J,A,V,D as CSV at full float64 precision."""
     _, sample = _uniform_sample(args)
-    table = np.column_stack(sample)
+    # Each value as the shortest decimal that reads back as the same float64 (0.03, not
+    # 0.029999999999999999): exact, and what a person expects to read.
+    table = np.column_stack(sample).astype(str)
     if args.output is None:
-        np.savetxt(out, table, fmt='%.17g', delimiter=',', header='t,J,A,V,D', comments='')
+        np.savetxt(out, table, fmt='%s', delimiter=',', header='t,J,A,V,D', comments='')
         return
-    np.savetxt(args.output, table, fmt='%.17g', delimiter=',', header='t,J,A,V,D', comments='')
+    np.savetxt(args.output, table, fmt='%s', delimiter=',', header='t,J,A,V,D', comments='')
     out.write(f'wrote {table.shape[0]} samples to {args.output}\n')
 
 
-def command_plot(args, out):
-    """Draw J, A, V and D against time with the phase boundaries marked (the paper's Fig. 3)."""
-    import matplotlib
-    matplotlib.use('Agg')
-    import matplotlib.pyplot as plt
+# The plot's size, inches (8 x 9: at --dpi 120 a 960 x 1080 image).
+PLOT_SIZE = (8, 9)
+LIMIT_STYLE = {'color': 'tab:red', 'linestyle': '--', 'linewidth': 0.9}
 
-    if not 1 <= args.dpi <= MAX_DPI:
-        raise CommandError(f'--dpi must be 1 to {MAX_DPI}, got {args.dpi}')
-    journey, sample = _uniform_sample(args)
-    rows = [('J(t)', 'm/s³', sample.jerk), ('A(t)', 'm/s²', sample.acceleration),
-            ('V(t)', 'm/s', sample.velocity), ('D(t)', 'm', sample.position)]
-    figure, axes = plt.subplots(len(rows), 1, sharex=True, figsize=(8, 9))
-    for axis, (label, unit, values) in zip(axes, rows):
-        axis.plot(sample.time, values, drawstyle='steps-post' if label == 'J(t)' else 'default')
+
+def draw_journey(journey, sample):
+    """Return a matplotlib Figure of J, A, V and D against time (the paper's Fig. 3).
+
+    Each panel has its limit as dashed lines (±j, ±a, ±v; the distance d on D) and its peak
+    value in its legend, the phase boundaries t1..tn and time ticks of its own.
+
+    :param journey: a :class:`~lift_kinematics.plan.journey.Journey`
+    :param sample: its samples (``journey.sample_uniform``)
+    """
+    from matplotlib.figure import Figure  # no pyplot: no global state, no GUI backend
+
+    limits = journey.limits
+    rows = [('J(t)', 'm/s³', sample.jerk, limits.max_jerk, 'j'),
+            ('A(t)', 'm/s²', sample.acceleration, limits.max_acceleration, 'a'),
+            ('V(t)', 'm/s', sample.velocity, limits.max_velocity, 'v'),
+            ('D(t)', 'm', sample.position, None, 'd')]
+    figure = Figure(figsize=PLOT_SIZE, layout='constrained')
+    axes = figure.subplots(len(rows), 1, sharex=True)
+    for axis, (label, unit, values, limit, symbol) in zip(axes, rows):
+        name = label[0]
+        if limit is None:
+            axis.plot(sample.time, values, label=f'{name}, ends at {values[-1]:.4g} {unit}')
+            axis.axhline(journey.distance, label=f'd = {journey.distance:.4g} {unit}',
+                         **LIMIT_STYLE)
+        else:
+            axis.plot(sample.time, values, drawstyle='steps-post' if name == 'J' else 'default',
+                      label=f'{name}, peak |{name}| = {np.max(np.abs(values)):.4g} {unit}')
+            axis.axhline(limit, label=f'±{symbol} = {limit:g} {unit}', **LIMIT_STYLE)
+            axis.axhline(-limit, **LIMIT_STYLE)
+        axis.legend(loc='best', fontsize=8, framealpha=0.9)
         axis.set_ylabel(f'{label} [{unit}]')
         axis.grid(True, alpha=0.3)
+        axis.tick_params(labelbottom=True)
         for number, switch_time in enumerate(journey.switch_times, 1):
-            axis.axvline(switch_time, color='grey', linestyle='--', linewidth=0.8)
+            axis.axvline(switch_time, color='grey', linestyle=':', linewidth=0.8)
             if axis is axes[0]:
                 axis.annotate(f't{number}', (switch_time, 1.0), xycoords=('data', 'axes fraction'),
                               ha='center', va='bottom', fontsize=8)
     axes[-1].set_xlabel('t [s]')
-    limits = journey.limits
     figure.suptitle(f'd={journey.distance:g} m, v={limits.max_velocity:g} m/s, '
                     f'a={limits.max_acceleration:g} m/s², j={limits.max_jerk:g} m/s³: '
                     f'condition {journey.condition}, journey {journey.duration:.4g} s')
-    figure.savefig(args.output, dpi=args.dpi)
-    plt.close(figure)
+    return figure
+
+
+def command_plot(args, out):
+    """Draw J, A, V and D against time with the limits and phase boundaries marked."""
+    if not 1 <= args.dpi <= MAX_DPI:
+        raise CommandError(f'--dpi must be 1 to {MAX_DPI}, got {args.dpi}')
+    journey, sample = _uniform_sample(args)
+    if journey.duration == 0.0:
+        raise CommandError(f'a journey of {journey.distance:g} m does not move the car: '
+                           'nothing to plot')
+    draw_journey(journey, sample).savefig(args.output, dpi=args.dpi)
     out.write(f'wrote {args.output}\n')
 
 
@@ -221,20 +277,39 @@ def config_door_times(parameters, path):
     return tuple(times)
 
 
+def _config_limits(args, parameters):
+    """Return the table's limits: the options, else the node's ratings in ``parameters``.
+
+    :raises CommandError: for a rating in the file that is not a number
+    """
+    for name, *_ in LIMIT_OPTIONS:
+        value = (parameters or {}).get(name)
+        if value is not None and (isinstance(value, bool) or not isinstance(value, (int, float))):
+            raise CommandError(f'--config {args.config}: {name} must be a number, got '
+                               f'{value!r}')
+    return _limits(args, parameters)
+
+
 def command_table(args, out):
     """Print the flight-time and performance-time table for 1..N floor runs.
 
     The door times of the performance time: --door-close / --door-open where given, else with
-    --config the node's door_close_time / door_open_time, else 0 (the flight time alone).
+    --config the node's door_close_time / door_open_time, else 0 (the flight time alone); the
+    limits likewise: -v/-a/-j, else the node's max_velocity, max_acceleration, max_jerk, else
+    the library's. The text table's first line says which it used.
     """
-    levels, door_close, door_open = args.levels, 0.0, 0.0
+    levels, door_close, door_open, parameters = args.levels, 0.0, 0.0, None
+    if args.interfloor_height is not None and args.floors is None:
+        raise CommandError('--interfloor-height needs --floors N, the number of floors to '
+                           'tabulate')
     if args.config is not None:
         parameters = config_parameters(args.config)
         levels = config_floor_heights(parameters, args.config)
         door_close, door_open = config_door_times(parameters, args.config)
     door_close = door_close if args.door_close is None else args.door_close
     door_open = door_open if args.door_open is None else args.door_open
-    rows = flight_time_table(_limits(args), floor_levels=levels,
+    limits = _config_limits(args, parameters)
+    rows = flight_time_table(limits, floor_levels=levels,
                              interfloor_height=args.interfloor_height, floors=args.floors,
                              start_delay=args.start_delay, door_close=door_close,
                              door_open=door_open, advance_opening=args.advance_opening)
@@ -242,6 +317,11 @@ def command_table(args, out):
         json.dump([row._asdict() for row in rows], out, indent=2)
         out.write('\n')
         return
+    source = f' (from --config {args.config} where not given)' if parameters else ''
+    out.write(f'# v={limits.max_velocity:g} m/s a={limits.max_acceleration:g} m/s^2 '
+              f'j={limits.max_jerk:g} m/s^3{source}; door close {door_close:g} s, door open '
+              f'{door_open:g} s, advance opening {args.advance_opening:g} s, start delay '
+              f'{args.start_delay:g} s\n')
     out.write(f'{"floors":>6} {"distance_m":>11} {"time_s":>9} {"min_s":>9} {"max_s":>9} '
               f'{"condition":>9} {"peak_v_m/s":>10} {"perf_s":>9}\n')
     for row in rows:
@@ -258,6 +338,17 @@ def _positive(text):
         raise argparse.ArgumentTypeError(f'expected a number, got {text!r}') from None
     if not np.isfinite(value) or value <= 0.0:
         raise argparse.ArgumentTypeError(f'must be finite and > 0, got {text!r}')
+    return value
+
+
+def _whole_positive(text):
+    """Parse a whole number >= 1 for argparse."""
+    try:
+        value = int(text)
+    except ValueError:
+        value = 0
+    if value < 1:
+        raise argparse.ArgumentTypeError(f'must be a whole number >= 1, got {text!r}')
     return value
 
 
@@ -401,7 +492,7 @@ def _sampling_arguments(parser):
     """Add --period and --max-samples to a sub-command that samples a journey."""
     parser.add_argument('--period', type=float, default=defaults.SAMPLE_PERIOD,
                         help='sampling period in s (default %(default)s)')
-    parser.add_argument('--max-samples', type=int, default=10_000_000,
+    parser.add_argument('--max-samples', type=_whole_positive, default=10_000_000,
                         help='refuse to write more samples than this (default %(default)s)')
 
 
@@ -437,8 +528,9 @@ def build_parser():
     floors.add_argument('--levels', type=float, nargs='+', metavar='L',
                         help='floor levels in m, ascending')
     floors.add_argument('--config', metavar='YAML',
-                        help="floor heights and door times from a node parameter file "
-                        "(floor_heights, door_close_time, door_open_time)")
+                        help="floor heights, door times and ratings from a node parameter "
+                        "file (floor_heights, door_close_time, door_open_time, max_velocity, "
+                        "max_acceleration, max_jerk); options given win")
     table.add_argument('--floors', type=int, metavar='N', help='number of floors to tabulate')
     table.add_argument('--start-delay', type=float, default=0.0, metavar='S',
                        help='start-up delay in s added to each run (CIBSE: 0.2-0.5)')
@@ -450,7 +542,7 @@ def build_parser():
                        "--config's door_open_time, else 0)")
     table.add_argument('--advance-opening', type=float, default=0.0, metavar='S',
                        help='s before the stop that the doors start to open')
-    _add_limit_arguments(table)
+    _add_limit_arguments(table, config_too=True)
     table.add_argument('--json', action='store_true', help='print JSON')
     table.set_defaults(handler=command_table)
 
@@ -465,11 +557,29 @@ def main(argv=None, out=None):
     args = parser.parse_args(argv)
     try:
         status = args.handler(args, out)
-    except (ValueError, TypeError, CommandError, OSError) as error:
+    except BrokenPipeError:
+        # The reader went away (`lift-kinematics sample 8 | head`): end quietly with the
+        # shell's status for it, and let nothing write to the closed pipe at exit.
+        os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
+        return 128 + signal.SIGPIPE
+    except (ValueError, TypeError) as error:
+        parser.exit(2, f'{parser.prog} {args.command}: error: {_in_options(error)}\n')
+    except (CommandError, OSError) as error:
         parser.exit(2, f'{parser.prog} {args.command}: error: {error}\n')
     except KeyboardInterrupt:
         return 130
     return status or 0
+
+
+def _in_options(error):
+    """Return a library error's text with its argument named as the user's option.
+
+    ``floors must be ...`` becomes ``--floors must be ...``: the library names its arguments
+    first (:data:`OPTION_OF_ARGUMENT`); other text is kept.
+    """
+    text = str(error)
+    name, _, rest = text.partition(' ')
+    return f'{OPTION_OF_ARGUMENT[name]} {rest}' if name in OPTION_OF_ARGUMENT else text
 
 
 if __name__ == '__main__':

@@ -52,12 +52,73 @@ def test_sample_csv_round_trips(tmp_path):
     assert target.read_text().splitlines()[0] == 't,J,A,V,D'
 
 
-def test_plot_writes_a_png(tmp_path):
-    """`plot` writes a PNG file (matplotlib is pinned: missing, this fails)."""
-    target = tmp_path / 'journey.png'
-    status, _ = run(['plot', '3', '-o', str(target)])
+def test_sample_csv_values_are_the_shortest_that_round_trip():
+    """Each CSV value is repr() of its float64: 0.03, not 0.029999999999999999."""
+    status, text = run(['sample', '8', '--period', '0.01'])
     assert status == 0
+    rows = [line.split(',') for line in text.splitlines()[1:]]
+    expected = np.column_stack(plan_journey(8.0, LiftLimits(2.5, 1.0, 2.0)).sample_uniform(0.01))
+    assert len(rows) == len(expected)
+    for row, values in zip(rows, expected):
+        assert row == [repr(float(value)) for value in values]
+    assert rows[3][0] == '0.03'
+
+
+def test_sample_into_a_closed_pipe_ends_quietly():
+    """`sample 100 | head -n 2`: the CLI ends on the closed pipe with 141, no traceback."""
+    script = os.path.join(os.path.dirname(sys.executable), 'lift-kinematics')
+    done = subprocess.run(f'{script} sample 100 --period 0.001 | head -n 2; '
+                          'echo "status ${PIPESTATUS[0]}"', shell=True, executable='/bin/bash',
+                          capture_output=True, text=True, timeout=120)
+    assert done.stdout.splitlines() == ['t,J,A,V,D', '0.0,2.0,0.0,0.0,0.0', 'status 141']
+    assert done.stderr == ''
+
+
+@pytest.mark.parametrize('distance', [8.0, -1.5])
+def test_plot_draws_limits_peaks_and_ticks(distance):
+    """Each panel: its curve, the limits dashed at ±j, ±a, ±v (d on D), its peak, time ticks."""
+    from lift_kinematics.cli import draw_journey
+
+    limits = LiftLimits(2.5, 1.0, 2.0)
+    journey = plan_journey(distance, limits)
+    sample = journey.sample_uniform(0.01)
+    figure = draw_journey(journey, sample)
+    expected = [('J', sample.jerk, 2.0, 'm/s³'), ('A', sample.acceleration, 1.0, 'm/s²'),
+                ('V', sample.velocity, 2.5, 'm/s'), ('D', sample.position, None, 'm')]
+    axes = figure.get_axes()
+    assert len(axes) == 4
+    for axis, (name, values, limit, unit) in zip(axes, expected):
+        curve, *dashed = axis.get_lines()[:3 if limit is not None else 2]
+        np.testing.assert_array_equal(curve.get_ydata(), values)
+        levels = sorted(float(line.get_ydata()[0]) for line in dashed)
+        assert levels == ([-limit, limit] if limit is not None else [distance])
+        labels = [text.get_text() for text in axis.get_legend().get_texts()]
+        if limit is not None:
+            peak = np.max(np.abs(values))
+            assert labels == [f'{name}, peak |{name}| = {peak:.4g} {unit}',
+                              f'±{name.lower()} = {limit:g} {unit}']
+        else:
+            assert labels == [f'D, ends at {distance:g} m', f'd = {distance:g} m']
+        assert all(label.get_visible() for label in axis.get_xticklabels())  # every panel
+        switch = [line for line in axis.get_lines() if line.get_linestyle() == ':']
+        assert [line.get_xdata()[0] for line in switch] == journey.switch_times.tolist()
+
+
+def test_plot_writes_a_png_of_its_size_and_not_blank(tmp_path):
+    """`plot` writes a PNG of 8 x 9 inches at --dpi, with the curves drawn on it."""
+    import matplotlib.image
+
+    target = tmp_path / 'journey.png'
+    status, text = run(['plot', '3', '-o', str(target), '--dpi', '100'])
+    assert status == 0 and text == f'wrote {target}\n'
     assert target.read_bytes()[:8] == b'\x89PNG\r\n\x1a\n'
+    pixels = matplotlib.image.imread(target)
+    assert pixels.shape == (9 * 100, 8 * 100, 4)
+    rgb = pixels[..., :3]
+    blue = (rgb[..., 2] > 0.5) & (rgb[..., 0] < 0.3)  # the curves (matplotlib's first colour)
+    red = (rgb[..., 0] > 0.6) & (rgb[..., 1] < 0.4)  # the dashed limits
+    assert blue.sum() > 2000 and red.sum() > 1000, (blue.sum(), red.sum())
+    assert (rgb.min(axis=2) > 0.95).mean() > 0.5  # mostly white paper
 
 
 def test_table_rows():
@@ -89,8 +150,11 @@ def test_table_performance_time():
         assert row['performance_time'] == pytest.approx(3.0 + 0.3 + flight - 0.5 + 2.5,
                                                         rel=1e-12)
     status, text = run(['table', '--interfloor-height', '3.5', '--floors', '1'])
-    assert text.splitlines()[0].split()[-1] == 'perf_s'
-    assert float(text.splitlines()[1].split()[-1]) == pytest.approx(
+    header, columns, row = text.splitlines()
+    assert header == ('# v=2.5 m/s a=1 m/s^2 j=2 m/s^3; door close 0 s, door open 0 s, '
+                      'advance opening 0 s, start delay 0 s')
+    assert columns.split()[-1] == 'perf_s'
+    assert float(row.split()[-1]) == pytest.approx(
         plan_journey(3.5, limits).duration, abs=1e-4)  # no door times: the flight time
 
 
@@ -98,6 +162,36 @@ def write_config(path, parameters):
     """Write a node parameter file with ``parameters`` under /**: ros__parameters."""
     path.write_text(json.dumps({'/**': {'ros__parameters': parameters}}))  # JSON is YAML
     return str(path)
+
+
+def test_table_takes_the_configs_ratings_unless_options_say(tmp_path):
+    """--config's max_velocity, max_acceleration, max_jerk make the table; -v/-a/-j win."""
+    heights = [0.0, 3.5, 7.0, 10.5]
+    config = write_config(tmp_path / 'slow.yaml', {
+        'max_velocity': 1.0, 'max_acceleration': 0.5, 'max_jerk': 0.8,
+        'floor_heights': heights, 'door_open_time': 2.0, 'door_close_time': 3.0})
+    status, text = run(['table', '--config', config, '--json'])
+    assert status == 0
+    slow = LiftLimits(1.0, 0.5, 0.8)
+    rows = json.loads(text)
+    assert [row['journey_time'] for row in rows] == [
+        plan_journey(3.5 * n, slow).duration for n in (1, 2, 3)]
+    _, text = run(['table', '--config', config, '-v', '2.0', '--json'])
+    assert [row['journey_time'] for row in json.loads(text)] == [
+        plan_journey(3.5 * n, LiftLimits(2.0, 0.5, 0.8)).duration for n in (1, 2, 3)]
+    _, text = run(['table', '--config', config, '-j', '1.5', '--start-delay', '0.3'])
+    assert text.splitlines()[0] == (
+        f'# v=1 m/s a=0.5 m/s^2 j=1.5 m/s^3 (from --config {config} where not given); '
+        'door close 3 s, door open 2 s, advance opening 0 s, start delay 0.3 s')
+
+
+def test_table_refuses_a_configs_rating_that_is_no_number(tmp_path):
+    """A rating in the file that is not a number is a one-line error naming it."""
+    config = write_config(tmp_path / 'bad.yaml', {'max_velocity': 'fast',
+                                                  'floor_heights': [0.0, 3.0]})
+    with pytest.raises(SystemExit) as exit_:
+        main(['table', '--config', config], out=io.StringIO())
+    assert exit_.value.code == 2
 
 
 def test_table_reads_floors_from_a_node_config(tmp_path):
@@ -133,21 +227,26 @@ def test_table_config_errors(tmp_path, capsys, parameters, message):
 @pytest.mark.parametrize('argv, message', [
     (['plan', 'nan'], 'distance must be finite'),
     (['plan', 'inf'], 'distance must be finite'),
-    (['plan', '8', '-v', '0'], 'max_velocity must be > 0'),
-    (['plan', '8', '-j', '-2'], 'max_jerk must be > 0'),
+    (['plan', '8', '-v', '0'], '--max-velocity must be > 0'),
+    (['plan', '8', '-j', '-2'], '--max-jerk must be > 0'),
     (['plan', 'up'], "invalid float value: 'up'"),
     (['sample', '100', '--period', '1e-9'], 'exceed the cap'),
-    (['sample', '8', '--period', '0'], 'sample_period must be > 0'),
+    (['sample', '8', '--period', '0'], '--period must be > 0, got 0.0'),
+    (['sample', '8', '--max-samples', '0'], "--max-samples: must be a whole number >= 1, got '0'"),
     (['table', '--levels', '0', '3', '2'], 'strictly ascending'),
-    (['table', '--interfloor-height', '3'], 'floors must be a whole number'),
+    (['table', '--interfloor-height', '3'], '--interfloor-height needs --floors N'),
+    (['table', '--interfloor-height', '3', '--floors', '0'],
+     '--floors must be a whole number from 1 to 1000, got 0'),
+    (['table', '--levels', '0', 'nan'], '--levels must be finite, got nan at index 1'),
     (['table', '--interfloor-height', '3', '--floors', '2', '--start-delay', '-1'],
-     'start_delay must be >= 0'),
+     '--start-delay must be >= 0'),
     (['table', '--interfloor-height', '3', '--floors', '2', '--door-open', '-1'],
-     'door_open must be >= 0'),
+     '--door-open must be >= 0'),
     (['table', '--interfloor-height', '3', '--floors', '2', '--advance-opening', '9'],
-     'advance_opening 9.0 s is longer than the 1-floor journey time'),
+     '--advance-opening 9.0 s is longer than the 1-floor journey time'),
     (['table', '--config', '/nonexistent/node.yaml'], 'cannot read --config'),
     (['sample', '8', '-o', '/nonexistent/dir/x.csv'], 'No such file or directory'),
+    (['plot', '0', '-o', 'x.png'], 'a journey of 0 m does not move the car: nothing to plot'),
     ([], 'required: COMMAND'),
 ])
 def test_bad_arguments_are_one_line_errors(argv, message, capsys):

@@ -36,7 +36,7 @@ def _finite_array(name, values):
     if bad.any():
         index = tuple(int(i) for i in np.argwhere(bad)[0])
         where = f' at index {index[0] if len(index) == 1 else index}' if index else ''
-        raise ValueError(f'{name} must be finite, got {array[bad].flat[0]!r}{where}')
+        raise ValueError(f'{name} must be finite, got {float(array[bad].flat[0])!r}{where}')
     return array
 
 
