@@ -118,6 +118,52 @@ def test_burst_of_calls_beyond_a_history_depth_all_answered(ros_probe, lift, cap
     assert summary['failures'] == [] and summary['answered'] == BURST
 
 
+@pytest.mark.parametrize('room', [(-4.0, 36.0), (0.0, 3.0), (-2.0, 0.0), (-0.3, 0.3)])
+def test_load_distances_fit_the_room_the_car_has(room):
+    """Every drawn distance keeps the car in its shaft; with room both ways, both signs."""
+    distances = [load_clients.load_distance(seed, i, room) for seed in range(4)
+                 for i in range(300)]
+    low, high = room
+    fits = [low <= d <= high and abs(d) >= load_clients.SHORTEST_LOAD_M for d in distances]
+    if max(-low, high) < load_clients.SHORTEST_LOAD_M:  # no journey fits: the longer side
+        assert {d > 0 for d in distances} == {high >= -low}
+        return
+    assert all(fits), [d for d, fit in zip(distances, fits) if not fit][:5]
+    both = min(-low, high) >= load_clients.SHORTEST_LOAD_M
+    assert {d > 0 for d in distances} == ({True, False} if both else {high > -low})
+    span = high if both or high > -low else -low  # the longest journey the room allows
+    grid = min(400, int((span - load_clients.SHORTEST_LOAD_M) / 0.05))  # steps of 5 cm
+    assert len({round(abs(d), 9) for d in distances}) >= grid // 2  # spread, not piled up
+
+
+def test_load_in_the_shipped_building_gets_no_refusal(ros_probe, start_lift_node, capsys):
+    """The load clients in the config's building draw journeys that fit: none is refused.
+
+    (bench/load_test.py against the default node counted 1,986 of 4,800 shaft refusals as
+    wrong answers when its distances ignored the shaft.)
+    """
+    lift = start_lift_node('lift_kinematics', namespace='/rel_load_building')
+    summaries, _ = load_clients.run_clients(lift.fqn, ros_probe.spin_for, 2, 60, timeout=30.0)
+    report(capsys, f'2 clients x 60 calls in the shipped building: '
+                   f'{sum(s["answered"] for s in summaries)} answered, '
+                   f'{sum(len(s["failures"]) for s in summaries)} failures')
+    for summary in summaries:
+        assert summary['failures'] == [] and summary['answered'] == 60
+
+
+def test_a_refusal_outside_the_shaft_is_the_right_answer():
+    """answer_problem: refusing a journey that leaves the shaft is right, planning it wrong."""
+    journey = plan_journey(8.0, LiftLimits(**load_clients.LOAD_LIMITS))
+    expected = journey.sample_uniform(0.01)
+    refused = PlanJourney.Response(success=False, message='leaves the shaft')
+    assert load_clients.answer_problem(refused, journey, expected, fits=False) == ''
+    assert load_clients.answer_problem(refused, journey, expected) == 'refused: leaves the shaft'
+    planned = PlanJourney.Response(success=True, condition=journey.condition,
+                                   journey_time=journey.duration)
+    assert load_clients.answer_problem(planned, journey, expected, fits=False) == (
+        'planned a journey that leaves the shaft')
+
+
 def wait_stopped(pid, spin, timeout=30.0):
     """Wait until process ``pid`` is stopped (state T in /proc); False on timeout."""
     deadline = time.monotonic() + timeout

@@ -30,6 +30,7 @@ It imports no rclpy at its top level.
 
 import argparse
 import json
+import math
 import os
 from pathlib import Path
 import select
@@ -60,10 +61,27 @@ CLIENT_QOS = ('keep-all', 'default')
 
 
 # ---------------------------------------------------------------- requests and answers
-def load_distance(seed, index):
-    """Return the distance (m) of call ``index`` of client ``seed``: 0.5..20.45 m, both signs."""
+# The shortest load journey (m): the draws are 0.5 to 20.45 m, both signs.
+SHORTEST_LOAD_M = 0.5
+
+
+def load_distance(seed, index, room=(-math.inf, math.inf)):
+    """Return the distance (m) of call ``index`` of client ``seed``: 0.5..20.45 m, both signs.
+
+    :param room: (down, up), m: how far the car can travel from where it stands (down <= 0 <=
+        up; the shaft's ends less its position). A draw beyond it is folded back into it, so
+        that every journey fits the shaft; a direction with less room than the shortest
+        journey is not drawn.
+    """
     step = (seed * 7919 + index * 104729) % 400
-    return (0.5 + 0.05 * step) * (1.0 if (seed + index) % 2 == 0 else -1.0)
+    distance = SHORTEST_LOAD_M + 0.05 * step
+    down, up = -room[0], room[1]
+    upward = (seed + index) % 2 == 0 if min(down, up) >= SHORTEST_LOAD_M else up >= down
+    span = up if upward else down
+    if distance > span:
+        distance = SHORTEST_LOAD_M + math.fmod(distance - SHORTEST_LOAD_M,
+                                               span - SHORTEST_LOAD_M)
+    return distance if upward else -distance
 
 
 def period_for(journey, samples):
@@ -83,10 +101,16 @@ def planned(distance, samples):
     return journey, period, journey.sample_uniform(period)
 
 
-def answer_problem(response, journey, expected):
-    """Return why ``response`` differs from the library's answer, or '' if it is exact."""
+def answer_problem(response, journey, expected, fits=True):
+    """Return why ``response`` differs from the library's answer, or '' if it is exact.
+
+    :param fits: whether the journey stays in the node's shaft (a refusal of one that does
+        not is the right answer)
+    """
     if not response.success:
-        return f'refused: {response.message}'
+        return '' if not fits else f'refused: {response.message}'
+    if not fits:
+        return 'planned a journey that leaves the shaft'
     if (response.condition, response.journey_time) != (journey.condition, journey.duration):
         return f'condition/time {response.condition} {response.journey_time!r}'
     if not np.array_equal(response.switch_times, journey.switch_times):
@@ -129,6 +153,37 @@ class RosProcess:
             sys.exit(3)
         return client
 
+    def car_room(self, node_fqn, timeout):
+        """Return (position, floors) of ``node_fqn``'s car: where it stands, its floor table.
+
+        The position (m) from its ``~/car_state``; the floors from its ``floor_names`` and
+        ``floor_heights`` parameters (none: an unbounded shaft). Exits 3 if
+        either is not had within ``timeout`` s.
+        """
+        from lift_kinematics.plan.floors import Floors
+        from lift_kinematics_interfaces.msg import CarState
+        from rcl_interfaces.srv import GetParameters
+        from rclpy.qos import QoSProfile, ReliabilityPolicy
+        states = []
+        self.node.create_subscription(CarState, f'{node_fqn}/car_state', states.append,
+                                      QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE))
+        client = self.node.create_client(GetParameters, f'{node_fqn}/get_parameters')
+        deadline = time.monotonic() + timeout
+        future = None
+        while time.monotonic() < deadline and not (states and future and future.done()):
+            if future is None and client.service_is_ready():
+                future = client.call_async(GetParameters.Request(
+                    names=['floor_names', 'floor_heights']))
+            self.executor.spin_once(timeout_sec=0.05)
+        if not (states and future and future.done()):
+            print(f'no ~/car_state or parameters of {node_fqn} within {timeout} s',
+                  file=sys.stderr)
+            sys.exit(3)
+        values = future.result().values  # none: floors of [], an unset parameter in rclpy
+        names, heights = values or (None, None)
+        return states[-1].position, Floors(list(names.string_array_value) if names else [],
+                                           list(heights.double_array_value) if heights else [])
+
     def close(self):
         """Destroy the node and executor, then shut the context down."""
         self.executor.shutdown()
@@ -152,8 +207,11 @@ def client_main(args):
     os.nice(args.nice)
     ros = RosProcess('load_client')
     client = ros.plan_client(args.node, args.timeout, args.client_qos)
-    cases = [(load_distance(args.seed, i),) + planned(load_distance(args.seed, i), args.samples)
-             for i in range(args.calls)]  # planned before the clock starts
+    position, floors = ros.car_room(args.node, args.timeout)
+    low, high = floors.bounds
+    distances = [load_distance(args.seed, i, (low - position, high - position))
+                 for i in range(args.calls)]
+    cases = [(d,) + planned(d, args.samples) for d in distances]  # before the clock starts
     _announce('ready')
     if args.wait_go:
         sys.stdin.readline()
@@ -177,7 +235,8 @@ def client_main(args):
             if future.done():
                 del pending[future]
                 latencies.append(now - begin)
-                problem = answer_problem(future.result(), journey, expected)
+                problem = answer_problem(future.result(), journey, expected,
+                                         floors.inside(position + distance))
                 if problem:
                     failures.append(f'call {index} ({distance!r} m): {problem}')
             elif now - begin > args.timeout:
