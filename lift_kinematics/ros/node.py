@@ -152,7 +152,7 @@ from lift_kinematics.car.ratings import LIMIT_NAMES
 from lift_kinematics.ros.rmf_msgs import import_rmf_lift_msgs, RmfLiftMsgsMissing
 from lift_kinematics.car.rmf_session import AVAILABLE_MODES, LiftSession, Request
 from lift_kinematics.ros.outputs import StandardOutputs
-from lift_kinematics.ros.signals import start_ros
+from lift_kinematics.ros.run import run_node, StartupRefused
 from lift_kinematics.ros.stream import create_stream_node, StreamMessages, StreamThread
 from lift_kinematics.ros.topics import DEFAULT_JOINT_NAME
 from lift_kinematics.plan.knots import trajectory_knots
@@ -164,11 +164,10 @@ from lift_kinematics_interfaces.srv import EstimateArrival, PlanJourney
 import numpy as np
 from rcl_interfaces.msg import FloatingPointRange, IntegerRange
 from rcl_interfaces.msg import ParameterDescriptor, SetParametersResult
-import rclpy
 from rclpy.action import ActionServer, CancelResponse, GoalResponse
 from rclpy.callback_groups import MutuallyExclusiveCallbackGroup, ReentrantCallbackGroup
-from rclpy.exceptions import ParameterException, ParameterUninitializedException
-from rclpy.executors import ExternalShutdownException, MultiThreadedExecutor
+from rclpy.exceptions import ParameterUninitializedException
+from rclpy.executors import MultiThreadedExecutor
 from rclpy.node import Node
 from rclpy.parameter import Parameter
 from rclpy.qos import qos_profile_sensor_data
@@ -290,10 +289,6 @@ FLOOR_PARAMETERS = ('floor_names', 'floor_heights', 'initial_floor')
 NOT_IN_CONFIG = ('start_position',)
 # Parameters of type double (whole numbers are accepted for them).
 _FLOATS = tuple(name for name, spec in PARAMETERS.items() if isinstance(spec.default, float))
-
-
-class StartupRefused(Exception):
-    """A parameter set the node cannot start with (a bad floor table, ...); the text says why."""
 
 
 def _float64s(values):
@@ -866,40 +861,29 @@ def _yaml_hint(error):
     return ''
 
 
-def main(args=None):
-    """Run the node until SIGINT or SIGTERM.
+def _serve(node, executor, running):
+    """Spin ``node`` and its stream's thread while ``running()``; 1 if the stream failed, else 0.
 
-    :return: exit status: 0 after a signal, 1 if a parameter was refused, 2 for bad ROS arguments
+    The stream stops (its thread, so its timer) before this returns or raises.
     """
-    stop_signals, status = start_ros('lift_kinematics_node', args, _yaml_hint)
-    if status is not None:
-        return status
-    node = None
-    executor = None
-    stream = None
-    status = 0
+    stream = StreamThread(node)
     try:
-        # Threads: services and a goal's feedback loop (two while one preempts another) must
-        # not wait for each other; the stream has a thread of its own.
-        executor = MultiThreadedExecutor(num_threads=3)
-        node = LiftKinematicsNode()
-        executor.add_node(node)
-        stream = StreamThread(node)
-        while not stop_signals and rclpy.ok() and stream.running:
+        while running() and stream.running:
             # A bounded wait: a signal is seen within _SIGNAL_POLL_S even when nothing is due.
             executor.spin_once(timeout_sec=_SIGNAL_POLL_S)
-        status = 1 if stream.failed else 0
-    except ExternalShutdownException:
-        pass
-    except (ParameterException, StartupRefused) as error:
-        rclpy.logging.get_logger(NODE_NAME).fatal(f'{error}{_yaml_hint(error)}')
-        status = 1
+        return 1 if stream.failed else 0
     finally:
-        if stream is not None:
-            stream.stop()
-        if node is not None:
-            node.destroy_node()
-        if executor is not None:
-            executor.shutdown()
-        rclpy.try_shutdown()
-    return status
+        stream.stop()
+
+
+def main(args=None):
+    """Run the node until SIGINT or SIGTERM (:func:`lift_kinematics.ros.run.run_node`).
+
+    Threads: services and a goal's feedback loop (two while one preempts another) must not
+    wait for each other; the stream has a thread of its own.
+
+    :return: exit status: 0 after a signal, 1 if a parameter was refused or the stream failed,
+        2 for bad ROS arguments
+    """
+    return run_node('lift_kinematics_node', NODE_NAME, LiftKinematicsNode,
+                    lambda: MultiThreadedExecutor(num_threads=3), _serve, args, _yaml_hint)

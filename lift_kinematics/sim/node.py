@@ -61,17 +61,15 @@ Pacing and lockstep
 import math
 import time
 
-from lift_kinematics.ros.share import share_directory
-from lift_kinematics.ros.signals import start_ros
 from lift_kinematics.ros.qos import REFERENCE_QOS, TRAJECTORY_QOS
+from lift_kinematics.ros.run import run_node, StartupRefused
+from lift_kinematics.ros.share import share_directory
 from lift_kinematics.sim.car import COMMANDS, DEFAULT_PHYSICS_RATE, NS_PER_S, SimCar
 from lift_kinematics.ros.topics import DEFAULT_JOINT_NAME, DEFAULT_NODE
 from lift_kinematics.plan.knots import Knots
 import numpy as np
 from rcl_interfaces.msg import FloatingPointRange, ParameterDescriptor
-import rclpy
-from rclpy.exceptions import ParameterException
-from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
+from rclpy.executors import SingleThreadedExecutor
 from rclpy.node import Node
 from rclpy.qos import QoSProfile
 from rosgraph_msgs.msg import Clock
@@ -140,10 +138,6 @@ PARAMETERS = {
     'force_limit': (0.0, 'the drive\'s largest force, gravity\'s share included (N); 0: the '
                     'joint\'s URDF effort', 0.0, 1e9),
 }
-
-
-class StartupRefused(Exception):
-    """Parameters the simulator cannot start with; the text says why."""
 
 
 class LiftSimNode(Node):
@@ -399,35 +393,20 @@ class LiftSimNode(Node):
         return 0.0
 
 
+def _serve(node, executor, running):
+    """Step the simulation between bounded spins of ``node`` while ``running()``; return 0."""
+    wait_s = 0.0
+    while running():
+        executor.spin_once(timeout_sec=wait_s)
+        wait_s = node.run_due()
+    return 0
+
+
 def main(args=None):
-    """Run the simulator until SIGINT or SIGTERM.
+    """Run the simulator until SIGINT or SIGTERM (:func:`lift_kinematics.ros.run.run_node`).
 
     :return: exit status: 0 after a signal, 1 if it cannot start with its parameters, 2 for
         bad ROS arguments
     """
-    stop_signals, status = start_ros('lift_sim_node', args)
-    if status is not None:
-        return status
-    node = None
-    executor = None
-    status = 0
-    try:
-        executor = SingleThreadedExecutor()
-        node = LiftSimNode()
-        executor.add_node(node)
-        wait_s = 0.0
-        while not stop_signals and rclpy.ok():
-            executor.spin_once(timeout_sec=wait_s)
-            wait_s = node.run_due()
-    except ExternalShutdownException:
-        pass
-    except (ParameterException, StartupRefused) as error:
-        rclpy.logging.get_logger(NODE_NAME).fatal(str(error))
-        status = 1
-    finally:
-        if node is not None:
-            node.destroy_node()
-        if executor is not None:
-            executor.shutdown()
-        rclpy.try_shutdown()
-    return status
+    return run_node('lift_sim_node', NODE_NAME, LiftSimNode, SingleThreadedExecutor, _serve,
+                    args)

@@ -1,0 +1,68 @@
+"""How both executables run their node: :func:`run_node`, and :class:`StartupRefused`.
+
+``lift_kinematics_node`` (:func:`lift_kinematics.ros.node.main`) and ``lift_sim_node``
+(:func:`lift_kinematics.sim.node.main`) start, serve and stop the same way; only how they
+spin differs, which each gives as ``serve``.
+"""
+
+from lift_kinematics.ros.signals import start_ros
+import rclpy
+from rclpy.exceptions import ParameterException
+from rclpy.executors import ExternalShutdownException
+
+
+class StartupRefused(Exception):
+    """Parameters a node cannot start with (a bad floor table, a URDF, ...); the text says why."""
+
+
+def _no_hint(error):
+    """Return no hint for ``error``."""
+    return ''
+
+
+def run_node(program, name, create_node, executor, serve, args=None, hint=_no_hint):
+    """Run a node until SIGINT or SIGTERM (or until ``serve`` ends); return the exit status.
+
+    The stop signals are recorded and rclpy initialised (:func:`start_ros`); then the
+    executor is made, the node created and added to it, and ``serve`` spins. At the end,
+    in this order: ``serve`` stops what it started (its threads, their timers), the node is
+    destroyed, the executor shut down, then rclpy (``try_shutdown``, whatever happened).
+    A node refused its parameters (a ParameterException or :class:`StartupRefused`) is said
+    in one FATAL line; rclpy shut down from outside (ExternalShutdownException) ends quietly.
+    A stop signal never raises (it is only recorded), so SIGINT too ends quietly.
+
+    :param program: the executable's name, for an error before rclpy runs
+    :param name: the node's name, for the FATAL line's logger
+    :param create_node: returns the node (after rclpy.init)
+    :param executor: returns the executor to spin the node in
+    :param serve: ``serve(node, executor, running)`` spins while ``running()`` is true
+        (no stop signal yet, rclpy up) and returns the exit status (0, or 1 if it failed);
+        it stops what it started before it returns or raises
+    :param args: ROS arguments for ``rclpy.init``
+    :param hint: returns extra text for an error (e.g. a YAML trap), or ''
+    :return: ``serve``'s status, 0 after a signal, 1 if the node refused its parameters, 2
+        for bad ROS arguments
+    """
+    stop_signals, status = start_ros(program, args, hint)
+    if status is not None:
+        return status
+    node = None
+    spinner = None
+    status = 0
+    try:
+        spinner = executor()
+        node = create_node()
+        spinner.add_node(node)
+        status = serve(node, spinner, lambda: not stop_signals and rclpy.ok())
+    except ExternalShutdownException:
+        pass
+    except (ParameterException, StartupRefused) as error:
+        rclpy.logging.get_logger(name).fatal(f'{error}{hint(error)}')
+        status = 1
+    finally:
+        if node is not None:
+            node.destroy_node()
+        if spinner is not None:
+            spinner.shutdown()
+        rclpy.try_shutdown()
+    return status
