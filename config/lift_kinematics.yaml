@@ -1,5 +1,6 @@
-# Parameters of the lift_kinematics node. Their defaults are also declared in
-# lift_kinematics/ros/node.py (PARAMETERS), and test/test_node.py keeps the two equal: change both.
+# Parameters of the lift_kinematics node, each with its default. Every parameter is written in
+# one table, lift_kinematics/car/parameters.py (type, default, range, unit, description), and
+# test/ros/test_parameters.py checks that this file holds exactly its defaults: change both.
 # Run with:  tools/run_node.sh   (= lift_kinematics_node --ros-args --params-file config/lift_kinematics.yaml)
 #
 # `/**:` matches every node name, so these values also apply to a node renamed at launch

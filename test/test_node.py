@@ -16,7 +16,7 @@ import signal
 import time
 
 from lift_kinematics import LiftLimits, plan_journey
-from lift_kinematics.ros.node import JOURNEY_QOS, NOT_IN_CONFIG, PARAMETERS, REFERENCE_QOS
+from lift_kinematics.ros.node import JOURNEY_QOS, PARAMETERS, REFERENCE_QOS
 from lift_kinematics_interfaces.msg import Journey as JourneyMsg
 from lift_kinematics_interfaces.msg import LiftReference
 from lift_kinematics_interfaces.srv import PlanJourney
@@ -120,20 +120,6 @@ def lift(real_time_nodes):
 def plan(ros_probe, lift):
     """Return a :class:`Planner` for ``lift``."""
     return Planner(ros_probe, lift)
-
-
-def test_parameter_defaults_match_config_yaml():
-    """The node's declaration table and the config YAML hold the same defaults and types.
-
-    Except start_position, which the YAML leaves out on purpose (with initial_floor set it
-    may only be given at the same height).
-    """
-    declared = {name: spec.default for name, spec in PARAMETERS.items()
-                if name not in NOT_IN_CONFIG}
-    assert NOT_IN_CONFIG == ('start_position',) and 'start_position' not in CONFIG
-    assert declared == CONFIG
-    assert {name: type(value) for name, value in declared.items()} == \
-        {name: type(value) for name, value in CONFIG.items()}
 
 
 def test_paper_example_through_service(plan):

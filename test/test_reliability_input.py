@@ -29,7 +29,7 @@ from hypothesis import strategies as st
 from lift_kinematics import flight_time_table, journey_time, LiftLimits, plan_journey
 from lift_kinematics.cli import main as cli_main
 from lift_kinematics.car.measured import SETTING_NAMES
-from lift_kinematics.ros.node import FLOOR_PARAMETERS, LIMIT_NAMES, PARAMETERS
+from lift_kinematics.ros.node import LIMIT_NAMES, PARAMETERS
 from lift_kinematics_interfaces.msg import Journey as JourneyMsg
 from lift_kinematics_interfaces.msg import LiftReference
 from lift_kinematics_interfaces.srv import PlanJourney
@@ -245,6 +245,7 @@ def params_lift(start_lift_node):
 
 # The floor table (unset for this node's car with no floors), measured_joint_states and
 # rmf_lift_name are read-only.
+FLOOR_PARAMETERS = ('floor_names', 'floor_heights', 'initial_floor')
 SETTABLE = sorted(name for name, spec in PARAMETERS.items() if not spec.read_only)
 assert not set(FLOOR_PARAMETERS) & set(SETTABLE)
 # > 0 (docs), within the declared range: the ratings, sample_period, the measured car's.

@@ -233,7 +233,7 @@ def test_sim_launch_wires_the_simulator_to_the_node(command, node_name):
     assert set(overrides) == expected
     # The simulator's defaults suit the node: /clock at least as often as the stream ticks,
     # one velocity command per tick, the car starting at the config's initial floor.
-    defaults = {name: spec[0] for name, spec in sim_node.PARAMETERS.items()}
+    defaults = {name: spec.default for name, spec in sim_node.PARAMETERS.items()}
     assert defaults['clock_rate'] >= CONFIG['publish_rate']
     assert defaults['command_period'] == 1.0 / CONFIG['publish_rate']
     floors = dict(zip(CONFIG['floor_names'], CONFIG['floor_heights']))

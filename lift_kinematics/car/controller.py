@@ -19,8 +19,9 @@ tests drive it in process with a clock of their own. It holds
   outcome (:meth:`follow_goal`); a cancelled goal ends CANCELED only once the caller's
   action layer has confirmed the cancel;
 - the stop (:meth:`stop`), which falls back to other limits if its plan fails;
-- the settings the node's parameters give (:meth:`set_parameters`): which may change now,
-  applied under the lock;
+- the settings the node's parameters give (:meth:`set_parameters`): each checked against
+  its row of the parameters' table (:mod:`lift_kinematics.car.parameters`: its rules, and
+  whether it waits for the car or the door to rest), applied under the lock;
 - with an Open-RMF session (:class:`~lift_kinematics.car.rmf_session.LiftSession`), the
   requests of fleets (:meth:`rmf_request`) and the lift's state for them, said within
   CAR_STATE_CHECK_NS of a change and at least every CAR_STATE_PERIOD_NS; while a session
@@ -49,7 +50,8 @@ from typing import NamedTuple
 from lift_kinematics.car.announcement import announce
 from lift_kinematics.car.rules import ABORTED, CANCELED, Outcome, Refused, SUCCEEDED
 from lift_kinematics.car.door import CLOSED, OPEN
-from lift_kinematics.plan.door_times import check_door_time
+from lift_kinematics.car.parameters import PARAMETERS
+from lift_kinematics.car.schema import CAR_MOVES, DOOR_MOVES
 from lift_kinematics.car.rmf_session import (
     DOOR_CLOSED, DOOR_MOVING, DOOR_OPEN, IGNORE, RELEASE, SERVE)
 from lift_kinematics.plan.journey import plan_journey
@@ -71,11 +73,6 @@ CAR_STATE_CHECK_NS = 50_000_000
 # flood; shorter than the period, so in real time the clock's 20 Hz holds).
 FEEDBACK_PERIOD_NS = 50_000_000
 FEEDBACK_GAP_S = 0.04
-# Settings that change what the stream shows, so a motion in progress must not see them.
-REST_ONLY = ('start_position', 'frame_id', 'joint_name')
-# Settings that must be > 0.
-POSITIVE = LIMIT_NAMES + ('sample_period',) + SETTING_NAMES
-DOOR_TIMES = ('door_open_time', 'door_close_time')  # s, 0 to door_times.MAX_DOOR_TIME
 MEASURED_START = ('start_position cannot be set: measured_joint_states is on (the measured '
                   'car decides where the car is)')
 
@@ -150,22 +147,6 @@ class JourneyPlan(NamedTuple):
     journey_id: int  # the motion id it streams as, 0 if not started
     start_ns: int  # its start on the clock (ns), 0 if not started
     start_position: float  # the car's position it starts from (m)
-
-
-def value_refusal(name, value):
-    """Return why setting ``name`` to ``value`` can never be taken, or '' (no car needed)."""
-    if name in POSITIVE and not value > 0.0:
-        return f'{name} must be > 0, got {value!r}'
-    if name == 'start_position' and not math.isfinite(value):
-        return f'start_position must be finite, got {value!r}'
-    if name in ('frame_id', 'joint_name') and not value:
-        return f'{name} must not be empty'
-    if name in DOOR_TIMES:
-        try:
-            check_door_time(name, value)
-        except (TypeError, ValueError) as error:
-            return str(error)
-    return ''
 
 
 def _count_text(count):
@@ -862,27 +843,17 @@ class CarController:
     def set_parameters(self, changes):
         """Check ``changes`` ({name: value}) and apply them all, or none; return '' or why not.
 
-        Ratings (the limit names), ``sample_period`` and ``max_samples`` apply to the next
-        motion planned; ``start_position`` re-homes the car at rest; ``frame_id`` and
-        ``joint_name`` are only checked (refused while the car moves). Other names are not
-        the controller's and pass.
+        Each is checked against its row of the table (its rules, then the car's state its
+        ``refused_while`` names). Ratings (the limit names), ``sample_period`` and
+        ``max_samples`` apply to the next motion planned; ``start_position`` re-homes the
+        car at rest; the door times apply to the door's next move; ``frame_id`` and
+        ``joint_name`` are only checked (refused while the car moves). Names not in the
+        table pass.
         """
         with self.lock:
             now_ns = self._now()
             for name, value in changes.items():
-                reason = value_refusal(name, value)
-                if not reason and name == 'start_position' and self._measured is not None:
-                    reason = MEASURED_START
-                if not reason and (name in REST_ONLY or name in DOOR_TIMES):
-                    try:
-                        if name == 'start_position':
-                            self._car.check_rehome(value, now_ns)
-                        elif name in DOOR_TIMES:
-                            self._car.check_door_resting(now_ns)
-                        else:
-                            self._car.check_at_rest(now_ns)
-                    except Refused as error:
-                        reason = f'{name} cannot change now: {error}'
+                reason = self._setting_refusal(name, value, now_ns)
                 if reason:
                     return reason
             ratings = self._car.ratings
@@ -892,7 +863,7 @@ class CarController:
                     ratings = type(ratings)(**limits)
                 except ValueError as error:
                     return str(error)
-            if any(name in changes for name in DOOR_TIMES):
+            if 'door_open_time' in changes or 'door_close_time' in changes:
                 door = self._car.door
                 self._car.set_door_times(changes.get('door_open_time', door.open_time),
                                          changes.get('door_close_time', door.close_time), now_ns)
@@ -907,6 +878,27 @@ class CarController:
                     if name in changes:
                         setattr(self._measured.settings, name, changes[name])
             return ''
+
+    def _setting_refusal(self, name, value, now_ns):
+        """Return why setting ``name`` to ``value`` is refused now (its row, the car), or ''."""
+        spec = PARAMETERS.get(name)
+        if spec is None:
+            return ''
+        reason = spec.refusal(name, value)
+        if reason or not spec.refused_while:
+            return reason
+        if name == 'start_position' and self._measured is not None:
+            return MEASURED_START
+        try:
+            if name == 'start_position':
+                self._car.check_rehome(value, now_ns)
+            elif spec.refused_while == CAR_MOVES:
+                self._car.check_at_rest(now_ns)
+            elif spec.refused_while == DOOR_MOVES:
+                self._car.check_door_resting(now_ns)
+        except Refused as error:
+            return f'{name} cannot change now: {error}'
+        return ''
 
     # ------------------------------------------------------------------ shutdown
     def close(self, timeout_s=2.0):

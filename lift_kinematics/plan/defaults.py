@@ -1,6 +1,7 @@
 """Library defaults: the limits of the paper's worked example (section 3.3), SI units.
 
-The node takes its defaults from config/lift_kinematics.yaml, which holds the same values.
+The node's parameters of the same names (lowercase) default to these
+(:mod:`lift_kinematics.car.parameters`); config/lift_kinematics.yaml holds the same values.
 """
 
 MAX_VELOCITY = 2.5  # v, m/s

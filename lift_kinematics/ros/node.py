@@ -104,7 +104,9 @@ The measured car (``measured_joint_states``: a sensor_msgs/JointState topic; '' 
     the first measurement stamped after the jump. The node refuses to start if the topic is
     the one its own ``~/joint_states`` publishes to.
 
-Parameters (defaults in config/lift_kinematics.yaml; see :data:`PARAMETERS`)
+Parameters (one table: :data:`lift_kinematics.car.parameters.PARAMETERS`)
+    Declared from it, each change checked against it and handed to who applies it (the
+    controller, this node, the outputs, the stream's timer: :mod:`lift_kinematics.ros.parameters`).
     ``floor_names``, ``floor_heights`` and ``initial_floor`` are read once, at start-up (a
     bad table ends the node with a FATAL line saying why); the lowest and highest floor bound
     the car's travel. ``max_velocity``, ``max_acceleration`` and ``max_jerk`` are the car's
@@ -134,15 +136,12 @@ import array
 import functools
 import math
 import traceback
-from typing import NamedTuple, Optional
 
-from lift_kinematics.plan import defaults
 from lift_kinematics.plan.journey import LiftLimits
 from lift_kinematics.car.announcement import KIND_CODES
 from lift_kinematics.car.rules import ABORTED, CANCELED, Car, Refused, SUCCEEDED
-from lift_kinematics.car.controller import CarController, Listener, value_refusal
+from lift_kinematics.car.controller import CarController, Listener
 from lift_kinematics.car.door import CLOSED, CLOSING, Door, OPEN, OPENING
-from lift_kinematics.plan.door_times import MAX_DOOR_TIME
 from lift_kinematics.plan.floors import Floors
 from lift_kinematics.car.measured import MeasuredCar, SETTING_NAMES, Settings
 from lift_kinematics.ros.qos import (
@@ -151,10 +150,12 @@ from lift_kinematics.ros.qos import (
 from lift_kinematics.car.ratings import LIMIT_NAMES
 from lift_kinematics.ros.rmf_msgs import import_rmf_lift_msgs, RmfLiftMsgsMissing
 from lift_kinematics.car.rmf_session import AVAILABLE_MODES, LiftSession, Request
+from lift_kinematics.car.parameters import PARAMETERS
+from lift_kinematics.car.schema import CAR, NODE, OUTPUTS, STREAM
 from lift_kinematics.ros.outputs import StandardOutputs
+from lift_kinematics.ros.parameters import NodeParameters
 from lift_kinematics.ros.run import run_node, StartupRefused
 from lift_kinematics.ros.stream import create_stream_node, StreamMessages, StreamThread
-from lift_kinematics.ros.topics import DEFAULT_JOINT_NAME
 from lift_kinematics.plan.knots import trajectory_knots
 from lift_kinematics_interfaces.action import GoToFloor
 from lift_kinematics_interfaces.msg import CarState
@@ -162,8 +163,6 @@ from lift_kinematics_interfaces.msg import Journey as JourneyMsg
 from lift_kinematics_interfaces.msg import LiftReference
 from lift_kinematics_interfaces.srv import EstimateArrival, PlanJourney
 import numpy as np
-from rcl_interfaces.msg import FloatingPointRange, IntegerRange
-from rcl_interfaces.msg import ParameterDescriptor, SetParametersResult
 from rclpy.action import ActionServer, CancelResponse, GoalResponse
 from rclpy.callback_groups import MutuallyExclusiveCallbackGroup, ReentrantCallbackGroup
 from rclpy.exceptions import ParameterUninitializedException
@@ -192,103 +191,6 @@ _GOAL_STATUS = {SUCCEEDED: 'succeed', ABORTED: 'abort', CANCELED: 'canceled'}
 # joint_state_broadcaster's, and a best-effort one), volatile, keep last 5: a measurement
 # that comes late is worth less than the next one.
 MEASURED_QOS = qos_profile_sensor_data
-
-
-class _Spec(NamedTuple):
-    """A node parameter: default (same as the config YAML), description, allowed range."""
-
-    default: object
-    description: str
-    low: Optional[float] = None
-    high: Optional[float] = None
-    read_only: bool = False
-
-    def descriptor(self):
-        """Return a new ParameterDescriptor (rclpy checks its type and range on every set)."""
-        descriptor = ParameterDescriptor(description=self.description,
-                                         read_only=self.read_only)
-        if isinstance(self.default, int) and not isinstance(self.default, bool):
-            descriptor.integer_range = [IntegerRange(
-                from_value=self.low, to_value=self.high, step=1)]
-        elif self.low is not None:
-            descriptor.floating_point_range = [FloatingPointRange(
-                from_value=self.low, to_value=self.high, step=0.0)]
-        return descriptor
-
-
-# The node's parameters, declared from this one table; the limits and period default to the
-# library's (lift_kinematics.plan.defaults). config/lift_kinematics.yaml repeats every default (a
-# test keeps the two equal); users change the YAML.
-PARAMETERS = {
-    'max_velocity': _Spec(defaults.MAX_VELOCITY,
-                          'v: rated speed (m/s, > 0); no request may exceed it', 0.0, 100.0),
-    'max_acceleration': _Spec(defaults.MAX_ACCELERATION,
-                              'a: rated acceleration (m/s^2, > 0); no request may exceed it',
-                              0.0, 100.0),
-    'max_jerk': _Spec(defaults.MAX_JERK, 'j: rated jerk (m/s^3, > 0); no request may exceed it',
-                      0.0, 1000.0),
-    'publish_rate': _Spec(100.0, 'rate of ~/reference and ~/reference_velocity (Hz)',
-                          1.0, 1000.0),
-    'sample_period': _Spec(defaults.SAMPLE_PERIOD,
-                           'default period of the samples ~/plan_journey returns (s, > 0)',
-                           0.0, 10.0),
-    'max_samples': _Spec(100000, 'most samples one ~/plan_journey response may hold', 1,
-                         1000000),
-    'start_position': _Spec(0.0, 'absolute car position at rest (m, inside the shaft); '
-                            'setting it at rest re-homes the car, refused while it moves; '
-                            'at start-up give it only with initial_floor \'\''),
-    'frame_id': _Spec('lift_shaft', 'header.frame_id of published messages (not empty); '
-                      'refused while the car moves'),
-    'floor_names': _Spec(
-        ['B1', 'G', '1', '2', '3', '4', '5', '6', '7', '8', '9', '10'],
-        "names of the floors, lowest first (strings: quote names such as '1' in YAML); "
-        'empty: no floors, an unbounded shaft', read_only=True),
-    'floor_heights': _Spec(
-        [-4.0, 0.0, 4.5, 8.0, 11.5, 15.0, 18.5, 22.0, 25.5, 29.0, 32.5, 36.0],
-        'heights of the floors (m, floats, strictly ascending, one per name); the lowest and '
-        'highest bound the car\'s travel', read_only=True),
-    'initial_floor': _Spec('G', "floor the car rests at at start-up ('': at start_position)",
-                           read_only=True),
-    # The outputs for simulators and ros2_control (lift_kinematics.ros.outputs).
-    'joint_name': _Spec(DEFAULT_JOINT_NAME, 'joint of ~/joint_trajectory and ~/joint_states '
-                        '(not empty); refused while the car moves'),
-    'publish_joint_trajectory': _Spec(True, 'publish ~/joint_trajectory for each motion'),
-    'publish_joint_states': _Spec(True, 'publish ~/joint_states at publish_rate'),
-    'publish_velocity_command': _Spec(True, 'publish ~/velocity_command at publish_rate '
-                                      '(and a 0 when switched off or shut down)'),
-    'publish_markers': _Spec(True, 'publish ~/markers (RViz) at about 10 Hz'),
-    # The car's door (lift_kinematics.car.door): CLOSED at start-up.
-    'door_open_time': _Spec(defaults.DOOR_OPEN_TIME, 'door_open_time: s from fully closed to '
-                            'fully open (>= 0); refused while the door moves', 0.0,
-                            MAX_DOOR_TIME),
-    'door_close_time': _Spec(defaults.DOOR_CLOSE_TIME, 'door_close_time: s from fully open to '
-                             'fully closed (>= 0); refused while the door moves', 0.0,
-                             MAX_DOOR_TIME),
-    # Open-RMF (lift_kinematics.car.rmf_session): '' is off.
-    'rmf_lift_name': _Spec('', "the lift's name for Open-RMF: serve /lift_requests and publish "
-                           "/lift_states ('': off; needs rmf_lift_msgs)", read_only=True),
-    # The measured car (lift_kinematics.car.measured).
-    'measured_joint_states': _Spec(
-        '', "sensor_msgs/JointState topic of the measured car (joint_name); '': off, the "
-        'node is open-loop; never its own ~/joint_states', read_only=True),
-    'max_tracking_error': _Spec(
-        0.02, '|measured - reference| above which the car is stopped (m, > 0); a velocity '
-        'drive lags by about its speed loop time constant times the speed', 0.0, 10.0),
-    'levelling_tolerance': _Spec(
-        0.01, 'a goal succeeds once the measured car is this close to the floor (m, > 0)',
-        0.0, 1.0),
-    'levelling_timeout': _Spec(
-        1.0, 'time after the reference arrived for the car to level (s, > 0)', 0.0, 600.0),
-    'measurement_timeout': _Spec(
-        0.5, 'longest time without a measurement before it is a fault (s, > 0)', 0.0, 600.0),
-}
-# The floor table and the initial floor: read once, at start-up.
-FLOOR_PARAMETERS = ('floor_names', 'floor_heights', 'initial_floor')
-# Parameters the shipped config YAML leaves out on purpose: start_position, because giving
-# it at start-up with an initial_floor of another height is refused.
-NOT_IN_CONFIG = ('start_position',)
-# Parameters of type double (whole numbers are accepted for them).
-_FLOATS = tuple(name for name, spec in PARAMETERS.items() if isinstance(spec.default, float))
 
 
 def _float64s(values):
@@ -349,12 +251,8 @@ class LiftKinematicsNode(Node):
         :raises StartupRefused: if the floor table or the initial position is not valid
         """
         super().__init__(NODE_NAME, **kwargs)
-        self._controller = None  # built once every parameter is declared
         self._timer = None
-        self.add_pre_set_parameters_callback(_whole_numbers_as_doubles)
-        self.add_on_set_parameters_callback(self._on_set_parameters)
-        for name, spec in PARAMETERS.items():
-            self._declare(name, spec)
+        self._params = NodeParameters(self, PARAMETERS)  # checked, not applied, until below
         self._measured_topic = self._parameter('measured_joint_states')
         car = self._build_car()
         self._frame_id = self._parameter('frame_id')
@@ -375,6 +273,9 @@ class LiftKinematicsNode(Node):
             car, lambda: self.get_clock().now().nanoseconds, _Publisher(self),
             self._parameter('sample_period'), self._parameter('max_samples'),
             session=session, measured=measured)
+        # Looked up at each change (a test puts a failing one in its place).
+        self._params.apply_with(CAR, lambda changes: self._controller.set_parameters(changes))
+        self._params.apply_with(NODE, self._take_parameters)
         if measured is None and \
                 car.reference(0).position != self._parameter('start_position'):
             self.set_parameters([Parameter('start_position', value=car.reference(0).position)])
@@ -389,6 +290,7 @@ class LiftKinematicsNode(Node):
                                                     **quiet)
         self._stream_messages = StreamMessages()  # a tick's messages, filled in place
         self._outputs = StandardOutputs(self, REFERENCE_QOS, self._controller.lock)
+        self._params.apply_with(OUTPUTS, self._outputs.apply)
         # The service shares the default group with the parameter services. Goals, cancels and
         # ~/stop share a reentrant group: a goal's loop runs while the next goal or a cancel
         # is taken.
@@ -428,6 +330,7 @@ class LiftKinematicsNode(Node):
         self.stream_node = create_stream_node(self)
         self._timer = self.stream_node.create_timer(1.0 / rate, self._tick,
                                                     clock=self.get_clock())
+        self._params.apply_with(STREAM, self._set_publish_rate)
         if measured is not None:
             # On the stream node (resolved here: it takes no other remaps), so goal loops and
             # large answers never hold a measurement up; the stream's thread takes it.
@@ -459,27 +362,6 @@ class LiftKinematicsNode(Node):
                 'publishes its own reference joint states (~/joint_states): give the topic '
                 "the measured car's states come on (e.g. /joint_states)")
         return topic
-
-    def _declare(self, name, spec):
-        """Declare parameter ``name``, taking a whole-number override of a float as a double.
-
-        rclpy types a parameter by its default and refuses an INTEGER override of a DOUBLE
-        (``-p max_velocity:=3`` would end the node). Declaration calls no pre-set callback,
-        and rclpy has no public accessor for the overrides, so the override is read here
-        (``Node._parameter_overrides``, filled by Node.__init__ from the ROS arguments) and
-        declared as a double; the descriptor's range and the on-set callback still check it.
-        """
-        override = self._parameter_overrides.get(name)
-        if (isinstance(spec.default, float) and override is not None
-                and override.type_ == Parameter.Type.INTEGER):
-            self.declare_parameter(name, float(override.value), spec.descriptor(),
-                                   ignore_override=True)
-        elif (name == 'floor_heights' and override is not None
-                and override.type_ == Parameter.Type.INTEGER_ARRAY):  # [0, 3, 6]: metres too
-            self.declare_parameter(name, [float(x) for x in override.value], spec.descriptor(),
-                                   ignore_override=True)
-        else:
-            self.declare_parameter(name, spec.default, spec.descriptor())
 
     def _parameter(self, name):
         """Return the current value of parameter ``name``."""
@@ -533,31 +415,20 @@ class LiftKinematicsNode(Node):
             raise StartupRefused(str(error)) from None
 
     # ------------------------------------------------------------------ parameters
-    @_guarded('setting parameters', lambda node, error, parameters: SetParametersResult(
-        successful=False, reason=_internal(error)))
-    def _on_set_parameters(self, parameters):
-        """Validate a set of parameters and apply the ones the node acts on at once.
+    def _take_parameters(self, changes):
+        """Take the node's share of a parameter change the car has taken (``{name: value}``).
 
-        rclpy has already checked type and range against the descriptors; the controller
-        checks and applies the car's settings under its lock (at rest, re-homes). This is
-        the node's only on-set callback, so rclpy stores the values once it returns success.
-        While the parameters are declared there is no controller yet: values are checked.
+        A new ``frame_id`` and ``joint_name`` apply from the next message; a re-home at a
+        new ``start_position`` is logged.
         """
-        changes = {p.name: p.value for p in parameters}
-        if self._controller is None:
-            reason = next(filter(None, (value_refusal(n, v) for n, v in changes.items())), '')
-        else:
-            reason = self._controller.set_parameters(changes)
-        if reason:
-            return SetParametersResult(successful=False, reason=reason)
-        if self._controller is not None:
-            self._frame_id = changes.get('frame_id', self._frame_id)
-            self._joint_name = changes.get('joint_name', self._joint_name)
-            if 'start_position' in changes:
-                self.get_logger().info(f'car at rest at {changes["start_position"]!r} m')
-            if 'publish_rate' in changes and self._timer is not None:
-                self._timer.timer_period_ns = round(1e9 / changes['publish_rate'])
-        return SetParametersResult(successful=True)
+        self._frame_id = changes.get('frame_id', self._frame_id)
+        self._joint_name = changes.get('joint_name', self._joint_name)
+        if 'start_position' in changes:
+            self.get_logger().info(f'car at rest at {changes["start_position"]!r} m')
+
+    def _set_publish_rate(self, changes):
+        """Give the stream's timer the period of a new ``publish_rate`` (Hz), at once."""
+        self._timer.timer_period_ns = round(1e9 / changes['publish_rate'])
 
     # ------------------------------------------------------------------ service
     @_guarded('plan_journey', lambda node, error, request, response: PlanJourney.Response(
@@ -835,17 +706,6 @@ class _Publisher(Listener):
     def fault(self, text, now_ns):
         """Log a fault of the measured car."""
         self._node.get_logger().error(f'fault: {text}')
-
-
-def _whole_numbers_as_doubles(parameters):
-    """Return ``parameters`` with each INTEGER value of a float parameter made a DOUBLE.
-
-    A pre-set callback: it runs before rclpy checks type and range, so ``ros2 param set
-    /lift_kinematics max_velocity 3`` sets 3.0, checked like any double.
-    """
-    return [Parameter(p.name, Parameter.Type.DOUBLE, float(p.value))
-            if p.type_ == Parameter.Type.INTEGER and p.name in _FLOATS else p
-            for p in parameters]
 
 
 def _yaml_hint(error):

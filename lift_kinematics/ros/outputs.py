@@ -21,8 +21,9 @@
     floor (parameter ``floor_heights``, if the node has it) when they change and every
     STATIC_PERIOD_S.
 
-Each output is switched by a bool parameter (``publish_joint_trajectory`` ...), read through
-a post-set callback, so a tick reads no parameter. The joint is parameter ``joint_name``.
+Each output is switched by a bool parameter (``publish_joint_trajectory`` ...), kept here and
+changed by :meth:`StandardOutputs.apply` (the node hands it every change of its parameters
+that the outputs apply), so a tick reads no parameter. The joint is parameter ``joint_name``.
 """
 
 from builtin_interfaces.msg import Duration as DurationMsg
@@ -145,9 +146,10 @@ class StandardOutputs:
     def __init__(self, node, stream_qos, lock):
         """Create the publishers (``stream_qos`` for the per-tick and marker topics).
 
-        The node must have declared ``joint_name`` and the switch parameters, and call
-        :meth:`tick` holding ``lock`` (a threading.Lock), which a parameter change takes
-        too: a switched-off velocity command's final 0 cannot be overtaken by a tick.
+        The node must have declared ``joint_name`` and the switch parameters, hand their
+        changes to :meth:`apply`, and call :meth:`tick` holding ``lock`` (a threading.Lock),
+        which :meth:`apply` takes too: a switched-off velocity command's final 0 cannot be
+        overtaken by a tick.
         """
         self._node = node
         self._lock = lock
@@ -175,21 +177,22 @@ class StandardOutputs:
         self._door_colours = {state: ColorRGBA(**dict(zip('rgba', colour)))
                               for state, colour in DOOR_COLOURS.items()}
         self._static, self._static_key, self._static_ns = [], None, 0
-        node.add_post_set_parameters_callback(self._on_parameters_set)
 
-    def _on_parameters_set(self, parameters):
-        """Take the new switches and joint name; a velocity output switched off sends 0."""
+    def apply(self, changes):
+        """Take new switches and a new joint name (``{name: value}``).
+
+        A velocity command switched off sends one 0 (a velocity controller holds the last).
+        """
         with self._lock:
-            for parameter in parameters:
-                if parameter.name in self._enabled:
-                    was = self._enabled[parameter.name]
-                    self._enabled[parameter.name] = parameter.value
-                    if parameter.name == SWITCHES['velocity_command'] and was \
-                            and not parameter.value:
+            for name, value in changes.items():
+                if name in self._enabled:
+                    was = self._enabled[name]
+                    self._enabled[name] = value
+                    if name == SWITCHES['velocity_command'] and was and not value:
                         self._command_pub.publish(Float64MultiArray(data=[0.0]))
-                elif parameter.name == 'joint_name':
-                    self._joint_name = parameter.value
-                    self._state.name = [parameter.value]
+                elif name == 'joint_name':
+                    self._joint_name = value
+                    self._state.name = [value]
 
     def motion_started(self, knots, stamp, frame_id):
         """Publish the JointTrajectory of a motion starting at ``stamp`` (Time message)."""

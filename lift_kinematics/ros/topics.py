@@ -4,6 +4,8 @@ Pure Python (no rclpy, no rosbags), so the command line can build its parser fro
 names without loading either. The QoS of the topics is in :mod:`lift_kinematics.ros.qos`.
 """
 
+from lift_kinematics.car.parameters import PARAMETERS
+
 INTERFACE_PACKAGE = 'lift_kinematics_interfaces'
 REFERENCE_TYPE = 'lift_kinematics_interfaces/msg/LiftReference'
 JOURNEY_TYPE = 'lift_kinematics_interfaces/msg/Journey'
@@ -38,7 +40,7 @@ DEFAULT_NODE = '/lift_kinematics'
 # joint_state_broadcaster's); `record --joint-states` records it.
 MEASURED_TOPIC = '/joint_states'
 # The node's default joint_name parameter, the joint check-bag expects unless told another.
-DEFAULT_JOINT_NAME = 'lift_car_joint'
+DEFAULT_JOINT_NAME = PARAMETERS['joint_name'].default
 
 STORAGES = ('mcap', 'sqlite3')
 DEFAULT_STORAGE = 'mcap'

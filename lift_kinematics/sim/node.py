@@ -58,9 +58,12 @@ Pacing and lockstep
     otherwise wait for ever); their time does not change.
 """
 
+from dataclasses import replace
 import math
 import time
 
+from lift_kinematics.car.schema import Spec, STARTUP
+from lift_kinematics.ros.parameters import NodeParameters
 from lift_kinematics.ros.qos import REFERENCE_QOS, TRAJECTORY_QOS
 from lift_kinematics.ros.run import run_node, StartupRefused
 from lift_kinematics.ros.share import share_directory
@@ -68,7 +71,6 @@ from lift_kinematics.sim.car import COMMANDS, DEFAULT_PHYSICS_RATE, NS_PER_S, Si
 from lift_kinematics.ros.topics import DEFAULT_JOINT_NAME, DEFAULT_NODE
 from lift_kinematics.plan.knots import Knots
 import numpy as np
-from rcl_interfaces.msg import FloatingPointRange, ParameterDescriptor
 from rclpy.executors import SingleThreadedExecutor
 from rclpy.node import Node
 from rclpy.qos import QoSProfile
@@ -102,41 +104,50 @@ MAX_LAG_S = 0.1
 BATCH_S = 0.002
 
 
-def _descriptor(description, low=None, high=None):
-    """Return a read-only ParameterDescriptor, with a closed range [low, high] if given."""
-    descriptor = ParameterDescriptor(description=description, read_only=True)
-    if low is not None:
-        descriptor.floating_point_range = [FloatingPointRange(
-            from_value=low, to_value=high, step=0.0)]
-    return descriptor
-
-
 def default_urdf():
     """Return the installed urdf/lift_car.urdf of this package, or '' if it is not installed."""
     share = share_directory(PACKAGE)
     return str(share / 'urdf' / 'lift_car.urdf') if share is not None else ''
 
 
-# name: (default, description, low, high). Read at start-up only.
+def _rate(default, description, low, high):
+    """Return the row of a rate (Hz of simulated time)."""
+    return Spec(type='double', default=default, unit='Hz', low=low, high=high,
+                applies=STARTUP, description=description)
+
+
+# The simulator's parameters, all read once, at start-up. The URDF's default is the installed
+# one (found at start-up; '' if the package is not installed).
 PARAMETERS = {
-    'urdf': (None, 'path of the URDF to simulate (default: the installed urdf/lift_car.urdf)'),
-    'joint_name': (DEFAULT_JOINT_NAME, 'the car\'s prismatic joint in the URDF'),
-    'command': ('trajectory', 'how the drive is commanded: trajectory (the lift node\'s '
-                '~/joint_trajectory) or velocity (its ~/velocity_command)'),
-    'physics_rate': (DEFAULT_PHYSICS_RATE, 'physics steps per simulated second (Hz)',
-                     1.0, 100000.0),
-    'clock_rate': (100.0, '/clock messages per simulated second (Hz; at least the lift '
-                   'node\'s publish_rate)', 1.0, 10000.0),
-    'joint_states_rate': (100.0, 'joint_states messages per simulated second (Hz)',
-                          1.0, 10000.0),
-    'real_time_factor': (1.0, 'simulated seconds per wall second (at most)', 0.01, 1000.0),
-    'lockstep': (False, 'wait for the commands (see the module docstring)'),
-    'command_period': (0.01, 'lockstep: simulated time one velocity command lets pass, and '
-                       'how long a trajectory is followed past its end (s)', 1e-4, 10.0),
-    'initial_position': (0.0, 'joint position the car starts and is reset at, at rest (m)',
-                         -1e6, 1e6),
-    'force_limit': (0.0, 'the drive\'s largest force, gravity\'s share included (N); 0: the '
-                    'joint\'s URDF effort', 0.0, 1e9),
+    'urdf': Spec(type='string', default='', applies=STARTUP,
+                 description='path of the URDF to simulate (default: the installed '
+                 'urdf/lift_car.urdf)'),
+    'joint_name': Spec(type='string', default=DEFAULT_JOINT_NAME, applies=STARTUP,
+                       description="the car's prismatic joint in the URDF"),
+    'command': Spec(type='string', default='trajectory', applies=STARTUP,
+                    description="how the drive is commanded: trajectory (the lift node's "
+                    "~/joint_trajectory) or velocity (its ~/velocity_command)"),
+    'physics_rate': _rate(DEFAULT_PHYSICS_RATE, 'physics steps per simulated second', 1.0,
+                          100000.0),
+    'clock_rate': _rate(100.0, "/clock messages per simulated second (at least the lift "
+                        "node's publish_rate)", 1.0, 10000.0),
+    'joint_states_rate': _rate(100.0, 'joint_states messages per simulated second', 1.0,
+                               10000.0),
+    'real_time_factor': Spec(type='double', default=1.0, low=0.01, high=1000.0,
+                             applies=STARTUP,
+                             description='simulated seconds per wall second (at most)'),
+    'lockstep': Spec(type='bool', default=False, applies=STARTUP,
+                     description='wait for the commands (see the module docstring)'),
+    'command_period': Spec(type='double', default=0.01, unit='s', low=1e-4, high=10.0,
+                           applies=STARTUP,
+                           description='lockstep: simulated time one velocity command lets '
+                           'pass, and how long a trajectory is followed past its end'),
+    'initial_position': Spec(type='double', default=0.0, unit='m', low=-1e6, high=1e6,
+                             applies=STARTUP, description='joint position the car starts '
+                             'and is reset at, at rest'),
+    'force_limit': Spec(type='double', default=0.0, unit='N', low=0.0, high=1e9,
+                        applies=STARTUP, description="the drive's largest force, gravity's "
+                        "share included; 0: the joint's URDF effort"),
 }
 
 
@@ -150,9 +161,10 @@ class LiftSimNode(Node):
         :raises StartupRefused: for a URDF, joint or mode the simulator cannot run
         """
         super().__init__(NODE_NAME, **kwargs)
-        for name, (default, description, *bounds) in PARAMETERS.items():
-            self.declare_parameter(name, default_urdf() if default is None else default,
-                                   _descriptor(description, *bounds))
+        # Declared and checked (kept alive by its callbacks on this node: nothing applies a
+        # change, every parameter is read-only).
+        NodeParameters(self, {**PARAMETERS,
+                              'urdf': replace(PARAMETERS['urdf'], default=default_urdf())})
         value = {name: self.get_parameter(name).value for name in PARAMETERS}
         if self.get_parameter('use_sim_time').value:
             raise StartupRefused('lift_sim_node publishes /clock and must not use sim time '

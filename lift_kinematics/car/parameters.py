@@ -1,0 +1,114 @@
+"""The lift node's parameters: one table, the one place each is written (ROS-free).
+
+Each row (a :class:`~lift_kinematics.car.schema.Spec`) gives a parameter's type, default,
+range, unit, description, rules and who applies a change. From it the node declares and
+checks its parameters and hands each change to who applies it
+(:mod:`lift_kinematics.ros.parameters`); the car's controller reads its rules (> 0, refused
+while the car or the door moves); ``config/lift_kinematics.yaml`` holds every default it
+marks ``in_config`` and the table in ``docs/node.md`` is written from it
+(``tools/parameter_docs.py``), both checked by ``test/ros/test_parameters.py``. The ratings,
+the sample period and the door times default to the library's
+(:mod:`lift_kinematics.plan.defaults`).
+"""
+
+from lift_kinematics.car.schema import (
+    CAR, CAR_MOVES, DOOR_MOVES, NODE, OUTPUTS, Spec, STARTUP, STREAM)
+from lift_kinematics.plan import defaults
+from lift_kinematics.plan.door_times import check_door_time, MAX_DOOR_TIME
+
+
+def _rating(default, symbol, what, unit, high):
+    """Return the row of a rated limit: > 0, up to ``high``, for the next motion planned."""
+    return Spec(type='double', default=default, unit=unit, low=0.0, high=high, low_open=True,
+                applies=(CAR,),
+                description=f'{symbol}: {what}, which no request may exceed; a change applies '
+                'to the next motion')
+
+
+def _switch(description):
+    """Return the row of a switch of a standard output, on by default."""
+    return Spec(type='bool', default=True, applies=(OUTPUTS,), description=description)
+
+
+def _door_time(default, description):
+    """Return the row of a door time: 0 to MAX_DOOR_TIME s, refused while the door moves."""
+    return Spec(type='double', default=default, unit='s', low=0.0, high=MAX_DOOR_TIME,
+                check=check_door_time, refused_while=DOOR_MOVES, applies=(CAR,),
+                description=description)
+
+
+def _threshold(default, unit, high, description):
+    """Return the row of a threshold of the measured car (> 0; it judges what comes next)."""
+    return Spec(type='double', default=default, unit=unit, low=0.0, high=high, low_open=True,
+                applies=(CAR,), description=description)
+
+
+PARAMETERS = {
+    'max_velocity': _rating(defaults.MAX_VELOCITY, 'v', 'the rated speed', 'm/s', 100.0),
+    'max_acceleration': _rating(defaults.MAX_ACCELERATION, 'a', 'the rated acceleration',
+                                'm/s^2', 100.0),
+    'max_jerk': _rating(defaults.MAX_JERK, 'j', 'the rated jerk', 'm/s^3', 1000.0),
+    'publish_rate': Spec(
+        type='double', default=100.0, unit='Hz', low=1.0, high=1000.0, applies=(STREAM,),
+        description='rate of ~/reference and ~/reference_velocity; a change applies at once'),
+    'sample_period': Spec(
+        type='double', default=defaults.SAMPLE_PERIOD, unit='s', low=0.0, high=10.0,
+        low_open=True, applies=(CAR,),
+        description='default period of the samples ~/plan_journey returns'),
+    'max_samples': Spec(type='int', default=100000, low=1, high=1000000, applies=(CAR,),
+                        description='most samples one ~/plan_journey response may hold'),
+    'start_position': Spec(
+        type='double', default=0.0, unit='m', refused_while=CAR_MOVES, applies=(CAR, NODE),
+        in_config=False,
+        description="the car's position at rest, inside the shaft: a set re-homes the car "
+        'there (the stream back to journey_id 0); refused with measured_joint_states; at '
+        "start-up only with initial_floor '' or at that floor's height"),
+    'frame_id': Spec(type='string', default='lift_shaft', not_empty=True,
+                     refused_while=CAR_MOVES, applies=(CAR, NODE),
+                     description='header.frame_id of published messages, from the next one'),
+    'floor_names': Spec(
+        type='string_array',
+        default=['B1', 'G', '1', '2', '3', '4', '5', '6', '7', '8', '9', '10'],
+        applies=STARTUP,
+        description="names of the floors, lowest first, unique, not empty (strings: quote "
+        "names such as '1' in YAML); empty: no floors, an unbounded shaft"),
+    'floor_heights': Spec(
+        type='double_array', unit='m',
+        default=[-4.0, 0.0, 4.5, 8.0, 11.5, 15.0, 18.5, 22.0, 25.5, 29.0, 32.5, 36.0],
+        applies=STARTUP,
+        description="heights of the floors (floats, finite, strictly ascending, one per "
+        "name); the lowest and highest bound the car's travel"),
+    'initial_floor': Spec(
+        type='string', default='G', applies=STARTUP,
+        description="floor the car rests at at start-up, one of floor_names ('': at "
+        'start_position)'),
+    'joint_name': Spec(
+        type='string', default='lift_car_joint', not_empty=True, refused_while=CAR_MOVES,
+        applies=(CAR, NODE, OUTPUTS),
+        description="joint of ~/joint_trajectory and ~/joint_states, and the measured car's"),
+    'publish_joint_trajectory': _switch('publish ~/joint_trajectory for each motion'),
+    'publish_joint_states': _switch('publish ~/joint_states at publish_rate'),
+    'publish_velocity_command': _switch('publish ~/velocity_command at publish_rate (and a 0 '
+                                        'when switched off or shut down)'),
+    'publish_markers': _switch('publish ~/markers (RViz) at about 10 Hz'),
+    'door_open_time': _door_time(defaults.DOOR_OPEN_TIME, 'from fully closed to fully open'),
+    'door_close_time': _door_time(defaults.DOOR_CLOSE_TIME,
+                                  'from fully open to fully closed'),
+    'rmf_lift_name': Spec(
+        type='string', default='', applies=STARTUP,
+        description="the lift's name for Open-RMF: serve /lift_requests and publish "
+        "/lift_states ('': off; needs rmf_lift_msgs)"),
+    'measured_joint_states': Spec(
+        type='string', default='', applies=STARTUP,
+        description="sensor_msgs/JointState topic of the measured car (joint_name); '': off, "
+        'the node is open-loop; never its own ~/joint_states'),
+    'max_tracking_error': _threshold(
+        0.02, 'm', 10.0, '|measured - reference| above which the car is stopped (a fault); a '
+        'velocity drive lags by about its speed loop time constant times the speed'),
+    'levelling_tolerance': _threshold(
+        0.01, 'm', 1.0, 'a goal succeeds once the measured car is this close to the floor'),
+    'levelling_timeout': _threshold(
+        1.0, 's', 600.0, 'time after the reference arrived for the car to level'),
+    'measurement_timeout': _threshold(
+        0.5, 's', 600.0, 'longest time without a measurement before it is a fault'),
+}

@@ -1,0 +1,246 @@
+"""The parameters' one table and the mechanism both nodes declare, check and apply them by.
+
+The lift node's table (lift_kinematics/car/parameters.py) against what repeats it: the
+config YAML (read here as YAML, not through the node) and the library's defaults. Then the
+mechanism (lift_kinematics/ros/parameters.py) on a node in this process with a small table
+of its own, and both real nodes declaring theirs through it, in this process (not spun).
+"""
+
+from conftest import CONFIG_VALUES as CONFIG
+from lift_kinematics.car.parameters import PARAMETERS
+from lift_kinematics.car.schema import CAR, CAR_MOVES, NODE, OUTPUTS, Spec, STARTUP, STREAM
+from lift_kinematics.plan import defaults
+import pytest
+
+
+def test_config_yaml_holds_exactly_the_tables_defaults():
+    """Every parameter the table marks in_config, with its default and type; nothing else.
+
+    start_position is the one left out (with initial_floor set it may only be given at the
+    same height).
+    """
+    expected = {name: spec.default for name, spec in PARAMETERS.items() if spec.in_config}
+    assert CONFIG == expected
+    assert {name: type(value) for name, value in CONFIG.items()} == \
+        {name: type(value) for name, value in expected.items()}  # 1.0, not 1
+    assert [name for name, spec in PARAMETERS.items() if not spec.in_config] == \
+        ['start_position']
+
+
+def test_the_librarys_defaults_are_the_tables_and_the_yamls():
+    """plan/defaults.py's constants are the defaults of the parameters of their names."""
+    library = {name.lower(): value for name, value in vars(defaults).items() if name.isupper()}
+    assert set(library) == {'max_velocity', 'max_acceleration', 'max_jerk', 'sample_period',
+                            'door_open_time', 'door_close_time'}
+    assert {name: PARAMETERS[name].default for name in library} == library
+    assert {name: CONFIG[name] for name in library} == library
+
+
+def test_a_rows_descriptor():
+    from lift_kinematics.ros.parameters import descriptor
+    rating = descriptor(PARAMETERS['max_velocity'])
+    assert rating.description == 'v: the rated speed, which no request may exceed; a change ' \
+        'applies to the next motion (m/s)'
+    assert rating.additional_constraints == '> 0, ≤ 100' and not rating.read_only
+    (interval,) = rating.floating_point_range
+    assert (interval.from_value, interval.to_value, interval.step) == (0.0, 100.0, 0.0)
+    assert not rating.integer_range
+    (count,) = descriptor(PARAMETERS['max_samples']).integer_range
+    assert (count.from_value, count.to_value, count.step) == (1, 1000000, 1)
+    floors = descriptor(PARAMETERS['floor_names'])
+    assert floors.read_only and not floors.floating_point_range and not floors.integer_range
+    assert descriptor(PARAMETERS['frame_id']).additional_constraints == \
+        'not empty; refused while the car moves'
+
+
+@pytest.mark.parametrize('row, says', [
+    ({'type': 'float', 'default': 1.0}, "type 'float' is not one of"),
+    ({'type': 'double', 'default': 1}, 'default 1 is not a double'),
+    ({'type': 'int', 'default': True}, 'default True is not a int'),
+    ({'type': 'double_array', 'default': [0.0, 3]}, 'is not a double_array'),
+    ({'type': 'double', 'default': 1.0, 'low': 0.0}, 'both low and high'),
+    ({'type': 'string', 'default': 'a', 'low': 0.0, 'high': 1.0}, 'a range on a string'),
+    ({'type': 'double', 'default': 1.0, 'low_open': True}, 'low_open without a range'),
+    ({'type': 'double', 'default': 1.0, 'not_empty': True}, 'not_empty on a double'),
+    ({'type': 'bool', 'default': True, 'applies': ('the moon',)}, 'not all of'),
+    ({'type': 'double', 'default': 1.0, 'refused_while': CAR_MOVES, 'applies': (NODE,)},
+     'needs the car'),
+])
+def test_a_row_that_contradicts_itself_is_refused(row, says):
+    with pytest.raises(ValueError, match=says):
+        Spec(**{'description': 'x', 'applies': STARTUP, **row})
+
+
+def test_a_rows_rules_in_words_and_its_refusals():
+    positive = Spec(type='double', default=1.0, low=0.0, high=10.0, low_open=True,
+                    applies=(CAR,), description='x')
+    assert positive.constraints() == '> 0, ≤ 10'
+    assert positive.refusal('x', 0.0) == 'x must be > 0, got 0.0'
+    assert positive.refusal('x', float('nan')) == 'x must be > 0, got nan'
+    assert positive.refusal('x', 10.0) == ''
+    free = Spec(type='double', default=0.0, applies=(CAR,), description='x')
+    assert free.constraints() == 'finite'
+    assert free.refusal('x', float('-inf')) == 'x must be finite, got -inf'
+    named = Spec(type='string', default='a', not_empty=True, refused_while=CAR_MOVES,
+                 applies=(CAR,), description='x')
+    assert named.refusal('x', '') == 'x must not be empty' and named.refusal('x', 'b') == ''
+    assert PARAMETERS['door_open_time'].refusal('door_open_time', 3600.001) == \
+        'door_open_time must be at most 3600 s, got 3600.001'  # past rclpy's edge tolerance
+
+
+# ---------------------------------------------------------------- the mechanism, in process
+TABLE = {
+    'rate': Spec(type='double', default=1.0, unit='Hz', low=0.0, high=10.0, low_open=True,
+                 applies=(CAR, STREAM), description='a rate'),
+    'heights': Spec(type='double_array', default=[0.0], unit='m', applies=STARTUP,
+                    description='some heights'),
+    'label': Spec(type='string', default='a', not_empty=True, applies=(NODE,),
+                  description='a label'),
+    'count': Spec(type='int', default=1, low=1, high=5, applies=(OUTPUTS,),
+                  description='a count'),
+}
+
+
+class _Logger:
+    def __init__(self):
+        self.errors = []
+
+    def error(self, text, **kwargs):
+        self.errors.append(text)
+
+
+@pytest.fixture
+def declared(rclpy_context):
+    """Yield (node, its NodeParameters of TABLE, the calls of its appliers, its log).
+
+    Overrides as a params file or -p would give them: whole numbers for the doubles.
+    """
+    import rclpy
+    from lift_kinematics.ros.parameters import NodeParameters
+    from rclpy.parameter import Parameter
+    node = rclpy.create_node(
+        'test_parameters_mechanism', context=rclpy_context, start_parameter_services=False,
+        enable_rosout=False,
+        parameter_overrides=[Parameter('rate', value=3), Parameter('heights', value=[0, 3])])
+    log = _Logger()
+    node.get_logger = lambda: log
+    parameters = NodeParameters(node, TABLE)
+    calls = []
+
+    def applier(who, refuse=''):
+        def apply(changes):
+            calls.append((who, changes))
+            return refuse if changes.get('rate') == 4.0 else ''
+        return apply
+
+    parameters.apply_with(CAR, applier(CAR, refuse='the car says no'))
+    parameters.apply_with(NODE, applier(NODE))
+    parameters.apply_with(STREAM, applier(STREAM))
+    yield node, parameters, calls, log
+    node.destroy_node()
+
+
+def _set(node, **values):
+    from rclpy.parameter import Parameter
+    return node.set_parameters_atomically(
+        [Parameter(name, value=value) for name, value in values.items()])
+
+
+def test_whole_numbers_are_doubles_at_start_up_and_on_a_set(declared):
+    node, _, calls, _ = declared
+    assert node.get_parameter('rate').value == 3.0
+    assert node.get_parameter('heights').value == [0.0, 3.0]
+    assert _set(node, rate=2).successful
+    assert node.get_parameter('rate').value == 2.0
+    assert type(node.get_parameter('rate').value) is float
+    assert calls == [(CAR, {'rate': 2.0}), (STREAM, {'rate': 2.0})]
+
+
+def test_a_change_goes_to_who_applies_it_in_order(declared):
+    node, _, calls, _ = declared
+    assert _set(node, label='b', rate=5.0).successful
+    assert calls == [(CAR, {'rate': 5.0}), (NODE, {'label': 'b'}), (STREAM, {'rate': 5.0})]
+    del calls[:]
+    assert _set(node, count=4).successful  # no applier given for the outputs: stored
+    assert node.get_parameter('count').value == 4 and calls == []
+    assert _set(node, use_sim_time=True).successful  # rclpy's own: not the table's
+    assert calls == []
+
+
+@pytest.mark.parametrize('values, says', [
+    ({'rate': 0.0}, 'rate must be > 0, got 0.0'),
+    ({'rate': 11.0}, 'out of range'),  # rclpy's check of the closed range
+    ({'label': '', 'rate': 5.0}, 'label must not be empty'),
+    ({'heights': [1.0]}, 'read-only'),
+    ({'rate': 'fast'}, 'type'),
+])
+def test_a_refused_value_reaches_nobody(declared, values, says):
+    node, _, calls, _ = declared
+    before = {name: node.get_parameter(name).value for name in values}
+    result = _set(node, **values)
+    assert not result.successful and says in result.reason, result.reason
+    assert calls == []
+    assert {name: node.get_parameter(name).value for name in values} == before
+
+
+def test_the_car_refusing_stops_the_change_before_the_others(declared):
+    node, _, calls, _ = declared
+    result = _set(node, rate=4.0, label='b')
+    assert (result.successful, result.reason) == (False, 'the car says no')
+    assert calls == [(CAR, {'rate': 4.0})]
+    assert (node.get_parameter('rate').value, node.get_parameter('label').value) == (3.0, 'a')
+
+
+def test_a_failing_applier_is_an_internal_error_and_logged(declared):
+    node, parameters, _, log = declared
+
+    def boom(changes):
+        raise RuntimeError('injected')
+
+    parameters.apply_with(NODE, boom)
+    result = _set(node, label='b')
+    assert not result.successful
+    assert result.reason == "internal error: RuntimeError('injected')"
+    (error,) = log.errors
+    assert error.startswith('setting parameters failed:\n') and 'RuntimeError: injected' in error
+    assert node.get_parameter('label').value == 'a'
+
+
+# ---------------------------------------------------------------- both nodes
+def test_the_lift_node_declares_every_row(rclpy_context):
+    """Each parameter as its row says: default, descriptor (range, read-only, description)."""
+    from lift_kinematics.ros.node import LiftKinematicsNode
+    from lift_kinematics.ros.parameters import descriptor
+    node = LiftKinematicsNode(context=rclpy_context, namespace='/test_parameters_lift')
+    try:
+        assert {name: node.get_parameter(name).value for name in PARAMETERS} == \
+            {name: spec.default for name, spec in PARAMETERS.items()}  # 'G' is at 0.0 m
+        for name, spec in PARAMETERS.items():
+            got, want = node.describe_parameter(name), descriptor(spec)
+            assert (got.description, got.additional_constraints, got.read_only,
+                    list(got.floating_point_range), list(got.integer_range)) == \
+                (want.description, want.additional_constraints, want.read_only,
+                 list(want.floating_point_range), list(want.integer_range)), name
+    finally:
+        node.destroy_node()
+
+
+def test_the_simulator_declares_its_table_by_the_same_mechanism(rclpy_context):
+    """Read-only rows with ranges; a whole number for a double taken as it (as the lift node)."""
+    from lift_kinematics.ros.parameters import descriptor
+    from lift_kinematics.sim.node import default_urdf, LiftSimNode, PARAMETERS as SIM
+    from rclpy.parameter import Parameter
+    node = LiftSimNode(context=rclpy_context, namespace='/test_parameters_sim',
+                       parameter_overrides=[Parameter('real_time_factor', value=10)])
+    try:
+        assert node.get_parameter('real_time_factor').value == 10.0
+        assert node.get_parameter('urdf').value == default_urdf() != ''
+        assert all(spec.read_only for spec in SIM.values())
+        for name, spec in SIM.items():
+            assert node.describe_parameter(name).read_only
+            assert list(node.describe_parameter(name).floating_point_range) == \
+                list(descriptor(spec).floating_point_range), name
+        result = node.set_parameters([Parameter('lockstep', value=True)])[0]
+        assert not result.successful and 'read-only' in result.reason
+    finally:
+        node.destroy_node()
