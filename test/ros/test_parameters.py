@@ -1,16 +1,23 @@
 """The parameters' one table and the mechanism both nodes declare, check and apply them by.
 
 The lift node's table (lift_kinematics/car/parameters.py) against what repeats it: the
-config YAML (read here as YAML, not through the node) and the library's defaults. Then the
-mechanism (lift_kinematics/ros/parameters.py) on a node in this process with a small table
-of its own, and both real nodes declaring theirs through it, in this process (not spun).
+config YAML (read here as YAML, not through the node), the library's defaults and
+docs/node.md's table. Then the mechanism (lift_kinematics/ros/parameters.py) on a node in
+this process with a small table of its own, and both real nodes declaring theirs through it,
+in this process (not spun).
 """
 
-from conftest import CONFIG_VALUES as CONFIG
+import importlib.util
+import subprocess
+import sys
+
+from conftest import CONFIG_VALUES as CONFIG, REPO
 from lift_kinematics.car.parameters import PARAMETERS
 from lift_kinematics.car.schema import CAR, CAR_MOVES, NODE, OUTPUTS, Spec, STARTUP, STREAM
 from lift_kinematics.plan import defaults
 import pytest
+
+TOOL = REPO / 'tools' / 'parameter_docs.py'
 
 
 def test_config_yaml_holds_exactly_the_tables_defaults():
@@ -34,6 +41,33 @@ def test_the_librarys_defaults_are_the_tables_and_the_yamls():
                             'door_open_time', 'door_close_time'}
     assert {name: PARAMETERS[name].default for name in library} == library
     assert {name: CONFIG[name] for name in library} == library
+
+
+def _tool():
+    """Import tools/parameter_docs.py (tools/ is no package)."""
+    spec = importlib.util.spec_from_file_location('parameter_docs', TOOL)
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    return module
+
+
+def test_docs_table_is_the_one_written_from_the_table():
+    result = subprocess.run([sys.executable, str(TOOL), '--check'], capture_output=True,
+                            text=True, timeout=60, stdin=subprocess.DEVNULL)
+    assert result.returncode == 0, result.stderr
+    page = (REPO / 'docs' / 'node.md').read_text()
+    rows = page.partition(_tool().BEGIN)[2].partition(_tool().END)[0].splitlines()[3:]
+    assert [row.split(' | ')[0].split('`')[1] for row in rows] == list(PARAMETERS)
+
+
+def test_a_stale_docs_table_is_written_anew_and_a_page_without_markers_refused():
+    tool = _tool()
+    page = (REPO / 'docs' / 'node.md').read_text()
+    stale = page.replace('| `max_velocity` (m/s) | double | 2.5 |',
+                         '| `max_velocity` (m/s) | double | 3.0 |')
+    assert stale != page and tool.rewritten(stale) == page
+    with pytest.raises(ValueError, match='needs the lines'):
+        tool.rewritten(page.replace(tool.END, ''))
 
 
 def test_a_rows_descriptor():
