@@ -207,8 +207,8 @@ def main(argv=None):
     args = parser.parse_args(argv)
     os.environ.update(ROS_DOMAIN_ID=str(args.domain), ROS_AUTOMATIC_DISCOVERY_RANGE='LOCALHOST',
                       AMENT_PREFIX_PATH=str(REPO / '.venv'))
-    from lift_kinematics.bag_check import check_bag
-    from lift_kinematics.topics import DEFAULT_JOINT_NAME, DEFAULT_MAX_GAP, DEFAULT_TOLERANCE
+    from lift_kinematics.bags.check import check_bag
+    from lift_kinematics.ros.topics import DEFAULT_JOINT_NAME, DEFAULT_MAX_GAP, DEFAULT_TOLERANCE
     journeys = json.loads(JOURNEYS.read_text())
     goals = json.loads(GOALS.read_text())
     with tempfile.TemporaryDirectory() as scratch:
