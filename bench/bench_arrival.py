@@ -46,16 +46,16 @@ def fleet(cars, seed):
 
 def count_fallbacks(states, targets):
     """Return how many cases arrival_times hands to the scalar solver."""
-    scalar, calls = lift_kinematics.plan.arrival._solve_piece, []
+    scalar, calls = lift_kinematics.plan.arrival.solve_piece, []
 
     def counted(*arguments):
         calls.append(arguments)
         return scalar(*arguments)
-    lift_kinematics.plan.arrival._solve_piece = counted
+    lift_kinematics.plan.arrival.solve_piece = counted
     try:
         arrival_times(states, targets, LIMITS)
     finally:
-        lift_kinematics.plan.arrival._solve_piece = scalar
+        lift_kinematics.plan.arrival.solve_piece = scalar
     return len(calls)
 
 

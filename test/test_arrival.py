@@ -15,6 +15,7 @@ from lift_kinematics import (arrival_times, Arrivals, LiftLimits, MotionState, p
                              stopping_position)
 import lift_kinematics.plan.arrival
 from lift_kinematics.plan.floors import SHAFT_SLACK_M
+from lift_kinematics.plan.profile import A1, A2, U, VP
 
 
 def case_states(rng, limits):
@@ -102,9 +103,9 @@ def test_the_scalar_fallback_gives_the_same_durations(monkeypatch):
     limits, _, states, targets = next(random_groups(1, seed=5))
     full = arrival_times(as_arrays(states), np.array(targets), limits)
     handed = []
-    scalar = lift_kinematics.plan.arrival._solve_piece
+    scalar = lift_kinematics.plan.arrival.solve_piece
     monkeypatch.setattr(lift_kinematics.plan.arrival, '_NEWTON_STEPS', 1)
-    monkeypatch.setattr(lift_kinematics.plan.arrival, '_solve_piece',
+    monkeypatch.setattr(lift_kinematics.plan.arrival, 'solve_piece',
                         lambda *arguments: handed.append(1) or scalar(*arguments))
     short = arrival_times(as_arrays(states), np.array(targets), limits)
     assert len(handed) >= 10
@@ -132,8 +133,7 @@ def test_vectorised_and_scalar_newton_agree_bit_for_bit(monkeypatch):
     monkeypatch.setattr(lift_kinematics.plan.arrival, '_newton', recording)
     monkeypatch.setattr(lift_kinematics.plan.arrival, '_NEWTON_STEPS', 100)
     vectorised = run(0)
-    assert kinds == {lift_kinematics.plan.arrival._U, lift_kinematics.plan.arrival._A1,
-                     lift_kinematics.plan.arrival._A2, lift_kinematics.plan.arrival._VP}
+    assert kinds == {U, A1, A2, VP}
     for ours, theirs in zip(vectorised, run(10 ** 9)):
         for field in ('duration', 'lowest', 'highest'):
             np.testing.assert_array_equal(getattr(ours, field), getattr(theirs, field))

@@ -4,7 +4,8 @@ A dispatcher or a traffic study asks, for every car (a :class:`MotionState`, mov
 rest) and every floor (a target height, m), how long the car would take to come to rest
 there: ``plan_move(state, target, limits).duration``, for arrays of states and targets.
 :func:`arrival_times` computes it as :mod:`lift_kinematics.plan.move` does, element by element
-and with the same float operations (see that module's docstring for the family of profiles):
+and with the same float operations (see that module's docstring for the family of profiles,
+and :mod:`lift_kinematics.plan.profile` for its pieces, whose vectorised forms are used here):
 
 - from rest, Peters' journey time (:func:`lift_kinematics.plan.journey.journey_durations`);
 - a target within rounding of the stopping point: the shortest stop;
@@ -18,8 +19,8 @@ and with the same float operations (see that module's docstring for the family o
   stopping at the scalar routine's convergence test and leaving the arrays then. A case
   not converged after :data:`_NEWTON_STEPS` steps, or among the last few still iterating
   (fewer than :data:`_VECTOR_MINIMUM`), is handed to the scalar routine
-  (``motion._solve_piece``, plan_move's own solver, from the same bracket), which solves it
-  as plan_move does.
+  (:func:`lift_kinematics.plan.move.solve_piece`, plan_move's own solver, from the same
+  bracket), which solves it as plan_move does.
 - the durations and turning points are computed once per member used: the last point of
   each row (the member of every case that cruises), the shortest stop of each state, and
   the members of the other cases.
@@ -45,8 +46,10 @@ import numpy as np
 
 from lift_kinematics.plan.floors import SHAFT_SLACK_M
 from lift_kinematics.plan.journey import _require_finite, journey_durations, LiftLimits
-from lift_kinematics.plan.move import (_checked_state, _displacement, _EDGE_RTOL,
-                                       _solve_piece, _TARGET_RTOL, MotionState)
+from lift_kinematics.plan.move import checked_state, MotionState, solve_piece
+from lift_kinematics.plan.profile import (
+    at_a1_array, at_peak_array, displacement, family_constants_array, member_array,
+    member_vp_array, piece_array, planning_limits_array, stop_profile_array, TARGET_RTOL, VP)
 
 # Newton steps taken for all cases together; the scalar solver finishes those not converged
 # by then (measured: none of bench/bench_arrival.py's cases, which take at most 11; some of
@@ -54,16 +57,13 @@ from lift_kinematics.plan.move import (_checked_state, _displacement, _EDGE_RTOL
 # steps approach the root slowly from the far side). It also takes a group of pieces, or the
 # last still iterating, once fewer than _VECTOR_MINIMUM are left: a vectorised step of the
 # a1, a2 and u pieces is some 190 numpy calls and costs about as much whether it holds 1 or
-# 200 cases, as much as _solve_piece solving some ten cases to the end (measured; 16 was
+# 200 cases, as much as solve_piece solving some ten cases to the end (measured; 16 was
 # about as fast as 8 and 32 in bench_arrival, 64 slower).
 _NEWTON_STEPS = 16
 _VECTOR_MINIMUM = 16
 
-# At most five points along the family while a1 < a, three while a1 = a (see _plan_up).
+# At most five points along the family while a1 < a, three while a1 = a (see move._plan_up).
 _POINTS = 8
-
-# The pieces of the family between two points: the variable Newton solves for.
-_U, _A1, _A2, _VP = 0, 1, 2, 3  # u = a1 + a2; a1 (a1 < a); a2 (a1 = a, a2 < a); vp
 
 
 class Arrivals(NamedTuple):
@@ -75,47 +75,8 @@ class Arrivals(NamedTuple):
     leaves_shaft: np.ndarray  # bool: lowest or highest beyond the shaft by > SHAFT_SLACK_M
 
 
-def _family_constants(v0, a0, j):
-    """Return arrays vn (m/s) and k (m^2/s^4), as motion._family_constants element by element."""
-    vn = v0 + 0.5 * a0 * np.abs(a0) / j
-    vn = np.where(np.abs(vn) <= _EDGE_RTOL * (np.abs(v0) + 0.5 * a0 * a0 / j), 0.0, vn)
-    return vn, np.where(a0 > 0.0, a0 * a0, 0.0) - j * vn
-
-
-def _deceleration(vp, a, j):
-    """Return peak |A| (m/s^2) and constant-deceleration time (s) from (vp >= 0, 0) to rest."""
-    limited = vp * j > a * a
-    return (np.where(limited, a, np.sqrt(np.clip(vp * j, 0.0, a * a))),
-            np.where(limited, vp / a - a / j, 0.0))
-
-
-def _at_a1(a1, a, j, k):
-    """Return the family members with a1 (m/s^2) below the limit, as motion._at_a1."""
-    squared = a1 * a1 - k
-    a2 = np.sqrt(np.maximum(squared, 0.0))
-    held = a2 > a
-    return (a1, np.zeros_like(a1), np.where(held, a, a2),
-            np.where(held, np.maximum(squared / j / a - a / j, 0.0), 0.0))
-
-
-def _at_peak(vp, a, j, k):
-    """Return the family members with a1 = a and peak velocity vp (m/s), as motion._at_peak."""
-    a2, h2 = _deceleration(vp, a, j)
-    return a, np.maximum((vp - (a * a - k) / j) / a, 0.0), a2, h2
-
-
-def _stop_profile(a0, a, j, vn, k):
-    """Return the shortest stops as family members, as motion._stop_profile does one by one."""
-    brake = vn >= 0.0
-    a2, h2 = _deceleration(np.where(brake, vn + np.minimum(a0, 0.0) ** 2 / j, 0.0), a, j)
-    held = ~brake & (k > a * a)
-    a1 = np.where(brake, a0, np.where(held, a, np.sqrt(np.clip(k, 0.0, a * a))))
-    h1 = np.where(held, np.maximum((k - a * a) / (j * a), 0.0), 0.0)
-    return a1, h1, np.where(brake, a2, 0.0), np.where(brake, h2, 0.0)
-
-
 def _points(v0, a0, v, a, j, vn, k):
-    """Tabulate the points of motion._plan_up for each row (a state in one frame).
+    """Tabulate the points of move._plan_up for each row (a state in one frame).
 
     :return: ``(count, table)``: the number of points per row, and a (7, 8 * rows) array
         of the points (point i of row r in column 8*r + i; columns past the count are
@@ -144,7 +105,7 @@ def _points(v0, a0, v, a, j, vn, k):
     rank = np.cumsum(used, axis=1) - 1  # the position of each point in its row
     table = np.empty((7, rows * _POINTS))
     per_row = np.stack((a, k, v0, a0))
-    for first, end, member, kind in ((0, 5, _at_a1, 0.0), (5, _POINTS, _at_peak, 1.0)):
+    for first, end, member, kind in ((0, 5, at_a1_array, 0.0), (5, _POINTS, at_peak_array, 1.0)):
         row, column = np.nonzero(used[:, first:end])
         column += first
         columns = row * _POINTS + rank[row, column]
@@ -153,44 +114,15 @@ def _points(v0, a0, v, a, j, vn, k):
         profile = np.broadcast_arrays(*member(x, a_p, j, k_p))
         table[0, columns], table[1, columns] = x, kind
         table[2:6, columns] = profile
-        table[6, columns] = _displacement(v0_p, a0_p, j, *profile)
+        table[6, columns] = displacement(v0_p, a0_p, j, *profile)
     return count, table
 
 
-def _piece_member(kind, x, a, j, k):
-    """Return the members at x of each case's piece (kind U, A1 or A2) and their derivatives.
-
-    As the ``member`` functions of motion._solve_piece, chosen per case by ``kind``.
-    """
-    below = _at_a1(x, a, j, k)
-    kind_u, kind_a1, kind_a2 = kind == _U, kind == _A1, kind == _A2
-    ratio = k / (x * x)
-    held = 2.0 * x / (j * a)  # the rate of a hold at a growing as x^2/(j a)
-    a1 = np.where(kind_u, 0.5 * (x + k / x), np.where(kind_a1, x, a))
-    h1 = np.where(kind_a2, np.maximum((x * x - a * a + k) / (j * a), 0.0), 0.0)
-    a2 = np.where(kind_u, np.maximum(0.5 * (x - k / x), 0.0), np.where(kind_a1, below[2], x))
-    a1_held = kind_a1 & (below[3] > 0.0)
-    h2 = np.where(kind_a1, below[3], 0.0)
-    d_a1 = np.where(kind_u, 0.5 - 0.5 * ratio, np.where(kind_a1, 1.0, 0.0))
-    d_a2 = np.where(kind_u, 0.5 + 0.5 * ratio, np.where(
-        kind_a1, np.where(a1_held | (below[2] <= 0.0), 0.0, x / below[2]), 1.0))
-    return (a1, h1, a2, h2), (d_a1, np.where(kind_a2, held, 0.0), d_a2,
-                              np.where(a1_held, held, 0.0))
-
-
-def _peak_member(kind, x, a, j, k):
-    """Return the members at vp = x (a1 = a2 = a, kind VP) and their derivatives (holds only).
-
-    ``kind`` is unused (the signature of :func:`_piece_member`).
-    """
-    rate = 1.0 / a
-    return _at_peak(x, a, j, k), (None, rate, None, rate)
-
-
 def _newton(member, kind, v0, a0, a, j, k, distance, lo, hi, x):
-    """Newton on each case's piece as motion._solve_increasing, for _NEWTON_STEPS steps.
+    """Newton on each case's piece as move._solve_increasing, for _NEWTON_STEPS steps.
 
-    ``member`` (:func:`_piece_member` or :func:`_peak_member`) gives the members at x and
+    ``member`` (:func:`~lift_kinematics.plan.profile.member_array` or
+    :func:`~lift_kinematics.plan.profile.member_vp_array`) gives the members at x and
     their derivatives; x is the start. Each case's steps, bracket and convergence test are
     the scalar routine's, so each case ends where it ends; the cases still iterating are
     dropped from the arrays after every step.
@@ -203,7 +135,7 @@ def _newton(member, kind, v0, a0, a, j, k, distance, lo, hi, x):
     for _ in range(_NEWTON_STEPS if x.size >= _VECTOR_MINIMUM else 0):
         x = np.where((lo < x) & (x < hi), x, 0.5 * (lo + hi))
         profile, direction = member(fixed[0], x, fixed[3], j, fixed[4])
-        value, slope = _displacement(fixed[1], fixed[2], j, *profile, direction)
+        value, slope = displacement(fixed[1], fixed[2], j, *profile, direction)
         value -= fixed[5]
         lo, hi = np.where(value < 0.0, x, lo), np.where(value > 0.0, x, hi)
         step = np.where(slope > 0.0, value / slope, np.inf)
@@ -280,8 +212,9 @@ def _turning_points(v0, a0, j, member):
 def _checked_inputs(states, targets, limits):
     """Broadcast and validate the inputs; raise ValueError naming the first bad case.
 
-    :return: state fields (flat, one per state), the state of each case (flat indices),
-        the targets (flat) and the shape of the cases
+    :return: per state (flat): its fields and the limits v (m/s), a (m/s^2) to plan with
+        (:func:`~lift_kinematics.plan.profile.planning_limits_array`); the state of each
+        case (flat indices), the targets (flat) and the shape of the cases
     """
     if not isinstance(states, MotionState):
         raise TypeError(f'states must be a MotionState, got {type(states).__name__}')
@@ -297,11 +230,9 @@ def _checked_inputs(states, targets, limits):
     which = np.broadcast_to(np.arange(fields[0].size).reshape(fields[0].shape), shape).ravel()
     target = np.broadcast_to(target, shape).ravel()
     p0, v0, a0 = (x.ravel() for x in fields)
-    v, a, j = limits.max_velocity, limits.max_acceleration, limits.max_jerk
-    vn = v0 + 0.5 * a0 * np.abs(a0) / j
-    bad = ~(np.isfinite(p0) & np.isfinite(v0) & np.isfinite(a0))
-    bad |= (np.abs(v0) > v * (1.0 + _EDGE_RTOL)) | (np.abs(a0) > a * (1.0 + _EDGE_RTOL))
-    bad |= np.abs(vn) > v * (1.0 + _EDGE_RTOL)
+    refused, v, a = planning_limits_array(v0, a0, limits.max_velocity,
+                                          limits.max_acceleration, limits.max_jerk)
+    bad = refused | ~(np.isfinite(p0) & np.isfinite(v0) & np.isfinite(a0))
     bad_case = bad[which] | ~np.isfinite(target)
     with np.errstate(over='ignore', invalid='ignore'):
         bad_case |= ~np.isfinite(target - p0[which])
@@ -311,7 +242,7 @@ def _checked_inputs(states, targets, limits):
         state = MotionState(*(float(x[which[first]]) for x in (p0, v0, a0)))
         bad_target = float(target[first])
         try:
-            _checked_state(state, limits)
+            checked_state(state, limits)
             message = (f'target {bad_target!r} m must be finite' if
                        not np.isfinite(bad_target) else
                        f'target {bad_target!r} m is too far from position '
@@ -319,7 +250,7 @@ def _checked_inputs(states, targets, limits):
         except ValueError as error:
             message = str(error)
         raise ValueError(f'case {tuple(int(i) for i in index)}: {message}')
-    return (p0, v0, a0, vn), which, target, shape
+    return (p0, v0, a0, v, a), which, target, shape
 
 
 def arrival_times(states, targets, limits, shaft=None):
@@ -340,7 +271,7 @@ def arrival_times(states, targets, limits, shaft=None):
         such case (its index in the result) and why
     :raises TypeError: if ``states`` or ``limits`` has the wrong type
     """
-    (p0, v0, a0, vn_raw), which, target, shape = _checked_inputs(states, targets, limits)
+    (p0, v0, a0, v, a), which, target, shape = _checked_inputs(states, targets, limits)
     if shaft is not None:
         try:
             low, high = shaft
@@ -351,7 +282,7 @@ def arrival_times(states, targets, limits, shaft=None):
             raise ValueError(f'shaft low {low!r} m is above its high {high!r} m')
     # Division by 0 and invalid values only in branches where() sets aside; overflow below.
     with np.errstate(divide='ignore', invalid='ignore', over='ignore'):
-        duration, lowest, highest = _arrivals(p0, v0, a0, vn_raw, which, target, limits)
+        duration, lowest, highest = _arrivals(p0, v0, a0, v, a, which, target, limits)
     overlong = ~np.isfinite(duration)
     if np.any(overlong):
         first = int(np.argmax(overlong))
@@ -366,7 +297,7 @@ def arrival_times(states, targets, limits, shaft=None):
 
 
 def _family_members(rows, distances, count, table, frames, v, a, j, k):
-    """Find the member of motion._plan_up for each case, and its cruise time.
+    """Find the member of move._plan_up for each case, and its cruise time.
 
     :param rows: the row (a state in a frame) of each case; ``distances``: m in its frame
     :param count, table: what :func:`_points` returns; ``frames``: v0 and a0 per row; ``v``,
@@ -375,21 +306,21 @@ def _family_members(rows, distances, count, table, frames, v, a, j, k):
         (indices; the others are past it, and their member is that point), their members
         (4, n) in that order, and the cruise times (s, 0 but past the last point)
     """
-    displacement = table[6]
+    moved = table[6]
     last = rows * _POINTS + count.take(rows) - 1  # the column of each case's last point
-    gap_high = displacement.take(last) - distances
+    gap_high = moved.take(last) - distances
     beyond = gap_high < 0.0  # past the last point: cruise at v
     cruise = np.where(beyond, -gap_high / v.take(rows), 0.0)
     inside = np.flatnonzero(~beyond)
     distances, top = distances.take(inside), last.take(inside)
     bottom = rows.take(inside) * _POINTS
-    for _ in range(3):  # bisection over at most 8 points, as in _plan_up
+    for _ in range(3):  # bisection over at most 8 points, as in move._plan_up
         middle = (bottom + top) // 2
-        above = displacement.take(middle) >= distances  # its gap >= 0
+        above = moved.take(middle) >= distances  # its gap >= 0
         split = top - bottom > 1
         top = np.where(split & above, middle, top)
         bottom = np.where(split & ~above, middle, bottom)
-    low, high = displacement.take(bottom), displacement.take(top)
+    low, high = moved.take(bottom), moved.take(top)
     kinds = table[1]
     on_point = (high == distances) | (low >= distances)
     on_point |= kinds.take(bottom) != kinds.take(top)
@@ -399,25 +330,18 @@ def _family_members(rows, distances, count, table, frames, v, a, j, k):
     r, d, bottom, top = rows.take(inside.take(solve)), distances.take(solve), bottom.take(
         solve), top.take(solve)
     f_lo, f_hi = low.take(solve) - d, high.take(solve) - d
-    x_lo, x_hi = table[0].take(bottom), table[0].take(top)
     a_s, k_s = a.take(r), k.take(r)
-    middle = 0.5 * (x_lo + x_hi)
-    kind = np.where(kinds.take(bottom) != 0.0, np.where(middle * j < a_s * a_s, _A2, _VP),
-                    np.where((k_s > 0.0) & (x_lo >= 0.0) & (middle * middle - k_s < a_s * a_s),
-                             _U, _A1))
-    lo_a2, hi_a2 = table[4].take(bottom), table[4].take(top)
-    x_lo = np.where(kind == _U, table[2].take(bottom) + lo_a2,
-                    np.where(kind == _A2, lo_a2, x_lo))
-    x_hi = np.where(kind == _U, table[2].take(top) + hi_a2,
-                    np.where(kind == _A2, hi_a2, x_hi))
+    kind, x_lo, x_hi = piece_array(
+        kinds.take(bottom) != 0.0, table[0].take(bottom), table[0].take(top),
+        table[2:6].take(bottom, axis=1), table[2:6].take(top, axis=1), a_s, j, k_s)
     v0_s, a0_s = frames[0].take(r), frames[1].take(r)
-    peak = kind == _VP
-    for cases, member in ((np.flatnonzero(peak), _peak_member),
-                          (np.flatnonzero(~peak), _piece_member)):
+    peak = kind == VP
+    for cases, member in ((np.flatnonzero(peak), member_vp_array),
+                          (np.flatnonzero(~peak), member_array)):
         if not cases.size:
             continue
         lo, hi, low_gap, high_gap = (y.take(cases) for y in (x_lo, x_hi, f_lo, f_hi))
-        if member is _peak_member:  # a quadratic in vp: Newton starts from its root
+        if member is member_vp_array:  # a quadratic in vp: Newton starts from its root
             quadratic = 1.0 / a_s.take(cases)
             width = hi - lo
             slope = (high_gap - low_gap) / width - quadratic * width
@@ -431,29 +355,23 @@ def _family_members(rows, distances, count, table, frames, v, a, j, k):
         members[:, solve.take(cases)] = member(c_kind, x, c_a, j, c_k)[0]
         for case in cases[stuck].tolist():
             # The scalar solver on the same bracket: plan_move's own result for this case.
-            ends = [(('vp' if table[1, end] else 'a1'), float(table[0, end]),
-                     tuple(table[2:6, end].tolist()), float(table[6, end] - d[case]))
-                    for end in (bottom[case], top[case])]
-            members[:, solve[case]], _ = _solve_piece(
-                *ends, float(v0_s[case]), float(a0_s[case]), float(d[case]), float(a_s[case]),
-                j, float(k_s[case]))
+            given = (float(y[case]) for y in (x_lo, x_hi, f_lo, f_hi, v0_s, a0_s, d, a_s))
+            members[:, solve[case]] = solve_piece(int(kind[case]), *given, j, float(k_s[case]))
     return inside, members, cruise
 
 
-def _arrivals(p0, v0, a0, vn_raw, which, target, limits):
+def _arrivals(p0, v0, a0, v, a, which, target, limits):
     """Return durations (s), lowest and highest positions (m) of the cases, flat.
 
-    ``p0``, ``v0``, ``a0``, ``vn_raw``: per state; ``which``: the state of each case.
+    ``p0``, ``v0``, ``a0`` and the limits ``v``, ``a`` to plan with (widened by rounding at
+    the edge): per state; ``which``: the state of each case.
     """
     j = limits.max_jerk
     n = v0.size
-    # Per state: the limits to plan with (widened by rounding at the edge), both frames.
-    v = np.maximum(limits.max_velocity, np.maximum(np.abs(v0), np.abs(vn_raw)))
-    a = np.maximum(limits.max_acceleration, np.abs(a0))
     frames = np.concatenate((v0, -v0)), np.concatenate((a0, -a0))  # up, then down
-    vn_f, k_f = _family_constants(*frames, j)
-    stop = _stop_profile(a0, a, j, vn_f[:n], k_f[:n])
-    stop_distance = _displacement(v0, a0, j, *stop)
+    vn_f, k_f = family_constants_array(*frames, j)
+    stop = stop_profile_array(a0, a, j, vn_f[:n], k_f[:n])
+    stop_distance = displacement(v0, a0, j, *stop)
     v_f, a_f = np.concatenate((v, v)), np.concatenate((a, a))
     count, table = _points(*frames, v_f, a_f, j, vn_f, k_f)
     # Per case.
@@ -461,7 +379,7 @@ def _arrivals(p0, v0, a0, vn_raw, which, target, limits):
     distance = target - start
     rest = ((v0 == 0.0) & (a0 == 0.0)).take(which)
     reach = stop_distance.take(which)
-    at_stop = ~rest & (np.abs(distance - reach) <= _TARGET_RTOL * np.maximum(
+    at_stop = ~rest & (np.abs(distance - reach) <= TARGET_RTOL * np.maximum(
         np.maximum(np.abs(start), np.abs(target)), np.abs(reach)))
     moving = np.flatnonzero(~rest & ~at_stop)
     behind = np.zeros(target.size, dtype=bool)

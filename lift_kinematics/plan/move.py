@@ -26,6 +26,9 @@ a1, a2 or vp), smooth where a square root would not be; the piece is found by bi
 over the points, the root in it by Newton steps with the exact derivative, kept inside the
 bracket, to the last bits; where the displacement is a quadratic (a1 = a2 = a, in vp) they
 start from its root, else from the secant point. No general-purpose optimiser is used.
+The pieces of the model (the family's constants, members, stop, displacement, the pieces
+between points and their members) are :mod:`lift_kinematics.plan.profile`'s, which also
+holds their vectorised forms (:mod:`lift_kinematics.plan.arrival`'s); the solver is here.
 Phases before the velocity extremum are evaluated forward from the start state, the later
 ones (and the last one in any case) backward from the target, so a motion starts at its
 state exactly and ends exactly at (target, 0, 0).
@@ -48,16 +51,9 @@ import numpy as np
 
 from lift_kinematics.plan.journey import (
     _require_finite, CONDITION_FULL_SPEED, LiftLimits, plan_journey, Sample)
-
-# Relative slack on the limits for a start state: rounding puts a state taken from a running
-# motion up to a few ulps beyond the edge it rides on.
-_EDGE_RTOL = 1e-12
-_EDGE = 1.0 + _EDGE_RTOL
-
-# A target this close (relative to the positions involved) to the stopping point is the
-# stopping point: beyond it the time-optimal profile grows like the square or cube root of
-# the distance, so rounding of the inputs would otherwise add a tiny extra move.
-_TARGET_RTOL = 1e-12
+from lift_kinematics.plan.profile import (
+    at_a1, at_peak, displacement, family_constants, family_constants_array, MEMBERS, piece,
+    planning_limits, planning_limits_array, stop_profile, stop_profile_array, TARGET_RTOL, VP)
 
 
 class MotionState(NamedTuple):
@@ -77,26 +73,15 @@ def _as_float(name, value):
     return _require_finite(name, value)
 
 
-def _family_constants(v0, a0, j):
-    """Return vn (m/s) and k = a1^2 - a2^2 (m^2/s^4) of the up-frame family from (v0, a0).
-
-    vn within rounding of 0 is taken as 0: states in the last jerk phase of a motion sit
-    there, and vn a few ulps off 0 would call for an acceleration bump of size
-    sqrt(|vn|*j) before rest.
-    """
-    vn = v0 + 0.5 * a0 * abs(a0) / j
-    if abs(vn) <= _EDGE_RTOL * (abs(v0) + 0.5 * a0 * a0 / j):
-        vn = 0.0
-    return vn, (a0 * a0 if a0 > 0.0 else 0.0) - j * vn
-
-
-def _checked_state(state, limits):
+def checked_state(state, limits):
     """Validate ``state`` against ``limits``; return it as floats and the limits to plan with.
 
     :return: ``(state, p0, v0, a0, v, a)``: a MotionState of floats (``state`` itself if it
         is one), its fields, and the limits v (m/s), a (m/s^2), widened to the state's own
         speed and |a0| where rounding puts these beyond them
+        (:func:`lift_kinematics.plan.profile.planning_limits`)
     :raises ValueError: if the state is not finite or the limits cannot be kept from it
+    :raises TypeError: if ``state`` or ``limits`` has the wrong type
     """
     if not isinstance(state, MotionState):
         raise TypeError(f'state must be a MotionState, got {type(state).__name__}')
@@ -110,102 +95,19 @@ def _checked_state(state, limits):
         v0 = _as_float('velocity', v0)
         a0 = _as_float('acceleration', a0)
         state = MotionState(p0, v0, a0)
-    v, a, j = limits.max_velocity, limits.max_acceleration, limits.max_jerk
-    vn = v0 + 0.5 * a0 * abs(a0) / j  # as _family_constants, before its rounding to 0
-    if abs(v0) > v * _EDGE:
-        raise ValueError(f'velocity {v0!r} m/s exceeds max_velocity {v!r} m/s')
-    if abs(a0) > a * _EDGE:
-        raise ValueError(f'acceleration {a0!r} m/s^2 exceeds max_acceleration {a!r} m/s^2')
-    if abs(vn) > v * _EDGE:
-        raise ValueError(
-            f'acceleration {a0!r} m/s^2 at velocity {v0!r} m/s carries the speed to '
-            f'{abs(vn)!r} m/s before max_jerk {j!r} m/s^3 can bring it to 0: beyond '
-            f'max_velocity {v!r} m/s')
-    return state, p0, v0, a0, max(v, abs(v0), abs(vn)), max(a, abs(a0))
+    v, a = planning_limits(v0, a0, limits.max_velocity, limits.max_acceleration,
+                           limits.max_jerk)
+    return state, p0, v0, a0, v, a
 
 
-def _displacement(v0, a0, j, a1, h1, a2, h2, direction=None):
-    """Displacement (m) of the up-frame profile without its cruise (floats or arrays).
-
-    Phases +j (a0 -> a1), hold a1 for h1, -j (a1 -> -a2), hold -a2 for h2, +j (-a2 -> 0);
-    velocities forward from v0 up to the -j phase, backward from rest after it. Each phase
-    of constant jerk J, length T moves T*(v_start + v_end)/2 - J*T^3/12.
-
-    Given ``direction``, the rate of change of the member (a1, h1, a2, h2) (floats), return
-    the displacement and its derivative along ``direction`` (m per unit). ``direction`` with
-    None for both peak accelerations (the holds alone move, as in the pieces with
-    a1 = a2 = a) skips their terms: the same derivative to the bit, fewer operations (the
-    vectorised callers, lift_kinematics.plan.arrival).
-    """
-    t_a = (a1 - a0) / j  # s, the first +j phase
-    v_a = v0 + 0.5 * t_a * (a0 + a1)  # m/s after it
-    v_b = v_a + a1 * h1  # m/s after the hold at a1
-    t_m = (a1 + a2) / j  # s, the -j phase
-    t_g = a2 / j  # s, the last +j phase
-    v_f = 0.5 * a2 * t_g  # m/s before it
-    v_e = v_f + a2 * h2  # m/s before the hold at -a2
-    displacement = (
-        0.5 * t_a * (v0 + v_a) - j * t_a * t_a * t_a / 12.0 + 0.5 * h1 * (v_a + v_b)
-        + 0.5 * t_m * (v_b + v_e) + j * t_m * t_m * t_m / 12.0 + 0.5 * h2 * (v_e + v_f)
-        + 0.5 * t_g * v_f - j * t_g * t_g * t_g / 12.0)
-    if direction is None:
-        return displacement
-    da1, dh1, da2, dh2 = direction
-    if da1 is None and da2 is None:
-        return displacement, (v_b + 0.5 * t_m * a1) * dh1 + (v_e + 0.5 * t_m * a2) * dh2
-    shared = 0.5 * (v_b + v_e) / j + 0.25 * t_m * t_m
-    d_a1 = (0.5 * (v0 + v_a + t_a * a1) / j - 0.25 * t_a * t_a + h1 * (a1 / j + 0.5 * h1)
-            + shared + 0.5 * t_m * (a1 / j + h1))
-    d_a2 = (shared + 0.5 * t_m * (a2 / j + h2) + h2 * (a2 / j + 0.5 * h2)
-            + 0.5 * (v_f + t_g * a2) / j - 0.25 * t_g * t_g)
-    return displacement, (d_a1 * da1 + (v_b + 0.5 * t_m * a1) * dh1 + d_a2 * da2
-                          + (v_e + 0.5 * t_m * a2) * dh2)
-
-
-def _deceleration(vp, a, j):
-    """Peak |A| (m/s^2) and constant-deceleration time (s) from (vp >= 0, 0) to rest."""
-    if vp * j <= a * a:
-        return math.sqrt(vp * j), 0.0
-    return a, vp / a - a / j
-
-
-def _at_a1(a1, a, j, k):
-    """Return the family member with a1 (m/s^2) below the limit."""
-    a2 = math.sqrt(max(a1 * a1 - k, 0.0))
-    if a2 <= a:
-        return a1, 0.0, a2, 0.0
-    peak = (a1 * a1 - k) / j  # the velocity where A would cross 0
-    return a1, 0.0, a, max(peak / a - a / j, 0.0)
-
-
-def _at_peak(vp, a, j, k):
-    """Return the family member with a1 = a and peak velocity vp (m/s)."""
-    h1 = max((vp - (a * a - k) / j) / a, 0.0)
-    a2, h2 = _deceleration(vp, a, j)
-    return a, h1, a2, h2
-
-
-def _stop_profile(a0, a, j, vn, k):
-    """Return the shortest stop from (v0, a0) in the up frame, as a family member.
-
-    ``vn``, ``k``: :func:`_family_constants` of (v0, a0).
-    """
-    if vn >= 0.0:  # brake at once: no first +j phase
-        a2, h2 = _deceleration(vn + min(a0, 0.0) ** 2 / j, a, j)
-        return a0, 0.0, a2, h2
-    if k <= a * a:  # +j to a1, -j to 0 ends at rest
-        return math.sqrt(k), 0.0, 0.0, 0.0
-    return a, max((k - a * a) / (j * a), 0.0), 0.0, 0.0
-
-
-def _solve_increasing(member, v0, a0, j, distance, lo, hi, f_lo, f_hi, quadratic=0.0):
+def _solve_increasing(member, v0, a0, a, j, k, distance, lo, hi, f_lo, f_hi, quadratic):
     """Root x in [lo, hi] of f(x) = displacement of ``member(x)`` - ``distance``, to the last bits.
 
-    f is increasing, f_lo = f(lo) < 0 <= f_hi = f(hi); ``member(x)`` returns the family
-    member at x and its derivative with respect to x. ``quadratic`` > 0: f is a quadratic
-    in x with this coefficient of x^2, and Newton starts from its root (through the two
-    ends), else from the secant point; the steps are kept inside the bracket (which shrinks
-    with every evaluation) by bisection.
+    f is increasing, f_lo = f(lo) < 0 <= f_hi = f(hi); ``member(x, a, j, k)`` returns the
+    family member at x and its derivative with respect to x. ``quadratic`` > 0: f is a
+    quadratic in x with this coefficient of x^2, and Newton starts from its root (through
+    the two ends), else from the secant point; the steps are kept inside the bracket (which
+    shrinks with every evaluation) by bisection.
     """
     if quadratic > 0.0:
         width = hi - lo
@@ -216,8 +118,8 @@ def _solve_increasing(member, v0, a0, j, distance, lo, hi, f_lo, f_hi, quadratic
     for _ in range(100):
         if not lo < x < hi:
             x = 0.5 * (lo + hi)
-        (a1, h1, a2, h2), direction = member(x)
-        value, slope = _displacement(v0, a0, j, a1, h1, a2, h2, direction)
+        (a1, h1, a2, h2), direction = member(x, a, j, k)
+        value, slope = displacement(v0, a0, j, a1, h1, a2, h2, direction)
         value -= distance
         if value < 0.0:
             lo = x
@@ -232,11 +134,30 @@ def _solve_increasing(member, v0, a0, j, distance, lo, hi, f_lo, f_hi, quadratic
     return x
 
 
+def solve_piece(kind, x_low, x_high, gap_low, gap_high, v0, a0, distance, a, j, k):
+    """Return the up-frame family member on one piece that moves ``distance`` m.
+
+    The scalar solver of a piece, plan_move's own (and arrival_times' for the cases its
+    vectorised Newton leaves).
+
+    :param kind: the piece, :data:`~lift_kinematics.plan.profile.U`, ``A1``, ``A2`` or ``VP``
+        (:func:`~lift_kinematics.plan.profile.piece`)
+    :param x_low, x_high: its ends in its own variable; ``gap_low`` < 0 <= ``gap_high``: the
+        displacement there - ``distance`` (m)
+    :param v0, a0: the state in the up frame; ``a``, ``j``: the limits to plan with; ``k``:
+        :func:`~lift_kinematics.plan.profile.family_constants`' k of (v0, a0)
+    """
+    member = MEMBERS[kind]
+    x = _solve_increasing(member, v0, a0, a, j, k, distance, x_low, x_high, gap_low, gap_high,
+                          1.0 / a if kind == VP else 0.0)  # VP: the displacement grows as vp^2/a
+    return member(x, a, j, k)[0]
+
+
 def _plan_up(v0, a0, distance, v, a, j, vn, k):
     """Return the up-frame family member moving ``distance`` m (beyond the stopping point).
 
-    ``vn``, ``k``: :func:`_family_constants` of (v0, a0). Returns the member and the time
-    at vp = v (s).
+    ``vn``, ``k``: :func:`~lift_kinematics.plan.profile.family_constants` of (v0, a0).
+    Returns the member and the time at vp = v (s).
     """
     a1_cruise = math.sqrt(max(k + j * v, 0.0))  # a1 reaching vp = v
     if vn >= 0.0:
@@ -250,8 +171,8 @@ def _plan_up(v0, a0, distance, v, a, j, vn, k):
         vp_low = 0.0 if a1_low is None else max((a * a - k) / j, 0.0)
 
     def point(kind, x):  # (kind, x, member, gap), gap = its displacement - distance
-        member = _at_a1(x, a, j, k) if kind == 'a1' else _at_peak(x, a, j, k)
-        return kind, x, member, _displacement(v0, a0, j, *member) - distance
+        member = at_a1(x, a, j, k) if kind == 'a1' else at_peak(x, a, j, k)
+        return kind, x, member, displacement(v0, a0, j, *member) - distance
 
     # The displacement grows along the points (below) up to the last, where vp reaches v
     # (vp_low <= v and a1_low <= a1_cruise but for rounding): past it, cruise; else bisect.
@@ -284,47 +205,8 @@ def _plan_up(v0, a0, distance, v, a, j, vn, k):
         low = point(*points[bottom])
     if high[3] == 0.0 or low[3] >= 0.0 or low[0] != high[0]:
         return high[2] if low[3] < 0.0 else low[2], 0.0  # a point itself (two names of one)
-    return _solve_piece(low, high, v0, a0, distance, a, j, k)
-
-
-def _solve_piece(low, high, v0, a0, distance, a, j, k):
-    """Solve for the family member between two points of the same kind (see _plan_up).
-
-    Each branch gives the member at x and its derivative with respect to x, and the
-    coefficient of x^2 where the displacement is a quadratic in x (else 0).
-    """
-    kind, x_low, profile_low, gap_low = low
-    x_high, profile_high, gap_high = high[1:]
-    middle = 0.5 * (x_low + x_high)
-    quadratic = 0.0
-    if kind == 'a1' and k > 0.0 and x_low >= 0.0 and middle * middle - k < a * a:
-        # a2 < a on the hyperbola a1^2 - a2^2 = k, where a2 may start at 0: in u = a1 + a2
-        # both are smooth (a2 = sqrt(a1^2 - k) is not at a2 = 0).
-        def member(u):
-            ratio = k / (u * u)
-            return ((0.5 * (u + k / u), 0.0, max(0.5 * (u - k / u), 0.0), 0.0),
-                    (0.5 - 0.5 * ratio, 0.0, 0.5 + 0.5 * ratio, 0.0))
-        x_low, x_high = profile_low[0] + profile_low[2], profile_high[0] + profile_high[2]
-    elif kind == 'a1':
-        def member(a1):
-            profile = _at_a1(a1, a, j, k)
-            if profile[3] > 0.0:  # a2 = a, held for (a1^2 - k)/(j*a) - a/j
-                return profile, (1.0, 0.0, 0.0, 2.0 * a1 / (j * a))
-            return profile, (1.0, 0.0, a1 / profile[2] if profile[2] > 0.0 else 0.0, 0.0)
-    elif middle * j < a * a:  # a1 = a, a2 < a: smooth in a2 (vp = a2^2/j)
-        def member(a2):
-            return ((a, max((a2 * a2 - a * a + k) / (j * a), 0.0), a2, 0.0),
-                    (0.0, 2.0 * a2 / (j * a), 1.0, 0.0))
-        x_low, x_high = profile_low[2], profile_high[2]
-    else:  # a1 = a2 = a: both holds grow as vp/a, the displacement as vp^2/a
-        direction = (0.0, 1.0 / a, 0.0, 1.0 / a)
-        quadratic = 1.0 / a
-
-        def member(vp):
-            return _at_peak(vp, a, j, k), direction
-    x = _solve_increasing(member, v0, a0, j, distance, x_low, x_high, gap_low, gap_high,
-                          quadratic)
-    return member(x)[0], 0.0
+    kind, x_low, x_high = piece(low[0] == 'vp', low[1], high[1], low[2], high[2], a, j, k)
+    return solve_piece(kind, x_low, x_high, low[3], high[3], v0, a0, distance, a, j, k), 0.0
 
 
 class Motion:
@@ -589,7 +471,7 @@ def plan_move(state, target, limits):
         (|v0| > v, |a0| > a, or v0 + a0*|a0|/(2j) beyond +-v), saying why
     :raises TypeError: if ``state`` or ``limits`` has the wrong type
     """
-    state, p0, v0, a0, v, a = _checked_state(state, limits)
+    state, p0, v0, a0, v, a = checked_state(state, limits)
     if type(target) is not float or not math.isfinite(target):
         target = _as_float('target', target)
     j = limits.max_jerk
@@ -598,16 +480,16 @@ def plan_move(state, target, limits):
         raise ValueError(f'target {target!r} m is too far from position {p0!r} m for float64')
     if v0 == 0.0 and a0 == 0.0:
         return _journey_motion(state, target, limits)
-    vn, k = _family_constants(v0, a0, j)
-    stop = _stop_profile(a0, a, j, vn, k)
-    stop_distance = _displacement(v0, a0, j, *stop)
-    if abs(distance - stop_distance) <= _TARGET_RTOL * max(abs(p0), abs(target),
-                                                           abs(stop_distance)):
+    vn, k = family_constants(v0, a0, j)
+    stop = stop_profile(a0, a, j, vn, k)
+    stop_distance = displacement(v0, a0, j, *stop)
+    if abs(distance - stop_distance) <= TARGET_RTOL * max(abs(p0), abs(target),
+                                                          abs(stop_distance)):
         return Motion(state, target, limits, None, _family_phases(stop, 0.0, a0, v, j, 1.0))
     sign = 1.0
     if distance < stop_distance:  # behind the stopping point: the mirror image, down frame
         sign, v0, a0, distance = -1.0, -v0, -a0, -distance
-        vn, k = _family_constants(v0, a0, j)
+        vn, k = family_constants(v0, a0, j)
     member, cruise = _plan_up(v0, a0, distance, v, a, j, vn, k)
     return Motion(state, target, limits, None, _family_phases(member, cruise, a0, v, j, sign))
 
@@ -621,10 +503,10 @@ def plan_stop(state, limits):
 
     :raises ValueError: as :func:`plan_move`
     """
-    state, p0, v0, a0, v, a = _checked_state(state, limits)
+    state, p0, v0, a0, v, a = checked_state(state, limits)
     j = limits.max_jerk
-    stop = _stop_profile(a0, a, j, *_family_constants(v0, a0, j))
-    end = p0 + _displacement(v0, a0, j, *stop)
+    stop = stop_profile(a0, a, j, *family_constants(v0, a0, j))
+    end = p0 + displacement(v0, a0, j, *stop)
     return Motion(state, end, limits, None, _family_phases(stop, 0.0, a0, v, j, 1.0))
 
 
@@ -639,10 +521,10 @@ def stopping_position(state, limits):
     if not isinstance(state, MotionState):
         raise TypeError(f'state must be a MotionState, got {type(state).__name__}')
     if np.ndim(state.position) == np.ndim(state.velocity) == np.ndim(state.acceleration) == 0:
-        _, p0, v0, a0, v, a = _checked_state(state, limits)
+        _, p0, v0, a0, v, a = checked_state(state, limits)
         j = limits.max_jerk
-        stop = _stop_profile(a0, a, j, *_family_constants(v0, a0, j))
-        return p0 + _displacement(v0, a0, j, *stop)
+        stop = stop_profile(a0, a, j, *family_constants(v0, a0, j))
+        return p0 + displacement(v0, a0, j, *stop)
     if type(limits) is not LiftLimits:
         raise TypeError(f'limits must be a LiftLimits, got {type(limits).__name__}')
     try:
@@ -650,25 +532,13 @@ def stopping_position(state, limits):
     except (TypeError, ValueError) as error:
         raise ValueError(f'state fields must be numbers or arrays that broadcast: {error}') \
             from None
-    v, a, j = limits.max_velocity, limits.max_acceleration, limits.max_jerk
-    vn = v0 + 0.5 * a0 * np.abs(a0) / j
-    bad = ~(np.isfinite(p0) & np.isfinite(v0) & np.isfinite(a0))
-    bad |= np.abs(v0) > v * (1.0 + _EDGE_RTOL)
-    bad |= np.abs(a0) > a * (1.0 + _EDGE_RTOL)
-    bad |= np.abs(vn) > v * (1.0 + _EDGE_RTOL)
+    j = limits.max_jerk
+    # a within rounding of the edge: plan as on it.
+    refused, _, a = planning_limits_array(v0, a0, limits.max_velocity,
+                                          limits.max_acceleration, j)
+    bad = refused | ~(np.isfinite(p0) & np.isfinite(v0) & np.isfinite(a0))
     if np.any(bad):
         index = tuple(int(i) for i in np.argwhere(bad)[0])
-        _checked_state(MotionState(*(float(x[index]) for x in (p0, v0, a0))), limits)
-    a = np.maximum(a, np.abs(a0))  # within rounding of the edge: plan as on it
-    # As _family_constants and _stop_profile, element by element.
-    vn = np.where(np.abs(vn) <= _EDGE_RTOL * (np.abs(v0) + 0.5 * a0 * a0 / j), 0.0, vn)
-    k = np.maximum(a0, 0.0) ** 2 - j * vn
-    brake = vn >= 0.0  # a1 = a0, a2 from the virtual peak vn + min(a0, 0)^2/j
-    peak = np.where(brake, vn + np.minimum(a0, 0.0) ** 2 / j, 0.0)
-    limited = peak * j > a * a
-    a2 = np.where(limited, a, np.sqrt(np.minimum(peak * j, a * a)))
-    h2 = np.where(limited, peak / a - a / j, 0.0)
-    held = ~brake & (k > a * a)  # else a1 = sqrt(k) up to a, a hold h1, ending at rest
-    a1 = np.where(brake, a0, np.sqrt(np.clip(k, 0.0, a * a)))
-    h1 = np.where(held, (k - a * a) / (j * a), 0.0)
-    return p0 + _displacement(v0, a0, j, a1, h1, a2, h2)
+        checked_state(MotionState(*(float(x[index]) for x in (p0, v0, a0))), limits)
+    return p0 + displacement(v0, a0, j, *stop_profile_array(
+        a0, a, j, *family_constants_array(v0, a0, j)))
