@@ -47,6 +47,7 @@ from lift_kinematics.bags.read import (
     num as _num, out_of_tolerance as _bad, read_bag, Report, time_ns as _ns)
 from lift_kinematics.bags.typestore import BagError
 from lift_kinematics.plan.journey import LiftLimits
+from lift_kinematics.plan.motion import CarMotion
 from lift_kinematics.plan.move import MotionState
 from lift_kinematics.ros.topics import MEASURED_TOPIC
 
@@ -69,7 +70,7 @@ class _Journey:
                                  float(message.start_acceleration))
         self.start_position = self.start.position
         self.stamp_ns = _ns(message.header.stamp)
-        self.planned = None
+        self.planned: CarMotion | None = None
 
     def key(self):
         """Return every field of the message as a comparable tuple."""

@@ -4,9 +4,10 @@ ROS-free and shared: the node announces each motion the car's stream follows wit
 :func:`announce`; check-bag rebuilds a recorded motion with :func:`rebuild` from the announced
 kind, start state, target and limits, announces the rebuilt one and compares field by field,
 then compares every set-point with the rebuilt motion's ``stream_values``. A motion is a
+:class:`~lift_kinematics.plan.motion.CarMotion`, in absolute positions: a
 :class:`~lift_kinematics.Motion` (a goal, re-target, cancel or stop) or a
-:class:`~lift_kinematics.plan.placed.PlacedJourney` (a ``~/plan_journey`` journey); both have
-absolute positions. The kinds of motion are the car's (:mod:`lift_kinematics.car.rules`).
+:class:`~lift_kinematics.plan.placed.PlacedJourney` (a ``~/plan_journey`` journey).
+The kinds of motion are the car's (:mod:`lift_kinematics.car.rules`).
 Every quantity is SI (m, m/s, m/s^2, m/s^3, s) and float64.
 """
 
@@ -14,6 +15,7 @@ from typing import NamedTuple
 
 from lift_kinematics.car.rules import CANCEL, GOAL, JOURNEY, RETARGET, STOP
 from lift_kinematics.plan.journey import LiftLimits, plan_journey
+from lift_kinematics.plan.motion import CarMotion
 from lift_kinematics.plan.move import MotionState, plan_move, plan_stop
 from lift_kinematics.plan.placed import PlacedJourney
 
@@ -42,8 +44,8 @@ class Announcement(NamedTuple):
     switch_times: tuple  # phase end times since the start (s); the last is the duration
 
 
-def announce(motion_id, kind, goal_floor, start_ns, motion):
-    """Return the :class:`Announcement` of ``motion`` (a Motion or a PlacedJourney).
+def announce(motion_id, kind, goal_floor, start_ns, motion: CarMotion) -> Announcement:
+    """Return the :class:`Announcement` of ``motion``.
 
     A motion from rest (it has a condition) gets the peaks of the journey it follows.
     """
@@ -57,7 +59,7 @@ def announce(motion_id, kind, goal_floor, start_ns, motion):
         tuple(motion.switch_times.tolist()))
 
 
-def rebuild(kind, start, target, distance, limits):
+def rebuild(kind, start, target, distance, limits) -> CarMotion:
     """Plan the motion an announcement describes, as the car planned it.
 
     JOURNEY: ``plan_journey(distance, limits)`` placed at the start position; STOP:

@@ -6,10 +6,11 @@ tested in process. The car
 follows one *segment* at a time: a motion (a ``plan_journey`` journey, a goal's motion to a
 floor, taken at rest or as a re-target, a cancel's motion to the next stoppable floor, or a
 stop) from an exact start state at a start instant, held as a motion with absolute positions
-(a :class:`~lift_kinematics.Motion`, or a :class:`~lift_kinematics.plan.placed.PlacedJourney`);
-what ``~/journey`` says of it is :func:`lift_kinematics.car.announcement.announce`. Every new
-segment starts from the exact state of the one it replaces at that instant, so position,
-velocity and acceleration are continuous across every re-target.
+(a :class:`~lift_kinematics.plan.motion.CarMotion`: a :class:`~lift_kinematics.Motion`, or a
+:class:`~lift_kinematics.plan.placed.PlacedJourney`); what ``~/journey`` says of it is
+:func:`lift_kinematics.car.announcement.announce`. Every new segment starts from the exact
+state of the one it replaces at that instant, so position, velocity and acceleration are
+continuous across every re-target.
 
 Rules (each method's docstring has the detail):
 
@@ -34,6 +35,7 @@ from lift_kinematics.plan.journey import LiftLimits
 from lift_kinematics.plan.move import MotionState, plan_move, plan_stop, stopping_position
 from lift_kinematics.car.door import CLOSED, Door, OPEN, Transition
 from lift_kinematics.plan.floors import ROUNDING_M, SHAFT_SLACK_M
+from lift_kinematics.plan.motion import CarMotion
 from lift_kinematics.plan.placed import PlacedJourney
 from lift_kinematics.car.ratings import LIMIT_NAMES, resolve_limits
 
@@ -117,8 +119,8 @@ class Segment:
         moved), CANCEL or STOP
     :ivar start_ns: start instant on the caller's clock (ns)
     :ivar start: the exact state at ``start_ns`` (MotionState, absolute, SI)
-    :ivar motion: the planned motion, absolute positions: a Motion, a PlacedJourney (see
-        :mod:`lift_kinematics.plan.placed`), or None at rest
+    :ivar motion: the planned motion (:class:`~lift_kinematics.plan.motion.CarMotion`,
+        absolute positions), or None at rest
     :ivar limits: the limits the motion keeps (LiftLimits), None at rest
     :ivar end_position: where the motion leaves the car at rest (m)
     :ivar goal_floor: the goal's floor (GOAL, RETARGET), the floor a CANCEL stops at, else ''
@@ -128,7 +130,7 @@ class Segment:
     kind: str
     start_ns: int
     start: MotionState
-    motion: object = None
+    motion: Optional[CarMotion] = None
     limits: Optional[LiftLimits] = None
     end_position: float = math.nan
     goal_floor: str = ''
@@ -783,7 +785,8 @@ class Car:
         self._outcomes[token] = outcome
         return outcome
 
-    def _begin(self, kind, now_ns, state, motion, limits, end_position, goal_floor=''):
+    def _begin(self, kind, now_ns, state, motion: CarMotion, limits, end_position,
+               goal_floor=''):
         """Make a new segment from ``state`` at ``now_ns`` the one the car follows; return it."""
         self._motion_count += 1
         self.segment = Segment(self._motion_count, kind, now_ns, state, motion, limits,

@@ -1,10 +1,10 @@
 """Trajectory knots of a motion, for ros2_control's joint_trajectory_controller (no ROS import).
 
-A motion is anything with ``switch_times`` (s, increasing, the last one its end) and
-``sample(t)`` returning position, velocity and acceleration at times t (s since its start):
-a :class:`~lift_kinematics.plan.journey.Journey` (positions relative to its start, so pass the
-car's start position as ``position_offset``) or a planner's motion with absolute positions
-(``position_offset`` 0).
+A motion is a :class:`~lift_kinematics.plan.motion.Trajectory`: ``switch_times`` (s,
+increasing, the last one its end) and ``sample(t)`` returning position, velocity and
+acceleration at times t (s since its start): a :class:`~lift_kinematics.plan.journey.Journey`
+(positions relative to its start, so pass the car's start position as ``position_offset``) or
+a motion with absolute positions (``position_offset`` 0).
 
 Between two switch times the motion's position is a polynomial of degree <= 3 (the jerk is
 constant), and joint_trajectory_controller's quintic spline through two points' position,
@@ -25,6 +25,9 @@ a recorded ~/joint_trajectory's spline with the set-points of its motion).
 from typing import NamedTuple
 
 import numpy as np
+from numpy.typing import ArrayLike
+
+from lift_kinematics.plan.motion import Trajectory
 
 NS_PER_S = 1_000_000_000
 # A motion must end at rest: |V| and |A| at its end at most this (m/s, m/s^2) are planner
@@ -48,11 +51,10 @@ class Knots(NamedTuple):
     acceleration: np.ndarray
 
 
-def trajectory_knots(motion, position_offset=0.0):
+def trajectory_knots(motion: Trajectory, position_offset: float = 0.0) -> Knots:
     """Return the :class:`Knots` of ``motion``: its start and every switch time.
 
-    :param motion: has ``switch_times`` (s) and ``sample(t)`` (``.position``, ``.velocity``,
-        ``.acceleration``); its start is t = 0
+    :param motion: its start is t = 0
     :param position_offset: added to every sampled position (m): the start position of a
         Journey, 0 for a motion that gives absolute positions
     :raises ValueError: if the motion does not end at rest (within END_AT_REST_TOLERANCE)
@@ -76,7 +78,7 @@ def trajectory_knots(motion, position_offset=0.0):
     return Knots(time_ns, position, velocity, acceleration)
 
 
-def interpolate(knots, t_ns):
+def interpolate(knots: Knots, t_ns: ArrayLike) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """Sample the quintic spline through ``knots`` at ``t_ns``, as joint_trajectory_controller.
 
     Between two knots the spline is the polynomial of degree <= 5 with both knots' position,

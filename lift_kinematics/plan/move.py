@@ -48,9 +48,10 @@ import math
 from typing import NamedTuple
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from lift_kinematics.plan.journey import (
-    _require_finite, CONDITION_FULL_SPEED, LiftLimits, plan_journey, Sample)
+    _require_finite, CONDITION_FULL_SPEED, Journey, LiftLimits, plan_journey, Sample)
 from lift_kinematics.plan.profile import (
     at_a1, at_peak, displacement, family_constants, family_constants_array, MEMBERS, piece,
     planning_limits, planning_limits_array, stop_profile, stop_profile_array, TARGET_RTOL, VP)
@@ -62,6 +63,10 @@ class MotionState(NamedTuple):
     position: float  # m
     velocity: float  # m/s
     acceleration: float  # m/s^2
+
+
+# What a set-point carries (Motion.stream_values): J, A, V, position, distance from the start.
+StreamValues = tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray]
 
 
 def _as_float(name, value):
@@ -244,14 +249,35 @@ class Motion:
         self._phases, self._boundaries, self._arrays = phases, boundaries, None
         self._extent = None
 
-    state = property(lambda self: self._record[0], doc='The MotionState at time 0.')
-    end_position = property(lambda self: self._record[1], doc='Where it ends at rest, m.')
-    limits = property(lambda self: self._record[2], doc='The LiftLimits it keeps.')
-    condition = property(lambda self: self._record[3], doc="'A', 'B', 'C' from rest, or None.")
-    duration = property(lambda self: self._record[4], doc='Time to rest, s.')
-    journey = property(lambda self: None if isinstance(self._boundaries, list)
-                       else self._boundaries,
-                       doc='From rest, the plan_journey Journey it follows; else None.')
+    @property
+    def state(self) -> MotionState:
+        """The MotionState at time 0."""
+        return self._record[0]
+
+    @property
+    def end_position(self) -> float:
+        """Where it ends at rest, m."""
+        return self._record[1]
+
+    @property
+    def limits(self) -> LiftLimits:
+        """The LiftLimits it keeps."""
+        return self._record[2]
+
+    @property
+    def condition(self) -> str | None:
+        """'A', 'B', 'C' from rest, or None."""
+        return self._record[3]
+
+    @property
+    def duration(self) -> float:
+        """Time to rest, s."""
+        return self._record[4]
+
+    @property
+    def journey(self) -> Journey | None:
+        """From rest, the plan_journey Journey it follows; else None."""
+        return None if isinstance(self._boundaries, list) else self._boundaries
 
     def __repr__(self):
         """Show where the motion goes and how long it takes."""
@@ -276,11 +302,11 @@ class Motion:
         return self._arrays
 
     @property
-    def switch_times(self):
+    def switch_times(self) -> np.ndarray:
         """Phase end times t1..tn in s (read-only); the last is the duration."""
         return self._tables()[6]
 
-    def sample(self, time):
+    def sample(self, time: ArrayLike) -> Sample:
         """Return J, A, V and D (absolute position) at ``time`` (s since the state's instant).
 
         ``time`` is a number or an array (the Sample has its shape). At t = 0 the values are
@@ -318,7 +344,7 @@ class Motion:
         values[:, after] = np.array([[0.0], [0.0], [0.0], [self.end_position]])
         return Sample(times, *(row.reshape(times.shape) for row in values))
 
-    def stream_values(self, time):
+    def stream_values(self, time: ArrayLike) -> StreamValues:
         """Return a set-point's (J, A, V, position, distance from the start) at ``time`` s."""
         s = self.sample(time)
         return s.jerk, s.acceleration, s.velocity, s.position, s.position - self.state.position
@@ -342,7 +368,7 @@ class Motion:
                             else _extent(self.state, end, self._phases))
         return self._extent
 
-    def state_at(self, time):
+    def state_at(self, time: float) -> MotionState:
         """Return the :class:`MotionState` (floats) at ``time`` s, to re-plan from."""
         s = self.sample(float(time))
         return MotionState(float(s.position), float(s.velocity), float(s.acceleration))
