@@ -7,7 +7,8 @@ benchmarks, the tests and the tools. The rules live in setup.cfg's [flake8] sect
 parse with catkin_pkg (which colcon and rosdep use), in format 3. And the package's rooms by
 tier: import-linter's contracts in setup.cfg's [importlinter] sections (cli > sim | bags >
 ros > car > plan, arrows only downward; no ROS below ros/; numpy alone under plan/), with a
-copy of the package that breaks them to show the check can fail.
+copy of the package that breaks them to show the check can fail. And static types: mypy
+(pinned, configured in setup.cfg's [mypy] section) over the paths in TYPED.
 """
 
 import os
@@ -21,6 +22,8 @@ import pytest
 REPO = pathlib.Path(__file__).resolve().parent.parent
 CHECKED = ['setup.py', 'lift_kinematics', 'bench', 'test', 'launch', *sorted(
     str(p.relative_to(REPO)) for p in (REPO / 'tools').glob('*.py'))]
+# What mypy checks: the rooms whose public functions are annotated.
+TYPED = ['lift_kinematics/plan']
 
 
 def _flake8(*options):
@@ -42,6 +45,15 @@ def test_flake8():
 def test_docstrings():
     result = _flake8('--select=D')
     assert result.returncode == 0, f'docstring problems (pep257):\n{result.stdout}'
+
+
+@pytest.mark.linter
+def test_mypy():
+    result = subprocess.run(
+        [sys.executable, '-m', 'mypy', *TYPED], cwd=REPO, capture_output=True, text=True,
+        timeout=600, stdin=subprocess.DEVNULL)
+    assert result.returncode in (0, 1), result.stdout + result.stderr  # 1: type errors
+    assert result.returncode == 0, f'mypy found type errors:\n{result.stdout}'
 
 
 @pytest.mark.linter

@@ -43,6 +43,7 @@ All quantities are SI (REP 103) and float64.
 from typing import NamedTuple
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from lift_kinematics.plan.floors import SHAFT_SLACK_M
 from lift_kinematics.plan.journey import _require_finite, journey_durations, LiftLimits
@@ -253,7 +254,8 @@ def _checked_inputs(states, targets, limits):
     return (p0, v0, a0, v, a), which, target, shape
 
 
-def arrival_times(states, targets, limits, shaft=None):
+def arrival_times(states: MotionState, targets: ArrayLike, limits: LiftLimits,
+                  shaft: tuple[float, float] | None = None) -> Arrivals:
     """Time to rest at each target from each state: ``plan_move(...).duration``, vectorised.
 
     :param states: a :class:`MotionState` whose fields are numbers or arrays (m, m/s,

@@ -12,7 +12,7 @@ import numbers
 MAX_DOOR_TIME = 3600.0
 
 
-def check_door_time(name, value):
+def check_door_time(name: str, value: object) -> float:
     """Return a door time in s as a float: finite, 0 to MAX_DOOR_TIME.
 
     :param name: the parameter's name, for the error

@@ -7,6 +7,7 @@ table is a shaft without bounds and without floors.
 """
 
 import bisect
+from collections.abc import Iterable
 import math
 
 import numpy as np
@@ -30,7 +31,7 @@ class Floors:
     :raises ValueError: saying which entry is wrong and why
     """
 
-    def __init__(self, names=(), heights=()):
+    def __init__(self, names: Iterable[str] = (), heights: Iterable[float] = ()) -> None:
         """Validate ``names`` and ``heights`` and store them (see the class docstring)."""
         names, heights = tuple(names), tuple(heights)
         if len(names) != len(heights):
@@ -58,22 +59,22 @@ class Floors:
         self.heights = np.array(heights, dtype=np.float64)
         self.heights.flags.writeable = False
 
-    def __len__(self):
+    def __len__(self) -> int:
         """Return the number of floors."""
         return len(self.names)
 
-    def __repr__(self):
+    def __repr__(self) -> str:
         """Return ``Floors(names, heights)``."""
         return f'Floors({self.names!r}, {self.heights.tolist()!r})'
 
     @property
-    def bounds(self):
+    def bounds(self) -> tuple[float, float]:
         """Return the shaft's (lowest, highest) car position in m; (-inf, inf) with no floors."""
         if not self.names:
             return -math.inf, math.inf
         return float(self.heights[0]), float(self.heights[-1])
 
-    def height(self, name):
+    def height(self, name: str) -> float:
         """Return the height of floor ``name`` in m.
 
         :raises ValueError: if there is no such floor (the message lists the floors)
@@ -84,12 +85,12 @@ class Floors:
             raise ValueError(f'unknown floor {name!r}; the floors are '
                              f'{", ".join(map(repr, self.names)) or "none"}') from None
 
-    def inside(self, position):
+    def inside(self, position: float) -> bool:
         """Return whether ``position`` (m) lies in the shaft, up to :data:`ROUNDING_M`."""
         low, high = self.bounds
         return low - ROUNDING_M <= position <= high + ROUNDING_M
 
-    def at(self, position):
+    def at(self, position: float) -> str:
         """Return the name of the floor within :data:`ROUNDING_M` of ``position`` (m), or ''."""
         if not self.names:
             return ''
@@ -97,7 +98,7 @@ class Floors:
         return name if abs(self._heights[self.names.index(name)] - position) <= ROUNDING_M \
             else ''
 
-    def nearest(self, position):
+    def nearest(self, position: float) -> str:
         """Return the name of the floor nearest to ``position`` (m), the lower on a tie; ''."""
         if not self.names:
             return ''
@@ -107,7 +108,7 @@ class Floors:
             above -= 1
         return self.names[above]
 
-    def first_at_or_beyond(self, position, direction):
+    def first_at_or_beyond(self, position: float, direction: int) -> str:
         """Return the first floor at or beyond ``position`` (m) going ``direction`` (+1 or -1).
 
         A floor within :data:`ROUNDING_M` of ``position`` counts. Past the last floor in that

@@ -30,6 +30,7 @@ import sys
 from typing import NamedTuple
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 CONDITION_FULL_SPEED = 'A'
 CONDITION_FULL_ACCELERATION = 'B'
@@ -161,7 +162,7 @@ class LiftLimits:
     # reads it by position: change both together.
     _quick_full_speed: tuple = field(init=False, repr=False, compare=False)
 
-    def __post_init__(self):
+    def __post_init__(self) -> None:
         """Validate the limits, store them as floats and derive the condition thresholds.
 
         The thresholds are the only place a condition is decided: a journey of |d| m is
@@ -246,12 +247,12 @@ class Journey(NamedTuple):
     peak_velocity: float
 
     @property
-    def duration(self):
+    def duration(self) -> float:
         """Journey time T in s (the last switch time)."""
         return 4.0 * self.jerk_time + 2.0 * self.constant_acceleration_time + self.cruise_time
 
     @property
-    def direction(self):
+    def direction(self) -> int:
         """+1 for an upward journey, -1 for a downward one, 0 for a zero-length one."""
         return (self.distance > 0.0) - (self.distance < 0.0)
 
@@ -272,13 +273,13 @@ class Journey(NamedTuple):
         return times
 
     @property
-    def switch_times(self):
+    def switch_times(self) -> np.ndarray:
         """Phase boundary times t1..tn in s as a read-only array; the last is the duration."""
         times = np.array(self._boundaries())[_SWITCHES[self.condition]]
         times.flags.writeable = False
         return times
 
-    def sample(self, time):
+    def sample(self, time: ArrayLike) -> Sample:
         """Evaluate J, A, V and D at ``time`` (s since the start; scalar or array).
 
         Before t = 0 the car is at rest at 0, from t = duration on at rest at ``distance``.
@@ -365,7 +366,7 @@ class Journey(NamedTuple):
         jerks = np.array([0.0, sj, 0.0, -sj, 0.0, -sj, 0.0, sj, 0.0]) + 0.0
         return np.array([0.0, *boundaries]), jerks, starts, pieces
 
-    def sample_count(self, period):
+    def sample_count(self, period: float) -> int:
         """Count the samples :meth:`sample_uniform` returns for ``period`` (s), allocating nothing.
 
         :raises ValueError: if ``period`` is not finite and > 0, or the count is not finite
@@ -379,7 +380,7 @@ class Journey(NamedTuple):
             whole -= 1  # grid point within rounding of the end: the end replaces it
         return whole + 1 + (self.duration > 0.0)
 
-    def sample_uniform(self, period, max_samples=None):
+    def sample_uniform(self, period: float, max_samples: int | None = None) -> Sample:
         """Sample at t = 0, p, 2p, ... and at exactly t = duration; times strictly increase.
 
         :param period: p, sampling period in s (finite, > 0)
@@ -410,7 +411,7 @@ def _longest_quick_distance(max_velocity, full_speed_time):
     return min(max_velocity * quarter * (1.0 - 1e-15), _LARGEST)
 
 
-def plan_journey(distance, limits):
+def plan_journey(distance: float, limits: LiftLimits) -> Journey:
     """Plan the time-optimal journey of ``distance`` m (signed, up positive) under ``limits``.
 
     :param distance: d in m; negative is a downward journey (the mirror image), 0 a journey
@@ -429,7 +430,8 @@ def plan_journey(distance, limits):
     return journey
 
 
-def _full_speed_journey_python(journey_type, distance, limits):
+def _full_speed_journey_python(journey_type: type[Journey], distance: object,
+                               limits: object) -> Journey | None:
     """Return plan_journey's condition-A ``journey_type`` of ``distance`` m, or None.
 
     None when ``distance`` is not a float, ``limits`` has no ``_quick_full_speed``, or
@@ -506,7 +508,7 @@ def _full_acceleration_constant_time(d, t_jerk, a, sqrt):
             / (3.0 * t_jerk + sqrt(t_jerk * t_jerk + 4.0 * d / a)))
 
 
-def journey_durations(distances, limits):
+def journey_durations(distances: np.ndarray, limits: LiftLimits) -> np.ndarray:
     """Journey time T in s of each distance in ``distances`` (float64 array of m >= 0).
 
     Vectorised :func:`plan_journey`: the same thresholds decide the condition, the same

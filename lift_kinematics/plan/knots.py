@@ -100,7 +100,8 @@ def interpolate(knots: Knots, t_ns: ArrayLike) -> tuple[np.ndarray, np.ndarray, 
     p, v, a = (np.asarray(x, dtype=np.float64)
                for x in (knots.position, knots.velocity, knots.acceleration))
     if time_ns.size == 1:
-        return tuple(np.full(t_ns.shape, x[0]) for x in (p, v, a))
+        held = [np.full(t_ns.shape, x[0]) for x in (p, v, a)]
+        return held[0], held[1], held[2]
     k = np.clip(np.searchsorted(time_ns, t_ns, side='right') - 1, 0, time_ns.size - 2)
     span_ns = time_ns[k + 1] - time_ns[k]
     T = span_ns / NS_PER_S  # segment length, s

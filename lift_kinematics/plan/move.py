@@ -53,8 +53,9 @@ from numpy.typing import ArrayLike
 from lift_kinematics.plan.journey import (
     _require_finite, CONDITION_FULL_SPEED, Journey, LiftLimits, plan_journey, Sample)
 from lift_kinematics.plan.profile import (
-    at_a1, at_peak, displacement, family_constants, family_constants_array, MEMBERS, piece,
-    planning_limits, planning_limits_array, stop_profile, stop_profile_array, TARGET_RTOL, VP)
+    at_a1, at_peak, displacement, family_constants, family_constants_array, Member, MEMBERS,
+    piece, planning_limits, planning_limits_array, stop_profile, stop_profile_array,
+    TARGET_RTOL, VP)
 
 
 class MotionState(NamedTuple):
@@ -78,7 +79,8 @@ def _as_float(name, value):
     return _require_finite(name, value)
 
 
-def checked_state(state, limits):
+def checked_state(state: MotionState,
+                  limits: LiftLimits) -> tuple[MotionState, float, float, float, float, float]:
     """Validate ``state`` against ``limits``; return it as floats and the limits to plan with.
 
     :return: ``(state, p0, v0, a0, v, a)``: a MotionState of floats (``state`` itself if it
@@ -139,7 +141,8 @@ def _solve_increasing(member, v0, a0, a, j, k, distance, lo, hi, f_lo, f_hi, qua
     return x
 
 
-def solve_piece(kind, x_low, x_high, gap_low, gap_high, v0, a0, distance, a, j, k):
+def solve_piece(kind: int, x_low: float, x_high: float, gap_low: float, gap_high: float,
+                v0: float, a0: float, distance: float, a: float, j: float, k: float) -> Member:
     """Return the up-frame family member on one piece that moves ``distance`` m.
 
     The scalar solver of a piece, plan_move's own (and arrival_times' for the cases its
@@ -230,12 +233,14 @@ class Motion:
 
     __slots__ = ('_record', '_phases', '_boundaries', '_arrays', '_extent')
 
-    def __init__(self, state, end_position, limits, condition, phases, journey=None):
+    def __init__(self, state: MotionState, end_position: float, limits: LiftLimits,
+                 condition: str | None, phases: list, journey: Journey | None = None) -> None:
         """Store a motion of ``phases``: (length s, jerk, A at start, forward, exact V or None).
 
         The phase end times are the running sum of the lengths, or ``journey``'s switch
         times (computed on first use: they cost more than planning).
         """
+        boundaries: list[float] | Journey
         if journey is None:
             boundaries, duration = [], 0.0
             for phase in phases:
@@ -247,7 +252,7 @@ class Motion:
             raise ValueError(f'motion to {end_position!r} m takes longer than float64 can hold')
         self._record = state, end_position, limits, condition, duration
         self._phases, self._boundaries, self._arrays = phases, boundaries, None
-        self._extent = None
+        self._extent: tuple[float, float] | None = None
 
     @property
     def state(self) -> MotionState:
@@ -279,7 +284,7 @@ class Motion:
         """From rest, the plan_journey Journey it follows; else None."""
         return None if isinstance(self._boundaries, list) else self._boundaries
 
-    def __repr__(self):
+    def __repr__(self) -> str:
         """Show where the motion goes and how long it takes."""
         return (f'Motion(state={self.state}, end_position={self.end_position!r}, '
                 f'duration={self.duration!r})')
@@ -319,11 +324,10 @@ class Motion:
         """
         try:
             times = np.asarray(time, dtype=np.float64)
-            t = times.reshape(-1)
-            finite = np.all(np.isfinite(t))
         except OverflowError:  # an int beyond float64
-            finite = False
-        if not finite:
+            raise ValueError('sample times must be finite') from None
+        t = times.reshape(-1)
+        if not np.all(np.isfinite(t)):
             raise ValueError('sample times must be finite')
         starts, anchors, jerks, accelerations, velocities, positions, _ = self._tables()
         values = np.empty((4, t.size))  # J, A, V, D
@@ -350,7 +354,7 @@ class Motion:
         return s.jerk, s.acceleration, s.velocity, s.position, s.position - self.state.position
 
     @property
-    def extent(self):
+    def extent(self) -> tuple[float, float]:
         """The lowest and highest position the motion reaches, ``(low, high)`` in m (floats).
 
         Exact, not sampled: the extremes of a continuous position lie at its start, its end or
@@ -483,7 +487,7 @@ def _journey_motion(state, target, limits):
     return Motion(state, target, limits, journey.condition, rise + fall, journey)
 
 
-def plan_move(state, target, limits):
+def plan_move(state: MotionState, target: float, limits: LiftLimits) -> Motion:
     """Plan the time-optimal, jerk-limited motion from ``state`` to rest at ``target``.
 
     From rest it is Peters' journey (:func:`lift_kinematics.plan_journey`: same condition
@@ -520,7 +524,7 @@ def plan_move(state, target, limits):
     return Motion(state, target, limits, None, _family_phases(member, cruise, a0, v, j, sign))
 
 
-def plan_stop(state, limits):
+def plan_stop(state: MotionState, limits: LiftLimits) -> Motion:
     """Plan the shortest jerk-limited stop from ``state`` (a :class:`Motion` to rest).
 
     The acceleration is taken to the deceleration's peak and back to 0 exactly as the
@@ -536,7 +540,7 @@ def plan_stop(state, limits):
     return Motion(state, end, limits, None, _family_phases(stop, 0.0, a0, v, j, 1.0))
 
 
-def stopping_position(state, limits):
+def stopping_position(state: MotionState, limits: LiftLimits) -> float | np.ndarray:
     """Where the shortest stop from ``state`` ends, m; vectorised over arrays of states.
 
     :param state: a :class:`MotionState` whose fields are numbers or arrays that broadcast
@@ -551,6 +555,11 @@ def stopping_position(state, limits):
         j = limits.max_jerk
         stop = stop_profile(a0, a, j, *family_constants(v0, a0, j))
         return p0 + displacement(v0, a0, j, *stop)
+    return _stopping_positions(state, limits)
+
+
+def _stopping_positions(state: MotionState, limits: LiftLimits) -> np.ndarray:
+    """Return stopping_position of a state of arrays (float64, their broadcast shape)."""
     if type(limits) is not LiftLimits:
         raise TypeError(f'limits must be a LiftLimits, got {type(limits).__name__}')
     try:

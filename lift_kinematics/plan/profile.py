@@ -17,6 +17,7 @@ to both forms of each piece.
 """
 
 import math
+from typing import overload
 
 import numpy as np
 
@@ -35,8 +36,16 @@ TARGET_RTOL = 1e-12
 # a2 (a1 = a, a2 < a); vp (a1 = a2 = a).
 U, A1, A2, VP = 0, 1, 2, 3
 
+# The types of the two forms. A member (a1, h1, a2, h2) in m/s^2, s, m/s^2, s, or its rate of
+# change (per unit of the piece's variable) as floats; Floats: a float or an array of them,
+# as the vectorised forms take a limit (one for all, or one per element).
+Member = tuple[float, float, float, float]
+Floats = float | np.ndarray
+Members = tuple[Floats, Floats, Floats, Floats]
+Rates = tuple[Floats | None, Floats, Floats | None, Floats]  # None: see displacement
 
-def planning_limits(v0, a0, v, a, j):
+
+def planning_limits(v0: float, a0: float, v: float, a: float, j: float) -> tuple[float, float]:
     """Return the limits v (m/s), a (m/s^2) to plan from (v0, a0) with, or say why not.
 
     The limits are kept from (v0, a0) if |v0| <= v, |a0| <= a and |vn| <= v (vn: the velocity
@@ -58,7 +67,8 @@ def planning_limits(v0, a0, v, a, j):
     return max(v, abs(v0), abs(vn)), max(a, abs(a0))
 
 
-def planning_limits_array(v0, a0, v, a, j):
+def planning_limits_array(v0: np.ndarray, a0: np.ndarray, v: float, a: float,
+                          j: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """Return :func:`planning_limits` element by element: ``(refused, v, a)``.
 
     ``refused`` (bool) marks the states it raises for (finite ones; a NaN is refused by
@@ -72,7 +82,7 @@ def planning_limits_array(v0, a0, v, a, j):
     return refused, np.maximum(v, np.maximum(speed, reach)), np.maximum(a, grip)
 
 
-def family_constants(v0, a0, j):
+def family_constants(v0: float, a0: float, j: float) -> tuple[float, float]:
     """Return vn (m/s) and k = a1^2 - a2^2 (m^2/s^4) of the up-frame family from (v0, a0).
 
     vn = v0 + a0*|a0|/(2j) is the velocity where a0 first reaches 0 when the jerk only brings
@@ -87,21 +97,22 @@ def family_constants(v0, a0, j):
     return vn, (a0 * a0 if a0 > 0.0 else 0.0) - j * vn
 
 
-def family_constants_array(v0, a0, j):
+def family_constants_array(v0: np.ndarray, a0: np.ndarray,
+                           j: float) -> tuple[np.ndarray, np.ndarray]:
     """Return :func:`family_constants` element by element: arrays vn (m/s) and k (m^2/s^4)."""
     vn = v0 + 0.5 * a0 * np.abs(a0) / j
     vn = np.where(np.abs(vn) <= EDGE_RTOL * (np.abs(v0) + 0.5 * a0 * a0 / j), 0.0, vn)
     return vn, np.maximum(a0, 0.0) ** 2 - j * vn
 
 
-def deceleration(vp, a, j):
+def deceleration(vp: float, a: float, j: float) -> tuple[float, float]:
     """Peak |A| (m/s^2) and constant-deceleration time (s) from (vp >= 0, 0) to rest."""
     if vp * j <= a * a:
         return math.sqrt(vp * j), 0.0
     return a, vp / a - a / j
 
 
-def deceleration_array(vp, a, j):
+def deceleration_array(vp: np.ndarray, a: Floats, j: float) -> tuple[np.ndarray, np.ndarray]:
     """Return :func:`deceleration` element by element (vp >= 0)."""
     rate = vp * j
     limited = rate > a * a
@@ -109,7 +120,7 @@ def deceleration_array(vp, a, j):
             np.where(limited, vp / a - a / j, 0.0))
 
 
-def at_a1(a1, a, j, k):
+def at_a1(a1: float, a: float, j: float, k: float) -> Member:
     """Return the family member with a1 (m/s^2) below the limit."""
     a2 = math.sqrt(max(a1 * a1 - k, 0.0))
     if a2 <= a:
@@ -118,7 +129,7 @@ def at_a1(a1, a, j, k):
     return a1, 0.0, a, max(peak / a - a / j, 0.0)
 
 
-def at_a1_array(a1, a, j, k):
+def at_a1_array(a1: np.ndarray, a: Floats, j: float, k: Floats) -> Members:
     """Return :func:`at_a1` element by element: the members (a1, h1, a2, h2), arrays."""
     squared = a1 * a1 - k
     a2 = np.sqrt(np.maximum(squared, 0.0))
@@ -127,20 +138,20 @@ def at_a1_array(a1, a, j, k):
             np.where(held, np.maximum(squared / j / a - a / j, 0.0), 0.0))
 
 
-def at_peak(vp, a, j, k):
+def at_peak(vp: float, a: float, j: float, k: float) -> Member:
     """Return the family member with a1 = a and peak velocity vp (m/s)."""
     h1 = max((vp - (a * a - k) / j) / a, 0.0)
     a2, h2 = deceleration(vp, a, j)
     return a, h1, a2, h2
 
 
-def at_peak_array(vp, a, j, k):
+def at_peak_array(vp: np.ndarray, a: Floats, j: float, k: Floats) -> Members:
     """Return :func:`at_peak` element by element: the members (a1, h1, a2, h2)."""
     a2, h2 = deceleration_array(vp, a, j)
     return a, np.maximum((vp - (a * a - k) / j) / a, 0.0), a2, h2
 
 
-def stop_profile(a0, a, j, vn, k):
+def stop_profile(a0: float, a: float, j: float, vn: float, k: float) -> Member:
     """Return the shortest stop from (v0, a0) in the up frame, as a family member.
 
     ``vn``, ``k``: :func:`family_constants` of (v0, a0). With vn >= 0 the car brakes at
@@ -154,7 +165,8 @@ def stop_profile(a0, a, j, vn, k):
     return a, max((k - a * a) / (j * a), 0.0), 0.0, 0.0
 
 
-def stop_profile_array(a0, a, j, vn, k):
+def stop_profile_array(a0: np.ndarray, a: Floats, j: float, vn: np.ndarray,
+                       k: np.ndarray) -> Members:
     """Return :func:`stop_profile` element by element: the members (a1, h1, a2, h2).
 
     Where vn < 0 the deceleration is of vp = 0: a2 = h2 = 0 as there; where it holds a1 = a
@@ -168,7 +180,27 @@ def stop_profile_array(a0, a, j, vn, k):
     return a1, np.where(held, (k - limit) / (j * a), 0.0), a2, h2
 
 
-def displacement(v0, a0, j, a1, h1, a2, h2, direction=None):
+@overload
+def displacement(v0: float, a0: float, j: float, a1: float, h1: float, a2: float,
+                 h2: float) -> float: ...
+
+
+@overload
+def displacement(v0: float, a0: float, j: float, a1: float, h1: float, a2: float, h2: float,
+                 direction: Member) -> tuple[float, float]: ...
+
+
+@overload
+def displacement(v0: np.ndarray, a0: np.ndarray, j: float, a1: Floats, h1: Floats,
+                 a2: Floats, h2: Floats) -> np.ndarray: ...
+
+
+@overload
+def displacement(v0: np.ndarray, a0: np.ndarray, j: float, a1: Floats, h1: Floats,
+                 a2: Floats, h2: Floats, direction: Rates) -> tuple[np.ndarray, np.ndarray]: ...
+
+
+def displacement(v0, a0, j, a1, h1, a2, h2, direction=None):  # typed by the overloads above
     """Displacement (m) of the up-frame profile without its cruise (floats or arrays).
 
     Phases +j (a0 -> a1), hold a1 for h1, -j (a1 -> -a2), hold -a2 for h2, +j (-a2 -> 0);
@@ -206,7 +238,8 @@ def displacement(v0, a0, j, a1, h1, a2, h2, direction=None):
                    + (v_e + 0.5 * t_m * a2) * dh2)
 
 
-def piece(on_peak, x_low, x_high, low, high, a, j, k):
+def piece(on_peak: bool, x_low: float, x_high: float, low: Member, high: Member, a: float,
+          j: float, k: float) -> tuple[int, float, float]:
     """Return the piece between two points of one kind: ``(kind, x_low, x_high)``.
 
     :param on_peak: the points are peak points (a1 = a, x = vp), else a1 points (x = a1 < a)
@@ -225,7 +258,9 @@ def piece(on_peak, x_low, x_high, low, high, a, j, k):
     return VP, x_low, x_high
 
 
-def piece_array(on_peak, x_low, x_high, low, high, a, j, k):
+def piece_array(on_peak: np.ndarray, x_low: np.ndarray, x_high: np.ndarray, low: np.ndarray,
+                high: np.ndarray, a: np.ndarray, j: float,
+                k: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """Return :func:`piece` element by element: arrays of kinds and of the ends."""
     middle = 0.5 * (x_low + x_high)
     kind = np.where(on_peak, np.where(middle * j < a * a, A2, VP),
@@ -236,14 +271,14 @@ def piece_array(on_peak, x_low, x_high, low, high, a, j, k):
             np.where(u, high[0] + high[2], np.where(a2, high[2], x_high)))
 
 
-def member_u(u, a, j, k):
+def member_u(u: float, a: float, j: float, k: float) -> tuple[Member, Member]:
     """Return the member at u = a1 + a2 (piece U) and its derivative with respect to u."""
     ratio = k / (u * u)
     return ((0.5 * (u + k / u), 0.0, max(0.5 * (u - k / u), 0.0), 0.0),
             (0.5 - 0.5 * ratio, 0.0, 0.5 + 0.5 * ratio, 0.0))
 
 
-def member_a1(a1, a, j, k):
+def member_a1(a1: float, a: float, j: float, k: float) -> tuple[Member, Member]:
     """Return the member at a1 (piece A1) and its derivative with respect to a1."""
     profile = at_a1(a1, a, j, k)
     if profile[3] > 0.0:  # a2 = a, held for (a1^2 - k)/(j*a) - a/j
@@ -251,13 +286,13 @@ def member_a1(a1, a, j, k):
     return profile, (1.0, 0.0, a1 / profile[2] if profile[2] > 0.0 else 0.0, 0.0)
 
 
-def member_a2(a2, a, j, k):
+def member_a2(a2: float, a: float, j: float, k: float) -> tuple[Member, Member]:
     """Return the member at a2 (piece A2: a1 = a, vp = a2^2/j) and its derivative in a2."""
     return ((a, max((a2 * a2 - a * a + k) / (j * a), 0.0), a2, 0.0),
             (0.0, 2.0 * a2 / (j * a), 1.0, 0.0))
 
 
-def member_vp(vp, a, j, k):
+def member_vp(vp: float, a: float, j: float, k: float) -> tuple[Member, Member]:
     """Return the member at vp (piece VP: a1 = a2 = a) and its derivative in vp.
 
     Both holds grow as vp/a, the displacement as vp^2/a; the peak accelerations stay.
@@ -270,7 +305,8 @@ def member_vp(vp, a, j, k):
 MEMBERS = (member_u, member_a1, member_a2, member_vp)
 
 
-def member_array(kind, x, a, j, k):
+def member_array(kind: np.ndarray, x: np.ndarray, a: np.ndarray, j: float,
+                 k: np.ndarray) -> tuple[Members, Rates]:
     """Return the members at x of pieces U, A1 or A2 (by ``kind``) and their derivatives.
 
     :func:`member_u`, :func:`member_a1` and :func:`member_a2` element by element.
@@ -291,7 +327,8 @@ def member_array(kind, x, a, j, k):
                               np.where(a1_held, held, 0.0))
 
 
-def member_vp_array(kind, x, a, j, k):
+def member_vp_array(kind: np.ndarray, x: np.ndarray, a: np.ndarray, j: float,
+                    k: np.ndarray) -> tuple[Members, Rates]:
     """Return :func:`member_vp` element by element (``kind``, all VP, as in member_array).
 
     The peak accelerations' rates are None, not 0: :func:`displacement` skips their terms,

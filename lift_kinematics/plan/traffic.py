@@ -21,12 +21,13 @@ counted once, inside the journey time).
 from typing import NamedTuple
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from lift_kinematics.plan.door_times import check_door_time
 from lift_kinematics.plan.journey import journey_durations, LiftLimits, plan_journey
 
 
-def _finite_array(name, values):
+def _finite_array(name: str, values: object) -> np.ndarray:
     """Return ``values`` as a float64 array, or raise ValueError naming the first bad entry."""
     try:
         array = np.asarray(values, dtype=np.float64)
@@ -40,7 +41,8 @@ def _finite_array(name, values):
     return array
 
 
-def journey_time(distances, limits, start_delay=0.0):
+def journey_time(distances: ArrayLike, limits: LiftLimits,
+                 start_delay: float = 0.0) -> float | np.ndarray:
     """Time-optimal journey time in s for each distance in m (sign ignored).
 
     Equal to ``plan_journey(d, limits).duration`` (+ the delay) to the float step: the same
@@ -57,8 +59,8 @@ def journey_time(distances, limits, start_delay=0.0):
     delay = float(_finite_array('start_delay', start_delay))
     if delay < 0.0:
         raise ValueError(f'start_delay must be >= 0, got {delay!r}')
-    distances = _finite_array('distances', distances)
-    d = np.abs(distances.reshape(-1))
+    given = _finite_array('distances', distances)
+    d = np.abs(given.reshape(-1))
     time = journey_durations(d, limits)
     if delay:
         time[d > 0.0] += delay
@@ -66,7 +68,7 @@ def journey_time(distances, limits, start_delay=0.0):
         index = int(np.argmin(np.isfinite(time)))
         raise ValueError(f'journey of {d[index]!r} m at these limits takes longer than float64 '
                          'can hold')
-    return float(time[0]) if distances.ndim == 0 else time.reshape(distances.shape)
+    return float(time[0]) if given.ndim == 0 else time.reshape(given.shape)
 
 
 # Most floors a table covers: the table plans every n-floor run, N^2/2 journeys for N floors.
@@ -87,8 +89,11 @@ class FlightTime(NamedTuple):
     performance_time: float
 
 
-def flight_time_table(limits, floor_levels=None, interfloor_height=None, floors=None,
-                      start_delay=0.0, door_close=0.0, door_open=0.0, advance_opening=0.0):
+def flight_time_table(limits: LiftLimits, floor_levels: ArrayLike | None = None,
+                      interfloor_height: float | None = None, floors: int | None = None,
+                      start_delay: float = 0.0, door_close: float = 0.0,
+                      door_open: float = 0.0, advance_opening: float = 0.0
+                      ) -> list[FlightTime]:
     """Journey time, performance time, condition and peak speed of 1, 2, ... N floor runs.
 
     Give either ``floor_levels`` (m, ascending, one per floor) or ``interfloor_height`` (m)
