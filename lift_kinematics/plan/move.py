@@ -26,6 +26,9 @@ a1, a2 or vp), smooth where a square root would not be; the piece is found by bi
 over the points, the root in it by Newton steps with the exact derivative, kept inside the
 bracket, to the last bits; where the displacement is a quadratic (a1 = a2 = a, in vp) they
 start from its root, else from the secant point. No general-purpose optimiser is used.
+The pieces of the model (the family's constants, members, stop, displacement, the pieces
+between points and their members) are :mod:`lift_kinematics.plan.profile`'s, which also
+holds their vectorised forms (:mod:`lift_kinematics.plan.arrival`'s); the solver is here.
 Phases before the velocity extremum are evaluated forward from the start state, the later
 ones (and the last one in any case) backward from the target, so a motion starts at its
 state exactly and ends exactly at (target, 0, 0).
@@ -45,19 +48,14 @@ import math
 from typing import NamedTuple
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from lift_kinematics.plan.journey import (
-    _require_finite, CONDITION_FULL_SPEED, LiftLimits, plan_journey, Sample)
-
-# Relative slack on the limits for a start state: rounding puts a state taken from a running
-# motion up to a few ulps beyond the edge it rides on.
-_EDGE_RTOL = 1e-12
-_EDGE = 1.0 + _EDGE_RTOL
-
-# A target this close (relative to the positions involved) to the stopping point is the
-# stopping point: beyond it the time-optimal profile grows like the square or cube root of
-# the distance, so rounding of the inputs would otherwise add a tiny extra move.
-_TARGET_RTOL = 1e-12
+    _require_finite, CONDITION_FULL_SPEED, Journey, LiftLimits, plan_journey, Sample)
+from lift_kinematics.plan.profile import (
+    at_a1, at_peak, displacement, family_constants, family_constants_array, Member, MEMBERS,
+    piece, planning_limits, planning_limits_array, stop_profile, stop_profile_array,
+    TARGET_RTOL, VP)
 
 
 class MotionState(NamedTuple):
@@ -66,6 +64,10 @@ class MotionState(NamedTuple):
     position: float  # m
     velocity: float  # m/s
     acceleration: float  # m/s^2
+
+
+# What a set-point carries (Motion.stream_values): J, A, V, position, distance from the start.
+StreamValues = tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray]
 
 
 def _as_float(name, value):
@@ -77,26 +79,16 @@ def _as_float(name, value):
     return _require_finite(name, value)
 
 
-def _family_constants(v0, a0, j):
-    """Return vn (m/s) and k = a1^2 - a2^2 (m^2/s^4) of the up-frame family from (v0, a0).
-
-    vn within rounding of 0 is taken as 0: states in the last jerk phase of a motion sit
-    there, and vn a few ulps off 0 would call for an acceleration bump of size
-    sqrt(|vn|*j) before rest.
-    """
-    vn = v0 + 0.5 * a0 * abs(a0) / j
-    if abs(vn) <= _EDGE_RTOL * (abs(v0) + 0.5 * a0 * a0 / j):
-        vn = 0.0
-    return vn, (a0 * a0 if a0 > 0.0 else 0.0) - j * vn
-
-
-def _checked_state(state, limits):
+def checked_state(state: MotionState,
+                  limits: LiftLimits) -> tuple[MotionState, float, float, float, float, float]:
     """Validate ``state`` against ``limits``; return it as floats and the limits to plan with.
 
     :return: ``(state, p0, v0, a0, v, a)``: a MotionState of floats (``state`` itself if it
         is one), its fields, and the limits v (m/s), a (m/s^2), widened to the state's own
         speed and |a0| where rounding puts these beyond them
+        (:func:`lift_kinematics.plan.profile.planning_limits`)
     :raises ValueError: if the state is not finite or the limits cannot be kept from it
+    :raises TypeError: if ``state`` or ``limits`` has the wrong type
     """
     if not isinstance(state, MotionState):
         raise TypeError(f'state must be a MotionState, got {type(state).__name__}')
@@ -110,102 +102,19 @@ def _checked_state(state, limits):
         v0 = _as_float('velocity', v0)
         a0 = _as_float('acceleration', a0)
         state = MotionState(p0, v0, a0)
-    v, a, j = limits.max_velocity, limits.max_acceleration, limits.max_jerk
-    vn = v0 + 0.5 * a0 * abs(a0) / j  # as _family_constants, before its rounding to 0
-    if abs(v0) > v * _EDGE:
-        raise ValueError(f'velocity {v0!r} m/s exceeds max_velocity {v!r} m/s')
-    if abs(a0) > a * _EDGE:
-        raise ValueError(f'acceleration {a0!r} m/s^2 exceeds max_acceleration {a!r} m/s^2')
-    if abs(vn) > v * _EDGE:
-        raise ValueError(
-            f'acceleration {a0!r} m/s^2 at velocity {v0!r} m/s carries the speed to '
-            f'{abs(vn)!r} m/s before max_jerk {j!r} m/s^3 can bring it to 0: beyond '
-            f'max_velocity {v!r} m/s')
-    return state, p0, v0, a0, max(v, abs(v0), abs(vn)), max(a, abs(a0))
+    v, a = planning_limits(v0, a0, limits.max_velocity, limits.max_acceleration,
+                           limits.max_jerk)
+    return state, p0, v0, a0, v, a
 
 
-def _displacement(v0, a0, j, a1, h1, a2, h2, direction=None):
-    """Displacement (m) of the up-frame profile without its cruise (floats or arrays).
-
-    Phases +j (a0 -> a1), hold a1 for h1, -j (a1 -> -a2), hold -a2 for h2, +j (-a2 -> 0);
-    velocities forward from v0 up to the -j phase, backward from rest after it. Each phase
-    of constant jerk J, length T moves T*(v_start + v_end)/2 - J*T^3/12.
-
-    Given ``direction``, the rate of change of the member (a1, h1, a2, h2) (floats), return
-    the displacement and its derivative along ``direction`` (m per unit). ``direction`` with
-    None for both peak accelerations (the holds alone move, as in the pieces with
-    a1 = a2 = a) skips their terms: the same derivative to the bit, fewer operations (the
-    vectorised callers, lift_kinematics.plan.arrival).
-    """
-    t_a = (a1 - a0) / j  # s, the first +j phase
-    v_a = v0 + 0.5 * t_a * (a0 + a1)  # m/s after it
-    v_b = v_a + a1 * h1  # m/s after the hold at a1
-    t_m = (a1 + a2) / j  # s, the -j phase
-    t_g = a2 / j  # s, the last +j phase
-    v_f = 0.5 * a2 * t_g  # m/s before it
-    v_e = v_f + a2 * h2  # m/s before the hold at -a2
-    displacement = (
-        0.5 * t_a * (v0 + v_a) - j * t_a * t_a * t_a / 12.0 + 0.5 * h1 * (v_a + v_b)
-        + 0.5 * t_m * (v_b + v_e) + j * t_m * t_m * t_m / 12.0 + 0.5 * h2 * (v_e + v_f)
-        + 0.5 * t_g * v_f - j * t_g * t_g * t_g / 12.0)
-    if direction is None:
-        return displacement
-    da1, dh1, da2, dh2 = direction
-    if da1 is None and da2 is None:
-        return displacement, (v_b + 0.5 * t_m * a1) * dh1 + (v_e + 0.5 * t_m * a2) * dh2
-    shared = 0.5 * (v_b + v_e) / j + 0.25 * t_m * t_m
-    d_a1 = (0.5 * (v0 + v_a + t_a * a1) / j - 0.25 * t_a * t_a + h1 * (a1 / j + 0.5 * h1)
-            + shared + 0.5 * t_m * (a1 / j + h1))
-    d_a2 = (shared + 0.5 * t_m * (a2 / j + h2) + h2 * (a2 / j + 0.5 * h2)
-            + 0.5 * (v_f + t_g * a2) / j - 0.25 * t_g * t_g)
-    return displacement, (d_a1 * da1 + (v_b + 0.5 * t_m * a1) * dh1 + d_a2 * da2
-                          + (v_e + 0.5 * t_m * a2) * dh2)
-
-
-def _deceleration(vp, a, j):
-    """Peak |A| (m/s^2) and constant-deceleration time (s) from (vp >= 0, 0) to rest."""
-    if vp * j <= a * a:
-        return math.sqrt(vp * j), 0.0
-    return a, vp / a - a / j
-
-
-def _at_a1(a1, a, j, k):
-    """Return the family member with a1 (m/s^2) below the limit."""
-    a2 = math.sqrt(max(a1 * a1 - k, 0.0))
-    if a2 <= a:
-        return a1, 0.0, a2, 0.0
-    peak = (a1 * a1 - k) / j  # the velocity where A would cross 0
-    return a1, 0.0, a, max(peak / a - a / j, 0.0)
-
-
-def _at_peak(vp, a, j, k):
-    """Return the family member with a1 = a and peak velocity vp (m/s)."""
-    h1 = max((vp - (a * a - k) / j) / a, 0.0)
-    a2, h2 = _deceleration(vp, a, j)
-    return a, h1, a2, h2
-
-
-def _stop_profile(a0, a, j, vn, k):
-    """Return the shortest stop from (v0, a0) in the up frame, as a family member.
-
-    ``vn``, ``k``: :func:`_family_constants` of (v0, a0).
-    """
-    if vn >= 0.0:  # brake at once: no first +j phase
-        a2, h2 = _deceleration(vn + min(a0, 0.0) ** 2 / j, a, j)
-        return a0, 0.0, a2, h2
-    if k <= a * a:  # +j to a1, -j to 0 ends at rest
-        return math.sqrt(k), 0.0, 0.0, 0.0
-    return a, max((k - a * a) / (j * a), 0.0), 0.0, 0.0
-
-
-def _solve_increasing(member, v0, a0, j, distance, lo, hi, f_lo, f_hi, quadratic=0.0):
+def _solve_increasing(member, v0, a0, a, j, k, distance, lo, hi, f_lo, f_hi, quadratic):
     """Root x in [lo, hi] of f(x) = displacement of ``member(x)`` - ``distance``, to the last bits.
 
-    f is increasing, f_lo = f(lo) < 0 <= f_hi = f(hi); ``member(x)`` returns the family
-    member at x and its derivative with respect to x. ``quadratic`` > 0: f is a quadratic
-    in x with this coefficient of x^2, and Newton starts from its root (through the two
-    ends), else from the secant point; the steps are kept inside the bracket (which shrinks
-    with every evaluation) by bisection.
+    f is increasing, f_lo = f(lo) < 0 <= f_hi = f(hi); ``member(x, a, j, k)`` returns the
+    family member at x and its derivative with respect to x. ``quadratic`` > 0: f is a
+    quadratic in x with this coefficient of x^2, and Newton starts from its root (through
+    the two ends), else from the secant point; the steps are kept inside the bracket (which
+    shrinks with every evaluation) by bisection.
     """
     if quadratic > 0.0:
         width = hi - lo
@@ -216,8 +125,8 @@ def _solve_increasing(member, v0, a0, j, distance, lo, hi, f_lo, f_hi, quadratic
     for _ in range(100):
         if not lo < x < hi:
             x = 0.5 * (lo + hi)
-        (a1, h1, a2, h2), direction = member(x)
-        value, slope = _displacement(v0, a0, j, a1, h1, a2, h2, direction)
+        (a1, h1, a2, h2), direction = member(x, a, j, k)
+        value, slope = displacement(v0, a0, j, a1, h1, a2, h2, direction)
         value -= distance
         if value < 0.0:
             lo = x
@@ -232,11 +141,31 @@ def _solve_increasing(member, v0, a0, j, distance, lo, hi, f_lo, f_hi, quadratic
     return x
 
 
+def solve_piece(kind: int, x_low: float, x_high: float, gap_low: float, gap_high: float,
+                v0: float, a0: float, distance: float, a: float, j: float, k: float) -> Member:
+    """Return the up-frame family member on one piece that moves ``distance`` m.
+
+    The scalar solver of a piece, plan_move's own (and arrival_times' for the cases its
+    vectorised Newton leaves).
+
+    :param kind: the piece, :data:`~lift_kinematics.plan.profile.U`, ``A1``, ``A2`` or ``VP``
+        (:func:`~lift_kinematics.plan.profile.piece`)
+    :param x_low, x_high: its ends in its own variable; ``gap_low`` < 0 <= ``gap_high``: the
+        displacement there - ``distance`` (m)
+    :param v0, a0: the state in the up frame; ``a``, ``j``: the limits to plan with; ``k``:
+        :func:`~lift_kinematics.plan.profile.family_constants`' k of (v0, a0)
+    """
+    member = MEMBERS[kind]
+    x = _solve_increasing(member, v0, a0, a, j, k, distance, x_low, x_high, gap_low, gap_high,
+                          1.0 / a if kind == VP else 0.0)  # VP: the displacement grows as vp^2/a
+    return member(x, a, j, k)[0]
+
+
 def _plan_up(v0, a0, distance, v, a, j, vn, k):
     """Return the up-frame family member moving ``distance`` m (beyond the stopping point).
 
-    ``vn``, ``k``: :func:`_family_constants` of (v0, a0). Returns the member and the time
-    at vp = v (s).
+    ``vn``, ``k``: :func:`~lift_kinematics.plan.profile.family_constants` of (v0, a0).
+    Returns the member and the time at vp = v (s).
     """
     a1_cruise = math.sqrt(max(k + j * v, 0.0))  # a1 reaching vp = v
     if vn >= 0.0:
@@ -250,8 +179,8 @@ def _plan_up(v0, a0, distance, v, a, j, vn, k):
         vp_low = 0.0 if a1_low is None else max((a * a - k) / j, 0.0)
 
     def point(kind, x):  # (kind, x, member, gap), gap = its displacement - distance
-        member = _at_a1(x, a, j, k) if kind == 'a1' else _at_peak(x, a, j, k)
-        return kind, x, member, _displacement(v0, a0, j, *member) - distance
+        member = at_a1(x, a, j, k) if kind == 'a1' else at_peak(x, a, j, k)
+        return kind, x, member, displacement(v0, a0, j, *member) - distance
 
     # The displacement grows along the points (below) up to the last, where vp reaches v
     # (vp_low <= v and a1_low <= a1_cruise but for rounding): past it, cruise; else bisect.
@@ -284,47 +213,8 @@ def _plan_up(v0, a0, distance, v, a, j, vn, k):
         low = point(*points[bottom])
     if high[3] == 0.0 or low[3] >= 0.0 or low[0] != high[0]:
         return high[2] if low[3] < 0.0 else low[2], 0.0  # a point itself (two names of one)
-    return _solve_piece(low, high, v0, a0, distance, a, j, k)
-
-
-def _solve_piece(low, high, v0, a0, distance, a, j, k):
-    """Solve for the family member between two points of the same kind (see _plan_up).
-
-    Each branch gives the member at x and its derivative with respect to x, and the
-    coefficient of x^2 where the displacement is a quadratic in x (else 0).
-    """
-    kind, x_low, profile_low, gap_low = low
-    x_high, profile_high, gap_high = high[1:]
-    middle = 0.5 * (x_low + x_high)
-    quadratic = 0.0
-    if kind == 'a1' and k > 0.0 and x_low >= 0.0 and middle * middle - k < a * a:
-        # a2 < a on the hyperbola a1^2 - a2^2 = k, where a2 may start at 0: in u = a1 + a2
-        # both are smooth (a2 = sqrt(a1^2 - k) is not at a2 = 0).
-        def member(u):
-            ratio = k / (u * u)
-            return ((0.5 * (u + k / u), 0.0, max(0.5 * (u - k / u), 0.0), 0.0),
-                    (0.5 - 0.5 * ratio, 0.0, 0.5 + 0.5 * ratio, 0.0))
-        x_low, x_high = profile_low[0] + profile_low[2], profile_high[0] + profile_high[2]
-    elif kind == 'a1':
-        def member(a1):
-            profile = _at_a1(a1, a, j, k)
-            if profile[3] > 0.0:  # a2 = a, held for (a1^2 - k)/(j*a) - a/j
-                return profile, (1.0, 0.0, 0.0, 2.0 * a1 / (j * a))
-            return profile, (1.0, 0.0, a1 / profile[2] if profile[2] > 0.0 else 0.0, 0.0)
-    elif middle * j < a * a:  # a1 = a, a2 < a: smooth in a2 (vp = a2^2/j)
-        def member(a2):
-            return ((a, max((a2 * a2 - a * a + k) / (j * a), 0.0), a2, 0.0),
-                    (0.0, 2.0 * a2 / (j * a), 1.0, 0.0))
-        x_low, x_high = profile_low[2], profile_high[2]
-    else:  # a1 = a2 = a: both holds grow as vp/a, the displacement as vp^2/a
-        direction = (0.0, 1.0 / a, 0.0, 1.0 / a)
-        quadratic = 1.0 / a
-
-        def member(vp):
-            return _at_peak(vp, a, j, k), direction
-    x = _solve_increasing(member, v0, a0, j, distance, x_low, x_high, gap_low, gap_high,
-                          quadratic)
-    return member(x)[0], 0.0
+    kind, x_low, x_high = piece(low[0] == 'vp', low[1], high[1], low[2], high[2], a, j, k)
+    return solve_piece(kind, x_low, x_high, low[3], high[3], v0, a0, distance, a, j, k), 0.0
 
 
 class Motion:
@@ -343,12 +233,14 @@ class Motion:
 
     __slots__ = ('_record', '_phases', '_boundaries', '_arrays', '_extent')
 
-    def __init__(self, state, end_position, limits, condition, phases, journey=None):
+    def __init__(self, state: MotionState, end_position: float, limits: LiftLimits,
+                 condition: str | None, phases: list, journey: Journey | None = None) -> None:
         """Store a motion of ``phases``: (length s, jerk, A at start, forward, exact V or None).
 
         The phase end times are the running sum of the lengths, or ``journey``'s switch
         times (computed on first use: they cost more than planning).
         """
+        boundaries: list[float] | Journey
         if journey is None:
             boundaries, duration = [], 0.0
             for phase in phases:
@@ -360,18 +252,39 @@ class Motion:
             raise ValueError(f'motion to {end_position!r} m takes longer than float64 can hold')
         self._record = state, end_position, limits, condition, duration
         self._phases, self._boundaries, self._arrays = phases, boundaries, None
-        self._extent = None
+        self._extent: tuple[float, float] | None = None
 
-    state = property(lambda self: self._record[0], doc='The MotionState at time 0.')
-    end_position = property(lambda self: self._record[1], doc='Where it ends at rest, m.')
-    limits = property(lambda self: self._record[2], doc='The LiftLimits it keeps.')
-    condition = property(lambda self: self._record[3], doc="'A', 'B', 'C' from rest, or None.")
-    duration = property(lambda self: self._record[4], doc='Time to rest, s.')
-    journey = property(lambda self: None if isinstance(self._boundaries, list)
-                       else self._boundaries,
-                       doc='From rest, the plan_journey Journey it follows; else None.')
+    @property
+    def state(self) -> MotionState:
+        """The MotionState at time 0."""
+        return self._record[0]
 
-    def __repr__(self):
+    @property
+    def end_position(self) -> float:
+        """Where it ends at rest, m."""
+        return self._record[1]
+
+    @property
+    def limits(self) -> LiftLimits:
+        """The LiftLimits it keeps."""
+        return self._record[2]
+
+    @property
+    def condition(self) -> str | None:
+        """'A', 'B', 'C' from rest, or None."""
+        return self._record[3]
+
+    @property
+    def duration(self) -> float:
+        """Time to rest, s."""
+        return self._record[4]
+
+    @property
+    def journey(self) -> Journey | None:
+        """From rest, the plan_journey Journey it follows; else None."""
+        return None if isinstance(self._boundaries, list) else self._boundaries
+
+    def __repr__(self) -> str:
         """Show where the motion goes and how long it takes."""
         return (f'Motion(state={self.state}, end_position={self.end_position!r}, '
                 f'duration={self.duration!r})')
@@ -394,11 +307,11 @@ class Motion:
         return self._arrays
 
     @property
-    def switch_times(self):
+    def switch_times(self) -> np.ndarray:
         """Phase end times t1..tn in s (read-only); the last is the duration."""
         return self._tables()[6]
 
-    def sample(self, time):
+    def sample(self, time: ArrayLike) -> Sample:
         """Return J, A, V and D (absolute position) at ``time`` (s since the state's instant).
 
         ``time`` is a number or an array (the Sample has its shape). At t = 0 the values are
@@ -411,11 +324,10 @@ class Motion:
         """
         try:
             times = np.asarray(time, dtype=np.float64)
-            t = times.reshape(-1)
-            finite = np.all(np.isfinite(t))
         except OverflowError:  # an int beyond float64
-            finite = False
-        if not finite:
+            raise ValueError('sample times must be finite') from None
+        t = times.reshape(-1)
+        if not np.all(np.isfinite(t)):
             raise ValueError('sample times must be finite')
         starts, anchors, jerks, accelerations, velocities, positions, _ = self._tables()
         values = np.empty((4, t.size))  # J, A, V, D
@@ -436,13 +348,13 @@ class Motion:
         values[:, after] = np.array([[0.0], [0.0], [0.0], [self.end_position]])
         return Sample(times, *(row.reshape(times.shape) for row in values))
 
-    def stream_values(self, time):
+    def stream_values(self, time: ArrayLike) -> StreamValues:
         """Return a set-point's (J, A, V, position, distance from the start) at ``time`` s."""
         s = self.sample(time)
         return s.jerk, s.acceleration, s.velocity, s.position, s.position - self.state.position
 
     @property
-    def extent(self):
+    def extent(self) -> tuple[float, float]:
         """The lowest and highest position the motion reaches, ``(low, high)`` in m (floats).
 
         Exact, not sampled: the extremes of a continuous position lie at its start, its end or
@@ -460,7 +372,7 @@ class Motion:
                             else _extent(self.state, end, self._phases))
         return self._extent
 
-    def state_at(self, time):
+    def state_at(self, time: float) -> MotionState:
         """Return the :class:`MotionState` (floats) at ``time`` s, to re-plan from."""
         s = self.sample(float(time))
         return MotionState(float(s.position), float(s.velocity), float(s.acceleration))
@@ -575,7 +487,7 @@ def _journey_motion(state, target, limits):
     return Motion(state, target, limits, journey.condition, rise + fall, journey)
 
 
-def plan_move(state, target, limits):
+def plan_move(state: MotionState, target: float, limits: LiftLimits) -> Motion:
     """Plan the time-optimal, jerk-limited motion from ``state`` to rest at ``target``.
 
     From rest it is Peters' journey (:func:`lift_kinematics.plan_journey`: same condition
@@ -589,7 +501,7 @@ def plan_move(state, target, limits):
         (|v0| > v, |a0| > a, or v0 + a0*|a0|/(2j) beyond +-v), saying why
     :raises TypeError: if ``state`` or ``limits`` has the wrong type
     """
-    state, p0, v0, a0, v, a = _checked_state(state, limits)
+    state, p0, v0, a0, v, a = checked_state(state, limits)
     if type(target) is not float or not math.isfinite(target):
         target = _as_float('target', target)
     j = limits.max_jerk
@@ -598,21 +510,21 @@ def plan_move(state, target, limits):
         raise ValueError(f'target {target!r} m is too far from position {p0!r} m for float64')
     if v0 == 0.0 and a0 == 0.0:
         return _journey_motion(state, target, limits)
-    vn, k = _family_constants(v0, a0, j)
-    stop = _stop_profile(a0, a, j, vn, k)
-    stop_distance = _displacement(v0, a0, j, *stop)
-    if abs(distance - stop_distance) <= _TARGET_RTOL * max(abs(p0), abs(target),
-                                                           abs(stop_distance)):
+    vn, k = family_constants(v0, a0, j)
+    stop = stop_profile(a0, a, j, vn, k)
+    stop_distance = displacement(v0, a0, j, *stop)
+    if abs(distance - stop_distance) <= TARGET_RTOL * max(abs(p0), abs(target),
+                                                          abs(stop_distance)):
         return Motion(state, target, limits, None, _family_phases(stop, 0.0, a0, v, j, 1.0))
     sign = 1.0
     if distance < stop_distance:  # behind the stopping point: the mirror image, down frame
         sign, v0, a0, distance = -1.0, -v0, -a0, -distance
-        vn, k = _family_constants(v0, a0, j)
+        vn, k = family_constants(v0, a0, j)
     member, cruise = _plan_up(v0, a0, distance, v, a, j, vn, k)
     return Motion(state, target, limits, None, _family_phases(member, cruise, a0, v, j, sign))
 
 
-def plan_stop(state, limits):
+def plan_stop(state: MotionState, limits: LiftLimits) -> Motion:
     """Plan the shortest jerk-limited stop from ``state`` (a :class:`Motion` to rest).
 
     The acceleration is taken to the deceleration's peak and back to 0 exactly as the
@@ -621,14 +533,14 @@ def plan_stop(state, limits):
 
     :raises ValueError: as :func:`plan_move`
     """
-    state, p0, v0, a0, v, a = _checked_state(state, limits)
+    state, p0, v0, a0, v, a = checked_state(state, limits)
     j = limits.max_jerk
-    stop = _stop_profile(a0, a, j, *_family_constants(v0, a0, j))
-    end = p0 + _displacement(v0, a0, j, *stop)
+    stop = stop_profile(a0, a, j, *family_constants(v0, a0, j))
+    end = p0 + displacement(v0, a0, j, *stop)
     return Motion(state, end, limits, None, _family_phases(stop, 0.0, a0, v, j, 1.0))
 
 
-def stopping_position(state, limits):
+def stopping_position(state: MotionState, limits: LiftLimits) -> float | np.ndarray:
     """Where the shortest stop from ``state`` ends, m; vectorised over arrays of states.
 
     :param state: a :class:`MotionState` whose fields are numbers or arrays that broadcast
@@ -639,10 +551,15 @@ def stopping_position(state, limits):
     if not isinstance(state, MotionState):
         raise TypeError(f'state must be a MotionState, got {type(state).__name__}')
     if np.ndim(state.position) == np.ndim(state.velocity) == np.ndim(state.acceleration) == 0:
-        _, p0, v0, a0, v, a = _checked_state(state, limits)
+        _, p0, v0, a0, v, a = checked_state(state, limits)
         j = limits.max_jerk
-        stop = _stop_profile(a0, a, j, *_family_constants(v0, a0, j))
-        return p0 + _displacement(v0, a0, j, *stop)
+        stop = stop_profile(a0, a, j, *family_constants(v0, a0, j))
+        return p0 + displacement(v0, a0, j, *stop)
+    return _stopping_positions(state, limits)
+
+
+def _stopping_positions(state: MotionState, limits: LiftLimits) -> np.ndarray:
+    """Return stopping_position of a state of arrays (float64, their broadcast shape)."""
     if type(limits) is not LiftLimits:
         raise TypeError(f'limits must be a LiftLimits, got {type(limits).__name__}')
     try:
@@ -650,25 +567,13 @@ def stopping_position(state, limits):
     except (TypeError, ValueError) as error:
         raise ValueError(f'state fields must be numbers or arrays that broadcast: {error}') \
             from None
-    v, a, j = limits.max_velocity, limits.max_acceleration, limits.max_jerk
-    vn = v0 + 0.5 * a0 * np.abs(a0) / j
-    bad = ~(np.isfinite(p0) & np.isfinite(v0) & np.isfinite(a0))
-    bad |= np.abs(v0) > v * (1.0 + _EDGE_RTOL)
-    bad |= np.abs(a0) > a * (1.0 + _EDGE_RTOL)
-    bad |= np.abs(vn) > v * (1.0 + _EDGE_RTOL)
+    j = limits.max_jerk
+    # a within rounding of the edge: plan as on it.
+    refused, _, a = planning_limits_array(v0, a0, limits.max_velocity,
+                                          limits.max_acceleration, j)
+    bad = refused | ~(np.isfinite(p0) & np.isfinite(v0) & np.isfinite(a0))
     if np.any(bad):
         index = tuple(int(i) for i in np.argwhere(bad)[0])
-        _checked_state(MotionState(*(float(x[index]) for x in (p0, v0, a0))), limits)
-    a = np.maximum(a, np.abs(a0))  # within rounding of the edge: plan as on it
-    # As _family_constants and _stop_profile, element by element.
-    vn = np.where(np.abs(vn) <= _EDGE_RTOL * (np.abs(v0) + 0.5 * a0 * a0 / j), 0.0, vn)
-    k = np.maximum(a0, 0.0) ** 2 - j * vn
-    brake = vn >= 0.0  # a1 = a0, a2 from the virtual peak vn + min(a0, 0)^2/j
-    peak = np.where(brake, vn + np.minimum(a0, 0.0) ** 2 / j, 0.0)
-    limited = peak * j > a * a
-    a2 = np.where(limited, a, np.sqrt(np.minimum(peak * j, a * a)))
-    h2 = np.where(limited, peak / a - a / j, 0.0)
-    held = ~brake & (k > a * a)  # else a1 = sqrt(k) up to a, a hold h1, ending at rest
-    a1 = np.where(brake, a0, np.sqrt(np.clip(k, 0.0, a * a)))
-    h1 = np.where(held, (k - a * a) / (j * a), 0.0)
-    return p0 + _displacement(v0, a0, j, a1, h1, a2, h2)
+        checked_state(MotionState(*(float(x[index]) for x in (p0, v0, a0))), limits)
+    return p0 + displacement(v0, a0, j, *stop_profile_array(
+        a0, a, j, *family_constants_array(v0, a0, j)))
