@@ -10,9 +10,9 @@ absolute positions. The kinds of motion are the car's (:mod:`lift_kinematics.car
 Every quantity is SI (m, m/s, m/s^2, m/s^3, s) and float64.
 """
 
-from typing import NamedTuple
+from typing import Any, NamedTuple
 
-from lift_kinematics.car.rules import CANCEL, GOAL, JOURNEY, RETARGET, STOP
+from lift_kinematics.car.rules import CANCEL, GOAL, JOURNEY, Kind, RETARGET, STOP
 from lift_kinematics.plan.journey import LiftLimits, plan_journey
 from lift_kinematics.plan.move import MotionState, plan_move, plan_stop
 from lift_kinematics.plan.placed import PlacedJourney
@@ -28,7 +28,7 @@ class Announcement(NamedTuple):
     """What ``~/journey`` says about one motion (see lift_kinematics_interfaces Journey)."""
 
     motion_id: int  # the stream's counter: 1, 2, ...
-    kind: str  # JOURNEY, GOAL, RETARGET, CANCEL or STOP
+    kind: Kind  # JOURNEY, GOAL, RETARGET, CANCEL or STOP
     goal_floor: str  # the goal's floor (GOAL, RETARGET), the floor a CANCEL stops at, or ''
     start_ns: int  # start instant on the node clock (ns)
     start: MotionState  # exact state at start_ns (m, m/s, m/s^2)
@@ -39,10 +39,11 @@ class Announcement(NamedTuple):
     duration: float  # s from start_ns to rest
     peak_velocity: float  # from rest: the journey's largest speed (m/s), else 0
     peak_acceleration: float  # from rest: the journey's largest |A| (m/s^2), else 0
-    switch_times: tuple  # phase end times since the start (s); the last is the duration
+    switch_times: tuple[float, ...]  # phase end times since the start (s); last: the duration
 
 
-def announce(motion_id, kind, goal_floor, start_ns, motion):
+def announce(motion_id: int, kind: Kind, goal_floor: str, start_ns: int,
+             motion: Any) -> Announcement:
     """Return the :class:`Announcement` of ``motion`` (a Motion or a PlacedJourney).
 
     A motion from rest (it has a condition) gets the peaks of the journey it follows.
@@ -57,7 +58,8 @@ def announce(motion_id, kind, goal_floor, start_ns, motion):
         tuple(motion.switch_times.tolist()))
 
 
-def rebuild(kind, start, target, distance, limits):
+def rebuild(kind: Kind, start: MotionState, target: float, distance: float,
+            limits: LiftLimits) -> Any:
     """Plan the motion an announcement describes, as the car planned it.
 
     JOURNEY: ``plan_journey(distance, limits)`` placed at the start position; STOP:

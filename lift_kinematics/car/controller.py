@@ -40,21 +40,26 @@ state's period, goal feedback, and goals arriving (the reference does not move).
 shutdown run on the steady clock.
 """
 
+from dataclasses import dataclass
 import math
 import threading
 import time
 import traceback
-from typing import NamedTuple
+from typing import Any, Callable, Hashable, NamedTuple, Optional
 
-from lift_kinematics.car.announcement import announce
-from lift_kinematics.car.rules import ABORTED, CANCELED, Outcome, Refused, SUCCEEDED
-from lift_kinematics.car.door import CLOSED, OPEN
+from lift_kinematics.car.announcement import Announcement, announce
+from lift_kinematics.car.rules import (
+    ABORTED, CANCELED, Car, CarStatus, Direction, Estimate, Feedback, GoalStatus, Outcome,
+    Reference, Refused, Segment, SUCCEEDED)
+from lift_kinematics.car.door import CLOSED, DoorState, OPEN
 from lift_kinematics.plan.door_times import check_door_time
 from lift_kinematics.car.rmf_session import (
-    DOOR_CLOSED, DOOR_MOVING, DOOR_OPEN, IGNORE, RELEASE, SERVE)
-from lift_kinematics.plan.journey import plan_journey
+    Decision, DOOR_CLOSED, DOOR_MOVING, DOOR_OPEN, IGNORE, LiftSession, RELEASE, Request,
+    SERVE)
+from lift_kinematics.plan.floors import Floors
+from lift_kinematics.plan.journey import Journey, plan_journey
 from lift_kinematics.car.measured import (
-    at_once, clamp, Levelling, levelled, Measurement, RESET, SETTING_NAMES, START,
+    at_once, clamp, Levelling, levelled, MeasuredCar, Measurement, RESET, SETTING_NAMES, START,
     tracking_fault)
 from lift_kinematics.car.ratings import LIMIT_NAMES, resolve_limits
 
@@ -83,41 +88,41 @@ MEASURED_START = ('start_position cannot be set: measured_joint_states is on (th
 class Listener:
     """What the controller says, each called under its lock; the defaults do nothing."""
 
-    def motion_started(self, segment, announcement):
+    def motion_started(self, segment: Segment, announcement: Announcement) -> None:
         """Say that a motion started: its car segment and its :class:`Announcement`."""
 
-    def reference(self, reference, now_ns):
+    def reference(self, reference: Reference, now_ns: int) -> None:
         """Say the stream's set-point (a :class:`~lift_kinematics.car.rules.Reference`) then.
 
         :param now_ns: the instant, ns of the node clock
         """
 
-    def car_state(self, status, now_ns):
+    def car_state(self, status: CarStatus, now_ns: int) -> None:
         """Say the car state (:class:`~lift_kinematics.car.rules.CarStatus`) at ``now_ns``."""
 
-    def lift_state(self, status, now_ns):
+    def lift_state(self, status: 'LiftStatus', now_ns: int) -> None:
         """Say the lift's state for Open-RMF (:class:`LiftStatus`) at ``now_ns``."""
 
-    def clock_went_back(self, latest_ns, now_ns, summary):
+    def clock_went_back(self, latest_ns: int, now_ns: int, summary: str) -> None:
         """Say that the clock went back from ``latest_ns`` to ``now_ns`` (summary: the re-home)."""
 
-    def error(self, text):
+    def error(self, text: str) -> None:
         """Say an unexpected error the controller recovered from (text with the traceback)."""
 
-    def measured_home(self, position, now_ns):
+    def measured_home(self, position: float, now_ns: int) -> None:
         """Say that the first measurement came: the reference rests at ``position`` (m)."""
 
-    def rehomed(self, position, now_ns, reason):
+    def rehomed(self, position: float, now_ns: int, reason: str) -> None:
         """Say a re-home at the measured car (``position`` m): send a trajectory holding it."""
 
-    def fault(self, text, now_ns):
+    def fault(self, text: str, now_ns: int) -> None:
         """Say a fault of the measured car (also in the car state until the next motion)."""
 
 
 class GoalResult(NamedTuple):
     """How a goal ended (a :class:`~lift_kinematics.car.rules.Outcome`) and where the car was."""
 
-    status: str  # SUCCEEDED, ABORTED or CANCELED
+    status: GoalStatus
     message: str
     floor: str  # where the car ended, or the nearest floor
     position: float  # the reference, m
@@ -136,23 +141,38 @@ class LiftStatus(NamedTuple):
     session_id: str  # the holder, '' when free
 
 
-_RMF_DOORS = {CLOSED: DOOR_CLOSED, OPEN: DOOR_OPEN}
-_RMF_MOTIONS = {0: 0, 1: 1, -1: 2}
+_RMF_DOORS: dict[DoorState, int] = {CLOSED: DOOR_CLOSED, OPEN: DOOR_OPEN}
+_RMF_MOTIONS = {Direction.STOPPED: 0, Direction.UP: 1, Direction.DOWN: 2}
 
 
-class JourneyPlan(NamedTuple):
+class RmfAnswer(NamedTuple):
+    """What became of one of Open-RMF's requests (:meth:`CarController.rmf_request`)."""
+
+    decision: Optional[Decision]  # the session's, None if the lift could not hear it now
+    reason: str  # why the car could not do what the session decided (or not hear it), or ''
+
+
+class Resumed(NamedTuple):
+    """What ~/resume did (:meth:`CarController.resume`)."""
+
+    resumed: bool  # whether a session left the emergency mode
+    message: str  # what to answer
+
+
+@dataclass(frozen=True)
+class JourneyPlan:
     """A planned (and perhaps started) journey, sampled."""
 
-    journey: object  # the plan_journey Journey
+    journey: Journey  # the plan_journey Journey
     period: float  # s between samples
     count: int  # number of samples
-    samples: object  # the Journey's Sample at that period
+    samples: Any  # the Journey's Sample at that period
     journey_id: int  # the motion id it streams as, 0 if not started
     start_ns: int  # its start on the clock (ns), 0 if not started
     start_position: float  # the car's position it starts from (m)
 
 
-def value_refusal(name, value):
+def value_refusal(name: str, value: Any) -> str:
     """Return why setting ``name`` to ``value`` can never be taken, or '' (no car needed)."""
     if name in POSITIVE and not value > 0.0:
         return f'{name} must be > 0, got {value!r}'
@@ -168,7 +188,7 @@ def value_refusal(name, value):
     return ''
 
 
-def _count_text(count):
+def _count_text(count: int) -> str:
     """Return a sample count exactly, or in e-notation if it has more than 12 digits."""
     return str(count) if count < 10 ** 12 else f'{count:.3e}'
 
@@ -188,8 +208,11 @@ class CarController:
         car, or None (measured joint states off: the reference is open-loop)
     """
 
-    def __init__(self, car, clock, listener, sample_period, max_samples,
-                 wall_clock=time.monotonic, session=None, measured=None):
+    def __init__(self, car: Car, clock: Callable[[], int], listener: Listener,
+                 sample_period: float, max_samples: int,
+                 wall_clock: Callable[[], float] = time.monotonic,
+                 session: Optional[LiftSession] = None,
+                 measured: Optional[MeasuredCar] = None) -> None:
         """Serve ``car``; nothing is said until the first tick."""
         self.lock = threading.Condition()  # listeners publishing in order may take it too
         self._car = car
@@ -199,29 +222,33 @@ class CarController:
         self.sample_period = sample_period
         self.max_samples = max_samples
         self._latest_ns = 0  # the latest clock time seen (ns)
-        self._said_ns = None  # the clock time of the latest set-point said (ns)
-        self._announced = None  # the segment announced last
-        self._said = (None, 0)  # the car state said last (velocity 0, position at rest), when
+        self._said_ns: Optional[int] = None  # the clock time of the latest set-point said (ns)
+        self._announced: Optional[Segment] = None  # the segment announced last
+        # The car state said last (velocity 0, position at rest), and when (ns).
+        self._said: tuple[Optional[CarStatus], int] = (None, 0)
         self._state_check_ns = 0  # when the tick next works out the car state (ns)
         self._was_moving = False  # whether the car moved at the last tick
         self._following = 0  # goal loops running
-        self._held = {}  # token -> CANCELED outcome waiting for the cancel's confirmation
+        # Outcomes waiting for their goal's loop: a CANCELED one until the cancel is confirmed,
+        # the measured car's (a goal level at once, goals ended while levelling).
+        self._held: dict[Hashable, Outcome] = {}
         self._closing = False
         self.session = session
-        self._rmf_goal = None  # the token of the goal a session's request gave the car
-        self._lift_said = (None, 0)  # the LiftStatus said last, and when (ns)
+        # The token of the goal a session's request gave the car.
+        self._rmf_goal: Optional[Hashable] = None
+        self._lift_said: tuple[Optional[LiftStatus], int] = (None, 0)  # said last, when (ns)
         self._measured = measured
         if measured is not None:
             measured.segment_changed(car.segment)
             car.door_waits_level = True  # a goal's door opens once the car is level
 
     @property
-    def floors(self):
+    def floors(self) -> Floors:
         """The car's :class:`~lift_kinematics.plan.floors.Floors`."""
         return self._car.floors
 
     # ------------------------------------------------------------------ clock
-    def _now(self):
+    def _now(self) -> int:
         """Return the clock's now (ns), re-homing the car if it went back (lock held)."""
         now_ns = self._clock()
         if now_ns < self._latest_ns:
@@ -234,13 +261,13 @@ class CarController:
         self._latest_ns = now_ns
         return now_ns
 
-    def _changed(self):
+    def _changed(self) -> None:
         """After a change of the car: announce a new motion, wake goal loops, re-check state."""
         self._state_check_ns = 0
         self.lock.notify_all()
         self._announce()
 
-    def _announce(self):
+    def _announce(self) -> None:
         """Announce the car's motion if it is new."""
         segment = self._car.segment
         if self._measured is not None:
@@ -251,7 +278,7 @@ class CarController:
                 segment.motion_id, segment.kind, segment.goal_floor, segment.start_ns,
                 segment.motion))
 
-    def _say_door(self, now_ns):
+    def _say_door(self, now_ns: int) -> None:
         """Say the car state at each door transition up to ``now_ns``, stamped with its instant.
 
         The other fields are the car's at ``now_ns`` (said within a tick of the transition).
@@ -268,18 +295,18 @@ class CarController:
         self._state_check_ns = now_ns + CAR_STATE_CHECK_NS
         self.lock.notify_all()  # a goal may wait for its door
 
-    def _status(self, now_ns):
+    def _status(self, now_ns: int) -> CarStatus:
         """Return the car's CarStatus at ``now_ns``, the measured car's fault in it."""
         status = self._car.status(now_ns)
         return status if self._measured is None else status._replace(fault=self._measured.fault)
 
     @staticmethod
-    def _said_form(status):
+    def _said_form(status: CarStatus) -> CarStatus:
         """Return what a car state's change is judged by: velocity 0, position only at rest."""
         return status._replace(velocity=0.0,
                                position=status.position if not status.direction else 0.0)
 
-    def _say_state(self, now_ns):
+    def _say_state(self, now_ns: int) -> None:
         """Say the car state if it changed, or if the last was said CAR_STATE_PERIOD_NS ago.
 
         A change is one of a floor, the motion state, or the position at rest (a re-home).
@@ -293,7 +320,7 @@ class CarController:
         self._said = (said, now_ns)
         self._listener.car_state(status, now_ns)
 
-    def _say_lift(self, now_ns, force=False):
+    def _say_lift(self, now_ns: int, force: bool = False) -> None:
         """Say the lift's state for RMF if it changed or CAR_STATE_PERIOD_NS passed."""
         if self.session is None:
             return
@@ -315,7 +342,7 @@ class CarController:
         self._listener.lift_state(lift, now_ns)
 
     # ------------------------------------------------------------------ stream
-    def tick(self):
+    def tick(self) -> None:
         """Say the reference at the clock's now, and the car state when it is due.
 
         A tick at the instant of the latest set-point says nothing: under sim time the
@@ -348,8 +375,9 @@ class CarController:
                 self._say_lift(now_ns)  # due off the check's grid (a change moved the grid)
 
     # ------------------------------------------------------------------ journeys
-    def plan_journey(self, distance, max_velocity=0.0, max_acceleration=0.0, max_jerk=0.0,
-                     sample_period=0.0, start=False):
+    def plan_journey(self, distance: float, max_velocity: float = 0.0,
+                     max_acceleration: float = 0.0, max_jerk: float = 0.0,
+                     sample_period: float = 0.0, start: bool = False) -> JourneyPlan:
         """Plan a journey of ``distance`` m, sample it, and with ``start`` begin streaming it.
 
         Limits of 0 mean the car's ratings; a ``sample_period`` of 0 the default one. The
@@ -389,8 +417,9 @@ class CarController:
                            start_ns, start_position)
 
     # ------------------------------------------------------------------ goals
-    def accept_goal(self, token, floor, max_velocity=0.0, max_acceleration=0.0, max_jerk=0.0,
-                    open_door=False):
+    def accept_goal(self, token: Hashable, floor: str, max_velocity: float = 0.0,
+                    max_acceleration: float = 0.0, max_jerk: float = 0.0,
+                    open_door: bool = False) -> Optional[Outcome]:
         """Give goal ``token`` to the car now; return its Outcome if it ended at once, else None.
 
         Before the clock runs (or, measured, before a measured car, or while an RMF session
@@ -403,6 +432,7 @@ class CarController:
         with self.lock:
             now_ns = self._now()
             refusal = self._refusal(now_ns)
+            outcome: Optional[Outcome]
             if refusal:
                 outcome = self._car.refuse_goal(token, refusal, now_ns)
             else:
@@ -416,7 +446,7 @@ class CarController:
             self._changed()
             return outcome
 
-    def _refusal(self, now_ns, held=True):
+    def _refusal(self, now_ns: int, held: bool = True) -> str:
         """Return why no motion (nor a door call) may start at ``now_ns`` ('' if one may).
 
         Without ``held``, a session holding the lift is no reason (its own requests, a read).
@@ -427,20 +457,21 @@ class CarController:
             return self._held_by()
         return self._measured.refusal(now_ns) if self._measured is not None else ''
 
-    def _level_at_once(self, token, floor, now_ns, *limits):
+    def _level_at_once(self, token: Hashable, floor: str, now_ns: int,
+                       *limits: float) -> Optional[Outcome]:
         """Return (and hold) the outcome of a goal the measured car is level for, else None."""
         outcome = self._level_outcome(floor, now_ns, *limits)
         if outcome is not None:
             self._held[token] = outcome
         return outcome
 
-    def _level_outcome(self, floor, now_ns, *limits):
+    def _level_outcome(self, floor: str, now_ns: int, *limits: float) -> Optional[Outcome]:
         """Return the SUCCEEDED outcome of a goal the measured car is level for, else None.
 
         Only at rest, for a known floor and limits the ratings allow (else the car answers).
         """
         m = self._measured
-        if m is None or self._car.moving(now_ns):
+        if m is None or m.latest is None or self._car.moving(now_ns):
             return None
         try:
             resolve_limits(self._car.ratings, *limits)
@@ -449,7 +480,9 @@ class CarController:
         return at_once(self.floors, floor, m.latest.position,
                        self._car.reference(now_ns).position, m.settings.levelling_tolerance)
 
-    def estimate(self, floors, max_velocity=0.0, max_acceleration=0.0, max_jerk=0.0):
+    def estimate(self, floors: list[str], max_velocity: float = 0.0,
+                 max_acceleration: float = 0.0,
+                 max_jerk: float = 0.0) -> tuple[int, list[Estimate]]:
         """Estimate goals to each of ``floors`` taken now; return (now_ns, [Estimate]).
 
         Each :class:`~lift_kinematics.car.rules.Estimate` is what :meth:`accept_goal` would do
@@ -476,14 +509,14 @@ class CarController:
                 estimates.append(estimate)
             return now_ns, estimates
 
-    def refuse_goal(self, token, reason):
+    def refuse_goal(self, token: Hashable, reason: str) -> Outcome:
         """End goal ``token`` at once, aborted with ``reason``; the car is not disturbed."""
         with self.lock:
             outcome = self._car.refuse_goal(token, reason, self._now())
             self.lock.notify_all()
             return outcome
 
-    def cancel_goal(self, token):
+    def cancel_goal(self, token: Hashable) -> bool:
         """Cancel goal ``token``: the car heads for its next stoppable floor; True if accepted.
 
         False once the goal has ended. The goal ends CANCELED when the car is there and the
@@ -494,7 +527,8 @@ class CarController:
             self._changed()
             return accepted
 
-    def follow_goal(self, token, publish_feedback, cancel_confirmed):
+    def follow_goal(self, token: Hashable, publish_feedback: Callable[[Feedback], None],
+                    cancel_confirmed: Callable[[], bool]) -> GoalResult:
         """Wait for goal ``token`` to end, publishing its feedback; return its GoalResult.
 
         Feedback (:class:`~lift_kinematics.car.rules.Feedback`) goes to ``publish_feedback``,
@@ -545,7 +579,7 @@ class CarController:
                 self.lock.notify_all()
 
     # ------------------------------------------------------------------ the door
-    def set_door(self, open_door):
+    def set_door(self, open_door: bool) -> str:
         """Open (True) or close (False) the door now; return a summary.
 
         :raises Refused: while the car moves, a goal is active, the car is between floors,
@@ -560,19 +594,19 @@ class CarController:
             self._changed()
             return summary
 
-    def door(self, now_ns):
+    def door(self, now_ns: int) -> tuple[DoorState, float]:
         """Return the door's state and how far open it is (0.0 to 1.0) at ``now_ns``."""
         with self.lock:
             door = self._car.door
             return door.state(now_ns), door.fraction(now_ns)
 
-    def _not_level(self, now_ns):
+    def _not_level(self, now_ns: int) -> str:
         """Return why the door may not open (the measured car off the floor), or ''.
 
         Only following a measured car, with the reference at a floor (else the car says).
         """
         m = self._measured
-        if m is None:
+        if m is None or m.latest is None:
             return ''
         floor = self.floors.at(self._car.reference(now_ns).position)
         if not floor:
@@ -586,38 +620,38 @@ class CarController:
                 'door opens only with the car level')
 
     # ------------------------------------------------------------------ Open-RMF
-    def _held_by(self):
+    def _held_by(self) -> str:
         """Return why a goal, journey or door call is refused while a session holds, or ''."""
         if self.session is None or not self.session.holder:
             return ''
         return f'the lift is held by RMF session {self.session.holder!r}'
 
-    def rmf_request(self, request):
+    def rmf_request(self, request: Request) -> RmfAnswer:
         """Serve one of Open-RMF's requests (:class:`~lift_kinematics.car.rmf_session.Request`).
 
         A request the session serves sends the car to its floor from its exact state now
         (re-targeting a moving car), the door closed first if needed and opened there if
         asked; the end of the session closes the door (at rest at a floor). Return the
         session's :class:`~lift_kinematics.car.rmf_session.Decision` and, if the car could not
-        take the motion, its reason ('' otherwise).
+        take the motion, its reason ('' otherwise), as an :class:`RmfAnswer`.
         """
         with self.lock:
             now_ns = self._now()
             if self.session is None:
-                return None, 'RMF is off'
+                return RmfAnswer(None, 'RMF is off')
             refusal = self._refusal(now_ns, held=False)
             if refusal:
-                return None, refusal
+                return RmfAnswer(None, refusal)
             decision = self.session.request(request)
             reason = ''
-            if decision.action == SERVE:
+            if decision.action is SERVE:
                 token = ('rmf', request.session_id, now_ns)
                 outcome = self._car.go_to_floor(token, decision.floor, now_ns,
                                                 open_door=decision.open_door)
                 self._rmf_goal = token
                 if outcome is not None and outcome.status != SUCCEEDED:
                     reason = outcome.message
-            elif decision.action == RELEASE:
+            elif decision.action is RELEASE:
                 if self._rmf_goal is not None:
                     self._car.end_goal(self._rmf_goal, now_ns, 'the RMF session ended')
                     self._car.goal_outcome(self._rmf_goal, now_ns)
@@ -626,23 +660,23 @@ class CarController:
                     self._car.set_door(False, now_ns)
                 except Refused as error:
                     reason = f'the door stays as it is: {error}'
-            if decision.action != IGNORE:
+            if decision.action is not IGNORE:
                 self._changed()
                 self._say_lift(now_ns, force=True)
-            return decision, reason
+            return RmfAnswer(decision, reason)
 
-    def resume(self):
-        """Leave the emergency mode a stop put a session in; return a summary."""
+    def resume(self) -> Resumed:
+        """Leave the emergency mode a stop put a session in; say whether one was in it."""
         with self.lock:
             now_ns = self._now()
             if self.session is None or not self.session.resume():
-                return 'nothing to resume'
+                return Resumed(False, 'nothing to resume')
             self._say_lift(now_ns, force=True)
-            return (f'RMF session {self.session.holder!r} resumed: its next request is served '
-                    'from where the car stands')
+            return Resumed(True, f'RMF session {self.session.holder!r} resumed: its next '
+                           'request is served from where the car stands')
 
     # ------------------------------------------------------------------ stop
-    def stop(self):
+    def stop(self) -> str:
         """Stop the car by the shortest jerk-limited stop; return a summary of it.
 
         If the car's stop cannot be planned (an unexpected error, told to the listener), it
@@ -660,14 +694,14 @@ class CarController:
             self._say_lift(now_ns, force=True)
             return summary
 
-    def _stop(self, now_ns):
+    def _stop(self, now_ns: int) -> str:
         """Stop the car (lock held), falling back if the plan fails; return a summary."""
         try:
             return self._car.stop(now_ns)
         except Exception as error:  # noqa: B902 - a stop must stop the car even then
             return self._fallback_stop(now_ns, error)
 
-    def _fallback_stop(self, now_ns, error):
+    def _fallback_stop(self, now_ns: int, error: Exception) -> str:
         """Stop under the motion's limits, else the ratings, after ``error``; return a summary."""
         self._listener.error(f'stop failed, falling back:\n{traceback.format_exc()}')
         for limits in (self._car.segment.limits, self._car.ratings):
@@ -681,7 +715,7 @@ class CarController:
         raise error
 
     # ------------------------------------------------------------------ the measured car
-    def measured(self, position, velocity, stamp_ns):
+    def measured(self, position: float, velocity: float, stamp_ns: int) -> None:
         """Take a measurement of the car: ``position`` m, ``velocity`` m/s at ``stamp_ns``.
 
         Ignored while the clock does not run. A ``stamp_ns`` of 0 (unstamped) is taken as
@@ -703,19 +737,21 @@ class CarController:
             if now_ns == 0 or self._closing:
                 return
             stamp_ns = stamp_ns or now_ns
-            previous, m.latest = m.latest, Measurement(position, velocity, stamp_ns)
+            previous = m.latest
+            m.latest = latest = Measurement(position, velocity, stamp_ns)
             m.received_ns, m.stale = now_ns, False
             self.lock.notify_all()  # goals levelling
             if m.waiting == START:
                 self._rehome_measured(now_ns, '')
-                self._listener.measured_home(m.latest.position, now_ns)
+                self._listener.measured_home(latest.position, now_ns)
             elif previous is not None and stamp_ns < previous.stamp_ns:
                 self._measured_went_back(previous, now_ns)
             elif not m.waiting:
                 self._measured_rest(now_ns)
                 if stamp_ns > m.judged_until_ns and not m.rehome_at_rest:
+                    assert m.references is not None  # kept since the controller began
                     reference = m.references.position(stamp_ns)
-                    fault = tracking_fault(m.latest, reference, m.settings.max_tracking_error)
+                    fault = tracking_fault(latest, reference, m.settings.max_tracking_error)
                     if fault:
                         self._fault(now_ns, fault, rehome=True)
                 self._level_door(now_ns)
@@ -815,7 +851,7 @@ class CarController:
         m = self._measured
         position = clamp(self.floors, m.latest.position)
         self._car.rest_at(position, now_ns, reason)
-        m.waiting, m.judged_until_ns = '', now_ns
+        m.waiting, m.judged_until_ns = None, now_ns
         if reason:
             self._listener.rehomed(position, now_ns, reason)
         self._changed()
@@ -859,7 +895,7 @@ class CarController:
                           else m.latest.position)
 
     # ------------------------------------------------------------------ settings
-    def set_parameters(self, changes):
+    def set_parameters(self, changes: dict[str, Any]) -> str:
         """Check ``changes`` ({name: value}) and apply them all, or none; return '' or why not.
 
         Ratings (the limit names), ``sample_period`` and ``max_samples`` apply to the next
@@ -909,7 +945,7 @@ class CarController:
             return ''
 
     # ------------------------------------------------------------------ shutdown
-    def close(self, timeout_s=2.0):
+    def close(self, timeout_s: float = 2.0) -> None:
         """End every goal being followed (aborted) and wait up to ``timeout_s`` (steady clock)."""
         with self.lock:
             self._closing = True

@@ -35,15 +35,27 @@ door is told to close at the instant it becomes open).
 """
 
 from dataclasses import dataclass, field, replace
+from enum import StrEnum
 from fractions import Fraction
 import math
 import numbers
-from typing import NamedTuple
+from typing import NamedTuple, Optional
 
 from lift_kinematics.plan import defaults
 from lift_kinematics.plan.door_times import check_door_time
 
-CLOSED, OPENING, OPEN, CLOSING = 'CLOSED', 'OPENING', 'OPEN', 'CLOSING'
+
+class DoorState(StrEnum):
+    """What the door is doing; the value is what messages and logs say."""
+
+    CLOSED = 'CLOSED'
+    OPENING = 'OPENING'
+    OPEN = 'OPEN'
+    CLOSING = 'CLOSING'
+
+
+# The states as names of this module too (as socket's AF_INET is AddressFamily.AF_INET).
+CLOSED, OPENING, OPEN, CLOSING = DoorState
 
 NS_PER_S = 10**9
 
@@ -52,15 +64,15 @@ class Transition(NamedTuple):
     """One change of the door's state: the state it enters and the exact instant."""
 
     instant_ns: int  # on the caller's clock
-    state: str  # CLOSED, OPENING, OPEN or CLOSING
+    state: DoorState
 
 
-def seconds_to_ns(seconds):
+def seconds_to_ns(seconds: float) -> int:
     """Return ``seconds`` (a float) as the nearest whole ns, ties to even, from its exact value."""
     return round(Fraction(seconds) * NS_PER_S)
 
 
-def _instant(name, value):
+def _instant(name: str, value: object) -> int:
     """Return ``value`` as an int instant in ns, or raise TypeError for a non-integer."""
     if isinstance(value, bool) or not isinstance(value, numbers.Integral):
         raise TypeError(f'{name} must be a whole number of ns, got {value!r} '
@@ -68,7 +80,7 @@ def _instant(name, value):
     return int(value)
 
 
-def _ceil_div(numerator, denominator):
+def _ceil_div(numerator: int, denominator: int) -> int:
     """Return ceil(numerator / denominator) for ints, denominator > 0."""
     return -(-numerator // denominator)
 
@@ -98,22 +110,24 @@ class Door:
     open_time: float = defaults.DOOR_OPEN_TIME
     close_time: float = defaults.DOOR_CLOSE_TIME
     start_ns: int = 0
-    target: str = CLOSED
+    target: DoorState = CLOSED
     start_position: int = 0
-    transitions: tuple = ()
+    transitions: tuple[Transition, ...] = ()
     opening_ns: int = field(init=False, repr=False)
     closing_ns: int = field(init=False, repr=False)
     scale: int = field(init=False, repr=False)
     end_ns: int = field(init=False, repr=False)
 
-    def __post_init__(self):
+    def __post_init__(self) -> None:
         """Check the inputs; work out the times in ns, the scale and the motion's end."""
         set_ = object.__setattr__
         set_(self, 'open_time', check_door_time('door_open_time', self.open_time))
         set_(self, 'close_time', check_door_time('door_close_time', self.close_time))
         set_(self, 'start_ns', _instant('start_ns', self.start_ns))
         if self.target not in (OPEN, CLOSED):
-            raise ValueError(f'target must be {OPEN!r} or {CLOSED!r}, got {self.target!r}')
+            raise ValueError(f'target must be {OPEN.value!r} or {CLOSED.value!r}, got '
+                             f'{self.target!r}')
+        set_(self, 'target', DoorState(self.target))
         opening_ns, closing_ns = seconds_to_ns(self.open_time), seconds_to_ns(self.close_time)
         scale = math.lcm(*(t for t in (opening_ns, closing_ns) if t))
         position = _instant('start_position', self.start_position)
@@ -127,12 +141,12 @@ class Door:
         left = scale - position if self.target == OPEN else position
         set_(self, 'end_ns', self.start_ns + (_ceil_div(left, rate) if rate else 0))
 
-    def _rate(self):
+    def _rate(self) -> int:
         """Return the position's change per ns in the motion's direction (0: instantaneous)."""
         duration = self.opening_ns if self.target == OPEN else self.closing_ns
         return self.scale // duration if duration else 0
 
-    def _check(self, now_ns):
+    def _check(self, now_ns: int) -> int:
         """Return ``now_ns`` as an int, or raise if it is not one or before the motion."""
         now_ns = _instant('now_ns', now_ns)
         if now_ns < self.start_ns:
@@ -140,7 +154,7 @@ class Door:
                              f'{self.start_ns} ns (the clock went back?)')
         return now_ns
 
-    def _position(self, now_ns):
+    def _position(self, now_ns: int) -> int:
         """Return how far open the door is at ``now_ns``, in 1/scale of fully open."""
         if now_ns >= self.end_ns:
             return self.scale if self.target == OPEN else 0
@@ -149,14 +163,14 @@ class Door:
             self.start_position - step
 
     # ------------------------------------------------------------------ queries
-    def state(self, now_ns):
+    def state(self, now_ns: int) -> DoorState:
         """Return CLOSED, OPENING, OPEN or CLOSING at ``now_ns`` (the end instant is the end)."""
         now_ns = self._check(now_ns)
         if now_ns >= self.end_ns:
             return self.target
         return OPENING if self.target == OPEN else CLOSING
 
-    def fraction(self, now_ns):
+    def fraction(self, now_ns: int) -> float:
         """Return how far open the door is at ``now_ns``: 0.0 closed to 1.0 open (for markers).
 
         0.0 exactly when CLOSED and 1.0 exactly when OPEN; while OPENING or CLOSING, the exact
@@ -164,7 +178,7 @@ class Door:
         """
         return self._position(self._check(now_ns)) / self.scale
 
-    def when_closed(self):
+    def when_closed(self) -> Optional[int]:
         """Return the instant (ns) from which the door is CLOSED, or None if it opens or is open.
 
         A closing door: the instant it will be CLOSED; a closed one: the instant it became so
@@ -173,20 +187,20 @@ class Door:
         """
         return self.end_ns if self.target == CLOSED else None
 
-    def when_open(self):
+    def when_open(self) -> Optional[int]:
         """Return the instant (ns) from which the door is OPEN, or None if it shuts or is shut."""
         return self.end_ns if self.target == OPEN else None
 
     # ------------------------------------------------------------------ requests
-    def open(self, now_ns):
+    def open(self, now_ns: int) -> 'Door':
         """Request opening at ``now_ns``: return the resulting door (a reversal if it closes)."""
         return self._request(now_ns, OPEN)
 
-    def close(self, now_ns):
+    def close(self, now_ns: int) -> 'Door':
         """Request closing at ``now_ns``: return the resulting door (a reversal if it opens)."""
         return self._request(now_ns, CLOSED)
 
-    def _request(self, now_ns, target):
+    def _request(self, now_ns: int, target: DoorState) -> 'Door':
         """Return the door that goes to ``target`` from where this one is at ``now_ns``."""
         now_ns = self._check(now_ns)
         if target == self.target:
@@ -197,7 +211,7 @@ class Door:
             (Transition(now_ns, OPENING if target == OPEN else CLOSING),)
         return replace(door, transitions=happened + moving + (Transition(door.end_ns, target),))
 
-    def forget(self, until_ns):
+    def forget(self, until_ns: int) -> 'Door':
         """Return this door without the transitions at or before ``until_ns`` (published)."""
         until_ns = _instant('until_ns', until_ns)
         return replace(self, transitions=tuple(t for t in self.transitions

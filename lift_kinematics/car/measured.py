@@ -22,10 +22,13 @@ Positions m, velocities m/s, times integer ns of the node clock unless named ``_
 """
 
 from dataclasses import dataclass, field
+from enum import StrEnum
 import math
-from typing import NamedTuple
+from typing import Hashable, NamedTuple, Optional
 
-from lift_kinematics.car.rules import ABORTED, GOAL, JOURNEY, Outcome, RETARGET, SUCCEEDED
+from lift_kinematics.car.rules import (
+    ABORTED, GOAL, JOURNEY, Outcome, RETARGET, Segment, SUCCEEDED)
+from lift_kinematics.plan.floors import Floors
 
 # The settings (node parameters of the same names), each > 0.
 SETTING_NAMES = ('max_tracking_error', 'levelling_tolerance', 'levelling_timeout',
@@ -36,9 +39,17 @@ RESET_WAIT = ('the simulator was reset (the node clock went back); the node wait
               'first measurement stamped after the jump')
 # The kinds of motion that start the car anew: they clear a fault.
 STARTS = (JOURNEY, GOAL, RETARGET)
-# Waiting states (MeasuredCar.waiting): for the first measurement, or for the first after a
-# reset; '' when not waiting.
-START, RESET = 'start', 'reset'
+
+
+class Wait(StrEnum):
+    """What motions wait for (MeasuredCar.waiting, None when they do not)."""
+
+    START = 'start'  # the first measurement
+    RESET = 'reset'  # the first measurement after a reset (the node clock went back)
+
+
+# The waits as names of this module too (as socket's AF_INET is AddressFamily.AF_INET).
+START, RESET = Wait
 NS_PER_S = 1_000_000_000
 
 
@@ -76,22 +87,22 @@ class References:
     Stamps come in order, so segments older than the one a stamp matched are dropped.
     """
 
-    def __init__(self, segment):
+    def __init__(self, segment: Segment) -> None:
         """Start with ``segment`` only."""
         self._segments = [segment]
 
-    def reset(self, segment):
+    def reset(self, segment: Segment) -> None:
         """Forget every segment but ``segment`` (a new timeline: a reset)."""
         self._segments = [segment]
 
-    def add(self, segment):
+    def add(self, segment: Segment) -> bool:
         """Keep ``segment`` if it is not the latest already; return whether it was new."""
         if segment is self._segments[-1]:
             return False
         self._segments.append(segment)
         return True
 
-    def position(self, stamp_ns):
+    def position(self, stamp_ns: int) -> float:
         """Return the reference position at ``stamp_ns`` (m), from the segment of that instant."""
         segments = self._segments
         while len(segments) > 1 and segments[1].start_ns <= stamp_ns:
@@ -99,7 +110,7 @@ class References:
         return segments[0].reference(stamp_ns).position
 
 
-def tracking_fault(measurement, reference, max_error):
+def tracking_fault(measurement: Measurement, reference: float, max_error: float) -> str:
     """Return the fault text if the measured car is more than ``max_error`` m off, else ''.
 
     :param measurement: a :class:`Measurement`
@@ -114,7 +125,8 @@ def tracking_fault(measurement, reference, max_error):
             f'{measurement.stamp_ns * 1e-9:.3f} s')
 
 
-def levelled(levelling, measurement, now_ns, tolerance, timeout_s):
+def levelled(levelling: Levelling, measurement: Measurement, now_ns: int, tolerance: float,
+             timeout_s: float) -> Optional[Outcome]:
     """Return a goal's final Outcome once it is decided at ``now_ns``, else None.
 
     SUCCEEDED when a measurement stamped since the reference arrived puts the car within
@@ -139,7 +151,8 @@ def levelled(levelling, measurement, now_ns, tolerance, timeout_s):
                 f'{tolerance * 1e3:g} mm) {timeout_s:g} s after the reference arrived')
 
 
-def at_once(floors, floor, position, reference, tolerance):
+def at_once(floors: Floors, floor: str, position: float, reference: float,
+            tolerance: float) -> Optional[Outcome]:
     """Return the SUCCEEDED Outcome of a goal to ``floor`` the measured car is level at, or None.
 
     :param position: the measured car (m)
@@ -163,7 +176,7 @@ class MeasuredCar:
     :ivar settings: the :class:`Settings`
     :ivar latest: the latest :class:`Measurement` taken, None before the first
     :ivar received_ns: when the latest measurement was taken (node clock)
-    :ivar waiting: START, RESET or '' (see the module docstring)
+    :ivar waiting: START, RESET or None (see the module docstring)
     :ivar stale: measurements stopped (a timeout fault) and have not come again
     :ivar fault: the fault text said in the car state, '' when none
     :ivar judged_until_ns: measurements stamped at or before this are not judged (they
@@ -175,18 +188,18 @@ class MeasuredCar:
     """
 
     settings: Settings
-    latest: Measurement = None
+    latest: Optional[Measurement] = None
     received_ns: int = 0
-    waiting: str = START
+    waiting: Optional[Wait] = START
     stale: bool = False
     fault: str = ''
     judged_until_ns: int = 0
     rehome_at_rest: bool = False
     clock_back_due: bool = False
-    levelling: dict = field(default_factory=dict)
-    references: References = None
+    levelling: dict[Hashable, Levelling] = field(default_factory=dict)
+    references: Optional[References] = None
 
-    def refusal(self, now_ns):
+    def refusal(self, now_ns: int) -> str:
         """Return why no motion may start now ('' if one may)."""
         if self.waiting == START:
             return NOT_MEASURED_YET
@@ -198,7 +211,7 @@ class MeasuredCar:
                     'waits for measurements')
         return ''
 
-    def timed_out(self, now_ns):
+    def timed_out(self, now_ns: int) -> str:
         """Return the fault text if the latest measurement is too old at ``now_ns``, else ''."""
         if self.waiting == START or self.stale:
             return ''
@@ -209,7 +222,7 @@ class MeasuredCar:
         return (f'no measured state for {silence_ns * 1e-9:.3f} s (more than '
                 f'measurement_timeout {timeout_s:g} s)')
 
-    def segment_changed(self, segment):
+    def segment_changed(self, segment: Segment) -> None:
         """Keep the car's new ``segment``; a motion that starts the car clears the fault."""
         if self.references is None:
             self.references = References(segment)
@@ -218,7 +231,7 @@ class MeasuredCar:
             self.rehome_at_rest = False
 
 
-def clamp(floors, position):
+def clamp(floors: Floors, position: float) -> float:
     """Return ``position`` (m) moved inside the shaft of ``floors`` if it is outside."""
     low, high = floors.bounds
     return min(max(position, low), high) if math.isfinite(position) else position

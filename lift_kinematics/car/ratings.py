@@ -14,7 +14,8 @@ LIMIT_NAMES = ('max_velocity', 'max_acceleration', 'max_jerk')
 _UNITS = {'max_velocity': 'm/s', 'max_acceleration': 'm/s^2', 'max_jerk': 'm/s^3'}
 
 
-def resolve_limits(ratings, max_velocity=0.0, max_acceleration=0.0, max_jerk=0.0):
+def resolve_limits(ratings: LiftLimits, max_velocity: float = 0.0,
+                   max_acceleration: float = 0.0, max_jerk: float = 0.0) -> LiftLimits:
     """Return the limits a request asks for, checked against the car's ``ratings``.
 
     :param ratings: the car's rated limits (LiftLimits)

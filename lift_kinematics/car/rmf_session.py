@@ -21,7 +21,8 @@ lift's LiftStates; the protocol (from RMF's sources, see the project's notes) is
 (:class:`Decision`); the controller carries it out. The codes are RMF's message constants.
 """
 
-from typing import NamedTuple, Optional
+from enum import StrEnum
+from typing import Iterable, NamedTuple, Optional
 
 # rmf_lift_msgs constants (LiftRequest / LiftState), as RMF defines them.
 REQUEST_END_SESSION, REQUEST_AGV_MODE, REQUEST_HUMAN_MODE = 0, 1, 2
@@ -30,10 +31,17 @@ MODE_HUMAN, MODE_AGV, MODE_EMERGENCY = 1, 2, 5
 AVAILABLE_MODES = (MODE_HUMAN, MODE_AGV)
 _MODE_OF = {REQUEST_AGV_MODE: MODE_AGV, REQUEST_HUMAN_MODE: MODE_HUMAN}
 
-# What a request asks of the car (Decision.action).
-IGNORE = 'ignore'  # nothing changes
-SERVE = 'serve'  # take the car to ``floor``; open the door there if ``open_door``
-RELEASE = 'release'  # the session ended: close the door
+
+class Action(StrEnum):
+    """What a request asks of the car (Decision.action)."""
+
+    IGNORE = 'ignore'  # nothing changes
+    SERVE = 'serve'  # take the car to ``floor``; open the door there if ``open_door``
+    RELEASE = 'release'  # the session ended: close the door
+
+
+# The actions as names of this module too (as socket's AF_INET is AddressFamily.AF_INET).
+IGNORE, SERVE, RELEASE = Action
 
 
 class Request(NamedTuple):
@@ -49,17 +57,22 @@ class Request(NamedTuple):
 class Decision(NamedTuple):
     """What to do about one request: ``action`` (IGNORE, SERVE, RELEASE) and why."""
 
-    action: str
+    action: Action
     floor: str = ''
     open_door: bool = False
     reason: str = ''  # for the log; '' for the re-sends that are expected
-    log: bool = False  # say ``reason`` (once per session and unknown floor)
+    log: bool = False  # say ``reason`` although nothing changes (once per session and floor)
+
+    @property
+    def logged(self) -> bool:
+        """Whether the log says ``reason``: a request that changes something, or ``log``."""
+        return self.log or self.action is not IGNORE
 
 
 class LiftSession:
     """The session state of lift ``lift_name`` serving floors ``floor_names``."""
 
-    def __init__(self, lift_name, floor_names):
+    def __init__(self, lift_name: str, floor_names: Iterable[str]) -> None:
         """Start free, in human mode, serving nothing."""
         self.lift_name = lift_name
         self._floors = frozenset(floor_names)
@@ -67,21 +80,21 @@ class LiftSession:
         self._mode = MODE_HUMAN  # the holder's mode
         self.emergency = False  # stopped during a session, until resumed or released
         self._served: Optional[Request] = None  # the request being served
-        self._unknown_logged = set()  # (session, floor) said once
+        self._unknown_logged: set[tuple[str, str]] = set()  # (session, floor) said once
 
     @property
-    def mode(self):
+    def mode(self) -> int:
         """The current mode: MODE_EMERGENCY after a stop in a session, else the holder's."""
         if self.emergency:
             return MODE_EMERGENCY
         return self._mode if self.holder else MODE_HUMAN
 
     @property
-    def destination_floor(self):
+    def destination_floor(self) -> str:
         """The floor the session sends the car to, '' if none."""
         return self._served.destination_floor if self._served else ''
 
-    def request(self, request):
+    def request(self, request: Request) -> Decision:
         """Return the :class:`Decision` for ``request`` (a :class:`Request`) and update."""
         if request.lift_name != self.lift_name:
             return Decision(IGNORE)
@@ -110,7 +123,7 @@ class LiftSession:
                         f'{request.destination_floor!r}, door '
                         f'{"open" if request.door_state == DOOR_OPEN else "closed"}')
 
-    def _once(self, request, reason):
+    def _once(self, request: Request, reason: str) -> Decision:
         """Ignore ``request``, saying ``reason`` once per session and floor."""
         key = (request.session_id, request.destination_floor)
         first = key not in self._unknown_logged
@@ -118,13 +131,16 @@ class LiftSession:
         return Decision(IGNORE, reason=f'session {request.session_id!r}: {reason}: ignored',
                         log=first)
 
-    def stopped(self):
+    def stopped(self) -> None:
         """Take a stop of the car (~/stop): in a session, serve nothing until resumed."""
         if self.holder:
             self.emergency = True
 
-    def resume(self):
-        """Leave the emergency mode; the holder's next request is served (even a re-send)."""
+    def resume(self) -> bool:
+        """Leave the emergency mode; the holder's next request is served (even a re-send).
+
+        Return whether the lift was in emergency mode.
+        """
         was = self.emergency
         self.emergency, self._served = False, None
         return was

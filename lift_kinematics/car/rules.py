@@ -27,25 +27,53 @@ Rules (each method's docstring has the detail):
 
 import copy
 from dataclasses import dataclass, replace
+from enum import IntEnum, StrEnum
 import math
-from typing import NamedTuple, Optional
+from typing import Any, Hashable, Iterator, NamedTuple, Optional
 
-from lift_kinematics.plan.journey import LiftLimits
+from lift_kinematics.plan.journey import Journey, LiftLimits
 from lift_kinematics.plan.move import MotionState, plan_move, plan_stop, stopping_position
-from lift_kinematics.car.door import CLOSED, Door, OPEN, Transition
-from lift_kinematics.plan.floors import ROUNDING_M, SHAFT_SLACK_M
+from lift_kinematics.car.door import CLOSED, Door, DoorState, OPEN, Transition
+from lift_kinematics.plan.floors import Floors, ROUNDING_M, SHAFT_SLACK_M
 from lift_kinematics.plan.placed import PlacedJourney
 from lift_kinematics.car.ratings import LIMIT_NAMES, resolve_limits
 
-SUCCEEDED = 'succeeded'
-ABORTED = 'aborted'
-CANCELED = 'canceled'
 
-# What a segment is (see Segment.kind): at rest, or one of the kinds of motion: a journey
-# (~/plan_journey with start), a goal taken at rest, a re-target (a goal taken while the car
-# moved), a cancel's motion to the next stoppable floor, a stop.
-REST = 'rest'
-JOURNEY, GOAL, RETARGET, CANCEL, STOP = 'journey', 'goal', 'retarget', 'cancel', 'stop'
+class GoalStatus(StrEnum):
+    """How a goal ended; the value is what logs say."""
+
+    SUCCEEDED = 'succeeded'
+    ABORTED = 'aborted'
+    CANCELED = 'canceled'
+
+
+class Kind(StrEnum):
+    """What a segment is (see Segment.kind): at rest, or one of the kinds of motion.
+
+    A journey (~/plan_journey with start), a goal taken at rest, a re-target (a goal taken
+    while the car moved), a cancel's motion to the next stoppable floor, a stop.
+    """
+
+    REST = 'rest'
+    JOURNEY = 'journey'
+    GOAL = 'goal'
+    RETARGET = 'retarget'
+    CANCEL = 'cancel'
+    STOP = 'stop'
+
+
+class Direction(IntEnum):
+    """Which way the car moves (CarStatus.direction): the sign of its motion."""
+
+    DOWN = -1
+    STOPPED = 0
+    UP = 1
+
+
+# The statuses and kinds as names of this module too (as socket's AF_INET is
+# AddressFamily.AF_INET).
+SUCCEEDED, ABORTED, CANCELED = GoalStatus
+REST, JOURNEY, GOAL, RETARGET, CANCEL, STOP = Kind
 
 
 class Refused(ValueError):
@@ -70,10 +98,10 @@ class CarStatus(NamedTuple):
     current_floor: str  # nearest floor by height ('' with no floors)
     destination_floor: str  # floor where the segment ends ('' if it ends between floors)
     next_stoppable_floor: str  # first floor at or beyond the stopping position
-    direction: int  # +1 moving up, -1 moving down, 0 stopped
+    direction: Direction  # UP, DOWN or STOPPED
     position: float  # m
     velocity: float  # m/s
-    door: str  # the door: CLOSED, OPENING, OPEN or CLOSING (lift_kinematics.car.door)
+    door: DoorState  # the door (lift_kinematics.car.door)
     fault: str = ''  # the measured car's fault ('' when none; the controller fills it)
 
 
@@ -101,7 +129,7 @@ class Estimate(NamedTuple):
 class Outcome(NamedTuple):
     """How a goal ended."""
 
-    status: str  # SUCCEEDED, ABORTED or CANCELED
+    status: GoalStatus
     message: str
     floor: str  # where the car ended, or the nearest floor
     position: float  # m
@@ -125,26 +153,26 @@ class Segment:
     """
 
     motion_id: int
-    kind: str
+    kind: Kind
     start_ns: int
     start: MotionState
-    motion: object = None
+    motion: Any = None
     limits: Optional[LiftLimits] = None
     end_position: float = math.nan
     goal_floor: str = ''
 
     @classmethod
-    def rest(cls, position, motion_id=0, start_ns=0):
+    def rest(cls, position: float, motion_id: int = 0, start_ns: int = 0) -> 'Segment':
         """Return the segment of the car at rest at ``position`` (m)."""
         return cls(motion_id, REST, start_ns, MotionState(position, 0.0, 0.0),
                    end_position=position)
 
-    def moving(self, now_ns):
+    def moving(self, now_ns: int) -> bool:
         """Return whether the motion still runs at ``now_ns`` (the end instant is rest)."""
         return self.motion is not None and (now_ns - self.start_ns) * 1e-9 < \
             self.motion.duration
 
-    def end_ns(self):
+    def end_ns(self) -> int:
         """Return the first instant (ns) at which the motion has ended (``start_ns`` at rest).
 
         As :meth:`moving` decides it: the least t with (t - start_ns) * 1e-9 >= duration.
@@ -159,13 +187,13 @@ class Segment:
             t_ns += 1
         return self.start_ns + t_ns
 
-    def remaining(self, now_ns):
+    def remaining(self, now_ns: int) -> float:
         """Return the seconds of motion left at ``now_ns`` (0 at rest)."""
         if self.motion is None:
             return 0.0
         return max(self.motion.duration - (now_ns - self.start_ns) * 1e-9, 0.0)
 
-    def reference(self, now_ns):
+    def reference(self, now_ns: int) -> Reference:
         """Return the :class:`Reference` at ``now_ns``: the closed form at exactly that ns."""
         if self.motion is None:
             return Reference(self.motion_id, 0, 0.0, 0.0, 0.0, self.start.position, 0.0)
@@ -173,7 +201,7 @@ class Segment:
         values = self.motion.stream_values(t_ns * 1e-9)
         return Reference(self.motion_id, t_ns, *(float(x) for x in values))
 
-    def state(self, now_ns):
+    def state(self, now_ns: int) -> MotionState:
         """Return the exact MotionState at ``now_ns`` (for a re-target from it)."""
         r = self.reference(now_ns)
         return MotionState(position=r.position, velocity=r.velocity,
@@ -184,16 +212,16 @@ class Segment:
 class _Goal:
     """The goal the car serves: who asked (an opaque token), where to, since when."""
 
-    token: object
+    token: Hashable
     floor: str
     accepted_ns: int
     canceled: bool = False
-    door: str = CLOSED  # the door it ends with: OPEN (open_door), else CLOSED
+    door: DoorState = CLOSED  # the door it ends with: OPEN (open_door), else CLOSED
     moves: bool = True  # a motion was begun for it (else it is served at its floor)
     door_asked: bool = False  # the door was told to go to ``door`` for it
 
 
-def _sign(value):
+def _sign(value: float) -> int:
     """Return +1, -1 or 0 for the sign of ``value``."""
     return (value > 0.0) - (value < 0.0)
 
@@ -210,43 +238,48 @@ class Car:
     :raises ValueError: if ``position`` is not finite or outside the shaft
     """
 
-    def __init__(self, floors, ratings, position, door=None):
+    def __init__(self, floors: Floors, ratings: LiftLimits, position: float,
+                 door: Optional[Door] = None) -> None:
         """Rest the car at ``position`` with its door closed; no goal, no motion yet."""
         self.floors = floors
         self.ratings = ratings
         self.check_home(position)
         self.segment = Segment.rest(float(position))
         self.door = Door() if door is None else door
-        self._pending = None  # a goal's segment that starts when the door is CLOSED
-        self._last = (None, None, None)  # (segment, ns, Reference): each tick asks several times
+        # A goal's segment that starts when the door is CLOSED.
+        self._pending: Optional[Segment] = None
+        # (segment, ns, Reference): each tick asks several times.
+        self._last: tuple[Optional[Segment], Optional[int], Optional[Reference]] = (
+            None, None, None)
         self._motion_count = 0
-        self._goal = None
-        self._outcomes = {}  # token -> Outcome of goals that ended, until collected
+        self._goal: Optional[_Goal] = None
+        # Outcomes of goals that ended, until collected.
+        self._outcomes: dict[Hashable, Outcome] = {}
         # A goal's door opens only when told (:meth:`open_goal_door`): the controller, following
         # a measured car, opens it once that car is level at the floor.
         self.door_waits_level = False
 
     # ------------------------------------------------------------------ queries
-    def reference(self, now_ns):
+    def reference(self, now_ns: int) -> Reference:
         """Return the car's :class:`Reference` at ``now_ns`` (the last one is kept)."""
         self._advance(now_ns)
         segment, at_ns, reference = self._last
-        if segment is not self.segment or at_ns != now_ns:
+        if reference is None or segment is not self.segment or at_ns != now_ns:
             reference = self.segment.reference(now_ns)
             self._last = (self.segment, now_ns, reference)
         return reference
 
-    def _state(self, now_ns):
+    def _state(self, now_ns: int) -> MotionState:
         """Return the car's exact MotionState at ``now_ns``."""
         r = self.reference(now_ns)
         return MotionState(r.position, r.velocity, r.acceleration)
 
-    def moving(self, now_ns):
+    def moving(self, now_ns: int) -> bool:
         """Return whether the car's reference moves at ``now_ns``."""
         self._advance(now_ns)
         return self.segment.moving(now_ns)
 
-    def next_stoppable_floor(self, now_ns):
+    def next_stoppable_floor(self, now_ns: int) -> str:
         """Return the first floor at or beyond the car's stopping position, going its way.
 
         The stopping position is where the shortest stop under the limits of the current
@@ -259,26 +292,26 @@ class Car:
             return self.floors.nearest(self.reference(now_ns).position)
         return self.floors.first_at_or_beyond(*self._stopping(now_ns))
 
-    def _stopping(self, now_ns):
+    def _stopping(self, now_ns: int) -> tuple[float, int]:
         """Return the moving car's stopping position (m) and its way (+1, -1): see above."""
         state = self._state(now_ns)
         stop = stopping_position(state, self.segment.limits)
         return stop, (_sign(stop - state.position) if abs(stop - state.position) > ROUNDING_M
                       else self._direction(state))
 
-    def _direction(self, state):
+    def _direction(self, state: MotionState) -> int:
         """Return the way the moving car goes: sign of v, else of a, else to its end."""
         return (_sign(state.velocity) or _sign(state.acceleration)
                 or _sign(self.segment.end_position - state.position))
 
-    def status(self, now_ns):
+    def status(self, now_ns: int) -> CarStatus:
         """Return the :class:`CarStatus` at ``now_ns`` (for ~/car_state)."""
         self._settle(now_ns)
         segment = self.segment
         reference = self.reference(now_ns)
-        direction = 0
+        direction = Direction.STOPPED
         if segment.moving(now_ns):
-            direction = self._direction(self._state(now_ns))
+            direction = Direction(self._direction(self._state(now_ns)))
         return CarStatus(
             current_floor=self.floors.nearest(reference.position),
             destination_floor=self.floors.at(segment.end_position),
@@ -286,7 +319,7 @@ class Car:
             direction=direction, position=reference.position, velocity=reference.velocity,
             door=self.door.state(now_ns))
 
-    def feedback(self, now_ns):
+    def feedback(self, now_ns: int) -> Feedback:
         """Return the :class:`Feedback` of the goal the car serves at ``now_ns``."""
         reference = self.reference(now_ns)
         return Feedback(
@@ -297,11 +330,11 @@ class Car:
             distance_to_go=abs(self._segment().end_position - reference.position),
             remaining_time=self._remaining(now_ns))
 
-    def _segment(self):
+    def _segment(self) -> Segment:
         """Return the segment the car follows or, if one waits for the door, that one."""
         return self._pending or self.segment
 
-    def _remaining(self, now_ns):
+    def _remaining(self, now_ns: int) -> float:
         """Return the s until the goal the car serves succeeds (the door counted), else 0."""
         goal, pending = self._goal, self._pending
         if pending is not None:
@@ -311,11 +344,11 @@ class Car:
         if goal is None or goal.canceled or goal.door != OPEN:
             return left
         if goal.door_asked:
-            return max((self.door.when_open() - now_ns) * 1e-9, 0.0)
+            return max((self.door.end_ns - now_ns) * 1e-9, 0.0)  # opening, or open
         return left + self.door.opening_ns * 1e-9
 
     # ------------------------------------------------------------------ journeys
-    def check_journey(self, journey, now_ns):
+    def check_journey(self, journey: Journey, now_ns: int) -> None:
         """Refuse a journey of ``journey.distance`` from the car's position that leaves the shaft.
 
         A journey is monotone: its extent is [start, start + d] (in order), checked as every
@@ -332,7 +365,7 @@ class Car:
                           f'would end at {end!r} m, outside the shaft [{low!r}, {high!r}] m '
                           f'({beyond})')
 
-    def _beyond_shaft(self, extent):
+    def _beyond_shaft(self, extent: tuple[float, float]) -> str:
         """Say how a motion of ``extent`` (its lowest, highest position, m) leaves the shaft.
 
         A motion leaves the shaft if an extreme lies more than :data:`SHAFT_SLACK_M` beyond
@@ -351,7 +384,7 @@ class Car:
                     f'{self.floors.names[0]!r} at {bottom!r} m')
         return ''
 
-    def start_journey(self, journey, now_ns):
+    def start_journey(self, journey: Journey, now_ns: int) -> Segment:
         """Start ``journey`` (a plan_journey Journey) from where the car rests; return its segment.
 
         The segment holds it as a PlacedJourney at the car's position.
@@ -369,7 +402,7 @@ class Car:
         return self._begin(JOURNEY, now_ns, placed.state, placed, journey.limits,
                            placed.end_position)
 
-    def check_at_rest(self, now_ns):
+    def check_at_rest(self, now_ns: int) -> None:
         """Raise Refused, saying what moves the car and when that ends, if it moves.
 
         A goal waiting for the door to close counts as moving.
@@ -388,7 +421,7 @@ class Car:
         raise Refused(f'{what}: it ends in {segment.remaining(now_ns):.3f} s, at t = '
                       f'{end_s:.3f} s on the node clock')
 
-    def _what_moves(self):
+    def _what_moves(self) -> str:
         """Return a phrase for the moving segment: 'a goal to floor ...', 'a stop', ..."""
         kind = self.segment.kind
         if kind == STOP:
@@ -398,7 +431,7 @@ class Car:
             return f'journey {self.segment.motion_id}'
         return f'{"cancelled, to" if kind == CANCEL else "a goal to"} floor {floor!r}'
 
-    def rehome(self, position, now_ns):
+    def rehome(self, position: float, now_ns: int) -> None:
         """Re-home the car at rest at ``position`` (m): the stream goes back to motion id 0.
 
         :raises Refused: while the car moves, while its door is not closed, or if
@@ -407,7 +440,7 @@ class Car:
         self.check_rehome(position, now_ns)
         self.segment = Segment.rest(float(position), start_ns=now_ns)
 
-    def check_rehome(self, position, now_ns):
+    def check_rehome(self, position: float, now_ns: int) -> None:
         """Raise Refused, saying why, unless the car can be re-homed at ``position`` now."""
         self.check_at_rest(now_ns)
         door = self.door.state(now_ns)
@@ -415,7 +448,7 @@ class Car:
             raise Refused(f'the door is {door}: the car is re-homed only with the door closed')
         self.check_home(position)
 
-    def check_home(self, position):
+    def check_home(self, position: float) -> None:
         """Raise Refused unless ``position`` (m) is finite and inside the shaft."""
         if not math.isfinite(position):
             raise Refused(f'start_position must be finite, got {position!r}')
@@ -426,8 +459,9 @@ class Car:
                           f'{self.floors.names[-1]!r})')
 
     # ------------------------------------------------------------------ goals
-    def go_to_floor(self, token, floor, now_ns, max_velocity=0.0, max_acceleration=0.0,
-                    max_jerk=0.0, open_door=False):
+    def go_to_floor(self, token: Hashable, floor: str, now_ns: int, max_velocity: float = 0.0,
+                    max_acceleration: float = 0.0, max_jerk: float = 0.0,
+                    open_door: bool = False) -> Optional[Outcome]:
         """Take a goal to ``floor``; return its :class:`Outcome` if it ends at once, else None.
 
         An outcome at once is also kept for :meth:`goal_outcome`, as every goal's is.
@@ -475,7 +509,7 @@ class Car:
         start_ns = now_ns
         if not moving and self.door.state(now_ns) != CLOSED:  # it waits for the door
             self.door = self.door.close(now_ns)
-            start_ns = self.door.when_closed()
+            start_ns = self.door.end_ns  # closed
         previous = self.segment
         self._begin(RETARGET if moving else GOAL, start_ns, state, motion, limits, target, floor)
         if start_ns > now_ns:
@@ -483,7 +517,8 @@ class Car:
         self._goal = _Goal(token, floor, now_ns, door=OPEN if open_door else CLOSED)
         return None
 
-    def estimate(self, floor, now_ns, max_velocity=0.0, max_acceleration=0.0, max_jerk=0.0):
+    def estimate(self, floor: str, now_ns: int, max_velocity: float = 0.0,
+                 max_acceleration: float = 0.0, max_jerk: float = 0.0) -> Estimate:
         """Return the :class:`Estimate` of a goal to ``floor`` taken at ``now_ns``.
 
         A copy of the car takes the goal, with ``open_door``, by :meth:`go_to_floor` itself
@@ -503,10 +538,12 @@ class Car:
             return Estimate(floor, outcome.message, -1, -1) if outcome.status != SUCCEEDED \
                 else Estimate(floor, '', now_ns, now_ns)
         # At the floor already (no motion), the door opens from where it is now.
-        arrival_ns = trial._segment().end_ns() if trial._goal.moves else now_ns
-        return Estimate(floor, '', arrival_ns, trial.door.open(arrival_ns).when_open())
+        moves = trial._goal is not None and trial._goal.moves  # go_to_floor took the goal
+        arrival_ns = trial._segment().end_ns() if moves else now_ns
+        return Estimate(floor, '', arrival_ns, trial.door.open(arrival_ns).end_ns)
 
-    def _at_floor(self, token, floor, now_ns, open_door):
+    def _at_floor(self, token: Hashable, floor: str, now_ns: int,
+                  open_door: bool) -> Optional[Outcome]:
         """Serve a goal for the floor the car rests at: the door there as the goal asks."""
         self._end_goal(now_ns, f'preempted by a goal to floor {floor!r}')
         self._pending = None
@@ -522,7 +559,8 @@ class Car:
         self._goal = _Goal(token, floor, now_ns, door=want, moves=False, door_asked=True)
         return None
 
-    def _goal_target(self, floor, max_velocity, max_acceleration, max_jerk):
+    def _goal_target(self, floor: str, max_velocity: float, max_acceleration: float,
+                     max_jerk: float) -> tuple[float, LiftLimits]:
         """Return (height m, LiftLimits) of a goal, or raise Refused saying why not."""
         if not self.floors:
             raise Refused('this car has no floors (set floor_names and floor_heights)')
@@ -533,7 +571,7 @@ class Car:
             raise Refused(str(error)) from None
         return target, limits
 
-    def cancel(self, token, now_ns):
+    def cancel(self, token: Hashable, now_ns: int) -> bool:
         """Cancel goal ``token``: the car goes to its next stoppable floor; True if accepted.
 
         The motion keeps the limits of the motion the car is on; the goal ends CANCELED when
@@ -576,7 +614,7 @@ class Car:
         goal.floor = floor
         return True
 
-    def stop(self, now_ns, limits=None):
+    def stop(self, now_ns: int, limits: Optional[LiftLimits] = None) -> str:
         """Stop the car by the shortest jerk-limited stop; return a summary.
 
         The stop's limits are, limit by limit, the larger of the ratings and the current
@@ -605,6 +643,7 @@ class Car:
                 ' while the goal waited for the door to close' if waited else ''), position)
             return f'the car is at rest at {position!r} m'
         state, current = self._state(now_ns), self.segment.limits
+        assert current is not None  # a motion keeps limits
         if limits is None:
             limits = LiftLimits(*(max(getattr(self.ratings, name), getattr(current, name))
                                   for name in LIMIT_NAMES))
@@ -621,7 +660,7 @@ class Car:
         self._begin(STOP, now_ns, state, motion, limits, end)
         return summary
 
-    def _rest_inside(self, state, limits):
+    def _rest_inside(self, state: MotionState, limits: LiftLimits) -> Any:
         """Return the motion to rest from ``state`` nearest its stopping point inside the shaft.
 
         ``limits`` are the current motion's. The shortest stop if it stays inside, else the
@@ -644,7 +683,7 @@ class Car:
                 inside, motion = middle, candidate
         return motion
 
-    def _cancel_floors(self, now_ns):
+    def _cancel_floors(self, now_ns: int) -> Iterator[str]:
         """Yield the floors a cancel tries, in order (see :meth:`cancel`).
 
         The next stoppable floor, the floors beyond it the same way, then those back from it
@@ -657,13 +696,13 @@ class Car:
         yield from names[first - direction::-direction] if 0 <= first - direction < len(names) \
             else ()
 
-    def refuse_goal(self, token, reason, now_ns):
+    def refuse_goal(self, token: Hashable, reason: str, now_ns: int) -> Outcome:
         """End goal ``token`` at once, aborted with ``reason`` (the car is not disturbed)."""
         reference = self.reference(now_ns)
         return self._end(token, Outcome(ABORTED, reason, self.floors.nearest(reference.position),
                                         reference.position, 0.0))
 
-    def clock_went_back(self, latest_ns, now_ns):
+    def clock_went_back(self, latest_ns: int, now_ns: int) -> str:
         """Re-home at rest where the reference was at ``latest_ns``: the clock went back.
 
         A simulator reset puts ``now_ns`` before the motion's start; the car rests where it
@@ -683,16 +722,16 @@ class Car:
             latest_ns) == CLOSED else (Transition(now_ns, CLOSED),))
         return f'{what}; car re-homed at rest at {position!r} m'
 
-    def goal_outcome(self, token, now_ns):
+    def goal_outcome(self, token: Hashable, now_ns: int) -> Optional[Outcome]:
         """Return the :class:`Outcome` of goal ``token`` once it ended (once), else None."""
         self._settle(now_ns)
         return self._outcomes.pop(token, None)
 
-    def goal_floor(self):
+    def goal_floor(self) -> str:
         """Return the floor of the goal the car serves, '' if none."""
         return self._goal.floor if self._goal is not None else ''
 
-    def end_goal(self, token, now_ns, message):
+    def end_goal(self, token: Hashable, now_ns: int, message: str) -> None:
         """End goal ``token``, if the car serves it, as aborted with ``message``.
 
         The car's motion goes on (to the goal's floor); only the goal ends.
@@ -701,12 +740,12 @@ class Car:
         if self.goal_active(token):
             self._end_goal(now_ns, message)
 
-    def goal_active(self, token):
+    def goal_active(self, token: Hashable) -> bool:
         """Return whether ``token`` is the goal the car serves."""
         return self._goal is not None and self._goal.token == token
 
     # ------------------------------------------------------------------ the door
-    def set_door(self, open_door, now_ns):
+    def set_door(self, open_door: bool, now_ns: int) -> str:
         """Open (True) or close (False) the door at ``now_ns``; return a summary.
 
         :raises Refused: while the car moves or a goal waits for the door, while a goal is
@@ -721,11 +760,11 @@ class Car:
         if not floor:
             raise Refused(f'the car is between floors, at {position!r} m')
         self.door = self.door.open(now_ns) if open_door else self.door.close(now_ns)
-        ends = self.door.when_open() if open_door else self.door.when_closed()
+        ends = self.door.end_ns  # open, or closed
         return (f'door {"opening" if open_door else "closing"} at floor {floor!r}: '
                 f'{"open" if open_door else "closed"} at t = {ends * 1e-9:.9f} s')
 
-    def door_to_level(self, now_ns):
+    def door_to_level(self, now_ns: int) -> Optional[tuple[str, int]]:
         """Return (floor, since ns) of the goal whose door waits for the car to be level.
 
         With :attr:`door_waits_level`, a goal with ``open_door`` whose reference is at rest
@@ -740,12 +779,13 @@ class Car:
             return None
         return goal.floor, self.segment.end_ns() if goal.moves else goal.accepted_ns
 
-    def open_goal_door(self, now_ns):
+    def open_goal_door(self, now_ns: int) -> None:
         """Open the door of the goal that waits for it (:meth:`door_to_level`) at ``now_ns``."""
         self.door = self.door.open(now_ns)
-        self._goal.door_asked = True
+        if self._goal is not None:
+            self._goal.door_asked = True
 
-    def door_transitions(self, now_ns):
+    def door_transitions(self, now_ns: int) -> list[Transition]:
         """Return the door's transitions (:class:`~.door.Transition`) up to ``now_ns``, once.
 
         Each is returned by one call only (then forgotten), in order, with its exact instant.
@@ -756,7 +796,7 @@ class Car:
             self.door = self.door.forget(now_ns)
         return happened
 
-    def set_door_times(self, open_time, close_time, now_ns):
+    def set_door_times(self, open_time: float, close_time: float, now_ns: int) -> None:
         """Take new door times (s) from ``now_ns``: they apply to the door's next motion.
 
         :raises Refused: while the door opens or closes
@@ -770,7 +810,7 @@ class Car:
         self.door = replace(new, start_position=new.scale, target=OPEN) if state == OPEN \
             else new
 
-    def check_door_resting(self, now_ns):
+    def check_door_resting(self, now_ns: int) -> None:
         """Raise Refused while the door opens or closes (its times cannot change then)."""
         state = self.door.state(now_ns)
         if state not in (OPEN, CLOSED):
@@ -778,25 +818,27 @@ class Car:
                           'closed')
 
     # ------------------------------------------------------------------ internals
-    def _end(self, token, outcome):
+    def _end(self, token: Hashable, outcome: Outcome) -> Outcome:
         """Keep ``outcome`` of goal ``token`` for :meth:`goal_outcome`; return it."""
         self._outcomes[token] = outcome
         return outcome
 
-    def _begin(self, kind, now_ns, state, motion, limits, end_position, goal_floor=''):
+    def _begin(self, kind: Kind, now_ns: int, state: MotionState, motion: Any,
+               limits: Optional[LiftLimits], end_position: float,
+               goal_floor: str = '') -> Segment:
         """Make a new segment from ``state`` at ``now_ns`` the one the car follows; return it."""
         self._motion_count += 1
         self.segment = Segment(self._motion_count, kind, now_ns, state, motion, limits,
                                end_position, goal_floor)
         return self.segment
 
-    def _advance(self, now_ns):
+    def _advance(self, now_ns: int) -> None:
         """Start the motion that waited for the door once it is CLOSED (by ``now_ns``)."""
         pending = self._pending
         if pending is not None and now_ns >= pending.start_ns:
             self.segment, self._pending = pending, None
 
-    def _settle(self, now_ns):
+    def _settle(self, now_ns: int) -> None:
         """End the goal the car served if it is done by ``now_ns``.
 
         Done: its motion arrived (a cancel's too) and, for a goal with ``open_door`` or one
@@ -824,7 +866,7 @@ class Car:
                 goal.door_asked = True
             if self.door.state(now_ns) != goal.door:
                 return
-            done_ns = self.door.when_open() if goal.door == OPEN else self.door.when_closed()
+            done_ns = self.door.end_ns  # when it became as the goal wants it
             outcome = Outcome(
                 SUCCEEDED, f'{"arrived" if goal.moves else "the car is"} at floor '
                 f'{goal.floor!r}, door {goal.door.lower()}', goal.floor, position,
@@ -832,7 +874,7 @@ class Car:
         self._outcomes[goal.token] = outcome
         self._goal = None
 
-    def _end_goal(self, now_ns, message, position=None):
+    def _end_goal(self, now_ns: int, message: str, position: Optional[float] = None) -> None:
         """End the goal the car serves (if any) as aborted with ``message``."""
         goal = self._goal
         if goal is None:
@@ -845,12 +887,12 @@ class Car:
         self._goal = None
 
     # ------------------------------------------------------------------ the measured car
-    def abort_goal(self, now_ns, message):
+    def abort_goal(self, now_ns: int, message: str) -> None:
         """End the goal the car serves (if any) aborted with ``message``; the motion goes on."""
         self._settle(now_ns)
         self._end_goal(now_ns, message)
 
-    def rest_at(self, position, now_ns, message):
+    def rest_at(self, position: float, now_ns: int, message: str) -> None:
         """Rest at ``position`` (m, inside the shaft) from ``now_ns``, whatever the car does.
 
         A goal it serves ends aborted with ``message``; the stream goes back to motion id 0.

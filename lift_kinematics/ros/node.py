@@ -139,7 +139,7 @@ from typing import NamedTuple, Optional
 from lift_kinematics.plan import defaults
 from lift_kinematics.plan.journey import LiftLimits
 from lift_kinematics.car.announcement import KIND_CODES
-from lift_kinematics.car.rules import ABORTED, CANCELED, Car, Refused, SUCCEEDED
+from lift_kinematics.car.rules import ABORTED, CANCELED, Car, Direction, Refused, SUCCEEDED
 from lift_kinematics.car.controller import CarController, Listener, value_refusal
 from lift_kinematics.car.door import CLOSED, CLOSING, Door, OPEN, OPENING
 from lift_kinematics.plan.door_times import MAX_DOOR_TIME
@@ -185,7 +185,8 @@ _SIGNAL_POLL_S = 0.1
 # 10, so a subscriber that stalls briefly still sees every change; volatile, as Open-RMF's
 # /lift_states (a subscriber that joins has the current state within a second).
 CAR_STATE_QOS = REFERENCE_QOS
-_MOTION_STATES = {0: CarState.STOPPED, 1: CarState.UP, -1: CarState.DOWN}
+_MOTION_STATES = {Direction.STOPPED: CarState.STOPPED, Direction.UP: CarState.UP,
+                  Direction.DOWN: CarState.DOWN}
 _DOOR_STATES = {CLOSED: CarState.DOOR_CLOSED, OPENING: CarState.DOOR_OPENING,
                 OPEN: CarState.DOOR_OPEN, CLOSING: CarState.DOOR_CLOSING}
 _GOAL_STATUS = {SUCCEEDED: 'succeed', ABORTED: 'abort', CANCELED: 'canceled'}
@@ -627,8 +628,7 @@ class LiftKinematicsNode(Node):
         success=False, message=_internal(error)))
     def _on_resume(self, request, response):
         """Leave the emergency mode a stop put an RMF session in (~/resume)."""
-        response.message = self._controller.resume()
-        response.success = response.message != 'nothing to resume'
+        response.success, response.message = self._controller.resume()
         self.get_logger().info(f'resume: {response.message}')
         return response
 
@@ -660,13 +660,13 @@ class LiftKinematicsNode(Node):
     @_guarded('an RMF lift request', lambda node, error, message: None)
     def _on_lift_request(self, message):
         """Hand an Open-RMF LiftRequest to the controller; log what it did about it."""
-        decision, reason = self._controller.rmf_request(Request(
+        answer = self._controller.rmf_request(Request(
             message.lift_name, message.session_id, message.request_type,
             message.destination_floor, message.door_state))
-        if decision is not None and (decision.log or decision.action != 'ignore'):
-            self.get_logger().info(f'RMF: {decision.reason}')
-        if reason:
-            self.get_logger().warning(f'RMF: {reason}')
+        if answer.decision is not None and answer.decision.logged:
+            self.get_logger().info(f'RMF: {answer.decision.reason}')
+        if answer.reason:
+            self.get_logger().warning(f'RMF: {answer.reason}')
 
     @_guarded('accepting a goal', _refused_goal)
     def _accept_goal(self, goal_handle):
@@ -695,7 +695,7 @@ class LiftKinematicsNode(Node):
         getattr(goal_handle, _GOAL_STATUS[outcome.status])()
         self.get_logger().info(f'goal {outcome.status}: {outcome.message}')
         return GoToFloor.Result(
-            success=outcome.status == SUCCEEDED, message=outcome.message, floor=outcome.floor,
+            success=outcome.status is SUCCEEDED, message=outcome.message, floor=outcome.floor,
             position=outcome.position, journey_time=outcome.journey_time,
             measured_position=outcome.measured_position)
 

@@ -151,10 +151,10 @@ def test_a_stop_in_a_session_holds_the_lift_until_resume():
         assert decision.action == 'ignore'
     s.run(0.5)
     assert s.car.reference(s.now).position == at
-    assert s.controller.resume().startswith(f'RMF session {ROBOT!r} resumed')
+    assert s.controller.resume().message.startswith(f'RMF session {ROBOT!r} resumed')
     decision, _ = s.controller.rmf_request(agv('3'))  # the re-send, served from where it is
     assert decision.action == SERVE and s.car.segment.start.position == at
-    assert s.controller.resume() == 'nothing to resume'
+    assert s.controller.resume().message == 'nothing to resume'
 
 
 def test_requests_wait_for_the_clock():
