@@ -59,8 +59,7 @@ from lift_kinematics.car.rmf_session import (
 from lift_kinematics.plan.floors import Floors
 from lift_kinematics.plan.journey import Journey, plan_journey
 from lift_kinematics.car.measured import (
-    at_once, clamp, Levelling, levelled, MeasuredCar, Measurement, RESET, SETTING_NAMES, START,
-    tracking_fault)
+    clamp, MeasuredCar, Measurement, SETTING_NAMES, START, Verdict)
 from lift_kinematics.car.ratings import LIMIT_NAMES, resolve_limits
 
 CLOCK_NOT_RUNNING = ('the node clock is not running (time 0: use_sim_time is true and no '
@@ -256,7 +255,7 @@ class CarController:
             summary = self._car.clock_went_back(self._latest_ns, now_ns)
             self._listener.clock_went_back(self._latest_ns, now_ns, summary)
             if self._measured is not None:
-                self._measured_clock_went_back(now_ns)
+                self._apply(self._measured.clock_went_back(now_ns, self._car.segment), now_ns)
             self._changed()
         self._latest_ns = now_ns
         return now_ns
@@ -353,9 +352,11 @@ class CarController:
             now_ns = self._now()
             if now_ns == 0 or self._closing or now_ns == self._said_ns:
                 return  # the clock does not run yet (nothing to stamp), or this instant is said
-            if self._measured is not None:
-                self._measured_tick(now_ns)
-                if self._measured.waiting:
+            m = self._measured
+            if m is not None:
+                if m.waiting is not START:
+                    self._supervise(m, now_ns, measurement=False)
+                if m.waiting:
                     return  # no measured car yet: nothing to rest at
             reference = self._car.reference(now_ns)
             self._announce()  # a motion that waited for its door starts
@@ -471,14 +472,13 @@ class CarController:
         Only at rest, for a known floor and limits the ratings allow (else the car answers).
         """
         m = self._measured
-        if m is None or m.latest is None or self._car.moving(now_ns):
+        if m is None or self._car.moving(now_ns):
             return None
         try:
             resolve_limits(self._car.ratings, *limits)
         except ValueError:
             return None
-        return at_once(self.floors, floor, m.latest.position,
-                       self._car.reference(now_ns).position, m.settings.levelling_tolerance)
+        return m.level_at_once(self.floors, floor, self._car.reference(now_ns).position)
 
     def estimate(self, floors: list[str], max_velocity: float = 0.0,
                  max_acceleration: float = 0.0,
@@ -605,19 +605,12 @@ class CarController:
 
         Only following a measured car, with the reference at a floor (else the car says).
         """
-        m = self._measured
-        if m is None or m.latest is None:
+        if self._measured is None:
             return ''
         floor = self.floors.at(self._car.reference(now_ns).position)
         if not floor:
             return ''
-        error = m.latest.position - self.floors.height(floor)
-        tolerance = m.settings.levelling_tolerance
-        if abs(error) <= tolerance:
-            return ''
-        return (f'the measured car is {error * 1e3:+.2f} mm from floor {floor!r} (at '
-                f'{m.latest.position:.6g} m; levelling_tolerance {tolerance * 1e3:g} mm): the '
-                'door opens only with the car level')
+        return self._measured.not_level(floor, self.floors.height(floor))
 
     # ------------------------------------------------------------------ Open-RMF
     def _held_by(self) -> str:
@@ -719,10 +712,11 @@ class CarController:
         """Take a measurement of the car: ``position`` m, ``velocity`` m/s at ``stamp_ns``.
 
         Ignored while the clock does not run. A ``stamp_ns`` of 0 (unstamped) is taken as
-        now. The first re-homes the reference exactly there; a stamp before the previous
-        one is a simulator reset (the goal ends, the reference re-homes at it); others are
-        judged against the reference at their stamp (a tracking fault: see the module
-        docstring of :mod:`lift_kinematics.car.measured`).
+        now. The measured car (:class:`~lift_kinematics.car.measured.MeasuredCar`) decides:
+        the first re-homes the reference exactly there; a stamp before the previous one is
+        a simulator reset (the goal ends, the reference re-homes at it); others are judged
+        against the reference at their stamp (a tracking fault: see the module docstring of
+        :mod:`lift_kinematics.car.measured`).
 
         :raises ValueError: if there is no measured car to follow (measured off), or
             ``position`` is not finite
@@ -736,163 +730,73 @@ class CarController:
             now_ns = self._now()
             if now_ns == 0 or self._closing:
                 return
-            stamp_ns = stamp_ns or now_ns
-            previous = m.latest
-            m.latest = latest = Measurement(position, velocity, stamp_ns)
-            m.received_ns, m.stale = now_ns, False
+            verdict = m.take(Measurement(position, velocity, stamp_ns or now_ns), now_ns,
+                             self._car.segment)
             self.lock.notify_all()  # goals levelling
-            if m.waiting == START:
-                self._rehome_measured(now_ns, '')
-                self._listener.measured_home(latest.position, now_ns)
-            elif previous is not None and stamp_ns < previous.stamp_ns:
-                self._measured_went_back(previous, now_ns)
-            elif not m.waiting:
-                self._measured_rest(now_ns)
-                if stamp_ns > m.judged_until_ns and not m.rehome_at_rest:
-                    assert m.references is not None  # kept since the controller began
-                    reference = m.references.position(stamp_ns)
-                    fault = tracking_fault(latest, reference, m.settings.max_tracking_error)
-                    if fault:
-                        self._fault(now_ns, fault, rehome=True)
-                self._level_door(now_ns)
+            if verdict is not None:
+                self._apply(verdict, now_ns)
+            elif m.waiting is None:
+                self._supervise(m, now_ns, measurement=True)
 
-    def _measured_went_back(self, previous, now_ns):
-        """Handle a reset seen as the measured car's time going back: end the goal, re-home."""
-        m = self._measured
-        if m.waiting != RESET:  # the node clock has not gone back yet: it will
-            m.clock_back_due = True
-            reason = (f"the measured car's time went back from {previous.stamp_ns * 1e-9:.3f} "
-                      f's to {m.latest.stamp_ns * 1e-9:.3f} s (simulator reset?)')
-            self._end_levelling(reason, now_ns)
-            m.rehome_at_rest = False
-        else:
-            reason = 'after a simulator reset'
-        m.references.reset(self._car.segment)
-        self._rehome_measured(now_ns, reason)
+    def _supervise(self, m: MeasuredCar, now_ns: int, measurement: bool) -> None:
+        """Apply the measured car's rules at a ``measurement`` or a tick, in their order.
 
-    def _measured_clock_went_back(self, now_ns):
-        """Handle the node clock going back (the car re-homed): wait for the measured jump."""
-        m = self._measured
-        self._end_levelling('the clock went back (simulator reset?)', now_ns)
-        m.references.reset(self._car.segment)
-        m.rehome_at_rest = False
-        m.received_ns = now_ns  # the timeout counts from the jump
-        if m.clock_back_due:  # the measured car's time went back first: it re-homed there
-            m.clock_back_due = False
-            m.judged_until_ns = now_ns
-        elif m.waiting != START:
-            m.waiting = RESET
-
-    def _measured_tick(self, now_ns):
-        """At a tick: re-home once a fault's stop rests; a measurement timeout is a fault."""
-        m = self._measured
-        if m.waiting == START:
-            return
-        self._measured_rest(now_ns)
-        fault = m.timed_out(now_ns)
-        if fault:
-            m.stale = True
-            self._fault(now_ns, fault, rehome=False)
-        self._level_door(now_ns)
-
-    def _level_door(self, now_ns):
-        """Open the door of a goal waiting at its floor once the measured car is level there.
-
-        As a goal's arrival is judged (:func:`~lift_kinematics.car.measured.levelled`): by a
-        measurement stamped since the reference arrived, within levelling_tolerance; if
-        none is by levelling_timeout after the arrival, the goal is aborted, the door stays
-        closed and the reference re-homes at the measured car.
+        A fault's stop that rests re-homes; the measurement is judged (at a tick: whether
+        measurements timed out); a goal's door waiting at its floor opens once the car is
+        level there.
         """
+        self._apply(m.rested(self._car.moving(now_ns), now_ns), now_ns)
+        moving = self._car.moving(now_ns)
+        self._apply(m.tracking(moving, now_ns) if measurement else m.timeout(moving, now_ns),
+                    now_ns)
         waiting = self._car.door_to_level(now_ns)
-        if waiting is None:
-            return
-        floor, since_ns = waiting
-        m = self._measured
-        decided = levelled(
-            Levelling(Outcome(SUCCEEDED, '', floor, 0.0, 0.0), self.floors.height(floor),
-                      since_ns), m.latest, now_ns, m.settings.levelling_tolerance,
-            m.settings.levelling_timeout)
-        if decided is None:
-            return
-        if decided.status == SUCCEEDED:
-            self._car.open_goal_door(now_ns)
-            self._changed()
-        else:
-            self._rehome_measured(now_ns, f'{decided.message}: the door stays closed')
+        if waiting is not None:
+            floor, since_ns = waiting
+            self._apply(m.level_door(floor, self.floors.height(floor), since_ns, now_ns),
+                        now_ns)
 
-    def _measured_rest(self, now_ns):
-        """Re-home at the measured car if a tracking fault's stop has come to rest."""
-        m = self._measured
-        if m.rehome_at_rest and not self._car.moving(now_ns):
-            m.rehome_at_rest = False
-            self._rehome_measured(now_ns, m.fault)
-
-    def _fault(self, now_ns, text, rehome):
-        """Handle a fault: say it, end the goal, stop the car; ``rehome`` at the measured car."""
-        m = self._measured
-        m.fault = text
-        self._listener.fault(text, now_ns)
-        self._end_levelling(text, now_ns)
-        if self._car.moving(now_ns):
-            self._car.abort_goal(now_ns, text)
+    def _apply(self, verdict: Optional[Verdict], now_ns: int) -> None:
+        """Carry out the measured car's ``verdict`` (see :class:`Verdict`) at ``now_ns``."""
+        if verdict is None:
+            return
+        if verdict.fault:
+            self._listener.fault(verdict.fault, now_ns)
+        self._held.update(verdict.aborted)
+        if verdict.stop:
+            self._car.abort_goal(now_ns, verdict.fault)
             self._stop(now_ns)
-            m.rehome_at_rest = rehome
-        elif rehome:
-            self._rehome_measured(now_ns, text)
+        rehome = verdict.rehome
+        if rehome is not None:
+            position = clamp(self.floors, rehome.position)
+            self._car.rest_at(position, now_ns, rehome.reason)
+            if rehome.first:
+                self._listener.measured_home(rehome.position, now_ns)
+            else:
+                self._listener.rehomed(position, now_ns, rehome.reason)
+        if verdict.open_door:
+            self._car.open_goal_door(now_ns)
         self._changed()
 
-    def _rehome_measured(self, now_ns, reason):
-        """Rest the reference at the latest measured position (inside the shaft) now.
-
-        A goal the car serves ends aborted with ``reason``; measurements stamped until now
-        are not judged again. With a ``reason`` (not the first measurement) the listener
-        sends a trajectory holding the car there.
-        """
-        m = self._measured
-        position = clamp(self.floors, m.latest.position)
-        self._car.rest_at(position, now_ns, reason)
-        m.waiting, m.judged_until_ns = None, now_ns
-        if reason:
-            self._listener.rehomed(position, now_ns, reason)
-        self._changed()
-
-    def _end_levelling(self, message, now_ns):
+    def _end_levelling(self, message: str, now_ns: int) -> None:
         """End the goals waiting to be level, aborted with ``message``."""
-        m = self._measured
-        if m is None:
-            return
-        while m.levelling:
-            token, entry = m.levelling.popitem()
-            self._held[token] = entry.outcome._replace(
-                status=ABORTED, message=message,
-                journey_time=entry.outcome.journey_time + (now_ns - entry.since_ns) * 1e-9)
+        if self._measured is not None:
+            self._held.update(self._measured.end_levelling(message, now_ns))
 
-    def _goal_end(self, token, now_ns):
+    def _goal_end(self, token: Hashable, now_ns: int) -> Optional[Outcome]:
         """Return goal ``token``'s Outcome once it ended (measured: and once level), else None."""
         outcome = self._car.goal_outcome(token, now_ns)
         m = self._measured
         if m is None:
             return outcome
-        if outcome is not None and outcome.status == SUCCEEDED:
-            m.levelling[token] = Levelling(outcome, self.floors.height(outcome.floor), now_ns)
-            outcome = None
-        entry = m.levelling.get(token)
-        if entry is None:
-            return outcome
-        settings = m.settings
-        outcome = levelled(entry, m.latest, now_ns, settings.levelling_tolerance,
-                           settings.levelling_timeout)
-        if outcome is not None:
-            del m.levelling[token]
-            if outcome.status == ABORTED and not self._car.moving(now_ns):
-                self._rehome_measured(now_ns, outcome.message)
+        outcome, verdict = m.goal_end(token, outcome, self.floors, self._car.moving(now_ns),
+                                      now_ns)
+        self._apply(verdict, now_ns)
         return outcome
 
-    def _with_measured(self, outcome):
+    def _with_measured(self, outcome: Outcome) -> GoalResult:
         """Return the :class:`GoalResult` of ``outcome``: the latest measured position too."""
-        m = self._measured
-        return GoalResult(*outcome, math.nan if m is None or m.latest is None
-                          else m.latest.position)
+        return GoalResult(*outcome, math.nan if self._measured is None
+                          else self._measured.position)
 
     # ------------------------------------------------------------------ settings
     def set_parameters(self, changes: dict[str, Any]) -> str:

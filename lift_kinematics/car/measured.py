@@ -1,8 +1,9 @@
 """The measured car: what the node knows of the car it drives, and what it judges from it.
 
-ROS-free. With measured joint states on (the node's ``measured_joint_states``), the
-controller (:class:`lift_kinematics.car.controller.CarController`) keeps a
-:class:`MeasuredCar` and, under its lock, applies its rules to the car:
+ROS-free. With measured joint states on (the node's ``measured_joint_states``), a
+:class:`MeasuredCar` holds what is known of the measured car and its rules; told what the car
+does, it returns :class:`Verdict` s, which the controller
+(:class:`lift_kinematics.car.controller.CarController`) carries out on the car under its lock:
 
 - start-up: nothing is streamed and every motion is refused (:data:`NOT_MEASURED_YET`)
   until the first measurement; the reference then rests exactly at the measured position;
@@ -21,7 +22,7 @@ controller (:class:`lift_kinematics.car.controller.CarController`) keeps a
 Positions m, velocities m/s, times integer ns of the node clock unless named ``_s``.
 """
 
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from enum import StrEnum
 import math
 from typing import Hashable, NamedTuple, Optional
@@ -169,53 +170,96 @@ def at_once(floors: Floors, floor: str, position: float, reference: float,
                    f'{error * 1e3:+.2f} mm from it', floor, reference, 0.0)
 
 
-@dataclass
-class MeasuredCar:
-    """What the controller knows of the measured car; its rules are the controller's.
+class Rehome(NamedTuple):
+    """Rest the reference at the measured car: the controller keeps it inside the shaft."""
 
-    :ivar settings: the :class:`Settings`
-    :ivar latest: the latest :class:`Measurement` taken, None before the first
-    :ivar received_ns: when the latest measurement was taken (node clock)
-    :ivar waiting: START, RESET or None (see the module docstring)
-    :ivar stale: measurements stopped (a timeout fault) and have not come again
-    :ivar fault: the fault text said in the car state, '' when none
-    :ivar judged_until_ns: measurements stamped at or before this are not judged (they
-        were taken before the latest re-home at the measured car)
-    :ivar rehome_at_rest: a tracking fault stopped the car: re-home when it rests
-    :ivar clock_back_due: the measured car's time went back first; the node clock's
-        jump that follows needs no further wait
-    :ivar levelling: token -> :class:`Levelling` of goals waiting to be level
+    position: float  # the latest measured position, m
+    reason: str  # why: the message of the goal aborted, and the log's
+    first: bool = False  # the first measurement (the start-up home: no trajectory holds it)
+
+
+@dataclass(frozen=True)
+class Verdict:
+    """What the controller does to the car for the measured car, in this order.
+
+    :ivar fault: a fault to say (in the car state too, until the next motion), '' if none
+    :ivar aborted: token -> the ABORTED :class:`Outcome` of goals that waited to be level
+    :ivar stop: abort the goal the car serves with ``fault`` and stop the car (it moves)
+    :ivar rehome: rest the reference at the measured car (a :class:`Rehome`), or None
+    :ivar open_door: open the door of the goal waiting at its floor: the car is level
     """
 
-    settings: Settings
-    latest: Optional[Measurement] = None
-    received_ns: int = 0
-    waiting: Optional[Wait] = START
-    stale: bool = False
     fault: str = ''
-    judged_until_ns: int = 0
-    rehome_at_rest: bool = False
-    clock_back_due: bool = False
-    levelling: dict[Hashable, Levelling] = field(default_factory=dict)
-    references: Optional[References] = None
+    aborted: dict[Hashable, Outcome] = field(default_factory=dict)
+    stop: bool = False
+    rehome: Optional[Rehome] = None
+    open_door: bool = False
+
+
+class MeasuredCar:
+    """The measured car: what is known of it and its rules (see the module docstring).
+
+    Not thread-safe: the controller calls it under its lock, telling it what the car does
+    (its segment, whether it moves), and applies the :class:`Verdict` s it returns.
+
+    :param settings: the :class:`Settings` (the controller sets their values)
+    """
+
+    def __init__(self, settings: Settings) -> None:
+        """Wait for the first measurement."""
+        self.settings = settings
+        self._latest: Optional[Measurement] = None
+        self._received_ns = 0  # when the latest measurement was taken (node clock)
+        self._waiting: Optional[Wait] = START
+        self._stale = False  # measurements stopped (a timeout fault) and have not come again
+        self._fault = ''  # said in the car state, '' when none
+        # Measurements stamped at or before this are not judged (they were taken before the
+        # latest re-home at the measured car).
+        self._judged_until_ns = 0
+        self._rehome_at_rest = False  # a tracking fault stopped the car: re-home when it rests
+        # The measured car's time went back first: the node clock's jump that follows needs
+        # no further wait.
+        self._clock_back_due = False
+        self._levelling: dict[Hashable, Levelling] = {}  # goals waiting to be level
+        self._references: Optional[References] = None  # from the first segment told
+
+    @property
+    def latest(self) -> Optional[Measurement]:
+        """The latest :class:`Measurement` taken, None before the first."""
+        return self._latest
+
+    @property
+    def position(self) -> float:
+        """Where the latest measurement put the car (m), NaN before the first."""
+        return math.nan if self._latest is None else self._latest.position
+
+    @property
+    def waiting(self) -> Optional[Wait]:
+        """What motions wait for, START or RESET; None when they do not."""
+        return self._waiting
+
+    @property
+    def fault(self) -> str:
+        """The fault said in the car state until the next motion, '' when none."""
+        return self._fault
 
     def refusal(self, now_ns: int) -> str:
         """Return why no motion may start now ('' if one may)."""
-        if self.waiting == START:
+        if self._waiting is START:
             return NOT_MEASURED_YET
-        if self.waiting == RESET:
+        if self._waiting is RESET:
             return RESET_WAIT
-        if self.stale:
-            return (f'no measured state for {(now_ns - self.received_ns) * 1e-9:.3f} s '
+        if self._stale:
+            return (f'no measured state for {(now_ns - self._received_ns) * 1e-9:.3f} s '
                     f'(measurement_timeout {self.settings.measurement_timeout:g} s); the node '
                     'waits for measurements')
         return ''
 
     def timed_out(self, now_ns: int) -> str:
         """Return the fault text if the latest measurement is too old at ``now_ns``, else ''."""
-        if self.waiting == START or self.stale:
+        if self._waiting is START or self._stale:
             return ''
-        silence_ns = now_ns - self.received_ns
+        silence_ns = now_ns - self._received_ns
         timeout_s = self.settings.measurement_timeout
         if silence_ns <= round(timeout_s * NS_PER_S):
             return ''
@@ -224,11 +268,189 @@ class MeasuredCar:
 
     def segment_changed(self, segment: Segment) -> None:
         """Keep the car's new ``segment``; a motion that starts the car clears the fault."""
-        if self.references is None:
-            self.references = References(segment)
-        elif self.references.add(segment) and segment.kind in STARTS:
-            self.fault = ''
-            self.rehome_at_rest = False
+        if self._references is None:
+            self._references = References(segment)
+        elif self._references.add(segment) and segment.kind in STARTS:
+            self._fault = ''
+            self._rehome_at_rest = False
+
+    # ------------------------------------------------------------------ events
+    def take(self, measurement: Measurement, now_ns: int,
+             segment: Segment) -> Optional[Verdict]:
+        """Take ``measurement`` at ``now_ns``, the car following ``segment``.
+
+        Return the verdict on the first measurement (the reference rests there) or on a
+        stamp before the previous one (a simulator reset: the goals end, the reference
+        re-homes at it); None for any other: judge it (:meth:`rested`, :meth:`tracking`)
+        when :attr:`waiting` is None.
+        """
+        previous, self._latest = self._latest, measurement
+        self._received_ns, self._stale = now_ns, False
+        if self._waiting is START:
+            return self._rehome('', now_ns, first=True)
+        if previous is None or measurement.stamp_ns >= previous.stamp_ns:
+            return None
+        aborted: dict[Hashable, Outcome] = {}
+        if self._waiting is not RESET:  # the node clock has not gone back yet: it will
+            self._clock_back_due = True
+            reason = (f"the measured car's time went back from {previous.stamp_ns * 1e-9:.3f} "
+                      f's to {measurement.stamp_ns * 1e-9:.3f} s (simulator reset?)')
+            aborted = self.end_levelling(reason, now_ns)
+            self._rehome_at_rest = False
+        else:
+            reason = 'after a simulator reset'
+        self._reset(segment)
+        return replace(self._rehome(reason, now_ns), aborted=aborted)
+
+    def clock_went_back(self, now_ns: int, segment: Segment) -> Verdict:
+        """Take the node clock going back (the car re-homed on ``segment``): wait for the jump.
+
+        The goals waiting to be level end; unless the measured car's time went back first,
+        motions wait for the first measurement after the jump (:data:`RESET_WAIT`).
+        """
+        aborted = self.end_levelling('the clock went back (simulator reset?)', now_ns)
+        self._reset(segment)
+        self._rehome_at_rest = False
+        self._received_ns = now_ns  # the timeout counts from the jump
+        if self._clock_back_due:  # the measured car's time went back first: it re-homed there
+            self._clock_back_due = False
+            self._judged_until_ns = now_ns
+        elif self._waiting is not START:
+            self._waiting = RESET
+        return Verdict(aborted=aborted)
+
+    def rested(self, moving: bool, now_ns: int) -> Optional[Verdict]:
+        """Return the re-home once a tracking fault's stop has come to rest (not ``moving``)."""
+        if not self._rehome_at_rest or moving:
+            return None
+        self._rehome_at_rest = False
+        return self._rehome(self._fault, now_ns)
+
+    def tracking(self, moving: bool, now_ns: int) -> Optional[Verdict]:
+        """Judge the latest measurement against the reference at its stamp: a fault, or None.
+
+        Not one stamped before the latest re-home, nor while a fault's stop comes to rest.
+        """
+        latest, references = self._latest, self._references
+        if latest is None or references is None or self._rehome_at_rest \
+                or latest.stamp_ns <= self._judged_until_ns:
+            return None
+        fault = tracking_fault(latest, references.position(latest.stamp_ns),
+                               self.settings.max_tracking_error)
+        return self._faulted(fault, moving, now_ns, rehome=True) if fault else None
+
+    def timeout(self, moving: bool, now_ns: int) -> Optional[Verdict]:
+        """Return the fault of a measurement timeout at ``now_ns``, or None."""
+        fault = self.timed_out(now_ns)
+        if not fault:
+            return None
+        self._stale = True
+        return self._faulted(fault, moving, now_ns, rehome=False)
+
+    def level_door(self, floor: str, height: float, since_ns: int,
+                   now_ns: int) -> Optional[Verdict]:
+        """Judge a goal's door waiting at ``floor`` (``height`` m) since ``since_ns``.
+
+        As a goal's arrival is judged (:func:`levelled`): the door opens once a measurement
+        stamped since then is within levelling_tolerance; if none is by levelling_timeout,
+        the goal is aborted, the door stays closed and the reference re-homes at the
+        measured car. None while undecided.
+        """
+        if self._latest is None:
+            return None
+        decided = levelled(Levelling(Outcome(SUCCEEDED, '', floor, 0.0, 0.0), height, since_ns),
+                           self._latest, now_ns, self.settings.levelling_tolerance,
+                           self.settings.levelling_timeout)
+        if decided is None:
+            return None
+        if decided.status is SUCCEEDED:
+            return Verdict(open_door=True)
+        return self._rehome(f'{decided.message}: the door stays closed', now_ns)
+
+    def goal_end(self, token: Hashable, outcome: Optional[Outcome], floors: Floors,
+                 moving: bool, now_ns: int) -> tuple[Optional[Outcome], Optional[Verdict]]:
+        """Return goal ``token``'s final Outcome (None until decided) and a verdict, or None.
+
+        ``outcome`` is the car's, once it ended: a SUCCEEDED one waits for the measured car
+        to be level (:func:`levelled`); an ABORTED levelling re-homes the reference at the
+        measured car if the car is at rest (not ``moving``).
+        """
+        if outcome is not None and outcome.status is SUCCEEDED:
+            self._levelling[token] = Levelling(outcome, floors.height(outcome.floor), now_ns)
+            outcome = None
+        entry = self._levelling.get(token)
+        if entry is None or self._latest is None:
+            return outcome, None
+        outcome = levelled(entry, self._latest, now_ns, self.settings.levelling_tolerance,
+                           self.settings.levelling_timeout)
+        if outcome is None:
+            return None, None
+        del self._levelling[token]
+        if outcome.status is ABORTED and not moving:
+            return outcome, self._rehome(outcome.message, now_ns)
+        return outcome, None
+
+    def end_levelling(self, message: str, now_ns: int) -> dict[Hashable, Outcome]:
+        """End the goals waiting to be level: return their ABORTED outcomes by token."""
+        aborted = {token: entry.outcome._replace(
+            status=ABORTED, message=message,
+            journey_time=entry.outcome.journey_time + (now_ns - entry.since_ns) * 1e-9)
+            for token, entry in self._levelling.items()}
+        self._levelling.clear()
+        return aborted
+
+    # ------------------------------------------------------------------ questions
+    def level_at_once(self, floors: Floors, floor: str, reference: float) -> Optional[Outcome]:
+        """Return the SUCCEEDED Outcome of a goal to ``floor`` the car is level at, or None.
+
+        :param reference: the reference, at rest (m)
+        """
+        if self._latest is None:
+            return None
+        return at_once(floors, floor, self._latest.position, reference,
+                       self.settings.levelling_tolerance)
+
+    def not_level(self, floor: str, height: float) -> str:
+        """Return why the door may not open at ``floor`` (``height`` m), or '' if level."""
+        if self._latest is None:
+            return ''
+        position = self._latest.position
+        error = position - height
+        tolerance = self.settings.levelling_tolerance
+        if abs(error) <= tolerance:
+            return ''
+        return (f'the measured car is {error * 1e3:+.2f} mm from floor {floor!r} (at '
+                f'{position:.6g} m; levelling_tolerance {tolerance * 1e3:g} mm): the '
+                'door opens only with the car level')
+
+    # ------------------------------------------------------------------ internals
+    def _reset(self, segment: Segment) -> None:
+        """Judge stamps from ``segment`` on only (a new timeline)."""
+        if self._references is None:
+            self._references = References(segment)
+        else:
+            self._references.reset(segment)
+
+    def _faulted(self, text: str, moving: bool, now_ns: int, rehome: bool) -> Verdict:
+        """Return the verdict on a fault: said, the goals ended, the car stopped or re-homed.
+
+        A moving car is stopped (re-homed once at rest if ``rehome``); one at rest is
+        re-homed at once if ``rehome``.
+        """
+        self._fault = text
+        aborted = self.end_levelling(text, now_ns)
+        if moving:
+            self._rehome_at_rest = rehome
+            return Verdict(fault=text, aborted=aborted, stop=True)
+        if rehome:
+            return replace(self._rehome(text, now_ns), fault=text, aborted=aborted)
+        return Verdict(fault=text, aborted=aborted)
+
+    def _rehome(self, reason: str, now_ns: int, first: bool = False) -> Verdict:
+        """Return the re-home at the latest measurement; stamps until now are not judged."""
+        assert self._latest is not None  # every re-home follows a measurement
+        self._waiting, self._judged_until_ns = None, now_ns
+        return Verdict(rehome=Rehome(self._latest.position, reason, first))
 
 
 def clamp(floors: Floors, position: float) -> float:
