@@ -21,8 +21,8 @@ tests drive it in process with a clock of their own. It holds
 - the stop (:meth:`stop`), which falls back to other limits if its plan fails;
 - the settings the node's parameters give (:meth:`set_parameters`): which may change now,
   applied under the lock;
-- with an Open-RMF session (:class:`~lift_kinematics.car.rmf_session.LiftSession`), the
-  requests of fleets (:meth:`rmf_request`) and the lift's state for them, said within
+- with Open-RMF (:class:`~lift_kinematics.car.rmf_adapter.RmfAdapter`), the requests of
+  fleets (:meth:`rmf_request`) and the lift's state for them, said within
   CAR_STATE_CHECK_NS of a change and at least every CAR_STATE_PERIOD_NS; while a session
   holds the lift, goals, started journeys and ~/door are refused; a stop in a session holds
   the lift in emergency mode until :meth:`resume`.
@@ -49,13 +49,12 @@ from typing import Any, Callable, Hashable, NamedTuple, Optional
 
 from lift_kinematics.car.announcement import Announcement, announce
 from lift_kinematics.car.rules import (
-    ABORTED, CANCELED, Car, CarStatus, Direction, Estimate, Feedback, GoalStatus, Outcome,
-    Reference, Refused, Segment, SUCCEEDED)
-from lift_kinematics.car.door import CLOSED, DoorState, OPEN
+    ABORTED, CANCELED, Car, CarStatus, Estimate, Feedback, GoalStatus, Outcome, Reference,
+    Refused, Segment, SUCCEEDED)
+from lift_kinematics.car.door import DoorState
 from lift_kinematics.plan.door_times import check_door_time
-from lift_kinematics.car.rmf_session import (
-    Decision, DOOR_CLOSED, DOOR_MOVING, DOOR_OPEN, IGNORE, LiftSession, RELEASE, Request,
-    SERVE)
+from lift_kinematics.car.rmf_adapter import LiftStatus, Resumed, RmfAdapter, RmfAnswer
+from lift_kinematics.car.rmf_session import Request
 from lift_kinematics.plan.floors import Floors
 from lift_kinematics.plan.journey import Journey, plan_journey
 from lift_kinematics.car.measured import (
@@ -99,8 +98,8 @@ class Listener:
     def car_state(self, status: CarStatus, now_ns: int) -> None:
         """Say the car state (:class:`~lift_kinematics.car.rules.CarStatus`) at ``now_ns``."""
 
-    def lift_state(self, status: 'LiftStatus', now_ns: int) -> None:
-        """Say the lift's state for Open-RMF (:class:`LiftStatus`) at ``now_ns``."""
+    def lift_state(self, status: LiftStatus, now_ns: int) -> None:
+        """Say the lift's state for Open-RMF (a :class:`~.rmf_adapter.LiftStatus`) then."""
 
     def clock_went_back(self, latest_ns: int, now_ns: int, summary: str) -> None:
         """Say that the clock went back from ``latest_ns`` to ``now_ns`` (summary: the re-home)."""
@@ -127,35 +126,6 @@ class GoalResult(NamedTuple):
     position: float  # the reference, m
     journey_time: float  # s from the goal's acceptance to its end
     measured_position: float  # the measured car at the end (m), NaN if not measured
-
-
-class LiftStatus(NamedTuple):
-    """What Open-RMF's LiftState says of the lift (besides its name, floors and modes)."""
-
-    current_floor: str  # where the car rests, else the nearest floor
-    destination_floor: str  # where the session or goal sends the car, '' if none
-    door_state: int  # DOOR_CLOSED, DOOR_MOVING (opening or closing), DOOR_OPEN
-    motion_state: int  # 0 stopped, 1 up, 2 down (RMF's MOTION_STOPPED, _UP, _DOWN)
-    current_mode: int  # MODE_HUMAN, MODE_AGV or MODE_EMERGENCY
-    session_id: str  # the holder, '' when free
-
-
-_RMF_DOORS: dict[DoorState, int] = {CLOSED: DOOR_CLOSED, OPEN: DOOR_OPEN}
-_RMF_MOTIONS = {Direction.STOPPED: 0, Direction.UP: 1, Direction.DOWN: 2}
-
-
-class RmfAnswer(NamedTuple):
-    """What became of one of Open-RMF's requests (:meth:`CarController.rmf_request`)."""
-
-    decision: Optional[Decision]  # the session's, None if the lift could not hear it now
-    reason: str  # why the car could not do what the session decided (or not hear it), or ''
-
-
-class Resumed(NamedTuple):
-    """What ~/resume did (:meth:`CarController.resume`)."""
-
-    resumed: bool  # whether a session left the emergency mode
-    message: str  # what to answer
 
 
 @dataclass(frozen=True)
@@ -201,8 +171,8 @@ class CarController:
     :param sample_period: default period of a journey's samples (s, > 0)
     :param max_samples: most samples one plan may hold
     :param wall_clock: the steady clock that caps feedback (s; time.monotonic)
-    :param session: a :class:`~lift_kinematics.car.rmf_session.LiftSession` to serve Open-RMF's
-        requests with, or None
+    :param rmf: an :class:`~lift_kinematics.car.rmf_adapter.RmfAdapter` to serve Open-RMF's
+        requests with, or None (also :attr:`rmf`)
     :param measured: a :class:`~lift_kinematics.car.measured.MeasuredCar` to follow the measured
         car, or None (measured joint states off: the reference is open-loop)
     """
@@ -210,7 +180,7 @@ class CarController:
     def __init__(self, car: Car, clock: Callable[[], int], listener: Listener,
                  sample_period: float, max_samples: int,
                  wall_clock: Callable[[], float] = time.monotonic,
-                 session: Optional[LiftSession] = None,
+                 rmf: Optional[RmfAdapter] = None,
                  measured: Optional[MeasuredCar] = None) -> None:
         """Serve ``car``; nothing is said until the first tick."""
         self.lock = threading.Condition()  # listeners publishing in order may take it too
@@ -232,9 +202,7 @@ class CarController:
         # the measured car's (a goal level at once, goals ended while levelling).
         self._held: dict[Hashable, Outcome] = {}
         self._closing = False
-        self.session = session
-        # The token of the goal a session's request gave the car.
-        self._rmf_goal: Optional[Hashable] = None
+        self.rmf = rmf
         self._lift_said: tuple[Optional[LiftStatus], int] = (None, 0)  # said last, when (ns)
         self._measured = measured
         if measured is not None:
@@ -321,19 +289,9 @@ class CarController:
 
     def _say_lift(self, now_ns: int, force: bool = False) -> None:
         """Say the lift's state for RMF if it changed or CAR_STATE_PERIOD_NS passed."""
-        if self.session is None:
+        if self.rmf is None:
             return
-        if self._rmf_goal is not None:  # nobody waits for its outcome: drop it once ended
-            if self._car.goal_outcome(self._rmf_goal, now_ns) is not None:
-                self._rmf_goal = None
-        status, session = self._car.status(now_ns), self.session
-        goal_floor = self._car.goal_floor()
-        lift = LiftStatus(
-            current_floor=self.floors.at(status.position) or status.current_floor,
-            destination_floor=session.destination_floor if session.holder else goal_floor,
-            door_state=_RMF_DOORS.get(status.door, DOOR_MOVING),
-            motion_state=_RMF_MOTIONS[status.direction], current_mode=session.mode,
-            session_id=session.holder)
+        lift = self.rmf.status(self._car, now_ns)
         last, last_ns = self._lift_said
         if lift == last and 0 <= now_ns - last_ns < CAR_STATE_PERIOD_NS and not force:
             return
@@ -454,8 +412,8 @@ class CarController:
         """
         if now_ns == 0:
             return CLOCK_NOT_RUNNING
-        if held and self._held_by():
-            return self._held_by()
+        if held and self.rmf is not None and self.rmf.held_by():
+            return self.rmf.held_by()
         return self._measured.refusal(now_ns) if self._measured is not None else ''
 
     def _level_at_once(self, token: Hashable, floor: str, now_ns: int,
@@ -613,60 +571,36 @@ class CarController:
         return self._measured.not_level(floor, self.floors.height(floor))
 
     # ------------------------------------------------------------------ Open-RMF
-    def _held_by(self) -> str:
-        """Return why a goal, journey or door call is refused while a session holds, or ''."""
-        if self.session is None or not self.session.holder:
-            return ''
-        return f'the lift is held by RMF session {self.session.holder!r}'
-
     def rmf_request(self, request: Request) -> RmfAnswer:
         """Serve one of Open-RMF's requests (:class:`~lift_kinematics.car.rmf_session.Request`).
 
-        A request the session serves sends the car to its floor from its exact state now
-        (re-targeting a moving car), the door closed first if needed and opened there if
-        asked; the end of the session closes the door (at rest at a floor). Return the
-        session's :class:`~lift_kinematics.car.rmf_session.Decision` and, if the car could not
-        take the motion, its reason ('' otherwise), as an :class:`RmfAnswer`.
+        Before the clock runs (or, measured, while motions wait for the measured car) the
+        lift does not hear it; else the adapter carries it out
+        (:meth:`~lift_kinematics.car.rmf_adapter.RmfAdapter.request`) and a change is said.
         """
         with self.lock:
             now_ns = self._now()
-            if self.session is None:
+            if self.rmf is None:
                 return RmfAnswer(None, 'RMF is off')
             refusal = self._refusal(now_ns, held=False)
             if refusal:
                 return RmfAnswer(None, refusal)
-            decision = self.session.request(request)
-            reason = ''
-            if decision.action is SERVE:
-                token = ('rmf', request.session_id, now_ns)
-                outcome = self._car.go_to_floor(token, decision.floor, now_ns,
-                                                open_door=decision.open_door)
-                self._rmf_goal = token
-                if outcome is not None and outcome.status != SUCCEEDED:
-                    reason = outcome.message
-            elif decision.action is RELEASE:
-                if self._rmf_goal is not None:
-                    self._car.end_goal(self._rmf_goal, now_ns, 'the RMF session ended')
-                    self._car.goal_outcome(self._rmf_goal, now_ns)
-                    self._rmf_goal = None
-                try:
-                    self._car.set_door(False, now_ns)
-                except Refused as error:
-                    reason = f'the door stays as it is: {error}'
-            if decision.action is not IGNORE:
+            answer = self.rmf.request(self._car, request, now_ns)
+            if answer.changed:
                 self._changed()
                 self._say_lift(now_ns, force=True)
-            return RmfAnswer(decision, reason)
+            return answer
 
     def resume(self) -> Resumed:
         """Leave the emergency mode a stop put a session in; say whether one was in it."""
         with self.lock:
             now_ns = self._now()
-            if self.session is None or not self.session.resume():
+            if self.rmf is None:
                 return Resumed(False, 'nothing to resume')
-            self._say_lift(now_ns, force=True)
-            return Resumed(True, f'RMF session {self.session.holder!r} resumed: its next '
-                           'request is served from where the car stands')
+            resumed = self.rmf.resume()
+            if resumed.resumed:
+                self._say_lift(now_ns, force=True)
+            return resumed
 
     # ------------------------------------------------------------------ stop
     def stop(self) -> str:
@@ -680,9 +614,9 @@ class CarController:
             now_ns = self._now()
             summary = self._stop(now_ns)
             self._end_levelling('stopped by ~/stop', now_ns)
-            if self.session is not None and self.session.holder:
-                self.session.stopped()
-                summary += f'; RMF session {self.session.holder!r} held until ~/resume'
+            held = self.rmf.stopped() if self.rmf is not None else ''
+            if held:
+                summary += f'; {held}'
             self._changed()
             self._say_lift(now_ns, force=True)
             return summary

@@ -150,7 +150,8 @@ from lift_kinematics.ros.qos import (
     SERVICE_QOS)
 from lift_kinematics.car.ratings import LIMIT_NAMES
 from lift_kinematics.ros.rmf_msgs import import_rmf_lift_msgs, RmfLiftMsgsMissing
-from lift_kinematics.car.rmf_session import AVAILABLE_MODES, LiftSession, Request
+from lift_kinematics.car.rmf_adapter import RmfAdapter
+from lift_kinematics.car.rmf_session import Request
 from lift_kinematics.ros.outputs import StandardOutputs
 from lift_kinematics.ros.signals import start_ros
 from lift_kinematics.ros.stream import create_stream_node, StreamMessages, StreamThread
@@ -370,17 +371,17 @@ class LiftKinematicsNode(Node):
             measured = MeasuredCar(Settings(*(self._parameter(n) for n in SETTING_NAMES)))
             self._measured_topic = self._resolve_measured_topic()
         lift_name = self._parameter('rmf_lift_name')
-        session = None
+        rmf = None
         if lift_name:
             try:
                 self._rmf_types = import_rmf_lift_msgs()
             except RmfLiftMsgsMissing as error:
                 raise StartupRefused(str(error)) from None
-            session = LiftSession(lift_name, car.floors.names)
+            rmf = RmfAdapter(lift_name, car.floors.names)
         self._controller = CarController(
             car, lambda: self.get_clock().now().nanoseconds, _Publisher(self),
             self._parameter('sample_period'), self._parameter('max_samples'),
-            session=session, measured=measured)
+            rmf=rmf, measured=measured)
         if measured is None and \
                 car.reference(0).position != self._parameter('start_position'):
             self.set_parameters([Parameter('start_position', value=car.reference(0).position)])
@@ -409,7 +410,7 @@ class LiftKinematicsNode(Node):
                                                    callback_group=car_group)
         self._estimate_service = self.create_service(
             EstimateArrival, '~/estimate', self._on_estimate, callback_group=car_group)
-        if session is not None:
+        if rmf is not None:
             # Open-RMF's absolute names (remappable). Requests volatile: a (re)started lift
             # gets none of the supervisor's transient-local history of stale requests, and a
             # holder re-sends within a second. Taken one at a time, in the order they came (a
@@ -800,11 +801,10 @@ class _Publisher(Listener):
         """Publish Open-RMF's LiftState."""
         node = self._node
         message = node._rmf_types[1](
-            lift_name=node._controller.session.lift_name,
-            available_floors=list(node._controller.floors.names),
+            lift_name=lift.lift_name, available_floors=list(lift.available_floors),
             current_floor=lift.current_floor, destination_floor=lift.destination_floor,
             door_state=lift.door_state, motion_state=lift.motion_state,
-            available_modes=list(AVAILABLE_MODES), current_mode=lift.current_mode,
+            available_modes=list(lift.available_modes), current_mode=lift.current_mode,
             session_id=lift.session_id)
         message.lift_time = Time(nanoseconds=now_ns).to_msg()
         node._lift_state_pub.publish(message)

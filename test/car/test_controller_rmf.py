@@ -8,8 +8,9 @@ lift's state said within CAR_STATE_CHECK_NS of each change and at least every se
 
 from lift_kinematics.car.rules import ABORTED
 from lift_kinematics.car.controller import CAR_STATE_CHECK_NS, CAR_STATE_PERIOD_NS
+from lift_kinematics.car.rmf_adapter import RmfAdapter
 from lift_kinematics.car.rmf_session import (
-    DOOR_CLOSED, DOOR_MOVING, DOOR_OPEN, LiftSession, MODE_AGV, MODE_EMERGENCY, MODE_HUMAN,
+    DOOR_CLOSED, DOOR_MOVING, DOOR_OPEN, MODE_AGV, MODE_EMERGENCY, MODE_HUMAN,
     Request, REQUEST_AGV_MODE, REQUEST_END_SESSION, SERVE)
 import pytest
 from support.controller_setup import Recorder, Setup, TICK_NS
@@ -28,7 +29,7 @@ def rmf_setup():
     s = Setup()
     s.listener = RmfRecorder()
     s.controller._listener = s.listener
-    s.controller.session = LiftSession('lift_1', FIVE_FLOORS.names)
+    s.controller.rmf = RmfAdapter('lift_1', FIVE_FLOORS.names)
     return s
 
 
@@ -162,5 +163,5 @@ def test_requests_wait_for_the_clock():
     s.now = 0
     decision, reason = s.controller.rmf_request(agv('1'))
     assert decision is None and 'the node clock is not running' in reason
-    assert s.controller.session.holder == ''
+    assert s.controller.rmf.session.holder == ''
     assert NS  # the building's clock starts later

@@ -17,7 +17,8 @@ from lift_kinematics.car.rules import ABORTED, Refused, SUCCEEDED
 from lift_kinematics.car.controller import CLOCK_NOT_RUNNING
 from lift_kinematics.car.door import CLOSED, OPEN, OPENING
 from lift_kinematics.car.measured import NOT_MEASURED_YET
-from lift_kinematics.car.rmf_session import LiftSession, Request
+from lift_kinematics.car.rmf_adapter import RmfAdapter
+from lift_kinematics.car.rmf_session import Request
 import numpy as np
 import pytest
 from support.controller_setup import Setup, T0, TICK_NS
@@ -192,11 +193,11 @@ def test_before_the_clock_runs_there_is_no_estimate():
 
 def test_an_rmf_session_holding_the_lift_does_not_stop_an_estimate():
     s = Setup()
-    s.controller.session = LiftSession('lift_a', FIVE_FLOORS.names)
+    s.controller.rmf = RmfAdapter('lift_a', FIVE_FLOORS.names)
     s.run(0.05)
     decision, reason = s.controller.rmf_request(Request(
         'lift_a', 'fleet_a', 1, '1', 0))  # REQUEST_AGV_MODE, DOOR_CLOSED
-    assert reason == '' and s.controller.session.holder == 'fleet_a'
+    assert reason == '' and s.controller.rmf.session.holder == 'fleet_a'
     now_ns, (estimate,) = s.controller.estimate(['2'])
     assert estimate.error == '' and estimate.arrival_ns > now_ns
     outcome = s.controller.accept_goal('g', '2')

@@ -11,7 +11,8 @@ ulp beyond.
 
 from lift_kinematics.car.rules import ABORTED, Refused, SUCCEEDED
 from lift_kinematics.car.door import CLOSED, OPEN, OPENING
-from lift_kinematics.car.rmf_session import DOOR_OPEN, LiftSession, Request, REQUEST_AGV_MODE
+from lift_kinematics.car.rmf_adapter import RmfAdapter
+from lift_kinematics.car.rmf_session import DOOR_OPEN, Request, REQUEST_AGV_MODE
 import pytest
 from support.controller_setup import TICK_NS
 from support.controller_setup import door_log
@@ -127,7 +128,7 @@ def test_at_the_floor_an_open_door_goal_waits_for_the_level_too():
 
 def test_an_rmf_door_open_request_waits_for_the_level():
     s = started(4.5)
-    s.controller.session = LiftSession('lift_a', s.car.floors.names)
+    s.controller.rmf = RmfAdapter('lift_a', s.car.floors.names)
     s.follower = offset(beyond(TOLERANCE))
     decision, reason = s.controller.rmf_request(
         Request('lift_a', 'fleet/robot', REQUEST_AGV_MODE, 'G', DOOR_OPEN))

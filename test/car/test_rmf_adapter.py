@@ -1,0 +1,61 @@
+"""The Open-RMF adapter on a bare car (lift_kinematics.car.rmf_adapter): plain values, no ROS."""
+
+from lift_kinematics import LiftLimits
+from lift_kinematics.car.rmf_adapter import LiftStatus, RmfAdapter
+from lift_kinematics.car.rmf_session import (
+    DOOR_CLOSED, DOOR_MOVING, DOOR_OPEN, IGNORE, MODE_AGV, MODE_EMERGENCY, MODE_HUMAN, RELEASE,
+    Request, REQUEST_AGV_MODE, REQUEST_END_SESSION, SERVE)
+from lift_kinematics.car.rules import Car
+from support.constants import FIVE_FLOORS, NS
+
+ROBOT = 'fleet_a/robot_1'
+T0 = 100 * NS
+
+
+def bare():
+    """Return a car at rest at G (0 m) of the five floors and its adapter."""
+    car = Car(FIVE_FLOORS, LiftLimits(2.5, 1.0, 2.0), 0.0)
+    return car, RmfAdapter('lift_1', FIVE_FLOORS.names)
+
+
+def test_the_lift_state_of_a_free_car_at_rest():
+    car, rmf = bare()
+    assert rmf.status(car, T0) == LiftStatus(
+        lift_name='lift_1', available_floors=tuple(FIVE_FLOORS.names), current_floor='G',
+        destination_floor='', door_state=DOOR_CLOSED, motion_state=0,
+        available_modes=(MODE_HUMAN, MODE_AGV), current_mode=MODE_HUMAN, session_id='')
+    assert rmf.held_by() == ''
+
+
+def test_a_served_request_moves_the_car_and_the_end_of_session_closes_the_door():
+    car, rmf = bare()
+    answer = rmf.request(car, Request('lift_1', ROBOT, REQUEST_AGV_MODE, '1', DOOR_OPEN), T0)
+    assert (answer.decision.action, answer.reason, answer.changed) == (SERVE, '', True)
+    moving = rmf.status(car, T0 + NS)
+    assert (moving.destination_floor, moving.motion_state, moving.current_mode,
+            moving.session_id) == ('1', 1, MODE_AGV, ROBOT)
+    assert rmf.held_by() == f'the lift is held by RMF session {ROBOT!r}'
+    arrived_ns = car.segment.end_ns()
+    opening = rmf.status(car, arrived_ns)
+    assert (opening.current_floor, opening.door_state) == ('1', DOOR_MOVING)
+    opened_ns = arrived_ns + round(car.door.open_time * NS)
+    assert rmf.status(car, opened_ns).door_state == DOOR_OPEN
+    again = rmf.request(car, Request('lift_1', ROBOT, REQUEST_AGV_MODE, '1', DOOR_OPEN),
+                        opened_ns)
+    assert (again.decision.action, again.changed) == (IGNORE, False)
+    end = rmf.request(car, Request('lift_1', ROBOT, REQUEST_END_SESSION, '', DOOR_CLOSED),
+                      opened_ns)
+    assert (end.decision.action, end.reason) == (RELEASE, '')
+    ended = rmf.status(car, opened_ns + 1)  # closing
+    assert (ended.session_id, ended.current_mode, ended.door_state) == (
+        '', MODE_HUMAN, DOOR_MOVING)
+
+
+def test_a_stop_holds_the_session_until_resume():
+    car, rmf = bare()
+    assert rmf.stopped() == '' and rmf.resume() == (False, 'nothing to resume')
+    rmf.request(car, Request('lift_1', ROBOT, REQUEST_AGV_MODE, '2', DOOR_OPEN), T0)
+    assert rmf.stopped() == f'RMF session {ROBOT!r} held until ~/resume'
+    assert rmf.status(car, T0 + NS).current_mode == MODE_EMERGENCY
+    resumed = rmf.resume()
+    assert resumed.resumed and resumed.message.startswith(f'RMF session {ROBOT!r} resumed')
