@@ -33,7 +33,9 @@ tests drive it in process with a clock of their own. It holds
 
 It tells its :class:`Listener` what to publish, under the lock, so the order of events is the
 order on the wire: a motion is announced before its first set-point, and a goal's end is said
-in the car state before the goal's result goes out.
+in the car state before the goal's result goes out. Each event carries what the listener
+needs (the door with a set-point, the lift's name and floors with its state), so a listener
+never calls back into the controller.
 
 When the clock stands still (sim time paused) everything on it pauses: the stream, the car
 state's period, goal feedback, and goals arriving (the reference does not move). Waits for
@@ -51,7 +53,7 @@ from lift_kinematics.car.announcement import Announcement, announce
 from lift_kinematics.car.rules import (
     ABORTED, CANCELED, Car, CarStatus, Estimate, Feedback, GoalStatus, Outcome, Reference,
     Refused, Segment, SUCCEEDED)
-from lift_kinematics.car.door import DoorState
+from lift_kinematics.car.door import Door
 from lift_kinematics.plan.door_times import check_door_time
 from lift_kinematics.car.rmf_adapter import LiftStatus, Resumed, RmfAdapter, RmfAnswer
 from lift_kinematics.car.rmf_session import Request
@@ -89,10 +91,12 @@ class Listener:
     def motion_started(self, segment: Segment, announcement: Announcement) -> None:
         """Say that a motion started: its car segment and its :class:`Announcement`."""
 
-    def reference(self, reference: Reference, now_ns: int) -> None:
+    def reference(self, reference: Reference, now_ns: int, door: Door) -> None:
         """Say the stream's set-point (a :class:`~lift_kinematics.car.rules.Reference`) then.
 
         :param now_ns: the instant, ns of the node clock
+        :param door: the car's :class:`~lift_kinematics.car.door.Door` (immutable: ask it
+            ``state(now_ns)`` and ``fraction(now_ns)`` without the lock)
         """
 
     def car_state(self, status: CarStatus, now_ns: int) -> None:
@@ -175,15 +179,18 @@ class CarController:
         requests with, or None (also :attr:`rmf`)
     :param measured: a :class:`~lift_kinematics.car.measured.MeasuredCar` to follow the measured
         car, or None (measured joint states off: the reference is open-loop)
+    :param lock: the :attr:`lock` (a threading.Condition), to share with what must publish in
+        order with the listener; a new one if None
     """
 
     def __init__(self, car: Car, clock: Callable[[], int], listener: Listener,
                  sample_period: float, max_samples: int,
                  wall_clock: Callable[[], float] = time.monotonic,
                  rmf: Optional[RmfAdapter] = None,
-                 measured: Optional[MeasuredCar] = None) -> None:
+                 measured: Optional[MeasuredCar] = None,
+                 lock: Optional[threading.Condition] = None) -> None:
         """Serve ``car``; nothing is said until the first tick."""
-        self.lock = threading.Condition()  # listeners publishing in order may take it too
+        self.lock = threading.Condition() if lock is None else lock
         self._car = car
         self._clock = clock
         self._wall = wall_clock
@@ -319,7 +326,7 @@ class CarController:
             reference = self._car.reference(now_ns)
             self._announce()  # a motion that waited for its door starts
             self._say_door(now_ns)
-            self._listener.reference(reference, now_ns)
+            self._listener.reference(reference, now_ns, self._car.door)
             self._said_ns = now_ns
             moving = self._car.moving(now_ns)
             if moving != self._was_moving:  # the car starts or stops: say it at this tick
@@ -551,12 +558,6 @@ class CarController:
             summary = self._car.set_door(open_door, now_ns)
             self._changed()
             return summary
-
-    def door(self, now_ns: int) -> tuple[DoorState, float]:
-        """Return the door's state and how far open it is (0.0 to 1.0) at ``now_ns``."""
-        with self.lock:
-            door = self._car.door
-            return door.state(now_ns), door.fraction(now_ns)
 
     def _not_level(self, now_ns: int) -> str:
         """Return why the door may not open (the measured car off the floor), or ''.

@@ -133,6 +133,7 @@ Executors
 import array
 import functools
 import math
+import threading
 import traceback
 from typing import NamedTuple, Optional
 
@@ -364,7 +365,6 @@ class LiftKinematicsNode(Node):
             self._declare(name, spec)
         self._measured_topic = self._parameter('measured_joint_states')
         car = self._build_car()
-        self._frame_id = self._parameter('frame_id')
         self._joint_name = self._parameter('joint_name')
         measured = None
         if self._measured_topic:
@@ -378,24 +378,18 @@ class LiftKinematicsNode(Node):
             except RmfLiftMsgsMissing as error:
                 raise StartupRefused(str(error)) from None
             rmf = RmfAdapter(lift_name, car.floors.names)
+        # One lock orders what the car says and what the outputs send (see StandardOutputs).
+        lock = threading.Condition()
+        self._outputs = StandardOutputs(self, REFERENCE_QOS, lock)
+        self._publisher = self._build_publisher(car, measured, rmf)
         self._controller = CarController(
-            car, lambda: self.get_clock().now().nanoseconds, _Publisher(self),
+            car, lambda: self.get_clock().now().nanoseconds, self._publisher,
             self._parameter('sample_period'), self._parameter('max_samples'),
-            rmf=rmf, measured=measured)
+            rmf=rmf, measured=measured, lock=lock)
         if measured is None and \
                 car.reference(0).position != self._parameter('start_position'):
             self.set_parameters([Parameter('start_position', value=car.reference(0).position)])
 
-        quiet = {'event_callbacks': NO_PUBLISHER_EVENTS}
-        self._reference_pub = self.create_publisher(LiftReference, '~/reference', REFERENCE_QOS,
-                                                    **quiet)
-        self._velocity_pub = self.create_publisher(Float64, '~/reference_velocity',
-                                                   REFERENCE_QOS, **quiet)
-        self._journey_pub = self.create_publisher(JourneyMsg, '~/journey', JOURNEY_QOS, **quiet)
-        self._car_state_pub = self.create_publisher(CarState, '~/car_state', CAR_STATE_QOS,
-                                                    **quiet)
-        self._stream_messages = StreamMessages()  # a tick's messages, filled in place
-        self._outputs = StandardOutputs(self, REFERENCE_QOS, self._controller.lock)
         # The service shares the default group with the parameter services. Goals, cancels and
         # ~/stop share a reentrant group: a goal's loop runs while the next goal or a cancel
         # is taken.
@@ -416,10 +410,7 @@ class LiftKinematicsNode(Node):
             # holder re-sends within a second. Taken one at a time, in the order they came (a
             # reentrant group ran two close requests in parallel threads, so the older could
             # be served last: a fleet's boarding floor after its target floor).
-            request_type, state_type = self._rmf_types
-            self._lift_state_pub = self.create_publisher(state_type, '/lift_states',
-                                                         LIFT_STATE_QOS)
-            self.create_subscription(request_type, '/lift_requests', self._on_lift_request,
+            self.create_subscription(self._rmf_types[0], '/lift_requests', self._on_lift_request,
                                      LIFT_REQUEST_QOS,
                                      callback_group=MutuallyExclusiveCallbackGroup())
         self._action_server = ActionServer(
@@ -448,6 +439,35 @@ class LiftKinematicsNode(Node):
             + (f', waiting for the measured car ({self._joint_name!r} on '
                f'{self._measured_topic})' if measured is not None
                else f', car at {car.reference(0).position!r} m'))
+
+    def _build_publisher(self, car, measured, rmf):
+        """Return the :class:`_Publisher` of the car's events on this node's publishers."""
+        quiet = {'event_callbacks': NO_PUBLISHER_EVENTS}
+        lift_states = None
+        if rmf is not None:  # Open-RMF's absolute name (remappable)
+            lift_states = (self.create_publisher(self._rmf_types[1], '/lift_states',
+                                                 LIFT_STATE_QOS), self._rmf_types[1])
+        initial = self._parameter('initial_floor')
+
+        def ignored_initial_floor(position):
+            if not initial:
+                return ''
+            height = car.floors.height(initial)
+            if abs(position - height) <= measured.settings.levelling_tolerance:
+                return ''
+            return (f'initial_floor {initial!r} ({height!r} m) is ignored: the measured car is '
+                    f'at {position!r} m')
+
+        return _Publisher(
+            self.get_logger(), self._parameter('frame_id'),
+            reference=self.create_publisher(LiftReference, '~/reference', REFERENCE_QOS,
+                                            **quiet),
+            velocity=self.create_publisher(Float64, '~/reference_velocity', REFERENCE_QOS,
+                                           **quiet),
+            journey=self.create_publisher(JourneyMsg, '~/journey', JOURNEY_QOS, **quiet),
+            car_state=self.create_publisher(CarState, '~/car_state', CAR_STATE_QOS, **quiet),
+            outputs=self._outputs, lift_states=lift_states,
+            ignored_initial_floor=ignored_initial_floor)
 
     def _resolve_measured_topic(self):
         """Return the measured topic's full name; refuse the node's own ~/joint_states.
@@ -558,7 +578,7 @@ class LiftKinematicsNode(Node):
         if reason:
             return SetParametersResult(successful=False, reason=reason)
         if self._controller is not None:
-            self._frame_id = changes.get('frame_id', self._frame_id)
+            self._publisher.frame_id = changes.get('frame_id', self._publisher.frame_id)
             self._joint_name = changes.get('joint_name', self._joint_name)
             if 'start_position' in changes:
                 self.get_logger().info(f'car at rest at {changes["start_position"]!r} m')
@@ -749,22 +769,40 @@ class LiftKinematicsNode(Node):
 
 
 class _Publisher(Listener):
-    """The node's messages for what its controller says (called under the controller's lock)."""
+    """The node's messages for what its controller says (called under the controller's lock).
 
-    def __init__(self, node):
-        """Publish on ``node``'s publishers."""
-        self._node = node
+    :param logger: the node's logger
+    :param frame_id: ``header.frame_id`` of the messages (:attr:`frame_id`, set on a change)
+    :param reference: the ``~/reference`` publisher; :param velocity: ``~/reference_velocity``;
+        :param journey: ``~/journey``; :param car_state: ``~/car_state``
+    :param outputs: the :class:`~lift_kinematics.ros.outputs.StandardOutputs`
+    :param lift_states: (publisher, LiftState type) of Open-RMF's ``/lift_states``, or None
+    :param ignored_initial_floor: returns the warning that ``initial_floor`` is ignored when the
+        measured car comes at a position (m) away from it, or ''
+    """
+
+    def __init__(self, logger, frame_id, *, reference, velocity, journey, car_state, outputs,
+                 lift_states, ignored_initial_floor):
+        """Publish on the publishers given."""
+        self._logger = logger
+        self.frame_id = frame_id
+        self._reference_pub, self._velocity_pub = reference, velocity
+        self._journey_pub, self._car_state_pub = journey, car_state
+        self._outputs = outputs
+        self._lift_states = lift_states
+        self._ignored_initial_floor = ignored_initial_floor
+        self._stream_messages = StreamMessages()  # a tick's messages, filled in place
 
     def _header(self, message, stamp_ns):
         """Fill ``message.header``: the stamp (ns of the node clock) and the frame."""
         message.header.stamp = Time(nanoseconds=stamp_ns).to_msg()
-        message.header.frame_id = self._node._frame_id
+        message.header.frame_id = self.frame_id
         return message
 
     def motion_started(self, segment, announcement):
         """Announce the motion on ~/journey and send its ~/joint_trajectory."""
-        a, node = announcement, self._node
-        node._journey_pub.publish(self._header(JourneyMsg(
+        a = announcement
+        self._journey_pub.publish(self._header(JourneyMsg(
             journey_id=a.motion_id, kind=KIND_CODES[a.kind], goal_floor=a.goal_floor,
             start_position=a.start.position, start_velocity=a.start.velocity,
             start_acceleration=a.start.acceleration, target_position=a.target,
@@ -773,24 +811,24 @@ class _Publisher(Listener):
             condition=a.condition, journey_time=a.duration, peak_velocity=a.peak_velocity,
             peak_acceleration=a.peak_acceleration,
             switch_times=array.array('d', a.switch_times)), a.start_ns))
-        node._outputs.motion_started(trajectory_knots(segment.motion),
-                                     Time(nanoseconds=a.start_ns).to_msg(), node._frame_id)
+        self._outputs.motion_started(trajectory_knots(segment.motion),
+                                     Time(nanoseconds=a.start_ns).to_msg(), self.frame_id)
 
-    def reference(self, r, now_ns):
+    def reference(self, r, now_ns, door):
         """Publish ~/reference, ~/reference_velocity and the per-tick standard outputs.
 
-        The two messages are kept and filled in place (StreamMessages: cheaper than new ones).
+        The two messages are kept and filled in place (StreamMessages: cheaper than new ones);
+        ``door`` (immutable) gives the markers its state and how far open it is then.
         """
-        node = self._node
-        messages = node._stream_messages
-        reference = messages.fill(r, now_ns, node._frame_id)
-        node._reference_pub.publish(reference)
-        node._velocity_pub.publish(messages.velocity)
-        node._outputs.tick(reference, lambda: node._controller.door(now_ns))
+        messages = self._stream_messages
+        reference = messages.fill(r, now_ns, self.frame_id)
+        self._reference_pub.publish(reference)
+        self._velocity_pub.publish(messages.velocity)
+        self._outputs.tick(reference, lambda: (door.state(now_ns), door.fraction(now_ns)))
 
     def car_state(self, status, now_ns):
         """Publish ~/car_state."""
-        self._node._car_state_pub.publish(self._header(CarState(
+        self._car_state_pub.publish(self._header(CarState(
             current_floor=status.current_floor, destination_floor=status.destination_floor,
             next_stoppable_floor=status.next_stoppable_floor,
             motion_state=_MOTION_STATES[status.direction], position=status.position,
@@ -799,47 +837,41 @@ class _Publisher(Listener):
 
     def lift_state(self, lift, now_ns):
         """Publish Open-RMF's LiftState."""
-        node = self._node
-        message = node._rmf_types[1](
+        publisher, state_type = self._lift_states
+        message = state_type(
             lift_name=lift.lift_name, available_floors=list(lift.available_floors),
             current_floor=lift.current_floor, destination_floor=lift.destination_floor,
             door_state=lift.door_state, motion_state=lift.motion_state,
             available_modes=list(lift.available_modes), current_mode=lift.current_mode,
             session_id=lift.session_id)
         message.lift_time = Time(nanoseconds=now_ns).to_msg()
-        node._lift_state_pub.publish(message)
+        publisher.publish(message)
 
     def clock_went_back(self, latest_ns, now_ns, summary):
         """Warn: the node clock went back (a simulator reset?)."""
-        self._node.get_logger().warning(
+        self._logger.warning(
             f'node clock went back from {latest_ns * 1e-9:.9f} s to {now_ns * 1e-9:.9f} s '
             f'(simulator reset?): {summary}')
 
     def error(self, text):
         """Log an error the controller recovered from."""
-        self._node.get_logger().error(text)
+        self._logger.error(text)
 
     def measured_home(self, position, now_ns):
         """Log where the measured car is; warn if ``initial_floor`` disagrees."""
-        node = self._node
-        node.get_logger().info(f'measured car at {position!r} m: the reference rests there')
-        initial = node._parameter('initial_floor')
-        if initial:
-            height = node._controller.floors.height(initial)
-            if abs(position - height) > node._parameter('levelling_tolerance'):
-                node.get_logger().warning(
-                    f'initial_floor {initial!r} ({height!r} m) is ignored: the measured car is '
-                    f'at {position!r} m')
+        self._logger.info(f'measured car at {position!r} m: the reference rests there')
+        ignored = self._ignored_initial_floor(position)
+        if ignored:
+            self._logger.warning(ignored)
 
     def rehomed(self, position, now_ns, reason):
         """Log the re-home and send a ~/joint_trajectory holding the car there."""
-        node = self._node
-        node.get_logger().warning(f're-homed at the measured car, {position!r} m: {reason}')
-        node._outputs.hold(position, node._frame_id)
+        self._logger.warning(f're-homed at the measured car, {position!r} m: {reason}')
+        self._outputs.hold(position, self.frame_id)
 
     def fault(self, text, now_ns):
         """Log a fault of the measured car."""
-        self._node.get_logger().error(f'fault: {text}')
+        self._logger.error(f'fault: {text}')
 
 
 def _whole_numbers_as_doubles(parameters):

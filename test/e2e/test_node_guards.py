@@ -54,7 +54,9 @@ def lift(rclpy_context):
     from rclpy.executors import MultiThreadedExecutor
     node = LiftKinematicsNode(context=rclpy_context, namespace=NAMESPACE)
     lift = _InProcess(node)
-    node.get_logger = lambda: lift.log
+    logger = node.get_logger()  # the node's one logger, which its publisher logs on too
+    for level in ('debug', 'info', 'warning', 'error', 'fatal'):
+        setattr(logger, level, getattr(lift.log, level))
     executor = MultiThreadedExecutor(num_threads=3, context=rclpy_context)
     executor.add_node(node)
     stream = StreamThread(node)

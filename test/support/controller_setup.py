@@ -33,7 +33,7 @@ class Recorder(Listener):
     def motion_started(self, segment, announcement):
         self.events.append(('motion', announcement))
 
-    def reference(self, reference, now_ns):
+    def reference(self, reference, now_ns, door):
         self.events.append(('reference', (now_ns, reference)))
 
     def car_state(self, status, now_ns):
