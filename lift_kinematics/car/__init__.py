@@ -2,5 +2,5 @@
 
 Its rules (goals, preempts, cancels, stops, the shaft), the door, the ratings, the controller
 around them, the measured car's supervision, what ``~/journey`` announces and the Open-RMF
-session rules and adapter. No rclpy, no messages.
+session rules and adapter, where the car rests at start-up. No rclpy, no messages.
 """

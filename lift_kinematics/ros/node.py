@@ -117,7 +117,8 @@ Parameters (defaults in config/lift_kinematics.yaml; see :data:`PARAMETERS`)
     rest a new ``start_position`` (inside the shaft) re-homes the car there (the stream goes
     back to ``journey_id`` 0) and a new ``frame_id`` applies from the next message. At
     start-up ``start_position`` may be given only with ``initial_floor`` '' or at the same
-    height. Motions chain: each starts where the car is.
+    height (the rules: :mod:`lift_kinematics.car.startup`). Motions chain: each starts where
+    the car is.
 
 Executors
     A :class:`MultiThreadedExecutor` for the services and the action, with goals, cancels
@@ -141,6 +142,7 @@ from lift_kinematics.plan import defaults
 from lift_kinematics.plan.journey import LiftLimits
 from lift_kinematics.car.announcement import KIND_CODES
 from lift_kinematics.car.rules import ABORTED, CANCELED, Car, Direction, Refused, SUCCEEDED
+from lift_kinematics.car.startup import ignored_initial_floor, start_position, StartupError
 from lift_kinematics.car.controller import CarController, Listener, value_refusal
 from lift_kinematics.car.door import CLOSED, CLOSING, Door, OPEN, OPENING
 from lift_kinematics.plan.door_times import MAX_DOOR_TIME
@@ -448,16 +450,6 @@ class LiftKinematicsNode(Node):
             lift_states = (self.create_publisher(self._rmf_types[1], '/lift_states',
                                                  LIFT_STATE_QOS), self._rmf_types[1])
         initial = self._parameter('initial_floor')
-
-        def ignored_initial_floor(position):
-            if not initial:
-                return ''
-            height = car.floors.height(initial)
-            if abs(position - height) <= measured.settings.levelling_tolerance:
-                return ''
-            return (f'initial_floor {initial!r} ({height!r} m) is ignored: the measured car is '
-                    f'at {position!r} m')
-
         return _Publisher(
             self.get_logger(), self._parameter('frame_id'),
             reference=self.create_publisher(LiftReference, '~/reference', REFERENCE_QOS,
@@ -467,7 +459,9 @@ class LiftKinematicsNode(Node):
             journey=self.create_publisher(JourneyMsg, '~/journey', JOURNEY_QOS, **quiet),
             car_state=self.create_publisher(CarState, '~/car_state', CAR_STATE_QOS, **quiet),
             outputs=self._outputs, lift_states=lift_states,
-            ignored_initial_floor=ignored_initial_floor)
+            # Asked only at the first measurement, so only with a measured car.
+            ignored_initial_floor=lambda position: ignored_initial_floor(
+                car.floors, initial, position, measured.settings.levelling_tolerance))
 
     def _resolve_measured_topic(self):
         """Return the measured topic's full name; refuse the node's own ~/joint_states.
@@ -527,31 +521,14 @@ class LiftKinematicsNode(Node):
             floors = Floors(listed('floor_names'), listed('floor_heights'))
         except ValueError as error:
             raise StartupRefused(f'bad floor table: {error}') from None
-        position = self._parameter('start_position')
-        initial = self._parameter('initial_floor')
-        # rclpy has no public accessor for the overrides (the params file and -p arguments).
-        given = 'start_position' in self._parameter_overrides
-        if initial:
-            try:
-                height = floors.height(initial)
-            except ValueError as error:
-                raise StartupRefused(f'initial_floor: {error}') from None
-        if self._measured_topic:  # the measured car decides; inside the shaft until then
-            if given:
-                raise StartupRefused(
-                    'start_position is refused with measured_joint_states: the measured car '
-                    'decides where the car is')
-            position = height if initial else floors.bounds[0] if floors else 0.0
-        elif initial:
-            if given and position != height:
-                raise StartupRefused(
-                    f'start_position {position!r} m and initial_floor {initial!r} '
-                    f'({height!r} m) disagree: give one of them (initial_floor:=\'\' to start '
-                    'at start_position)')
-            position = height
-        elif floors and not given:
-            raise StartupRefused("initial_floor is '' and start_position is not given: say "
-                                 'where the car rests at start-up')
+        try:
+            # rclpy has no public accessor for the overrides (the params file and -p arguments).
+            position = start_position(
+                floors, self._parameter('initial_floor'), self._parameter('start_position'),
+                given='start_position' in self._parameter_overrides,
+                measured=bool(self._measured_topic))
+        except StartupError as error:
+            raise StartupRefused(str(error)) from None
         ratings = LiftLimits(**{name: self._parameter(name) for name in LIMIT_NAMES})
         try:
             door = Door(self._parameter('door_open_time'), self._parameter('door_close_time'))
