@@ -348,11 +348,13 @@ class CarController:
 
         Limits of 0 mean the car's ratings; a ``sample_period`` of 0 the default one. The
         journey is checked against the shaft from the car's position now (plan-only too).
-        Sampling runs outside the lock.
+        Planning and sampling run outside the lock; a start checks the ratings again under
+        it (:meth:`Car.start_journey`), as one may have been lowered meanwhile.
 
         :raises ValueError: for a bad value (naming field and value), a limit above a rating,
             too many samples, a journey that would leave the shaft, a start while the car
-            moves or before the clock runs (:class:`Refused`, a ValueError)
+            moves or before the clock runs, a start above a rating lowered while the journey
+            was planned (:class:`Refused`, a ValueError)
         """
         with self.lock:
             ratings = self._car.ratings

@@ -387,15 +387,24 @@ class Car:
     def start_journey(self, journey: Journey, now_ns: int) -> Segment:
         """Start ``journey`` (a plan_journey Journey) from where the car rests; return its segment.
 
-        The segment holds it as a PlacedJourney at the car's position.
+        The segment holds it as a PlacedJourney at the car's position. Its limits must be
+        within the ratings now: a journey is planned under the ratings of the instant it was
+        asked for, and a rating may have been lowered since.
 
         :raises Refused: while the car moves (saying what moves it and when that ends), while
-            its door is not closed, or if the journey would leave the shaft
+            its door is not closed, if a limit of the journey is above its rating now, or if
+            the journey would leave the shaft
         """
         self.check_at_rest(now_ns)
         door = self.door.state(now_ns)
         if door != CLOSED:
             raise Refused(f'the door is {door}: a journey starts only with the door closed')
+        try:
+            resolve_limits(self.ratings,
+                           **{name: getattr(journey.limits, name) for name in LIMIT_NAMES})
+        except ValueError as error:
+            raise Refused(f'the ratings changed since the journey was planned: {error}') \
+                from None
         self.check_journey(journey, now_ns)
         position = self.reference(now_ns).position
         placed = PlacedJourney(journey, position)

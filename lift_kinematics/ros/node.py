@@ -48,9 +48,10 @@ Interface
         parameter. A bad request gets ``success: false`` and a message naming the field and
         the value; so does a journey that would leave the shaft (checked from the car's
         position now, plan-only too). With ``start: true`` the journey also begins streaming,
-        unless the car moves (refused with the remaining time and the end time); a goal
-        preempts it. ``journey_id`` counts the motions the stream followed (journeys, goals,
-        re-targets, cancels, stops: 1, 2, ...); a plan-only answer has ``journey_id`` 0.
+        unless the car moves (refused with the remaining time and the end time) or a rating
+        was lowered below the journey's limits while it was planned; a goal preempts it.
+        ``journey_id`` counts the motions the stream followed (journeys, goals, re-targets,
+        cancels, stops: 1, 2, ...); a plan-only answer has ``journey_id`` 0.
         ``start_time`` is the started journey's start on the node clock (its ``~/journey``
         stamp; 0 plan-only), ``start_position`` the car's position it starts from (m).
     ``~/journey`` (lift_kinematics_interfaces/msg/Journey)

@@ -464,6 +464,18 @@ def test_journey_refused_while_moving_and_outside_the_shaft(car):
     car.check_journey(plan_journey(18.5 - position, RATINGS), T0 + ns(3.0))
 
 
+def test_journey_refused_above_the_ratings_when_it_starts(car):
+    """A journey planned under ratings since lowered does not start; within them it does."""
+    journey = plan_journey(8.0, RATINGS)
+    car.ratings = LiftLimits(2.5, 0.8, 2.0)
+    with pytest.raises(Refused, match=r'^the ratings changed since the journey was planned: '
+                                      r'max_acceleration 1\.0 m/s\^2 is above the rating'):
+        car.start_journey(journey, T0)
+    assert car.segment.motion is None
+    car.ratings = LiftLimits(3.0, 1.0, 2.0)  # raised: the journey keeps within them
+    assert car.start_journey(journey, T0).motion.journey is journey
+
+
 def test_goal_preempts_a_streaming_journey(car):
     """A goal while a plan_journey journey streams replaces it continuously."""
     car.start_journey(plan_journey(12.0, RATINGS), T0)
