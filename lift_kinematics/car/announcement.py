@@ -13,7 +13,7 @@ Every quantity is SI (m, m/s, m/s^2, m/s^3, s) and float64.
 
 from typing import NamedTuple
 
-from lift_kinematics.car.rules import CANCEL, GOAL, JOURNEY, RETARGET, STOP
+from lift_kinematics.car.rules import CANCEL, GOAL, JOURNEY, Kind, RETARGET, STOP
 from lift_kinematics.plan.journey import LiftLimits, plan_journey
 from lift_kinematics.plan.motion import CarMotion
 from lift_kinematics.plan.move import MotionState, plan_move, plan_stop
@@ -30,7 +30,7 @@ class Announcement(NamedTuple):
     """What ``~/journey`` says about one motion (see lift_kinematics_interfaces Journey)."""
 
     motion_id: int  # the stream's counter: 1, 2, ...
-    kind: str  # JOURNEY, GOAL, RETARGET, CANCEL or STOP
+    kind: Kind  # JOURNEY, GOAL, RETARGET, CANCEL or STOP
     goal_floor: str  # the goal's floor (GOAL, RETARGET), the floor a CANCEL stops at, or ''
     start_ns: int  # start instant on the node clock (ns)
     start: MotionState  # exact state at start_ns (m, m/s, m/s^2)
@@ -41,10 +41,11 @@ class Announcement(NamedTuple):
     duration: float  # s from start_ns to rest
     peak_velocity: float  # from rest: the journey's largest speed (m/s), else 0
     peak_acceleration: float  # from rest: the journey's largest |A| (m/s^2), else 0
-    switch_times: tuple  # phase end times since the start (s); the last is the duration
+    switch_times: tuple[float, ...]  # phase end times since the start (s); last: the duration
 
 
-def announce(motion_id, kind, goal_floor, start_ns, motion: CarMotion) -> Announcement:
+def announce(motion_id: int, kind: Kind, goal_floor: str, start_ns: int,
+             motion: CarMotion) -> Announcement:
     """Return the :class:`Announcement` of ``motion``.
 
     A motion from rest (it has a condition) gets the peaks of the journey it follows.
@@ -59,7 +60,8 @@ def announce(motion_id, kind, goal_floor, start_ns, motion: CarMotion) -> Announ
         tuple(motion.switch_times.tolist()))
 
 
-def rebuild(kind, start, target, distance, limits) -> CarMotion:
+def rebuild(kind: Kind, start: MotionState, target: float, distance: float,
+            limits: LiftLimits) -> CarMotion:
     """Plan the motion an announcement describes, as the car planned it.
 
     JOURNEY: ``plan_journey(distance, limits)`` placed at the start position; STOP:

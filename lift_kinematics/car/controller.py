@@ -22,8 +22,8 @@ tests drive it in process with a clock of their own. It holds
 - the settings the node's parameters give (:meth:`set_parameters`): each checked against
   its row of the parameters' table (:mod:`lift_kinematics.car.parameters`: its rules, and
   whether it waits for the car or the door to rest), applied under the lock;
-- with an Open-RMF session (:class:`~lift_kinematics.car.rmf_session.LiftSession`), the
-  requests of fleets (:meth:`rmf_request`) and the lift's state for them, said within
+- with Open-RMF (:class:`~lift_kinematics.car.rmf_adapter.RmfAdapter`), the requests of
+  fleets (:meth:`rmf_request`) and the lift's state for them, said within
   CAR_STATE_CHECK_NS of a change and at least every CAR_STATE_PERIOD_NS; while a session
   holds the lift, goals, started journeys and ~/door are refused; a stop in a session holds
   the lift in emergency mode until :meth:`resume`.
@@ -34,30 +34,35 @@ tests drive it in process with a clock of their own. It holds
 
 It tells its :class:`Listener` what to publish, under the lock, so the order of events is the
 order on the wire: a motion is announced before its first set-point, and a goal's end is said
-in the car state before the goal's result goes out.
+in the car state before the goal's result goes out. Each event carries what the listener
+needs (the door with a set-point, the lift's name and floors with its state), so a listener
+never calls back into the controller.
 
 When the clock stands still (sim time paused) everything on it pauses: the stream, the car
 state's period, goal feedback, and goals arriving (the reference does not move). Waits for
 shutdown run on the steady clock.
 """
 
+from dataclasses import dataclass
 import math
 import threading
 import time
 import traceback
-from typing import NamedTuple
+from typing import Any, Callable, Hashable, NamedTuple, Optional
 
-from lift_kinematics.car.announcement import announce
-from lift_kinematics.car.rules import ABORTED, CANCELED, Outcome, Refused, SUCCEEDED
-from lift_kinematics.car.door import CLOSED, OPEN
+from lift_kinematics.car.announcement import Announcement, announce
+from lift_kinematics.car.door import Door
 from lift_kinematics.car.parameters import PARAMETERS
+from lift_kinematics.car.rmf_adapter import LiftStatus, Resumed, RmfAdapter, RmfAnswer
+from lift_kinematics.car.rmf_session import Request
+from lift_kinematics.car.rules import (
+    ABORTED, CANCELED, Car, CarStatus, Estimate, Feedback, GoalStatus, Outcome, Reference,
+    Refused, Segment, SUCCEEDED)
 from lift_kinematics.car.schema import CAR_MOVES, DOOR_MOVES
-from lift_kinematics.car.rmf_session import (
-    DOOR_CLOSED, DOOR_MOVING, DOOR_OPEN, IGNORE, RELEASE, SERVE)
-from lift_kinematics.plan.journey import plan_journey
+from lift_kinematics.plan.floors import Floors
+from lift_kinematics.plan.journey import Journey, plan_journey
 from lift_kinematics.car.measured import (
-    at_once, clamp, Levelling, levelled, Measurement, RESET, SETTING_NAMES, START,
-    tracking_fault)
+    clamp, MeasuredCar, Measurement, SETTING_NAMES, START, Verdict)
 from lift_kinematics.car.ratings import LIMIT_NAMES, resolve_limits
 
 CLOCK_NOT_RUNNING = ('the node clock is not running (time 0: use_sim_time is true and no '
@@ -80,41 +85,43 @@ MEASURED_START = ('start_position cannot be set: measured_joint_states is on (th
 class Listener:
     """What the controller says, each called under its lock; the defaults do nothing."""
 
-    def motion_started(self, segment, announcement):
+    def motion_started(self, segment: Segment, announcement: Announcement) -> None:
         """Say that a motion started: its car segment and its :class:`Announcement`."""
 
-    def reference(self, reference, now_ns):
+    def reference(self, reference: Reference, now_ns: int, door: Door) -> None:
         """Say the stream's set-point (a :class:`~lift_kinematics.car.rules.Reference`) then.
 
         :param now_ns: the instant, ns of the node clock
+        :param door: the car's :class:`~lift_kinematics.car.door.Door` (immutable: ask it
+            ``state(now_ns)`` and ``fraction(now_ns)`` without the lock)
         """
 
-    def car_state(self, status, now_ns):
+    def car_state(self, status: CarStatus, now_ns: int) -> None:
         """Say the car state (:class:`~lift_kinematics.car.rules.CarStatus`) at ``now_ns``."""
 
-    def lift_state(self, status, now_ns):
-        """Say the lift's state for Open-RMF (:class:`LiftStatus`) at ``now_ns``."""
+    def lift_state(self, status: LiftStatus, now_ns: int) -> None:
+        """Say the lift's state for Open-RMF (a :class:`~.rmf_adapter.LiftStatus`) then."""
 
-    def clock_went_back(self, latest_ns, now_ns, summary):
+    def clock_went_back(self, latest_ns: int, now_ns: int, summary: str) -> None:
         """Say that the clock went back from ``latest_ns`` to ``now_ns`` (summary: the re-home)."""
 
-    def error(self, text):
+    def error(self, text: str) -> None:
         """Say an unexpected error the controller recovered from (text with the traceback)."""
 
-    def measured_home(self, position, now_ns):
+    def measured_home(self, position: float, now_ns: int) -> None:
         """Say that the first measurement came: the reference rests at ``position`` (m)."""
 
-    def rehomed(self, position, now_ns, reason):
+    def rehomed(self, position: float, now_ns: int, reason: str) -> None:
         """Say a re-home at the measured car (``position`` m): send a trajectory holding it."""
 
-    def fault(self, text, now_ns):
+    def fault(self, text: str, now_ns: int) -> None:
         """Say a fault of the measured car (also in the car state until the next motion)."""
 
 
 class GoalResult(NamedTuple):
     """How a goal ended (a :class:`~lift_kinematics.car.rules.Outcome`) and where the car was."""
 
-    status: str  # SUCCEEDED, ABORTED or CANCELED
+    status: GoalStatus
     message: str
     floor: str  # where the car ended, or the nearest floor
     position: float  # the reference, m
@@ -122,34 +129,20 @@ class GoalResult(NamedTuple):
     measured_position: float  # the measured car at the end (m), NaN if not measured
 
 
-class LiftStatus(NamedTuple):
-    """What Open-RMF's LiftState says of the lift (besides its name, floors and modes)."""
-
-    current_floor: str  # where the car rests, else the nearest floor
-    destination_floor: str  # where the session or goal sends the car, '' if none
-    door_state: int  # DOOR_CLOSED, DOOR_MOVING (opening or closing), DOOR_OPEN
-    motion_state: int  # 0 stopped, 1 up, 2 down (RMF's MOTION_STOPPED, _UP, _DOWN)
-    current_mode: int  # MODE_HUMAN, MODE_AGV or MODE_EMERGENCY
-    session_id: str  # the holder, '' when free
-
-
-_RMF_DOORS = {CLOSED: DOOR_CLOSED, OPEN: DOOR_OPEN}
-_RMF_MOTIONS = {0: 0, 1: 1, -1: 2}
-
-
-class JourneyPlan(NamedTuple):
+@dataclass(frozen=True)
+class JourneyPlan:
     """A planned (and perhaps started) journey, sampled."""
 
-    journey: object  # the plan_journey Journey
+    journey: Journey  # the plan_journey Journey
     period: float  # s between samples
     count: int  # number of samples
-    samples: object  # the Journey's Sample at that period
+    samples: Any  # the Journey's Sample at that period
     journey_id: int  # the motion id it streams as, 0 if not started
     start_ns: int  # its start on the clock (ns), 0 if not started
     start_position: float  # the car's position it starts from (m)
 
 
-def _count_text(count):
+def _count_text(count: int) -> str:
     """Return a sample count exactly, or in e-notation if it has more than 12 digits."""
     return str(count) if count < 10 ** 12 else f'{count:.3e}'
 
@@ -163,16 +156,22 @@ class CarController:
     :param sample_period: default period of a journey's samples (s, > 0)
     :param max_samples: most samples one plan may hold
     :param wall_clock: the steady clock that caps feedback (s; time.monotonic)
-    :param session: a :class:`~lift_kinematics.car.rmf_session.LiftSession` to serve Open-RMF's
-        requests with, or None
+    :param rmf: an :class:`~lift_kinematics.car.rmf_adapter.RmfAdapter` to serve Open-RMF's
+        requests with, or None (also :attr:`rmf`)
     :param measured: a :class:`~lift_kinematics.car.measured.MeasuredCar` to follow the measured
         car, or None (measured joint states off: the reference is open-loop)
+    :param lock: the :attr:`lock` (a threading.Condition), to share with what must publish in
+        order with the listener; a new one if None
     """
 
-    def __init__(self, car, clock, listener, sample_period, max_samples,
-                 wall_clock=time.monotonic, session=None, measured=None):
+    def __init__(self, car: Car, clock: Callable[[], int], listener: Listener,
+                 sample_period: float, max_samples: int,
+                 wall_clock: Callable[[], float] = time.monotonic,
+                 rmf: Optional[RmfAdapter] = None,
+                 measured: Optional[MeasuredCar] = None,
+                 lock: Optional[threading.Condition] = None) -> None:
         """Serve ``car``; nothing is said until the first tick."""
-        self.lock = threading.Condition()  # listeners publishing in order may take it too
+        self.lock = threading.Condition() if lock is None else lock
         self._car = car
         self._clock = clock
         self._wall = wall_clock
@@ -180,29 +179,31 @@ class CarController:
         self.sample_period = sample_period
         self.max_samples = max_samples
         self._latest_ns = 0  # the latest clock time seen (ns)
-        self._said_ns = None  # the clock time of the latest set-point said (ns)
-        self._announced = None  # the segment announced last
-        self._said = (None, 0)  # the car state said last (velocity 0, position at rest), when
+        self._said_ns: Optional[int] = None  # the clock time of the latest set-point said (ns)
+        self._announced: Optional[Segment] = None  # the segment announced last
+        # The car state said last (velocity 0, position at rest), and when (ns).
+        self._said: tuple[Optional[CarStatus], int] = (None, 0)
         self._state_check_ns = 0  # when the tick next works out the car state (ns)
         self._was_moving = False  # whether the car moved at the last tick
         self._following = 0  # goal loops running
-        self._held = {}  # token -> CANCELED outcome waiting for the cancel's confirmation
+        # Outcomes waiting for their goal's loop: a CANCELED one until the cancel is confirmed,
+        # the measured car's (a goal level at once, goals ended while levelling).
+        self._held: dict[Hashable, Outcome] = {}
         self._closing = False
-        self.session = session
-        self._rmf_goal = None  # the token of the goal a session's request gave the car
-        self._lift_said = (None, 0)  # the LiftStatus said last, and when (ns)
+        self.rmf = rmf
+        self._lift_said: tuple[Optional[LiftStatus], int] = (None, 0)  # said last, when (ns)
         self._measured = measured
         if measured is not None:
             measured.segment_changed(car.segment)
             car.door_waits_level = True  # a goal's door opens once the car is level
 
     @property
-    def floors(self):
+    def floors(self) -> Floors:
         """The car's :class:`~lift_kinematics.plan.floors.Floors`."""
         return self._car.floors
 
     # ------------------------------------------------------------------ clock
-    def _now(self):
+    def _now(self) -> int:
         """Return the clock's now (ns), re-homing the car if it went back (lock held)."""
         now_ns = self._clock()
         if now_ns < self._latest_ns:
@@ -210,18 +211,18 @@ class CarController:
             summary = self._car.clock_went_back(self._latest_ns, now_ns)
             self._listener.clock_went_back(self._latest_ns, now_ns, summary)
             if self._measured is not None:
-                self._measured_clock_went_back(now_ns)
+                self._apply(self._measured.clock_went_back(now_ns, self._car.segment), now_ns)
             self._changed()
         self._latest_ns = now_ns
         return now_ns
 
-    def _changed(self):
+    def _changed(self) -> None:
         """After a change of the car: announce a new motion, wake goal loops, re-check state."""
         self._state_check_ns = 0
         self.lock.notify_all()
         self._announce()
 
-    def _announce(self):
+    def _announce(self) -> None:
         """Announce the car's motion if it is new."""
         segment = self._car.segment
         if self._measured is not None:
@@ -232,7 +233,7 @@ class CarController:
                 segment.motion_id, segment.kind, segment.goal_floor, segment.start_ns,
                 segment.motion))
 
-    def _say_door(self, now_ns):
+    def _say_door(self, now_ns: int) -> None:
         """Say the car state at each door transition up to ``now_ns``, stamped with its instant.
 
         The other fields are the car's at ``now_ns`` (said within a tick of the transition).
@@ -249,18 +250,18 @@ class CarController:
         self._state_check_ns = now_ns + CAR_STATE_CHECK_NS
         self.lock.notify_all()  # a goal may wait for its door
 
-    def _status(self, now_ns):
+    def _status(self, now_ns: int) -> CarStatus:
         """Return the car's CarStatus at ``now_ns``, the measured car's fault in it."""
         status = self._car.status(now_ns)
         return status if self._measured is None else status._replace(fault=self._measured.fault)
 
     @staticmethod
-    def _said_form(status):
+    def _said_form(status: CarStatus) -> CarStatus:
         """Return what a car state's change is judged by: velocity 0, position only at rest."""
         return status._replace(velocity=0.0,
                                position=status.position if not status.direction else 0.0)
 
-    def _say_state(self, now_ns):
+    def _say_state(self, now_ns: int) -> None:
         """Say the car state if it changed, or if the last was said CAR_STATE_PERIOD_NS ago.
 
         A change is one of a floor, the motion state, or the position at rest (a re-home).
@@ -274,21 +275,11 @@ class CarController:
         self._said = (said, now_ns)
         self._listener.car_state(status, now_ns)
 
-    def _say_lift(self, now_ns, force=False):
+    def _say_lift(self, now_ns: int, force: bool = False) -> None:
         """Say the lift's state for RMF if it changed or CAR_STATE_PERIOD_NS passed."""
-        if self.session is None:
+        if self.rmf is None:
             return
-        if self._rmf_goal is not None:  # nobody waits for its outcome: drop it once ended
-            if self._car.goal_outcome(self._rmf_goal, now_ns) is not None:
-                self._rmf_goal = None
-        status, session = self._car.status(now_ns), self.session
-        goal_floor = self._car.goal_floor()
-        lift = LiftStatus(
-            current_floor=self.floors.at(status.position) or status.current_floor,
-            destination_floor=session.destination_floor if session.holder else goal_floor,
-            door_state=_RMF_DOORS.get(status.door, DOOR_MOVING),
-            motion_state=_RMF_MOTIONS[status.direction], current_mode=session.mode,
-            session_id=session.holder)
+        lift = self.rmf.status(self._car, now_ns)
         last, last_ns = self._lift_said
         if lift == last and 0 <= now_ns - last_ns < CAR_STATE_PERIOD_NS and not force:
             return
@@ -296,7 +287,7 @@ class CarController:
         self._listener.lift_state(lift, now_ns)
 
     # ------------------------------------------------------------------ stream
-    def tick(self):
+    def tick(self) -> None:
         """Say the reference at the clock's now, and the car state when it is due.
 
         A tick at the instant of the latest set-point says nothing: under sim time the
@@ -307,14 +298,16 @@ class CarController:
             now_ns = self._now()
             if now_ns == 0 or self._closing or now_ns == self._said_ns:
                 return  # the clock does not run yet (nothing to stamp), or this instant is said
-            if self._measured is not None:
-                self._measured_tick(now_ns)
-                if self._measured.waiting:
+            m = self._measured
+            if m is not None:
+                if m.waiting is not START:
+                    self._supervise(m, now_ns, measurement=False)
+                if m.waiting:
                     return  # no measured car yet: nothing to rest at
             reference = self._car.reference(now_ns)
             self._announce()  # a motion that waited for its door starts
             self._say_door(now_ns)
-            self._listener.reference(reference, now_ns)
+            self._listener.reference(reference, now_ns, self._car.door)
             self._said_ns = now_ns
             moving = self._car.moving(now_ns)
             if moving != self._was_moving:  # the car starts or stops: say it at this tick
@@ -329,17 +322,20 @@ class CarController:
                 self._say_lift(now_ns)  # due off the check's grid (a change moved the grid)
 
     # ------------------------------------------------------------------ journeys
-    def plan_journey(self, distance, max_velocity=0.0, max_acceleration=0.0, max_jerk=0.0,
-                     sample_period=0.0, start=False):
+    def plan_journey(self, distance: float, max_velocity: float = 0.0,
+                     max_acceleration: float = 0.0, max_jerk: float = 0.0,
+                     sample_period: float = 0.0, start: bool = False) -> JourneyPlan:
         """Plan a journey of ``distance`` m, sample it, and with ``start`` begin streaming it.
 
         Limits of 0 mean the car's ratings; a ``sample_period`` of 0 the default one. The
         journey is checked against the shaft from the car's position now (plan-only too).
-        Sampling runs outside the lock.
+        Planning and sampling run outside the lock; a start checks the ratings again under
+        it (:meth:`Car.start_journey`), as one may have been lowered meanwhile.
 
         :raises ValueError: for a bad value (naming field and value), a limit above a rating,
             too many samples, a journey that would leave the shaft, a start while the car
-            moves or before the clock runs (:class:`Refused`, a ValueError)
+            moves or before the clock runs, a start above a rating lowered while the journey
+            was planned (:class:`Refused`, a ValueError)
         """
         with self.lock:
             ratings = self._car.ratings
@@ -370,8 +366,9 @@ class CarController:
                            start_ns, start_position)
 
     # ------------------------------------------------------------------ goals
-    def accept_goal(self, token, floor, max_velocity=0.0, max_acceleration=0.0, max_jerk=0.0,
-                    open_door=False):
+    def accept_goal(self, token: Hashable, floor: str, max_velocity: float = 0.0,
+                    max_acceleration: float = 0.0, max_jerk: float = 0.0,
+                    open_door: bool = False) -> Optional[Outcome]:
         """Give goal ``token`` to the car now; return its Outcome if it ended at once, else None.
 
         Before the clock runs (or, measured, before a measured car, or while an RMF session
@@ -384,6 +381,7 @@ class CarController:
         with self.lock:
             now_ns = self._now()
             refusal = self._refusal(now_ns)
+            outcome: Optional[Outcome]
             if refusal:
                 outcome = self._car.refuse_goal(token, refusal, now_ns)
             else:
@@ -397,25 +395,26 @@ class CarController:
             self._changed()
             return outcome
 
-    def _refusal(self, now_ns, held=True):
+    def _refusal(self, now_ns: int, held: bool = True) -> str:
         """Return why no motion (nor a door call) may start at ``now_ns`` ('' if one may).
 
         Without ``held``, a session holding the lift is no reason (its own requests, a read).
         """
         if now_ns == 0:
             return CLOCK_NOT_RUNNING
-        if held and self._held_by():
-            return self._held_by()
+        if held and self.rmf is not None and self.rmf.held_by():
+            return self.rmf.held_by()
         return self._measured.refusal(now_ns) if self._measured is not None else ''
 
-    def _level_at_once(self, token, floor, now_ns, *limits):
+    def _level_at_once(self, token: Hashable, floor: str, now_ns: int,
+                       *limits: float) -> Optional[Outcome]:
         """Return (and hold) the outcome of a goal the measured car is level for, else None."""
         outcome = self._level_outcome(floor, now_ns, *limits)
         if outcome is not None:
             self._held[token] = outcome
         return outcome
 
-    def _level_outcome(self, floor, now_ns, *limits):
+    def _level_outcome(self, floor: str, now_ns: int, *limits: float) -> Optional[Outcome]:
         """Return the SUCCEEDED outcome of a goal the measured car is level for, else None.
 
         Only at rest, for a known floor and limits the ratings allow (else the car answers).
@@ -427,10 +426,11 @@ class CarController:
             resolve_limits(self._car.ratings, *limits)
         except ValueError:
             return None
-        return at_once(self.floors, floor, m.latest.position,
-                       self._car.reference(now_ns).position, m.settings.levelling_tolerance)
+        return m.level_at_once(self.floors, floor, self._car.reference(now_ns).position)
 
-    def estimate(self, floors, max_velocity=0.0, max_acceleration=0.0, max_jerk=0.0):
+    def estimate(self, floors: list[str], max_velocity: float = 0.0,
+                 max_acceleration: float = 0.0,
+                 max_jerk: float = 0.0) -> tuple[int, list[Estimate]]:
         """Estimate goals to each of ``floors`` taken now; return (now_ns, [Estimate]).
 
         Each :class:`~lift_kinematics.car.rules.Estimate` is what :meth:`accept_goal` would do
@@ -457,14 +457,14 @@ class CarController:
                 estimates.append(estimate)
             return now_ns, estimates
 
-    def refuse_goal(self, token, reason):
+    def refuse_goal(self, token: Hashable, reason: str) -> Outcome:
         """End goal ``token`` at once, aborted with ``reason``; the car is not disturbed."""
         with self.lock:
             outcome = self._car.refuse_goal(token, reason, self._now())
             self.lock.notify_all()
             return outcome
 
-    def cancel_goal(self, token):
+    def cancel_goal(self, token: Hashable) -> bool:
         """Cancel goal ``token``: the car heads for its next stoppable floor; True if accepted.
 
         False once the goal has ended. The goal ends CANCELED when the car is there and the
@@ -475,7 +475,8 @@ class CarController:
             self._changed()
             return accepted
 
-    def follow_goal(self, token, publish_feedback, cancel_confirmed):
+    def follow_goal(self, token: Hashable, publish_feedback: Callable[[Feedback], None],
+                    cancel_confirmed: Callable[[], bool]) -> GoalResult:
         """Wait for goal ``token`` to end, publishing its feedback; return its GoalResult.
 
         Feedback (:class:`~lift_kinematics.car.rules.Feedback`) goes to ``publish_feedback``,
@@ -526,7 +527,7 @@ class CarController:
                 self.lock.notify_all()
 
     # ------------------------------------------------------------------ the door
-    def set_door(self, open_door):
+    def set_door(self, open_door: bool) -> str:
         """Open (True) or close (False) the door now; return a summary.
 
         :raises Refused: while the car moves, a goal is active, the car is between floors,
@@ -541,89 +542,52 @@ class CarController:
             self._changed()
             return summary
 
-    def door(self, now_ns):
-        """Return the door's state and how far open it is (0.0 to 1.0) at ``now_ns``."""
-        with self.lock:
-            door = self._car.door
-            return door.state(now_ns), door.fraction(now_ns)
-
-    def _not_level(self, now_ns):
+    def _not_level(self, now_ns: int) -> str:
         """Return why the door may not open (the measured car off the floor), or ''.
 
         Only following a measured car, with the reference at a floor (else the car says).
         """
-        m = self._measured
-        if m is None:
+        if self._measured is None:
             return ''
         floor = self.floors.at(self._car.reference(now_ns).position)
         if not floor:
             return ''
-        error = m.latest.position - self.floors.height(floor)
-        tolerance = m.settings.levelling_tolerance
-        if abs(error) <= tolerance:
-            return ''
-        return (f'the measured car is {error * 1e3:+.2f} mm from floor {floor!r} (at '
-                f'{m.latest.position:.6g} m; levelling_tolerance {tolerance * 1e3:g} mm): the '
-                'door opens only with the car level')
+        return self._measured.not_level(floor, self.floors.height(floor))
 
     # ------------------------------------------------------------------ Open-RMF
-    def _held_by(self):
-        """Return why a goal, journey or door call is refused while a session holds, or ''."""
-        if self.session is None or not self.session.holder:
-            return ''
-        return f'the lift is held by RMF session {self.session.holder!r}'
-
-    def rmf_request(self, request):
+    def rmf_request(self, request: Request) -> RmfAnswer:
         """Serve one of Open-RMF's requests (:class:`~lift_kinematics.car.rmf_session.Request`).
 
-        A request the session serves sends the car to its floor from its exact state now
-        (re-targeting a moving car), the door closed first if needed and opened there if
-        asked; the end of the session closes the door (at rest at a floor). Return the
-        session's :class:`~lift_kinematics.car.rmf_session.Decision` and, if the car could not
-        take the motion, its reason ('' otherwise).
+        Before the clock runs (or, measured, while motions wait for the measured car) the
+        lift does not hear it; else the adapter carries it out
+        (:meth:`~lift_kinematics.car.rmf_adapter.RmfAdapter.request`) and a change is said.
         """
         with self.lock:
             now_ns = self._now()
-            if self.session is None:
-                return None, 'RMF is off'
+            if self.rmf is None:
+                return RmfAnswer(None, 'RMF is off')
             refusal = self._refusal(now_ns, held=False)
             if refusal:
-                return None, refusal
-            decision = self.session.request(request)
-            reason = ''
-            if decision.action == SERVE:
-                token = ('rmf', request.session_id, now_ns)
-                outcome = self._car.go_to_floor(token, decision.floor, now_ns,
-                                                open_door=decision.open_door)
-                self._rmf_goal = token
-                if outcome is not None and outcome.status != SUCCEEDED:
-                    reason = outcome.message
-            elif decision.action == RELEASE:
-                if self._rmf_goal is not None:
-                    self._car.end_goal(self._rmf_goal, now_ns, 'the RMF session ended')
-                    self._car.goal_outcome(self._rmf_goal, now_ns)
-                    self._rmf_goal = None
-                try:
-                    self._car.set_door(False, now_ns)
-                except Refused as error:
-                    reason = f'the door stays as it is: {error}'
-            if decision.action != IGNORE:
+                return RmfAnswer(None, refusal)
+            answer = self.rmf.request(self._car, request, now_ns)
+            if answer.changed:
                 self._changed()
                 self._say_lift(now_ns, force=True)
-            return decision, reason
+            return answer
 
-    def resume(self):
-        """Leave the emergency mode a stop put a session in; return a summary."""
+    def resume(self) -> Resumed:
+        """Leave the emergency mode a stop put a session in; say whether one was in it."""
         with self.lock:
             now_ns = self._now()
-            if self.session is None or not self.session.resume():
-                return 'nothing to resume'
-            self._say_lift(now_ns, force=True)
-            return (f'RMF session {self.session.holder!r} resumed: its next request is served '
-                    'from where the car stands')
+            if self.rmf is None:
+                return Resumed(False, 'nothing to resume')
+            resumed = self.rmf.resume()
+            if resumed.resumed:
+                self._say_lift(now_ns, force=True)
+            return resumed
 
     # ------------------------------------------------------------------ stop
-    def stop(self):
+    def stop(self) -> str:
         """Stop the car by the shortest jerk-limited stop; return a summary of it.
 
         If the car's stop cannot be planned (an unexpected error, told to the listener), it
@@ -634,21 +598,21 @@ class CarController:
             now_ns = self._now()
             summary = self._stop(now_ns)
             self._end_levelling('stopped by ~/stop', now_ns)
-            if self.session is not None and self.session.holder:
-                self.session.stopped()
-                summary += f'; RMF session {self.session.holder!r} held until ~/resume'
+            held = self.rmf.stopped() if self.rmf is not None else ''
+            if held:
+                summary += f'; {held}'
             self._changed()
             self._say_lift(now_ns, force=True)
             return summary
 
-    def _stop(self, now_ns):
+    def _stop(self, now_ns: int) -> str:
         """Stop the car (lock held), falling back if the plan fails; return a summary."""
         try:
             return self._car.stop(now_ns)
         except Exception as error:  # noqa: B902 - a stop must stop the car even then
             return self._fallback_stop(now_ns, error)
 
-    def _fallback_stop(self, now_ns, error):
+    def _fallback_stop(self, now_ns: int, error: Exception) -> str:
         """Stop under the motion's limits, else the ratings, after ``error``; return a summary."""
         self._listener.error(f'stop failed, falling back:\n{traceback.format_exc()}')
         for limits in (self._car.segment.limits, self._car.ratings):
@@ -662,14 +626,15 @@ class CarController:
         raise error
 
     # ------------------------------------------------------------------ the measured car
-    def measured(self, position, velocity, stamp_ns):
+    def measured(self, position: float, velocity: float, stamp_ns: int) -> None:
         """Take a measurement of the car: ``position`` m, ``velocity`` m/s at ``stamp_ns``.
 
         Ignored while the clock does not run. A ``stamp_ns`` of 0 (unstamped) is taken as
-        now. The first re-homes the reference exactly there; a stamp before the previous
-        one is a simulator reset (the goal ends, the reference re-homes at it); others are
-        judged against the reference at their stamp (a tracking fault: see the module
-        docstring of :mod:`lift_kinematics.car.measured`).
+        now. The measured car (:class:`~lift_kinematics.car.measured.MeasuredCar`) decides:
+        the first re-homes the reference exactly there; a stamp before the previous one is
+        a simulator reset (the goal ends, the reference re-homes at it); others are judged
+        against the reference at their stamp (a tracking fault: see the module docstring of
+        :mod:`lift_kinematics.car.measured`).
 
         :raises ValueError: if there is no measured car to follow (measured off), or
             ``position`` is not finite
@@ -683,164 +648,76 @@ class CarController:
             now_ns = self._now()
             if now_ns == 0 or self._closing:
                 return
-            stamp_ns = stamp_ns or now_ns
-            previous, m.latest = m.latest, Measurement(position, velocity, stamp_ns)
-            m.received_ns, m.stale = now_ns, False
+            verdict = m.take(Measurement(position, velocity, stamp_ns or now_ns), now_ns,
+                             self._car.segment)
             self.lock.notify_all()  # goals levelling
-            if m.waiting == START:
-                self._rehome_measured(now_ns, '')
-                self._listener.measured_home(m.latest.position, now_ns)
-            elif previous is not None and stamp_ns < previous.stamp_ns:
-                self._measured_went_back(previous, now_ns)
-            elif not m.waiting:
-                self._measured_rest(now_ns)
-                if stamp_ns > m.judged_until_ns and not m.rehome_at_rest:
-                    reference = m.references.position(stamp_ns)
-                    fault = tracking_fault(m.latest, reference, m.settings.max_tracking_error)
-                    if fault:
-                        self._fault(now_ns, fault, rehome=True)
-                self._level_door(now_ns)
+            if verdict is not None:
+                self._apply(verdict, now_ns)
+            elif m.waiting is None:
+                self._supervise(m, now_ns, measurement=True)
 
-    def _measured_went_back(self, previous, now_ns):
-        """Handle a reset seen as the measured car's time going back: end the goal, re-home."""
-        m = self._measured
-        if m.waiting != RESET:  # the node clock has not gone back yet: it will
-            m.clock_back_due = True
-            reason = (f"the measured car's time went back from {previous.stamp_ns * 1e-9:.3f} "
-                      f's to {m.latest.stamp_ns * 1e-9:.3f} s (simulator reset?)')
-            self._end_levelling(reason, now_ns)
-            m.rehome_at_rest = False
-        else:
-            reason = 'after a simulator reset'
-        m.references.reset(self._car.segment)
-        self._rehome_measured(now_ns, reason)
+    def _supervise(self, m: MeasuredCar, now_ns: int, measurement: bool) -> None:
+        """Apply the measured car's rules at a ``measurement`` or a tick, in their order.
 
-    def _measured_clock_went_back(self, now_ns):
-        """Handle the node clock going back (the car re-homed): wait for the measured jump."""
-        m = self._measured
-        self._end_levelling('the clock went back (simulator reset?)', now_ns)
-        m.references.reset(self._car.segment)
-        m.rehome_at_rest = False
-        m.received_ns = now_ns  # the timeout counts from the jump
-        if m.clock_back_due:  # the measured car's time went back first: it re-homed there
-            m.clock_back_due = False
-            m.judged_until_ns = now_ns
-        elif m.waiting != START:
-            m.waiting = RESET
-
-    def _measured_tick(self, now_ns):
-        """At a tick: re-home once a fault's stop rests; a measurement timeout is a fault."""
-        m = self._measured
-        if m.waiting == START:
-            return
-        self._measured_rest(now_ns)
-        fault = m.timed_out(now_ns)
-        if fault:
-            m.stale = True
-            self._fault(now_ns, fault, rehome=False)
-        self._level_door(now_ns)
-
-    def _level_door(self, now_ns):
-        """Open the door of a goal waiting at its floor once the measured car is level there.
-
-        As a goal's arrival is judged (:func:`~lift_kinematics.car.measured.levelled`): by a
-        measurement stamped since the reference arrived, within levelling_tolerance; if
-        none is by levelling_timeout after the arrival, the goal is aborted, the door stays
-        closed and the reference re-homes at the measured car.
+        A fault's stop that rests re-homes; the measurement is judged (at a tick: whether
+        measurements timed out); a goal's door waiting at its floor opens once the car is
+        level there.
         """
+        self._apply(m.rested(self._car.moving(now_ns), now_ns), now_ns)
+        moving = self._car.moving(now_ns)
+        self._apply(m.tracking(moving, now_ns) if measurement else m.timeout(moving, now_ns),
+                    now_ns)
         waiting = self._car.door_to_level(now_ns)
-        if waiting is None:
-            return
-        floor, since_ns = waiting
-        m = self._measured
-        decided = levelled(
-            Levelling(Outcome(SUCCEEDED, '', floor, 0.0, 0.0), self.floors.height(floor),
-                      since_ns), m.latest, now_ns, m.settings.levelling_tolerance,
-            m.settings.levelling_timeout)
-        if decided is None:
-            return
-        if decided.status == SUCCEEDED:
-            self._car.open_goal_door(now_ns)
-            self._changed()
-        else:
-            self._rehome_measured(now_ns, f'{decided.message}: the door stays closed')
+        if waiting is not None:
+            floor, since_ns = waiting
+            self._apply(m.level_door(floor, self.floors.height(floor), since_ns, now_ns),
+                        now_ns)
 
-    def _measured_rest(self, now_ns):
-        """Re-home at the measured car if a tracking fault's stop has come to rest."""
-        m = self._measured
-        if m.rehome_at_rest and not self._car.moving(now_ns):
-            m.rehome_at_rest = False
-            self._rehome_measured(now_ns, m.fault)
-
-    def _fault(self, now_ns, text, rehome):
-        """Handle a fault: say it, end the goal, stop the car; ``rehome`` at the measured car."""
-        m = self._measured
-        m.fault = text
-        self._listener.fault(text, now_ns)
-        self._end_levelling(text, now_ns)
-        if self._car.moving(now_ns):
-            self._car.abort_goal(now_ns, text)
+    def _apply(self, verdict: Optional[Verdict], now_ns: int) -> None:
+        """Carry out the measured car's ``verdict`` (see :class:`Verdict`) at ``now_ns``."""
+        if verdict is None:
+            return
+        if verdict.fault:
+            self._listener.fault(verdict.fault, now_ns)
+        self._held.update(verdict.aborted)
+        if verdict.stop:
+            self._car.abort_goal(now_ns, verdict.fault)
             self._stop(now_ns)
-            m.rehome_at_rest = rehome
-        elif rehome:
-            self._rehome_measured(now_ns, text)
+        rehome = verdict.rehome
+        if rehome is not None:
+            position = clamp(self.floors, rehome.position)
+            self._car.rest_at(position, now_ns, rehome.reason)
+            if rehome.first:
+                self._listener.measured_home(rehome.position, now_ns)
+            else:
+                self._listener.rehomed(position, now_ns, rehome.reason)
+        if verdict.open_door:
+            self._car.open_goal_door(now_ns)
         self._changed()
 
-    def _rehome_measured(self, now_ns, reason):
-        """Rest the reference at the latest measured position (inside the shaft) now.
-
-        A goal the car serves ends aborted with ``reason``; measurements stamped until now
-        are not judged again. With a ``reason`` (not the first measurement) the listener
-        sends a trajectory holding the car there.
-        """
-        m = self._measured
-        position = clamp(self.floors, m.latest.position)
-        self._car.rest_at(position, now_ns, reason)
-        m.waiting, m.judged_until_ns = '', now_ns
-        if reason:
-            self._listener.rehomed(position, now_ns, reason)
-        self._changed()
-
-    def _end_levelling(self, message, now_ns):
+    def _end_levelling(self, message: str, now_ns: int) -> None:
         """End the goals waiting to be level, aborted with ``message``."""
-        m = self._measured
-        if m is None:
-            return
-        while m.levelling:
-            token, entry = m.levelling.popitem()
-            self._held[token] = entry.outcome._replace(
-                status=ABORTED, message=message,
-                journey_time=entry.outcome.journey_time + (now_ns - entry.since_ns) * 1e-9)
+        if self._measured is not None:
+            self._held.update(self._measured.end_levelling(message, now_ns))
 
-    def _goal_end(self, token, now_ns):
+    def _goal_end(self, token: Hashable, now_ns: int) -> Optional[Outcome]:
         """Return goal ``token``'s Outcome once it ended (measured: and once level), else None."""
         outcome = self._car.goal_outcome(token, now_ns)
         m = self._measured
         if m is None:
             return outcome
-        if outcome is not None and outcome.status == SUCCEEDED:
-            m.levelling[token] = Levelling(outcome, self.floors.height(outcome.floor), now_ns)
-            outcome = None
-        entry = m.levelling.get(token)
-        if entry is None:
-            return outcome
-        settings = m.settings
-        outcome = levelled(entry, m.latest, now_ns, settings.levelling_tolerance,
-                           settings.levelling_timeout)
-        if outcome is not None:
-            del m.levelling[token]
-            if outcome.status == ABORTED and not self._car.moving(now_ns):
-                self._rehome_measured(now_ns, outcome.message)
+        outcome, verdict = m.goal_end(token, outcome, self.floors, self._car.moving(now_ns),
+                                      now_ns)
+        self._apply(verdict, now_ns)
         return outcome
 
-    def _with_measured(self, outcome):
+    def _with_measured(self, outcome: Outcome) -> GoalResult:
         """Return the :class:`GoalResult` of ``outcome``: the latest measured position too."""
-        m = self._measured
-        return GoalResult(*outcome, math.nan if m is None or m.latest is None
-                          else m.latest.position)
+        return GoalResult(*outcome, math.nan if self._measured is None
+                          else self._measured.position)
 
     # ------------------------------------------------------------------ settings
-    def set_parameters(self, changes):
+    def set_parameters(self, changes: dict[str, Any]) -> str:
         """Check ``changes`` ({name: value}) and apply them all, or none; return '' or why not.
 
         Each is checked against its row of the table (its rules, then the car's state its
@@ -901,7 +778,7 @@ class CarController:
         return ''
 
     # ------------------------------------------------------------------ shutdown
-    def close(self, timeout_s=2.0):
+    def close(self, timeout_s: float = 2.0) -> None:
         """End every goal being followed (aborted) and wait up to ``timeout_s`` (steady clock)."""
         with self.lock:
             self._closing = True

@@ -48,9 +48,10 @@ Interface
         parameter. A bad request gets ``success: false`` and a message naming the field and
         the value; so does a journey that would leave the shaft (checked from the car's
         position now, plan-only too). With ``start: true`` the journey also begins streaming,
-        unless the car moves (refused with the remaining time and the end time); a goal
-        preempts it. ``journey_id`` counts the motions the stream followed (journeys, goals,
-        re-targets, cancels, stops: 1, 2, ...); a plan-only answer has ``journey_id`` 0.
+        unless the car moves (refused with the remaining time and the end time) or a rating
+        was lowered below the journey's limits while it was planned; a goal preempts it.
+        ``journey_id`` counts the motions the stream followed (journeys, goals, re-targets,
+        cancels, stops: 1, 2, ...); a plan-only answer has ``journey_id`` 0.
         ``start_time`` is the started journey's start on the node clock (its ``~/journey``
         stamp; 0 plan-only), ``start_position`` the car's position it starts from (m).
     ``~/journey`` (lift_kinematics_interfaces/msg/Journey)
@@ -119,7 +120,8 @@ Parameters (one table: :data:`lift_kinematics.car.parameters.PARAMETERS`)
     rest a new ``start_position`` (inside the shaft) re-homes the car there (the stream goes
     back to ``journey_id`` 0) and a new ``frame_id`` applies from the next message. At
     start-up ``start_position`` may be given only with ``initial_floor`` '' or at the same
-    height. Motions chain: each starts where the car is.
+    height (the rules: :mod:`lift_kinematics.car.startup`). Motions chain: each starts where
+    the car is.
 
 Executors
     A :class:`MultiThreadedExecutor` for the services and the action, with goals, cancels
@@ -135,11 +137,13 @@ Executors
 import array
 import functools
 import math
+import threading
 import traceback
 
 from lift_kinematics.plan.journey import LiftLimits
 from lift_kinematics.car.announcement import KIND_CODES
-from lift_kinematics.car.rules import ABORTED, CANCELED, Car, Refused, SUCCEEDED
+from lift_kinematics.car.rules import ABORTED, CANCELED, Car, Direction, Refused, SUCCEEDED
+from lift_kinematics.car.startup import ignored_initial_floor, start_position, StartupError
 from lift_kinematics.car.controller import CarController, Listener
 from lift_kinematics.car.door import CLOSED, CLOSING, Door, OPEN, OPENING
 from lift_kinematics.plan.floors import Floors
@@ -149,8 +153,9 @@ from lift_kinematics.ros.qos import (
     SERVICE_QOS)
 from lift_kinematics.car.ratings import LIMIT_NAMES
 from lift_kinematics.ros.rmf_msgs import import_rmf_lift_msgs, RmfLiftMsgsMissing
-from lift_kinematics.car.rmf_session import AVAILABLE_MODES, LiftSession, Request
 from lift_kinematics.car.parameters import PARAMETERS
+from lift_kinematics.car.rmf_adapter import RmfAdapter
+from lift_kinematics.car.rmf_session import Request
 from lift_kinematics.car.schema import CAR, NODE, OUTPUTS, STREAM
 from lift_kinematics.ros.outputs import StandardOutputs
 from lift_kinematics.ros.parameters import NodeParameters
@@ -183,7 +188,8 @@ _SIGNAL_POLL_S = 0.1
 # 10, so a subscriber that stalls briefly still sees every change; volatile, as Open-RMF's
 # /lift_states (a subscriber that joins has the current state within a second).
 CAR_STATE_QOS = REFERENCE_QOS
-_MOTION_STATES = {0: CarState.STOPPED, 1: CarState.UP, -1: CarState.DOWN}
+_MOTION_STATES = {Direction.STOPPED: CarState.STOPPED, Direction.UP: CarState.UP,
+                  Direction.DOWN: CarState.DOWN}
 _DOOR_STATES = {CLOSED: CarState.DOOR_CLOSED, OPENING: CarState.DOOR_OPENING,
                 OPEN: CarState.DOOR_OPEN, CLOSING: CarState.DOOR_CLOSING}
 _GOAL_STATUS = {SUCCEEDED: 'succeed', ABORTED: 'abort', CANCELED: 'canceled'}
@@ -255,42 +261,35 @@ class LiftKinematicsNode(Node):
         self._params = NodeParameters(self, PARAMETERS)  # checked, not applied, until below
         self._measured_topic = self._parameter('measured_joint_states')
         car = self._build_car()
-        self._frame_id = self._parameter('frame_id')
         self._joint_name = self._parameter('joint_name')
         measured = None
         if self._measured_topic:
             measured = MeasuredCar(Settings(*(self._parameter(n) for n in SETTING_NAMES)))
             self._measured_topic = self._resolve_measured_topic()
         lift_name = self._parameter('rmf_lift_name')
-        session = None
+        rmf = None
         if lift_name:
             try:
                 self._rmf_types = import_rmf_lift_msgs()
             except RmfLiftMsgsMissing as error:
                 raise StartupRefused(str(error)) from None
-            session = LiftSession(lift_name, car.floors.names)
+            rmf = RmfAdapter(lift_name, car.floors.names)
+        # One lock orders what the car says and what the outputs send (see StandardOutputs).
+        lock = threading.Condition()
+        self._outputs = StandardOutputs(self, REFERENCE_QOS, lock)
+        self._publisher = self._build_publisher(car, measured, rmf)
         self._controller = CarController(
-            car, lambda: self.get_clock().now().nanoseconds, _Publisher(self),
+            car, lambda: self.get_clock().now().nanoseconds, self._publisher,
             self._parameter('sample_period'), self._parameter('max_samples'),
-            session=session, measured=measured)
+            rmf=rmf, measured=measured, lock=lock)
         # Looked up at each change (a test puts a failing one in its place).
         self._params.apply_with(CAR, lambda changes: self._controller.set_parameters(changes))
         self._params.apply_with(NODE, self._take_parameters)
+        self._params.apply_with(OUTPUTS, self._outputs.apply)
         if measured is None and \
                 car.reference(0).position != self._parameter('start_position'):
             self.set_parameters([Parameter('start_position', value=car.reference(0).position)])
 
-        quiet = {'event_callbacks': NO_PUBLISHER_EVENTS}
-        self._reference_pub = self.create_publisher(LiftReference, '~/reference', REFERENCE_QOS,
-                                                    **quiet)
-        self._velocity_pub = self.create_publisher(Float64, '~/reference_velocity',
-                                                   REFERENCE_QOS, **quiet)
-        self._journey_pub = self.create_publisher(JourneyMsg, '~/journey', JOURNEY_QOS, **quiet)
-        self._car_state_pub = self.create_publisher(CarState, '~/car_state', CAR_STATE_QOS,
-                                                    **quiet)
-        self._stream_messages = StreamMessages()  # a tick's messages, filled in place
-        self._outputs = StandardOutputs(self, REFERENCE_QOS, self._controller.lock)
-        self._params.apply_with(OUTPUTS, self._outputs.apply)
         # The service shares the default group with the parameter services. Goals, cancels and
         # ~/stop share a reentrant group: a goal's loop runs while the next goal or a cancel
         # is taken.
@@ -305,16 +304,13 @@ class LiftKinematicsNode(Node):
                                                    callback_group=car_group)
         self._estimate_service = self.create_service(
             EstimateArrival, '~/estimate', self._on_estimate, callback_group=car_group)
-        if session is not None:
+        if rmf is not None:
             # Open-RMF's absolute names (remappable). Requests volatile: a (re)started lift
             # gets none of the supervisor's transient-local history of stale requests, and a
             # holder re-sends within a second. Taken one at a time, in the order they came (a
             # reentrant group ran two close requests in parallel threads, so the older could
             # be served last: a fleet's boarding floor after its target floor).
-            request_type, state_type = self._rmf_types
-            self._lift_state_pub = self.create_publisher(state_type, '/lift_states',
-                                                         LIFT_STATE_QOS)
-            self.create_subscription(request_type, '/lift_requests', self._on_lift_request,
+            self.create_subscription(self._rmf_types[0], '/lift_requests', self._on_lift_request,
                                      LIFT_REQUEST_QOS,
                                      callback_group=MutuallyExclusiveCallbackGroup())
         self._action_server = ActionServer(
@@ -344,6 +340,27 @@ class LiftKinematicsNode(Node):
             + (f', waiting for the measured car ({self._joint_name!r} on '
                f'{self._measured_topic})' if measured is not None
                else f', car at {car.reference(0).position!r} m'))
+
+    def _build_publisher(self, car, measured, rmf):
+        """Return the :class:`_Publisher` of the car's events on this node's publishers."""
+        quiet = {'event_callbacks': NO_PUBLISHER_EVENTS}
+        lift_states = None
+        if rmf is not None:  # Open-RMF's absolute name (remappable)
+            lift_states = (self.create_publisher(self._rmf_types[1], '/lift_states',
+                                                 LIFT_STATE_QOS), self._rmf_types[1])
+        initial = self._parameter('initial_floor')
+        return _Publisher(
+            self.get_logger(), self._parameter('frame_id'),
+            reference=self.create_publisher(LiftReference, '~/reference', REFERENCE_QOS,
+                                            **quiet),
+            velocity=self.create_publisher(Float64, '~/reference_velocity', REFERENCE_QOS,
+                                           **quiet),
+            journey=self.create_publisher(JourneyMsg, '~/journey', JOURNEY_QOS, **quiet),
+            car_state=self.create_publisher(CarState, '~/car_state', CAR_STATE_QOS, **quiet),
+            outputs=self._outputs, lift_states=lift_states,
+            # Asked only at the first measurement, so only with a measured car.
+            ignored_initial_floor=lambda position: ignored_initial_floor(
+                car.floors, initial, position, measured.settings.levelling_tolerance))
 
     def _resolve_measured_topic(self):
         """Return the measured topic's full name; refuse the node's own ~/joint_states.
@@ -382,31 +399,14 @@ class LiftKinematicsNode(Node):
             floors = Floors(listed('floor_names'), listed('floor_heights'))
         except ValueError as error:
             raise StartupRefused(f'bad floor table: {error}') from None
-        position = self._parameter('start_position')
-        initial = self._parameter('initial_floor')
-        # rclpy has no public accessor for the overrides (the params file and -p arguments).
-        given = 'start_position' in self._parameter_overrides
-        if initial:
-            try:
-                height = floors.height(initial)
-            except ValueError as error:
-                raise StartupRefused(f'initial_floor: {error}') from None
-        if self._measured_topic:  # the measured car decides; inside the shaft until then
-            if given:
-                raise StartupRefused(
-                    'start_position is refused with measured_joint_states: the measured car '
-                    'decides where the car is')
-            position = height if initial else floors.bounds[0] if floors else 0.0
-        elif initial:
-            if given and position != height:
-                raise StartupRefused(
-                    f'start_position {position!r} m and initial_floor {initial!r} '
-                    f'({height!r} m) disagree: give one of them (initial_floor:=\'\' to start '
-                    'at start_position)')
-            position = height
-        elif floors and not given:
-            raise StartupRefused("initial_floor is '' and start_position is not given: say "
-                                 'where the car rests at start-up')
+        try:
+            # rclpy has no public accessor for the overrides (the params file and -p arguments).
+            position = start_position(
+                floors, self._parameter('initial_floor'), self._parameter('start_position'),
+                given='start_position' in self._parameter_overrides,
+                measured=bool(self._measured_topic))
+        except StartupError as error:
+            raise StartupRefused(str(error)) from None
         ratings = LiftLimits(**{name: self._parameter(name) for name in LIMIT_NAMES})
         try:
             door = Door(self._parameter('door_open_time'), self._parameter('door_close_time'))
@@ -421,7 +421,7 @@ class LiftKinematicsNode(Node):
         A new ``frame_id`` and ``joint_name`` apply from the next message; a re-home at a
         new ``start_position`` is logged.
         """
-        self._frame_id = changes.get('frame_id', self._frame_id)
+        self._publisher.frame_id = changes.get('frame_id', self._publisher.frame_id)
         self._joint_name = changes.get('joint_name', self._joint_name)
         if 'start_position' in changes:
             self.get_logger().info(f'car at rest at {changes["start_position"]!r} m')
@@ -493,8 +493,7 @@ class LiftKinematicsNode(Node):
         success=False, message=_internal(error)))
     def _on_resume(self, request, response):
         """Leave the emergency mode a stop put an RMF session in (~/resume)."""
-        response.message = self._controller.resume()
-        response.success = response.message != 'nothing to resume'
+        response.success, response.message = self._controller.resume()
         self.get_logger().info(f'resume: {response.message}')
         return response
 
@@ -526,13 +525,13 @@ class LiftKinematicsNode(Node):
     @_guarded('an RMF lift request', lambda node, error, message: None)
     def _on_lift_request(self, message):
         """Hand an Open-RMF LiftRequest to the controller; log what it did about it."""
-        decision, reason = self._controller.rmf_request(Request(
+        answer = self._controller.rmf_request(Request(
             message.lift_name, message.session_id, message.request_type,
             message.destination_floor, message.door_state))
-        if decision is not None and (decision.log or decision.action != 'ignore'):
-            self.get_logger().info(f'RMF: {decision.reason}')
-        if reason:
-            self.get_logger().warning(f'RMF: {reason}')
+        if answer.decision is not None and answer.decision.logged:
+            self.get_logger().info(f'RMF: {answer.decision.reason}')
+        if answer.reason:
+            self.get_logger().warning(f'RMF: {answer.reason}')
 
     @_guarded('accepting a goal', _refused_goal)
     def _accept_goal(self, goal_handle):
@@ -561,7 +560,7 @@ class LiftKinematicsNode(Node):
         getattr(goal_handle, _GOAL_STATUS[outcome.status])()
         self.get_logger().info(f'goal {outcome.status}: {outcome.message}')
         return GoToFloor.Result(
-            success=outcome.status == SUCCEEDED, message=outcome.message, floor=outcome.floor,
+            success=outcome.status is SUCCEEDED, message=outcome.message, floor=outcome.floor,
             position=outcome.position, journey_time=outcome.journey_time,
             measured_position=outcome.measured_position)
 
@@ -614,22 +613,40 @@ class LiftKinematicsNode(Node):
 
 
 class _Publisher(Listener):
-    """The node's messages for what its controller says (called under the controller's lock)."""
+    """The node's messages for what its controller says (called under the controller's lock).
 
-    def __init__(self, node):
-        """Publish on ``node``'s publishers."""
-        self._node = node
+    :param logger: the node's logger
+    :param frame_id: ``header.frame_id`` of the messages (:attr:`frame_id`, set on a change)
+    :param reference: the ``~/reference`` publisher; :param velocity: ``~/reference_velocity``;
+        :param journey: ``~/journey``; :param car_state: ``~/car_state``
+    :param outputs: the :class:`~lift_kinematics.ros.outputs.StandardOutputs`
+    :param lift_states: (publisher, LiftState type) of Open-RMF's ``/lift_states``, or None
+    :param ignored_initial_floor: returns the warning that ``initial_floor`` is ignored when the
+        measured car comes at a position (m) away from it, or ''
+    """
+
+    def __init__(self, logger, frame_id, *, reference, velocity, journey, car_state, outputs,
+                 lift_states, ignored_initial_floor):
+        """Publish on the publishers given."""
+        self._logger = logger
+        self.frame_id = frame_id
+        self._reference_pub, self._velocity_pub = reference, velocity
+        self._journey_pub, self._car_state_pub = journey, car_state
+        self._outputs = outputs
+        self._lift_states = lift_states
+        self._ignored_initial_floor = ignored_initial_floor
+        self._stream_messages = StreamMessages()  # a tick's messages, filled in place
 
     def _header(self, message, stamp_ns):
         """Fill ``message.header``: the stamp (ns of the node clock) and the frame."""
         message.header.stamp = Time(nanoseconds=stamp_ns).to_msg()
-        message.header.frame_id = self._node._frame_id
+        message.header.frame_id = self.frame_id
         return message
 
     def motion_started(self, segment, announcement):
         """Announce the motion on ~/journey and send its ~/joint_trajectory."""
-        a, node = announcement, self._node
-        node._journey_pub.publish(self._header(JourneyMsg(
+        a = announcement
+        self._journey_pub.publish(self._header(JourneyMsg(
             journey_id=a.motion_id, kind=KIND_CODES[a.kind], goal_floor=a.goal_floor,
             start_position=a.start.position, start_velocity=a.start.velocity,
             start_acceleration=a.start.acceleration, target_position=a.target,
@@ -638,24 +655,24 @@ class _Publisher(Listener):
             condition=a.condition, journey_time=a.duration, peak_velocity=a.peak_velocity,
             peak_acceleration=a.peak_acceleration,
             switch_times=array.array('d', a.switch_times)), a.start_ns))
-        node._outputs.motion_started(trajectory_knots(segment.motion),
-                                     Time(nanoseconds=a.start_ns).to_msg(), node._frame_id)
+        self._outputs.motion_started(trajectory_knots(segment.motion),
+                                     Time(nanoseconds=a.start_ns).to_msg(), self.frame_id)
 
-    def reference(self, r, now_ns):
+    def reference(self, r, now_ns, door):
         """Publish ~/reference, ~/reference_velocity and the per-tick standard outputs.
 
-        The two messages are kept and filled in place (StreamMessages: cheaper than new ones).
+        The two messages are kept and filled in place (StreamMessages: cheaper than new ones);
+        ``door`` (immutable) gives the markers its state and how far open it is then.
         """
-        node = self._node
-        messages = node._stream_messages
-        reference = messages.fill(r, now_ns, node._frame_id)
-        node._reference_pub.publish(reference)
-        node._velocity_pub.publish(messages.velocity)
-        node._outputs.tick(reference, lambda: node._controller.door(now_ns))
+        messages = self._stream_messages
+        reference = messages.fill(r, now_ns, self.frame_id)
+        self._reference_pub.publish(reference)
+        self._velocity_pub.publish(messages.velocity)
+        self._outputs.tick(reference, lambda: (door.state(now_ns), door.fraction(now_ns)))
 
     def car_state(self, status, now_ns):
         """Publish ~/car_state."""
-        self._node._car_state_pub.publish(self._header(CarState(
+        self._car_state_pub.publish(self._header(CarState(
             current_floor=status.current_floor, destination_floor=status.destination_floor,
             next_stoppable_floor=status.next_stoppable_floor,
             motion_state=_MOTION_STATES[status.direction], position=status.position,
@@ -664,48 +681,41 @@ class _Publisher(Listener):
 
     def lift_state(self, lift, now_ns):
         """Publish Open-RMF's LiftState."""
-        node = self._node
-        message = node._rmf_types[1](
-            lift_name=node._controller.session.lift_name,
-            available_floors=list(node._controller.floors.names),
+        publisher, state_type = self._lift_states
+        message = state_type(
+            lift_name=lift.lift_name, available_floors=list(lift.available_floors),
             current_floor=lift.current_floor, destination_floor=lift.destination_floor,
             door_state=lift.door_state, motion_state=lift.motion_state,
-            available_modes=list(AVAILABLE_MODES), current_mode=lift.current_mode,
+            available_modes=list(lift.available_modes), current_mode=lift.current_mode,
             session_id=lift.session_id)
         message.lift_time = Time(nanoseconds=now_ns).to_msg()
-        node._lift_state_pub.publish(message)
+        publisher.publish(message)
 
     def clock_went_back(self, latest_ns, now_ns, summary):
         """Warn: the node clock went back (a simulator reset?)."""
-        self._node.get_logger().warning(
+        self._logger.warning(
             f'node clock went back from {latest_ns * 1e-9:.9f} s to {now_ns * 1e-9:.9f} s '
             f'(simulator reset?): {summary}')
 
     def error(self, text):
         """Log an error the controller recovered from."""
-        self._node.get_logger().error(text)
+        self._logger.error(text)
 
     def measured_home(self, position, now_ns):
         """Log where the measured car is; warn if ``initial_floor`` disagrees."""
-        node = self._node
-        node.get_logger().info(f'measured car at {position!r} m: the reference rests there')
-        initial = node._parameter('initial_floor')
-        if initial:
-            height = node._controller.floors.height(initial)
-            if abs(position - height) > node._parameter('levelling_tolerance'):
-                node.get_logger().warning(
-                    f'initial_floor {initial!r} ({height!r} m) is ignored: the measured car is '
-                    f'at {position!r} m')
+        self._logger.info(f'measured car at {position!r} m: the reference rests there')
+        ignored = self._ignored_initial_floor(position)
+        if ignored:
+            self._logger.warning(ignored)
 
     def rehomed(self, position, now_ns, reason):
         """Log the re-home and send a ~/joint_trajectory holding the car there."""
-        node = self._node
-        node.get_logger().warning(f're-homed at the measured car, {position!r} m: {reason}')
-        node._outputs.hold(position, node._frame_id)
+        self._logger.warning(f're-homed at the measured car, {position!r} m: {reason}')
+        self._outputs.hold(position, self.frame_id)
 
     def fault(self, text, now_ns):
         """Log a fault of the measured car."""
-        self._node.get_logger().error(f'fault: {text}')
+        self._logger.error(f'fault: {text}')
 
 
 def _yaml_hint(error):

@@ -23,7 +23,7 @@ from support.constants import REPO
 CHECKED = ['setup.py', 'lift_kinematics', 'bench', 'test', 'launch', *sorted(
     str(p.relative_to(REPO)) for p in (REPO / 'tools').glob('*.py'))]
 # What mypy checks: the rooms whose public functions are annotated.
-TYPED = ['lift_kinematics/plan']
+TYPED = ['lift_kinematics/plan', 'lift_kinematics/car']
 
 
 def _flake8(*options):
