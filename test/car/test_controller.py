@@ -6,7 +6,6 @@ translates these events into messages, so what is checked here is what the node 
 """
 
 import threading
-import time
 
 from lift_kinematics import LiftLimits, plan_journey
 from lift_kinematics.car.rules import ABORTED, CANCELED, GOAL, JOURNEY, RETARGET, STOP, SUCCEEDED
@@ -159,14 +158,15 @@ def test_feedback_is_capped_in_wall_time_under_a_fast_clock():
 
 
 def test_no_feedback_while_the_clock_stands_still():
+    """The wall clock runs on, the node clock is paused: the goal loop, woken, says nothing."""
     s = Setup()
     s.controller.accept_goal('g', '3')
     thread, feedbacks, outcome = s.follow('g')
     s.run(0.5)
     assert [f[0] for f in feedbacks] == [T0 + k * FEEDBACK_PERIOD_NS for k in range(11)]
-    for _ in range(10):  # the wall clock runs, the node clock is paused
-        s.wall += 0.1
-        time.sleep(0.06)  # longer than the loop's own wait
+    for _ in range(10):
+        s.wall += 0.1  # past the wall cap: only the paused clock holds the feedback back
+        s.wake()
     assert len(feedbacks) == 11 and not outcome
     s.run_until(lambda: outcome)
     thread.join(5.0)
@@ -180,8 +180,7 @@ def test_a_cancel_ends_canceled_only_once_confirmed():
     thread, _, outcome = s.follow('g', confirmed.is_set)
     assert s.controller.cancel_goal('g')
     floor = s.car.segment.goal_floor
-    s.run(15.0)  # long past the cancel's arrival
-    time.sleep(0.1)
+    s.run(15.0)  # long past the cancel's arrival; the goal loop settles at every tick
     assert not outcome  # held: the action layer has not marked it cancelling yet
     confirmed.set()
     s.run_until(lambda: outcome)

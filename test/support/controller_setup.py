@@ -24,6 +24,9 @@ TICK_NS = 10_000_000  # a 100 Hz stream
 RATINGS = LiftLimits(2.5, 1.0, 2.0)
 
 
+SETTLE_TIMEOUT_S = 10.0  # wall s: the longest wait for a goal thread to wait again (a hang)
+
+
 class Recorder(Listener):
     """Records every event as (kind, payload) in order."""
 
@@ -86,13 +89,30 @@ class Setup:
             self.settle()
 
     def settle(self):
-        """Wait until the goal threads followed are all waiting on the lock, or ended."""
-        deadline = time.monotonic() + 10.0
-        while any(t.is_alive() for t in self.threads) and time.monotonic() < deadline:
+        """Wait until the goal threads followed are all waiting on the lock, or ended.
+
+        A thread woken (by a tick, a change of the car, :meth:`wake`) leaves the lock's
+        waiters at once; it is back among them only once it has made a pass of its loop on
+        the clocks as they were, and published what that pass gave. So what a followed goal
+        has not done once this returns, it did not do on these clocks. Fails after
+        SETTLE_TIMEOUT_S of wall time (a hung loop), never returns early.
+        """
+        deadline = time.monotonic() + SETTLE_TIMEOUT_S
+        while any(t.is_alive() for t in self.threads):
             with self.controller.lock:
                 if len(self.controller.lock._waiters) == sum(t.is_alive() for t in self.threads):
                     return
+            assert time.monotonic() < deadline, 'a goal thread did not wait again'
             time.sleep(0.0001)
+
+    def wake(self):
+        """Wake the goal threads followed, as a change of the car does, and :meth:`settle`.
+
+        Each has then made one pass of its loop on the clocks as they are now.
+        """
+        with self.controller.lock:
+            self.controller.lock.notify_all()
+        self.settle()
 
     def follow(self, token, confirmed=lambda: True):
         """Follow goal ``token`` in a thread; return (thread, feedbacks, [outcome])."""
