@@ -92,18 +92,25 @@ def wait_for(condition):
 
 
 def test_stream_thread_ticks_until_stopped(node):
-    ticks = []
-    node.stream_node.create_timer(0.01, lambda: ticks.append(threading.current_thread().name))
+    """Ticks only in the stream's thread, and none after stop() returned.
+
+    Each tick notes whether stop() had returned. Once the thread has ended, every tick it
+    will ever make is noted (the timer has no other executor), so none noted after stop()
+    returned is none at all.
+    """
+    ticks, returned = [], threading.Event()
+    node.stream_node.create_timer(0.01, lambda: ticks.append(
+        (threading.current_thread().name, returned.is_set())))
     stream = StreamThread(node)
     try:
         assert wait_for(lambda: len(ticks) >= 5), ticks
     finally:
         stream.stop()
-    assert not stream.running and not stream.failed
-    assert set(ticks) == {'lift_kinematics_stream'}
-    count = len(ticks)
-    time.sleep(0.1)
-    assert len(ticks) == count  # stopped: no tick after stop() returned
+        returned.set()
+        running = stream.running
+    assert wait_for(lambda: not stream.running)
+    assert ticks == [('lift_kinematics_stream', False)] * len(ticks)
+    assert not running and not stream.failed  # stop() joined the thread
 
 
 def test_stream_thread_ends_failed_when_a_tick_raises(node):
