@@ -16,7 +16,7 @@ the test, so one node process, one rclpy client and counters span all its exampl
 """
 
 import contextlib
-from decimal import Decimal
+from decimal import Decimal, localcontext
 import io
 import math
 from pathlib import Path
@@ -571,36 +571,57 @@ def test_odd_numbers_are_clear_errors(call):
         call()
 
 
-@pytest.mark.parametrize('distance, limits', [
-    (5e-324, (2.5, 1.0, 2.0)),  # 0.5*d/j underflows: duration 0, ended at 0 instead of d
-    (0.0, (5e-324, 1.0, 2.0)),  # T1 underflows: condition A, velocity 5e-324 at rest
-    (0.0, (2.5, 1e-300, 1e300)),  # T1 underflows: condition B, ZeroDivisionError
-    (1.0, (1.0, 1.0, 7.07e-233)),  # t_jerk ** 3 raises OverflowError in LiftLimits
-    (4.503599627370497e16, (2.5, 1.0, 3.0)),  # switch times round past the duration
-])
-def test_extreme_limits_plan_sane_journeys_or_clear_errors(distance, limits):
-    """Extreme but finite inputs: a clear ValueError, or a sane journey.
+def exact_duration(condition, distance, limits):
+    """Return the paper's duration of a journey (s), worked out in 50 digits, as a float.
 
-    Sane: it ends exactly at rest at d and its switch times never decrease; a zero distance
-    is condition C of no time.
+    A: d/v + v/a + a/j; C (too short for a or v): 4 (d / 2j)^(1/3).
     """
-    ok, built = clear_error_or_value(LiftLimits, *limits)
-    if ok:
-        ok, journey = clear_error_or_value(plan_journey, distance, built)
-        if ok:
-            assert_journey_sane(journey)
-            if distance == 0.0:
-                assert (journey.condition, journey.duration) == ('C', 0.0)
+    with localcontext() as context:
+        context.prec = 50
+        d, (v, a, j) = Decimal(distance), (Decimal(limit) for limit in limits)
+        if condition == 'A':
+            return float(d / v + v / a + a / j)
+        return float(4 * (d / (2 * j)) ** (Decimal(1) / 3))
+
+
+@pytest.mark.parametrize('distance, limits, condition', [
+    (5e-324, (2.5, 1.0, 2.0), 'C'),  # 0.5*d/j underflowed: duration 0, ended at 0, not at d
+    (1.0, (1.0, 1.0, 7.07e-233), 'C'),  # t_jerk ** 3 raised OverflowError in LiftLimits
+    (4.503599627370497e16, (2.5, 1.0, 3.0), 'A'),  # switch times rounded past the duration
+])
+def test_extreme_limits_plan_sane_journeys(distance, limits, condition):
+    """Extreme but finite inputs the library plans: a sane journey of the paper's duration.
+
+    Sane: it ends exactly at rest at d and its switch times never decrease.
+    """
+    journey = plan_journey(distance, LiftLimits(*limits))
+    assert_journey_sane(journey)
+    assert journey.condition == condition
+    assert journey.duration == pytest.approx(exact_duration(condition, distance, limits),
+                                             rel=1e-15)
+
+
+@pytest.mark.parametrize('limits', [
+    (5e-324, 1.0, 2.0),  # T1 underflowed: at d = 0 condition A, velocity 5e-324 at rest
+    (2.5, 1e-300, 1e300),  # T1 underflowed: at d = 0 condition B, ZeroDivisionError
+])
+def test_limits_too_far_apart_for_float64_are_refused(limits):
+    """Limits whose jerk time a / j underflows to 0 are a ValueError naming them."""
+    v, a, j = limits
+    with pytest.raises(ValueError, match=re.escape(
+            f'limits v={v!r}, a={a!r}, j={j!r} are too far apart for float64 '
+            '(speed_up_jerk_time underflows to 0)')):
+        LiftLimits(*limits)
 
 
 @pytest.mark.parametrize('distances, limits, start_delay', [
     (1e308, (1e-300, 1.0, 1.0), 0.0),  # plan_journey refuses this journey; journey_time: inf
-    (1e308, (1.0, 1.0, 1.0), 1e308),  # the start delay overflows the sum
+    (1e308, (1.0, 1.0, 1.0), 1e308),  # the start delay overflowed the sum
 ])
-def test_journey_time_never_returns_infinity(distances, limits, start_delay):
-    """journey_time gives a finite time or, like plan_journey, a ValueError."""
-    ok, times = clear_error_or_value(journey_time, distances, LiftLimits(*limits), start_delay)
-    assert not ok or np.all(np.isfinite(times)), times
+def test_journey_time_refuses_what_float64_cannot_hold(distances, limits, start_delay):
+    """journey_time never returns infinity: a time float64 cannot hold is a ValueError."""
+    with pytest.raises(ValueError, match='m at these limits takes longer than float64 can hold'):
+        journey_time(distances, LiftLimits(*limits), start_delay)
 
 
 # ---------------------------------------------------------------- the CLI, fuzzed
