@@ -1,7 +1,9 @@
 """The arrival estimate (issue 15 section 3) in process: the controller on a hand-set clock.
 
 For each state of the car (at rest, moving with floors ahead and behind, the door open,
-opening or closing) the estimate of a floor is made at an instant, then the goal is taken at
+opening or closing) the estimate of a floor is made at an instant and must be the arrival and
+door-open instants worked out here (the door's fractions of its times, the paper's journey or
+plan_move from the moving car's state, rounded up to the ns), then the goal is taken at
 that same instant by a controller in the same state and run tick by tick: the car is at rest
 at the floor from the estimated arrival nanosecond on (and not one ns before), and a goal
 with ``open_door`` succeeds at the estimated door-open nanosecond (not one before), its door
@@ -13,14 +15,15 @@ an estimate.
 import math
 import re
 
-from lift_kinematics.car.rules import ABORTED, Refused, SUCCEEDED
+from lift_kinematics import LiftLimits, MotionState, plan_journey, plan_move
+from lift_kinematics.car.rules import ABORTED, Estimate, Refused, SUCCEEDED
 from lift_kinematics.car.controller import CLOCK_NOT_RUNNING
-from lift_kinematics.car.door import CLOSED, OPEN, OPENING
+from lift_kinematics.car.door import CLOSED, CLOSING, OPEN, OPENING
 from lift_kinematics.car.measured import NOT_MEASURED_YET
 from lift_kinematics.car.rmf_session import LiftSession, Request
 import numpy as np
 import pytest
-from support.controller_setup import Setup, T0, TICK_NS
+from support.controller_setup import RATINGS, Setup, T0, TICK_NS
 from support.constants import NS
 from support.controller_setup import MeasuredSetup, started
 from support.controller_setup import door_log
@@ -58,6 +61,11 @@ def door_closing(s):
     s.run(1.0)
 
 
+# The door each state leaves the car with.
+DOOR_OF = {at_rest: CLOSED, moving: CLOSED, door_open: OPEN, door_opening: OPENING,
+           door_closing: CLOSING}
+
+
 def prepared(state):
     """Return a Setup (the clock at T0 + a few ticks) in ``state``."""
     s = Setup()
@@ -74,21 +82,56 @@ def run_to(s, t_ns):
     s.controller.tick()
 
 
-def served(state, floor, **limits):
-    """Estimate ``floor`` in ``state``, take the goal then and there; return the estimate.
+def first_ns(duration):
+    """Return the first whole ns at which a motion of ``duration`` s has ended: t·1e-9 >= it."""
+    t_ns = math.floor(duration * NS) - 2
+    while t_ns * 1e-9 < duration:
+        t_ns += 1
+    return t_ns
 
-    Twice, in two controllers in the same state: without ``open_door`` the goal succeeds,
-    at rest at the floor, at the estimated arrival and not before; with it, the door opens
-    from the arrival and the goal succeeds at the estimated door-open instant, not before.
+
+def from_rest(height, limits=RATINGS):
+    """Return the ns the paper's journey from rest at G (0 m) to ``height`` m takes."""
+    return first_ns(plan_journey(height, limits).duration)
+
+
+def from_moving(height, limits=RATINGS):
+    """Return the ns to rest at ``height`` m from the state :func:`moving` leaves the car in.
+
+    That state is the journey G to 3's at 2 s; plan_move from it, with ``limits``.
+    """
+    at = plan_journey(FIVE_FLOORS.height('3'), RATINGS).sample(2.0)
+    state = MotionState(float(at.position), float(at.velocity), float(at.acceleration))
+    return first_ns(plan_move(state, height, limits).duration)
+
+
+def served(state, floor, motion_ns, closing_ns=0, opening_ns=OPENING_NS, **limits):
+    """Estimate ``floor`` in ``state``, take the goal then and there, both as expected.
+
+    Expected, in ns from now: the door closes first for ``closing_ns``, the car then moves
+    for ``motion_ns`` (0: it rests at the floor) and arrives, and the door opens for
+    ``opening_ns`` (0: it is open). Twice, in two controllers in the same state: without
+    ``open_door`` the goal succeeds, at rest at the floor, at the arrival and not before;
+    with it, the door opens from the arrival and the goal succeeds at the door-open
+    instant, not before, its door transitions said at exactly their instants.
     """
     s = prepared(state)
     now_ns, (estimate,) = s.controller.estimate([floor], **limits)
-    assert now_ns == s.now and estimate.floor == floor and estimate.error == ''
-    arrival, door_open = estimate.arrival_ns, estimate.door_open_ns
-    assert now_ns <= arrival <= door_open
+    arrival = now_ns + closing_ns + motion_ns
+    door_open = arrival + opening_ns
+    assert now_ns == s.now and estimate == Estimate(floor, '', arrival, door_open)
     height = FIVE_FLOORS.height(floor)
-    assert s.controller.accept_goal('closed', floor, **limits) is None or arrival == now_ns
-    if arrival > now_ns:
+    door = DOOR_OF[state]
+    assert s.car.status(now_ns).door == door
+    outcome = s.controller.accept_goal('closed', floor, **limits)
+    if motion_ns == 0:  # at the floor: the goal closes the door there, at once if it is
+        if door == CLOSED:
+            assert (outcome.status, outcome.message) == (
+                SUCCEEDED, f'the car is at floor {floor!r}')
+        else:
+            assert outcome is None and s.car.status(now_ns).door == CLOSING
+    else:
+        assert outcome is None
         run_to(s, arrival - 1)
         assert s.car.goal_outcome('closed', s.now) is None
         reference = s.car.reference(s.now)
@@ -97,10 +140,10 @@ def served(state, floor, **limits):
         outcome = s.car.goal_outcome('closed', s.now)
         assert (outcome.status, outcome.floor) == (SUCCEEDED, floor), outcome
         assert s.car.segment.end_ns() == arrival
+        assert s.car.status(arrival).door == CLOSED
     reference = s.car.reference(arrival)
     assert (reference.position, reference.velocity, reference.acceleration) == (
         height, 0.0, 0.0)
-    assert s.car.status(arrival).door == CLOSED or arrival == now_ns
 
     s = prepared(state)
     assert s.controller.estimate([floor], **limits) == (now_ns, [estimate])
@@ -108,7 +151,7 @@ def served(state, floor, **limits):
     if door_open == now_ns:  # the car is there with the door open already
         assert (outcome.status, outcome.message) == (
             SUCCEEDED, f'the car is at floor {floor!r}, door open')
-        return estimate
+        return
     assert outcome is None
     run_to(s, door_open - 1)
     assert s.car.goal_outcome('open', s.now) is None
@@ -117,33 +160,28 @@ def served(state, floor, **limits):
     outcome = s.car.goal_outcome('open', s.now)
     assert (outcome.status, outcome.floor, outcome.position) == (SUCCEEDED, floor, height)
     assert outcome.journey_time == (door_open - now_ns) * 1e-9
-    log = door_log(s, now_ns + 1)
-    assert log[-2:] == [(door_open - OPENING_NS, OPENING), (door_open, OPEN)] \
-        or arrival == now_ns
-    if arrival > now_ns:
-        assert log[-2][0] == arrival
-    return estimate
+    closed = [(now_ns + closing_ns, CLOSED)] if closing_ns else []
+    opening = [(arrival, OPENING)] if motion_ns else []  # at the floor: since now, or before
+    assert door_log(s, now_ns + 1) == closed + opening + [(door_open, OPEN)]
 
 
 def test_at_rest_the_arrival_is_the_motion_and_the_door_its_opening_time():
-    estimate = served(at_rest, '2')
-    assert estimate.door_open_ns - estimate.arrival_ns == OPENING_NS
+    served(at_rest, '2', from_rest(FIVE_FLOORS.height('2')))
 
 
 def test_at_the_floor_the_car_rests_at_arrival_is_now_and_the_door_opens():
-    s = prepared(at_rest)
-    estimate = served(at_rest, 'G')
-    assert (estimate.arrival_ns, estimate.door_open_ns) == (s.now, s.now + OPENING_NS)
+    served(at_rest, 'G', 0)
 
 
 @pytest.mark.parametrize('floor', ['2', '3', 'G', 'B1'])
 def test_moving_a_retarget_ahead_or_behind_is_exact(floor):
     """Ahead of the car (2, and 3, where it goes) and behind it (G, B1: it turns back)."""
-    served(moving, floor)
+    served(moving, floor, from_moving(FIVE_FLOORS.height(floor)))
 
 
 def test_a_slower_retarget_is_exact_and_one_the_car_cannot_keep_is_refused():
-    served(moving, '2', max_jerk=1.0)
+    slower = LiftLimits(RATINGS.max_velocity, RATINGS.max_acceleration, 1.0)
+    served(moving, '2', from_moving(FIVE_FLOORS.height('2'), slower), max_jerk=1.0)
     s = prepared(moving)
     _, (estimate,) = s.controller.estimate(['2'], max_velocity=1.0)
     assert estimate.error.startswith(
@@ -162,12 +200,8 @@ def test_a_slower_retarget_is_exact_and_one_the_car_cannot_keep_is_refused():
 def test_a_door_not_closed_closes_from_where_it_is_or_opens_on_at_the_floor(
         state, closing_ns, opening_ns):
     """To 1: the door closes first, taking the fraction of its time left; at G it opens."""
-    s = prepared(state)
-    estimate = served(state, '1')
-    alone = served(at_rest, '1')
-    assert estimate.arrival_ns - s.now == alone.arrival_ns - prepared(at_rest).now + closing_ns
-    here = served(state, 'G')
-    assert (here.arrival_ns, here.door_open_ns) == (s.now, s.now + opening_ns)
+    served(state, '1', from_rest(FIVE_FLOORS.height('1')), closing_ns=closing_ns)
+    served(state, 'G', 0, opening_ns=opening_ns)
 
 
 def test_unknown_floors_and_refused_goals_are_errors_of_their_floor_only():
