@@ -2,15 +2,16 @@
 
 One simulator (``lift_sim_node``, lockstep: the node's ticks, its ~/velocity_command, pace it
 in both modes; as fast as that loop goes) and one lift node (``use_sim_time``,
-``measured_joint_states`` = the simulator's /joint_states) per command mode go through a
-sequence of scenarios in order, each motion a floor or two long, each starting where the
-last ended (simulated seconds are the cost): the start at the measured car; a goal up; a
+``measured_joint_states`` = the simulator's /joint_states) per command mode go through the
+scenarios, each motion a floor or two long: the start at the measured car; a goal up; a
 re-target ahead and one behind (a reversal); a cancel; a stop, then a goal down. Needed once,
-in the ``velocity`` mode only (the cheaper): a simulator reset mid-journey; then a simulator
-with a drive too weak for the car. Each judges the car from the recorded /joint_states
-against the node's ~/reference at the same stamp (both on the 10 ms grid of the lockstep;
-the set-point is the closed form at its instant), epoch by epoch (a reset starts the stamps
-again).
+in the ``velocity`` mode only (the cheaper): a simulator reset mid-journey; a simulator with
+a drive too weak for the car. Each scenario first brings the car to the floor it starts at
+(:meth:`Rig.start_at`, on a sound drive), so each runs alone or in any order; in the file's
+order each starts where the last ended, which costs no simulated seconds. Each judges the
+car from the recorded /joint_states against the node's ~/reference at the same stamp (both
+on the 10 ms grid of the lockstep; the set-point is the closed form at its instant), epoch
+by epoch (a reset starts the stamps again).
 
 Bounds, from the drive (``lift_kinematics.sim.car``: w = 30 rad/s, dt = 1 ms) and the
 ratings, quicker than the config's to cut simulated seconds (the node's parameters
@@ -73,8 +74,15 @@ SUCCEEDED, CANCELED, ABORTED = 4, 5, 6  # action_msgs GoalStatus
 class Rig:
     """One simulator and one lift node, the test's clients and the recorded streams."""
 
-    def __init__(self, probe, mode, sim, node):
-        self.probe, self.mode, self.sim, self.node = probe, mode, sim, node
+    def __init__(self, probe, mode, start_sim, node):
+        """Start a sound simulator with ``start_sim``; wait for ``node``; start up the car.
+
+        ``node`` is started without waiting: it needs the simulator's clock and car.
+        """
+        self.probe, self.mode, self.start_sim, self.node = probe, mode, start_sim, node
+        self.sim = self.new_sim()
+        self.sound = True  # the simulator's drive is rated for the car
+        node.wait_ready(probe)
         self.states = probe.subscribe(JointState, '/joint_states', DEEP)
         self.references = probe.subscribe(LiftReference, node.topic('reference'), DEEP)
         self.journeys = probe.subscribe(Journey, node.topic('journey'), DEEP_JOURNEYS)
@@ -83,8 +91,9 @@ class Rig:
         assert self.action.wait_for_server(timeout_sec=START_TIMEOUT_S)
         self.stop_client = probe.client(Trigger, node.topic('stop'))
         self.worst = 0.0  # m: the worst tracking error of the scenarios with a sound drive
-        self.levelling = []  # (floor, m) of each goal that succeeded
+        self.levelling = []  # (floor, m) of each goal that moved the car and succeeded
         self.began = time.monotonic()
+        self.started = self.start_up()  # the first joint state, the first goal's outcome
 
     def close(self):
         """Destroy the subscriptions and clients."""
@@ -92,6 +101,55 @@ class Rig:
             inbox.close()
         self.action.destroy()
         self.probe.node.destroy_client(self.stop_client)
+
+    def new_sim(self, **params):
+        """Start a simulator of the rig's mode (lockstep), with ``params``; return it."""
+        return self.start_sim('lift_sim', command=self.mode, lockstep=True,
+                              real_time_factor=REAL_TIME_FACTOR, **params)
+
+    def start_up(self):
+        """Return the first joint state and (status, result) of the first goal to G taken.
+
+        A goal is refused until the node has its clock and its first measurement.
+        """
+        self.wait_car(lambda p, v: True, 'no /joint_states')
+        first = self.latest()
+        deadline = time.monotonic() + START_TIMEOUT_S
+        while True:
+            status, result = self.result(self.send('G'))
+            if status == SUCCEEDED or time.monotonic() > deadline:
+                return first, (status, result)
+            self.probe.spin_for(0.1)
+
+    def replace_sim(self, **params):
+        """Replace the simulator by a new one with ``params``: its car at 0 m, its time from 0.
+
+        Return once the node streams on it at 0 m (the new car's position: the node
+        re-homes there if it sees its clock go back) and it takes the node's commands.
+        """
+        self.sim.stop().assert_clean('lift_sim')
+        count = len(self.references)
+        self.sim = self.new_sim(**params)
+        self.sound = 'force_limit' not in params
+        assert self.probe.spin_until(lambda: len(self.references) > count + 10
+                                     and self.references.messages[-1].position == 0.0,
+                                     TIMEOUT_S), 'the node did not stream on the new simulator'
+        # The new simulator must take the node's commands before a goal: a per-tick velocity
+        # command sent before it matched is lost, and it ran its car on none (seen once: the
+        # car stood at 0 m while the reference rose, so a goal back to G did not move it).
+        from lift_kinematics.sim import node as sim_node
+        command = '/' + (sim_node.VELOCITY_TOPIC if self.mode == 'velocity' else
+                         sim_node.TRAJECTORY_TOPIC)  # the simulator's, in the root namespace
+        assert self.probe.spin_until(lambda: any(
+            info.node_name == 'lift_sim'
+            for info in self.probe.node.get_subscriptions_info_by_topic(command)), TIMEOUT_S)
+        self.settle(0.2)
+
+    def start_at(self, floor):
+        """Bring the car level at ``floor``, at rest, on a sound drive (a new one if need be)."""
+        if not self.sound:
+            self.replace_sim()
+        self.go(floor)
 
     # ------------------------------------------------------------ the car
     def latest(self):
@@ -150,12 +208,12 @@ class Rig:
         """Assert the result names the measured car the node saw as the goal ended, level."""
         error = result.measured_position - HEIGHTS[floor]
         assert abs(error) <= TOLERANCE, result.message
-        self.levelling.append((floor, error))
         # The goal's motion is the first announced since ``first_journey``: once it arrived
         # the node took the latest measurement it had, stamped since, level.
         if len(self.journeys) == first_journey:  # level already: no motion, at once
             arrival_ns = 0
         else:
+            self.levelling.append((floor, error))
             motion = self.journeys.messages[first_journey]
             arrival_ns = stamp_ns(motion.header.stamp) + round(motion.journey_time * 1e9)
         assert self.probe.spin_until(lambda: any(
@@ -225,9 +283,7 @@ def rig(request, ros_probe, start_module_sim, start_lift_node):
         'use_sim_time': True, 'measured_joint_states': '/joint_states',
         'max_velocity': V, 'max_acceleration': A, 'max_jerk': J,
         'publish_markers': False, 'publish_joint_states': False})
-    sim = start_module_sim('lift_sim', command=mode, lockstep=True,
-                           real_time_factor=REAL_TIME_FACTOR)
-    rig = Rig(ros_probe, mode, sim, node.wait_ready(ros_probe))
+    rig = Rig(ros_probe, mode, start_module_sim, node)
     yield rig
     rig.close()
     node.stop().assert_clean('lift_kinematics')
@@ -236,32 +292,33 @@ def rig(request, ros_probe, start_module_sim, start_lift_node):
 
 
 def test_the_node_rests_at_the_measured_car(rig):
-    rig.wait_car(lambda p, v: True, 'no /joint_states')
-    assert rig.latest() == (0.0, 0.0)  # the simulator's initial position, at rest
-    # A goal to the floor the car is level at succeeds at once, naming the measured car.
-    deadline = time.monotonic() + START_TIMEOUT_S
-    while True:  # refused until the node has its clock and its first measurement
-        status, result = rig.result(rig.send('G'))
-        if status == SUCCEEDED or time.monotonic() > deadline:
-            break
-        rig.probe.spin_for(0.1)
+    """At the start (the rig's, kept by its fixture) the node rests at the measured car.
+
+    The simulator's initial position, at rest; a goal to the floor the car is level at, G,
+    succeeds at once, naming the measured car.
+    """
+    first, (status, result) = rig.started
+    assert first == (0.0, 0.0)
     assert status == SUCCEEDED, result.message
     assert (result.position, result.measured_position, result.journey_time) == (0.0, 0.0, 0.0)
 
 
 def test_a_goal_up(rig):
+    rig.start_at('G')
     since = len(rig.states)
     rig.go('1')  # 0 m -> 4.5 m
     rig.check_tracking(since, 'a goal up')
 
 
 def test_a_retarget_ahead(rig):
+    rig.start_at('1')
     since = len(rig.states)
     rig.retarget('2', 5.0, '3')  # 4.5 m -> 8 m, then on to 11.5 m
     rig.check_tracking(since, 'a re-target ahead')
 
 
 def test_a_retarget_behind_reverses(rig):
+    rig.start_at('3')
     since = len(rig.states)
     retarget = rig.retarget('4', 12.0, '3')  # 11.5 m -> 15 m, then back to 11.5 m
     assert retarget.start_velocity > 0.0 and retarget.target_position < retarget.start_position
@@ -271,6 +328,7 @@ def test_a_retarget_behind_reverses(rig):
 
 
 def test_a_cancel_stops_at_the_next_stoppable_floor(rig):
+    rig.start_at('3')
     since = len(rig.states)
     goal = rig.send('B1')  # 11.5 m -> -4 m
     rig.wait_car(lambda p, v: p < 11.0, 'the car did not pass 11 m')
@@ -289,6 +347,7 @@ def test_a_cancel_stops_at_the_next_stoppable_floor(rig):
 
 
 def test_a_stop_rests_the_car_between_floors_and_a_goal_down(rig, capsys):
+    rig.start_at('2')
     since = len(rig.states)
     start = rig.latest()[0]
     goal = rig.send('G')
@@ -321,6 +380,7 @@ def once(rig):
 
 def test_a_reset_mid_journey_rehomes_and_the_stream_goes_on(rig):
     once(rig)
+    rig.start_at('1')
     since = len(rig.states)
     start = rig.latest()[0]
     goal = rig.send('G')
@@ -344,28 +404,10 @@ def test_a_reset_mid_journey_rehomes_and_the_stream_goes_on(rig):
     rig.check_tracking(since, 'a reset mid-journey')
 
 
-def test_a_drive_too_weak_is_a_tracking_fault_and_the_node_serves_on(rig, start_module_sim,
-                                                                     capsys):
+def test_a_drive_too_weak_is_a_tracking_fault_and_the_node_serves_on(rig, capsys):
     once(rig)
-    rig.sim.stop().assert_clean('lift_sim')
-    count = len(rig.references)
-    rig.sim = start_module_sim('lift_sim', command=rig.mode, lockstep=True,
-                               real_time_factor=REAL_TIME_FACTOR, force_limit=WEAK_FORCE)
-    # The new simulator's car is at 0 m, where the reset left the node's reference; its time
-    # starts at 0 (the node re-homes if it sees the jump). The node streams on its clock.
-    assert rig.probe.spin_until(lambda: len(rig.references) > count + 10
-                                and rig.references.messages[-1].position == 0.0,
-                                TIMEOUT_S), 'the node did not stream on the new simulator'
-    # The new simulator must take the node's commands before the goal: a per-tick velocity
-    # command sent before it matched is lost, and it ran its car on none (seen once: the car
-    # stood at 0 m while the reference rose, so a goal back to G did not move the car).
-    from lift_kinematics.sim import node as sim_node
-    command = '/' + (sim_node.VELOCITY_TOPIC if rig.mode == 'velocity' else
-                     sim_node.TRAJECTORY_TOPIC)  # the simulator's, in the root namespace
-    assert rig.probe.spin_until(lambda: any(
-        info.node_name == 'lift_sim'
-        for info in rig.probe.node.get_subscriptions_info_by_topic(command)), TIMEOUT_S)
-    rig.settle(0.2)
+    rig.start_at('G')  # where the new simulator's car is
+    rig.replace_sim(force_limit=WEAK_FORCE)
     faults = len(rig.car_states)
     status, result = rig.result(rig.send('1'))
     assert status == ABORTED and 'tracking error' in result.message, result.message
