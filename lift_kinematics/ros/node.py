@@ -16,7 +16,7 @@ Interface
         rests at succeeds at once. A goal while the car moves preempts the goal (or journey)
         it is on: that one ends aborted, "preempted by ...". A cancel takes the car to its
         next stoppable floor (CANCELED there). Feedback every 50 ms of the node clock (at most
-        20 Hz of wall time; none while sim time is paused). A goal succeeds when the
+        25 Hz of wall time; none while sim time is paused). A goal succeeds when the
         reference arrives (open-loop: ``measured_joint_states`` '') or, following the
         measured car, when it has arrived and the car is level (below).
     ``~/stop`` (std_srvs/srv/Trigger)
