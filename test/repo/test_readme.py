@@ -1,10 +1,12 @@
 """The README's and docs/'s commands and examples work as written, and what they say holds.
 
-The README is one screen: the two commands, the node's interfaces, links. Everything else is
-in docs/*.md; every page's examples, transcripts and links are checked here, wherever they
-live, and the README's table of interfaces against a running node.
+The README's first screen: the two commands (and the quick lane), one library call, one goal;
+then the node's interfaces and links. Everything else is in docs/*.md; every page's examples,
+transcripts and links are checked here, wherever they live, the README's call and goal, and
+its table of interfaces against a running node.
 """
 
+import json
 import re
 import shlex
 import subprocess
@@ -14,6 +16,7 @@ from support.constants import REPO
 from support.nodes import START_TIMEOUT_S
 import numpy as np
 import pytest
+import yaml
 
 from lift_kinematics import LiftLimits, MotionState, plan_move
 from lift_kinematics.cli import build_parser
@@ -22,7 +25,8 @@ from lift_kinematics.cli import build_parser
 PAGES = {path.relative_to(REPO).as_posix(): path.read_text()
          for path in [REPO / 'README.md', *sorted((REPO / 'docs').glob('*.md'))]}
 README = PAGES['README.md']
-README_MAX_LINES = 60  # one screen
+README_MAX_LINES = 75  # the first screen, the table of interfaces, the links
+FIRST_SCREEN_LINES = 30  # what a terminal shows without scrolling
 # A fenced block that is a terminal transcript: '$ lift-kinematics ...', then its output.
 TRANSCRIPT_PREFIX = '$ lift-kinematics '
 
@@ -40,13 +44,34 @@ def the_block(language, keyword):
 
 
 def test_first_lines_give_the_two_commands():
-    """The first code block, right under the title, runs the node and runs the tests."""
+    """The first code block, under the title: run the node, run the tests, the quick lane."""
     first = README.split('\n\n', 2)[1]
     commands = [line.split('#')[0].strip() for line in first.splitlines()[1:-1]]
-    assert commands == ['tools/run_node.sh', 'tools/run_tests.sh']
-    assert all((REPO / command).exists() for command in commands)
+    assert commands == ['tools/run_node.sh', 'tools/run_tests.sh', 'tools/run_tests.sh --quick']
+    assert all((REPO / command.split()[0]).exists() for command in commands)
+    assert '"${1:-}" = --quick' in (REPO / 'tools' / 'run_tests.sh').read_text()
     ci = (REPO / '.ci' / 'run').read_text()
     assert 'tools/run_tests.sh' in ci
+
+
+def test_first_screen_shows_a_call_and_a_goal_before_the_table():
+    """Under the commands, the library call and the goal, all above the table of interfaces."""
+    lines = README.splitlines()
+    table = lines.index("## The node's interfaces")
+    call = lines.index('```python')
+    goal = next(i for i, line in enumerate(lines) if line.startswith('ros2 action send_goal '))
+    assert call < goal < table < FIRST_SCREEN_LINES
+
+
+def test_readme_library_call_runs():
+    """The README's call plans the paper's example and shows its condition and t1..t7."""
+    (example,) = re.findall(r'^```python\n(.*?)^```', README, flags=re.S | re.M)
+    namespace = {}
+    exec(compile(example, 'README call', 'exec'), namespace)  # noqa: S102
+    journey = namespace['journey']
+    condition, times = re.search(r"# '(\w)', t1\.\.t7 = (\[.*\]) s$", example, re.M).groups()
+    assert (journey.condition, journey.switch_times.tolist()) == (condition, json.loads(times))
+    assert (condition, json.loads(times)) == ('A', [0.5, 2.5, 3.0, 3.2, 3.7, 5.7, 6.2])
 
 
 def test_readme_is_one_screen():
@@ -210,6 +235,34 @@ def test_action_client_example_against_a_node(readme_node):
     count, last = re.fullmatch(r'(\d+) feedback messages, the last ([0-9.]+) m to go',
                                lines[1]).groups()
     assert int(count) >= 30 and float(last) < 1.0  # >= 10 Hz over a journey of 6 s or more
+
+
+def readme_goal():
+    """Return the README's goal: (action name, action type, the goal's fields)."""
+    (line,) = [line for line in README.splitlines() if line.startswith('ros2 action send_goal ')]
+    action, action_type, fields = shlex.split(line)[3:]
+    return action, action_type, yaml.safe_load(fields)
+
+
+def test_readme_goal_reaches_its_floor(readme_node, ros_probe):
+    """The README's goal is the table's action, with its fields; sent as written, it arrives."""
+    from lift_kinematics_interfaces.action import GoToFloor
+    from rclpy.action import ActionClient
+    action, action_type, fields = readme_goal()
+    assert action == '/lift_kinematics/go_to_floor'
+    assert interface_table()['go_to_floor'][:2] == ('action', action_type)
+    assert set(fields) <= set(GoToFloor.Goal.get_fields_and_field_types())
+    client = ActionClient(ros_probe.node, GoToFloor, action)
+    try:
+        assert ros_probe.spin_until(client.server_is_ready), 'no ~/go_to_floor'
+        sent = client.send_goal_async(GoToFloor.Goal(**fields))
+        assert ros_probe.spin_until(sent.done) and sent.result().accepted
+        done = sent.result().get_result_async()
+        assert ros_probe.spin_until(done.done), 'no result'
+        result = done.result().result
+        assert (result.success, result.floor) == (True, fields['floor']), result.message
+    finally:
+        client.destroy()
 
 
 def interface_table():
