@@ -32,7 +32,7 @@ KNOTS = trajectory_knots(JOURNEY)
 # times run faster than the simulator.
 DEEP = QoSProfile(depth=5000)
 PERIOD_NS = 10_000_000  # the simulator's default command period and /clock tick
-STANDING_S = 0.3  # wall s without a new /clock time: the simulator waits (it resends at 0.1)
+QUEUED_S = 0.3  # wall s for what queued up as the probe matched to arrive
 # The in-process bounds (test_sim_car.py): trajectory mode well under 1 mm; velocity mode the
 # 10 ms hold's T v / 2 plus the PI loop's a / w^2.
 TRAJECTORY_BOUND = 1e-4
@@ -71,16 +71,34 @@ def clock_now(clock):
     return stamp_ns(clock.messages[-1].clock) if clock.messages else None
 
 
-def wait_standing(probe, clock):
-    """Spin until /clock stands still for STANDING_S; return its time (ns)."""
-    deadline = time.monotonic() + START_TIMEOUT_S
+def wait_waiting(probe, clock, t_ns=None):
+    """Spin until the simulator waits for a command; return the /clock time it waits at (ns).
+
+    A lockstep simulator sends its /clock time again (every CLOCK_RESEND_S of wall time)
+    only while it waits for a command, so a time received twice in a row is where it stands
+    until a command comes, however slowly the machine runs. What arrives from the latest
+    message on counts. With ``t_ns`` it must wait there: a ``t_ns`` followed by another
+    time fails at once (it ran on); a pair of another time (say from before a reset) is
+    passed over.
+    """
     probe.wait_for_publisher(clock)
-    while time.monotonic() < deadline:
-        seen = clock_now(clock)
-        probe.spin_for(STANDING_S)
-        if clock_now(clock) == seen:
-            return seen
-    pytest.fail('the simulator did not stop advancing /clock (lockstep)')
+    begin = len(clock.messages) - 1
+    found = []
+
+    def waits():
+        times = [stamp_ns(m.clock) for m in clock.messages[begin:]]
+        for earlier, later in zip(times, times[1:]):
+            if earlier == later and t_ns in (None, earlier):
+                found.append(earlier)
+                return True
+            if earlier == t_ns:
+                pytest.fail(f'the simulator ran on from {t_ns} ns to {later} ns')
+        return False
+
+    if not probe.spin_until(waits, START_TIMEOUT_S):
+        pytest.fail(f'the simulator did not wait at {t_ns or "any"} ns (lockstep): /clock at '
+                    f'{clock_now(clock)} ns')
+    return found[0]
 
 
 def wait_clock(probe, clock, t_ns):
@@ -114,15 +132,13 @@ def test_trajectory_lockstep_tracks_then_reset(ros_probe, start_sim, topics, cap
     clock, states, trajectory, _ = topics
     began = time.monotonic()
     sim = start_sim('lift_sim', lockstep=True, real_time_factor=10.0)
-    start_ns = wait_standing(ros_probe, clock)
-    assert start_ns == PERIOD_NS  # lockstep: one tick, then it waits for a trajectory
+    start_ns = wait_waiting(ros_probe, clock, PERIOD_NS)  # lockstep: one tick, then it waits
     from builtin_interfaces.msg import Time
     sec, nanosec = divmod(start_ns, 1_000_000_000)
     trajectory.publish(joint_trajectory(KNOTS, JOINT, Time(sec=sec, nanosec=nanosec),
                                         'lift_shaft'))
     pause_ns = _up_to_tick(start_ns + int(KNOTS.time_ns[-1]) + PERIOD_NS)
-    wait_clock(ros_probe, clock, pause_ns)
-    assert wait_standing(ros_probe, clock) == pause_ns  # it waits again past the end
+    wait_waiting(ros_probe, clock, pause_ns)  # it waits again past the end
     error = tracking(states, start_ns, pause_ns)
     t_ns, _, _ = recorded(states, start_ns, pause_ns)
     worst = np.abs(error).max()
@@ -146,7 +162,7 @@ def test_trajectory_lockstep_tracks_then_reset(ros_probe, start_sim, topics, cap
     first = next(m for m in states.messages[count:] if stamp_ns(m.header.stamp) < pause_ns)
     assert stamp_ns(first.header.stamp) == PERIOD_NS
     assert (first.position[0], first.velocity[0]) == (0.0, 0.0)
-    assert wait_standing(ros_probe, clock) == PERIOD_NS
+    wait_waiting(ros_probe, clock, PERIOD_NS)
     sim.stop().assert_clean('lift_sim')
 
 
@@ -161,30 +177,35 @@ def test_trajectory_lockstep_is_paced_by_the_ticks_once_they_come(ros_probe, sta
     from builtin_interfaces.msg import Time
     from sensor_msgs.msg import JointState
     from std_msgs.msg import Float64MultiArray
-    clock, _, trajectory, velocity = topics
+    clock, states, trajectory, velocity = topics
     sim = start_sim('lift_sim', lockstep=True, real_time_factor=50.0)
-    assert wait_standing(ros_probe, clock) == PERIOD_NS
+    wait_waiting(ros_probe, clock, PERIOD_NS)
     late = ros_probe.subscribe(JointState, '/joint_states', DEEP)
     ros_probe.wait_for_publisher(late)
     assert stamp_ns(late.messages[0].header.stamp) == PERIOD_NS
     late.close()
     assert ros_probe.spin_until(lambda: velocity.get_subscription_count() > 0)
     velocity.publish(Float64MultiArray(data=[0.0]))  # a tick: one period, then it waits
-    wait_clock(ros_probe, clock, 2 * PERIOD_NS)
+    wait_waiting(ros_probe, clock, 2 * PERIOD_NS)
     sec, nanosec = divmod(2 * PERIOD_NS, 1_000_000_000)
     trajectory.publish(joint_trajectory(KNOTS, JOINT, Time(sec=sec, nanosec=nanosec),
                                         'lift_shaft'))
-    assert wait_standing(ros_probe, clock) == 2 * PERIOD_NS  # not to the trajectory's end
     for t_ns in range(2 * PERIOD_NS, 50 * PERIOD_NS, PERIOD_NS):
         velocity.publish(Float64MultiArray(data=[0.0]))
         wait_clock(ros_probe, clock, t_ns + PERIOD_NS)
-        assert clock_now(clock) == t_ns + PERIOD_NS  # one period per tick, no more
-    assert wait_standing(ros_probe, clock) == 50 * PERIOD_NS
+        assert clock_now(clock) == t_ns + PERIOD_NS  # one period per tick
+    wait_waiting(ros_probe, clock, 50 * PERIOD_NS)  # and no more
+    # The car moved on the trajectory before 50 ticks: the trajectory was taken before the
+    # simulator waited there, so it does not run the simulation on to the trajectory's end.
+    assert ros_probe.spin_until(lambda: any(
+        stamp_ns(m.header.stamp) == 50 * PERIOD_NS for m in states.messages[-5:]))
+    _, position, _ = recorded(states, 50 * PERIOD_NS, 50 * PERIOD_NS)
+    assert position[0] > JOURNEY.sample(0.48).position / 2  # 48 ticks of the journey
     from std_srvs.srv import Trigger
     reset = ros_probe.client(Trigger, sim.topic('reset'))
     assert ros_probe.call(reset, Trigger.Request()).success
-    ros_probe.spin_for(STANDING_S)
-    assert clock_now(clock) > 50 * PERIOD_NS  # freely until the next tick
+    assert ros_probe.spin_until(lambda: clock_now(clock) > 50 * PERIOD_NS, START_TIMEOUT_S), \
+        'the simulator did not run freely after the reset'  # until the next tick
     sim.stop().assert_clean('lift_sim')
 
 
@@ -199,7 +220,7 @@ def test_velocity_lockstep_one_period_per_command(ros_probe, start_sim, topics, 
     assert ros_probe.spin_until(lambda: velocity.get_subscription_count() > 0)
     ros_probe.wait_for_publisher(clock)
     velocity.publish(Float64MultiArray(data=[0.0]))  # lockstep from here
-    start_ns = wait_standing(ros_probe, clock)
+    start_ns = wait_waiting(ros_probe, clock)
     end_ns = _up_to_tick(start_ns + int(KNOTS.time_ns[-1])) + 100 * PERIOD_NS
     commands = []
     began = time.monotonic()
@@ -208,10 +229,9 @@ def test_velocity_lockstep_one_period_per_command(ros_probe, start_sim, topics, 
         commands.append(command)
         velocity.publish(Float64MultiArray(data=[command]))
         wait_clock(ros_probe, clock, t_ns + PERIOD_NS)
-        assert clock_now(clock) == t_ns + PERIOD_NS  # one period per command, no more
+        assert clock_now(clock) == t_ns + PERIOD_NS  # one period per command
     wall = time.monotonic() - began
-    ros_probe.spin_for(STANDING_S)
-    assert clock_now(clock) == end_ns
+    wait_waiting(ros_probe, clock, end_ns)  # and no more
     t_ns, position, _ = recorded(states, start_ns, end_ns)
     assert np.all(np.diff(t_ns) == PERIOD_NS)
     # The same in process: at rest until start_ns, then the same commands.
@@ -238,7 +258,7 @@ def test_free_running_clock_keeps_its_pace(ros_probe, start_sim, topics, capsys)
     rtf = 5.0
     sim = start_sim('lift_sim', real_time_factor=rtf)
     ros_probe.wait_for_publisher(clock, 2)
-    ros_probe.spin_for(STANDING_S)  # what queued up as the probe matched: its receipt times
+    ros_probe.spin_for(QUEUED_S)  # what queued up as the probe matched: its receipt times
     first, first_wall = clock_now(clock), clock.received[-1]  # would run ahead of the sim
     ros_probe.spin_for(1.0)
     advanced_s = (clock_now(clock) - first) * 1e-9
