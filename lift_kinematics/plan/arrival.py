@@ -46,7 +46,8 @@ import numpy as np
 from numpy.typing import ArrayLike
 
 from lift_kinematics.plan.floors import SHAFT_SLACK_M
-from lift_kinematics.plan.journey import _require_finite, journey_durations, LiftLimits
+from lift_kinematics.plan.journey import (_require_finite, journey_durations, LiftLimits,
+                                          require_one_jerk)
 from lift_kinematics.plan.move import checked_state, MotionState, solve_piece
 from lift_kinematics.plan.profile import (
     at_a1_array, at_peak_array, displacement, family_constants_array, member_array,
@@ -221,6 +222,7 @@ def _checked_inputs(states, targets, limits):
         raise TypeError(f'states must be a MotionState, got {type(states).__name__}')
     if type(limits) is not LiftLimits:
         raise TypeError(f'limits must be a LiftLimits, got {type(limits).__name__}')
+    require_one_jerk(limits, 'arrival_times')
     try:
         fields = np.broadcast_arrays(*(np.asarray(x, dtype=np.float64) for x in states))
         target = np.asarray(targets, dtype=np.float64)

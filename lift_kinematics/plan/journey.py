@@ -21,6 +21,12 @@ over the first half of the journey only; the second half is its mirror image
 each mirror image is one polynomial with its own coefficients (``Journey._pieces``): a sorted
 grid is evaluated run by run with them as scalars, other times by looking them up per time,
 with the same floats as the result.
+With four jerks or a deceleration limit of their own (:class:`LiftLimits`' jerk_start ..
+max_deceleration set apart from max_jerk and max_acceleration), :func:`plan_journey` returns a
+:class:`FourJerkJourney` of the template +j1, 0, -j2, cruise, -j3, 0, +j4, whose cases
+:mod:`lift_kinematics.plan.four_jerks` decides and solves (docs/four_jerks.md): the speed-up
+evaluated forward from rest, the slow-down backward from rest at d, so it too ends exactly at
+(d, 0, 0).
 All quantities are SI (REP 103) and float64.
 """
 
@@ -31,6 +37,9 @@ from typing import NamedTuple
 
 import numpy as np
 from numpy.typing import ArrayLike
+
+from lift_kinematics.plan.four_jerks import (CASE_BOTH_RAMPS, CASE_FULL_SPEED, sum_phases,
+                                             Template)
 
 CONDITION_FULL_SPEED = 'A'
 CONDITION_FULL_ACCELERATION = 'B'
@@ -134,19 +143,44 @@ def _require_positive(name, value):
     return value
 
 
+# LiftLimits' four jerks j1..j4 in the template's order (the drive manuals' names: Acc ini
+# jerk, Acc end jerk, Dec ini jerk, Dec end jerk), each the single jerk when unset.
+FOUR_JERK_FIELDS = ('jerk_start', 'jerk_end_accel', 'jerk_start_decel', 'jerk_stop')
+
+
 @dataclass(frozen=True, slots=True)
 class LiftLimits:
-    """Motion limits of a lift car: the paper's v, a and j.
+    """Motion limits of a lift car: the paper's v, a and j, and optionally four jerks and b.
+
+    ``LiftLimits(v, a, j)`` is Peters' car: one jerk, one acceleration limit. Any of the
+    optional fields set apart from the single value makes the rest-to-rest journey the
+    four-jerk template +j1, 0, -j2, cruise, -j3, 0, +j4 (docs/four_jerks.md). A field set
+    equal to the value it replaces is stored as None: the same limits, to the bit.
 
     :param max_velocity: v, rated speed in m/s (finite, > 0)
-    :param max_acceleration: a, acceleration and deceleration limit in m/s^2 (finite, > 0)
-    :param max_jerk: j, jerk limit in m/s^3 (finite, > 0)
+    :param max_acceleration: a, acceleration limit in m/s^2 (finite, > 0); also the
+        deceleration limit unless ``max_deceleration`` is set
+    :param max_jerk: j, jerk limit in m/s^3 (finite, > 0); each of the four jerks unset
+    :param jerk_start: j1, the jerk that raises the acceleration from rest (m/s^3; "Acc ini
+        jerk"), None for ``max_jerk``
+    :param jerk_end_accel: j2, the jerk that brings the acceleration back to 0 at the peak
+        speed (m/s^3; "Acc end jerk"), None for ``max_jerk``
+    :param jerk_start_decel: j3, the jerk that raises the deceleration at the start of
+        braking (m/s^3; "Dec ini jerk"), None for ``max_jerk``
+    :param jerk_stop: j4, the jerk that brings the deceleration to 0 at the stop, the final
+        approach (m/s^3; "Dec end jerk"), None for ``max_jerk``
+    :param max_deceleration: b, the deceleration limit in m/s^2, None for ``max_acceleration``
     :raises ValueError: naming the field and the value when a limit is not finite and > 0
     """
 
     max_velocity: float
     max_acceleration: float
     max_jerk: float
+    jerk_start: float | None = None
+    jerk_end_accel: float | None = None
+    jerk_start_decel: float | None = None
+    jerk_stop: float | None = None
+    max_deceleration: float | None = None
     # The speed-up to full speed and the condition thresholds, derived once per limit set.
     speed_up_jerk_time: float = field(init=False, repr=False, compare=False)
     speed_up_constant_time: float = field(init=False, repr=False, compare=False)
@@ -160,7 +194,9 @@ class LiftLimits:
     # quick distance, _speed_change_distance, max_velocity, CONDITION_FULL_SPEED,
     # speed_up_jerk_time, speed_up_constant_time, speed_up_peak_acceleration). _quick_plan.c
     # reads it by position: change both together.
-    _quick_full_speed: tuple = field(init=False, repr=False, compare=False)
+    _quick_full_speed: tuple | None = field(init=False, repr=False, compare=False)
+    # The four-jerk template and its thresholds; None for one jerk and one acceleration.
+    _template: Template | None = field(init=False, repr=False, compare=False)
 
     def __post_init__(self) -> None:
         """Validate the limits, store them as floats and derive the condition thresholds.
@@ -173,6 +209,16 @@ class LiftLimits:
         for name in ('max_velocity', 'max_acceleration', 'max_jerk'):
             object.__setattr__(self, name, _require_positive(name, getattr(self, name)))
         v, a, j = self.max_velocity, self.max_acceleration, self.max_jerk
+        for name in (*FOUR_JERK_FIELDS, 'max_deceleration'):
+            value = getattr(self, name)
+            if value is not None:
+                value = _require_positive(name, value)
+                object.__setattr__(self, name, None if value == (
+                    a if name == 'max_deceleration' else j) else value)
+        if not self.one_jerk:
+            self._derive_four_jerks()
+            return
+        object.__setattr__(self, '_template', None)
         slow = a * a > v * j
         if slow:  # speed v is reached with the acceleration peaking at sqrt(v*j) < a
             t_jerk, t_const, a_peak = math.sqrt(v / j), 0.0, math.sqrt(v * j)
@@ -212,6 +258,78 @@ class LiftLimits:
             full_speed, _longest_quick_distance(v, derived['full_speed_time']),
             derived['_speed_change_distance'], v, CONDITION_FULL_SPEED, t_jerk, t_const,
             a_peak))
+
+    def _derive_four_jerks(self) -> None:
+        """Derive the four-jerk template and the fields it gives (__post_init__'s other half).
+
+        full_speed_distance is D(v) and full_acceleration_distance the distance from which
+        a constant-acceleration or -deceleration phase exists (the lowest threshold); the
+        speed_up_* fields are the speed-up's T1, T2 and peak acceleration at full speed, and
+        full_speed_time the template's time without cruise.
+        """
+        v = self.max_velocity
+        template = Template.of(v, self.max_acceleration, self.deceleration, self.jerks)
+        t1, t2 = template.full_speed_phases[:2]
+        derived = {
+            'speed_up_jerk_time': t1,
+            'speed_up_constant_time': t2,
+            'speed_up_peak_acceleration': template.full_speed_peaks[0],
+            'full_speed_distance': template.full_speed_distance,
+            'full_acceleration_distance': template.both_ramps_below,
+            'full_speed_time': template.full_speed_time,
+            '_speed_change_distance': template.full_speed_distance,
+        }
+        named = ', '.join(f'{name}={value!r}' for name, value in zip(
+            ('v', 'a', 'b', 'j1', 'j2', 'j3', 'j4'), (v, self.max_acceleration,
+                                                      self.deceleration, *self.jerks)))
+        values = [*derived.values(), template.both_flat_from, *template.full_speed_phases,
+                  template.up.ramp, template.down.ramp]
+        if not all(map(math.isfinite, values)):
+            raise ValueError(f'limits {named} are too far apart for float64 (a threshold '
+                             'overflows)')
+        rises_and_falls = [template.full_speed_phases[i] for i in (0, 2, 4, 6)]
+        if min(rises_and_falls) == 0.0:
+            raise ValueError(f'limits {named} are too far apart for float64 (a jerk phase '
+                             'underflows to 0)')
+        for name, value in derived.items():
+            object.__setattr__(self, name, value)
+        object.__setattr__(self, '_quick_full_speed', None)
+        object.__setattr__(self, '_template', template)
+
+    @property
+    def one_jerk(self) -> bool:
+        """True for Peters' car: the four jerks and the deceleration limit all unset."""
+        return (self.jerk_start is None and self.jerk_end_accel is None
+                and self.jerk_start_decel is None and self.jerk_stop is None
+                and self.max_deceleration is None)
+
+    @property
+    def jerks(self) -> tuple[float, float, float, float]:
+        """j1, j2, j3, j4 in m/s^3, each ``max_jerk`` where unset."""
+        j = self.max_jerk
+        return (j if self.jerk_start is None else self.jerk_start,
+                j if self.jerk_end_accel is None else self.jerk_end_accel,
+                j if self.jerk_start_decel is None else self.jerk_start_decel,
+                j if self.jerk_stop is None else self.jerk_stop)
+
+    @property
+    def deceleration(self) -> float:
+        """b, the deceleration limit in m/s^2: ``max_deceleration``, or ``max_acceleration``."""
+        return self.max_acceleration if self.max_deceleration is None else self.max_deceleration
+
+
+def require_one_jerk(limits: LiftLimits, caller: str) -> None:
+    """Refuse four-jerk limits where only one jerk is planned yet (from a moving state).
+
+    :raises ValueError: naming ``caller`` and the fields set apart from the single values
+    """
+    if not limits.one_jerk:
+        fields = ', '.join(name for name in (*FOUR_JERK_FIELDS, 'max_deceleration')
+                           if getattr(limits, name) is not None)
+        raise ValueError(f'{caller} plans with one jerk (max_jerk) and one acceleration '
+                         f'limit (max_acceleration) only: these limits set {fields} apart '
+                         'from them (four jerks are planned rest to rest: plan_journey, '
+                         'journey_time, flight_time_table)')
 
 
 class Sample(NamedTuple):
@@ -287,37 +405,7 @@ class Journey(NamedTuple):
 
         :raises ValueError: if any time is not finite
         """
-        try:
-            times = np.asarray(time, dtype=np.float64)
-        except OverflowError:  # an int beyond float64
-            raise ValueError('sample times must be finite') from None
-        t = times.reshape(-1)
-        if not math.isfinite(t.sum()) and not np.all(np.isfinite(t)):
-            raise ValueError('sample times must be finite')
-        boundaries, jerks, starts, pieces = self._pieces()
-        values = np.empty((4, t.size))  # J, A, V, D
-        scratch = np.empty(min(t.size, _CHUNK))  # u, the time into the piece
-        if t.size >= _SORTED_MINIMUM and not np.any(t[1:] < t[:-1]):
-            # Sorted times (every uniform grid): a contiguous run of times per phase and per
-            # piece, evaluated with scalar coefficients and no per-sample look-up.
-            edges = [0, *np.searchsorted(t, boundaries, side='left').tolist(), t.size]
-            for jerk, lo, hi in zip(jerks.tolist(), edges[:-1], edges[1:]):
-                values[0, lo:hi] = jerk
-            edges = [0, *np.searchsorted(t, starts[1:], side='left').tolist(), t.size]
-            for piece, lo, hi in zip(pieces.T.tolist(), edges[:-1], edges[1:]):
-                for start in range(lo, hi, _CHUNK):  # chunks keep the temporaries in cache
-                    stop = min(start + _CHUNK, hi)
-                    _evaluate_piece(t[start:stop], piece, scratch[:stop - start],
-                                    *values[1:, start:stop])
-        else:
-            for start in range(0, t.size, _CHUNK):
-                chunk = t[start:start + _CHUNK]
-                rows = values[:, start:start + _CHUNK]
-                jerks.take(np.searchsorted(boundaries, chunk, side='right'), out=rows[0])
-                which = np.searchsorted(starts, chunk, side='right') - 1
-                _evaluate_piece(chunk, pieces.take(which, axis=1), scratch[:chunk.size],
-                                *rows[1:])
-        return Sample(times, *(row.reshape(times.shape) for row in values))
+        return _sample(self._pieces(), time)
 
     def _pieces(self):
         """Return the journey's phases and pieces as the tables :meth:`sample` evaluates.
@@ -371,14 +459,7 @@ class Journey(NamedTuple):
 
         :raises ValueError: if ``period`` is not finite and > 0, or the count is not finite
         """
-        period = _require_positive('sample_period', period)
-        ratio = self.duration / period
-        if not math.isfinite(ratio):
-            raise ValueError(f'sample_period {period!r} s gives too many samples')
-        whole = math.floor(ratio)
-        if whole > 0 and ratio - whole <= _GRID_END_SLACK * ratio:
-            whole -= 1  # grid point within rounding of the end: the end replaces it
-        return whole + 1 + (self.duration > 0.0)
+        return _sample_count(self.duration, period)
 
     def sample_uniform(self, period: float, max_samples: int | None = None) -> Sample:
         """Sample at t = 0, p, 2p, ... and at exactly t = duration; times strictly increase.
@@ -386,16 +467,209 @@ class Journey(NamedTuple):
         :param period: p, sampling period in s (finite, > 0)
         :param max_samples: if given, refuse (ValueError) to return more samples than this
         """
-        count = self.sample_count(period)
-        if max_samples is not None and (isinstance(max_samples, bool)
-                                        or not isinstance(max_samples, (int, np.integer))):
-            raise TypeError(f'max_samples must be a whole number, got {max_samples!r}')
-        if max_samples is not None and count > max_samples:
-            raise ValueError(f'{count} samples at sample_period {period!r} s exceed the cap '
-                             f'of {max_samples} (journey time {self.duration:.6g} s)')
-        times = np.arange(count, dtype=np.float64) * float(period)
-        times[-1] = self.duration
-        return self.sample(times)
+        return _sample_uniform(self, period, max_samples)
+
+
+class FourJerkJourney(NamedTuple):
+    """A journey of the four-jerk template, time-optimal within it: build it with plan_journey.
+
+    The template +j1, 0, -j2, cruise, -j3, 0, +j4 (downward its mirror), of phase lengths
+    T1..T7 (:mod:`lift_kinematics.plan.four_jerks`). It has the attributes and methods of a
+    :class:`Journey` but T1..T7 in place of Journey's symmetric jerk_time,
+    constant_acceleration_time and cruise_time.
+
+    :ivar distance: d, signed travel in m (up positive)
+    :ivar limits: the :class:`LiftLimits` the journey respects (four-jerk)
+    :ivar condition: ``'A'`` (cruise), ``'B'`` (no cruise; a constant-acceleration or
+        -deceleration phase) or ``'C'`` (neither)
+    :ivar phase_times: (T1, ..., T7), s; T4 is the cruise
+    :ivar peak_acceleration: largest |A| while speeding up, m/s^2 (<= a)
+    :ivar peak_deceleration: largest |A| while slowing down, m/s^2 (<= b)
+    :ivar peak_velocity: vp, largest |V(t)|, m/s
+    :ivar case: the four-jerk case (``four_jerks.CASE_*``): which halves have a constant phase
+    """
+
+    distance: float
+    limits: LiftLimits
+    condition: str
+    phase_times: tuple[float, float, float, float, float, float, float]
+    peak_acceleration: float
+    peak_deceleration: float
+    peak_velocity: float
+    case: str
+
+    @property
+    def duration(self) -> float:
+        """Journey time T in s: T1 + ... + T7 in this order."""
+        return sum_phases(self.phase_times)
+
+    @property
+    def direction(self) -> int:
+        """+1 for an upward journey, -1 for a downward one, 0 for a zero-length one."""
+        return (self.distance > 0.0) - (self.distance < 0.0)
+
+    def _boundaries(self):
+        """t1..t7 in s, zero-length phases included: running sums clipped to the duration."""
+        duration = self.duration
+        times, total = [], 0.0
+        for length in self.phase_times[:6]:
+            total += length
+            times.append(min(total, duration))
+        times.append(duration)
+        return times
+
+    @property
+    def switch_times(self) -> np.ndarray:
+        """The ends (s) of the phases of non-zero length, as a read-only array."""
+        times = np.array([t for t, length in zip(self._boundaries(), self.phase_times)
+                          if length > 0.0])
+        times.flags.writeable = False
+        return times
+
+    def sample(self, time: ArrayLike) -> Sample:
+        """Evaluate J, A, V and D at ``time`` (s since the start; scalar or array).
+
+        As :meth:`Journey.sample`: at rest before 0 and from the duration on, jerk
+        right-continuous.
+
+        :raises ValueError: if any time is not finite
+        """
+        return _sample(self._pieces(), time)
+
+    def _pieces(self):
+        """Return the phases and pieces :func:`_sample` evaluates (as :meth:`Journey._pieces`).
+
+        Nine pieces: rest at 0; +j1, 0, -j2 and the cruise forward from rest, each in
+        u = t - t_k from the exact state at its start; the slow-down's -j3, 0, +j4 as the
+        speed-up (+j4, 0, -j3, limit b) of the time to go T - t from rest at d, each in
+        u = (T - t) - tau_k (V(t) = V'(T - t), D(t) = d - D'(T - t)), so the end is exactly
+        (d, 0, 0); rest at d from T on.
+        """
+        j1, j2, j3, j4 = self.limits.jerks
+        t_1, t_2, t_3, _, t_5, t_6, t_7 = self.phase_times
+        duration, distance, v_peak = self.duration, self.distance, self.peak_velocity
+        sign = float(self.direction)
+        boundaries = self._boundaries()
+        t1, t2, t3 = boundaries[:3]
+        up = _speed_up_states(j1, j2, self.peak_acceleration, t_1, t_2, t_3)
+        down = _speed_up_states(j4, j3, self.peak_deceleration, t_7, t_6, t_5)
+        phases = ((0.0, *up[0]), (t1, *up[1]), (t2, *up[2]), (t3, 0.0, 0.0, v_peak, up[3]))
+        tau1 = t_7
+        tau2 = tau1 + t_6
+        backward = ((0.0, *down[0]), (tau1, *down[1]), (tau2, *down[2]))
+        columns = [(1.0, 0.0, 0.0) + (0.0,) * 9]  # rest at 0
+        for origin, jk, ak, vk, dk in phases:
+            jk, ak, vk, dk = sign * jk, sign * ak, sign * vk, sign * dk
+            columns.append((1.0, 0.0, -origin, ak, jk, vk, ak, 0.5 * jk,
+                            dk, vk, 0.5 * ak, jk / 6.0))
+        for origin, jk, ak, vk, dk in reversed(backward):  # A and D - d flip sign
+            jk, ak, vk, dk = sign * jk, sign * ak, sign * vk, sign * dk
+            columns.append((-1.0, duration, -origin, -ak, -jk, vk, ak, 0.5 * jk,
+                            distance - dk, -vk, -0.5 * ak, -jk / 6.0))
+        columns.append((1.0, 0.0, 0.0) + (0.0,) * 5 + (distance, 0.0, 0.0, 0.0))  # rest at d
+        pieces = np.array(columns).T + 0.0  # x + 0.0: no -0.0
+        starts = [-math.inf, 0.0, t1, t2, t3,
+                  *(_first_time_below(duration, origin) for origin in (tau2 + t_5, tau2, tau1)),
+                  duration]
+        starts = np.minimum(np.maximum.accumulate(starts), duration)  # never decreasing
+        sj1, sj2, sj3, sj4 = (sign * jerk for jerk in (j1, j2, j3, j4))
+        jerks = np.array([0.0, sj1, 0.0, -sj2, 0.0, -sj3, 0.0, sj4, 0.0]) + 0.0
+        return np.array([0.0, *boundaries]), jerks, starts, pieces
+
+    def sample_count(self, period: float) -> int:
+        """Count the samples :meth:`sample_uniform` returns for ``period`` (s), allocating nothing.
+
+        :raises ValueError: if ``period`` is not finite and > 0, or the count is not finite
+        """
+        return _sample_count(self.duration, period)
+
+    def sample_uniform(self, period: float, max_samples: int | None = None) -> Sample:
+        """Sample at t = 0, p, 2p, ... and at exactly t = duration; times strictly increase.
+
+        :param period: p, sampling period in s (finite, > 0)
+        :param max_samples: if given, refuse (ValueError) to return more samples than this
+        """
+        return _sample_uniform(self, period, max_samples)
+
+
+def _speed_up_states(rise_jerk, fall_jerk, peak, t_rise, t_const, t_fall):
+    """J, A, V, D from rest at the start of each phase of a speed-up, and D at its end.
+
+    :param rise_jerk: the jerk of the first phase (m/s^3); ``fall_jerk`` that of the third
+    :param peak: the acceleration of the constant phase, m/s^2
+    :param t_rise: the phase lengths in s (``t_const`` and ``t_fall`` too)
+    :return: ((J, A, V, D) at 0, at t_rise, at t_rise + t_const) and D at the end (m)
+    """
+    v1 = 0.5 * peak * t_rise
+    d1 = peak * t_rise * t_rise / 6.0
+    v2 = v1 + peak * t_const
+    d2 = d1 + (v1 + 0.5 * peak * t_const) * t_const
+    d3 = d2 + (v2 + (0.5 * peak - fall_jerk * t_fall / 6.0) * t_fall) * t_fall
+    return ((rise_jerk, 0.0, 0.0, 0.0), (0.0, peak, v1, d1), (-fall_jerk, peak, v2, d2), d3)
+
+
+def _sample_count(duration, period):
+    """:meth:`Journey.sample_count` of a journey of ``duration`` s."""
+    period = _require_positive('sample_period', period)
+    ratio = duration / period
+    if not math.isfinite(ratio):
+        raise ValueError(f'sample_period {period!r} s gives too many samples')
+    whole = math.floor(ratio)
+    if whole > 0 and ratio - whole <= _GRID_END_SLACK * ratio:
+        whole -= 1  # grid point within rounding of the end: the end replaces it
+    return whole + 1 + (duration > 0.0)
+
+
+def _sample_uniform(journey, period, max_samples):
+    """:meth:`Journey.sample_uniform` of ``journey`` (any journey type)."""
+    count = journey.sample_count(period)
+    if max_samples is not None and (isinstance(max_samples, bool)
+                                    or not isinstance(max_samples, (int, np.integer))):
+        raise TypeError(f'max_samples must be a whole number, got {max_samples!r}')
+    if max_samples is not None and count > max_samples:
+        raise ValueError(f'{count} samples at sample_period {period!r} s exceed the cap '
+                         f'of {max_samples} (journey time {journey.duration:.6g} s)')
+    times = np.arange(count, dtype=np.float64) * float(period)
+    times[-1] = journey.duration
+    return journey.sample(times)
+
+
+def _sample(pieces, time):
+    """Evaluate J, A, V and D at ``time`` (s) on a journey's ``pieces`` (``_pieces()``).
+
+    :raises ValueError: if any time is not finite
+    """
+    try:
+        times = np.asarray(time, dtype=np.float64)
+    except OverflowError:  # an int beyond float64
+        raise ValueError('sample times must be finite') from None
+    t = times.reshape(-1)
+    if not math.isfinite(t.sum()) and not np.all(np.isfinite(t)):
+        raise ValueError('sample times must be finite')
+    boundaries, jerks, starts, pieces = pieces
+    values = np.empty((4, t.size))  # J, A, V, D
+    scratch = np.empty(min(t.size, _CHUNK))  # u, the time into the piece
+    if t.size >= _SORTED_MINIMUM and not np.any(t[1:] < t[:-1]):
+        # Sorted times (every uniform grid): a contiguous run of times per phase and per
+        # piece, evaluated with scalar coefficients and no per-sample look-up.
+        edges = [0, *np.searchsorted(t, boundaries, side='left').tolist(), t.size]
+        for jerk, lo, hi in zip(jerks.tolist(), edges[:-1], edges[1:]):
+            values[0, lo:hi] = jerk
+        edges = [0, *np.searchsorted(t, starts[1:], side='left').tolist(), t.size]
+        for piece, lo, hi in zip(pieces.T.tolist(), edges[:-1], edges[1:]):
+            for start in range(lo, hi, _CHUNK):  # chunks keep the temporaries in cache
+                stop = min(start + _CHUNK, hi)
+                _evaluate_piece(t[start:stop], piece, scratch[:stop - start],
+                                *values[1:, start:stop])
+    else:
+        for start in range(0, t.size, _CHUNK):
+            chunk = t[start:start + _CHUNK]
+            rows = values[:, start:start + _CHUNK]
+            jerks.take(np.searchsorted(boundaries, chunk, side='right'), out=rows[0])
+            which = np.searchsorted(starts, chunk, side='right') - 1
+            _evaluate_piece(chunk, pieces.take(which, axis=1), scratch[:chunk.size],
+                            *rows[1:])
+    return Sample(times, *(row.reshape(times.shape) for row in values))
 
 
 def _longest_quick_distance(max_velocity, full_speed_time):
@@ -411,12 +685,14 @@ def _longest_quick_distance(max_velocity, full_speed_time):
     return min(max_velocity * quarter * (1.0 - 1e-15), _LARGEST)
 
 
-def plan_journey(distance: float, limits: LiftLimits) -> Journey:
+def plan_journey(distance: float, limits: LiftLimits) -> Journey | FourJerkJourney:
     """Plan the time-optimal journey of ``distance`` m (signed, up positive) under ``limits``.
 
     :param distance: d in m; negative is a downward journey (the mirror image), 0 a journey
         of zero length and duration
     :param limits: a :class:`LiftLimits`
+    :return: a :class:`Journey`, or for four-jerk limits (``not limits.one_jerk``) a
+        :class:`FourJerkJourney`
     :raises ValueError: if ``distance`` is not a finite number, or the journey time would
         overflow float64
     :raises TypeError: if ``limits`` is not a LiftLimits
@@ -466,6 +742,8 @@ def _plan_any(distance, limits):
     if not isinstance(limits, LiftLimits):
         raise TypeError(f'limits must be a LiftLimits, got {type(limits).__name__}')
     d = abs(distance)
+    if limits._template is not None:
+        return _plan_four_jerks(distance, d, limits._template, limits)
     # The condition and the phase lengths are computed as in journey_durations.
     if d >= limits.full_speed_distance:  # A
         t_cruise = (d - limits._speed_change_distance) / limits.max_velocity
@@ -498,6 +776,20 @@ def _plan_any(distance, limits):
                      'can hold')
 
 
+def _plan_four_jerks(distance, d, template, limits):
+    """Plan the FourJerkJourney of ``distance`` (|distance| = ``d``, m) at four-jerk ``limits``."""
+    case, phases, peak_acceleration, peak_deceleration, peak_velocity = template.phases(d)
+    if sum_phases(phases) <= _LARGEST:
+        condition = (CONDITION_FULL_SPEED if case == CASE_FULL_SPEED else
+                     CONDITION_NEITHER if case == CASE_BOTH_RAMPS else
+                     CONDITION_FULL_ACCELERATION)
+        return _new_journey(FourJerkJourney, (distance, limits, condition, phases,
+                                              peak_acceleration, peak_deceleration,
+                                              peak_velocity, case))
+    raise ValueError(f'journey of {distance!r} m at these limits takes longer than float64 '
+                     'can hold')
+
+
 def _full_acceleration_constant_time(d, t_jerk, a, sqrt):
     """Condition B's T2 in s for distance(s) ``d`` in m (float or array; ``sqrt`` to match).
 
@@ -514,8 +806,11 @@ def journey_durations(distances: np.ndarray, limits: LiftLimits) -> np.ndarray:
     Vectorised :func:`plan_journey`: the same thresholds decide the condition, the same
     formulas give T1, T2 and T4, and T = 4*T1 + 2*T2 + T4 as :attr:`Journey.duration` sums
     it, so the two agree to the float step (the cube root of condition C is numpy's here,
-    the math module's there: they differ by up to 3 float steps).
+    the math module's there: they differ by up to 3 float steps). Four-jerk limits:
+    :meth:`lift_kinematics.plan.four_jerks.Template.durations`, the same way.
     """
+    if limits._template is not None:
+        return limits._template.durations(distances)
     t_jerk = limits.speed_up_jerk_time
     # Condition A everywhere first, then the shorter journeys only: cbrt costs ten times a
     # division, so run it on few.

@@ -45,13 +45,14 @@ All quantities are SI (REP 103) and float64.
 """
 
 import math
-from typing import NamedTuple
+from typing import cast, NamedTuple
 
 import numpy as np
 from numpy.typing import ArrayLike
 
 from lift_kinematics.plan.journey import (
-    _require_finite, CONDITION_FULL_SPEED, Journey, LiftLimits, plan_journey, Sample)
+    _require_finite, CONDITION_FULL_SPEED, Journey, LiftLimits, plan_journey, require_one_jerk,
+    Sample)
 from lift_kinematics.plan.profile import (
     at_a1, at_peak, displacement, family_constants, family_constants_array, Member, MEMBERS,
     piece, planning_limits, planning_limits_array, stop_profile, stop_profile_array,
@@ -87,13 +88,16 @@ def checked_state(state: MotionState,
         is one), its fields, and the limits v (m/s), a (m/s^2), widened to the state's own
         speed and |a0| where rounding puts these beyond them
         (:func:`lift_kinematics.plan.profile.planning_limits`)
-    :raises ValueError: if the state is not finite or the limits cannot be kept from it
+    :raises ValueError: if the state is not finite or the limits cannot be kept from it, or
+        the limits have four jerks (not planned from a moving state yet)
     :raises TypeError: if ``state`` or ``limits`` has the wrong type
     """
     if not isinstance(state, MotionState):
         raise TypeError(f'state must be a MotionState, got {type(state).__name__}')
     if type(limits) is not LiftLimits:
         raise TypeError(f'limits must be a LiftLimits, got {type(limits).__name__}')
+    require_one_jerk(limits, 'a motion from a moving state (plan_move, plan_stop, '
+                     'stopping_position)')
     p0, v0, a0 = state
     # A finite sum of three floats has finite terms: one test for the common case.
     if not (type(p0) is float and type(v0) is float and type(a0) is float
@@ -470,7 +474,8 @@ def _family_phases(member, cruise, a0, v, j, sign):
 
 def _journey_motion(state, target, limits):
     """Plan from rest: plan_journey's motion, positions from the state's, ending at target."""
-    journey = plan_journey(target - state.position, limits)
+    # One-jerk limits (checked_state refuses others): a Journey.
+    journey = cast(Journey, plan_journey(target - state.position, limits))
     sign = -1.0 if journey.distance < 0.0 else 1.0
     t1, t2, t4 = journey.jerk_time, journey.constant_acceleration_time, journey.cruise_time
     sj, sa = sign * limits.max_jerk, sign * journey.peak_acceleration
@@ -562,6 +567,7 @@ def _stopping_positions(state: MotionState, limits: LiftLimits) -> np.ndarray:
     """Return stopping_position of a state of arrays (float64, their broadcast shape)."""
     if type(limits) is not LiftLimits:
         raise TypeError(f'limits must be a LiftLimits, got {type(limits).__name__}')
+    require_one_jerk(limits, 'stopping_position')
     try:
         p0, v0, a0 = np.broadcast_arrays(*(np.asarray(x, dtype=np.float64) for x in state))
     except (TypeError, ValueError) as error:
