@@ -164,13 +164,14 @@ class Template(NamedTuple):
         if case == CASE_MIXED:
             s = _mixed_root(d, self.flat_first, self.ramp_last, math.sqrt(self.low_speed),
                             math.sqrt(self.high_speed))
-            return s * s, s
+            # s*s of the bracket's ends can round past them: keep vp in the case.
+            return min(max(s * s, self.low_speed), self.high_speed), s
         ratio = d / (self.up.ramp + self.down.ramp)
         # Below the normal range the ratio loses its digits: take the cube roots apart.
         s = (math.cbrt(ratio) if ratio >= _SMALLEST_NORMAL
              else math.cbrt(d) / math.cbrt(self.up.ramp + self.down.ramp))
         s = min(s, math.sqrt(self.low_speed))
-        return s * s, s
+        return min(s * s, self.low_speed), s
 
     def phases(self, d: float) -> tuple[str, tuple[float, ...], float, float, float]:
         """Case, T1..T7 (s), peak acceleration, deceleration (m/s^2) and speed of |d| = ``d``."""
@@ -210,7 +211,8 @@ class Template(NamedTuple):
         if mixed.any():
             s[mixed] = _mixed_roots(ds[mixed], self.flat_first, self.ramp_last,
                                     math.sqrt(self.low_speed), math.sqrt(self.high_speed))
-            vp[mixed] = s[mixed] * s[mixed]
+            vp[mixed] = np.minimum(np.maximum(s[mixed] * s[mixed], self.low_speed),
+                                   self.high_speed)
         if ramps.any():
             c = self.up.ramp + self.down.ramp
             dr = ds[ramps]
@@ -220,7 +222,7 @@ class Template(NamedTuple):
             if tiny.any():
                 root[tiny] = np.cbrt(dr[tiny]) / np.cbrt(c)
             s[ramps] = np.minimum(root, math.sqrt(self.low_speed))
-            vp[ramps] = s[ramps] * s[ramps]
+            vp[ramps] = np.minimum(s[ramps] * s[ramps], self.low_speed)
         t1, t2, t3 = _phases_array(self.up, vp, s)
         t7, t6, t5 = _phases_array(self.down, vp, s)
         time[short] = sum_phases((t1, t2, t3, 0.0, t5, t6, t7))
@@ -258,12 +260,15 @@ def _mixed_residual(s, d, flat, ramp):
 def _mixed_root(d, flat, ramp, lo, hi):
     """Return s = sqrt(vp) in [lo, hi] of the mixed case's journey of ``d`` m (Newton, bracketed).
 
-    D(s^2) is increasing, and its value at ``lo`` and ``hi`` (the case's thresholds, s) are
-    below and above d. Each step is Newton's unless it leaves the bracket, then a bisection;
-    the bracket shrinks to the root, and the steps stop when one changes nothing or no
-    float is left strictly inside it.
+    D(s^2) is increasing and convex, and its value at ``lo`` and ``hi`` (the case's
+    thresholds, s) are below and above d. The steps start above the root: at ``hi`` or at
+    the root of both halves as ramps, (d/(c_up + c_down))^(1/3), if lower (a flat half goes
+    further than a ramp to the same vp), from where Newton's steps fall to the root without
+    passing it (but by rounding); each is Newton's unless it leaves the bracket, then a
+    bisection; the bracket shrinks to the root, and the steps stop at Newton's fixed point
+    or when no float is left strictly inside the bracket.
     """
-    s = 0.5 * (lo + hi)
+    s = min(max(math.cbrt(d / (flat.ramp + ramp.ramp)), lo), hi)
     for _ in range(_MAX_STEPS):
         f, slope = _mixed_residual(s, d, flat, ramp)
         if f == 0.0:
@@ -273,22 +278,22 @@ def _mixed_root(d, flat, ramp, lo, hi):
         else:
             lo = s
         step = s - f / slope
+        if step == s:  # Newton's fixed point: within a float step of the root
+            return s
         if not lo < step < hi:
             step = 0.5 * (lo + hi)
             if not lo < step < hi:  # lo and hi adjacent floats: the nearer one
                 f_lo = abs(_mixed_residual(lo, d, flat, ramp)[0])
                 return lo if f_lo <= abs(_mixed_residual(hi, d, flat, ramp)[0]) else hi
-        if step == s:
-            return s
         s = step
     return s
 
 
 def _mixed_roots(d, flat, ramp, lo, hi):
     """:func:`_mixed_root` of each distance in ``d`` (float64 array, m), all at once."""
+    s = np.minimum(np.maximum(np.cbrt(d / (flat.ramp + ramp.ramp)), lo), hi)
     lo = np.full_like(d, lo)
     hi = np.full_like(d, hi)
-    s = 0.5 * (lo + hi)
     active = np.ones(d.shape, dtype=bool)
     for _ in range(_MAX_STEPS):
         f, slope = _mixed_residual(s, d, flat, ramp)
@@ -297,14 +302,15 @@ def _mixed_roots(d, flat, ramp, lo, hi):
         lo = np.where(f < 0.0, s, lo)
         with np.errstate(divide='ignore', invalid='ignore'):
             step = s - f / slope
-        outside = ~((lo < step) & (step < hi))
+        fixed = step == s
+        outside = ~fixed & ~((lo < step) & (step < hi))
         step = np.where(outside, 0.5 * (lo + hi), step)
         adjacent = outside & ~((lo < step) & (step < hi))
         if adjacent.any():
             f_lo = np.abs(_mixed_residual(lo, d, flat, ramp)[0])
             f_hi = np.abs(_mixed_residual(hi, d, flat, ramp)[0])
             step = np.where(adjacent, np.where(f_lo <= f_hi, lo, hi), step)
-        done = zero | adjacent | (step == s)
+        done = zero | adjacent | fixed
         s = np.where(active & ~zero, step, s)
         active &= ~done
         if not active.any():

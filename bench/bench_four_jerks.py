@@ -1,0 +1,132 @@
+"""Benchmark four-jerk plans against one-jerk plans and ruckig; verify them at scale. Prints.
+
+Run: .venv/bin/python bench/bench_four_jerks.py [--quick]
+
+As bench_kinematics.py: every figure a ratio of things timed in the same run, interleaved
+round by round, median over the rounds, wall and this thread's CPU time. Nothing gates on
+time; the ratio issue 24 asks for is printed with its goal:
+
+- one ``plan_journey`` with four different jerks and a deceleration limit of its own (the
+  note's Gefran ADL300 tuning: j1 0.5, j2 j3 1.4, j4 0.8 m/s^3, a 0.6, b 0.5 m/s^2, v 1.6
+  m/s) against one ruckig ``calculate`` with one jerk (1.4) and the same v, a and b (its
+  min_acceleration) as a cost reference, goal ruckig / ours >= 2; the one-jerk plan_journey
+  beside them; on distances 0.01-100 m (mostly at full speed) and on 0.01 m to the
+  full-speed distance (none at full speed: the closed forms and the mixed case's solver);
+- ``journey_time`` over 10^6 distances with four jerks and with one;
+- the verification of test/plan/test_four_jerks.py at a larger scale: the library against
+  the independent reference (test/support/four_jerk_reference.py) over 10,000 limit sets
+  (2,000 with --quick), every journey sampled, and the largest errors.
+"""
+
+from pathlib import Path
+import sys
+import time
+
+import numpy as np
+from ruckig import InputParameter, Result, Ruckig, Trajectory
+
+from lift_kinematics import journey_time, LiftLimits, plan_journey
+
+sys.path.insert(0, str(Path(__file__).resolve().parents[1] / 'test'))
+from bench_kinematics import interleaved, ratios, timed  # noqa: E402 - this folder's helpers
+from support.four_jerk_reference import compare, library_cases  # noqa: E402
+
+FOUR = LiftLimits(1.6, 0.6, 1.4, jerk_start=0.5, jerk_end_accel=1.4, jerk_start_decel=1.4,
+                  jerk_stop=0.8, max_deceleration=0.5)
+ONE = LiftLimits(1.6, 0.6, 1.4)
+
+
+def ruckig_inputs(distances, limits):
+    """One ruckig InputParameter per distance: one jerk (max_jerk), v, a and -b."""
+    inputs = []
+    for distance in distances:
+        parameters = InputParameter(1)
+        parameters.current_position, parameters.target_position = [0.0], [distance]
+        parameters.max_velocity = [limits.max_velocity]
+        parameters.max_acceleration = [limits.max_acceleration]
+        parameters.min_acceleration = [-limits.deceleration]
+        parameters.max_jerk = [limits.max_jerk]
+        inputs.append(parameters)
+    return inputs
+
+
+def time_ruckig(inputs):
+    """Time (wall, CPU; ns) one ruckig calculate per prepared input."""
+    generator, trajectory = Ruckig(1), Trajectory(1)
+    calculate = generator.calculate
+    start = time.perf_counter_ns(), time.thread_time_ns()
+    for parameters in inputs:
+        if calculate(parameters, trajectory) != Result.Working:
+            raise RuntimeError(f'ruckig failed for {parameters.target_position}')
+    return time.perf_counter_ns() - start[0], time.thread_time_ns() - start[1]
+
+
+def time_plans(distances, limits):
+    """Time (wall, CPU; ns) one plan_journey per distance."""
+    start = time.perf_counter_ns(), time.thread_time_ns()
+    for distance in distances:
+        plan_journey(distance, limits)
+    return time.perf_counter_ns() - start[0], time.thread_time_ns() - start[1]
+
+
+def bench_plans(rounds, count, low, high, label):
+    """Print ns per plan: four jerks, one jerk, ruckig; and the ratios."""
+    distances = np.random.default_rng(1).uniform(low, high, count).tolist()
+    inputs = ruckig_inputs(distances, FOUR)
+    medians = interleaved(rounds, {
+        'four': lambda: time_plans(distances, FOUR),
+        'one': lambda: time_plans(distances, ONE),
+        'ruckig': lambda: time_ruckig(inputs),
+    })
+    per = {name: value[0] / count for name, value in medians.items()}
+    cases = sorted({plan_journey(d, FOUR).case for d in distances})
+    print(f'{label}: plan_journey four jerks {per["four"]:.0f} ns, one jerk {per["one"]:.0f} '
+          f'ns, ruckig calculate {per["ruckig"]:.0f} ns (wall per call; cases {cases})')
+    print(f'  ratio ruckig / four-jerk plan: {ratios(medians, "ruckig", "four")} (goal >= 2); '
+          f'four / one jerk: {ratios(medians, "four", "one")}')
+
+
+def bench_journey_time(rounds, size):
+    """Print journey_time's ns per distance with four jerks and with one."""
+    distances = np.random.default_rng(3).uniform(0.01, 60.0, size)
+    medians = interleaved(rounds, {
+        'four': lambda: timed(journey_time, distances, FOUR),
+        'one': lambda: timed(journey_time, distances, ONE),
+    })
+    print(f'journey_time over {size} distances 0.01-60 m: four jerks '
+          f'{medians["four"][0] / size:.1f} ns/distance, one jerk '
+          f'{medians["one"][0] / size:.1f} ns/distance; ratio four / one '
+          f'{ratios(medians, "four", "one")}')
+
+
+def verify(limit_sets):
+    """Print the largest errors of the library against the reference over many cases."""
+    start = time.perf_counter()
+    cases = library_cases(seed=99, limit_sets=limit_sets, random_distances=42,
+                          samples_per_journey=8)
+    errors = compare(cases)
+    print(f'verification: {errors.cases} cases ({np.count_nonzero(cases.at_threshold)} at a '
+          f'threshold or a float step beside one), {cases.sample_times.size} samples, '
+          f'{time.perf_counter() - start:.0f} s')
+    print(f'  duration {errors.duration:.2e}, journey_time {errors.journey_time:.2e}, phases '
+          f'{errors.phases:.2e} (relative, goal 1e-12); samples A {errors.acceleration:.2e}, '
+          f'V {errors.velocity:.2e}, D {errors.position:.2e} (SI, goal 1e-10); jerk '
+          f'mismatches {errors.jerk_mismatches}')
+    print(f'  peaks beyond a limit {errors.peak_excess:.2e} (four jerks; one jerk '
+          f'{errors.one_jerk_peak_excess:.2e}), samples {errors.sample_excess:.2e}; end state '
+          f'{errors.end_state!r} (0: exactly (d, 0, 0))')
+
+
+def main():
+    """Run the benchmarks (smaller with --quick)."""
+    quick = '--quick' in sys.argv[1:]
+    rounds = 5 if quick else 15
+    bench_plans(rounds, 20_000, 0.01, 100.0, 'distances 0.01-100 m')
+    bench_plans(rounds, 20_000, 0.01, FOUR.full_speed_distance,
+                f'distances 0.01-{FOUR.full_speed_distance:.2f} m (no cruise)')
+    bench_journey_time(rounds, 1_000_000)
+    verify(2_000 if quick else 10_000)
+
+
+if __name__ == '__main__':
+    main()
