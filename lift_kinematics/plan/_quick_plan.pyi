@@ -1,7 +1,10 @@
 # The compiled quick path's signature (_quick_plan.c), for the static type check: the same as
-# lift_kinematics.plan.journey._full_speed_journey_python's.
+# lift_kinematics.plan.journey._full_speed_journey_python's (and the four-jerk twin's).
 
-from lift_kinematics.plan.journey import Journey
+from lift_kinematics.plan.journey import FourJerkJourney, Journey
 
 def full_speed_journey(journey_type: type[Journey], distance: object, limits: object,
                        /) -> Journey | None: ...
+
+def four_jerk_full_speed_journey(journey_type: type[FourJerkJourney], distance: object,
+                                 limits: object, /) -> FourJerkJourney | None: ...

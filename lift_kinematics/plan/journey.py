@@ -197,6 +197,11 @@ class LiftLimits:
     _quick_full_speed: tuple | None = field(init=False, repr=False, compare=False)
     # The four-jerk template and its thresholds; None for one jerk and one acceleration.
     _template: Template | None = field(init=False, repr=False, compare=False)
+    # What plan_journey's four-jerk quick path reads (None for one jerk): (D(v), the longest
+    # quick distance, D(v), max_velocity, CONDITION_FULL_SPEED, T1, T2, T3, T5, T6, T7 at full
+    # speed, peak acceleration, peak deceleration, CASE_FULL_SPEED). _quick_plan.c reads it
+    # by position: change both together.
+    _quick_four_jerks: tuple | None = field(init=False, repr=False, compare=False)
 
     def __post_init__(self) -> None:
         """Validate the limits, store them as floats and derive the condition thresholds.
@@ -219,6 +224,7 @@ class LiftLimits:
             self._derive_four_jerks()
             return
         object.__setattr__(self, '_template', None)
+        object.__setattr__(self, '_quick_four_jerks', None)
         slow = a * a > v * j
         if slow:  # speed v is reached with the acceleration peaking at sqrt(v*j) < a
             t_jerk, t_const, a_peak = math.sqrt(v / j), 0.0, math.sqrt(v * j)
@@ -295,6 +301,12 @@ class LiftLimits:
             object.__setattr__(self, name, value)
         object.__setattr__(self, '_quick_full_speed', None)
         object.__setattr__(self, '_template', template)
+        t1, t2, t3, _, t5, t6, t7 = template.full_speed_phases
+        full = template.full_speed_distance
+        object.__setattr__(self, '_quick_four_jerks', (
+            full, _longest_quick_distance(v, template.full_speed_time), full, v,
+            CONDITION_FULL_SPEED, t1, t2, t3, t5, t6, t7, *template.full_speed_peaks,
+            CASE_FULL_SPEED))
 
     @property
     def one_jerk(self) -> bool:
@@ -700,9 +712,11 @@ def plan_journey(distance: float, limits: LiftLimits) -> Journey | FourJerkJourn
     # The quick path (issue 8 asks for a plan as quick as a ruckig calculate) takes a float
     # distance of condition A, most journeys in traffic studies and control loops; anything
     # else, errors included, takes the full path.
-    journey = _full_speed_journey(Journey, distance, limits)
-    if journey is None:
-        journey = _plan_any(distance, limits)
+    journey: Journey | FourJerkJourney | None = _full_speed_journey(Journey, distance, limits)
+    if journey is None:  # the same for four jerks
+        journey = _four_jerk_full_speed_journey(FourJerkJourney, distance, limits)
+        if journey is None:
+            journey = _plan_any(distance, limits)
     return journey
 
 
@@ -730,10 +744,37 @@ def _full_speed_journey_python(journey_type: type[Journey], distance: object,
                                         (d - speed_change) / v, a_peak, v))
 
 
+def _four_jerk_full_speed_journey_python(journey_type: type[FourJerkJourney], distance: object,
+                                         limits: object) -> FourJerkJourney | None:
+    """Return plan_journey's full-speed ``journey_type`` of ``distance`` m at four jerks, or None.
+
+    As :func:`_full_speed_journey_python`, from ``limits._quick_four_jerks``: the reference of
+    the compiled ``_quick_plan.four_jerk_full_speed_journey``, and T4 as the full path's.
+    """
+    if type(distance) is not float:
+        return None
+    quick = getattr(limits, '_quick_four_jerks', None)
+    if type(quick) is not tuple or len(quick) != 14:
+        return None
+    (full_speed, longest, speed_change, v, condition, t1, t2, t3, t5, t6, t7,
+     peak_acceleration, peak_deceleration, case) = quick
+    d = distance
+    if not full_speed <= d <= longest:  # not upward on the quick path: downward?
+        d = 0.0 - distance
+        if not full_speed <= d <= longest:
+            return None
+    return tuple.__new__(journey_type, (distance, limits, condition,
+                                        (t1, t2, t3, (d - speed_change) / v, t5, t6, t7),
+                                        peak_acceleration, peak_deceleration, v, case))
+
+
 try:  # the compiled quick path, which setup.py builds; without it, the same in Python
-    from lift_kinematics.plan._quick_plan import full_speed_journey as _full_speed_journey
+    from lift_kinematics.plan._quick_plan import (
+        four_jerk_full_speed_journey as _four_jerk_full_speed_journey,
+        full_speed_journey as _full_speed_journey)
 except ImportError:  # a source tree used without a build
     _full_speed_journey = _full_speed_journey_python
+    _four_jerk_full_speed_journey = _four_jerk_full_speed_journey_python
 
 
 def _plan_any(distance, limits):

@@ -4,6 +4,7 @@
 ``kinematics._full_speed_journey_python`` must return the same Journey to the bit, or both
 None, for every input; and a journey either returns must equal the full path's
 (``kinematics._plan_any``, which classifies by the thresholds and computes T4 its own way).
+The same for four jerks: ``four_jerk_full_speed_journey`` and its twin, a FourJerkJourney.
 """
 
 import math
@@ -15,7 +16,7 @@ import numpy as np
 import pytest
 
 from lift_kinematics.plan import journey as kinematics
-from lift_kinematics.plan.journey import Journey, LiftLimits
+from lift_kinematics.plan.journey import FourJerkJourney, Journey, LiftLimits
 
 
 def _compiled_quick_path():
@@ -25,6 +26,15 @@ def _compiled_quick_path():
     except ImportError as error:
         pytest.fail(f'lift_kinematics.plan._quick_plan is not built ({error}): run tools/setup.sh')
     return full_speed_journey
+
+
+def _compiled_four_jerk_quick_path():
+    """Return the compiled four_jerk_full_speed_journey; fail if it was not built."""
+    try:
+        from lift_kinematics.plan._quick_plan import four_jerk_full_speed_journey
+    except ImportError as error:
+        pytest.fail(f'lift_kinematics.plan._quick_plan is not built ({error}): run tools/setup.sh')
+    return four_jerk_full_speed_journey
 
 
 QUICK = _compiled_quick_path()
@@ -232,3 +242,110 @@ def test_compiled_quick_path_keeps_reference_counts_when_it_declines():
     before = sys.getrefcount(wrong), sys.getrefcount(limits)
     assert [QUICK(Journey, 8.0, limits) for _ in range(1_000)] == [None] * 1_000
     assert (sys.getrefcount(wrong), sys.getrefcount(limits)) == before
+
+
+# The four-jerk quick path: _quick_plan.four_jerk_full_speed_journey and its Python twin.
+QUICK_FOUR = _compiled_four_jerk_quick_path()
+TWIN_FOUR = kinematics._four_jerk_full_speed_journey_python
+
+
+def _four_bits(journey):
+    """Every field of a FourJerkJourney (or None), floats as hex, phase times included."""
+    if journey is None:
+        return None
+    assert type(journey) is FourJerkJourney and type(journey.phase_times) is tuple
+    assert hash(journey) == hash(tuple(journey))
+    return tuple(tuple(t.hex() for t in value) if type(value) is tuple else
+                 value.hex() if type(value) is float else value for value in journey)
+
+
+def _four_jerk_limit_sets(count, seed):
+    """Random four-jerk limit sets over wide scales (jerks, a and b apart)."""
+    rng = np.random.default_rng(seed)
+    sets = [LiftLimits(1.6, 0.6, 1.4, jerk_start=0.5, jerk_stop=0.8, max_deceleration=0.5)]
+    for v, a, j, j1, j4, b in 10.0 ** rng.uniform(-2.0, 2.0, (count, 6)):
+        sets.append(LiftLimits(float(v), float(a), float(j), jerk_start=float(j1),
+                               jerk_stop=float(j4), max_deceleration=float(b)))
+    return sets
+
+
+def _four_jerk_distances(limits, rng):
+    """Distances around every edge of the four-jerk quick path, both signs, and random ones."""
+    quick = limits._quick_four_jerks
+    near = []
+    for edge in (quick[0], quick[1]):
+        below = above = edge
+        for _ in range(3):
+            below, above = math.nextafter(below, -math.inf), math.nextafter(above, math.inf)
+            near += [below, above]
+        near.append(edge)
+    with np.errstate(over='ignore'):
+        random = (quick[0] * 10.0 ** rng.uniform(-3.0, 6.0, 200)).tolist()
+    specials = [0.0, 1e-300, 1e300, sys.float_info.max, math.inf, math.nan]
+    values = near + random + specials
+    return values + [-value for value in values]
+
+
+@pytest.mark.parametrize('seed', range(2))
+def test_four_jerk_quick_paths_agree_with_each_other_and_the_full_path(seed):
+    """Compiled, Python twin and full path: the same FourJerkJourney to the bit, or None."""
+    rng = np.random.default_rng(300 + seed)
+    taken = declined = 0
+    for limits in _four_jerk_limit_sets(50, seed):
+        assert limits._quick_full_speed is None and QUICK(Journey, 8.0, limits) is None
+        full_speed, longest = limits._quick_four_jerks[:2]
+        for distance in _four_jerk_distances(limits, rng):
+            journey = QUICK_FOUR(FourJerkJourney, distance, limits)
+            assert _four_bits(journey) == _four_bits(TWIN_FOUR(FourJerkJourney, distance,
+                                                               limits)), (limits, distance)
+            assert (journey is not None) == (full_speed <= abs(distance) <= longest)
+            if journey is None:
+                declined += 1
+                continue
+            taken += 1
+            assert journey.distance is distance and journey.limits is limits
+            assert _four_bits(journey) == _four_bits(kinematics._plan_any(distance, limits))
+    assert taken > 5_000 and declined > 2_000, (taken, declined)
+
+
+def test_four_jerk_quick_path_declines_one_jerk_limits_and_other_inputs():
+    """One-jerk limits, a distance not exactly a float, or no quick tuple: None from both."""
+    four = _four_jerk_limit_sets(1, 0)[0]
+    for function in (QUICK_FOUR, TWIN_FOUR):
+        assert function(FourJerkJourney, 8.0, LiftLimits(2.5, 1.0, 2.0)) is None
+        for distance in (8, True, np.float64(8.0), _FloatSubclass(8.0), '8', None):
+            assert function(FourJerkJourney, distance, four) is None
+        assert function(FourJerkJourney, 8.0, _NoQuick()) is None
+    for position in (0, 1, 2, 3, 5, 6, 7, 8, 9, 10, 11, 12):
+        quick = list(four._quick_four_jerks)
+        quick[position] = 1
+        holder = _NoQuick()
+        holder._quick_four_jerks = tuple(quick)
+        assert QUICK_FOUR(FourJerkJourney, 8.0, holder) is None, position
+    with pytest.raises(RuntimeError, match='no _quick_four_jerks here'):
+        QUICK_FOUR(FourJerkJourney, 8.0, _Raising())
+    with pytest.raises(TypeError, match='journey_type must be a subclass of tuple'):
+        QUICK_FOUR(list, 8.0, four)
+
+
+def test_four_jerk_quick_path_keeps_reference_counts():
+    """The journey holds its fields and a new phase tuple of its own; nothing leaks."""
+    limits = _four_jerk_limit_sets(1, 0)[0]
+    distance = 20.0
+    quick = limits._quick_four_jerks
+    watched = [limits, distance, quick, *quick[:4], *quick[5:13]]
+    before = [sys.getrefcount(value) for value in watched]
+    journeys = [QUICK_FOUR(FourJerkJourney, distance, limits) for _ in range(1_000)]
+    during = [sys.getrefcount(value) for value in watched]
+    # limits, distance; v; T1, T2, T3, T5, T6, T7; the two peaks.
+    held = [1, 1, 0, 0, 0, 0, 1, 1, 1, 1, 1, 1, 1, 1, 1]
+    assert [after - start for start, after in zip(before, during)] == [
+        1_000 * count for count in held]
+    assert {sys.getrefcount(journey.phase_times) for journey in journeys} == {2}
+    assert {sys.getrefcount(journey.phase_times[3]) for journey in journeys} == {2}
+    del journeys
+    assert [sys.getrefcount(value) for value in watched] == before
+
+
+def test_plan_journey_uses_the_compiled_four_jerk_quick_path():
+    assert kinematics._four_jerk_full_speed_journey is QUICK_FOUR
