@@ -10,8 +10,9 @@ time; the ratio issue 24 asks for is printed with its goal:
   note's Gefran ADL300 tuning: j1 0.5, j2 j3 1.4, j4 0.8 m/s^3, a 0.6, b 0.5 m/s^2, v 1.6
   m/s) against one ruckig ``calculate`` with one jerk (1.4) and the same v, a and b (its
   min_acceleration) as a cost reference, goal ruckig / ours >= 2; the one-jerk plan_journey
-  beside them; on distances 0.01-100 m (mostly at full speed) and on 0.01 m to the
-  full-speed distance (none at full speed: the closed forms and the mixed case's solver);
+  beside them; on distances 0.01-100 m (mostly at full speed), at full speed only, and on
+  0.01 m to the full-speed distance (none at full speed: the closed forms and the mixed
+  case's solver; the one-jerk plan's cases B and C take its full path, in Python);
 - ``journey_time`` over 10^6 distances with four jerks and with one;
 - the verification of test/plan/test_four_jerks.py at a larger scale: the library against
   the independent reference (test/support/four_jerk_reference.py) over 10,000 limit sets
@@ -121,9 +122,10 @@ def main():
     """Run the benchmarks (smaller with --quick)."""
     quick = '--quick' in sys.argv[1:]
     rounds = 5 if quick else 15
+    full = FOUR.full_speed_distance
     bench_plans(rounds, 20_000, 0.01, 100.0, 'distances 0.01-100 m')
-    bench_plans(rounds, 20_000, 0.01, FOUR.full_speed_distance,
-                f'distances 0.01-{FOUR.full_speed_distance:.2f} m (no cruise)')
+    bench_plans(rounds, 20_000, full, 100.0, f'distances {full:.2f}-100 m (full speed)')
+    bench_plans(rounds, 20_000, 0.01, full, f'distances 0.01-{full:.2f} m (no cruise)')
     bench_journey_time(rounds, 1_000_000)
     verify(2_000 if quick else 10_000)
 

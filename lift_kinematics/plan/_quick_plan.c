@@ -3,8 +3,9 @@
  * lift_kinematics.plan.journey._full_speed_journey_python is the same function in Python and
  * the reference: both do the same float operations in the same order, so they return
  * equal Journeys to the bit (test/plan/test_quick_plan.py checks it). The same for four
- * jerks: four_jerk_full_speed_journey and journey._four_jerk_full_speed_journey_python, a
- * FourJerkJourney from LiftLimits._quick_four_jerks. This one exists for speed
+ * jerks: four_jerk_journey and journey._four_jerk_journey_python, a FourJerkJourney of any
+ * case from LiftLimits._quick_four_jerks (below full speed, the float operations of
+ * four_jerks.Template.phases in the same order). This one exists for speed
  * only (issue 8: a plan as quick as one ruckig calculate): it builds the Journey without
  * tuple.__new__'s argument tuples, which cost over half of a Python plan.
  *
@@ -12,6 +13,7 @@
  */
 #define PY_SSIZE_T_CLEAN
 #include <Python.h>
+#include <math.h>
 
 /* LiftLimits._quick_full_speed: its length and the position of each item (kinematics.py). */
 enum {
@@ -22,12 +24,24 @@ enum {
  * constant_acceleration_time, cruise_time, peak_acceleration, peak_velocity. */
 #define JOURNEY_SIZE 8
 
-/* LiftLimits._quick_four_jerks: its length and the position of each item (journey.py). */
+/* LiftLimits._quick_four_jerks: its length and the position of each item (journey.py):
+ * the full-speed journey's, then the template's thresholds and its two halves (each a
+ * four_jerks.SpeedChange: rise and fall jerk, limit, sqrt(k), w, c, the quadratic's A B C),
+ * then the strings of the cases below full speed. */
 enum {
     FOUR_FULL_SPEED, FOUR_LONGEST, FOUR_SPEED_CHANGE, FOUR_VELOCITY, FOUR_CONDITION, FOUR_T1,
     FOUR_T2, FOUR_T3, FOUR_T5, FOUR_T6, FOUR_T7, FOUR_PEAK_ACCELERATION,
-    FOUR_PEAK_DECELERATION, FOUR_CASE, FOUR_QUICK_SIZE
+    FOUR_PEAK_DECELERATION, FOUR_CASE, FOUR_BOTH_FLAT_FROM, FOUR_BOTH_RAMPS_BELOW,
+    FOUR_LOW_SPEED, FOUR_HIGH_SPEED, FOUR_UP, FOUR_DOWN = FOUR_UP + 9,
+    FOUR_UP_FLAT_FIRST = FOUR_DOWN + 9, FOUR_CONDITION_B, FOUR_CONDITION_C,
+    FOUR_CASE_BOTH_FLAT, FOUR_CASE_MIXED, FOUR_CASE_BOTH_RAMPS, FOUR_QUICK_SIZE
 };
+/* The items of a half, from FOUR_UP or FOUR_DOWN. */
+enum { RISE, FALL, LIMIT, ROOT_K, FLAT_SPEED, RAMP, QUAD_A, QUAD_B, QUAD_C, HALF_SIZE };
+/* four_jerks._MAX_STEPS: most steps of the mixed case's solver. */
+#define MAX_STEPS 1100
+/* sys.float_info.min */
+#define SMALLEST_NORMAL 2.2250738585072014e-308
 /* FourJerkJourney's fields, in order: distance, limits, condition, phase_times,
  * peak_acceleration, peak_deceleration, peak_velocity, case; phase_times has 7. */
 #define FOUR_JOURNEY_SIZE 8
@@ -36,7 +50,7 @@ enum {
 static PyObject *quick_name; /* "_quick_full_speed", interned */
 static PyObject *four_name;  /* "_quick_four_jerks", interned */
 static PyObject *safe_type;  /* the last journey_type that tuple.__new__ accepted */
-static PyObject *safe_four_type; /* the same for four_jerk_full_speed_journey */
+static PyObject *safe_four_type; /* the same for four_jerk_journey */
 
 /* Return 0 if tuple.__new__ may make a journey_type (as tp_alloc does here), else -1 with
  * its TypeError: not a type, not a tuple, or a tuple type of its own layout (a struct
@@ -151,51 +165,134 @@ full_speed_journey(PyObject *module, PyObject *const *args, Py_ssize_t nargs)
     return journey;
 }
 
-/* The four-jerk journey of `distance` at `quick`'s limits if it takes the quick path. */
-static PyObject *
-quick_four_jerk_journey(PyTypeObject *journey_type, PyObject *distance, PyObject *limits,
-                        PyObject *const *quick)
+/* Python's min(x, y) and max(x, y) of two floats: the first unless the second is beyond. */
+static double
+py_min(double x, double y)
 {
-    double full_speed = PyFloat_AS_DOUBLE(quick[FOUR_FULL_SPEED]);
-    double longest = PyFloat_AS_DOUBLE(quick[FOUR_LONGEST]);
-    double d = PyFloat_AS_DOUBLE(distance);
-    if (!(full_speed <= d && d <= longest)) { /* not upward on the quick path: downward? */
-        d = 0.0 - d;
-        if (!(full_speed <= d && d <= longest)) {
-            Py_RETURN_NONE;
-        }
+    return y < x ? y : x;
+}
+
+static double
+py_max(double x, double y)
+{
+    return y > x ? y : x;
+}
+
+/* four_jerks.SpeedChange.phases: rise, constant, fall (s) and peak |A| of a half to vp. */
+static void
+half_phases(const double *half, double vp, double s, double *out)
+{
+    double peak, constant;
+    if (vp >= half[FLAT_SPEED]) {
+        peak = half[LIMIT];
+        constant = (vp - half[FLAT_SPEED]) / peak;
     }
+    else {
+        peak = py_min(s / half[ROOT_K], half[LIMIT]);
+        constant = 0.0;
+    }
+    out[0] = peak / half[RISE];
+    out[1] = constant;
+    out[2] = peak / half[FALL];
+    out[3] = peak;
+}
+
+/* four_jerks._mixed_residual: D(s^2) - d and its slope in s, flat and ramp halves. */
+static double
+mixed_residual(double s, double d, const double *flat, const double *ramp, double *slope)
+{
+    double a2 = flat[QUAD_A], a1 = flat[QUAD_B], a0 = flat[QUAD_C], c = ramp[RAMP];
+    double s2 = s * s;
+    if (slope != NULL) {
+        *slope = (4.0 * a2 * s2 + 2.0 * a1) * s + 3.0 * c * s2;
+    }
+    return ((a2 * s2 + a1) * s2 + a0 + c * s2 * s) - d;
+}
+
+/* four_jerks._mixed_root: s in [lo, hi] of the mixed case, Newton's steps bracketed. */
+static double
+mixed_root(double d, const double *flat, const double *ramp, double lo, double hi)
+{
+    double s = py_min(py_max(cbrt(d / (flat[RAMP] + ramp[RAMP])), lo), hi);
+    for (int i = 0; i < MAX_STEPS; i++) {
+        double slope;
+        double f = mixed_residual(s, d, flat, ramp, &slope);
+        if (f == 0.0) {
+            return s;
+        }
+        if (f > 0.0) {
+            hi = s;
+        }
+        else {
+            lo = s;
+        }
+        double step = s - f / slope;
+        if (step == s) {
+            return s;
+        }
+        if (!(lo < step && step < hi)) {
+            step = 0.5 * (lo + hi);
+            if (!(lo < step && step < hi)) {
+                double f_lo = fabs(mixed_residual(lo, d, flat, ramp, NULL));
+                return f_lo <= fabs(mixed_residual(hi, d, flat, ramp, NULL)) ? lo : hi;
+            }
+        }
+        s = step;
+    }
+    return s;
+}
+
+/* A new FourJerkJourney of `distance`: its phases (7 doubles, or 6 Python floats and the
+ * cruise `cruise` at index 3 when `given` is not NULL) and its other fields. */
+static PyObject *
+new_four_jerk_journey(PyTypeObject *journey_type, PyObject *distance, PyObject *limits,
+                      PyObject *condition, PyObject *const *given, PyObject *cruise,
+                      const double *lengths, PyObject *peak_up, PyObject *peak_down,
+                      PyObject *peak_velocity, PyObject *case_name)
+{
     PyObject *phases = PyTuple_New(PHASES);
     if (phases == NULL) {
+        Py_XDECREF(cruise);
+        Py_XDECREF(peak_up);
+        Py_XDECREF(peak_down);
+        Py_XDECREF(peak_velocity);
         return NULL;
     }
-    PyObject *cruise = PyFloat_FromDouble(
-        (d - PyFloat_AS_DOUBLE(quick[FOUR_SPEED_CHANGE]))
-        / PyFloat_AS_DOUBLE(quick[FOUR_VELOCITY]));
-    if (cruise == NULL) {
-        Py_DECREF(phases);
-        return NULL;
-    }
-    PyObject *lengths[PHASES] = {quick[FOUR_T1], quick[FOUR_T2], quick[FOUR_T3], cruise,
-                                 quick[FOUR_T5], quick[FOUR_T6], quick[FOUR_T7]};
+    int failed = 0;
     for (int i = 0; i < PHASES; i++) {
-        if (lengths[i] != cruise) { /* the new float's one reference goes to the tuple */
-            Py_INCREF(lengths[i]);
+        PyObject *item;
+        if (given != NULL) { /* the full-speed journey's: its lengths held, a new cruise */
+            item = i == 3 ? cruise : Py_NewRef(given[i]);
         }
-        PyTuple_SET_ITEM(phases, i, lengths[i]);
+        else {
+            item = PyFloat_FromDouble(lengths[i]);
+        }
+        if (item == NULL) {
+            failed = 1;
+            item = Py_NewRef(Py_None);
+        }
+        PyTuple_SET_ITEM(phases, i, item);
+    }
+    /* References the journey takes over: the phases, and the peaks when new. */
+    if (failed || peak_up == NULL || peak_down == NULL || peak_velocity == NULL) {
+        Py_DECREF(phases);
+        Py_XDECREF(peak_up);
+        Py_XDECREF(peak_down);
+        Py_XDECREF(peak_velocity);
+        return NULL;
     }
     PyObject *journey = journey_type->tp_alloc(journey_type, FOUR_JOURNEY_SIZE);
     if (journey == NULL) {
         Py_DECREF(phases);
+        Py_DECREF(peak_up);
+        Py_DECREF(peak_down);
+        Py_DECREF(peak_velocity);
         return NULL;
     }
     PyObject *fields[FOUR_JOURNEY_SIZE] = {
-        distance, limits, quick[FOUR_CONDITION], phases, quick[FOUR_PEAK_ACCELERATION],
-        quick[FOUR_PEAK_DECELERATION], quick[FOUR_VELOCITY], quick[FOUR_CASE]};
+        Py_NewRef(distance), Py_NewRef(limits), Py_NewRef(condition), phases, peak_up,
+        peak_down, peak_velocity, Py_NewRef(case_name)};
     for (int i = 0; i < FOUR_JOURNEY_SIZE; i++) {
-        if (fields[i] != phases) { /* the new tuple's one reference goes to the journey */
-            Py_INCREF(fields[i]);
-        }
         PyTuple_SET_ITEM(journey, i, fields[i]);
     }
 #if PY_VERSION_HEX >= 0x030E0000
@@ -204,13 +301,83 @@ quick_four_jerk_journey(PyTypeObject *journey_type, PyObject *distance, PyObject
     return journey;
 }
 
+/* The four-jerk journey of `distance` at `quick`'s limits if it takes the quick path:
+ * full speed up to the longest quick distance, and every case below full speed. */
 static PyObject *
-four_jerk_full_speed_journey(PyObject *module, PyObject *const *args, Py_ssize_t nargs)
+quick_four_jerk_journey(PyTypeObject *journey_type, PyObject *distance, PyObject *limits,
+                        PyObject *const *quick)
+{
+    double full_speed = PyFloat_AS_DOUBLE(quick[FOUR_FULL_SPEED]);
+    double longest = PyFloat_AS_DOUBLE(quick[FOUR_LONGEST]);
+    double d = fabs(PyFloat_AS_DOUBLE(distance));
+    if (full_speed <= d && d <= longest) {
+        PyObject *cruise = PyFloat_FromDouble(
+            (d - PyFloat_AS_DOUBLE(quick[FOUR_SPEED_CHANGE]))
+            / PyFloat_AS_DOUBLE(quick[FOUR_VELOCITY]));
+        if (cruise == NULL) {
+            return NULL;
+        }
+        PyObject *given[PHASES] = {quick[FOUR_T1], quick[FOUR_T2], quick[FOUR_T3], NULL,
+                                   quick[FOUR_T5], quick[FOUR_T6], quick[FOUR_T7]};
+        return new_four_jerk_journey(
+            journey_type, distance, limits, quick[FOUR_CONDITION], given, cruise, NULL,
+            Py_NewRef(quick[FOUR_PEAK_ACCELERATION]), Py_NewRef(quick[FOUR_PEAK_DECELERATION]),
+            Py_NewRef(quick[FOUR_VELOCITY]), quick[FOUR_CASE]);
+    }
+    if (!(d < full_speed)) { /* NaN, or beyond the quick range: the full path */
+        Py_RETURN_NONE;
+    }
+    double numbers[FOUR_UP_FLAT_FIRST + 1];
+    for (int i = 0; i <= FOUR_UP_FLAT_FIRST; i++) {
+        numbers[i] = i == FOUR_CONDITION || i == FOUR_CASE ? 0.0 : PyFloat_AS_DOUBLE(quick[i]);
+    }
+    const double *up = numbers + FOUR_UP, *down = numbers + FOUR_DOWN;
+    double v = numbers[FOUR_VELOCITY];
+    double low = numbers[FOUR_LOW_SPEED], high = numbers[FOUR_HIGH_SPEED];
+    double vp, s;
+    PyObject *condition, *case_name;
+    if (d >= numbers[FOUR_BOTH_FLAT_FROM]) { /* Template.peak_speed, case by case */
+        double c = d - (up[QUAD_C] + down[QUAD_C]);
+        double a1 = up[QUAD_B] + down[QUAD_B];
+        vp = 2.0 * c / (a1 + sqrt(a1 * a1 + 4.0 * (up[QUAD_A] + down[QUAD_A]) * c));
+        vp = py_min(py_max(vp, high), v);
+        s = sqrt(vp);
+        condition = quick[FOUR_CONDITION_B];
+        case_name = quick[FOUR_CASE_BOTH_FLAT];
+    }
+    else if (d >= numbers[FOUR_BOTH_RAMPS_BELOW]) {
+        int up_flat = numbers[FOUR_UP_FLAT_FIRST] != 0.0;
+        s = mixed_root(d, up_flat ? up : down, up_flat ? down : up, sqrt(low), sqrt(high));
+        vp = py_min(py_max(s * s, low), high);
+        condition = quick[FOUR_CONDITION_B];
+        case_name = quick[FOUR_CASE_MIXED];
+    }
+    else {
+        double ratio = d / (up[RAMP] + down[RAMP]);
+        s = ratio >= SMALLEST_NORMAL ? cbrt(ratio) : cbrt(d) / cbrt(up[RAMP] + down[RAMP]);
+        s = py_min(s, sqrt(low));
+        vp = py_min(s * s, low);
+        condition = quick[FOUR_CONDITION_C];
+        case_name = quick[FOUR_CASE_BOTH_RAMPS];
+    }
+    double speed_up[4], slow_down[4];
+    half_phases(up, vp, s, speed_up);
+    half_phases(down, vp, s, slow_down);
+    double lengths[PHASES] = {speed_up[0], speed_up[1], speed_up[2], 0.0, slow_down[2],
+                              slow_down[1], slow_down[0]};
+    return new_four_jerk_journey(
+        journey_type, distance, limits, condition, NULL, NULL, lengths,
+        PyFloat_FromDouble(speed_up[3]), PyFloat_FromDouble(slow_down[3]),
+        PyFloat_FromDouble(vp), case_name);
+}
+
+static PyObject *
+four_jerk_journey(PyObject *module, PyObject *const *args, Py_ssize_t nargs)
 {
     (void)module;
     if (nargs != 3) {
         PyErr_Format(PyExc_TypeError,
-                     "four_jerk_full_speed_journey takes 3 arguments (%zd given)", nargs);
+                     "four_jerk_journey takes 3 arguments (%zd given)", nargs);
         return NULL;
     }
     PyObject *journey_type = args[0], *distance = args[1], *limits = args[2];
@@ -230,7 +397,7 @@ four_jerk_full_speed_journey(PyObject *module, PyObject *const *args, Py_ssize_t
     }
     PyObject *journey;
     if (PyTuple_CheckExact(quick) && PyTuple_GET_SIZE(quick) == FOUR_QUICK_SIZE
-            && holds_floats(((PyTupleObject *)quick)->ob_item, FOUR_QUICK_SIZE,
+            && holds_floats(((PyTupleObject *)quick)->ob_item, FOUR_UP_FLAT_FIRST + 1,
                             FOUR_CONDITION, FOUR_CASE)) {
         journey = quick_four_jerk_journey((PyTypeObject *)journey_type, distance, limits,
                                           ((PyTupleObject *)quick)->ob_item);
@@ -242,12 +409,12 @@ four_jerk_full_speed_journey(PyObject *module, PyObject *const *args, Py_ssize_t
     return journey;
 }
 
-PyDoc_STRVAR(four_jerk_full_speed_journey_doc,
-"four_jerk_full_speed_journey($module, journey_type, distance, limits, /)\n--\n\n"
-"Return the full-speed four-jerk journey_type of distance m at limits, or None.\n\n"
-"None: distance is not a float, limits has no _quick_four_jerks, or |distance| is outside\n"
-"the quick path's range. lift_kinematics.plan.journey._four_jerk_full_speed_journey_python\n"
-"is the same function in Python.");
+PyDoc_STRVAR(four_jerk_journey_doc,
+"four_jerk_journey($module, journey_type, distance, limits, /)\n--\n\n"
+"Return the four-jerk journey_type of distance m at limits, or None.\n\n"
+"None: distance is not a float, limits has no _quick_four_jerks, or |distance| is beyond\n"
+"the quick path's range or NaN. lift_kinematics.plan.journey._four_jerk_journey_python is\n"
+"the same function in Python.");
 
 PyDoc_STRVAR(full_speed_journey_doc,
 "full_speed_journey($module, journey_type, distance, limits, /)\n--\n\n"
@@ -259,8 +426,8 @@ PyDoc_STRVAR(full_speed_journey_doc,
 static PyMethodDef quick_plan_methods[] = {
     {"full_speed_journey", (PyCFunction)(void (*)(void))full_speed_journey, METH_FASTCALL,
      full_speed_journey_doc},
-    {"four_jerk_full_speed_journey", (PyCFunction)(void (*)(void))four_jerk_full_speed_journey,
-     METH_FASTCALL, four_jerk_full_speed_journey_doc},
+    {"four_jerk_journey", (PyCFunction)(void (*)(void))four_jerk_journey, METH_FASTCALL,
+     four_jerk_journey_doc},
     {NULL, NULL, 0, NULL},
 };
 

@@ -38,8 +38,8 @@ from typing import NamedTuple
 import numpy as np
 from numpy.typing import ArrayLike
 
-from lift_kinematics.plan.four_jerks import (CASE_BOTH_RAMPS, CASE_FULL_SPEED, sum_phases,
-                                             Template)
+from lift_kinematics.plan.four_jerks import (CASE_BOTH_FLAT, CASE_BOTH_RAMPS, CASE_FULL_SPEED,
+                                             CASE_MIXED, sum_phases, Template)
 
 CONDITION_FULL_SPEED = 'A'
 CONDITION_FULL_ACCELERATION = 'B'
@@ -199,8 +199,11 @@ class LiftLimits:
     _template: Template | None = field(init=False, repr=False, compare=False)
     # What plan_journey's four-jerk quick path reads (None for one jerk): (D(v), the longest
     # quick distance, D(v), max_velocity, CONDITION_FULL_SPEED, T1, T2, T3, T5, T6, T7 at full
-    # speed, peak acceleration, peak deceleration, CASE_FULL_SPEED). _quick_plan.c reads it
-    # by position: change both together.
+    # speed, peak acceleration, peak deceleration, CASE_FULL_SPEED; the template's
+    # both_flat_from, both_ramps_below, low_speed, high_speed; its halves up and down, each
+    # rise and fall jerk, limit, root_k, flat_speed, ramp, quadratic; 1.0 if the mixed
+    # case's flat half is up, else 0.0; the conditions B and C; the cases both flat, mixed,
+    # both ramps). _quick_plan.c reads it by position: change both together.
     _quick_four_jerks: tuple | None = field(init=False, repr=False, compare=False)
 
     def __post_init__(self) -> None:
@@ -303,10 +306,15 @@ class LiftLimits:
         object.__setattr__(self, '_template', template)
         t1, t2, t3, _, t5, t6, t7 = template.full_speed_phases
         full = template.full_speed_distance
+        halves = [(*half[:3], half.root_k, half.flat_speed, half.ramp, *half.quadratic)
+                  for half in (template.up, template.down)]
         object.__setattr__(self, '_quick_four_jerks', (
             full, _longest_quick_distance(v, template.full_speed_time), full, v,
             CONDITION_FULL_SPEED, t1, t2, t3, t5, t6, t7, *template.full_speed_peaks,
-            CASE_FULL_SPEED))
+            CASE_FULL_SPEED, template.both_flat_from, template.both_ramps_below,
+            template.low_speed, template.high_speed, *halves[0], *halves[1],
+            1.0 if template.flat_first is template.up else 0.0, CONDITION_FULL_ACCELERATION,
+            CONDITION_NEITHER, CASE_BOTH_FLAT, CASE_MIXED, CASE_BOTH_RAMPS))
 
     @property
     def one_jerk(self) -> bool:
@@ -714,7 +722,7 @@ def plan_journey(distance: float, limits: LiftLimits) -> Journey | FourJerkJourn
     # else, errors included, takes the full path.
     journey: Journey | FourJerkJourney | None = _full_speed_journey(Journey, distance, limits)
     if journey is None:  # the same for four jerks
-        journey = _four_jerk_full_speed_journey(FourJerkJourney, distance, limits)
+        journey = _four_jerk_journey(FourJerkJourney, distance, limits)
         if journey is None:
             journey = _plan_any(distance, limits)
     return journey
@@ -744,37 +752,45 @@ def _full_speed_journey_python(journey_type: type[Journey], distance: object,
                                         (d - speed_change) / v, a_peak, v))
 
 
-def _four_jerk_full_speed_journey_python(journey_type: type[FourJerkJourney], distance: object,
-                                         limits: object) -> FourJerkJourney | None:
-    """Return plan_journey's full-speed ``journey_type`` of ``distance`` m at four jerks, or None.
+def _four_jerk_journey_python(journey_type: type[FourJerkJourney], distance: object,
+                              limits: object) -> FourJerkJourney | None:
+    """Return plan_journey's four-jerk ``journey_type`` of ``distance`` m, or None.
 
-    As :func:`_full_speed_journey_python`, from ``limits._quick_four_jerks``: the reference of
-    the compiled ``_quick_plan.four_jerk_full_speed_journey``, and T4 as the full path's.
+    The reference of the compiled ``_quick_plan.four_jerk_journey``: at full speed, as
+    :func:`_full_speed_journey_python` does for one jerk, from ``limits._quick_four_jerks``
+    (T4 as the full path's); below it, the full path's :meth:`Template.phases`, which the
+    compiled one follows float operation by float operation. None when ``distance`` is not a
+    float, ``limits`` has no four-jerk quick tuple, or |distance| is NaN or beyond the quick
+    range.
     """
     if type(distance) is not float:
         return None
     quick = getattr(limits, '_quick_four_jerks', None)
-    if type(quick) is not tuple or len(quick) != 14:
+    template = getattr(limits, '_template', None)
+    if type(quick) is not tuple or len(quick) != 42 or template is None:
         return None
     (full_speed, longest, speed_change, v, condition, t1, t2, t3, t5, t6, t7,
-     peak_acceleration, peak_deceleration, case) = quick
-    d = distance
-    if not full_speed <= d <= longest:  # not upward on the quick path: downward?
-        d = 0.0 - distance
-        if not full_speed <= d <= longest:
-            return None
-    return tuple.__new__(journey_type, (distance, limits, condition,
-                                        (t1, t2, t3, (d - speed_change) / v, t5, t6, t7),
-                                        peak_acceleration, peak_deceleration, v, case))
+     peak_acceleration, peak_deceleration, case) = quick[:14]
+    d = abs(distance)
+    if full_speed <= d <= longest:
+        return tuple.__new__(journey_type, (distance, limits, condition,
+                                            (t1, t2, t3, (d - speed_change) / v, t5, t6, t7),
+                                            peak_acceleration, peak_deceleration, v, case))
+    if not d < full_speed:
+        return None
+    case, phases, peak_acceleration, peak_deceleration, peak_velocity = template.phases(d)
+    condition = CONDITION_NEITHER if case == CASE_BOTH_RAMPS else CONDITION_FULL_ACCELERATION
+    return tuple.__new__(journey_type, (distance, limits, condition, phases,
+                                        peak_acceleration, peak_deceleration, peak_velocity,
+                                        case))
 
 
 try:  # the compiled quick path, which setup.py builds; without it, the same in Python
-    from lift_kinematics.plan._quick_plan import (
-        four_jerk_full_speed_journey as _four_jerk_full_speed_journey,
-        full_speed_journey as _full_speed_journey)
+    from lift_kinematics.plan._quick_plan import (four_jerk_journey as _four_jerk_journey,
+                                                  full_speed_journey as _full_speed_journey)
 except ImportError:  # a source tree used without a build
     _full_speed_journey = _full_speed_journey_python
-    _four_jerk_full_speed_journey = _four_jerk_full_speed_journey_python
+    _four_jerk_journey = _four_jerk_journey_python
 
 
 def _plan_any(distance, limits):

@@ -4,7 +4,7 @@
 ``kinematics._full_speed_journey_python`` must return the same Journey to the bit, or both
 None, for every input; and a journey either returns must equal the full path's
 (``kinematics._plan_any``, which classifies by the thresholds and computes T4 its own way).
-The same for four jerks: ``four_jerk_full_speed_journey`` and its twin, a FourJerkJourney.
+The same for four jerks: ``four_jerk_journey`` and its twin, a FourJerkJourney of any case.
 """
 
 import math
@@ -29,12 +29,12 @@ def _compiled_quick_path():
 
 
 def _compiled_four_jerk_quick_path():
-    """Return the compiled four_jerk_full_speed_journey; fail if it was not built."""
+    """Return the compiled four_jerk_journey; fail if it was not built."""
     try:
-        from lift_kinematics.plan._quick_plan import four_jerk_full_speed_journey
+        from lift_kinematics.plan._quick_plan import four_jerk_journey
     except ImportError as error:
         pytest.fail(f'lift_kinematics.plan._quick_plan is not built ({error}): run tools/setup.sh')
-    return four_jerk_full_speed_journey
+    return four_jerk_journey
 
 
 QUICK = _compiled_quick_path()
@@ -244,9 +244,9 @@ def test_compiled_quick_path_keeps_reference_counts_when_it_declines():
     assert (sys.getrefcount(wrong), sys.getrefcount(limits)) == before
 
 
-# The four-jerk quick path: _quick_plan.four_jerk_full_speed_journey and its Python twin.
+# The four-jerk quick path: _quick_plan.four_jerk_journey and its Python twin.
 QUICK_FOUR = _compiled_four_jerk_quick_path()
-TWIN_FOUR = kinematics._four_jerk_full_speed_journey_python
+TWIN_FOUR = kinematics._four_jerk_journey_python
 
 
 def _four_bits(journey):
@@ -270,10 +270,10 @@ def _four_jerk_limit_sets(count, seed):
 
 
 def _four_jerk_distances(limits, rng):
-    """Distances around every edge of the four-jerk quick path, both signs, and random ones."""
+    """Distances around every edge of the four-jerk quick path and every threshold, both signs."""
     quick = limits._quick_four_jerks
     near = []
-    for edge in (quick[0], quick[1]):
+    for edge in (quick[0], quick[1], quick[14], quick[15]):
         below = above = edge
         for _ in range(3):
             below, above = math.nextafter(below, -math.inf), math.nextafter(above, math.inf)
@@ -281,7 +281,7 @@ def _four_jerk_distances(limits, rng):
         near.append(edge)
     with np.errstate(over='ignore'):
         random = (quick[0] * 10.0 ** rng.uniform(-3.0, 6.0, 200)).tolist()
-    specials = [0.0, 1e-300, 1e300, sys.float_info.max, math.inf, math.nan]
+    specials = [0.0, math.ulp(0.0), 1e-300, 1e300, sys.float_info.max, math.inf, math.nan]
     values = near + random + specials
     return values + [-value for value in values]
 
@@ -293,19 +293,19 @@ def test_four_jerk_quick_paths_agree_with_each_other_and_the_full_path(seed):
     taken = declined = 0
     for limits in _four_jerk_limit_sets(50, seed):
         assert limits._quick_full_speed is None and QUICK(Journey, 8.0, limits) is None
-        full_speed, longest = limits._quick_four_jerks[:2]
+        longest = limits._quick_four_jerks[1]
         for distance in _four_jerk_distances(limits, rng):
             journey = QUICK_FOUR(FourJerkJourney, distance, limits)
             assert _four_bits(journey) == _four_bits(TWIN_FOUR(FourJerkJourney, distance,
                                                                limits)), (limits, distance)
-            assert (journey is not None) == (full_speed <= abs(distance) <= longest)
+            assert (journey is not None) == (abs(distance) <= longest)
             if journey is None:
                 declined += 1
                 continue
             taken += 1
             assert journey.distance is distance and journey.limits is limits
             assert _four_bits(journey) == _four_bits(kinematics._plan_any(distance, limits))
-    assert taken > 5_000 and declined > 2_000, (taken, declined)
+    assert taken > 20_000 and declined > 500, (taken, declined)
 
 
 def test_four_jerk_quick_path_declines_one_jerk_limits_and_other_inputs():
@@ -316,7 +316,7 @@ def test_four_jerk_quick_path_declines_one_jerk_limits_and_other_inputs():
         for distance in (8, True, np.float64(8.0), _FloatSubclass(8.0), '8', None):
             assert function(FourJerkJourney, distance, four) is None
         assert function(FourJerkJourney, 8.0, _NoQuick()) is None
-    for position in (0, 1, 2, 3, 5, 6, 7, 8, 9, 10, 11, 12):
+    for position in (*range(4), *range(5, 13), *range(14, 37)):
         quick = list(four._quick_four_jerks)
         quick[position] = 1
         holder = _NoQuick()
@@ -333,19 +333,27 @@ def test_four_jerk_quick_path_keeps_reference_counts():
     limits = _four_jerk_limit_sets(1, 0)[0]
     distance = 20.0
     quick = limits._quick_four_jerks
-    watched = [limits, distance, quick, *quick[:4], *quick[5:13]]
+    # Each object once (equal constants can be one float object), strings left out.
+    watched = list({id(value): value for value in (limits, distance, quick, *quick[:4],
+                                                   *quick[5:13], *quick[14:37])}.values())
+    # What each journey holds: limits, distance, v, the two peaks, T1, T2, T3, T5, T6, T7.
+    held = [limits, distance, quick[3], quick[11], quick[12], *quick[5:11]]
     before = [sys.getrefcount(value) for value in watched]
     journeys = [QUICK_FOUR(FourJerkJourney, distance, limits) for _ in range(1_000)]
     during = [sys.getrefcount(value) for value in watched]
-    # limits, distance; v; T1, T2, T3, T5, T6, T7; the two peaks.
-    held = [1, 1, 0, 0, 0, 0, 1, 1, 1, 1, 1, 1, 1, 1, 1]
     assert [after - start for start, after in zip(before, during)] == [
-        1_000 * count for count in held]
+        1_000 * sum(item is value for item in held) for value in watched]
     assert {sys.getrefcount(journey.phase_times) for journey in journeys} == {2}
     assert {sys.getrefcount(journey.phase_times[3]) for journey in journeys} == {2}
     del journeys
     assert [sys.getrefcount(value) for value in watched] == before
+    short = [QUICK_FOUR(FourJerkJourney, d, limits) for d in (0.1, 0.5, 2.0) * 300]
+    assert {journey.case for journey in short} == {'both ramps', 'mixed', 'both flat'}
+    assert {sys.getrefcount(journey.phase_times) for journey in short} == {2}
+    assert {sys.getrefcount(journey.peak_velocity) for journey in short} == {2}
+    del short
+    assert [sys.getrefcount(value) for value in watched] == before
 
 
 def test_plan_journey_uses_the_compiled_four_jerk_quick_path():
-    assert kinematics._four_jerk_full_speed_journey is QUICK_FOUR
+    assert kinematics._four_jerk_journey is QUICK_FOUR
