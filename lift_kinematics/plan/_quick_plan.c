@@ -128,23 +128,29 @@ quick_journey(PyTypeObject *journey_type, PyObject *distance, PyObject *limits,
     return journey;
 }
 
+/* What a quick path makes of a journey_type, a float distance, limits and their quick tuple. */
+typedef PyObject *(*make_journey)(PyTypeObject *, PyObject *, PyObject *, PyObject *const *);
+
+/* One quick path's call: check its 3 arguments (`function` names it in an error), read the
+ * limits' quick tuple `attribute` (`size` items, the first `floats` of them exact floats
+ * but `condition` and `other`), and `make` the journey; None where it declines. */
 static PyObject *
-full_speed_journey(PyObject *module, PyObject *const *args, Py_ssize_t nargs)
+quick_path(const char *function, PyObject *const *args, Py_ssize_t nargs, PyObject **safe,
+           PyObject *attribute, Py_ssize_t size, int floats, int condition, int other,
+           make_journey make)
 {
-    (void)module;
     if (nargs != 3) {
-        PyErr_Format(PyExc_TypeError,
-                     "full_speed_journey takes 3 arguments (%zd given)", nargs);
+        PyErr_Format(PyExc_TypeError, "%s takes 3 arguments (%zd given)", function, nargs);
         return NULL;
     }
     PyObject *journey_type = args[0], *distance = args[1], *limits = args[2];
-    if (check_journey_type(journey_type, &safe_type) < 0) {
+    if (check_journey_type(journey_type, safe) < 0) {
         return NULL;
     }
     if (!PyFloat_CheckExact(distance)) {
         Py_RETURN_NONE;
     }
-    PyObject *quick = PyObject_GetAttr(limits, quick_name);
+    PyObject *quick = PyObject_GetAttr(limits, attribute);
     if (quick == NULL) {
         if (!PyErr_ExceptionMatches(PyExc_AttributeError)) {
             return NULL;
@@ -153,16 +159,24 @@ full_speed_journey(PyObject *module, PyObject *const *args, Py_ssize_t nargs)
         Py_RETURN_NONE;
     }
     PyObject *journey;
-    if (PyTuple_CheckExact(quick) && PyTuple_GET_SIZE(quick) == QUICK_SIZE
-            && holds_floats(((PyTupleObject *)quick)->ob_item, QUICK_SIZE, CONDITION, -1)) {
-        journey = quick_journey((PyTypeObject *)journey_type, distance, limits,
-                                ((PyTupleObject *)quick)->ob_item);
+    if (PyTuple_CheckExact(quick) && PyTuple_GET_SIZE(quick) == size
+            && holds_floats(((PyTupleObject *)quick)->ob_item, floats, condition, other)) {
+        journey = make((PyTypeObject *)journey_type, distance, limits,
+                       ((PyTupleObject *)quick)->ob_item);
     }
     else {
         journey = Py_NewRef(Py_None);
     }
     Py_DECREF(quick);
     return journey;
+}
+
+static PyObject *
+full_speed_journey(PyObject *module, PyObject *const *args, Py_ssize_t nargs)
+{
+    (void)module;
+    return quick_path("full_speed_journey", args, nargs, &safe_type, quick_name, QUICK_SIZE,
+                      QUICK_SIZE, CONDITION, -1, quick_journey);
 }
 
 /* Python's min(x, y) and max(x, y) of two floats: the first unless the second is beyond. */
@@ -324,7 +338,9 @@ quick_four_jerk_journey(PyTypeObject *journey_type, PyObject *distance, PyObject
             Py_NewRef(quick[FOUR_PEAK_ACCELERATION]), Py_NewRef(quick[FOUR_PEAK_DECELERATION]),
             Py_NewRef(quick[FOUR_VELOCITY]), quick[FOUR_CASE]);
     }
-    if (!(d < full_speed)) { /* NaN, or beyond the quick range: the full path */
+    if (!(d < full_speed) /* NaN, or beyond the quick range: the full path */
+            || !holds_floats(quick + FOUR_BOTH_FLAT_FROM,
+                             FOUR_UP_FLAT_FIRST + 1 - FOUR_BOTH_FLAT_FROM, -1, -1)) {
         Py_RETURN_NONE;
     }
     double numbers[FOUR_UP_FLAT_FIRST + 1];
@@ -375,38 +391,9 @@ static PyObject *
 four_jerk_journey(PyObject *module, PyObject *const *args, Py_ssize_t nargs)
 {
     (void)module;
-    if (nargs != 3) {
-        PyErr_Format(PyExc_TypeError,
-                     "four_jerk_journey takes 3 arguments (%zd given)", nargs);
-        return NULL;
-    }
-    PyObject *journey_type = args[0], *distance = args[1], *limits = args[2];
-    if (check_journey_type(journey_type, &safe_four_type) < 0) {
-        return NULL;
-    }
-    if (!PyFloat_CheckExact(distance)) {
-        Py_RETURN_NONE;
-    }
-    PyObject *quick = PyObject_GetAttr(limits, four_name);
-    if (quick == NULL) {
-        if (!PyErr_ExceptionMatches(PyExc_AttributeError)) {
-            return NULL;
-        }
-        PyErr_Clear(); /* not a LiftLimits: the full path says so */
-        Py_RETURN_NONE;
-    }
-    PyObject *journey;
-    if (PyTuple_CheckExact(quick) && PyTuple_GET_SIZE(quick) == FOUR_QUICK_SIZE
-            && holds_floats(((PyTupleObject *)quick)->ob_item, FOUR_UP_FLAT_FIRST + 1,
-                            FOUR_CONDITION, FOUR_CASE)) {
-        journey = quick_four_jerk_journey((PyTypeObject *)journey_type, distance, limits,
-                                          ((PyTupleObject *)quick)->ob_item);
-    }
-    else {
-        journey = Py_NewRef(Py_None);
-    }
-    Py_DECREF(quick);
-    return journey;
+    /* The items below full speed are checked where they are read. */
+    return quick_path("four_jerk_journey", args, nargs, &safe_four_type, four_name,
+                      FOUR_QUICK_SIZE, FOUR_CASE, FOUR_CONDITION, -1, quick_four_jerk_journey);
 }
 
 PyDoc_STRVAR(four_jerk_journey_doc,

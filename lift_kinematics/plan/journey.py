@@ -400,15 +400,9 @@ class Journey(NamedTuple):
         B has no cruise (t4 = t3) and C no constant phases either (t2 = t1, t4 = t3,
         t6 = t5); the running sum is the same one the condition's own t1..tn give.
         """
-        duration, t_jerk, t_const = self.duration, self.jerk_time, self.constant_acceleration_time
-        times, total = [], 0.0
-        for length in (t_jerk, t_const, t_jerk, self.cruise_time, t_jerk, t_const):
-            total += length
-            # The running sum can round past the duration when one phase dwarfs the others
-            # (a cruise 2^53 times a jerk phase): clip, so the boundaries never decrease.
-            times.append(min(total, duration))
-        times.append(duration)
-        return times
+        t_jerk, t_const = self.jerk_time, self.constant_acceleration_time
+        return _running_boundaries((t_jerk, t_const, t_jerk, self.cruise_time, t_jerk, t_const),
+                                   self.duration)
 
     @property
     def switch_times(self) -> np.ndarray:
@@ -530,13 +524,7 @@ class FourJerkJourney(NamedTuple):
 
     def _boundaries(self):
         """t1..t7 in s, zero-length phases included: running sums clipped to the duration."""
-        duration = self.duration
-        times, total = [], 0.0
-        for length in self.phase_times[:6]:
-            total += length
-            times.append(min(total, duration))
-        times.append(duration)
-        return times
+        return _running_boundaries(self.phase_times[:6], self.duration)
 
     @property
     def switch_times(self) -> np.ndarray:
@@ -626,6 +614,20 @@ def _speed_up_states(rise_jerk, fall_jerk, peak, t_rise, t_const, t_fall):
     d2 = d1 + (v1 + 0.5 * peak * t_const) * t_const
     d3 = d2 + (v2 + (0.5 * peak - fall_jerk * t_fall / 6.0) * t_fall) * t_fall
     return ((rise_jerk, 0.0, 0.0, 0.0), (0.0, peak, v1, d1), (-fall_jerk, peak, v2, d2), d3)
+
+
+def _running_boundaries(lengths, duration):
+    """t1..t7 in s: the running sums of the first six phase ``lengths``, then ``duration``.
+
+    The running sum can round past the duration when one phase dwarfs the others (a cruise
+    2^53 times a jerk phase): clipped, so the boundaries never decrease.
+    """
+    times, total = [], 0.0
+    for length in lengths:
+        total += length
+        times.append(min(total, duration))
+    times.append(duration)
+    return times
 
 
 def _sample_count(duration, period):

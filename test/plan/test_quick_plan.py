@@ -316,12 +316,15 @@ def test_four_jerk_quick_path_declines_one_jerk_limits_and_other_inputs():
         for distance in (8, True, np.float64(8.0), _FloatSubclass(8.0), '8', None):
             assert function(FourJerkJourney, distance, four) is None
         assert function(FourJerkJourney, 8.0, _NoQuick()) is None
+    # An int where a float is read is declined: the full-speed items at full speed (8 m),
+    # the template's below it (1 m), where they are read.
     for position in (*range(4), *range(5, 13), *range(14, 37)):
         quick = list(four._quick_four_jerks)
         quick[position] = 1
         holder = _NoQuick()
         holder._quick_four_jerks = tuple(quick)
-        assert QUICK_FOUR(FourJerkJourney, 8.0, holder) is None, position
+        assert QUICK_FOUR(FourJerkJourney, 8.0 if position < 13 else 1.0, holder) is None, (
+            position)
     with pytest.raises(RuntimeError, match='no _quick_four_jerks here'):
         QUICK_FOUR(FourJerkJourney, 8.0, _Raising())
     with pytest.raises(TypeError, match='journey_type must be a subclass of tuple'):
