@@ -14,7 +14,8 @@ setup(
     # No fused multiply-add may change a rounding: the two must agree to the bit.
     ext_modules=[Extension(f'{package_name}.plan._quick_plan',
                            [f'{package_name}/plan/_quick_plan.c'],
-                           extra_compile_args=['-ffp-contract=off'])],
+                           extra_compile_args=['-ffp-contract=off'],
+                           libraries=['m'])],  # the four-jerk path's cbrt and sqrt
     data_files=[
         ('share/ament_index/resource_index/packages', ['resource/' + package_name]),
         ('share/' + package_name, ['package.xml']),

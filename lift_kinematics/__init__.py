@@ -13,7 +13,7 @@ import importlib
 _MODULE_OF = {
     'CONDITION_FULL_ACCELERATION': 'plan.journey', 'CONDITION_FULL_SPEED': 'plan.journey',
     'CONDITION_NEITHER': 'plan.journey', 'Journey': 'plan.journey', 'LiftLimits': 'plan.journey',
-    'plan_journey': 'plan.journey', 'Sample': 'plan.journey',
+    'FourJerkJourney': 'plan.journey', 'plan_journey': 'plan.journey', 'Sample': 'plan.journey',
     'Motion': 'plan.move', 'MotionState': 'plan.move', 'plan_move': 'plan.move',
     'plan_stop': 'plan.move', 'stopping_position': 'plan.move',
     'arrival_times': 'plan.arrival', 'Arrivals': 'plan.arrival',
