@@ -60,7 +60,7 @@ from lift_kinematics.car.rules import (
     Refused, Segment, SUCCEEDED)
 from lift_kinematics.car.schema import CAR_MOVES, DOOR_MOVES
 from lift_kinematics.plan.floors import Floors
-from lift_kinematics.plan.journey import Journey, plan_journey
+from lift_kinematics.plan.journey import plan_journey, RestJourney
 from lift_kinematics.car.measured import (
     clamp, MeasuredCar, Measurement, SETTING_NAMES, START, Verdict)
 from lift_kinematics.car.ratings import LIMIT_NAMES, resolve_limits
@@ -133,7 +133,7 @@ class GoalResult(NamedTuple):
 class JourneyPlan:
     """A planned (and perhaps started) journey, sampled."""
 
-    journey: Journey  # the plan_journey Journey
+    journey: RestJourney  # what plan_journey returned
     period: float  # s between samples
     count: int  # number of samples
     samples: Any  # the Journey's Sample at that period

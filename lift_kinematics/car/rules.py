@@ -32,7 +32,7 @@ from enum import IntEnum, StrEnum
 import math
 from typing import Any, Hashable, Iterator, NamedTuple, Optional
 
-from lift_kinematics.plan.journey import Journey, LiftLimits
+from lift_kinematics.plan.journey import LiftLimits, RestJourney
 from lift_kinematics.plan.move import MotionState, plan_move, plan_stop, stopping_position
 from lift_kinematics.car.door import CLOSED, Door, DoorState, OPEN, Transition
 from lift_kinematics.plan.floors import Floors, ROUNDING_M, SHAFT_SLACK_M
@@ -352,7 +352,7 @@ class Car:
         return left + self.door.opening_ns * 1e-9
 
     # ------------------------------------------------------------------ journeys
-    def check_journey(self, journey: Journey, now_ns: int) -> None:
+    def check_journey(self, journey: RestJourney, now_ns: int) -> None:
         """Refuse a journey of ``journey.distance`` from the car's position that leaves the shaft.
 
         A journey is monotone: its extent is [start, start + d] (in order), checked as every
@@ -388,7 +388,7 @@ class Car:
                     f'{self.floors.names[0]!r} at {bottom!r} m')
         return ''
 
-    def start_journey(self, journey: Journey, now_ns: int) -> Segment:
+    def start_journey(self, journey: RestJourney, now_ns: int) -> Segment:
         """Start ``journey`` (a plan_journey Journey) from where the car rests; return its segment.
 
         The segment holds it as a PlacedJourney at the car's position. Its limits must be

@@ -600,6 +600,11 @@ class FourJerkJourney(NamedTuple):
         return _sample_uniform(self, period, max_samples)
 
 
+# A journey from rest to rest as plan_journey returns it: Peters' one-jerk Journey, or the
+# FourJerkJourney of limits with four jerks or a deceleration limit of their own.
+RestJourney = Journey | FourJerkJourney
+
+
 def _speed_up_states(rise_jerk, fall_jerk, peak, t_rise, t_const, t_fall):
     """J, A, V, D from rest at the start of each phase of a speed-up, and D at its end.
 
@@ -707,7 +712,7 @@ def _longest_quick_distance(max_velocity, full_speed_time):
     return min(max_velocity * quarter * (1.0 - 1e-15), _LARGEST)
 
 
-def plan_journey(distance: float, limits: LiftLimits) -> Journey | FourJerkJourney:
+def plan_journey(distance: float, limits: LiftLimits) -> RestJourney:
     """Plan the time-optimal journey of ``distance`` m (signed, up positive) under ``limits``.
 
     :param distance: d in m; negative is a downward journey (the mirror image), 0 a journey
@@ -722,7 +727,7 @@ def plan_journey(distance: float, limits: LiftLimits) -> Journey | FourJerkJourn
     # The quick path (issue 8 asks for a plan as quick as a ruckig calculate) takes a float
     # distance of condition A, most journeys in traffic studies and control loops; anything
     # else, errors included, takes the full path.
-    journey: Journey | FourJerkJourney | None = _full_speed_journey(Journey, distance, limits)
+    journey: RestJourney | None = _full_speed_journey(Journey, distance, limits)
     if journey is None:  # the same for four jerks
         journey = _four_jerk_journey(FourJerkJourney, distance, limits)
         if journey is None:

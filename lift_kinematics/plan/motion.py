@@ -23,7 +23,7 @@ import numpy as np
 from numpy.typing import ArrayLike
 
 if TYPE_CHECKING:
-    from lift_kinematics.plan.journey import Journey, LiftLimits, Sample
+    from lift_kinematics.plan.journey import Journey, LiftLimits, RestJourney, Sample
     from lift_kinematics.plan.move import Motion, MotionState, StreamValues
     from lift_kinematics.plan.placed import PlacedJourney
 
@@ -63,8 +63,8 @@ class CarMotion(Trajectory, Protocol):
         """From rest, the journey's condition 'A', 'B' or 'C'; else None."""
 
     @property
-    def journey(self) -> Journey | None:
-        """From rest, the ``plan_journey`` Journey it follows (its distance, peaks); else None."""
+    def journey(self) -> RestJourney | None:
+        """From rest, the ``plan_journey`` journey it follows (its distance, peaks); else None."""
 
     def stream_values(self, time: ArrayLike) -> StreamValues:
         """Return a set-point's (J, A, V, position, distance from the start) at ``time`` s."""

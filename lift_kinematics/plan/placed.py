@@ -13,7 +13,7 @@ Every quantity is SI (m, m/s, m/s^2, m/s^3, s) and float64.
 import numpy as np
 from numpy.typing import ArrayLike
 
-from lift_kinematics.plan.journey import Journey, LiftLimits, Sample
+from lift_kinematics.plan.journey import LiftLimits, RestJourney, Sample
 from lift_kinematics.plan.move import MotionState, StreamValues
 
 
@@ -27,7 +27,7 @@ class PlacedJourney:
 
     __slots__ = ('journey', 'state', 'end_position')
 
-    def __init__(self, journey: Journey, start_position: float) -> None:
+    def __init__(self, journey: RestJourney, start_position: float) -> None:
         """Place ``journey`` at ``start_position`` (m, float)."""
         self.journey = journey
         self.state = MotionState(start_position, 0.0, 0.0)
