@@ -20,12 +20,32 @@ Gains from one natural frequency w (rad/s) and critical damping: Kp = m w^2, Kd 
 Kv = 2 m w, Ki = m w^2. The force is clamped to +-``force_limit`` (the joint's URDF
 ``effort`` unless overridden), so a drive too weak for m (g + a) cannot follow. Time is whole
 ns, a multiple of the physics step.
+
+With ``rope_stiffness`` > 0 the car hangs on a compliant rope
+(:mod:`lift_kinematics.sim.rope`): the motor moves the sheave, not the car, and the same two
+laws act on the sheave's coordinate s, aimed at sigma(p_ref) (where the sheave holds a car
+hanging at p_ref) with the sheave's velocity slope sigma' v_ref; the feed-forward of the
+trajectory law is (m + M) a_ref + m g (M: the sheave's mass) and the gains are those of the
+sheave's stiff loops, w = :data:`~lift_kinematics.sim.rope.SHEAVE_NATURAL_FREQUENCY` on M.
+The car follows through the rope, lagging by its stretch m a / k and ringing at its natural
+frequency where the jerk steps; at rest it hangs level at the reference. The car's joint has
+no travel limit then (a car ringing at an end floor would strike it: a real car has its
+buffers beyond the end floors); its travel still bounds ``initial_position``. The measured
+car (position, velocity) is the car's joint; the effort is the motor's force on the sheave.
+
+An accelerometer on the car floor (:mod:`lift_kinematics.sim.accelerometer`) samples the
+specific force every 1/``imu_rate`` s; :meth:`SimCar.take_imu` returns what it took.
 """
 
 import re
 
 from lift_kinematics.ros.topics import DEFAULT_JOINT_NAME
 from lift_kinematics.plan.knots import interpolate, Knots
+from lift_kinematics.sim.accelerometer import Accelerometer, add_accelerometer
+from lift_kinematics.sim.accelerometer import DEFAULT_RATE as DEFAULT_IMU_RATE
+from lift_kinematics.sim.rope import (
+    add_sheave, DEFAULT_MACHINE_ROOM_HEIGHT, DEFAULT_ROPE_DAMPING, MAX_SHEAVE_STEP, Rope,
+    SHEAVE_MASS, SHEAVE_NATURAL_FREQUENCY)
 import mujoco
 import numpy as np
 
@@ -82,13 +102,22 @@ class SimCar:
     :param force_limit: the drive's largest force (N, > 0), gravity's share included; None:
         the joint's URDF ``effort``
     :param initial_position: joint position (m) the car starts and is reset at, at rest
-    :param natural_frequency: w of the drive's loops (rad/s, > 0)
+    :param natural_frequency: w of the drive's loops (rad/s, > 0), without a rope
+    :param rope_stiffness: E A of the rope (N, >= 0); 0: the car is rigidly driven
+    :param rope_damping: damping ratio of the car on the rope (0 - 1)
+    :param machine_room_height: the rope's upper end, H (m, above the travel)
+    :param imu_rate: accelerometer samples per second (Hz, >= 0; 0: none), a whole number of
+        physics steps apart
+    :param imu_noise_density: the accelerometer's white noise (m/s^2/sqrt(Hz), >= 0)
     :raises ValueError: naming what is wrong (no such joint, not prismatic, a bad number, ...)
     """
 
     def __init__(self, urdf_text, joint_name=DEFAULT_JOINT_NAME, command='trajectory',
                  physics_rate=DEFAULT_PHYSICS_RATE, force_limit=None, initial_position=0.0,
-                 natural_frequency=DEFAULT_NATURAL_FREQUENCY):
+                 natural_frequency=DEFAULT_NATURAL_FREQUENCY, rope_stiffness=0.0,
+                 rope_damping=DEFAULT_ROPE_DAMPING,
+                 machine_room_height=DEFAULT_MACHINE_ROOM_HEIGHT,
+                 imu_rate=DEFAULT_IMU_RATE, imu_noise_density=0.0):
         """Build and compile the model, then put the car at rest at ``initial_position``."""
         if command not in COMMANDS:
             raise ValueError(f'command must be one of {COMMANDS}, not {command!r}')
@@ -118,10 +147,24 @@ class SimCar:
         if not (np.isfinite(force_limit) and force_limit > 0):
             raise ValueError(f'force_limit must be a finite number > 0 (N), not {force_limit!r}')
         self.force_limit = float(force_limit)
+        if not (np.isfinite(rope_stiffness) and rope_stiffness >= 0):
+            raise ValueError(f'rope_stiffness must be a finite number >= 0 (N), not '
+                             f'{rope_stiffness!r}')
+        roped = rope_stiffness > 0
+        if roped and SHEAVE_NATURAL_FREQUENCY * self.step_ns / NS_PER_S > MAX_SHEAVE_STEP:
+            raise ValueError(f'with a rope, physics_rate must be at least '
+                             f'{SHEAVE_NATURAL_FREQUENCY / MAX_SHEAVE_STEP:g} Hz (the '
+                             f'sheave\'s loops), not {physics_rate!r}')
+        driven = add_sheave(spec, joint) if roped else joint_name
+        if roped:  # a car ringing on its rope at the end floor must not strike the travel
+            joint.limited = mujoco.mjtLimited.mjLIMITED_FALSE
+        self.car_link = spec.joint(joint_name).parent.name  # the car's body: the IMU's frame
+        add_accelerometer(spec, self.car_link)
         # The drive's whole force, gravity's share included, is bounded by the limit.
-        joint.actfrclimited = mujoco.mjtLimited.mjLIMITED_TRUE
-        joint.actfrcrange = [-self.force_limit, self.force_limit]
-        actuator = spec.add_actuator(name=ACTUATOR_NAME, target=joint_name,
+        driven_joint = spec.joint(driven)
+        driven_joint.actfrclimited = mujoco.mjtLimited.mjLIMITED_TRUE
+        driven_joint.actfrcrange = [-self.force_limit, self.force_limit]
+        actuator = spec.add_actuator(name=ACTUATOR_NAME, target=driven,
                                      trntype=mujoco.mjtTrn.mjTRN_JOINT)
         actuator.set_to_motor()
         actuator.ctrllimited = mujoco.mjtLimited.mjLIMITED_TRUE
@@ -143,9 +186,20 @@ class SimCar:
         mujoco.mj_forward(model, self._data)
         # m/s^2: gravity's pull against the joint's +axis (9.81 for a joint along +z).
         self.gravity = float(-np.dot(model.opt.gravity, self._data.xaxis[joint_id]))
-        w = float(natural_frequency)
-        self._kp, self._kd = self.mass * w * w, 2.0 * self.mass * w  # trajectory: PD
-        self._kv, self._ki = 2.0 * self.mass * w, self.mass * w * w  # velocity: PI
+        self.rope = Rope(rope_stiffness, rope_damping, machine_room_height, self.mass,
+                         self.gravity, self.upper) if roped else None
+        driven_id = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_JOINT, driven)
+        self._driven_qpos = int(model.jnt_qposadr[driven_id])
+        self._driven_dof = int(model.jnt_dofadr[driven_id])
+        # The law's loop mass, the trajectory law's feed-forward mass, and the map from the
+        # car's reference to the driven coordinate: sigma(p) = slope p + offset.
+        loop_mass, w = ((SHEAVE_MASS, SHEAVE_NATURAL_FREQUENCY) if roped
+                        else (self.mass, float(natural_frequency)))
+        self._feed_mass = self.mass + (SHEAVE_MASS if roped else 0.0)
+        self._slope, self._offset = (self.rope.slope, self.rope.offset) if roped else (1.0, 0.0)
+        self._kp, self._kd = loop_mass * w * w, 2.0 * loop_mass * w  # trajectory: PD
+        self._kv, self._ki = 2.0 * loop_mass * w, loop_mass * w * w  # velocity: PI
+        self.imu = Accelerometer(model, self.step_ns, imu_rate, imu_noise_density)
         self.reset()
 
     # ------------------------------------------------------------------ state
@@ -173,7 +227,12 @@ class SimCar:
         """Put the car at rest at its initial position, time 0, and drop every command."""
         mujoco.mj_resetData(self._model, self._data)
         self._data.qpos[self._qpos] = self.initial_position
+        if self.rope is not None:  # the car hangs at rest: the rope holds m g
+            self._data.qpos[self._driven_qpos] = self.rope.sheave_position(
+                self.initial_position)
+            self._set_rope()
         mujoco.mj_forward(self._model, self._data)
+        self.imu.reset()
         self._steps = 0
         # Trajectory mode: (start ns, Knots) in start order; none: hold the initial position.
         self._trajectories = []
@@ -238,27 +297,63 @@ class SimCar:
         """Step the physics ``steps`` times (>= 0), the drive's law computed before each step."""
         if steps <= 0:
             return
-        data, model, q, dof = self._data, self._model, self._qpos, self._dof
+        data = self._data
         qpos, qvel, ctrl = data.qpos, data.qvel, data.ctrl
+        q, dof = self._driven_qpos, self._driven_dof
         limit, m_g = self.force_limit, self.mass * self.gravity
-        step = mujoco.mj_step
+        slope, offset = self._slope, self._offset
+        step, first = self._stepper(), self._steps
         if self.command == 'trajectory':
             t_ns = self.time_ns + self.step_ns * np.arange(steps, dtype=np.int64)
             p_ref, v_ref, a_ref = (x.tolist() for x in self.reference(t_ns))
-            m, kp, kd = self.mass, self._kp, self._kd
+            feed, kp, kd = self._feed_mass, self._kp, self._kd
             for k in range(steps):
-                u = (m * a_ref[k] + m_g + kp * (p_ref[k] - qpos[q])
-                     + kd * (v_ref[k] - qvel[dof]))
+                u = (feed * a_ref[k] + m_g + kp * (slope * p_ref[k] + offset - qpos[q])
+                     + kd * (slope * v_ref[k] - qvel[dof]))
                 ctrl[0] = min(max(u, -limit), limit)
-                step(model, data)
+                step(first + k)
         else:
             v_cmd, kv, ki = self._velocity_command, self._kv, self._ki
             dt = self.step_ns / NS_PER_S
             command_position = self._command_position
-            for _ in range(steps):
-                u = m_g + kv * (v_cmd - qvel[dof]) + ki * (command_position - qpos[q])
+            for k in range(steps):
+                u = (m_g + kv * (slope * v_cmd - qvel[dof])
+                     + ki * (slope * command_position + offset - qpos[q]))
                 ctrl[0] = min(max(u, -limit), limit)
-                step(model, data)
+                step(first + k)
                 command_position += v_cmd * dt
             self._command_position = command_position
         self._steps += steps
+
+    def _stepper(self):
+        """Return ``step(index)``: one mj_step from step ``index``, with the rope and the IMU.
+
+        Before the step the rope's stiffness and damping are set for its length; after it the
+        accelerometer keeps its reading if ``index`` is on its grid (never at time 0).
+        """
+        model, data, mj_step = self._model, self._data, mujoco.mj_step
+        every, imu, step_ns = self.imu.every, self.imu, self.step_ns
+        if self.rope is None and not every:
+            return lambda index: mj_step(model, data)
+        set_rope = self._set_rope if self.rope is not None else (lambda: None)
+
+        def step(index):
+            set_rope()
+            mj_step(model, data)
+            if every and index % every == 0 and index:
+                imu.sample(data, index * step_ns)
+        return step
+
+    def _set_rope(self):
+        """Set the rope tendon's stiffness and damping for the car's position now."""
+        k, c = self.rope.spring(self._data.qpos[self._qpos])
+        self._model.tendon_stiffness[0] = k
+        self._model.tendon_damping[0] = c
+
+    def take_imu(self):
+        """Return the accelerometer's samples since the last call: (stamps ns, (n, 3) m/s^2).
+
+        Stamped with the simulated time of the state each was taken at; the specific force
+        in the car's frame, x and y lateral, z along the joint (+g at rest).
+        """
+        return self.imu.take()

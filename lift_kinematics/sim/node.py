@@ -19,6 +19,14 @@ Interface
     ``joint_states`` (sensor_msgs/JointState)
         The measured joint (position, velocity, effort: the drive's force), stamped with the
         simulation time, every 1/``joint_states_rate`` of it.
+    ``~/imu`` (sensor_msgs/Imu)
+        The accelerometer on the car floor (:mod:`lift_kinematics.sim.accelerometer`): the
+        specific force (gravity included: +9.81 m/s^2 on z at rest) in the car's frame
+        (``frame_id`` the car's link), stamped with the simulation time of each sample,
+        every 1/``imu_rate`` of it; no orientation and no angular velocity (their
+        covariances' first element -1, as sensor_msgs says), the acceleration's covariance
+        the noise's variance on the diagonal (all 0, unknown, without noise). Published
+        only while something subscribes (reliable, as joint_states).
     ``~/reset`` (std_srvs/Trigger)
         The car back at ``initial_position`` at rest, time 0, commands dropped (those held,
         and those sent before the reset that arrive after it). /clock = 0
@@ -67,7 +75,9 @@ from lift_kinematics.ros.parameters import NodeParameters
 from lift_kinematics.ros.qos import REFERENCE_QOS, TRAJECTORY_QOS
 from lift_kinematics.ros.run import run_node, StartupRefused
 from lift_kinematics.ros.share import share_directory
-from lift_kinematics.sim.car import COMMANDS, DEFAULT_PHYSICS_RATE, NS_PER_S, SimCar
+from lift_kinematics.sim.car import (
+    COMMANDS, DEFAULT_IMU_RATE, DEFAULT_MACHINE_ROOM_HEIGHT, DEFAULT_PHYSICS_RATE,
+    DEFAULT_ROPE_DAMPING, NS_PER_S, SimCar)
 from lift_kinematics.ros.topics import DEFAULT_JOINT_NAME, DEFAULT_NODE
 from lift_kinematics.plan.knots import Knots
 import numpy as np
@@ -75,7 +85,7 @@ from rclpy.executors import SingleThreadedExecutor
 from rclpy.node import Node
 from rclpy.qos import QoSProfile
 from rosgraph_msgs.msg import Clock
-from sensor_msgs.msg import JointState
+from sensor_msgs.msg import Imu, JointState
 from std_msgs.msg import Float64MultiArray
 from std_srvs.srv import Trigger
 from trajectory_msgs.msg import JointTrajectory
@@ -148,6 +158,26 @@ PARAMETERS = {
     'force_limit': Spec(type='double', default=0.0, unit='N', low=0.0, high=1e9,
                         applies=STARTUP, description="the drive's largest force, gravity's "
                         "share included; 0: the joint's URDF effort"),
+    'rope_stiffness': Spec(type='double', default=0.0, unit='N', low=0.0, high=1e12,
+                           applies=STARTUP, description='E*A of the rope the car hangs on '
+                           '(the stiffness of one metre of it: k = E*A / L for a rope of '
+                           'length L); 0: no rope, the drive moves the car rigidly'),
+    'rope_damping': Spec(type='double', default=DEFAULT_ROPE_DAMPING, low=0.0, high=1.0,
+                         applies=STARTUP,
+                         description='damping ratio of the car on its rope, at every rope '
+                         'length (with a rope)'),
+    'machine_room_height': Spec(type='double', default=DEFAULT_MACHINE_ROOM_HEIGHT, unit='m',
+                                low=-1e6, high=1e6, applies=STARTUP,
+                                description="the rope's upper end, the machine at the top of "
+                                "the shaft, in the joint's coordinate (with a rope: above the "
+                                "travel)"),
+    'imu_rate': _rate(DEFAULT_IMU_RATE, '~/imu messages per simulated second, a whole number '
+                      'of physics steps apart; 0: no accelerometer', 0.0, 100000.0),
+    'imu_noise_density': Spec(type='double', default=0.0, unit='m/s^2/sqrt(Hz)', low=0.0,
+                              high=10.0, applies=STARTUP,
+                              description="the accelerometer's white noise on each axis "
+                              "(standard deviation density * sqrt(imu_rate) a sample; fixed "
+                              "seed)"),
 }
 
 
@@ -179,7 +209,12 @@ class LiftSimNode(Node):
                 urdf_text = file.read()
             self.car = SimCar(urdf_text, value['joint_name'], value['command'],
                               value['physics_rate'], value['force_limit'] or None,
-                              value['initial_position'])
+                              value['initial_position'],
+                              rope_stiffness=value['rope_stiffness'],
+                              rope_damping=value['rope_damping'],
+                              machine_room_height=value['machine_room_height'],
+                              imu_rate=value['imu_rate'],
+                              imu_noise_density=value['imu_noise_density'])
         except (OSError, ValueError) as error:
             raise StartupRefused(f'cannot simulate {value["urdf"]}: {error}') from None
         self._joint_name = value['joint_name']
@@ -192,6 +227,8 @@ class LiftSimNode(Node):
         self._states_pub = self.create_publisher(JointState, 'joint_states', JOINT_STATES_QOS)
         self._state = JointState(name=[self._joint_name], position=[0.0], velocity=[0.0],
                                  effort=[0.0])
+        self._imu_pub = self.create_publisher(Imu, '~/imu', JOINT_STATES_QOS)
+        self._imu = self._imu_message()
         # Lockstep: the lift node's ticks (its velocity commands) pace the simulation; in
         # trajectory mode only once the first has come (see the module docstring).
         self._paced = False
@@ -220,12 +257,29 @@ class LiftSimNode(Node):
         self.create_service(Trigger, '~/reset', self._on_reset)
         self._restart()
         car = self.car
+        rope = car.rope
         self.get_logger().info(
             f'ready: {value["urdf"]}, joint {self._joint_name!r} ({car.mass:g} kg, travel '
             f'{car.lower:g} to {car.upper:g} m, force limit {car.force_limit:g} N), '
             f'{car.command} from {subscription.topic_name}, physics at '
             f'{NS_PER_S / car.step_ns:g} Hz, real_time_factor {self._rtf:g}'
-            + (', lockstep' if self._lockstep else ''))
+            + (', lockstep' if self._lockstep else '')
+            + (f', on a rope from {rope.machine_height:g} m ('
+               f'{rope.natural_frequency(car.lower):.3g} Hz at {car.lower:g} m, '
+               f'{rope.natural_frequency(car.upper):.3g} Hz at {car.upper:g} m)'
+               if rope is not None else '')
+            + (f', accelerometer at {car.imu.rate:g} Hz' if car.imu.every else ''))
+
+    def _imu_message(self):
+        """Return the Imu message the samples are written into (frame, covariances set)."""
+        message = Imu()
+        message.header.frame_id = self.car.car_link
+        message.orientation_covariance[0] = -1.0  # not measured (sensor_msgs/Imu)
+        message.angular_velocity_covariance[0] = -1.0
+        variance = self.car.imu.sigma ** 2
+        for axis in range(3):
+            message.linear_acceleration_covariance[4 * axis] = variance
+        return message
 
     # ------------------------------------------------------------- commands
     def _restart(self):
@@ -356,6 +410,19 @@ class LiftSimNode(Node):
             self._states_pub.publish(state)
             self._state_sent = True
             self._next_states_ns = (now_ns // self._states_ns + 1) * self._states_ns
+        self._publish_imu()
+
+    def _publish_imu(self):
+        """Publish the accelerometer's samples since the last call (if anyone subscribes)."""
+        times, values = self.car.take_imu()
+        if not times.size or not self._imu_pub.get_subscription_count():
+            return
+        message = self._imu
+        stamp, acceleration = message.header.stamp, message.linear_acceleration
+        for t_ns, (x, y, z) in zip(times.tolist(), values.tolist()):
+            stamp.sec, stamp.nanosec = divmod(t_ns, NS_PER_S)
+            acceleration.x, acceleration.y, acceleration.z = x, y, z
+            self._imu_pub.publish(message)
 
     def _publish_clock(self):
         """Publish /clock = the car's time."""
