@@ -7,15 +7,20 @@
     lift-kinematics table --config config/lift_kinematics.yaml --advance-opening 0.5
 
     lift-kinematics record BAG [--storage mcap|sqlite3] [--duration S] [--joint-states TOPIC]
+        [--imu TOPIC]
     lift-kinematics check-bag BAG [--max-tracking-error M]
     lift-kinematics reindex BAG
+    lift-kinematics ride-quality BAG [--imu TOPIC] [--json] [--plot FILE.png] [--limits YAML]
 
 The bag commands load their modules (:mod:`lift_kinematics.bags.record`,
-:mod:`lift_kinematics.bags.check`, :mod:`lift_kinematics.bags.reindex`) only when run, so the
+:mod:`lift_kinematics.bags.check`, :mod:`lift_kinematics.bags.reindex`,
+:mod:`lift_kinematics.bags.ride_quality`) only when run, so the
 others never import rclpy or rosbags. Bad arguments print an error line on stderr (after
 argparse's usage line for a malformed command line) and exit with status 2; ``check-bag``
 exits 1 for a bag that fails or cannot be read, 3 for a cut recording whose checks all
-passed, and ``reindex`` 1 for a bag it cannot read. Nothing prints a traceback.
+passed, and ``reindex`` 1 for a bag it cannot read; ``ride-quality`` 1 for a bag it cannot
+read, a topic asked for that it lacks, no run found, or a figure over its ``--limits``.
+Nothing prints a traceback.
 """
 
 import argparse
@@ -383,7 +388,7 @@ def command_record(args, out):
                            f'{MEASURED_TOPIC})')
     from lift_kinematics.bags import record  # imports rclpy and rosbags: only when recording
     return record.record(args.output, storage=args.storage, duration=args.duration,
-                         node=args.node, joint_states=args.joint_states)
+                         node=args.node, joint_states=args.joint_states, imu=args.imu)
 
 
 def command_check_bag(args, out):
@@ -394,6 +399,50 @@ def command_check_bag(args, out):
     if report.problems:
         return 1
     return 3 if report.cut else 0
+
+
+def _limits_file(path):
+    """Return (source, {figure: limit}) of a ride-quality limits file (CommandError if bad)."""
+    import yaml  # only this option reads YAML
+
+    from lift_kinematics.ride.report import parse_limits
+    try:
+        with open(path, encoding='utf-8') as stream:
+            return parse_limits(yaml.safe_load(stream), f'--limits {path}')
+    except (OSError, yaml.YAMLError, ValueError) as error:
+        raise CommandError(f'cannot use --limits {path}: {error}') from None
+
+
+def command_ride_quality(args, out):
+    """Print the ride-quality report of every run in a bag; 1 if it fails (see the module)."""
+    limits = _limits_file(args.limits) if args.limits else None
+    from lift_kinematics.bags.ride_quality import ride_quality  # imports rosbags: when run
+    from lift_kinematics.bags.typestore import BagError
+    from lift_kinematics.ride import report as ride_report
+    try:
+        report, plots = ride_quality(args.bag, node=args.node, joint_states=args.joint_states,
+                                     joint_name=args.joint_name, imu=args.imu)
+    except BagError as error:
+        print(f'ride-quality: {error}', file=sys.stderr)
+        return 1
+    lines, exceeded = ride_report.check_limits(report, limits[1]) if limits else ([], 0)
+    if args.json:
+        json.dump({key: report[key] for key in ('runs', 'notes', 'problems')}
+                  | ({'limits': {'source': limits[0], 'checks': lines,
+                                 'exceeded': exceeded}} if limits else {}), out, indent=2)
+        out.write('\n')
+    else:
+        out.write(ride_report.text(report) + '\n')
+        if limits:
+            out.write(f'limits from {args.limits}' + (f' ({limits[0]})' if limits[0] else '')
+                      + ':\n' + ''.join(f'  {line}\n' for line in lines)
+                      + f'  {exceeded} figure(s) over their limit\n')
+    if args.plot:
+        from lift_kinematics.ride.plot import draw
+        draw(plots).savefig(args.plot, dpi=100)
+        if not args.json:
+            out.write(f'wrote {args.plot}\n')
+    return 1 if exceeded or report['problems'] or not report['runs'] else 0
 
 
 def command_reindex(args, out):
@@ -414,7 +463,7 @@ def command_reindex(args, out):
 
 
 def _add_bag_commands(subparsers):
-    """Add the ``record``, ``check-bag`` and ``reindex`` sub-commands (modules load when run)."""
+    """Add ``record``, ``check-bag``, ``reindex``, ``ride-quality`` (modules load when run)."""
     record = subparsers.add_parser(
         'record', help='record a lift_kinematics node\'s topics into a rosbag2 bag',
         description='Record NODE/reference, NODE/reference_velocity, NODE/journey, '
@@ -437,6 +486,9 @@ def _add_bag_commands(subparsers):
                         help='also record the measured car\'s sensor_msgs/JointState on TOPIC '
                              f'(e.g. {MEASURED_TOPIC} of lift_sim_node or '
                              'joint_state_broadcaster), for check-bag\'s tracking report')
+    record.add_argument('--imu', type=_topic_name, metavar='TOPIC',
+                        help='also record a sensor_msgs/Imu on TOPIC (e.g. /lift_sim/imu, the '
+                             'simulated car floor\'s accelerometer), for ride-quality')
     record.set_defaults(handler=command_record)
 
     check = subparsers.add_parser(
@@ -486,6 +538,39 @@ def _add_bag_commands(subparsers):
                     'the recording as cut if it was. Exit 0, or 1 if the bag cannot be read.')
     reindex.add_argument('bag', metavar='BAG', help='bag directory')
     reindex.set_defaults(handler=command_reindex)
+
+    ride = subparsers.add_parser(
+        'ride-quality', help='ride-quality figures of each run in a bag (after ISO 18738-1)',
+        description='Find each run in a rosbag2 bag and report, per run and side by side '
+                    'for the node\'s reference (NODE/reference), the measured car '
+                    '(--joint-states) and an accelerometer (--imu), with the closed form of '
+                    'the announced motion: maximum and A95 acceleration and deceleration, '
+                    'maximum jerk (0.5 s least-squares slope; and per jerk phase), maximum '
+                    'speed and V95, distance, flight time, levelling, and Wk/Wd-weighted '
+                    'vibration peak-to-peak (maximum and A95), after ISO 18738-1 as public '
+                    'secondary sources describe it (docs/ride_quality.md; not a compliance '
+                    'test). Exit 0; 1 for a bag that cannot be read, a topic asked for that '
+                    'it lacks, no run, or a figure over its --limits.')
+    ride.add_argument('bag', metavar='BAG', help='bag directory (or its .mcap/.db3 file)')
+    ride.add_argument('--imu', type=_topic_name, metavar='TOPIC',
+                      help='an accelerometer\'s sensor_msgs/Imu topic (e.g. /lift_sim/imu; a '
+                           'real car\'s recording: a bag of that topic alone works)')
+    ride.add_argument('--node', type=_node_name, default=None,
+                      help='the lift node whose reference and announcements to read '
+                           '(default: the only one in the bag)')
+    ride.add_argument('--joint-states', type=_topic_name, default=MEASURED_TOPIC,
+                      metavar='TOPIC', help='the measured car\'s sensor_msgs/JointState '
+                      '(default %(default)s)')
+    ride.add_argument('--joint-name', default=DEFAULT_JOINT_NAME, metavar='NAME',
+                      help='the car\'s joint in the joint states (default %(default)s)')
+    ride.add_argument('--json', action='store_true',
+                      help='print JSON: {"runs": [...]}, figures in SI units (m/s^2)')
+    ride.add_argument('--plot', metavar='FILE.png',
+                      help='draw each run: z acceleration raw and filtered, speed, B0..B3')
+    ride.add_argument('--limits', metavar='YAML',
+                      help='check each run\'s figures against user-set limits (e.g. '
+                           'config/ride_limits/*.yaml); exit 1 if one exceeds its limit')
+    ride.set_defaults(handler=command_ride_quality)
 
 
 def _sampling_arguments(parser):

@@ -21,7 +21,7 @@ from lift_kinematics.bags.typestore import BagError, installed_typestore, messag
 from lift_kinematics.ros.qos import (
     RECORD_CAR_STATE_QOS, RECORD_JOURNEY_QOS, RECORD_STREAM_QOS, RECORD_TRAJECTORY_QOS)
 from lift_kinematics.ros.topics import (
-    CAR_STATE_TYPE, COMMAND_TYPE, JOINT_STATE_TYPE, JOURNEY_TYPE, OUTPUT_TOPICS,
+    CAR_STATE_TYPE, COMMAND_TYPE, IMU_TYPE, JOINT_STATE_TYPE, JOURNEY_TYPE, OUTPUT_TOPICS,
     REFERENCE_TYPE, TOPIC_TYPES, TRAJECTORY_TYPE, VELOCITY_TYPE)
 import rclpy
 from rclpy.executors import SingleThreadedExecutor
@@ -48,12 +48,12 @@ def message_classes():
     except ImportError as error:
         raise BagError(f'cannot import lift_kinematics_interfaces ({error}); build it first '
                        '(tools/setup.sh)') from None
-    from sensor_msgs.msg import JointState
+    from sensor_msgs.msg import Imu, JointState
     from std_msgs.msg import Float64, Float64MultiArray
     from trajectory_msgs.msg import JointTrajectory
     return {REFERENCE_TYPE: LiftReference, JOURNEY_TYPE: Journey, VELOCITY_TYPE: Float64,
             JOINT_STATE_TYPE: JointState, COMMAND_TYPE: Float64MultiArray,
-            TRAJECTORY_TYPE: JointTrajectory, CAR_STATE_TYPE: CarState}
+            TRAJECTORY_TYPE: JointTrajectory, CAR_STATE_TYPE: CarState, IMU_TYPE: Imu}
 
 
 # The recorder's subscription QoS by topic kind, matching the node's publishers.
@@ -84,12 +84,14 @@ def _bag_qos(profile):
 class BagRecorder:
     """Subscribe to a node's topics on ``node`` and write what arrives into ``writer``."""
 
-    def __init__(self, node, writer, target, typestore, classes, joint_states=None):
+    def __init__(self, node, writer, target, typestore, classes, joint_states=None,
+                 imu=None):
         """Create one raw subscription per topic of the node named ``target`` (``/ns/name``).
 
         :param typestore: rosbags typestore with our types (:func:`installed_typestore`)
         :param classes: {type name: rclpy message class} (:func:`message_classes`)
         :param joint_states: the measured car's JointState topic to record too, or None
+        :param imu: an accelerometer's sensor_msgs/Imu topic to record too, or None
         """
         self._node = node
         self.writer = writer
@@ -100,6 +102,8 @@ class BagRecorder:
         self.joint_states = joint_states
         if joint_states is not None:
             self.topics[joint_states] = JOINT_STATE_TYPE
+        if imu is not None:
+            self.topics[imu] = IMU_TYPE
         self.outputs = [f'{target}/{kind}' for kind in OUTPUT_TOPICS]
         self._target = target.rsplit('/', 1)  # (namespace, name)
         self._stream_topics = [f'{target}/reference', f'{target}/reference_velocity']
@@ -192,10 +196,11 @@ class _StopFlag:
 
 
 def record(output, storage='mcap', duration=None, node='/lift_kinematics',
-           joint_states=None):
+           joint_states=None, imu=None):
     """Record the topics of ``node`` into a new bag ``output`` until ``duration`` or a signal.
 
-    With ``joint_states`` (a topic name), the measured car's sensor_msgs/JointState there too.
+    With ``joint_states`` (a topic name), the measured car's sensor_msgs/JointState there too;
+    with ``imu``, an accelerometer's sensor_msgs/Imu (reliable, as the stream).
 
     Prints ``record: ready`` once the node's topics are being recorded
     (:meth:`BagRecorder.ready`), and a summary at the end. Returns 0 with a
@@ -218,7 +223,7 @@ def record(output, storage='mcap', duration=None, node='/lift_kinematics',
     try:
         ros_node = rclpy.create_node(f'lift_kinematics_recorder_{os.getpid()}',
                                      context=context, start_parameter_services=False)
-        recorder = BagRecorder(ros_node, writer, node, typestore, classes, joint_states)
+        recorder = BagRecorder(ros_node, writer, node, typestore, classes, joint_states, imu)
         executor = SingleThreadedExecutor(context=context)
         executor.add_node(ros_node)
         print(f'record: recording {", ".join(recorder.topics)} into {output} ({storage}); '

@@ -15,6 +15,8 @@ JOINT_STATE_TYPE = 'sensor_msgs/msg/JointState'
 COMMAND_TYPE = 'std_msgs/msg/Float64MultiArray'
 TRAJECTORY_TYPE = 'trajectory_msgs/msg/JointTrajectory'
 CAR_STATE_TYPE = 'lift_kinematics_interfaces/msg/CarState'
+# An accelerometer (lift_sim_node's ~/imu, a real car's): `record --imu` records it.
+IMU_TYPE = 'sensor_msgs/msg/Imu'
 # The node's topics a bag holds: the core ones every node publishes...
 CORE_TOPICS = {
     'reference': REFERENCE_TYPE,

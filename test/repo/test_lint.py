@@ -6,8 +6,9 @@ benchmarks, the tests and the tools. The rules live in setup.cfg's [flake8] sect
 ``.venv/bin/flake8`` from the repo root reports the same. Also: both package.xml files must
 parse with catkin_pkg (which colcon and rosdep use), in format 3. And the package's rooms by
 tier: import-linter's contracts in setup.cfg's [importlinter] sections (cli > sim | bags >
-ros > car > plan, arrows only downward; no ROS below ros/; numpy alone under plan/), with a
-copy of the package that breaks them to show the check can fail.
+ros > car > plan | ride, arrows only downward; no ROS below ros/; numpy alone under plan/,
+numpy and scipy under ride/), with a copy of the package that breaks them to show the check
+can fail.
 """
 
 import os
@@ -73,7 +74,7 @@ def _lint_imports(package_parent):
 def test_rooms_import_only_downward():
     result = _lint_imports(REPO)
     assert result.returncode == 0, f'import-linter found a broken contract:\n{result.stdout}'
-    assert 'Contracts: 3 kept, 0 broken.' in result.stdout, result.stdout
+    assert 'Contracts: 4 kept, 0 broken.' in result.stdout, result.stdout
 
 
 @pytest.mark.linter
@@ -95,6 +96,15 @@ def test_rooms_import_only_downward():
     ('plan/move.py', 'import ruckig', [
         'lift_kinematics.plan is not allowed to import ruckig: '
         '- lift_kinematics.plan.move -> ruckig']),
+    ('plan/journey.py', 'import scipy', [
+        'lift_kinematics.plan is not allowed to import scipy: '
+        '- lift_kinematics.plan.journey -> scipy']),
+    ('ride/runs.py', 'from lift_kinematics.plan import journey', [
+        'lift_kinematics.ride is not allowed to import lift_kinematics.plan: '
+        '- lift_kinematics.ride.runs -> lift_kinematics.plan.journey']),
+    ('ride/figures.py', 'import rclpy', [
+        'lift_kinematics.ride is not allowed to import rclpy: '
+        '- lift_kinematics.ride.figures -> rclpy']),
 ])
 def test_an_import_against_the_rooms_fails(tmp_path, module, line, broken):
     """A copy of the package with one forbidden import breaks the contracts it goes against."""
@@ -104,7 +114,7 @@ def test_an_import_against_the_rooms_fails(tmp_path, module, line, broken):
         source.write(f'{line}  # noqa\n')
     result = _lint_imports(tmp_path)
     assert result.returncode == 1, result.stdout
-    kept = 3 - len(broken)
+    kept = 4 - len(broken)
     assert f'Contracts: {kept} kept, {len(broken)} broken.' in result.stdout, result.stdout
     words = ' '.join(result.stdout.split())  # the report pads its lists with spaces
     for finding in broken:
