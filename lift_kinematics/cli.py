@@ -409,8 +409,10 @@ def _limits_file(path):
     try:
         with open(path, encoding='utf-8') as stream:
             return parse_limits(yaml.safe_load(stream), f'--limits {path}')
-    except (OSError, yaml.YAMLError, ValueError) as error:
-        raise CommandError(f'cannot use --limits {path}: {error}') from None
+    except ValueError as error:
+        raise CommandError(str(error)) from None
+    except (OSError, yaml.YAMLError) as error:
+        raise CommandError(f'cannot read --limits {path}: {error}') from None
 
 
 def command_ride_quality(args, out):

@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # Set up (quick when already done), then run the whole test suite from the repo root.
 #   tools/run_tests.sh --quick    the quick lane: the in-process tests (test/plan, test/car,
-#                                 test/sim, test/bags, test/ros, test/test_cli.py), no node
+#                                 test/ride, test/sim, test/bags, test/ros, test/test_cli.py), no node
 #                                 started, under a minute
 # Extra arguments go to pytest, e.g.  tools/run_tests.sh -m 'not linter' -x test/e2e/test_node.py
 # The test files run on LIFT_TEST_WORKERS pytest-xdist workers (default 2, one a core here),
@@ -21,7 +21,7 @@ export ROS_DOMAIN_ID="$LIFT_TEST_DOMAIN_ID"
 export ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST
 echo "run_tests: ROS_DOMAIN_ID=$ROS_DOMAIN_ID ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST"
 export AMENT_PREFIX_PATH="$ROOT/.venv${AMENT_PREFIX_PATH:+:$AMENT_PREFIX_PATH}"
-QUICK_LANE=(test/plan test/car test/sim test/bags test/ros test/test_cli.py)
+QUICK_LANE=(test/plan test/ride test/car test/sim test/bags test/ros test/test_cli.py)
 if [ "${1:-}" = --quick ]; then
   shift
   set -- "${QUICK_LANE[@]}" "$@"

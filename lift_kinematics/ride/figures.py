@@ -12,8 +12,9 @@ motion channel (the 10 Hz two-pole Butterworth):
   part of each where the speed lies between 5 % and 95 % of its maximum (all magnitudes);
 - ``max_jerk``: the largest |slope| of a least-squares line over a running 0.5 s of the
   motion channel, within the run; ``jerks``: the same in each of the four jerk phases,
-  split at the speed-up's peak acceleration, the speed-up's end and the slow-down's peak
-  deceleration (j1 starts the speed-up, j2 ends it, j3 starts the slow-down, j4 ends it);
+  split in the middle of the speed-up's plateau (where |a| is within 90 % of its peak), at
+  the speed-up's end and in the middle of the slow-down's plateau (j1 starts the speed-up,
+  j2 ends it, j3 starts the slow-down, j4 ends it);
 - ``max_velocity``; ``v95``: the 95th percentile of the speed from 1 s after 95 % of the
   maximum speed is first reached to 1 s before it is last left (None if that is empty);
 - ``flight_time`` = stop - start; ``levelling`` the position 0.5 s after the stop (B3) less
@@ -36,6 +37,8 @@ BOUNDARY_DISTANCE = 0.5  # m: B1 after the start, B2 before the stop
 B0_S = B3_S = 0.5  # s before the start (or the doors' closing) and after the stop
 SETTLE_S = 2.0  # s of the signal before B0 the filters start on (at rest)
 SPEED_BAND = (0.05, 0.95)  # of the maximum speed: the A95 band
+# The jerk phases split in the middle of where |a| is within this fraction of its peak.
+PLATEAU_FRACTION = 0.9
 MOTION_FIGURES = ('max_acceleration', 'a95_acceleration', 'max_deceleration',
                   'a95_deceleration', 'max_jerk', 'max_velocity', 'v95', 'distance',
                   'flight_time', 'levelling')
@@ -98,9 +101,10 @@ def run_figures(t, acceleration, rate, run, position=None, target=None, doors_cl
     slope = vibration.running_slope(a, rate, JERK_WINDOW_S)[inside]
     jerk = np.abs(slope)
     result['max_jerk'] = float(np.nanmax(jerk)) if np.any(np.isfinite(jerk)) else None
-    peak_up = ti[up][np.argmax(along[up])]
-    peak_down = ti[down][np.argmin(along[down])]
-    phases = np.searchsorted([peak_up, middle, peak_down], ti, side='right')
+    near_up = ti[up & (along >= PLATEAU_FRACTION * result['max_acceleration'])]
+    near_down = ti[down & (-along >= PLATEAU_FRACTION * result['max_deceleration'])]
+    splits = [0.5 * (near_up[0] + near_up[-1]), middle, 0.5 * (near_down[0] + near_down[-1])]
+    phases = np.searchsorted(splits, ti, side='right')
     result['jerks'] = [float(np.nanmax(jerk[phases == k])) if np.any(np.isfinite(
         jerk[phases == k])) else None for k in range(4)]
     result['levelling'] = None

@@ -1,0 +1,51 @@
+"""Signals with known ride-quality answers: a closed-form journey sampled, four-jerk profiles.
+
+Built here from the library's closed form (``plan_journey``) or by integrating a piecewise
+jerk directly, never from lift_kinematics.ride.
+"""
+
+import numpy as np
+
+G = 9.81
+REST_S = 3.0  # s at rest before and after the motion
+
+
+def journey_signal(journey, rate=1000.0, rest_s=REST_S):
+    """Return (t s, (n, 3) specific force m/s^2, position m, start s) of ``journey`` at rest.
+
+    The accelerometer of a car that rests ``rest_s``, makes the journey from 0 m, rests again.
+    """
+    t = np.arange(0.0, rest_s + journey.duration + rest_s, 1.0 / rate)
+    moving = (t >= rest_s) & (t <= rest_s + journey.duration)
+    sample = journey.sample(np.clip(t - rest_s, 0.0, journey.duration))
+    force = np.zeros((t.size, 3))
+    force[:, 2] = np.where(moving, sample.acceleration, 0.0) + G
+    return t, force, sample.position, rest_s
+
+
+def four_jerk_signal(jerks, a, v, rate=1000.0, rest_s=REST_S):
+    """Return (t, (n, 3) specific force, position, start, duration) of a four-jerk run up.
+
+    Phases: jerk j1 up to a, constant a, -j2 down to 0 at speed v, cruise 2 s, -j3 down to
+    -a, constant -a, +j4 back to 0 at rest; the constant-a phases last 1 s each, so the speed
+    reached is v = a (a/j1 + a/j2) / 2 + a (the caller's v is checked against it).
+    """
+    j1, j2, j3, j4 = jerks
+    assert abs(1 / j1 + 1 / j2 - 1 / j3 - 1 / j4) < 1e-12, 'the slow-down must end at rest'
+    phases = [(j1, a / j1), (0.0, 1.0), (-j2, a / j2), (0.0, 2.0), (-j3, a / j3),
+              (0.0, 1.0), (j4, a / j4)]
+    reached = a * (a / j1 + a / j2) / 2 + a * 1.0
+    assert abs(reached - v) < 1e-12, (reached, v)
+    edges = np.concatenate(([0.0], np.cumsum([d for _, d in phases])))
+    duration = edges[-1]
+    t = np.arange(0.0, rest_s + duration + rest_s, 1.0 / rate)
+    tau = np.clip(t - rest_s, 0.0, duration)
+    acc = np.zeros_like(t)
+    base = 0.0
+    for (j, d), t0 in zip(phases, edges[:-1]):
+        inside = (tau >= t0) & (tau < t0 + d)
+        acc[inside] = base + j * (tau[inside] - t0)
+        base += j * d
+    force = np.zeros((t.size, 3))
+    force[:, 2] = acc + G
+    return t, force, None, rest_s, duration
