@@ -1,8 +1,10 @@
 """The runs of a lift in a vertical acceleration signal: rest, speed-up, slow-down, rest.
 
 A run is a pulse of acceleration followed by one of the opposite sign after which the car is
-at rest again (the speed, the pulses' integral, back near 0); an up run's first pulse is up
-(z up positive). Pulses are where the motion channel (:func:`~lift_kinematics.ride.filters.lowpass`
+at rest again (the speed, the pulses' integral, back near 0: taken up to
+:data:`REST_AFTER_S` after the second pulse, or where the next pulse begins if that is sooner,
+since a car may leave again the instant it stopped); an up run's first pulse is up (z up
+positive). Pulses are where the motion channel (:func:`~lift_kinematics.ride.filters.lowpass`
 at 10 Hz) leaves rest by more than :data:`PULSE_FRACTION` of the signal's largest
 acceleration, for at least :data:`MIN_PULSE_S`.
 
@@ -16,7 +18,9 @@ acceleration would find it late by the time the ramp takes to reach the threshol
 
 An accelerometer gives the specific force (gravity included): its rest level is gravity,
 taken per run as the mean of the samples over the rest before it (:data:`REST_S`, ending
-:data:`REST_GAP_S` before the start); the pulses are found about the signal's median.
+:data:`REST_GAP_S` before the start and beginning no sooner than :data:`REST_GAP_S` after
+the previous run's stop; at least :data:`MIN_REST_S`, else not taken); the pulses are found
+about the signal's median.
 """
 
 from dataclasses import dataclass
@@ -33,8 +37,10 @@ EDGE = (0.2, 0.6)  # the part of an edge the line is fitted to, as fractions of 
 RAMP_LAG = math.sqrt(2.0) / (2.0 * math.pi * MOTION_CUTOFF)  # s: the motion filter's
 REST_S, REST_GAP_S = 1.0, 0.1  # s: the rest gravity is taken from, and its gap to the start
 MIN_REST_S = 0.25  # s: the least rest before a run that gravity may be taken from
-# The speed at the end of a pulse pair, as a fraction of its peak, below which it is at rest.
+# The speed at the end of a pulse pair, as a fraction of its peak, below which it is at rest,
+# taken REST_AFTER_S after the slow-down pulse (or where the next pulse begins, if sooner).
 REST_SPEED_FRACTION = 0.1
+REST_AFTER_S = 1.0  # s
 
 
 @dataclass(frozen=True)
@@ -110,39 +116,52 @@ def find_runs(t, z, rate, specific_force):
     level = float(np.median(z)) if specific_force else 0.0
     a = lowpass(z - level, rate)
     pulses = _pulses(a, rate)
-    runs, k = [], 0
+    runs, k, rest_from = [], 0, None
     dt = 1.0 / rate
     while k < len(pulses):
         lo, hi, sign = pulses[k]
         paired = k + 1 < len(pulses) and pulses[k + 1][2] == -sign
         if paired:
             lo2, hi2, _ = pulses[k + 1]
-            end = min(len(a), hi2 + int(rate))
+            # The speed after the slow-down: up to REST_AFTER_S on, but never into the next
+            # pulse (the next run's speed-up, where the car leaves again at once).
+            end = min(len(a), hi2 + int(REST_AFTER_S * rate),
+                      pulses[k + 2][0] if k + 2 < len(pulses) else len(a))
             speed = np.cumsum(a[lo:end]) * dt
             paired = abs(speed[-1]) <= REST_SPEED_FRACTION * np.max(np.abs(speed))
         if not paired:  # a speed-up the signal ends in, else a motion that is not a run
             if k == len(pulses) - 1:
                 start = _edge_instant(t, a, sign, lo, hi, True)
                 runs.append(_run(t, z, level, specific_force, sign, start, None,
-                                 t[lo + np.argmax(sign * a[lo:hi])], t[-1]))
+                                 t[lo + np.argmax(sign * a[lo:hi])], t[-1], rest_from))
+            rest_from = t[hi - 1]
             k += 1
             continue
         start = _edge_instant(t, a, sign, lo, hi, True)
         stop = _edge_instant(t, a, -sign, lo2, hi2, False)
         runs.append(_run(t, z, level, specific_force, sign, start, stop,
                          t[lo + np.argmax(sign * a[lo:hi])],
-                         t[lo2 + np.argmax(-sign * a[lo2:hi2])]))
+                         t[lo2 + np.argmax(-sign * a[lo2:hi2])], rest_from))
+        rest_from = stop if stop is not None else t[hi2 - 1]
         k += 2
     return runs
 
 
-def _run(t, z, level, specific_force, sign, start, stop, first_peak, last_peak):
-    """Return a Run, with gravity from the rest before ``start`` (or None)."""
+def _run(t, z, level, specific_force, sign, start, stop, first_peak, last_peak, rest_from):
+    """Return a Run, with gravity from the rest before ``start`` (or None).
+
+    The rest is at most :data:`REST_S` long, ends :data:`REST_GAP_S` before ``start`` and
+    begins :data:`REST_GAP_S` after ``rest_from`` (the previous motion's end, s; None: the
+    signal's beginning), so a run that follows another at once has no rest to take it from.
+    """
     gravity = 0.0
     if specific_force:
         gravity = None
         if start is not None:
-            rest = (t >= start - REST_GAP_S - REST_S) & (t <= start - REST_GAP_S)
+            first = start - REST_GAP_S - REST_S
+            if rest_from is not None:
+                first = max(first, rest_from + REST_GAP_S)
+            rest = (t >= first) & (t <= start - REST_GAP_S)
             if rest.sum() >= MIN_REST_S * (len(t) - 1) / (t[-1] - t[0]):
                 gravity = float(np.mean(z[rest]))
     return Run('up' if sign > 0 else 'down', start, stop, gravity, float(first_peak),

@@ -49,3 +49,22 @@ def four_jerk_signal(jerks, a, v, rate=1000.0, rest_s=REST_S):
     force = np.zeros((t.size, 3))
     force[:, 2] = acc + G
     return t, force, None, rest_s, duration
+
+
+def journeys_signal(journeys, rests, rate=1000.0):
+    """Return (t s, (n, 3) specific force m/s^2, starts s) of ``journeys`` one after another.
+
+    ``rests`` (s) come before each journey and after the last (one more than the journeys):
+    a rest of a sample or two is a car that leaves again the instant it stopped.
+    """
+    assert len(rests) == len(journeys) + 1
+    edges = np.concatenate(([0.0], np.cumsum([r + j.duration for r, j in zip(
+        rests, journeys)]) + 0.0))
+    starts = [edge + rest for edge, rest in zip(edges[:-1], rests)]
+    t = np.arange(0.0, edges[-1] + rests[-1], 1.0 / rate)
+    force = np.zeros((t.size, 3))
+    force[:, 2] = G
+    for journey, start in zip(journeys, starts):
+        moving = (t >= start) & (t <= start + journey.duration)
+        force[moving, 2] += journey.sample(t[moving] - start).acceleration
+    return t, force, starts
