@@ -2,11 +2,15 @@
 
 ``lift_sim_node`` (trajectory mode, lockstep, the rope on: 3 Hz at the bottom floor) and the
 lift node under sim time; ``lift-kinematics record --joint-states /joint_states --imu
-/lift_sim/imu`` records an up run and a down run B1 <-> 3 at each of two tunings that exist
+/lift_sim/imu`` records an up run and a down run B1 <-> 1 (8.5 m at v = 1.6 m/s, 3.3 s of
+cruise: V95 is computed) at each of two tunings that exist
 today, the rated jerk j = 2 m/s^3 and a gentle j = 1 m/s^3 (the four independent jerks of
 issue 24 will be compared here once the node has them); ``ride-quality`` must find the four
 runs in each source and show the gentler jerk's lower maximum jerk and lower vertical
-vibration. The tables are printed ([measure]) for docs/ride_quality.md.
+vibration. Before each run and after the last the car rests :data:`REST_S` of sim time, as
+a measurement does (the doors open and close between runs; this car has none): the report's
+B0 and filters' settling, the ringing's decay and the rest gravity is taken from. The tables
+are printed ([measure]) for docs/ride_quality.md.
 """
 
 import json
@@ -15,6 +19,7 @@ import subprocess
 import sys
 
 from lift_kinematics import cli
+from lift_kinematics.ride.report import text
 import pytest
 from support.constants import CONFIG_VALUES as CONFIG, REPO
 from support.nodes import report, START_TIMEOUT_S, STOP_TIMEOUT_S
@@ -25,19 +30,38 @@ MASS, H = 1000.0, 40.0
 EA = MASS * (2 * math.pi * 3.0) ** 2 * (H - -4.0)  # 3 Hz at B1 (-4 m)
 TUNINGS = (2.0, 1.0)  # j, m/s^3
 IMU = '/lift_sim/imu'
+REST_S = 2.5  # s of sim time at rest before each run and after the last: B0 and the settling
+FLOORS, SPEED = ('1', 'B1'), 1.6  # B1 <-> 1: 8.5 m; m/s
 
 
 def test_two_tunings_on_a_rope_in_the_report(ros_probe, start_module_sim, start_lift_node,
                                              tmp_path, capsys):
     from lift_kinematics_interfaces.action import GoToFloor
     from rclpy.action import ActionClient
+    from rclpy.qos import QoSProfile
+    from rosgraph_msgs.msg import Clock
+    from std_srvs.srv import Trigger
     node = start_lift_node('lift_kinematics', wait=False, params={
         'use_sim_time': True, 'measured_joint_states': '/joint_states',
         'initial_floor': 'B1', 'publish_markers': False})
-    start_module_sim('lift_sim', command='trajectory', lockstep=True, real_time_factor=5.0,
-                     rope_stiffness=EA, rope_damping=0.05, machine_room_height=H,
-                     initial_position=-4.0)
+    sim = start_module_sim('lift_sim', command='trajectory', lockstep=True,
+                           real_time_factor=5.0, rope_stiffness=EA, rope_damping=0.05,
+                           machine_room_height=H, initial_position=-4.0)
     node = node.wait_ready(ros_probe)
+    clock = ros_probe.subscribe(Clock, '/clock', QoSProfile(depth=10))
+
+    def rest(seconds=REST_S):
+        """Spin until ``seconds`` of sim time have passed (the car at rest)."""
+        assert ros_probe.spin_until(lambda: clock.messages, START_TIMEOUT_S)
+        until = _seconds(clock.messages[-1]) + seconds
+        assert ros_probe.spin_until(lambda: _seconds(clock.messages[-1]) >= until, 60.0)
+    # In lockstep the trajectory mode's clock stands until a trajectory comes: a simulator
+    # reset makes the lift node re-home (its clock went back) and send one holding the car,
+    # and from then on its ticks pace the simulation, so the car rests in sim time.
+    reset = ros_probe.client(Trigger, sim.topic('reset'))
+    assert ros_probe.call(reset, Trigger.Request()).success
+    ros_probe.node.destroy_client(reset)
+    rest(0.1)  # the clock runs
     bag = tmp_path / 'bag'
     log = open(tmp_path / 'record.log', 'w')
     recorder = subprocess.Popen(
@@ -50,9 +74,11 @@ def test_two_tunings_on_a_rope_in_the_report(ros_probe, start_module_sim, start_
         assert ros_probe.spin_until(lambda: 'first message on /joint_states' in (
             tmp_path / 'record.log').read_text(), START_TIMEOUT_S)
         for jerk in TUNINGS:
-            for floor in ('3', 'B1'):
+            for floor in FLOORS:
+                rest()
                 for _ in range(100):  # refused until the node has its clock and the car
-                    sent = action.send_goal_async(GoToFloor.Goal(floor=floor, max_jerk=jerk))
+                    sent = action.send_goal_async(GoToFloor.Goal(floor=floor, max_jerk=jerk,
+                                                                 max_velocity=SPEED))
                     assert ros_probe.spin_until(sent.done, START_TIMEOUT_S)
                     future = sent.result().get_result_async()
                     assert ros_probe.spin_until(future.done, 60.0)
@@ -61,8 +87,9 @@ def test_two_tunings_on_a_rope_in_the_report(ros_probe, start_module_sim, start_
                         break
                     ros_probe.spin_for(0.1)
                 assert result.success, result.message
-        ros_probe.spin_for(2.0)  # the rest after the last stop (B3, the ringing)
+        rest()  # after the last stop (B3, the ringing)
     finally:
+        clock.close()
         action.destroy()
         recorder.send_signal(2)
         assert recorder.wait(STOP_TIMEOUT_S) == 0, (tmp_path / 'record.log').read_text()
@@ -70,20 +97,35 @@ def test_two_tunings_on_a_rope_in_the_report(ros_probe, start_module_sim, start_
     status = cli.main(['ride-quality', str(bag), '--imu', IMU, '--json', '--plot',
                        str(tmp_path / 'ride.png')])
     out = capsys.readouterr().out
-    runs = json.loads(out)['runs']
+    result = json.loads(out)
+    runs = result['runs']
+    report(capsys, 'ride quality, rope 3 Hz at B1, j = 2 then j = 1 m/s^3:\n' + text(result))
     assert [run['direction'] for run in runs] == ['up', 'down'] * 2, out
-    cli.main(['ride-quality', str(bag), '--imu', IMU])
-    report(capsys, 'ride quality, rope 3 Hz at B1, j = 2 then j = 1 m/s^3:\n'
-           + capsys.readouterr().out)
     assert status == 0, out
     rated, gentle = runs[:2], runs[2:]
+    compared = 0
     for fast, slow in zip(rated, gentle):
-        for run in (fast, slow):
+        for run, jerk in ((fast, TUNINGS[0]), (slow, TUNINGS[1])):
             assert set(run['sources']) == {'reference', 'measured', 'imu'}
-            assert run['closed_form']['max_jerk'] in TUNINGS
-        assert fast['max_jerk'] == pytest.approx(2.0, rel=0.1)
-        assert slow['max_jerk'] == pytest.approx(1.0, rel=0.1)
-        z_fast = fast['vibration']['z_non_constant']['max_peak_to_peak']
-        z_slow = slow['vibration']['z_non_constant']['max_peak_to_peak']
-        assert z_slow < z_fast
+            assert run['closed_form']['max_jerk'] == jerk
+            # The car on its rope rings about the reference: its jerk reads a little more.
+            assert run['max_jerk'] == pytest.approx(jerk, rel=0.1)
+        # The vertical vibration where the acceleration is constant (the issue's z): the
+        # ringing each jerk phase leaves, less after the gentler jerk. The gentle run's
+        # constant-acceleration region is short (its 1 s ramps and their padding leave
+        # about 0.7 s of the cruise), and Wk's tail after the slow-down can keep its signal
+        # from crossing 0 there: then the figure is marked not computed, never invented.
+        assert fast['vibration']['z'] is not None
+        if slow['vibration']['z'] is None:
+            assert 'vibration z: no whole cycle in its region' in slow['missing']
+        else:
+            assert (slow['vibration']['z']['max_peak_to_peak']
+                    < fast['vibration']['z']['max_peak_to_peak'])
+            compared += 1
+    assert compared, 'no gentle run with a vertical vibration figure to compare'
     assert CONFIG['floor_heights'][0] == -4.0
+
+
+def _seconds(clock):
+    """Return a rosgraph_msgs/Clock's time (s)."""
+    return clock.clock.sec + clock.clock.nanosec * 1e-9
