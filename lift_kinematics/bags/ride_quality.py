@@ -18,7 +18,7 @@ import math
 from lift_kinematics.bags.read import read_bag, Report, time_ns
 from lift_kinematics.bags.typestore import BagError, types_from_definition
 from lift_kinematics.ride import filters
-from lift_kinematics.ride.figures import run_figures
+from lift_kinematics.ride.figures import run_figures, speed_up_figures
 from lift_kinematics.ride.runs import find_runs
 from lift_kinematics.ros.topics import IMU_TYPE
 import numpy as np
@@ -163,15 +163,18 @@ def _doors_closing(car_states, start):
 
 def _source_figures(source, run, target, doors):
     """Return the figures of ``source``'s ``run`` (cut runs and bad samples: None, said)."""
-    if run.start is None or run.stop is None:
-        cut = 'its start' if run.start is None else 'its stop'
+    if run.start is None or (run.stop is None and run.speed_up_end is None):
+        cut = 'its start' if run.start is None else 'the end of its speed-up'
         return {'missing': [f'the run is cut by the end of the recording: no {cut}, no '
                             'figure']}, None
     if run.gravity is None:
         return {'missing': ['no rest before the run to take gravity from']}, None
-    problem = source.problem_in(run.start - 2.5, run.stop + 0.5)
+    end = run.stop + 0.5 if run.stop is not None else run.speed_up_end
+    problem = source.problem_in(run.start - 2.5, end)
     if problem:
         return {'missing': [f'{problem} within the run: its figures are not computed']}, None
+    if run.stop is None:
+        return speed_up_figures(source.t, source.acceleration, source.rate, run), None
     figures = run_figures(source.t, source.acceleration, source.rate, run, source.position,
                           target, doors, series=True)
     return figures, figures.pop('series')

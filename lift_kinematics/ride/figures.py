@@ -24,6 +24,11 @@ motion channel (the 10 Hz two-pole Butterworth):
   non-constant-acceleration regions.
 
 A figure that cannot be computed is None and ``missing`` says why; none is invented.
+
+A run cut by the signal's end (no stop) whose speed-up is whole (``run.speed_up_end``) has
+its speed-up's figures (:func:`speed_up_figures`): ``max_acceleration``, ``a95_acceleration``
+(the speed band's maximum the speed reached by the speed-up's end: the cruise speed) and
+j1, j2; the rest is None.
 """
 
 from lift_kinematics.ride import filters, vibration
@@ -148,4 +153,39 @@ def _vibration(t, xyz, a_z, rate, b1, b2, distance, missing):
     for name, value in result.items():
         if value is None:
             missing.append(f'vibration {name}: no whole cycle in its region')
+    return result
+
+
+def speed_up_figures(t, acceleration, rate, run):
+    """Return the figures of the whole speed-up of ``run``, a run cut by the signal's end.
+
+    ``max_acceleration``, ``a95_acceleration`` and ``jerks`` j1, j2 as :func:`run_figures`
+    takes them, over the run's start to ``run.speed_up_end``: the velocity integrated from
+    rest at the start (no rest at the end to take a drift out by), the speed band's maximum
+    the speed at the speed-up's end. Every other figure is None, and ``missing`` says so.
+    """
+    b0 = run.start - B0_S
+    window = (t >= b0 - SETTLE_S) & (t <= run.speed_up_end)
+    tw = t[window]
+    a = lowpass(np.asarray(acceleration, dtype=np.float64)[window, 2] - run.gravity, rate)
+    inside = tw >= run.start
+    ti, ai = tw[inside], a[inside]
+    speed = run.sign * cumulative_trapezoid(ai, ti, initial=0.0)
+    v_max = float(speed.max())
+    band = (speed >= SPEED_BAND[0] * v_max) & (speed <= SPEED_BAND[1] * v_max)
+    along = run.sign * ai
+    result = {name: None for name in MOTION_FIGURES}
+    result['max_acceleration'] = float(along.max())
+    result['a95_acceleration'] = _percentile(np.abs(ai[band]))
+    jerk = np.abs(vibration.running_slope(a, rate, JERK_WINDOW_S)[inside])
+    near = ti[along >= PLATEAU_FRACTION * result['max_acceleration']]
+    split = 0.5 * (near[0] + near[-1])
+    result['jerks'] = [float(np.nanmax(part)) if np.any(np.isfinite(part)) else None
+                       for part in (jerk[ti <= split], jerk[ti > split])] + [None, None]
+    result['vibration'] = None
+    result['boundaries'] = {'B0': b0, 'B1': None, 'B2': None, 'B3': None}
+    result['missing'] = ['the run is cut by the end of the recording: its speed-up\'s '
+                         'figures only (no slow-down, no stop: no deceleration, j3, j4, '
+                         'maximum jerk, speed, V95, distance, flight time, levelling or '
+                         'vibration)']
     return result

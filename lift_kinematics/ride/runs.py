@@ -23,7 +23,7 @@ the previous run's stop; at least :data:`MIN_REST_S`, else not taken); the pulse
 about the signal's median.
 """
 
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 import math
 from typing import Optional
 
@@ -58,6 +58,10 @@ class Run:
     gravity: Optional[float]
     first_peak: float  # s: the first pulse's peak (the speed-up's)
     last_peak: float  # s: the last pulse's peak (the slow-down's)
+    # s: a run cut by the signal's end: where its speed-up ended (the acceleration back at
+    # its rest level, found as the start is), None if the signal ends before that, or for
+    # a complete run
+    speed_up_end: Optional[float] = None
 
     @property
     def sign(self):
@@ -129,11 +133,14 @@ def find_runs(t, z, rate, specific_force):
                       pulses[k + 2][0] if k + 2 < len(pulses) else len(a))
             speed = np.cumsum(a[lo:end]) * dt
             paired = abs(speed[-1]) <= REST_SPEED_FRACTION * np.max(np.abs(speed))
+            if not paired and hi2 + int(REST_AFTER_S * rate) > len(a):
+                # The signal ends in the slow-down or before the car is seen at rest: a run
+                # cut by the end (its direction the speed-up's).
+                runs.append(_cut_run(t, a, z, level, specific_force, sign, lo, hi, rest_from))
+                break
         if not paired:  # a speed-up the signal ends in, else a motion that is not a run
             if k == len(pulses) - 1:
-                start = _edge_instant(t, a, sign, lo, hi, True)
-                runs.append(_run(t, z, level, specific_force, sign, start, None,
-                                 t[lo + np.argmax(sign * a[lo:hi])], t[-1], rest_from))
+                runs.append(_cut_run(t, a, z, level, specific_force, sign, lo, hi, rest_from))
             rest_from = t[hi - 1]
             k += 1
             continue
@@ -145,6 +152,21 @@ def find_runs(t, z, rate, specific_force):
         rest_from = stop if stop is not None else t[hi2 - 1]
         k += 2
     return runs
+
+
+def _cut_run(t, a, z, level, specific_force, sign, lo, hi, rest_from):
+    """Return the Run of the pulse ``a[lo:hi]``, a speed-up the signal's end cuts short of rest.
+
+    Its ``speed_up_end`` is where that pulse's falling edge meets the rest level, if the
+    signal holds the edge and goes on past it.
+    """
+    start = _edge_instant(t, a, sign, lo, hi, True)
+    end = _edge_instant(t, a, sign, lo, hi, False) if hi < len(a) else None
+    run = _run(t, z, level, specific_force, sign, start, None,
+               t[lo + np.argmax(sign * a[lo:hi])], t[-1], rest_from)
+    if end is not None and end < t[-1]:
+        run = replace(run, speed_up_end=float(end))
+    return run
 
 
 def _run(t, z, level, specific_force, sign, start, stop, first_peak, last_peak, rest_from):

@@ -12,10 +12,11 @@ import numpy as np
 import pytest
 from rosbags.rosbag2 import Writer
 from rosbags.typesys import get_typestore, Stores
-from support.ride_signals import G, journey_signal
+from support.ride_signals import G, journey_signal, OVERSHOOT
 
 TOPIC = '/car/imu'
 LIMITS = LiftLimits(2.5, 1.0, 1.0)
+LIMITS_20_M = plan_journey(20.0, LIMITS)  # the journey of up_and_down
 STORE = get_typestore(Stores.ROS2_JAZZY)
 
 
@@ -109,17 +110,36 @@ def test_a_topic_the_bag_lacks_is_named(tmp_path, capsys):
            f'{TOPIC})' in out
 
 
-def test_a_run_cut_by_the_end_is_marked_and_the_others_given(tmp_path, capsys):
+@pytest.mark.parametrize('cut_s', [3.0 + LIMITS_20_M.duration / 2, 3.0 + 1.0],
+                         ids=['in the cruise', 'in the slow-down'])
+def test_a_run_cut_by_the_end_has_its_speed_up_figures_only(cut_s, tmp_path, capsys):
+    """The bag ends before the down run's stop: its whole speed-up's figures, nothing else.
+
+    Known answers: the speed-up's maximum acceleration a + j I (I the 10 Hz Butterworth's
+    overshoot after a ramp, support.ride_signals.OVERSHOOT), A95 between a and that, and
+    j1, j2 = j (1 s ramps, longer than the 0.5 s window); the down run's direction is its
+    speed-up's even when the bag ends in its slow-down.
+    """
     t, force, journey = up_and_down()
-    cut = len(t) - int((3.0 + journey.duration / 2) * 500)  # the bag ends mid-way down
+    cut = len(t) - int(cut_s * 500)
     write_imu_bag(tmp_path / 'bag', t[:cut], force[:cut])
     status, out, _ = run_cli('ride-quality', str(tmp_path / 'bag'), '--imu', TOPIC, '--json',
                              capsys=capsys)
     runs = json.loads(out)['runs']
     assert [run['direction'] for run in runs] == ['up', 'down']
     assert runs[0]['max_jerk'] == pytest.approx(1.0, rel=2e-3)
-    assert runs[1]['stop'] is None and runs[1]['max_acceleration'] is None
-    assert 'cut by the end of the recording' in runs[1]['missing'][0]
+    down = runs[1]
+    a, j = journey.peak_acceleration, LIMITS.max_jerk
+    assert down['stop'] is None
+    assert down['max_acceleration'] == pytest.approx(a + j * OVERSHOOT, abs=2e-5)
+    assert a - 1e-9 <= down['a95_acceleration'] <= a + j * OVERSHOOT
+    assert down['jerks'][:2] == pytest.approx([j, j], rel=2e-3)
+    assert down['jerks'][2:] == [None, None]
+    for name in ('max_deceleration', 'a95_deceleration', 'max_jerk', 'max_velocity', 'v95',
+                 'distance', 'flight_time', 'levelling'):
+        assert down[name] is None, name
+    assert down['vibration'] == {'x': None, 'y': None, 'z': None}
+    assert 'cut by the end of the recording' in down['missing'][0]
     assert status == 0
 
 

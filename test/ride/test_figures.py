@@ -7,8 +7,9 @@ Known answers, computed independently of lift_kinematics.ride:
   ends at a plateau, a filter with step response s(t) overshoots by
   j * integral from t* to infinity of (s(t) - 1) dt, t* its step response's first crossing
   of 1; for the two-pole Butterworth at 10 Hz (w = 2 pi 10, sigma = w_d = w / sqrt(2):
-  s = 1 - exp(-sigma t) (cos w_d t + sin w_d t)) this integral is evaluated here with
-  scipy.integrate.quad: the maximum acceleration is a + j I, A95 lies in [a, a + j I];
+  s = 1 - exp(-sigma t) (cos w_d t + sin w_d t)) this integral is evaluated with
+  scipy.integrate.quad (support.ride_signals.OVERSHOOT): the maximum acceleration is a + j I,
+  A95 lies in [a, a + j I];
 - a sine of amplitude A at f through a weighting: peak-to-peak 2 A |W(f)|, W from ISO 2631-1's
   table (test_filters.py has the same values).
 """
@@ -20,16 +21,10 @@ from lift_kinematics.ride.figures import run_figures
 from lift_kinematics.ride.runs import find_runs
 import numpy as np
 import pytest
-from scipy.integrate import quad
 from support.nodes import report
-from support.ride_signals import four_jerk_signal, G, journey_signal
+from support.ride_signals import four_jerk_signal, G, journey_signal, OVERSHOOT
 
 RATE = 1000.0
-W = 2 * math.pi * 10.0
-SIGMA = W / math.sqrt(2)
-T_STAR = 3 * math.pi / 4 / SIGMA  # cos + sin = 0 first
-OVERSHOOT = quad(lambda t: math.exp(-SIGMA * t) * -(math.cos(SIGMA * t) + math.sin(SIGMA * t)),
-                 T_STAR, math.inf)[0]  # s: times j, the plateau's overshoot (m/s^2)
 JOURNEYS = [(30.0, LiftLimits(2.5, 1.0, 1.0)), (-30.0, LiftLimits(2.5, 1.0, 1.0)),
             (8.0, LiftLimits(2.5, 1.0, 2.0)), (12.0, LiftLimits(1.6, 0.8, 1.2))]
 

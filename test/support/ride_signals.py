@@ -4,10 +4,21 @@ Built here from the library's closed form (``plan_journey``) or by integrating a
 jerk directly, never from lift_kinematics.ride.
 """
 
+import math
+
 import numpy as np
+from scipy.integrate import quad
 
 G = 9.81
 REST_S = 3.0  # s at rest before and after the motion
+# The motion channel's smoothing of a jerk-limited acceleration: after a ramp of slope j ends
+# at a plateau, a filter with step response s(t) overshoots by j * the integral from t* to
+# infinity of (s(t) - 1) dt, t* its step response's first crossing of 1; for the two-pole
+# Butterworth at 10 Hz (w = 2 pi 10, sigma = w_d = w / sqrt(2): s = 1 - exp(-sigma t)
+# (cos w_d t + sin w_d t)) evaluated with scipy.integrate.quad. In s: times j, in m/s^2.
+_SIGMA = 2 * math.pi * 10.0 / math.sqrt(2)
+OVERSHOOT = quad(lambda t: math.exp(-_SIGMA * t) * -(math.cos(_SIGMA * t) + math.sin(_SIGMA * t)),
+                 3 * math.pi / 4 / _SIGMA, math.inf)[0]
 
 
 def journey_signal(journey, rate=1000.0, rest_s=REST_S):
