@@ -104,7 +104,8 @@ def text(report):
 def parse_limits(document, where):
     """Return (source text, {path: largest value in SI}) of a limits file's YAML document.
 
-    :raises ValueError: naming what is wrong (an unknown figure, a value that is no number)
+    :raises ValueError: naming what is wrong (an unknown figure, a value that is no number:
+        a YAML boolean, ``true`` or ``yes``, is none either)
     """
     known = {path for _, path, _, _ in ROWS}
     if not isinstance(document, dict) or not isinstance(document.get('limits'), dict):
@@ -114,6 +115,8 @@ def parse_limits(document, where):
         if path not in known:
             raise ValueError(f'{where}: unknown figure {path!r} (known: '
                              f'{", ".join(sorted(known))})')
+        if isinstance(value, bool):  # YAML's true/yes/on: float() would take it as 1
+            raise ValueError(f'{where}: {path}: {value!r} (a YAML boolean) is not a number')
         scale = 1.0
         if isinstance(value, str) and value.strip().endswith('mg'):
             value, scale = value.strip()[:-2], MG
@@ -121,7 +124,7 @@ def parse_limits(document, where):
             number = float(value) * scale
         except (TypeError, ValueError):
             raise ValueError(f'{where}: {path}: {value!r} is not a number (or "N mg")') from None
-        if isinstance(value, bool) or not math.isfinite(number):
+        if not math.isfinite(number):
             raise ValueError(f'{where}: {path}: {value!r} is not a finite number')
         limits[path] = number
     return str(document.get('source', '')), limits
