@@ -113,7 +113,7 @@ def test_two_tunings_on_a_rope_in_the_report(ros_probe, start_module_sim, start_
         # The vertical vibration where the acceleration is constant (the z): the
         # ringing each jerk phase leaves, less after the gentler jerk. The gentle run's
         # constant-acceleration region is short (its 1 s ramps and their padding leave
-        # about 0.7 s of the cruise), and Wk's tail after the slow-down can keep its signal
+        # about 1.5 s of the cruise), and Wk's tail after the speed-up can keep its signal
         # from crossing 0 there: then the figure is marked not computed, never invented.
         assert fast['vibration']['z'] is not None
         if slow['vibration']['z'] is None:
