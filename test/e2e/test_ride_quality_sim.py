@@ -32,6 +32,7 @@ TUNINGS = (2.0, 1.0)  # j, m/s^3
 IMU = '/lift_sim/imu'
 REST_S = 2.5  # s of sim time at rest before each run and after the last: B0 and the settling
 FLOORS, SPEED = ('1', 'B1'), 1.6  # B1 <-> 1: 8.5 m; m/s
+RESETS, RESET_WAIT_S = 10, 3.0  # simulator resets to start its clock; wall s after each
 
 
 def test_two_tunings_on_a_rope_in_the_report(ros_probe, start_module_sim, start_lift_node,
@@ -57,11 +58,17 @@ def test_two_tunings_on_a_rope_in_the_report(ros_probe, start_module_sim, start_
         assert ros_probe.spin_until(lambda: _seconds(clock.messages[-1]) >= until, 60.0)
     # In lockstep the trajectory mode's clock stands until a trajectory comes: a simulator
     # reset makes the lift node re-home (its clock went back) and send one holding the car,
-    # and from then on its ticks pace the simulation, so the car rests in sim time.
+    # and from then on its ticks pace the simulation, so the car rests in sim time. A reset
+    # the lift node served before it had seen the clock is no jump back for it: again.
     reset = ros_probe.client(Trigger, sim.topic('reset'))
-    assert ros_probe.call(reset, Trigger.Request()).success
+    for _ in range(RESETS):
+        assert ros_probe.call(reset, Trigger.Request()).success
+        if ros_probe.spin_until(lambda: clock.messages
+                                and _seconds(clock.messages[-1]) >= 0.1, RESET_WAIT_S):
+            break
+    else:
+        pytest.fail(f'the simulator\'s clock stood still after {RESETS} resets')
     ros_probe.node.destroy_client(reset)
-    rest(0.1)  # the clock runs
     bag = tmp_path / 'bag'
     log = open(tmp_path / 'record.log', 'w')
     recorder = subprocess.Popen(
