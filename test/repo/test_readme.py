@@ -118,7 +118,7 @@ def test_every_relative_link_resolves():
 
 def test_library_example_runs():
     """The library example runs and shows what its comments say."""
-    example = the_block('python', 'journey_time(')
+    example = the_block('python', 'start_delay=0.3)')
     namespace = {}
     exec(compile(example, 'library example', 'exec'), namespace)  # noqa: S102
     journey = namespace['journey']
