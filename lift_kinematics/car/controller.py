@@ -1,8 +1,9 @@
 """The car's controller: the car's rules made thread-safe, on one clock, saying what changed.
 
 ROS-free: :class:`CarController` holds a :class:`~lift_kinematics.car.rules.Car` and the policy
-around it that is not a message (the node, :mod:`lift_kinematics.ros.node`, only translates);
-tests drive it in process with a clock of their own. It holds
+around it that is not a message (the node, :mod:`lift_kinematics.ros.node`, turns messages
+into its calls and its typed results and events into messages); tests drive it in process
+with a clock of their own. It holds
 
 - the lock: services, goals and the stream call it from several threads; every call of the
   car is made under it;
