@@ -190,6 +190,7 @@ class CarController:
         # the measured car's (a goal level at once, goals ended while levelling).
         self._held: dict[Hashable, Outcome] = {}
         self._closing = False
+        self._tick_failed = False  # the latest tick failed (the car stopped at the first)
         self.rmf = rmf
         self._lift_said: tuple[Optional[LiftStatus], int] = (None, 0)  # said last, when (ns)
         self._measured = measured
@@ -292,34 +293,48 @@ class CarController:
 
         A tick at the instant of the latest set-point says nothing: under sim time the
         stream's timer can fire twice at one /clock time (seen: a set-point stamped 0.9 s
-        twice, 2 ms apart, with lift_sim_node at real time).
+        twice, 2 ms apart, with lift_sim_node at real time). The first tick that fails
+        unexpectedly after one that did not stops the car (:meth:`stop`, with its fall-back;
+        the stop is said to :meth:`Listener.error`); the error propagates, for the caller to
+        say.
         """
         with self.lock:
-            now_ns = self._now()
-            if now_ns == 0 or self._closing or now_ns == self._said_ns:
-                return  # the clock does not run yet (nothing to stamp), or this instant is said
-            m = self._measured
-            if m is not None:
-                if m.waiting is not START:
-                    self._supervise(m, now_ns, measurement=False)
-                if m.waiting:
-                    return  # no measured car yet: nothing to rest at
-            reference = self._car.reference(now_ns)
-            self._announce()  # a motion that waited for its door starts
-            self._say_door(now_ns)
-            self._listener.reference(reference, now_ns, self._car.door)
-            self._said_ns = now_ns
-            moving = self._car.moving(now_ns)
-            if moving != self._was_moving:  # the car starts or stops: say it at this tick
-                self._state_check_ns, self._was_moving = 0, moving
-            if self._following:
-                self.lock.notify_all()  # goal loops pace their feedback by the clock
-            if now_ns >= self._state_check_ns:
-                self._say_state(now_ns)
-                self._say_lift(now_ns)
-                self._state_check_ns = now_ns + CAR_STATE_CHECK_NS
-            elif now_ns - self._lift_said[1] >= CAR_STATE_PERIOD_NS:
-                self._say_lift(now_ns)  # due off the check's grid (a change moved the grid)
+            try:
+                self._tick()
+            except Exception:  # noqa: B902 - the car stopped, then raised again
+                if not self._tick_failed:
+                    self._tick_failed = True
+                    self._stop_after_failure(self._latest_ns)
+                raise
+            self._tick_failed = False
+
+    def _tick(self) -> None:
+        """Do :meth:`tick`'s work (lock held)."""
+        now_ns = self._now()
+        if now_ns == 0 or self._closing or now_ns == self._said_ns:
+            return  # the clock does not run yet (nothing to stamp), or this instant is said
+        m = self._measured
+        if m is not None:
+            if m.waiting is not START:
+                self._supervise(m, now_ns, measurement=False)
+            if m.waiting:
+                return  # no measured car yet: nothing to rest at
+        reference = self._car.reference(now_ns)
+        self._announce()  # a motion that waited for its door starts
+        self._say_door(now_ns)
+        self._listener.reference(reference, now_ns, self._car.door)
+        self._said_ns = now_ns
+        moving = self._car.moving(now_ns)
+        if moving != self._was_moving:  # the car starts or stops: say it at this tick
+            self._state_check_ns, self._was_moving = 0, moving
+        if self._following:
+            self.lock.notify_all()  # goal loops pace their feedback by the clock
+        if now_ns >= self._state_check_ns:
+            self._say_state(now_ns)
+            self._say_lift(now_ns)
+            self._state_check_ns = now_ns + CAR_STATE_CHECK_NS
+        elif now_ns - self._lift_said[1] >= CAR_STATE_PERIOD_NS:
+            self._say_lift(now_ns)  # due off the check's grid (a change moved the grid)
 
     # ------------------------------------------------------------------ journeys
     def plan_journey(self, distance: float, max_velocity: float = 0.0,
@@ -611,6 +626,14 @@ class CarController:
             return self._car.stop(now_ns)
         except Exception as error:  # noqa: B902 - a stop must stop the car even then
             return self._fallback_stop(now_ns, error)
+
+    def _stop_after_failure(self, now_ns: int) -> None:
+        """Stop the car after a failed tick (lock held); a stop that fails too is said."""
+        try:
+            self._listener.error(f'a tick failed: the car stopped: {self._stop(now_ns)}')
+        except Exception:  # noqa: B902 - said; the tick's own error propagates
+            self._listener.error(f'the stop after the failed tick failed too:\n'
+                                 f'{traceback.format_exc()}')
 
     def _fallback_stop(self, now_ns: int, error: Exception) -> str:
         """Stop under the motion's limits, else the ratings, after ``error``; return a summary."""

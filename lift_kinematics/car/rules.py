@@ -813,6 +813,9 @@ class Car:
     def set_door_times(self, open_time: float, close_time: float, now_ns: int) -> None:
         """Take new door times (s) from ``now_ns``: they apply to the door's next motion.
 
+        The car settles first: a goal whose reference arrived with ``open_door`` has its door
+        opening from the arrival, so the change is refused until it is OPEN.
+
         :raises Refused: while the door opens or closes
         :raises TypeError, ValueError: for a bad time (see
             :func:`lift_kinematics.plan.door_times.check_door_time`)
@@ -826,6 +829,7 @@ class Car:
 
     def check_door_resting(self, now_ns: int) -> None:
         """Raise Refused while the door opens or closes (its times cannot change then)."""
+        self._settle(now_ns)
         state = self.door.state(now_ns)
         if state not in (OPEN, CLOSED):
             raise Refused(f'the door is {state}: door times change only while it is open or '

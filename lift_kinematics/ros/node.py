@@ -258,6 +258,7 @@ class LiftKinematicsNode(Node):
         """
         super().__init__(NODE_NAME, **kwargs)
         self._timer = None
+        self._tick_failing = False  # the latest tick failed (its error logged once)
         self._params = NodeParameters(self, PARAMETERS)  # checked, not applied, until below
         self._measured_topic = self._parameter('measured_joint_states')
         car = self._build_car()
@@ -568,13 +569,19 @@ class LiftKinematicsNode(Node):
     def _tick(self):
         """Publish the set-point (and the car state when due) at the node clock's now.
 
-        An unexpected error is logged (at most once a second) and the stream goes on.
+        An unexpected error is logged with its traceback once, until a tick succeeds again
+        (the controller stops the car at the first); the timer goes on ticking.
         """
         try:
             self._controller.tick()
         except Exception:  # noqa: B902 - one bad tick must not end the stream
-            self.get_logger().error(f'stream tick failed:\n{traceback.format_exc()}',
-                                    throttle_duration_sec=1.0)
+            if not self._tick_failing:
+                self.get_logger().error(
+                    'stream tick failed (the car is stopped; said once until a tick '
+                    f'succeeds):\n{traceback.format_exc()}')
+            self._tick_failing = True
+        else:
+            self._tick_failing = False
 
     def _on_measured(self, message):
         """Give ``joint_name``'s measured state to the controller (stamp on the node clock).

@@ -300,3 +300,30 @@ def test_door_transitions_are_said_at_their_instants_and_a_waiting_motion_at_the
         'door_open_time must be >= 0, got -1.0'
     with pytest.raises(ValueError, match='the car is moving'):
         s.controller.set_door(True)
+
+
+def test_a_failing_tick_stops_the_car_once_and_propagates():
+    """Issue 21 item 2: the first failing tick stops the car (the fall-back), and raises."""
+    s = Setup()
+    assert s.controller.accept_goal('g', '3') is None
+    s.run(2.0)
+    car_door_transitions = s.car.door_transitions
+
+    def broken(now_ns):
+        raise RuntimeError('broken door')
+
+    s.car.door_transitions = broken
+    for _ in range(3):
+        s.now += TICK_NS
+        with pytest.raises(RuntimeError, match='broken door'):
+            s.controller.tick()
+    errors = s.listener.of('error')
+    assert len(errors) == 1 and errors[0].startswith('a tick failed: the car stopped: ')
+    assert s.car.segment.kind == STOP
+    s.car.door_transitions = car_door_transitions
+    s.run(0.01)
+    s.car.door_transitions = broken
+    s.now += TICK_NS
+    with pytest.raises(RuntimeError):
+        s.controller.tick()
+    assert len(s.listener.of('error')) == 2  # stopped again after a tick that succeeded

@@ -263,3 +263,26 @@ def test_the_first_instant_at_rest_is_where_moving_ends():
         motion = plan_move(car.segment.start, FIVE_FLOORS.height(floor), RATINGS)
         assert (end - 1 - car.segment.start_ns) * 1e-9 < motion.duration <= \
             (end - car.segment.start_ns) * 1e-9
+
+
+@pytest.mark.parametrize('after_ns', [1, OPEN_NS - 1])
+def test_door_times_changed_just_after_an_open_door_arrival_are_refused_while_it_opens(after_ns):
+    """Issue 21 item 2: the car settles (the door opens at the arrival) before the change."""
+    car = new_car()
+    arrival, door_open = arrive_with_door_open(car, 'g', '1', T0)
+    with pytest.raises(Refused, match='the door is OPENING'):
+        car.set_door_times(1.0, 3.0, arrival + after_ns)
+    assert car.status(arrival + after_ns).door == OPENING
+    assert car.goal_outcome('g', door_open).status == SUCCEEDED
+    assert car.door.when_open() == door_open
+
+
+def test_door_times_changed_once_an_open_door_arrival_is_open_apply_to_its_closing():
+    car = new_car()
+    arrival, door_open = arrive_with_door_open(car, 'g', '1', T0)
+    car.set_door_times(2.5, 1.0, door_open)  # nothing settled since the goal was taken
+    outcome = car.goal_outcome('g', door_open)
+    assert outcome.status == SUCCEEDED and outcome.message == "arrived at floor '1', door open"
+    assert car.status(door_open).door == OPEN
+    car.set_door(False, door_open + 1)
+    assert car.door.when_closed() == door_open + 1 + NS

@@ -189,7 +189,7 @@ def test_setting_parameters(ros_probe, lift, car, plan, monkeypatch):
 
 
 def test_the_stream_tick(ros_probe, lift, car, plan, monkeypatch):
-    """Ticks that fail are logged (at most once a second) and the stream goes on."""
+    """Ticks that fail are logged once, until one succeeds, and the stream goes on."""
     failures = []
     real = lift.node._controller.tick
 
@@ -205,7 +205,7 @@ def test_the_stream_tick(ros_probe, lift, car, plan, monkeypatch):
     seen = len(car.references)
     ros_probe.wait_for_publisher(car.references, seen + 3)  # the stream goes on
     errors = [text for level, text in lift.log.lines if level == 'error']
-    assert errors and all(text.startswith('stream tick failed') for text in errors)
+    assert len(errors) == 1 and errors[0].startswith('stream tick failed')
     lift.log.lines.clear()
     monkeypatch.undo()
     _assert_alive(ros_probe, car, plan)
