@@ -762,8 +762,10 @@ class Car:
     def set_door(self, open_door: bool, now_ns: int) -> str:
         """Open (True) or close (False) the door at ``now_ns``; return a summary.
 
+        Closing is allowed between floors too (a fault's re-home may leave the car there).
+
         :raises Refused: while the car moves or a goal waits for the door, while a goal is
-            active, or with the car between floors (the door opens only at a floor)
+            active, or opening with the car between floors (the door opens only at a floor)
         """
         self._settle(now_ns)
         self.check_at_rest(now_ns)
@@ -771,11 +773,12 @@ class Car:
             raise Refused(f'a goal to floor {self._goal.floor!r} is active')
         position = self.reference(now_ns).position
         floor = self.floors.at(position)
-        if not floor:
+        if not floor and open_door:
             raise Refused(f'the car is between floors, at {position!r} m')
         self.door = self.door.open(now_ns) if open_door else self.door.close(now_ns)
         ends = self.door.end_ns  # open, or closed
-        return (f'door {"opening" if open_door else "closing"} at floor {floor!r}: '
+        where = f'floor {floor!r}' if floor else f'{position!r} m'
+        return (f'door {"opening" if open_door else "closing"} at {where}: '
                 f'{"open" if open_door else "closed"} at t = {ends * 1e-9:.9f} s')
 
     def door_to_level(self, now_ns: int) -> Optional[tuple[str, int]]:
@@ -915,7 +918,11 @@ class Car:
         """Rest at ``position`` (m, inside the shaft) from ``now_ns``, whatever the car does.
 
         A goal it serves ends aborted with ``message``; the stream goes back to motion id 0.
-        For a re-home at the measured car (a simulator reset may come mid-motion).
+        Resting off a floor, a door not CLOSED closes from ``now_ns`` (a door is never open
+        between floors). For a re-home at the measured car (a simulator reset may come
+        mid-motion, a fault at a floor with the door open).
         """
         self.abort_goal(now_ns, message)
         self.segment = Segment.rest(float(position), start_ns=now_ns)
+        if not self.floors.at(position):
+            self.door = self.door.close(now_ns)

@@ -10,7 +10,7 @@ ulp beyond.
 """
 
 from lift_kinematics.car.rules import ABORTED, Refused, SUCCEEDED
-from lift_kinematics.car.door import CLOSED, OPEN, OPENING
+from lift_kinematics.car.door import CLOSED, CLOSING, OPEN, OPENING
 from lift_kinematics.car.rmf_adapter import RmfAdapter
 from lift_kinematics.car.rmf_session import DOOR_OPEN, Request, REQUEST_AGV_MODE
 import pytest
@@ -19,6 +19,7 @@ from support.controller_setup import door_log
 from support.controller_setup import beyond, exact, started, TIMEOUT_NS, TOLERANCE
 
 OPENING_NS = 2_500_000_000  # the default door_open_time
+CLOSING_NS = 3_000_000_000  # the default door_close_time
 
 
 def offset(metres):
@@ -140,3 +141,36 @@ def test_an_rmf_door_open_request_waits_for_the_level():
     s.follower = offset(TOLERANCE)
     s.step()
     assert s.car.door.state(s.now) == OPENING
+
+
+def open_at_floor_1():
+    """Return a started MeasuredSetup at floor '1' (4.5 m), its door OPEN, followed exactly."""
+    s = started(4.5)
+    s.follower = exact
+    s.controller.set_door(True)
+    s.run(3.0)
+    assert s.car.door.state(s.now) == OPEN
+    return s
+
+
+def test_a_fault_that_rehomes_the_car_off_its_floor_closes_the_door():
+    """Issue 21 item 1: a 3 cm sink at floor '1', door open: re-homed at 4.47 m, it closes."""
+    s = open_at_floor_1()
+    since = s.now
+    s.follower = offset(-0.03)
+    s.step()
+    faulted = s.now
+    assert s.faults() and s.reference().position == 4.47
+    assert s.car.door.state(faulted) == CLOSING
+    s.run(3.01)
+    assert door_log(s, since) == [(faulted, CLOSING), (faulted + CLOSING_NS, CLOSED)]
+
+
+def test_the_door_service_closes_the_door_between_floors():
+    """Closing is always allowed at rest: a door left closing off a floor is told again."""
+    s = open_at_floor_1()
+    s.follower = offset(-0.03)
+    s.step()
+    assert s.controller.set_door(False).startswith('door closing at 4.47 m')
+    with pytest.raises(Refused, match='the car is between floors, at 4.47 m'):
+        s.controller.set_door(True)
