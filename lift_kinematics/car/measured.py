@@ -17,7 +17,11 @@ does, it returns :class:`Verdict` s, which the controller
 - levelling: a goal whose reference arrived succeeds once the measured car is within
   ``levelling_tolerance`` (m) of the floor, and is aborted ``levelling_timeout`` (s) after the
   arrival if it is not (:func:`levelled`);
-- a simulator reset: the measured car's time went back (a stamp before the one before it).
+- stamps out of order: a measurement stamped at or before the previous one, by no more than
+  ``measurement_timeout``, is late or a duplicate: dropped (counted in
+  :attr:`MeasuredCar.dropped`), the reference untouched;
+- a simulator reset: the measured car's time went back by more than ``measurement_timeout``
+  (a new timeline), or the node clock went back.
 
 Positions m, velocities m/s, times integer ns of the node clock unless named ``_s``.
 """
@@ -217,9 +221,7 @@ class MeasuredCar:
         # latest re-home at the measured car).
         self._judged_until_ns = 0
         self._rehome_at_rest = False  # a tracking fault stopped the car: re-home when it rests
-        # The measured car's time went back first: the node clock's jump that follows needs
-        # no further wait.
-        self._clock_back_due = False
+        self._dropped = 0  # measurements dropped: late or duplicates
         self._levelling: dict[Hashable, Levelling] = {}  # goals waiting to be level
         self._references: Optional[References] = None  # from the first segment told
 
@@ -227,6 +229,11 @@ class MeasuredCar:
     def latest(self) -> Optional[Measurement]:
         """The latest :class:`Measurement` taken, None before the first."""
         return self._latest
+
+    @property
+    def dropped(self) -> int:
+        """How many measurements were dropped as late or duplicates (see :meth:`take`)."""
+        return self._dropped
 
     @property
     def position(self) -> float:
@@ -280,19 +287,26 @@ class MeasuredCar:
         """Take ``measurement`` at ``now_ns``, the car following ``segment``.
 
         Return the verdict on the first measurement (the reference rests there) or on a
-        stamp before the previous one (a simulator reset: the goals end, the reference
-        re-homes at it); None for any other: judge it (:meth:`rested`, :meth:`tracking`)
-        when :attr:`waiting` is None.
+        reset (the goals end, the reference re-homes at it): while motions wait for one
+        (:data:`RESET`), a stamp before the previous one; else, one more than
+        ``measurement_timeout`` before it. A stamp at or before the previous one by no more
+        than that is late (or a duplicate): dropped and counted, and None is returned. None
+        for any other: judge it (:meth:`rested`, :meth:`tracking`) when :attr:`waiting` is
+        None.
         """
-        previous, self._latest = self._latest, measurement
+        previous = self._latest
+        back_ns = 0 if previous is None else previous.stamp_ns - measurement.stamp_ns
+        if self._waiting is None and 0 <= back_ns <= self._reset_ns():
+            self._dropped += 1
+            return None
+        self._latest = measurement
         self._received_ns, self._stale = now_ns, False
         if self._waiting is START:
             return self._rehome('', now_ns, first=True)
-        if previous is None or measurement.stamp_ns >= previous.stamp_ns:
+        if previous is None or back_ns <= 0:
             return None
         aborted: dict[Hashable, Outcome] = {}
-        if self._waiting is not RESET:  # the node clock has not gone back yet: it will
-            self._clock_back_due = True
+        if self._waiting is not RESET:  # the node clock has not gone back yet
             reason = (f"the measured car's time went back from {previous.stamp_ns * 1e-9:.3f} "
                       f's to {measurement.stamp_ns * 1e-9:.3f} s (simulator reset?)')
             aborted = self.end_levelling(reason, now_ns)
@@ -305,16 +319,18 @@ class MeasuredCar:
     def clock_went_back(self, now_ns: int, segment: Segment) -> Verdict:
         """Take the node clock going back (the car re-homed on ``segment``): wait for the jump.
 
-        The goals waiting to be level end; unless the measured car's time went back first,
-        motions wait for the first measurement after the jump (:data:`RESET_WAIT`).
+        The goals waiting to be level end; unless the latest measurement is already on the
+        new timeline (stamped no more than ``measurement_timeout`` after ``now_ns``: the
+        measured car's time went back first), motions wait for the first measurement after
+        the jump (:data:`RESET_WAIT`).
         """
         aborted = self.end_levelling('the clock went back (simulator reset?)', now_ns)
         self._reset(segment)
         self._rehome_at_rest = False
         self._received_ns = now_ns  # the timeout counts from the jump
-        if self._clock_back_due:  # the measured car's time went back first: it re-homed there
-            self._clock_back_due = False
-            self._judged_until_ns = now_ns
+        latest = self._latest
+        if latest is not None and latest.stamp_ns - now_ns <= self._reset_ns():
+            self._judged_until_ns = now_ns  # the measured car's time went back first
         elif self._waiting is not START:
             self._waiting = RESET
         return Verdict(aborted=aborted)
@@ -424,6 +440,13 @@ class MeasuredCar:
                 'door opens only with the car level')
 
     # ------------------------------------------------------------------ internals
+    def _reset_ns(self) -> int:
+        """Return how far back a stamp may be and still be late, not a reset (ns).
+
+        ``measurement_timeout``: a measurement older than that would be a timeout anyway.
+        """
+        return round(self.settings.measurement_timeout * NS_PER_S)
+
     def _reset(self, segment: Segment) -> None:
         """Judge stamps from ``segment`` on only (a new timeline)."""
         if self._references is None:

@@ -291,3 +291,50 @@ def test_bad_measurements_are_refused_with_a_reason():
     off = Setup()
     with pytest.raises(ValueError, match='measured joint states are off'):
         off.controller.measured(0.0, 0.0, T0)
+
+
+def test_a_late_measurement_is_dropped_and_the_goal_goes_on():
+    """Issue 21 item 3: one stamp 1 ms before the previous, cruising: dropped, counted."""
+    s, thread, outcome = cruising()
+    s.follower = exact
+    s.step()
+    previous = s.now
+    before = s.reference()
+    s.measure(before.position, stamp_ns=previous - 1_000_000)  # late: 1 ms back
+    s.step()
+    after = s.reference()
+    assert s.car.segment.kind == GOAL and after.motion_id == before.motion_id
+    assert after.velocity > before.velocity > 1.0  # still accelerating: no step to rest
+    assert outcome == [] and s.faults() == [] and s.measured.dropped == 1
+
+
+@pytest.mark.parametrize('back_ns, reset', [(0, False), (SILENCE_NS, False),
+                                            (SILENCE_NS + 1, True)])
+def test_a_stamp_back_by_more_than_measurement_timeout_is_a_reset(back_ns, reset):
+    s, thread, outcome = cruising()
+    s.step()
+    s.measure(s.reference().position)
+    s.measure(0.3, stamp_ns=s.now - back_ns)
+    if reset:
+        thread.join(5.0)
+        assert outcome[0].status == ABORTED and "the measured car's time went back" in \
+            outcome[0].message
+        assert s.reference().position == 0.3 and s.measured.dropped == 0
+    else:
+        s.step()
+        assert outcome == [] and s.car.segment.kind == GOAL and s.measured.dropped == 1
+
+
+def test_a_clock_reset_after_a_late_measurement_still_waits_for_the_jump():
+    """Issue 21 item 3: no stale 'measured time went back first' lets a goal through."""
+    s, thread, outcome = cruising()
+    s.step()
+    s.measure(s.reference().position, stamp_ns=s.now - 1_000_000)  # late
+    s.follower = exact
+    s.run(1.0)
+    s.follower = None
+    s.now = 5 * NS
+    s.controller.tick()  # a real reset of the node clock
+    thread.join(5.0)
+    assert outcome[0].status == ABORTED and 'the clock went back' in outcome[0].message
+    assert s.controller.accept_goal('x', '1').message == RESET_WAIT

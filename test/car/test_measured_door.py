@@ -59,6 +59,7 @@ def test_the_door_service_opens_with_the_car_level(off):
 @pytest.mark.parametrize('off', [beyond(TOLERANCE), beyond(-TOLERANCE)])
 def test_the_door_service_refuses_to_open_with_the_car_off_the_floor_saying_how_far(off):
     s = started(0.0)
+    s.now += 1  # a measurement stamped as the previous one is a duplicate (dropped)
     s.measure(off)
     with pytest.raises(Refused) as refused:
         s.controller.set_door(True)
@@ -67,8 +68,10 @@ def test_the_door_service_refuses_to_open_with_the_car_off_the_floor_saying_how_
     assert 'levelling_tolerance 10 mm): the door opens only with the car level' in \
         str(refused.value)
     assert s.car.door.state(s.now) == CLOSED
+    s.now += 1
     s.measure(0.0)
     s.controller.set_door(True)
+    s.now += 1
     s.measure(off)
     assert s.controller.set_door(False).startswith("door closing at floor 'G'")  # always
 
