@@ -62,7 +62,7 @@ from lift_kinematics.car.schema import CAR_MOVES, DOOR_MOVES
 from lift_kinematics.plan.floors import Floors
 from lift_kinematics.plan.journey import Journey, plan_journey
 from lift_kinematics.car.measured import (
-    clamp, MeasuredCar, Measurement, SETTING_NAMES, START, Verdict)
+    clamp, MeasuredCar, Measurement, outside_shaft, SETTING_NAMES, START, Verdict)
 from lift_kinematics.car.ratings import LIMIT_NAMES, resolve_limits
 
 CLOCK_NOT_RUNNING = ('the node clock is not running (time 0: use_sim_time is true and no '
@@ -654,8 +654,10 @@ class CarController:
 
         Ignored while the clock does not run. A ``stamp_ns`` of 0 (unstamped) is taken as
         now. The measured car (:class:`~lift_kinematics.car.measured.MeasuredCar`) decides:
-        the first re-homes the reference exactly there; a stamp before the previous one is
-        a simulator reset (the goal ends, the reference re-homes at it); others are judged
+        the first re-homes the reference exactly there (one outside the shaft is a fault
+        said once, and the wait goes on: :func:`~lift_kinematics.car.measured.outside_shaft`);
+        a stamp back by more than measurement_timeout is a simulator reset (the goal ends, the
+        reference re-homes at it), one back by less is dropped; others are judged
         against the reference at their stamp (a tracking fault: see the module docstring of
         :mod:`lift_kinematics.car.measured`).
 
@@ -671,6 +673,12 @@ class CarController:
             now_ns = self._now()
             if now_ns == 0 or self._closing:
                 return
+            if m.waiting is START:
+                outside = outside_shaft(self.floors, position, m.settings.levelling_tolerance)
+                if outside:
+                    if m.outside(outside):
+                        self._listener.fault(outside, now_ns)
+                    return
             verdict = m.take(Measurement(position, velocity, stamp_ns or now_ns), now_ns,
                              self._car.segment)
             self.lock.notify_all()  # goals levelling
@@ -711,7 +719,7 @@ class CarController:
             position = clamp(self.floors, rehome.position)
             self._car.rest_at(position, now_ns, rehome.reason)
             if rehome.first:
-                self._listener.measured_home(rehome.position, now_ns)
+                self._listener.measured_home(position, now_ns)
             else:
                 self._listener.rehomed(position, now_ns, rehome.reason)
         if verdict.open_door:

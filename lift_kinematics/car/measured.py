@@ -6,7 +6,10 @@ does, it returns :class:`Verdict` s, which the controller
 (:class:`lift_kinematics.car.controller.CarController`) carries out on the car under its lock:
 
 - start-up: nothing is streamed and every motion is refused (:data:`NOT_MEASURED_YET`)
-  until the first measurement; the reference then rests exactly at the measured position;
+  until the first measurement; the reference then rests exactly at the measured position
+  (at the end floor if it is within ``levelling_tolerance`` beyond it). A first measurement
+  farther outside the shaft (:func:`outside_shaft`) is a fault said once: the wait goes on,
+  nothing is streamed or held, motions are refused with it, until one comes inside;
 - stamps: a measurement is judged against the reference at its own stamp (``header.stamp``,
   node clock), the segment the car followed at that instant (:class:`References`), not the
   latest reference;
@@ -156,6 +159,27 @@ def levelled(levelling: Levelling, measurement: Measurement, now_ns: int, tolera
                 f'{tolerance * 1e3:g} mm) {timeout_s:g} s after the reference arrived')
 
 
+def outside_shaft(floors: Floors, position: float, tolerance: float) -> str:
+    """Return why the measured car at ``position`` (m) is outside the shaft, else ''.
+
+    Outside: more than ``tolerance`` (levelling_tolerance, m) above the top floor or below
+    the lowest (judged as ``position > top + tolerance``); with no floors, never.
+    """
+    if not floors:
+        return ''
+    (bottom, top), names = floors.bounds, floors.names
+    if position > top + tolerance:
+        where = f'{position - top:.6g} m above the top floor {names[-1]!r} at {top!r} m'
+    elif position < bottom - tolerance:
+        where = f'{bottom - position:.6g} m below the lowest floor {names[0]!r} at {bottom!r} m'
+    else:
+        return ''
+    return (f'the measured car is at {position!r} m, outside the shaft ({where}; '
+            f'levelling_tolerance {tolerance * 1e3:g} mm): the node serves nothing and '
+            'commands no motion; bring the car into the shaft (by inspection or manual '
+            'drive): the first measurement inside it homes the reference there')
+
+
 def at_once(floors: Floors, floor: str, position: float, reference: float,
             tolerance: float) -> Optional[Outcome]:
     """Return the SUCCEEDED Outcome of a goal to ``floor`` the measured car is level at, or None.
@@ -215,6 +239,7 @@ class MeasuredCar:
         self._latest: Optional[Measurement] = None
         self._received_ns = 0  # when the latest measurement was taken (node clock)
         self._waiting: Optional[Wait] = START
+        self._outside = ''  # why the car is outside the shaft while START waits, '' if not
         self._stale = False  # measurements stopped (a timeout fault) and have not come again
         self._fault = ''  # said in the car state, '' when none
         # Measurements stamped at or before this are not judged (they were taken before the
@@ -253,7 +278,7 @@ class MeasuredCar:
     def refusal(self, now_ns: int) -> str:
         """Return why no motion may start now ('' if one may)."""
         if self._waiting is START:
-            return NOT_MEASURED_YET
+            return self._outside or NOT_MEASURED_YET
         if self._waiting is RESET:
             return RESET_WAIT
         if self._stale:
@@ -315,6 +340,14 @@ class MeasuredCar:
             reason = 'after a simulator reset'
         self._reset(segment)
         return replace(self._rehome(reason, now_ns), aborted=aborted)
+
+    def outside(self, text: str) -> bool:
+        """Take a first measurement outside the shaft (``text`` says why); return if new.
+
+        Motions stay refused, with ``text``, until a measurement inside the shaft.
+        """
+        new, self._outside = not self._outside, text
+        return new
 
     def clock_went_back(self, now_ns: int, segment: Segment) -> Verdict:
         """Take the node clock going back (the car re-homed on ``segment``): wait for the jump.

@@ -338,3 +338,37 @@ def test_a_clock_reset_after_a_late_measurement_still_waits_for_the_jump():
     thread.join(5.0)
     assert outcome[0].status == ABORTED and 'the clock went back' in outcome[0].message
     assert s.controller.accept_goal('x', '1').message == RESET_WAIT
+
+
+TOP = 11.5  # floor '3', the five floors' top (m)
+BOTTOM = -4.0  # floor 'B1'
+
+
+@pytest.mark.parametrize('position', [12.0, beyond(TOP + TOLERANCE), -beyond(-BOTTOM + TOLERANCE)])
+def test_a_first_measurement_outside_the_shaft_serves_nothing(position):
+    """Issue 21 item 4: a fault said once, no reference, no hold, every goal refused."""
+    s = MeasuredSetup()
+    for _ in range(10):
+        s.measure(position)
+        s.step()
+    faults = s.faults()
+    assert len(faults) == 1 and faults[0].startswith(
+        f'the measured car is at {position!r} m, outside the shaft')
+    assert 'bring the car into the shaft' in faults[0]
+    assert s.listener.of('reference') == [] and s.listener.of('home') == []
+    assert s.listener.of('rehomed') == []
+    refused = s.controller.accept_goal('g', '1')
+    assert refused.status == ABORTED and refused.message == faults[0]
+    s.measure(TOP)  # brought into the shaft: homed there
+    assert s.listener.of('home') == [(s.now, TOP)]
+    assert s.controller.accept_goal('h', '1') is None
+
+
+@pytest.mark.parametrize('position, home', [(TOP + TOLERANCE, TOP),
+                                            (BOTTOM - TOLERANCE, BOTTOM)])
+def test_a_first_measurement_within_levelling_tolerance_beyond_an_end_homes_at_it(position,
+                                                                                  home):
+    s = MeasuredSetup()
+    s.measure(position)
+    s.step()
+    assert s.faults() == [] and s.reference().position == home
