@@ -70,6 +70,7 @@ class RmfAdapter:
         self.session = LiftSession(lift_name, floor_names)
         self._floor_names = tuple(floor_names)
         self._goal: Optional[Hashable] = None  # the token of the goal a request gave the car
+        self._goals = 0  # the goals requests gave the car: each token is unique
 
     def held_by(self) -> str:
         """Return why a goal, journey or door call is refused while a session holds, or ''."""
@@ -102,11 +103,7 @@ class RmfAdapter:
         decision = self.session.request(request)
         reason = ''
         if decision.action is SERVE:
-            token = ('rmf', request.session_id, now_ns)
-            outcome = car.go_to_floor(token, decision.floor, now_ns, open_door=decision.open_door)
-            self._goal = token
-            if outcome is not None and outcome.status is not SUCCEEDED:
-                reason = outcome.message
+            reason = self._serve(car, request.session_id, decision, now_ns)
         elif decision.action is RELEASE:
             if self._goal is not None:
                 car.end_goal(self._goal, now_ns, 'the RMF session ended')
@@ -117,6 +114,19 @@ class RmfAdapter:
             except Refused as error:
                 reason = f'the door stays as it is: {error}'
         return RmfAnswer(decision, reason)
+
+    def _serve(self, car: Car, session_id: str, decision: Decision, now_ns: int) -> str:
+        """Give ``car`` the goal ``decision`` asks for; return why it could not, or ''.
+
+        Each goal has a token of its own (two decisions may come at one instant).
+        """
+        self._goals += 1
+        token = ('rmf', session_id, now_ns, self._goals)
+        outcome = car.go_to_floor(token, decision.floor, now_ns, open_door=decision.open_door)
+        self._goal = token
+        if outcome is not None and outcome.status is not SUCCEEDED:
+            return outcome.message
+        return ''
 
     def stopped(self) -> str:
         """Take a stop of the car (~/stop); return what it did to the session, or ''.

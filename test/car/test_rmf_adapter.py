@@ -59,3 +59,20 @@ def test_a_stop_holds_the_session_until_resume():
     assert rmf.status(car, T0 + NS).current_mode == MODE_EMERGENCY
     resumed = rmf.resume()
     assert resumed.resumed and resumed.message.startswith(f'RMF session {ROBOT!r} resumed')
+
+
+def end_session(session=ROBOT):
+    return Request('lift_1', session, REQUEST_END_SESSION, '', DOOR_CLOSED)
+
+
+def test_two_decisions_at_one_instant_have_their_own_goals():
+    """Issue 21 item 6: the second preempts the first; END_SESSION still ends the second."""
+    car, rmf = bare()
+    rmf.request(car, Request('lift_1', ROBOT, REQUEST_AGV_MODE, '3', DOOR_OPEN), T0)
+    rmf.request(car, Request('lift_1', ROBOT, REQUEST_AGV_MODE, '2', DOOR_OPEN), T0)
+    assert rmf.status(car, T0).destination_floor == '2'
+    assert car.goal_floor() == '2'  # the preempted goal's outcome is not taken for it
+    rmf.request(car, end_session(), T0 + NS)
+    assert car.goal_floor() == ''
+    arrival = car.segment.end_ns()
+    assert rmf.status(car, arrival + 10 * NS).door_state == DOOR_CLOSED  # no session: closed
