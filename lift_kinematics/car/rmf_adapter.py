@@ -118,15 +118,21 @@ class RmfAdapter:
     def _serve(self, car: Car, session_id: str, decision: Decision, now_ns: int) -> str:
         """Give ``car`` the goal ``decision`` asks for; return why it could not, or ''.
 
-        Each goal has a token of its own (two decisions may come at one instant).
+        Each goal has a token of its own (two decisions may come at one instant). Nobody
+        waits for these goals' outcomes: the one it preempted, and its own if it ended at
+        once, are collected here, the rest by :meth:`status`.
         """
         self._goals += 1
         token = ('rmf', session_id, now_ns, self._goals)
         outcome = car.go_to_floor(token, decision.floor, now_ns, open_door=decision.open_door)
-        self._goal = token
-        if outcome is not None and outcome.status is not SUCCEEDED:
-            return outcome.message
-        return ''
+        if self._goal is not None and not car.goal_active(self._goal):  # preempted, or ended
+            car.goal_outcome(self._goal, now_ns)
+            self._goal = None
+        if outcome is None:
+            self._goal = token
+            return ''
+        car.goal_outcome(token, now_ns)  # refused (the car keeps its goal) or done at once
+        return outcome.message if outcome.status is not SUCCEEDED else ''
 
     def stopped(self) -> str:
         """Take a stop of the car (~/stop); return what it did to the session, or ''.

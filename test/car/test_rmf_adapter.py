@@ -76,3 +76,13 @@ def test_two_decisions_at_one_instant_have_their_own_goals():
     assert car.goal_floor() == ''
     arrival = car.segment.end_ns()
     assert rmf.status(car, arrival + 10 * NS).door_state == DOOR_CLOSED  # no session: closed
+
+
+def test_a_day_of_requests_keeps_no_outcomes():
+    """Issue 21 item 7: 10,000 requests, each preempting the last, leave no outcome behind."""
+    car, rmf = bare()
+    for i in range(10_000):
+        rmf.request(car, Request('lift_1', ROBOT, REQUEST_AGV_MODE, ('1', '2')[i % 2],
+                                 DOOR_OPEN), T0 + i * NS // 10)
+        rmf.status(car, T0 + i * NS // 10)
+    assert len(car._outcomes) == 0  # the car's own store: what leaked grew by one a request
