@@ -139,8 +139,10 @@ class LiftSession:
     def resume(self) -> bool:
         """Leave the emergency mode; the holder's next request is served (even a re-send).
 
-        Return whether the lift was in emergency mode.
+        Return whether the lift was in emergency mode; if it was not, nothing changes (the
+        request being served is still served: its re-sends change nothing).
         """
-        was = self.emergency
+        if not self.emergency:
+            return False
         self.emergency, self._served = False, None
-        return was
+        return True

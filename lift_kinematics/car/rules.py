@@ -748,10 +748,12 @@ class Car:
     def end_goal(self, token: Hashable, now_ns: int, message: str) -> None:
         """End goal ``token``, if the car serves it, as aborted with ``message``.
 
-        The car's motion goes on (to the goal's floor); only the goal ends.
+        A motion that has left goes on (to the goal's floor); one that waits for the door
+        to close is dropped (the departure is cancelled: the car stays where it rests).
         """
         self._settle(now_ns)
         if self.goal_active(token):
+            self._pending = None
             self._end_goal(now_ns, message)
 
     def goal_active(self, token: Hashable) -> bool:

@@ -86,3 +86,29 @@ def test_a_day_of_requests_keeps_no_outcomes():
                                  DOOR_OPEN), T0 + i * NS // 10)
         rmf.status(car, T0 + i * NS // 10)
     assert len(car._outcomes) == 0  # the car's own store: what leaked grew by one a request
+
+
+def test_end_session_before_departure_cancels_the_departure():
+    """Issue 21 item 8: the car waits for its door to close; END_SESSION: it stays, closed."""
+    car, rmf = bare()
+    rmf.request(car, Request('lift_1', ROBOT, REQUEST_AGV_MODE, 'G', DOOR_OPEN), T0)
+    opened = T0 + round(car.door.open_time * NS)
+    assert rmf.status(car, opened).door_state == DOOR_OPEN
+    rmf.request(car, Request('lift_1', ROBOT, REQUEST_AGV_MODE, '2', DOOR_OPEN), opened)
+    end = rmf.request(car, end_session(), opened + NS)  # the door still closing
+    assert (end.decision.action, end.reason) == (RELEASE, '')
+    later = rmf.status(car, opened + 60 * NS)
+    assert (later.current_floor, later.door_state, later.motion_state, later.session_id) == (
+        'G', DOOR_CLOSED, 0, '')
+    assert car.reference(opened + 60 * NS).position == 0.0 and car.goal_floor() == ''
+
+
+def test_resume_without_an_emergency_changes_nothing():
+    """Issue 21 item 8: the next re-send is not served again."""
+    car, rmf = bare()
+    rmf.request(car, Request('lift_1', ROBOT, REQUEST_AGV_MODE, '1', DOOR_OPEN), T0)
+    segment = car.segment
+    assert rmf.resume() == (False, 'nothing to resume')
+    again = rmf.request(car, Request('lift_1', ROBOT, REQUEST_AGV_MODE, '1', DOOR_OPEN),
+                        T0 + NS)
+    assert again.decision.action == IGNORE and car.segment is segment
