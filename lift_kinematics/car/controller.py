@@ -390,8 +390,9 @@ class CarController:
         holds the lift) the goal ends at once, aborted (CLOCK_NOT_RUNNING, ...). With
         ``open_door`` the door opens on arrival and the goal succeeds when it is open.
         Measured, a goal to the floor the measured car is level at (within
-        levelling_tolerance) while the reference rests succeeds at once (without
-        ``open_door``).
+        levelling_tolerance) while the reference rests (without ``open_door``) is one for the
+        floor the car rests at: it preempts, closes the door, and succeeds once it is closed
+        (at once if it is).
         """
         with self.lock:
             now_ns = self._now()
@@ -400,11 +401,9 @@ class CarController:
             if refusal:
                 outcome = self._car.refuse_goal(token, refusal, now_ns)
             else:
-                outcome = None if open_door else self._level_at_once(
-                    token, floor, now_ns, max_velocity, max_acceleration, max_jerk)
-                if outcome is None:
-                    outcome = self._car.go_to_floor(token, floor, now_ns, max_velocity,
-                                                    max_acceleration, max_jerk, open_door)
+                limits = (max_velocity, max_acceleration, max_jerk)
+                outcome = self._level_goal(token, floor, now_ns, limits) if not open_door \
+                    else self._car.go_to_floor(token, floor, now_ns, *limits, open_door)
                 if outcome is None or outcome.status == SUCCEEDED:
                     self._end_levelling(f'preempted by a goal to floor {floor!r}', now_ns)
             self._changed()
@@ -421,13 +420,22 @@ class CarController:
             return self.rmf.held_by()
         return self._measured.refusal(now_ns) if self._measured is not None else ''
 
-    def _level_at_once(self, token: Hashable, floor: str, now_ns: int,
-                       *limits: float) -> Optional[Outcome]:
-        """Return (and hold) the outcome of a goal the measured car is level for, else None."""
-        outcome = self._level_outcome(floor, now_ns, *limits)
-        if outcome is not None:
-            self._held[token] = outcome
-        return outcome
+    def _level_goal(self, token: Hashable, floor: str, now_ns: int,
+                    limits: tuple[float, float, float]) -> Optional[Outcome]:
+        """Give the car goal ``token`` (door closed); return its Outcome if it ended at once.
+
+        Measured, at the floor the measured car is level at, it is served as a goal for
+        the floor the car rests at (:meth:`Car.serve_level`: it preempts and closes the
+        door); done at once, its outcome is the measured car's (held). Else the car takes it.
+        """
+        level = self._level_outcome(floor, now_ns, *limits)
+        if level is None:
+            return self._car.go_to_floor(token, floor, now_ns, *limits)
+        if self._car.serve_level(token, floor, now_ns) is None:
+            return None  # it succeeds once the door is closed
+        self._car.goal_outcome(token, now_ns)  # the car's: the measured car's is said
+        self._held[token] = level
+        return level
 
     def _level_outcome(self, floor: str, now_ns: int, *limits: float) -> Optional[Outcome]:
         """Return the SUCCEEDED outcome of a goal the measured car is level for, else None.

@@ -555,6 +555,17 @@ class Car:
         arrival_ns = trial._segment().end_ns() if moves else now_ns
         return Estimate(floor, '', arrival_ns, trial.door.open(arrival_ns).end_ns)
 
+    def serve_level(self, token: Hashable, floor: str, now_ns: int) -> Optional[Outcome]:
+        """Serve a goal to ``floor`` (door closed) as one for the floor the car rests at.
+
+        For a measured car level at ``floor`` while the reference rests within
+        levelling_tolerance of it: the goal the car served ends preempted (a motion waiting
+        for the door is dropped) and the door closes; the outcome is returned (and kept) if
+        the door is closed already, else the goal succeeds once it is.
+        """
+        self._settle(now_ns)
+        return self._at_floor(token, floor, now_ns, open_door=False)
+
     def _at_floor(self, token: Hashable, floor: str, now_ns: int,
                   open_door: bool) -> Optional[Outcome]:
         """Serve a goal for the floor the car rests at: the door there as the goal asks."""

@@ -372,3 +372,38 @@ def test_a_first_measurement_within_levelling_tolerance_beyond_an_end_homes_at_i
     s.measure(position)
     s.step()
     assert s.faults() == [] and s.reference().position == home
+
+
+def open_at_g():
+    """Return a started MeasuredSetup at G followed exactly, its door OPEN."""
+    s = started(0.0)
+    s.follower = exact
+    s.controller.set_door(True)
+    s.run(3.0)
+    return s
+
+
+def test_a_goal_to_the_level_floor_closes_an_open_door_and_succeeds_when_closed():
+    """Issue 21 item 9: as the open-loop car, a goal arriving closed closes the door."""
+    s = open_at_g()
+    accepted = s.now
+    assert s.controller.accept_goal('g', 'G') is None  # not at once: the door must close
+    thread, _, outcome = s.follow('g')
+    s.run(3.05)
+    thread.join(5.0)
+    assert outcome[0].status == SUCCEEDED and s.car.door.state(s.now) == 'CLOSED'
+    assert outcome[0].journey_time == pytest.approx(3.0, abs=1e-9)
+    assert s.car.door.when_closed() == accepted + 3 * NS
+
+
+def test_a_goal_to_the_level_floor_preempts_a_goal_waiting_to_leave():
+    """Issue 21 item 9: the goal to '1' waiting for its door ends preempted; the car stays."""
+    s = open_at_g()
+    assert s.controller.accept_goal('up', '1') is None  # waits for the door to close
+    thread, _, outcome = s.follow('up')
+    s.controller.accept_goal('g', 'G')
+    thread.join(5.0)
+    assert outcome[0].status == ABORTED and outcome[0].message == \
+        "preempted by a goal to floor 'G'"
+    s.run(10.0)
+    assert s.reference().position == 0.0 and s.car.segment.kind == REST
