@@ -718,6 +718,8 @@ class CarController:
             return
         if verdict.fault:
             self._listener.fault(verdict.fault, now_ns)
+            if self.rmf is not None:
+                self.rmf.stopped()  # in a session: MODE_EMERGENCY until ~/resume
         self._held.update(verdict.aborted)
         if verdict.stop:
             self._car.abort_goal(now_ns, verdict.fault)

@@ -9,8 +9,11 @@ states when due; the node only converts messages.
 
 The state, as RMF's simulated lifts say it: ``current_floor`` the floor the car rests at, else
 the nearest (also while moving); ``door_state`` DOOR_OPEN or DOOR_CLOSED only when the door is,
-DOOR_MOVING while it opens or closes; ``destination_floor`` the session's floor while a session
-holds the lift, else the floor of the goal the car serves; ``current_mode`` the session's.
+DOOR_MOVING while it opens or closes; ``destination_floor`` the floor of the request the car
+has taken, else the floor of the goal the car serves; ``current_mode`` the session's
+(MODE_EMERGENCY after a stop or a measured car's fault in a session). A request counts as
+served only once the car has taken it: one the car refused, or whose goal ended other than
+succeeded (a fault, a stop, a reset), is tried again at the holder's next request.
 """
 
 from typing import Hashable, NamedTuple, Optional, Sequence
@@ -81,13 +84,16 @@ class RmfAdapter:
     def status(self, car: Car, now_ns: int) -> LiftStatus:
         """Return the lift's :class:`LiftStatus` at ``now_ns`` (see the module docstring)."""
         if self._goal is not None:  # nobody waits for its outcome: drop it once ended
-            if car.goal_outcome(self._goal, now_ns) is not None:
+            outcome = car.goal_outcome(self._goal, now_ns)
+            if outcome is not None:
                 self._goal = None
+                if outcome.status is not SUCCEEDED:  # a fault, a stop, a reset: try again
+                    self.session.not_taken()
         status, session = car.status(now_ns), self.session
         return LiftStatus(
             lift_name=session.lift_name, available_floors=self._floor_names,
             current_floor=car.floors.at(status.position) or status.current_floor,
-            destination_floor=session.destination_floor if session.holder else car.goal_floor(),
+            destination_floor=session.destination_floor or car.goal_floor(),
             door_state=_DOORS.get(status.door, DOOR_MOVING),
             motion_state=_MOTIONS[status.direction], available_modes=AVAILABLE_MODES,
             current_mode=session.mode, session_id=session.holder)
@@ -132,7 +138,10 @@ class RmfAdapter:
             self._goal = token
             return ''
         car.goal_outcome(token, now_ns)  # refused (the car keeps its goal) or done at once
-        return outcome.message if outcome.status is not SUCCEEDED else ''
+        if outcome.status is SUCCEEDED:
+            return ''
+        self.session.not_taken()  # a re-send tries again
+        return outcome.message
 
     def stopped(self) -> str:
         """Take a stop of the car (~/stop); return what it did to the session, or ''.

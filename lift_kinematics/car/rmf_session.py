@@ -131,6 +131,14 @@ class LiftSession:
         return Decision(IGNORE, reason=f'session {request.session_id!r}: {reason}: ignored',
                         log=first)
 
+    def not_taken(self) -> None:
+        """Take that the car did not take, or did not finish, the request being served.
+
+        It counts as served no more: the holder's next request, a re-send too, is served
+        (tried) again. The session and its mode are kept.
+        """
+        self._served = None
+
     def stopped(self) -> None:
         """Take a stop of the car (~/stop): in a session, serve nothing until resumed."""
         if self.holder:

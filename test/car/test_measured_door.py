@@ -12,7 +12,8 @@ ulp beyond.
 from lift_kinematics.car.rules import ABORTED, Refused, SUCCEEDED
 from lift_kinematics.car.door import CLOSED, CLOSING, OPEN, OPENING
 from lift_kinematics.car.rmf_adapter import RmfAdapter
-from lift_kinematics.car.rmf_session import DOOR_OPEN, Request, REQUEST_AGV_MODE
+from lift_kinematics.car.rmf_session import (
+    DOOR_OPEN, IGNORE, MODE_EMERGENCY, Request, REQUEST_AGV_MODE, SERVE)
 import pytest
 from support.controller_setup import TICK_NS
 from support.controller_setup import door_log
@@ -177,3 +178,24 @@ def test_the_door_service_closes_the_door_between_floors():
     assert s.controller.set_door(False).startswith('door closing at 4.47 m')
     with pytest.raises(Refused, match='the car is between floors, at 4.47 m'):
         s.controller.set_door(True)
+
+
+def test_a_fault_in_an_rmf_session_is_an_emergency_until_resume():
+    """Issue 21 item 5: LiftState says MODE_EMERGENCY; ~/resume, then the re-send is served."""
+    s = started(4.5)
+    s.controller.rmf = RmfAdapter('lift_a', s.car.floors.names)
+    request = Request('lift_a', 'fleet/robot', REQUEST_AGV_MODE, '3', DOOR_OPEN)
+    s.follower = exact
+    s.controller.rmf_request(request)
+    s.run(2.0)
+    s.follower = offset(0.5)
+    s.step()
+    assert s.faults()
+    lift = s.controller.rmf.status(s.car, s.now)
+    assert (lift.current_mode, lift.session_id) == (MODE_EMERGENCY, 'fleet/robot')
+    s.follower = exact
+    s.run(5.0)
+    assert s.controller.rmf_request(request).decision.action == IGNORE
+    assert s.controller.resume().resumed
+    decision, reason = s.controller.rmf_request(request)
+    assert (decision.action, reason) == (SERVE, '') and s.car.goal_floor() == '3'

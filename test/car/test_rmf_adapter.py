@@ -112,3 +112,32 @@ def test_resume_without_an_emergency_changes_nothing():
     again = rmf.request(car, Request('lift_1', ROBOT, REQUEST_AGV_MODE, '1', DOOR_OPEN),
                         T0 + NS)
     assert again.decision.action == IGNORE and car.segment is segment
+
+
+def test_a_request_the_car_refuses_is_tried_again_at_each_resend():
+    """Issue 21 item 5: refused (the moving car cannot keep a lowered rating), then taken."""
+    car, rmf = bare()
+    car.go_to_floor('operator', '3', T0)
+    car.ratings = LiftLimits(0.5, 1.0, 2.0)
+    request = Request('lift_1', ROBOT, REQUEST_AGV_MODE, '1', DOOR_OPEN)
+    first = rmf.request(car, request, T0 + 3 * NS)
+    assert first.decision.action == SERVE and 'cannot keep these limits' in first.reason
+    assert rmf.status(car, T0 + 3 * NS).destination_floor == '3'  # the car's, not the session's
+    again = rmf.request(car, request, T0 + 4 * NS)  # still moving: refused again
+    assert again.decision.action == SERVE and 'cannot keep these limits' in again.reason
+    rest = car.segment.end_ns()
+    served = rmf.request(car, request, rest)
+    assert (served.decision.action, served.reason) == (SERVE, '')
+    assert car.goal_floor() == '1' and rmf.status(car, rest).destination_floor == '1'
+    assert rmf.request(car, request, rest + 1).decision.action == IGNORE  # taken: re-sends
+
+
+def test_a_session_goal_ended_by_a_reset_is_tried_again():
+    """Issue 21 item 5: a simulator reset mid-ride; the re-send is served from the rest."""
+    car, rmf = bare()
+    request = Request('lift_1', ROBOT, REQUEST_AGV_MODE, '3', DOOR_OPEN)
+    rmf.request(car, request, T0)
+    car.clock_went_back(T0 + 3 * NS, NS)
+    assert rmf.status(car, NS).current_mode == MODE_AGV
+    again = rmf.request(car, request, NS + 1)
+    assert (again.decision.action, again.reason) == (SERVE, '') and car.goal_floor() == '3'
