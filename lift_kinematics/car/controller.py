@@ -63,7 +63,7 @@ from lift_kinematics.car.schema import CAR_MOVES, DOOR_MOVES
 from lift_kinematics.plan.floors import Floors
 from lift_kinematics.plan.journey import plan_journey, RestJourney
 from lift_kinematics.car.measured import (
-    clamp, MeasuredCar, Measurement, SETTING_NAMES, START, Verdict)
+    clamp, MeasuredCar, Measurement, outside_shaft, SETTING_NAMES, START, Verdict)
 from lift_kinematics.car.ratings import LIMIT_NAMES, resolve_limits
 
 CLOCK_NOT_RUNNING = ('the node clock is not running (time 0: use_sim_time is true and no '
@@ -191,6 +191,7 @@ class CarController:
         # the measured car's (a goal level at once, goals ended while levelling).
         self._held: dict[Hashable, Outcome] = {}
         self._closing = False
+        self._tick_failed = False  # the latest tick failed (the car stopped at the first)
         self.rmf = rmf
         self._lift_said: tuple[Optional[LiftStatus], int] = (None, 0)  # said last, when (ns)
         self._measured = measured
@@ -293,34 +294,48 @@ class CarController:
 
         A tick at the instant of the latest set-point says nothing: under sim time the
         stream's timer can fire twice at one /clock time (seen: a set-point stamped 0.9 s
-        twice, 2 ms apart, with lift_sim_node at real time).
+        twice, 2 ms apart, with lift_sim_node at real time). The first tick that fails
+        unexpectedly after one that did not stops the car (:meth:`stop`, with its fall-back;
+        the stop is said to :meth:`Listener.error`); the error propagates, for the caller to
+        say.
         """
         with self.lock:
-            now_ns = self._now()
-            if now_ns == 0 or self._closing or now_ns == self._said_ns:
-                return  # the clock does not run yet (nothing to stamp), or this instant is said
-            m = self._measured
-            if m is not None:
-                if m.waiting is not START:
-                    self._supervise(m, now_ns, measurement=False)
-                if m.waiting:
-                    return  # no measured car yet: nothing to rest at
-            reference = self._car.reference(now_ns)
-            self._announce()  # a motion that waited for its door starts
-            self._say_door(now_ns)
-            self._listener.reference(reference, now_ns, self._car.door)
-            self._said_ns = now_ns
-            moving = self._car.moving(now_ns)
-            if moving != self._was_moving:  # the car starts or stops: say it at this tick
-                self._state_check_ns, self._was_moving = 0, moving
-            if self._following:
-                self.lock.notify_all()  # goal loops pace their feedback by the clock
-            if now_ns >= self._state_check_ns:
-                self._say_state(now_ns)
-                self._say_lift(now_ns)
-                self._state_check_ns = now_ns + CAR_STATE_CHECK_NS
-            elif now_ns - self._lift_said[1] >= CAR_STATE_PERIOD_NS:
-                self._say_lift(now_ns)  # due off the check's grid (a change moved the grid)
+            try:
+                self._tick()
+            except Exception:  # noqa: B902 - the car stopped, then raised again
+                if not self._tick_failed:
+                    self._tick_failed = True
+                    self._stop_after_failure(self._latest_ns)
+                raise
+            self._tick_failed = False
+
+    def _tick(self) -> None:
+        """Do :meth:`tick`'s work (lock held)."""
+        now_ns = self._now()
+        if now_ns == 0 or self._closing or now_ns == self._said_ns:
+            return  # the clock does not run yet (nothing to stamp), or this instant is said
+        m = self._measured
+        if m is not None:
+            if m.waiting is not START:
+                self._supervise(m, now_ns, measurement=False)
+            if m.waiting:
+                return  # no measured car yet: nothing to rest at
+        reference = self._car.reference(now_ns)
+        self._announce()  # a motion that waited for its door starts
+        self._say_door(now_ns)
+        self._listener.reference(reference, now_ns, self._car.door)
+        self._said_ns = now_ns
+        moving = self._car.moving(now_ns)
+        if moving != self._was_moving:  # the car starts or stops: say it at this tick
+            self._state_check_ns, self._was_moving = 0, moving
+        if self._following:
+            self.lock.notify_all()  # goal loops pace their feedback by the clock
+        if now_ns >= self._state_check_ns:
+            self._say_state(now_ns)
+            self._say_lift(now_ns)
+            self._state_check_ns = now_ns + CAR_STATE_CHECK_NS
+        elif now_ns - self._lift_said[1] >= CAR_STATE_PERIOD_NS:
+            self._say_lift(now_ns)  # due off the check's grid (a change moved the grid)
 
     # ------------------------------------------------------------------ journeys
     def plan_journey(self, distance: float, max_velocity: float = 0.0,
@@ -376,8 +391,9 @@ class CarController:
         holds the lift) the goal ends at once, aborted (CLOCK_NOT_RUNNING, ...). With
         ``open_door`` the door opens on arrival and the goal succeeds when it is open.
         Measured, a goal to the floor the measured car is level at (within
-        levelling_tolerance) while the reference rests succeeds at once (without
-        ``open_door``).
+        levelling_tolerance) while the reference rests (without ``open_door``) is one for the
+        floor the car rests at: it preempts, closes the door, and succeeds once it is closed
+        (at once if it is).
         """
         with self.lock:
             now_ns = self._now()
@@ -386,11 +402,9 @@ class CarController:
             if refusal:
                 outcome = self._car.refuse_goal(token, refusal, now_ns)
             else:
-                outcome = None if open_door else self._level_at_once(
-                    token, floor, now_ns, max_velocity, max_acceleration, max_jerk)
-                if outcome is None:
-                    outcome = self._car.go_to_floor(token, floor, now_ns, max_velocity,
-                                                    max_acceleration, max_jerk, open_door)
+                limits = (max_velocity, max_acceleration, max_jerk)
+                outcome = self._level_goal(token, floor, now_ns, limits) if not open_door \
+                    else self._car.go_to_floor(token, floor, now_ns, *limits, open_door)
                 if outcome is None or outcome.status == SUCCEEDED:
                     self._end_levelling(f'preempted by a goal to floor {floor!r}', now_ns)
             self._changed()
@@ -407,13 +421,22 @@ class CarController:
             return self.rmf.held_by()
         return self._measured.refusal(now_ns) if self._measured is not None else ''
 
-    def _level_at_once(self, token: Hashable, floor: str, now_ns: int,
-                       *limits: float) -> Optional[Outcome]:
-        """Return (and hold) the outcome of a goal the measured car is level for, else None."""
-        outcome = self._level_outcome(floor, now_ns, *limits)
-        if outcome is not None:
-            self._held[token] = outcome
-        return outcome
+    def _level_goal(self, token: Hashable, floor: str, now_ns: int,
+                    limits: tuple[float, float, float]) -> Optional[Outcome]:
+        """Give the car goal ``token`` (door closed); return its Outcome if it ended at once.
+
+        Measured, at the floor the measured car is level at, it is served as a goal for
+        the floor the car rests at (:meth:`Car.serve_level`: it preempts and closes the
+        door); done at once, its outcome is the measured car's (held). Else the car takes it.
+        """
+        level = self._level_outcome(floor, now_ns, *limits)
+        if level is None:
+            return self._car.go_to_floor(token, floor, now_ns, *limits)
+        if self._car.serve_level(token, floor, now_ns) is None:
+            return None  # it succeeds once the door is closed
+        self._car.goal_outcome(token, now_ns)  # the car's: the measured car's is said
+        self._held[token] = level
+        return level
 
     def _level_outcome(self, floor: str, now_ns: int, *limits: float) -> Optional[Outcome]:
         """Return the SUCCEEDED outcome of a goal the measured car is level for, else None.
@@ -613,6 +636,14 @@ class CarController:
         except Exception as error:  # noqa: B902 - a stop must stop the car even then
             return self._fallback_stop(now_ns, error)
 
+    def _stop_after_failure(self, now_ns: int) -> None:
+        """Stop the car after a failed tick (lock held); a stop that fails too is said."""
+        try:
+            self._listener.error(f'a tick failed: the car stopped: {self._stop(now_ns)}')
+        except Exception:  # noqa: B902 - said; the tick's own error propagates
+            self._listener.error(f'the stop after the failed tick failed too:\n'
+                                 f'{traceback.format_exc()}')
+
     def _fallback_stop(self, now_ns: int, error: Exception) -> str:
         """Stop under the motion's limits, else the ratings, after ``error``; return a summary."""
         self._listener.error(f'stop failed, falling back:\n{traceback.format_exc()}')
@@ -632,8 +663,10 @@ class CarController:
 
         Ignored while the clock does not run. A ``stamp_ns`` of 0 (unstamped) is taken as
         now. The measured car (:class:`~lift_kinematics.car.measured.MeasuredCar`) decides:
-        the first re-homes the reference exactly there; a stamp before the previous one is
-        a simulator reset (the goal ends, the reference re-homes at it); others are judged
+        the first re-homes the reference exactly there (one outside the shaft is a fault
+        said once, and the wait goes on: :func:`~lift_kinematics.car.measured.outside_shaft`);
+        a stamp back by more than measurement_timeout is a simulator reset (the goal ends, the
+        reference re-homes at it), one back by less is dropped; others are judged
         against the reference at their stamp (a tracking fault: see the module docstring of
         :mod:`lift_kinematics.car.measured`).
 
@@ -649,6 +682,12 @@ class CarController:
             now_ns = self._now()
             if now_ns == 0 or self._closing:
                 return
+            if m.waiting is START:
+                outside = outside_shaft(self.floors, position, m.settings.levelling_tolerance)
+                if outside:
+                    if m.outside(outside):
+                        self._listener.fault(outside, now_ns)
+                    return
             verdict = m.take(Measurement(position, velocity, stamp_ns or now_ns), now_ns,
                              self._car.segment)
             self.lock.notify_all()  # goals levelling
@@ -680,6 +719,8 @@ class CarController:
             return
         if verdict.fault:
             self._listener.fault(verdict.fault, now_ns)
+            if self.rmf is not None:
+                self.rmf.stopped()  # in a session: MODE_EMERGENCY until ~/resume
         self._held.update(verdict.aborted)
         if verdict.stop:
             self._car.abort_goal(now_ns, verdict.fault)
@@ -689,7 +730,7 @@ class CarController:
             position = clamp(self.floors, rehome.position)
             self._car.rest_at(position, now_ns, rehome.reason)
             if rehome.first:
-                self._listener.measured_home(rehome.position, now_ns)
+                self._listener.measured_home(position, now_ns)
             else:
                 self._listener.rehomed(position, now_ns, rehome.reason)
         if verdict.open_door:

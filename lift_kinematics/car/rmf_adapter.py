@@ -9,8 +9,11 @@ states when due; the node only converts messages.
 
 The state, as RMF's simulated lifts say it: ``current_floor`` the floor the car rests at, else
 the nearest (also while moving); ``door_state`` DOOR_OPEN or DOOR_CLOSED only when the door is,
-DOOR_MOVING while it opens or closes; ``destination_floor`` the session's floor while a session
-holds the lift, else the floor of the goal the car serves; ``current_mode`` the session's.
+DOOR_MOVING while it opens or closes; ``destination_floor`` the floor of the request the car
+has taken, else the floor of the goal the car serves; ``current_mode`` the session's
+(MODE_EMERGENCY after a stop or a measured car's fault in a session). A request counts as
+served only once the car has taken it: one the car refused, or whose goal ended other than
+succeeded (a fault, a stop, a reset), is tried again at the holder's next request.
 """
 
 from typing import Hashable, NamedTuple, Optional, Sequence
@@ -70,6 +73,7 @@ class RmfAdapter:
         self.session = LiftSession(lift_name, floor_names)
         self._floor_names = tuple(floor_names)
         self._goal: Optional[Hashable] = None  # the token of the goal a request gave the car
+        self._goals = 0  # the goals requests gave the car: each token is unique
 
     def held_by(self) -> str:
         """Return why a goal, journey or door call is refused while a session holds, or ''."""
@@ -80,13 +84,16 @@ class RmfAdapter:
     def status(self, car: Car, now_ns: int) -> LiftStatus:
         """Return the lift's :class:`LiftStatus` at ``now_ns`` (see the module docstring)."""
         if self._goal is not None:  # nobody waits for its outcome: drop it once ended
-            if car.goal_outcome(self._goal, now_ns) is not None:
+            outcome = car.goal_outcome(self._goal, now_ns)
+            if outcome is not None:
                 self._goal = None
+                if outcome.status is not SUCCEEDED:  # a fault, a stop, a reset: try again
+                    self.session.not_taken()
         status, session = car.status(now_ns), self.session
         return LiftStatus(
             lift_name=session.lift_name, available_floors=self._floor_names,
             current_floor=car.floors.at(status.position) or status.current_floor,
-            destination_floor=session.destination_floor if session.holder else car.goal_floor(),
+            destination_floor=session.destination_floor or car.goal_floor(),
             door_state=_DOORS.get(status.door, DOOR_MOVING),
             motion_state=_MOTIONS[status.direction], available_modes=AVAILABLE_MODES,
             current_mode=session.mode, session_id=session.holder)
@@ -102,11 +109,7 @@ class RmfAdapter:
         decision = self.session.request(request)
         reason = ''
         if decision.action is SERVE:
-            token = ('rmf', request.session_id, now_ns)
-            outcome = car.go_to_floor(token, decision.floor, now_ns, open_door=decision.open_door)
-            self._goal = token
-            if outcome is not None and outcome.status is not SUCCEEDED:
-                reason = outcome.message
+            reason = self._serve(car, request.session_id, decision, now_ns)
         elif decision.action is RELEASE:
             if self._goal is not None:
                 car.end_goal(self._goal, now_ns, 'the RMF session ended')
@@ -117,6 +120,28 @@ class RmfAdapter:
             except Refused as error:
                 reason = f'the door stays as it is: {error}'
         return RmfAnswer(decision, reason)
+
+    def _serve(self, car: Car, session_id: str, decision: Decision, now_ns: int) -> str:
+        """Give ``car`` the goal ``decision`` asks for; return why it could not, or ''.
+
+        Each goal has a token of its own (two decisions may come at one instant). Nobody
+        waits for these goals' outcomes: the one it preempted, and its own if it ended at
+        once, are collected here, the rest by :meth:`status`.
+        """
+        self._goals += 1
+        token = ('rmf', session_id, now_ns, self._goals)
+        outcome = car.go_to_floor(token, decision.floor, now_ns, open_door=decision.open_door)
+        if self._goal is not None and not car.goal_active(self._goal):  # preempted, or ended
+            car.goal_outcome(self._goal, now_ns)
+            self._goal = None
+        if outcome is None:
+            self._goal = token
+            return ''
+        car.goal_outcome(token, now_ns)  # refused (the car keeps its goal) or done at once
+        if outcome.status is SUCCEEDED:
+            return ''
+        self.session.not_taken()  # a re-send tries again
+        return outcome.message
 
     def stopped(self) -> str:
         """Take a stop of the car (~/stop); return what it did to the session, or ''.

@@ -555,6 +555,17 @@ class Car:
         arrival_ns = trial._segment().end_ns() if moves else now_ns
         return Estimate(floor, '', arrival_ns, trial.door.open(arrival_ns).end_ns)
 
+    def serve_level(self, token: Hashable, floor: str, now_ns: int) -> Optional[Outcome]:
+        """Serve a goal to ``floor`` (door closed) as one for the floor the car rests at.
+
+        For a measured car level at ``floor`` while the reference rests within
+        levelling_tolerance of it: the goal the car served ends preempted (a motion waiting
+        for the door is dropped) and the door closes; the outcome is returned (and kept) if
+        the door is closed already, else the goal succeeds once it is.
+        """
+        self._settle(now_ns)
+        return self._at_floor(token, floor, now_ns, open_door=False)
+
     def _at_floor(self, token: Hashable, floor: str, now_ns: int,
                   open_door: bool) -> Optional[Outcome]:
         """Serve a goal for the floor the car rests at: the door there as the goal asks."""
@@ -748,10 +759,12 @@ class Car:
     def end_goal(self, token: Hashable, now_ns: int, message: str) -> None:
         """End goal ``token``, if the car serves it, as aborted with ``message``.
 
-        The car's motion goes on (to the goal's floor); only the goal ends.
+        A motion that has left goes on (to the goal's floor); one that waits for the door
+        to close is dropped (the departure is cancelled: the car stays where it rests).
         """
         self._settle(now_ns)
         if self.goal_active(token):
+            self._pending = None
             self._end_goal(now_ns, message)
 
     def goal_active(self, token: Hashable) -> bool:
@@ -762,8 +775,10 @@ class Car:
     def set_door(self, open_door: bool, now_ns: int) -> str:
         """Open (True) or close (False) the door at ``now_ns``; return a summary.
 
+        Closing is allowed between floors too (a fault's re-home may leave the car there).
+
         :raises Refused: while the car moves or a goal waits for the door, while a goal is
-            active, or with the car between floors (the door opens only at a floor)
+            active, or opening with the car between floors (the door opens only at a floor)
         """
         self._settle(now_ns)
         self.check_at_rest(now_ns)
@@ -771,11 +786,12 @@ class Car:
             raise Refused(f'a goal to floor {self._goal.floor!r} is active')
         position = self.reference(now_ns).position
         floor = self.floors.at(position)
-        if not floor:
+        if not floor and open_door:
             raise Refused(f'the car is between floors, at {position!r} m')
         self.door = self.door.open(now_ns) if open_door else self.door.close(now_ns)
         ends = self.door.end_ns  # open, or closed
-        return (f'door {"opening" if open_door else "closing"} at floor {floor!r}: '
+        where = f'floor {floor!r}' if floor else f'{position!r} m'
+        return (f'door {"opening" if open_door else "closing"} at {where}: '
                 f'{"open" if open_door else "closed"} at t = {ends * 1e-9:.9f} s')
 
     def door_to_level(self, now_ns: int) -> Optional[tuple[str, int]]:
@@ -813,6 +829,9 @@ class Car:
     def set_door_times(self, open_time: float, close_time: float, now_ns: int) -> None:
         """Take new door times (s) from ``now_ns``: they apply to the door's next motion.
 
+        The car settles first: a goal whose reference arrived with ``open_door`` has its door
+        opening from the arrival, so the change is refused until it is OPEN.
+
         :raises Refused: while the door opens or closes
         :raises TypeError, ValueError: for a bad time (see
             :func:`lift_kinematics.plan.door_times.check_door_time`)
@@ -826,6 +845,7 @@ class Car:
 
     def check_door_resting(self, now_ns: int) -> None:
         """Raise Refused while the door opens or closes (its times cannot change then)."""
+        self._settle(now_ns)
         state = self.door.state(now_ns)
         if state not in (OPEN, CLOSED):
             raise Refused(f'the door is {state}: door times change only while it is open or '
@@ -911,7 +931,11 @@ class Car:
         """Rest at ``position`` (m, inside the shaft) from ``now_ns``, whatever the car does.
 
         A goal it serves ends aborted with ``message``; the stream goes back to motion id 0.
-        For a re-home at the measured car (a simulator reset may come mid-motion).
+        Resting off a floor, a door not CLOSED closes from ``now_ns`` (a door is never open
+        between floors). For a re-home at the measured car (a simulator reset may come
+        mid-motion, a fault at a floor with the door open).
         """
         self.abort_goal(now_ns, message)
         self.segment = Segment.rest(float(position), start_ns=now_ns)
+        if not self.floors.at(position):
+            self.door = self.door.close(now_ns)

@@ -291,3 +291,119 @@ def test_bad_measurements_are_refused_with_a_reason():
     off = Setup()
     with pytest.raises(ValueError, match='measured joint states are off'):
         off.controller.measured(0.0, 0.0, T0)
+
+
+def test_a_late_measurement_is_dropped_and_the_goal_goes_on():
+    """Issue 21 item 3: one stamp 1 ms before the previous, cruising: dropped, counted."""
+    s, thread, outcome = cruising()
+    s.follower = exact
+    s.step()
+    previous = s.now
+    before = s.reference()
+    s.measure(before.position, stamp_ns=previous - 1_000_000)  # late: 1 ms back
+    s.step()
+    after = s.reference()
+    assert s.car.segment.kind == GOAL and after.motion_id == before.motion_id
+    assert after.velocity > before.velocity > 1.0  # still accelerating: no step to rest
+    assert outcome == [] and s.faults() == [] and s.measured.dropped == 1
+
+
+@pytest.mark.parametrize('back_ns, reset', [(0, False), (SILENCE_NS, False),
+                                            (SILENCE_NS + 1, True)])
+def test_a_stamp_back_by_more_than_measurement_timeout_is_a_reset(back_ns, reset):
+    s, thread, outcome = cruising()
+    s.step()
+    s.measure(s.reference().position)
+    s.measure(0.3, stamp_ns=s.now - back_ns)
+    if reset:
+        thread.join(5.0)
+        assert outcome[0].status == ABORTED and "the measured car's time went back" in \
+            outcome[0].message
+        assert s.reference().position == 0.3 and s.measured.dropped == 0
+    else:
+        s.step()
+        assert outcome == [] and s.car.segment.kind == GOAL and s.measured.dropped == 1
+
+
+def test_a_clock_reset_after_a_late_measurement_still_waits_for_the_jump():
+    """Issue 21 item 3: no stale 'measured time went back first' lets a goal through."""
+    s, thread, outcome = cruising()
+    s.step()
+    s.measure(s.reference().position, stamp_ns=s.now - 1_000_000)  # late
+    s.follower = exact
+    s.run(1.0)
+    s.follower = None
+    s.now = 5 * NS
+    s.controller.tick()  # a real reset of the node clock
+    thread.join(5.0)
+    assert outcome[0].status == ABORTED and 'the clock went back' in outcome[0].message
+    assert s.controller.accept_goal('x', '1').message == RESET_WAIT
+
+
+TOP = 11.5  # floor '3', the five floors' top (m)
+BOTTOM = -4.0  # floor 'B1'
+
+
+@pytest.mark.parametrize('position', [12.0, beyond(TOP + TOLERANCE), -beyond(-BOTTOM + TOLERANCE)])
+def test_a_first_measurement_outside_the_shaft_serves_nothing(position):
+    """Issue 21 item 4: a fault said once, no reference, no hold, every goal refused."""
+    s = MeasuredSetup()
+    for _ in range(10):
+        s.measure(position)
+        s.step()
+    faults = s.faults()
+    assert len(faults) == 1 and faults[0].startswith(
+        f'the measured car is at {position!r} m, outside the shaft')
+    assert 'bring the car into the shaft' in faults[0]
+    assert s.listener.of('reference') == [] and s.listener.of('home') == []
+    assert s.listener.of('rehomed') == []
+    refused = s.controller.accept_goal('g', '1')
+    assert refused.status == ABORTED and refused.message == faults[0]
+    s.measure(TOP)  # brought into the shaft: homed there
+    assert s.listener.of('home') == [(s.now, TOP)]
+    assert s.controller.accept_goal('h', '1') is None
+
+
+@pytest.mark.parametrize('position, home', [(TOP + TOLERANCE, TOP),
+                                            (BOTTOM - TOLERANCE, BOTTOM)])
+def test_a_first_measurement_within_levelling_tolerance_beyond_an_end_homes_at_it(position,
+                                                                                  home):
+    s = MeasuredSetup()
+    s.measure(position)
+    s.step()
+    assert s.faults() == [] and s.reference().position == home
+
+
+def open_at_g():
+    """Return a started MeasuredSetup at G followed exactly, its door OPEN."""
+    s = started(0.0)
+    s.follower = exact
+    s.controller.set_door(True)
+    s.run(3.0)
+    return s
+
+
+def test_a_goal_to_the_level_floor_closes_an_open_door_and_succeeds_when_closed():
+    """Issue 21 item 9: as the open-loop car, a goal arriving closed closes the door."""
+    s = open_at_g()
+    accepted = s.now
+    assert s.controller.accept_goal('g', 'G') is None  # not at once: the door must close
+    thread, _, outcome = s.follow('g')
+    s.run(3.05)
+    thread.join(5.0)
+    assert outcome[0].status == SUCCEEDED and s.car.door.state(s.now) == 'CLOSED'
+    assert outcome[0].journey_time == pytest.approx(3.0, abs=1e-9)
+    assert s.car.door.when_closed() == accepted + 3 * NS
+
+
+def test_a_goal_to_the_level_floor_preempts_a_goal_waiting_to_leave():
+    """Issue 21 item 9: the goal to '1' waiting for its door ends preempted; the car stays."""
+    s = open_at_g()
+    assert s.controller.accept_goal('up', '1') is None  # waits for the door to close
+    thread, _, outcome = s.follow('up')
+    s.controller.accept_goal('g', 'G')
+    thread.join(5.0)
+    assert outcome[0].status == ABORTED and outcome[0].message == \
+        "preempted by a goal to floor 'G'"
+    s.run(10.0)
+    assert s.reference().position == 0.0 and s.car.segment.kind == REST

@@ -10,15 +10,17 @@ ulp beyond.
 """
 
 from lift_kinematics.car.rules import ABORTED, Refused, SUCCEEDED
-from lift_kinematics.car.door import CLOSED, OPEN, OPENING
+from lift_kinematics.car.door import CLOSED, CLOSING, OPEN, OPENING
 from lift_kinematics.car.rmf_adapter import RmfAdapter
-from lift_kinematics.car.rmf_session import DOOR_OPEN, Request, REQUEST_AGV_MODE
+from lift_kinematics.car.rmf_session import (
+    DOOR_OPEN, IGNORE, MODE_EMERGENCY, Request, REQUEST_AGV_MODE, SERVE)
 import pytest
 from support.controller_setup import TICK_NS
 from support.controller_setup import door_log
 from support.controller_setup import beyond, exact, started, TIMEOUT_NS, TOLERANCE
 
 OPENING_NS = 2_500_000_000  # the default door_open_time
+CLOSING_NS = 3_000_000_000  # the default door_close_time
 
 
 def offset(metres):
@@ -58,6 +60,7 @@ def test_the_door_service_opens_with_the_car_level(off):
 @pytest.mark.parametrize('off', [beyond(TOLERANCE), beyond(-TOLERANCE)])
 def test_the_door_service_refuses_to_open_with_the_car_off_the_floor_saying_how_far(off):
     s = started(0.0)
+    s.now += 1  # a measurement stamped as the previous one is a duplicate (dropped)
     s.measure(off)
     with pytest.raises(Refused) as refused:
         s.controller.set_door(True)
@@ -66,8 +69,10 @@ def test_the_door_service_refuses_to_open_with_the_car_off_the_floor_saying_how_
     assert 'levelling_tolerance 10 mm): the door opens only with the car level' in \
         str(refused.value)
     assert s.car.door.state(s.now) == CLOSED
+    s.now += 1
     s.measure(0.0)
     s.controller.set_door(True)
+    s.now += 1
     s.measure(off)
     assert s.controller.set_door(False).startswith("door closing at floor 'G'")  # always
 
@@ -140,3 +145,57 @@ def test_an_rmf_door_open_request_waits_for_the_level():
     s.follower = offset(TOLERANCE)
     s.step()
     assert s.car.door.state(s.now) == OPENING
+
+
+def open_at_floor_1():
+    """Return a started MeasuredSetup at floor '1' (4.5 m), its door OPEN, followed exactly."""
+    s = started(4.5)
+    s.follower = exact
+    s.controller.set_door(True)
+    s.run(3.0)
+    assert s.car.door.state(s.now) == OPEN
+    return s
+
+
+def test_a_fault_that_rehomes_the_car_off_its_floor_closes_the_door():
+    """Issue 21 item 1: a 3 cm sink at floor '1', door open: re-homed at 4.47 m, it closes."""
+    s = open_at_floor_1()
+    since = s.now
+    s.follower = offset(-0.03)
+    s.step()
+    faulted = s.now
+    assert s.faults() and s.reference().position == 4.47
+    assert s.car.door.state(faulted) == CLOSING
+    s.run(3.01)
+    assert door_log(s, since) == [(faulted, CLOSING), (faulted + CLOSING_NS, CLOSED)]
+
+
+def test_the_door_service_closes_the_door_between_floors():
+    """Closing is always allowed at rest: a door left closing off a floor is told again."""
+    s = open_at_floor_1()
+    s.follower = offset(-0.03)
+    s.step()
+    assert s.controller.set_door(False).startswith('door closing at 4.47 m')
+    with pytest.raises(Refused, match='the car is between floors, at 4.47 m'):
+        s.controller.set_door(True)
+
+
+def test_a_fault_in_an_rmf_session_is_an_emergency_until_resume():
+    """Issue 21 item 5: LiftState says MODE_EMERGENCY; ~/resume, then the re-send is served."""
+    s = started(4.5)
+    s.controller.rmf = RmfAdapter('lift_a', s.car.floors.names)
+    request = Request('lift_a', 'fleet/robot', REQUEST_AGV_MODE, '3', DOOR_OPEN)
+    s.follower = exact
+    s.controller.rmf_request(request)
+    s.run(2.0)
+    s.follower = offset(0.5)
+    s.step()
+    assert s.faults()
+    lift = s.controller.rmf.status(s.car, s.now)
+    assert (lift.current_mode, lift.session_id) == (MODE_EMERGENCY, 'fleet/robot')
+    s.follower = exact
+    s.run(5.0)
+    assert s.controller.rmf_request(request).decision.action == IGNORE
+    assert s.controller.resume().resumed
+    decision, reason = s.controller.rmf_request(request)
+    assert (decision.action, reason) == (SERVE, '') and s.car.goal_floor() == '3'

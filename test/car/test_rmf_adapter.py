@@ -59,3 +59,85 @@ def test_a_stop_holds_the_session_until_resume():
     assert rmf.status(car, T0 + NS).current_mode == MODE_EMERGENCY
     resumed = rmf.resume()
     assert resumed.resumed and resumed.message.startswith(f'RMF session {ROBOT!r} resumed')
+
+
+def end_session(session=ROBOT):
+    return Request('lift_1', session, REQUEST_END_SESSION, '', DOOR_CLOSED)
+
+
+def test_two_decisions_at_one_instant_have_their_own_goals():
+    """Issue 21 item 6: the second preempts the first; END_SESSION still ends the second."""
+    car, rmf = bare()
+    rmf.request(car, Request('lift_1', ROBOT, REQUEST_AGV_MODE, '3', DOOR_OPEN), T0)
+    rmf.request(car, Request('lift_1', ROBOT, REQUEST_AGV_MODE, '2', DOOR_OPEN), T0)
+    assert rmf.status(car, T0).destination_floor == '2'
+    assert car.goal_floor() == '2'  # the preempted goal's outcome is not taken for it
+    rmf.request(car, end_session(), T0 + NS)
+    assert car.goal_floor() == ''
+    arrival = car.segment.end_ns()
+    assert rmf.status(car, arrival + 10 * NS).door_state == DOOR_CLOSED  # no session: closed
+
+
+def test_a_day_of_requests_keeps_no_outcomes():
+    """Issue 21 item 7: 10,000 requests, each preempting the last, leave no outcome behind."""
+    car, rmf = bare()
+    for i in range(10_000):
+        rmf.request(car, Request('lift_1', ROBOT, REQUEST_AGV_MODE, ('1', '2')[i % 2],
+                                 DOOR_OPEN), T0 + i * NS // 10)
+        rmf.status(car, T0 + i * NS // 10)
+    assert len(car._outcomes) == 0  # the car's own store: what leaked grew by one a request
+
+
+def test_end_session_before_departure_cancels_the_departure():
+    """Issue 21 item 8: the car waits for its door to close; END_SESSION: it stays, closed."""
+    car, rmf = bare()
+    rmf.request(car, Request('lift_1', ROBOT, REQUEST_AGV_MODE, 'G', DOOR_OPEN), T0)
+    opened = T0 + round(car.door.open_time * NS)
+    assert rmf.status(car, opened).door_state == DOOR_OPEN
+    rmf.request(car, Request('lift_1', ROBOT, REQUEST_AGV_MODE, '2', DOOR_OPEN), opened)
+    end = rmf.request(car, end_session(), opened + NS)  # the door still closing
+    assert (end.decision.action, end.reason) == (RELEASE, '')
+    later = rmf.status(car, opened + 60 * NS)
+    assert (later.current_floor, later.door_state, later.motion_state, later.session_id) == (
+        'G', DOOR_CLOSED, 0, '')
+    assert car.reference(opened + 60 * NS).position == 0.0 and car.goal_floor() == ''
+
+
+def test_resume_without_an_emergency_changes_nothing():
+    """Issue 21 item 8: the next re-send is not served again."""
+    car, rmf = bare()
+    rmf.request(car, Request('lift_1', ROBOT, REQUEST_AGV_MODE, '1', DOOR_OPEN), T0)
+    segment = car.segment
+    assert rmf.resume() == (False, 'nothing to resume')
+    again = rmf.request(car, Request('lift_1', ROBOT, REQUEST_AGV_MODE, '1', DOOR_OPEN),
+                        T0 + NS)
+    assert again.decision.action == IGNORE and car.segment is segment
+
+
+def test_a_request_the_car_refuses_is_tried_again_at_each_resend():
+    """Issue 21 item 5: refused (the moving car cannot keep a lowered rating), then taken."""
+    car, rmf = bare()
+    car.go_to_floor('operator', '3', T0)
+    car.ratings = LiftLimits(0.5, 1.0, 2.0)
+    request = Request('lift_1', ROBOT, REQUEST_AGV_MODE, '1', DOOR_OPEN)
+    first = rmf.request(car, request, T0 + 3 * NS)
+    assert first.decision.action == SERVE and 'cannot keep these limits' in first.reason
+    assert rmf.status(car, T0 + 3 * NS).destination_floor == '3'  # the car's, not the session's
+    again = rmf.request(car, request, T0 + 4 * NS)  # still moving: refused again
+    assert again.decision.action == SERVE and 'cannot keep these limits' in again.reason
+    rest = car.segment.end_ns()
+    served = rmf.request(car, request, rest)
+    assert (served.decision.action, served.reason) == (SERVE, '')
+    assert car.goal_floor() == '1' and rmf.status(car, rest).destination_floor == '1'
+    assert rmf.request(car, request, rest + 1).decision.action == IGNORE  # taken: re-sends
+
+
+def test_a_session_goal_ended_by_a_reset_is_tried_again():
+    """Issue 21 item 5: a simulator reset mid-ride; the re-send is served from the rest."""
+    car, rmf = bare()
+    request = Request('lift_1', ROBOT, REQUEST_AGV_MODE, '3', DOOR_OPEN)
+    rmf.request(car, request, T0)
+    car.clock_went_back(T0 + 3 * NS, NS)
+    assert rmf.status(car, NS).current_mode == MODE_AGV
+    again = rmf.request(car, request, NS + 1)
+    assert (again.decision.action, again.reason) == (SERVE, '') and car.goal_floor() == '3'
