@@ -19,15 +19,15 @@
     # The building: a small example of a dozen floors, a basement and a taller ground floor
     # (4.5 m, the other storeys 3.5 m). Heights are the car's positions at each landing in
     # the shaft frame (m, strictly ascending); the lowest and highest bound the car's travel.
-    # YAML traps (a wrong type ends the node with a FATAL line that names the parameter):
+    # YAML traps (a wrong type ends the node with a FATAL line that names the parameter, the
+    # value and the type it needs):
     # - quote every floor name: 1 unquoted is an integer, and a list mixing 'G' and 1 is
     #   refused by the ROS YAML parser ("Sequence should be of same type");
     # - write every height as a float (3.0, not 3): a list mixing 0 and 3.5 is refused by
     #   the same parser (a list of whole numbers only, [0, 3, 6], is taken as metres).
     # `floor_names: []` with `floor_heights: []` and `initial_floor: ''` is a car with no
-    # floors: an unbounded shaft, and every ~/go_to_floor goal is refused. Write that in a
-    # params file of your own: an empty list given with -p does not replace a list read from
-    # a params file (rcl drops it).
+    # floors: an unbounded shaft, and every ~/go_to_floor goal is refused (in a params file of
+    # your own, or as -p floor_names:=[] -p floor_heights:=[] -p initial_floor:='').
     floor_names: ['B1', 'G', '1', '2', '3', '4', '5', '6', '7', '8', '9', '10']
     floor_heights: [-4.0, 0.0, 4.5, 8.0, 11.5, 15.0, 18.5, 22.0, 25.5, 29.0, 32.5, 36.0]
     initial_floor: 'G'       # the car rests at this floor's height at start-up

@@ -31,6 +31,12 @@ CAR_MOVES, DOOR_MOVES = 'the car moves', 'the door moves'
 # their items).
 TYPES = {'bool': bool, 'int': int, 'double': float, 'string': str,
          'string_array': str, 'double_array': float}
+# What a value of each type is, in words for a person who gave another, and advice.
+_NEEDS = {
+    'bool': ('a bool', 'true or false'), 'int': ('an integer', ''), 'double': ('a double', ''),
+    'string': ('a string', "quote one that reads as a number or a bool: '1'"),
+    'string_array': ('a list of strings', "quote names such as '1'"),
+    'double_array': ('a list of doubles', 'write 3.0, not 3, beside 3.5')}
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -75,6 +81,12 @@ class Spec:
     def read_only(self):
         """Whether it is read once, at start-up (nobody applies a change)."""
         return not self.applies
+
+    def needs(self):
+        """Return the type its value needs in words, the unit and advice: 'a double (m/s)'."""
+        words, advice = _NEEDS[self.type]
+        notes = '; '.join(filter(None, (self.unit, advice)))
+        return f'{words} ({notes})' if notes else words
 
     def constraints(self):
         """Return the rules of a value in words ('> 0, ≤ 100; refused while the car moves')."""

@@ -708,19 +708,6 @@ class _Publisher(Listener):
         self._node.get_logger().error(f'fault: {text}')
 
 
-def _yaml_hint(error):
-    """Return a hint for the YAML traps of the floor table that ``error`` shows, or ''."""
-    text = str(error)
-    if 'Sequence should be of same type' in text:
-        return (" (every value of a list has one type: quote floor names such as '1', write "
-                'heights as floats such as 3.0)')
-    if "'floor_names'" in text and 'expecting type' in text:
-        return " (floor names are strings: quote names such as '1')"
-    if "'floor_heights'" in text and 'expecting type' in text:
-        return ' (floor heights are floats: write 3.0, not 3)'
-    return ''
-
-
 def _serve(node, executor, running):
     """Spin ``node`` and its stream's thread while ``running()``; 1 if the stream failed, else 0.
 
@@ -746,4 +733,5 @@ def main(args=None):
         2 for bad ROS arguments
     """
     return run_node('lift_kinematics_node', NODE_NAME, LiftKinematicsNode,
-                    lambda: MultiThreadedExecutor(num_threads=3), _serve, args, _yaml_hint)
+                    lambda: MultiThreadedExecutor(num_threads=3), _serve, args,
+                    parameters=PARAMETERS)

@@ -2,10 +2,18 @@
 
 :class:`NodeParameters` is the whole mechanism, the same for both nodes:
 
+- the overrides: rclpy's (``Node._parameter_overrides``, which rcl filled from the params
+  files and ``-p``), each replaced by the command line's own last word on it where
+  :func:`lift_kinematics.ros.arguments.init` read the command line (rcl drops a value of
+  another type given after the first, and more: see that module); one of the wrong type for
+  its row (a whole number is right for a double) ends the node (:class:`StartupRefused`: one
+  line naming the parameter, the value, where it came from and the type it needs), and so does
+  one that names no parameter of the node (naming the nearest one);
 - declaration: each row with a ParameterDescriptor (:func:`descriptor`: its range, which
   rclpy checks on every set, the read-only flag, the description with the unit and the other
-  rules as ``additional_constraints``); a whole number given for a double (``-p
-  max_velocity:=3``, a YAML ``3``; for a list of doubles ``[0, 3, 6]``) is taken as that double;
+  rules as ``additional_constraints``) and its override or default; a whole number given for a
+  double (``-p max_velocity:=3``, a YAML ``3``; for a list of doubles ``[0, 3, 6]``) is taken
+  as that double, and an empty list leaves a list unset (rclpy's reading of ``[]``);
 - a whole number set for a double (``ros2 param set ... max_velocity 3``) is made a double
   before rclpy checks type and range (a pre-set callback);
 - the node's one on-set callback: each change checked against its row (what a closed range
@@ -20,15 +28,31 @@
 While the parameters are declared no applier is given yet: values are only checked.
 """
 
+import difflib
 import traceback
 
 from lift_kinematics.car.schema import APPLIERS
+from lift_kinematics.ros.arguments import command_line, Override
+from lift_kinematics.ros.run import StartupRefused
 from rcl_interfaces.msg import FloatingPointRange, IntegerRange
 from rcl_interfaces.msg import ParameterDescriptor, SetParametersResult
 from rclpy.parameter import Parameter
 
-# The overrides' types a double or a list of doubles takes: whole numbers.
+# The Parameter type of each row type (car/schema.py's TYPES).
+ROW_TYPES = {'bool': Parameter.Type.BOOL, 'int': Parameter.Type.INTEGER,
+             'double': Parameter.Type.DOUBLE, 'string': Parameter.Type.STRING,
+             'string_array': Parameter.Type.STRING_ARRAY,
+             'double_array': Parameter.Type.DOUBLE_ARRAY}
+# The overrides' types a double or a list of doubles takes too: whole numbers.
 _WHOLE = {'double': Parameter.Type.INTEGER, 'double_array': Parameter.Type.INTEGER_ARRAY}
+# What an override of each type is, in words.
+_GIVEN = {Parameter.Type.BOOL: 'the bool', Parameter.Type.INTEGER: 'the integer',
+          Parameter.Type.DOUBLE: 'the double', Parameter.Type.STRING: 'the string',
+          Parameter.Type.BOOL_ARRAY: 'the list of bools',
+          Parameter.Type.INTEGER_ARRAY: 'the list of integers',
+          Parameter.Type.DOUBLE_ARRAY: 'the list of doubles',
+          Parameter.Type.STRING_ARRAY: 'the list of strings',
+          Parameter.Type.NOT_SET: 'no value'}
 
 
 def descriptor(spec):
@@ -49,22 +73,50 @@ def _as_doubles(value):
     return [float(x) for x in value] if isinstance(value, list) else float(value)
 
 
+def wrong_type(name, spec, override):
+    """Return why ``override`` is of the wrong type for row ``spec``, in one line, or ''."""
+    given = override.parameter
+    fits = (ROW_TYPES[spec.type], _WHOLE.get(spec.type))
+    if given.type_ in fits or (given.type_ == Parameter.Type.NOT_SET
+                               and spec.type.endswith('_array')):
+        return ''
+    value = '' if given.value is None else f' {given.value!r}'
+    return f'{name} must be {spec.needs()}: {override.source} gives {_GIVEN[given.type_]}{value}'
+
+
+def overrides(node):
+    """Return ``{name: Override}`` of ``node``: rclpy's, each replaced by the command line's.
+
+    The command line's is the one :func:`lift_kinematics.ros.arguments.init` read for the
+    node's context (none, e.g. for a node of a test's context: rclpy's alone).
+    """
+    found = {name: Override(parameter, 'an override')
+             for name, parameter in node._parameter_overrides.items()}
+    line = command_line(node.context)
+    if line is not None:
+        found.update(line.overrides(node.get_fully_qualified_name()))
+    return found
+
+
 class NodeParameters:
     """The parameters of ``node`` declared from ``table`` ({name: Spec}); see the module.
 
-    :raises rclpy.exceptions.ParameterException: if an override is refused
+    :raises StartupRefused: for an override of the wrong type or of no parameter of the node
+    :raises rclpy.exceptions.ParameterException: if rclpy or the table refuses an override
     """
 
     def __init__(self, node, table):
-        """Declare every row of ``table`` on ``node`` and take over its parameter callbacks."""
+        """Check the overrides, declare every row of ``table`` on ``node``, take its callbacks."""
         self._node = node
         self._table = table
         self._doubles = frozenset(name for name, spec in table.items() if spec.type == 'double')
         self._appliers = {}
+        given = overrides(node)
+        self._check(given)
         node.add_pre_set_parameters_callback(self._whole_numbers_as_doubles)
         node.add_on_set_parameters_callback(self._on_set)
         for name, spec in table.items():
-            self._declare(name, spec)
+            self._declare(name, spec, given.get(name))
 
     def apply_with(self, who, callback):
         """Hand ``who``'s share of each change from now on to ``callback``.
@@ -76,21 +128,52 @@ class NodeParameters:
         """
         self._appliers[who] = callback
 
-    def _declare(self, name, spec):
-        """Declare ``name``, taking a whole-number override of a double as that double.
+    def _check(self, given):
+        """Refuse an override of the wrong type, or of no parameter of the node.
 
-        rclpy types a parameter by its default and refuses an INTEGER override of a DOUBLE
-        (``-p max_velocity:=3`` would end the node). Declaration calls no pre-set callback,
-        and rclpy has no public accessor for the overrides, so the override is read here
-        (``Node._parameter_overrides``, filled by Node.__init__ from the ROS arguments) and
-        declared as a double; the descriptor's range and the on-set callback still check it.
+        rclpy's own parameters (``use_sim_time``, declared before the table's) are checked
+        against their type and given the command line's value where rcl's differs.
+
+        :raises StartupRefused: saying which, from where, and what it needs (or the nearest
+            name)
         """
-        override = self._node._parameter_overrides.get(name)
-        if override is not None and override.type_ == _WHOLE.get(spec.type):
-            self._node.declare_parameter(name, _as_doubles(override.value), descriptor(spec),
-                                         ignore_override=True)
-        else:
-            self._node.declare_parameter(name, spec.default, descriptor(spec))
+        node = self._node
+        for name, override in given.items():
+            if name in self._table:
+                reason = wrong_type(name, self._table[name], override)
+            elif node.has_parameter(name):
+                reason = self._take_own(name, override)
+            else:
+                nearest = difflib.get_close_matches(
+                    name, [*self._table, *node._parameters], n=1, cutoff=0.0)
+                reason = (f'unknown parameter {name} ({override.source}): did you mean '
+                          f'{nearest[0]}?')
+            if reason:
+                raise StartupRefused(reason)
+
+    def _take_own(self, name, override):
+        """Give rclpy's own parameter ``name`` the command line's value; return why not, or ''."""
+        current = self._node.get_parameter(name)
+        given = override.parameter
+        if given.type_ != current.type_:
+            return (f'{name} must be of the type of its default {current.value!r}: '
+                    f'{override.source} gives {_GIVEN[given.type_]} {given.value!r}')
+        if given.value != current.value:
+            self._node.set_parameters([given])
+        return ''
+
+    def _declare(self, name, spec, override):
+        """Declare ``name`` with its override (checked: :meth:`_check`) or its default.
+
+        rclpy would take its own reading of the override (``Node._parameter_overrides``), so
+        it is ignored: the value is given. A whole number for a double is that double; an
+        empty list (NOT_SET) declares the list unset, of its type.
+        """
+        value = spec.default if override is None else override.parameter.value
+        if override is not None and override.parameter.type_ == _WHOLE.get(spec.type):
+            value = _as_doubles(value)
+        self._node.declare_parameter(name, ROW_TYPES[spec.type] if value is None else value,
+                                     descriptor(spec), ignore_override=True)
 
     def _whole_numbers_as_doubles(self, parameters):
         """Return ``parameters`` with each INTEGER value of a double made a DOUBLE.

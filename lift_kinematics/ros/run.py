@@ -15,12 +15,7 @@ class StartupRefused(Exception):
     """Parameters a node cannot start with (a bad floor table, a URDF, ...); the text says why."""
 
 
-def _no_hint(error):
-    """Return no hint for ``error``."""
-    return ''
-
-
-def run_node(program, name, create_node, executor, serve, args=None, hint=_no_hint):
+def run_node(program, name, create_node, executor, serve, args=None, parameters=None):
     """Run a node until SIGINT or SIGTERM (or until ``serve`` ends); return the exit status.
 
     The stop signals are recorded and rclpy initialised (:func:`start_ros`); then the
@@ -39,11 +34,18 @@ def run_node(program, name, create_node, executor, serve, args=None, hint=_no_hi
         (no stop signal yet, rclpy up) and returns the exit status (0, or 1 if it failed);
         it stops what it started before it returns or raises
     :param args: ROS arguments for ``rclpy.init``
-    :param hint: returns extra text for an error (e.g. a YAML trap), or ''
+    :param parameters: the node's table ({name: Spec}): a value that cannot be read is said
+        with the type its parameter needs
     :return: ``serve``'s status, 0 after a signal, 1 if the node refused its parameters, 2
-        for bad ROS arguments
+        for bad ROS arguments (a value rcl cannot read too)
     """
-    stop_signals, status = start_ros(program, args, hint)
+    table = parameters or {}
+
+    def explained(error):
+        spec = table.get(getattr(error, 'name', ''))
+        return f'; {error.name} must be {spec.needs()}' if spec else ''
+
+    stop_signals, status = start_ros(program, name, args, explained)
     if status is not None:
         return status
     node = None
@@ -57,7 +59,7 @@ def run_node(program, name, create_node, executor, serve, args=None, hint=_no_hi
     except ExternalShutdownException:
         pass
     except (ParameterException, StartupRefused) as error:
-        rclpy.logging.get_logger(name).fatal(f'{error}{hint(error)}')
+        rclpy.logging.get_logger(name).fatal(str(error))
         status = 1
     finally:
         if node is not None:

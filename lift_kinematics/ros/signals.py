@@ -39,21 +39,26 @@ def record_stop_signals():
     return received
 
 
-def start_ros(program, args=None, hint=lambda error: ''):
+def start_ros(program, name, args=None, hint=lambda error: ''):
     """Record the stop signals, release those held since start-up, then initialise rclpy.
 
     The start of each executable's ``main`` (``lift_kinematics_node``, ``lift_sim_node``);
-    rclpy is imported here, after the signals are handled, not at this module's top.
+    rclpy is imported here, after the signals are handled, not at this module's top. The
+    ROS arguments are read first (:func:`lift_kinematics.ros.arguments.init`), each
+    parameter's value as rcl reads it.
 
     :param program: the executable's name, for the error line
-    :param args: ROS arguments for ``rclpy.init``
-    :param hint: returns extra text for rclpy's error (e.g. a YAML trap), or ''
+    :param name: the node's name, the logger of the FATAL line of a value rcl cannot read
+    :param args: the command line (None: ``sys.argv``)
+    :param hint: returns extra text for the error (e.g. the type a parameter needs), or ''
     :return: ``(signals, status)``: the list SIGINT and SIGTERM append to, and None once
-        rclpy is up, else the exit status: 0 if a stop signal came first, 2 if rclpy
-        refused the ROS arguments (said in one line on stderr)
+        rclpy is up, else the exit status: 0 if a stop signal came first, 2 if a parameter's
+        value cannot be read (one FATAL line) or rclpy refused the ROS arguments (one line
+        on stderr)
     """
     import sys
 
+    from lift_kinematics.ros import arguments
     import rclpy
     from rclpy.signals import SignalHandlerOptions
     received = record_stop_signals()
@@ -61,7 +66,10 @@ def start_ros(program, args=None, hint=lambda error: ''):
     if received:
         return received, 0
     try:
-        rclpy.init(args=args, signal_handler_options=SignalHandlerOptions.NO)
+        arguments.init(args, signal_handler_options=SignalHandlerOptions.NO)
+    except arguments.ArgumentsRefused as error:
+        rclpy.logging.get_logger(name).fatal(f'{error}{hint(error)}')
+        return received, 2
     except Exception as error:  # noqa: B902 - bad --ros-args; rcl's error type is private
         print(f'{program}: cannot start: {error}{hint(error)}', file=sys.stderr)
         return received, 2

@@ -421,4 +421,4 @@ def main(args=None):
         bad ROS arguments
     """
     return run_node('lift_sim_node', NODE_NAME, LiftSimNode, SingleThreadedExecutor, _serve,
-                    args)
+                    args, parameters=PARAMETERS)

@@ -11,11 +11,12 @@ import importlib.util
 import subprocess
 import sys
 
-from support.constants import CONFIG_VALUES as CONFIG, REPO
+from support.constants import CONFIG as CONFIG_PATH, CONFIG_VALUES as CONFIG, REPO
 from lift_kinematics.car.parameters import PARAMETERS
 from lift_kinematics.car.schema import CAR, CAR_MOVES, NODE, OUTPUTS, Spec, STARTUP, STREAM
 from lift_kinematics.plan import defaults
 import pytest
+import yaml
 
 TOOL = REPO / 'tools' / 'parameter_docs.py'
 
@@ -278,3 +279,101 @@ def test_the_simulator_declares_its_table_by_the_same_mechanism(rclpy_context):
         assert not result.successful and 'read-only' in result.reason
     finally:
         node.destroy_node()
+
+
+# ---------------------------------------------------------------- a wrong type, every row
+# A value of another type for each row type, as the text of a -p value or of a YAML value.
+WRONG = {'double': 'fast', 'int': '2.5', 'bool': 'nope', 'string': '3.0',
+         'string_array': '[1, 2]', 'double_array': "['a']"}
+
+
+def _refusal(create, argv):
+    """Return the StartupRefused text of creating a node by ``create`` under ``argv``, or ''.
+
+    ``argv`` is the command line, read as the executables read theirs
+    (arguments.init), in a context of its own.
+    """
+    import rclpy
+    from lift_kinematics.ros import arguments
+    from lift_kinematics.ros.run import StartupRefused
+    context = rclpy.Context()
+    arguments.init(argv, context=context)
+    try:
+        create(context=context).destroy_node()
+    except StartupRefused as error:
+        return str(error)
+    finally:
+        context.try_shutdown()
+    return ''
+
+
+def _wrong_types_refused(create, table, program, params_file, tmp_path):
+    """Assert: each row's wrong value, by -p after the file and in a second file, is refused.
+
+    Each time in one line naming the parameter, its source, the value and the type it needs.
+    """
+    base = [program, '--ros-args', '--params-file', str(params_file)]
+    for name, spec in table.items():
+        wrong = WRONG[spec.type]
+        wrong_file = tmp_path / f'{name}.yaml'
+        wrong_file.write_text(f'/**:\n  ros__parameters:\n    {name}: {wrong}\n')
+        for extra, source in ((['-p', f'{name}:={wrong}'], f'-p {name}:={wrong}'),
+                              (['--params-file', str(wrong_file)], str(wrong_file))):
+            text = _refusal(create, base + extra)
+            assert text.startswith(f'{name} must be {spec.needs()}: {source} gives the '), text
+            assert text.endswith(f' {yaml.safe_load(wrong)!r}') and '\n' not in text, text
+
+
+def test_every_parameter_of_the_lift_node_refuses_a_wrong_type(tmp_path):
+    """tools/run_node.sh's command line (-p after the config) and a file after it."""
+    from lift_kinematics.ros.node import LiftKinematicsNode
+    _wrong_types_refused(LiftKinematicsNode, PARAMETERS, 'lift_kinematics_node', CONFIG_PATH,
+                         tmp_path)
+
+
+def test_every_parameter_of_the_simulator_refuses_a_wrong_type(tmp_path):
+    """A params file of its defaults, then the wrong value (-p after it, or a second file)."""
+    from lift_kinematics.sim.node import LiftSimNode, PARAMETERS as SIM
+    defaults = tmp_path / 'sim.yaml'
+    defaults.write_text(yaml.safe_dump(
+        {'/**': {'ros__parameters': {name: spec.default for name, spec in SIM.items()}}}))
+    _wrong_types_refused(LiftSimNode, SIM, 'lift_sim_node', defaults, tmp_path)
+
+
+@pytest.mark.parametrize('node, argv, says', [
+    ('lift', ['-p', 'max_velocty:=1.0'],
+     'unknown parameter max_velocty (-p max_velocty:=1.0): did you mean max_velocity?'),
+    ('lift', ['-p', 'door_open:=2.0'],
+     'unknown parameter door_open (-p door_open:=2.0): did you mean door_open_time?'),
+    ('sim', ['-p', 'real_time:=2.0'],
+     'unknown parameter real_time (-p real_time:=2.0): did you mean real_time_factor?'),
+    ('sim', ['--params-file', str(CONFIG_PATH)],
+     f'unknown parameter max_velocity ({CONFIG_PATH}): did you mean'),
+])
+def test_a_name_of_no_parameter_is_refused_naming_the_nearest(node, argv, says):
+    from lift_kinematics.ros.node import LiftKinematicsNode
+    from lift_kinematics.sim.node import LiftSimNode
+    create = LiftKinematicsNode if node == 'lift' else LiftSimNode
+    assert _refusal(create, ['x', '--ros-args', *argv]).startswith(says)
+
+
+def test_the_command_lines_last_word_is_declared(tmp_path):
+    """What rcl drops is declared: a -p after the file, [] after a list, a -p after a block."""
+    from lift_kinematics.ros import arguments
+    from lift_kinematics.ros.node import LiftKinematicsNode
+    import rclpy
+    block = tmp_path / 'block.yaml'
+    block.write_text('/lift_kinematics:\n  ros__parameters:\n    max_jerk: 3.0\n')
+    context = rclpy.Context()
+    arguments.init(['x', '--ros-args', '--params-file', str(CONFIG_PATH), '--params-file',
+                    str(block), '-p', 'max_jerk:=1.5', '-p', 'max_velocity:=3', '-p',
+                    'floor_names:=[]', '-p', 'floor_heights:=[]', '-p', "initial_floor:=''"],
+                   context=context)
+    try:
+        node = LiftKinematicsNode(context=context)
+        assert node.get_parameter('max_jerk').value == 1.5
+        assert node.get_parameter('max_velocity').value == 3.0
+        assert node._controller.floors.names == ()
+        node.destroy_node()
+    finally:
+        context.try_shutdown()

@@ -24,8 +24,7 @@ CONFIG_VALUES = yaml.safe_load(CONFIG.read_text())['/**']['ros__parameters']
 INITIAL_POSITION = CONFIG_VALUES['floor_heights'][
     CONFIG_VALUES['floor_names'].index(CONFIG_VALUES['initial_floor'])]
 # The config YAML's values for a car with no floors (an unbounded shaft, at rest at 0 m), for
-# tests whose journeys would leave the YAML's building. A params file of its own: rcl ignores
-# an empty list given with -p over a list from a params file.
+# tests whose journeys would leave the YAML's building (a params file of its own: see conftest).
 NO_FLOORS_VALUES = {**CONFIG_VALUES, 'floor_names': [], 'floor_heights': [], 'initial_floor': ''}
 
 # The buildings of the tests, all one table: the shipped config's (B1 to 10, -4.0 to 36.0 m)
