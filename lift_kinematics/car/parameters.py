@@ -16,6 +16,11 @@ from lift_kinematics.car.schema import (
 from lift_kinematics.plan import defaults
 from lift_kinematics.plan.door_times import check_door_time, MAX_DOOR_TIME
 
+# Wall seconds a node looks for another of its name before it serves: a running participant
+# is discovered at once or at its next announcement, every 3 s in Fast DDS
+# (lift_kinematics/ros/duplicates.py).
+DISCOVERY_WAIT_S = 3.5
+
 
 def _rating(default, symbol, what, unit, high):
     """Return the row of a rated limit: > 0, up to ``high``, for the next motion planned."""
@@ -111,4 +116,10 @@ PARAMETERS = {
         1.0, 's', 600.0, 'time after the reference arrived for the car to level'),
     'measurement_timeout': _threshold(
         0.5, 's', 600.0, 'longest time without a measurement before it is a fault'),
+    'discovery_wait': Spec(
+        type='double', default=DISCOVERY_WAIT_S, unit='s', low=0.0, high=60.0,
+        applies=STARTUP,
+        description='wall time the node looks on the graph for another node of its full name '
+        'before it serves, and refuses to start if it finds one (an RMF lift looks 1 s more, '
+        'for a LiftState of its rmf_lift_name); 0: it does not look'),
 }

@@ -337,7 +337,8 @@ class LiftKinematicsNode(Node):
             self.stream_node.create_subscription(
                 JointState, self._measured_topic, self._on_measured, MEASURED_QOS)
         floors = car.floors
-        self.get_logger().info(
+        # Said once the node may serve (lift_kinematics.ros.run.run_node).
+        self.ready_line = (
             f'ready: {self.resolve_service_name(service.srv_name)}, streaming at {rate} Hz; '
             + (f'{len(floors)} floors {floors.names[0]!r} to {floors.names[-1]!r}'
                if floors else 'no floors')

@@ -5,6 +5,7 @@
 spin differs, which each gives as ``serve``.
 """
 
+from lift_kinematics.ros.duplicates import duplicate
 from lift_kinematics.ros.signals import start_ros
 import rclpy
 from rclpy.exceptions import ParameterException
@@ -19,16 +20,21 @@ def run_node(program, name, create_node, executor, serve, args=None, parameters=
     """Run a node until SIGINT or SIGTERM (or until ``serve`` ends); return the exit status.
 
     The stop signals are recorded and rclpy initialised (:func:`start_ros`); then the
-    executor is made, the node created and added to it, and ``serve`` spins. At the end,
+    executor is made, the node created and added to it, and, unless another node of its name
+    (or RMF lift of its name) is found within its ``discovery_wait``
+    (:func:`lift_kinematics.ros.duplicates.duplicate`), its ``ready_line`` is logged and
+    ``serve`` spins. At the end,
     in this order: ``serve`` stops what it started (its threads, their timers), the node is
     destroyed, the executor shut down, then rclpy (``try_shutdown``, whatever happened).
-    A node refused its parameters (a ParameterException or :class:`StartupRefused`) is said
-    in one FATAL line; rclpy shut down from outside (ExternalShutdownException) ends quietly.
+    A node refused its parameters (a ParameterException or :class:`StartupRefused`) or its
+    name is said in one FATAL line; rclpy shut down from outside (ExternalShutdownException)
+    ends quietly.
     A stop signal never raises (it is only recorded), so SIGINT too ends quietly.
 
     :param program: the executable's name, for an error before rclpy runs
     :param name: the node's name, for the FATAL line's logger
-    :param create_node: returns the node (after rclpy.init)
+    :param create_node: returns the node (after rclpy.init), with its start-up line
+        ``ready_line`` (str)
     :param executor: returns the executor to spin the node in
     :param serve: ``serve(node, executor, running)`` spins while ``running()`` is true
         (no stop signal yet, rclpy up) and returns the exit status (0, or 1 if it failed);
@@ -36,8 +42,8 @@ def run_node(program, name, create_node, executor, serve, args=None, parameters=
     :param args: ROS arguments for ``rclpy.init``
     :param parameters: the node's table ({name: Spec}): a value that cannot be read is said
         with the type its parameter needs
-    :return: ``serve``'s status, 0 after a signal, 1 if the node refused its parameters, 2
-        for bad ROS arguments (a value rcl cannot read too)
+    :return: ``serve``'s status, 0 after a signal, 1 if the node refused its parameters or
+        its name, 2 for bad ROS arguments (a value rcl cannot read too)
     """
     table = parameters or {}
 
@@ -55,7 +61,15 @@ def run_node(program, name, create_node, executor, serve, args=None, parameters=
         spinner = executor()
         node = create_node()
         spinner.add_node(node)
-        status = serve(node, spinner, lambda: not stop_signals and rclpy.ok())
+
+        def running():
+            return not stop_signals and rclpy.ok()
+
+        refusal = duplicate(node, running)
+        if refusal:
+            raise StartupRefused(refusal)
+        node.get_logger().info(node.ready_line)
+        status = serve(node, spinner, running)
     except ExternalShutdownException:
         pass
     except (ParameterException, StartupRefused) as error:

@@ -62,6 +62,7 @@ from dataclasses import replace
 import math
 import time
 
+from lift_kinematics.car.parameters import PARAMETERS as LIFT_PARAMETERS
 from lift_kinematics.car.schema import Spec, STARTUP
 from lift_kinematics.ros.parameters import NodeParameters
 from lift_kinematics.ros.qos import REFERENCE_QOS, TRAJECTORY_QOS
@@ -148,6 +149,7 @@ PARAMETERS = {
     'force_limit': Spec(type='double', default=0.0, unit='N', low=0.0, high=1e9,
                         applies=STARTUP, description="the drive's largest force, gravity's "
                         "share included; 0: the joint's URDF effort"),
+    'discovery_wait': LIFT_PARAMETERS['discovery_wait'],  # one simulator of a name too
 }
 
 
@@ -220,7 +222,8 @@ class LiftSimNode(Node):
         self.create_service(Trigger, '~/reset', self._on_reset)
         self._restart()
         car = self.car
-        self.get_logger().info(
+        # Said once the simulator may serve (lift_kinematics.ros.run.run_node).
+        self.ready_line = (
             f'ready: {value["urdf"]}, joint {self._joint_name!r} ({car.mass:g} kg, travel '
             f'{car.lower:g} to {car.upper:g} m, force limit {car.force_limit:g} N), '
             f'{car.command} from {subscription.topic_name}, physics at '

@@ -66,6 +66,8 @@ STOP_TIMEOUT_S = 20.0
 MATCH_POLL_S = 0.005
 # s: how long a hung node may take to write its tracebacks after SIGABRT before it is killed.
 ABORT_DUMP_S = 10.0
+# The parameter every test node is started with unless its test says otherwise (LiftNodeProcess).
+NO_DISCOVERY_WAIT = {'discovery_wait': 0.0}
 
 
 def ros_argument(value):
@@ -107,7 +109,9 @@ class LiftNodeProcess:
         :param name: node name (``-r __node:=``)
         :param namespace: node namespace, '' or '/...' (``-r __ns:=``)
         :param params: dict of parameter overrides (``-p``), on top of ``config`` (a params
-            file, by default the config YAML)
+            file, by default the config YAML) and of ``discovery_wait: 0`` (NO_DISCOVERY_WAIT:
+            a test's nodes have names of their own in its domain, and the look for another of
+            its name would only slow each start; a test of that look gives it a value)
         :param domain_id: ROS_DOMAIN_ID of the process
         :param extra_args: further ``--ros-args`` arguments
         :param executable: the console script to run (None ``config``: no params file)
@@ -120,7 +124,7 @@ class LiftNodeProcess:
             '-r', f'__node:={name}']
         if self.namespace:
             args += ['-r', f'__ns:={self.namespace}']
-        for key, value in (params or {}).items():
+        for key, value in {**NO_DISCOVERY_WAIT, **(params or {})}.items():
             args += ['-p', f'{key}:={ros_argument(value)}']
         args += list(extra_args)
         self.args = args
