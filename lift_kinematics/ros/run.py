@@ -6,7 +6,7 @@ spin differs, which each gives as ``serve``.
 """
 
 from lift_kinematics.ros.duplicates import duplicate
-from lift_kinematics.ros.signals import start_ros
+from lift_kinematics.ros.signals import ignore_stop_signals, start_ros
 import rclpy
 from rclpy.exceptions import ParameterException
 from rclpy.executors import ExternalShutdownException
@@ -29,7 +29,8 @@ def run_node(program, name, create_node, executor, serve, args=None, parameters=
     A node refused its parameters (a ParameterException or :class:`StartupRefused`) or its
     name is said in one FATAL line; rclpy shut down from outside (ExternalShutdownException)
     ends quietly.
-    A stop signal never raises (it is only recorded), so SIGINT too ends quietly.
+    A stop signal never raises (it is only recorded), so SIGINT too ends quietly; one after
+    the end is ignored, so the process exits with the status.
 
     :param program: the executable's name, for an error before rclpy runs
     :param name: the node's name, for the FATAL line's logger
@@ -81,4 +82,9 @@ def run_node(program, name, create_node, executor, serve, args=None, parameters=
         if spinner is not None:
             spinner.shutdown()
         rclpy.try_shutdown()
+        # Ignored from here to the exit: the interpreter's finalization puts the default
+        # handlers back, and a second SIGINT or SIGTERM then (a terminal's Ctrl-C and the one
+        # tools/run_sim.sh forwards) killed the process (143) instead of ending it with this
+        # status.
+        ignore_stop_signals()
     return status

@@ -19,6 +19,16 @@ def release_stop_signals():
     signal.pthread_sigmask(signal.SIG_UNBLOCK, STOP_SIGNALS)
 
 
+def ignore_stop_signals():
+    """Ignore SIGINT and SIGTERM from now on (the process ends).
+
+    Python's finalization puts SIG_DFL back in place of a Python handler, though not of
+    SIG_IGN; blocking would not do, as a signal goes to any thread that does not block it.
+    """
+    for signum in STOP_SIGNALS:
+        signal.signal(signum, signal.SIG_IGN)
+
+
 def record_stop_signals():
     """Return a list to which SIGINT and SIGTERM append their numbers; the handler does no more.
 

@@ -819,3 +819,17 @@ def test_signal_held_during_imports_stops_node_cleanly(start_lift_node):
     wait_entry_point(node)
     node.send_signal(signal.SIGINT)
     node.wait_exit(timeout=EARLY_EXIT_S).assert_clean(node.fqn)
+
+
+@pytest.mark.parametrize('gap_s', (0.0, 0.1, 0.2, 0.3, 0.5), ids=lambda gap: f'{gap}s')
+def test_a_second_signal_as_the_node_ends_changes_nothing(start_lift_node, gap_s):
+    """SIGINT, then SIGTERM ``gap_s`` later (a terminal's Ctrl-C, and a script forwarding it).
+
+    Exit 0 and no traceback whatever the gap: the interpreter's finalization put the default
+    handlers back, and a SIGTERM then killed the node (exit -15).
+    """
+    node = start_lift_node(f'twice_{round(gap_s * 1e3)}ms', namespace='/test_signal')
+    node.send_signal(signal.SIGINT)
+    time.sleep(gap_s)
+    node.send_signal(signal.SIGTERM)
+    node.wait_exit().assert_clean(node.fqn)
