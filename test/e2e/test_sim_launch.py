@@ -23,12 +23,10 @@ from lift_kinematics import cli, LiftLimits, MotionState
 from lift_kinematics.car.announcement import KIND_NAMES, rebuild
 from lift_kinematics.bags.check import check_bag
 from lift_kinematics.bags.read import num
-from lift_kinematics.car.controller import CLOCK_NOT_RUNNING
-from lift_kinematics.car.measured import NOT_MEASURED_YET
 from lift_kinematics.ros.topics import MEASURED_TOPIC as MEASURED
 import numpy as np
 import pytest
-from support.car_client import DEEP_JOURNEYS
+from support.car_client import DEEP_JOURNEYS, go_when_ready
 from support.launch_description import command_line, describe
 from support.sim_process import SimProcess
 from support.constants import CONFIG_VALUES as CONFIG, REPO
@@ -76,25 +74,6 @@ def launch(ros_probe, ros_domain_id, tmp_path):
         process.send_signal(signal.SIGINT)
     for process in started:
         process.wait_exit().assert_clean(process.fqn)
-
-
-def go(probe, action, floor):
-    """Send a goal to ``floor`` until the node takes it; return its result message.
-
-    Until the node has its clock and its first measurement, a goal ends at once, saying so.
-    """
-    from lift_kinematics_interfaces.action import GoToFloor
-    deadline = time.monotonic() + START_TIMEOUT_S
-    while True:
-        sent = action.send_goal_async(GoToFloor.Goal(floor=floor))
-        assert probe.spin_until(sent.done, START_TIMEOUT_S), 'no goal response'
-        future = sent.result().get_result_async()
-        assert probe.spin_until(future.done, RESULT_TIMEOUT_S), f'no result for {floor!r}'
-        result = future.result().result
-        if result.message not in (CLOCK_NOT_RUNNING, NOT_MEASURED_YET) \
-                or time.monotonic() > deadline:
-            return result
-        probe.spin_for(0.1)
 
 
 def check_options(**overrides):
@@ -186,7 +165,7 @@ def test_launched_nodes_bring_a_goal_level(ros_probe, launch, command, real_time
         assert action.wait_for_server(timeout_sec=START_TIMEOUT_S)
         recorder.wait_recording(ros_probe, lift)
         moved = time.monotonic()
-        result = go(ros_probe, action, FLOOR)
+        result = go_when_ready(ros_probe, action, FLOOR, RESULT_TIMEOUT_S)
         wall = time.monotonic() - moved
         assert result.success, result.message
         # The instant the reference arrived: its first tick at rest at the floor (which may

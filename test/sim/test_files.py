@@ -9,6 +9,8 @@ test/support/launch_description.py).
 
 import ast
 import re
+import shlex
+import subprocess
 from pathlib import Path
 import xml.etree.ElementTree as ElementTree
 
@@ -239,3 +241,41 @@ def test_sim_launch_wires_the_simulator_to_the_node(command, node_name):
     assert defaults['command_period'] == 1.0 / CONFIG['publish_rate']
     floors = dict(zip(CONFIG['floor_names'], CONFIG['floor_heights']))
     assert defaults['initial_position'] == floors[CONFIG['initial_floor']]
+
+
+RUN_SIM = REPO / 'tools' / 'run_sim.sh'
+
+
+def started(argv):
+    """Return (executable, node name, {parameter: value}, remaps) of a node's command line.
+
+    The parameters as the node reads its ROS arguments (files and -p, the last winning).
+    """
+    from lift_kinematics.ros.arguments import read
+    rules = [argv[i + 1] for i, flag in enumerate(argv) if flag in ('-r', '--remap')]
+    name = next(rule.split(':=')[1] for rule in rules if rule.startswith('__node:='))
+    overrides = read(argv).overrides(f'/{name}')
+    return (Path(argv[0]).name, name,
+            {key: override.parameter.value for key, override in overrides.items()},
+            sorted(rule for rule in rules if not rule.startswith('__node:=')))
+
+
+@pytest.mark.parametrize('command', list(COMMAND_OUTPUTS))
+@pytest.mark.parametrize('node_name, lockstep, real_time_factor', [
+    ('lift_kinematics', 'false', '1.0'), ('car_2', 'true', '10.0')])
+def test_run_sim_starts_what_sim_launch_starts(tmp_path, command, node_name, lockstep,
+                                               real_time_factor):
+    """tools/run_sim.sh --print: the two nodes, their parameters and remaps, as the launch's."""
+    from support.launch_description import command_line
+    options = ['--command', command, '--node-name', node_name, '--real-time-factor',
+               real_time_factor] + (['--lockstep'] if lockstep == 'true' else [])
+    printed = subprocess.run([RUN_SIM, '--print', *options], capture_output=True, text=True,
+                             timeout=60, check=True).stdout.splitlines()
+    ours = [started(shlex.split(line)) for line in printed]
+    launched = []
+    for node in sim_launch(command=command, node_name=node_name, lockstep=lockstep,
+                           real_time_factor=real_time_factor):
+        line = command_line(node, tmp_path)
+        launched.append(started([line.executable, '--ros-args', '-r', f'__node:={line.name}',
+                                 *line.arguments]))
+    assert ours == launched

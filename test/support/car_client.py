@@ -2,6 +2,8 @@
 
 Shared by the real-node tests of the car (test_car_node.py) and of bags of goals
 (test_bag.py); it drives a node started by conftest's fixtures through its probe.
+:func:`go_when_ready` sends a goal to a node that follows a simulator just started
+(test_sim_launch.py, test_run_sim.py).
 """
 
 from dataclasses import dataclass, field
@@ -9,6 +11,8 @@ import time
 
 from lift_kinematics import LiftLimits, MotionState
 from lift_kinematics.car.announcement import KIND_NAMES, rebuild
+from lift_kinematics.car.controller import CLOCK_NOT_RUNNING
+from lift_kinematics.car.measured import NOT_MEASURED_YET
 from lift_kinematics.car.rules import Segment
 from lift_kinematics.ros.node import JOURNEY_QOS
 from lift_kinematics.ros.outputs import TRAJECTORY_QOS
@@ -18,6 +22,7 @@ from rclpy.action import ActionClient
 from rclpy.qos import QoSProfile
 from std_srvs.srv import Trigger
 from support.constants import CONFIG_VALUES as CONFIG
+from support.nodes import START_TIMEOUT_S
 from support.load_clients import stamp_ns
 from trajectory_msgs.msg import JointTrajectory
 
@@ -202,3 +207,24 @@ def door_log(car):
             log.append((stamp_ns(message.header.stamp), state))
             last = state
     return log
+
+
+def go_when_ready(probe, action, floor, result_timeout):
+    """Send a goal to ``floor`` by ``action`` until the node takes it; return its result.
+
+    Until the node has its clock and its first measurement (a simulator just started), a
+    goal ends at once, saying so: it is sent again, for up to START_TIMEOUT_S.
+
+    :param result_timeout: wall s a goal's result may take
+    """
+    deadline = time.monotonic() + START_TIMEOUT_S
+    while True:
+        sent = action.send_goal_async(GoToFloor.Goal(floor=floor))
+        assert probe.spin_until(sent.done, START_TIMEOUT_S), 'no goal response'
+        future = sent.result().get_result_async()
+        assert probe.spin_until(future.done, result_timeout), f'no result for {floor!r}'
+        result = future.result().result
+        if result.message not in (CLOCK_NOT_RUNNING, NOT_MEASURED_YET) \
+                or time.monotonic() > deadline:
+            return result
+        probe.spin_for(0.1)
