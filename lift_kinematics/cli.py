@@ -19,6 +19,7 @@ passed, and ``reindex`` 1 for a bag it cannot read. Nothing prints a traceback.
 """
 
 import argparse
+import importlib.metadata
 import json
 import os
 import signal
@@ -501,6 +502,8 @@ def build_parser():
     parser = argparse.ArgumentParser(
         prog='lift-kinematics',
         description='Ideal lift kinematics (Peters): time-optimal, jerk-limited journeys.')
+    parser.add_argument('--version', action='version',
+                        version=f'%(prog)s {importlib.metadata.version("lift_kinematics")}')
     commands = parser.add_subparsers(dest='command', required=True, metavar='COMMAND')
 
     plan = commands.add_parser('plan', help='condition, switch times, duration and peaks')

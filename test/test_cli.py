@@ -3,6 +3,7 @@
 import io
 import json
 import os
+import re
 import subprocess
 import sys
 
@@ -11,6 +12,7 @@ import pytest
 
 from lift_kinematics import LiftLimits, plan_journey
 from lift_kinematics.cli import main
+from support.constants import REPO
 
 
 def run(argv):
@@ -269,3 +271,13 @@ def test_console_script_runs():
     assert json.loads(done.stdout)['condition'] == 'B'
     bad = subprocess.run([script, 'plan', 'nan'], capture_output=True, text=True, timeout=60)
     assert bad.returncode == 2 and 'Traceback' not in bad.stderr
+
+
+def test_version_is_the_packages():
+    """``lift-kinematics --version``: the version setup.py and package.xml give, exit 0."""
+    done = subprocess.run([sys.executable, '-m', 'lift_kinematics.cli', '--version'],
+                          capture_output=True, text=True, timeout=60)
+    assert done.returncode == 0, done.stderr
+    assert re.search(r"version='([^']+)'", (REPO / 'setup.py').read_text())[1] == \
+        re.search(r'<version>([^<]+)</version>', (REPO / 'package.xml').read_text())[1] == \
+        done.stdout.removeprefix('lift-kinematics ').rstrip('\n')

@@ -60,9 +60,10 @@ _READ = weakref.WeakKeyDictionary()
 
 
 class ArgumentsRefused(ValueError):
-    """A ``-p`` or ``--params-file`` whose value rcl cannot read; the text says which and why.
+    """A ``-p`` or ``--params-file`` rcl cannot read, or a rule without its flag; says why.
 
-    :attr:`name` is the parameter's name ('' for a file that cannot be read at all).
+    :attr:`name` is the parameter whose value cannot be read ('' if none: a file that cannot
+    be read at all, a rule without its flag).
     """
 
     def __init__(self, text, name=''):
@@ -111,10 +112,28 @@ def _matches(pattern, fqn):
     return re.fullmatch(regex.replace('/*', r'(/\w+)'), fqn) is not None
 
 
+def plain_arguments(argv):
+    """Return the arguments of ``argv`` outside its ``--ros-args`` sections, but the first.
+
+    The first is the program's name (unless it opens the ROS arguments itself).
+    """
+    found = []
+    inside = False
+    for index, argument in enumerate(argv):
+        if argument == '--ros-args':
+            inside = True
+        elif inside and argument == '--':
+            inside = False
+        elif not inside and index:
+            found.append(argument)
+    return found
+
+
 def read(argv):
     """Return the :class:`CommandLine` of the ROS arguments in ``argv`` (its ``--ros-args``).
 
-    :raises ArgumentsRefused: for a value or a file rcl cannot read either
+    :raises ArgumentsRefused: for a value or a file rcl cannot read either, or a rule
+        without its flag (``-p``, ``-r``), which rcl would call an unknown ROS argument
     """
     entries = []
     for flag, value in _ros_arguments(argv):
@@ -122,11 +141,25 @@ def read(argv):
             entries.append(_rule(f'{flag} {value}', value))
         elif flag == _FILE_FLAG:
             entries.extend(_file(value))
+        elif not flag and ':=' in value:
+            raise ArgumentsRefused(_flagless(value))
     return CommandLine(entries)
 
 
+def _flagless(rule):
+    """Return the refusal of a rule given without its flag (``run_node.sh max_velocity:=1.6``)."""
+    name = rule.partition(':=')[0]
+    remap = name.startswith('__') or any(mark in name for mark in '/~')
+    flag, what = ('-r', 'a remap') if remap else ('-p', 'a parameter')
+    return f'{rule} needs a flag before it: {what} is {flag} {rule}'
+
+
 def _ros_arguments(argv):
-    """Yield ``(flag, value)`` of each valued flag inside the ``--ros-args`` of ``argv``."""
+    """Yield ``(flag, value)`` inside the ``--ros-args`` of ``argv``.
+
+    A valued flag with its value, and ``('', argument)`` for an argument that is neither
+    (a flag without a value, or what rcl will find unknown).
+    """
     inside = False
     arguments = iter(argv)
     for argument in arguments:
@@ -138,6 +171,8 @@ def _ros_arguments(argv):
             value = next(arguments, None)
             if value is not None:  # rcl refuses a trailing flag itself
                 yield argument, value
+        elif inside:
+            yield '', argument
 
 
 def _rule(source, rule):

@@ -176,6 +176,8 @@ from std_msgs.msg import Float64
 from std_srvs.srv import SetBool, Trigger
 
 NODE_NAME = 'lift_kinematics'
+SUMMARY = ('A lift car as a ROS 2 node (Peters\' ideal lift kinematics): it plans journeys, '
+           'goes to floors from any moving state, stops, and streams its reference.')
 # Longest wait of the spin loop (s): how late a SIGINT or SIGTERM may be acted on.
 _SIGNAL_POLL_S = 0.1
 
@@ -735,4 +737,5 @@ def main(args=None):
     """
     return run_node('lift_kinematics_node', NODE_NAME, LiftKinematicsNode,
                     lambda: MultiThreadedExecutor(num_threads=3), _serve, args,
-                    parameters=PARAMETERS)
+                    parameters=PARAMETERS, summary=SUMMARY,
+                    described_in='docs/node.md#parameters and config/lift_kinematics.yaml')

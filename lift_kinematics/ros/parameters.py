@@ -147,7 +147,7 @@ class NodeParameters:
                 nearest = difflib.get_close_matches(
                     name, [*self._table, *node._parameters], n=1, cutoff=0.0)
                 reason = (f'unknown parameter {name} ({override.source}): did you mean '
-                          f'{nearest[0]}?')
+                          f'{nearest[0]}? (--help lists them all)')
             if reason:
                 raise StartupRefused(reason)
 

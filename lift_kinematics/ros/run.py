@@ -5,8 +5,12 @@
 spin differs, which each gives as ``serve``.
 """
 
+import sys
+
+from lift_kinematics.ros.arguments import plain_arguments
 from lift_kinematics.ros.duplicates import duplicate
 from lift_kinematics.ros.signals import ignore_stop_signals, start_ros
+from lift_kinematics.ros.usage import usage
 import rclpy
 from rclpy.exceptions import ParameterException
 from rclpy.executors import ExternalShutdownException
@@ -16,9 +20,13 @@ class StartupRefused(Exception):
     """Parameters a node cannot start with (a bad floor table, a URDF, ...); the text says why."""
 
 
-def run_node(program, name, create_node, executor, serve, args=None, parameters=None):
+def run_node(program, name, create_node, executor, serve, args=None, parameters=None,
+             summary='', described_in=''):
     """Run a node until SIGINT or SIGTERM (or until ``serve`` ends); return the exit status.
 
+    With ``-h`` or ``--help`` outside the ROS arguments it prints its usage instead (with the
+    parameters: :func:`lift_kinematics.ros.usage.usage`); any other argument there is
+    refused (the node takes ROS arguments only).
     The stop signals are recorded and rclpy initialised (:func:`start_ros`); then the
     executor is made, the node created and added to it, and, unless another node of its name
     (or RMF lift of its name) is found within its ``discovery_wait``
@@ -42,11 +50,22 @@ def run_node(program, name, create_node, executor, serve, args=None, parameters=
         it stops what it started before it returns or raises
     :param args: ROS arguments for ``rclpy.init``
     :param parameters: the node's table ({name: Spec}): a value that cannot be read is said
-        with the type its parameter needs
-    :return: ``serve``'s status, 0 after a signal, 1 if the node refused its parameters or
-        its name, 2 for bad ROS arguments (a value rcl cannot read too)
+        with the type its parameter needs, and ``--help`` lists them
+    :param summary: what the node is, one sentence, for ``--help``
+    :param described_in: where its parameters are described, for ``--help``
+    :return: ``serve``'s status, 0 after a signal or ``--help``, 1 if the node refused its
+        parameters or its name, 2 for bad ROS arguments (a value rcl cannot read too) or
+        another argument
     """
     table = parameters or {}
+    plain = plain_arguments(sys.argv if args is None else args)
+    if {'-h', '--help'} & set(plain):
+        print(usage(program, summary, name, table, described_in))
+        return 0
+    if plain:
+        print(f'{program}: unknown argument {plain[0]!r}: it takes ROS arguments only, after '
+              f'--ros-args ({program} --help)', file=sys.stderr)
+        return 2
 
     def explained(error):
         spec = table.get(getattr(error, 'name', ''))

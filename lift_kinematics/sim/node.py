@@ -82,6 +82,8 @@ from std_srvs.srv import Trigger
 from trajectory_msgs.msg import JointTrajectory
 
 NODE_NAME = 'lift_sim'
+SUMMARY = ('The lift car of urdf/lift_car.urdf in MuJoCo as a ROS 2 node: it follows the lift '
+           "node's trajectory or velocity commands and publishes /clock and /joint_states.")
 PACKAGE = 'lift_kinematics'
 # The lift node's outputs, relative to the simulator's namespace (see the module docstring).
 TRAJECTORY_TOPIC = f'{DEFAULT_NODE.lstrip("/")}/joint_trajectory'
@@ -424,4 +426,5 @@ def main(args=None):
         bad ROS arguments
     """
     return run_node('lift_sim_node', NODE_NAME, LiftSimNode, SingleThreadedExecutor, _serve,
-                    args, parameters=PARAMETERS)
+                    args, parameters=PARAMETERS, summary=SUMMARY,
+                    described_in='docs/ros2_control.md#the-mujoco-car-lift_sim_node')

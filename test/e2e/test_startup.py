@@ -4,13 +4,14 @@
 then the user's ``-p``), and ``lift_sim_node``: a parameter of the wrong type, or of a name no
 parameter has, ends the node with one FATAL line saying what, where from and what it needs.
 A node started beside one of its full name, or an RMF lift beside one of its lift name,
-refuses to start after its look at the graph (``discovery_wait``), in one line.
+refuses to start after its look at the graph (``discovery_wait``), in one line. ``--help``
+gives the usage instead of starting.
 """
 
 from concurrent.futures import ThreadPoolExecutor
 import subprocess
 
-from lift_kinematics.car.parameters import DISCOVERY_WAIT_S
+from lift_kinematics.car.parameters import DISCOVERY_WAIT_S, PARAMETERS
 from lift_kinematics.ros.duplicates import LIFT_STATE_PERIOD_S
 from support.constants import REPO
 from support.nodes import NODE_EXECUTABLE, START_TIMEOUT_S
@@ -25,22 +26,25 @@ LOOK = {'discovery_wait': DISCOVERY_WAIT_S}
 
 # The user's arguments to tools/run_node.sh, the exit status and the one FATAL line's text.
 REFUSED = {
-    'max_velocity:=fast': (1, "max_velocity must be a double (m/s): -p max_velocity:=fast "
-                              "gives the string 'fast'"),
-    'publish_rate:=abc': (1, "publish_rate must be a double (Hz): -p publish_rate:=abc gives "
-                             "the string 'abc'"),
-    'max_samples:=lots': (1, "max_samples must be an integer: -p max_samples:=lots gives the "
-                             "string 'lots'"),
-    'publish_markers:=nope': (1, 'publish_markers must be a bool (true or false): -p '
-                                 "publish_markers:=nope gives the string 'nope'"),
-    "initial_floor:=1": (1, "initial_floor must be a string (quote one that reads as a number "
-                            "or a bool: '1'): -p initial_floor:=1 gives the integer 1"),
-    'max_velocty:=1.0': (1, 'unknown parameter max_velocty (-p max_velocty:=1.0): did you '
-                            'mean max_velocity?'),
-    'floor_heights:=[0, 3.5]': (2, "-p floor_heights:=[0, 3.5]: cannot read '[0, 3.5]' (every "
-                                   'value of a list must have one type, not double and '
-                                   'integer); floor_heights must be a list of doubles (m; '
-                                   'write 3.0, not 3, beside 3.5)'),
+    ('-p', 'max_velocity:=fast'): (1, "max_velocity must be a double (m/s): -p "
+                                      "max_velocity:=fast gives the string 'fast'"),
+    ('-p', 'publish_rate:=abc'): (1, "publish_rate must be a double (Hz): -p publish_rate:=abc "
+                                     "gives the string 'abc'"),
+    ('-p', 'max_samples:=lots'): (1, "max_samples must be an integer: -p max_samples:=lots "
+                                     "gives the string 'lots'"),
+    ('-p', 'publish_markers:=nope'): (1, 'publish_markers must be a bool (true or false): -p '
+                                         "publish_markers:=nope gives the string 'nope'"),
+    ('-p', 'initial_floor:=1'): (1, "initial_floor must be a string (quote one that reads as a "
+                                    "number or a bool: '1'): -p initial_floor:=1 gives the "
+                                    'integer 1'),
+    ('-p', 'max_velocty:=1.0'): (1, 'unknown parameter max_velocty (-p max_velocty:=1.0): did '
+                                    'you mean max_velocity? (--help lists them all)'),
+    ('-p', 'floor_heights:=[0, 3.5]'): (
+        2, "-p floor_heights:=[0, 3.5]: cannot read '[0, 3.5]' (every value of a list must "
+        'have one type, not double and integer); floor_heights must be a list of doubles (m; '
+        'write 3.0, not 3, beside 3.5)'),
+    ('max_velocity:=1.6',): (2, 'max_velocity:=1.6 needs a flag before it: a parameter is -p '
+                                'max_velocity:=1.6'),
 }
 
 
@@ -58,13 +62,13 @@ def fatal_lines(done):
 
 @pytest.fixture(scope='module')
 def refused():
-    """Run tools/run_node.sh -p ... for every REFUSED case at once: {case: CompletedProcess}."""
+    """Run tools/run_node.sh for every REFUSED case at once: {case: CompletedProcess}."""
     with ThreadPoolExecutor(max_workers=len(REFUSED)) as pool:
-        done = pool.map(lambda rule: run([RUN_NODE, '-p', rule]), REFUSED)
+        done = pool.map(lambda arguments: run([RUN_NODE, *arguments]), REFUSED)
         return dict(zip(REFUSED, done))
 
 
-@pytest.mark.parametrize('case', REFUSED)
+@pytest.mark.parametrize('case', REFUSED, ids=' '.join)
 def test_run_node_refuses_a_wrong_parameter_in_one_fatal_line(refused, case):
     """The issue's commissioning typos: no node at 2.5 m/s, one line saying why."""
     done = refused[case]
@@ -87,7 +91,7 @@ def test_a_wrong_type_in_a_params_file_after_the_config(tmp_path):
     (SIM_EXECUTABLE, 'real_time_factor:=fast', 'real_time_factor must be a double: -p '
      "real_time_factor:=fast gives the string 'fast'"),
     (SIM_EXECUTABLE, 'lockstepp:=true', 'unknown parameter lockstepp (-p lockstepp:=true): did '
-     'you mean lockstep?'),
+     'you mean lockstep? (--help lists them all)'),
     (NODE_EXECUTABLE, 'max_velocity:=fast', "max_velocity must be a double (m/s): -p "
      "max_velocity:=fast gives the string 'fast'"),
 ])
@@ -148,3 +152,35 @@ def test_the_same_simulator_twice_refuses_to_start(start_sim):
     start_sim('lift_sim')
     second = start_sim('lift_sim', wait=False, **LOOK)
     assert refusal(second).startswith('another node /lift_sim is running (seen after ')
+
+
+def test_run_node_help_is_its_usage_and_starts_nothing():
+    done = run([RUN_NODE, '--help'])
+    assert done.returncode == 0 and not done.stderr, done.stderr  # no set-up, no node
+    assert done.stdout.startswith('Set up (quick when already done), then run the '
+                                  'lift_kinematics node on\nconfig/lift_kinematics.yaml:')
+    assert 'tools/run_node.sh [-h | --help] [ROS ARGUMENTS...]' in done.stdout
+    assert 'described in docs/node.md#parameters' in done.stdout
+
+
+@pytest.mark.parametrize('executable', [NODE_EXECUTABLE, SIM_EXECUTABLE],
+                         ids=lambda path: path.name)
+def test_an_executables_help_lists_its_parameters_and_starts_nothing(executable):
+    from lift_kinematics.sim.node import PARAMETERS as SIM
+    done = run([executable, '--help'])
+    assert done.returncode == 0 and not done.stderr, done.stderr
+    lines = done.stdout.splitlines()
+    assert lines[0] == f'usage: {executable.name} [-h] [--ros-args ROS_ARGUMENT ...]'
+    table = PARAMETERS if executable == NODE_EXECUTABLE else SIM
+    listed = [line.split(' (')[0].strip() for line in lines if line.startswith('  ')
+              and not line.startswith('   ') and ' (' in line and not line.startswith('  -')]
+    assert listed == list(table)
+    assert any(line.startswith('parameters (described in docs/') for line in lines)
+
+
+def test_an_argument_outside_the_ros_arguments_is_refused():
+    done = run([NODE_EXECUTABLE, 'max_velocity:=1.6'])
+    assert done.returncode == 2 and not done.stdout
+    assert done.stderr == ("lift_kinematics_node: unknown argument 'max_velocity:=1.6': it "
+                           'takes ROS arguments only, after --ros-args (lift_kinematics_node '
+                           '--help)\n')

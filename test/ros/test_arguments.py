@@ -7,6 +7,7 @@ the last tests show.
 """
 
 import math
+import re
 
 from support.constants import CONFIG
 import pytest
@@ -181,3 +182,22 @@ def test_init_keeps_what_it_read_for_its_context(tmp_path):
         context.try_shutdown()
     with pytest.raises(ArgumentsRefused):  # before rclpy: that context stays uninitialised
         arguments.init(['x', '--ros-args', '-p', 'a:=[1, 2.5]'], context=rclpy.Context())
+
+
+@pytest.mark.parametrize('rule, says', [
+    ('max_velocity:=1.6', 'max_velocity:=1.6 needs a flag before it: a parameter is -p '
+     'max_velocity:=1.6'),
+    ('__node:=car_2', '__node:=car_2 needs a flag before it: a remap is -r __node:=car_2'),
+    ('/a:=/b', '/a:=/b needs a flag before it: a remap is -r /a:=/b'),
+])
+def test_a_rule_without_its_flag_is_refused_saying_which(rule, says):
+    """tools/run_node.sh max_velocity:=1.6 (the -p forgotten): rcl would say 'unknown'."""
+    with pytest.raises(ArgumentsRefused, match=f'^{re.escape(says)}$'):
+        ours(['--ros-args', '--params-file', str(CONFIG), rule])
+    assert ours(['--ros-args', '-r', rule, '--', rule]) == {}  # a flag's value; outside
+
+
+def test_the_arguments_outside_the_ros_arguments():
+    argv = ['lift_kinematics_node', '--help', '--ros-args', '-p', 'a:=1', '--', 'x']
+    assert arguments.plain_arguments(argv) == ['--help', 'x']
+    assert arguments.plain_arguments(['--ros-args', '-p', 'a:=1']) == []

@@ -279,3 +279,16 @@ def test_run_sim_starts_what_sim_launch_starts(tmp_path, command, node_name, loc
         launched.append(started([line.executable, '--ros-args', '-r', f'__node:={line.name}',
                                  *line.arguments]))
     assert ours == launched
+
+
+def test_run_sim_help_is_its_usage():
+    done = subprocess.run([RUN_SIM, '--help'], capture_output=True, text=True, timeout=60)
+    assert done.returncode == 0 and not done.stderr
+    assert 'tools/run_sim.sh [OPTIONS] [-- LIFT NODE ROS ARGUMENTS...]' in done.stdout
+    for option in ('--command', '--node-name', '--real-time-factor', '--lockstep', '--print'):
+        assert f'  {option}' in done.stdout
+    wrong = subprocess.run([RUN_SIM, '--command', 'effort'], capture_output=True, text=True,
+                           timeout=60)
+    assert (wrong.returncode, wrong.stderr) == (2, 'run_sim.sh: --command is trajectory or '
+                                                'velocity, not effort (tools/run_sim.sh '
+                                                '--help)\n')
