@@ -316,9 +316,11 @@ class LiftKinematicsNode(Node):
             request_type, state_type = self._rmf_types
             self._lift_state_pub = self.create_publisher(state_type, '/lift_states',
                                                          LIFT_STATE_QOS)
-            self.create_subscription(request_type, '/lift_requests', self._on_lift_request,
-                                     LIFT_REQUEST_QOS,
-                                     callback_group=MutuallyExclusiveCallbackGroup())
+            requests = self.create_subscription(
+                request_type, '/lift_requests', self._on_lift_request, LIFT_REQUEST_QOS,
+                callback_group=MutuallyExclusiveCallbackGroup())
+            rmf_line = (f"; an RMF lift, {lift_name!r}: requests on {requests.topic_name}, "
+                        f'states on {self._lift_state_pub.topic_name}')
         self._action_server = ActionServer(
             self, GoToFloor, '~/go_to_floor', execute_callback=self._execute_goal,
             goal_callback=lambda request: GoalResponse.ACCEPT,
@@ -346,7 +348,8 @@ class LiftKinematicsNode(Node):
                if floors else 'no floors')
             + (f', waiting for the measured car ({self._joint_name!r} on '
                f'{self._measured_topic})' if measured is not None
-               else f', car at {car.reference(0).position!r} m'))
+               else f', car at {car.reference(0).position!r} m')
+            + (rmf_line if session is not None else ''))
 
     def _resolve_measured_topic(self):
         """Return the measured topic's full name; refuse the node's own ~/joint_states.

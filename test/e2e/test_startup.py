@@ -184,3 +184,14 @@ def test_an_argument_outside_the_ros_arguments_is_refused():
     assert done.stderr == ("lift_kinematics_node: unknown argument 'max_velocity:=1.6': it "
                            'takes ROS arguments only, after --ros-args (lift_kinematics_node '
                            '--help)\n')
+
+
+def test_the_start_up_line_says_an_rmf_lift_and_its_topics(start_lift_node):
+    """The lift's name and its two topics as remapped; a lift node without RMF says none."""
+    lift = start_lift_node('rmf_said', params={'rmf_lift_name': 'lift_9'},
+                           extra_args=['-r', '/lift_states:=/bank_a/lift_states'])
+    plain = start_lift_node('rmf_unsaid')
+    (ready,) = [line for line in lift.stderr().splitlines() if ']: ready: ' in line]
+    assert ready.endswith("car at 0.0 m; an RMF lift, 'lift_9': requests on /lift_requests, "
+                          'states on /bank_a/lift_states'), ready
+    assert 'RMF' not in plain.stderr()
