@@ -5,13 +5,16 @@ in docs/*.md; every page's examples, transcripts and links are checked here, whe
 live, and the README's table of interfaces against a running node.
 """
 
+from pathlib import Path
 import re
 import shlex
+import signal
 import subprocess
 import sys
+import time
 
-from support.constants import REPO
-from support.nodes import START_TIMEOUT_S
+from support.constants import CONFIG_VALUES as CONFIG, REPO
+from support.nodes import NODE_EXECUTABLE, START_TIMEOUT_S
 import numpy as np
 import pytest
 
@@ -27,10 +30,14 @@ README_MAX_LINES = 60  # one screen
 TRANSCRIPT_PREFIX = '$ lift-kinematics '
 
 
+def fenced(text):
+    """Return ``[(language, block)]`` of a page's fenced blocks, in order ('' for untagged)."""
+    return re.findall(r'^```(\w*)\n(.*?)^```\n', text, flags=re.S | re.M)
+
+
 def code_blocks(language):
     """Return every fenced code block of ``language`` ('' for untagged) of every page."""
-    return [block for text in PAGES.values()
-            for block in re.findall(rf'^```{language}\n(.*?)^```', text, flags=re.S | re.M)]
+    return [block for text in PAGES.values() for tag, block in fenced(text) if tag == language]
 
 
 def the_block(language, keyword):
@@ -181,35 +188,248 @@ def test_cli_synopsis_lists_every_bag_option():
     assert set(commands) <= set(lines)
 
 
-@pytest.fixture(scope='module')
-def readme_node(start_lift_node):
-    """Start the node the client examples talk to (default name, the YAML)."""
-    return start_lift_node('lift_kinematics')
+# ---------------------------------------------------------------- every example, run
+# Each Python example that talks to a node, and each block of ros2 commands, runs twice in a
+# row against a fresh node (default name, the config; an RMF lift, lift_1, for rmf.md's):
+# what a new user meets, and what the first run leaves behind for the second. Each command
+# that starts nodes is started, seen ready, stopped with SIGINT (exit 0), twice.
+EXAMPLE_TIMEOUT_S = 4 * START_TIMEOUT_S
+RMF_PARAMS = {'rmf_lift_name': 'lift_1'}
+# Commands that start nodes: the command's first words, and how many ready lines it says.
+STARTS = {'tools/run_node.sh': 1, 'tools/run_sim.sh': 2, 'lift_kinematics_node': 1,
+          'ros2 run lift_kinematics': 1}
+# Commands the ros2 CLI stand-in runs (support/ros2_cli.py).
+ROS2_VERBS = ('ros2 service call ', 'ros2 action send_goal ', 'ros2 topic pub ',
+              'ros2 topic echo ', 'ros2 param set ')
+# What is not run here, by the command's first words, and why.
+NOT_RUN = {
+    'tools/run_tests.sh': 'the whole suite: .ci/run runs it',
+    'lift-kinematics record ': 'records for 20 or 30 s of journeys: test/e2e/test_bag.py and '
+                               'test_sim_launch.py record and check bags so',
+    'lift-kinematics check-bag ': 'the bag of the record before it',
+    'lift-kinematics reindex ': 'the bag of a recorder killed',
+    'wait': 'for the record before it',
+    'ros2 bag record ': 'rosbag2 is not on PyPI (lift-kinematics record is)',
+    'ros2 launch ': 'no ros2 launch on PyPI: tools/run_sim.sh starts what sim.launch.py does '
+                    '(test/sim/test_files.py)',
+    'ros2 run robot_state_publisher ': 'ros2_control and its nodes are not on PyPI',
+    'ros2 run controller_manager ': 'ros2_control is not on PyPI',
+    'ros2 control ': 'ros2_control is not on PyPI',
+}
 
 
-def run_client_example(keyword):
-    """Run the one Python block that holds ``keyword``; return its output lines."""
-    done = subprocess.run([sys.executable, '-c', the_block('python', keyword)],
-                          capture_output=True, text=True, timeout=4 * START_TIMEOUT_S, cwd=REPO)
+def command_lines(block):
+    """Return a shell block's commands: continued lines joined, comments cut."""
+    joined = re.sub(r'\\\n\s*', ' ', block)
+    return [command for command in (re.split(r'\s+#|^#', line)[0].strip()
+                                    for line in joined.splitlines()) if command]
+
+
+def kind(command):
+    """Return how ``command`` is run: 'start', 'ros2', 'cli', 'transcript' or 'not run'."""
+    if command.startswith(TRANSCRIPT_PREFIX):
+        return 'transcript'
+    if any(command.startswith(prefix) for prefix in NOT_RUN):
+        return 'not run'
+    if any(command.startswith(prefix) for prefix in STARTS):
+        return 'start'
+    if command.startswith(ROS2_VERBS):
+        return 'ros2'
+    if command.startswith('lift-kinematics '):
+        return 'cli'
+    return 'unknown'
+
+
+SHELL_BLOCKS = [block for block in code_blocks('') if not block.startswith(TRANSCRIPT_PREFIX)]
+COMMANDS = [command for block in SHELL_BLOCKS for command in command_lines(block)]
+CLIENTS = [block for block in code_blocks('python') if 'import rclpy' in block]
+ROS2_BLOCKS = [block for block in SHELL_BLOCKS
+               if any(kind(command) == 'ros2' for command in command_lines(block))]
+
+
+def client_name(block):
+    """Return the node name a Python client example creates (its id)."""
+    return re.search(r"(?:Node|create_node)\('(\w+)'\)", block)[1]
+
+
+def test_every_example_is_run_or_says_why_not():
+    """Every block of every page: a runner below (or above), or a reason in NOT_RUN."""
+    assert [command for command in COMMANDS if kind(command) == 'unknown'] == []
+    used = {prefix for prefix in NOT_RUN for command in COMMANDS if command.startswith(prefix)}
+    assert used == set(NOT_RUN)  # no reason left for an example that is gone
+    languages = {language for text in PAGES.values() for language, _ in fenced(text)}
+    assert languages == {'', 'python', 'xml'}  # xml: a URDF fragment (ros2_control.md)
+    assert {client_name(block) for block in CLIENTS} == set(CHECKS)  # each checked below
+
+
+@pytest.fixture
+def fresh_node(start_lift_node):
+    """Return ``start(params)``: the default node, stopped (cleanly) at the test's end."""
+    started = []
+
+    def start(params=None):
+        started.append(start_lift_node('lift_kinematics', params=params))
+        return started[-1]
+
+    yield start
+    for node in started:
+        node.stop().assert_clean(node.fqn)
+
+
+def run_example(block):
+    """Run a Python example to its end; return its output lines."""
+    done = subprocess.run([sys.executable, '-c', block], capture_output=True, text=True,
+                          timeout=EXAMPLE_TIMEOUT_S, cwd=REPO)
     assert done.returncode == 0, done.stderr
     return done.stdout.splitlines()
 
 
-def test_python_client_example_against_a_node(readme_node):
-    """The 'From Python' example talks to a running node and sees the journey end."""
-    lines = run_client_example('PlanJourney')
-    assert lines[0].startswith('True condition A')
-    assert lines[1] == 'switch times: [0.5, 2.5, 3.0, 3.2, 3.7, 5.7, 6.2]'
-    assert lines[2].endswith('last at position 8.0 m')
+def watch(block, count=2):
+    """Run a Python example that runs until Ctrl-C: its first ``count`` lines, then SIGINT."""
+    process = subprocess.Popen([sys.executable, '-u', '-c', block], stdout=subprocess.PIPE,
+                               stderr=subprocess.PIPE, text=True, cwd=REPO)
+    try:
+        lines = [process.stdout.readline().rstrip('\n') for _ in range(count)]
+    finally:
+        process.send_signal(signal.SIGINT)
+        _, stderr = process.communicate(timeout=EXAMPLE_TIMEOUT_S)
+    assert process.returncode == 0 and 'Traceback' not in stderr, stderr
+    return lines
 
 
-def test_action_client_example_against_a_node(readme_node):
-    """The GoToFloor example sends the car to floor 5 and sees it arrive, with feedback."""
-    lines = run_client_example('GoToFloor')
-    assert lines[0] == "True arrived at floor '5' 5 18.5"
+def estimate_lines(position):
+    """Return the estimate example's lines of floors 2 and 5 for a car at rest at ``position``."""
+    heights = dict(zip(CONFIG['floor_names'], CONFIG['floor_heights']))
+    limits = LiftLimits(CONFIG['max_velocity'], CONFIG['max_acceleration'], CONFIG['max_jerk'])
+    lines = []
+    for floor in ('2', '5'):
+        arrival = plan_move(MotionState(position, 0.0, 0.0), heights[floor], limits).duration
+        lines.append(f'{floor}: arrives in {arrival:.3f} s, door open in '
+                     f'{arrival + CONFIG["door_open_time"]:.3f} s')
+    return lines
+
+
+def check_plan_journey(runs):
+    """Check the PlanJourney client: 8 m, then 8 m more from where the first journey ended."""
+    for lines, end in zip(runs, (8.0, 16.0)):
+        assert lines[0].startswith('True condition A')
+        assert lines[1] == 'switch times: [0.5, 2.5, 3.0, 3.2, 3.7, 5.7, 6.2]'
+        assert lines[2].endswith(f'last at position {end} m')
+
+
+def check_go_to_floor(runs):
+    """Check the GoToFloor client: to floor 5 with feedback, then at floor 5 already (none)."""
+    first, second = runs
+    assert first[0] == "True arrived at floor '5' 5 18.5"
     count, last = re.fullmatch(r'(\d+) feedback messages, the last ([0-9.]+) m to go',
-                               lines[1]).groups()
+                               first[1]).groups()
     assert int(count) >= 30 and float(last) < 1.0  # >= 10 Hz over a journey of 6 s or more
+    assert second == ["True the car is at floor '5' 5 18.5",
+                      'no feedback: the car was at the floor']
+
+
+def check_lift_request(runs):
+    """Check the LiftRequest client, twice: at '2', the door open, then the session ended."""
+    assert runs == [["lift_1 at '2', door open, session 'robot_1'", 'session ended']] * 2
+
+
+def check_watcher(runs):
+    """Check the LiftState watcher: the lift at rest at G, free."""
+    assert runs == [["lift_1: at 'G' for '', stopped, door closed, session ''"] * 2] * 2
+
+
+def check_estimate(runs):
+    """Check the estimate client: floors 2 and 5 from G, the roof refused (the car stays)."""
+    for lines in runs:
+        assert lines[:3] == ['True 2 of 3 floors estimated; 1 refused',
+                             *estimate_lines(CONFIG['floor_heights'][1])]
+        assert lines[3].startswith("roof: goal to floor 'roof' refused: unknown floor 'roof'")
+
+
+CHECKS = {'lift_client': check_plan_journey, 'lift_goal_client': check_go_to_floor,
+          'lift_request_example': check_lift_request, 'lift_state_watcher': check_watcher,
+          'estimate_example': check_estimate}
+
+
+@pytest.mark.parametrize('block', CLIENTS, ids=client_name)
+def test_a_python_client_example_runs_twice_against_a_fresh_node(fresh_node, block):
+    fresh_node(RMF_PARAMS if 'rmf_lift_msgs' in block else None)
+    if 'rclpy.spin(node)' in block:  # until Ctrl-C
+        runs = [watch(block) for _ in range(2)]
+    else:
+        runs = [run_example(block) for _ in range(2)]
+    CHECKS[client_name(block)](runs)
+
+
+@pytest.mark.parametrize('block', ROS2_BLOCKS, ids=lambda block: block.split()[1:3])
+def test_a_block_of_ros2_commands_runs_twice_against_a_fresh_node(fresh_node, ros_probe,
+                                                                  block):
+    """By the stand-in of the ros2 CLI: every call answered with success, a message echoed."""
+    from lift_kinematics_interfaces.msg import CarState
+    from support.ros2_cli import run
+    node = fresh_node(RMF_PARAMS if '/lift_requests' in block else None)
+    states = ros_probe.subscribe(CarState, node.topic('car_state'), 10)
+    for _ in range(2):
+        for command in command_lines(block):
+            if kind(command) == 'ros2':
+                answer = run(ros_probe, command)
+                assert getattr(answer, 'success', True), (command, answer)
+        # At rest again, as a person would find it next (a journey refuses another start).
+        del states.messages[:]
+        assert ros_probe.spin_until(lambda: states.messages and states.messages[-1]
+                                    .motion_state == CarState.STOPPED)
+
+
+START_COMMANDS = [command for command in COMMANDS if kind(command) == 'start']
+
+
+def start_words(command):
+    """Return the command line of a start command as run here (ros2 run: the venv's lib/)."""
+    words = shlex.split(command)
+    if words[:3] == ['ros2', 'run', 'lift_kinematics']:
+        return [str(Path(sys.executable).parent.parent / 'lib' / 'lift_kinematics' / words[3]),
+                *words[4:]]
+    if words[0] == 'lift_kinematics_node':
+        return [str(NODE_EXECUTABLE), *words[1:]]
+    return words
+
+
+@pytest.mark.parametrize('command', START_COMMANDS)
+def test_a_command_that_starts_nodes_does_twice(command, tmp_path):
+    """Started as written (from the repo root): its nodes say ready, SIGINT ends it with 0."""
+    ready = next(count for prefix, count in STARTS.items() if command.startswith(prefix))
+    for run in range(2):
+        log = tmp_path / f'{run}.log'
+        with open(log, 'w') as out:
+            process = subprocess.Popen(start_words(command), stdout=out,
+                                       stderr=subprocess.STDOUT, stdin=subprocess.DEVNULL,
+                                       cwd=REPO)
+        deadline = time.monotonic() + START_TIMEOUT_S
+        while log.read_text().count(']: ready: ') < ready and process.poll() is None \
+                and time.monotonic() < deadline:
+            time.sleep(0.05)
+        process.send_signal(signal.SIGINT)
+        status = process.wait(timeout=START_TIMEOUT_S)
+        output = log.read_text()
+        assert output.count(']: ready: ') == ready, output
+        assert status == 0 and 'Traceback' not in output, output
+
+
+CLI_COMMANDS = [command for command in COMMANDS if kind(command) == 'cli']
+
+
+@pytest.mark.parametrize('command', CLI_COMMANDS)
+def test_a_cli_command_runs_twice(command, tmp_path):
+    """docs/cli.md's synopsis, optional parts left out: exit 0, twice, in a folder of its own.
+
+    The bag commands' synopsis (BAG, not a bag) is checked for its options above.
+    """
+    words = shlex.split(re.sub(r'\s*\[[^]]*\]', '', command))
+    (tmp_path / 'config').symlink_to(REPO / 'config')  # the relative config path
+    for _ in range(2):
+        done = subprocess.run([sys.executable, '-m', 'lift_kinematics.cli', *words[1:]],
+                              capture_output=True, text=True, timeout=60, cwd=tmp_path)
+        assert done.returncode == 0 and not done.stderr, (command, done.stderr)
 
 
 def interface_table():
@@ -256,8 +476,9 @@ def discovered(probe, node_name):
         return None
 
 
-def test_interface_table_is_what_the_node_offers(readme_node, ros_probe):
+def test_interface_table_is_what_the_node_offers(fresh_node, ros_probe):
     """Every service, action and topic of the node, with its type and QoS, and nothing else."""
+    fresh_node()
     table = interface_table()
     assert len(table) == README.count('\n| `~/')  # every row parsed
     expected = {name: (kind, msg_type) for name, (kind, msg_type, _) in table.items()}

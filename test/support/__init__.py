@@ -7,6 +7,7 @@
 - the rest, one concern each: a car's action client (``car_client``), a hand-driven sim clock
   (``sim_clock``), the simulator as a subprocess (``sim_process``), the load and fault client
   processes (``load_clients``), joint_trajectory_controller's quintic (``jtc_quintic``), a
-  launch file's nodes without the launch packages (``launch_description``), and the helpers
+  launch file's nodes without the launch packages (``launch_description``), the docs' ros2
+  commands without ros2cli (``ros2_cli``), and the helpers
   of the in-process controller tests, of the motion tests and of the node tests.
 """
