@@ -24,6 +24,7 @@ Nothing prints a traceback.
 """
 
 import argparse
+import importlib.metadata
 import json
 import os
 import signal
@@ -588,6 +589,8 @@ def build_parser():
     parser = argparse.ArgumentParser(
         prog='lift-kinematics',
         description='Ideal lift kinematics (Peters): time-optimal, jerk-limited journeys.')
+    parser.add_argument('--version', action='version',
+                        version=f'%(prog)s {importlib.metadata.version("lift_kinematics")}')
     commands = parser.add_subparsers(dest='command', required=True, metavar='COMMAND')
 
     plan = commands.add_parser('plan', help='condition, switch times, duration and peaks')

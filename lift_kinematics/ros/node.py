@@ -181,6 +181,8 @@ from std_msgs.msg import Float64
 from std_srvs.srv import SetBool, Trigger
 
 NODE_NAME = 'lift_kinematics'
+SUMMARY = ('A lift car as a ROS 2 node (Peters\' ideal lift kinematics): it plans journeys, '
+           'goes to floors from any moving state, stops, and streams its reference.')
 # Longest wait of the spin loop (s): how late a SIGINT or SIGTERM may be acted on.
 _SIGNAL_POLL_S = 0.1
 
@@ -311,9 +313,11 @@ class LiftKinematicsNode(Node):
             # holder re-sends within a second. Taken one at a time, in the order they came (a
             # reentrant group ran two close requests in parallel threads, so the older could
             # be served last: a fleet's boarding floor after its target floor).
-            self.create_subscription(self._rmf_types[0], '/lift_requests', self._on_lift_request,
-                                     LIFT_REQUEST_QOS,
-                                     callback_group=MutuallyExclusiveCallbackGroup())
+            requests = self.create_subscription(
+                self._rmf_types[0], '/lift_requests', self._on_lift_request, LIFT_REQUEST_QOS,
+                callback_group=MutuallyExclusiveCallbackGroup())
+            rmf_line = (f"; an RMF lift, {lift_name!r}: requests on {requests.topic_name}, "
+                        f"states on {self.resolve_topic_name('/lift_states')}")
         self._action_server = ActionServer(
             self, GoToFloor, '~/go_to_floor', execute_callback=self._execute_goal,
             goal_callback=lambda request: GoalResponse.ACCEPT,
@@ -334,13 +338,15 @@ class LiftKinematicsNode(Node):
             self.stream_node.create_subscription(
                 JointState, self._measured_topic, self._on_measured, MEASURED_QOS)
         floors = car.floors
-        self.get_logger().info(
+        # Said once the node may serve (lift_kinematics.ros.run.run_node).
+        self.ready_line = (
             f'ready: {self.resolve_service_name(service.srv_name)}, streaming at {rate} Hz; '
             + (f'{len(floors)} floors {floors.names[0]!r} to {floors.names[-1]!r}'
                if floors else 'no floors')
             + (f', waiting for the measured car ({self._joint_name!r} on '
                f'{self._measured_topic})' if measured is not None
-               else f', car at {car.reference(0).position!r} m'))
+               else f', car at {car.reference(0).position!r} m')
+            + (rmf_line if rmf is not None else ''))
 
     def _build_publisher(self, car, measured, rmf):
         """Return the :class:`_Publisher` of the car's events on this node's publishers."""
@@ -725,19 +731,6 @@ class _Publisher(Listener):
         self._logger.error(f'fault: {text}')
 
 
-def _yaml_hint(error):
-    """Return a hint for the YAML traps of the floor table that ``error`` shows, or ''."""
-    text = str(error)
-    if 'Sequence should be of same type' in text:
-        return (" (every value of a list has one type: quote floor names such as '1', write "
-                'heights as floats such as 3.0)')
-    if "'floor_names'" in text and 'expecting type' in text:
-        return " (floor names are strings: quote names such as '1')"
-    if "'floor_heights'" in text and 'expecting type' in text:
-        return ' (floor heights are floats: write 3.0, not 3)'
-    return ''
-
-
 def _serve(node, executor, running):
     """Spin ``node`` and its stream's thread while ``running()``; 1 if the stream failed, else 0.
 
@@ -763,4 +756,6 @@ def main(args=None):
         2 for bad ROS arguments
     """
     return run_node('lift_kinematics_node', NODE_NAME, LiftKinematicsNode,
-                    lambda: MultiThreadedExecutor(num_threads=3), _serve, args, _yaml_hint)
+                    lambda: MultiThreadedExecutor(num_threads=3), _serve, args,
+                    parameters=PARAMETERS, summary=SUMMARY,
+                    described_in='docs/node.md#parameters and config/lift_kinematics.yaml')

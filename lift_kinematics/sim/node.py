@@ -70,6 +70,7 @@ from dataclasses import replace
 import math
 import time
 
+from lift_kinematics.car.parameters import PARAMETERS as LIFT_PARAMETERS
 from lift_kinematics.car.schema import Spec, STARTUP
 from lift_kinematics.ros.parameters import NodeParameters
 from lift_kinematics.ros.qos import REFERENCE_QOS, TRAJECTORY_QOS
@@ -91,6 +92,8 @@ from std_srvs.srv import Trigger
 from trajectory_msgs.msg import JointTrajectory
 
 NODE_NAME = 'lift_sim'
+SUMMARY = ('The lift car of urdf/lift_car.urdf in MuJoCo as a ROS 2 node: it follows the lift '
+           "node's trajectory or velocity commands and publishes /clock and /joint_states.")
 PACKAGE = 'lift_kinematics'
 # The lift node's outputs, relative to the simulator's namespace (see the module docstring).
 TRAJECTORY_TOPIC = f'{DEFAULT_NODE.lstrip("/")}/joint_trajectory'
@@ -178,6 +181,7 @@ PARAMETERS = {
                               description="the accelerometer's white noise on each axis "
                               "(standard deviation density * sqrt(imu_rate) a sample; fixed "
                               "seed)"),
+    'discovery_wait': LIFT_PARAMETERS['discovery_wait'],  # one simulator of a name too
 }
 
 
@@ -258,7 +262,8 @@ class LiftSimNode(Node):
         self._restart()
         car = self.car
         rope = car.rope
-        self.get_logger().info(
+        # Said once the simulator may serve (lift_kinematics.ros.run.run_node).
+        self.ready_line = (
             f'ready: {value["urdf"]}, joint {self._joint_name!r} ({car.mass:g} kg, travel '
             f'{car.lower:g} to {car.upper:g} m, force limit {car.force_limit:g} N), '
             f'{car.command} from {subscription.topic_name}, physics at '
@@ -488,4 +493,5 @@ def main(args=None):
         bad ROS arguments
     """
     return run_node('lift_sim_node', NODE_NAME, LiftSimNode, SingleThreadedExecutor, _serve,
-                    args)
+                    args, parameters=PARAMETERS, summary=SUMMARY,
+                    described_in='docs/ros2_control.md#the-mujoco-car-lift_sim_node')
