@@ -56,18 +56,39 @@ def test_two_tunings_on_a_rope_in_the_report(ros_probe, start_module_sim, start_
         assert ros_probe.spin_until(lambda: clock.messages, START_TIMEOUT_S)
         until = _seconds(clock.messages[-1]) + seconds
         assert ros_probe.spin_until(lambda: _seconds(clock.messages[-1]) >= until, 60.0)
-    # In lockstep the trajectory mode's clock stands until a trajectory comes: a simulator
-    # reset makes the lift node re-home (its clock went back) and send one holding the car,
-    # and from then on its ticks pace the simulation, so the car rests in sim time. A reset
-    # the lift node served before it had seen the clock is no jump back for it: again.
+    # In lockstep the trajectory mode's clock stands until a trajectory comes: a goal away
+    # and back (refused until the node has the clock and the car; no goal to the floor the
+    # car rests at: it may need no trajectory) sends one; failing that, a simulator reset
+    # makes the lift node re-home (its clock went back) and send one holding the car. From
+    # then on its ticks pace the simulation, so the car rests in sim time. Not recorded.
+    action = ActionClient(ros_probe.node, GoToFloor, node.topic('go_to_floor'))
+    assert action.wait_for_server(timeout_sec=START_TIMEOUT_S)
+
+    def go(floor, **limits):
+        """Send a goal; return its result, or None if it took no result in 60 s."""
+        sent = action.send_goal_async(GoToFloor.Goal(floor=floor, **limits))
+        assert ros_probe.spin_until(sent.done, START_TIMEOUT_S)
+        future = sent.result().get_result_async()
+        return future.result().result if ros_probe.spin_until(future.done, 60.0) else None
+
+    def clock_runs():
+        """Return whether the simulator's clock gets past 0.1 s within RESET_WAIT_S."""
+        return ros_probe.spin_until(lambda: clock.messages
+                                    and _seconds(clock.messages[-1]) >= 0.1, RESET_WAIT_S)
+
     reset = ros_probe.client(Trigger, sim.topic('reset'))
     for _ in range(RESETS):
-        assert ros_probe.call(reset, Trigger.Request()).success
-        if ros_probe.spin_until(lambda: clock.messages
-                                and _seconds(clock.messages[-1]) >= 0.1, RESET_WAIT_S):
+        away = go(FLOORS[0])
+        if away is not None and away.success and clock_runs():
+            back = go(FLOORS[1])
+            assert back is not None and back.success, back
             break
+        ros_probe.spin_for(0.1)
+        if clock_runs():
+            continue  # the clock runs now: the next goal away is taken
+        assert ros_probe.call(reset, Trigger.Request()).success
     else:
-        pytest.fail(f'the simulator\'s clock stood still after {RESETS} resets')
+        pytest.fail(f'the simulator\'s clock stood still after {RESETS} goals and resets')
     ros_probe.node.destroy_client(reset)
     bag = tmp_path / 'bag'
     log = open(tmp_path / 'record.log', 'w')
@@ -75,25 +96,14 @@ def test_two_tunings_on_a_rope_in_the_report(ros_probe, start_module_sim, start_
         [sys.executable, '-m', 'lift_kinematics.cli', 'record', str(bag), '--joint-states',
          '/joint_states', '--imu', IMU], stdout=log, stderr=subprocess.STDOUT,
         stdin=subprocess.DEVNULL, cwd=REPO)
-    action = ActionClient(ros_probe.node, GoToFloor, node.topic('go_to_floor'))
     try:
-        assert action.wait_for_server(timeout_sec=START_TIMEOUT_S)
         assert ros_probe.spin_until(lambda: 'first message on /joint_states' in (
             tmp_path / 'record.log').read_text(), START_TIMEOUT_S)
         for jerk in TUNINGS:
             for floor in FLOORS:
                 rest()
-                for _ in range(100):  # refused until the node has its clock and the car
-                    sent = action.send_goal_async(GoToFloor.Goal(floor=floor, max_jerk=jerk,
-                                                                 max_velocity=SPEED))
-                    assert ros_probe.spin_until(sent.done, START_TIMEOUT_S)
-                    future = sent.result().get_result_async()
-                    assert ros_probe.spin_until(future.done, 60.0)
-                    result = future.result().result
-                    if result.success:
-                        break
-                    ros_probe.spin_for(0.1)
-                assert result.success, result.message
+                result = go(floor, max_jerk=jerk, max_velocity=SPEED)
+                assert result is not None and result.success, result
         rest()  # after the last stop (B3, the ringing)
     finally:
         clock.close()
