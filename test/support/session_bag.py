@@ -1,0 +1,265 @@
+"""A fresh recording made in process: a node's session as ``lift-kinematics record`` writes it.
+
+No node is started. The car's controller (:mod:`lift_kinematics.car.controller`, the rules the
+node runs) is driven on a hand-set clock through :data:`SESSION`: a journey, a re-home, a
+goal that opens the door on arrival, a goal that waits for the door to close and is
+re-targeted into a reversal, the door opened and closed by ``~/door``, a cancelled goal, a
+stopped goal, a journey after the stop. :class:`NodeMessages` turns what the controller says
+into the messages the node publishes, field by field as :mod:`lift_kinematics.ros.node`'s
+publisher and :mod:`lift_kinematics.ros.outputs` fill them (the same values, typed with
+rosbags): ``~/journey`` and ``~/joint_trajectory`` when a motion starts, ``~/reference``,
+``~/reference_velocity``, ``~/joint_states`` and ``~/velocity_command`` at each tick,
+``~/car_state`` when the controller says it, and the zero ``~/velocity_command`` at shutdown.
+
+Log times come from a model of the recorder (:func:`log_times`): one thread that takes one
+message of each topic with messages waiting, in the order the recorder subscribed, per wait;
+each message reaches it :data:`DELIVERY_NS` after it is published, and the thread stalls
+(takes nothing) during :data:`STALLS`, as a loaded recorder does. So the bag has the bursts
+real recordings have: values logged after the next set-point, set-points after their value.
+
+The session is exact (the node's values to the bit, the stamps on its clock): check-bag must
+pass it, and every change the mutation tests make is a change of what the node wrote.
+"""
+
+import functools
+
+from lift_kinematics.car.announcement import KIND_CODES
+from lift_kinematics.car.controller import CarController, Listener
+from lift_kinematics.car.door import CLOSED, CLOSING, Door, OPEN, OPENING
+from lift_kinematics.car.rules import Car
+from lift_kinematics.plan.journey import LiftLimits
+from lift_kinematics.plan.knots import trajectory_knots
+from lift_kinematics.ros import topics
+import numpy as np
+from support.bag_records import Record, STORE, time_msg
+from support.constants import CONFIG_BUILDING, CONFIG_VALUES
+
+NODE = topics.DEFAULT_NODE
+JOINT = topics.DEFAULT_JOINT_NAME
+FRAME = CONFIG_VALUES['frame_id']
+TICK_NS = 20_000_000  # a 50 Hz stream
+START_NS = 1_800_000_000 * 1_000_000_000  # the node clock at its first tick (a wall clock)
+RATINGS = LiftLimits(max_velocity=4.0, max_acceleration=3.0, max_jerk=12.0)
+DOOR_OPEN_S, DOOR_CLOSE_S = 0.3, 0.4
+# The recorder: delivery after publishing, its cost per message taken, a node's messages of
+# one callback apart, and stalls (s after START_NS, length in s) in which it takes nothing:
+# two begin between a tick's set-point and its value (the value is then logged after the
+# next set-point), two between ticks.
+DELIVERY_NS = 200_000
+TAKE_NS = 25_000
+PUBLISH_STEP_NS = 40_000
+STALLS = ((1.02023, 0.045), (4.21, 0.015), (7.76023, 0.065), (10.31, 0.025),
+          (13.50023, 0.021))
+# The recorder's subscriptions, in the order it creates them (lift_kinematics.bags.record).
+SUBSCRIPTION_ORDER = tuple(f'{NODE}/{kind}' for kind in topics.TOPIC_TYPES)
+_MOTION_STATES = {0: 0, 1: 1, -1: 2}  # CarStatus.direction -> CarState.motion_state
+_DOOR_CODES = {CLOSED: 0, OPENING: 1, OPEN: 2, CLOSING: 3}
+
+
+def _header(stamp_ns, frame_id=FRAME):
+    return STORE.types['std_msgs/msg/Header'](stamp=time_msg(stamp_ns), frame_id=frame_id)
+
+
+def _array(*values):
+    return np.array(values, dtype=np.float64)
+
+
+class NodeMessages(Listener):
+    """The node's messages for what the controller says: [(publish ns, topic, type, message)].
+
+    :param clock: returns the node clock's now (ns): when a message goes out
+    """
+
+    def __init__(self, clock):
+        self.clock = clock
+        self.published = []
+        self._callback = (None, 0)  # the clock at the latest message, and how many then
+
+    def _publish(self, kind, message):
+        now_ns = self.clock()
+        last_ns, count = self._callback
+        count = count + 1 if now_ns == last_ns else 0  # one callback's messages, in order
+        self._callback = (now_ns, count)
+        self.published.append((now_ns + count * PUBLISH_STEP_NS, f'{NODE}/{kind}',
+                               topics.TOPIC_TYPES[kind], message))
+
+    def motion_started(self, segment, a):
+        types = STORE.types
+        self._publish('journey', types[topics.JOURNEY_TYPE](
+            header=_header(a.start_ns), journey_id=a.motion_id, kind=KIND_CODES[a.kind],
+            goal_floor=a.goal_floor, start_position=a.start.position,
+            start_velocity=a.start.velocity, start_acceleration=a.start.acceleration,
+            target_position=a.target, distance=a.distance, max_velocity=a.limits.max_velocity,
+            max_acceleration=a.limits.max_acceleration, max_jerk=a.limits.max_jerk,
+            condition=a.condition, journey_time=a.duration, peak_velocity=a.peak_velocity,
+            peak_acceleration=a.peak_acceleration, switch_times=_array(*a.switch_times)))
+        knots = trajectory_knots(segment.motion)
+        if len(knots.time_ns) > 1:
+            point = types['trajectory_msgs/msg/JointTrajectoryPoint']
+            self._publish('joint_trajectory', types[topics.TRAJECTORY_TYPE](
+                header=_header(a.start_ns), joint_names=[JOINT], points=[
+                    point(positions=_array(p), velocities=_array(v), accelerations=_array(acc),
+                          effort=_array(), time_from_start=time_msg(
+                              t, 'builtin_interfaces/msg/Duration'))
+                    for t, p, v, acc in zip(knots.time_ns.tolist(), knots.position.tolist(),
+                                            knots.velocity.tolist(),
+                                            knots.acceleration.tolist())]))
+
+    def reference(self, r, now_ns):
+        types = STORE.types
+        self._publish('reference', types[topics.REFERENCE_TYPE](
+            header=_header(now_ns), journey_id=r.motion_id,
+            time_from_start=time_msg(r.time_ns, 'builtin_interfaces/msg/Duration'),
+            jerk=r.jerk, acceleration=r.acceleration, velocity=r.velocity,
+            distance=r.distance, position=r.position))
+        self._publish('reference_velocity', types[topics.VELOCITY_TYPE](data=r.velocity))
+        self._publish('joint_states', types[topics.JOINT_STATE_TYPE](
+            header=_header(now_ns, ''), name=[JOINT], position=_array(r.position),
+            velocity=_array(r.velocity), effort=_array()))
+        self.command(r.velocity)
+
+    def command(self, velocity):
+        """Publish a ~/velocity_command of ``velocity`` (m/s)."""
+        types = STORE.types
+        layout = types['std_msgs/msg/MultiArrayLayout'](dim=[], data_offset=0)
+        self._publish('velocity_command', types[topics.COMMAND_TYPE](
+            layout=layout, data=_array(velocity)))
+
+    def car_state(self, status, now_ns):
+        self._publish('car_state', STORE.types[topics.CAR_STATE_TYPE](
+            header=_header(now_ns), current_floor=status.current_floor,
+            destination_floor=status.destination_floor,
+            next_stoppable_floor=status.next_stoppable_floor,
+            motion_state=_MOTION_STATES[status.direction], position=status.position,
+            velocity=status.velocity, door_state=_DOOR_CODES[status.door], fault=status.fault))
+
+
+class Session:
+    """The controller of a car of the shipped building, its clock and the node's messages."""
+
+    def __init__(self):
+        self.now = START_NS
+        self.messages = NodeMessages(lambda: self.now)
+        self.car = Car(CONFIG_BUILDING, RATINGS, 0.0,
+                       door=Door(DOOR_OPEN_S, DOOR_CLOSE_S, START_NS))
+        self.controller = CarController(self.car, lambda: self.now, self.messages, 0.01,
+                                        100_000)
+        self.tick_ns = START_NS
+
+    def tick(self, count=1):
+        """Run ``count`` ticks of the stream (the clock at each tick's instant)."""
+        for _ in range(count):
+            self.now = self.tick_ns
+            self.controller.tick()
+            self.tick_ns += TICK_NS
+
+    def at(self, offset_ns):
+        """Set the clock ``offset_ns`` after the latest tick: a request between two ticks."""
+        self.now = self.tick_ns - TICK_NS + offset_ns
+
+    def until(self, done, then=0):
+        """Tick until ``done()`` holds at a tick, then ``then`` ticks more."""
+        for _ in range(10_000):
+            self.tick()
+            if done():
+                self.tick(then)
+                return
+        raise AssertionError('the session did not get there')
+
+    def resting(self):
+        """Whether the car rests (its reference ended, no goal waits for the door)."""
+        return not self.car.moving(self.now) and self.car._pending is None
+
+    def door(self):
+        return self.car.door.state(self.now)
+
+    def speed(self):
+        return abs(self.car.reference(self.now).velocity)
+
+
+def _run(session):
+    """Drive :data:`SESSION`'s steps on ``session`` (see the module docstring)."""
+    s, c = session, session.controller
+    s.tick(10)
+    s.at(3_000_000)
+    c.plan_journey(2.5, start=True)  # 1 JOURNEY, from G
+    s.until(s.resting, 5)
+    s.at(7_000_000)
+    assert not c.set_parameters({'start_position': 4.5})  # a re-home to floor 1
+    s.tick(8)
+    s.at(11_000_000)
+    c.accept_goal('up', '3', open_door=True)  # 2 GOAL; the door opens on arrival
+    s.until(lambda: s.door() == OPEN, 4)
+    s.at(5_000_000)
+    c.accept_goal('down', 'B1')  # 3 GOAL, once the door has closed
+    s.until(lambda: s.car.moving(s.now) and s.speed() >= 1.5)
+    s.at(9_000_000)
+    c.accept_goal('back', '4')  # 4 RETARGET: a reversal
+    s.until(s.resting, 3)
+    s.at(2_000_000)
+    c.set_door(True)  # ~/door
+    s.until(lambda: s.door() == OPEN, 3)
+    s.at(13_000_000)
+    c.set_door(False)
+    s.until(lambda: s.door() == CLOSED, 3)
+    s.at(6_000_000)
+    c.accept_goal('cancelled', 'G')  # 5 GOAL
+    s.until(lambda: s.speed() >= 2.0)
+    s.at(1_000_000)
+    c.cancel_goal('cancelled')  # 6 CANCEL, to the next stoppable floor
+    s.until(s.resting, 3)
+    s.at(17_000_000)
+    c.accept_goal('stopped', '5')  # 7 GOAL
+    s.until(lambda: s.speed() >= 2.0)
+    s.at(4_000_000)
+    c.stop()  # 8 STOP
+    s.until(s.resting, 4)
+    s.at(8_000_000)
+    c.plan_journey(-1.0, start=True)  # 9 JOURNEY, from where the stop left the car
+    s.until(s.resting, 10)
+    s.now = s.tick_ns - TICK_NS + 3_000_000  # the node shuts down
+    s.messages.command(0.0)
+
+
+def log_times(published):
+    """Return the recorder's log time (ns) of each of ``published`` (see the module docstring).
+
+    :param published: [(publish ns, topic, ...)] in publishing order
+    """
+    arrivals = {topic: [] for topic in SUBSCRIPTION_ORDER}
+    for index, (publish_ns, topic, *_) in enumerate(published):
+        arrivals[topic].append((publish_ns + DELIVERY_NS, index))
+    stalls = [(START_NS + round(at * 1e9), START_NS + round((at + length) * 1e9))
+              for at, length in STALLS]
+    logged = [0] * len(published)
+    heads = dict.fromkeys(SUBSCRIPTION_ORDER, 0)
+    t = min(queue[0][0] for queue in arrivals.values() if queue)
+    while any(heads[topic] < len(queue) for topic, queue in arrivals.items()):
+        t = max([t] + [end for begin, end in stalls if begin <= t < end])
+        ready = [topic for topic in SUBSCRIPTION_ORDER if heads[topic] < len(arrivals[topic])
+                 and arrivals[topic][heads[topic]][0] <= t]
+        if not ready:
+            t = min(queue[heads[topic]][0] for topic, queue in arrivals.items()
+                    if heads[topic] < len(queue))
+            continue
+        for topic in ready:  # one message of each ready subscription per wait
+            t = max([t] + [end for begin, end in stalls if begin <= t < end])
+            logged[arrivals[topic][heads[topic]][1]] = t
+            heads[topic] += 1
+            t += TAKE_NS
+    return logged
+
+
+@functools.lru_cache(maxsize=None)
+def _session():
+    session = Session()
+    _run(session)
+    return session
+
+
+def session_records():
+    """Return the session's records (:class:`~support.bag_records.Record`) in log-time order."""
+    published = _session().messages.published
+    records = [Record(topic, msgtype, log_ns, message)
+               for (_, topic, msgtype, message), log_ns in zip(published, log_times(published))]
+    return sorted(records, key=lambda r: r.log_ns)
