@@ -253,13 +253,15 @@ def _check_journey_samples(stream, indices, journey, tolerance, report):
     if backwards.size:
         report.fail_each(f'journey {journey.id}: time_from_start does not increase',
                          [stream.where(indices[i + 1]) for i in backwards])
+    # The node stamps a set-point with the tick's instant and sets time_from_start to that
+    # instant - the motion's start, in whole ns: equal, to the ns.
     lag = stream.stamp_ns[indices] - journey.stamp_ns - stream.tfs_ns[indices]
-    off = np.flatnonzero(_bad(lag * 1e-9, tolerance))
+    off = np.flatnonzero(lag != 0)
     if off.size:
         worst = off[np.argmax(np.abs(lag[off]))]
         report.fail(f'journey {journey.id}: header.stamp - journey start != time_from_start in '
                     f'{off.size} set-point(s); worst {stream.where(indices[worst])}: differs by '
-                    f'{lag[worst] * 1e-9:.9f} s')
+                    f'{lag[worst]} ns')
     coverage = 'complete' if t[-1] >= journey.planned.duration else 'ends before arrival'
     report.info(f'    {indices.size} set-points, t = {t[0]:.3f} .. {t[-1]:.3f} s of '
                 f'{journey.planned.duration:.3f} s ({coverage}); max |error|: '
@@ -277,13 +279,15 @@ def _segments(stream, first, end):
 
 
 def _check_order(stream, segments, report):
-    """Check that journey ids only grow, and stamps never fall; return the node's restarts.
+    """Check that journey ids only grow, and stamps always rise; return the node's restarts.
 
     Within one run of the node a journey's set-points are one run of its id: once the next
     journey (or a re-home, journey_id 0) starts, the node never streams the old one again.
     A restarted node counts from 1 again: a fall of the id to 1 is a restart, which begins
     at the longest stamp step since the previous journey's last set-point (the node was down
-    there). Any other fall of the id fails.
+    there). Any other fall of the id fails. The node stamps each set-point with its tick's
+    instant and never says one instant twice, so a stamp that repeats the one before it
+    fails as one that falls does (a set-point received twice, or another node's).
 
     :return: the index of the first set-point of each restarted run of the node
     """
@@ -303,9 +307,14 @@ def _check_order(stream, segments, report):
                         '(a restarted node starts again at 1)')
         previous = journey_id if journey_id == 1 else max(previous, journey_id)
         last = run[-1]
-    back = np.flatnonzero(np.diff(stream.stamp_ns) < 0)
+    steps = np.diff(stream.stamp_ns)
+    back = np.flatnonzero(steps < 0)
     if back.size:
         report.fail_each('header.stamp runs backwards', [stream.where(i + 1) for i in back])
+    repeated = np.flatnonzero(steps == 0)
+    if repeated.size:
+        report.fail_each('header.stamp repeats the set-point before', [
+            f'{stream.where(i + 1)}, stamp {stream.stamp_ns[i + 1]} ns' for i in repeated])
     return restarts
 
 

@@ -572,7 +572,7 @@ def mutations():
                'fail', 'goal_floor', item=5)
     m += _both('announced-stamp+1ns', 'announcements', lambda r: announce_stamp(
         next(j for j in range(1, 10) if r[_journey(r, j)].message.kind == 2), 1)(r),
-        'fail', 'header.stamp - journey start != time_from_start', item=5)
+        'fail', 'header.stamp - journey start != time_from_start', item=2)
     # --- continuity -------------------------------------------------------------------------
     m += _both('retarget-from-later', 'continuity', lambda r: delay_retarget(
         next(j for j in range(1, 10) if r[_journey(r, j)].message.kind == 3), 1_000_000)(r),
