@@ -385,6 +385,11 @@ def _add_bag_commands(subparsers):
     check.add_argument('--allow-no-journey', action='store_true',
                        help='pass a bag in which no set-point belongs to a journey (e.g. an '
                             'idle node); the rest state is still checked')
+    check.add_argument('--allow-cut', action='store_true',
+                       help='check a bag whose metadata and storage disagree (a file cut '
+                            'short, a copy of part of one) as a cut recording: what the '
+                            'storage holds is checked, the disagreement reported, exit 3 if '
+                            'all else passes (default: the disagreement fails the bag)')
     check.set_defaults(handler=command_check_bag)
 
     reindex = subparsers.add_parser(

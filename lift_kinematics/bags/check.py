@@ -651,13 +651,15 @@ def check_bag(path, options):
         ``allow_no_journey`` (bool), ``node`` (a node name or None for every node) and
         ``joint_name`` (the joint the node's outputs must name); optionally
         ``joint_states`` (the measured car's topic, default
-        :data:`~lift_kinematics.ros.topics.MEASURED_TOPIC`) and ``max_tracking_error`` (m, or
-        None: the measured car is reported, never failed)
+        :data:`~lift_kinematics.ros.topics.MEASURED_TOPIC`), ``max_tracking_error`` (m, or
+        None: the measured car is reported, never failed) and ``allow_cut`` (a bag whose
+        metadata and storage disagree is checked as a cut recording instead of failing)
     """
     report = Report()
     try:
         groups, measured = read_bag(path, report, options.node,
-                                    getattr(options, 'joint_states', MEASURED_TOPIC))
+                                    getattr(options, 'joint_states', MEASURED_TOPIC),
+                                    getattr(options, 'allow_cut', False))
     except BagError as error:
         report.fail(str(error))
         return report

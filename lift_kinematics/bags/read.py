@@ -5,15 +5,17 @@ Finds the topics of lift_kinematics nodes (``<node>/reference``, ``<node>/refere
 ``<node>/joint_trajectory`` and ``<node>/car_state``, of their types) and, if asked, the
 measured car's joint states, lists and ignores the others, and decodes our messages in
 log-time order with the bag's embedded definitions (else the installed .msg files), checking
-the bag's RIHS01 type hashes. What it finds goes into a :class:`Report`; a bag that cannot be
-read raises :class:`~lift_kinematics.bags.typestore.BagError`. The helpers below are shared by
-check-bag's modules (:mod:`lift_kinematics.bags.check`, :mod:`lift_kinematics.bags.check_outputs`,
+the bag's RIHS01 type hashes, and compares the bag's metadata with its storage. What it finds
+goes into a :class:`Report`; a bag that cannot be read raises
+:class:`~lift_kinematics.bags.typestore.BagError`. The helpers below are shared by check-bag's
+modules (:mod:`lift_kinematics.bags.check`, :mod:`lift_kinematics.bags.check_outputs`,
 :mod:`lift_kinematics.bags.check_measured`).
 """
 
 import pathlib
 
 import numpy as np
+from lift_kinematics.bags.metadata import disagreements, Tally
 from lift_kinematics.bags.typestore import (
     BagError, check_journey_type, CUT_KEY, installed_typestore, types_from_definition)
 from lift_kinematics.ros.topics import CUSTOM_TYPES, JOINT_STATE_TYPE, JOURNEY_TYPE, TOPIC_TYPES
@@ -157,12 +159,19 @@ def _bag_typestore(topics, report):
 
 
 def _read_messages(reader, topics, typestore, report):
-    """Decode every message of ``topics`` (Topics), in log-time order, into their lists."""
+    """Decode every message of ``topics`` (Topics), in log-time order, into their lists.
+
+    Every message of the bag is read, of other topics too, and counted: return the
+    :class:`~lift_kinematics.bags.metadata.Tally`.
+    """
     by_id = {t.connection.id: t for t in topics}
     undecodable = []
-    for connection, log_ns, raw in reader.messages(
-            connections=[t.connection for t in by_id.values()]):
-        topic = by_id[connection.id]
+    tally = Tally()
+    for connection, log_ns, raw in reader.messages(connections=reader.connections):
+        tally.add(connection, log_ns)
+        topic = by_id.get(connection.id)
+        if topic is None:
+            continue
         topic.read += 1
         try:
             message = typestore.deserialize_cdr(raw, connection.msgtype)
@@ -174,15 +183,29 @@ def _read_messages(reader, topics, typestore, report):
         topic.messages.append(message)
     if undecodable:
         report.fail_each('messages that cannot be decoded', undecodable)
-    for topic in by_id.values():
-        declared = topic.connection.msgcount
-        if declared and topic.read < declared:
-            report.fail(f'{topic.name}: the bag declares {declared} messages but holds only '
-                        f'{topic.read} (truncated or corrupt file)')
+    return tally
 
 
-def read_bag(path, report, node_filter, measured_topic=None):
+def _compare_metadata(reader, tally, report, allow_cut):
+    """Fail (or, with ``allow_cut``, take as cut) a bag whose metadata and storage disagree."""
+    problems = disagreements(reader, tally)
+    if not problems:
+        return
+    if allow_cut:
+        report.cut = report.cut or ('its metadata and storage disagree (--allow-cut: checked '
+                                    'as a cut recording)')
+        report.info('metadata and storage disagree: ' + '; '.join(problems))
+        return
+    report.fail("the bag's metadata and its storage disagree (a truncated or corrupt file, "
+                'or metadata not of this storage; --allow-cut checks what the storage holds '
+                'as a cut recording): ' + '; '.join(problems))
+
+
+def read_bag(path, report, node_filter, measured_topic=None, allow_cut=False):
     """Read the bag at ``path``; return (our topics as {node name: {kind: Topic}}, measured).
+
+    The metadata is compared with the storage (:mod:`lift_kinematics.bags.metadata`): a
+    disagreement fails, or with ``allow_cut`` marks the recording as cut.
 
     :param node_filter: a fully qualified node name, or None for every node found
     :param measured_topic: the topic of the measured car's sensor_msgs/JointState (e.g. a
@@ -217,7 +240,8 @@ def read_bag(path, report, node_filter, measured_topic=None):
             topics = [t for g in groups.values() for t in g.values()]
             topics += [measured] if measured is not None else []
             typestore = _bag_typestore(topics, report)
-            _read_messages(reader, topics, typestore, report)
+            tally = _read_messages(reader, topics, typestore, report)
+            _compare_metadata(reader, tally, report, allow_cut)
             return groups, measured
     except BagError:
         raise

@@ -667,7 +667,7 @@ def mutations():
     m += _both('metadata-total+1', 'metadata', lambda r: r, 'fail', 'message_count',
                files=metadata(lambda info: info.update(message_count=info['message_count'] + 1)),
                item=9)
-    m += _both('metadata-topic-1', 'metadata', lambda r: r, 'fail', 'message_count',
+    m += _both('metadata-topic-1', 'metadata', lambda r: r, 'fail', 'declares',
                files=metadata(lambda info: _topic_count(info, 'reference', -1)), item=9)
     m += _both('metadata-topic+1', 'metadata', lambda r: r, 'fail', 'declares',
                files=metadata(lambda info: _topic_count(info, 'reference', 1)))
