@@ -40,16 +40,22 @@ from numpy.lib.stride_tricks import sliding_window_view
 
 from lift_kinematics.car.announcement import (
     announce, FROM_REST, JOURNEY, KIND_NAMES, rebuild)
+from lift_kinematics.car.rules import CANCEL, GOAL, RETARGET, STOP
 from lift_kinematics.bags.check_door import check_door
 from lift_kinematics.bags.check_measured import check_measured
 from lift_kinematics.bags.check_outputs import check_outputs, command_values
+from lift_kinematics.bags.check_state import StateCheck
+from lift_kinematics.bags.floor_table import FloorTable
 from lift_kinematics.bags.read import (
     num as _num, out_of_tolerance as _bad, read_bag, Report, time_ns as _ns)
+from lift_kinematics.bags.reference import RunReference
 from lift_kinematics.bags.typestore import BagError
 from lift_kinematics.plan.journey import LiftLimits
 from lift_kinematics.plan.move import MotionState
 from lift_kinematics.ros.topics import MEASURED_TOPIC
 
+# Kinds of motion that go to a floor, which their goal_floor names.
+TO_A_FLOOR = (GOAL, RETARGET, CANCEL)
 # Messages either side over which a local median is taken: the stream's period around a step,
 # and the offset pairing ~/reference_velocity with ~/reference (seen: DDS delivers the first
 # values after a match up to 10 set-points late, in a burst of up to 16 values; 50 on one side
@@ -112,6 +118,11 @@ def _check_journey_message(journey, tolerance, report):
     except ValueError as error:
         report.fail(f'{name}: cannot be planned: {error}')
         return
+    if journey.kind in (JOURNEY, STOP) and m.goal_floor:
+        report.fail(f'{name}: goal_floor {m.goal_floor!r}, but a {journey.kind} goes to no '
+                    "floor (its goal_floor is '')")
+    elif journey.kind in TO_A_FLOOR and not m.goal_floor:
+        report.fail(f"{name}: goal_floor '', but a {journey.kind} goes to a floor")
     expected = announce(journey.id, journey.kind, m.goal_floor, journey.stamp_ns,
                         journey.planned)
     if m.condition != expected.condition:
@@ -369,7 +380,9 @@ def _check_continuity(stream, journeys, tolerance, report):
     (position, velocity, acceleration) must be motion k - 1's at k's start stamp, moving (a
     re-target, a cancel or a stop) or at rest at its end. Where the stream shows rest
     (journey_id 0) between their starts, the car was re-homed: :func:`_check_chaining` checks
-    that instead.
+    that instead. The kind must fit: a journey or a goal starts with the car at rest (motion
+    k - 1 ended, by the node's rule: t * 1e-9 >= its duration), a re-target, a cancel or a
+    stop while motion k - 1 still moves.
     """
     rest_ns = stream.stamp_ns[stream.journey_id == 0]
     unchecked = []
@@ -379,7 +392,17 @@ def _check_continuity(stream, journeys, tolerance, report):
                 unchecked.append(journey.id)
                 continue
             t_ns = journey.stamp_ns - previous.stamp_ns
-            if t_ns < 0 or np.any((rest_ns >= previous.stamp_ns) & (rest_ns < journey.stamp_ns)):
+            rested = np.any((rest_ns >= previous.stamp_ns) & (rest_ns < journey.stamp_ns))
+            moving = not rested and 0 <= t_ns and t_ns * 1e-9 < previous.planned.duration
+            if journey.kind in FROM_REST and moving:
+                report.fail(f'journey {journey.id}: a {journey.kind} starts with the car at '
+                            f'rest, but journey {previous.id} still moved at its start '
+                            f'({t_ns} ns after its own)')
+            elif journey.kind in (RETARGET, CANCEL, STOP) and not moving:
+                report.fail(f'journey {journey.id}: a {journey.kind} replaces a moving motion, '
+                            f'but journey {previous.id} had ended at its start ({t_ns} ns '
+                            'after its own)' + (' and the car rested' if rested else ''))
+            if t_ns < 0 or rested:
                 continue  # the clock went back, or a re-home: the car rested in between
             t = t_ns * 1e-9
             want = previous.planned.state_at(t)
@@ -607,6 +630,40 @@ def _check_stream(stream, journeys, options, report):
     return checked, restarts
 
 
+def _run_references(stream, restarts, journeys):
+    """Return the :class:`RunReference` of each run of the node (set-points from ``restarts``).
+
+    A run's motions are those announced from its first set-point's stamp (the first run's:
+    from any time) to the next run's.
+    """
+    firsts = [0] + list(restarts)
+    ends = list(restarts) + [stream.stamp_ns.size]
+    bounds = [-2 ** 63] + [int(stream.stamp_ns[k]) for k in restarts] + [2 ** 63 - 1]
+    references = []
+    for run, (first, end) in enumerate(zip(firsts, ends)):
+        motions = {j.id: (j.stamp_ns, j.planned) for j in journeys.values()
+                   if j.planned is not None and bounds[run] <= j.stamp_ns < bounds[run + 1]}
+        order = first + np.argsort(stream.stamp_ns[first:end], kind='stable')
+        references.append(RunReference(stream.stamp_ns[order], stream.journey_id[order],
+                                       stream.values['position'][order], motions))
+    return references
+
+
+def _check_states(stream, topic, restarts, references, table, tolerance, report):
+    """Check each car state against its run's reference, once the floors are learned."""
+    if topic is None or not topic.messages or not all(
+            hasattr(m, 'door_state') for m in topic.messages):
+        return
+    check = StateCheck(topic, report, tolerance)
+    runs = np.split(np.arange(len(topic.messages)),
+                    stream.run_splits(restarts, np.array(topic.log_ns, dtype=np.int64)))
+    for run, reference in zip(runs, references):
+        steps = np.diff(reference.stamps)
+        check.add_run(run, reference, int(np.median(steps)) if steps.size else 0)
+    check.learn_floors(table)
+    check.check(table)
+
+
 def _check_node(node, topics, measured, options, report):
     """Run every check on the topics of one node; return (set-points checked, journeys).
 
@@ -618,10 +675,16 @@ def _check_node(node, topics, measured, options, report):
         journeys = _journeys(topics['journey'], options.tolerance, report)
     if not journeys:
         report.info('  no ~/journey message')
+    table = FloorTable(report)
+    for journey in sorted(journeys.values(), key=lambda j: j.stamp_ns):
+        if journey.kind in TO_A_FLOOR and journey.message.goal_floor:
+            table.learn(journey.message.goal_floor, journey.message.target_position,
+                        f'the goal_floor of journey {journey.id}')
     checked = 0
     if 'reference' in topics and topics['reference'].messages:
         stream = _Stream(topics['reference'])
         checked, restarts = _check_stream(stream, journeys, options, report)
+        references = _run_references(stream, restarts, journeys)
         if 'reference_velocity' in topics:
             topic = topics['reference_velocity']
             _check_velocity_topic(stream, topic, np.array([m.data for m in topic.messages],
@@ -633,6 +696,8 @@ def _check_node(node, topics, measured, options, report):
             _check_velocity_topic(stream, topic, command_values(topic, report), restarts,
                                   options.tolerance, report, final_zero=True)
         check_door(stream, topics.get('car_state'), restarts, report)
+        _check_states(stream, topics.get('car_state'), restarts, references, table,
+                      options.tolerance, report)
     else:
         report.info('  no ~/reference set-point')
     check_measured(journeys, measured, options.joint_name,

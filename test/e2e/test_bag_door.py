@@ -2,8 +2,10 @@
 
 check-bag (lift_kinematics.bags.check_door) fails a set-point that moves while the door is not
 CLOSED. The synthetic bags are the golden bag (a real recording of journeys and goals, with no
-~/car_state) copied by test_bag's ``copy_bag``, with car states added at chosen stamps: the
-door's state then holds from each car state's stamp to the next. One test records a real
+~/car_state) copied by test_bag's ``copy_bag``, with car states added at chosen stamps (each
+filled as the node fills it, from the golden car's motion then: check-bag holds them against
+the reference too): the door's state then holds from each car state's stamp to the next. One
+test records a real
 node through a door cycle (conftest's start_lift_node, test_bag's recorder) in both storages.
 """
 
@@ -15,7 +17,11 @@ from lift_kinematics.bags import typestore as bag_types
 from lift_kinematics.ros import topics
 from lift_kinematics.ros.share import share_directory
 from lift_kinematics.bags.check_door import DOOR_STATES
+from lift_kinematics.car.announcement import KIND_NAMES, rebuild
 from lift_kinematics.car.door import CLOSED, CLOSING, OPEN, OPENING
+from lift_kinematics.car.rules import Car, Segment
+from lift_kinematics.plan.journey import LiftLimits
+from lift_kinematics.plan.move import MotionState
 from lift_kinematics_interfaces.msg import CarState
 import numpy as np
 import pytest
@@ -24,11 +30,12 @@ from rosbags.rosbag2 import StoragePlugin, Writer
 from rosbags.typesys import get_types_from_msg, get_typestore, Stores
 from support.bags import (
     check_report, copy_bag, fresh_lift, go_to_floor, NODE, read_bag, Recording, TOPIC_REFERENCE)
-from support.constants import GOLDEN
+from support.constants import CONFIG_BUILDING, GOLDEN, PAPER_LIMITS
 
 TOPIC_CAR_STATE = NODE + '/car_state'
 STORE = bag_types.installed_typestore()
 CODE = {name: code for code, name in enumerate(DOOR_STATES)}
+MOTION_CODES = {0: CarState.STOPPED, 1: CarState.UP, -1: CarState.DOWN}
 
 
 def _golden_set_points():
@@ -43,19 +50,53 @@ STAMPS, MOVING = _golden_set_points()
 FIRST_MOVE = int(np.argmax(MOVING))  # the first set-point that moves: journey 1's first
 
 
-def car_state(stamp, door, store=STORE):
+def _golden_segments():
+    """Return the golden bag's motions as the car's segments, by start (ns)."""
+    segments = []
+    for _, m in read_bag(GOLDEN)[NODE + '/journey']:
+        kind = KIND_NAMES[m.kind]
+        start = MotionState(m.start_position, m.start_velocity, m.start_acceleration)
+        limits = LiftLimits(m.max_velocity, m.max_acceleration, m.max_jerk)
+        motion = rebuild(kind, start, m.target_position, m.distance, limits)
+        segments.append(Segment(m.journey_id, kind, stamp_ns(m.header.stamp), start, motion,
+                                limits, motion.end_position, m.goal_floor))
+    return sorted(segments, key=lambda segment: segment.start_ns)
+
+
+SEGMENTS = _golden_segments()
+
+
+def golden_status(stamp):
+    """Return the car's state (rules.CarStatus) at ``stamp`` ns of the golden recording.
+
+    The car of the shipped building (the golden node's) on the motion in force then, as the
+    node fills ~/car_state.
+    """
+    car = Car(CONFIG_BUILDING, PAPER_LIMITS, 0.0)  # ratings: no motion is planned here
+    for segment in SEGMENTS:
+        if segment.start_ns <= stamp:
+            car.segment = segment
+    return car.status(int(stamp))
+
+
+def car_state(stamp, door, store=STORE, shift=0):
     """Return a CarState of ``store`` stamped ``stamp`` ns with door_state ``door`` (a code).
 
-    With ``door`` None, one without door_state (the type before the door).
+    Its other fields are the golden car's at ``stamp`` - ``shift`` (a copy of the golden bag
+    shifted by ``shift`` ns). With ``door`` None, one without door_state (the type before the
+    door).
     """
     types = store.types
     sec, nanosec = divmod(int(stamp), 1_000_000_000)
     header = types['std_msgs/msg/Header'](
         stamp=types['builtin_interfaces/msg/Time'](sec=sec, nanosec=nanosec), frame_id='shaft')
+    status = golden_status(stamp - shift)
     return types[topics.CAR_STATE_TYPE](
-        header=header, current_floor='G', destination_floor='G', next_stoppable_floor='G',
-        motion_state=0, position=0.0, velocity=0.0, fault='',
-        **({} if door is None else {'door_state': door}))
+        header=header, current_floor=status.current_floor,
+        destination_floor=status.destination_floor,
+        next_stoppable_floor=status.next_stoppable_floor,
+        motion_state=MOTION_CODES[status.direction], position=status.position,
+        velocity=status.velocity, fault='', **({} if door is None else {'door_state': door}))
 
 
 def with_doors(tmp_path, doors, transform=None, log_ns=None):
@@ -213,8 +254,9 @@ def golden_runs(path, doors, shifts=(0, RESTART_NS), store=STORE):
                              reader.typestore.serialize_cdr(message, c.msgtype))
         states = writer.add_connection(TOPIC_CAR_STATE, topics.CAR_STATE_TYPE, typestore=store)
         for stamp, door in doors:
+            shift = max(s for s in shifts if stamp >= STAMPS[0] + s)
             writer.write(states, int(stamp) + 1_000_000, store.serialize_cdr(
-                car_state(stamp, CODE.get(door), store), topics.CAR_STATE_TYPE))
+                car_state(stamp, CODE.get(door), store, shift), topics.CAR_STATE_TYPE))
     return path
 
 

@@ -345,13 +345,16 @@ def car_state(moving=True, fraction=0.5):
     return pick
 
 
-def door_transition(code, nth=0):
-    """Return a picker of the ``nth`` car state that says door code ``code`` after another."""
+def door_transition(code, nth=0, then=0):
+    """Return a picker of the ``nth`` car state that says door ``code`` after another.
+
+    With ``then``, of the car state that many after it.
+    """
     def pick(records):
         states = of_kind(records, 'car_state')
         changes = [k for j, k in zip(states, states[1:])
                    if records[k].message.door_state == code != records[j].message.door_state]
-        return changes[nth]
+        return states[states.index(changes[nth]) + then]
     return pick
 
 
@@ -567,7 +570,7 @@ def mutations():
         'fail', 'goal_floor', item=5)
     m += _both('goal-floor-changed', 'announcements', lambda r: announce(
         next(j for j in range(1, 10) if r[_journey(r, j)].message.kind == 2),
-        goal_floor='7')(r), 'fail', "floor '7'", item=5)
+        goal_floor='7')(r), 'fail', "'7'", item=5)
     m += _both('journey-with-goal-floor', 'announcements', announce(1, goal_floor='2'),
                'fail', 'goal_floor', item=5)
     m += _both('announced-stamp+1ns', 'announcements', lambda r: announce_stamp(
@@ -646,15 +649,16 @@ def mutations():
         'position', item=6)
     m += _session('car_state-current-floor', 'car state', change_field(
         car_state(False, 0.9), current_floor='10'), 'fail', 'current_floor', item=6)
-    m += _session('car_state-next-stoppable-floor', 'car state', change_field(
-        car_state(), next_stoppable_floor='10'), 'fail', 'next_stoppable_floor', item=6)
+    m += _session('car_state-next-stoppable-floor', 'car state', lambda r: replace(
+        r, car_state()(r), next_stoppable_floor='B1' if r[car_state()(r)].message.motion_state
+        == 1 else '5'), 'fail', 'next_stoppable_floor', item=6)  # a floor behind the car
     m += _session('car_state-destination-floor', 'car state', change_field(
         car_state(), destination_floor='10'), 'fail', 'destination_floor', item=6)
     # --- the door ---------------------------------------------------------------------------
     m += _session('door-open-while-moving', 'door', change_field(car_state(), door_state=2),
                   'fail', 'door is not CLOSED')
-    m += _session('door-closed-after-the-start', 'door', lambda r: _shift_stamp(
-        r, door_transition(0)(r), 5_000_000), 'fail', 'door', item=6)
+    m += _session('door-closing-as-the-car-starts', 'door', change_field(
+        door_transition(0, then=1), door_state=3), 'fail', 'door is not CLOSED')
     m += _session('door-unknown-state', 'door', change_field(car_state(False), door_state=7),
                   'fail', 'door_state')
     m += _session('car_state-stamp-backwards', 'door', lambda r: _shift_stamp(
