@@ -690,7 +690,8 @@ def _check_node(node, topics, measured, options, report):
             _check_velocity_topic(stream, topic, np.array([m.data for m in topic.messages],
                                                           dtype=np.float64),
                                   restarts, options.tolerance, report)
-        check_outputs(stream, topics, options, report)
+        check_outputs(stream, topics, options, report, {
+            j.stamp_ns: j.planned for j in journeys.values() if j.planned is not None})
         if 'velocity_command' in topics and topics['velocity_command'].messages:
             topic = topics['velocity_command']
             _check_velocity_topic(stream, topic, command_values(topic, report), restarts,

@@ -17,7 +17,11 @@ so through them against the closed form too:
   (:func:`lift_kinematics.plan.knots.interpolate`) at each set-point of that motion (at
   t = set-point stamp - header.stamp) has the set-point's position, to
   :data:`~lift_kinematics.ros.topics.TRAJECTORY_TOLERANCE` (1e-8 m) or 1 ns at the motion's
-  peak speed if larger (the knot times are rounded to the ns).
+  peak speed if larger (the knot times are rounded to the ns); and where its motion's
+  announcement is in the bag, its points are that motion's knots
+  (:func:`lift_kinematics.plan.knots.trajectory_knots`), time_from_start to the ns, so the
+  knots beyond the motion's last set-point (a motion cut short, or one with no set-point in
+  the bag) are checked too.
 
 A bag without one of these topics (an older recording, or the output switched off) passes
 as before; the report says the topic was absent. A motion with set-points but no trajectory
@@ -29,7 +33,7 @@ import numpy as np
 
 from lift_kinematics.bags.read import num, out_of_tolerance, time_ns
 from lift_kinematics.ros.topics import OUTPUT_TOPICS, TRAJECTORY_TOLERANCE
-from lift_kinematics.plan.knots import interpolate, Knots, NS_PER_S
+from lift_kinematics.plan.knots import interpolate, Knots, NS_PER_S, trajectory_knots
 
 
 def _where(topic, index):
@@ -177,11 +181,31 @@ def _trajectory_knots(topic, k, report):
     return Knots(times, position, velocity, acceleration)
 
 
-def _check_trajectories(stream, topic, joint_name, tolerance, report):
-    """Check each ~/joint_trajectory message against its motion's set-points (module docstring).
+def _knot_problems(knots, planned, tolerance):
+    """Return how ``knots`` differ from the library's knots of motion ``planned`` (phrases)."""
+    want = trajectory_knots(planned)
+    if want.time_ns.size != knots.time_ns.size:
+        return [f'{knots.time_ns.size} points, the announced motion has {want.time_ns.size}']
+    problems = []
+    for field, unit in (('time_ns', 'ns'), ('position', 'm'), ('velocity', 'm/s'),
+                        ('acceleration', 'm/s^2')):
+        have, expected = getattr(knots, field), getattr(want, field)
+        bad = np.flatnonzero(have != expected if field == 'time_ns'
+                             else out_of_tolerance(have - expected, tolerance))
+        if bad.size:
+            b = bad[0]
+            problems.append(f'{field} of {bad.size} point(s), first point {b}: {num(have[b])} '
+                            f'{unit}, the announced motion\'s {num(expected[b])} {unit}')
+    return problems
 
-    :param tolerance: check-bag's tolerance (m); the bound used is the larger of it,
+
+def _check_trajectories(stream, topic, joint_name, tolerance, report, announced):
+    """Check each ~/joint_trajectory message against its motion (module docstring).
+
+    :param tolerance: check-bag's tolerance (m); the spline's bound is the larger of it,
         TRAJECTORY_TOLERANCE and the motion's peak set-point speed times 1 ns
+    :param announced: {start ns: planned motion} of the motions rebuilt from their
+        announcements: a trajectory of one has exactly its knots
     """
     _check_names(topic, [list(m.joint_names) for m in topic.messages], joint_name, report)
     motions = _motions(stream)
@@ -191,6 +215,14 @@ def _check_trajectories(stream, topic, joint_name, tolerance, report):
         stamp = time_ns(message.header.stamp)
         knots = _trajectory_knots(topic, k, report)
         indices = motions.get(stamp)
+        if indices is None and stamp in announced and knots is not None:
+            problems = _knot_problems(knots, announced[stamp], tolerance)
+            if problems:
+                report.fail_each(f'{_where(topic, k)}: the knots differ from those of its '
+                                 'announced motion (lift_kinematics.plan.knots)', problems)
+            else:
+                good += 1
+            continue
         if indices is None:
             if stamp < first_stamp:
                 earlier += 1  # transient local: the latest motion, from before the recording
@@ -208,8 +240,13 @@ def _check_trajectories(stream, topic, joint_name, tolerance, report):
         error = np.abs(have - want)
         bad = np.flatnonzero(out_of_tolerance(error, bound))
         worst = max(worst, float(np.max(error)))
+        problems = _knot_problems(knots, announced[stamp], tolerance) if (
+            not bad.size and stamp in announced) else []
+        if problems:  # the spline meets the set-points, its knots beyond them may not
+            report.fail_each(f'{_where(topic, k)}: the knots differ from those of its '
+                             'announced motion (lift_kinematics.plan.knots)', problems)
         if not bad.size:
-            good += 1
+            good += not problems
             continue
         b = bad[np.argmax(np.nan_to_num(error[bad], nan=np.inf))]
         t_ns = int(stream.stamp_ns[indices[b]] - stamp)
@@ -231,7 +268,7 @@ def _check_trajectories(stream, topic, joint_name, tolerance, report):
                     f'before the recorder matched, or d = 0): journey_id {without}')
 
 
-def check_outputs(stream, topics, options, report):
+def check_outputs(stream, topics, options, report, announced):
     """Check ~/joint_states and ~/joint_trajectory of one node; say which outputs are absent.
 
     ``~/velocity_command`` is checked by bag_check (:func:`command_values`).
@@ -239,6 +276,7 @@ def check_outputs(stream, topics, options, report):
     :param stream: the node's set-points (bag_check's stream of ~/reference)
     :param topics: the node's topics in the bag, {kind: bag_read Topic}
     :param options: check-bag's options (``tolerance``, ``joint_name``)
+    :param announced: {start ns: planned motion} rebuilt from the announcements
     """
     absent = [kind for kind in OUTPUT_TOPICS
               if kind not in topics or not topics[kind].messages]
@@ -251,4 +289,4 @@ def check_outputs(stream, topics, options, report):
                             options.tolerance, report)
     if 'joint_trajectory' not in absent:
         _check_trajectories(stream, topics['joint_trajectory'], options.joint_name,
-                            options.tolerance, report)
+                            options.tolerance, report, announced)
