@@ -33,8 +33,6 @@ Topics that are not a lift_kinematics node's are listed and ignored; a bag with 
 or (unless ``allow_no_journey``) with no journey and no set-point checked against one, fails.
 """
 
-import warnings
-
 import numpy as np
 from numpy.lib.stride_tricks import sliding_window_view
 
@@ -48,7 +46,8 @@ from lift_kinematics.bags.check_state import StateCheck
 from lift_kinematics.bags.floor_table import FloorTable
 from lift_kinematics.bags.read import (
     num as _num, out_of_tolerance as _bad, read_bag, Report, time_ns as _ns)
-from lift_kinematics.bags.reference import RunReference
+from lift_kinematics.bags.reference import NodeReference, RunReference
+from lift_kinematics.bags.ticks import medians
 from lift_kinematics.bags.typestore import BagError
 from lift_kinematics.plan.journey import LiftLimits
 from lift_kinematics.plan.move import MotionState
@@ -420,19 +419,6 @@ def _check_continuity(stream, journeys, tolerance, report):
                     f'be planned): journeys {unchecked}')
 
 
-def _medians(values, first, end):
-    """Return, for each i, the median of values[i + first : i + end] (NaNs and outside skipped).
-
-    NaN where that window holds no value.
-    """
-    width = end - first
-    padded = np.concatenate([np.full(width, np.nan), values, np.full(width, np.nan)])
-    windows = sliding_window_view(padded, width)[width + first:width + first + values.size]
-    with warnings.catch_warnings():
-        warnings.simplefilter('ignore', RuntimeWarning)  # an all-NaN window gives NaN
-        return np.nanmedian(windows, axis=1)
-
-
 def _shifted_medians(values, first, end):
     """Return, for each i, the median of values[i + first : i + end] (no NaN).
 
@@ -466,7 +452,7 @@ def _check_timing(stream, restarts, max_gap, report):
         report.info(f'  stream by {label}: {rate:.2f} Hz mean, median step '
                     f'{np.nanmedian(steps) * 1e3:.3f} ms, largest gap '
                     f'{np.nanmax(steps) * 1e3:.3f} ms')
-        period = np.fmax(_medians(steps, -_NEIGHBOURS, 0), _medians(steps, 1, _NEIGHBOURS + 1))
+        period = np.fmax(medians(steps, -_NEIGHBOURS, 0), medians(steps, 1, _NEIGHBOURS + 1))
         bound = np.nan_to_num(period) + max_gap
         gaps = [f'{steps[i]:.3f} s (period {period[i]:.3f} s) before {stream.where(i + 1)}'
                 for i in np.flatnonzero(steps > bound)]
@@ -691,7 +677,8 @@ def _check_node(node, topics, measured, options, report):
                                                           dtype=np.float64),
                                   restarts, options.tolerance, report)
         check_outputs(stream, topics, options, report, {
-            j.stamp_ns: j.planned for j in journeys.values() if j.planned is not None})
+            j.stamp_ns: j.planned for j in journeys.values() if j.planned is not None},
+            NodeReference(references))
         if 'velocity_command' in topics and topics['velocity_command'].messages:
             topic = topics['velocity_command']
             _check_velocity_topic(stream, topic, command_values(topic, report), restarts,

@@ -6,7 +6,8 @@ so through them against the closed form too:
 
 - ``~/joint_states``: each message has the header.stamp of a set-point (the node stamps both
   with the same tick), ``name == [joint_name]``, and exactly that set-point's position (m)
-  and velocity (m/s) (:func:`check_outputs`);
+  and velocity (m/s) (:func:`check_outputs`); one whose set-point the recorder lost has a
+  stamp where a tick may lie, and the reference's position and velocity at its stamp;
 - ``~/velocity_command``: :func:`command_values` gives each message's one value (m/s);
   bag_check pairs them with their own set-points by publication order, as
   ``~/reference_velocity``, and accepts the zero the node sends at shutdown;
@@ -32,6 +33,7 @@ recorder matched).
 import numpy as np
 
 from lift_kinematics.bags.read import num, out_of_tolerance, time_ns
+from lift_kinematics.bags.ticks import lost_tick_room
 from lift_kinematics.ros.topics import OUTPUT_TOPICS, TRAJECTORY_TOLERANCE
 from lift_kinematics.plan.knots import interpolate, Knots, NS_PER_S, trajectory_knots
 
@@ -75,40 +77,74 @@ def _check_names(topic, names, joint_name, report):
 def _pair_by_stamp(stream, topic, stamps, report):
     """Pair each joint state with the set-point of its stamp.
 
-    :return: (the set-point index of each joint state, -1 where none; how many of those are
-        beyond an end; how many where ~/reference lost the set-point)
+    :return: (the set-point index of each joint state, -1 where none; which of those lie
+        beyond an end of the set-points; which where ~/reference lost the set-point)
 
-    A joint state whose stamp no set-point has is excused (returned as -1) when that stamp
-    lies beyond either end of the set-points' stamps, or when the set-points either side of
-    it (by stamp) both have their joint states: the joint-state stream then shows a tick the
-    ~/reference stream lost. Otherwise it fails: the set-point it should have had is in the
-    bag without its joint state, so the joint state's stamp is wrong. A decision on stamps
-    alone, never on the stream's timing. (A set-point and a joint state lost at neighbouring
-    ticks fail too: two losses, on two topics, next to each other.)
+    The node publishes one joint state a tick, stamped as its set-point. A stamp twice fails.
+    A joint state whose stamp no set-point has is of a tick whose set-point the recorder
+    lost: beyond an end of the set-points, or between two of them whose stamps leave room
+    for lost ticks (:func:`lift_kinematics.bags.ticks.lost_tick_room`), as many as there;
+    otherwise its stamp is wrong, and it fails. A decision on stamps alone, never on the
+    stream's timing, and losses alone (of set-points, joint states, in any combination)
+    never fail it.
     """
     order = np.argsort(stream.stamp_ns, kind='stable')
     known = stream.stamp_ns[order]
     later = np.searchsorted(known, stamps)
     slot = np.minimum(later, known.size - 1)
     found = (later < known.size) & (known[slot] == stamps)
-    has_state = np.zeros(known.size, dtype=bool)
-    has_state[later[found]] = True
     inside = ~found & (later > 0) & (later < known.size)
-    proven = inside & has_state[np.maximum(later - 1, 0)] & has_state[slot]
-    wrong = [f'{_where(topic, k)}: stamp {stamps[k]} ns, between set-points of stamps '
-             f'{known[later[k] - 1]} and {known[later[k]]} ns, not both with their joint state'
-             for k in np.flatnonzero(inside & ~proven)]
-    if wrong:
+    gap = np.maximum(later - 1, 0)  # the gap after set-point known[gap]
+    room = np.append(lost_tick_room(known), 0)[gap]
+    used = np.zeros(known.size, dtype=np.int64)
+    np.add.at(used, gap[inside], 1)
+    wrong = inside & ((room == 0) | (used[gap] > room))
+    problems = [f'{_where(topic, k)}: stamp {stamps[k]} ns, between set-points of stamps '
+                f'{known[later[k] - 1]} and {known[later[k]]} ns, where '
+                + ('no tick can lie' if room[k] == 0 else f'at most {room[k]} ticks can lie')
+                for k in np.flatnonzero(wrong)]
+    if problems:
         report.fail_each(f'{topic.name} messages whose header.stamp is that of no ~/reference '
-                         'set-point', wrong)
-    return np.where(found, order[slot], -1), int(np.sum(~found & ~inside)), int(proven.sum())
+                         'set-point', problems)
+    values, counts = np.unique(stamps, return_counts=True)
+    twice = [f'{_where(topic, k)}: stamp {stamps[k]} ns' for k in
+             np.flatnonzero(np.isin(stamps, values[counts > 1]))]
+    if twice:
+        report.fail_each(f'{topic.name} messages that repeat a stamp (one joint state a tick)',
+                         twice)
+    return np.where(found, order[slot], -1), ~found & ~inside, inside & ~wrong
 
 
-def _check_joint_states(stream, topic, joint_name, tolerance, report):
+def _check_lost(stream, topic, found, unpaired, reference, tolerance, report):
+    """Check joint states ``unpaired`` (indices) against the reference at their stamp.
+
+    :return: how many were checked (the bag tells the reference there)
+    """
+    problems, checked = [], 0
+    for k in unpaired:
+        want = reference.values(time_ns(topic.messages[k].header.stamp))
+        if want is None:
+            continue
+        checked += 1
+        errors = [f'{field} {num(found[k, column])} {unit}, the reference {num(want[index])} '
+                  f'{unit}' for column, (field, index, unit) in enumerate(
+                      (('position', 3, 'm'), ('velocity', 2, 'm/s')))
+                  if out_of_tolerance(found[k, column] - want[index], tolerance)]
+        if errors:
+            problems.append(f'{_where(topic, k)}: ' + '; '.join(errors))
+    if problems:
+        report.fail_each(f'{topic.name} messages of a lost set-point that differ from the '
+                         'reference at their stamp', problems)
+    return checked
+
+
+def _check_joint_states(stream, topic, joint_name, tolerance, report, reference):
     """Check each ~/joint_states message against the set-point of its stamp (module docstring).
 
     :param stream: the node's set-points (bag_check's stream: ``stamp_ns``, ``values``,
         ``where``)
+    :param reference: the node's :class:`~lift_kinematics.bags.reference.NodeReference`: a
+        joint state whose set-point is not in the bag is checked against it at its stamp
     """
     messages = topic.messages
     _check_names(topic, [list(m.name) for m in messages], joint_name, report)
@@ -133,11 +169,15 @@ def _check_joint_states(stream, topic, joint_name, tolerance, report):
                 [f'{_where(topic, paired[b])}: expected {num(want[b])} {unit}, found '
                  f'{num(have[b])} {unit} (the set-point: {stream.where(pair[paired[b]])})'
                  for b in bad])
-    excused = [f'{outside} beyond an end of the set-points'] if outside else []
-    excused += [f'{lost} where ~/reference lost its set-point'] if lost else []
+    unpaired = np.flatnonzero(outside | lost)
+    checked = _check_lost(stream, topic, found, unpaired, reference, tolerance, report)
+    excused = [f'{int(outside.sum())} beyond an end of the set-points'] if outside.any() else []
+    excused += [f'{int(lost.sum())} where ~/reference lost its set-point'] if lost.any() else []
     report.info(f'  {topic.name}: {paired.size} of {len(messages)} joint states have the stamp '
                 f'of a set-point; max |error| {", ".join(errors)}'
-                + (f'; not paired: {", ".join(excused)}' if excused else ''))
+                + (f'; not paired: {", ".join(excused)} ({checked} of them checked against '
+                   'the reference at their stamp, the rest where the bag does not tell it)'
+                   if excused else ''))
 
 
 def _motions(stream):
@@ -268,7 +308,7 @@ def _check_trajectories(stream, topic, joint_name, tolerance, report, announced)
                     f'before the recorder matched, or d = 0): journey_id {without}')
 
 
-def check_outputs(stream, topics, options, report, announced):
+def check_outputs(stream, topics, options, report, announced, reference):
     """Check ~/joint_states and ~/joint_trajectory of one node; say which outputs are absent.
 
     ``~/velocity_command`` is checked by bag_check (:func:`command_values`).
@@ -277,6 +317,7 @@ def check_outputs(stream, topics, options, report, announced):
     :param topics: the node's topics in the bag, {kind: bag_read Topic}
     :param options: check-bag's options (``tolerance``, ``joint_name``)
     :param announced: {start ns: planned motion} rebuilt from the announcements
+    :param reference: the node's :class:`~lift_kinematics.bags.reference.NodeReference`
     """
     absent = [kind for kind in OUTPUT_TOPICS
               if kind not in topics or not topics[kind].messages]
@@ -286,7 +327,7 @@ def check_outputs(stream, topics, options, report, announced):
                     '~/joint_trajectory no motion started)')
     if 'joint_states' not in absent:
         _check_joint_states(stream, topics['joint_states'], options.joint_name,
-                            options.tolerance, report)
+                            options.tolerance, report, reference)
     if 'joint_trajectory' not in absent:
         _check_trajectories(stream, topics['joint_trajectory'], options.joint_name,
                             options.tolerance, report, announced)

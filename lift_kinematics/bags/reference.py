@@ -22,6 +22,7 @@ velocity's extremes lie at the ends, the phase boundaries and the zero of the ac
 the position's at the ends, the boundaries and the zeros of the velocity.
 """
 
+import bisect
 import math
 
 import numpy as np
@@ -182,3 +183,22 @@ class RunReference:
             return None
         spans = [held.span(a, b, quantity) for a, b, held in pieces]
         return min(s[0] for s in spans), max(s[1] for s in spans)
+
+
+class NodeReference:
+    """The reference over every run of a node: an instant belongs to the latest run begun.
+
+    :param runs: the :class:`RunReference` of each run, in order
+    """
+
+    def __init__(self, runs):
+        self.runs = runs
+        self._begins = [int(r.stamps[0]) if r.stamps.size else 0 for r in runs]
+
+    def run(self, t_ns):
+        """Return the RunReference of the run of instant ``t_ns``."""
+        return self.runs[max(bisect.bisect_right(self._begins, t_ns) - 1, 0)]
+
+    def values(self, t_ns):
+        """Return (J, A, V, position) at ``t_ns`` as floats, or None where unknown."""
+        return self.run(t_ns).values(t_ns)

@@ -21,7 +21,7 @@ from support.session_bag import session_records
 RANDOM_PATTERNS = 16  # random loss patterns per base
 # Issue 23's items fixed so far: a mutation of another item is expected to get its verdict
 # wrong still.
-FIXED_ITEMS = {2, 3, 5, 6, 7, 9}
+FIXED_ITEMS = {2, 3, 5, 6, 7, 8, 9}
 
 
 @functools.lru_cache(maxsize=None)

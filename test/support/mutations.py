@@ -489,9 +489,9 @@ def mutations():
                 m.append(Mutation(f'lost-reference-and-{kind}-at-{distance:+d}', 'losses', base,
                                   lose_pair('reference', kind, distance), 'pass',
                                   item=0 if right else 10))
-    for distance in (-1, 1):
+    for distance in (-1, 1):  # item 10's joint states: fixed with the rule of item 8
         m += _session(f'lost-joint_state-and-reference-at-{distance:+d}', 'losses',
-                      lose_pair('joint_states', 'reference', distance), 'pass', item=10)
+                      lose_pair('joint_states', 'reference', distance), 'pass', item=8)
     m += _both('stall-both-streams-20', 'losses',
                lose_stretch(('reference', 'reference_velocity'), 20), 'pass')
     m += _session('stall-every-stream-12', 'losses', lose_stretch(
