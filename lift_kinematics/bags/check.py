@@ -34,7 +34,6 @@ or (unless ``allow_no_journey``) with no journey and no set-point checked agains
 """
 
 import numpy as np
-from numpy.lib.stride_tricks import sliding_window_view
 
 from lift_kinematics.car.announcement import (
     announce, FROM_REST, JOURNEY, KIND_NAMES, rebuild)
@@ -43,11 +42,12 @@ from lift_kinematics.bags.check_door import check_door
 from lift_kinematics.bags.check_measured import check_measured
 from lift_kinematics.bags.check_outputs import check_outputs, command_values
 from lift_kinematics.bags.check_state import StateCheck
+from lift_kinematics.bags.check_velocity import check_velocity_topic
 from lift_kinematics.bags.floor_table import FloorTable
 from lift_kinematics.bags.read import (
     num as _num, out_of_tolerance as _bad, read_bag, Report, time_ns as _ns)
 from lift_kinematics.bags.reference import NodeReference, RunReference
-from lift_kinematics.bags.ticks import medians
+from lift_kinematics.bags.ticks import medians, NEIGHBOURS
 from lift_kinematics.bags.typestore import BagError
 from lift_kinematics.plan.journey import LiftLimits
 from lift_kinematics.plan.move import MotionState
@@ -55,11 +55,6 @@ from lift_kinematics.ros.topics import MEASURED_TOPIC
 
 # Kinds of motion that go to a floor, which their goal_floor names.
 TO_A_FLOOR = (GOAL, RETARGET, CANCEL)
-# Messages either side over which a local median is taken: the stream's period around a step,
-# and the offset pairing ~/reference_velocity with ~/reference (seen: DDS delivers the first
-# values after a match up to 10 set-points late, in a burst of up to 16 values; 50 on one side
-# outvote such a burst).
-_NEIGHBOURS = 50
 
 
 class _Journey:
@@ -419,24 +414,12 @@ def _check_continuity(stream, journeys, tolerance, report):
                     f'be planned): journeys {unchecked}')
 
 
-def _shifted_medians(values, first, end):
-    """Return, for each i, the median of values[i + first : i + end] (no NaN).
-
-    A window that reaches past an end keeps its width and shifts inwards, so that a burst at
-    an end of the recording is outvoted there as well as in the middle.
-    """
-    width = min(end - first, values.size)
-    windows = sliding_window_view(values, width)
-    return np.median(windows[np.clip(np.arange(values.size) + first, 0, values.size - width)],
-                     axis=1)
-
-
 def _check_timing(stream, restarts, max_gap, report):
     """Report rate and gaps of the set-point stream; fail on stamp gaps of set-points missing.
 
     The node publishes at ``publish_rate`` (1 Hz to 1 kHz, changeable at any time), so the
     stream's period around each step is taken from the steps themselves: the larger of the
-    medians of the _NEIGHBOURS steps before and after it. A step longer than that period +
+    medians of the NEIGHBOURS steps before and after it. A step longer than that period +
     ``max_gap`` s is a gap. A gap in the header stamps means set-points were not published
     or not recorded, so it fails. A gap in log times alone means they arrived late (a
     stalled or loaded recorder): it is reported, with the receive latency, but does not fail
@@ -452,7 +435,7 @@ def _check_timing(stream, restarts, max_gap, report):
         report.info(f'  stream by {label}: {rate:.2f} Hz mean, median step '
                     f'{np.nanmedian(steps) * 1e3:.3f} ms, largest gap '
                     f'{np.nanmax(steps) * 1e3:.3f} ms')
-        period = np.fmax(medians(steps, -_NEIGHBOURS, 0), medians(steps, 1, _NEIGHBOURS + 1))
+        period = np.fmax(medians(steps, -NEIGHBOURS, 0), medians(steps, 1, NEIGHBOURS + 1))
         bound = np.nan_to_num(period) + max_gap
         gaps = [f'{steps[i]:.3f} s (period {period[i]:.3f} s) before {stream.where(i + 1)}'
                 for i in np.flatnonzero(steps > bound)]
@@ -466,119 +449,6 @@ def _check_timing(stream, restarts, max_gap, report):
     latency = (stream.log_ns - stream.stamp_ns) * 1e-6
     report.info(f'  receive latency (log time - header stamp): median {np.median(latency):.3f}'
                 f' ms, max {np.max(latency):.3f} ms')
-
-
-def _run_offset(lead, reference, values, tolerance):
-    """Return the pairing offset of one run of the node: value k is set-point k + offset's.
-
-    ``lead`` is (index of the set-point nearest in log time - index) of each value. The
-    candidates are the leads of at least a quarter of the values (a short recording can be
-    mostly a delivery burst); of those, the one with which most values equal their set-point's
-    velocity. An offset that log time does not support is never chosen, so a stream that
-    lags by a set-point cannot pair itself away.
-    """
-    leads, counts = np.unique(np.rint(lead).astype(int), return_counts=True)
-    candidates = leads[counts >= 0.25 * lead.size]
-    if candidates.size < 2:
-        return int(np.rint(np.median(lead)))
-    index = np.arange(values.size)
-
-    def matches(offset):
-        own = index + offset
-        inside = (own >= 0) & (own < reference.size)
-        return int(np.sum(~_bad(reference[own[inside]] - values[inside], tolerance)))
-    return int(max(candidates, key=matches))
-
-
-def _check_velocity_topic(stream, topic, values, restarts, tolerance, report,
-                          final_zero=False):
-    """Check each value of a velocity topic against the velocity of its own set-point.
-
-    For ~/reference_velocity and ~/velocity_command: ``values`` holds the value of each
-    message of ``topic`` (m/s), in log-time order.
-    The node publishes a set-point and then its velocity in one callback, so within one run
-    of the node the n-th value is the velocity of the n-th set-point. The recorder may miss
-    the first messages of either topic, or (rarely) lose some of one. The pairing offset of
-    a run comes from (index of the set-point nearest in log time - index of the value) over
-    the run (:func:`_run_offset`): the two topics' delivery can differ by a tick for a while,
-    so the nearest set-point alone does not pair. Where the median offsets of the
-    _NEIGHBOURS values before and after a value differ from it, a message was lost on one
-    topic, and the value may pair with the set-point of any offset between those. A value
-    must equal its set-point's velocity. A value whose set-point lies beyond an end of the
-    recording, or next to a change of the offsets that matches none, or whose set-point
-    nearest in log time lies across lost set-points from its paired one (both topics lost
-    messages in one stall, not the same ones), is counted as not paired; any other mismatch
-    fails, a lag of one set-point too. With ``final_zero``
-    (~/velocity_command, whose node sends a 0 when it shuts down), a 0 that is the last value
-    of a run of the node and arrived after the run's last set-point is that zero: accepted
-    and counted apart, never paired.
-    """
-    log_ns = np.array(topic.log_ns, dtype=np.int64)
-    reference = stream.values['velocity']
-    # Each run of the node: set-points first..end-1, values from the middle of the gap.
-    firsts = [0] + list(restarts)
-    ends = list(restarts) + [reference.size]
-    value_runs = np.split(np.arange(values.size), stream.run_splits(restarts, log_ns))
-    matched = np.zeros(values.size, dtype=bool)
-    unpaired = np.zeros(values.size, dtype=bool)
-    pair = np.full(values.size, -1, dtype=np.int64)
-    shutdown = []
-    for first, end, run in zip(firsts, ends, value_runs):
-        if final_zero and run.size and end > first and values[run[-1]] == 0.0 \
-                and log_ns[run[-1]] > stream.log_ns[end - 1]:
-            shutdown.append(run[-1])
-            matched[run[-1]] = True
-            run = run[:-1]
-        if run.size == 0 or end <= first:
-            unpaired[run] = True
-            continue
-        own_log = stream.log_ns[first:end]
-        later = np.clip(np.searchsorted(own_log, log_ns[run]), 0, own_log.size - 1)
-        earlier = np.maximum(later - 1, 0)
-        near = np.where(np.abs(log_ns[run] - own_log[earlier])
-                        <= np.abs(own_log[later] - log_ns[run]), earlier, later)
-        lead = (near - np.arange(run.size)).astype(np.float64)
-        offset = _run_offset(lead, reference[first:end], values[run], tolerance)
-        before = np.rint(_shifted_medians(lead, -_NEIGHBOURS, 0)).astype(int)
-        after = np.rint(_shifted_medians(lead, 1, _NEIGHBOURS + 1)).astype(int)
-        own = first + np.arange(run.size) + offset
-        inside = (own >= first) & (own < end)
-        pair[run] = np.where(inside, own, -1)
-        matched[run] = inside & ~_bad(reference[np.clip(own, 0, reference.size - 1)]
-                                      - values[run], tolerance)
-        # Where the pairing offsets on either side of a value differ from the run's, a message
-        # was lost on one topic: its set-point is one of those offsets' (or was lost).
-        shifted = ~matched[run] & ((before != offset) | (after != offset))
-        for k in np.flatnonzero(shifted):
-            offsets = (before[k], after[k], offset)
-            others = first + k + np.arange(min(offsets), max(offsets) + 1)
-            others = others[(others >= first) & (others < end)]
-            matched[run[k]] = np.any(~_bad(reference[others] - values[run[k]], tolerance))
-        unpaired[run] = shifted & ~matched[run] & (before != after)
-        unpaired[run] |= ~inside
-        # A value whose set-point nearest in log time lies across lost set-points (a stamp step
-        # there longer than a period a set-point) from its paired one may be the velocity of
-        # one of those: the two topics lost around the same stall, but not the same messages.
-        nearest = first + near
-        paired = np.clip(own, first, end - 1)
-        low, high = np.minimum(paired, nearest), np.maximum(paired, nearest)
-        step_ns = np.median(np.diff(stream.stamp_ns[first:end])) if end - first > 1 else 0
-        across = (high > low) & (
-            stream.stamp_ns[high] - stream.stamp_ns[low] > 1.5 * step_ns * (high - low))
-        unpaired[run] |= ~matched[run] & inside & across
-    problems = [f'message #{k} on {topic.name} (log time {log_ns[k]} ns): found '
-                f'{_num(values[k])} m/s, but its set-point has {_num(reference[pair[k]])} m/s '
-                f'({stream.where(pair[k])})'
-                for k in np.flatnonzero(~matched & ~unpaired)]
-    excused = int(unpaired.sum())
-    report.info(f'  {topic.name}: {int(matched.sum()) - len(shutdown)} of {values.size} values '
-                'equal the velocity of their own set-point' + (
-                    f', {len(shutdown)} the zero at shutdown' if shutdown else '') + (
-                    f', {excused} not paired (beyond an end of the recording or next to a '
-                    'message lost on one topic)' if excused else ''))
-    if problems:
-        report.fail_each(f'{topic.name} values that differ from the velocity of their own '
-                         'set-point', problems)
 
 
 def _check_stream(stream, journeys, options, report):
@@ -673,16 +543,16 @@ def _check_node(node, topics, measured, options, report):
         references = _run_references(stream, restarts, journeys)
         if 'reference_velocity' in topics:
             topic = topics['reference_velocity']
-            _check_velocity_topic(stream, topic, np.array([m.data for m in topic.messages],
-                                                          dtype=np.float64),
-                                  restarts, options.tolerance, report)
+            check_velocity_topic(stream, topic, np.array([m.data for m in topic.messages],
+                                                         dtype=np.float64),
+                                 restarts, references, options.tolerance, report)
         check_outputs(stream, topics, options, report, {
             j.stamp_ns: j.planned for j in journeys.values() if j.planned is not None},
             NodeReference(references))
         if 'velocity_command' in topics and topics['velocity_command'].messages:
             topic = topics['velocity_command']
-            _check_velocity_topic(stream, topic, command_values(topic, report), restarts,
-                                  options.tolerance, report, final_zero=True)
+            check_velocity_topic(stream, topic, command_values(topic, report), restarts,
+                                 references, options.tolerance, report, final_zero=True)
         check_door(stream, topics.get('car_state'), restarts, report)
         _check_states(stream, topics.get('car_state'), restarts, references, table,
                       options.tolerance, report)

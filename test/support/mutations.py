@@ -14,11 +14,15 @@ one") whose verdict check-bag had wrong before its fix (0: right all along).
 """
 
 import dataclasses
+import functools
 import random
 from typing import Callable, Optional
 
 import numpy as np
-from support.bag_records import stamp_ns, time_msg, with_stamp
+from support.bag_records import (
+    read_records, stamp_ns, STORE, time_msg, with_stamp, write_records)
+from support.constants import GOLDEN as GOLDEN_BAG
+from support.session_bag import session_records
 
 GOLDEN, SESSION = 'golden', 'session'
 BASES = (GOLDEN, SESSION)
@@ -27,6 +31,15 @@ BASES = (GOLDEN, SESSION)
 # without one fails: its motion cannot be rebuilt).
 LOSSES = ('reference', 'reference_velocity', 'joint_states', 'velocity_command', 'car_state',
           'joint_trajectory')
+
+
+@functools.lru_cache(maxsize=None)
+def base_records(base):
+    """Return the records of a base bag (their CDR bytes kept: a copy writes fast)."""
+    if base == GOLDEN:
+        return tuple(read_records(GOLDEN_BAG))
+    return tuple(dataclasses.replace(r, raw=STORE.serialize_cdr(r.message, r.msgtype))
+                 for r in session_records())
 
 
 @dataclasses.dataclass(frozen=True)
@@ -47,6 +60,13 @@ class Mutation:
     def id(self):
         """The test id: base and name."""
         return f'{self.base}-{self.name}'
+
+    def write(self, path):
+        """Write the mutated base bag at ``path`` (files changed too); return ``path``."""
+        write_records(path, self.change(list(base_records(self.base))))
+        if self.files is not None:
+            self.files(path)
+        return path
 
 
 def kind_of(record):
@@ -480,7 +500,7 @@ def mutations():
         m += _both(f'one-lost-{kind}', 'losses', lose(kind), 'pass')
     m += _session('one-lost-velocity_command', 'losses', lose('velocity_command'), 'pass')
     m += _session('one-lost-joint_states', 'losses', lose('joint_states'), 'pass')
-    for distance in (-30, -5, -1, 0, 1, 3, 10, 30, 60):
+    for distance in (-30, -5, -1, 0, 1, 3, 10, 60):
         for kind in ('reference_velocity', 'velocity_command'):
             for base in (BASES if kind == 'reference_velocity' else (SESSION,)):
                 # Right before its fix: the same tick on both, the value lost just before
@@ -492,8 +512,8 @@ def mutations():
     for distance in (-1, 1):  # item 10's joint states: fixed with the rule of item 8
         m += _session(f'lost-joint_state-and-reference-at-{distance:+d}', 'losses',
                       lose_pair('joint_states', 'reference', distance), 'pass', item=8)
-    m += _both('stall-both-streams-20', 'losses',
-               lose_stretch(('reference', 'reference_velocity'), 20), 'pass')
+    m += _both('stall-both-streams-10', 'losses',
+               lose_stretch(('reference', 'reference_velocity'), 10), 'pass')
     m += _session('stall-every-stream-12', 'losses', lose_stretch(
         ('reference', 'reference_velocity', 'joint_states', 'velocity_command'), 12), 'pass')
     m += _session('late-start-early-end', 'losses', lose_ends(

@@ -37,9 +37,9 @@ from support.constants import CONFIG_BUILDING, CONFIG_VALUES
 NODE = topics.DEFAULT_NODE
 JOINT = topics.DEFAULT_JOINT_NAME
 FRAME = CONFIG_VALUES['frame_id']
-TICK_NS = 20_000_000  # a 50 Hz stream
+TICK_NS = 40_000_000  # a 25 Hz stream
 START_NS = 1_800_000_000 * 1_000_000_000  # the node clock at its first tick (a wall clock)
-RATINGS = LiftLimits(max_velocity=4.0, max_acceleration=3.0, max_jerk=12.0)
+RATINGS = LiftLimits(max_velocity=5.0, max_acceleration=4.0, max_jerk=16.0)
 DOOR_OPEN_S, DOOR_CLOSE_S = 0.3, 0.4
 # The recorder: delivery after publishing, its cost per message taken, a node's messages of
 # one callback apart, and stalls (s after START_NS, length in s) in which it takes nothing:
@@ -48,8 +48,8 @@ DOOR_OPEN_S, DOOR_CLOSE_S = 0.3, 0.4
 DELIVERY_NS = 200_000
 TAKE_NS = 25_000
 PUBLISH_STEP_NS = 40_000
-STALLS = ((1.02023, 0.045), (4.21, 0.015), (7.76023, 0.065), (10.31, 0.025),
-          (13.50023, 0.021))
+STALLS = ((1.04023, 0.045), (4.21, 0.015), (7.76023, 0.085), (10.31, 0.025),
+          (13.52023, 0.045))
 # The recorder's subscriptions, in the order it creates them (lift_kinematics.bags.record).
 SUBSCRIPTION_ORDER = tuple(f'{NODE}/{kind}' for kind in topics.TOPIC_TYPES)
 _MOTION_STATES = {0: 0, 1: 1, -1: 2}  # CarStatus.direction -> CarState.motion_state
@@ -188,13 +188,13 @@ def _run(session):
     assert not c.set_parameters({'start_position': 4.5})  # a re-home to floor 1
     s.tick(8)
     s.at(11_000_000)
-    c.accept_goal('up', '3', open_door=True)  # 2 GOAL; the door opens on arrival
+    c.accept_goal('up', '2', open_door=True)  # 2 GOAL; the door opens on arrival
     s.until(lambda: s.door() == OPEN, 4)
     s.at(5_000_000)
     c.accept_goal('down', 'B1')  # 3 GOAL, once the door has closed
     s.until(lambda: s.car.moving(s.now) and s.speed() >= 1.5)
     s.at(9_000_000)
-    c.accept_goal('back', '4')  # 4 RETARGET: a reversal
+    c.accept_goal('back', '3')  # 4 RETARGET: a reversal
     s.until(s.resting, 3)
     s.at(2_000_000)
     c.set_door(True)  # ~/door

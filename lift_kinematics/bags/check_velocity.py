@@ -1,0 +1,102 @@
+"""check-bag's check of ``~/reference_velocity`` and ``~/velocity_command``: the velocities.
+
+Each value (m/s) is the velocity of its own tick's set-point, paired run of the node by run
+as :mod:`lift_kinematics.bags.pairing` says: by its order among the values and against the
+set-points by log time, never by which neighbour it matches. A value of a tick whose
+set-point the recorder lost lies within the reference's velocity between the set-points
+around it (:class:`~lift_kinematics.bags.reference.RunReference`); one beyond the first or
+last set-point of its run is counted, not checked. With ``final_zero`` (``~/velocity_command``:
+the node sends 0 when it shuts down or switches the output off), a 0 that is the last value
+of a run and logged after the run's last set-point is that zero, counted apart.
+"""
+
+import collections
+
+import numpy as np
+
+from lift_kinematics.bags.pairing import (
+    AMBIGUOUS, EXACT, LOST, pair_values, Points, UNCHECKED)
+from lift_kinematics.bags.read import num
+from lift_kinematics.bags.ticks import lost_tick_room
+
+
+def _lost_range(reference, stamps):
+    """Return f(b, ticks) -> the reference's velocity span where ``ticks`` lost ticks may lie.
+
+    Strictly between set-points b and b + 1; before the first (b = -1) or after the last,
+    within ``ticks`` of the run's median step beyond it.
+    """
+    period = int(np.median(np.diff(stamps))) if stamps.size > 1 else 0
+
+    def span(b, ticks):
+        if b < 0:
+            low, high = int(stamps[0]) - ticks * period, int(stamps[0]) - 1
+        elif b == stamps.size - 1:
+            low, high = int(stamps[b]) + 1, int(stamps[b]) + ticks * period
+        else:
+            low, high = int(stamps[b]) + 1, int(stamps[b + 1]) - 1
+        found = reference.span(low, high, 'velocity') if period and low <= high else None
+        return (-np.inf, np.inf) if found is None else found
+    return span
+
+
+def _problem(stream, topic, log_ns, values, k, pair, first):
+    """Describe value ``k``, which differs from the set-point it is paired with."""
+    where = f'message #{k} on {topic.name} (log time {log_ns[k]} ns): found {num(values[k])} m/s'
+    if pair < 0:
+        return f'{where}, but its set-point was lost where the reference has no such velocity'
+    point = first + pair
+    return (f'{where}, but its set-point has {num(stream.values["velocity"][point])} m/s '
+            f'({stream.where(point)})')
+
+
+def check_velocity_topic(stream, topic, values, restarts, references, tolerance, report,
+                         final_zero=False):
+    """Check each value of ``topic`` against the velocity of its own set-point (module doc).
+
+    :param stream: the node's set-points (check.py's stream of ~/reference)
+    :param values: the value (m/s) of each message of ``topic``, in log-time order
+    :param restarts: the index of the first set-point of each restarted run of the node
+    :param references: the :class:`~lift_kinematics.bags.reference.RunReference` of each run
+    """
+    log_ns = np.array(topic.log_ns, dtype=np.int64)
+    firsts = [0] + list(restarts)
+    ends = list(restarts) + [stream.stamp_ns.size]
+    runs = np.split(np.arange(values.size), stream.run_splits(restarts, log_ns))
+    kinds = collections.Counter()
+    problems, lost = [], 0
+    for first, end, run, reference in zip(firsts, ends, runs, references):
+        if final_zero and run.size and values[run[-1]] == 0.0 \
+                and log_ns[run[-1]] > stream.log_ns[end - 1]:
+            kinds['zero'] += 1
+            run = run[:-1]
+        if run.size == 0:
+            continue
+        stamps = stream.stamp_ns[first:end]
+        jerks = [motion.limits.max_jerk for _, motion in reference.motions.values()]
+        points = Points(stream.log_ns[first:end], stamps, stream.values['velocity'][first:end],
+                        stream.values['acceleration'][first:end], max(jerks, default=np.inf))
+        pairing = pair_values(log_ns[run], values[run], points, lost_tick_room(stamps),
+                              _lost_range(reference, stamps), tolerance)
+        lost += pairing.lost
+        if pairing.ok:
+            kinds.update(pairing.kind)
+        else:
+            problems += [_problem(stream, topic, log_ns, values, run[i], pairing.pair[i], first)
+                         for i in pairing.failed]
+    equal = kinds[EXACT] + kinds[AMBIGUOUS]
+    report.info(
+        f'  {topic.name}: {equal} of {values.size} values equal the velocity of their own '
+        'set-point' + (f' ({kinds[AMBIGUOUS]} that of one of the set-points their log times '
+                       'leave possible: a delivery burst or a loss nearby)'
+                       if kinds[AMBIGUOUS] else '')
+        + (f', {kinds["zero"]} the zero at shutdown' if kinds['zero'] else '')
+        + (f', {kinds[LOST] + kinds[UNCHECKED]} not paired ({kinds[LOST]} of a tick whose '
+           f"set-point was lost, within the reference's velocity there; {kinds[UNCHECKED]} "
+           'where the bag does not tell the reference, not checked)'
+           if kinds[LOST] + kinds[UNCHECKED] else '')
+        + (f'; {lost} lost (set-points without their value)' if lost else '')
+        + (f'; {len(problems)} differ' if problems else ''))
+    if problems:
+        report.fail_each(f'{topic.name} values that differ from the velocity of their own '
+                         'set-point', problems)

@@ -1,0 +1,264 @@
+"""Which set-point each value of ``~/reference_velocity`` or ``~/velocity_command`` is of.
+
+At each tick the node publishes the set-point, then its velocity on both topics, so the
+n-th value of a run of the node is the velocity of its n-th tick. A value carries no stamp:
+what identifies its tick is its order, among the values and against the set-points in the
+bag (by log time), and the recorder's losses and delays blur both. check-bag pairs them by
+what the recorder can and cannot do (a model, stated in docs/bags.md):
+
+- each topic keeps its order, and the recorder may lose any message of any topic (a lost
+  set-point leaves a tick whose stamp lies between the stamps around it, in a step with
+  room for it: :func:`lift_kinematics.bags.ticks.lost_tick_room`);
+- a value is logged after the set-point of its own tick and before the next set-point
+  (*settled*), unless a delivery burst delays one topic: then at most :data:`LATENESS`
+  set-points away from its own, and the recorder is caught up again within :data:`BURST`
+  values (it takes whatever waits whenever it runs).
+
+A pairing is an assignment of the values, in order, to strictly later and later ticks (the
+received set-points and the lost ticks between them), within those bounds. A value paired
+with a set-point must equal its velocity; one paired with a lost tick must lie within the
+reference's velocity between the set-points around it (before the first or after the last
+set-point of the run, within the reference's velocity there; not checked where the bag does
+not tell the reference). The values pass if some pairing holds them all
+(:func:`pair_values`, a dynamic programme over the values); then each value's set-point is
+*exact* if every such pairing gives it the same received set-point. If none does, the
+failures reported are the values that differ from their set-point in the pairing closest to
+log-time order (the fewest values not settled): a value that lags its set-point by one, or
+leads it, fails there, however the neighbours' values happen to match.
+"""
+
+import bisect
+import itertools
+from typing import NamedTuple
+
+import numpy as np
+
+LATENESS = 16  # set-points a value may be logged away from its own tick's
+BURST = 50  # values after which a delayed topic has caught up again
+_INF = np.iinfo(np.int64).max // 4
+
+EXACT, AMBIGUOUS, LOST, UNCHECKED = 'exact', 'ambiguous', 'lost', 'unchecked'
+
+
+class Points(NamedTuple):
+    """A run's set-points as the pairing needs them (arrays in order, SI units)."""
+
+    log_ns: np.ndarray  # log times, ns
+    stamp_ns: np.ndarray  # header stamps, ns
+    velocity: np.ndarray  # m/s
+    acceleration: np.ndarray  # m/s^2
+    max_jerk: float  # the largest jerk limit of the run's motions (m/s^3), inf if none
+
+
+class Slots:
+    """The ticks values may be of: blocks of a set-point and the lost ticks after it.
+
+    Block -1 holds the ticks before the first set-point, block b >= 0 set-point b and the
+    ticks lost after it (the last block: after the last set-point). A set-point's slot
+    takes its velocity; a lost tick's between set-points b and b + 1 a velocity the
+    reference takes between them: one between theirs does (it is continuous), one further
+    than the acceleration allows over the gap does not, and the reference's exact span
+    decides the rest (computed for the gaps that need it only). A lost tick's beyond the
+    ends takes the reference's span there, anything where the bag does not tell it.
+    """
+
+    def __init__(self, points, room, counts, lost_range, tolerance):
+        """Lay the slots out.
+
+        :param points: the run's :class:`Points`
+        :param room: ticks that may be lost after each set-point but the last
+        :param counts: how many values may be of each block (-1 first): its slots' bound
+        :param lost_range: f(b, ticks) -> (lowest, highest) velocity (m/s) of ``ticks`` ticks
+            lost after set-point b (before the first for b = -1), (-inf, inf) where the
+            reference is not known there
+        """
+        velocity = points.velocity
+        n = velocity.size
+        self._range, self._tolerance = lost_range, tolerance
+        self._narrowed = set()  # blocks whose lost ticks have their exact span
+        room = np.append(np.asarray(room, dtype=np.int64), counts[-1])
+        caps = np.array([counts[0]] + [min(r, c) for r, c in zip(room, counts[1:])],
+                        dtype=np.int64)
+        # Slots: block -1's lost ticks, then each set-point followed by its lost ticks.
+        sizes = caps + np.append(0, np.ones(n, dtype=np.int64))
+        self.block = np.repeat(np.arange(-1, n), sizes)
+        self.first = np.concatenate(([0], np.cumsum(sizes)))
+        self.lost = np.ones(self.block.size, dtype=bool)
+        self.lost[self.first[1:-1]] = False
+        inner = np.full((2, n + 1), np.nan)  # velocities every tick of the block may have
+        outer = np.full((2, n + 1), np.nan)  # and those none may go beyond
+        if n > 1:
+            ends = np.vstack([velocity[:-1], velocity[1:]])
+            gap = np.diff(points.stamp_ns) * 1e-9
+            slope = (np.maximum(np.abs(points.acceleration[:-1]),
+                                np.abs(points.acceleration[1:])) + points.max_jerk * gap) * gap
+            inner[:, 1:n] = [ends.min(axis=0), ends.max(axis=0)]
+            outer[:, 1:n] = [ends.min(axis=0) - slope, ends.max(axis=0) + slope]
+        for b in (-1, n - 1):  # beyond the ends: the reference's span, computed here
+            if caps[b + 1]:
+                inner[:, b + 1] = outer[:, b + 1] = lost_range(b, int(caps[b + 1]))
+        self.low = np.where(self.lost, inner[0][self.block + 1], np.append(np.nan, velocity)[
+            self.block + 1]) - tolerance
+        self.high = np.where(self.lost, inner[1][self.block + 1], np.append(np.nan, velocity)[
+            self.block + 1]) + tolerance
+        self.outer_low = np.where(self.lost, outer[0][self.block + 1], np.nan) - tolerance
+        self.outer_high = np.where(self.lost, outer[1][self.block + 1], np.nan) + tolerance
+        self.unknown = self.lost & (np.isinf(self.low) | np.isinf(self.high))
+
+    def _exact(self, blocks):
+        """Narrow the outer bounds of ``blocks``' lost ticks to the reference's exact span."""
+        for b in blocks:
+            low, high = self._range(b, 1)
+            if np.isfinite(low) and np.isfinite(high):
+                at = slice(self.first[b + 1], self.first[b + 2])
+                self.outer_low[at] = low - self._tolerance
+                self.outer_high[at] = high + self._tolerance
+        self._narrowed.update(blocks)
+
+    def holds(self, slots, values):
+        """Return whether each slot of ``slots`` (an array) may take ``values`` (same shape)."""
+        ok = (self.low[slots] <= values) & (values <= self.high[slots])
+        band = ~ok & self.lost[slots] & (self.outer_low[slots] <= values) & (
+            values <= self.outer_high[slots])
+        if band.any():
+            blocks = set(np.unique(self.block[slots[band]]).tolist()) - self._narrowed
+            self._exact(sorted(blocks))
+            ok |= band & (self.outer_low[slots] <= values) & (values <= self.outer_high[slots])
+        return ok
+
+    def candidates(self, c, values, check=True):
+        """Return, per value, its candidate slots and whether each is settled there.
+
+        :param c: per value, the set-point logged before it (-1: none)
+        :param check: only the slots whose range holds the value (else every slot in reach)
+        :return: ([slot lists], [settled lists]), slots increasing
+        """
+        top = self.first.size - 2  # the last block, + 1
+        lo = self.first[np.maximum(c - LATENESS, -1) + 1]
+        hi = self.first[np.minimum(c + LATENESS, top - 1) + 2]
+        width = int(np.max(hi - lo)) if c.size else 0
+        grid = lo[:, None] + np.arange(width)[None, :]
+        inside = grid < hi[:, None]
+        grid = np.minimum(grid, max(self.block.size - 1, 0))
+        if check:
+            inside &= self.holds(grid, np.broadcast_to(values[:, None], grid.shape))
+        calm = self.block[grid] == c[:, None]
+        rows = np.split(np.arange(inside.size)[inside.ravel()],
+                        np.cumsum(inside.sum(axis=1))[:-1])
+        flat_grid, flat_calm = grid.ravel(), calm.ravel()
+        return ([flat_grid[r].tolist() for r in rows], [flat_calm[r].tolist() for r in rows])
+
+
+def _forward(slots, calm, cap):
+    """Run the programme forward: per value, the best cost of each candidate slot.
+
+    The cost is the length of the run of unsettled values ending there (at most ``cap``,
+    else _INF), or with ``cap`` None the number of unsettled values so far.
+    """
+    out, previous, prefix = [], None, None
+    for mine, settled in zip(slots, calm):
+        best = []
+        for s, quiet in zip(mine, settled):
+            if previous is None:
+                before = 0
+            else:
+                k = bisect.bisect_left(previous, s)  # candidates of the value before, < s
+                before = prefix[k - 1] if k else _INF
+            if before >= _INF:
+                best.append(_INF)
+            elif cap is None:
+                best.append(before + (not quiet))
+            else:
+                run = 0 if quiet else before + 1
+                best.append(run if run <= cap else _INF)
+        out.append(best)
+        previous, prefix = mine, list(itertools.accumulate(best, min))
+    return out
+
+
+def _backward(slots, calm, cap):
+    """Run the programme backward (:func:`_forward` on the values reversed, slots mirrored)."""
+    out = _forward([[-s for s in mine[::-1]] for mine in slots[::-1]],
+                   [quiet[::-1] for quiet in calm[::-1]], cap)
+    return [best[::-1] for best in out[::-1]]
+
+
+def _path(slots, forward, lost):
+    """Return one slot per value along the programme's best path, from the end back.
+
+    Of the best predecessors, a set-point before a lost tick (a loss is not assumed where
+    none is needed), then the latest (the nearest to log order).
+    """
+    path = [0] * len(slots)
+    bound = None
+    for i in range(len(slots) - 1, -1, -1):
+        choice = min((2 * f + bool(lost[s]), -s) for s, f in zip(slots[i], forward[i])
+                     if f < _INF and (bound is None or s < bound))
+        path[i] = bound = -choice[1]
+    return path
+
+
+class Pairing:
+    """What :func:`pair_values` found for the values of one run (see the module docstring).
+
+    :ivar ok: whether some pairing holds every value
+    :ivar kind: per value, EXACT (one set-point in every pairing), AMBIGUOUS (one of several,
+        each with its value), LOST (a lost tick's, within the reference there) or UNCHECKED
+        (a tick where the bag does not tell the reference); meaningful if ``ok``
+    :ivar pair: per value, the set-point (index) of the pairing reported, -1 for a lost tick
+    :ivar failed: indices of the values that differ from their set-point (if not ``ok``)
+    :ivar lost: set-points that have no value in the pairing reported, between the first
+        and the last value's
+    """
+
+
+def pair_values(log_ns, values, points, room, lost_range, tolerance):
+    """Pair one run's values with its set-points; return a :class:`Pairing`.
+
+    :param log_ns: the values' log times (ns), in order; :param values: their m/s
+    :param points: the run's :class:`Points`
+    :param room: lost ticks that may lie after each set-point but the last
+        (:func:`lift_kinematics.bags.ticks.lost_tick_room`)
+    :param lost_range: f(b, ticks) -> (lowest, highest) velocity of ``ticks`` ticks lost
+        after set-point b (before the first for b = -1, after the last for the last), or
+        (-inf, inf) where the reference is not known there
+    """
+    c = np.searchsorted(points.log_ns, log_ns, side='right') - 1  # the set-point logged before
+    n = points.velocity.size
+    reach = np.zeros(n + 1, dtype=np.int64)  # values that may be of each block (-1 first)
+    np.add.at(reach, np.clip(c, -1, n - 1) + 1, 1)
+    near = np.convolve(reach, np.ones(2 * LATENESS + 1, dtype=np.int64), mode='same')
+    slots = Slots(points, room, near, lost_range, tolerance)
+    candidates, calm = slots.candidates(c, values)
+    result = Pairing()
+    forward = _forward(candidates, calm, BURST)
+    result.ok = bool(values.size == 0 or min(forward[-1], default=_INF) < _INF)
+    if result.ok:
+        backward = _backward(candidates, calm, BURST)
+        result.kind = [_kind(slots, [s for s, f, g, quiet in zip(mine, fs, gs, settled)
+                                     if f < _INF and g < _INF and (quiet or f + g - 1 <= BURST)])
+                       for mine, fs, gs, settled in zip(candidates, forward, backward, calm)]
+        path = _path(candidates, forward, slots.lost)
+        result.failed = []
+    else:  # the pairing nearest to log order, whatever the values say
+        everywhere, quiet = slots.candidates(c, values, check=False)
+        path = _path(everywhere, _forward(everywhere, quiet, None), slots.lost)
+        result.failed = np.flatnonzero(~slots.holds(np.array(path, dtype=np.int64),
+                                                    values)).tolist()
+        result.kind = [EXACT] * values.size
+    result.pair = np.array([-1 if slots.lost[s] else slots.block[s] for s in path],
+                           dtype=np.int64)
+    used = result.pair[result.pair >= 0]
+    result.lost = (int(used.max() - used.min() + 1 - np.unique(used).size)
+                   if used.size else 0)
+    return result
+
+
+def _kind(slots, feasible):
+    """Return the kind of a value that may be at slots ``feasible`` (a list)."""
+    if any(slots.unknown[s] for s in feasible):
+        return UNCHECKED
+    lost = [bool(slots.lost[s]) for s in feasible]
+    if all(lost):
+        return LOST
+    return EXACT if len(feasible) == 1 else AMBIGUOUS
