@@ -248,6 +248,41 @@ def _check_rest(stream, indices, rehomed, tolerance, report):
         report.info(f'    re-homed to {_num(position[k])} m from {stream.where(indices[k])}')
 
 
+def _check_rehomes(stream, segments, state_stamps, report):
+    """Fail a change of the rest position that the bag does not say is a re-home.
+
+    The node re-homes the car at rest (start_position set, a simulator reset, the measured
+    car): the stream's journey_id falls to 0 after a motion, at the new position, or within
+    a rest the position changes, and the car then rests there until the next motion or
+    re-home. So a re-home within a rest (journey_id 0 on both sides) must show as one: held
+    by two set-points or more, or said by a car state stamped while the car rests there (the
+    node says one at the re-home's tick), or the position the next motion starts from. A
+    single set-point elsewhere between two of the rest (another node's, say) is none.
+
+    :param segments: one run of the node as [(journey_id, indices, journey or None)]
+    :param state_stamps: the node's car-state stamps (ns, sorted), empty if none recorded
+    """
+    unsaid = []
+    for k, (journey_id, run, _) in enumerate(segments):
+        if journey_id != 0:
+            continue
+        position = stream.values['position'][run]
+        cuts = np.flatnonzero(position[1:] != position[:-1]) + 1
+        following = segments[k + 1][2] if k + 1 < len(segments) else None
+        for a, b in zip(cuts, np.append(cuts[1:], run.size)):
+            first, last = stream.stamp_ns[run[a]], stream.stamp_ns[run[b - 1]]
+            said = np.searchsorted(state_stamps, last, side='right') > np.searchsorted(
+                state_stamps, first, side='left')
+            chained = b == run.size and following is not None and (
+                following.kind in FROM_REST and following.start_position == position[a])
+            if b - a < 2 and not said and not chained:
+                unsaid.append(f'to {_num(position[a])} m at {stream.where(run[a])}')
+    if unsaid:
+        report.fail_each('re-homes the bag does not say (one set-point at a position, no car '
+                         'state while there, no motion from it: another node\'s set-point?)',
+                         unsaid)
+
+
 def _check_journey_samples(stream, indices, journey, tolerance, report):
     """Compare the set-points of one motion with the rebuilt one at their time_from_start."""
     t = stream.tfs_ns[indices] * 1e-9
@@ -451,9 +486,10 @@ def _check_timing(stream, restarts, max_gap, report):
                 f' ms, max {np.max(latency):.3f} ms')
 
 
-def _check_stream(stream, journeys, options, report):
+def _check_stream(stream, journeys, options, report, state_stamps):
     """Check the set-points of one node.
 
+    :param state_stamps: the stamps (ns, sorted) of the node's car states, for re-homes
     :return: (set-points checked against a journey, start index of each restarted run)
     """
     segments = _segments(stream, 0, stream.journey_id.size)
@@ -478,6 +514,7 @@ def _check_stream(stream, journeys, options, report):
                 _check_journey_samples(stream, run, journey, options.tolerance, report)
                 checked += run.size
         _check_chaining(stream, run_of_node, options.tolerance, report)
+        _check_rehomes(stream, run_of_node, state_stamps, report)
     _check_continuity(stream, journeys, options.tolerance, report)
     without = sorted(journey_id for journey_id, _ in set(journeys) - followed)
     if without:
@@ -539,7 +576,9 @@ def _check_node(node, topics, measured, options, report):
     checked = 0
     if 'reference' in topics and topics['reference'].messages:
         stream = _Stream(topics['reference'])
-        checked, restarts = _check_stream(stream, journeys, options, report)
+        states = topics['car_state'].messages if 'car_state' in topics else []
+        checked, restarts = _check_stream(stream, journeys, options, report, np.sort(np.array(
+            [_ns(m.header.stamp) for m in states], dtype=np.int64)))
         references = _run_references(stream, restarts, journeys)
         if 'reference_velocity' in topics:
             topic = topics['reference_velocity']

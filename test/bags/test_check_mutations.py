@@ -13,18 +13,8 @@ import pytest
 from support.bags import _options
 from support.mutations import mutations
 
-# Issue 23's items fixed so far: a mutation of another item is expected to get its verdict
-# wrong still.
-FIXED_ITEMS = {1, 2, 3, 5, 6, 7, 8, 9, 10}
 
-
-def _cases(items):
-    return [pytest.param(m, id=m.id, marks=[pytest.mark.xfail(
-        strict=True, reason=f'issue 23 item {m.item}')]
-        if m.item and m.item not in FIXED_ITEMS else []) for m in items]
-
-
-@pytest.mark.parametrize('mutation', _cases(mutations()))
+@pytest.mark.parametrize('mutation', mutations(), ids=lambda m: m.id)
 def test_mutation_gets_its_verdict(mutation, tmp_path):
     report = check_bag(mutation.write(tmp_path / 'bag'), _options(**mutation.options))
     text = report.text()

@@ -192,16 +192,20 @@ def test_set_point_moving_with_the_door_not_closed_fails(tmp_path, door):
 
 
 def _nudge(index):
-    """Return a copy_bag transform that moves rest set-point ``index`` up by 1 mm."""
+    """Return a copy_bag transform that moves rest set-points ``index``, + 1 up by 1 mm.
+
+    A re-home there and back: held by two set-points, as a re-home is (check-bag fails a
+    single set-point elsewhere as a re-home the bag does not say).
+    """
     def transform(topic, i, message):
-        if topic == TOPIC_REFERENCE and i == index:
+        if topic == TOPIC_REFERENCE and i in (index, index + 1):
             return dataclasses.replace(message, position=message.position + 1e-3)
         return message
     return transform
 
 
 def test_position_change_with_the_door_open_fails(tmp_path):
-    """A set-point at rest 1 mm off (a re-home there and back) with the door open: both fail."""
+    """Two set-points at rest 1 mm off (a re-home there and back) with the door open: both fail."""
     nudged = 20
     assert nudged < FIRST_MOVE
     doors = [(STAMPS[0], OPEN), (STAMPS[FIRST_MOVE], CLOSED)]
@@ -213,7 +217,7 @@ def test_position_change_with_the_door_open_fails(tmp_path):
     assert (f'stamp {STAMPS[nudged]} ns: position ' in text
             and f'at the set-point before (stamp {STAMPS[nudged - 1]} ns), with the door OPEN '
             'and never CLOSED in between' in text), text
-    assert f'; message #{nudged + 1} on {TOPIC_REFERENCE} ' in text, text
+    assert f'; message #{nudged + 2} on {TOPIC_REFERENCE} ' in text, text
 
 
 def test_position_change_with_the_door_closed_in_between_passes_only_there(tmp_path):
@@ -225,7 +229,7 @@ def test_position_change_with_the_door_closed_in_between_passes_only_there(tmp_p
     assert len(report.problems) == 1, text
     assert report.problems[0].startswith(
         '~/reference set-points that move while the door is not CLOSED (1): '
-        f'message #{nudged + 1} on {TOPIC_REFERENCE} '), text
+        f'message #{nudged + 2} on {TOPIC_REFERENCE} '), text
     assert 'with the door OPENING and never CLOSED in between' in text, text
 
 
