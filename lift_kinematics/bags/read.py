@@ -12,6 +12,7 @@ modules (:mod:`lift_kinematics.bags.check`, :mod:`lift_kinematics.bags.check_out
 :mod:`lift_kinematics.bags.check_measured`).
 """
 
+import functools
 import pathlib
 
 import numpy as np
@@ -120,6 +121,26 @@ def _classify(connections, report, node_filter, measured_topic):
     return ours, measured
 
 
+@functools.lru_cache(maxsize=8)
+def _typestore(installed, embedded):
+    """Return a typestore of ROS 2 Jazzy (and our installed .msg files) with ``embedded``.
+
+    Kept for bags of the same definitions: a typestore compiles its decoders on first use.
+
+    :param installed: whether to start from :func:`installed_typestore`
+    :param embedded: ((msgtype, rosbags MessageDefinition), ...) of the bag
+    :raises BagError: if a definition cannot be parsed
+    """
+    typestore = installed_typestore() if installed else get_typestore(Stores.ROS2_JAZZY)
+    for msgtype, msgdef in embedded:
+        try:
+            typestore.register(types_from_definition(msgdef, msgtype))
+        except Exception as error:  # noqa: B902 - rosbags' parser raises many kinds
+            raise BagError(f'the bag\'s embedded definition of {msgtype} cannot be used: '
+                           f'{error}') from None
+    return typestore
+
+
 def _bag_typestore(topics, report):
     """Return a typestore that decodes our topics: embedded definitions, else installed ones.
 
@@ -132,17 +153,10 @@ def _bag_typestore(topics, report):
         if msgdef.format != MessageDefinitionFormat.NONE and topic.connection.msgtype:
             embedded.setdefault(topic.connection.msgtype, msgdef)
     missing = {t.connection.msgtype for t in topics} - set(embedded)
-    if missing & set(CUSTOM_TYPES):
-        typestore = installed_typestore()
+    installed = bool(missing & set(CUSTOM_TYPES))
+    if installed:
         report.info(f'  definitions: installed .msg files for {", ".join(sorted(missing))}')
-    else:
-        typestore = get_typestore(Stores.ROS2_JAZZY)
-    for msgtype, msgdef in sorted(embedded.items()):
-        try:
-            typestore.register(types_from_definition(msgdef, msgtype))
-        except Exception as error:  # noqa: B902 - rosbags' parser raises many kinds
-            raise BagError(f'the bag\'s embedded definition of {msgtype} cannot be used: '
-                           f'{error}') from None
+    typestore = _typestore(installed, tuple(sorted(embedded.items())))
     if embedded:
         report.info(f'  definitions: embedded in the bag for {", ".join(sorted(embedded))}')
     for topic in topics:
