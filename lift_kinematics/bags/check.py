@@ -164,6 +164,8 @@ def _journeys(topic, tolerance, report):
                     'rest state before any journey')
     if duplicates:
         report.info(f'  {duplicates} repeated identical ~/journey message(s) ignored')
+    report.account(topic.name, exact=len(journeys), unchecked=duplicates, lost=0, why=(
+        '', 'received again, identical', ''))
     return journeys
 
 
@@ -490,11 +492,12 @@ def _check_stream(stream, journeys, options, report, state_stamps):
     """Check the set-points of one node.
 
     :param state_stamps: the stamps (ns, sorted) of the node's car states, for re-homes
-    :return: (set-points checked against a journey, start index of each restarted run)
+    :return: (set-points checked against a journey, start index of each restarted run,
+        set-points checked at rest)
     """
     segments = _segments(stream, 0, stream.journey_id.size)
     restarts = _check_order(stream, segments, report)
-    checked = 0
+    checked = resting = 0
     followed = set()
     for first, end in zip([0] + restarts, restarts + [stream.journey_id.size]):
         run_of_node = []
@@ -505,6 +508,7 @@ def _check_stream(stream, journeys, options, report, state_stamps):
                 followed.add((journey.id, journey.stamp_ns))
             if journey_id == 0:
                 _check_rest(stream, run, len(run_of_node) > 1, options.tolerance, report)
+                resting += run.size
             elif journey is None:
                 report.fail(f'journey {journey_id}: no ~/journey message in the bag, so its '
                             f'{run.size} set-point(s) cannot be checked; first '
@@ -520,7 +524,7 @@ def _check_stream(stream, journeys, options, report, state_stamps):
     if without:
         report.info(f'  journeys with no set-point in the bag (message checked only): {without}')
     _check_timing(stream, restarts, options.max_gap, report)
-    return checked, restarts
+    return checked, restarts, resting
 
 
 def _run_references(stream, restarts, journeys):
@@ -577,21 +581,30 @@ def _check_node(node, topics, measured, options, report):
     if 'reference' in topics and topics['reference'].messages:
         stream = _Stream(topics['reference'])
         states = topics['car_state'].messages if 'car_state' in topics else []
-        checked, restarts = _check_stream(stream, journeys, options, report, np.sort(np.array(
-            [_ns(m.header.stamp) for m in states], dtype=np.int64)))
+        checked, restarts, resting = _check_stream(
+            stream, journeys, options, report,
+            np.sort(np.array([_ns(m.header.stamp) for m in states], dtype=np.int64)))
         references = _run_references(stream, restarts, journeys)
+        lost_ticks = []  # of each topic that shows ticks whose set-point the bag lacks
         if 'reference_velocity' in topics:
             topic = topics['reference_velocity']
-            check_velocity_topic(stream, topic, np.array([m.data for m in topic.messages],
-                                                         dtype=np.float64),
-                                 restarts, references, options.tolerance, report)
-        check_outputs(stream, topics, options, report, {
+            lost_ticks.append(check_velocity_topic(
+                stream, topic, np.array([m.data for m in topic.messages], dtype=np.float64),
+                restarts, references, options.tolerance, report))
+        lost_ticks.append(check_outputs(stream, topics, options, report, {
             j.stamp_ns: j.planned for j in journeys.values() if j.planned is not None},
-            NodeReference(references))
+            NodeReference(references)))
         if 'velocity_command' in topics and topics['velocity_command'].messages:
             topic = topics['velocity_command']
-            check_velocity_topic(stream, topic, command_values(topic, report), restarts,
-                                 references, options.tolerance, report, final_zero=True)
+            lost_ticks.append(check_velocity_topic(
+                stream, topic, command_values(topic, report), restarts, references,
+                options.tolerance, report, final_zero=True))
+        report.account(stream.topic, exact=checked + resting,
+                       unchecked=stream.journey_id.size - checked - resting,
+                       lost=max(lost_ticks), why=(
+                           '', 'of a motion with no announcement, or one that cannot be planned',
+                           'ticks whose value or joint state the bag holds without their '
+                           'set-point, in the pairings found'))
         check_door(stream, topics.get('car_state'), restarts, report)
         _check_states(stream, topics.get('car_state'), restarts, references, table,
                       options.tolerance, report)
@@ -640,6 +653,8 @@ def check_bag(path, options):
     if not checked and not options.allow_no_journey:
         report.fail(f'nothing was checked against a journey ({summary}); pass '
                     '--allow-no-journey to accept a bag without one')
+    for line in report.account_lines():
+        report.info(line)
     if report.cut and not report.problems:
         report.info(f'CUT: {report.cut}; every check passed on what the bag holds (exit 3)')
     if not report.problems:

@@ -145,6 +145,7 @@ def _check_joint_states(stream, topic, joint_name, tolerance, report, reference)
         ``where``)
     :param reference: the node's :class:`~lift_kinematics.bags.reference.NodeReference`: a
         joint state whose set-point is not in the bag is checked against it at its stamp
+    :return: how many joint states are of ticks whose set-point the bag lacks
     """
     messages = topic.messages
     _check_names(topic, [list(m.name) for m in messages], joint_name, report)
@@ -171,6 +172,12 @@ def _check_joint_states(stream, topic, joint_name, tolerance, report, reference)
                  for b in bad])
     unpaired = np.flatnonzero(outside | lost)
     checked = _check_lost(stream, topic, found, unpaired, reference, tolerance, report)
+    span = (stream.stamp_ns >= stamps.min()) & (stream.stamp_ns <= stamps.max()) \
+        if stamps.size else np.zeros(stream.stamp_ns.size, dtype=bool)
+    report.account(topic.name, exact=paired.size + checked, unchecked=unpaired.size - checked,
+                   lost=int(np.sum(span & ~np.isin(stream.stamp_ns, stamps))), why=(
+                       '', 'of a lost set-point where the bag does not tell the reference',
+                       'set-points between the first joint state and the last without theirs'))
     excused = [f'{int(outside.sum())} beyond an end of the set-points'] if outside.any() else []
     excused += [f'{int(lost.sum())} where ~/reference lost its set-point'] if lost.any() else []
     report.info(f'  {topic.name}: {paired.size} of {len(messages)} joint states have the stamp '
@@ -178,6 +185,7 @@ def _check_joint_states(stream, topic, joint_name, tolerance, report, reference)
                 + (f'; not paired: {", ".join(excused)} ({checked} of them checked against '
                    'the reference at their stamp, the rest where the bag does not tell it)'
                    if excused else ''))
+    return int(lost.sum())
 
 
 def _motions(stream):
@@ -303,6 +311,11 @@ def _check_trajectories(stream, topic, joint_name, tolerance, report, announced)
                    if earlier else ''))
     without = sorted({int(stream.journey_id[i[0]]) for s, i in motions.items()
                       if s not in seen})
+    report.account(topic.name, exact=len(topic.messages) - earlier, unchecked=earlier,
+                   lost=len(without), why=(
+                       '', 'of a motion from before the recording, not announced in it',
+                       'motions streamed without their trajectory (or the output was off, '
+                       'or it was sent before the recorder matched, or d = 0)'))
     if without:
         report.info(f'    motions with no ~/joint_trajectory in the bag (the output off, sent '
                     f'before the recorder matched, or d = 0): journey_id {without}')
@@ -318,6 +331,7 @@ def check_outputs(stream, topics, options, report, announced, reference):
     :param options: check-bag's options (``tolerance``, ``joint_name``)
     :param announced: {start ns: planned motion} rebuilt from the announcements
     :param reference: the node's :class:`~lift_kinematics.bags.reference.NodeReference`
+    :return: how many joint states are of ticks whose set-point the bag lacks
     """
     absent = [kind for kind in OUTPUT_TOPICS
               if kind not in topics or not topics[kind].messages]
@@ -325,9 +339,11 @@ def check_outputs(stream, topics, options, report, announced, reference):
         report.info(f'  not in the bag, not checked: {", ".join("~/" + kind for kind in absent)}'
                     ' (an older node\'s recording, an output switched off, or for '
                     '~/joint_trajectory no motion started)')
+    lost = 0
     if 'joint_states' not in absent:
-        _check_joint_states(stream, topics['joint_states'], options.joint_name,
-                            options.tolerance, report, reference)
+        lost = _check_joint_states(stream, topics['joint_states'], options.joint_name,
+                                   options.tolerance, report, reference)
     if 'joint_trajectory' not in absent:
         _check_trajectories(stream, topics['joint_trajectory'], options.joint_name,
                             options.tolerance, report, announced)
+    return lost

@@ -83,7 +83,7 @@ class StateCheck:
         self.report = report
         self.tolerance = tolerance
         self.problems = []
-        self.checked = self.unknown = 0
+        self.checked = self.unknown = self.instants = 0
         self._states = []  # (index, message, moments, position span, velocity span)
 
     def where(self, index):
@@ -100,6 +100,7 @@ class StateCheck:
             if moments is None:
                 self.unknown += 1
                 continue
+            self.instants += t0 == t1 and len(moments) == 1
             self._states.append((k, message, moments, reference.span(t0, t1, 'position'),
                                  reference.span(t0, t1, 'velocity')))
 
@@ -133,6 +134,12 @@ class StateCheck:
         if self.problems:
             self.report.fail_each(f'{self.topic.name} messages that differ from the reference '
                                   'at their instant', self.problems)
+        self.report.account(self.topic.name, exact=self.instants,
+                            bounded=self.checked - self.instants, unchecked=self.unknown,
+                            why=('held against the reference over the instants they may be of',
+                                 'the bag does not tell the reference there',
+                                 'the node says a car state on each change, and at least once '
+                                 'a second'))
 
     def _floors_and_motion(self, message, moments, position, table):
         """Return what motion_state and the floors of ``message`` say wrong (phrases)."""

@@ -58,13 +58,14 @@ def check_velocity_topic(stream, topic, values, restarts, references, tolerance,
     :param values: the value (m/s) of each message of ``topic``, in log-time order
     :param restarts: the index of the first set-point of each restarted run of the node
     :param references: the :class:`~lift_kinematics.bags.reference.RunReference` of each run
+    :return: how many values the pairing found are of ticks whose set-point the bag lacks
     """
     log_ns = np.array(topic.log_ns, dtype=np.int64)
     firsts = [0] + list(restarts)
     ends = list(restarts) + [stream.stamp_ns.size]
     runs = np.split(np.arange(values.size), stream.run_splits(restarts, log_ns))
     kinds = collections.Counter()
-    problems, lost = [], 0
+    problems, lost, lost_ticks = [], 0, 0
     for first, end, run, reference in zip(firsts, ends, runs, references):
         if final_zero and run.size and values[run[-1]] == 0.0 \
                 and log_ns[run[-1]] > stream.log_ns[end - 1]:
@@ -79,9 +80,11 @@ def check_velocity_topic(stream, topic, values, restarts, references, tolerance,
         pairing = pair_values(log_ns[run], values[run], points, lost_tick_room(stamps),
                               _lost_range(reference, stamps), tolerance)
         lost += pairing.lost
+        lost_ticks += int(np.sum(pairing.pair < 0))
         if pairing.ok:
             kinds.update(pairing.kind)
         else:
+            kinds[EXACT] += run.size
             problems += [_problem(stream, topic, log_ns, values, run[i], pairing.pair[i], first)
                          for i in pairing.failed]
     equal = kinds[EXACT] + kinds[AMBIGUOUS]
@@ -100,3 +103,11 @@ def check_velocity_topic(stream, topic, values, restarts, references, tolerance,
     if problems:
         report.fail_each(f'{topic.name} values that differ from the velocity of their own '
                          'set-point', problems)
+    report.account(topic.name, exact=kinds[EXACT] + kinds['zero'],
+                   bounded=kinds[AMBIGUOUS] + kinds[LOST], unchecked=kinds[UNCHECKED],
+                   lost=lost, why=(
+                       'equal to each set-point their order leaves possible, or of a lost '
+                       "tick within the reference's velocity there",
+                       'of a tick where the bag does not tell the reference',
+                       'set-points without their value in the pairing found'))
+    return lost_ticks

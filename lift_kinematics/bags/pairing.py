@@ -202,9 +202,10 @@ class Pairing:
     """What :func:`pair_values` found for the values of one run (see the module docstring).
 
     :ivar ok: whether some pairing holds every value
-    :ivar kind: per value, EXACT (one set-point in every pairing), AMBIGUOUS (one of several,
-        each with its value), LOST (a lost tick's, within the reference there) or UNCHECKED
-        (a tick where the bag does not tell the reference); meaningful if ``ok``
+    :ivar kind: per value, EXACT (of one received set-point in every pairing that gives it
+        one), AMBIGUOUS (of one of several, each with its value), LOST (of a lost tick in
+        every pairing, within the reference there) or UNCHECKED (of a tick where the bag
+        does not tell the reference); meaningful if ``ok``
     :ivar pair: per value, the set-point (index) of the pairing reported, -1 for a lost tick
     :ivar failed: indices of the values that differ from their set-point (if not ``ok``)
     :ivar lost: set-points that have no value in the pairing reported, between the first
@@ -255,10 +256,12 @@ def pair_values(log_ns, values, points, room, lost_range, tolerance):
 
 
 def _kind(slots, feasible):
-    """Return the kind of a value that may be at slots ``feasible`` (a list)."""
-    if any(slots.unknown[s] for s in feasible):
-        return UNCHECKED
-    lost = [bool(slots.lost[s]) for s in feasible]
-    if all(lost):
-        return LOST
-    return EXACT if len(feasible) == 1 else AMBIGUOUS
+    """Return the kind of a value that may be at slots ``feasible`` (a list).
+
+    A value that may be a received set-point's equals that set-point's velocity, whatever
+    lost tick it may be of instead: EXACT if one set-point, AMBIGUOUS if several.
+    """
+    blocks = {int(slots.block[s]) for s in feasible if not slots.lost[s]}
+    if blocks:
+        return EXACT if len(blocks) == 1 else AMBIGUOUS
+    return UNCHECKED if any(slots.unknown[s] for s in feasible) else LOST

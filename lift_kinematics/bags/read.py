@@ -51,6 +51,7 @@ class Report:
         self.lines = []
         self.problems = []
         self.cut = None  # what cut the recording short, if its metadata says so
+        self.accounts = {}  # topic -> [exact, bounded, unchecked, lost, why (4 phrases)]
 
     def info(self, text):
         """Add a line that states what was checked or found."""
@@ -65,6 +66,36 @@ class Report:
         listed = '; '.join(items[:_LISTED])
         more = f'; and {len(items) - _LISTED} more' if len(items) > _LISTED else ''
         self.fail(f'{what} ({len(items)}): {listed}{more}')
+
+    def account(self, topic, exact=0, bounded=0, unchecked=0, lost=None, why=('', '', '')):
+        """Count what was checked of ``topic``'s messages, and what the bag lacks of it.
+
+        :param exact: messages compared with one value each (the closed form, a set-point)
+        :param bounded: messages held within bounds the bag allows (a range, one of some)
+        :param unchecked: messages not checked
+        :param lost: the node's messages the bag lacks, as far as it shows, or None where it
+            cannot tell
+        :param why: phrases saying what ``bounded``, ``unchecked`` and ``lost`` were
+        """
+        counts = self.accounts.setdefault(topic, [0, 0, 0, None, ('', '', '')])
+        counts[0] += exact
+        counts[1] += bounded
+        counts[2] += unchecked
+        counts[3] = lost if counts[3] is None else counts[3] + (lost or 0)
+        counts[4] = tuple(new or old for new, old in zip(why, counts[4]))
+
+    def account_lines(self):
+        """Return the lines of the per-topic account (see :meth:`account`)."""
+        lines = ['per topic: its messages checked exactly, within bounds, not checked; the '
+                 'node\'s messages the bag lacks'] if self.accounts else []
+        for topic, (exact, bounded, unchecked, lost, why) in sorted(self.accounts.items()):
+            parts = [f'{exact} checked exactly']
+            parts += [f'{bounded} within bounds ({why[0]})'] if bounded else []
+            parts += [f'{unchecked} not checked ({why[1]})'] if unchecked else []
+            lacks = (f'lost: {lost}' + (f' ({why[2]})' if why[2] and lost else '')
+                     if lost is not None else f'lost: cannot be counted ({why[2]})')
+            lines.append(f'  {topic}: {", ".join(parts)}; {lacks}')
+        return lines
 
     def text(self):
         """Return the report as printable text, ending with a PASS or FAIL line."""
