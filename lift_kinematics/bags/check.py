@@ -6,20 +6,25 @@ stream followed (a journey, goal, re-target, cancel or stop; "journey" below) fr
 plan_move or plan_stop from the announced start state, target and limits), and checks
 
 - the announcement itself against the library (target, distance, condition, journey_time,
-  switch_times, peaks);
+  switch_times, peaks), and its kind's rules (which kinds name a floor, which start at rest,
+  which while the motion before moves); the floors the bag names, with their heights, must
+  agree (:mod:`lift_kinematics.bags.floor_table`);
 - every ``~/reference`` set-point against the rebuilt motion at its time_from_start
   (t = whole ns * 1e-9): jerk J, acceleration A, velocity V, distance and position (for a
-  journey start_position + D(t), else the motion's absolute position), and that its
-  journey_id names a recorded motion;
+  journey start_position + D(t), else the motion's absolute position), its header.stamp -
+  the motion's start equal to its time_from_start to the ns, and that its journey_id names a
+  recorded motion; stamps rising strictly; re-homes only where the bag says so;
 - continuity: each motion starts from the exact reference of the one before it at its start
   stamp (a re-target mid-motion, or at rest where the previous one ended), and after rest
   set-points (journey_id 0: before the first motion, after a re-home) where the car rested;
-- each ``~/reference_velocity`` value against the velocity of its own set-point;
-- the standard outputs, where the bag has them, against those set-points
-  (:mod:`lift_kinematics.bags.check_outputs`; ``~/velocity_command`` is paired here, as
-  ``~/reference_velocity``);
-- the door, where the bag has ``~/car_state``: no set-point moves while it is not CLOSED
-  (:mod:`lift_kinematics.bags.check_door`);
+- each ``~/reference_velocity`` and ``~/velocity_command`` value against the velocity of
+  its own set-point (:mod:`lift_kinematics.bags.check_velocity`);
+- the other standard outputs, where the bag has them, against those set-points and the
+  announced motions (:mod:`lift_kinematics.bags.check_outputs`);
+- where the bag has ``~/car_state``, the door: no set-point moves while it is not CLOSED
+  (:mod:`lift_kinematics.bags.check_door`), and each state against the reference at its
+  instant (:mod:`lift_kinematics.bags.check_state`; the reference at any instant is
+  :mod:`lift_kinematics.bags.reference`'s);
 - the measured car, where the bag has its joint states (``joint_states``, a topic name):
   its tracking error and levelling per motion are reported, and fail only above
   ``max_tracking_error`` if one is given (:mod:`lift_kinematics.bags.check_measured`);
@@ -31,6 +36,8 @@ checked on its own. The structure is "rebuild each motion from its announcement 
 
 Topics that are not a lift_kinematics node's are listed and ignored; a bag with none of ours,
 or (unless ``allow_no_journey``) with no journey and no set-point checked against one, fails.
+The report ends with an account per topic: its messages checked exactly, within bounds, not
+checked, and how many of the node's messages the bag lacks there (``Report.account``).
 """
 
 import numpy as np

@@ -20,8 +20,10 @@ with a set-point must equal its velocity; one paired with a lost tick must lie w
 reference's velocity between the set-points around it (before the first or after the last
 set-point of the run, within the reference's velocity there; not checked where the bag does
 not tell the reference). The values pass if some pairing holds them all
-(:func:`pair_values`, a dynamic programme over the values); then each value's set-point is
-*exact* if every such pairing gives it the same received set-point. If none does, the
+(:func:`pair_values`, a dynamic programme over the values); then a value is *exact* if the
+received set-points it may be of in such pairings are one (it equals that one's velocity,
+whatever lost tick it may be of instead), *ambiguous* if several (each with its velocity:
+at rest, say). If none does, the
 failures reported are the values that differ from their set-point in the pairing closest to
 log-time order (the fewest values not settled): a value that lags its set-point by one, or
 leads it, fails there, however the neighbours' values happen to match.

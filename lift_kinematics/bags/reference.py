@@ -8,13 +8,17 @@ recorder lost, a car state's instant, a joint state's stamp), and the reference'
 extremes there (:class:`RunReference`):
 
 - at a set-point's stamp: that set-point's motion (journey_id 0: rest at its position);
-- between two set-points: the latest motion announced at or before the instant, since the
-  set-point before; else the motion of the set-point before, unless the stream rests after
-  them at another position or after a motion (a re-home at an instant the bag does not say:
-  unknown there);
-- before the first or after the last set-point of the run: as between, with the missing
-  side taken to rest where the stream shows it (a re-home beyond the ends of a recording
-  cannot be seen).
+- between two set-points: the latest motion announced at or before the instant if it
+  started since the set-point before, else that set-point's; provided the set-point after
+  goes on from it (a motion, or rest at the same position): a rest elsewhere after it is a
+  re-home at an instant the bag does not say, and the reference there is unknown;
+- before the first set-point: the latest motion announced before the instant, else rest
+  where the first set-point rests; after the last: as between, with nothing after to
+  contradict it (a re-home beyond the ends of a recording cannot be seen).
+
+A motion that starts at an instant exactly is a second possibility there
+(:meth:`RunReference.holds`): the set-point of that instant shows the motion before it,
+a car state said then may show either.
 
 The extremes of a quantity over an interval (:meth:`RunReference.span`) are exact: within a
 phase of constant jerk the acceleration is linear and the velocity quadratic, so the

@@ -62,11 +62,6 @@ def read_records(path):
                 for c, log_ns, raw in reader.messages()]
 
 
-def of_topic(records, suffix):
-    """Return the indices (in ``records``) of the records whose topic ends with ``suffix``."""
-    return [k for k, r in enumerate(records) if r.topic.endswith(suffix)]
-
-
 def write_records(path, records, storage='mcap'):
     """Write ``records`` (sorted by log time here) into a new bag at ``path``; return it.
 

@@ -166,6 +166,7 @@ def shift_stamp(pick, delta_ns):
 
 
 def shift_time_from_start(delta_ns, pick=middle_moving):
+    """Return a change adding ``delta_ns`` to the time_from_start of set-point ``pick``."""
     def change(records):
         k = pick(records)
         t = stamp_ns(records[k].message.time_from_start) + delta_ns
@@ -173,12 +174,17 @@ def shift_time_from_start(delta_ns, pick=middle_moving):
     return change
 
 
+def _next_set_point(records, index):
+    """Return the position in ``records`` of the set-point after record ``index``'s."""
+    points = of_kind(records, 'reference')
+    return points[points.index(index) + 1]
+
+
 def swap_stamps(pick=middle_moving):
     """Return a change swapping the stamps of set-point ``pick`` and the next one."""
     def change(records):
         k = pick(records)
-        n = of_kind(records, 'reference')
-        j = n[n.index(k) + 1]
+        j = _next_set_point(records, k)
         a, b = _stamp(records[k]), _stamp(records[j])
         return _shift_stamp(_shift_stamp(records, k, b - a), j, a - b)
     return change
@@ -188,8 +194,7 @@ def swap_log_order(pick=middle_moving):
     """Return a change: set-point ``pick`` and the next one received the other way round."""
     def change(records):
         k = pick(records)
-        n = of_kind(records, 'reference')
-        j = n[n.index(k) + 1]
+        j = _next_set_point(records, k)
         out = list(records)
         out[k], out[j] = records[k].at(records[j].log_ns), records[j].at(records[k].log_ns)
         return sorted(out, key=lambda r: r.log_ns)
@@ -263,10 +268,10 @@ def off_near_loss(kind, distance, delta=0.5, fraction=0.5):
     return change
 
 
-def lose(kind, fraction=0.5, offset=0):
+def lose(kind, fraction=0.5):
     """Return a change: the value (or set-point, joint state) of one moving set-point lost."""
     def change(records):
-        n = _set_point_number(records, middle_moving(records, fraction)) + offset
+        n = _set_point_number(records, middle_moving(records, fraction))
         return drop(records, [of_kind(records, kind)[n]])
     return change
 
@@ -304,9 +309,7 @@ def interleave_other_node(position=7.0):
     """Return a change: another node's set-point at rest, between two of ours at rest."""
     def change(records):
         k = rest_set_point(records)
-        points = of_kind(records, 'reference')
-        j = points[points.index(k) + 1]
-        a, b = records[k], records[j]
+        a, b = records[k], records[_next_set_point(records, k)]
         other = dataclasses.replace(
             a, message=with_stamp(dataclasses.replace(a.message, position=position),
                                   (_stamp(a) + _stamp(b)) // 2),

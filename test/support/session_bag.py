@@ -1,7 +1,8 @@
 """A fresh recording made in process: a node's session as ``lift-kinematics record`` writes it.
 
 No node is started. The car's controller (:mod:`lift_kinematics.car.controller`, the rules the
-node runs) is driven on a hand-set clock through :data:`SESSION`: a journey, a re-home, a
+node runs) is driven on a hand-set clock, a tick every :data:`TICK_NS`, through :func:`_run`'s
+steps: a journey, a re-home, a
 goal that opens the door on arrival, a goal that waits for the door to close and is
 re-targeted into a reversal, the door opened and closed by ``~/door``, a cancelled goal, a
 stopped goal, a journey after the stop. :class:`NodeMessages` turns what the controller says
@@ -178,7 +179,7 @@ class Session:
 
 
 def _run(session):
-    """Drive :data:`SESSION`'s steps on ``session`` (see the module docstring)."""
+    """Drive the session's steps on ``session`` (see the module docstring)."""
     s, c = session, session.controller
     s.tick(10)
     s.at(3_000_000)
