@@ -23,10 +23,10 @@ not tell the reference). The values pass if some pairing holds them all
 (:func:`pair_values`, a dynamic programme over the values); then a value is *exact* if the
 received set-points it may be of in such pairings are one (it equals that one's velocity,
 whatever lost tick it may be of instead), *ambiguous* if several (each with its velocity:
-at rest, say). If none does, the
-failures reported are the values that differ from their set-point in the pairing closest to
-log-time order (the fewest values not settled): a value that lags its set-point by one, or
-leads it, fails there, however the neighbours' values happen to match.
+at rest, say). If none does, the failures reported are the values that differ from their
+set-point in the pairing closest to log-time order (the fewest values not settled): a value
+that lags its set-point by one, or leads it, fails there, however the neighbours' values
+happen to match.
 """
 
 import bisect
@@ -200,19 +200,18 @@ def _path(slots, forward, lost):
     return path
 
 
-class Pairing:
-    """What :func:`pair_values` found for the values of one run (see the module docstring).
+class Pairing(NamedTuple):
+    """What :func:`pair_values` found for the values of one run (see the module docstring)."""
 
-    :ivar ok: whether some pairing holds every value
-    :ivar kind: per value, EXACT (of one received set-point in every pairing that gives it
-        one), AMBIGUOUS (of one of several, each with its value), LOST (of a lost tick in
-        every pairing, within the reference there) or UNCHECKED (of a tick where the bag
-        does not tell the reference); meaningful if ``ok``
-    :ivar pair: per value, the set-point (index) of the pairing reported, -1 for a lost tick
-    :ivar failed: indices of the values that differ from their set-point (if not ``ok``)
-    :ivar lost: set-points that have no value in the pairing reported, between the first
-        and the last value's
-    """
+    ok: bool  # whether some pairing holds every value
+    # Per value, EXACT (of one received set-point in the pairings that give it one),
+    # AMBIGUOUS (of one of several, each with its value), LOST (of a lost tick in every
+    # pairing, within the reference there) or UNCHECKED (of a tick where the bag does not
+    # tell the reference); all EXACT if not ``ok``.
+    kind: list
+    pair: np.ndarray  # per value, its set-point (index) in the pairing reported, -1: a lost tick
+    failed: list  # indices of the values that differ from their set-point (if not ``ok``)
+    lost: int  # set-points without a value in the pairing reported, between its first and last
 
 
 def pair_values(log_ns, values, points, room, lost_range, tolerance):
@@ -233,28 +232,24 @@ def pair_values(log_ns, values, points, room, lost_range, tolerance):
     near = np.convolve(reach, np.ones(2 * LATENESS + 1, dtype=np.int64), mode='same')
     slots = Slots(points, room, near, lost_range, tolerance)
     candidates, calm = slots.candidates(c, values)
-    result = Pairing()
     forward = _forward(candidates, calm, BURST)
-    result.ok = bool(values.size == 0 or min(forward[-1], default=_INF) < _INF)
-    if result.ok:
+    ok = bool(values.size == 0 or min(forward[-1], default=_INF) < _INF)
+    if ok:
         backward = _backward(candidates, calm, BURST)
-        result.kind = [_kind(slots, [s for s, f, g, quiet in zip(mine, fs, gs, settled)
-                                     if f < _INF and g < _INF and (quiet or f + g - 1 <= BURST)])
-                       for mine, fs, gs, settled in zip(candidates, forward, backward, calm)]
+        kind = [_kind(slots, [s for s, f, g, quiet in zip(mine, fs, gs, settled)
+                              if f < _INF and g < _INF and (quiet or f + g - 1 <= BURST)])
+                for mine, fs, gs, settled in zip(candidates, forward, backward, calm)]
         path = _path(candidates, forward, slots.lost)
-        result.failed = []
+        failed = []
     else:  # the pairing nearest to log order, whatever the values say
         everywhere, quiet = slots.candidates(c, values, check=False)
         path = _path(everywhere, _forward(everywhere, quiet, None), slots.lost)
-        result.failed = np.flatnonzero(~slots.holds(np.array(path, dtype=np.int64),
-                                                    values)).tolist()
-        result.kind = [EXACT] * values.size
-    result.pair = np.array([-1 if slots.lost[s] else slots.block[s] for s in path],
-                           dtype=np.int64)
-    used = result.pair[result.pair >= 0]
-    result.lost = (int(used.max() - used.min() + 1 - np.unique(used).size)
-                   if used.size else 0)
-    return result
+        failed = np.flatnonzero(~slots.holds(np.array(path, dtype=np.int64), values)).tolist()
+        kind = [EXACT] * values.size
+    pair = np.array([-1 if slots.lost[s] else slots.block[s] for s in path], dtype=np.int64)
+    used = pair[pair >= 0]
+    lost = int(used.max() - used.min() + 1 - np.unique(used).size) if used.size else 0
+    return Pairing(ok, kind, pair, failed, lost)
 
 
 def _kind(slots, feasible):
