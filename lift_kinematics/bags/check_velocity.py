@@ -17,27 +17,24 @@ import numpy as np
 from lift_kinematics.bags.pairing import (
     AMBIGUOUS, EXACT, LOST, pair_values, Points, UNCHECKED)
 from lift_kinematics.bags.read import num
-from lift_kinematics.bags.ticks import lost_tick_room
+from lift_kinematics.bags.ticks import lost_tick_room, tick_periods
 
 
-def _lost_range(reference, stamps):
-    """Return f(b, ticks) -> the reference's velocity span where ``ticks`` lost ticks may lie.
+def _points(stream, first, end, reference):
+    """Return the :class:`~lift_kinematics.bags.pairing.Points` of set-points first..end-1.
 
-    Strictly between set-points b and b + 1; before the first (b = -1) or after the last,
-    within ``ticks`` of the run's median step beyond it.
+    The least log rate is a quarter of the run's median (log time per ns of stamps, over its
+    steps): a stretch of ticks reaches the recorder no faster than that.
     """
-    period = int(np.median(np.diff(stamps))) if stamps.size > 1 else 0
-
-    def span(b, ticks):
-        if b < 0:
-            low, high = int(stamps[0]) - ticks * period, int(stamps[0]) - 1
-        elif b == stamps.size - 1:
-            low, high = int(stamps[b]) + 1, int(stamps[b]) + ticks * period
-        else:
-            low, high = int(stamps[b]) + 1, int(stamps[b + 1]) - 1
-        found = reference.span(low, high, 'velocity') if period and low <= high else None
-        return (-np.inf, np.inf) if found is None else found
-    return span
+    stamps, log = stream.stamp_ns[first:end], stream.log_ns[first:end]
+    steps = np.diff(stamps)
+    rates = np.diff(log)[steps > 0] / steps[steps > 0]
+    jerks = [motion.limits.max_jerk for _, motion in reference.motions.values()
+             if motion is not None]
+    return Points(log, stamps, stream.values['velocity'][first:end],
+                  stream.values['acceleration'][first:end], tick_periods(stamps),
+                  max(jerks, default=np.inf),
+                  max(float(np.median(rates)) / 4, 0.0) if rates.size else 0.0)
 
 
 def _problem(stream, topic, log_ns, values, k, pair, first):
@@ -73,12 +70,9 @@ def check_velocity_topic(stream, topic, values, restarts, references, tolerance,
             run = run[:-1]
         if run.size == 0:
             continue
-        stamps = stream.stamp_ns[first:end]
-        jerks = [motion.limits.max_jerk for _, motion in reference.motions.values()]
-        points = Points(stream.log_ns[first:end], stamps, stream.values['velocity'][first:end],
-                        stream.values['acceleration'][first:end], max(jerks, default=np.inf))
-        pairing = pair_values(log_ns[run], values[run], points, lost_tick_room(stamps),
-                              _lost_range(reference, stamps), tolerance)
+        pairing = pair_values(log_ns[run], values[run], _points(stream, first, end, reference),
+                              lost_tick_room(stream.stamp_ns[first:end]),
+                              lambda t0, t1: reference.span(t0, t1, 'velocity'), tolerance)
         lost += pairing.lost
         lost_ticks += int(np.sum(pairing.pair < 0))
         if pairing.ok:

@@ -24,9 +24,9 @@ not tell the reference). The values pass if some pairing holds them all
 received set-points it may be of in such pairings are one (it equals that one's velocity,
 whatever lost tick it may be of instead), *ambiguous* if several (each with its velocity:
 at rest, say). If none does, the failures reported are the values that differ from their
-set-point in the pairing closest to log-time order (the fewest values not settled): a value
-that lags its set-point by one, or leads it, fails there, however the neighbours' values
-happen to match.
+set-point in the pairing closest to log-time order (the fewest values not settled, then the
+fewest that differ): a value that lags its set-point by one, or leads it, fails there,
+however the neighbours' values happen to match.
 """
 
 import bisect
@@ -38,6 +38,7 @@ import numpy as np
 LATENESS = 16  # set-points a value may be logged away from its own tick's
 BURST = 50  # values after which a delayed topic has caught up again
 _INF = np.iinfo(np.int64).max // 4
+_UNSETTLED = 1 << 20  # the cost of an unsettled value where values may differ (outranks one)
 
 EXACT, AMBIGUOUS, LOST, UNCHECKED = 'exact', 'ambiguous', 'lost', 'unchecked'
 
@@ -49,7 +50,9 @@ class Points(NamedTuple):
     stamp_ns: np.ndarray  # header stamps, ns
     velocity: np.ndarray  # m/s
     acceleration: np.ndarray  # m/s^2
+    period_ns: np.ndarray  # the stream's period at each step (ns; ticks.tick_periods)
     max_jerk: float  # the largest jerk limit of the run's motions (m/s^3), inf if none
+    log_rate: float  # the least log time a stretch of ticks takes per ns of stamps
 
 
 class Slots:
@@ -57,27 +60,27 @@ class Slots:
 
     Block -1 holds the ticks before the first set-point, block b >= 0 set-point b and the
     ticks lost after it (the last block: after the last set-point). A set-point's slot
-    takes its velocity; a lost tick's between set-points b and b + 1 a velocity the
-    reference takes between them: one between theirs does (it is continuous), one further
-    than the acceleration allows over the gap does not, and the reference's exact span
-    decides the rest (computed for the gaps that need it only). A lost tick's beyond the
-    ends takes the reference's span there, anything where the bag does not tell it.
+    takes its velocity. The i-th tick lost after set-point b lies in (s_b + (i - 1) T,
+    s_b + (i + 1) T] (T the stream's period: a tick is late by less than one), before the next
+    set-point, and is logged no earlier than set-point b plus (i - 1) T at the stream's least
+    log rate (:class:`Points`); it takes a velocity the reference takes there: between the
+    set-points' where its window is the whole gap (the reference is continuous), never
+    further from set-point b's than the acceleration allows, and within the reference's
+    exact span there (computed for the slots that need it only).
     """
 
-    def __init__(self, points, room, counts, lost_range, tolerance):
+    def __init__(self, points, room, counts, span, tolerance):
         """Lay the slots out.
 
         :param points: the run's :class:`Points`
         :param room: ticks that may be lost after each set-point but the last
         :param counts: how many values may be of each block (-1 first): its slots' bound
-        :param lost_range: f(b, ticks) -> (lowest, highest) velocity (m/s) of ``ticks`` ticks
-            lost after set-point b (before the first for b = -1), (-inf, inf) where the
-            reference is not known there
+        :param span: f(t0, t1) -> (lowest, highest) velocity (m/s) of the reference over
+            [t0, t1] (ns), None where the bag does not tell it
         """
-        velocity = points.velocity
+        velocity, stamps, log = points.velocity, points.stamp_ns, points.log_ns
         n = velocity.size
-        self._range, self._tolerance = lost_range, tolerance
-        self._narrowed = set()  # blocks whose lost ticks have their exact span
+        self._span, self._tolerance = span, tolerance
         room = np.append(np.asarray(room, dtype=np.int64), counts[-1])
         caps = np.array([counts[0]] + [min(r, c) for r, c in zip(room, counts[1:])],
                         dtype=np.int64)
@@ -87,35 +90,43 @@ class Slots:
         self.first = np.concatenate(([0], np.cumsum(sizes)))
         self.lost = np.ones(self.block.size, dtype=bool)
         self.lost[self.first[1:-1]] = False
-        inner = np.full((2, n + 1), np.nan)  # velocities every tick of the block may have
-        outer = np.full((2, n + 1), np.nan)  # and those none may go beyond
-        if n > 1:
-            ends = np.vstack([velocity[:-1], velocity[1:]])
-            gap = np.diff(points.stamp_ns) * 1e-9
-            slope = (np.maximum(np.abs(points.acceleration[:-1]),
-                                np.abs(points.acceleration[1:])) + points.max_jerk * gap) * gap
-            inner[:, 1:n] = [ends.min(axis=0), ends.max(axis=0)]
-            outer[:, 1:n] = [ends.min(axis=0) - slope, ends.max(axis=0) + slope]
-        for b in (-1, n - 1):  # beyond the ends: the reference's span, computed here
-            if caps[b + 1]:
-                inner[:, b + 1] = outer[:, b + 1] = lost_range(b, int(caps[b + 1]))
-        self.low = np.where(self.lost, inner[0][self.block + 1], np.append(np.nan, velocity)[
-            self.block + 1]) - tolerance
-        self.high = np.where(self.lost, inner[1][self.block + 1], np.append(np.nan, velocity)[
-            self.block + 1]) + tolerance
-        self.outer_low = np.where(self.lost, outer[0][self.block + 1], np.nan) - tolerance
-        self.outer_high = np.where(self.lost, outer[1][self.block + 1], np.nan) + tolerance
-        self.unknown = self.lost & (np.isinf(self.low) | np.isinf(self.high))
+        rank = np.arange(self.block.size) - self.first[self.block + 1] + (self.block < 0)
+        rank[self.block < 0] = caps[0] + 1 - rank[self.block < 0]  # ticks before s_0
+        period = np.concatenate(([points.period_ns[0] if n > 1 else 0], points.period_ns,
+                                 [points.period_ns[-1] if n > 1 else 0]))[self.block + 1]
+        anchor = np.maximum(self.block, 0)  # the set-point a lost tick is placed from
+        sign = np.where(self.block < 0, -1, 1)
+        self.t0 = stamps[anchor] + sign * np.where(sign > 0, rank - 1, rank + 1) * period
+        self.t1 = stamps[anchor] + sign * np.where(sign > 0, rank + 1, rank - 1) * period
+        self.t0 += sign > 0
+        self.t1 -= sign < 0
+        inside = (self.block >= 0) & (self.block < n - 1)
+        following = stamps[np.minimum(self.block + 1, n - 1)] - 1
+        self.t1 = np.where(inside, np.minimum(self.t1, following), self.t1)
+        whole = inside & (self.t0 <= stamps[anchor] + 1) & (self.t1 >= following)
+        after = np.append(velocity[1:], np.nan)[anchor]
+        ends = np.vstack([velocity[anchor], np.where(whole, after, velocity[anchor])])
+        self.low = np.where(self.lost, np.where(whole, ends.min(axis=0), np.inf),
+                            velocity[anchor]) - tolerance
+        self.high = np.where(self.lost, np.where(whole, ends.max(axis=0), -np.inf),
+                             velocity[anchor]) + tolerance
+        reach = np.abs(np.where(sign > 0, self.t1, self.t0) - stamps[anchor]) * 1e-9
+        slope = (np.abs(points.acceleration[anchor]) + points.max_jerk * reach) * reach
+        self.outer_low = np.where(self.lost, velocity[anchor] - slope, np.nan) - tolerance
+        self.outer_high = np.where(self.lost, velocity[anchor] + slope, np.nan) + tolerance
+        self.earliest = np.where(self.lost & (self.block >= 0),
+                                 log[anchor] + (rank - 1) * period * points.log_rate, -np.inf)
+        self.unknown = self.lost & np.isinf(slope)
+        self._narrowed = set()  # slots whose outer bounds are the exact span already
 
-    def _exact(self, blocks):
-        """Narrow the outer bounds of ``blocks``' lost ticks to the reference's exact span."""
-        for b in blocks:
-            low, high = self._range(b, 1)
-            if np.isfinite(low) and np.isfinite(high):
-                at = slice(self.first[b + 1], self.first[b + 2])
-                self.outer_low[at] = low - self._tolerance
-                self.outer_high[at] = high + self._tolerance
-        self._narrowed.update(blocks)
+    def _exact(self, slots):
+        """Narrow the outer bounds of ``slots`` to the reference's exact span there."""
+        for k in slots:
+            found = self._span(int(self.t0[k]), int(self.t1[k]))
+            if found is not None:
+                self.outer_low[k] = max(self.outer_low[k], found[0] - self._tolerance)
+                self.outer_high[k] = min(self.outer_high[k], found[1] + self._tolerance)
+        self._narrowed.update(slots)
 
     def holds(self, slots, values):
         """Return whether each slot of ``slots`` (an array) may take ``values`` (same shape)."""
@@ -123,17 +134,21 @@ class Slots:
         band = ~ok & self.lost[slots] & (self.outer_low[slots] <= values) & (
             values <= self.outer_high[slots])
         if band.any():
-            blocks = set(np.unique(self.block[slots[band]]).tolist()) - self._narrowed
-            self._exact(sorted(blocks))
+            self._exact(sorted(set(np.unique(slots[band]).tolist()) - self._narrowed))
             ok |= band & (self.outer_low[slots] <= values) & (values <= self.outer_high[slots])
         return ok
 
-    def candidates(self, c, values, check=True):
+    def in_time(self, slots, log_ns):
+        """Return whether a value logged at ``log_ns`` may be of each slot of ``slots``."""
+        return log_ns >= self.earliest[slots]
+
+    def candidates(self, c, values, log_ns, check=True):
         """Return, per value, its candidate slots and whether each is settled there.
 
         :param c: per value, the set-point logged before it (-1: none)
+        :param log_ns: per value, its log time (ns)
         :param check: only the slots whose range holds the value (else every slot in reach)
-        :return: ([slot lists], [settled lists]), slots increasing
+        :return: ([slot lists], [settled lists], [holds lists]), slots increasing
         """
         top = self.first.size - 2  # the last block, + 1
         lo = self.first[np.maximum(c - LATENESS, -1) + 1]
@@ -142,25 +157,29 @@ class Slots:
         grid = lo[:, None] + np.arange(width)[None, :]
         inside = grid < hi[:, None]
         grid = np.minimum(grid, max(self.block.size - 1, 0))
+        inside &= self.in_time(grid, log_ns[:, None])
+        fits = self.holds(grid, np.broadcast_to(values[:, None], grid.shape))
         if check:
-            inside &= self.holds(grid, np.broadcast_to(values[:, None], grid.shape))
+            inside &= fits
         calm = self.block[grid] == c[:, None]
         rows = np.split(np.arange(inside.size)[inside.ravel()],
                         np.cumsum(inside.sum(axis=1))[:-1])
-        flat_grid, flat_calm = grid.ravel(), calm.ravel()
-        return ([flat_grid[r].tolist() for r in rows], [flat_calm[r].tolist() for r in rows])
+        return tuple([flat[r].tolist() for r in rows]
+                     for flat in (grid.ravel(), calm.ravel(), fits.ravel()))
 
 
-def _forward(slots, calm, cap):
+def _forward(slots, calm, cap, fits=None):
     """Run the programme forward: per value, the best cost of each candidate slot.
 
     The cost is the length of the run of unsettled values ending there (at most ``cap``,
-    else _INF), or with ``cap`` None the number of unsettled values so far.
+    else _INF); with ``cap`` None, the number of unsettled values so far and, below that in
+    rank, of values that differ from their slot (``fits``: per value, whether each slot
+    holds it).
     """
     out, previous, prefix = [], None, None
-    for mine, settled in zip(slots, calm):
+    for i, (mine, settled) in enumerate(zip(slots, calm)):
         best = []
-        for s, quiet in zip(mine, settled):
+        for j, (s, quiet) in enumerate(zip(mine, settled)):
             if previous is None:
                 before = 0
             else:
@@ -169,7 +188,7 @@ def _forward(slots, calm, cap):
             if before >= _INF:
                 best.append(_INF)
             elif cap is None:
-                best.append(before + (not quiet))
+                best.append(before + _UNSETTLED * (not quiet) + (not fits[i][j]))
             else:
                 run = 0 if quiet else before + 1
                 best.append(run if run <= cap else _INF)
@@ -214,24 +233,23 @@ class Pairing(NamedTuple):
     lost: int  # set-points without a value in the pairing reported, between its first and last
 
 
-def pair_values(log_ns, values, points, room, lost_range, tolerance):
+def pair_values(log_ns, values, points, room, span, tolerance):
     """Pair one run's values with its set-points; return a :class:`Pairing`.
 
     :param log_ns: the values' log times (ns), in order; :param values: their m/s
     :param points: the run's :class:`Points`
     :param room: lost ticks that may lie after each set-point but the last
         (:func:`lift_kinematics.bags.ticks.lost_tick_room`)
-    :param lost_range: f(b, ticks) -> (lowest, highest) velocity of ``ticks`` ticks lost
-        after set-point b (before the first for b = -1, after the last for the last), or
-        (-inf, inf) where the reference is not known there
+    :param span: f(t0, t1) -> (lowest, highest) velocity (m/s) of the reference over
+        [t0, t1] (ns), None where the bag does not tell it
     """
     c = np.searchsorted(points.log_ns, log_ns, side='right') - 1  # the set-point logged before
     n = points.velocity.size
     reach = np.zeros(n + 1, dtype=np.int64)  # values that may be of each block (-1 first)
     np.add.at(reach, np.clip(c, -1, n - 1) + 1, 1)
     near = np.convolve(reach, np.ones(2 * LATENESS + 1, dtype=np.int64), mode='same')
-    slots = Slots(points, room, near, lost_range, tolerance)
-    candidates, calm = slots.candidates(c, values)
+    slots = Slots(points, room, near, span, tolerance)
+    candidates, calm, _ = slots.candidates(c, values, log_ns)
     forward = _forward(candidates, calm, BURST)
     ok = bool(values.size == 0 or min(forward[-1], default=_INF) < _INF)
     if ok:
@@ -242,8 +260,8 @@ def pair_values(log_ns, values, points, room, lost_range, tolerance):
         path = _path(candidates, forward, slots.lost)
         failed = []
     else:  # the pairing nearest to log order, whatever the values say
-        everywhere, quiet = slots.candidates(c, values, check=False)
-        path = _path(everywhere, _forward(everywhere, quiet, None), slots.lost)
+        everywhere, quiet, fits = slots.candidates(c, values, log_ns, check=False)
+        path = _path(everywhere, _forward(everywhere, quiet, None, fits), slots.lost)
         failed = np.flatnonzero(~slots.holds(np.array(path, dtype=np.int64), values)).tolist()
         kind = [EXACT] * values.size
     pair = np.array([-1 if slots.lost[s] else slots.block[s] for s in path], dtype=np.int64)

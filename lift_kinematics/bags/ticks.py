@@ -32,8 +32,11 @@ def medians(values, first, end):
         return np.nanmedian(windows, axis=1)
 
 
-def lost_tick_room(stamps):
-    """Return how many ticks may lie between each two consecutive ``stamps`` (ns, increasing).
+def tick_periods(stamps):
+    """Return the stream's period (ns) at each step between consecutive ``stamps`` (ns).
+
+    The smaller median of the NEIGHBOURS steps before and after (whole ns, rounded down),
+    the step itself where it has no neighbours.
 
     :return: int64 array, one less long than ``stamps``
     """
@@ -42,6 +45,14 @@ def lost_tick_room(stamps):
         return steps
     values = steps.astype(np.float64)
     period = np.fmin(medians(values, -NEIGHBOURS, 0), medians(values, 1, NEIGHBOURS + 1))
-    period = np.maximum(np.floor(np.nan_to_num(period, nan=np.inf)), 1.0)
-    room = -(-steps // np.minimum(period, np.maximum(steps, 1)).astype(np.int64)) - 1
-    return np.maximum(room, 0)
+    period = np.where(np.isnan(period), values, np.floor(period))
+    return np.maximum(period, 1.0).astype(np.int64)
+
+
+def lost_tick_room(stamps):
+    """Return how many ticks may lie between each two consecutive ``stamps`` (ns, increasing).
+
+    :return: int64 array, one less long than ``stamps``
+    """
+    steps = np.diff(np.asarray(stamps, dtype=np.int64))
+    return np.maximum(-(-steps // tick_periods(stamps)) - 1, 0)
