@@ -77,6 +77,9 @@ class _Journey:
         self.start_position = self.start.position
         self.stamp_ns = _ns(message.header.stamp)
         self.planned = None
+        # False once a check of the motion itself fails (its announcement, its set-points,
+        # its start): the other topics are then not held against the motion rebuilt from it.
+        self.trusted = True
 
     def key(self):
         """Return every field of the message as a comparable tuple."""
@@ -159,7 +162,9 @@ def _journeys(topic, tolerance, report):
         if seen is None:
             journeys[journey.id, journey.stamp_ns] = journey
             report.info('  ' + journey.describe())
+            before = len(report.problems)
             _check_journey_message(journey, tolerance, report)
+            journey.trusted = len(report.problems) == before
         elif seen.key() == journey.key():
             duplicates += 1
         else:
@@ -396,6 +401,7 @@ def _check_chaining(stream, segments, tolerance, report):
         last = before[-1]
         where_car = stream.values['position'][last]
         if _bad(journey.start_position - where_car, tolerance):
+            journey.trusted = False
             report.fail(f'journey {journey.id}: start_position {journey.start_position!r} m, '
                         f'but the car was at rest at {_num(where_car)} m just before it '
                         f'({stream.where(last)})')
@@ -451,6 +457,7 @@ def _check_continuity(stream, journeys, tolerance, report):
                     ('start_position', 'start_velocity', 'start_acceleration'),
                     ('m', 'm/s', 'm/s^2'), journey.start, want):
                 if _bad(found - expected, tolerance):
+                    journey.trusted = False
                     report.fail(f'journey {journey.id}: {field} {_num(found)} {unit}, but the '
                                 f'reference at its start was {_num(expected)} {unit} ({where})')
     if unchecked:
@@ -522,7 +529,9 @@ def _check_stream(stream, journeys, options, report, state_stamps):
                             f'{stream.where(run[0])}')
             elif journey.planned is not None:
                 report.info(f'  journey {journey.id} set-points:')
+                before = len(report.problems)
                 _check_journey_samples(stream, run, journey, options.tolerance, report)
+                journey.trusted &= len(report.problems) == before
                 checked += run.size
         _check_chaining(stream, run_of_node, options.tolerance, report)
         _check_rehomes(stream, run_of_node, state_stamps, report)
@@ -538,14 +547,15 @@ def _run_references(stream, restarts, journeys):
     """Return the :class:`RunReference` of each run of the node (set-points from ``restarts``).
 
     A run's motions are those announced from its first set-point's stamp (the first run's:
-    from any time) to the next run's.
+    from any time) to the next run's; one whose own checks failed is there as unknown.
     """
     firsts = [0] + list(restarts)
     ends = list(restarts) + [stream.stamp_ns.size]
     bounds = [-2 ** 63] + [int(stream.stamp_ns[k]) for k in restarts] + [2 ** 63 - 1]
     references = []
     for run, (first, end) in enumerate(zip(firsts, ends)):
-        motions = {j.id: (j.stamp_ns, j.planned) for j in journeys.values()
+        motions = {j.id: (j.stamp_ns, j.planned if j.trusted else None)
+                   for j in journeys.values()
                    if j.planned is not None and bounds[run] <= j.stamp_ns < bounds[run + 1]}
         order = first + np.argsort(stream.stamp_ns[first:end], kind='stable')
         references.append(RunReference(stream.stamp_ns[order], stream.journey_id[order],
@@ -599,8 +609,8 @@ def _check_node(node, topics, measured, options, report):
                 stream, topic, np.array([m.data for m in topic.messages], dtype=np.float64),
                 restarts, references, options.tolerance, report))
         lost_ticks.append(check_outputs(stream, topics, options, report, {
-            j.stamp_ns: j.planned for j in journeys.values() if j.planned is not None},
-            NodeReference(references)))
+            j.stamp_ns: j.planned for j in journeys.values()
+            if j.planned is not None and j.trusted}, NodeReference(references)))
         if 'velocity_command' in topics and topics['velocity_command'].messages:
             topic = topics['velocity_command']
             lost_ticks.append(check_velocity_topic(

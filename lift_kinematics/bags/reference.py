@@ -93,6 +93,9 @@ def _roots(a, b, c):
     return [(-b - root) / (2.0 * a), (-b + root) / (2.0 * a)]
 
 
+UNKNOWN = Hold()  # what holds where the motion in force is one the bag cannot be held to
+
+
 class RunReference:
     """The reference over one run of the node: see the module docstring.
 
@@ -100,7 +103,8 @@ class RunReference:
     :param ids: their journey_id
     :param positions: their position (m)
     :param motions: {journey_id: (start ns, planned motion)} of the motions announced in the
-        run whose motion could be rebuilt
+        run whose motion could be rebuilt; None for a motion the bag cannot be held to (its
+        own checks failed): the reference is unknown while it is in force
     """
 
     def __init__(self, stamps, ids, positions, motions):
@@ -111,14 +115,12 @@ class RunReference:
         self._starts = sorted((start, journey_id) for journey_id, (start, _) in motions.items())
 
     def _of(self, index):
-        """Return the Hold of set-point ``index``, or None if its motion is not rebuilt."""
+        """Return the Hold of set-point ``index``, or None if its motion is not known."""
         journey_id = int(self.ids[index])
         if journey_id == 0:
             return Hold(position=float(self.positions[index]))
-        if journey_id not in self.motions:
-            return None
-        start, motion = self.motions[journey_id]
-        return Hold(motion, start, journey_id=journey_id)
+        start, motion = self.motions.get(journey_id, (0, None))
+        return None if motion is None else Hold(motion, start, journey_id=journey_id)
 
     def _latest(self, t_ns):
         """Return the Hold of the latest motion announced at or before ``t_ns``, or None."""
@@ -129,7 +131,7 @@ class RunReference:
         if latest is None:
             return None
         start, motion = self.motions[latest]
-        return Hold(motion, start, journey_id=latest)
+        return Hold(motion, start, journey_id=latest) if motion is not None else UNKNOWN
 
     def hold(self, t_ns):
         """Return the :class:`Hold` in force at ``t_ns`` (ns), None where the bag cannot tell."""
@@ -138,6 +140,8 @@ class RunReference:
             return self._of(after)
         before = after - 1
         latest = self._latest(t_ns)
+        if latest is UNKNOWN:
+            return None  # the motion in force there is one the bag cannot be held to
         if latest is not None and (before < 0 or latest.start_ns >= self.stamps[before]):
             held = latest  # a motion started since the set-point before
         elif before >= 0:
@@ -170,6 +174,8 @@ class RunReference:
         for start, journey_id in self._starts:
             if start == t0_ns and pieces[0][2].journey_id != journey_id:
                 motion = self.motions[journey_id][1]
+                if motion is None:
+                    return None
                 pieces.append((t0_ns, pieces[0][1], Hold(motion, start, journey_id=journey_id)))
         return pieces
 
