@@ -770,9 +770,12 @@ def test_empty_bag_fails_unless_allowed(recorded, tmp_path):
 
 
 def test_rest_only_bag_fails_unless_allowed(recorded, tmp_path):
-    """Set-points of journey_id 0 only (an idle node) check the rest state, not a journey."""
+    """Set-points of journey_id 0 only (an idle node) check the rest state, not a journey.
+
+    The recorded car states (of the car moving) go too: check-bag holds them to the reference.
+    """
     def transform(topic, i, message):
-        if topic == TOPIC_JOURNEY or topic in OUTPUTS:
+        if topic in (TOPIC_JOURNEY, NODE + '/car_state') or topic in OUTPUTS:
             return None
         if topic == TOPIC_REFERENCE:
             return dataclasses.replace(
