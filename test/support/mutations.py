@@ -268,6 +268,17 @@ def off_near_loss(kind, distance, delta=0.5, fraction=0.5):
     return change
 
 
+def off_before_stall(kind, length, delta=0.5, fraction=0.5):
+    """Return a change: value n off by ``delta``, then ``length`` of both streams lost."""
+    def change(records):
+        n = _set_point_number(records, middle_moving(records, fraction))
+        k = of_kind(records, kind)[n]
+        out = replace(records, k, **_value(kind, _data(records[k]) + delta))
+        return drop(out, of_kind(records, kind)[n + 1:n + 1 + length]
+                    + of_kind(records, 'reference')[n + 1:n + 1 + length])
+    return change
+
+
 def lose(kind, fraction=0.5):
     """Return a change: the value (or set-point, joint state) of one moving set-point lost."""
     def change(records):
@@ -622,6 +633,9 @@ def mutations():
         m += _both(f'reference_velocity-off-near-loss-{distance}', 'outputs',
                    off_near_loss('reference_velocity', distance), 'fail',
                    'differ from the velocity of their own set-point', item=1)
+    m += _both('reference_velocity-off-before-a-stall', 'outputs',
+               off_before_stall('reference_velocity', 12), 'fail',
+               'differ from the velocity of their own set-point')
     m += _session('velocity_command-off-near-loss-8', 'outputs',
                   off_near_loss('velocity_command', 8), 'fail',
                   'differ from the velocity of their own set-point', item=1)
