@@ -546,17 +546,20 @@ def _check_stream(stream, journeys, options, report, state_stamps):
 def _run_references(stream, restarts, journeys):
     """Return the :class:`RunReference` of each run of the node (set-points from ``restarts``).
 
-    A run's motions are those announced from its first set-point's stamp (the first run's:
-    from any time) to the next run's; one whose own checks failed is there as unknown.
+    A run's motions are those announced (by log time) in it, as its other messages are
+    (:meth:`_Stream.run_splits`); one whose own checks failed is there as unknown.
     """
     firsts = [0] + list(restarts)
     ends = list(restarts) + [stream.stamp_ns.size]
-    bounds = [-2 ** 63] + [int(stream.stamp_ns[k]) for k in restarts] + [2 ** 63 - 1]
+    announced = sorted((j for j in journeys.values() if j.planned is not None),
+                       key=lambda j: j.log_ns)
+    splits = stream.run_splits(restarts, np.array([j.log_ns for j in announced],
+                                                  dtype=np.int64))
     references = []
-    for run, (first, end) in enumerate(zip(firsts, ends)):
-        motions = {j.id: (j.stamp_ns, j.planned if j.trusted else None)
-                   for j in journeys.values()
-                   if j.planned is not None and bounds[run] <= j.stamp_ns < bounds[run + 1]}
+    for (first, end), run in zip(zip(firsts, ends), np.split(np.arange(len(announced)), splits)):
+        motions = {announced[k].id: (announced[k].stamp_ns,
+                                     announced[k].planned if announced[k].trusted else None)
+                   for k in run}
         order = first + np.argsort(stream.stamp_ns[first:end], kind='stable')
         references.append(RunReference(stream.stamp_ns[order], stream.journey_id[order],
                                        stream.values['position'][order], motions))

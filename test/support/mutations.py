@@ -316,6 +316,27 @@ def lose_ends(start, end):
     return change
 
 
+def restarted(gap_ns=5_000_000_000, late_ns=500_000_000):
+    """Return a change: the node stopped and started again, its session once more, later.
+
+    A copy of every message follows the last, ``gap_ns`` after it in stamps and log times:
+    a new run of the node (journey ids from 1 again, at rest where it started). The recorder
+    takes the new node's streams only from ``late_ns`` into its first motion (its
+    announcements, transient local, all the same).
+    """
+    def change(records):
+        last_ns = max(max(r.log_ns for r in records), max(
+            _stamp(r) for r in records if hasattr(r.message, 'header')))
+        shift = last_ns + gap_ns - min(r.log_ns for r in records)
+        matched = _stamp(records[_journey(records, 1)]) + shift + late_ns
+        again = [dataclasses.replace(r, log_ns=r.log_ns + shift, raw=None, message=(
+            with_stamp(r.message, _stamp(r) + shift) if hasattr(r.message, 'header')
+            and _stamp(r) else r.message)) for r in records]
+        return records + [r for r in again if r.log_ns >= matched
+                          or kind_of(r) in ('journey', 'joint_trajectory')]
+    return change
+
+
 def interleave_other_node(position=7.0):
     """Return a change: another node's set-point at rest, between two of ours at rest."""
     def change(records):
@@ -539,6 +560,7 @@ def mutations():
                   lambda r: drop(r, [car_state()(r)]), 'pass')
     m += _session('one-lost-joint_trajectory', 'losses',
                   lambda r: drop(r, [trajectory_of(4)(r)]), 'pass')
+    m += _both('node-restarted', 'losses', restarted(), 'pass')
     m += _session('duplicate-journey-message', 'duplicates',
                   duplicate(lambda r: _journey(r, 4)), 'pass')
     # --- values of the set-points ----------------------------------------------------------
