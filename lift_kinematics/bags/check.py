@@ -6,20 +6,25 @@ stream followed (a journey, goal, re-target, cancel or stop; "journey" below) fr
 plan_move or plan_stop from the announced start state, target and limits), and checks
 
 - the announcement itself against the library (target, distance, condition, journey_time,
-  switch_times, peaks);
+  switch_times, peaks), and its kind's rules (which kinds name a floor, which start at rest,
+  which while the motion before moves); the floors the bag names, with their heights, must
+  agree (:mod:`lift_kinematics.bags.floor_table`);
 - every ``~/reference`` set-point against the rebuilt motion at its time_from_start
   (t = whole ns * 1e-9): jerk J, acceleration A, velocity V, distance and position (for a
-  journey start_position + D(t), else the motion's absolute position), and that its
-  journey_id names a recorded motion;
+  journey start_position + D(t), else the motion's absolute position), its header.stamp -
+  the motion's start equal to its time_from_start to the ns, and that its journey_id names a
+  recorded motion; stamps rising strictly; re-homes only where the bag says so;
 - continuity: each motion starts from the exact reference of the one before it at its start
   stamp (a re-target mid-motion, or at rest where the previous one ended), and after rest
   set-points (journey_id 0: before the first motion, after a re-home) where the car rested;
-- each ``~/reference_velocity`` value against the velocity of its own set-point;
-- the standard outputs, where the bag has them, against those set-points
-  (:mod:`lift_kinematics.bags.check_outputs`; ``~/velocity_command`` is paired here, as
-  ``~/reference_velocity``);
-- the door, where the bag has ``~/car_state``: no set-point moves while it is not CLOSED
-  (:mod:`lift_kinematics.bags.check_door`);
+- each ``~/reference_velocity`` and ``~/velocity_command`` value against the velocity of
+  its own set-point (:mod:`lift_kinematics.bags.check_velocity`);
+- the other standard outputs, where the bag has them, against those set-points and the
+  announced motions (:mod:`lift_kinematics.bags.check_outputs`);
+- where the bag has ``~/car_state``, the door: no set-point moves while it is not CLOSED
+  (:mod:`lift_kinematics.bags.check_door`), and each state against the reference at its
+  instant (:mod:`lift_kinematics.bags.check_state`; the reference at any instant is
+  :mod:`lift_kinematics.bags.reference`'s);
 - the measured car, where the bag has its joint states (``joint_states``, a topic name):
   its tracking error and levelling per motion are reported, and fail only above
   ``max_tracking_error`` if one is given (:mod:`lift_kinematics.bags.check_measured`);
@@ -31,31 +36,33 @@ checked on its own. The structure is "rebuild each motion from its announcement 
 
 Topics that are not a lift_kinematics node's are listed and ignored; a bag with none of ours,
 or (unless ``allow_no_journey``) with no journey and no set-point checked against one, fails.
+The report ends with an account per topic: its messages checked exactly, within bounds, not
+checked, and how many of the node's messages the bag lacks there (``Report.account``).
 """
 
-import warnings
-
 import numpy as np
-from numpy.lib.stride_tricks import sliding_window_view
 
 from lift_kinematics.car.announcement import (
     announce, FROM_REST, JOURNEY, KIND_NAMES, rebuild)
+from lift_kinematics.car.rules import CANCEL, GOAL, RETARGET, STOP
 from lift_kinematics.bags.check_door import check_door
 from lift_kinematics.bags.check_measured import check_measured
 from lift_kinematics.bags.check_outputs import check_outputs, command_values
+from lift_kinematics.bags.check_state import StateCheck
+from lift_kinematics.bags.check_velocity import check_velocity_topic
+from lift_kinematics.bags.floor_table import FloorTable
 from lift_kinematics.bags.read import (
     num as _num, out_of_tolerance as _bad, read_bag, Report, time_ns as _ns)
+from lift_kinematics.bags.reference import NodeReference, RunReference
+from lift_kinematics.bags.ticks import medians, NEIGHBOURS
 from lift_kinematics.bags.typestore import BagError
 from lift_kinematics.plan.journey import LiftLimits
 from lift_kinematics.plan.motion import CarMotion
 from lift_kinematics.plan.move import MotionState
 from lift_kinematics.ros.topics import MEASURED_TOPIC
 
-# Messages either side over which a local median is taken: the stream's period around a step,
-# and the offset pairing ~/reference_velocity with ~/reference (seen: DDS delivers the first
-# values after a match up to 10 set-points late, in a burst of up to 16 values; 50 on one side
-# outvote such a burst).
-_NEIGHBOURS = 50
+# Kinds of motion that go to a floor, which their goal_floor names.
+TO_A_FLOOR = (GOAL, RETARGET, CANCEL)
 
 
 class _Journey:
@@ -71,6 +78,9 @@ class _Journey:
         self.start_position = self.start.position
         self.stamp_ns = _ns(message.header.stamp)
         self.planned: CarMotion | None = None
+        # False once a check of the motion itself fails (its announcement, its set-points,
+        # its start): the other topics are then not held against the motion rebuilt from it.
+        self.trusted = True
 
     def key(self):
         """Return every field of the message as a comparable tuple."""
@@ -113,6 +123,11 @@ def _check_journey_message(journey, tolerance, report):
     except ValueError as error:
         report.fail(f'{name}: cannot be planned: {error}')
         return
+    if journey.kind in (JOURNEY, STOP) and m.goal_floor:
+        report.fail(f'{name}: goal_floor {m.goal_floor!r}, but a {journey.kind} goes to no '
+                    "floor (its goal_floor is '')")
+    elif journey.kind in TO_A_FLOOR and not m.goal_floor:
+        report.fail(f"{name}: goal_floor '', but a {journey.kind} goes to a floor")
     expected = announce(journey.id, journey.kind, m.goal_floor, journey.stamp_ns,
                         journey.planned)
     if m.condition != expected.condition:
@@ -148,7 +163,9 @@ def _journeys(topic, tolerance, report):
         if seen is None:
             journeys[journey.id, journey.stamp_ns] = journey
             report.info('  ' + journey.describe())
+            before = len(report.problems)
             _check_journey_message(journey, tolerance, report)
+            journey.trusted = len(report.problems) == before
         elif seen.key() == journey.key():
             duplicates += 1
         else:
@@ -160,6 +177,8 @@ def _journeys(topic, tolerance, report):
                     'rest state before any journey')
     if duplicates:
         report.info(f'  {duplicates} repeated identical ~/journey message(s) ignored')
+    report.account(topic.name, exact=len(journeys), unchecked=duplicates, lost=0, why=(
+        '', 'received again, identical', ''))
     return journeys
 
 
@@ -244,6 +263,41 @@ def _check_rest(stream, indices, rehomed, tolerance, report):
         report.info(f'    re-homed to {_num(position[k])} m from {stream.where(indices[k])}')
 
 
+def _check_rehomes(stream, segments, state_stamps, report):
+    """Fail a change of the rest position that the bag does not say is a re-home.
+
+    The node re-homes the car at rest (start_position set, a simulator reset, the measured
+    car): the stream's journey_id falls to 0 after a motion, at the new position, or within
+    a rest the position changes, and the car then rests there until the next motion or
+    re-home. So a re-home within a rest (journey_id 0 on both sides) must show as one: held
+    by two set-points or more, or said by a car state stamped while the car rests there (the
+    node says one at the re-home's tick), or the position the next motion starts from. A
+    single set-point elsewhere between two of the rest (another node's, say) is none.
+
+    :param segments: one run of the node as [(journey_id, indices, journey or None)]
+    :param state_stamps: the node's car-state stamps (ns, sorted), empty if none recorded
+    """
+    unsaid = []
+    for k, (journey_id, run, _) in enumerate(segments):
+        if journey_id != 0:
+            continue
+        position = stream.values['position'][run]
+        cuts = np.flatnonzero(position[1:] != position[:-1]) + 1
+        following = segments[k + 1][2] if k + 1 < len(segments) else None
+        for a, b in zip(cuts, np.append(cuts[1:], run.size)):
+            first, last = stream.stamp_ns[run[a]], stream.stamp_ns[run[b - 1]]
+            said = np.searchsorted(state_stamps, last, side='right') > np.searchsorted(
+                state_stamps, first, side='left')
+            chained = b == run.size and following is not None and (
+                following.kind in FROM_REST and following.start_position == position[a])
+            if b - a < 2 and not said and not chained:
+                unsaid.append(f'to {_num(position[a])} m at {stream.where(run[a])}')
+    if unsaid:
+        report.fail_each('re-homes the bag does not say (one set-point at a position, no car '
+                         'state while there, no motion from it: another node\'s set-point?)',
+                         unsaid)
+
+
 def _check_journey_samples(stream, indices, journey, tolerance, report):
     """Compare the set-points of one motion with the rebuilt one at their time_from_start."""
     t = stream.tfs_ns[indices] * 1e-9
@@ -254,13 +308,15 @@ def _check_journey_samples(stream, indices, journey, tolerance, report):
     if backwards.size:
         report.fail_each(f'journey {journey.id}: time_from_start does not increase',
                          [stream.where(indices[i + 1]) for i in backwards])
+    # The node stamps a set-point with the tick's instant and sets time_from_start to that
+    # instant - the motion's start, in whole ns: equal, to the ns.
     lag = stream.stamp_ns[indices] - journey.stamp_ns - stream.tfs_ns[indices]
-    off = np.flatnonzero(_bad(lag * 1e-9, tolerance))
+    off = np.flatnonzero(lag != 0)
     if off.size:
         worst = off[np.argmax(np.abs(lag[off]))]
         report.fail(f'journey {journey.id}: header.stamp - journey start != time_from_start in '
                     f'{off.size} set-point(s); worst {stream.where(indices[worst])}: differs by '
-                    f'{lag[worst] * 1e-9:.9f} s')
+                    f'{lag[worst]} ns')
     coverage = 'complete' if t[-1] >= journey.planned.duration else 'ends before arrival'
     report.info(f'    {indices.size} set-points, t = {t[0]:.3f} .. {t[-1]:.3f} s of '
                 f'{journey.planned.duration:.3f} s ({coverage}); max |error|: '
@@ -278,13 +334,15 @@ def _segments(stream, first, end):
 
 
 def _check_order(stream, segments, report):
-    """Check that journey ids only grow, and stamps never fall; return the node's restarts.
+    """Check that journey ids only grow, and stamps always rise; return the node's restarts.
 
     Within one run of the node a journey's set-points are one run of its id: once the next
     journey (or a re-home, journey_id 0) starts, the node never streams the old one again.
     A restarted node counts from 1 again: a fall of the id to 1 is a restart, which begins
     at the longest stamp step since the previous journey's last set-point (the node was down
-    there). Any other fall of the id fails.
+    there). Any other fall of the id fails. The node stamps each set-point with its tick's
+    instant and never says one instant twice, so a stamp that repeats the one before it
+    fails as one that falls does (a set-point received twice, or another node's).
 
     :return: the index of the first set-point of each restarted run of the node
     """
@@ -304,9 +362,14 @@ def _check_order(stream, segments, report):
                         '(a restarted node starts again at 1)')
         previous = journey_id if journey_id == 1 else max(previous, journey_id)
         last = run[-1]
-    back = np.flatnonzero(np.diff(stream.stamp_ns) < 0)
+    steps = np.diff(stream.stamp_ns)
+    back = np.flatnonzero(steps < 0)
     if back.size:
         report.fail_each('header.stamp runs backwards', [stream.where(i + 1) for i in back])
+    repeated = np.flatnonzero(steps == 0)
+    if repeated.size:
+        report.fail_each('header.stamp repeats the set-point before', [
+            f'{stream.where(i + 1)}, stamp {stream.stamp_ns[i + 1]} ns' for i in repeated])
     return restarts
 
 
@@ -339,6 +402,7 @@ def _check_chaining(stream, segments, tolerance, report):
         last = before[-1]
         where_car = stream.values['position'][last]
         if _bad(journey.start_position - where_car, tolerance):
+            journey.trusted = False
             report.fail(f'journey {journey.id}: start_position {journey.start_position!r} m, '
                         f'but the car was at rest at {_num(where_car)} m just before it '
                         f'({stream.where(last)})')
@@ -361,7 +425,9 @@ def _check_continuity(stream, journeys, tolerance, report):
     (position, velocity, acceleration) must be motion k - 1's at k's start stamp, moving (a
     re-target, a cancel or a stop) or at rest at its end. Where the stream shows rest
     (journey_id 0) between their starts, the car was re-homed: :func:`_check_chaining` checks
-    that instead.
+    that instead. The kind must fit: a journey or a goal starts with the car at rest (motion
+    k - 1 ended, by the node's rule: t * 1e-9 >= its duration), a re-target, a cancel or a
+    stop while motion k - 1 still moves.
     """
     rest_ns = stream.stamp_ns[stream.journey_id == 0]
     unchecked = []
@@ -371,7 +437,17 @@ def _check_continuity(stream, journeys, tolerance, report):
                 unchecked.append(journey.id)
                 continue
             t_ns = journey.stamp_ns - previous.stamp_ns
-            if t_ns < 0 or np.any((rest_ns >= previous.stamp_ns) & (rest_ns < journey.stamp_ns)):
+            rested = np.any((rest_ns >= previous.stamp_ns) & (rest_ns < journey.stamp_ns))
+            moving = not rested and 0 <= t_ns and t_ns * 1e-9 < previous.planned.duration
+            if journey.kind in FROM_REST and moving:
+                report.fail(f'journey {journey.id}: a {journey.kind} starts with the car at '
+                            f'rest, but journey {previous.id} still moved at its start '
+                            f'({t_ns} ns after its own)')
+            elif journey.kind in (RETARGET, CANCEL, STOP) and not moving:
+                report.fail(f'journey {journey.id}: a {journey.kind} replaces a moving motion, '
+                            f'but journey {previous.id} had ended at its start ({t_ns} ns '
+                            'after its own)' + (' and the car rested' if rested else ''))
+            if t_ns < 0 or rested:
                 continue  # the clock went back, or a re-home: the car rested in between
             t = t_ns * 1e-9
             want = previous.planned.state_at(t)
@@ -382,6 +458,7 @@ def _check_continuity(stream, journeys, tolerance, report):
                     ('start_position', 'start_velocity', 'start_acceleration'),
                     ('m', 'm/s', 'm/s^2'), journey.start, want):
                 if _bad(found - expected, tolerance):
+                    journey.trusted = False
                     report.fail(f'journey {journey.id}: {field} {_num(found)} {unit}, but the '
                                 f'reference at its start was {_num(expected)} {unit} ({where})')
     if unchecked:
@@ -389,37 +466,12 @@ def _check_continuity(stream, journeys, tolerance, report):
                     f'be planned): journeys {unchecked}')
 
 
-def _medians(values, first, end):
-    """Return, for each i, the median of values[i + first : i + end] (NaNs and outside skipped).
-
-    NaN where that window holds no value.
-    """
-    width = end - first
-    padded = np.concatenate([np.full(width, np.nan), values, np.full(width, np.nan)])
-    windows = sliding_window_view(padded, width)[width + first:width + first + values.size]
-    with warnings.catch_warnings():
-        warnings.simplefilter('ignore', RuntimeWarning)  # an all-NaN window gives NaN
-        return np.nanmedian(windows, axis=1)
-
-
-def _shifted_medians(values, first, end):
-    """Return, for each i, the median of values[i + first : i + end] (no NaN).
-
-    A window that reaches past an end keeps its width and shifts inwards, so that a burst at
-    an end of the recording is outvoted there as well as in the middle.
-    """
-    width = min(end - first, values.size)
-    windows = sliding_window_view(values, width)
-    return np.median(windows[np.clip(np.arange(values.size) + first, 0, values.size - width)],
-                     axis=1)
-
-
 def _check_timing(stream, restarts, max_gap, report):
     """Report rate and gaps of the set-point stream; fail on stamp gaps of set-points missing.
 
     The node publishes at ``publish_rate`` (1 Hz to 1 kHz, changeable at any time), so the
     stream's period around each step is taken from the steps themselves: the larger of the
-    medians of the _NEIGHBOURS steps before and after it. A step longer than that period +
+    medians of the NEIGHBOURS steps before and after it. A step longer than that period +
     ``max_gap`` s is a gap. A gap in the header stamps means set-points were not published
     or not recorded, so it fails. A gap in log times alone means they arrived late (a
     stalled or loaded recorder): it is reported, with the receive latency, but does not fail
@@ -435,7 +487,7 @@ def _check_timing(stream, restarts, max_gap, report):
         report.info(f'  stream by {label}: {rate:.2f} Hz mean, median step '
                     f'{np.nanmedian(steps) * 1e3:.3f} ms, largest gap '
                     f'{np.nanmax(steps) * 1e3:.3f} ms')
-        period = np.fmax(_medians(steps, -_NEIGHBOURS, 0), _medians(steps, 1, _NEIGHBOURS + 1))
+        period = np.fmax(medians(steps, -NEIGHBOURS, 0), medians(steps, 1, NEIGHBOURS + 1))
         bound = np.nan_to_num(period) + max_gap
         gaps = [f'{steps[i]:.3f} s (period {period[i]:.3f} s) before {stream.where(i + 1)}'
                 for i in np.flatnonzero(steps > bound)]
@@ -451,127 +503,16 @@ def _check_timing(stream, restarts, max_gap, report):
                 f' ms, max {np.max(latency):.3f} ms')
 
 
-def _run_offset(lead, reference, values, tolerance):
-    """Return the pairing offset of one run of the node: value k is set-point k + offset's.
-
-    ``lead`` is (index of the set-point nearest in log time - index) of each value. The
-    candidates are the leads of at least a quarter of the values (a short recording can be
-    mostly a delivery burst); of those, the one with which most values equal their set-point's
-    velocity. An offset that log time does not support is never chosen, so a stream that
-    lags by a set-point cannot pair itself away.
-    """
-    leads, counts = np.unique(np.rint(lead).astype(int), return_counts=True)
-    candidates = leads[counts >= 0.25 * lead.size]
-    if candidates.size < 2:
-        return int(np.rint(np.median(lead)))
-    index = np.arange(values.size)
-
-    def matches(offset):
-        own = index + offset
-        inside = (own >= 0) & (own < reference.size)
-        return int(np.sum(~_bad(reference[own[inside]] - values[inside], tolerance)))
-    return int(max(candidates, key=matches))
-
-
-def _check_velocity_topic(stream, topic, values, restarts, tolerance, report,
-                          final_zero=False):
-    """Check each value of a velocity topic against the velocity of its own set-point.
-
-    For ~/reference_velocity and ~/velocity_command: ``values`` holds the value of each
-    message of ``topic`` (m/s), in log-time order.
-    The node publishes a set-point and then its velocity in one callback, so within one run
-    of the node the n-th value is the velocity of the n-th set-point. The recorder may miss
-    the first messages of either topic, or (rarely) lose some of one. The pairing offset of
-    a run comes from (index of the set-point nearest in log time - index of the value) over
-    the run (:func:`_run_offset`): the two topics' delivery can differ by a tick for a while,
-    so the nearest set-point alone does not pair. Where the median offsets of the
-    _NEIGHBOURS values before and after a value differ from it, a message was lost on one
-    topic, and the value may pair with the set-point of any offset between those. A value
-    must equal its set-point's velocity. A value whose set-point lies beyond an end of the
-    recording, or next to a change of the offsets that matches none, or whose set-point
-    nearest in log time lies across lost set-points from its paired one (both topics lost
-    messages in one stall, not the same ones), is counted as not paired; any other mismatch
-    fails, a lag of one set-point too. With ``final_zero``
-    (~/velocity_command, whose node sends a 0 when it shuts down), a 0 that is the last value
-    of a run of the node and arrived after the run's last set-point is that zero: accepted
-    and counted apart, never paired.
-    """
-    log_ns = np.array(topic.log_ns, dtype=np.int64)
-    reference = stream.values['velocity']
-    # Each run of the node: set-points first..end-1, values from the middle of the gap.
-    firsts = [0] + list(restarts)
-    ends = list(restarts) + [reference.size]
-    value_runs = np.split(np.arange(values.size), stream.run_splits(restarts, log_ns))
-    matched = np.zeros(values.size, dtype=bool)
-    unpaired = np.zeros(values.size, dtype=bool)
-    pair = np.full(values.size, -1, dtype=np.int64)
-    shutdown = []
-    for first, end, run in zip(firsts, ends, value_runs):
-        if final_zero and run.size and end > first and values[run[-1]] == 0.0 \
-                and log_ns[run[-1]] > stream.log_ns[end - 1]:
-            shutdown.append(run[-1])
-            matched[run[-1]] = True
-            run = run[:-1]
-        if run.size == 0 or end <= first:
-            unpaired[run] = True
-            continue
-        own_log = stream.log_ns[first:end]
-        later = np.clip(np.searchsorted(own_log, log_ns[run]), 0, own_log.size - 1)
-        earlier = np.maximum(later - 1, 0)
-        near = np.where(np.abs(log_ns[run] - own_log[earlier])
-                        <= np.abs(own_log[later] - log_ns[run]), earlier, later)
-        lead = (near - np.arange(run.size)).astype(np.float64)
-        offset = _run_offset(lead, reference[first:end], values[run], tolerance)
-        before = np.rint(_shifted_medians(lead, -_NEIGHBOURS, 0)).astype(int)
-        after = np.rint(_shifted_medians(lead, 1, _NEIGHBOURS + 1)).astype(int)
-        own = first + np.arange(run.size) + offset
-        inside = (own >= first) & (own < end)
-        pair[run] = np.where(inside, own, -1)
-        matched[run] = inside & ~_bad(reference[np.clip(own, 0, reference.size - 1)]
-                                      - values[run], tolerance)
-        # Where the pairing offsets on either side of a value differ from the run's, a message
-        # was lost on one topic: its set-point is one of those offsets' (or was lost).
-        shifted = ~matched[run] & ((before != offset) | (after != offset))
-        for k in np.flatnonzero(shifted):
-            offsets = (before[k], after[k], offset)
-            others = first + k + np.arange(min(offsets), max(offsets) + 1)
-            others = others[(others >= first) & (others < end)]
-            matched[run[k]] = np.any(~_bad(reference[others] - values[run[k]], tolerance))
-        unpaired[run] = shifted & ~matched[run] & (before != after)
-        unpaired[run] |= ~inside
-        # A value whose set-point nearest in log time lies across lost set-points (a stamp step
-        # there longer than a period a set-point) from its paired one may be the velocity of
-        # one of those: the two topics lost around the same stall, but not the same messages.
-        nearest = first + near
-        paired = np.clip(own, first, end - 1)
-        low, high = np.minimum(paired, nearest), np.maximum(paired, nearest)
-        step_ns = np.median(np.diff(stream.stamp_ns[first:end])) if end - first > 1 else 0
-        across = (high > low) & (
-            stream.stamp_ns[high] - stream.stamp_ns[low] > 1.5 * step_ns * (high - low))
-        unpaired[run] |= ~matched[run] & inside & across
-    problems = [f'message #{k} on {topic.name} (log time {log_ns[k]} ns): found '
-                f'{_num(values[k])} m/s, but its set-point has {_num(reference[pair[k]])} m/s '
-                f'({stream.where(pair[k])})'
-                for k in np.flatnonzero(~matched & ~unpaired)]
-    excused = int(unpaired.sum())
-    report.info(f'  {topic.name}: {int(matched.sum()) - len(shutdown)} of {values.size} values '
-                'equal the velocity of their own set-point' + (
-                    f', {len(shutdown)} the zero at shutdown' if shutdown else '') + (
-                    f', {excused} not paired (beyond an end of the recording or next to a '
-                    'message lost on one topic)' if excused else ''))
-    if problems:
-        report.fail_each(f'{topic.name} values that differ from the velocity of their own '
-                         'set-point', problems)
-
-
-def _check_stream(stream, journeys, options, report):
+def _check_stream(stream, journeys, options, report, state_stamps):
     """Check the set-points of one node.
 
-    :return: (set-points checked against a journey, start index of each restarted run)
+    :param state_stamps: the stamps (ns, sorted) of the node's car states, for re-homes
+    :return: (set-points checked against a journey, start index of each restarted run,
+        set-points checked at rest)
     """
     segments = _segments(stream, 0, stream.journey_id.size)
     restarts = _check_order(stream, segments, report)
-    checked = 0
+    checked = resting = 0
     followed = set()
     for first, end in zip([0] + restarts, restarts + [stream.journey_id.size]):
         run_of_node = []
@@ -582,21 +523,63 @@ def _check_stream(stream, journeys, options, report):
                 followed.add((journey.id, journey.stamp_ns))
             if journey_id == 0:
                 _check_rest(stream, run, len(run_of_node) > 1, options.tolerance, report)
+                resting += run.size
             elif journey is None:
                 report.fail(f'journey {journey_id}: no ~/journey message in the bag, so its '
                             f'{run.size} set-point(s) cannot be checked; first '
                             f'{stream.where(run[0])}')
             elif journey.planned is not None:
                 report.info(f'  journey {journey.id} set-points:')
+                before = len(report.problems)
                 _check_journey_samples(stream, run, journey, options.tolerance, report)
+                journey.trusted &= len(report.problems) == before
                 checked += run.size
         _check_chaining(stream, run_of_node, options.tolerance, report)
+        _check_rehomes(stream, run_of_node, state_stamps, report)
     _check_continuity(stream, journeys, options.tolerance, report)
     without = sorted(journey_id for journey_id, _ in set(journeys) - followed)
     if without:
         report.info(f'  journeys with no set-point in the bag (message checked only): {without}')
     _check_timing(stream, restarts, options.max_gap, report)
-    return checked, restarts
+    return checked, restarts, resting
+
+
+def _run_references(stream, restarts, journeys):
+    """Return the :class:`RunReference` of each run of the node (set-points from ``restarts``).
+
+    A run's motions are those announced (by log time) in it, as its other messages are
+    (:meth:`_Stream.run_splits`); one whose own checks failed is there as unknown.
+    """
+    firsts = [0] + list(restarts)
+    ends = list(restarts) + [stream.stamp_ns.size]
+    announced = sorted((j for j in journeys.values() if j.planned is not None),
+                       key=lambda j: j.log_ns)
+    splits = stream.run_splits(restarts, np.array([j.log_ns for j in announced],
+                                                  dtype=np.int64))
+    references = []
+    for (first, end), run in zip(zip(firsts, ends), np.split(np.arange(len(announced)), splits)):
+        motions = {announced[k].id: (announced[k].stamp_ns,
+                                     announced[k].planned if announced[k].trusted else None)
+                   for k in run}
+        order = first + np.argsort(stream.stamp_ns[first:end], kind='stable')
+        references.append(RunReference(stream.stamp_ns[order], stream.journey_id[order],
+                                       stream.values['position'][order], motions))
+    return references
+
+
+def _check_states(stream, topic, restarts, references, table, tolerance, report):
+    """Check each car state against its run's reference, once the floors are learned."""
+    if topic is None or not topic.messages or not all(
+            hasattr(m, 'door_state') for m in topic.messages):
+        return
+    check = StateCheck(topic, report, tolerance)
+    runs = np.split(np.arange(len(topic.messages)),
+                    stream.run_splits(restarts, np.array(topic.log_ns, dtype=np.int64)))
+    for run, reference in zip(runs, references):
+        steps = np.diff(reference.stamps)
+        check.add_run(run, reference, int(np.median(steps)) if steps.size else 0)
+    check.learn_floors(table)
+    check.check(table)
 
 
 def _check_node(node, topics, measured, options, report):
@@ -610,21 +593,42 @@ def _check_node(node, topics, measured, options, report):
         journeys = _journeys(topics['journey'], options.tolerance, report)
     if not journeys:
         report.info('  no ~/journey message')
+    table = FloorTable(report)
+    for journey in sorted(journeys.values(), key=lambda j: j.stamp_ns):
+        if journey.kind in TO_A_FLOOR and journey.message.goal_floor:
+            table.learn(journey.message.goal_floor, journey.message.target_position,
+                        f'the goal_floor of journey {journey.id}')
     checked = 0
     if 'reference' in topics and topics['reference'].messages:
         stream = _Stream(topics['reference'])
-        checked, restarts = _check_stream(stream, journeys, options, report)
+        states = topics['car_state'].messages if 'car_state' in topics else []
+        checked, restarts, resting = _check_stream(
+            stream, journeys, options, report,
+            np.sort(np.array([_ns(m.header.stamp) for m in states], dtype=np.int64)))
+        references = _run_references(stream, restarts, journeys)
+        lost_ticks = []  # of each topic that shows ticks whose set-point the bag lacks
         if 'reference_velocity' in topics:
             topic = topics['reference_velocity']
-            _check_velocity_topic(stream, topic, np.array([m.data for m in topic.messages],
-                                                          dtype=np.float64),
-                                  restarts, options.tolerance, report)
-        check_outputs(stream, topics, options, report)
+            lost_ticks.append(check_velocity_topic(
+                stream, topic, np.array([m.data for m in topic.messages], dtype=np.float64),
+                restarts, references, options.tolerance, report))
+        lost_ticks.append(check_outputs(stream, topics, options, report, {
+            j.stamp_ns: j.planned for j in journeys.values()
+            if j.planned is not None and j.trusted}, NodeReference(references)))
         if 'velocity_command' in topics and topics['velocity_command'].messages:
             topic = topics['velocity_command']
-            _check_velocity_topic(stream, topic, command_values(topic, report), restarts,
-                                  options.tolerance, report, final_zero=True)
+            lost_ticks.append(check_velocity_topic(
+                stream, topic, command_values(topic, report), restarts, references,
+                options.tolerance, report, final_zero=True))
+        report.account(stream.topic, exact=checked + resting,
+                       unchecked=stream.journey_id.size - checked - resting,
+                       lost=max(lost_ticks), why=(
+                           '', 'of a motion with no announcement, or one that cannot be planned',
+                           'ticks whose value or joint state the bag holds without their '
+                           'set-point, in the pairings found'))
         check_door(stream, topics.get('car_state'), restarts, report)
+        _check_states(stream, topics.get('car_state'), restarts, references, table,
+                      options.tolerance, report)
     else:
         report.info('  no ~/reference set-point')
     check_measured(journeys, measured, options.joint_name,
@@ -643,13 +647,15 @@ def check_bag(path, options):
         ``allow_no_journey`` (bool), ``node`` (a node name or None for every node) and
         ``joint_name`` (the joint the node's outputs must name); optionally
         ``joint_states`` (the measured car's topic, default
-        :data:`~lift_kinematics.ros.topics.MEASURED_TOPIC`) and ``max_tracking_error`` (m, or
-        None: the measured car is reported, never failed)
+        :data:`~lift_kinematics.ros.topics.MEASURED_TOPIC`), ``max_tracking_error`` (m, or
+        None: the measured car is reported, never failed) and ``allow_cut`` (a bag whose
+        metadata and storage disagree is checked as a cut recording instead of failing)
     """
     report = Report()
     try:
         groups, measured = read_bag(path, report, options.node,
-                                    getattr(options, 'joint_states', MEASURED_TOPIC))
+                                    getattr(options, 'joint_states', MEASURED_TOPIC),
+                                    getattr(options, 'allow_cut', False))
     except BagError as error:
         report.fail(str(error))
         return report
@@ -668,6 +674,8 @@ def check_bag(path, options):
     if not checked and not options.allow_no_journey:
         report.fail(f'nothing was checked against a journey ({summary}); pass '
                     '--allow-no-journey to accept a bag without one')
+    for line in report.account_lines():
+        report.info(line)
     if report.cut and not report.problems:
         report.info(f'CUT: {report.cut}; every check passed on what the bag holds (exit 3)')
     if not report.problems:

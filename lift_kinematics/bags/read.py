@@ -5,15 +5,18 @@ Finds the topics of lift_kinematics nodes (``<node>/reference``, ``<node>/refere
 ``<node>/joint_trajectory`` and ``<node>/car_state``, of their types) and, if asked, the
 measured car's joint states, lists and ignores the others, and decodes our messages in
 log-time order with the bag's embedded definitions (else the installed .msg files), checking
-the bag's RIHS01 type hashes. What it finds goes into a :class:`Report`; a bag that cannot be
-read raises :class:`~lift_kinematics.bags.typestore.BagError`. The helpers below are shared by
-check-bag's modules (:mod:`lift_kinematics.bags.check`, :mod:`lift_kinematics.bags.check_outputs`,
+the bag's RIHS01 type hashes, and compares the bag's metadata with its storage. What it finds
+goes into a :class:`Report`; a bag that cannot be read raises
+:class:`~lift_kinematics.bags.typestore.BagError`. The helpers below are shared by check-bag's
+modules (:mod:`lift_kinematics.bags.check`, :mod:`lift_kinematics.bags.check_outputs`,
 :mod:`lift_kinematics.bags.check_measured`).
 """
 
+import functools
 import pathlib
 
 import numpy as np
+from lift_kinematics.bags.metadata import disagreements, Tally
 from lift_kinematics.bags.typestore import (
     BagError, check_journey_type, CUT_KEY, installed_typestore, types_from_definition)
 from lift_kinematics.ros.topics import CUSTOM_TYPES, JOINT_STATE_TYPE, JOURNEY_TYPE, TOPIC_TYPES
@@ -48,6 +51,7 @@ class Report:
         self.lines = []
         self.problems = []
         self.cut = None  # what cut the recording short, if its metadata says so
+        self.accounts = {}  # topic -> [exact, bounded, unchecked, lost, why (4 phrases)]
 
     def info(self, text):
         """Add a line that states what was checked or found."""
@@ -62,6 +66,36 @@ class Report:
         listed = '; '.join(items[:_LISTED])
         more = f'; and {len(items) - _LISTED} more' if len(items) > _LISTED else ''
         self.fail(f'{what} ({len(items)}): {listed}{more}')
+
+    def account(self, topic, exact=0, bounded=0, unchecked=0, lost=None, why=('', '', '')):
+        """Count what was checked of ``topic``'s messages, and what the bag lacks of it.
+
+        :param exact: messages compared with one value each (the closed form, a set-point)
+        :param bounded: messages held within bounds the bag allows (a range, one of some)
+        :param unchecked: messages not checked
+        :param lost: the node's messages the bag lacks, as far as it shows, or None where it
+            cannot tell
+        :param why: phrases saying what ``bounded``, ``unchecked`` and ``lost`` were
+        """
+        counts = self.accounts.setdefault(topic, [0, 0, 0, None, ('', '', '')])
+        counts[0] += exact
+        counts[1] += bounded
+        counts[2] += unchecked
+        counts[3] = lost if counts[3] is None else counts[3] + (lost or 0)
+        counts[4] = tuple(new or old for new, old in zip(why, counts[4]))
+
+    def account_lines(self):
+        """Return the lines of the per-topic account (see :meth:`account`)."""
+        lines = ['per topic: its messages checked exactly, within bounds, not checked; the '
+                 'node\'s messages the bag lacks'] if self.accounts else []
+        for topic, (exact, bounded, unchecked, lost, why) in sorted(self.accounts.items()):
+            parts = [f'{exact} checked exactly']
+            parts += [f'{bounded} within bounds ({why[0]})'] if bounded else []
+            parts += [f'{unchecked} not checked ({why[1]})'] if unchecked else []
+            lacks = (f'lost: {lost}' + (f' ({why[2]})' if why[2] and lost else '')
+                     if lost is not None else f'lost: cannot be counted ({why[2]})')
+            lines.append(f'  {topic}: {", ".join(parts)}; {lacks}')
+        return lines
 
     def text(self):
         """Return the report as printable text, ending with a PASS or FAIL line."""
@@ -118,6 +152,26 @@ def _classify(connections, report, node_filter, measured_topic):
     return ours, measured
 
 
+@functools.lru_cache(maxsize=8)
+def _typestore(installed, embedded):
+    """Return a typestore of ROS 2 Jazzy (and our installed .msg files) with ``embedded``.
+
+    Kept for bags of the same definitions: a typestore compiles its decoders on first use.
+
+    :param installed: whether to start from :func:`installed_typestore`
+    :param embedded: ((msgtype, rosbags MessageDefinition), ...) of the bag
+    :raises BagError: if a definition cannot be parsed
+    """
+    typestore = installed_typestore() if installed else get_typestore(Stores.ROS2_JAZZY)
+    for msgtype, msgdef in embedded:
+        try:
+            typestore.register(types_from_definition(msgdef, msgtype))
+        except Exception as error:  # noqa: B902 - rosbags' parser raises many kinds
+            raise BagError(f'the bag\'s embedded definition of {msgtype} cannot be used: '
+                           f'{error}') from None
+    return typestore
+
+
 def _bag_typestore(topics, report):
     """Return a typestore that decodes our topics: embedded definitions, else installed ones.
 
@@ -130,17 +184,10 @@ def _bag_typestore(topics, report):
         if msgdef.format != MessageDefinitionFormat.NONE and topic.connection.msgtype:
             embedded.setdefault(topic.connection.msgtype, msgdef)
     missing = {t.connection.msgtype for t in topics} - set(embedded)
-    if missing & set(CUSTOM_TYPES):
-        typestore = installed_typestore()
+    installed = bool(missing & set(CUSTOM_TYPES))
+    if installed:
         report.info(f'  definitions: installed .msg files for {", ".join(sorted(missing))}')
-    else:
-        typestore = get_typestore(Stores.ROS2_JAZZY)
-    for msgtype, msgdef in sorted(embedded.items()):
-        try:
-            typestore.register(types_from_definition(msgdef, msgtype))
-        except Exception as error:  # noqa: B902 - rosbags' parser raises many kinds
-            raise BagError(f'the bag\'s embedded definition of {msgtype} cannot be used: '
-                           f'{error}') from None
+    typestore = _typestore(installed, tuple(sorted(embedded.items())))
     if embedded:
         report.info(f'  definitions: embedded in the bag for {", ".join(sorted(embedded))}')
     for topic in topics:
@@ -157,12 +204,19 @@ def _bag_typestore(topics, report):
 
 
 def _read_messages(reader, topics, typestore, report):
-    """Decode every message of ``topics`` (Topics), in log-time order, into their lists."""
+    """Decode every message of ``topics`` (Topics), in log-time order, into their lists.
+
+    Every message of the bag is read, of other topics too, and counted: return the
+    :class:`~lift_kinematics.bags.metadata.Tally`.
+    """
     by_id = {t.connection.id: t for t in topics}
     undecodable = []
-    for connection, log_ns, raw in reader.messages(
-            connections=[t.connection for t in by_id.values()]):
-        topic = by_id[connection.id]
+    tally = Tally()
+    for connection, log_ns, raw in reader.messages(connections=reader.connections):
+        tally.add(connection, log_ns)
+        topic = by_id.get(connection.id)
+        if topic is None:
+            continue
         topic.read += 1
         try:
             message = typestore.deserialize_cdr(raw, connection.msgtype)
@@ -174,15 +228,29 @@ def _read_messages(reader, topics, typestore, report):
         topic.messages.append(message)
     if undecodable:
         report.fail_each('messages that cannot be decoded', undecodable)
-    for topic in by_id.values():
-        declared = topic.connection.msgcount
-        if declared and topic.read < declared:
-            report.fail(f'{topic.name}: the bag declares {declared} messages but holds only '
-                        f'{topic.read} (truncated or corrupt file)')
+    return tally
 
 
-def read_bag(path, report, node_filter, measured_topic=None):
+def _compare_metadata(reader, tally, report, allow_cut):
+    """Fail (or, with ``allow_cut``, take as cut) a bag whose metadata and storage disagree."""
+    problems = disagreements(reader, tally)
+    if not problems:
+        return
+    if allow_cut:
+        report.cut = report.cut or ('its metadata and storage disagree (--allow-cut: checked '
+                                    'as a cut recording)')
+        report.info('metadata and storage disagree: ' + '; '.join(problems))
+        return
+    report.fail("the bag's metadata and its storage disagree (a truncated or corrupt file, "
+                'or metadata not of this storage; --allow-cut checks what the storage holds '
+                'as a cut recording): ' + '; '.join(problems))
+
+
+def read_bag(path, report, node_filter, measured_topic=None, allow_cut=False):
     """Read the bag at ``path``; return (our topics as {node name: {kind: Topic}}, measured).
+
+    The metadata is compared with the storage (:mod:`lift_kinematics.bags.metadata`): a
+    disagreement fails, or with ``allow_cut`` marks the recording as cut.
 
     :param node_filter: a fully qualified node name, or None for every node found
     :param measured_topic: the topic of the measured car's sensor_msgs/JointState (e.g. a
@@ -217,7 +285,8 @@ def read_bag(path, report, node_filter, measured_topic=None):
             topics = [t for g in groups.values() for t in g.values()]
             topics += [measured] if measured is not None else []
             typestore = _bag_typestore(topics, report)
-            _read_messages(reader, topics, typestore, report)
+            tally = _read_messages(reader, topics, typestore, report)
+            _compare_metadata(reader, tally, report, allow_cut)
             return groups, measured
     except BagError:
         raise

@@ -1,0 +1,282 @@
+"""Which set-point each value of ``~/reference_velocity`` or ``~/velocity_command`` is of.
+
+At each tick the node publishes the set-point, then its velocity on both topics, so the
+n-th value of a run of the node is the velocity of its n-th tick. A value carries no stamp:
+what identifies its tick is its order, among the values and against the set-points in the
+bag (by log time), and the recorder's losses and delays blur both. check-bag pairs them by
+what the recorder can and cannot do (a model, stated in docs/bags.md):
+
+- each topic keeps its order, and the recorder may lose any message of any topic (a lost
+  set-point leaves a tick whose stamp lies between the stamps around it, in a step with
+  room for it: :func:`lift_kinematics.bags.ticks.lost_tick_room`);
+- a value is logged after the set-point of its own tick and before the next set-point
+  (*settled*), unless a delivery burst delays one topic: then at most :data:`LATENESS`
+  set-points away from its own, and the recorder is caught up again within :data:`BURST`
+  values (it takes whatever waits whenever it runs).
+
+A pairing is an assignment of the values, in order, to strictly later and later ticks (the
+received set-points and the lost ticks between them), within those bounds. A value paired
+with a set-point must equal its velocity; one paired with a lost tick must lie within the
+reference's velocity between the set-points around it (before the first or after the last
+set-point of the run, within the reference's velocity there; not checked where the bag does
+not tell the reference). The values pass if some pairing holds them all
+(:func:`pair_values`, a dynamic programme over the values); then a value is *exact* if the
+received set-points it may be of in such pairings are one (it equals that one's velocity,
+whatever lost tick it may be of instead), *ambiguous* if several (each with its velocity:
+at rest, say). If none does, the failures reported are the values that differ from their
+set-point in the pairing closest to log-time order (the fewest values not settled, then the
+fewest that differ): a value that lags its set-point by one, or leads it, fails there,
+however the neighbours' values happen to match.
+"""
+
+import bisect
+import itertools
+from typing import NamedTuple
+
+import numpy as np
+
+LATENESS = 16  # set-points a value may be logged away from its own tick's
+BURST = 50  # values after which a delayed topic has caught up again
+_INF = np.iinfo(np.int64).max // 4
+_UNSETTLED = 1 << 20  # the cost of an unsettled value where values may differ (outranks one)
+
+EXACT, AMBIGUOUS, LOST, UNCHECKED = 'exact', 'ambiguous', 'lost', 'unchecked'
+
+
+class Points(NamedTuple):
+    """A run's set-points as the pairing needs them (arrays in order, SI units)."""
+
+    log_ns: np.ndarray  # log times, ns
+    stamp_ns: np.ndarray  # header stamps, ns
+    velocity: np.ndarray  # m/s
+    acceleration: np.ndarray  # m/s^2
+    period_ns: np.ndarray  # the stream's period at each step (ns; ticks.tick_periods)
+    max_jerk: float  # the largest jerk limit of the run's motions (m/s^3), inf if none
+    log_rate: float  # the least log time a stretch of ticks takes per ns of stamps
+
+
+class Slots:
+    """The ticks values may be of: blocks of a set-point and the lost ticks after it.
+
+    Block -1 holds the ticks before the first set-point, block b >= 0 set-point b and the
+    ticks lost after it (the last block: after the last set-point). A set-point's slot
+    takes its velocity. The i-th tick lost after set-point b lies in (s_b + (i - 1) T,
+    s_b + (i + 1) T] (T the stream's period: a tick is late by less than one), before the next
+    set-point, and is logged no earlier than set-point b plus (i - 1) T at the stream's least
+    log rate (:class:`Points`); it takes a velocity the reference takes there: between the
+    set-points' where its window is the whole gap (the reference is continuous), never
+    further from set-point b's than the acceleration allows, and within the reference's
+    exact span there (computed for the slots that need it only).
+    """
+
+    def __init__(self, points, room, counts, span, tolerance):
+        """Lay the slots out.
+
+        :param points: the run's :class:`Points`
+        :param room: ticks that may be lost after each set-point but the last
+        :param counts: how many values may be of each block (-1 first): its slots' bound
+        :param span: f(t0, t1) -> (lowest, highest) velocity (m/s) of the reference over
+            [t0, t1] (ns), None where the bag does not tell it
+        """
+        velocity, stamps, log = points.velocity, points.stamp_ns, points.log_ns
+        n = velocity.size
+        self._span, self._tolerance = span, tolerance
+        room = np.append(np.asarray(room, dtype=np.int64), counts[-1])
+        caps = np.array([counts[0]] + [min(r, c) for r, c in zip(room, counts[1:])],
+                        dtype=np.int64)
+        # Slots: block -1's lost ticks, then each set-point followed by its lost ticks.
+        sizes = caps + np.append(0, np.ones(n, dtype=np.int64))
+        self.block = np.repeat(np.arange(-1, n), sizes)
+        self.first = np.concatenate(([0], np.cumsum(sizes)))
+        self.lost = np.ones(self.block.size, dtype=bool)
+        self.lost[self.first[1:-1]] = False
+        rank = np.arange(self.block.size) - self.first[self.block + 1] + (self.block < 0)
+        rank[self.block < 0] = caps[0] + 1 - rank[self.block < 0]  # ticks before s_0
+        period = np.concatenate(([points.period_ns[0] if n > 1 else 0], points.period_ns,
+                                 [points.period_ns[-1] if n > 1 else 0]))[self.block + 1]
+        anchor = np.maximum(self.block, 0)  # the set-point a lost tick is placed from
+        sign = np.where(self.block < 0, -1, 1)
+        self.t0 = stamps[anchor] + sign * np.where(sign > 0, rank - 1, rank + 1) * period
+        self.t1 = stamps[anchor] + sign * np.where(sign > 0, rank + 1, rank - 1) * period
+        self.t0 += sign > 0
+        self.t1 -= sign < 0
+        inside = (self.block >= 0) & (self.block < n - 1)
+        following = stamps[np.minimum(self.block + 1, n - 1)] - 1
+        self.t1 = np.where(inside, np.minimum(self.t1, following), self.t1)
+        whole = inside & (self.t0 <= stamps[anchor] + 1) & (self.t1 >= following)
+        after = np.append(velocity[1:], np.nan)[anchor]
+        ends = np.vstack([velocity[anchor], np.where(whole, after, velocity[anchor])])
+        self.low = np.where(self.lost, np.where(whole, ends.min(axis=0), np.inf),
+                            velocity[anchor]) - tolerance
+        self.high = np.where(self.lost, np.where(whole, ends.max(axis=0), -np.inf),
+                             velocity[anchor]) + tolerance
+        reach = np.abs(np.where(sign > 0, self.t1, self.t0) - stamps[anchor]) * 1e-9
+        slope = (np.abs(points.acceleration[anchor]) + points.max_jerk * reach) * reach
+        self.outer_low = np.where(self.lost, velocity[anchor] - slope, np.nan) - tolerance
+        self.outer_high = np.where(self.lost, velocity[anchor] + slope, np.nan) + tolerance
+        self.earliest = np.where(self.lost & (self.block >= 0),
+                                 log[anchor] + (rank - 1) * period * points.log_rate, -np.inf)
+        self.unknown = self.lost & np.isinf(slope)
+        self._narrowed = set()  # slots whose outer bounds are the exact span already
+
+    def _exact(self, slots):
+        """Narrow the outer bounds of ``slots`` to the reference's exact span there."""
+        for k in slots:
+            found = self._span(int(self.t0[k]), int(self.t1[k]))
+            if found is not None:
+                self.outer_low[k] = max(self.outer_low[k], found[0] - self._tolerance)
+                self.outer_high[k] = min(self.outer_high[k], found[1] + self._tolerance)
+        self._narrowed.update(slots)
+
+    def holds(self, slots, values):
+        """Return whether each slot of ``slots`` (an array) may take ``values`` (same shape)."""
+        ok = (self.low[slots] <= values) & (values <= self.high[slots])
+        band = ~ok & self.lost[slots] & (self.outer_low[slots] <= values) & (
+            values <= self.outer_high[slots])
+        if band.any():
+            self._exact(sorted(set(np.unique(slots[band]).tolist()) - self._narrowed))
+            ok |= band & (self.outer_low[slots] <= values) & (values <= self.outer_high[slots])
+        return ok
+
+    def in_time(self, slots, log_ns):
+        """Return whether a value logged at ``log_ns`` may be of each slot of ``slots``."""
+        return log_ns >= self.earliest[slots]
+
+    def candidates(self, c, values, log_ns, check=True):
+        """Return, per value, its candidate slots and whether each is settled there.
+
+        :param c: per value, the set-point logged before it (-1: none)
+        :param log_ns: per value, its log time (ns)
+        :param check: only the slots whose range holds the value (else every slot in reach)
+        :return: ([slot lists], [settled lists], [holds lists]), slots increasing
+        """
+        top = self.first.size - 2  # the last block, + 1
+        lo = self.first[np.maximum(c - LATENESS, -1) + 1]
+        hi = self.first[np.minimum(c + LATENESS, top - 1) + 2]
+        width = int(np.max(hi - lo)) if c.size else 0
+        grid = lo[:, None] + np.arange(width)[None, :]
+        inside = grid < hi[:, None]
+        grid = np.minimum(grid, max(self.block.size - 1, 0))
+        inside &= self.in_time(grid, log_ns[:, None])
+        fits = self.holds(grid, np.broadcast_to(values[:, None], grid.shape))
+        if check:
+            inside &= fits
+        calm = self.block[grid] == c[:, None]
+        rows = np.split(np.arange(inside.size)[inside.ravel()],
+                        np.cumsum(inside.sum(axis=1))[:-1])
+        return tuple([flat[r].tolist() for r in rows]
+                     for flat in (grid.ravel(), calm.ravel(), fits.ravel()))
+
+
+def _forward(slots, calm, cap, fits=None):
+    """Run the programme forward: per value, the best cost of each candidate slot.
+
+    The cost is the length of the run of unsettled values ending there (at most ``cap``,
+    else _INF); with ``cap`` None, the number of unsettled values so far and, below that in
+    rank, of values that differ from their slot (``fits``: per value, whether each slot
+    holds it).
+    """
+    out, previous, prefix = [], None, None
+    for i, (mine, settled) in enumerate(zip(slots, calm)):
+        best = []
+        for j, (s, quiet) in enumerate(zip(mine, settled)):
+            if previous is None:
+                before = 0
+            else:
+                k = bisect.bisect_left(previous, s)  # candidates of the value before, < s
+                before = prefix[k - 1] if k else _INF
+            if before >= _INF:
+                best.append(_INF)
+            elif cap is None:
+                best.append(before + _UNSETTLED * (not quiet) + (not fits[i][j]))
+            else:
+                run = 0 if quiet else before + 1
+                best.append(run if run <= cap else _INF)
+        out.append(best)
+        previous, prefix = mine, list(itertools.accumulate(best, min))
+    return out
+
+
+def _backward(slots, calm, cap):
+    """Run the programme backward (:func:`_forward` on the values reversed, slots mirrored)."""
+    out = _forward([[-s for s in mine[::-1]] for mine in slots[::-1]],
+                   [quiet[::-1] for quiet in calm[::-1]], cap)
+    return [best[::-1] for best in out[::-1]]
+
+
+def _path(slots, forward, lost):
+    """Return one slot per value along the programme's best path, from the end back.
+
+    Of the best predecessors, a set-point before a lost tick (a loss is not assumed where
+    none is needed), then the latest (the nearest to log order).
+    """
+    path = [0] * len(slots)
+    bound = None
+    for i in range(len(slots) - 1, -1, -1):
+        choice = min((2 * f + bool(lost[s]), -s) for s, f in zip(slots[i], forward[i])
+                     if f < _INF and (bound is None or s < bound))
+        path[i] = bound = -choice[1]
+    return path
+
+
+class Pairing(NamedTuple):
+    """What :func:`pair_values` found for the values of one run (see the module docstring)."""
+
+    ok: bool  # whether some pairing holds every value
+    # Per value, EXACT (of one received set-point in the pairings that give it one),
+    # AMBIGUOUS (of one of several, each with its value), LOST (of a lost tick in every
+    # pairing, within the reference there) or UNCHECKED (of a tick where the bag does not
+    # tell the reference); all EXACT if not ``ok``.
+    kind: list
+    pair: np.ndarray  # per value, its set-point (index) in the pairing reported, -1: a lost tick
+    failed: list  # indices of the values that differ from their set-point (if not ``ok``)
+    lost: int  # set-points without a value in the pairing reported, between its first and last
+
+
+def pair_values(log_ns, values, points, room, span, tolerance):
+    """Pair one run's values with its set-points; return a :class:`Pairing`.
+
+    :param log_ns: the values' log times (ns), in order; :param values: their m/s
+    :param points: the run's :class:`Points`
+    :param room: lost ticks that may lie after each set-point but the last
+        (:func:`lift_kinematics.bags.ticks.lost_tick_room`)
+    :param span: f(t0, t1) -> (lowest, highest) velocity (m/s) of the reference over
+        [t0, t1] (ns), None where the bag does not tell it
+    """
+    c = np.searchsorted(points.log_ns, log_ns, side='right') - 1  # the set-point logged before
+    n = points.velocity.size
+    reach = np.zeros(n + 1, dtype=np.int64)  # values that may be of each block (-1 first)
+    np.add.at(reach, np.clip(c, -1, n - 1) + 1, 1)
+    near = np.convolve(reach, np.ones(2 * LATENESS + 1, dtype=np.int64), mode='same')
+    slots = Slots(points, room, near, span, tolerance)
+    candidates, calm, _ = slots.candidates(c, values, log_ns)
+    forward = _forward(candidates, calm, BURST)
+    ok = bool(values.size == 0 or min(forward[-1], default=_INF) < _INF)
+    if ok:
+        backward = _backward(candidates, calm, BURST)
+        kind = [_kind(slots, [s for s, f, g, quiet in zip(mine, fs, gs, settled)
+                              if f < _INF and g < _INF and (quiet or f + g - 1 <= BURST)])
+                for mine, fs, gs, settled in zip(candidates, forward, backward, calm)]
+        path = _path(candidates, forward, slots.lost)
+        failed = []
+    else:  # the pairing nearest to log order, whatever the values say
+        everywhere, quiet, fits = slots.candidates(c, values, log_ns, check=False)
+        path = _path(everywhere, _forward(everywhere, quiet, None, fits), slots.lost)
+        failed = np.flatnonzero(~slots.holds(np.array(path, dtype=np.int64), values)).tolist()
+        kind = [EXACT] * values.size
+    pair = np.array([-1 if slots.lost[s] else slots.block[s] for s in path], dtype=np.int64)
+    used = pair[pair >= 0]
+    lost = int(used.max() - used.min() + 1 - np.unique(used).size) if used.size else 0
+    return Pairing(ok, kind, pair, failed, lost)
+
+
+def _kind(slots, feasible):
+    """Return the kind of a value that may be at slots ``feasible`` (a list).
+
+    A value that may be a received set-point's equals that set-point's velocity, whatever
+    lost tick it may be of instead: EXACT if one set-point, AMBIGUOUS if several.
+    """
+    blocks = {int(slots.block[s]) for s in feasible if not slots.lost[s]}
+    if blocks:
+        return EXACT if len(blocks) == 1 else AMBIGUOUS
+    return UNCHECKED if any(slots.unknown[s] for s in feasible) else LOST
