@@ -205,7 +205,7 @@ def test_cli_synopsis_lists_every_bag_option():
     lines = {line.split()[1]: line for line in synopsis.splitlines()}
     commands = next(action for action in build_parser()._actions
                     if action.dest == 'command').choices
-    for name in ('record', 'check-bag', 'reindex'):
+    for name in ('record', 'check-bag', 'reindex', 'ride-quality'):
         options = [max(action.option_strings, key=len) for action in commands[name]._actions
                    if action.option_strings and action.dest != 'help']
         assert all(re.search(rf'\[{option}\b', lines[name]) for option in options), (
@@ -233,6 +233,8 @@ NOT_RUN = {
                                'test_sim_launch.py record and check bags so',
     'lift-kinematics check-bag ': 'the bag of the record before it',
     'lift-kinematics reindex ': 'the bag of a recorder killed',
+    'lift-kinematics ride-quality ': 'the bag of a recorded run: test/e2e/'
+                                     'test_ride_quality_sim.py records one and reports it',
     'wait': 'for the record before it',
     'ros2 bag record ': 'rosbag2 is not on PyPI (lift-kinematics record is)',
     'ros2 launch ': 'no ros2 launch on PyPI: tools/run_sim.sh starts what sim.launch.py does '
@@ -464,10 +466,11 @@ def readme_goal():
     return action, action_type, yaml.safe_load(fields)
 
 
-def test_readme_goal_reaches_its_floor(readme_node, ros_probe):
+def test_readme_goal_reaches_its_floor(fresh_node, ros_probe):
     """The README's goal is the table's action, with its fields; sent as written, it arrives."""
     from lift_kinematics_interfaces.action import GoToFloor
     from rclpy.action import ActionClient
+    fresh_node()
     action, action_type, fields = readme_goal()
     assert action == '/lift_kinematics/go_to_floor'
     assert interface_table()['go_to_floor'][:2] == ('action', action_type)
