@@ -106,7 +106,7 @@ class NodeMessages(Listener):
                                             knots.velocity.tolist(),
                                             knots.acceleration.tolist())]))
 
-    def reference(self, r, now_ns):
+    def reference(self, r, now_ns, door):
         types = STORE.types
         self._publish('reference', types[topics.REFERENCE_TYPE](
             header=_header(now_ns), journey_id=r.motion_id,
