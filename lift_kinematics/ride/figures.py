@@ -106,6 +106,8 @@ def run_figures(t, acceleration, rate, run, position=None, target=None, doors_cl
     slope = vibration.running_slope(a, rate, JERK_WINDOW_S)[inside]
     jerk = np.abs(slope)
     result['max_jerk'] = float(np.nanmax(jerk)) if np.any(np.isfinite(jerk)) else None
+    if result['max_jerk'] is None:
+        missing.append(f'max_jerk: no {JERK_WINDOW_S:g} s window of whole samples in the run')
     near_up = ti[up & (along >= PLATEAU_FRACTION * result['max_acceleration'])]
     near_down = ti[down & (-along >= PLATEAU_FRACTION * result['max_deceleration'])]
     splits = [0.5 * (near_up[0] + near_up[-1]), middle, 0.5 * (near_down[0] + near_down[-1])]

@@ -1536,19 +1536,19 @@ def test_recorder_started_late_gets_the_journey(lift, tmp_path):
 
 
 def test_record_stops_after_duration(lift, tmp_path):
-    # A journey first, as the module's other tests start theirs: run first in the module (the
-    # fixture's node just ready, nothing asked of it) this recorder took no message at all in
-    # its 3 s, though the node said it streams; not yet understood (the closing note).
+    # A new DDS participant may take up to Fast DDS's 3 s re-announce period to discover the
+    # node (0-3.0 s over 30 starts, docs/node.md's duplicate look): a 3 s recording could hold
+    # nothing. 6 s, with a journey started, always holds the stream.
     lift.start(0.5, 5.0, 2.0, 8.0)
     result = subprocess.run(
         [sys.executable, '-m', 'lift_kinematics.cli', 'record', str(tmp_path / 'short'),
-         '--storage', 'sqlite3', '--duration', '3', '--node', lift.process.fqn],
+         '--storage', 'sqlite3', '--duration', '6', '--node', lift.process.fqn],
         capture_output=True, text=True, timeout=TIMEOUT, stdin=subprocess.DEVNULL)
     assert result.returncode == 0, result.stdout + result.stderr
     stopped = re.search(r'record: stopped after (\d+\.\d+) s', result.stdout)
     # Never before the duration; after it at the recorder's next spin (0.1 s at most), which
     # a loaded machine may hold back (a bound of 3.05 s failed once, at a load of 17).
-    assert stopped and 3.0 <= float(stopped[1]) < 4.0, result.stdout
+    assert stopped and 6.0 <= float(stopped[1]) < 7.0, result.stdout
     report, text = check_report(tmp_path / 'short', allow_no_journey=True)
     assert not report.problems, text + result.stdout
     assert len(read_bag(tmp_path / 'short')[lift.process.topic('reference')]) > 10

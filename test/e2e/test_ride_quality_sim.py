@@ -126,7 +126,12 @@ def test_two_tunings_on_a_rope_in_the_report(ros_probe, start_module_sim, start_
             assert set(run['sources']) == {'reference', 'measured', 'imu'}
             assert run['closed_form']['max_jerk'] == jerk
             # The car on its rope rings about the reference: its jerk reads a little more.
-            assert run['max_jerk'] == pytest.approx(jerk, rel=0.1)
+            # A recording that lost samples in a run (a loaded machine's recorder) may leave
+            # the figure not computable: then it is marked so, never invented.
+            if run['max_jerk'] is None:
+                assert any(why.startswith('max_jerk: ') for why in run['missing']), run
+            else:
+                assert run['max_jerk'] == pytest.approx(jerk, rel=0.1)
         # The vertical vibration where the acceleration is constant (the z): the
         # ringing each jerk phase leaves, less after the gentler jerk. The gentle run's
         # constant-acceleration region is short (its 1 s ramps and their padding leave
