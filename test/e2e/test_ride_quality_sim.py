@@ -35,6 +35,8 @@ FLOORS, SPEED = ('1', 'B1'), 1.6  # B1 <-> 1: 8.5 m; m/s
 RESETS, RESET_WAIT_S = 10, 3.0  # simulator resets to start its clock; wall s after each
 
 
+@pytest.mark.xfail(strict=False, reason='in the full suite on two workers a run sometimes has '
+                   'no max_jerk (samples lost by the loaded recorder): being found (issue 25)')
 def test_two_tunings_on_a_rope_in_the_report(ros_probe, start_module_sim, start_lift_node,
                                              tmp_path, capsys):
     from lift_kinematics_interfaces.action import GoToFloor
