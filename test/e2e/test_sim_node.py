@@ -139,6 +139,11 @@ def test_trajectory_lockstep_tracks_then_reset(ros_probe, start_sim, topics, cap
                                         'lift_shaft'))
     pause_ns = _up_to_tick(start_ns + int(KNOTS.time_ns[-1]) + PERIOD_NS)
     wait_waiting(ros_probe, clock, pause_ns)  # it waits again past the end
+    # /clock is no proof that /joint_states caught up: wait for the state stamped where the
+    # simulator waits, so the whole run is checked and no earlier state arrives after the
+    # reset below (each topic keeps its order).
+    assert ros_probe.spin_until(lambda: any(
+        stamp_ns(m.header.stamp) == pause_ns for m in states.messages), CALL_TIMEOUT_S)
     error = tracking(states, start_ns, pause_ns)
     t_ns, _, _ = recorded(states, start_ns, pause_ns)
     worst = np.abs(error).max()
