@@ -19,7 +19,8 @@ import time
 from lift_kinematics.car.announcement import KIND_NAMES
 from lift_kinematics.bags.typestore import BagError, installed_typestore, message_definition
 from lift_kinematics.ros.qos import (
-    RECORD_CAR_STATE_QOS, RECORD_JOURNEY_QOS, RECORD_STREAM_QOS, RECORD_TRAJECTORY_QOS)
+    RECORD_CAR_STATE_QOS, RECORD_JOURNEY_QOS, RECORD_SENSOR_QOS, RECORD_STREAM_QOS,
+    RECORD_TRAJECTORY_QOS)
 from lift_kinematics.ros.topics import (
     CAR_STATE_TYPE, COMMAND_TYPE, IMU_TYPE, JOINT_STATE_TYPE, JOURNEY_TYPE, OUTPUT_TOPICS,
     REFERENCE_TYPE, TOPIC_TYPES, TRAJECTORY_TYPE, VELOCITY_TYPE)
@@ -102,8 +103,10 @@ class BagRecorder:
         self.joint_states = joint_states
         if joint_states is not None:
             self.topics[joint_states] = JOINT_STATE_TYPE
+            qos[joint_states] = RECORD_SENSOR_QOS
         if imu is not None:
             self.topics[imu] = IMU_TYPE
+            qos[imu] = RECORD_SENSOR_QOS
         self.outputs = [f'{target}/{kind}' for kind in OUTPUT_TOPICS]
         self._target = target.rsplit('/', 1)  # (namespace, name)
         self._stream_topics = [f'{target}/reference', f'{target}/reference_velocity']

@@ -28,6 +28,10 @@ from rosbags.typesys import get_typestore, Stores
 
 SOURCES = ('closed form', 'reference', 'measured', 'imu')
 GAP_PERIODS = 2.5  # a step longer than this many sample periods is a gap in the signal
+# s: the longest gap a run's figures are taken across (the filters on the straight line
+# bridging it, the figures at the real samples only); a longer one (bridged too, for finding
+# the runs) leaves the figures of a run it falls in uncomputed.
+MAX_BRIDGE_S = 0.1
 MAX_DOOR_LEAD_S = 60.0  # s: a door closing this long before a run is not its own
 DOOR_CLOSING = 3  # lift_kinematics_interfaces/msg/CarState DOOR_CLOSING
 
@@ -35,12 +39,16 @@ DOOR_CLOSING = 3  # lift_kinematics_interfaces/msg/CarState DOOR_CLOSING
 class Source:
     """One source's signal: uniform times (s), (n, 3) acceleration (m/s^2), position or None.
 
-    Stamps that repeat (a message sent again) are dropped; ``problems`` lists what makes a
-    run's figures of this source not computable (gaps, NaN), as (t0, t1, why).
+    Stamps that repeat (a message sent again) are dropped. A gap of lost samples is bridged:
+    samples at the signal's period put in it on the straight line between the real samples
+    either side (``real`` False there; ``bridged`` lists each gap as (t, length s)), for the
+    filters, which need uniform samples. ``problems`` lists what makes a run's figures of
+    this source not computable (a gap longer than :data:`MAX_BRIDGE_S`, NaN), as
+    (t0, t1, why).
     """
 
     def __init__(self, name, stamps_ns, acceleration, specific_force, position=None):
-        """Sort by stamp, drop repeats, find the rate, the gaps and the NaN samples."""
+        """Sort by stamp, drop repeats, find the rate, bridge gaps, find NaN samples."""
         self.name, self.specific_force = name, specific_force
         stamps_ns = np.asarray(stamps_ns, dtype=np.int64)
         order = np.argsort(stamps_ns, kind='stable')
@@ -49,12 +57,18 @@ class Source:
         self.t = stamps_ns[order] * 1e-9
         self.acceleration = np.asarray(acceleration, dtype=np.float64)[order]
         self.position = None if position is None else np.asarray(position)[order]
-        self.problems = []
+        self.problems, self.bridged = [], []
         steps = np.diff(self.t)
         self.rate = 1.0 / float(np.median(steps)) if steps.size else 0.0
-        for k in np.nonzero(steps > GAP_PERIODS / self.rate)[0] if steps.size else ():
-            self.problems.append((self.t[k], self.t[k + 1],
-                                  f'a gap of {steps[k]:.3f} s in the samples'))
+        self.real = np.ones(self.t.size, dtype=bool)
+        for k in np.nonzero(steps > GAP_PERIODS / self.rate)[0][::-1] if steps.size else ():
+            if steps[k] > MAX_BRIDGE_S:
+                self.problems.insert(0, (self.t[k], self.t[k + 1],
+                                         f'a gap of {steps[k]:.3f} s in the samples (longer '
+                                         f'than the {MAX_BRIDGE_S:g} s figures are taken '
+                                         'across)'))
+            self.bridged.insert(0, (self.t[k], steps[k]))
+            self._bridge(k, round(steps[k] * self.rate))
         bad = ~np.all(np.isfinite(self.acceleration), axis=1)
         if bad.any():
             good = ~bad
@@ -66,6 +80,17 @@ class Source:
             self.nan_count = int(bad.sum())
         else:
             self.nan_count = 0
+
+    def _bridge(self, k, periods):
+        """Put ``periods`` - 1 samples, evenly spaced, on the line from sample k to k + 1."""
+        t0, t1 = self.t[k], self.t[k + 1]
+        fraction = np.arange(1, periods) / periods
+        line = (lambda x: x[k] + np.multiply.outer(fraction, x[k + 1] - x[k]))
+        self.t = np.insert(self.t, k + 1, t0 + fraction * (t1 - t0))
+        self.acceleration = np.insert(self.acceleration, k + 1, line(self.acceleration), axis=0)
+        if self.position is not None:
+            self.position = np.insert(self.position, k + 1, line(self.position))
+        self.real = np.insert(self.real, k + 1, np.zeros(fraction.size, dtype=bool))
 
     def problem_in(self, t0, t1):
         """Return why figures over [t0, t1] (s) cannot be computed, or ''."""
@@ -124,7 +149,8 @@ def _node_sources(topics, measured, joint_name, report):
             source = Source('measured', stamps, np.zeros((len(states), 3)), False,
                             [m.position[i] for m, i in zip(states, index)])
             velocity = {time_ns(m.header.stamp): m.velocity[i] for m, i in zip(states, index)}
-            v = np.array([velocity[round(t * 1e9)] for t in source.t])
+            real = source.t[source.real]
+            v = np.interp(source.t, real, [velocity[round(t * 1e9)] for t in real])
             if source.t.size > 2:
                 source.acceleration[:, 2] = np.gradient(v, source.t)
             sources['measured'] = source
@@ -174,9 +200,10 @@ def _source_figures(source, run, target, doors):
     if problem:
         return {'missing': [f'{problem} within the run: its figures are not computed']}, None
     if run.stop is None:
-        return speed_up_figures(source.t, source.acceleration, source.rate, run), None
+        return speed_up_figures(source.t, source.acceleration, source.rate, run,
+                                source.real), None
     figures = run_figures(source.t, source.acceleration, source.rate, run, source.position,
-                          target, doors, series=True)
+                          target, doors, series=True, real=source.real)
     return figures, figures.pop('series')
 
 
@@ -215,9 +242,13 @@ def ride_quality(path, node=None, joint_states='/joint_states', joint_name='lift
             continue
         runs[name] = find_runs(source.t, source.acceleration[:, 2], source.rate,
                                source.specific_force)
-        notes.append(f'{name}: {len(source.t)} samples at {source.rate:.4g} Hz, '
+        notes.append(f'{name}: {int(source.real.sum())} samples at {source.rate:.4g} Hz, '
                      f'{len(runs[name])} run(s)'
-                     + (f', {source.nan_count} NaN sample(s)' if source.nan_count else ''))
+                     + (f', {source.nan_count} NaN sample(s)' if source.nan_count else '')
+                     + (f', {len(source.bridged)} gap(s) bridged (the longest '
+                        f'{max(length for _, length in source.bridged):.3f} s, at '
+                        f'{max(source.bridged, key=lambda gap: gap[1])[0]:.3f} s)'
+                        if source.bridged else ''))
     primary = next((name for name in ('imu', 'measured', 'reference') if runs.get(name)), None)
     journeys = topics.get('journey').messages if 'journey' in topics else []
     car_states = topics.get('car_state').messages if 'car_state' in topics else []

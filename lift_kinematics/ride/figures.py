@@ -23,7 +23,16 @@ motion channel (the 10 Hz two-pole Butterworth):
   to B2 (500 mm before the stop): x and y Wd-weighted, z Wk-weighted in its constant- and
   non-constant-acceleration regions.
 
-A figure that cannot be computed is None and ``missing`` says why; none is invented.
+A figure that cannot be computed is None and ``missing`` says why, each reason beginning with
+the figure's name (``max_jerk: ...``, ``j3: ...``); none is invented.
+
+A signal with bridged gaps (``real``: False at the samples put in a gap by a straight line,
+:mod:`lift_kinematics.bags.ride_quality`; the filters need uniform samples) has every figure
+taken at its real samples only: the extremes, percentiles and vibration half-cycles over the
+real samples, the jerk by least squares on the real samples' own times in each 0.5 s window
+(:func:`~lift_kinematics.ride.vibration.running_slope`); a window of the run that holds
+fewer than :data:`~lift_kinematics.ride.vibration.MIN_REAL_FRACTION` real samples leaves
+``max_jerk`` (and its phase's jerk) None: its largest slope is not known.
 
 A run cut by the signal's end (no stop) whose speed-up is whole (``run.speed_up_end``) has
 its speed-up's figures (:func:`speed_up_figures`): ``max_acceleration``, ``a95_acceleration``
@@ -55,11 +64,44 @@ def _percentile(values):
     return float(np.percentile(values, 95)) if values.size else None
 
 
+def _largest_jerk(name, jerk, where, ti, fraction):
+    """Return (the largest of ``jerk`` over ``where``, '') or (None, why) for figure ``name``.
+
+    :param jerk: the running slope's magnitude at the run's samples ``ti`` (NaN: not fitted)
+    :param fraction: per sample, the fraction of its window's samples that are real
+    """
+    if not where.any():
+        return None, f'{name}: no sample of the run in this jerk phase'
+    unknown = np.flatnonzero(where & np.isnan(jerk))
+    if not unknown.size:
+        return float(np.max(jerk[where])), ''
+    k = unknown[0]
+    return None, (f'{name}: the {JERK_WINDOW_S:g} s window at {ti[k]:.3f} s holds '
+                  f'{fraction[k]:.1%} of its samples, fewer than '
+                  f'{vibration.MIN_REAL_FRACTION:.0%}: its slope is not known')
+
+
+def _jerks(a, rw, inside, ti, rate, parts):
+    """Return ([figure or None per part], reasons): the largest |jerk| over each part.
+
+    :param a: the motion channel over the window (its samples real where ``rw``)
+    :param parts: [(figure name, boolean mask over the run's samples ``ti``), ...]
+    """
+    jerk = np.abs(vibration.running_slope(a, rate, JERK_WINDOW_S, rw)[inside])
+    fraction = vibration.real_fraction(rw, rate, JERK_WINDOW_S)[inside]
+    values, reasons = [], []
+    for name, where in parts:
+        value, why = _largest_jerk(name, jerk, where, ti, fraction)
+        values.append(value)
+        reasons += [why] if why else []
+    return values, reasons
+
+
 def run_figures(t, acceleration, rate, run, position=None, target=None, doors_closing=None,
-                series=False):
+                series=False, real=None):
     """Return the figures of ``run`` as a dict (see the module docstring).
 
-    :param t: sample times (s), uniform at ``rate`` (Hz)
+    :param t: sample times (s), uniform at ``rate`` (Hz; bridged samples included)
     :param acceleration: (n, 3) x, y, z (m/s^2): z the specific force if ``run.gravity`` is
         not 0 (it is subtracted), x and y lateral
     :param run: a complete :class:`~lift_kinematics.ride.runs.Run` (start and stop known)
@@ -67,28 +109,31 @@ def run_figures(t, acceleration, rate, run, position=None, target=None, doors_cl
     :param target: the floor's position the run ends at (m), or None
     :param doors_closing: when the doors started closing before the run (s), or None
     :param series: also return the signals drawn by a plot under ``'series'``
+    :param real: per sample, False where a gap was bridged (None: every sample is real)
     :return: {figure: value or None, 'jerks': [j1..j4], 'vibration': {...}, 'boundaries':
         {B0..B3}, 'missing': [why, ...]}
     """
     missing = []
+    real = np.ones(len(t), dtype=bool) if real is None else np.asarray(real, dtype=bool)
     b0 = run.start - B0_S if doors_closing is None else min(run.start, doors_closing) - B0_S
     b3 = run.stop + B3_S
     window = (t >= b0 - SETTLE_S) & (t <= b3)
     tw, xyz = t[window], np.asarray(acceleration, dtype=np.float64)[window]
+    rw = real[window]
     a_z = xyz[:, 2] - run.gravity
     a = lowpass(a_z, rate)
     inside = (tw >= run.start) & (tw <= run.stop)
-    ti, ai = tw[inside], a[inside]
+    ti, ai, ri = tw[inside], a[inside], rw[inside]
     v = cumulative_trapezoid(ai, ti, initial=0.0)
     v -= v[-1] * (ti - ti[0]) / (ti[-1] - ti[0])  # at rest at both ends
     speed = run.sign * v
     travelled = cumulative_trapezoid(speed, ti, initial=0.0)
-    v_max = float(speed.max())
-    fast = np.nonzero(speed >= SPEED_BAND[1] * v_max)[0]
+    v_max = float(speed[ri].max())
+    fast = np.nonzero(ri & (speed >= SPEED_BAND[1] * v_max))[0]
     first95, last95 = ti[fast[0]], ti[fast[-1]]
     middle = 0.5 * (first95 + last95)
     band = (speed >= SPEED_BAND[0] * v_max) & (speed <= SPEED_BAND[1] * v_max)
-    up, down = ti <= middle, ti > middle
+    up, down = (ti <= middle) & ri, (ti > middle) & ri
     along = run.sign * ai
     result = {
         'max_acceleration': float(along[up].max()),
@@ -99,21 +144,18 @@ def run_figures(t, acceleration, rate, run, position=None, target=None, doors_cl
         'distance': float(travelled[-1]),
         'flight_time': float(run.stop - run.start),
     }
-    cruise = (ti >= first95 + V95_MARGIN_S) & (ti <= last95 - V95_MARGIN_S)
+    cruise = (ti >= first95 + V95_MARGIN_S) & (ti <= last95 - V95_MARGIN_S) & ri
     result['v95'] = _percentile(speed[cruise])
     if result['v95'] is None:
         missing.append('v95: less than 2 s at 95 % of the maximum speed')
-    slope = vibration.running_slope(a, rate, JERK_WINDOW_S)[inside]
-    jerk = np.abs(slope)
-    result['max_jerk'] = float(np.nanmax(jerk)) if np.any(np.isfinite(jerk)) else None
-    if result['max_jerk'] is None:
-        missing.append(f'max_jerk: no {JERK_WINDOW_S:g} s window of whole samples in the run')
     near_up = ti[up & (along >= PLATEAU_FRACTION * result['max_acceleration'])]
     near_down = ti[down & (-along >= PLATEAU_FRACTION * result['max_deceleration'])]
     splits = [0.5 * (near_up[0] + near_up[-1]), middle, 0.5 * (near_down[0] + near_down[-1])]
     phases = np.searchsorted(splits, ti, side='right')
-    result['jerks'] = [float(np.nanmax(jerk[phases == k])) if np.any(np.isfinite(
-        jerk[phases == k])) else None for k in range(4)]
+    jerks, reasons = _jerks(a, rw, inside, ti, rate, [('max_jerk', np.ones(ti.size, bool))]
+                            + [(f'j{k + 1}', phases == k) for k in range(4)])
+    result['max_jerk'], result['jerks'] = jerks[0], jerks[1:]
+    missing += reasons
     result['levelling'] = None
     if position is None or target is None:
         missing.append('levelling: ' + ('no position signal' if position is None
@@ -123,17 +165,20 @@ def run_figures(t, acceleration, rate, run, position=None, target=None, doors_cl
     b1 = float(np.interp(BOUNDARY_DISTANCE, travelled, ti))
     b2 = float(np.interp(travelled[-1] - BOUNDARY_DISTANCE, travelled, ti))
     result['boundaries'] = {'B0': b0, 'B1': b1, 'B2': b2, 'B3': b3}
-    result['vibration'] = _vibration(tw, xyz, a_z, rate, b1, b2, travelled[-1], missing)
+    result['vibration'] = _vibration(tw, xyz, a_z, rate, b1, b2, travelled[-1], missing, rw)
     result['missing'] = missing
     if series:
         result['series'] = {'t': tw, 'raw': a_z, 'filtered': a, 'speed_t': ti,
                             'speed': speed, 'non_constant': vibration.non_constant_regions(
-                                a_z, rate)}
+                                a_z, rate, rw)}
     return result
 
 
-def _vibration(t, xyz, a_z, rate, b1, b2, distance, missing):
-    """Return the vibration figures over B1..B2 (None where they cannot be computed)."""
+def _vibration(t, xyz, a_z, rate, b1, b2, distance, missing, real):
+    """Return the vibration figures over B1..B2 (None where they cannot be computed).
+
+    Only half-cycles of real samples count (``real``: False where a gap was bridged).
+    """
     empty = {axis: None for axis in AXES} | {'z_non_constant': None}
     if rate < filters.VIBRATION_MIN_RATE:
         missing.append(f'vibration: the signal\'s {rate:.4g} Hz is below the weightings\' '
@@ -142,13 +187,13 @@ def _vibration(t, xyz, a_z, rate, b1, b2, distance, missing):
     if distance <= 2 * BOUNDARY_DISTANCE:
         missing.append(f'vibration: a run of {distance:.3g} m has no B1..B2 (1 m at least)')
         return empty
-    between = (t >= b1) & (t <= b2)
-    rest = t < t[0] + 1.0  # the settling time before B0: the lateral axes' rest level
+    between = (t >= b1) & (t <= b2) & real
+    rest = (t < t[0] + 1.0) & real  # the settling time before B0: the lateral axes' rest level
     weighted = {axis: filters.weighted(xyz[:, i] - np.mean(xyz[rest, i]), rate,
                                        filters.AXIS_WEIGHTING[axis])
                 for i, axis in enumerate(AXES[:2])}
     weighted['z'] = filters.weighted(a_z, rate, 'Wk')
-    changing = vibration.non_constant_regions(a_z, rate)
+    changing = vibration.non_constant_regions(a_z, rate, real)
     result = {axis: vibration.figures(weighted[axis], between) for axis in AXES[:2]}
     result['z'] = vibration.figures(weighted['z'], between & ~changing)
     result['z_non_constant'] = vibration.figures(weighted['z'], between & changing)
@@ -158,36 +203,38 @@ def _vibration(t, xyz, a_z, rate, b1, b2, distance, missing):
     return result
 
 
-def speed_up_figures(t, acceleration, rate, run):
+def speed_up_figures(t, acceleration, rate, run, real=None):
     """Return the figures of the whole speed-up of ``run``, a run cut by the signal's end.
 
     ``max_acceleration``, ``a95_acceleration`` and ``jerks`` j1, j2 as :func:`run_figures`
     takes them, over the run's start to ``run.speed_up_end``: the velocity integrated from
     rest at the start (no rest at the end to take a drift out by), the speed band's maximum
     the speed at the speed-up's end. Every other figure is None, and ``missing`` says so.
+    ``real`` as :func:`run_figures` takes it.
     """
+    real = np.ones(len(t), dtype=bool) if real is None else np.asarray(real, dtype=bool)
     b0 = run.start - B0_S
-    window = (t >= b0 - SETTLE_S) & (t <= run.speed_up_end)
-    tw = t[window]
+    # Half a jerk window on past the speed-up's end, for the windows up to it.
+    window = (t >= b0 - SETTLE_S) & (t <= run.speed_up_end + JERK_WINDOW_S / 2)
+    tw, rw = t[window], real[window]
     a = lowpass(np.asarray(acceleration, dtype=np.float64)[window, 2] - run.gravity, rate)
-    inside = tw >= run.start
-    ti, ai = tw[inside], a[inside]
+    inside = (tw >= run.start) & (tw <= run.speed_up_end)
+    ti, ai, ri = tw[inside], a[inside], rw[inside]
     speed = run.sign * cumulative_trapezoid(ai, ti, initial=0.0)
-    v_max = float(speed.max())
-    band = (speed >= SPEED_BAND[0] * v_max) & (speed <= SPEED_BAND[1] * v_max)
-    along = run.sign * ai
+    v_max = float(speed[ri].max())
+    band = (speed >= SPEED_BAND[0] * v_max) & (speed <= SPEED_BAND[1] * v_max) & ri
+    along = np.where(ri, run.sign * ai, -np.inf)
     result = {name: None for name in MOTION_FIGURES}
     result['max_acceleration'] = float(along.max())
     result['a95_acceleration'] = _percentile(np.abs(ai[band]))
-    jerk = np.abs(vibration.running_slope(a, rate, JERK_WINDOW_S)[inside])
     near = ti[along >= PLATEAU_FRACTION * result['max_acceleration']]
     split = 0.5 * (near[0] + near[-1])
-    result['jerks'] = [float(np.nanmax(part)) if np.any(np.isfinite(part)) else None
-                       for part in (jerk[ti <= split], jerk[ti > split])] + [None, None]
+    jerks, reasons = _jerks(a, rw, inside, ti, rate, [('j1', ti <= split), ('j2', ti > split)])
+    result['jerks'] = jerks + [None, None]
     result['vibration'] = None
     result['boundaries'] = {'B0': b0, 'B1': None, 'B2': None, 'B3': None}
     result['missing'] = ['the run is cut by the end of the recording: its speed-up\'s '
                          'figures only (no slow-down, no stop: no deceleration, j3, j4, '
                          'maximum jerk, speed, V95, distance, flight time, levelling or '
-                         'vibration)']
+                         'vibration)'] + reasons
     return result

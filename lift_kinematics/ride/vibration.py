@@ -18,25 +18,55 @@ from scipy import signal
 REGION_WINDOW_S = 1.0  # s: the slope's window
 REGION_THRESHOLD = 0.3  # m/s^3
 REGION_PADDING_S = 0.5  # s
+# A least-squares window across a bridged gap is fitted if this fraction of its samples is real.
+MIN_REAL_FRACTION = 0.75
 
 
-def running_slope(values, rate, window_s):
+def running_slope(values, rate, window_s, real=None):
     """Return the least-squares slope of ``values`` over a running ``window_s`` (units/s).
 
     The window is centred on each sample (an odd number of samples spanning ``window_s``);
-    the first and last half-windows get NaN.
+    the first and last half-windows get NaN. With ``real`` (boolean, per sample: False where
+    a gap in the signal was bridged), the line is fitted to the real samples of each window
+    at their own times, and a window holding fewer than :data:`MIN_REAL_FRACTION` of its
+    samples real gets NaN.
     """
     half = int(round(window_s * rate / 2))
-    weights = signal.savgol_coeffs(2 * half + 1, 1, deriv=1, delta=1.0 / rate, use='conv')
     slope = np.full(len(values), np.nan)
-    if len(values) > 2 * half:
+    if len(values) <= 2 * half:
+        return slope
+    if real is None or np.all(real):
+        weights = signal.savgol_coeffs(2 * half + 1, 1, deriv=1, delta=1.0 / rate, use='conv')
         slope[half:len(values) - half] = np.convolve(values, weights, mode='valid')
+        return slope
+    w = np.asarray(real, dtype=np.float64)
+    u = np.arange(-half, half + 1, dtype=np.float64)  # samples from the window's centre
+
+    def window_sums(x, kernel):
+        return np.correlate(x, kernel, mode='valid')
+    s0, s1, s2 = (window_sums(w, u ** k) for k in range(3))
+    wx = w * np.where(real, values, 0.0)
+    sx, sux = window_sums(wx, np.ones_like(u)), window_sums(wx, u)
+    with np.errstate(invalid='ignore', divide='ignore'):
+        fitted = (s0 * sux - s1 * sx) / (s0 * s2 - s1 ** 2) * rate
+    fitted[s0 < MIN_REAL_FRACTION * (2 * half + 1)] = np.nan
+    slope[half:len(values) - half] = fitted
     return slope
 
 
-def non_constant_regions(a, rate):
-    """Return where the acceleration ``a`` (m/s^2) is not constant (boolean, per sample)."""
-    slope = running_slope(lowpass(a, rate, REGION_CUTOFF), rate, REGION_WINDOW_S)
+def real_fraction(real, rate, window_s):
+    """Return, per sample, the fraction of real samples in the ``window_s`` centred on it."""
+    half = int(round(window_s * rate / 2))
+    return np.convolve(np.asarray(real, dtype=np.float64), np.ones(2 * half + 1),
+                       mode='same') / (2 * half + 1)
+
+
+def non_constant_regions(a, rate, real=None):
+    """Return where the acceleration ``a`` (m/s^2) is not constant (boolean, per sample).
+
+    ``real``: as :func:`running_slope` takes it (a window it cannot fit: not constant).
+    """
+    slope = running_slope(lowpass(a, rate, REGION_CUTOFF), rate, REGION_WINDOW_S, real)
     changing = ~(np.abs(slope) <= REGION_THRESHOLD)  # NaN at the ends: not constant
     pad = int(round(REGION_PADDING_S * rate))
     return np.convolve(changing, np.ones(2 * pad + 1), mode='same') > 0

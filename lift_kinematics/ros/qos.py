@@ -48,6 +48,12 @@ SERVICE_QOS = QoSProfile(
 RECORD_STREAM_QOS = QoSProfile(
     history=HistoryPolicy.KEEP_LAST, depth=100,
     reliability=REFERENCE_QOS.reliability, durability=REFERENCE_QOS.durability)
+# The measured car's joint states and an accelerometer come faster (a simulator at 500 Hz of
+# sim time and a real-time factor of 5 sends 2500 a wall second): depth 5000 rides out a
+# 2 s stall of a loaded recorder there, where 100 lost the samples of 40 ms (issue 25).
+RECORD_SENSOR_QOS = QoSProfile(
+    history=HistoryPolicy.KEEP_LAST, depth=5000,
+    reliability=REFERENCE_QOS.reliability, durability=REFERENCE_QOS.durability)
 RECORD_JOURNEY_QOS = JOURNEY_QOS
 # Reliable and transient local as published (a recorder started mid-motion gets that
 # motion's trajectory); depth 10, so motions that start in quick succession (a goal, then a

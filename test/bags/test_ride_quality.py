@@ -169,3 +169,43 @@ def test_nan_samples_leave_their_run_without_figures(tmp_path, capsys):
     assert second['max_acceleration'] == pytest.approx(1.0, abs=0.002)
     assert '1 NaN sample(s)' in ' '.join(json.loads(out)['notes'])
     assert G > 9  # the rest level the runs were found about
+
+
+def test_lost_samples_are_bridged_or_said(tmp_path, capsys):
+    """Samples a loaded recorder lost: a gap of 0.04 s is bridged, one of 0.3 s is said.
+
+    500 Hz, the gap 2 s into the first run (its speed-up's plateau). Bridged: the run's
+    figures as without the gap (the jerk fitted on the real samples' times; the same reasons
+    for what is not computed), the notes say it. Longer than 0.1 s: the run is found (across
+    the bridge), its figures of the accelerometer are None and its ``missing`` names the
+    gap; the second run is whole.
+    """
+    t, force, journey = up_and_down()
+    write_imu_bag(tmp_path / 'whole', t, force)
+    whole = json.loads(run_cli('ride-quality', str(tmp_path / 'whole'), '--imu', TOPIC,
+                               '--json', capsys=capsys)[1])['runs'][0]
+    at = int((3.0 + 2.0) * 500)  # the rest before the run is 3 s (support.ride_signals)
+    for samples, bridged in ((20, True), (150, False)):
+        keep = np.ones(t.size, dtype=bool)
+        keep[at:at + samples] = False
+        write_imu_bag(tmp_path / str(samples), t[keep], force[keep])
+        status, out, _ = run_cli('ride-quality', str(tmp_path / str(samples)), '--imu', TOPIC,
+                                 '--json', capsys=capsys)
+        result = json.loads(out)
+        first, second = result['runs']
+        assert second['max_jerk'] == pytest.approx(1.0, rel=2e-3)
+        gap = (samples + 1) / 500
+        if bridged:
+            assert status == 0, out
+            assert f'imu: {t.size - samples} samples at 500 Hz, 2 run(s), 1 gap(s) bridged ' \
+                   f'(the longest {gap:.3f} s, at {t[at - 1] + 1:.3f} s)' in result['notes']
+            assert first['max_jerk'] == pytest.approx(1.0, rel=2e-3)
+            assert first['max_acceleration'] == pytest.approx(1.0 + OVERSHOOT, abs=2e-5)
+            assert first['distance'] == pytest.approx(20.0, rel=1e-3)
+            assert first['missing'] == whole['missing']
+        else:
+            assert first['max_jerk'] is None and first['max_acceleration'] is None
+            assert first['missing'] == [
+                f'a gap of {gap:.3f} s in the samples (longer than the 0.1 s figures are taken '
+                f'across) at {t[at - 1] + 1:.3f} s within the run: its figures are not computed']
+            assert status == 0, out

@@ -35,8 +35,6 @@ FLOORS, SPEED = ('1', 'B1'), 1.6  # B1 <-> 1: 8.5 m; m/s
 RESETS, RESET_WAIT_S = 10, 3.0  # simulator resets to start its clock; wall s after each
 
 
-@pytest.mark.xfail(strict=False, reason='in the full suite on two workers a run sometimes has '
-                   'no max_jerk (samples lost by the loaded recorder): being found (issue 25)')
 def test_two_tunings_on_a_rope_in_the_report(ros_probe, start_module_sim, start_lift_node,
                                              tmp_path, capsys):
     from lift_kinematics_interfaces.action import GoToFloor
@@ -128,26 +126,51 @@ def test_two_tunings_on_a_rope_in_the_report(ros_probe, start_module_sim, start_
             assert set(run['sources']) == {'reference', 'measured', 'imu'}
             assert run['closed_form']['max_jerk'] == jerk
             # The car on its rope rings about the reference: its jerk reads a little more.
-            # A recording that lost samples in a run (a loaded machine's recorder) may leave
-            # the figure not computable: then it is marked so, never invented.
-            if run['max_jerk'] is None:
-                assert any(why.startswith('max_jerk: ') for why in run['missing']), run
-            else:
+            # A recording that lost samples in a run (a loaded machine's recorder; gaps up
+            # to 0.1 s are bridged, the notes say so) may leave the figure not computable:
+            # then the run's missing says why, never silence.
+            if _known(run, 'max_jerk'):
                 assert run['max_jerk'] == pytest.approx(jerk, rel=0.1)
         # The vertical vibration where the acceleration is constant (the issue's z): the
         # ringing each jerk phase leaves, less after the gentler jerk. The gentle run's
         # constant-acceleration region is short (its 1 s ramps and their padding leave
         # about 1.5 s of the cruise), and Wk's tail after the speed-up can keep its signal
         # from crossing 0 there: then the figure is marked not computed, never invented.
-        assert fast['vibration']['z'] is not None
+        if not _known(fast, 'vibration z'):
+            continue
+        assert fast['vibration']['z'] is not None, fast
         if slow['vibration']['z'] is None:
-            assert 'vibration z: no whole cycle in its region' in slow['missing']
+            assert not _known(slow, 'vibration z') or (
+                'vibration z: no whole cycle in its region' in slow['missing']), slow
         else:
             assert (slow['vibration']['z']['max_peak_to_peak']
                     < fast['vibration']['z']['max_peak_to_peak'])
             compared += 1
     assert compared, 'no gentle run with a vertical vibration figure to compare'
     assert CONFIG['floor_heights'][0] == -4.0
+
+
+# The reason a run's figures of the accelerometer are not computed at all: a gap longer than
+# the figures are taken across (lift_kinematics.bags.ride_quality.MAX_BRIDGE_S).
+LOST = 'a gap of '
+
+
+def _known(run, figure):
+    """Return True unless the run's figures are refused for a gap (asserted with its reason).
+
+    A figure a lost stretch of samples leaves uncomputed is None, and the run's missing says
+    so: its own reason (``max_jerk: the 0.5 s window ...``) or the gap the run's figures were
+    refused for.
+    """
+    refused = [why for why in run['missing'] if why.startswith(LOST)
+               and why.endswith('within the run: its figures are not computed')]
+    if refused:
+        assert run['max_jerk'] is None and run['vibration']['z'] is None, run
+        return False
+    if figure == 'max_jerk' and run['max_jerk'] is None:
+        assert any(why.startswith('max_jerk: the 0.5 s window at ') for why in run['missing'])
+        return False
+    return True
 
 
 def _seconds(clock):

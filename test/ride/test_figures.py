@@ -114,3 +114,39 @@ def test_a_sine_added_is_recovered_as_its_weighted_peak_to_peak(axis, weighting,
     else:
         assert got['a95_peak_to_peak'] == pytest.approx(expected, rel=0.02)
         assert expected <= got['max_peak_to_peak'] <= 1.06 * expected
+
+
+def test_a_bridged_gap_leaves_the_jerk_of_its_windows_unknown_and_says_so():
+    """Samples lost in the speed-up, bridged by a straight line (``real`` False there).
+
+    30 m at j = 1 (1 s ramps), 1 kHz: a window (501 samples) is fitted on its real samples'
+    times if 75 % of them are real. A 0.05 s gap leaves every window 90 % real: the jerk is
+    found as without it. A 0.2 s gap in the first ramp leaves the windows centred from 125
+    samples before it with 375 of 501 real (74.9 %): max_jerk and j1 are None with that
+    reason, the other phases' jerks are found.
+    """
+    limits = LiftLimits(2.5, 1.0, 1.0)
+    journey = plan_journey(30.0, limits)
+    t, force, position, start = journey_signal(journey, RATE)
+    g0 = int(round((start + 0.3) * RATE))  # 0.3 s into the first ramp
+    for length, known in ((50, True), (200, False)):
+        real = np.ones(t.size, dtype=bool)
+        real[g0:g0 + length] = False
+        bridged = force.copy()
+        ends = bridged[[g0 - 1, g0 + length]]
+        bridged[g0:g0 + length] = ends[0] + np.outer(np.arange(1, length + 1) / (length + 1),
+                                                     ends[1] - ends[0])
+        (run,) = find_runs(t, bridged[:, 2], RATE, specific_force=True)
+        f = run_figures(t, bridged, RATE, run, position, 30.0, real=real)
+        assert f['jerks'][1:] == pytest.approx([1.0] * 3, rel=2e-3)
+        assert f['max_acceleration'] == pytest.approx(1.0 + OVERSHOOT, abs=2e-5)
+        if known:
+            assert f['max_jerk'] == pytest.approx(1.0, rel=2e-3)
+            assert f['jerks'][0] == pytest.approx(1.0, rel=2e-3)
+            assert not [why for why in f['missing'] if why.startswith(('max_jerk', 'j1'))]
+            continue
+        at = t[g0 - 125]
+        assert f['max_jerk'] is None and f['jerks'][0] is None
+        assert [why for why in f['missing'] if why.startswith(('max_jerk', 'j'))] == [
+            f'{name}: the 0.5 s window at {at:.3f} s holds 74.9% of its samples, fewer than '
+            '75%: its slope is not known' for name in ('max_jerk', 'j1')]
