@@ -33,6 +33,10 @@ IMU = '/lift_sim/imu'
 REST_S = 2.5  # s of sim time at rest before each run and after the last: B0 and the settling
 FLOORS, SPEED = ('1', 'B1'), 1.6  # B1 <-> 1: 8.5 m; m/s
 RESETS, RESET_WAIT_S = 10, 3.0  # simulator resets to start its clock; wall s after each
+# Wall s a journey (8 s of sim time) or a rest may take: lockstep paces the simulator by the
+# lift node's ticks, and on a loaded machine (every process starved of CPU) one journey was
+# measured at 65 s of wall time.
+SIM_WAIT_S = 300.0
 
 
 def test_two_tunings_on_a_rope_in_the_report(ros_probe, start_module_sim, start_lift_node,
@@ -55,7 +59,8 @@ def test_two_tunings_on_a_rope_in_the_report(ros_probe, start_module_sim, start_
         """Spin until ``seconds`` of sim time have passed (the car at rest)."""
         assert ros_probe.spin_until(lambda: clock.messages, START_TIMEOUT_S)
         until = _seconds(clock.messages[-1]) + seconds
-        assert ros_probe.spin_until(lambda: _seconds(clock.messages[-1]) >= until, 60.0)
+        assert ros_probe.spin_until(lambda: _seconds(clock.messages[-1]) >= until,
+                                    SIM_WAIT_S)
     # In lockstep the trajectory mode's clock stands until a trajectory comes: a goal away
     # and back (refused until the node has the clock and the car; no goal to the floor the
     # car rests at: it may need no trajectory) sends one; failing that, a simulator reset
@@ -65,11 +70,12 @@ def test_two_tunings_on_a_rope_in_the_report(ros_probe, start_module_sim, start_
     assert action.wait_for_server(timeout_sec=START_TIMEOUT_S)
 
     def go(floor, **limits):
-        """Send a goal; return its result, or None if it took no result in 60 s."""
+        """Send a goal; return its result, or None if it took none in SIM_WAIT_S."""
         sent = action.send_goal_async(GoToFloor.Goal(floor=floor, **limits))
         assert ros_probe.spin_until(sent.done, START_TIMEOUT_S)
         future = sent.result().get_result_async()
-        return future.result().result if ros_probe.spin_until(future.done, 60.0) else None
+        return (future.result().result if ros_probe.spin_until(future.done, SIM_WAIT_S)
+                else None)
 
     def clock_runs():
         """Return whether the simulator's clock gets past 0.1 s within RESET_WAIT_S."""
