@@ -18,7 +18,8 @@ The bag commands load their modules (:mod:`lift_kinematics.bags.record`,
 others never import rclpy or rosbags. Bad arguments print an error line on stderr (after
 argparse's usage line for a malformed command line) and exit with status 2; ``check-bag``
 exits 1 for a bag that fails or cannot be read, 3 for a cut recording whose checks all
-passed, and ``reindex`` 1 for a bag it cannot read; ``ride-quality`` 1 for a bag it cannot
+passed, and ``reindex`` 1 for a bag it cannot read; ``record`` 1 when nothing of its node
+came (an OUTPUT that exists is a bad argument); ``ride-quality`` 1 for a bag it cannot
 read, a topic asked for that it lacks, no run found, or a figure over its ``--limits``.
 Nothing prints a traceback.
 """
@@ -387,6 +388,9 @@ def command_record(args, out):
         raise CommandError(f'--joint-states {args.joint_states} is a topic of the node '
                            f'{args.node}, recorded anyway: give the measured car\'s (e.g. '
                            f'{MEASURED_TOPIC})')
+    if os.path.lexists(args.output):
+        raise CommandError(f'OUTPUT {args.output} exists already: record writes a new bag '
+                           'directory')
     from lift_kinematics.bags import record  # imports rclpy and rosbags: only when recording
     return record.record(args.output, storage=args.storage, duration=args.duration,
                          node=args.node, joint_states=args.joint_states, imu=args.imu)

@@ -61,6 +61,9 @@ from lift_kinematics.plan.motion import CarMotion
 from lift_kinematics.plan.move import MotionState
 from lift_kinematics.ros.topics import MEASURED_TOPIC
 
+# s: header stamps further than this from their log times (median) are on another clock than
+# the recorder's (a node on sim time): their difference is no receive latency.
+ONE_CLOCK_S = 3600.0
 # Kinds of motion that go to a floor, which their goal_floor names.
 TO_A_FLOOR = (GOAL, RETARGET, CANCEL)
 
@@ -474,8 +477,9 @@ def _check_timing(stream, restarts, max_gap, report):
     medians of the NEIGHBOURS steps before and after it. A step longer than that period +
     ``max_gap`` s is a gap. A gap in the header stamps means set-points were not published
     or not recorded, so it fails. A gap in log times alone means they arrived late (a
-    stalled or loaded recorder): it is reported, with the receive latency, but does not fail
-    the check. The steps into a restarted run of the node are neither.
+    stalled or loaded recorder): it is reported, with the receive latency (where the stamps
+    and the log times are on one clock: within :data:`ONE_CLOCK_S` of each other), but does
+    not fail the check. The steps into a restarted run of the node are neither.
     """
     if stream.log_ns.size < 2:
         return
@@ -498,9 +502,14 @@ def _check_timing(stream, restarts, max_gap, report):
             report.info(f'  note: {len(gaps)} delivery stall(s) longer than the period + '
                         f'{max_gap:g} s by log times (set-points arrived late, none missing), '
                         f'first {gaps[0]}')
-    latency = (stream.log_ns - stream.stamp_ns) * 1e-6
-    report.info(f'  receive latency (log time - header stamp): median {np.median(latency):.3f}'
-                f' ms, max {np.max(latency):.3f} ms')
+    latency = (stream.log_ns - stream.stamp_ns) * 1e-9  # s
+    if not abs(np.median(latency)) <= ONE_CLOCK_S:
+        report.info(f'  receive latency not reported: the log times are '
+                    f'{np.median(latency):.3f} s (median) after the header stamps, not one '
+                    'clock (the node on sim time, the recorder on the wall clock)')
+        return
+    report.info(f'  receive latency (log time - header stamp): median '
+                f'{np.median(latency) * 1e3:.3f} ms, max {np.max(latency) * 1e3:.3f} ms')
 
 
 def _check_stream(stream, journeys, options, report, state_stamps):

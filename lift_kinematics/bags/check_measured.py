@@ -27,6 +27,17 @@ from lift_kinematics.plan.knots import NS_PER_S
 _MM_PER_M = 1e3
 
 
+def _mm(metres):
+    """Return a report's length in mm to the um (0.033 mm; 5e-11 m shows as 0.000 mm)."""
+    return f'{metres * _MM_PER_M:.3f} mm'
+
+
+def _at(stamp_ns, measured, reference, what='reference'):
+    """Return 'at 17.600 s: measured -3.935034 m, reference -3.931783 m' (to the ms, um)."""
+    return (f'at {stamp_ns * 1e-9:.3f} s: measured {measured:.6f} m, {what} '
+            f'{reference:.6f} m')
+
+
 def _states(topic, joint_name, report):
     """Return (log ns, stamp ns, position m) arrays of ``joint_name`` in ``topic``'s messages.
 
@@ -87,19 +98,16 @@ def _judge(journey, next_ns, stamp_ns, position, max_error, report):
     error = np.abs(position[during] - reference)
     worst = int(np.argmax(np.nan_to_num(error, nan=np.inf)))
     tracking = float(error[worst])
-    at = (f'at stamp {stamp_ns[during[worst]]} ns: measured {num(position[during[worst]])} m, '
-          f'reference {num(reference[worst])} m')
+    at = _at(stamp_ns[during[worst]], position[during[worst]], reference[worst])
     instants = np.unique(stamp_ns[during]).size  # a simulator may send a state again
-    line = (f'    {name}: tracking error {num(tracking * _MM_PER_M)} mm over {instants} '
-            f'instant(s) ({at})')
+    line = f'    {name}: tracking error {_mm(tracking)} over {instants} instant(s) ({at})'
     level = np.nan
     if after.size:
         target = float(journey.message.target_position)
         last = after[-1]
         level = abs(float(position[last]) - target)
-        line += (f'; level {num(level * _MM_PER_M)} mm at rest after ({after.size} state(s), '
-                 f'the last at stamp {stamp_ns[last]} ns: measured {num(position[last])} m, '
-                 f'target {num(target)} m)')
+        line += (f'; level {_mm(level)} at rest after ({after.size} state(s), the last '
+                 + _at(stamp_ns[last], position[last], target, 'target') + ')')
     elif np.isfinite(next_ns) and next_ns <= end_ns:
         line += '; no rest after (the next motion started before it arrived)'
     else:
@@ -151,5 +159,5 @@ def check_measured(journeys, topic, joint_name, max_error, report):
         judged = [row for row in results if not np.isnan(row[index])]
         if judged:
             journey, *values = max(judged, key=lambda row: row[index])
-            report.info(f'  measured car: worst {what} {num(values[index - 1] * _MM_PER_M)} '
-                        f'mm ({_name(journey)})')
+            report.info(f'  measured car: worst {what} {_mm(values[index - 1])} '
+                        f'({_name(journey)})')

@@ -337,8 +337,9 @@ def check_outputs(stream, topics, options, report, announced, reference):
               if kind not in topics or not topics[kind].messages]
     if absent:
         report.info(f'  not in the bag, not checked: {", ".join("~/" + kind for kind in absent)}'
-                    ' (an older node\'s recording, an output switched off, or for '
-                    '~/joint_trajectory no motion started)')
+                    ' (an older node\'s recording, an output switched off'
+                    + (', or for ~/joint_trajectory no motion started)'
+                       if 'joint_trajectory' in absent else ')'))
     lost = 0
     if 'joint_states' not in absent:
         lost = _check_joint_states(stream, topics['joint_states'], options.joint_name,

@@ -7,7 +7,8 @@ set-point the recorder lost lies within the reference's velocity between the set
 around it (:class:`~lift_kinematics.bags.reference.RunReference`); one beyond the first or
 last set-point of its run is counted, not checked. With ``final_zero`` (``~/velocity_command``:
 the node sends 0 when it shuts down or switches the output off), a 0 that is the last value
-of a run and logged after the run's last set-point is that zero, counted apart.
+of a run, logged after the run's last set-point and not paired with it (the last tick's
+value is another), is that zero, counted apart.
 """
 
 import collections
@@ -64,15 +65,19 @@ def check_velocity_topic(stream, topic, values, restarts, references, tolerance,
     kinds = collections.Counter()
     problems, lost, lost_ticks = [], 0, 0
     for first, end, run, reference in zip(firsts, ends, runs, references):
+        def pair(run, first=first, end=end, reference=reference):
+            return pair_values(log_ns[run], values[run], _points(stream, first, end, reference),
+                               lost_tick_room(stream.stamp_ns[first:end]),
+                               lambda t0, t1: reference.span(t0, t1, 'velocity'), tolerance)
+        pairing = pair(run) if run.size else None
         if final_zero and run.size and values[run[-1]] == 0.0 \
-                and log_ns[run[-1]] > stream.log_ns[end - 1]:
-            kinds['zero'] += 1
+                and log_ns[run[-1]] > stream.log_ns[end - 1] \
+                and not (pairing.ok and pairing.pair[-1] == end - 1 - first):
+            kinds['zero'] += 1  # no tick's value: the last set-point's is another
             run = run[:-1]
+            pairing = pair(run) if run.size else None
         if run.size == 0:
             continue
-        pairing = pair_values(log_ns[run], values[run], _points(stream, first, end, reference),
-                              lost_tick_room(stream.stamp_ns[first:end]),
-                              lambda t0, t1: reference.span(t0, t1, 'velocity'), tolerance)
         lost += pairing.lost
         lost_ticks += int(np.sum(pairing.pair < 0))
         if pairing.ok:

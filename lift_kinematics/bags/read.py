@@ -262,6 +262,10 @@ def read_bag(path, report, node_filter, measured_topic=None, allow_cut=False):
     path = pathlib.Path(path)
     if not path.exists():
         raise BagError(f'{path} does not exist')
+    if path.is_dir() and not (path / 'metadata.yaml').is_file() and not any(
+            f.suffix in _STORAGE_SUFFIXES for f in path.iterdir()):
+        raise BagError(f'{path} holds no bag: no metadata.yaml and no storage file ('
+                       + ' or '.join(sorted(_STORAGE_SUFFIXES)) + ')')
     if path.is_dir() and not (path / 'metadata.yaml').is_file():
         raise BagError(f'{path} has no metadata.yaml: the recording was cut (its recorder did '
                        'not close the bag); `lift-kinematics reindex BAG` rebuilds the '

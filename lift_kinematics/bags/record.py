@@ -12,6 +12,7 @@ rebuilds the bag's metadata from the storage file (:mod:`lift_kinematics.bags.re
 """
 
 import os
+import shutil
 import signal
 import sys
 import time
@@ -208,7 +209,8 @@ def record(output, storage='mcap', duration=None, node='/lift_kinematics',
     Prints ``record: ready`` once the node's topics are being recorded
     (:meth:`BagRecorder.ready`), and a summary at the end. Returns 0 with a
     closed, valid bag; 1 if the bag cannot be created or written, or the interfaces are
-    missing (the message says which).
+    missing (the message says which), or if no message of the node came while it recorded
+    (no such node: then no bag is left behind).
     """
     stop = _StopFlag()
     try:
@@ -246,6 +248,13 @@ def record(output, storage='mcap', duration=None, node='/lift_kinematics',
             ros_node.destroy_node()
         rclpy.try_shutdown(context=context)
     writer.close()
+    if not any(recorder.counts[topic] for topic in recorder.topics
+               if topic.startswith(f'{node}/')):
+        shutil.rmtree(output, ignore_errors=True)
+        print(f'record: error: no message of node {node} in {elapsed:.2f} s (is it running, '
+              f'named {node}, in ROS_DOMAIN_ID {os.environ.get("ROS_DOMAIN_ID", "0")}?): '
+              f'no bag written', file=sys.stderr)
+        return 1
     total = sum(recorder.counts.values())
     counts = ', '.join(f'{topic} {count}' for topic, count in recorder.counts.items())
     why = f' on {stop.signal}' if stop.signal else ''

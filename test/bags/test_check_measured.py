@@ -169,7 +169,8 @@ def test_report_gives_each_motions_tracking_error_and_level(tmp_path, storage):
     text = report.text()
     assert not report.problems, text
     assert f'  {MEASURED} [{JOINT_STATE}] {len(SET_POINTS)} msgs: the measured car' in text
-    want = {k: (num(tracking * 1e3), None if level is None else num(level * 1e3))
+    # Rounded to the um (what a measured car's error means), stamps in s to the ms.
+    want = {k: (f'{tracking * 1e3:.3f}', None if level is None else f'{level * 1e3:.3f}')
             for k, (tracking, level) in expected_figures().items()}
     assert reported(text) == want
     # ~ the offsets: the lags, the heights (to rounding of the reference's ~10 m positions)
@@ -177,8 +178,12 @@ def test_report_gives_each_motions_tracking_error_and_level(tmp_path, storage):
         assert tracking == pytest.approx(LAG_M[k], abs=1e-14)
         assert level is None or level == pytest.approx(LEVEL_M[k], abs=1e-14)
     worst = max(expected_figures().items(), key=lambda item: item[1][0])
-    assert f'  measured car: worst tracking error {num(worst[1][0] * 1e3)} mm (journey ' \
+    assert f'  measured car: worst tracking error {worst[1][0] * 1e3:.3f} mm (journey ' \
         f'{worst[0]} (stop))' in text
+    metres = r'-?\d+\.\d{6} m'
+    assert re.search(rf'\(at \d+\.\d{{3}} s: measured {metres}, reference {metres}\); level '
+                     rf'\d+\.\d{{3}} mm at rest after \(\d+ state\(s\), the last at '
+                     rf'\d+\.\d{{3}} s: measured {metres}, target {metres}\)', text), text
 
 
 def run_cli(*argv):
@@ -201,7 +206,7 @@ def test_max_tracking_error_passes_at_the_worst_and_fails_an_ulp_below(measured_
     assert len(problems) == 1, text
     assert problems[0].startswith(
         f"  - journey {worst_id} (stop): the measured car's tracking error {num(worst * 1e3)} "
-        f'mm exceeds --max-tracking-error {num(below * 1e3)} mm (at stamp ')
+        f'mm exceeds --max-tracking-error {num(below * 1e3)} mm (at ')
 
 
 def test_without_measured_states_it_reports_nothing_unless_asked(tmp_path):

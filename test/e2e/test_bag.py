@@ -318,9 +318,9 @@ def test_record_refuses_an_existing_output(tmp_path):
     result = subprocess.run(
         [sys.executable, '-m', 'lift_kinematics.cli', 'record', str(tmp_path)],
         capture_output=True, text=True, timeout=TIMEOUT, stdin=subprocess.DEVNULL)
-    assert result.returncode == 1
-    assert 'cannot record into' in result.stderr and 'exists already' in result.stderr
-    assert 'Traceback' not in result.stderr
+    assert result.returncode == 2  # a bad argument (docs/cli.md)
+    assert result.stderr == (f'lift-kinematics record: error: OUTPUT {tmp_path} exists '
+                             'already: record writes a new bag directory\n')
 
 
 # --- correct recordings that today's node makes: re-homes, low rates, restarts ---------------

@@ -22,7 +22,6 @@ import types
 from lift_kinematics import cli, LiftLimits, MotionState
 from lift_kinematics.car.announcement import KIND_NAMES, rebuild
 from lift_kinematics.bags.check import check_bag
-from lift_kinematics.bags.read import num
 from lift_kinematics.ros.topics import MEASURED_TOPIC as MEASURED
 import numpy as np
 import pytest
@@ -210,5 +209,5 @@ def test_launched_nodes_bring_a_goal_level(ros_probe, launch, command, real_time
     text = bag_report.text()
     assert not bag_report.problems, recorded + text
     worst, instants = expected_tracking(journeys, measured)
-    assert f"    journey 1 (goal to floor '{FLOOR}'): tracking error {num(worst * 1e3)} mm " \
+    assert f"    journey 1 (goal to floor '{FLOOR}'): tracking error {worst * 1e3:.3f} mm " \
         f'over {instants} instant(s)' in text, text
