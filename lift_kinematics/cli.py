@@ -27,6 +27,7 @@ Nothing prints a traceback.
 import argparse
 import importlib.metadata
 import json
+import math
 import os
 import signal
 import sys
@@ -106,7 +107,11 @@ def _journey(args):
 
 
 def journey_summary(journey):
-    """Return a JSON-ready dict of a journey's condition, times and peaks (SI units)."""
+    """Return a JSON-ready dict of a journey's condition, times and peaks (SI units).
+
+    The peak velocity is signed as the distance (up positive: -2.5 for ``plan -8``); the
+    peak acceleration is a magnitude (a journey has both signs).
+    """
     limits = journey.limits
     return {
         'distance': journey.distance,
@@ -116,7 +121,7 @@ def journey_summary(journey):
         'condition': journey.condition,
         'switch_times': journey.switch_times.tolist(),
         'journey_time': journey.duration,
-        'peak_velocity': journey.peak_velocity,
+        'peak_velocity': math.copysign(journey.peak_velocity, journey.distance),
         'peak_acceleration': journey.peak_acceleration,
     }
 
@@ -136,7 +141,7 @@ def command_plan(args, out):
               f"condition:         {journey.condition} ({CONDITION_NAMES[journey.condition]})\n"
               f"switch times (s):  {switch}\n"
               f"journey time:      {journey.duration:.6g} s\n"
-              f"peak velocity:     {journey.peak_velocity:.6g} m/s\n"
+              f"peak velocity:     {summary['peak_velocity']:.6g} m/s\n"
               f"peak acceleration: {journey.peak_acceleration:.6g} m/s^2\n")
 
 

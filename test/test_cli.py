@@ -41,6 +41,15 @@ def test_plan_json_is_exact():
     assert summary['switch_times'] == journey.switch_times.tolist()
     assert summary['journey_time'] == journey.duration
     assert summary['distance'] == -5.0
+    assert summary['peak_velocity'] == -journey.peak_velocity  # signed: down
+
+
+def test_plan_down_prints_a_signed_peak_velocity():
+    """`plan -8`: the paper's journey down, its peak velocity -2.5 m/s (up positive)."""
+    status, text = run(['plan', '-8'])
+    assert status == 0
+    assert 'peak velocity:     -2.5 m/s\n' in text
+    assert 'peak acceleration: 1 m/s^2\n' in text
 
 
 def test_sample_csv_round_trips(tmp_path):

@@ -7,7 +7,7 @@ Starts ``lift_kinematics_node`` (config/lift_kinematics.yaml, default name, so j
 from 1 and the car at 0 m) and ``lift-kinematics record`` as subprocesses, on loopback only
 (ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST) and on ROS domain ``--domain`` (default
 $LIFT_TEST_DOMAIN_ID, else 79). It runs the journeys of test/golden/journeys.json back to
-back, then the goals of test/golden/goals.json (each re-targeted, cancelled or stopped as
+back, then the goals of test/golden/goals.json (each re-targeted, canceled or stopped as
 it says), each motion recorded to its end plus :data:`REST_AFTER` s of rest, stops the
 recorder with SIGINT, checks the new bag with check-bag and only then replaces the golden
 bag. Commit the

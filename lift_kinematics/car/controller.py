@@ -16,8 +16,8 @@ with a clock of their own. It holds
   its exact instant; a goal's motion that waited for the door is announced at the first
   tick after the door closed, stamped with that instant, before its first set-point;
 - journeys (:meth:`plan_journey`): planned, the sample count capped, started, sampled;
-- goals: accepted, cancelled, followed with feedback paced by the clock, ended with their
-  outcome (:meth:`follow_goal`); a cancelled goal ends CANCELED only once the caller's
+- goals: accepted, canceled, followed with feedback paced by the clock, ended with their
+  outcome (:meth:`follow_goal`); a canceled goal ends CANCELED only once the caller's
   action layer has confirmed the cancel;
 - the stop (:meth:`stop`), which falls back to other limits if its plan fails;
 - the settings the node's parameters give (:meth:`set_parameters`): each checked against
@@ -506,7 +506,7 @@ class CarController:
         Feedback (:class:`~lift_kinematics.car.rules.Feedback`) goes to ``publish_feedback``,
         outside the lock, every FEEDBACK_PERIOD_NS of the clock but never twice within
         FEEDBACK_GAP_S of wall time. A CANCELED outcome is returned once
-        ``cancel_confirmed()`` is true (an action server marks a goal cancelling only after
+        ``cancel_confirmed()`` is true (an action server marks a goal canceling only after
         its cancel callback returned). Before the outcome is returned the car state is said.
         While the controller closes, the goal ends aborted.
         """

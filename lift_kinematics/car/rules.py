@@ -442,7 +442,7 @@ class Car:
         floor = self.floors.at(self.segment.end_position)
         if kind == JOURNEY:
             return f'journey {self.segment.motion_id}'
-        return f'{"cancelled, to" if kind == CANCEL else "a goal to"} floor {floor!r}'
+        return f'{"canceled, to" if kind == CANCEL else "a goal to"} floor {floor!r}'
 
     def rehome(self, position: float, now_ns: int) -> None:
         """Re-home the car at rest at ``position`` (m): the stream goes back to motion id 0.
@@ -624,7 +624,7 @@ class Car:
             position = self.reference(now_ns).position
             where = self.floors.nearest(position)
             self._outcomes[token] = Outcome(
-                CANCELED, f'cancelled at floor {where!r}', where, position,
+                CANCELED, f'canceled at floor {where!r}', where, position,
                 (now_ns - goal.accepted_ns) * 1e-9)
             self._goal = None
             return True
@@ -760,7 +760,7 @@ class Car:
         """End goal ``token``, if the car serves it, as aborted with ``message``.
 
         A motion that has left goes on (to the goal's floor); one that waits for the door
-        to close is dropped (the departure is cancelled: the car stays where it rests).
+        to close is dropped (the departure is canceled: the car stays where it rests).
         """
         self._settle(now_ns)
         if self.goal_active(token):
@@ -889,7 +889,7 @@ class Car:
             assert segment.motion is not None  # a goal that moved ends on its motion
             journey_time = (segment.start_ns - goal.accepted_ns) * 1e-9 + \
                 segment.motion.duration
-            outcome = (Outcome(CANCELED, f'cancelled: the car stopped at floor {goal.floor!r}',
+            outcome = (Outcome(CANCELED, f'canceled: the car stopped at floor {goal.floor!r}',
                                goal.floor, position, journey_time) if goal.canceled else
                        Outcome(SUCCEEDED, f'arrived at floor {goal.floor!r}', goal.floor,
                                position, journey_time))

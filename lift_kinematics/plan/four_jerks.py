@@ -244,7 +244,7 @@ def _phases_array(change, vp, s):
 
 
 def _quadratic_root(a2, a1, c, sqrt: Callable):
-    """Return the positive root vp of a2 vp^2 + a1 vp - c = 0 (c > 0), without cancelling."""
+    """Return the positive root vp of a2 vp^2 + a1 vp - c = 0 (c > 0), without canceling."""
     return 2.0 * c / (a1 + sqrt(a1 * a1 + 4.0 * a2 * c))
 
 

@@ -551,7 +551,7 @@ class LiftKinematicsNode(Node):
             self.get_logger().info(f'goal to floor {goal.floor!r}: moving')
         goal_handle.execute()
 
-    @_guarded('cancelling a goal', lambda node, error, goal_handle: CancelResponse.REJECT)
+    @_guarded('canceling a goal', lambda node, error, goal_handle: CancelResponse.REJECT)
     def _cancel_goal(self, goal_handle):
         """Cancel a goal: the car heads for its next stoppable floor (refused once it ended)."""
         accepted = self._controller.cancel_goal(bytes(goal_handle.goal_id.uuid))

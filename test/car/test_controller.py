@@ -181,7 +181,7 @@ def test_a_cancel_ends_canceled_only_once_confirmed():
     assert s.controller.cancel_goal('g')
     floor = s.car.segment.goal_floor
     s.run(15.0)  # long past the cancel's arrival; the goal loop settles at every tick
-    assert not outcome  # held: the action layer has not marked it cancelling yet
+    assert not outcome  # held: the action layer has not marked it canceling yet
     confirmed.set()
     s.run_until(lambda: outcome)
     thread.join(5.0)

@@ -367,7 +367,7 @@ def test_cancel_at_the_start_instant_stays_at_the_floor(car):
     """Cancel at t = 0 of a goal: the stopping position is the floor the car is at."""
     car.go_to_floor('g', '3', T0)
     assert car.cancel('g', T0) is True
-    assert car.goal_outcome('g', T0) == (CANCELED, "cancelled: the car stopped at floor 'G'",
+    assert car.goal_outcome('g', T0) == (CANCELED, "canceled: the car stopped at floor 'G'",
                                          'G', 0.0, 0.0)
 
 

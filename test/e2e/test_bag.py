@@ -1237,7 +1237,7 @@ def drive_goals(car):
     """Drive ``car`` (a CarClient with a clock, at rest at G) through GOAL_STEPS.
 
     G -> 2; 10, re-targeted to 6 past 12 m (ahead: it can still stop there); 10, re-targeted
-    to 4 past 27 m (behind: a reversal); 9, cancelled at 2 m/s; B1, ~/stop at -2 m/s. Each
+    to 4 past 27 m (behind: a reversal); 9, canceled at 2 m/s; B1, ~/stop at -2 m/s. Each
     step starts at rest at its floor (a goal there first if the car is elsewhere) and runs
     until its last motion ended. In lockstep with the car's clock, each action is taken at the
     first tick past its trigger, the clock standing still until the node has answered: the

@@ -155,12 +155,12 @@ def test_accepting_a_goal(ros_probe, lift, car, plan, monkeypatch):
     _assert_alive(ros_probe, car, plan)
 
 
-def test_cancelling_a_goal(ros_probe, lift, car, plan, monkeypatch):
+def test_canceling_a_goal(ros_probe, lift, car, plan, monkeypatch):
     goal = car.send('10')
     monkeypatch.setattr(lift.node._controller, 'cancel_goal', _boom)
     response = car.cancel(goal)
     assert list(response.goals_canceling) == []  # rejected
-    _assert_logged(lift, 'cancelling a goal')
+    _assert_logged(lift, 'canceling a goal')
     monkeypatch.undo()
     assert car.stop().success
     result = car.wait_result(goal).result

@@ -4,7 +4,7 @@ No node is started. The car's controller (:mod:`lift_kinematics.car.controller`,
 node runs) is driven on a hand-set clock, a tick every :data:`TICK_NS`, through :func:`_run`'s
 steps: a journey, a re-home, a
 goal that opens the door on arrival, a goal that waits for the door to close and is
-re-targeted into a reversal, the door opened and closed by ``~/door``, a cancelled goal, a
+re-targeted into a reversal, the door opened and closed by ``~/door``, a canceled goal, a
 stopped goal, a journey after the stop. :class:`NodeMessages` turns what the controller says
 into the messages the node publishes, field by field as :mod:`lift_kinematics.ros.node`'s
 publisher and :mod:`lift_kinematics.ros.outputs` fill them (the same values, typed with
@@ -204,10 +204,10 @@ def _run(session):
     c.set_door(False)
     s.until(lambda: s.door() == CLOSED, 3)
     s.at(6_000_000)
-    c.accept_goal('cancelled', 'G')  # 5 GOAL
+    c.accept_goal('canceled', 'G')  # 5 GOAL
     s.until(lambda: s.speed() >= 2.0)
     s.at(1_000_000)
-    c.cancel_goal('cancelled')  # 6 CANCEL, to the next stoppable floor
+    c.cancel_goal('canceled')  # 6 CANCEL, to the next stoppable floor
     s.until(s.resting, 3)
     s.at(17_000_000)
     c.accept_goal('stopped', '5')  # 7 GOAL
