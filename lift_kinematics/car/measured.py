@@ -35,7 +35,7 @@ import math
 from typing import Hashable, NamedTuple, Optional
 
 from lift_kinematics.car.rules import (
-    ABORTED, GOAL, JOURNEY, Outcome, RETARGET, Segment, SUCCEEDED)
+    ABORTED, GOAL, JOURNEY, metres, Outcome, RETARGET, Segment, SUCCEEDED)
 from lift_kinematics.plan.floors import Floors
 
 # The settings (node parameters of the same names), each > 0.
@@ -174,7 +174,7 @@ def outside_shaft(floors: Floors, position: float, tolerance: float) -> str:
         where = f'{bottom - position:.6g} m below the lowest floor {names[0]!r} at {bottom!r} m'
     else:
         return ''
-    return (f'the measured car is at {position!r} m, outside the shaft ({where}; '
+    return (f'the measured car is at {metres(position)}, outside the shaft ({where}; '
             f'levelling_tolerance {tolerance * 1e3:g} mm): the node serves nothing and '
             'commands no motion; bring the car into the shaft (by inspection or manual '
             'drive): the first measurement inside it homes the reference there')

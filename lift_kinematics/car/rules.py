@@ -41,6 +41,15 @@ from lift_kinematics.plan.placed import PlacedJourney
 from lift_kinematics.car.ratings import LIMIT_NAMES, resolve_limits
 
 
+def metres(position: float) -> str:
+    """Return the car's position (m) as a refusal gives it: to the mm, '0.694 m'.
+
+    Not for a shaft's extremes: an overshoot of a few nm, which the refusal is about, would
+    not show (those are exact).
+    """
+    return f'{position:.3f} m'
+
+
 class GoalStatus(StrEnum):
     """How a goal ended; the value is what logs say."""
 
@@ -365,9 +374,9 @@ class Car:
         beyond = self._beyond_shaft((min(position, end), max(position, end)))
         if beyond:
             low, high = self.floors.bounds
-            raise Refused(f'a journey of {journey.distance!r} m from the car at {position!r} m '
-                          f'would end at {end!r} m, outside the shaft [{low!r}, {high!r}] m '
-                          f'({beyond})')
+            raise Refused(f'a journey of {journey.distance!r} m from the car at '
+                          f'{metres(position)} would end at {end!r} m, outside the shaft '
+                          f'[{low!r}, {high!r}] m ({beyond})')
 
     def _beyond_shaft(self, extent: tuple[float, float]) -> str:
         """Say how a motion of ``extent`` (its lowest, highest position, m) leaves the shaft.
@@ -787,12 +796,13 @@ class Car:
         position = self.reference(now_ns).position
         floor = self.floors.at(position)
         if not floor and open_door:
-            raise Refused(f'the car is between floors, at {position!r} m')
+            raise Refused(f'the car is between floors, at {metres(position)}')
         self.door = self.door.open(now_ns) if open_door else self.door.close(now_ns)
         ends = self.door.end_ns  # open, or closed
-        where = f'floor {floor!r}' if floor else f'{position!r} m'
+        where = f'floor {floor!r}' if floor else metres(position)
         return (f'door {"opening" if open_door else "closing"} at {where}: '
-                f'{"open" if open_door else "closed"} at t = {ends * 1e-9:.9f} s')
+                f'{"open" if open_door else "closed"} in {(ends - now_ns) * 1e-9:.1f} s '
+                f'(at t = {ends * 1e-9:.9f} s on the node\'s clock)')
 
     def door_to_level(self, now_ns: int) -> Optional[tuple[str, int]]:
         """Return (floor, since ns) of the goal whose door waits for the car to be level.

@@ -353,7 +353,7 @@ def test_a_first_measurement_outside_the_shaft_serves_nothing(position):
         s.step()
     faults = s.faults()
     assert len(faults) == 1 and faults[0].startswith(
-        f'the measured car is at {position!r} m, outside the shaft')
+        f'the measured car is at {position:.3f} m, outside the shaft')  # to the mm
     assert 'bring the car into the shaft' in faults[0]
     assert s.listener.of('reference') == [] and s.listener.of('home') == []
     assert s.listener.of('rehomed') == []

@@ -175,8 +175,8 @@ def test_the_door_service_closes_the_door_between_floors():
     s = open_at_floor_1()
     s.follower = offset(-0.03)
     s.step()
-    assert s.controller.set_door(False).startswith('door closing at 4.47 m')
-    with pytest.raises(Refused, match='the car is between floors, at 4.47 m'):
+    assert s.controller.set_door(False).startswith('door closing at 4.470 m: closed in 3.0 s')
+    with pytest.raises(Refused, match='the car is between floors, at 4.470 m'):
         s.controller.set_door(True)
 
 

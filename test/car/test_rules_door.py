@@ -159,11 +159,13 @@ def test_journeys_and_rehomes_need_the_door_closed():
 
 def test_the_door_service_rules():
     car = new_car(2.0)  # between floors
-    with pytest.raises(Refused, match='the car is between floors, at 2.0 m'):
+    with pytest.raises(Refused, match='the car is between floors, at 2.000 m$'):
         car.set_door(True, T0)
     car = new_car()
-    assert car.set_door(True, T0) == "door opening at floor 'G': open at t = 52.500000000 s"
-    assert car.set_door(False, T0 + NS).startswith("door closing at floor 'G': closed at t = ")
+    assert car.set_door(True, T0) == ("door opening at floor 'G': open in 2.5 s (at t = "
+                                      "52.500000000 s on the node's clock)")
+    assert car.set_door(False, T0 + NS) == ("door closing at floor 'G': closed in 1.2 s (at t = "
+                                            "52.200000000 s on the node's clock)")
     # Closing from 0.4 open takes 0.4 * 3.0 s.
     assert car.door.when_closed() == T0 + NS + 1_200_000_000
     car.go_to_floor('g', '2', T0 + 5 * NS, open_door=True)
