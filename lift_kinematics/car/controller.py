@@ -382,6 +382,11 @@ class CarController:
                            start_ns, start_position)
 
     # ------------------------------------------------------------------ goals
+    def position(self) -> float:
+        """Return the car's reference position now (m): where a journey would start from."""
+        with self.lock:
+            return self._car.reference(self._now()).position
+
     def accept_goal(self, token: Hashable, floor: str, max_velocity: float = 0.0,
                     max_acceleration: float = 0.0, max_jerk: float = 0.0,
                     open_door: bool = False) -> Optional[Outcome]:

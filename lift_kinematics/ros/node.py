@@ -448,7 +448,8 @@ class LiftKinematicsNode(Node):
                 request.sample_period, request.start)
         except ValueError as error:
             self.get_logger().warning(f'plan_journey refused: {error}')
-            return PlanJourney.Response(success=False, message=str(error))
+            return PlanJourney.Response(success=False, message=str(error),
+                                        start_position=self._controller.position())
         journey, samples = plan.journey, plan.samples
         if plan.journey_id:
             self.get_logger().info(

@@ -232,6 +232,13 @@ def test_sample_count_over_cap_refused_before_sampling(plan):
     assert plan(distance=1.0).success
 
 
+def test_a_refused_plan_gives_the_cars_real_start_position(ros_probe, real_time_nodes):
+    """car_b rests at 12.5 m: its refusal says where a journey would have started."""
+    response = Planner(ros_probe, real_time_nodes['car_b'])(distance=math.nan)
+    assert not response.success and 'distance' in response.message, response.message
+    assert response.start_position == 12.5
+
+
 def test_refused_requests_start_nothing(ros_probe, lift, plan):
     """After the refused starts above, the lift still streams journey 0 (at rest)."""
     plan(distance=math.nan, start=True)
