@@ -91,8 +91,8 @@ class LiftSession:
 
     @property
     def destination_floor(self) -> str:
-        """The floor the session sends the car to, '' if none."""
-        return self._served.destination_floor if self._served else ''
+        """The floor the session sends the car to, '' if none or after a stop (MODE_EMERGENCY)."""
+        return self._served.destination_floor if self._served and not self.emergency else ''
 
     def request(self, request: Request) -> Decision:
         """Return the :class:`Decision` for ``request`` (a :class:`Request`) and update."""

@@ -61,6 +61,23 @@ def test_a_stop_holds_the_session_until_resume():
     assert resumed.resumed and resumed.message.startswith(f'RMF session {ROBOT!r} resumed')
 
 
+def test_after_a_stop_in_emergency_mode_the_lift_has_no_destination():
+    """RMF sees MODE_EMERGENCY and destination '' (the lift serves nothing), moving or not.
+
+    Stopped on the way (the goal ends aborted), or at rest after the request was served (the
+    goal succeeded: the session's floor was the destination until the stop).
+    """
+    for stop_s in (1, 60):
+        car, rmf = bare()
+        rmf.request(car, Request('lift_1', ROBOT, REQUEST_AGV_MODE, '2', DOOR_OPEN), T0)
+        assert rmf.status(car, T0 + stop_s * NS).destination_floor == '2'
+        assert car.moving(T0 + stop_s * NS) == (stop_s == 1)
+        car.stop(T0 + stop_s * NS)
+        rmf.stopped()
+        state = rmf.status(car, T0 + (stop_s + 1) * NS)
+        assert (state.current_mode, state.destination_floor) == (MODE_EMERGENCY, ''), stop_s
+
+
 def end_session(session=ROBOT):
     return Request('lift_1', session, REQUEST_END_SESSION, '', DOOR_CLOSED)
 
