@@ -83,18 +83,25 @@ def test_two_tunings_on_a_rope_in_the_report(ros_probe, start_module_sim, start_
                                     and _seconds(clock.messages[-1]) >= 0.1, RESET_WAIT_S)
 
     reset = ros_probe.client(Trigger, sim.topic('reset'))
+    failed = []  # goals back that failed in the warm-up (not recorded): tried again
     for _ in range(RESETS):
         away = go(FLOORS[0])
         if away is not None and away.success and clock_runs():
             back = go(FLOORS[1])
-            assert back is not None and back.success, back
-            break
+            if back is not None and back.success:
+                break
+            # Measured once on a machine at a load of 24: the way back ended in a tracking
+            # fault (the simulator's car left at floor 1). The node re-homes at the measured
+            # car; the next goal away (to where it stands) and back tries again.
+            failed.append(back)
+            continue
         ros_probe.spin_for(0.1)
         if clock_runs():
             continue  # the clock runs now: the next goal away is taken
         assert ros_probe.call(reset, Trigger.Request()).success
     else:
-        pytest.fail(f'the simulator\'s clock stood still after {RESETS} goals and resets')
+        pytest.fail(f'the simulator\'s clock stood still after {RESETS} goals and resets '
+                    f'(goals back that failed: {failed})')
     ros_probe.node.destroy_client(reset)
     bag = tmp_path / 'bag'
     log = open(tmp_path / 'record.log', 'w')

@@ -421,9 +421,10 @@ def test_a_stop_in_a_session(fleet):
     sends = robot.sends
     fleet.advance_until(lambda: fleet.now() >= rest_ns + 2 * NS)
     assert robot.sends - sends >= 2 and len(fleet.journeys(begin)) == 2  # ignored
-    for state in fleet.since(stopped):
-        assert (state.current_mode, state.session_id, state.door_state) == (
-            LiftState.MODE_EMERGENCY, ROBOT, LiftState.DOOR_CLOSED)
+    for state in fleet.since(stopped):  # serving nothing: no destination
+        assert (state.current_mode, state.session_id, state.door_state,
+                state.destination_floor) == (
+            LiftState.MODE_EMERGENCY, ROBOT, LiftState.DOOR_CLOSED, '')
     assert car.last().position == rest and floor_at(rest) == ''  # between floors
     resume = fleet.probe.client(Trigger, fleet.node.topic('resume'))
     answer = fleet.probe.call(resume, Trigger.Request())
