@@ -12,6 +12,14 @@
     max_velocity: 2.5        # v: velocity limit (m/s)
     max_acceleration: 1.0    # a: acceleration limit (m/s^2)
     max_jerk: 2.0            # j: jerk limit (m/s^3)
+    # Four jerks and a deceleration limit, as lift drives are tuned (docs/four_jerks.md):
+    # each 0 = as max_jerk (a jerk, at most max_jerk) or max_acceleration (the deceleration).
+    # E.g. a gentle start: jerk_start: 0.5, jerk_stop: 0.8. Requests may ask for less, never more.
+    jerk_start: 0.0          # j1: jerk raising the acceleration from rest, "Acc ini jerk" (m/s^3)
+    jerk_end_accel: 0.0      # j2: jerk ending the acceleration at the peak speed, "Acc end jerk" (m/s^3)
+    jerk_start_decel: 0.0    # j3: jerk starting the deceleration, "Dec ini jerk" (m/s^3)
+    jerk_stop: 0.0           # j4: jerk ending the deceleration at the stop, "Dec end jerk" (m/s^3)
+    max_deceleration: 0.0    # b: deceleration limit (m/s^2)
     publish_rate: 100.0      # rate of the streamed LiftReference set-points (Hz)
     sample_period: 0.01      # default period of the samples PlanJourney returns (s)
     max_samples: 100000      # PlanJourney refuses to return more samples than this

@@ -32,6 +32,7 @@ import sys
 
 import numpy as np
 
+from lift_kinematics.car.ratings import four_jerk_fields
 from lift_kinematics.plan import defaults
 from lift_kinematics.plan.door_times import check_door_time
 from lift_kinematics.plan.journey import LiftLimits, plan_journey
@@ -64,10 +65,25 @@ LIMIT_OPTIONS = (
      defaults.MAX_ACCELERATION),
     ('max_jerk', ('-j', '--max-jerk'), 'j, maximum jerk in m/s^3', defaults.MAX_JERK),
 )
+# The four jerks and the deceleration limit (docs/four_jerks.md), named as the node's
+# parameters: (name, flag, text, what 0 or not given means). Not given: --config's, else 0.
+FOUR_JERK_OPTIONS = (
+    ('jerk_start', '--jerk-start', 'j1, jerk raising the acceleration from rest in m/s^3',
+     'max_jerk'),
+    ('jerk_end_accel', '--jerk-end-accel', 'j2, jerk ending the acceleration in m/s^3',
+     'max_jerk'),
+    ('jerk_start_decel', '--jerk-start-decel', 'j3, jerk starting the deceleration in m/s^3',
+     'max_jerk'),
+    ('jerk_stop', '--jerk-stop', 'j4, jerk ending the deceleration at the stop in m/s^3',
+     'max_jerk'),
+    ('max_deceleration', '--max-deceleration', 'b, maximum deceleration in m/s^2',
+     'max_acceleration'),
+)
 # The library's argument names in its errors, and the options that set them.
 OPTION_OF_ARGUMENT = {
     'max_velocity': '--max-velocity', 'max_acceleration': '--max-acceleration',
-    'max_jerk': '--max-jerk', 'sample_period': '--period', 'max_samples': '--max-samples',
+    'max_jerk': '--max-jerk', **{name: flag for name, flag, *_ in FOUR_JERK_OPTIONS},
+    'sample_period': '--period', 'max_samples': '--max-samples',
     'floor_levels': '--levels', 'interfloor_height': '--interfloor-height',
     'floors': '--floors', 'start_delay': '--start-delay', 'door_close': '--door-close',
     'door_open': '--door-open', 'advance_opening': '--advance-opening',
@@ -81,15 +97,27 @@ def _add_limit_arguments(parser, config_too=False):
         parser.add_argument(*flags, dest=name, type=float, default=None,
                             metavar=name.split('_')[1][0].upper(),
                             help=f'{text} (default {where}{default})')
+    for name, flag, text, instead in FOUR_JERK_OPTIONS:
+        where = "--config's, else " if config_too else ''
+        parser.add_argument(flag, dest=name, type=float, default=None, metavar=name[0].upper(),
+                            help=f'{text}; 0: as --{instead.replace("_", "-")} (default '
+                            f'{where}0)')
 
 
 def _limits(args, parameters=None):
-    """Build LiftLimits from parsed -v/-a/-j, else ``parameters`` (a node's), else defaults."""
+    """Build LiftLimits from parsed -v/-a/-j and the four jerks' options, else ``parameters``
+    (a node's), else the defaults (a four-jerk option 0 or not given: as -j, or -a for b)."""
     values = []
     for name, _, _, default in LIMIT_OPTIONS:
         given = getattr(args, name)
         values.append(given if given is not None else (parameters or {}).get(name, default))
-    return LiftLimits(*values)
+    four = {}
+    for name, *_ in FOUR_JERK_OPTIONS:
+        given = getattr(args, name)
+        value = given if given is not None else (parameters or {}).get(name, 0.0)
+        if value != 0.0:
+            four[name] = value
+    return LiftLimits(*values, **four)
 
 
 def _journey_arguments(parser):
@@ -107,7 +135,7 @@ def _journey(args):
 def journey_summary(journey):
     """Return a JSON-ready dict of a journey's condition, times and peaks (SI units)."""
     limits = journey.limits
-    return {
+    summary = {
         'distance': journey.distance,
         'max_velocity': limits.max_velocity,
         'max_acceleration': limits.max_acceleration,
@@ -118,6 +146,10 @@ def journey_summary(journey):
         'peak_velocity': journey.peak_velocity,
         'peak_acceleration': journey.peak_acceleration,
     }
+    if not limits.one_jerk:  # each jerk and b as used; T1..T7, the case, the slow-down's peak
+        summary.update(four_jerk_fields(limits), phase_times=list(journey.phase_times),
+                       case=journey.case, peak_deceleration=journey.peak_deceleration)
+    return summary
 
 
 def command_plan(args, out):
@@ -129,14 +161,26 @@ def command_plan(args, out):
         out.write('\n')
         return
     switch = '  '.join(f't{i}={t:.6g}' for i, t in enumerate(summary['switch_times'], 1))
+    four = ''
+    if 'case' in summary:
+        jerks = '  '.join(f'j{i}={summary[name]:.6g}' for i, (name, *_) in
+                          enumerate(FOUR_JERK_OPTIONS[:4], 1))
+        phases = '  '.join(f'T{i}={t:.6g}' for i, t in enumerate(summary['phase_times'], 1))
+        four = (f"four jerks:        {jerks} m/s^3  b={summary['max_deceleration']:.6g} "
+                f"m/s^2\n"
+                f"case:              {summary['case']}\n"
+                f"phases (s):        {phases}\n")
     out.write(f"distance:          {journey.distance:.6g} m\n"
               f"limits:            v={summary['max_velocity']:.6g} m/s  "
               f"a={summary['max_acceleration']:.6g} m/s^2  j={summary['max_jerk']:.6g} m/s^3\n"
+              f"{four}"
               f"condition:         {journey.condition} ({CONDITION_NAMES[journey.condition]})\n"
               f"switch times (s):  {switch}\n"
               f"journey time:      {journey.duration:.6g} s\n"
               f"peak velocity:     {journey.peak_velocity:.6g} m/s\n"
-              f"peak acceleration: {journey.peak_acceleration:.6g} m/s^2\n")
+              f"peak acceleration: {journey.peak_acceleration:.6g} m/s^2\n"
+              + (f"peak deceleration: {summary['peak_deceleration']:.6g} m/s^2\n"
+                 if four else ''))
 
 
 def _uniform_sample(args):
@@ -167,9 +211,13 @@ def draw_journey(journey, sample):
     """Return a matplotlib Figure of J, A, V and D against time (the paper's Fig. 3).
 
     Each panel has its limit as dashed lines (±j, ±a, ±v; the distance d on D) and its peak
-    value in its legend, the phase boundaries t1..tn and time ticks of its own.
+    value in its legend, the phase boundaries t1..tn and time ticks of its own. With four
+    jerks (a :class:`~lift_kinematics.plan.journey.FourJerkJourney`) the J panel's dashed
+    lines are each phase's own jerk, signed (+j1, −j2, −j3, +j4 upward, their mirror
+    downward), the A panel's +a and −b likewise, and each of the seven phases of non-zero
+    length is named at its middle on the J panel (j1, a, j2, v, j3, b, j4).
 
-    :param journey: a :class:`~lift_kinematics.plan.journey.Journey`
+    :param journey: a :class:`~lift_kinematics.plan.journey.Journey` or FourJerkJourney
     :param sample: its samples (``journey.sample_uniform``)
     """
     from matplotlib.figure import Figure  # no pyplot: no global state, no GUI backend
@@ -179,6 +227,14 @@ def draw_journey(journey, sample):
             ('A(t)', 'm/s²', sample.acceleration, limits.max_acceleration, 'a'),
             ('V(t)', 'm/s', sample.velocity, limits.max_velocity, 'v'),
             ('D(t)', 'm', sample.position, None, 'd')]
+    four = not limits.one_jerk
+    if four:  # signed levels (the journey's direction) with their names
+        sign = -1.0 if journey.distance < 0.0 else 1.0
+        j1, j2, j3, j4 = limits.jerks
+        rows[0] = rows[0][:3] + ([(sign * j1, 'j1'), (-sign * j2, 'j2'),
+                                  (-sign * j3, 'j3'), (sign * j4, 'j4')], 'j')
+        rows[1] = rows[1][:3] + ([(sign * limits.max_acceleration, 'a'),
+                                  (-sign * limits.deceleration, 'b')], 'a')
     figure = Figure(figsize=PLOT_SIZE, layout='constrained')
     axes = figure.subplots(len(rows), 1, sharex=True)
     for axis, (label, unit, values, limit, symbol) in zip(axes, rows):
@@ -190,8 +246,13 @@ def draw_journey(journey, sample):
         else:
             axis.plot(sample.time, values, drawstyle='steps-post' if name == 'J' else 'default',
                       label=f'{name}, peak |{name}| = {np.max(np.abs(values)):.4g} {unit}')
-            axis.axhline(limit, label=f'±{symbol} = {limit:g} {unit}', **LIMIT_STYLE)
-            axis.axhline(-limit, **LIMIT_STYLE)
+            levels = limit if isinstance(limit, list) else None
+            if levels is None:
+                axis.axhline(limit, label=f'±{symbol} = {limit:g} {unit}', **LIMIT_STYLE)
+                axis.axhline(-limit, **LIMIT_STYLE)
+            for level, level_name in levels or ():
+                axis.axhline(level, label=f'{level_name}: {level:+g} {unit}',
+                             **LIMIT_STYLE)
         axis.legend(loc='best', fontsize=8, framealpha=0.9)
         axis.set_ylabel(f'{label} [{unit}]')
         axis.grid(True, alpha=0.3)
@@ -202,10 +263,28 @@ def draw_journey(journey, sample):
                 axis.annotate(f't{number}', (switch_time, 1.0), xycoords=('data', 'axes fraction'),
                               ha='center', va='bottom', fontsize=8)
     axes[-1].set_xlabel('t [s]')
+    if four:
+        _name_phases(axes[0], journey)
+    jerks = (f'j1..j4={"/".join(f"{j:g}" for j in limits.jerks)} m/s³, '
+             f'b={limits.deceleration:g} m/s²' if four else f'j={limits.max_jerk:g} m/s³')
     figure.suptitle(f'd={journey.distance:g} m, v={limits.max_velocity:g} m/s, '
-                    f'a={limits.max_acceleration:g} m/s², j={limits.max_jerk:g} m/s³: '
+                    f'a={limits.max_acceleration:g} m/s², {jerks}:{chr(10) if four else " "}'
                     f'condition {journey.condition}, journey {journey.duration:.4g} s')
     return figure
+
+
+# The four-jerk template's seven phases, named as the plot marks them.
+PHASE_NAMES = ('j1', 'a', 'j2', 'v', 'j3', 'b', 'j4')
+
+
+def _name_phases(axis, journey):
+    """Name each phase of non-zero length of a four-jerk journey at its middle, on ``axis``."""
+    start = 0.0
+    for length, name in zip(journey.phase_times, PHASE_NAMES):
+        if length > 0.0:
+            axis.annotate(name, (start + 0.5 * length, 0.5), xycoords=('data', 'axes fraction'),
+                          ha='center', va='center', fontsize=8, color='tab:green')
+        start += length
 
 
 def command_plot(args, out):
@@ -288,7 +367,7 @@ def _config_limits(args, parameters):
 
     :raises CommandError: for a rating in the file that is not a number
     """
-    for name, *_ in LIMIT_OPTIONS:
+    for name, *_ in LIMIT_OPTIONS + FOUR_JERK_OPTIONS:
         value = (parameters or {}).get(name)
         if value is not None and (isinstance(value, bool) or not isinstance(value, (int, float))):
             raise CommandError(f'--config {args.config}: {name} must be a number, got '
@@ -301,8 +380,8 @@ def command_table(args, out):
 
     The door times of the performance time: --door-close / --door-open where given, else with
     --config the node's door_close_time / door_open_time, else 0 (the flight time alone); the
-    limits likewise: -v/-a/-j, else the node's max_velocity, max_acceleration, max_jerk, else
-    the library's. The text table's first line says which it used.
+    limits likewise: -v/-a/-j and --jerk-start .. --max-deceleration, else the node's
+    parameters of those names, else the library's. The text table's first line says which it used.
     """
     levels, door_close, door_open, parameters = args.levels, 0.0, 0.0, None
     if args.interfloor_height is not None and args.floors is None:
@@ -324,8 +403,11 @@ def command_table(args, out):
         out.write('\n')
         return
     source = f' (from --config {args.config} where not given)' if parameters else ''
+    jerks = '' if limits.one_jerk else (
+        f' j1..j4={"/".join(f"{j:g}" for j in limits.jerks)} m/s^3 '
+        f'b={limits.deceleration:g} m/s^2')
     out.write(f'# v={limits.max_velocity:g} m/s a={limits.max_acceleration:g} m/s^2 '
-              f'j={limits.max_jerk:g} m/s^3{source}; door close {door_close:g} s, door open '
+              f'j={limits.max_jerk:g} m/s^3{jerks}{source}; door close {door_close:g} s, door open '
               f'{door_open:g} s, advance opening {args.advance_opening:g} s, start delay '
               f'{args.start_delay:g} s\n')
     out.write(f'{"floors":>6} {"distance_m":>11} {"time_s":>9} {"min_s":>9} {"max_s":>9} '
@@ -625,7 +707,8 @@ def build_parser():
     floors.add_argument('--config', metavar='YAML',
                         help="floor heights, door times and ratings from a node parameter "
                         "file (floor_heights, door_close_time, door_open_time, max_velocity, "
-                        "max_acceleration, max_jerk); options given win")
+                        "max_acceleration, max_jerk, jerk_start, jerk_end_accel, "
+                        "jerk_start_decel, jerk_stop, max_deceleration); options given win")
     table.add_argument('--floors', type=int, metavar='N', help='number of floors to tabulate')
     table.add_argument('--start-delay', type=float, default=0.0, metavar='S',
                        help='start-up delay in s added to each run (CIBSE: 0.2-0.5)')

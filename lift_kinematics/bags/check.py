@@ -44,6 +44,7 @@ import numpy as np
 
 from lift_kinematics.car.announcement import (
     announce, FROM_REST, JOURNEY, KIND_NAMES, rebuild)
+from lift_kinematics.car.ratings import FOUR_JERK_NAMES
 from lift_kinematics.car.rules import CANCEL, GOAL, RETARGET, STOP
 from lift_kinematics.bags.check_door import check_door
 from lift_kinematics.bags.check_measured import check_measured
@@ -88,7 +89,7 @@ class _Journey:
         return (self.id, self.stamp_ns, m.header.frame_id, m.kind, m.goal_floor, self.start,
                 m.target_position, m.distance, m.max_velocity, m.max_acceleration, m.max_jerk,
                 m.condition, m.journey_time, m.peak_velocity, m.peak_acceleration,
-                tuple(m.switch_times))
+                tuple(m.switch_times), *_four_jerk_values(m).values())
 
     def describe(self):
         """Return a short line naming the motion's plan (from the message, not the library)."""
@@ -103,7 +104,26 @@ class _Journey:
         return (f'journey {self.id}: {", ".join(what)}, d = {m.distance:+.6g} m from '
                 f'{m.start_position:.6g} m{moving}, v = {m.max_velocity:g} m/s, '
                 f'a = {m.max_acceleration:g} m/s^2, j = {m.max_jerk:g} m/s^3, '
-                f'T = {m.journey_time:.6f} s')
+                f'{_four_jerk_text(m)}T = {m.journey_time:.6f} s')
+
+
+def _four_jerk_values(m):
+    """Return a Journey message's jerk_start .. max_deceleration as LiftLimits takes them.
+
+    Each as announced (a 0 is refused by LiftLimits, naming it); None where the bag's Journey
+    type has no such field (an older node's: one jerk, one acceleration limit).
+    """
+    return {name: getattr(m, name, None) for name in FOUR_JERK_NAMES}
+
+
+def _four_jerk_text(m):
+    """Return 'j1..j4 = ..., b = ... m/s^2, ' of a motion with four jerks, else ''."""
+    values = _four_jerk_values(m)
+    if None in values.values() or (len(set(list(values.values())[:4]) | {m.max_jerk}) == 1
+                                   and values['max_deceleration'] == m.max_acceleration):
+        return ''
+    jerks = ', '.join(f'{values[name]:g}' for name in FOUR_JERK_NAMES[:4])
+    return f'j1..j4 = {jerks} m/s^3, b = {values["max_deceleration"]:g} m/s^2, '
 
 
 def _check_journey_message(journey, tolerance, report):
@@ -117,7 +137,7 @@ def _check_journey_message(journey, tolerance, report):
         return
     try:
         limits = LiftLimits(max_velocity=m.max_velocity, max_acceleration=m.max_acceleration,
-                            max_jerk=m.max_jerk)
+                            max_jerk=m.max_jerk, **_four_jerk_values(m))
         journey.planned = rebuild(journey.kind, journey.start, m.target_position, m.distance,
                                   limits)
     except ValueError as error:

@@ -29,7 +29,7 @@ def _points(stream, first, end, reference):
     stamps, log = stream.stamp_ns[first:end], stream.log_ns[first:end]
     steps = np.diff(stamps)
     rates = np.diff(log)[steps > 0] / steps[steps > 0]
-    jerks = [motion.limits.max_jerk for _, motion in reference.motions.values()
+    jerks = [max(motion.limits.jerks) for _, motion in reference.motions.values()
              if motion is not None]
     return Points(log, stamps, stream.values['velocity'][first:end],
                   stream.values['acceleration'][first:end], tick_periods(stamps),

@@ -17,6 +17,8 @@ import math
 
 from lift_kinematics.bags.read import read_bag, Report, time_ns
 from lift_kinematics.bags.typestore import BagError, types_from_definition
+from lift_kinematics.car.ratings import FOUR_JERK_NAMES
+from lift_kinematics.plan.journey import LiftLimits, plan_journey
 from lift_kinematics.ride import filters
 from lift_kinematics.ride.figures import run_figures, speed_up_figures
 from lift_kinematics.ride.runs import find_runs
@@ -145,8 +147,15 @@ def _closed_form(journeys, run):
     if len(inside) != 1 or not inside[0].condition:
         return None, target
     m = inside[0]
-    return {'max_acceleration': m.peak_acceleration, 'max_deceleration': m.peak_acceleration,
-            'max_jerk': m.max_jerk, 'jerks': [m.max_jerk] * 4,
+    jerks = [getattr(m, name, m.max_jerk) for name in FOUR_JERK_NAMES[:4]]  # j1..j4
+    peaks = (m.peak_acceleration, m.peak_acceleration)
+    if getattr(m, 'max_deceleration', m.max_acceleration) != m.max_acceleration \
+            or len(set(jerks)) > 1:  # four jerks: the speed-up's and the slow-down's peaks
+        journey = plan_journey(m.distance, LiftLimits(
+            m.max_velocity, m.max_acceleration, m.max_jerk, *jerks, m.max_deceleration))
+        peaks = (journey.peak_acceleration, journey.peak_deceleration)
+    return {'max_acceleration': peaks[0], 'max_deceleration': peaks[1],
+            'max_jerk': max(jerks), 'jerks': jerks,
             'max_velocity': m.peak_velocity, 'distance': abs(m.distance),
             'flight_time': m.journey_time,
             'motion': f'journey {m.journey_id} from {m.start_position:g} m to '

@@ -44,6 +44,15 @@ class Announcement(NamedTuple):
     switch_times: tuple[float, ...]  # phase end times since the start (s); last: the duration
 
 
+def largest_acceleration(journey) -> float:
+    """Return a rest-to-rest journey's largest |A| (m/s^2): of its speed-up or its slow-down.
+
+    A :class:`~lift_kinematics.plan.journey.FourJerkJourney` has a peak deceleration of its
+    own (at most b); Peters' journey is symmetric.
+    """
+    return max(journey.peak_acceleration, getattr(journey, 'peak_deceleration', 0.0))
+
+
 def announce(motion_id: int, kind: Kind, goal_floor: str, start_ns: int,
              motion: CarMotion) -> Announcement:
     """Return the :class:`Announcement` of ``motion``.
@@ -56,7 +65,8 @@ def announce(motion_id: int, kind: Kind, goal_floor: str, start_ns: int,
     return Announcement(
         motion_id, kind, goal_floor, start_ns, start, motion.end_position, distance,
         motion.limits, motion.condition or '', motion.duration,
-        journey.peak_velocity if journey else 0.0, journey.peak_acceleration if journey else 0.0,
+        journey.peak_velocity if journey else 0.0,
+        largest_acceleration(journey) if journey else 0.0,
         tuple(motion.switch_times.tolist()))
 
 

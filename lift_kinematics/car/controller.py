@@ -64,7 +64,8 @@ from lift_kinematics.plan.floors import Floors
 from lift_kinematics.plan.journey import plan_journey, RestJourney
 from lift_kinematics.car.measured import (
     clamp, MeasuredCar, Measurement, outside_shaft, SETTING_NAMES, START, Verdict)
-from lift_kinematics.car.ratings import LIMIT_NAMES, resolve_limits
+from lift_kinematics.car.ratings import (FOUR_JERK_NAMES, limit_values, rated_limits,
+                                         RATING_NAMES, resolve_limits)
 
 CLOCK_NOT_RUNNING = ('the node clock is not running (time 0: use_sim_time is true and no '
                      '/clock has arrived yet); the node waits for its clock')
@@ -170,10 +171,19 @@ class CarController:
                  wall_clock: Callable[[], float] = time.monotonic,
                  rmf: Optional[RmfAdapter] = None,
                  measured: Optional[MeasuredCar] = None,
-                 lock: Optional[threading.Condition] = None) -> None:
-        """Serve ``car``; nothing is said until the first tick."""
+                 lock: Optional[threading.Condition] = None,
+                 rating_values: Optional[dict[str, float]] = None) -> None:
+        """Serve ``car``; nothing is said until the first tick.
+
+        ``rating_values``: the rating parameters as given ({name: value} of RATING_NAMES, a
+        four-jerk one 0 for "as max_jerk"), which a change of one of them combines with;
+        None: read from the car's ratings.
+        """
         self.lock = threading.Condition() if lock is None else lock
         self._car = car
+        self._rating_values = dict(rating_values) if rating_values is not None else {
+            **limit_values(car.ratings), **{name: getattr(car.ratings, name) or 0.0
+                                            for name in FOUR_JERK_NAMES}}
         self._clock = clock
         self._wall = wall_clock
         self._listener = listener
@@ -340,10 +350,13 @@ class CarController:
     # ------------------------------------------------------------------ journeys
     def plan_journey(self, distance: float, max_velocity: float = 0.0,
                      max_acceleration: float = 0.0, max_jerk: float = 0.0,
-                     sample_period: float = 0.0, start: bool = False) -> JourneyPlan:
+                     sample_period: float = 0.0, start: bool = False,
+                     **four_jerks: float) -> JourneyPlan:
         """Plan a journey of ``distance`` m, sample it, and with ``start`` begin streaming it.
 
-        Limits of 0 mean the car's ratings; a ``sample_period`` of 0 the default one. The
+        Limits of 0 mean the car's ratings (``four_jerks``: jerk_start .. max_deceleration, as
+        :func:`~lift_kinematics.car.ratings.resolve_limits` takes them); a ``sample_period``
+        of 0 the default one. The
         journey is checked against the shaft from the car's position now (plan-only too).
         Planning and sampling run outside the lock; a start checks the ratings again under
         it (:meth:`Car.start_journey`), as one may have been lowered meanwhile.
@@ -355,7 +368,7 @@ class CarController:
         """
         with self.lock:
             ratings = self._car.ratings
-        limits = resolve_limits(ratings, max_velocity, max_acceleration, max_jerk)
+        limits = resolve_limits(ratings, max_velocity, max_acceleration, max_jerk, **four_jerks)
         journey = plan_journey(distance, limits)
         period = sample_period if sample_period != 0.0 else self.sample_period
         count = journey.sample_count(period)
@@ -384,7 +397,7 @@ class CarController:
     # ------------------------------------------------------------------ goals
     def accept_goal(self, token: Hashable, floor: str, max_velocity: float = 0.0,
                     max_acceleration: float = 0.0, max_jerk: float = 0.0,
-                    open_door: bool = False) -> Optional[Outcome]:
+                    open_door: bool = False, **four_jerks: float) -> Optional[Outcome]:
         """Give goal ``token`` to the car now; return its Outcome if it ended at once, else None.
 
         Before the clock runs (or, measured, before a measured car, or while an RMF session
@@ -402,9 +415,11 @@ class CarController:
             if refusal:
                 outcome = self._car.refuse_goal(token, refusal, now_ns)
             else:
-                limits = (max_velocity, max_acceleration, max_jerk)
+                limits = dict(max_velocity=max_velocity, max_acceleration=max_acceleration,
+                              max_jerk=max_jerk, **four_jerks)
                 outcome = self._level_goal(token, floor, now_ns, limits) if not open_door \
-                    else self._car.go_to_floor(token, floor, now_ns, *limits, open_door)
+                    else self._car.go_to_floor(token, floor, now_ns, open_door=open_door,
+                                               **limits)
                 if outcome is None or outcome.status == SUCCEEDED:
                     self._end_levelling(f'preempted by a goal to floor {floor!r}', now_ns)
             self._changed()
@@ -422,23 +437,24 @@ class CarController:
         return self._measured.refusal(now_ns) if self._measured is not None else ''
 
     def _level_goal(self, token: Hashable, floor: str, now_ns: int,
-                    limits: tuple[float, float, float]) -> Optional[Outcome]:
+                    limits: dict[str, float]) -> Optional[Outcome]:
         """Give the car goal ``token`` (door closed); return its Outcome if it ended at once.
 
         Measured, at the floor the measured car is level at, it is served as a goal for
         the floor the car rests at (:meth:`Car.serve_level`: it preempts and closes the
         door); done at once, its outcome is the measured car's (held). Else the car takes it.
         """
-        level = self._level_outcome(floor, now_ns, *limits)
+        level = self._level_outcome(floor, now_ns, limits)
         if level is None:
-            return self._car.go_to_floor(token, floor, now_ns, *limits)
+            return self._car.go_to_floor(token, floor, now_ns, **limits)
         if self._car.serve_level(token, floor, now_ns) is None:
             return None  # it succeeds once the door is closed
         self._car.goal_outcome(token, now_ns)  # the car's: the measured car's is said
         self._held[token] = level
         return level
 
-    def _level_outcome(self, floor: str, now_ns: int, *limits: float) -> Optional[Outcome]:
+    def _level_outcome(self, floor: str, now_ns: int,
+                       limits: dict[str, float]) -> Optional[Outcome]:
         """Return the SUCCEEDED outcome of a goal the measured car is level for, else None.
 
         Only at rest, for a known floor and limits the ratings allow (else the car answers).
@@ -447,14 +463,14 @@ class CarController:
         if m is None or self._car.moving(now_ns):
             return None
         try:
-            resolve_limits(self._car.ratings, *limits)
+            resolve_limits(self._car.ratings, **limits)
         except ValueError:
             return None
         return m.level_at_once(self.floors, floor, self._car.reference(now_ns).position)
 
     def estimate(self, floors: list[str], max_velocity: float = 0.0,
                  max_acceleration: float = 0.0,
-                 max_jerk: float = 0.0) -> tuple[int, list[Estimate]]:
+                 max_jerk: float = 0.0, **four_jerks: float) -> tuple[int, list[Estimate]]:
         """Estimate goals to each of ``floors`` taken now; return (now_ns, [Estimate]).
 
         Each :class:`~lift_kinematics.car.rules.Estimate` is what :meth:`accept_goal` would do
@@ -472,11 +488,12 @@ class CarController:
             refusal = self._refusal(now_ns, held=False)
             if refusal:
                 raise Refused(refusal)
-            limits = (max_velocity, max_acceleration, max_jerk)
+            limits = dict(max_velocity=max_velocity, max_acceleration=max_acceleration,
+                          max_jerk=max_jerk, **four_jerks)
             estimates = []
             for floor in floors:
-                estimate = self._car.estimate(floor, now_ns, *limits)
-                if not estimate.error and self._level_outcome(floor, now_ns, *limits):
+                estimate = self._car.estimate(floor, now_ns, **limits)
+                if not estimate.error and self._level_outcome(floor, now_ns, limits):
                     estimate = estimate._replace(arrival_ns=now_ns)
                 estimates.append(estimate)
             return now_ns, estimates
@@ -776,10 +793,10 @@ class CarController:
                 if reason:
                     return reason
             ratings = self._car.ratings
-            limits = {name: changes.get(name, getattr(ratings, name)) for name in LIMIT_NAMES}
-            if any(name in changes for name in LIMIT_NAMES):
+            given = {name: changes.get(name, self._rating_values[name]) for name in RATING_NAMES}
+            if any(name in changes for name in RATING_NAMES):
                 try:
-                    ratings = type(ratings)(**limits)
+                    ratings = rated_limits(given)
                 except ValueError as error:
                     return str(error)
             if 'door_open_time' in changes or 'door_close_time' in changes:
@@ -789,7 +806,7 @@ class CarController:
             if 'start_position' in changes:
                 self._car.rehome(changes['start_position'], now_ns)
                 self._changed()
-            self._car.ratings = ratings
+            self._car.ratings, self._rating_values = ratings, given
             self.sample_period = changes.get('sample_period', self.sample_period)
             self.max_samples = changes.get('max_samples', self.max_samples)
             if self._measured is not None:

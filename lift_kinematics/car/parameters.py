@@ -30,6 +30,13 @@ def _rating(default, symbol, what, unit, high):
                 'to the next motion')
 
 
+def _phase_rating(symbol, what, unit, high, instead):
+    """Return the row of a four-jerk rating (issue 24): 0 = ``instead``, else > 0, to ``high``."""
+    return Spec(type='double', default=0.0, unit=unit, low=0.0, high=high, applies=(CAR,),
+                description=f'{symbol}: {what}, which no request may exceed; 0: as {instead}; '
+                'a change applies to the next motion')
+
+
 def _switch(description):
     """Return the row of a switch of a standard output, on by default."""
     return Spec(type='bool', default=True, applies=(OUTPUTS,), description=description)
@@ -53,6 +60,18 @@ PARAMETERS = {
     'max_acceleration': _rating(defaults.MAX_ACCELERATION, 'a', 'the rated acceleration',
                                 'm/s^2', 100.0),
     'max_jerk': _rating(defaults.MAX_JERK, 'j', 'the rated jerk', 'm/s^3', 1000.0),
+    # Four jerks and a deceleration limit (issue 24; docs/four_jerks.md): each jerk at most
+    # max_jerk, the car's largest (lift_kinematics/car/ratings.py: rated_limits).
+    'jerk_start': _phase_rating('j1', 'the rated jerk raising the acceleration from rest '
+                                '("Acc ini jerk")', 'm/s^3', 1000.0, 'max_jerk'),
+    'jerk_end_accel': _phase_rating('j2', 'the rated jerk ending the acceleration at the peak '
+                                    'speed ("Acc end jerk")', 'm/s^3', 1000.0, 'max_jerk'),
+    'jerk_start_decel': _phase_rating('j3', 'the rated jerk starting the deceleration ("Dec '
+                                      'ini jerk")', 'm/s^3', 1000.0, 'max_jerk'),
+    'jerk_stop': _phase_rating('j4', 'the rated jerk ending the deceleration at the stop, the '
+                               'final approach ("Dec end jerk")', 'm/s^3', 1000.0, 'max_jerk'),
+    'max_deceleration': _phase_rating('b', 'the rated deceleration', 'm/s^2', 100.0,
+                                      'max_acceleration'),
     'publish_rate': Spec(
         type='double', default=100.0, unit='Hz', low=1.0, high=1000.0, applies=(STREAM,),
         description='rate of ~/reference and ~/reference_velocity; a change applies at once'),

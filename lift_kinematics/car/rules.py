@@ -38,7 +38,7 @@ from lift_kinematics.car.door import CLOSED, Door, DoorState, OPEN, Transition
 from lift_kinematics.plan.floors import Floors, ROUNDING_M, SHAFT_SLACK_M
 from lift_kinematics.plan.motion import CarMotion
 from lift_kinematics.plan.placed import PlacedJourney
-from lift_kinematics.car.ratings import LIMIT_NAMES, resolve_limits
+from lift_kinematics.car.ratings import limit_values, RATING_NAMES, resolve_limits
 
 
 class GoalStatus(StrEnum):
@@ -223,6 +223,29 @@ class _Goal:
     door_asked: bool = False  # the door was told to go to ``door`` for it
 
 
+def check_stoppable(motion: CarMotion, limits: LiftLimits) -> None:
+    """Refuse a motion under four-jerk ``limits`` the car could not stop (or say where it stops).
+
+    The car stops and reports its next stoppable floor with the limits of the motion it is
+    on (:meth:`Car.stop`, :meth:`Car.next_stoppable_floor`): a four-jerk motion starts only
+    if the library plans both from a moving state of it (its middle), so a refusal of the
+    library (four jerks from a moving state) answers the request that would start it, never
+    a tick or a stop later. One jerk: nothing to check.
+
+    :raises Refused: naming the library's reason
+    """
+    if limits.one_jerk:
+        return
+    t = 0.5 * motion.duration
+    s = motion.sample(t)
+    state = MotionState(float(s.position), float(s.velocity), float(s.acceleration))
+    try:
+        plan_stop(state, limits)
+        stopping_position(state, limits)
+    except ValueError as error:
+        raise Refused(f'the car could not stop a motion under these limits: {error}') from None
+
+
 def _sign(value: float) -> int:
     """Return +1, -1 or 0 for the sign of ``value``."""
     return (value > 0.0) - (value < 0.0)
@@ -404,14 +427,14 @@ class Car:
         if door != CLOSED:
             raise Refused(f'the door is {door}: a journey starts only with the door closed')
         try:
-            resolve_limits(self.ratings,
-                           **{name: getattr(journey.limits, name) for name in LIMIT_NAMES})
+            resolve_limits(self.ratings, **limit_values(journey.limits))
         except ValueError as error:
             raise Refused(f'the ratings changed since the journey was planned: {error}') \
                 from None
         self.check_journey(journey, now_ns)
         position = self.reference(now_ns).position
         placed = PlacedJourney(journey, position)
+        check_stoppable(placed, journey.limits)
         return self._begin(JOURNEY, now_ns, placed.state, placed, journey.limits,
                            placed.end_position)
 
@@ -474,7 +497,7 @@ class Car:
     # ------------------------------------------------------------------ goals
     def go_to_floor(self, token: Hashable, floor: str, now_ns: int, max_velocity: float = 0.0,
                     max_acceleration: float = 0.0, max_jerk: float = 0.0,
-                    open_door: bool = False) -> Optional[Outcome]:
+                    open_door: bool = False, **four_jerks: float) -> Optional[Outcome]:
         """Take a goal to ``floor``; return its :class:`Outcome` if it ends at once, else None.
 
         An outcome at once is also kept for :meth:`goal_outcome`, as every goal's is.
@@ -496,11 +519,14 @@ class Car:
         succeeds when the door is there (at once if it is).
 
         :param token: an opaque, hashable key for the goal (the node's goal id)
+        :param four_jerks: the request's jerk_start .. max_deceleration (0 = the rating; see
+            :func:`~lift_kinematics.car.ratings.resolve_limits`)
         """
         self._settle(now_ns)
         reference = self.reference(now_ns)
         try:
-            target, limits = self._goal_target(floor, max_velocity, max_acceleration, max_jerk)
+            target, limits = self._goal_target(floor, max_velocity, max_acceleration, max_jerk,
+                                               **four_jerks)
             state = self._state(now_ns)
             moving = self.segment.moving(now_ns)
             if not moving and self.floors.at(reference.position) == floor:
@@ -513,6 +539,7 @@ class Car:
             beyond = self._beyond_shaft(motion.extent)
             if beyond:
                 raise Refused(f'its motion would leave the shaft: {beyond}')
+            check_stoppable(motion, limits)
         except Refused as error:
             return self._end(token, Outcome(
                 ABORTED, f'goal to floor {floor!r} refused: {error}',
@@ -531,7 +558,8 @@ class Car:
         return None
 
     def estimate(self, floor: str, now_ns: int, max_velocity: float = 0.0,
-                 max_acceleration: float = 0.0, max_jerk: float = 0.0) -> Estimate:
+                 max_acceleration: float = 0.0, max_jerk: float = 0.0,
+                 **four_jerks: float) -> Estimate:
         """Return the :class:`Estimate` of a goal to ``floor`` taken at ``now_ns``.
 
         A copy of the car takes the goal, with ``open_door``, by :meth:`go_to_floor` itself
@@ -546,7 +574,7 @@ class Car:
         trial = copy.copy(self)
         trial._goal, trial._outcomes = copy.copy(self._goal), {}
         outcome = trial.go_to_floor(object(), floor, now_ns, max_velocity, max_acceleration,
-                                    max_jerk, open_door=True)
+                                    max_jerk, open_door=True, **four_jerks)
         if outcome is not None:  # refused, or at the floor with the door open already
             return Estimate(floor, outcome.message, -1, -1) if outcome.status != SUCCEEDED \
                 else Estimate(floor, '', now_ns, now_ns)
@@ -584,13 +612,14 @@ class Car:
         return None
 
     def _goal_target(self, floor: str, max_velocity: float, max_acceleration: float,
-                     max_jerk: float) -> tuple[float, LiftLimits]:
+                     max_jerk: float, **four_jerks: float) -> tuple[float, LiftLimits]:
         """Return (height m, LiftLimits) of a goal, or raise Refused saying why not."""
         if not self.floors:
             raise Refused('this car has no floors (set floor_names and floor_heights)')
         try:
             target = self.floors.height(floor)
-            limits = resolve_limits(self.ratings, max_velocity, max_acceleration, max_jerk)
+            limits = resolve_limits(self.ratings, max_velocity, max_acceleration, max_jerk,
+                                    **four_jerks)
         except ValueError as error:
             raise Refused(str(error)) from None
         return target, limits
@@ -670,8 +699,8 @@ class Car:
         state, current = self._state(now_ns), self.segment.limits
         assert current is not None  # a motion keeps limits
         if limits is None:
-            limits = LiftLimits(*(max(getattr(self.ratings, name), getattr(current, name))
-                                  for name in LIMIT_NAMES))
+            rated, kept = limit_values(self.ratings), limit_values(current)
+            limits = LiftLimits(**{name: max(rated[name], kept[name]) for name in RATING_NAMES})
         motion = plan_stop(state, limits)
         if self._beyond_shaft(motion.extent):
             limits = current

@@ -140,8 +140,7 @@ import math
 import threading
 import traceback
 
-from lift_kinematics.plan.journey import LiftLimits
-from lift_kinematics.car.announcement import KIND_CODES
+from lift_kinematics.car.announcement import KIND_CODES, largest_acceleration
 from lift_kinematics.car.rules import ABORTED, CANCELED, Car, Direction, Refused, SUCCEEDED
 from lift_kinematics.car.startup import ignored_initial_floor, start_position, StartupError
 from lift_kinematics.car.controller import CarController, Listener
@@ -151,7 +150,8 @@ from lift_kinematics.car.measured import MeasuredCar, SETTING_NAMES, Settings
 from lift_kinematics.ros.qos import (
     JOURNEY_QOS, LIFT_REQUEST_QOS, LIFT_STATE_QOS, NO_PUBLISHER_EVENTS, REFERENCE_QOS,
     SERVICE_QOS)
-from lift_kinematics.car.ratings import LIMIT_NAMES
+from lift_kinematics.car.ratings import (four_jerk_fields, FOUR_JERK_NAMES, LIMIT_NAMES,
+                                         rated_limits, RATING_NAMES)
 from lift_kinematics.ros.rmf_msgs import import_rmf_lift_msgs, RmfLiftMsgsMissing
 from lift_kinematics.car.parameters import PARAMETERS
 from lift_kinematics.car.rmf_adapter import RmfAdapter
@@ -225,6 +225,11 @@ def _guarded(what, failure):
     return decorate
 
 
+def _four_jerks(request):
+    """Return a request's (or goal's) jerk_start .. max_deceleration as keyword arguments."""
+    return {name: getattr(request, name) for name in FOUR_JERK_NAMES}
+
+
 def _internal(error):
     """Return the message that answers an unexpected ``error``."""
     return f'internal error: {error!r}'
@@ -284,7 +289,7 @@ class LiftKinematicsNode(Node):
         self._controller = CarController(
             car, lambda: self.get_clock().now().nanoseconds, self._publisher,
             self._parameter('sample_period'), self._parameter('max_samples'),
-            rmf=rmf, measured=measured, lock=lock)
+            rmf=rmf, measured=measured, lock=lock, rating_values=self._rating_values())
         # Looked up at each change (a test puts a failing one in its place).
         self._params.apply_with(CAR, lambda changes: self._controller.set_parameters(changes))
         self._params.apply_with(NODE, self._take_parameters)
@@ -391,6 +396,10 @@ class LiftKinematicsNode(Node):
         """Return the current value of parameter ``name``."""
         return self.get_parameter(name).value
 
+    def _rating_values(self):
+        """Return the rating parameters ({name: value} of RATING_NAMES) as given."""
+        return {name: self._parameter(name) for name in RATING_NAMES}
+
     def _build_car(self):
         """Return the Car of the floor table, the ratings and the initial position.
 
@@ -414,8 +423,8 @@ class LiftKinematicsNode(Node):
                 measured=bool(self._measured_topic))
         except StartupError as error:
             raise StartupRefused(str(error)) from None
-        ratings = LiftLimits(**{name: self._parameter(name) for name in LIMIT_NAMES})
         try:
+            ratings = rated_limits(self._rating_values())
             door = Door(self._parameter('door_open_time'), self._parameter('door_close_time'))
             return Car(floors, ratings, position, door)
         except ValueError as error:
@@ -445,7 +454,7 @@ class LiftKinematicsNode(Node):
         try:
             plan = self._controller.plan_journey(
                 request.distance, *(getattr(request, name) for name in LIMIT_NAMES),
-                request.sample_period, request.start)
+                request.sample_period, request.start, **_four_jerks(request))
         except ValueError as error:
             self.get_logger().warning(f'plan_journey refused: {error}')
             return PlanJourney.Response(success=False, message=str(error))
@@ -462,7 +471,7 @@ class LiftKinematicsNode(Node):
         response.condition = journey.condition
         response.journey_time = journey.duration
         response.peak_velocity = journey.peak_velocity
-        response.peak_acceleration = journey.peak_acceleration
+        response.peak_acceleration = largest_acceleration(journey)
         response.switch_times = _float64s(journey.switch_times)
         response.time = _float64s(samples.time)
         response.jerk = _float64s(samples.jerk)
@@ -510,7 +519,8 @@ class LiftKinematicsNode(Node):
         """Answer when goals to the floors asked would arrive, from the car's state now."""
         try:
             now_ns, estimates = self._controller.estimate(
-                list(request.floors), *(getattr(request, name) for name in LIMIT_NAMES))
+                list(request.floors), *(getattr(request, name) for name in LIMIT_NAMES),
+                **_four_jerks(request))
         except Refused as error:
             response.success, response.message = False, f'estimate refused: {error}'
             return response
@@ -546,7 +556,7 @@ class LiftKinematicsNode(Node):
         goal = goal_handle.request
         outcome = self._controller.accept_goal(
             bytes(goal_handle.goal_id.uuid), goal.floor, goal.max_velocity,
-            goal.max_acceleration, goal.max_jerk, goal.open_door)
+            goal.max_acceleration, goal.max_jerk, goal.open_door, **_four_jerks(goal))
         if outcome is None:
             self.get_logger().info(f'goal to floor {goal.floor!r}: moving')
         goal_handle.execute()
@@ -667,7 +677,8 @@ class _Publisher(Listener):
             max_acceleration=a.limits.max_acceleration, max_jerk=a.limits.max_jerk,
             condition=a.condition, journey_time=a.duration, peak_velocity=a.peak_velocity,
             peak_acceleration=a.peak_acceleration,
-            switch_times=array.array('d', a.switch_times)), a.start_ns))
+            switch_times=array.array('d', a.switch_times),
+            **four_jerk_fields(a.limits)), a.start_ns))
         self._outputs.motion_started(trajectory_knots(segment.motion),
                                      Time(nanoseconds=a.start_ns).to_msg(), self.frame_id)
 

@@ -27,6 +27,13 @@ float64 distance            # JOURNEY: d as asked (target_position = start_posit
 float64 max_velocity        # v: velocity limit used (m/s)
 float64 max_acceleration    # a: acceleration limit used (m/s^2)
 float64 max_jerk            # j: jerk limit used (m/s^3)
+# The four jerks and the deceleration limit used (issue 24): each the value the motion used,
+# equal to max_jerk / max_acceleration where it has one jerk (0 in a bag of an older node).
+float64 jerk_start          # j1: jerk raising the acceleration from rest (m/s^3)
+float64 jerk_end_accel      # j2: jerk ending the acceleration at the peak speed (m/s^3)
+float64 jerk_start_decel    # j3: jerk starting the deceleration (m/s^3)
+float64 jerk_stop           # j4: jerk ending the deceleration at the stop (m/s^3)
+float64 max_deceleration    # b: deceleration limit used (m/s^2)
 string condition            # the paper's case "A", "B" or "C" of a motion from rest (start velocity and acceleration 0); '' from a moving state
 float64 journey_time        # duration of the motion: from header.stamp to rest (s)
 float64 peak_velocity       # from rest: the journey's largest speed (m/s, >= 0); 0 when condition is ''

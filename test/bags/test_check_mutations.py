@@ -11,7 +11,8 @@ test_check_losses.py). Each is written as a bag with rosbags and checked in proc
 from lift_kinematics.bags.check import check_bag
 import pytest
 from support.bags import _options
-from support.mutations import mutations
+from support.mutations import four_jerk_mutations, mutations
+from support.session_bag import four_jerks_move, WAITS_FOR_JMOVE
 
 
 @pytest.mark.parametrize('mutation', mutations(), ids=lambda m: m.id)
@@ -24,3 +25,10 @@ def test_mutation_gets_its_verdict(mutation, tmp_path):
     else:
         assert not report.problems, text
         assert bool(report.cut) == (mutation.verdict == 'cut'), text
+
+
+@pytest.mark.skipif(not four_jerks_move(), reason=WAITS_FOR_JMOVE)
+@pytest.mark.parametrize('mutation', four_jerk_mutations(), ids=lambda m: m.id)
+def test_four_jerk_mutation_gets_its_verdict(mutation, tmp_path):
+    """The four-jerk session (issue 24) checks exactly; a jerk or b announced otherwise fails."""
+    test_mutation_gets_its_verdict(mutation, tmp_path)

@@ -27,6 +27,10 @@ class Record:
     log_ns: int
     message: object
     raw: Optional[bytes] = None
+    # The bag's own definition of its type (text, RIHS01 hash) and the typestore that reads
+    # and writes it, for a record read from a bag (an older node's Journey, say); None: the
+    # installed type (STORE).
+    source: Optional[tuple] = None
 
     def replaced(self, **changes):
         """Return this record with its message's fields ``changes`` (it is serialized anew)."""
@@ -58,15 +62,16 @@ def with_stamp(message, t_ns):
 def read_records(path):
     """Return the records of the bag at ``path`` in log-time order."""
     with AnyReader([pathlib.Path(path)]) as reader:
-        return [Record(c.topic, c.msgtype, log_ns, reader.deserialize(raw, c.msgtype), raw)
+        return [Record(c.topic, c.msgtype, log_ns, reader.deserialize(raw, c.msgtype), raw,
+                       (c.msgdef.data, c.digest, reader.typestore))
                 for c, log_ns, raw in reader.messages()]
 
 
 def write_records(path, records, storage='mcap'):
     """Write ``records`` (sorted by log time here) into a new bag at ``path``; return it.
 
-    Each topic gets one connection, typed by its first record, with the installed definition
-    and RIHS01 hash of its type.
+    Each topic gets one connection, typed by its first record, with the definition and RIHS01
+    hash of its type its bag had (:attr:`Record.source`), else the installed ones.
     """
     path = pathlib.Path(path)
     with Writer(path, version=9, storage_plugin=StoragePlugin[storage.upper()]) as writer:
@@ -74,10 +79,12 @@ def write_records(path, records, storage='mcap'):
         for record in sorted(records, key=lambda r: r.log_ns):
             connection = connections.get(record.topic)
             if connection is None:
-                msgdef, rihs01 = bag_types.message_definition(STORE, record.msgtype)
+                msgdef, rihs01 = record.source[:2] if record.source else \
+                    bag_types.message_definition(STORE, record.msgtype)
                 connection = connections[record.topic] = writer.add_connection(
                     record.topic, record.msgtype, msgdef=msgdef, rihs01=rihs01)
-            raw = record.raw if record.raw is not None else STORE.serialize_cdr(
+            store = record.source[2] if record.source else STORE
+            raw = record.raw if record.raw is not None else store.serialize_cdr(
                 record.message, record.msgtype)
             writer.write(connection, record.log_ns, raw)
     return path

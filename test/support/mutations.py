@@ -22,10 +22,10 @@ import numpy as np
 from support.bag_records import (
     read_records, stamp_ns, STORE, time_msg, with_stamp, write_records)
 from support.constants import GOLDEN as GOLDEN_BAG
-from support.session_bag import session_records
+from support.session_bag import FOUR_JERK_RATINGS, RATINGS, session_records
 
-GOLDEN, SESSION = 'golden', 'session'
-BASES = (GOLDEN, SESSION)
+GOLDEN, SESSION, FOUR_JERKS = 'golden', 'session', 'four-jerks'
+BASES = (GOLDEN, SESSION)  # the four-jerk session (FOUR_JERKS) has mutations of its own
 # Topics a loss may hit in a right bag: every stream, the car state, the trajectories. Not
 # ~/journey: reliable and transient local, its announcements reach the recorder (a bag
 # without one fails: its motion cannot be rebuilt).
@@ -39,7 +39,8 @@ def base_records(base):
     if base == GOLDEN:
         return tuple(read_records(GOLDEN_BAG))
     return tuple(dataclasses.replace(r, raw=STORE.serialize_cdr(r.message, r.msgtype))
-                 for r in session_records())
+                 for r in session_records(FOUR_JERK_RATINGS if base == FOUR_JERKS
+                                          else RATINGS))
 
 
 @dataclasses.dataclass(frozen=True)
@@ -742,6 +743,37 @@ def mutations():
                options={'allow_cut': True}, item=9)
     m += _both('truncated-storage', 'truncation', lambda r: r, 'fail', 'truncated',
                files=truncate(0.6))
+    return m
+
+
+def four_jerk_mutations():
+    """Return the four-jerk session's mutations (issue 24): it passes, a jerk or b changed fails.
+
+    Journey 1 is a ~/plan_journey journey (its case decided by j1..j4 and b), 4 a re-target
+    (a reversal), 6 a cancel, 8 a stop: each changed field makes another motion.
+    """
+    def journey_field(motion, name, factor):
+        return lambda r: announce(motion, **{
+            name: getattr(r[_journey(r, motion)].message, name) * factor})(r)
+
+    def four(name, kind, change, verdict, problem=''):
+        return Mutation(name, kind, FOUR_JERKS, change, verdict, problem)
+
+    m = [four('faithful', 'losses', lambda r: r, 'pass'),
+         four('one-lost-reference', 'losses', lose('reference'), 'pass'),
+         four('velocity+1e-6', 'values', nudge('velocity', 1e-6), 'fail',
+              'velocity out of tolerance')]
+    for motion in (1, 2, 4, 6, 8):
+        for name in ('jerk_start', 'jerk_end_accel', 'jerk_start_decel', 'jerk_stop',
+                     'max_deceleration'):
+            m.append(four(f'{name}-of-{motion}-x0.9', 'four jerks',
+                          journey_field(motion, name, 0.9), 'fail', f'journey {motion}'))
+    m.append(four('jerk_stop-0', 'four jerks', announce(1, jerk_stop=0.0), 'fail',
+                  'jerk_stop must be > 0'))
+    m.append(four('as-one-jerk', 'four jerks', lambda r: announce(1, **{
+        name: r[_journey(r, 1)].message.max_jerk for name in
+        ('jerk_start', 'jerk_end_accel', 'jerk_start_decel', 'jerk_stop')})(r), 'fail',
+        'journey 1'))
     return m
 
 

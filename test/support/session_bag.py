@@ -27,9 +27,11 @@ import functools
 from lift_kinematics.car.announcement import KIND_CODES
 from lift_kinematics.car.controller import CarController, Listener
 from lift_kinematics.car.door import CLOSED, CLOSING, Door, OPEN, OPENING
+from lift_kinematics.car.ratings import four_jerk_fields
 from lift_kinematics.car.rules import Car
 from lift_kinematics.plan.journey import LiftLimits
 from lift_kinematics.plan.knots import trajectory_knots
+from lift_kinematics.plan.move import MotionState, plan_stop
 from lift_kinematics.ros import topics
 import numpy as np
 from support.bag_records import Record, STORE, time_msg
@@ -41,6 +43,11 @@ FRAME = CONFIG_VALUES['frame_id']
 TICK_NS = 40_000_000  # a 25 Hz stream
 START_NS = 1_800_000_000 * 1_000_000_000  # the node clock at its first tick (a wall clock)
 RATINGS = LiftLimits(max_velocity=5.0, max_acceleration=4.0, max_jerk=16.0)
+# The four-jerk session's ratings (issue 24): a gentle start, j1 < j4 < j3 < j2, and a
+# deceleration limit below the acceleration limit.
+FOUR_JERK_RATINGS = LiftLimits(max_velocity=5.0, max_acceleration=4.0, max_jerk=16.0,
+                               jerk_start=6.0, jerk_end_accel=16.0, jerk_start_decel=12.0,
+                               jerk_stop=9.0, max_deceleration=3.0)
 DOOR_OPEN_S, DOOR_CLOSE_S = 0.3, 0.4
 # The recorder: delivery after publishing, its cost per message taken, a node's messages of
 # one callback apart, and stalls (s after START_NS, length in s) in which it takes nothing:
@@ -93,7 +100,8 @@ class NodeMessages(Listener):
             target_position=a.target, distance=a.distance, max_velocity=a.limits.max_velocity,
             max_acceleration=a.limits.max_acceleration, max_jerk=a.limits.max_jerk,
             condition=a.condition, journey_time=a.duration, peak_velocity=a.peak_velocity,
-            peak_acceleration=a.peak_acceleration, switch_times=_array(*a.switch_times)))
+            peak_acceleration=a.peak_acceleration, switch_times=_array(*a.switch_times),
+            **four_jerk_fields(a.limits)))
         knots = trajectory_knots(segment.motion)
         if len(knots.time_ns) > 1:
             point = types['trajectory_msgs/msg/JointTrajectoryPoint']
@@ -138,10 +146,10 @@ class NodeMessages(Listener):
 class Session:
     """The controller of a car of the shipped building, its clock and the node's messages."""
 
-    def __init__(self):
+    def __init__(self, ratings=RATINGS):
         self.now = START_NS
         self.messages = NodeMessages(lambda: self.now)
-        self.car = Car(CONFIG_BUILDING, RATINGS, 0.0,
+        self.car = Car(CONFIG_BUILDING, ratings, 0.0,
                        door=Door(DOOR_OPEN_S, DOOR_CLOSE_S, START_NS))
         self.controller = CarController(self.car, lambda: self.now, self.messages, 0.01,
                                         100_000)
@@ -251,16 +259,36 @@ def log_times(published):
     return logged
 
 
+def four_jerks_move():
+    """Whether the library plans four jerks from a moving state (plan_stop), as the car needs.
+
+    Until it does (branch jmove, issue 24), the car refuses every four-jerk motion, and the
+    four-jerk session cannot be made: its tests skip, saying so.
+    """
+    try:
+        plan_stop(MotionState(0.0, 1.0, 0.5), FOUR_JERK_RATINGS)
+    except ValueError:
+        return False
+    return True
+
+
+WAITS_FOR_JMOVE = ('the library plans four jerks rest to rest only: plan_stop and plan_move '
+                   'from a moving state (branch jmove) are what a four-jerk car needs')
+
+
 @functools.lru_cache(maxsize=None)
-def _session():
-    session = Session()
+def _session(ratings):
+    session = Session(ratings)
     _run(session)
     return session
 
 
-def session_records():
-    """Return the session's records (:class:`~support.bag_records.Record`) in log-time order."""
-    published = _session().messages.published
+def session_records(ratings=RATINGS):
+    """Return the session's records (:class:`~support.bag_records.Record`) in log-time order.
+
+    :param ratings: the car's (:data:`FOUR_JERK_RATINGS`: the session with four jerks)
+    """
+    published = _session(ratings).messages.published
     records = [Record(topic, msgtype, log_ns, message)
                for (_, topic, msgtype, message), log_ns in zip(published, log_times(published))]
     return sorted(records, key=lambda r: r.log_ns)
