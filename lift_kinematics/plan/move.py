@@ -51,8 +51,8 @@ import numpy as np
 from numpy.typing import ArrayLike
 
 from lift_kinematics.plan.journey import (
-    _require_finite, CONDITION_FULL_SPEED, Journey, LiftLimits, plan_journey, require_one_jerk,
-    Sample)
+    _require_finite, CONDITION_FULL_SPEED, FourJerkJourney, Journey, LiftLimits, plan_journey,
+    require_one_jerk, RestJourney, Sample)
 from lift_kinematics.plan.profile import (
     at_a1, at_peak, displacement, family_constants, family_constants_array, Member, MEMBERS,
     piece, planning_limits, planning_limits_array, stop_profile, stop_profile_array,
@@ -96,9 +96,10 @@ def checked_state(state: MotionState,
         raise TypeError(f'state must be a MotionState, got {type(state).__name__}')
     if type(limits) is not LiftLimits:
         raise TypeError(f'limits must be a LiftLimits, got {type(limits).__name__}')
-    require_one_jerk(limits, 'a motion from a moving state (plan_move, plan_stop, '
-                     'stopping_position)')
     p0, v0, a0 = state
+    if not (v0 == 0.0 and a0 == 0.0):  # from rest, four jerks plan as plan_journey does
+        require_one_jerk(limits, 'a motion from a moving state (plan_move, plan_stop, '
+                         'stopping_position)')
     # A finite sum of three floats has finite terms: one test for the common case.
     if not (type(p0) is float and type(v0) is float and type(a0) is float
             and math.isfinite(p0 + v0 + a0) and type(state) is MotionState):
@@ -238,13 +239,13 @@ class Motion:
     __slots__ = ('_record', '_phases', '_boundaries', '_arrays', '_extent')
 
     def __init__(self, state: MotionState, end_position: float, limits: LiftLimits,
-                 condition: str | None, phases: list, journey: Journey | None = None) -> None:
+                 condition: str | None, phases: list, journey: RestJourney | None = None) -> None:
         """Store a motion of ``phases``: (length s, jerk, A at start, forward, exact V or None).
 
         The phase end times are the running sum of the lengths, or ``journey``'s switch
         times (computed on first use: they cost more than planning).
         """
-        boundaries: list[float] | Journey
+        boundaries: list[float] | RestJourney
         if journey is None:
             boundaries, duration = [], 0.0
             for phase in phases:
@@ -284,8 +285,8 @@ class Motion:
         return self._record[4]
 
     @property
-    def journey(self) -> Journey | None:
-        """From rest, the plan_journey Journey it follows; else None."""
+    def journey(self) -> RestJourney | None:
+        """From rest, the plan_journey journey it follows (a FourJerkJourney for four jerks)."""
         return None if isinstance(self._boundaries, list) else self._boundaries
 
     def __repr__(self) -> str:
@@ -474,7 +475,8 @@ def _family_phases(member, cruise, a0, v, j, sign):
 
 def _journey_motion(state, target, limits):
     """Plan from rest: plan_journey's motion, positions from the state's, ending at target."""
-    # One-jerk limits (checked_state refuses others): a Journey.
+    if not limits.one_jerk:
+        return _four_jerk_journey_motion(state, target, limits)
     journey = cast(Journey, plan_journey(target - state.position, limits))
     sign = -1.0 if journey.distance < 0.0 else 1.0
     t1, t2, t4 = journey.jerk_time, journey.constant_acceleration_time, journey.cruise_time
@@ -490,6 +492,24 @@ def _journey_motion(state, target, limits):
         fall.append((t2, 0.0, -sa, False, None))
     fall.append((t1, sj, -sa, False, None))
     return Motion(state, target, limits, journey.condition, rise + fall, journey)
+
+
+def _four_jerk_journey_motion(state, target, limits):
+    """Plan from rest with four jerks: the FourJerkJourney's phases, each with its own jerk.
+
+    The phases of non-zero length of +j1, 0, -j2, cruise, -j3, 0, +j4 (signed for the
+    direction), so they match the journey's switch times one for one.
+    """
+    journey = cast(FourJerkJourney, plan_journey(target - state.position, limits))
+    sign = -1.0 if journey.distance < 0.0 else 1.0
+    j1, j2, j3, j4 = (sign * jerk for jerk in limits.jerks)
+    up, down = sign * journey.peak_acceleration, sign * journey.peak_deceleration
+    t1, t2, t3, t4, t5, t6, t7 = journey.phase_times
+    phases = [(t1, j1, 0.0, True, None), (t2, 0.0, up, True, None), (t3, -j2, up, True, None),
+              (t4, 0.0, 0.0, True, sign * journey.peak_velocity), (t5, -j3, 0.0, False, None),
+              (t6, 0.0, -down, False, None), (t7, j4, -down, False, None)]
+    return Motion(state, target, limits, journey.condition,
+                  [phase for phase in phases if phase[0] > 0.0], journey)
 
 
 def plan_move(state: MotionState, target: float, limits: LiftLimits) -> Motion:
