@@ -46,9 +46,8 @@ import numpy as np
 from numpy.typing import ArrayLike
 
 from lift_kinematics.plan.floors import SHAFT_SLACK_M
-from lift_kinematics.plan.journey import (_require_finite, journey_durations, LiftLimits,
-                                          require_one_jerk)
-from lift_kinematics.plan.move import checked_state, MotionState, solve_piece
+from lift_kinematics.plan.journey import _require_finite, journey_durations, LiftLimits
+from lift_kinematics.plan.move import checked_state, MotionState, plan_move, solve_piece
 from lift_kinematics.plan.profile import (
     at_a1_array, at_peak_array, displacement, family_constants_array, member_array,
     member_vp_array, piece_array, planning_limits_array, stop_profile_array, TARGET_RTOL, VP)
@@ -211,6 +210,44 @@ def _turning_points(v0, a0, j, member):
     return maximum, minimum
 
 
+def _broadcast(states, targets):
+    """Broadcast the states' fields and the targets: per state (flat), state of each case.
+
+    :return: ``(p0, v0, a0)`` per state, the state of each case (flat indices), the
+        targets (flat) and the shape of the cases
+    """
+    try:
+        fields = np.broadcast_arrays(*(np.asarray(x, dtype=np.float64) for x in states))
+        target = np.asarray(targets, dtype=np.float64)
+        shape = np.broadcast_shapes(fields[0].shape, target.shape)
+    except (TypeError, ValueError, OverflowError) as error:
+        raise ValueError(f'states fields and targets must be numbers or arrays that '
+                         f'broadcast: {error}') from None
+    which = np.broadcast_to(np.arange(fields[0].size).reshape(fields[0].shape), shape).ravel()
+    target = np.broadcast_to(target, shape).ravel()
+    return tuple(x.ravel() for x in fields), which, target, shape
+
+
+def _four_jerk_arrivals(states, targets, limits):
+    """Durations (s), lowest and highest positions (m), the targets (m), flat, and the shape.
+
+    Each case is plan_move's own motion (the scalar planner, case by case), so each
+    duration and extent is plan_move's to the bit.
+    """
+    (p0, v0, a0), which, target, shape = _broadcast(states, targets)
+    out = np.empty((3, target.size))
+    fields = p0.tolist(), v0.tolist(), a0.tolist()
+    for case, (state, goal) in enumerate(zip(which.tolist(), target.tolist())):
+        try:
+            motion = plan_move(MotionState(*(x[state] for x in fields)), goal, limits)
+        except ValueError as error:
+            index = tuple(int(i) for i in np.unravel_index(case, shape))
+            raise ValueError(f'case {index}: {error}') from None
+        out[0, case] = motion.duration
+        out[1:, case] = motion.extent
+    return out, target, shape
+
+
 def _checked_inputs(states, targets, limits):
     """Broadcast and validate the inputs; raise ValueError naming the first bad case.
 
@@ -222,17 +259,7 @@ def _checked_inputs(states, targets, limits):
         raise TypeError(f'states must be a MotionState, got {type(states).__name__}')
     if type(limits) is not LiftLimits:
         raise TypeError(f'limits must be a LiftLimits, got {type(limits).__name__}')
-    require_one_jerk(limits, 'arrival_times')
-    try:
-        fields = np.broadcast_arrays(*(np.asarray(x, dtype=np.float64) for x in states))
-        target = np.asarray(targets, dtype=np.float64)
-        shape = np.broadcast_shapes(fields[0].shape, target.shape)
-    except (TypeError, ValueError, OverflowError) as error:
-        raise ValueError(f'states fields and targets must be numbers or arrays that '
-                         f'broadcast: {error}') from None
-    which = np.broadcast_to(np.arange(fields[0].size).reshape(fields[0].shape), shape).ravel()
-    target = np.broadcast_to(target, shape).ravel()
-    p0, v0, a0 = (x.ravel() for x in fields)
+    (p0, v0, a0), which, target, shape = _broadcast(states, targets)
     refused, v, a = planning_limits_array(v0, a0, limits.max_velocity,
                                           limits.max_acceleration, limits.max_jerk)
     bad = refused | ~(np.isfinite(p0) & np.isfinite(v0) & np.isfinite(a0))
@@ -275,7 +302,11 @@ def arrival_times(states: MotionState, targets: ArrayLike, limits: LiftLimits,
         such case (its index in the result) and why
     :raises TypeError: if ``states`` or ``limits`` has the wrong type
     """
-    (p0, v0, a0, v, a), which, target, shape = _checked_inputs(states, targets, limits)
+    four_jerks = type(limits) is LiftLimits and limits._template is not None
+    if not four_jerks:
+        (p0, v0, a0, v, a), which, target, shape = _checked_inputs(states, targets, limits)
+    elif not isinstance(states, MotionState):
+        raise TypeError(f'states must be a MotionState, got {type(states).__name__}')
     if shaft is not None:
         try:
             low, high = shaft
@@ -284,9 +315,14 @@ def arrival_times(states: MotionState, targets: ArrayLike, limits: LiftLimits,
         low, high = _require_finite('shaft low', low), _require_finite('shaft high', high)
         if not low <= high:
             raise ValueError(f'shaft low {low!r} m is above its high {high!r} m')
-    # Division by 0 and invalid values only in branches where() sets aside; overflow below.
-    with np.errstate(divide='ignore', invalid='ignore', over='ignore'):
-        duration, lowest, highest = _arrivals(p0, v0, a0, v, a, which, target, limits)
+    if four_jerks:  # plan_move case by case
+        extremes, target, shape = _four_jerk_arrivals(states, targets, limits)
+        duration, lowest, highest = extremes
+    else:
+        # Division by 0 and invalid values only in branches where() sets aside; overflow
+        # below.
+        with np.errstate(divide='ignore', invalid='ignore', over='ignore'):
+            duration, lowest, highest = _arrivals(p0, v0, a0, v, a, which, target, limits)
     overlong = ~np.isfinite(duration)
     if np.any(overlong):
         first = int(np.argmax(overlong))

@@ -338,20 +338,6 @@ class LiftLimits:
         return self.max_acceleration if self.max_deceleration is None else self.max_deceleration
 
 
-def require_one_jerk(limits: LiftLimits, caller: str) -> None:
-    """Refuse four-jerk limits where only one jerk is planned yet (from a moving state).
-
-    :raises ValueError: naming ``caller`` and the fields set apart from the single values
-    """
-    if not limits.one_jerk:
-        fields = ', '.join(name for name in (*FOUR_JERK_FIELDS, 'max_deceleration')
-                           if getattr(limits, name) is not None)
-        raise ValueError(f'{caller} plans with one jerk (max_jerk) and one acceleration '
-                         f'limit (max_acceleration) only: these limits set {fields} apart '
-                         'from them (four jerks are planned rest to rest: plan_journey, '
-                         'journey_time, flight_time_table)')
-
-
 class Sample(NamedTuple):
     """Kinematic state at one or more times; float64 arrays of the same shape, signed."""
 

@@ -50,9 +50,10 @@ from typing import cast, NamedTuple
 import numpy as np
 from numpy.typing import ArrayLike
 
+from lift_kinematics.plan import four_jerk_moves
 from lift_kinematics.plan.journey import (
     _require_finite, CONDITION_FULL_SPEED, FourJerkJourney, Journey, LiftLimits, plan_journey,
-    require_one_jerk, RestJourney, Sample)
+    RestJourney, Sample)
 from lift_kinematics.plan.profile import (
     at_a1, at_peak, displacement, family_constants, family_constants_array, Member, MEMBERS,
     piece, planning_limits, planning_limits_array, stop_profile, stop_profile_array,
@@ -88,8 +89,23 @@ def checked_state(state: MotionState,
         is one), its fields, and the limits v (m/s), a (m/s^2), widened to the state's own
         speed and |a0| where rounding puts these beyond them
         (:func:`lift_kinematics.plan.profile.planning_limits`)
-    :raises ValueError: if the state is not finite or the limits cannot be kept from it, or
-        the limits have four jerks (not planned from a moving state yet)
+    :raises ValueError: if the state is not finite or the limits cannot be kept from it
+    :raises TypeError: if ``state`` or ``limits`` has the wrong type
+    """
+    state, p0, v0, a0 = checked_fields(state, limits)
+    if not limits.one_jerk:
+        four_jerk_moves.frame(*four_jerk_moves.travel_state(v0, a0), limits)
+        return state, p0, v0, a0, limits.max_velocity, limits.max_acceleration
+    v, a = planning_limits(v0, a0, limits.max_velocity, limits.max_acceleration,
+                           limits.max_jerk)
+    return state, p0, v0, a0, v, a
+
+
+def checked_fields(state: MotionState, limits: LiftLimits
+                   ) -> tuple[MotionState, float, float, float]:
+    """Check the types of ``state`` and ``limits``; return the state as floats and its fields.
+
+    :raises ValueError: if a field is not finite
     :raises TypeError: if ``state`` or ``limits`` has the wrong type
     """
     if not isinstance(state, MotionState):
@@ -97,9 +113,6 @@ def checked_state(state: MotionState,
     if type(limits) is not LiftLimits:
         raise TypeError(f'limits must be a LiftLimits, got {type(limits).__name__}')
     p0, v0, a0 = state
-    if not (v0 == 0.0 and a0 == 0.0):  # from rest, four jerks plan as plan_journey does
-        require_one_jerk(limits, 'a motion from a moving state (plan_move, plan_stop, '
-                         'stopping_position)')
     # A finite sum of three floats has finite terms: one test for the common case.
     if not (type(p0) is float and type(v0) is float and type(a0) is float
             and math.isfinite(p0 + v0 + a0) and type(state) is MotionState):
@@ -107,9 +120,7 @@ def checked_state(state: MotionState,
         v0 = _as_float('velocity', v0)
         a0 = _as_float('acceleration', a0)
         state = MotionState(p0, v0, a0)
-    v, a = planning_limits(v0, a0, limits.max_velocity, limits.max_acceleration,
-                           limits.max_jerk)
-    return state, p0, v0, a0, v, a
+    return state, p0, v0, a0
 
 
 def _solve_increasing(member, v0, a0, a, j, k, distance, lo, hi, f_lo, f_hi, quadratic):
@@ -501,15 +512,8 @@ def _four_jerk_journey_motion(state, target, limits):
     direction), so they match the journey's switch times one for one.
     """
     journey = cast(FourJerkJourney, plan_journey(target - state.position, limits))
-    sign = -1.0 if journey.distance < 0.0 else 1.0
-    j1, j2, j3, j4 = (sign * jerk for jerk in limits.jerks)
-    up, down = sign * journey.peak_acceleration, sign * journey.peak_deceleration
-    t1, t2, t3, t4, t5, t6, t7 = journey.phase_times
-    phases = [(t1, j1, 0.0, True, None), (t2, 0.0, up, True, None), (t3, -j2, up, True, None),
-              (t4, 0.0, 0.0, True, sign * journey.peak_velocity), (t5, -j3, 0.0, False, None),
-              (t6, 0.0, -down, False, None), (t7, j4, -down, False, None)]
     return Motion(state, target, limits, journey.condition,
-                  [phase for phase in phases if phase[0] > 0.0], journey)
+                  four_jerk_moves.journey_phases(journey, limits), journey)
 
 
 def plan_move(state: MotionState, target: float, limits: LiftLimits) -> Motion:
@@ -526,6 +530,8 @@ def plan_move(state: MotionState, target: float, limits: LiftLimits) -> Motion:
         (|v0| > v, |a0| > a, or v0 + a0*|a0|/(2j) beyond +-v), saying why
     :raises TypeError: if ``state`` or ``limits`` has the wrong type
     """
+    if type(limits) is LiftLimits and limits._template is not None:
+        return _four_jerk_move(state, target, limits)
     state, p0, v0, a0, v, a = checked_state(state, limits)
     if type(target) is not float or not math.isfinite(target):
         target = _as_float('target', target)
@@ -549,6 +555,21 @@ def plan_move(state: MotionState, target: float, limits: LiftLimits) -> Motion:
     return Motion(state, target, limits, None, _family_phases(member, cruise, a0, v, j, sign))
 
 
+def _four_jerk_move(state, target, limits):
+    """plan_move (``target`` a number) or plan_stop (None) with four-jerk ``limits``."""
+    state, p0, v0, a0 = checked_fields(state, limits)
+    if target is not None:
+        if type(target) is not float or not math.isfinite(target):
+            target = _as_float('target', target)
+        if not math.isfinite(target - p0):
+            raise ValueError(f'target {target!r} m is too far from position {p0!r} m for '
+                             'float64')
+        if v0 == 0.0 and a0 == 0.0:
+            return _journey_motion(state, target, limits)
+    phases, end = four_jerk_moves.plan(p0, v0, a0, target, limits)
+    return Motion(state, end, limits, None, phases)
+
+
 def plan_stop(state: MotionState, limits: LiftLimits) -> Motion:
     """Plan the shortest jerk-limited stop from ``state`` (a :class:`Motion` to rest).
 
@@ -558,6 +579,8 @@ def plan_stop(state: MotionState, limits: LiftLimits) -> Motion:
 
     :raises ValueError: as :func:`plan_move`
     """
+    if type(limits) is LiftLimits and limits._template is not None:
+        return _four_jerk_move(state, None, limits)
     state, p0, v0, a0, v, a = checked_state(state, limits)
     j = limits.max_jerk
     stop = stop_profile(a0, a, j, *family_constants(v0, a0, j))
@@ -576,6 +599,8 @@ def stopping_position(state: MotionState, limits: LiftLimits) -> float | np.ndar
     if not isinstance(state, MotionState):
         raise TypeError(f'state must be a MotionState, got {type(state).__name__}')
     if np.ndim(state.position) == np.ndim(state.velocity) == np.ndim(state.acceleration) == 0:
+        if type(limits) is LiftLimits and limits._template is not None:
+            return _four_jerk_move(state, None, limits).end_position
         _, p0, v0, a0, v, a = checked_state(state, limits)
         j = limits.max_jerk
         stop = stop_profile(a0, a, j, *family_constants(v0, a0, j))
@@ -587,12 +612,21 @@ def _stopping_positions(state: MotionState, limits: LiftLimits) -> np.ndarray:
     """Return stopping_position of a state of arrays (float64, their broadcast shape)."""
     if type(limits) is not LiftLimits:
         raise TypeError(f'limits must be a LiftLimits, got {type(limits).__name__}')
-    require_one_jerk(limits, 'stopping_position')
     try:
         p0, v0, a0 = np.broadcast_arrays(*(np.asarray(x, dtype=np.float64) for x in state))
     except (TypeError, ValueError) as error:
         raise ValueError(f'state fields must be numbers or arrays that broadcast: {error}') \
             from None
+    if not limits.one_jerk:  # the scalar plan of each state (the same floats)
+        ends = np.empty(p0.shape)
+        for index in np.ndindex(p0.shape):
+            try:
+                ends[index] = _four_jerk_move(
+                    MotionState(*(float(x[index]) for x in (p0, v0, a0))), None,
+                    limits).end_position
+            except ValueError as error:
+                raise ValueError(f'state {index}: {error}') from None
+        return ends
     j = limits.max_jerk
     # a within rounding of the edge: plan as on it.
     refused, _, a = planning_limits_array(v0, a0, limits.max_velocity,

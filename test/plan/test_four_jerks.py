@@ -11,8 +11,7 @@ exactly (d, 0, 0), no limit exceeded. bench/bench_four_jerks.py runs the same, l
 
 import math
 
-from lift_kinematics import (arrival_times, flight_time_table, journey_time, LiftLimits,
-                             MotionState, plan_journey, plan_move, plan_stop, stopping_position)
+from lift_kinematics import flight_time_table, journey_time, LiftLimits, plan_journey
 from lift_kinematics.plan.four_jerks import (CASE_BOTH_FLAT, CASE_BOTH_RAMPS, CASE_FULL_SPEED,
                                              CASE_MIXED)
 import numpy as np
@@ -224,17 +223,3 @@ def test_fields_equal_to_the_single_values_are_unset():
     assert hash(limits) == hash(LiftLimits(2.5, 1.0, 2.0))
     assert GEFRAN.jerks == (0.5, 1.4, 1.4, 0.8) and GEFRAN.deceleration == 0.5
     assert LiftLimits(2.5, 1.0, 2.0).jerks == (2.0,) * 4
-
-
-def test_moving_state_calls_refuse_four_jerks_by_name():
-    """plan_move, plan_stop, stopping_position and arrival_times: a clear error, no motion."""
-    state = MotionState(0.0, 0.5, 0.1)
-    rest = MotionState(0.0, 0.0, 0.0)
-    arrays = MotionState(np.zeros(3), np.full(3, 0.5), np.zeros(3))
-    calls = [lambda: plan_move(state, 10.0, GEFRAN), lambda: plan_move(rest, 10.0, GEFRAN),
-             lambda: plan_stop(state, GEFRAN), lambda: stopping_position(state, GEFRAN),
-             lambda: stopping_position(arrays, GEFRAN),
-             lambda: arrival_times(arrays, np.array([3.0, 6.0]), GEFRAN)]
-    for call in calls:
-        with pytest.raises(ValueError, match='jerk_start, jerk_stop, max_deceleration'):
-            call()
