@@ -43,7 +43,7 @@ checked, and how many of the node's messages the bag lacks there (``Report.accou
 import numpy as np
 
 from lift_kinematics.car.announcement import (
-    announce, FROM_REST, JOURNEY, KIND_NAMES, rebuild)
+    announce, announced_limits, FROM_REST, JOURNEY, KIND_NAMES, rebuild)
 from lift_kinematics.car.ratings import FOUR_JERK_NAMES
 from lift_kinematics.car.rules import CANCEL, GOAL, RETARGET, STOP
 from lift_kinematics.bags.check_door import check_door
@@ -57,7 +57,6 @@ from lift_kinematics.bags.read import (
 from lift_kinematics.bags.reference import NodeReference, RunReference
 from lift_kinematics.bags.ticks import medians, NEIGHBOURS
 from lift_kinematics.bags.typestore import BagError
-from lift_kinematics.plan.journey import LiftLimits
 from lift_kinematics.plan.motion import CarMotion
 from lift_kinematics.plan.move import MotionState
 from lift_kinematics.ros.topics import MEASURED_TOPIC
@@ -108,11 +107,7 @@ class _Journey:
 
 
 def _four_jerk_values(m):
-    """Return a Journey message's jerk_start .. max_deceleration as LiftLimits takes them.
-
-    Each as announced (a 0 is refused by LiftLimits, naming it); None where the bag's Journey
-    type has no such field (an older node's: one jerk, one acceleration limit).
-    """
+    """Return a Journey message's jerk_start .. max_deceleration (None: its type lacks one)."""
     return {name: getattr(m, name, None) for name in FOUR_JERK_NAMES}
 
 
@@ -136,8 +131,7 @@ def _check_journey_message(journey, tolerance, report):
                     + ')')
         return
     try:
-        limits = LiftLimits(max_velocity=m.max_velocity, max_acceleration=m.max_acceleration,
-                            max_jerk=m.max_jerk, **_four_jerk_values(m))
+        limits = announced_limits(m)
         journey.planned = rebuild(journey.kind, journey.start, m.target_position, m.distance,
                                   limits)
     except ValueError as error:

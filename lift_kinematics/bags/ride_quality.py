@@ -17,8 +17,9 @@ import math
 
 from lift_kinematics.bags.read import read_bag, Report, time_ns
 from lift_kinematics.bags.typestore import BagError, types_from_definition
+from lift_kinematics.car.announcement import announced_limits
 from lift_kinematics.car.ratings import FOUR_JERK_NAMES
-from lift_kinematics.plan.journey import LiftLimits, plan_journey
+from lift_kinematics.plan.journey import plan_journey
 from lift_kinematics.ride import filters
 from lift_kinematics.ride.figures import run_figures, speed_up_figures
 from lift_kinematics.ride.runs import find_runs
@@ -151,8 +152,7 @@ def _closed_form(journeys, run):
     peaks = (m.peak_acceleration, m.peak_acceleration)
     if getattr(m, 'max_deceleration', m.max_acceleration) != m.max_acceleration \
             or len(set(jerks)) > 1:  # four jerks: the speed-up's and the slow-down's peaks
-        journey = plan_journey(m.distance, LiftLimits(
-            m.max_velocity, m.max_acceleration, m.max_jerk, *jerks, m.max_deceleration))
+        journey = plan_journey(m.distance, announced_limits(m))
         peaks = (journey.peak_acceleration, journey.peak_deceleration)
     return {'max_acceleration': peaks[0], 'max_deceleration': peaks[1],
             'max_jerk': max(jerks), 'jerks': jerks,

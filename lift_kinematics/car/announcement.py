@@ -13,6 +13,7 @@ Every quantity is SI (m, m/s, m/s^2, m/s^3, s) and float64.
 
 from typing import NamedTuple
 
+from lift_kinematics.car.ratings import FOUR_JERK_NAMES
 from lift_kinematics.car.rules import CANCEL, GOAL, JOURNEY, Kind, RETARGET, STOP
 from lift_kinematics.plan.journey import LiftLimits, plan_journey
 from lift_kinematics.plan.motion import CarMotion
@@ -42,6 +43,19 @@ class Announcement(NamedTuple):
     peak_velocity: float  # from rest: the journey's largest speed (m/s), else 0
     peak_acceleration: float  # from rest: the journey's largest |A| (m/s^2), else 0
     switch_times: tuple[float, ...]  # phase end times since the start (s); last: the duration
+
+
+def announced_limits(message) -> LiftLimits:
+    """Return the LiftLimits a ``~/journey`` message (or any object of its fields) announces.
+
+    max_velocity, max_acceleration, max_jerk and the four jerks and b each as announced (a 0
+    is refused by LiftLimits, naming it); a four-jerk field the message's type lacks (an
+    older node's bag) is unset: one jerk, one acceleration limit.
+
+    :raises ValueError: naming a field that is not finite and > 0
+    """
+    return LiftLimits(message.max_velocity, message.max_acceleration, message.max_jerk,
+                      **{name: getattr(message, name, None) for name in FOUR_JERK_NAMES})
 
 
 def largest_acceleration(journey) -> float:

@@ -223,29 +223,6 @@ class _Goal:
     door_asked: bool = False  # the door was told to go to ``door`` for it
 
 
-def check_stoppable(motion: CarMotion, limits: LiftLimits) -> None:
-    """Refuse a motion under four-jerk ``limits`` the car could not stop (or say where it stops).
-
-    The car stops and reports its next stoppable floor with the limits of the motion it is
-    on (:meth:`Car.stop`, :meth:`Car.next_stoppable_floor`): a four-jerk motion starts only
-    if the library plans both from a moving state of it (its middle), so a refusal of the
-    library (four jerks from a moving state) answers the request that would start it, never
-    a tick or a stop later. One jerk: nothing to check.
-
-    :raises Refused: naming the library's reason
-    """
-    if limits.one_jerk:
-        return
-    t = 0.5 * motion.duration
-    s = motion.sample(t)
-    state = MotionState(float(s.position), float(s.velocity), float(s.acceleration))
-    try:
-        plan_stop(state, limits)
-        stopping_position(state, limits)
-    except ValueError as error:
-        raise Refused(f'the car could not stop a motion under these limits: {error}') from None
-
-
 def _sign(value: float) -> int:
     """Return +1, -1 or 0 for the sign of ``value``."""
     return (value > 0.0) - (value < 0.0)
@@ -434,7 +411,6 @@ class Car:
         self.check_journey(journey, now_ns)
         position = self.reference(now_ns).position
         placed = PlacedJourney(journey, position)
-        check_stoppable(placed, journey.limits)
         return self._begin(JOURNEY, now_ns, placed.state, placed, journey.limits,
                            placed.end_position)
 
@@ -539,7 +515,6 @@ class Car:
             beyond = self._beyond_shaft(motion.extent)
             if beyond:
                 raise Refused(f'its motion would leave the shaft: {beyond}')
-            check_stoppable(motion, limits)
         except Refused as error:
             return self._end(token, Outcome(
                 ABORTED, f'goal to floor {floor!r} refused: {error}',

@@ -24,6 +24,7 @@ from rclpy.action import ActionClient
 from rosbags.highlevel import AnyReader
 from rosbags.rosbag2 import StoragePlugin, Writer
 from support.constants import NS
+from support.sim_clock import SimClock
 
 
 NODE = '/lift_kinematics'
@@ -404,3 +405,36 @@ def copy_bag(src, dst, transform=None, storage='mcap', rename=None, extra=()):
                 added[topic] = writer.add_connection(topic, msgtype, typestore=store)
             writer.write(added[topic], log_ns, store.serialize_cdr(message, msgtype))
     return dst
+
+
+# Ticks of a RecordedClock between two looks at its recorders: a recorder falls no further
+# behind than that, well within the depth of its subscriptions (100) and of DDS's queues.
+GATE_TICKS = 10
+# Least wall time between two ticks of a RecordedClock (s): 250 ticks a second at most. Run
+# as fast as the node keeps up (~1.5 ms a tick), the topics' messages of neighbouring ticks
+# reach the recorder in bursts whose order by log time check-bag's pairing of the velocity
+# topics cannot rely on (a changed ~/velocity_command value was once excused as "not
+# paired"); 4 ms is still 2.5 times real time.
+TICK_WALL_S = 0.004
+
+
+class RecordedClock(SimClock):
+    """A SimClock that runs no faster than the recorders of its node take what it publishes.
+
+    It ticks in lockstep with the node's stream (SimClock), and every GATE_TICKS ticks it
+    waits, too, until each recorder in ``recordings`` is idle (:meth:`Recording.idle`): a
+    recorder is not in the lockstep (it answers nothing), and one outrun by the stream for
+    long (a loaded machine) loses messages once its queues are full.
+    """
+
+    def __init__(self, probe, topic, step_ns=SimClock.STEP_NS):
+        """Create the clock; ``step_ns``: its step, one tick of the node's timer (ns)."""
+        super().__init__(probe, step_ns, topic, tick_wall_s=TICK_WALL_S)
+        self.recordings = []
+
+    def tick(self, t_ns):
+        """Publish /clock = ``t_ns``, once the recorders have kept up (every GATE_TICKS)."""
+        if len(self.published) % GATE_TICKS == 0:
+            for recording in self.recordings:
+                recording.wait_idle()
+        super().tick(t_ns)

@@ -9,8 +9,8 @@ Shared by the real-node tests of the car (test_car_node.py) and of bags of goals
 from dataclasses import dataclass, field
 import time
 
-from lift_kinematics import LiftLimits, MotionState
-from lift_kinematics.car.announcement import KIND_NAMES, rebuild
+from lift_kinematics import MotionState
+from lift_kinematics.car.announcement import announced_limits, KIND_NAMES, rebuild
 from lift_kinematics.car.controller import CLOCK_NOT_RUNNING
 from lift_kinematics.car.measured import NOT_MEASURED_YET
 from lift_kinematics.car.rules import Segment
@@ -42,8 +42,7 @@ def segment(journey):
     start = MotionState(journey.start_position, journey.start_velocity,
                         journey.start_acceleration)
     motion = rebuild(KIND_NAMES[journey.kind], start, journey.target_position,
-                     journey.distance, LiftLimits(journey.max_velocity,
-                                                  journey.max_acceleration, journey.max_jerk))
+                     journey.distance, announced_limits(journey))
     return Segment(journey.journey_id, KIND_NAMES[journey.kind], stamp_ns(journey.header.stamp),
                    start, motion, end_position=journey.target_position)
 

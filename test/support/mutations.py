@@ -749,8 +749,9 @@ def mutations():
 def four_jerk_mutations():
     """Return the four-jerk session's mutations (issue 24): it passes, a jerk or b changed fails.
 
-    Journey 1 is a ~/plan_journey journey (its case decided by j1..j4 and b), 4 a re-target
-    (a reversal), 6 a cancel, 8 a stop: each changed field makes another motion.
+    Journey 1 is a ~/plan_journey journey (its case decided by j1..j4 and b), 2 a goal, 4 a
+    re-target (a reversal), 6 a cancel, 8 a stop: each changed field makes another motion,
+    but j1 of the cancel and the stop, which only brake (the bag cannot tell it).
     """
     def journey_field(motion, name, factor):
         return lambda r: announce(motion, **{
@@ -766,8 +767,11 @@ def four_jerk_mutations():
     for motion in (1, 2, 4, 6, 8):
         for name in ('jerk_start', 'jerk_end_accel', 'jerk_start_decel', 'jerk_stop',
                      'max_deceleration'):
-            m.append(four(f'{name}-of-{motion}-x0.9', 'four jerks',
-                          journey_field(motion, name, 0.9), 'fail', f'journey {motion}'))
+            # What check-bag cannot know: the cancel and the stop only brake, never with j1.
+            unused = name == 'jerk_start' and motion in (6, 8)
+            m.append(four(f'{name}-of-{motion}-x0.9', 'cannot know' if unused else 'four jerks',
+                          journey_field(motion, name, 0.9), 'pass' if unused else 'fail',
+                          '' if unused else f'journey {motion}'))
     m.append(four('jerk_stop-0', 'four jerks', announce(1, jerk_stop=0.0), 'fail',
                   'jerk_stop must be > 0'))
     m.append(four('as-one-jerk', 'four jerks', lambda r: announce(1, **{

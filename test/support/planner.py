@@ -1,6 +1,7 @@
 """``~/plan_journey`` calls and the reference stream of a running node, for the node tests."""
 
-from lift_kinematics import LiftLimits, plan_journey
+from lift_kinematics import plan_journey
+from lift_kinematics.car.announcement import announced_limits
 from lift_kinematics.ros.node import REFERENCE_QOS
 from lift_kinematics_interfaces.srv import PlanJourney
 from rclpy.qos import QoSProfile
@@ -14,8 +15,7 @@ STREAM_QOS = QoSProfile(depth=1000, reliability=REFERENCE_QOS.reliability,
 
 def journey_of(message):
     """Plan, with the library, the journey a Journey message announces."""
-    return plan_journey(message.distance, LiftLimits(
-        message.max_velocity, message.max_acceleration, message.max_jerk))
+    return plan_journey(message.distance, announced_limits(message))
 
 
 class Planner:
