@@ -281,3 +281,82 @@ def test_version_is_the_packages():
     assert re.search(r"version='([^']+)'", (REPO / 'setup.py').read_text())[1] == \
         re.search(r'<version>([^<]+)</version>', (REPO / 'package.xml').read_text())[1] == \
         done.stdout.removeprefix('lift-kinematics ').rstrip('\n')
+
+
+# --- four jerks (issue 24) ---------------------------------------------------------------------
+FOUR_OPTIONS = ['-v', '1.6', '-a', '0.6', '-j', '1.4', '--jerk-start', '0.5',
+                '--jerk-end-accel', '1.4', '--jerk-start-decel', '1.2', '--jerk-stop', '0.8',
+                '--max-deceleration', '0.5']
+FOUR_LIMITS = LiftLimits(1.6, 0.6, 1.4, jerk_start=0.5, jerk_end_accel=1.4,
+                         jerk_start_decel=1.2, jerk_stop=0.8, max_deceleration=0.5)
+
+
+@pytest.mark.parametrize('distance', [20.0, -3.0, 0.7])
+def test_plan_json_with_four_jerks_is_the_librarys(distance):
+    status, text = run(['plan', str(distance), *FOUR_OPTIONS, '--json'])
+    journey = plan_journey(distance, FOUR_LIMITS)
+    summary = json.loads(text)
+    assert status == 0
+    assert summary['phase_times'] == list(journey.phase_times)
+    assert summary['switch_times'] == journey.switch_times.tolist()
+    assert (summary['journey_time'], summary['case'], summary['condition']) == (
+        journey.duration, journey.case, journey.condition)
+    assert summary['peak_deceleration'] == journey.peak_deceleration
+    assert [summary[name] for name in ('jerk_start', 'jerk_end_accel', 'jerk_start_decel',
+                                       'jerk_stop', 'max_deceleration')] == [
+        0.5, 1.4, 1.2, 0.8, 0.5]
+
+
+def test_four_jerk_options_of_0_are_the_one_jerk_output():
+    """0 (the node's 'as max_jerk') or not given: today's output, every character."""
+    zeros = [arg for name in ('--jerk-start', '--jerk-end-accel', '--jerk-start-decel',
+                              '--jerk-stop', '--max-deceleration') for arg in (name, '0')]
+    assert run(['plan', '8', *zeros]) == run(['plan', '8'])
+    status, text = run(['plan', '20', *FOUR_OPTIONS])
+    assert status == 0 and 'four jerks:        j1=0.5  j2=1.4  j3=1.2  j4=0.8 m/s^3  b=0.5' in text
+    assert 'case:              full speed' in text and 'peak deceleration: 0.5 m/s^2' in text
+
+
+@pytest.mark.parametrize('option', ['--jerk-start', '--jerk-stop', '--max-deceleration'])
+def test_a_bad_four_jerk_option_is_named(option, capsys):
+    with pytest.raises(SystemExit) as exit_:
+        main(['plan', '8', option, '-1'], out=io.StringIO())
+    assert exit_.value.code == 2
+    assert f'error: {option} must be > 0, got -1.0' in capsys.readouterr().err
+
+
+@pytest.mark.parametrize('distance', [20.0, -20.0, 0.7, 0.05])
+def test_plot_draws_each_phase_s_jerk_and_names_the_phases(distance):
+    """J: dashed at +j1, -j2, -j3, +j4 (signed as the journey goes); A: +a, -b; phases named."""
+    from lift_kinematics.cli import draw_journey
+
+    journey = plan_journey(distance, FOUR_LIMITS)
+    figure = draw_journey(journey, journey.sample_uniform(0.01))
+    jerk_axis, acceleration_axis = figure.get_axes()[:2]
+    sign = 1.0 if distance > 0 else -1.0
+    for axis, levels in ((jerk_axis, [0.5, -1.4, -1.2, 0.8]),
+                         (acceleration_axis, [0.6, -0.5])):
+        dashed = [float(line.get_ydata()[0]) for line in axis.get_lines()
+                  if line.get_linestyle() == '--']
+        assert dashed == [sign * level for level in levels]
+    names = [text.get_text() for text in jerk_axis.texts if text.get_color() == 'tab:green']
+    wanted = [name for name, length in zip(('j1', 'a', 'j2', 'v', 'j3', 'b', 'j4'),
+                                           journey.phase_times) if length > 0.0]
+    assert names == wanted
+    assert len(names) == {20.0: 7, 0.7: 6, 0.05: 4}[abs(distance)]  # cruise; flat; ramps
+
+
+def test_table_reads_the_four_jerks_from_the_config(tmp_path):
+    config = tmp_path / 'car.yaml'
+    config.write_text('/**:\n  ros__parameters:\n    max_velocity: 1.6\n'
+                      '    max_acceleration: 0.6\n    max_jerk: 1.4\n    jerk_start: 0.5\n'
+                      '    jerk_start_decel: 1.2\n    jerk_stop: 0.8\n    max_deceleration: 0.5\n'
+                      '    jerk_end_accel: 0.0\n    floor_heights: [0.0, 3.5, 7.0, 10.5]\n')
+    status, text = run(['table', '--config', str(config), '--json'])
+    assert status == 0
+    from lift_kinematics import flight_time_table
+    rows = flight_time_table(FOUR_LIMITS, floor_levels=[0.0, 3.5, 7.0, 10.5], door_close=3.0,
+                             door_open=2.5)
+    assert json.loads(text) == [row._asdict() for row in rows]
+    status, text = run(['table', '--config', str(config), '--jerk-stop', '0'])
+    assert status == 0 and 'j1..j4=0.5/1.4/1.2/1.4 m/s^3 b=0.5 m/s^2' in text
