@@ -105,8 +105,11 @@ def _add_limit_arguments(parser, config_too=False):
 
 
 def _limits(args, parameters=None):
-    """Build LiftLimits from parsed -v/-a/-j and the four jerks' options, else ``parameters``
-    (a node's), else the defaults (a four-jerk option 0 or not given: as -j, or -a for b)."""
+    """Build LiftLimits from the parsed limit options, else ``parameters``, else defaults.
+
+    -v/-a/-j and the four jerks' options, else ``parameters`` (a node's), else the library's
+    defaults; a four-jerk option 0 or not given is as -j (or -a, for b).
+    """
     values = []
     for name, _, _, default in LIMIT_OPTIONS:
         given = getattr(args, name)
@@ -407,9 +410,9 @@ def command_table(args, out):
         f' j1..j4={"/".join(f"{j:g}" for j in limits.jerks)} m/s^3 '
         f'b={limits.deceleration:g} m/s^2')
     out.write(f'# v={limits.max_velocity:g} m/s a={limits.max_acceleration:g} m/s^2 '
-              f'j={limits.max_jerk:g} m/s^3{jerks}{source}; door close {door_close:g} s, door open '
-              f'{door_open:g} s, advance opening {args.advance_opening:g} s, start delay '
-              f'{args.start_delay:g} s\n')
+              f'j={limits.max_jerk:g} m/s^3{jerks}{source}; door close {door_close:g} s, '
+              f'door open {door_open:g} s, advance opening {args.advance_opening:g} s, '
+              f'start delay {args.start_delay:g} s\n')
     out.write(f'{"floors":>6} {"distance_m":>11} {"time_s":>9} {"min_s":>9} {"max_s":>9} '
               f'{"condition":>9} {"peak_v_m/s":>10} {"perf_s":>9}\n')
     for row in rows:

@@ -446,7 +446,8 @@ class CarController:
         """
         level = self._level_outcome(floor, now_ns, limits)
         if level is None:
-            return self._car.go_to_floor(token, floor, now_ns, **limits)
+            # limits holds only limit names (mypy cannot tell them from open_door).
+            return self._car.go_to_floor(token, floor, now_ns, **limits)  # type: ignore[arg-type]
         if self._car.serve_level(token, floor, now_ns) is None:
             return None  # it succeeds once the door is closed
         self._car.goal_outcome(token, now_ns)  # the car's: the measured car's is said

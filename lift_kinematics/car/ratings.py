@@ -116,8 +116,8 @@ def resolve_limits(ratings: LiftLimits, max_velocity: float = 0.0,
             raise ValueError(f'{name} {float(value)!r} m/s^3 is above this request\'s max_jerk '
                              f'{jerk!r} m/s^3, which caps every jerk')
         fields[name] = value
-    value = requested['max_deceleration']
-    if value == 0.0 and ratings.max_deceleration is not None:
-        value = ratings.max_deceleration
-    fields['max_deceleration'] = None if value == 0.0 else value
-    return LiftLimits(limits.max_velocity, limits.max_acceleration, jerk, **fields)
+    asked = requested['max_deceleration']
+    # 0: the rated b, or with none rated the request's a (None).
+    deceleration = ratings.max_deceleration if asked == 0.0 else asked
+    return LiftLimits(limits.max_velocity, limits.max_acceleration, jerk, **fields,
+                      max_deceleration=deceleration)

@@ -79,7 +79,7 @@ def scenario(start_lift_node, ros_probe, tmp_path_factory):
 
 
 def _session(lift, probe, process):
-    """The requests of the session, in order; return their answers."""
+    """Make the session's requests in order; return their answers."""
     out = {'lift': lift}
     out['rated'] = _plan(lift, distance=7.0)
     out['old_client'] = _plan(lift, distance=7.0, max_jerk=OLD_CLIENT_JERK)
@@ -223,5 +223,5 @@ def _fields(message):
 
 
 def _journeys(scenario):
-    """The ~/journey messages of the bag, in order."""
+    """Return the ~/journey messages of the bag, in order."""
     return scenario['journeys']
