@@ -141,7 +141,7 @@ def _slow_down(vp, fr):
 
 def _brake(v1, a1, fr):
     """Phases from (v1, a1 <= 0) braking at once: -j3 (a1 -> -a2), hold -a2, +j4 (-a2 -> 0)."""
-    vq = v1 + 0.5 * a1 * a1 / fr.j3  # the peak speed of the slow-down the state is on
+    vq = max(v1 + 0.5 * a1 * a1 / fr.j3, 0.0)  # the slow-down's peak speed the state is on
     t7, t6, _, peak = fr.down.phases(vq, math.sqrt(vq))
     peak = max(peak, -a1)
     return [((peak + a1) / fr.j3, -fr.j3, a1), (t6, 0.0, -peak), (peak / fr.j4, fr.j4, -peak)]
@@ -180,7 +180,9 @@ def _member_vp(v0, a0, vp, fr):
 def _member_a1(v0, a0, a1, fr):
     """Return the member easing the braking a0 -> a1 <= 0 with +j4, then braking (no peak)."""
     ease = [((a1 - a0) / fr.j4, fr.j4, a0)]
-    v1 = v0 + 0.5 * (a1 - a0) / fr.j4 * (a0 + a1)
+    # >= vn4 >= 0 but for rounding; at a1 = 0 it is vn4 as _member_vp has it
+    v1 = _ease_velocity(v0, a0, fr.j4) if a1 == 0.0 else max(
+        v0 + 0.5 * (a1 - a0) / fr.j4 * (a0 + a1), 0.0)
     return Member(ease, 0.0, -1.0, _brake(v1, a1, fr))
 
 
@@ -301,7 +303,12 @@ def plan(p0: float, v0: float, a0: float, target: float | None, limits: LiftLimi
     fr = frame(v0, a0, limits, turned)
     if a0 < 0.0 and _ease_velocity(v0, a0, fr.j4) < 0.0:  # it must reverse: ease to V = 0
         (length, jerk, start), moved, a_turn = _turn(v0, a0, fr)
-        phases, end = plan(p0 + sign * moved, 0.0, sign * a_turn, target, limits, True)
+        try:
+            phases, end = plan(p0 + sign * moved, 0.0, sign * a_turn, target, limits, True)
+        except ValueError as error:
+            raise ValueError(
+                f'deceleration {-a0!r} m/s^2 at speed {v0!r} m/s reverses the car before '
+                f'jerk_stop {fr.j4!r} m/s^3 can ease it, and then: {error}') from None
         if len(phases) > 1:  # from V = 0 exactly, chained forward: the turn is an extreme
             phases[0] = phases[0][:3] + (True, 0.0)
         return [(length, sign * jerk, sign * start, True, None)] + phases, end

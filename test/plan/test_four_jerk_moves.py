@@ -4,11 +4,16 @@ From rest, plan_move is plan_journey's four-jerk journey: the same phases and sw
 exactly, each phase with its own jerk (docs/four_jerks.md, "From a moving state").
 """
 
+import math
+
 import numpy as np
 import pytest
 
-from lift_kinematics import LiftLimits, plan_journey
-from lift_kinematics.plan.move import MotionState, plan_move
+from lift_kinematics import (arrival_times, LiftLimits, MotionState, plan_journey, plan_move,
+                             plan_stop, stopping_position)
+from lift_kinematics.plan import four_jerk_moves
+from lift_kinematics.plan.floors import SHAFT_SLACK_M
+from support.four_jerk_move_reference import brute_force_time, check
 
 GEFRAN = LiftLimits(1.6, 0.6, 1.4, jerk_start=0.5, jerk_end_accel=1.4, jerk_start_decel=1.4,
                     jerk_stop=0.8, max_deceleration=0.5)
@@ -56,3 +61,196 @@ def test_plan_move_from_rest_is_the_four_jerk_journey(limits):
             end = motion.sample(journey.duration)
             assert (end.position, end.velocity, end.acceleration) == (start + signed, 0.0, 0.0)
             assert motion.extent == (min(start, start + signed), max(start, start + signed))
+
+
+def _random_limits(rng):
+    """Four-jerk limits: v 0.5-6 m/s, a and b 0.3-2 m/s^2, jerks 0.3-3 m/s^3 (unequal)."""
+    return LiftLimits(float(rng.uniform(0.5, 6.0)), float(rng.uniform(0.3, 2.0)), 1.0,
+                      **{name: float(rng.uniform(0.3, 3.0)) for name in (
+                          'jerk_start', 'jerk_end_accel', 'jerk_start_decel', 'jerk_stop')},
+                      max_deceleration=float(rng.uniform(0.3, 2.0)))
+
+
+def _states(rng, limits, count):
+    """Return moving states: on running four-jerk journeys and motions, and random valid ones."""
+    v, a, b = limits.max_velocity, limits.max_acceleration, limits.deceleration
+    j2, j4 = limits.jerks[1], limits.jerks[3]
+    states = []
+    journey = plan_move(MotionState(0.0, 0.0, 0.0), float(rng.uniform(-40.0, 40.0)), limits)
+    states += [journey.state_at(t) for t in rng.uniform(0.0, journey.duration, count)]
+    motion = plan_move(states[-1], float(rng.uniform(-40.0, 40.0)), limits)
+    states += [motion.state_at(t) for t in rng.uniform(0.0, motion.duration, count)]
+    while len(states) < 3 * count:
+        v0, a0 = float(rng.uniform(0.0, v)), float(rng.uniform(-b, a))
+        if a0 > 0.0 and v0 + 0.5 * a0 * a0 / j2 >= v:
+            continue
+        if 0.5 * (a0 * a0 - 2.0 * j4 * v0) / j2 >= v:  # a reversing brake, then over-speed
+            continue
+        sign = float(rng.choice([-1.0, 1.0]))
+        states.append(MotionState(float(rng.uniform(-20.0, 20.0)), sign * v0, sign * a0))
+    return states
+
+
+def _steps(x, count):
+    """``x`` moved by ``count`` float steps."""
+    for _ in range(abs(count)):
+        x = math.nextafter(x, math.copysign(math.inf, count))
+    return x
+
+
+def _turn_acceleration(state, limits):
+    """Return |A| where a reversing brake (V reaches 0 before A under +j4) turns, or None."""
+    sign = four_jerk_moves.travel_sign(state.velocity, state.acceleration)
+    v0, a0, j4 = sign * state.velocity, sign * state.acceleration, limits.jerks[3]
+    if a0 < 0.0 and v0 - 0.5 * a0 * a0 / j4 < -1e-12 * v0:
+        return math.sqrt(a0 * a0 - 2.0 * j4 * v0)
+    return None
+
+
+def _assert_kept(motion, target, limits, context):
+    """Assert the integrated motion ends at (target, 0, 0), keeps the limits and the rule.
+
+    A reversing brake turns with |A| up to b in the new direction: that is its a there.
+    """
+    report = check(motion, target, limits, _turn_acceleration(motion.state, limits))
+    scale = 1.0 + abs(target) + abs(motion.state.position)
+    assert report['end'] <= END_BOUND * scale, (context, report)
+    for name in ('v_excess', 'a_excess', 'b_excess'):
+        assert report[name] <= LIMIT_SLACK, (context, name, report)
+    assert report['rule'] == 0 and report['crossing'] == 0, (context, report)
+    end = motion.sample(motion.duration)
+    assert (float(end.position), float(end.velocity), float(end.acceleration)) == (
+        target, 0.0, 0.0)
+    return report
+
+
+# The integrated end state within 1e-9 (m, m/s, m/s^2) per metre of scale; limits within
+# a relative 1e-12 (rounding of a state taken from a running motion, as the planner allows).
+END_BOUND = 1e-9
+LIMIT_SLACK = 1e-12
+
+
+def test_moves_from_states_end_at_the_target_keep_limits_and_the_jerk_rule():
+    """Random limit sets, states and targets (ahead, behind, at the stopping point +-ulps)."""
+    rng = np.random.default_rng(2024)
+    worst, cases = 0.0, 0
+    for _ in range(25):
+        limits = _random_limits(rng)
+        for state in _states(rng, limits, 6):
+            stop = plan_stop(state, limits)
+            assert stopping_position(state, limits) == stop.end_position
+            _assert_kept(stop, stop.end_position, limits, (limits, state, 'stop'))
+            targets = [float(rng.uniform(-40.0, 40.0)) for _ in range(3)]
+            targets += [_steps(stop.end_position, n) for n in (-1000, -1, 1, 1000)]
+            for target in targets:
+                motion = plan_move(state, target, limits)
+                report = _assert_kept(motion, target, limits, (limits, state, target))
+                worst = max(worst, report['end'])
+                cases += 1
+    assert cases == 25 * 18 * 7
+    assert worst <= 1e-9
+
+
+def test_stopping_position_and_arrival_times_are_plan_moves():
+    """Vectorised: each equals the scalar call (the same floats)."""
+    rng = np.random.default_rng(7)
+    for _ in range(5):
+        limits = _random_limits(rng)
+        states = _states(rng, limits, 4)
+        p, v0, a0 = (np.array(x) for x in zip(*states))
+        ends = stopping_position(MotionState(p, v0, a0), limits)
+        assert ends.tolist() == [plan_stop(s, limits).end_position for s in states]
+        targets = np.array([-12.0, 0.5, 9.0])
+        arrivals = arrival_times(MotionState(p[:, None], v0[:, None], a0[:, None]), targets,
+                                 limits, shaft=(-10.0, 10.0))
+        for i, state in enumerate(states):
+            for k, target in enumerate(targets.tolist()):
+                motion = plan_move(state, target, limits)
+                assert arrivals.duration[i, k] == motion.duration
+                assert (arrivals.lowest[i, k], arrivals.highest[i, k]) == motion.extent
+                assert arrivals.leaves_shaft[i, k] == (motion.extent[0] < -10.0 - SHAFT_SLACK_M
+                                                       or motion.extent[1] > 10.0
+                                                       + SHAFT_SLACK_M)
+
+
+def test_extent_holds_the_turn_of_a_reversal():
+    """Behind the stopping point: the extent reaches the stopping point (shaft bounds)."""
+    rng = np.random.default_rng(11)
+    for _ in range(10):
+        limits = _random_limits(rng)
+        for state in _states(rng, limits, 3):
+            stop = plan_stop(state, limits).end_position
+            direction = 1.0 if stop >= state.position else -1.0
+            motion = plan_move(state, stop - direction * 3.0, limits)
+            low, high = motion.extent
+            t = np.linspace(0.0, motion.duration, 20001)
+            sampled = motion.sample(t).position
+            assert low <= sampled.min() + 1e-9 and high >= sampled.max() - 1e-9
+            assert low <= stop + 1e-9 and high >= stop - 1e-9
+
+
+def _thresholds(state, limits):
+    """Targets where the plan from ``state`` changes form, from the planner's own pieces."""
+    sign = four_jerk_moves.travel_sign(state.velocity, state.acceleration)
+    v0, a0 = sign * state.velocity, sign * state.acceleration
+    frame = four_jerk_moves.frame(v0, a0, limits)
+    if _turn_acceleration(state, limits) is not None:  # it turns first: its own thresholds
+        return [plan_stop(state, limits).end_position]
+    members = [four_jerk_moves.stop_member(v0, a0, frame)]
+    low = (v0 + 0.5 * a0 * a0 / frame.j2 if a0 >= 0.0
+           else max(v0 - 0.5 * a0 * a0 / frame.j4, 0.0))
+    if a0 < 0.0:
+        members.append(four_jerk_moves._member_a1(v0, a0, 0.0, frame))
+    speeds = [frame.v, frame.down.flat_speed]
+    a1_flat = frame.a * frame.a * frame.up.k + (low if a0 < 0.0 else v0 - 0.5 * a0 * a0
+                                                / frame.j1)
+    speeds.append(a1_flat)
+    members += [four_jerk_moves._member_vp(v0, a0, vp, frame) for vp in speeds
+                if low < vp <= frame.v]
+    return [state.position + sign * four_jerk_moves.displacement(v0, m) for m in members]
+
+
+def test_at_the_thresholds_and_one_float_step_either_side():
+    """Targets at each threshold of the plan from a state and 1, 2 float steps either side.
+
+    The stopping point, where easing the braking turns to speeding up, where the reach and
+    the slow-down get a constant phase, and full speed.
+    """
+    rng = np.random.default_rng(99)
+    count = 0
+    for _ in range(20):
+        limits = _random_limits(rng)
+        for state in _states(rng, limits, 3):
+            for threshold in _thresholds(state, limits):
+                for n in (-2, -1, 0, 1, 2):
+                    target = _steps(threshold, n)
+                    _assert_kept(plan_move(state, target, limits), target, limits,
+                                 (limits, state, threshold, n))
+                    count += 1
+    assert count == 2690  # (seeded) 538 thresholds, each and 4 neighbours
+
+
+def test_no_slower_than_a_brute_force_search_of_the_template():
+    """Ahead of the stopping point: the plan's time <= the best of a grid over a1, h1, a2.
+
+    The grid's best comes within a few per cent of the plan (so the search is a real
+    reference) and never below it by more than rounding (1e-9 s).
+    """
+    rng = np.random.default_rng(31)
+    gaps = []
+    for _ in range(6):
+        limits = _random_limits(rng)
+        for state in _states(rng, limits, 2)[::2]:
+            if _turn_acceleration(state, limits) is not None:
+                continue  # a reversing brake: not the template ahead
+            sign = four_jerk_moves.travel_sign(state.velocity, state.acceleration)
+            v0, a0 = sign * state.velocity, sign * state.acceleration
+            stop = plan_stop(state, limits).end_position
+            for ahead in (0.3, 4.0, 30.0):
+                target = stop + sign * ahead
+                motion = plan_move(state, target, limits)
+                best = brute_force_time(v0, a0, sign * (target - state.position), limits)
+                assert motion.duration <= best + 1e-9, (limits, state, target, best)
+                gaps.append((best - motion.duration) / motion.duration)
+    assert len(gaps) == 54
+    assert min(gaps) >= -1e-12 and max(gaps) <= 0.05
