@@ -1,6 +1,6 @@
 """The Open-RMF adapter on a bare car (lift_kinematics.car.rmf_adapter): plain values, no ROS."""
 
-from lift_kinematics import LiftLimits
+from lift_kinematics import LiftLimits, plan_journey
 from lift_kinematics.car.rmf_adapter import LiftStatus, RmfAdapter
 from lift_kinematics.car.rmf_session import (
     DOOR_CLOSED, DOOR_MOVING, DOOR_OPEN, IGNORE, MODE_AGV, MODE_EMERGENCY, MODE_HUMAN, RELEASE,
@@ -141,3 +141,23 @@ def test_a_session_goal_ended_by_a_reset_is_tried_again():
     assert rmf.status(car, NS).current_mode == MODE_AGV
     again = rmf.request(car, request, NS + 1)
     assert (again.decision.action, again.reason) == (SERVE, '') and car.goal_floor() == '3'
+
+
+def test_a_four_jerk_car_serves_rmf_under_its_ratings():
+    """The RMF lift of a car rated with four jerks (issue 24): its goal plans with them."""
+    ratings = LiftLimits(2.5, 1.0, 2.0, jerk_start=0.5, jerk_end_accel=2.0,
+                         jerk_start_decel=1.4, jerk_stop=0.8, max_deceleration=0.7)
+    car = Car(FIVE_FLOORS, ratings, 0.0)
+    rmf = RmfAdapter('lift_1', FIVE_FLOORS.names)
+    answer = rmf.request(car, Request('lift_1', ROBOT, REQUEST_AGV_MODE, '2', DOOR_OPEN), T0)
+    assert (answer.decision.action, answer.reason) == (SERVE, '')
+    segment = car.segment
+    assert segment.limits == ratings
+    journey = plan_journey(FIVE_FLOORS.height('2'), ratings)
+    assert segment.motion.duration == journey.duration
+    assert segment.motion.switch_times.tolist() == journey.switch_times.tolist()
+    # Halfway, the lift's state says it moves up to floor 2; at the end it is there.
+    moving = rmf.status(car, segment.start_ns + round(0.5 * journey.duration * NS))
+    assert (moving.destination_floor, moving.motion_state) == ('2', 1)
+    arrived = rmf.status(car, segment.end_ns())
+    assert (arrived.current_floor, arrived.door_state) == ('2', DOOR_MOVING)
