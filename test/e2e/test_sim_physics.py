@@ -372,6 +372,35 @@ def test_a_stop_rests_the_car_between_floors_and_a_goal_down(rig, capsys):
            + f' mm; {time.monotonic() - rig.began:.1f} wall s')
 
 
+# Four jerks (issue 24): a gentle start, j1 < j4 < j2 (= J), and b < a; each within the
+# bounds' J and A, so the bounds hold.
+FOUR_JERKS = {'jerk_start': 3.0, 'jerk_end_accel': J, 'jerk_start_decel': 8.0,
+              'jerk_stop': 6.0, 'max_deceleration': 2.5}
+
+
+def test_four_jerks_track_and_level(rig):
+    """Rated with j1 < j4 < j2 and b < a: a goal up (one asking gentler), a reversal, level."""
+    rig.start_at('G')
+    results = rig.probe.set_parameters(rig.node.fqn, **FOUR_JERKS)
+    assert all(r.successful for r in results), [r.reason for r in results]
+    try:
+        since, first = len(rig.states), len(rig.journeys)
+        rig.go('2')  # 0 m -> 8 m under the ratings
+        rig.go('1', jerk_stop=4.0, max_deceleration=2.0)  # 8 m -> 4.5 m, gentler still
+        retarget = rig.retarget('3', 6.0, '1')  # 4.5 m -> 11.5 m, back to 4.5 m
+        assert retarget.start_velocity > 0.0 and retarget.target_position < 6.0
+        rig.check_tracking(since, 'four jerks')
+        announced = rig.journeys.messages[first:]
+        wanted = [FOUR_JERKS, {**FOUR_JERKS, 'jerk_stop': 4.0, 'max_deceleration': 2.0},
+                  FOUR_JERKS, FOUR_JERKS]
+        assert [{name: getattr(m, name) for name in FOUR_JERKS} for m in announced] == wanted
+        jerks = np.diff([m.acceleration for m in rig.references.messages[-2000:]]) / H
+        assert np.abs(jerks).max() <= J * (1 + 1e-9)
+    finally:
+        results = rig.probe.set_parameters(rig.node.fqn, **dict.fromkeys(FOUR_JERKS, 0.0))
+        assert all(r.successful for r in results), [r.reason for r in results]
+
+
 def once(rig):
     """Skip unless ``rig`` is of the mode that runs what is needed only once."""
     if rig.mode != ONCE:
