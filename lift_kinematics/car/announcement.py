@@ -13,6 +13,7 @@ Every quantity is SI (m, m/s, m/s^2, m/s^3, s) and float64.
 
 from typing import NamedTuple
 
+from lift_kinematics.car.ratings import FOUR_JERK_NAMES
 from lift_kinematics.car.rules import CANCEL, GOAL, JOURNEY, Kind, RETARGET, STOP
 from lift_kinematics.plan.journey import LiftLimits, plan_journey
 from lift_kinematics.plan.motion import CarMotion
@@ -44,6 +45,28 @@ class Announcement(NamedTuple):
     switch_times: tuple[float, ...]  # phase end times since the start (s); last: the duration
 
 
+def announced_limits(message) -> LiftLimits:
+    """Return the LiftLimits a ``~/journey`` message (or any object of its fields) announces.
+
+    max_velocity, max_acceleration, max_jerk and the four jerks and b each as announced (a 0
+    is refused by LiftLimits, naming it); a four-jerk field the message's type lacks (an
+    older node's bag) is unset: one jerk, one acceleration limit.
+
+    :raises ValueError: naming a field that is not finite and > 0
+    """
+    return LiftLimits(message.max_velocity, message.max_acceleration, message.max_jerk,
+                      **{name: getattr(message, name, None) for name in FOUR_JERK_NAMES})
+
+
+def largest_acceleration(journey) -> float:
+    """Return a rest-to-rest journey's largest |A| (m/s^2): of its speed-up or its slow-down.
+
+    A :class:`~lift_kinematics.plan.journey.FourJerkJourney` has a peak deceleration of its
+    own (at most b); Peters' journey is symmetric.
+    """
+    return max(journey.peak_acceleration, getattr(journey, 'peak_deceleration', 0.0))
+
+
 def announce(motion_id: int, kind: Kind, goal_floor: str, start_ns: int,
              motion: CarMotion) -> Announcement:
     """Return the :class:`Announcement` of ``motion``.
@@ -56,7 +79,8 @@ def announce(motion_id: int, kind: Kind, goal_floor: str, start_ns: int,
     return Announcement(
         motion_id, kind, goal_floor, start_ns, start, motion.end_position, distance,
         motion.limits, motion.condition or '', motion.duration,
-        journey.peak_velocity if journey else 0.0, journey.peak_acceleration if journey else 0.0,
+        journey.peak_velocity if journey else 0.0,
+        largest_acceleration(journey) if journey else 0.0,
         tuple(motion.switch_times.tolist()))
 
 
