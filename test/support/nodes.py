@@ -103,7 +103,7 @@ class LiftNodeProcess:
     READY_SERVICE = ('lift_kinematics_interfaces.srv', 'PlanJourney', 'plan_journey')
 
     def __init__(self, name, namespace, params, domain_id, log_dir, extra_args=(),
-                 config=CONFIG, executable=NODE_EXECUTABLE):
+                 config=CONFIG, executable=NODE_EXECUTABLE, command_prefix=()):
         """Start the process (does not wait for it; see :meth:`wait_ready`).
 
         :param name: node name (``-r __node:=``)
@@ -115,6 +115,8 @@ class LiftNodeProcess:
         :param domain_id: ROS_DOMAIN_ID of the process
         :param extra_args: further ``--ros-args`` arguments
         :param executable: the console script to run (None ``config``: no params file)
+        :param command_prefix: what runs the command, e.g. a host's ``ip netns exec NS env
+            ...`` (:meth:`support.hosts.Host.command`)
         """
         self.name = name
         self.namespace = namespace.rstrip('/')
@@ -136,7 +138,8 @@ class LiftNodeProcess:
         self._stdout_path = Path(log_dir) / f'{stem}.stdout'
         self._stderr_path = Path(log_dir) / f'{stem}.stderr'
         with open(self._stdout_path, 'w') as out, open(self._stderr_path, 'w') as err:
-            self.process = subprocess.Popen(args, stdout=out, stderr=err, env=env, cwd=REPO)
+            self.process = subprocess.Popen([*command_prefix, *args], stdout=out, stderr=err,
+                                            env=env, cwd=REPO)
         self.result = None
 
     def topic(self, suffix):

@@ -1,0 +1,221 @@
+"""Client processes for the tests across hosts (``python -m support.net_client MODE ...``).
+
+Each runs in a host of :mod:`support.hosts` (``ip netns exec``), one rclpy context each, and
+prints event lines and, last, one line ``result <JSON>`` for the test or benchmark to read.
+Times are ``time.monotonic()`` s, the same clock in every namespace of the machine. Modes:
+
+``plan``
+    ``--calls`` ``~/plan_journey`` calls (the load clients' distances, in the shipped
+    building, ``--samples`` samples each), each by the retry rule of docs/node.md: no answer
+    within ``--timeout`` s, the same request is sent again, up to ``--tries`` sends; an answer
+    to any send of the call is taken. After the last call it listens ``--linger`` s more, so
+    that an answer that came twice is seen. Per call: tries, latency (first send to first
+    answer), what is wrong with each answer received (``answer_problem``: '' = exact) and how
+    many distinct answers came.
+``goal``
+    ``~/go_to_floor`` goals to ``--floors`` one after another: the goal sent again if not
+    accepted within ``--timeout`` s; its result asked for (``get_result``) and asked again
+    each ``--timeout`` s until it comes. Prints ``accepted <t>`` per goal; reports each
+    result's fields, the times of its feedback, tries.
+``car``
+    a measured car that tracks exactly: for each of ``--node``'s ``~/reference`` set-points
+    it publishes ``--topic`` (sensor_msgs/JointState, ``--joint``) at its position and stamp;
+    before the first, at ``--start`` stamped now at 100 Hz (the node waits for it to start).
+``observe``
+    for ``--duration`` s (or until SIGINT) records the receipt times of the node's
+    ``~/car_state`` (with its fault and velocity), of its ``~/reference`` (journey_id,
+    time_from_start in ns, position, velocity, acceleration, the DDS sample's sequence
+    number) and of ``--topic`` (joint states).
+"""
+
+import argparse
+import json
+import sys
+import time
+
+from support.load_clients import (
+    answer_problem, LOAD_LIMITS, load_distance, planned, RosProcess)
+
+SPIN_S = 0.01
+
+
+def _result(payload):
+    print('result ' + json.dumps(payload), flush=True)
+
+
+def _spin_until(ros, predicate, timeout):
+    deadline = time.monotonic() + timeout
+    while not predicate() and time.monotonic() < deadline:
+        ros.executor.spin_once(timeout_sec=SPIN_S)
+    return predicate()
+
+
+def plan_main(args):
+    """Mode ``plan``."""
+    from lift_kinematics_interfaces.srv import PlanJourney
+    ros = RosProcess('net_plan')
+    client = ros.plan_client(args.node, args.discovery_timeout)
+    print(f'ready {time.monotonic()}', flush=True)
+    calls = []
+    for index in range(args.calls):
+        distance = load_distance(args.seed, index, room=(args.room_down, args.room_up))
+        journey, period, expected = planned(distance, args.samples)
+        request = PlanJourney.Request(distance=distance, sample_period=period, **LOAD_LIMITS)
+        futures, sent = [], time.monotonic()
+        while len(futures) < args.tries:
+            futures.append(client.call_async(request))
+            if _spin_until(ros, lambda: any(f.done() for f in futures), args.timeout):
+                break
+        answered = next((f for f in futures if f.done()), None)
+        calls.append({'distance': distance, 'tries': len(futures), 'futures': futures,
+                      'journey': journey, 'expected': expected,
+                      'latency_s': time.monotonic() - sent if answered else None})
+    ros.executor.spin_once(timeout_sec=SPIN_S)
+    end = time.monotonic() + args.linger
+    while time.monotonic() < end:
+        ros.executor.spin_once(timeout_sec=SPIN_S)
+    report = []
+    for call in calls:
+        answers = [f.result() for f in call['futures'] if f.done()]
+        distinct = {repr((a.success, a.condition, a.journey_time, list(a.position)))
+                    for a in answers}
+        report.append({'distance': call['distance'], 'tries': call['tries'],
+                       'latency_s': call['latency_s'], 'answers': len(answers),
+                       'distinct': len(distinct),
+                       'problems': [answer_problem(a, call['journey'], call['expected'])
+                                    for a in answers]})
+    _result({'calls': report})
+    ros.close()
+
+
+def goal_main(args):
+    """Mode ``goal``."""
+    from lift_kinematics_interfaces.action import GoToFloor
+    from rclpy.action import ActionClient
+    ros = RosProcess('net_goal')
+    action = ActionClient(ros.node, GoToFloor, f'{args.node}/go_to_floor')
+    if not _spin_until(ros, action.server_is_ready, args.discovery_timeout):
+        print('no ~/go_to_floor', file=sys.stderr)
+        sys.exit(3)
+    print(f'ready {time.monotonic()}', flush=True)
+    goals = []
+    for floor in args.floors:
+        feedback = []
+        sent, sends, handle = time.monotonic(), 0, None
+        while handle is None and sends < args.tries:
+            sends += 1
+            future = action.send_goal_async(
+                GoToFloor.Goal(floor=floor),
+                feedback_callback=lambda message: feedback.append(
+                    (time.monotonic(), message.feedback.position)))
+            if _spin_until(ros, future.done, args.timeout):
+                handle = future.result()
+        if handle is None or not handle.accepted:
+            goals.append({'floor': floor, 'sends': sends, 'accepted': False})
+            continue
+        accepted = time.monotonic()
+        print(f'accepted {accepted}', flush=True)
+        asks, result = 0, None
+        while result is None and time.monotonic() - accepted < args.result_timeout:
+            asks += 1
+            future = handle.get_result_async()  # a new get_result request each time
+            if _spin_until(ros, future.done, args.timeout):
+                result = future.result()
+        goals.append({
+            'floor': floor, 'sends': sends, 'accepted': True, 'sent': sent,
+            'accepted_at': accepted, 'done_at': time.monotonic(), 'result_asks': asks,
+            'feedback_times': [t for t, _ in feedback],
+            'result': None if result is None else {
+                'status': result.status, 'success': result.result.success,
+                'message': result.result.message, 'floor': result.result.floor,
+                'position': result.result.position,
+                'journey_time': result.result.journey_time}})
+    _result({'goals': goals})
+    ros.close()
+
+
+def car_main(args):
+    """Mode ``car``."""
+    from lift_kinematics_interfaces.msg import LiftReference
+    from sensor_msgs.msg import JointState
+    from rclpy.qos import QoSProfile, ReliabilityPolicy
+    ros = RosProcess('net_car')
+    publisher = ros.node.create_publisher(JointState, args.topic, 10)
+    heard = []
+
+    def publish(stamp, position):
+        message = JointState(name=[args.joint], position=[position], velocity=[0.0])
+        message.header.stamp = stamp
+        publisher.publish(message)
+
+    def on_reference(message):  # a car that tracks exactly: at the set-point, at its stamp
+        heard.append(True)
+        publish(message.header.stamp, message.position)
+    ros.node.create_subscription(
+        LiftReference, f'{args.node}/reference', on_reference,
+        QoSProfile(depth=10, reliability=ReliabilityPolicy.RELIABLE))
+    ros.node.create_timer(0.01, lambda: heard or publish(
+        ros.node.get_clock().now().to_msg(), args.start))
+    print(f'ready {time.monotonic()}', flush=True)
+    try:
+        while True:
+            ros.executor.spin_once(timeout_sec=SPIN_S)
+    except KeyboardInterrupt:
+        pass
+    ros.close()
+
+
+def observe_main(args):
+    """Mode ``observe``."""
+    from lift_kinematics_interfaces.msg import CarState, LiftReference
+    from sensor_msgs.msg import JointState
+    from rclpy.qos import QoSProfile, ReliabilityPolicy
+    ros = RosProcess('net_observe')
+    reliable = QoSProfile(depth=100, reliability=ReliabilityPolicy.RELIABLE)
+    seen = {'car_state': [], 'reference': [], 'joint_states': []}
+    ros.node.create_subscription(CarState, f'{args.node}/car_state', lambda m: seen[
+        'car_state'].append((time.monotonic(), m.fault, m.velocity)), reliable)
+    ros.node.create_subscription(LiftReference, f'{args.node}/reference', lambda m, info: seen[
+        'reference'].append((time.monotonic(), m.journey_id, m.time_from_start.sec * 10**9
+                             + m.time_from_start.nanosec, m.position, m.velocity,
+                             m.acceleration, info['publication_sequence_number'])), reliable)
+    ros.node.create_subscription(JointState, args.topic, lambda m: seen[
+        'joint_states'].append(time.monotonic()), QoSProfile(depth=10))
+    print(f'ready {time.monotonic()}', flush=True)
+    end = time.monotonic() + args.duration
+    try:
+        while time.monotonic() < end:
+            ros.executor.spin_once(timeout_sec=SPIN_S)
+    except KeyboardInterrupt:  # SIGINT: the end, earlier
+        pass
+    _result(seen)
+    ros.close()
+
+
+def main(argv=None):
+    """Parse the mode and its options; run it."""
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument('mode', choices=('plan', 'goal', 'car', 'observe'))
+    parser.add_argument('--node', required=True, help="the lift node's full name")
+    parser.add_argument('--discovery-timeout', type=float, default=60.0)
+    parser.add_argument('--timeout', type=float, default=3.0, help='s before a retry')
+    parser.add_argument('--tries', type=int, default=6)
+    parser.add_argument('--calls', type=int, default=10)
+    parser.add_argument('--samples', type=int, default=200)
+    parser.add_argument('--seed', type=int, default=27)
+    parser.add_argument('--room-down', type=float, default=-4.0, help='m, <= 0')
+    parser.add_argument('--room-up', type=float, default=36.0, help='m, >= 0')
+    parser.add_argument('--linger', type=float, default=3.0)
+    parser.add_argument('--floors', nargs='*', default=[])
+    parser.add_argument('--result-timeout', type=float, default=60.0)
+    parser.add_argument('--topic', default='/car/joint_states')
+    parser.add_argument('--joint', default='lift_car_joint')
+    parser.add_argument('--start', type=float, default=0.0)
+    parser.add_argument('--duration', type=float, default=10.0)
+    args = parser.parse_args(argv)
+    {'plan': plan_main, 'goal': goal_main, 'car': car_main, 'observe': observe_main}[
+        args.mode](args)
+
+
+if __name__ == '__main__':
+    main()
