@@ -21,7 +21,7 @@ import sys
 import pytest
 from support.constants import REPO
 
-CHECKED = ['setup.py', 'lift_kinematics', 'bench', 'test', 'launch', *sorted(
+CHECKED = ['setup.py', 'lift_kinematics', 'bench', 'test', 'launch', 'examples', *sorted(
     str(p.relative_to(REPO)) for p in (REPO / 'tools').glob('*.py'))]
 # What mypy checks: the rooms whose public functions are annotated.
 TYPED = ['lift_kinematics/plan', 'lift_kinematics/car']

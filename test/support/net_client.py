@@ -30,6 +30,8 @@ Times are ``time.monotonic()`` s, the same clock in every namespace of the machi
 
 import argparse
 import json
+import math
+import signal
 import sys
 import time
 
@@ -41,6 +43,13 @@ SPIN_S = 0.01
 
 def _result(payload):
     print('result ' + json.dumps(payload), flush=True)
+
+
+def _until_sigint():
+    """Return a function that is true once SIGINT came (a flag: no KeyboardInterrupt)."""
+    came = []
+    signal.signal(signal.SIGINT, lambda *_: came.append(True))
+    return lambda: bool(came)
 
 
 def _spin_until(ros, predicate, timeout):
@@ -156,12 +165,9 @@ def car_main(args):
         QoSProfile(depth=10, reliability=ReliabilityPolicy.RELIABLE))
     ros.node.create_timer(0.01, lambda: heard or publish(
         ros.node.get_clock().now().to_msg(), args.start))
+    stopped = _until_sigint()
     print(f'ready {time.monotonic()}', flush=True)
-    try:
-        while True:
-            ros.executor.spin_once(timeout_sec=SPIN_S)
-    except KeyboardInterrupt:
-        pass
+    _spin_until(ros, stopped, math.inf)
     ros.close()
 
 
@@ -181,13 +187,9 @@ def observe_main(args):
                              m.acceleration, info['publication_sequence_number'])), reliable)
     ros.node.create_subscription(JointState, args.topic, lambda m: seen[
         'joint_states'].append(time.monotonic()), QoSProfile(depth=10))
+    stopped = _until_sigint()
     print(f'ready {time.monotonic()}', flush=True)
-    end = time.monotonic() + args.duration
-    try:
-        while time.monotonic() < end:
-            ros.executor.spin_once(timeout_sec=SPIN_S)
-    except KeyboardInterrupt:  # SIGINT: the end, earlier
-        pass
+    _spin_until(ros, stopped, args.duration)
     _result(seen)
     ros.close()
 
