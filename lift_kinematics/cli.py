@@ -35,6 +35,7 @@ import numpy as np
 from lift_kinematics.plan import defaults
 from lift_kinematics.plan.door_times import check_door_time
 from lift_kinematics.plan.journey import LiftLimits, plan_journey
+from lift_kinematics.ros.permissions import node_interfaces, policy_xml
 from lift_kinematics.ros.topics import (
     DEFAULT_JOINT_NAME, DEFAULT_MAX_GAP, DEFAULT_NODE, DEFAULT_STORAGE, DEFAULT_TOLERANCE,
     MEASURED_TOPIC, STORAGES, TOPIC_TYPES)
@@ -378,6 +379,18 @@ def _topic_name(text):
     return _absolute_name(text, 'topic name', MEASURED_TOPIC)
 
 
+def command_permissions(args, out):
+    """Write the SROS2 policy that allows the lift node its interfaces (docs/security.md)."""
+    namespace = args.node.rpartition('/')[0] or '/'
+    text = policy_xml(node_interfaces(args.node, rmf=args.rmf, measured=args.measured,
+                                      sim_time=args.sim_time), args.enclave or namespace)
+    if args.output:
+        with open(args.output, 'w') as policy:
+            policy.write(text)
+    else:
+        out.write(text)
+
+
 def command_record(args, out):
     """Record a node's topics into a bag until --duration or SIGINT/SIGTERM.
 
@@ -640,6 +653,21 @@ def build_parser():
     _add_limit_arguments(table, config_too=True)
     table.add_argument('--json', action='store_true', help='print JSON')
     table.set_defaults(handler=command_table)
+
+    permissions = commands.add_parser(
+        'permissions', help="SROS2 policy XML allowing exactly the lift node's interfaces")
+    permissions.add_argument('--node', type=_node_name, default=DEFAULT_NODE,
+                             help='the node\'s full name (default %(default)s)')
+    permissions.add_argument('--enclave', help="the enclave's path (default: the node's "
+                             'namespace)')
+    permissions.add_argument('--rmf', action='store_true',
+                             help='an Open-RMF lift (rmf_lift_name set): /lift_requests, '
+                             '/lift_states')
+    permissions.add_argument('--measured', default='', metavar='TOPIC',
+                             help='its measured_joint_states topic (absolute)')
+    permissions.add_argument('--sim-time', action='store_true', help='use_sim_time: /clock')
+    permissions.add_argument('-o', '--output', help='policy file (default: standard output)')
+    permissions.set_defaults(handler=command_permissions)
 
     _add_bag_commands(commands)
     return parser

@@ -239,6 +239,8 @@ NOT_RUN = {
     'ros2 bag record ': 'rosbag2 is not on PyPI (lift-kinematics record is)',
     'ros2 launch ': 'no ros2 launch on PyPI: tools/run_sim.sh starts what sim.launch.py does '
                     '(test/sim/test_files.py)',
+    'ros2 security ': 'SROS2 needs Fast DDS security plugins, which the PyPI build lacks '
+                      '(docs/security.md; test/e2e/test_permissions.py checks the policy)',
     'ros2 run robot_state_publisher ': 'ros2_control and its nodes are not on PyPI',
     'ros2 run controller_manager ': 'ros2_control is not on PyPI',
     'ros2 control ': 'ros2_control is not on PyPI',
