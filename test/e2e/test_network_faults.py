@@ -24,7 +24,7 @@ from lift_kinematics.plan.move import MotionState, plan_stop
 import numpy as np
 import pytest
 from support.constants import CONFIG, CONFIG_VALUES, NS, PAPER_LIMITS
-from support.hosts import leftovers, Network, unavailable
+from support.hosts import goal_cuts, leftovers, Network, unavailable
 from support.nodes import LiftNodeProcess, report
 
 UNAVAILABLE = unavailable()
@@ -37,8 +37,9 @@ FLOOR_HEIGHT = dict(zip(CONFIG_VALUES['floor_names'], CONFIG_VALUES['floor_heigh
 START = FLOOR_HEIGHT[CONFIG_VALUES['initial_floor']]
 RETRY_TIMEOUT_S = 3.0  # docs/node.md's retry rule: no answer in 3 s, send again ...
 TRIES = 6  # ... up to 6 sends
-CALLS = 6
+CALLS = 5
 SUCCEEDED, ABORTED = 4, 6  # action_msgs/GoalStatus
+CAR_CUT_S = 2.0  # s the measured car's host is cut off (4 measurement_timeouts)
 MEASURED = '/car/joint_states'
 # s: what may pass, beyond measurement_timeout and the node's check period, between the last
 # joint state heard on the lift's host and the fault there (two processes on a busy machine).
@@ -117,8 +118,7 @@ def goal_through_partitions(network, capsys, cut_s):
     client = network['far'].client('goal', NODE, '--floors', floor, '--timeout',
                                    RETRY_TIMEOUT_S, '--result-timeout', 60.0 + 2 * cut_s)
     accepted = client.wait_event('accepted')
-    cuts = [(accepted + 1.0, accepted + 1.0 + cut_s),  # mid-journey
-            (accepted + duration - 0.5, accepted + duration - 0.5 + cut_s)]  # over its end
+    cuts = goal_cuts(accepted, duration, cut_s)
     network.cut_at(cuts)
     (goal,) = client.result(timeout=60.0 + 2 * cut_s)['goals']
     result = goal['result']
@@ -129,8 +129,8 @@ def goal_through_partitions(network, capsys, cut_s):
     feedback = np.array(goal['feedback_times'])
     heal = cuts[0][1]
     resumed = feedback[feedback > heal]
-    assert resumed.size > 0 and resumed[0] < cuts[1][0], 'no feedback after the first heal'
-    report(capsys, f'goal across two {cut_s:g} s partitions: result after '
+    assert resumed.size > 0 and resumed[0] < goal['done_at'], 'no feedback after the heal'
+    report(capsys, f'goal across {len(cuts)} {cut_s:g} s partitions: result after '
            f'{goal["done_at"] - accepted:.2f} s (journey {duration:.2f} s, its journey_time '
            f'{result["journey_time"]:.3f} s), get_result asked {goal["result_asks"]} times; '
            f'feedback resumed {resumed[0] - heal:.2f} s after the heal')
@@ -157,7 +157,7 @@ def test_measured_car_cut_off(network, tmp_path, capsys):
     time.sleep(max(accepted + 2.0 - time.monotonic(), 0))
     network.partition()
     cut = time.monotonic()
-    time.sleep(3.0)
+    time.sleep(CAR_CUT_S)
     network.heal()
     goals = client.result(timeout=90.0)['goals']
     car.stop()

@@ -69,6 +69,18 @@ def leftovers(tag):
         [line.split(':')[1].strip() for line in links.splitlines() if tag in line]
 
 
+def goal_cuts(accepted, duration, cut_s):
+    """Return the partitions of a goal accepted at ``accepted`` (s, monotonic) of ``duration``.
+
+    One ``cut_s`` long from 1 s after the acceptance (feedback stops, then resumes), and one
+    from 0.5 s before the journey's end (its result's first delivery is lost) unless the first
+    already reaches that far.
+    """
+    mid = (accepted + 1.0, accepted + 1.0 + cut_s)
+    end = (accepted + duration - 0.5, accepted + duration - 0.5 + cut_s)
+    return [mid] if mid[1] >= end[0] else [mid, end]
+
+
 class Host:
     """One network namespace: its name, its address, its processes."""
 

@@ -7,11 +7,11 @@ Times are ``time.monotonic()`` s, the same clock in every namespace of the machi
 ``plan``
     ``--calls`` ``~/plan_journey`` calls (the load clients' distances, in the shipped
     building, ``--samples`` samples each), each by the retry rule of docs/node.md: no answer
-    within ``--timeout`` s, the same request is sent again, up to ``--tries`` sends; an answer
-    to any send of the call is taken. After the last call it listens ``--linger`` s more, so
-    that an answer that came twice is seen. Per call: tries, latency (first send to first
-    answer), what is wrong with each answer received (``answer_problem``: '' = exact) and how
-    many distinct answers came.
+    within ``--timeout`` s, the same request is sent again, up to ``--tries`` sends, every
+    second one from a new client; an answer to any send of the call is taken. After the
+    last call it listens ``--linger`` s more, so that an answer that came twice is seen.
+    Per call: tries, latency (first send to first answer), what is wrong with each answer
+    received (``answer_problem``: '' = exact) and how many distinct answers came.
 ``goal``
     ``~/go_to_floor`` goals to ``--floors`` one after another: the goal sent again if not
     accepted within ``--timeout`` s; its result asked for (``get_result``) and asked again
@@ -39,6 +39,7 @@ from support.load_clients import (
     answer_problem, LOAD_LIMITS, load_distance, planned, RosProcess)
 
 SPIN_S = 0.01
+NEW_CLIENT_EVERY = 2  # sends: each second retry is sent from a new client
 
 
 def _result(payload):
@@ -72,6 +73,8 @@ def plan_main(args):
         request = PlanJourney.Request(distance=distance, sample_period=period, **LOAD_LIMITS)
         futures, sent = [], time.monotonic()
         while len(futures) < args.tries:
+            if futures and len(futures) % NEW_CLIENT_EVERY == 0:  # docs/node.md: a new client
+                client = ros.plan_client(args.node, args.discovery_timeout)
             futures.append(client.call_async(request))
             if _spin_until(ros, lambda: any(f.done() for f in futures), args.timeout):
                 break

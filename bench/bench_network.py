@@ -1,0 +1,121 @@
+"""Benchmark: the lift node across two hosts under packet loss and partitions (as root).
+
+    python bench/bench_network.py [--loss 0 5 20 50] [--cuts 2 10] [--calls 20] [--domain 190]
+
+Two hosts are private network namespaces joined by a veth pair (``test/support/hosts.py``,
+Fast DDS on UDPv4, discovery over the subnet); the lift node runs on one, the clients of
+``test/support/net_client.py`` on the other. For each loss rate (nftables, random, every DDS
+datagram, both directions) on a fresh pair of hosts and node: ``--calls`` ``~/plan_journey``
+calls by docs/node.md's retry rule (3 s, up to 6 sends): answered, exact, tries, latency
+p50 / p99 / max; two ``~/go_to_floor`` goals (G to 2 and back, 8 m, 6.2 s each): time from
+sending to the result; and the ``~/reference`` stream as received on the far host: samples
+missing from the writer's sequence numbers (between the first and last received). For each
+partition length: one goal to 5 (18.5 m, 10.4 s) cut 1 s after its acceptance and again
+over its end (once if the first reaches so far: ``goal_cuts``): the result's delay, the
+``get_result`` asks, when feedback resumed. Prints figures, gates on nothing. Needs root,
+``ip`` and ``nft``.
+"""
+
+import argparse
+from pathlib import Path
+import sys
+import tempfile
+import time
+
+import numpy as np
+
+sys.path.insert(0, str(Path(__file__).resolve().parents[1] / 'test'))
+from support.constants import CONFIG  # noqa: E402 - the tests' helpers
+from support.hosts import goal_cuts, Network, unavailable  # noqa: E402
+from support.nodes import LiftNodeProcess  # noqa: E402
+
+NODE = '/bank/lift'
+RETRY = ('--timeout', 3.0, '--tries', 6)
+
+
+def start_node(network, log_dir):
+    """Start the lift node (shipped config) on the lift host."""
+    return LiftNodeProcess('lift', '/bank', {}, network['lift'].env['ROS_DOMAIN_ID'], log_dir,
+                           config=CONFIG, command_prefix=network['lift'].command([]))
+
+
+def percentiles_ms(values):
+    """Return 'p50 / p99 / max' of ``values`` (s) in ms."""
+    values = np.asarray(values, dtype=float)
+    return '/'.join(f'{x * 1e3:.0f}' for x in (
+        np.percentile(values, 50), np.percentile(values, 99), values.max()))
+
+
+def loss_run(domain, percent, calls, log_dir):
+    """One loss rate: plan calls, two goals, the stream on the far host; print a row."""
+    with Network(domain) as network:
+        node = start_node(network, log_dir)
+        network.set_loss(percent)
+        started = time.monotonic()
+        observer = network['far'].client('observe', NODE, '--duration', 600.0)
+        plan = network['far'].client('plan', NODE, '--calls', calls, *RETRY).result(
+            timeout=60.0 + calls * 18.0)['calls']
+        goals = network['far'].client('goal', NODE, '--floors', '2', 'G', *RETRY,
+                                      '--result-timeout', 120.0).result(timeout=400.0)['goals']
+        observer.process.send_signal(2)
+        references = observer.result(timeout=30.0)['reference']
+        node.stop()
+    refused = node.stderr().count('failed to send response')
+    answered = [c for c in plan if c['latency_s'] is not None]
+    exact = [c for c in answered if c['problems'] == [''] * c['answers'] and c['distinct'] == 1]
+    numbers = np.unique([r[6] for r in references])  # the writer's sequence numbers
+    expected = numbers[-1] - numbers[0] + 1 if numbers.size else 0
+    goal_times = [f'{g["done_at"] - g["sent"]:.1f}' if g.get('result') else 'none'
+                  for g in goals]
+    latency = percentiles_ms([c['latency_s'] for c in answered]) if answered else '-'
+    print(f'{percent:>4} % | {len(answered):>2}/{len(plan)} answered, {len(exact)} exact | '
+          f'tries max {max(c["tries"] for c in plan)}, mean '
+          f'{np.mean([c["tries"] for c in plan]):.2f} | latency ms p50/p99/max {latency} | '
+          f'goals s {", ".join(goal_times)} | stream lost {expected - numbers.size} of '
+          f'{expected} | node: {refused} "failed to send response" | run '
+          f'{time.monotonic() - started:.0f} s', flush=True)
+
+
+def cut_run(domain, cut_s, log_dir):
+    """One partition length: a goal to 5 cut mid-journey and over its end; print a row."""
+    with Network(domain) as network:
+        node = start_node(network, log_dir)
+        client = network['far'].client('goal', NODE, '--floors', '5', *RETRY,
+                                       '--result-timeout', 60.0 + 2 * cut_s)
+        accepted = client.wait_event('accepted')
+        duration = 10.4  # s: G (0 m) to 5 (18.5 m) at the paper's limits
+        cuts = goal_cuts(accepted, duration, cut_s)
+        network.cut_at(cuts)
+        (goal,) = client.result(timeout=120.0 + 2 * cut_s)['goals']
+        node.stop()
+    feedback = np.array(goal['feedback_times'])
+    resumed = feedback[feedback > cuts[0][1]]
+    result = goal['result'] or {}
+    print(f'cut {cut_s:>4g} s | result {result.get("success")} at {result.get("floor")} '
+          f'{goal["done_at"] - cuts[-1][1]:.2f} s after the last heal ({len(cuts)} cuts) | '
+          f'get_result asks '
+          f'{goal["result_asks"]} | feedback resumed '
+          f'{(resumed[0] - cuts[0][1]) if resumed.size else float("nan"):.2f} s after the '
+          f'first heal', flush=True)
+
+
+def main():
+    """Parse the options; run every loss rate, then every partition length."""
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument('--loss', type=int, nargs='*', default=[0, 5, 20, 50])
+    parser.add_argument('--cuts', type=float, nargs='*', default=[2.0, 10.0])
+    parser.add_argument('--calls', type=int, default=20)
+    parser.add_argument('--domain', type=int, default=190)
+    args = parser.parse_args()
+    reason = unavailable()
+    if reason:
+        sys.exit(f'bench_network: {reason}')
+    with tempfile.TemporaryDirectory() as log_dir:
+        for percent in args.loss:
+            loss_run(args.domain, percent, args.calls, log_dir)
+        for cut_s in args.cuts:
+            cut_run(args.domain, cut_s, log_dir)
+
+
+if __name__ == '__main__':
+    main()
