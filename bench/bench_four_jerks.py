@@ -14,6 +14,9 @@ time; the ratio issue 24 asks for is printed with its goal:
   0.01 m to the full-speed distance (none at full speed: the closed forms and the mixed
   case's solver; the one-jerk plan's cases B and C take its full path, in Python);
 - ``journey_time`` over 10^6 distances with four jerks and with one;
+- ``plan_move`` from moving states (on running four-jerk motions) to random targets with
+  four jerks, with one jerk (the same states), and ruckig ``calculate`` to rest at the
+  target from the same state (one jerk, v, a, b), side by side;
 - the verification of test/plan/test_four_jerks.py at a larger scale: the library against
   the independent reference (test/support/four_jerk_reference.py) over 10,000 limit sets
   (2,000 with --quick), every journey sampled, and the largest errors.
@@ -26,7 +29,8 @@ import time
 import numpy as np
 from ruckig import InputParameter, Result, Ruckig, Trajectory
 
-from lift_kinematics import journey_time, LiftLimits, plan_journey
+from lift_kinematics import (journey_time, LiftLimits, MotionState, plan_journey, plan_move,
+                             plan_stop)
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1] / 'test'))
 from bench_kinematics import interleaved, ratios, timed  # noqa: E402 - this folder's helpers
@@ -100,6 +104,55 @@ def bench_journey_time(rounds, size):
           f'{ratios(medians, "four", "one")}')
 
 
+def moving_cases(count):
+    """States on running four-jerk motions (valid for FOUR and ONE) and random targets."""
+    rng = np.random.default_rng(5)
+    states = []
+    while len(states) < count:
+        start = MotionState(float(rng.uniform(-20.0, 20.0)), 0.0, 0.0)
+        motion = plan_move(start, float(rng.uniform(-30.0, 30.0)), FOUR)
+        states += [motion.state_at(t) for t in rng.uniform(0.0, motion.duration, 50)]
+    return states[:count], rng.uniform(-30.0, 30.0, count).tolist()
+
+
+def time_moves(states, targets, limits):
+    """Time (wall, CPU; ns) one plan_move per state and target."""
+    start = time.perf_counter_ns(), time.thread_time_ns()
+    for state, target in zip(states, targets):
+        plan_move(state, target, limits)
+    return time.perf_counter_ns() - start[0], time.thread_time_ns() - start[1]
+
+
+def ruckig_moves(states, targets, limits):
+    """One ruckig InputParameter per state and target: to rest, one jerk, v, a and -b."""
+    inputs = ruckig_inputs(targets, limits)
+    for parameters, state in zip(inputs, states):
+        parameters.current_position = [state.position]
+        parameters.current_velocity = [state.velocity]
+        parameters.current_acceleration = [state.acceleration]
+    return inputs
+
+
+def bench_moves(rounds, count):
+    """Print ns per plan_move from a moving state: four jerks, one jerk, ruckig; ratios."""
+    states, targets = moving_cases(count)
+    inputs = ruckig_moves(states, targets, FOUR)
+    medians = interleaved(rounds, {
+        'four': lambda: time_moves(states, targets, FOUR),
+        'one': lambda: time_moves(states, targets, ONE),
+        'ruckig': lambda: time_ruckig(inputs),
+    })
+    per = {name: value[0] / count for name, value in medians.items()}
+    behind = sum(plan_stop(s, FOUR).end_position - s.position > 0.0 > t - s.position or
+                 plan_stop(s, FOUR).end_position - s.position < 0.0 < t - s.position
+                 for s, t in zip(states, targets))
+    print(f'plan_move from {count} states on running motions to random targets '
+          f'({behind} reversals): four jerks {per["four"]:.0f} ns, one jerk {per["one"]:.0f} '
+          f'ns, ruckig calculate {per["ruckig"]:.0f} ns (wall per call)')
+    print(f'  ratio ruckig / four-jerk plan_move: {ratios(medians, "ruckig", "four")}; '
+          f'four / one jerk: {ratios(medians, "four", "one")}')
+
+
 def verify(limit_sets):
     """Print the largest errors of the library against the reference over many cases."""
     start = time.perf_counter()
@@ -127,6 +180,7 @@ def main():
     bench_plans(rounds, 20_000, full, 100.0, f'distances {full:.2f}-100 m (full speed)')
     bench_plans(rounds, 20_000, 0.01, full, f'distances 0.01-{full:.2f} m (no cruise)')
     bench_journey_time(rounds, 1_000_000)
+    bench_moves(rounds, 2_000)
     verify(2_000 if quick else 10_000)
 
 

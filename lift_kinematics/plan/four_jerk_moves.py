@@ -106,6 +106,7 @@ def frame(v0: float, a0: float, limits: LiftLimits, turned: bool = False) -> Fra
             f'max_velocity {v!r} m/s')
     v_w, a_w, b_w = max(v, v0, reach), max(a, a0), max(b, -a0)
     template = limits._template
+    assert template is not None  # four-jerk limits
     up = template.up if a_w == a else SpeedChange.of(j1, j2, a_w)
     down = template.down if b_w == b else SpeedChange.of(j4, j3, b_w)
     return Frame(v_w, a_w, b_w, j1, j2, j3, j4, up, down)
@@ -268,7 +269,8 @@ def motion_phases(member: Member, sign: float, then_more: bool = False) -> list:
     ``then_more``: a journey follows (a reversal): every phase is chained forward, so the
     turn at the stopping point is among the phases Motion.extent looks at.
     """
-    phases = [(t, sign * j, sign * a, True, None) for t, j, a in member.forward]
+    phases: list[tuple[float, float, float, bool, float | None]] = [
+        (t, sign * j, sign * a, True, None) for t, j, a in member.forward]
     if member.cruise > 0.0:
         phases.append((member.cruise, 0.0, 0.0, True, sign * member.peak))
     phases += [(t, sign * j, sign * a, then_more, None) for t, j, a in member.backward]

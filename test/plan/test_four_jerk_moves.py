@@ -5,6 +5,7 @@ exactly, each phase with its own jerk (docs/four_jerks.md, "From a moving state"
 """
 
 import math
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -14,6 +15,7 @@ from lift_kinematics import (arrival_times, LiftLimits, MotionState, plan_journe
 from lift_kinematics.plan import four_jerk_moves
 from lift_kinematics.plan.floors import SHAFT_SLACK_M
 from support.four_jerk_move_reference import brute_force_time, check
+from support.motion_cases import refined_extremes
 
 GEFRAN = LiftLimits(1.6, 0.6, 1.4, jerk_start=0.5, jerk_end_accel=1.4, jerk_start_decel=1.4,
                     jerk_stop=0.8, max_deceleration=0.5)
@@ -173,20 +175,28 @@ def test_stopping_position_and_arrival_times_are_plan_moves():
                                                        + SHAFT_SLACK_M)
 
 
-def test_extent_holds_the_turn_of_a_reversal():
-    """Behind the stopping point: the extent reaches the stopping point (shaft bounds)."""
+def test_extent_is_the_sampled_extremes_and_holds_the_turn_of_a_reversal():
+    """Motion.extent (what the car's shaft bounds read) against zoomed-in samples.
+
+    Stops, targets ahead and behind the stopping point (a reversal's turn is at the
+    stopping point): the extent within 1e-9 m of the extremes found by refined sampling,
+    and never inside them by more.
+    """
     rng = np.random.default_rng(11)
     for _ in range(10):
         limits = _random_limits(rng)
         for state in _states(rng, limits, 3):
-            stop = plan_stop(state, limits).end_position
-            direction = 1.0 if stop >= state.position else -1.0
-            motion = plan_move(state, stop - direction * 3.0, limits)
-            low, high = motion.extent
-            t = np.linspace(0.0, motion.duration, 20001)
-            sampled = motion.sample(t).position
-            assert low <= sampled.min() + 1e-9 and high >= sampled.max() - 1e-9
-            assert low <= stop + 1e-9 and high >= stop - 1e-9
+            stop = plan_stop(state, limits)
+            direction = 1.0 if stop.end_position >= state.position else -1.0
+            for motion in (stop, plan_move(state, stop.end_position - direction * 3.0, limits),
+                           plan_move(state, stop.end_position + direction * 3.0, limits)):
+                low, high = motion.extent
+                sampled_low, sampled_high = refined_extremes(motion, count=501)
+                assert abs(low - sampled_low) <= 1e-9 and abs(high - sampled_high) <= 1e-9
+            turn = stop.end_position
+            behind = plan_move(state, turn - direction * 3.0, limits).extent
+            assert behind[0] <= turn + 1e-12 * abs(turn) and behind[1] >= turn - 1e-12 * abs(
+                turn)
 
 
 def _thresholds(state, limits):
@@ -254,3 +264,18 @@ def test_no_slower_than_a_brute_force_search_of_the_template():
                 gaps.append((best - motion.duration) / motion.duration)
     assert len(gaps) == 54
     assert min(gaps) >= -1e-12 and max(gaps) <= 0.05
+
+
+def test_the_docs_moving_state_example_runs():
+    """docs/four_jerks.md's moving-state example runs and shows what its comments say."""
+    text = (Path(__file__).resolve().parents[2] / 'docs' / 'four_jerks.md').read_text()
+    (block,) = [b.split('```', 1)[0] for b in text.split('```python\n')[1:]
+                if 'plan_move(state, 12.0' in b.split('```', 1)[0]]
+    namespace = {}
+    exec(compile(block, 'four_jerks.md', 'exec'), namespace)  # noqa: S102
+    state, limits = namespace['state'], namespace['limits']
+    assert [round(x, 4) for x in state] == [1.764, 1.44, 0.6]
+    assert round(plan_move(state, 12.0, limits).duration, 4) == 8.3228
+    assert round(plan_move(state, 1.0, limits).duration, 4) == 10.4846
+    assert round(stopping_position(state, limits), 4) == 5.1639
+    assert stopping_position(state, limits) == plan_stop(state, limits).end_position

@@ -136,7 +136,7 @@ def test_library_example_runs():
 
 def test_motion_example_runs():
     """The motion example runs and shows what its comments say."""
-    example = the_block('python', 'plan_move(')
+    example = the_block('python', 'plan_move(state, target=17.5')
     namespace = {}
     exec(compile(example, 'motion example', 'exec'), namespace)  # noqa: S102
     motion, limits, state = namespace['motion'], namespace['limits'], namespace['state']
