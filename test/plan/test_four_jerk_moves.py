@@ -279,3 +279,36 @@ def test_the_docs_moving_state_example_runs():
     assert round(plan_move(state, 1.0, limits).duration, 4) == 10.4846
     assert round(stopping_position(state, limits), 4) == 5.1639
     assert stopping_position(state, limits) == plan_stop(state, limits).end_position
+
+
+def test_four_equal_jerks_agree_with_one_jerk_ahead_of_the_stopping_point():
+    """Four equal jerks apart from max_jerk (the four-jerk path) against one-jerk plans.
+
+    Ahead of the stopping point, states that stop without reversing: the same family, so
+    the durations agree to 1e-13 relative and the stops' ends to 1e-13 m per metre; behind
+    it the rules differ (the four-jerk reversal stops at the turn: never quicker).
+    """
+    rng = np.random.default_rng(8)
+    compared = 0
+    for _ in range(10):
+        v, a, j = (float(x) for x in (rng.uniform(0.5, 6.0), rng.uniform(0.3, 2.0),
+                                      rng.uniform(0.3, 3.0)))
+        one = LiftLimits(v, a, j)
+        four = LiftLimits(v, a, 2.0 * j, jerk_start=j, jerk_end_accel=j, jerk_start_decel=j,
+                          jerk_stop=j)
+        for state in _states(rng, one, 4):
+            if _turn_acceleration(state, four) is not None:
+                continue
+            stop_one, stop_four = plan_stop(state, one), plan_stop(state, four)
+            assert abs(stop_one.end_position - stop_four.end_position) <= 1e-13 * (
+                1.0 + abs(stop_one.end_position))
+            sign = four_jerk_moves.travel_sign(state.velocity, state.acceleration)
+            for ahead in (0.01, 1.0, 10.0, 50.0):
+                target = stop_four.end_position + sign * ahead
+                assert plan_move(state, target, four).duration == pytest.approx(
+                    plan_move(state, target, one).duration, rel=1e-13, abs=0.0)
+                compared += 1
+            behind = stop_four.end_position - sign * 2.0
+            assert (plan_move(state, behind, four).duration
+                    >= plan_move(state, behind, one).duration * (1.0 - 1e-13))
+    assert compared >= 200
