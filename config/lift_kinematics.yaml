@@ -39,6 +39,16 @@
     # Elevator Traffic Handbook); 0 to 3600 s. `lift-kinematics table --config` uses them.
     door_open_time: 2.5      # s from fully closed to fully open
     door_close_time: 3.0     # s from fully open to fully closed
+    # The power door (docs/node.md, "The door as a motion"): door_width > 0 moves its panels
+    # on Peters journeys under the door limits (RMF's simulated lift doors: 0.3 m/s,
+    # 0.1 m/s^2), and the door times above are then the motion's (left as they are here,
+    # or given as the motion's duration). 0: the timed door.
+    door_width: 0.0            # m, the clear opening
+    door_type: "center"        # center: two panels of door_width / 2; side: one panel
+    door_max_velocity: 0.3     # m/s
+    door_max_acceleration: 0.1 # m/s^2
+    door_max_jerk: 0.2         # m/s^3 (a / j = 0.5 s, the paper's example's ratio)
+    door_lock_tolerance: 0.005 # m: with measured_joint_states, the car starts only then
     # Outputs for simulators and ros2_control (docs/ros2_control.md).
     joint_name: "lift_car_joint"     # joint of ~/joint_trajectory, ~/joint_states (urdf/)
     publish_joint_trajectory: true   # ~/joint_trajectory, one per journey (transient local)

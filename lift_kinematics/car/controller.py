@@ -52,7 +52,7 @@ import traceback
 from typing import Any, Callable, Hashable, NamedTuple, Optional
 
 from lift_kinematics.car.announcement import Announcement, announce
-from lift_kinematics.car.door import Door
+from lift_kinematics.car.door_motion import AnyDoor, PanelDoor
 from lift_kinematics.car.parameters import PARAMETERS
 from lift_kinematics.car.rmf_adapter import LiftStatus, Resumed, RmfAdapter, RmfAnswer
 from lift_kinematics.car.rmf_session import Request
@@ -89,11 +89,12 @@ class Listener:
     def motion_started(self, segment: Segment, announcement: Announcement) -> None:
         """Say that a motion started: its car segment and its :class:`Announcement`."""
 
-    def reference(self, reference: Reference, now_ns: int, door: Door) -> None:
+    def reference(self, reference: Reference, now_ns: int, door: AnyDoor) -> None:
         """Say the stream's set-point (a :class:`~lift_kinematics.car.rules.Reference`) then.
 
         :param now_ns: the instant, ns of the node clock
-        :param door: the car's :class:`~lift_kinematics.car.door.Door` (immutable: ask it
+        :param door: the car's :class:`~lift_kinematics.car.door.Door` or
+            :class:`~lift_kinematics.car.door_motion.PanelDoor` (immutable: ask it
             ``state(now_ns)`` and ``fraction(now_ns)`` without the lock)
         """
 
@@ -784,6 +785,13 @@ class CarController:
                     return str(error)
             if 'door_open_time' in changes or 'door_close_time' in changes:
                 door = self._car.door
+                if isinstance(door, PanelDoor):  # nothing to apply: the times are the motion's
+                    try:
+                        door.drive.check_times(changes.get('door_open_time', door.open_time),
+                                               changes.get('door_close_time', door.close_time),
+                                               (None, None))
+                    except ValueError as error:
+                        return str(error)
                 self._car.set_door_times(changes.get('door_open_time', door.open_time),
                                          changes.get('door_close_time', door.close_time), now_ns)
             if 'start_position' in changes:

@@ -39,7 +39,7 @@ from enum import StrEnum
 from fractions import Fraction
 import math
 import numbers
-from typing import NamedTuple, Optional
+from typing import Any, cast, NamedTuple, Optional
 
 from lift_kinematics.plan import defaults
 from lift_kinematics.plan.door_times import check_door_time
@@ -85,8 +85,88 @@ def _ceil_div(numerator: int, denominator: int) -> int:
     return -(-numerator // denominator)
 
 
+class DoorRequests:
+    """What every door kind answers and takes, from its ``start_ns``, ``end_ns``, ``target``
+    and ``transitions`` (dataclass fields) and its ``_moved`` (the door a request gives)."""
+
+    start_ns: int
+    end_ns: int
+    target: DoorState
+    transitions: tuple[Transition, ...]
+
+    def _moved(self, now_ns: int, target: DoorState) -> Any:
+        """Return the door going to ``target`` from this one's state at ``now_ns`` (no
+        transitions yet)."""
+        raise NotImplementedError
+
+    def _check_motion(self) -> None:
+        """Check ``start_ns`` and ``target``; make ``transitions`` Transitions (a dataclass's
+        ``__post_init__``: the fields are set in place)."""
+        set_ = object.__setattr__
+        set_(self, 'start_ns', _instant('start_ns', self.start_ns))
+        if self.target not in (OPEN, CLOSED):
+            raise ValueError(f'target must be {OPEN.value!r} or {CLOSED.value!r}, got '
+                             f'{self.target!r}')
+        set_(self, 'target', DoorState(self.target))
+        set_(self, 'transitions', tuple(Transition(*t) for t in self.transitions))
+
+    def _check(self, now_ns: int) -> int:
+        """Return ``now_ns`` as an int, or raise if it is not one or before the motion."""
+        now_ns = _instant('now_ns', now_ns)
+        if now_ns < self.start_ns:
+            raise ValueError(f'now_ns {now_ns} is before the door\'s last change at '
+                             f'{self.start_ns} ns (the clock went back?)')
+        return now_ns
+
+    def state(self, now_ns: int) -> DoorState:
+        """Return CLOSED, OPENING, OPEN or CLOSING at ``now_ns`` (the end instant is the end)."""
+        now_ns = self._check(now_ns)
+        if now_ns >= self.end_ns:
+            return self.target
+        return OPENING if self.target == OPEN else CLOSING
+
+    def when_closed(self) -> Optional[int]:
+        """Return the instant (ns) from which the door is CLOSED, or None if it opens or is open.
+
+        A closing door: the instant it will be CLOSED; a closed one: the instant it became so
+        (or start-up). A goal that waits for the door starts its motion at
+        ``max(now_ns, door.close(now_ns).when_closed())``.
+        """
+        return self.end_ns if self.target == CLOSED else None
+
+    def when_open(self) -> Optional[int]:
+        """Return the instant (ns) from which the door is OPEN, or None if it shuts or is shut."""
+        return self.end_ns if self.target == OPEN else None
+
+    # ------------------------------------------------------------------ requests
+    def open(self, now_ns: int) -> Any:
+        """Request opening at ``now_ns``: return the resulting door (a reversal if it closes)."""
+        return self._request(now_ns, OPEN)
+
+    def close(self, now_ns: int) -> Any:
+        """Request closing at ``now_ns``: return the resulting door (a reversal if it opens)."""
+        return self._request(now_ns, CLOSED)
+
+    def _request(self, now_ns: int, target: DoorState) -> Any:
+        """Return the door that goes to ``target`` from where this one is at ``now_ns``."""
+        now_ns = self._check(now_ns)
+        if target == self.target:
+            return self
+        happened = tuple(t for t in self.transitions if t.instant_ns <= now_ns)
+        door = self._moved(now_ns, target)
+        moving = () if door.end_ns == now_ns else \
+            (Transition(now_ns, OPENING if target == OPEN else CLOSING),)
+        return replace(cast(Any, door), transitions=happened + moving + (Transition(door.end_ns, target),))
+
+    def forget(self, until_ns: int) -> Any:
+        """Return this door without the transitions at or before ``until_ns`` (published)."""
+        until_ns = _instant('until_ns', until_ns)
+        return replace(cast(Any, self), transitions=tuple(t for t in self.transitions
+                                                          if t.instant_ns > until_ns))
+
+
 @dataclass(frozen=True)
-class Door:
+class Door(DoorRequests):
     """The door's current motion: immutable, replaced whole by a request.
 
     ``Door(open_time, close_time, start_ns)`` is a door CLOSED from ``start_ns`` (start-up).
@@ -123,11 +203,7 @@ class Door:
         set_ = object.__setattr__
         set_(self, 'open_time', check_door_time('door_open_time', self.open_time))
         set_(self, 'close_time', check_door_time('door_close_time', self.close_time))
-        set_(self, 'start_ns', _instant('start_ns', self.start_ns))
-        if self.target not in (OPEN, CLOSED):
-            raise ValueError(f'target must be {OPEN.value!r} or {CLOSED.value!r}, got '
-                             f'{self.target!r}')
-        set_(self, 'target', DoorState(self.target))
+        self._check_motion()
         opening_ns, closing_ns = seconds_to_ns(self.open_time), seconds_to_ns(self.close_time)
         scale = math.lcm(*(t for t in (opening_ns, closing_ns) if t))
         position = _instant('start_position', self.start_position)
@@ -136,7 +212,6 @@ class Door:
         set_(self, 'opening_ns', opening_ns)
         set_(self, 'closing_ns', closing_ns)
         set_(self, 'scale', scale)
-        set_(self, 'transitions', tuple(Transition(*t) for t in self.transitions))
         rate = self._rate()
         left = scale - position if self.target == OPEN else position
         set_(self, 'end_ns', self.start_ns + (_ceil_div(left, rate) if rate else 0))
@@ -145,14 +220,6 @@ class Door:
         """Return the position's change per ns in the motion's direction (0: instantaneous)."""
         duration = self.opening_ns if self.target == OPEN else self.closing_ns
         return self.scale // duration if duration else 0
-
-    def _check(self, now_ns: int) -> int:
-        """Return ``now_ns`` as an int, or raise if it is not one or before the motion."""
-        now_ns = _instant('now_ns', now_ns)
-        if now_ns < self.start_ns:
-            raise ValueError(f'now_ns {now_ns} is before the door\'s last change at '
-                             f'{self.start_ns} ns (the clock went back?)')
-        return now_ns
 
     def _position(self, now_ns: int) -> int:
         """Return how far open the door is at ``now_ns``, in 1/scale of fully open."""
@@ -163,13 +230,6 @@ class Door:
             self.start_position - step
 
     # ------------------------------------------------------------------ queries
-    def state(self, now_ns: int) -> DoorState:
-        """Return CLOSED, OPENING, OPEN or CLOSING at ``now_ns`` (the end instant is the end)."""
-        now_ns = self._check(now_ns)
-        if now_ns >= self.end_ns:
-            return self.target
-        return OPENING if self.target == OPEN else CLOSING
-
     def fraction(self, now_ns: int) -> float:
         """Return how far open the door is at ``now_ns``: 0.0 closed to 1.0 open (for markers).
 
@@ -178,41 +238,10 @@ class Door:
         """
         return self._position(self._check(now_ns)) / self.scale
 
-    def when_closed(self) -> Optional[int]:
-        """Return the instant (ns) from which the door is CLOSED, or None if it opens or is open.
-
-        A closing door: the instant it will be CLOSED; a closed one: the instant it became so
-        (or start-up). A goal that waits for the door starts its motion at
-        ``max(now_ns, door.close(now_ns).when_closed())``.
-        """
-        return self.end_ns if self.target == CLOSED else None
-
-    def when_open(self) -> Optional[int]:
-        """Return the instant (ns) from which the door is OPEN, or None if it shuts or is shut."""
-        return self.end_ns if self.target == OPEN else None
-
-    # ------------------------------------------------------------------ requests
-    def open(self, now_ns: int) -> 'Door':
-        """Request opening at ``now_ns``: return the resulting door (a reversal if it closes)."""
-        return self._request(now_ns, OPEN)
-
-    def close(self, now_ns: int) -> 'Door':
-        """Request closing at ``now_ns``: return the resulting door (a reversal if it opens)."""
-        return self._request(now_ns, CLOSED)
-
-    def _request(self, now_ns: int, target: DoorState) -> 'Door':
+    def _moved(self, now_ns: int, target: DoorState) -> 'Door':
         """Return the door that goes to ``target`` from where this one is at ``now_ns``."""
-        now_ns = self._check(now_ns)
-        if target == self.target:
-            return self
-        happened = tuple(t for t in self.transitions if t.instant_ns <= now_ns)
-        door = Door(self.open_time, self.close_time, now_ns, target, self._position(now_ns))
-        moving = () if door.end_ns == now_ns else \
-            (Transition(now_ns, OPENING if target == OPEN else CLOSING),)
-        return replace(door, transitions=happened + moving + (Transition(door.end_ns, target),))
+        return Door(self.open_time, self.close_time, now_ns, target, self._position(now_ns))
 
-    def forget(self, until_ns: int) -> 'Door':
-        """Return this door without the transitions at or before ``until_ns`` (published)."""
-        until_ns = _instant('until_ns', until_ns)
-        return replace(self, transitions=tuple(t for t in self.transitions
-                                               if t.instant_ns > until_ns))
+    def closed_at(self, now_ns: int, transitions: tuple = ()) -> 'Door':
+        """Return this door CLOSED from ``now_ns`` (a reset), with ``transitions``."""
+        return Door(self.open_time, self.close_time, now_ns, transitions=transitions)

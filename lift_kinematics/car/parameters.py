@@ -13,6 +13,9 @@ the sample period and the door times default to the library's
 
 from lift_kinematics.car.schema import (
     CAR, CAR_MOVES, DOOR_MOVES, NODE, OUTPUTS, Spec, STARTUP, STREAM)
+from lift_kinematics.car.door_motion import (
+    check_door_type, DOOR_LOCK_TOLERANCE, DOOR_MAX_ACCELERATION, DOOR_MAX_JERK,
+    DOOR_MAX_VELOCITY, MAX_DOOR_WIDTH)
 from lift_kinematics.plan import defaults
 from lift_kinematics.plan.door_times import check_door_time, MAX_DOOR_TIME
 
@@ -40,6 +43,13 @@ def _door_time(default, description):
     return Spec(type='double', default=default, unit='s', low=0.0, high=MAX_DOOR_TIME,
                 check=check_door_time, refused_while=DOOR_MOVES, applies=(CAR,),
                 description=description)
+
+
+def _door_limit(default, what, unit, high):
+    """Return the row of a door panel limit (> 0), read at start-up."""
+    return Spec(type='double', default=default, unit=unit, low=0.0, high=high, low_open=True,
+                applies=STARTUP,
+                description=f"the door panels' {what} limit, with door_width > 0")
 
 
 def _threshold(default, unit, high, description):
@@ -99,6 +109,26 @@ PARAMETERS = {
     'door_open_time': _door_time(defaults.DOOR_OPEN_TIME, 'from fully closed to fully open'),
     'door_close_time': _door_time(defaults.DOOR_CLOSE_TIME,
                                   'from fully open to fully closed'),
+    # The power door (lift_kinematics.car.door_motion): its panels move on Peters journeys.
+    'door_width': Spec(
+        type='double', default=0.0, unit='m', low=0.0, high=MAX_DOOR_WIDTH, applies=STARTUP,
+        description="the door's clear opening: > 0, the door is a motion of its panels under "
+        'the door limits and door_open_time / door_close_time are its duration (either '
+        "left at its default or given as that duration to the ns, else the node refuses to "
+        'start); 0: the timed door'),
+    'door_type': Spec(
+        type='string', default='center', check=check_door_type, applies=STARTUP,
+        description="'center': two panels, each travels door_width / 2 (joints "
+        "lift_car_door_left, lift_car_door_right); 'side': one panel (lift_car_door)"),
+    'door_max_velocity': _door_limit(DOOR_MAX_VELOCITY, 'velocity', 'm/s', 10.0),
+    'door_max_acceleration': _door_limit(DOOR_MAX_ACCELERATION, 'acceleration', 'm/s^2',
+                                         10.0),
+    'door_max_jerk': _door_limit(DOOR_MAX_JERK, 'jerk', 'm/s^3', 100.0),
+    'door_lock_tolerance': Spec(
+        type='double', default=DOOR_LOCK_TOLERANCE, unit='m', low=0.0, high=0.1,
+        low_open=True, applies=STARTUP,
+        description='with door_width and measured_joint_states: the car starts a motion only '
+        'while every measured door panel is within this of closed (the door lock)'),
     'rmf_lift_name': Spec(
         type='string', default='', applies=STARTUP,
         description="the lift's name for Open-RMF: serve /lift_requests and publish "

@@ -35,6 +35,7 @@ from typing import Any, Hashable, Iterator, NamedTuple, Optional
 from lift_kinematics.plan.journey import LiftLimits, RestJourney
 from lift_kinematics.plan.move import MotionState, plan_move, plan_stop, stopping_position
 from lift_kinematics.car.door import CLOSED, Door, DoorState, OPEN, Transition
+from lift_kinematics.car.door_motion import AnyDoor, PanelDoor
 from lift_kinematics.plan.floors import Floors, ROUNDING_M, SHAFT_SLACK_M
 from lift_kinematics.plan.motion import CarMotion
 from lift_kinematics.plan.placed import PlacedJourney
@@ -236,12 +237,13 @@ class Car:
     :param floors: the building's :class:`Floors` (empty: an unbounded shaft, no goals)
     :param ratings: the car's rated limits (LiftLimits): no motion exceeds them
     :param position: where the car rests at start-up (m, inside the shaft)
-    :param door: its :class:`~lift_kinematics.car.door.Door` (default times), CLOSED at start-up
+    :param door: its :class:`~lift_kinematics.car.door.Door` (default times) or
+        :class:`~lift_kinematics.car.door_motion.PanelDoor`, CLOSED at start-up
     :raises ValueError: if ``position`` is not finite or outside the shaft
     """
 
     def __init__(self, floors: Floors, ratings: LiftLimits, position: float,
-                 door: Optional[Door] = None) -> None:
+                 door: Optional[AnyDoor] = None) -> None:
         """Rest the car at ``position`` with its door closed; no goal, no motion yet."""
         self.floors = floors
         self.ratings = ratings
@@ -743,8 +745,8 @@ class Car:
         self._pending = None
         self.segment = Segment.rest(position, start_ns=now_ns)
         door = self.door
-        self.door = Door(door.open_time, door.close_time, now_ns, transitions=() if door.state(
-            latest_ns) == CLOSED else (Transition(now_ns, CLOSED),))
+        self.door = door.closed_at(now_ns, () if door.state(latest_ns) == CLOSED else
+                                   (Transition(now_ns, CLOSED),))
         return f'{what}; car re-homed at rest at {position!r} m'
 
     def goal_outcome(self, token: Hashable, now_ns: int) -> Optional[Outcome]:
@@ -832,12 +834,18 @@ class Car:
         The car settles first: a goal whose reference arrived with ``open_door`` has its door
         opening from the arrival, so the change is refused until it is OPEN.
 
+        With a :class:`~.door_motion.PanelDoor` the times are its motion's: a time other
+        than its duration (to the ns) raises ValueError and the door is unchanged.
+
         :raises Refused: while the door opens or closes
         :raises TypeError, ValueError: for a bad time (see
             :func:`lift_kinematics.plan.door_times.check_door_time`)
         """
         self.check_door_resting(now_ns)
         door = self.door
+        if isinstance(door, PanelDoor):  # the motion's times: only they may be given
+            door.drive.check_times(open_time, close_time, (None, None))
+            return
         state = door.state(now_ns)
         new = Door(open_time, close_time, now_ns, transitions=door.transitions)
         self.door = replace(new, start_position=new.scale, target=OPEN) if state == OPEN \

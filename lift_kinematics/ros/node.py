@@ -145,7 +145,8 @@ from lift_kinematics.car.announcement import KIND_CODES
 from lift_kinematics.car.rules import ABORTED, CANCELED, Car, Direction, Refused, SUCCEEDED
 from lift_kinematics.car.startup import ignored_initial_floor, start_position, StartupError
 from lift_kinematics.car.controller import CarController, Listener
-from lift_kinematics.car.door import CLOSED, CLOSING, Door, OPEN, OPENING
+from lift_kinematics.car.door import CLOSED, CLOSING, OPEN, OPENING
+from lift_kinematics.car.door_motion import make_door
 from lift_kinematics.plan.floors import Floors
 from lift_kinematics.car.measured import MeasuredCar, SETTING_NAMES, Settings
 from lift_kinematics.ros.qos import (
@@ -416,7 +417,13 @@ class LiftKinematicsNode(Node):
             raise StartupRefused(str(error)) from None
         ratings = LiftLimits(**{name: self._parameter(name) for name in LIMIT_NAMES})
         try:
-            door = Door(self._parameter('door_open_time'), self._parameter('door_close_time'))
+            door = make_door(
+                self._parameter('door_open_time'), self._parameter('door_close_time'),
+                self._parameter('door_width'), self._parameter('door_type'),
+                LiftLimits(self._parameter('door_max_velocity'),
+                           self._parameter('door_max_acceleration'),
+                           self._parameter('door_max_jerk')),
+                (PARAMETERS['door_open_time'].default, PARAMETERS['door_close_time'].default))
             return Car(floors, ratings, position, door)
         except ValueError as error:
             raise StartupRefused(str(error)) from None
