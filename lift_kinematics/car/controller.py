@@ -52,6 +52,7 @@ import traceback
 from typing import Any, Callable, Hashable, NamedTuple, Optional
 
 from lift_kinematics.car.announcement import Announcement, announce
+from lift_kinematics.car.door import CLOSING, OPENING
 from lift_kinematics.car.door_motion import AnyDoor, PanelDoor
 from lift_kinematics.car.parameters import PARAMETERS
 from lift_kinematics.car.rmf_adapter import LiftStatus, Resumed, RmfAdapter, RmfAnswer
@@ -97,6 +98,10 @@ class Listener:
             :class:`~lift_kinematics.car.door_motion.PanelDoor` (immutable: ask it
             ``state(now_ns)`` and ``fraction(now_ns)`` without the lock)
         """
+
+    def door_motion_started(self, door: PanelDoor, car_position: float) -> None:
+        """Say that a power door's motion started (``door.motion`` from ``door.start_ns``), the
+        car at rest at ``car_position`` (m)."""
 
     def car_state(self, status: CarStatus, now_ns: int) -> None:
         """Say the car state (:class:`~lift_kinematics.car.rules.CarStatus`) at ``now_ns``."""
@@ -245,9 +250,16 @@ class CarController:
         if not transitions:
             return
         status = self._status(now_ns)
+        door = self._car.door
         for transition in transitions:
-            self._listener.car_state(status._replace(door=transition.state),
-                                     transition.instant_ns)
+            panel = getattr(transition, 'panel', None)  # a power door's (PanelTransition)
+            said = status._replace(door=transition.state) if panel is None else \
+                status._replace(door=transition.state, door_position=panel.position,
+                                door_velocity=panel.velocity)
+            self._listener.car_state(said, transition.instant_ns)
+            if isinstance(door, PanelDoor) and transition.state in (OPENING, CLOSING) and \
+                    transition.instant_ns == door.start_ns and door.motion is not None:
+                self._listener.door_motion_started(door, self._car.reference(now_ns).position)
         self._said = (self._said_form(status), now_ns)
         self._say_lift(now_ns)  # at this tick too: the next check is CAR_STATE_CHECK_NS on
         self._state_check_ns = now_ns + CAR_STATE_CHECK_NS

@@ -92,7 +92,8 @@ class DoorRequests:
     start_ns: int
     end_ns: int
     target: DoorState
-    transitions: tuple[Transition, ...]
+    transitions: tuple[Any, ...]
+    _transition_type: Any = Transition  # the kind's transitions: a NamedTuple of its own
 
     def _moved(self, now_ns: int, target: DoorState) -> Any:
         """Return the door going to ``target`` from this one's state at ``now_ns`` (no
@@ -108,7 +109,7 @@ class DoorRequests:
             raise ValueError(f'target must be {OPEN.value!r} or {CLOSED.value!r}, got '
                              f'{self.target!r}')
         set_(self, 'target', DoorState(self.target))
-        set_(self, 'transitions', tuple(Transition(*t) for t in self.transitions))
+        set_(self, 'transitions', tuple(self._transition_type(*t) for t in self.transitions))
 
     def _check(self, now_ns: int) -> int:
         """Return ``now_ns`` as an int, or raise if it is not one or before the motion."""
@@ -155,8 +156,23 @@ class DoorRequests:
         happened = tuple(t for t in self.transitions if t.instant_ns <= now_ns)
         door = self._moved(now_ns, target)
         moving = () if door.end_ns == now_ns else \
-            (Transition(now_ns, OPENING if target == OPEN else CLOSING),)
-        return replace(cast(Any, door), transitions=happened + moving + (Transition(door.end_ns, target),))
+            (door.transition(now_ns, OPENING if target == OPEN else CLOSING),)
+        return replace(cast(Any, door), transitions=happened + moving + (
+            door.transition(door.end_ns, target),))
+
+    def _closed_at(self, now_ns: int) -> Any:
+        """Return this door CLOSED at rest from ``now_ns``, no transitions."""
+        raise NotImplementedError
+
+    def closed_at(self, now_ns: int, said: bool) -> Any:
+        """Return this door CLOSED from ``now_ns`` (a reset); ``said``: with a transition."""
+        door = self._closed_at(now_ns)
+        return replace(cast(Any, door), transitions=(door.transition(now_ns, CLOSED),)
+                       if said else ())
+
+    def transition(self, instant_ns: int, state: DoorState) -> Transition:
+        """Return the Transition into ``state`` at ``instant_ns`` (a power door's: its panels)."""
+        return Transition(instant_ns, state)
 
     def forget(self, until_ns: int) -> Any:
         """Return this door without the transitions at or before ``until_ns`` (published)."""
@@ -242,6 +258,6 @@ class Door(DoorRequests):
         """Return the door that goes to ``target`` from where this one is at ``now_ns``."""
         return Door(self.open_time, self.close_time, now_ns, target, self._position(now_ns))
 
-    def closed_at(self, now_ns: int, transitions: tuple = ()) -> 'Door':
-        """Return this door CLOSED from ``now_ns`` (a reset), with ``transitions``."""
-        return Door(self.open_time, self.close_time, now_ns, transitions=transitions)
+    def _closed_at(self, now_ns: int) -> 'Door':
+        """Return this door CLOSED at rest from ``now_ns``, no transitions."""
+        return Door(self.open_time, self.close_time, now_ns)

@@ -32,10 +32,10 @@ Transitions are kept and forgotten as the timed door's are (see :mod:`.door`).
 from dataclasses import dataclass, field, replace
 from fractions import Fraction
 import math
-from typing import Optional, Union
+from typing import Any, NamedTuple, Optional, Union
 
 from lift_kinematics.car.door import (
-    CLOSED, Door, DoorRequests, DoorState, NS_PER_S, OPEN, seconds_to_ns, Transition)
+    CLOSED, Door, DoorRequests, DoorState, NS_PER_S, OPEN, seconds_to_ns)
 from lift_kinematics.plan.journey import LiftLimits, plan_journey
 from lift_kinematics.plan.motion import CarMotion
 from lift_kinematics.plan.move import MotionState, plan_move
@@ -70,6 +70,14 @@ def check_door_type(name: str, value: object) -> str:
 def journey_ns(duration: float) -> int:
     """Return a motion's duration (s) as the first whole ns at or after it (exact value)."""
     return math.ceil(Fraction(duration) * NS_PER_S)
+
+
+class PanelTransition(NamedTuple):
+    """A power door's change of state (as :class:`~.door.Transition`), with its panels then."""
+
+    instant_ns: int  # on the caller's clock
+    state: DoorState
+    panel: MotionState  # each panel: travel from closed (m), m/s, m/s^2
 
 
 @dataclass(frozen=True)
@@ -156,7 +164,7 @@ class PanelDoor(DoorRequests):
     start_ns: int = 0
     target: DoorState = CLOSED
     motion: Optional[CarMotion] = None
-    transitions: tuple[Transition, ...] = ()
+    transitions: tuple['PanelTransition', ...] = ()
     end_ns: int = field(init=False, repr=False)
     open_time: float = field(init=False, repr=False)
     close_time: float = field(init=False, repr=False)
@@ -174,6 +182,8 @@ class PanelDoor(DoorRequests):
         set_(self, 'close_time', time)
         set_(self, 'opening_ns', journey_ns(time))
         set_(self, 'closing_ns', journey_ns(time))
+
+    _transition_type = PanelTransition
 
     def _end_position(self, target: DoorState) -> float:
         """Return the panel travel at ``target``'s end, m."""
@@ -205,12 +215,24 @@ class PanelDoor(DoorRequests):
                                    state.position)
         return PanelDoor(self.drive, now_ns, target, motion)
 
-    def closed_at(self, now_ns: int, transitions: tuple = ()) -> 'PanelDoor':
-        """Return this door CLOSED at rest from ``now_ns`` (a reset), with ``transitions``."""
-        return PanelDoor(self.drive, now_ns, transitions=transitions)
+    def transition(self, instant_ns: int, state: DoorState) -> Any:
+        """Return the PanelTransition into ``state`` at ``instant_ns``, with the panels then."""
+        return PanelTransition(instant_ns, state, self.panel(instant_ns))
+
+    def _closed_at(self, now_ns: int) -> 'PanelDoor':
+        """Return this door CLOSED at rest from ``now_ns``, no transitions."""
+        return PanelDoor(self.drive, now_ns)
 
 
 AnyDoor = Union[Door, PanelDoor]
+
+
+def door_panel(door: AnyDoor, now_ns: int) -> dict[str, float]:
+    """Return the CarStatus fields of ``door``'s panels at ``now_ns`` (none: timed door)."""
+    if not isinstance(door, PanelDoor):
+        return {}
+    panel = door.panel(now_ns)
+    return {'door_position': panel.position, 'door_velocity': panel.velocity}
 
 
 def make_door(open_time: float, close_time: float, width: float, door_type: str,

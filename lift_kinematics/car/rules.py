@@ -35,7 +35,7 @@ from typing import Any, Hashable, Iterator, NamedTuple, Optional
 from lift_kinematics.plan.journey import LiftLimits, RestJourney
 from lift_kinematics.plan.move import MotionState, plan_move, plan_stop, stopping_position
 from lift_kinematics.car.door import CLOSED, Door, DoorState, OPEN, Transition
-from lift_kinematics.car.door_motion import AnyDoor, PanelDoor
+from lift_kinematics.car.door_motion import AnyDoor, door_panel, PanelDoor
 from lift_kinematics.plan.floors import Floors, ROUNDING_M, SHAFT_SLACK_M
 from lift_kinematics.plan.motion import CarMotion
 from lift_kinematics.plan.placed import PlacedJourney
@@ -106,6 +106,10 @@ class CarStatus(NamedTuple):
     velocity: float  # m/s
     door: DoorState  # the door (lift_kinematics.car.door)
     fault: str = ''  # the measured car's fault ('' when none; the controller fills it)
+    # A power door's panels (door_width > 0; 0 for the timed door): travel from closed (m) and
+    # velocity (m/s, + opening) of each panel.
+    door_position: float = 0.0
+    door_velocity: float = 0.0
 
 
 class Feedback(NamedTuple):
@@ -322,7 +326,7 @@ class Car:
             destination_floor=self.floors.at(segment.end_position),
             next_stoppable_floor=self.next_stoppable_floor(now_ns),
             direction=direction, position=reference.position, velocity=reference.velocity,
-            door=self.door.state(now_ns))
+            door=self.door.state(now_ns), **door_panel(self.door, now_ns))
 
     def feedback(self, now_ns: int) -> Feedback:
         """Return the :class:`Feedback` of the goal the car serves at ``now_ns``."""
@@ -745,8 +749,7 @@ class Car:
         self._pending = None
         self.segment = Segment.rest(position, start_ns=now_ns)
         door = self.door
-        self.door = door.closed_at(now_ns, () if door.state(latest_ns) == CLOSED else
-                                   (Transition(now_ns, CLOSED),))
+        self.door = door.closed_at(now_ns, said=door.state(latest_ns) != CLOSED)
         return f'{what}; car re-homed at rest at {position!r} m'
 
     def goal_outcome(self, token: Hashable, now_ns: int) -> Optional[Outcome]:
@@ -817,8 +820,9 @@ class Car:
         if self._goal is not None:
             self._goal.door_asked = True
 
-    def door_transitions(self, now_ns: int) -> list[Transition]:
-        """Return the door's transitions (:class:`~.door.Transition`) up to ``now_ns``, once.
+    def door_transitions(self, now_ns: int) -> list[Any]:
+        """Return the door's transitions (:class:`~.door.Transition` or
+        :class:`~.door_motion.PanelTransition`) up to ``now_ns``, once.
 
         Each is returned by one call only (then forgotten), in order, with its exact instant.
         """

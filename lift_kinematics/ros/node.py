@@ -146,7 +146,7 @@ from lift_kinematics.car.rules import ABORTED, CANCELED, Car, Direction, Refused
 from lift_kinematics.car.startup import ignored_initial_floor, start_position, StartupError
 from lift_kinematics.car.controller import CarController, Listener
 from lift_kinematics.car.door import CLOSED, CLOSING, OPEN, OPENING
-from lift_kinematics.car.door_motion import make_door
+from lift_kinematics.car.door_motion import make_door, PanelDoor
 from lift_kinematics.plan.floors import Floors
 from lift_kinematics.car.measured import MeasuredCar, SETTING_NAMES, Settings
 from lift_kinematics.ros.qos import (
@@ -280,7 +280,8 @@ class LiftKinematicsNode(Node):
             rmf = RmfAdapter(lift_name, car.floors.names)
         # One lock orders what the car says and what the outputs send (see StandardOutputs).
         lock = threading.Condition()
-        self._outputs = StandardOutputs(self, REFERENCE_QOS, lock)
+        door_joints = car.door.drive.joints if isinstance(car.door, PanelDoor) else ()
+        self._outputs = StandardOutputs(self, REFERENCE_QOS, lock, door_joints)
         self._publisher = self._build_publisher(car, measured, rmf)
         self._controller = CarController(
             car, lambda: self.get_clock().now().nanoseconds, self._publisher,
@@ -688,7 +689,8 @@ class _Publisher(Listener):
         reference = messages.fill(r, now_ns, self.frame_id)
         self._reference_pub.publish(reference)
         self._velocity_pub.publish(messages.velocity)
-        self._outputs.tick(reference, lambda: (door.state(now_ns), door.fraction(now_ns)))
+        self._outputs.tick(reference, lambda: (door.state(now_ns), door.fraction(now_ns)),
+                           lambda: door.panel(now_ns))
 
     def car_state(self, status, now_ns):
         """Publish ~/car_state."""
@@ -697,7 +699,14 @@ class _Publisher(Listener):
             next_stoppable_floor=status.next_stoppable_floor,
             motion_state=_MOTION_STATES[status.direction], position=status.position,
             velocity=status.velocity, door_state=_DOOR_STATES[status.door],
-            fault=status.fault), now_ns))
+            fault=status.fault, door_position=status.door_position,
+            door_velocity=status.door_velocity), now_ns))
+
+    def door_motion_started(self, door, car_position):
+        """Send the ~/joint_trajectory of a power door's motion, the car held where it rests."""
+        self._outputs.door_motion_started(
+            trajectory_knots(door.motion), car_position,
+            Time(nanoseconds=door.start_ns).to_msg(), self.frame_id)
 
     def lift_state(self, lift, now_ns):
         """Publish Open-RMF's LiftState."""

@@ -8,8 +8,13 @@
     joint_trajectory_controller's quintic splines follow the closed form). Depth 1: a
     controller that starts late gets the latest motion, not older ones it would reject as
     ended. A motion of no duration (d = 0) sends none (its one point would end in the past).
+    With a power door (``door_width`` > 0) every message names the car's joint and the
+    door's (``lift_car_door_left``, ``lift_car_door_right``; ``lift_car_door``): a car motion
+    holds the door joints closed, and each door motion (at the tick after it starts, stamped
+    with its start) is its panels' knots, the car held at rest.
 ``~/joint_states`` (sensor_msgs/JointState)
-    The reference car's position and velocity at every stream tick, stamped with the tick.
+    The reference car's position and velocity at every stream tick, stamped with the tick;
+    with a power door, each panel's travel from closed (m, >= 0) and velocity too.
 ``~/velocity_command`` (std_msgs/Float64MultiArray, one element)
     The reference velocity at every tick, for forward_command_controller /
     JointGroupVelocityController ``~/commands``. They hold the last command, so a zero is
@@ -73,19 +78,30 @@ def duration_msg(nanoseconds):
     return DurationMsg(sec=sec, nanosec=nanosec)
 
 
-def joint_trajectory(knots, joint_name, stamp, frame_id):
+def joint_trajectory(knots, joint_name, stamp, frame_id, door_joints=(), held=None):
     """Return the JointTrajectory of ``knots`` (:class:`~lift_kinematics.plan.knots.Knots`).
 
     :param stamp: builtin_interfaces Time of the motion's start
+    :param door_joints: a power door's joints (none for the timed door): each message names
+        the car's joint and every door joint, so a controller of them all takes each
+    :param held: None: ``knots`` are the car's, the door joints held closed (0); a position
+        (m): ``knots`` are each door panel's, the car held at rest there
     """
-    message = JointTrajectory(joint_names=[joint_name])
+    message = JointTrajectory(joint_names=[joint_name, *door_joints])
     message.header.stamp = stamp
     message.header.frame_id = frame_id
+    panels = len(door_joints)
+    points = zip(knots.time_ns.tolist(), knots.position.tolist(), knots.velocity.tolist(),
+                 knots.acceleration.tolist())
+    if held is None:
+        rows = (([p] + [0.0] * panels, [v] + [0.0] * panels, [a] + [0.0] * panels, t)
+                for t, p, v, a in points)
+    else:
+        rows = (([held] + [p] * panels, [0.0] + [v] * panels, [0.0] + [a] * panels, t)
+                for t, p, v, a in points)
     message.points = [
-        JointTrajectoryPoint(positions=[p], velocities=[v], accelerations=[a],
-                             time_from_start=duration_msg(t))
-        for t, p, v, a in zip(knots.time_ns.tolist(), knots.position.tolist(),
-                              knots.velocity.tolist(), knots.acceleration.tolist())]
+        JointTrajectoryPoint(positions=p, velocities=v, accelerations=a,
+                             time_from_start=duration_msg(t)) for p, v, a, t in rows]
     return message
 
 
@@ -143,13 +159,14 @@ def floor_markers(floor_heights):
 class StandardOutputs:
     """Publishers of the standard outputs of ``node`` and the messages they send."""
 
-    def __init__(self, node, stream_qos, lock):
+    def __init__(self, node, stream_qos, lock, door_joints=()):
         """Create the publishers (``stream_qos`` for the per-tick and marker topics).
 
         The node must have declared ``joint_name`` and the switch parameters, hand their
         changes to :meth:`apply`, and call :meth:`tick` holding ``lock`` (a threading.Lock),
         which :meth:`apply` takes too: a switched-off velocity command's final 0 cannot be
-        overtaken by a tick.
+        overtaken by a tick. ``door_joints``: a power door's joints (door_width > 0), in
+        ~/joint_states and ~/joint_trajectory after the car's.
         """
         self._node = node
         self._lock = lock
@@ -164,7 +181,10 @@ class StandardOutputs:
         self._enabled = {name: node.get_parameter(name).value for name in SWITCHES.values()}
         self._joint_name = node.get_parameter('joint_name').value
         # The per-tick messages, kept and updated (publish serialises them at once).
-        self._state = JointState(name=[self._joint_name], position=[0.0], velocity=[0.0])
+        self._door_joints = tuple(door_joints)
+        panels = len(self._door_joints)
+        self._state = JointState(name=[self._joint_name, *self._door_joints],
+                                 position=[0.0] * (1 + panels), velocity=[0.0] * (1 + panels))
         self._command = Float64MultiArray(data=[0.0])
         self._markers_ns = None  # stamp of the last markers sent, ns
         self._extent = None  # (lowest, highest) position the shaft marker spans, m
@@ -192,38 +212,55 @@ class StandardOutputs:
                         self._command_pub.publish(Float64MultiArray(data=[0.0]))
                 elif name == 'joint_name':
                     self._joint_name = value
-                    self._state.name = [value]
+                    self._state.name = [value, *self._door_joints]
 
     def motion_started(self, knots, stamp, frame_id):
         """Publish the JointTrajectory of a motion starting at ``stamp`` (Time message)."""
         self._widen(min(knots.position), max(knots.position))
         if self._enabled[SWITCHES['joint_trajectory']] and len(knots.time_ns) > 1:
             self._trajectory_pub.publish(
-                joint_trajectory(knots, self._joint_name, stamp, frame_id))
+                joint_trajectory(knots, self._joint_name, stamp, frame_id, self._door_joints))
+
+    def door_motion_started(self, knots, car_position, stamp, frame_id):
+        """Publish the JointTrajectory of a power door's motion (``knots``: each panel's),
+        starting at ``stamp``, the car held at ``car_position`` (m)."""
+        if self._enabled[SWITCHES['joint_trajectory']] and len(knots.time_ns) > 1:
+            self._trajectory_pub.publish(joint_trajectory(
+                knots, self._joint_name, stamp, frame_id, self._door_joints, car_position))
 
     def hold(self, position, frame_id):
         """Publish a one-point JointTrajectory holding the joint at ``position`` (m), now.
 
         Stamp 0 ("start now": a controller takes it on receipt; a stamped point at time 0
-        would end in the past and be rejected), velocity and acceleration 0.
+        would end in the past and be rejected), velocity and acceleration 0. A power door's
+        joints are held where the last tick put them (a door motion the re-home starts is
+        sent at the next tick, as every door motion).
         """
         if self._enabled[SWITCHES['joint_trajectory']]:
-            message = JointTrajectory(joint_names=[self._joint_name], points=[
-                JointTrajectoryPoint(positions=[position], velocities=[0.0],
-                                     accelerations=[0.0], time_from_start=duration_msg(0))])
+            rest = [0.0] * (1 + len(self._door_joints))
+            message = JointTrajectory(joint_names=list(self._state.name), points=[
+                JointTrajectoryPoint(positions=[position, *self._state.position[1:]],
+                                     velocities=rest, accelerations=rest,
+                                     time_from_start=duration_msg(0))])
             message.header.frame_id = frame_id
             self._trajectory_pub.publish(message)
 
-    def tick(self, reference, door):
+    def tick(self, reference, door, panel=None):
         """Publish the per-tick outputs of a stream tick's LiftReference (header filled).
 
         :param door: returns the door's state and how far open it is (0.0 to 1.0) at the
             tick, called only when markers are due
+        :param panel: returns a power door's panels' MotionState at the tick (travel from
+            closed, m; m/s), called only with door joints
         """
         if self._enabled[SWITCHES['joint_states']]:
             state = self._state
             state.header.stamp = reference.header.stamp
             state.position[0], state.velocity[0] = reference.position, reference.velocity
+            if self._door_joints:
+                travel, speed = panel()[:2]
+                for index in range(1, 1 + len(self._door_joints)):
+                    state.position[index], state.velocity[index] = travel, speed
             self._state_pub.publish(state)
         if self._enabled[SWITCHES['velocity_command']]:
             self._command.data[0] = reference.velocity

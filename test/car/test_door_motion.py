@@ -10,10 +10,10 @@ from fractions import Fraction
 import math
 
 from lift_kinematics import LiftLimits, plan_journey
-from lift_kinematics.car.door import CLOSED, CLOSING, Door, OPEN, OPENING, Transition
+from lift_kinematics.car.door import CLOSED, CLOSING, Door, OPEN, OPENING
 from lift_kinematics.car.door_motion import (
     DOOR_JOINTS, DOOR_MAX_ACCELERATION, DOOR_MAX_JERK, DOOR_MAX_VELOCITY, DoorDrive,
-    journey_ns, make_door, PanelDoor)
+    journey_ns, make_door, PanelDoor, PanelTransition)
 from lift_kinematics.car.rules import Car, SUCCEEDED
 from lift_kinematics.plan import defaults
 import numpy as np
@@ -53,7 +53,8 @@ def test_a_full_opening_and_closing_are_plan_journey_to_the_bit(width, door_type
     assert [s.velocity for s in states] == list(expected.velocity)
     assert [s.acceleration for s in states] == list(expected.acceleration)
     assert opened.panel(end) == (travel, 0.0, 0.0) and opened.fraction(end) == 1.0
-    assert opened.transitions == (Transition(T0, OPENING), Transition(end, OPEN))
+    assert opened.transitions == (PanelTransition(T0, OPENING, (0.0, 0.0, 0.0)),
+                                  PanelTransition(end, OPEN, (travel, 0.0, 0.0)))
     # Closing from OPEN: plan_journey(-travel) placed at the travel.
     closed = opened.close(end + 5)
     back = plan_journey(-travel, LIMITS)
@@ -98,8 +99,9 @@ def test_a_reversal_from_every_phase_is_continuous(door_type):
         assert closing.panel(closing.end_ns) == (0.0, 0.0, 0.0)
         extent = closing.motion.extent
         assert -1e-12 <= extent[0] and extent[1] <= travel + 1e-12
-        assert closing.transitions == (Transition(T0, OPENING), Transition(now, CLOSING),
-                                       Transition(closing.end_ns, CLOSED))
+        assert closing.transitions == (PanelTransition(T0, OPENING, (0.0, 0.0, 0.0)),
+                                       PanelTransition(now, CLOSING, before),
+                                       PanelTransition(closing.end_ns, CLOSED, (0.0, 0.0, 0.0)))
         # and back again, from the closing motion's middle: continuous too
         middle = (now + closing.end_ns) // 2
         again = closing.open(middle)
@@ -125,12 +127,14 @@ def test_requests_that_change_nothing_and_a_reversal_at_the_start():
     assert opening.open(T0 + 2) is opening
     back = opening.close(T0 + 1)  # at the instant it started: at rest at 0 still
     assert back.state(T0 + 1) == CLOSED and back.end_ns == T0 + 1 and back.motion is None
-    assert back.transitions == (Transition(T0 + 1, OPENING), Transition(T0 + 1, CLOSED))
+    assert back.transitions == (PanelTransition(T0 + 1, OPENING, (0.0, 0.0, 0.0)),
+                                PanelTransition(T0 + 1, CLOSED, (0.0, 0.0, 0.0)))
     assert door.when_closed() == T0 and opening.when_open() == opening.end_ns
     assert opening.when_closed() is None and door.when_open() is None
     with pytest.raises(ValueError, match='before the door'):
         opening.panel(T0)
-    reset = opening.closed_at(T0 + 50, (Transition(T0 + 50, CLOSED),))
+    reset = opening.closed_at(T0 + 50, said=True)
+    assert reset.transitions == (PanelTransition(T0 + 50, CLOSED, (0.0, 0.0, 0.0)),)
     assert reset.state(T0 + 50) == CLOSED and reset.panel(T0 + 50) == (0.0, 0.0, 0.0)
 
 

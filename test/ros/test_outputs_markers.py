@@ -5,47 +5,12 @@ door is a panel on its front, as wide as the door is shut and coloured by its st
 the car's label says the state; the door is asked for only when markers are due.
 """
 
-from types import SimpleNamespace
-
 from lift_kinematics.car.door import CLOSED, CLOSING, OPEN, OPENING
 from lift_kinematics.ros.outputs import (
     CAR_SIZE, DOOR_COLOURS, DOOR_SIZE, MARKER_PERIOD_S, NS_PER_S, StandardOutputs)
-from lift_kinematics_interfaces.msg import LiftReference
 import pytest
+from support.outputs_standin import NoLock, reference, StandInNode
 from visualization_msgs.msg import MarkerArray
-
-
-class StandInNode:
-    """What StandardOutputs uses of a node: publishers that record, parameters, a callback."""
-
-    def __init__(self):
-        self.published = {}
-
-    def create_publisher(self, msg_type, topic, qos, **kwargs):
-        sent = self.published.setdefault(topic, [])
-        return SimpleNamespace(publish=sent.append)
-
-    def get_parameter(self, name):
-        return SimpleNamespace(value={'joint_name': 'car_joint', 'floor_heights': [0.0, 4.5]}
-                               .get(name, True))
-
-    def add_post_set_parameters_callback(self, callback):
-        pass
-
-
-class NoLock:
-    def __enter__(self):
-        return self
-
-    def __exit__(self, *exc):
-        return False
-
-
-def reference(position, stamp_ns):
-    message = LiftReference(position=position)
-    message.header.stamp.sec, message.header.stamp.nanosec = divmod(stamp_ns, NS_PER_S)
-    message.header.frame_id = 'lift_shaft'
-    return message
 
 
 def door_of(array):
