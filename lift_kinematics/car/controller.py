@@ -100,8 +100,10 @@ class Listener:
         """
 
     def door_motion_started(self, door: PanelDoor, car_position: float) -> None:
-        """Say that a power door's motion started (``door.motion`` from ``door.start_ns``), the
-        car at rest at ``car_position`` (m)."""
+        """Say that a power door's motion started, the car at rest at ``car_position`` (m).
+
+        ``door.motion`` is the panels' travel from ``door.start_ns``.
+        """
 
     def car_state(self, status: CarStatus, now_ns: int) -> None:
         """Say the car state (:class:`~lift_kinematics.car.rules.CarStatus`) at ``now_ns``."""

@@ -86,8 +86,11 @@ def _ceil_div(numerator: int, denominator: int) -> int:
 
 
 class DoorRequests:
-    """What every door kind answers and takes, from its ``start_ns``, ``end_ns``, ``target``
-    and ``transitions`` (dataclass fields) and its ``_moved`` (the door a request gives)."""
+    """What every door kind answers and takes.
+
+    From its ``start_ns``, ``end_ns``, ``target`` and ``transitions`` (dataclass fields) and
+    its ``_moved`` and ``_closed_at`` (the doors a request and a reset give).
+    """
 
     start_ns: int
     end_ns: int
@@ -96,13 +99,14 @@ class DoorRequests:
     _transition_type: Any = Transition  # the kind's transitions: a NamedTuple of its own
 
     def _moved(self, now_ns: int, target: DoorState) -> Any:
-        """Return the door going to ``target`` from this one's state at ``now_ns`` (no
-        transitions yet)."""
+        """Return the door going to ``target`` from this one's state at ``now_ns``."""
         raise NotImplementedError
 
     def _check_motion(self) -> None:
-        """Check ``start_ns`` and ``target``; make ``transitions`` Transitions (a dataclass's
-        ``__post_init__``: the fields are set in place)."""
+        """Check ``start_ns`` and ``target``; make ``transitions`` the kind's Transitions.
+
+        For a dataclass's ``__post_init__``: the fields are set in place.
+        """
         set_ = object.__setattr__
         set_(self, 'start_ns', _instant('start_ns', self.start_ns))
         if self.target not in (OPEN, CLOSED):

@@ -29,7 +29,7 @@ The panels, exactly (:class:`DoorDrive`):
 Transitions are kept and forgotten as the timed door's are (see :mod:`.door`).
 """
 
-from dataclasses import dataclass, field, replace
+from dataclasses import dataclass, field
 from fractions import Fraction
 import math
 from typing import Any, NamedTuple, Optional, Union
@@ -227,12 +227,12 @@ class PanelDoor(DoorRequests):
 AnyDoor = Union[Door, PanelDoor]
 
 
-def door_panel(door: AnyDoor, now_ns: int) -> dict[str, float]:
-    """Return the CarStatus fields of ``door``'s panels at ``now_ns`` (none: timed door)."""
+def door_panel(door: AnyDoor, now_ns: int) -> tuple[float, float]:
+    """Return a panel's travel (m) and velocity (m/s) at ``now_ns``; 0, 0 for a timed door."""
     if not isinstance(door, PanelDoor):
-        return {}
+        return 0.0, 0.0
     panel = door.panel(now_ns)
-    return {'door_position': panel.position, 'door_velocity': panel.velocity}
+    return panel.position, panel.velocity
 
 
 def make_door(open_time: float, close_time: float, width: float, door_type: str,

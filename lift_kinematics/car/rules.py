@@ -34,7 +34,7 @@ from typing import Any, Hashable, Iterator, NamedTuple, Optional
 
 from lift_kinematics.plan.journey import LiftLimits, RestJourney
 from lift_kinematics.plan.move import MotionState, plan_move, plan_stop, stopping_position
-from lift_kinematics.car.door import CLOSED, Door, DoorState, OPEN, Transition
+from lift_kinematics.car.door import CLOSED, Door, DoorState, OPEN
 from lift_kinematics.car.door_motion import AnyDoor, door_panel, PanelDoor
 from lift_kinematics.plan.floors import Floors, ROUNDING_M, SHAFT_SLACK_M
 from lift_kinematics.plan.motion import CarMotion
@@ -321,12 +321,14 @@ class Car:
         direction = Direction.STOPPED
         if segment.moving(now_ns):
             direction = Direction(self._direction(self._state(now_ns)))
+        door_position, door_velocity = door_panel(self.door, now_ns)
         return CarStatus(
             current_floor=self.floors.nearest(reference.position),
             destination_floor=self.floors.at(segment.end_position),
             next_stoppable_floor=self.next_stoppable_floor(now_ns),
             direction=direction, position=reference.position, velocity=reference.velocity,
-            door=self.door.state(now_ns), **door_panel(self.door, now_ns))
+            door=self.door.state(now_ns), door_position=door_position,
+            door_velocity=door_velocity)
 
     def feedback(self, now_ns: int) -> Feedback:
         """Return the :class:`Feedback` of the goal the car serves at ``now_ns``."""
@@ -821,8 +823,10 @@ class Car:
             self._goal.door_asked = True
 
     def door_transitions(self, now_ns: int) -> list[Any]:
-        """Return the door's transitions (:class:`~.door.Transition` or
-        :class:`~.door_motion.PanelTransition`) up to ``now_ns``, once.
+        """Return the door's transitions up to ``now_ns``, once.
+
+        Each a :class:`~.door.Transition` (a :class:`~.door_motion.PanelTransition` for a
+        power door).
 
         Each is returned by one call only (then forgotten), in order, with its exact instant.
         """

@@ -222,8 +222,10 @@ class StandardOutputs:
                 joint_trajectory(knots, self._joint_name, stamp, frame_id, self._door_joints))
 
     def door_motion_started(self, knots, car_position, stamp, frame_id):
-        """Publish the JointTrajectory of a power door's motion (``knots``: each panel's),
-        starting at ``stamp``, the car held at ``car_position`` (m)."""
+        """Publish the JointTrajectory of a power door's motion starting at ``stamp``.
+
+        ``knots`` are each panel's; the car is held at ``car_position`` (m).
+        """
         if self._enabled[SWITCHES['joint_trajectory']] and len(knots.time_ns) > 1:
             self._trajectory_pub.publish(joint_trajectory(
                 knots, self._joint_name, stamp, frame_id, self._door_joints, car_position))
