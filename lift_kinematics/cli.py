@@ -32,6 +32,7 @@ import sys
 
 import numpy as np
 
+from lift_kinematics.car.door_motion import DOOR_LOCK_TOLERANCE
 from lift_kinematics.plan import defaults
 from lift_kinematics.plan.door_times import check_door_time
 from lift_kinematics.plan.journey import LiftLimits, plan_journey
@@ -525,6 +526,10 @@ def _add_bag_commands(subparsers):
                             'has it, each motion\'s tracking error (worst |measured - '
                             'reference|) and level at rest after it are reported, in mm '
                             '(default %(default)s)')
+    check.add_argument('--door-lock-tolerance', type=_positive, default=DOOR_LOCK_TOLERANCE,
+                       metavar='M', help='a power door: the car may move only with its '
+                       'panels within this of closed (m, default %(default)s, the node\'s '
+                       'door_lock_tolerance)')
     check.add_argument('--max-tracking-error', type=_positive, metavar='M',
                        help='fail a motion whose measured tracking error exceeds M (m), and '
                             'a bag without measured states (default: reported, never failed)')

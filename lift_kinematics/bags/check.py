@@ -24,7 +24,9 @@ plan_move or plan_stop from the announced start state, target and limits), and c
 - where the bag has ``~/car_state``, the door: no set-point moves while it is not CLOSED
   (:mod:`lift_kinematics.bags.check_door`), and each state against the reference at its
   instant (:mod:`lift_kinematics.bags.check_state`; the reference at any instant is
-  :mod:`lift_kinematics.bags.reference`'s);
+  :mod:`lift_kinematics.bags.reference`'s); a power door's motions rebuilt from the car
+  states at their start, its panels checked against them, and no set-point moving while
+  they are open (:mod:`lift_kinematics.bags.check_panels`);
 - the measured car, where the bag has its joint states (``joint_states``, a topic name):
   its tracking error and levelling per motion are reported, and fail only above
   ``max_tracking_error`` if one is given (:mod:`lift_kinematics.bags.check_measured`);
@@ -46,6 +48,7 @@ from lift_kinematics.car.announcement import (
     announce, FROM_REST, JOURNEY, KIND_NAMES, rebuild)
 from lift_kinematics.car.rules import CANCEL, GOAL, RETARGET, STOP
 from lift_kinematics.bags.check_door import check_door
+from lift_kinematics.bags.check_panels import car_only, check_panels
 from lift_kinematics.bags.check_measured import check_measured
 from lift_kinematics.bags.check_outputs import check_outputs, command_values
 from lift_kinematics.bags.check_state import StateCheck
@@ -612,7 +615,8 @@ def _check_node(node, topics, measured, options, report):
             lost_ticks.append(check_velocity_topic(
                 stream, topic, np.array([m.data for m in topic.messages], dtype=np.float64),
                 restarts, references, options.tolerance, report))
-        lost_ticks.append(check_outputs(stream, topics, options, report, {
+        lost_ticks.append(check_outputs(stream, car_only(topics, options.joint_name),
+                                        options, report, {
             j.stamp_ns: j.planned for j in journeys.values()
             if j.planned is not None and j.trusted}, NodeReference(references)))
         if 'velocity_command' in topics and topics['velocity_command'].messages:
@@ -627,6 +631,7 @@ def _check_node(node, topics, measured, options, report):
                            'ticks whose value or joint state the bag holds without their '
                            'set-point, in the pairings found'))
         check_door(stream, topics.get('car_state'), restarts, report)
+        check_panels(stream, topics, options, report)
         _check_states(stream, topics.get('car_state'), restarts, references, table,
                       options.tolerance, report)
     else:

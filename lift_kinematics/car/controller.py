@@ -257,7 +257,8 @@ class CarController:
             panel = getattr(transition, 'panel', None)  # a power door's (PanelTransition)
             said = status._replace(door=transition.state) if panel is None else \
                 status._replace(door=transition.state, door_position=panel.position,
-                                door_velocity=panel.velocity)
+                                door_velocity=panel.velocity,
+                                door_acceleration=panel.acceleration)
             self._listener.car_state(said, transition.instant_ns)
             if isinstance(door, PanelDoor) and transition.state in (OPENING, CLOSING) and \
                     transition.instant_ns == door.start_ns and door.motion is not None:

@@ -142,6 +142,20 @@ class DoorDrive:
                     f'm/s^3); leave {name} at its default {default!r} or give that time')
 
 
+def plan_panels(state: MotionState, end: float, limits: LiftLimits) -> Optional[CarMotion]:
+    """Return the panels' motion from ``state`` to rest at travel ``end`` (m), or None.
+
+    From rest, ``plan_journey`` of the travel placed at the panels' position (None at
+    ``end`` already); from a moving state, ``plan_move`` (a reversal). check-bag rebuilds
+    each door motion with it from the car state said at its start.
+    """
+    if state.velocity != 0.0 or state.acceleration != 0.0:
+        return plan_move(state, end, limits)
+    if state.position == end:
+        return None
+    return PlacedJourney(plan_journey(end - state.position, limits), state.position)
+
+
 @dataclass(frozen=True)
 class PanelDoor(DoorRequests):
     """The door's current motion, its panels planned: immutable, replaced whole by a request.
@@ -206,13 +220,7 @@ class PanelDoor(DoorRequests):
     # ------------------------------------------------------------------ requests
     def _moved(self, now_ns: int, target: DoorState) -> 'PanelDoor':
         """Return the door that goes to ``target`` from the panels' state at ``now_ns``."""
-        state, end = self.panel(now_ns), self._end_position(target)
-        motion: Optional[CarMotion] = None
-        if state.velocity != 0.0 or state.acceleration != 0.0:
-            motion = plan_move(state, end, self.drive.limits)
-        elif state.position != end:
-            motion = PlacedJourney(plan_journey(end - state.position, self.drive.limits),
-                                   state.position)
+        motion = plan_panels(self.panel(now_ns), self._end_position(target), self.drive.limits)
         return PanelDoor(self.drive, now_ns, target, motion)
 
     def transition(self, instant_ns: int, state: DoorState) -> Any:
@@ -227,12 +235,11 @@ class PanelDoor(DoorRequests):
 AnyDoor = Union[Door, PanelDoor]
 
 
-def door_panel(door: AnyDoor, now_ns: int) -> tuple[float, float]:
-    """Return a panel's travel (m) and velocity (m/s) at ``now_ns``; 0, 0 for a timed door."""
+def door_panel(door: AnyDoor, now_ns: int) -> MotionState:
+    """Return a panel's state at ``now_ns`` (m, m/s, m/s^2); all 0 for a timed door."""
     if not isinstance(door, PanelDoor):
-        return 0.0, 0.0
-    panel = door.panel(now_ns)
-    return panel.position, panel.velocity
+        return MotionState(0.0, 0.0, 0.0)
+    return door.panel(now_ns)
 
 
 def make_door(open_time: float, close_time: float, width: float, door_type: str,

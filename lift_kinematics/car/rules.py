@@ -106,10 +106,11 @@ class CarStatus(NamedTuple):
     velocity: float  # m/s
     door: DoorState  # the door (lift_kinematics.car.door)
     fault: str = ''  # the measured car's fault ('' when none; the controller fills it)
-    # A power door's panels (door_width > 0; 0 for the timed door): travel from closed (m) and
-    # velocity (m/s, + opening) of each panel.
+    # A power door's panels (door_width > 0; 0 for the timed door): travel from closed (m),
+    # velocity (m/s, + opening) and acceleration (m/s^2) of each panel.
     door_position: float = 0.0
     door_velocity: float = 0.0
+    door_acceleration: float = 0.0
 
 
 class Feedback(NamedTuple):
@@ -321,14 +322,14 @@ class Car:
         direction = Direction.STOPPED
         if segment.moving(now_ns):
             direction = Direction(self._direction(self._state(now_ns)))
-        door_position, door_velocity = door_panel(self.door, now_ns)
+        panel = door_panel(self.door, now_ns)
         return CarStatus(
             current_floor=self.floors.nearest(reference.position),
             destination_floor=self.floors.at(segment.end_position),
             next_stoppable_floor=self.next_stoppable_floor(now_ns),
             direction=direction, position=reference.position, velocity=reference.velocity,
-            door=self.door.state(now_ns), door_position=door_position,
-            door_velocity=door_velocity)
+            door=self.door.state(now_ns), door_position=panel.position,
+            door_velocity=panel.velocity, door_acceleration=panel.acceleration)
 
     def feedback(self, now_ns: int) -> Feedback:
         """Return the :class:`Feedback` of the goal the car serves at ``now_ns``."""

@@ -367,6 +367,7 @@ class LiftKinematicsNode(Node):
             journey=self.create_publisher(JourneyMsg, '~/journey', JOURNEY_QOS, **quiet),
             car_state=self.create_publisher(CarState, '~/car_state', CAR_STATE_QOS, **quiet),
             outputs=self._outputs, lift_states=lift_states,
+            door=car.door.drive if isinstance(car.door, PanelDoor) else None,
             # Asked only at the first measurement, so only with a measured car.
             ignored_initial_floor=lambda position: ignored_initial_floor(
                 car.floors, initial, position, measured.settings.levelling_tolerance))
@@ -647,8 +648,8 @@ class _Publisher(Listener):
     """
 
     def __init__(self, logger, frame_id, *, reference, velocity, journey, car_state, outputs,
-                 lift_states, ignored_initial_floor):
-        """Publish on the publishers given."""
+                 lift_states, door, ignored_initial_floor):
+        """Publish on the publishers given (``door``: a power door's DoorDrive, or None)."""
         self._logger = logger
         self.frame_id = frame_id
         self._reference_pub, self._velocity_pub = reference, velocity
@@ -656,6 +657,11 @@ class _Publisher(Listener):
         self._outputs = outputs
         self._lift_states = lift_states
         self._ignored_initial_floor = ignored_initial_floor
+        # A power door's travel and limits, in every ~/car_state (check-bag rebuilds from them).
+        self._door = {} if door is None else {
+            'door_travel': door.travel, 'door_max_velocity': door.limits.max_velocity,
+            'door_max_acceleration': door.limits.max_acceleration,
+            'door_max_jerk': door.limits.max_jerk}
         self._stream_messages = StreamMessages()  # a tick's messages, filled in place
 
     def _header(self, message, stamp_ns):
@@ -700,7 +706,8 @@ class _Publisher(Listener):
             motion_state=_MOTION_STATES[status.direction], position=status.position,
             velocity=status.velocity, door_state=_DOOR_STATES[status.door],
             fault=status.fault, door_position=status.door_position,
-            door_velocity=status.door_velocity), now_ns))
+            door_velocity=status.door_velocity, door_acceleration=status.door_acceleration,
+            **self._door), now_ns))
 
     def door_motion_started(self, door, car_position):
         """Send the ~/joint_trajectory of a power door's motion, the car held where it rests."""

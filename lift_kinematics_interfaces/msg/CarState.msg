@@ -22,7 +22,14 @@ float64 velocity              # reference velocity (m/s, signed, up positive)
 uint8 door_state              # DOOR_CLOSED, DOOR_OPENING, DOOR_OPEN or DOOR_CLOSING; every transition is said in a message stamped with its exact instant
 string fault                  # measured joint states on: why the node stopped or re-homed the car (tracking error, no measurements), '' when none; cleared when the car next starts a motion
 
-# The power door (parameter door_width > 0; both 0 for the timed door): each panel's travel
-# from closed and its velocity, at the stamp (at a door transition: at its exact instant).
-float64 door_position         # m, 0 closed to the panel's travel (door_width / 2 for a center door, door_width for a side door)
+# The power door (parameter door_width > 0; all 0 for the timed door). Each panel's state at
+# the stamp (at a door transition: at its exact instant, so the message of an OPENING or
+# CLOSING transition announces the door motion that starts then: check-bag rebuilds it from
+# this state, the travel and the door limits).
+float64 door_position         # m, 0 closed to door_travel
 float64 door_velocity         # m/s, + opening
+float64 door_acceleration     # m/s^2, + opening
+float64 door_travel           # m, each panel's travel to fully open (door_width / 2 for a center door, door_width for a side door)
+float64 door_max_velocity     # m/s, the door limits (parameters door_max_*)
+float64 door_max_acceleration # m/s^2
+float64 door_max_jerk         # m/s^3

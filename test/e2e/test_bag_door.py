@@ -29,8 +29,9 @@ from rosbags.highlevel import AnyReader
 from rosbags.rosbag2 import StoragePlugin, Writer
 from rosbags.typesys import get_types_from_msg, get_typestore, Stores
 from support.bags import (
-    check_report, copy_bag, fresh_lift, go_to_floor, NODE, read_bag, Recording, TOPIC_REFERENCE)
+    check_report, copy_bag, fresh_lift, NODE, read_bag, record_door_cycle, TOPIC_REFERENCE)
 from support.constants import CONFIG_BUILDING, GOLDEN, PAPER_LIMITS
+from support.session_bag import timed_door_fields
 
 TOPIC_CAR_STATE = NODE + '/car_state'
 STORE = bag_types.installed_typestore()
@@ -96,7 +97,8 @@ def car_state(stamp, door, store=STORE, shift=0):
         destination_floor=status.destination_floor,
         next_stoppable_floor=status.next_stoppable_floor,
         motion_state=MOTION_CODES[status.direction], position=status.position,
-        velocity=status.velocity, fault='', **({} if door is None else {'door_state': door}))
+        velocity=status.velocity, fault='', **({} if door is None else {'door_state': door}),
+        **timed_door_fields(types[topics.CAR_STATE_TYPE]))
 
 
 def with_doors(tmp_path, doors, transform=None, log_ns=None):
@@ -138,7 +140,10 @@ def test_car_state_definition_and_hash_are_the_built_interfaces():
     fields = msgdef.split('=' * 80, 1)[0]
     assert fields.startswith('uint8 STOPPED=0\n'), msgdef
     assert 'uint8 DOOR_CLOSING=3\n' in fields and fields.endswith(
-        'float64 velocity\nuint8 door_state\nstring fault\n'), msgdef
+        'float64 velocity\nuint8 door_state\nstring fault\nfloat64 door_position\n'
+        'float64 door_velocity\nfloat64 door_acceleration\nfloat64 door_travel\n'
+        'float64 door_max_velocity\nfloat64 door_max_acceleration\n'
+        'float64 door_max_jerk\n'), msgdef  # the power door's fields (issue 26) last
     assert '\nMSG: std_msgs/Header\n' in msgdef
 
 
@@ -330,21 +335,6 @@ def lift(start_lift_node, ros_probe):
                       door_close_time=0.4)
 
 
-def _record_door_cycle(lift, path, storage):
-    """Record a goal to floor 1 that opens the door there, then a goal back to G (it closes)."""
-    recording = Recording(path, '--storage', storage)
-    try:
-        recording.wait_ready()
-        recording.wait_streams(lift)
-        for floor, open_door in (('1', True), ('G', False)):
-            result = go_to_floor(lift.probe, lift.process, floor, open_door=open_door)
-            assert result.success and result.floor == floor, result.message
-        lift.wait_set_points(5)
-    finally:
-        assert recording.stop() == 0, recording.output_text()
-    return recording.output_text()
-
-
 @pytest.mark.parametrize('storage', topics.STORAGES)
 def test_recorded_door_cycle_passes_and_fails_with_the_door_closed_late(lift, tmp_path,
                                                                         storage):
@@ -354,7 +344,7 @@ def test_recorded_door_cycle_passes_and_fails_with_the_door_closed_late(lift, tm
     back to G fails at that set-point.
     """
     path = tmp_path / 'door'
-    output = _record_door_cycle(lift, path, storage)
+    output = record_door_cycle(lift, path, storage)
     topic = lift.process.fqn + '/car_state'
     assert f'record: first message on {topic}' in output, output
     states = [m for _, m in read_bag(path)[topic]]

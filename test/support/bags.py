@@ -404,3 +404,18 @@ def copy_bag(src, dst, transform=None, storage='mcap', rename=None, extra=()):
                 added[topic] = writer.add_connection(topic, msgtype, typestore=store)
             writer.write(added[topic], log_ns, store.serialize_cdr(message, msgtype))
     return dst
+
+
+def record_door_cycle(lift, path, storage):
+    """Record a goal to floor 1 that opens the door there, then a goal back to G (it closes)."""
+    recording = Recording(path, '--storage', storage)
+    try:
+        recording.wait_ready()
+        recording.wait_streams(lift)
+        for floor, open_door in (('1', True), ('G', False)):
+            result = go_to_floor(lift.probe, lift.process, floor, open_door=open_door)
+            assert result.success and result.floor == floor, result.message
+        lift.wait_set_points(5)
+    finally:
+        assert recording.stop() == 0, recording.output_text()
+    return recording.output_text()

@@ -57,6 +57,15 @@ _MOTION_STATES = {0: 0, 1: 1, -1: 2}  # CarStatus.direction -> CarState.motion_s
 _DOOR_CODES = {CLOSED: 0, OPENING: 1, OPEN: 2, CLOSING: 3}
 
 
+def timed_door_fields(car_state_type):
+    """Return the power door's CarState fields (issue 26) as a timed door says them: all 0.
+
+    Only those ``car_state_type`` (a rosbags message class) has: an older type has none.
+    """
+    return {name: 0.0 for name in car_state_type.__dataclass_fields__
+            if name.startswith('door_') and name != 'door_state'}
+
+
 def _header(stamp_ns, frame_id=FRAME):
     return STORE.types['std_msgs/msg/Header'](stamp=time_msg(stamp_ns), frame_id=frame_id)
 
@@ -132,7 +141,8 @@ class NodeMessages(Listener):
             destination_floor=status.destination_floor,
             next_stoppable_floor=status.next_stoppable_floor,
             motion_state=_MOTION_STATES[status.direction], position=status.position,
-            velocity=status.velocity, door_state=_DOOR_CODES[status.door], fault=status.fault))
+            velocity=status.velocity, door_state=_DOOR_CODES[status.door], fault=status.fault,
+            **timed_door_fields(STORE.types[topics.CAR_STATE_TYPE])))
 
 
 class Session:
