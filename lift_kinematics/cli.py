@@ -32,7 +32,8 @@ import sys
 
 import numpy as np
 
-from lift_kinematics.car.door_motion import DOOR_LOCK_TOLERANCE
+from lift_kinematics.car.door_motion import DOOR_LOCK_TOLERANCE, make_door
+from lift_kinematics.car.parameters import PARAMETERS
 from lift_kinematics.plan import defaults
 from lift_kinematics.plan.door_times import check_door_time
 from lift_kinematics.plan.journey import LiftLimits, plan_journey
@@ -269,10 +270,13 @@ def config_door_times(parameters, path):
     """Return (door_close_time, door_open_time) in s of a node's parameters.
 
     Each is the file's value where it has one, else the node's default
-    (:data:`lift_kinematics.plan.defaults.DOOR_CLOSE_TIME`, ``DOOR_OPEN_TIME``).
+    (:data:`lift_kinematics.plan.defaults.DOOR_CLOSE_TIME`, ``DOOR_OPEN_TIME``). With a
+    ``door_width`` > 0 (a power door) both are the door motion's exact duration (s), as the
+    node takes them (:func:`lift_kinematics.car.door_motion.make_door`).
 
     :raises CommandError: for a value that is not a door time (see
-        :func:`lift_kinematics.plan.door_times.check_door_time`)
+        :func:`lift_kinematics.plan.door_times.check_door_time`), a bad door parameter, or
+        door times that contradict the width
     """
     times = []
     for name, default in (('door_close_time', defaults.DOOR_CLOSE_TIME),
@@ -281,7 +285,19 @@ def config_door_times(parameters, path):
             times.append(check_door_time(name, parameters.get(name, default)))
         except (TypeError, ValueError) as error:
             raise CommandError(f'--config {path}: {error}') from None
-    return tuple(times)
+    door = {name: parameters.get(name, PARAMETERS[name].default) for name in (
+        'door_width', 'door_type', 'door_max_velocity', 'door_max_acceleration',
+        'door_max_jerk')}
+    if door['door_width'] == 0.0:
+        return tuple(times)
+    try:
+        motion = make_door(times[1], times[0], door['door_width'], door['door_type'],
+                           LiftLimits(door['door_max_velocity'], door['door_max_acceleration'],
+                                      door['door_max_jerk']),
+                           (defaults.DOOR_OPEN_TIME, defaults.DOOR_CLOSE_TIME))
+    except (TypeError, ValueError) as error:
+        raise CommandError(f'--config {path}: {error}') from None
+    return motion.close_time, motion.open_time
 
 
 def _config_limits(args, parameters):

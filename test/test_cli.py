@@ -281,3 +281,22 @@ def test_version_is_the_packages():
     assert re.search(r"version='([^']+)'", (REPO / 'setup.py').read_text())[1] == \
         re.search(r'<version>([^<]+)</version>', (REPO / 'package.xml').read_text())[1] == \
         done.stdout.removeprefix('lift-kinematics ').rstrip('\n')
+
+
+def test_table_takes_a_power_doors_motion_durations_from_the_config(tmp_path):
+    """With door_width in --config the door times are the door motion's (issue 26)."""
+    heights = [0.0, 3.5, 7.0]
+    config = write_config(tmp_path / 'power_door.yaml', {
+        'floor_heights': heights, 'door_width': 0.8, 'door_type': 'side'})
+    status, text = run(['table', '--config', config, '--json'])
+    assert status == 0
+    door = plan_journey(0.8, LiftLimits(0.3, 0.1, 0.2)).duration
+    rows = json.loads(text)
+    assert [row['performance_time'] for row in rows] == [
+        door + plan_journey(3.5 * n, LiftLimits(2.5, 1.0, 2.0)).duration + door
+        for n in (1, 2)]
+    bad = write_config(tmp_path / 'contradicts.yaml', {
+        'floor_heights': heights, 'door_width': 0.8, 'door_open_time': 1.0})
+    with pytest.raises(SystemExit) as exit_:
+        main(['table', '--config', bad], out=io.StringIO())
+    assert exit_.value.code == 2

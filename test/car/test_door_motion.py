@@ -14,6 +14,9 @@ from lift_kinematics.car.door import CLOSED, CLOSING, Door, OPEN, OPENING
 from lift_kinematics.car.door_motion import (
     DOOR_JOINTS, DOOR_MAX_ACCELERATION, DOOR_MAX_JERK, DOOR_MAX_VELOCITY, DoorDrive,
     journey_ns, make_door, PanelDoor, PanelTransition)
+from lift_kinematics.car.rmf_adapter import RmfAdapter
+from lift_kinematics.car.rmf_session import (
+    DOOR_CLOSED, DOOR_MOVING, DOOR_OPEN, Request, REQUEST_AGV_MODE, SERVE)
 from lift_kinematics.car.rules import Car, SUCCEEDED
 from lift_kinematics.plan import defaults
 import numpy as np
@@ -196,3 +199,21 @@ def test_the_car_waits_for_the_panels_and_opens_them_on_arrival():
     assert car.door.state(later) == CLOSING
     assert car.segment.start_ns == later + door.closing_ns or \
         car.door.when_closed() == later + door.closing_ns
+
+
+def test_rmf_sees_door_open_only_when_the_panels_are_fully_open():
+    door = PanelDoor(drive(), 0)
+    car = Car(FIVE_FLOORS, LiftLimits(2.5, 1.0, 2.0), 0.0, door)
+    rmf = RmfAdapter('lift_1', FIVE_FLOORS.names)
+    answer = rmf.request(car, Request('lift_1', 'fleet/robot', REQUEST_AGV_MODE, '1',
+                                      DOOR_OPEN), T0)
+    assert answer.decision.action == SERVE
+    arrival = car.segment.end_ns()
+    open_ns = arrival + door.opening_ns
+    assert rmf.status(car, arrival - 1).door_state == DOOR_CLOSED
+    for now in (arrival, arrival + 1, (arrival + open_ns) // 2, open_ns - 1):
+        assert rmf.status(car, now).door_state == DOOR_MOVING
+        assert 0.0 <= car.door.panel(now).position <= 0.4  # 0.4 to rounding 1 ns before
+    assert rmf.status(car, open_ns).door_state == DOOR_OPEN
+    assert car.door.panel(open_ns) == (0.4, 0.0, 0.0)
+    assert car.status(open_ns).door_position == 0.4
