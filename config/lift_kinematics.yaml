@@ -48,7 +48,6 @@
     door_max_velocity: 0.3     # m/s
     door_max_acceleration: 0.1 # m/s^2
     door_max_jerk: 0.2         # m/s^3 (a / j = 0.5 s, the paper's example's ratio)
-    door_lock_tolerance: 0.005 # m: with measured_joint_states, the car starts only then
     # Outputs for simulators and ros2_control (docs/ros2_control.md).
     joint_name: "lift_car_joint"     # joint of ~/joint_trajectory, ~/joint_states (urdf/)
     publish_joint_trajectory: true   # ~/joint_trajectory, one per journey (transient local)

@@ -544,8 +544,7 @@ def _add_bag_commands(subparsers):
                             '(default %(default)s)')
     check.add_argument('--door-lock-tolerance', type=_positive, default=DOOR_LOCK_TOLERANCE,
                        metavar='M', help='a power door: the car may move only with its '
-                       'panels within this of closed (m, default %(default)s, the node\'s '
-                       'door_lock_tolerance)')
+                       'panels within this of closed (m, default %(default)s)')
     check.add_argument('--max-tracking-error', type=_positive, metavar='M',
                        help='fail a motion whose measured tracking error exceeds M (m), and '
                             'a bag without measured states (default: reported, never failed)')

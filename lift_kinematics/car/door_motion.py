@@ -52,8 +52,8 @@ DOOR_JOINTS = {'center': ('lift_car_door_left', 'lift_car_door_right'),
 DOOR_MAX_VELOCITY = 0.3  # m/s
 DOOR_MAX_ACCELERATION = 0.1  # m/s^2
 DOOR_MAX_JERK = 0.2  # m/s^3
-# How far from closed (m) a measured panel may be for the door to count as locked: the car
-# starts a motion only within it (a door lock's switch closes within a few mm).
+# How far from closed (m) a panel may be for the door to count as locked (a door lock's
+# switch closes within a few mm): check-bag's --door-lock-tolerance default.
 DOOR_LOCK_TOLERANCE = 0.005
 # Widest clear opening accepted, m: a goods lift's door is at most a few metres.
 MAX_DOOR_WIDTH = 10.0

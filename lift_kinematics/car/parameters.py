@@ -14,8 +14,7 @@ the sample period and the door times default to the library's
 from lift_kinematics.car.schema import (
     CAR, CAR_MOVES, DOOR_MOVES, NODE, OUTPUTS, Spec, STARTUP, STREAM)
 from lift_kinematics.car.door_motion import (
-    check_door_type, DOOR_LOCK_TOLERANCE, DOOR_MAX_ACCELERATION, DOOR_MAX_JERK,
-    DOOR_MAX_VELOCITY, MAX_DOOR_WIDTH)
+    check_door_type, DOOR_MAX_ACCELERATION, DOOR_MAX_JERK, DOOR_MAX_VELOCITY, MAX_DOOR_WIDTH)
 from lift_kinematics.plan import defaults
 from lift_kinematics.plan.door_times import check_door_time, MAX_DOOR_TIME
 
@@ -124,11 +123,6 @@ PARAMETERS = {
     'door_max_acceleration': _door_limit(DOOR_MAX_ACCELERATION, 'acceleration', 'm/s^2',
                                          10.0),
     'door_max_jerk': _door_limit(DOOR_MAX_JERK, 'jerk', 'm/s^3', 100.0),
-    'door_lock_tolerance': Spec(
-        type='double', default=DOOR_LOCK_TOLERANCE, unit='m', low=0.0, high=0.1,
-        low_open=True, applies=STARTUP,
-        description='with door_width and measured_joint_states: the car starts a motion only '
-        'while every measured door panel is within this of closed (the door lock)'),
     'rmf_lift_name': Spec(
         type='string', default='', applies=STARTUP,
         description="the lift's name for Open-RMF: serve /lift_requests and publish "
