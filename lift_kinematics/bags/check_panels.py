@@ -18,8 +18,9 @@ rest, ``plan_move`` from a moving state) to travel 0 or ``door_travel``. Then
   some panel position not 0) has the rebuilt motion's knots; the car's trajectories (the
   door held closed) are checked as every trajectory is;
 - the car never moves while a panel is open by more than ``--door-lock-tolerance``
-  (m; default :data:`~lift_kinematics.car.door_motion.DOOR_LOCK_TOLERANCE`, 5 mm): no ``~/reference`` set-point has a velocity
-  or acceleration while the rebuilt panels are beyond it.
+  (m; default :data:`~lift_kinematics.car.door_motion.DOOR_LOCK_TOLERANCE`, 5 mm): no
+  ``~/reference`` set-point has a velocity or acceleration while the rebuilt panels are
+  beyond it.
 
 A bag whose car states say no door travel (the timed door, or an older node) passes; the
 report says that there was no power door.
