@@ -52,7 +52,8 @@ import traceback
 from typing import Any, Callable, Hashable, NamedTuple, Optional
 
 from lift_kinematics.car.announcement import Announcement, announce
-from lift_kinematics.car.door import Door
+from lift_kinematics.car.door import CLOSING, OPENING
+from lift_kinematics.car.door_motion import AnyDoor, PanelDoor
 from lift_kinematics.car.parameters import PARAMETERS
 from lift_kinematics.car.rmf_adapter import LiftStatus, Resumed, RmfAdapter, RmfAnswer
 from lift_kinematics.car.rmf_session import Request
@@ -90,12 +91,19 @@ class Listener:
     def motion_started(self, segment: Segment, announcement: Announcement) -> None:
         """Say that a motion started: its car segment and its :class:`Announcement`."""
 
-    def reference(self, reference: Reference, now_ns: int, door: Door) -> None:
+    def reference(self, reference: Reference, now_ns: int, door: AnyDoor) -> None:
         """Say the stream's set-point (a :class:`~lift_kinematics.car.rules.Reference`) then.
 
         :param now_ns: the instant, ns of the node clock
-        :param door: the car's :class:`~lift_kinematics.car.door.Door` (immutable: ask it
+        :param door: the car's :class:`~lift_kinematics.car.door.Door` or
+            :class:`~lift_kinematics.car.door_motion.PanelDoor` (immutable: ask it
             ``state(now_ns)`` and ``fraction(now_ns)`` without the lock)
+        """
+
+    def door_motion_started(self, door: PanelDoor, car_position: float) -> None:
+        """Say that a power door's motion started, the car at rest at ``car_position`` (m).
+
+        ``door.motion`` is the panels' travel from ``door.start_ns``.
         """
 
     def car_state(self, status: CarStatus, now_ns: int) -> None:
@@ -254,9 +262,17 @@ class CarController:
         if not transitions:
             return
         status = self._status(now_ns)
+        door = self._car.door
         for transition in transitions:
-            self._listener.car_state(status._replace(door=transition.state),
-                                     transition.instant_ns)
+            panel = getattr(transition, 'panel', None)  # a power door's (PanelTransition)
+            said = status._replace(door=transition.state) if panel is None else \
+                status._replace(door=transition.state, door_position=panel.position,
+                                door_velocity=panel.velocity,
+                                door_acceleration=panel.acceleration)
+            self._listener.car_state(said, transition.instant_ns)
+            if isinstance(door, PanelDoor) and transition.state in (OPENING, CLOSING) and \
+                    transition.instant_ns == door.start_ns and door.motion is not None:
+                self._listener.door_motion_started(door, self._car.reference(now_ns).position)
         self._said = (self._said_form(status), now_ns)
         self._say_lift(now_ns)  # at this tick too: the next check is CAR_STATE_CHECK_NS on
         self._state_check_ns = now_ns + CAR_STATE_CHECK_NS
@@ -807,6 +823,13 @@ class CarController:
                     return str(error)
             if 'door_open_time' in changes or 'door_close_time' in changes:
                 door = self._car.door
+                if isinstance(door, PanelDoor):  # nothing to apply: the times are the motion's
+                    try:
+                        door.drive.check_times(changes.get('door_open_time', door.open_time),
+                                               changes.get('door_close_time', door.close_time),
+                                               (None, None))
+                    except ValueError as error:
+                        return str(error)
                 self._car.set_door_times(changes.get('door_open_time', door.open_time),
                                          changes.get('door_close_time', door.close_time), now_ns)
             if 'start_position' in changes:

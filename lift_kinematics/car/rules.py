@@ -34,7 +34,8 @@ from typing import Any, Hashable, Iterator, NamedTuple, Optional
 
 from lift_kinematics.plan.journey import LiftLimits, RestJourney
 from lift_kinematics.plan.move import MotionState, plan_move, plan_stop, stopping_position
-from lift_kinematics.car.door import CLOSED, Door, DoorState, OPEN, Transition
+from lift_kinematics.car.door import CLOSED, Door, DoorState, OPEN
+from lift_kinematics.car.door_motion import AnyDoor, door_panel, PanelDoor
 from lift_kinematics.plan.floors import Floors, ROUNDING_M, SHAFT_SLACK_M
 from lift_kinematics.plan.motion import CarMotion
 from lift_kinematics.plan.placed import PlacedJourney
@@ -114,6 +115,11 @@ class CarStatus(NamedTuple):
     velocity: float  # m/s
     door: DoorState  # the door (lift_kinematics.car.door)
     fault: str = ''  # the measured car's fault ('' when none; the controller fills it)
+    # A power door's panels (door_width > 0; 0 for the timed door): travel from closed (m),
+    # velocity (m/s, + opening) and acceleration (m/s^2) of each panel.
+    door_position: float = 0.0
+    door_velocity: float = 0.0
+    door_acceleration: float = 0.0
 
 
 class Feedback(NamedTuple):
@@ -245,12 +251,13 @@ class Car:
     :param floors: the building's :class:`Floors` (empty: an unbounded shaft, no goals)
     :param ratings: the car's rated limits (LiftLimits): no motion exceeds them
     :param position: where the car rests at start-up (m, inside the shaft)
-    :param door: its :class:`~lift_kinematics.car.door.Door` (default times), CLOSED at start-up
+    :param door: its :class:`~lift_kinematics.car.door.Door` (default times) or
+        :class:`~lift_kinematics.car.door_motion.PanelDoor`, CLOSED at start-up
     :raises ValueError: if ``position`` is not finite or outside the shaft
     """
 
     def __init__(self, floors: Floors, ratings: LiftLimits, position: float,
-                 door: Optional[Door] = None) -> None:
+                 door: Optional[AnyDoor] = None) -> None:
         """Rest the car at ``position`` with its door closed; no goal, no motion yet."""
         self.floors = floors
         self.ratings = ratings
@@ -324,12 +331,14 @@ class Car:
         direction = Direction.STOPPED
         if segment.moving(now_ns):
             direction = Direction(self._direction(self._state(now_ns)))
+        panel = door_panel(self.door, now_ns)
         return CarStatus(
             current_floor=self.floors.nearest(reference.position),
             destination_floor=self.floors.at(segment.end_position),
             next_stoppable_floor=self.next_stoppable_floor(now_ns),
             direction=direction, position=reference.position, velocity=reference.velocity,
-            door=self.door.state(now_ns))
+            door=self.door.state(now_ns), door_position=panel.position,
+            door_velocity=panel.velocity, door_acceleration=panel.acceleration)
 
     def feedback(self, now_ns: int) -> Feedback:
         """Return the :class:`Feedback` of the goal the car serves at ``now_ns``."""
@@ -756,8 +765,7 @@ class Car:
         self._pending = None
         self.segment = Segment.rest(position, start_ns=now_ns)
         door = self.door
-        self.door = Door(door.open_time, door.close_time, now_ns, transitions=() if door.state(
-            latest_ns) == CLOSED else (Transition(now_ns, CLOSED),))
+        self.door = door.closed_at(now_ns, said=door.state(latest_ns) != CLOSED)
         return f'{what}; car re-homed at rest at {position!r} m'
 
     def goal_outcome(self, token: Hashable, now_ns: int) -> Optional[Outcome]:
@@ -829,8 +837,11 @@ class Car:
         if self._goal is not None:
             self._goal.door_asked = True
 
-    def door_transitions(self, now_ns: int) -> list[Transition]:
-        """Return the door's transitions (:class:`~.door.Transition`) up to ``now_ns``, once.
+    def door_transitions(self, now_ns: int) -> list[Any]:
+        """Return the door's transitions up to ``now_ns``, once.
+
+        Each a :class:`~.door.Transition` (a :class:`~.door_motion.PanelTransition` for a
+        power door).
 
         Each is returned by one call only (then forgotten), in order, with its exact instant.
         """
@@ -846,12 +857,18 @@ class Car:
         The car settles first: a goal whose reference arrived with ``open_door`` has its door
         opening from the arrival, so the change is refused until it is OPEN.
 
+        With a :class:`~.door_motion.PanelDoor` the times are its motion's: a time other
+        than its duration (to the ns) raises ValueError and the door is unchanged.
+
         :raises Refused: while the door opens or closes
         :raises TypeError, ValueError: for a bad time (see
             :func:`lift_kinematics.plan.door_times.check_door_time`)
         """
         self.check_door_resting(now_ns)
         door = self.door
+        if isinstance(door, PanelDoor):  # the motion's times: only they may be given
+            door.drive.check_times(open_time, close_time, (None, None))
+            return
         state = door.state(now_ns)
         new = Door(open_time, close_time, now_ns, transitions=door.transitions)
         self.door = replace(new, start_position=new.scale, target=OPEN) if state == OPEN \

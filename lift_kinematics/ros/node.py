@@ -144,7 +144,8 @@ from lift_kinematics.car.announcement import KIND_CODES, largest_acceleration
 from lift_kinematics.car.rules import ABORTED, CANCELED, Car, Direction, Refused, SUCCEEDED
 from lift_kinematics.car.startup import ignored_initial_floor, start_position, StartupError
 from lift_kinematics.car.controller import CarController, Listener
-from lift_kinematics.car.door import CLOSED, CLOSING, Door, OPEN, OPENING
+from lift_kinematics.car.door import CLOSED, CLOSING, OPEN, OPENING
+from lift_kinematics.car.door_motion import make_door, PanelDoor
 from lift_kinematics.plan.floors import Floors
 from lift_kinematics.car.measured import MeasuredCar, SETTING_NAMES, Settings
 from lift_kinematics.ros.qos import (
@@ -162,6 +163,7 @@ from lift_kinematics.ros.parameters import NodeParameters
 from lift_kinematics.ros.run import run_node, StartupRefused
 from lift_kinematics.ros.stream import create_stream_node, StreamMessages, StreamThread
 from lift_kinematics.plan.knots import trajectory_knots
+from lift_kinematics.plan.journey import LiftLimits
 from lift_kinematics_interfaces.action import GoToFloor
 from lift_kinematics_interfaces.msg import CarState
 from lift_kinematics_interfaces.msg import Journey as JourneyMsg
@@ -284,7 +286,8 @@ class LiftKinematicsNode(Node):
             rmf = RmfAdapter(lift_name, car.floors.names)
         # One lock orders what the car says and what the outputs send (see StandardOutputs).
         lock = threading.Condition()
-        self._outputs = StandardOutputs(self, REFERENCE_QOS, lock)
+        door_joints = car.door.drive.joints if isinstance(car.door, PanelDoor) else ()
+        self._outputs = StandardOutputs(self, REFERENCE_QOS, lock, door_joints)
         self._publisher = self._build_publisher(car, measured, rmf)
         self._controller = CarController(
             car, lambda: self.get_clock().now().nanoseconds, self._publisher,
@@ -370,6 +373,7 @@ class LiftKinematicsNode(Node):
             journey=self.create_publisher(JourneyMsg, '~/journey', JOURNEY_QOS, **quiet),
             car_state=self.create_publisher(CarState, '~/car_state', CAR_STATE_QOS, **quiet),
             outputs=self._outputs, lift_states=lift_states,
+            door=car.door.drive if isinstance(car.door, PanelDoor) else None,
             # Asked only at the first measurement, so only with a measured car.
             ignored_initial_floor=lambda position: ignored_initial_floor(
                 car.floors, initial, position, measured.settings.levelling_tolerance))
@@ -425,7 +429,13 @@ class LiftKinematicsNode(Node):
             raise StartupRefused(str(error)) from None
         try:
             ratings = rated_limits(self._rating_values())
-            door = Door(self._parameter('door_open_time'), self._parameter('door_close_time'))
+            door = make_door(
+                self._parameter('door_open_time'), self._parameter('door_close_time'),
+                self._parameter('door_width'), self._parameter('door_type'),
+                LiftLimits(self._parameter('door_max_velocity'),
+                           self._parameter('door_max_acceleration'),
+                           self._parameter('door_max_jerk')),
+                (PARAMETERS['door_open_time'].default, PARAMETERS['door_close_time'].default))
             return Car(floors, ratings, position, door)
         except ValueError as error:
             raise StartupRefused(str(error)) from None
@@ -650,8 +660,8 @@ class _Publisher(Listener):
     """
 
     def __init__(self, logger, frame_id, *, reference, velocity, journey, car_state, outputs,
-                 lift_states, ignored_initial_floor):
-        """Publish on the publishers given."""
+                 lift_states, door, ignored_initial_floor):
+        """Publish on the publishers given (``door``: a power door's DoorDrive, or None)."""
         self._logger = logger
         self.frame_id = frame_id
         self._reference_pub, self._velocity_pub = reference, velocity
@@ -659,6 +669,11 @@ class _Publisher(Listener):
         self._outputs = outputs
         self._lift_states = lift_states
         self._ignored_initial_floor = ignored_initial_floor
+        # A power door's travel and limits, in every ~/car_state (check-bag rebuilds from them).
+        self._door = {} if door is None else {
+            'door_travel': door.travel, 'door_max_velocity': door.limits.max_velocity,
+            'door_max_acceleration': door.limits.max_acceleration,
+            'door_max_jerk': door.limits.max_jerk}
         self._stream_messages = StreamMessages()  # a tick's messages, filled in place
 
     def _header(self, message, stamp_ns):
@@ -693,7 +708,8 @@ class _Publisher(Listener):
         reference = messages.fill(r, now_ns, self.frame_id)
         self._reference_pub.publish(reference)
         self._velocity_pub.publish(messages.velocity)
-        self._outputs.tick(reference, lambda: (door.state(now_ns), door.fraction(now_ns)))
+        self._outputs.tick(reference, lambda: (door.state(now_ns), door.fraction(now_ns)),
+                           lambda: door.panel(now_ns))
 
     def car_state(self, status, now_ns):
         """Publish ~/car_state."""
@@ -702,7 +718,15 @@ class _Publisher(Listener):
             next_stoppable_floor=status.next_stoppable_floor,
             motion_state=_MOTION_STATES[status.direction], position=status.position,
             velocity=status.velocity, door_state=_DOOR_STATES[status.door],
-            fault=status.fault), now_ns))
+            fault=status.fault, door_position=status.door_position,
+            door_velocity=status.door_velocity, door_acceleration=status.door_acceleration,
+            **self._door), now_ns))
+
+    def door_motion_started(self, door, car_position):
+        """Send the ~/joint_trajectory of a power door's motion, the car held where it rests."""
+        self._outputs.door_motion_started(
+            trajectory_knots(door.motion), car_position,
+            Time(nanoseconds=door.start_ns).to_msg(), self.frame_id)
 
     def lift_state(self, lift, now_ns):
         """Publish Open-RMF's LiftState."""
