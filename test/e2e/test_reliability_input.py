@@ -29,6 +29,7 @@ from hypothesis import strategies as st
 from lift_kinematics import flight_time_table, journey_time, LiftLimits, plan_journey
 from lift_kinematics.cli import main as cli_main
 from lift_kinematics.car.measured import SETTING_NAMES
+from lift_kinematics.car.ratings import FOUR_JERK_NAMES
 from lift_kinematics.ros.node import LIMIT_NAMES, PARAMETERS
 from lift_kinematics_interfaces.msg import Journey as JourneyMsg
 from lift_kinematics_interfaces.msg import LiftReference
@@ -116,8 +117,13 @@ def library_answer(fields, parameters):
     if above:  # (inf is above a rating too)
         name = above[0]
         return None, period, None, [name, repr(limits[name]), 'rating', repr(parameters[name])]
+    # Four-jerk ratings (0: as max_jerk / max_acceleration; this request's max_jerk caps each
+    # jerk), docs/node.md "Four jerks and a deceleration limit".
+    four = {name: parameters.get(name, 0.0) for name in FOUR_JERK_NAMES}
+    four = {name: min(value, limits['max_jerk']) if name != 'max_deceleration' else value
+            for name, value in four.items() if value != 0.0}
     try:
-        journey = plan_journey(fields['distance'], LiftLimits(**limits))
+        journey = plan_journey(fields['distance'], LiftLimits(**limits, **four))
         if journey.sample_count(period) > parameters['max_samples']:
             return journey, period, None, ['max_samples']
         return journey, period, journey.sample_uniform(period), []
@@ -331,6 +337,12 @@ def test_parameter_updates_refused_or_applied(ros_probe, params_lift, capsys):
     def refused_or_applied(update):
         name, value, good = update
         note(f'set {name} = {value!r}')
+        # max_jerk is the largest jerk: a jerk rating above it (or max_jerk below one) is
+        # refused, whatever its range allows.
+        jerks = [current[jerk] for jerk in FOUR_JERK_NAMES[:4]]
+        if good and ((name in FOUR_JERK_NAMES[:4] and value > current['max_jerk'])
+                     or (name == 'max_jerk' and value < max(jerks))):
+            good = False
         (result,) = ros_probe.set_parameters(node, **{name: value})
         assert result.successful == good, result.reason
         if good:
