@@ -196,7 +196,8 @@ def test_cli_transcript_matches(transcript):
     assert 'Traceback' not in done.stderr
     if bad:
         assert expected[-1].startswith(f'lift-kinematics {arguments[0]}: error: ')
-        assert (expected[0].startswith('usage: ')) == (len(expected) == 2)
+        # argparse's usage (wrapped as it grows long), then the error; or the error alone.
+        assert (expected[0].startswith('usage: ')) == (len(expected) > 1)
 
 
 def test_cli_synopsis_lists_every_bag_option():
