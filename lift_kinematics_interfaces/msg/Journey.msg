@@ -28,7 +28,7 @@ float64 max_velocity        # v: velocity limit used (m/s)
 float64 max_acceleration    # a: acceleration limit used (m/s^2)
 float64 max_jerk            # j: jerk limit used (m/s^3)
 # The four jerks and the deceleration limit used (issue 24): each the value the motion used,
-# equal to max_jerk / max_acceleration where it has one jerk (0 in a bag of an older node).
+# equal to max_jerk / max_acceleration where it has one jerk (absent from an older node's bags).
 float64 jerk_start          # j1: jerk raising the acceleration from rest (m/s^3)
 float64 jerk_end_accel      # j2: jerk ending the acceleration at the peak speed (m/s^3)
 float64 jerk_start_decel    # j3: jerk starting the deceleration (m/s^3)
