@@ -13,7 +13,8 @@ Nothing here gates on time; the two ratios issue 8 asks for are printed with the
   (with the compiled quick path; the Python one, which a source tree without a build runs,
   is timed beside it);
 - ``Journey.sample`` over 10^6 sorted times against writing its five output arrays with
-  ``np.full``, goal full / sample >= 0.3.
+  ``np.full``, goal full / sample >= 0.6 (issue 28), and over the same times shuffled, goal
+  >= 0.3 (with the compiled ``_quick_plan.sample``; the Python reference is timed beside it).
 """
 
 import statistics
@@ -164,23 +165,25 @@ def write_five_arrays(size):
 
 
 def bench_sample(rounds, size):
-    """Print the rate of Journey.sample over sorted times relative to writing its outputs."""
-    journey = plan_journey(30.0, LIMITS)
-    times = np.linspace(0.0, journey.duration, size)
-    medians = interleaved(rounds, {
-        'sample': lambda: timed(journey.sample, times),
-        'full': lambda: timed(write_five_arrays, size),
-    })
-    wall = medians['sample'][0]
-    print(f'sample: {size / wall * 1e3:.1f} million samples/s ({wall / 1e6:.2f} ms for {size} '
-          f'sorted times, wall); five np.full {medians["full"][0] / 1e6:.2f} ms')
-    print(f'  ratio np.full / sample: {ratios(medians, "full", "sample")} (goal >= 0.3)')
+    """Print the rate of Journey.sample over sorted and unsorted times relative to writing
+    its outputs, compiled (when built) and in Python (journey._sample_python) side by side."""
+    plan = plan_journey(30.0, LIMITS)
+    compiled = journey._sample is not journey._sample_python
+    label = 'compiled' if compiled else 'NOT BUILT: in Python'
+    times = np.linspace(0.0, plan.duration, size)
     shuffled = np.random.default_rng(2).permutation(times)
-    unsorted = interleaved(max(rounds // 3, 1), {
-        'sample': lambda: timed(journey.sample, shuffled),
-        'full': lambda: timed(write_five_arrays, size)})
-    print(f'  unsorted times: {size / unsorted["sample"][0] * 1e3:.1f} million samples/s, '
-          f'ratio {ratios(unsorted, "full", "sample")}')
+    for name, grid, goal in (('sorted', times, 0.6), ('unsorted', shuffled, 0.3)):
+        medians = interleaved(rounds, {
+            'sample': lambda grid=grid: timed(plan.sample, grid),
+            'python': lambda grid=grid: timed(journey._sample_python, plan._pieces(), grid),
+            'full': lambda: timed(write_five_arrays, size),
+        })
+        wall = medians['sample'][0]
+        print(f'sample, {size} {name} times: {size / wall * 1e3:.1f} million samples/s '
+              f'({wall / 1e6:.2f} ms, {label}; wall), in Python '
+              f'{medians["python"][0] / 1e6:.2f} ms; five np.full {medians["full"][0] / 1e6:.2f} ms')
+        print(f'  ratio np.full / sample: {ratios(medians, "full", "sample")} (goal >= {goal}); '
+              f'in Python {ratios(medians, "full", "python")}')
 
 
 def bench_journey_time(rounds, size):

@@ -13,7 +13,10 @@
  */
 #define PY_SSIZE_T_CLEAN
 #include <Python.h>
+#include <float.h>
 #include <math.h>
+#include <stdlib.h>
+#include <string.h>
 
 /* LiftLimits._quick_full_speed: its length and the position of each item (kinematics.py). */
 enum {
@@ -410,18 +413,340 @@ PyDoc_STRVAR(full_speed_journey_doc,
 "the quick path's range. lift_kinematics.plan.journey._full_speed_journey_python is the same\n"
 "function in Python.");
 
+/* Journey.sample compiled: journey._sample_python's arithmetic, sample by sample.
+ *
+ * Per sample: the jerk of the last phase boundary <= t, and the piece of the last start <= t
+ * (numpy.searchsorted(..., side='right') - 1, the unsorted path's look-up; numpy's take(-1)
+ * below every start), then u = (p*t + r) + q and A, V, D by Horner, constant term last: the
+ * operations of journey._evaluate_piece in its order (its sorted path's u = t + q and
+ * (r - t) + q, with p = +-1 and r = 0 for p > 0, are the same floats). The boundaries and
+ * starts together cut the time line into segments on which both look-ups are constant: one
+ * search a sample finds its segment, and a run of times in the same segment (sorted times:
+ * all of a segment's) is evaluated with that segment's constants in one tight loop.
+ */
+static int
+get_doubles(PyObject *object, Py_buffer *view, int writable, const char *name)
+{
+    if (PyObject_GetBuffer(object, view, PyBUF_C_CONTIGUOUS | PyBUF_FORMAT
+                           | (writable ? PyBUF_WRITABLE : 0)) < 0) {
+        return -1;
+    }
+    const char *format = view->format;
+    if (format[0] == '@' || format[0] == '=' || format[0] == '<') {
+        format++;
+    }
+    if (view->itemsize != sizeof(double) || format[0] != 'd' || format[1] != '\0') {
+        PyErr_Format(PyExc_TypeError, "sample: %s must hold float64", name);
+        PyBuffer_Release(view);
+        return -1;
+    }
+    return 0;
+}
+
+/* How many of the n non-decreasing values are <= t (numpy.searchsorted side='right'). */
+static inline Py_ssize_t
+count_at_or_below(const double *values, Py_ssize_t n, double t)
+{
+    if (n == 0) {
+        return 0;
+    }
+    const double *base = values;
+    while (n > 1) { /* branch-free: unsorted times make the branch a coin toss */
+        Py_ssize_t half = n / 2;
+        base = base[half] <= t ? base + half : base;
+        n -= half;
+    }
+    return (base - values) + (*base <= t);
+}
+
+static int
+non_decreasing(const double *values, Py_ssize_t n)
+{
+    for (Py_ssize_t i = 0; i < n; i++) {
+        if (isnan(values[i]) || (i > 0 && !(values[i - 1] <= values[i]))) {
+            return 0;
+        }
+    }
+    return 1;
+}
+
+/* Above this many samples the loop runs without the GIL. */
+#define SAMPLE_GIL_FREE 4096
+#define PIECE_SIZE 12
+
+/* One segment: times in [start, end) share the jerk and the piece's coefficients. */
+typedef struct {
+    double start, end, jerk, c[PIECE_SIZE];
+} Segment;
+
+/* segments[0] is below every value (and NaN's); segments[s + 1] starts at the s-th value of
+ * boundaries and starts merged. Returns how many (n_boundaries + n_pieces + 1). */
+static Py_ssize_t
+make_segments(const double *boundaries, Py_ssize_t n_boundaries, const double *jerks,
+              const double *starts, Py_ssize_t n_pieces, const double *pieces,
+              Segment *segments, double *cuts)
+{
+    Py_ssize_t ib = 0, is = 0, n = 0;
+    while (ib < n_boundaries || is < n_pieces) {
+        cuts[n++] = is == n_pieces || (ib < n_boundaries && boundaries[ib] <= starts[is])
+                        ? boundaries[ib++] : starts[is++];
+    }
+    for (Py_ssize_t s = 0; s <= n; s++) {
+        Segment *segment = &segments[s];
+        segment->start = s == 0 ? -INFINITY : cuts[s - 1];
+        segment->end = s == n ? INFINITY : cuts[s];
+        /* below every cut: no boundary and no start <= t */
+        Py_ssize_t phase = s == 0 ? 0 : count_at_or_below(boundaries, n_boundaries,
+                                                          segment->start);
+        Py_ssize_t k = s == 0 ? -1 : count_at_or_below(starts, n_pieces, segment->start) - 1;
+        segment->jerk = jerks[phase];
+        memcpy(segment->c, pieces + (k < 0 ? n_pieces - 1 : k) * PIECE_SIZE,
+               sizeof segment->c);
+    }
+    return n + 1;
+}
+
+/* Writes samples i0..i1-1 of one segment (a loop gcc vectorises). */
+static void
+sample_run(const double *restrict t, Py_ssize_t i0, Py_ssize_t i1, const Segment *segment,
+           double *restrict jerk, double *restrict acc, double *restrict vel,
+           double *restrict pos)
+{
+    const double *c = segment->c;
+    const double p = c[0], r = c[1], q = c[2], a0 = c[3], a1 = c[4], v0 = c[5], v1 = c[6];
+    const double v2 = c[7], d0 = c[8], d1 = c[9], d2 = c[10], d3 = c[11], j = segment->jerk;
+    for (Py_ssize_t i = i0; i < i1; i++) {
+        double u = t[i] * p;
+        u += r;
+        u += q;
+        jerk[i] = j;
+        acc[i] = u * a1 + a0;
+        vel[i] = (u * v2 + v1) * u + v0;
+        pos[i] = ((u * d3 + d2) * u + d1) * u + d0;
+    }
+}
+
+/* Finds a time's segment, count_at_or_below(cuts, n, t), on a uniform grid of buckets over
+ * [lo, hi) (the finite cuts). b(x) = (x - lo) * scale, clipped, never decreases in x, so a cut
+ * with b(cut) < b(t) is <= t and one with b(cut) > b(t) is > t: a bucket's count starts at
+ * the cuts of the buckets before it, and the one cut in it (if any) decides by a compare.
+ * A bucket holding two cuts or more, and times off the grid, are searched. */
+#define BUCKETS 1024
+typedef struct {
+    const double *cuts;
+    Py_ssize_t n;
+    double lo, hi, scale;
+    Py_ssize_t before[BUCKETS]; /* cuts in earlier buckets (or below lo) */
+    double inside[BUCKETS];     /* the bucket's one cut, inf for none, NaN for several */
+} Locator;
+
+static inline Py_ssize_t
+bucket_of(const Locator *locator, double t)
+{
+    Py_ssize_t b = (Py_ssize_t)((t - locator->lo) * locator->scale);
+    return b < BUCKETS ? b : BUCKETS - 1;
+}
+
+static void
+make_locator(Locator *locator, const double *cuts, Py_ssize_t n)
+{
+    locator->cuts = cuts;
+    locator->n = n;
+    Py_ssize_t first = 0;
+    while (first < n && !isfinite(cuts[first])) {
+        first++;
+    }
+    double lo = first < n ? cuts[first] : 0.0, hi = n > 0 ? cuts[n - 1] : 0.0;
+    double width = hi - lo, scale = BUCKETS / width;
+    if (!(isfinite(hi) && width > 0.0 && isfinite(width) && isfinite(scale))) {
+        lo = hi = scale = 0.0; /* no grid: every time is searched */
+    }
+    locator->lo = lo;
+    locator->hi = hi;
+    locator->scale = scale;
+    Py_ssize_t counts[BUCKETS] = {0}, below = 0;
+    for (int b = 0; b < BUCKETS; b++) {
+        locator->inside[b] = INFINITY;
+    }
+    for (Py_ssize_t m = 0; m < n; m++) {
+        double cut = cuts[m];
+        if (cut < lo) {
+            below++;
+        }
+        else if (cut < hi) {
+            Py_ssize_t b = bucket_of(locator, cut);
+            locator->inside[b] = counts[b]++ ? NAN : cut;
+        }
+    }
+    for (int b = 0; b < BUCKETS; b++) {
+        locator->before[b] = below;
+        below += counts[b];
+    }
+}
+
+static inline Py_ssize_t
+locate(const Locator *locator, double t)
+{
+    if (locator->lo <= t && t < locator->hi) {
+        Py_ssize_t b = bucket_of(locator, t);
+        double inside = locator->inside[b];
+        if (inside == inside) { /* not NaN: at most one cut in the bucket */
+            return locator->before[b] + (inside <= t);
+        }
+    }
+    return count_at_or_below(locator->cuts, locator->n, t); /* NaN too */
+}
+
+/* Samples per block: a block of times in order goes by runs, any other sample by sample. */
+#define BLOCK 256
+
+static Py_ssize_t
+sample_loop(const double *t, Py_ssize_t n, const Segment *segments, const double *cuts,
+            Py_ssize_t n_cuts, double *out)
+{
+    double *jerk = out, *acc = out + n, *vel = out + 2 * n, *pos = out + 3 * n;
+    Locator *locator = malloc(sizeof(Locator));
+    if (locator == NULL) {
+        return -1;
+    }
+    make_locator(locator, cuts, n_cuts);
+    Py_ssize_t bad = 0;
+    for (Py_ssize_t from = 0; from < n; from += BLOCK) {
+        Py_ssize_t to = from + BLOCK < n ? from + BLOCK : n;
+        int in_order = 1;
+        for (Py_ssize_t i = from + 1; i < to; i++) {
+            in_order &= t[i - 1] <= t[i];
+        }
+        if (in_order) { /* runs of times in one segment each */
+            for (Py_ssize_t i = from; i < to;) {
+                const Segment *segment = &segments[locate(locator, t[i])];
+                double start = segment->start, end = segment->end;
+                bad += !isfinite(t[i]);
+                Py_ssize_t stop = i + 1;
+                while (stop < to && t[stop] < end) { /* in order: t[stop] >= t[i] >= start */
+                    stop++;
+                }
+                /* The run's later times lie in [start, end), end <= inf: finite unless
+                 * start = -inf. */
+                for (Py_ssize_t k = i + 1; start == -INFINITY && k < stop; k++) {
+                    bad += !isfinite(t[k]);
+                }
+                sample_run(t, i, stop, segment, jerk, acc, vel, pos);
+                i = stop;
+            }
+            continue;
+        }
+        Py_ssize_t which[BLOCK];
+        for (Py_ssize_t i = from; i < to; i++) {
+            bad += !isfinite(t[i]);
+            which[i - from] = locate(locator, t[i]);
+        }
+        for (Py_ssize_t i = from; i < to; i++) {
+            const Segment *segment = &segments[which[i - from]];
+            const double *c = segment->c;
+            double u = t[i] * c[0];
+            u += c[1];
+            u += c[2];
+            jerk[i] = segment->jerk;
+            acc[i] = u * c[4] + c[3];
+            vel[i] = (u * c[7] + c[6]) * u + c[5];
+            pos[i] = ((u * c[11] + c[10]) * u + c[9]) * u + c[8];
+        }
+    }
+    free(locator);
+    return bad;
+}
+
+static PyObject *
+sample(PyObject *module, PyObject *const *args, Py_ssize_t nargs)
+{
+    (void)module;
+    static const char *names[] = {"times", "boundaries", "jerks", "starts", "pieces", "out"};
+    enum { TIMES, BOUNDARIES, JERKS, STARTS, PIECES, OUT, ARGS };
+    if (nargs != ARGS) {
+        PyErr_Format(PyExc_TypeError, "sample expected %d arguments, got %zd", ARGS, nargs);
+        return NULL;
+    }
+    Py_buffer views[ARGS];
+    int held = 0;
+    PyObject *result = NULL;
+    for (; held < ARGS; held++) {
+        if (get_doubles(args[held], &views[held], held == OUT, names[held]) < 0) {
+            goto done;
+        }
+    }
+    Py_ssize_t n = views[TIMES].len / 8, n_boundaries = views[BOUNDARIES].len / 8;
+    Py_ssize_t n_pieces = views[STARTS].len / 8;
+    if (views[JERKS].len / 8 != n_boundaries + 1 || n_pieces < 1
+            || views[PIECES].len / 8 != PIECE_SIZE * n_pieces || views[OUT].len / 8 != 4 * n) {
+        PyErr_SetString(PyExc_ValueError,
+                        "sample: needs jerks = boundaries + 1, pieces = 12 x starts >= 1, "
+                        "out = 4 x times");
+        goto done;
+    }
+    const double *boundaries = views[BOUNDARIES].buf, *starts = views[STARTS].buf;
+    if (!non_decreasing(boundaries, n_boundaries) || !non_decreasing(starts, n_pieces)) {
+        PyErr_SetString(PyExc_ValueError, "sample: boundaries and starts must not decrease (nor be NaN)");
+        goto done;
+    }
+    Py_ssize_t n_cuts = n_boundaries + n_pieces;
+    Segment *segments = PyMem_Malloc((n_cuts + 1) * sizeof(Segment));
+    double *cuts = PyMem_Malloc(n_cuts * sizeof(double));
+    if (segments == NULL || cuts == NULL) {
+        PyMem_Free(segments);
+        PyMem_Free(cuts);
+        PyErr_NoMemory();
+        goto done;
+    }
+    make_segments(boundaries, n_boundaries, views[JERKS].buf, starts, n_pieces,
+                  views[PIECES].buf, segments, cuts);
+    Py_ssize_t bad;
+    if (n > SAMPLE_GIL_FREE) {
+        Py_BEGIN_ALLOW_THREADS
+        bad = sample_loop(views[TIMES].buf, n, segments, cuts, n_cuts, views[OUT].buf);
+        Py_END_ALLOW_THREADS
+    }
+    else {
+        bad = sample_loop(views[TIMES].buf, n, segments, cuts, n_cuts, views[OUT].buf);
+    }
+    PyMem_Free(segments);
+    PyMem_Free(cuts);
+    if (bad < 0) {
+        PyErr_NoMemory();
+        goto done;
+    }
+    if (bad) {
+        PyErr_SetString(PyExc_ValueError, "sample times must be finite");
+        goto done;
+    }
+    result = Py_NewRef(Py_None);
+done:
+    while (held > 0) {
+        PyBuffer_Release(&views[--held]);
+    }
+    return result;
+}
+
+PyDoc_STRVAR(sample_doc,
+"sample($module, times, boundaries, jerks, starts, pieces, out, /)\n--\n\n"
+"Write J, A, V, D at times (s) into out (4 x len(times)), from a journey's _pieces(): its\n"
+"boundaries, jerks, starts and pieces (one row of 12 coefficients a piece); float64,\n"
+"C-contiguous. ValueError if a time is not finite. lift_kinematics.plan.journey._sample_python\n"
+"is the same function in Python.");
+
 static PyMethodDef quick_plan_methods[] = {
     {"full_speed_journey", (PyCFunction)(void (*)(void))full_speed_journey, METH_FASTCALL,
      full_speed_journey_doc},
     {"four_jerk_journey", (PyCFunction)(void (*)(void))four_jerk_journey, METH_FASTCALL,
      four_jerk_journey_doc},
+    {"sample", (PyCFunction)(void (*)(void))sample, METH_FASTCALL, sample_doc},
     {NULL, NULL, 0, NULL},
 };
 
 static struct PyModuleDef quick_plan_module = {
     PyModuleDef_HEAD_INIT,
     .m_name = "lift_kinematics.plan._quick_plan",
-    .m_doc = "plan_journey's quick path (condition A), compiled.",
+    .m_doc = "plan_journey's quick path and Journey.sample, compiled.",
     .m_size = -1,
     .m_methods = quick_plan_methods,
 };

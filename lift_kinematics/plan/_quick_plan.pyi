@@ -1,5 +1,6 @@
 # The compiled quick path's signature (_quick_plan.c), for the static type check: the same as
-# lift_kinematics.plan.journey._full_speed_journey_python's (and the four-jerk twin's).
+# lift_kinematics.plan.journey._full_speed_journey_python's (and the four-jerk twin's); and
+# Journey.sample's loop (journey._sample_python's arithmetic), writing into out.
 
 from lift_kinematics.plan.journey import FourJerkJourney, Journey
 
@@ -8,3 +9,6 @@ def full_speed_journey(journey_type: type[Journey], distance: object, limits: ob
 
 def four_jerk_journey(journey_type: type[FourJerkJourney], distance: object, limits: object,
                       /) -> FourJerkJourney | None: ...
+
+def sample(times: object, boundaries: object, jerks: object, starts: object, pieces: object,
+           out: object, /) -> None: ...

@@ -647,15 +647,32 @@ def _sample_uniform(journey, period, max_samples):
     return journey.sample(times)
 
 
-def _sample(pieces, time):
+def _sample_times(time):
+    """``time`` (s) as a float64 array, or ValueError('sample times must be finite')."""
+    try:
+        return np.asarray(time, dtype=np.float64)
+    except OverflowError:  # an int beyond float64
+        raise ValueError('sample times must be finite') from None
+
+
+def _sample_compiled(pieces, time):
+    """:func:`_sample_python` by the compiled ``_quick_plan.sample``: the same floats."""
+    times = _sample_times(time)
+    boundaries, jerks, starts, table = pieces
+    values = np.empty((4, times.size))  # J, A, V, D
+    _compiled_sample(np.ascontiguousarray(times.reshape(-1)), boundaries, jerks, starts,
+                     np.ascontiguousarray(table.T), values)
+    return Sample(times, *(row.reshape(times.shape) for row in values))
+
+
+def _sample_python(pieces, time):
     """Evaluate J, A, V and D at ``time`` (s) on a journey's ``pieces`` (``_pieces()``).
+
+    The reference of the compiled ``_quick_plan.sample`` (test/plan/test_sample_compiled.py).
 
     :raises ValueError: if any time is not finite
     """
-    try:
-        times = np.asarray(time, dtype=np.float64)
-    except OverflowError:  # an int beyond float64
-        raise ValueError('sample times must be finite') from None
+    times = _sample_times(time)
     t = times.reshape(-1)
     if not math.isfinite(t.sum()) and not np.all(np.isfinite(t)):
         raise ValueError('sample times must be finite')
@@ -781,9 +798,12 @@ def _four_jerk_journey_python(journey_type: type[FourJerkJourney], distance: obj
 try:  # the compiled quick path, which setup.py builds; without it, the same in Python
     from lift_kinematics.plan._quick_plan import (four_jerk_journey as _four_jerk_journey,
                                                   full_speed_journey as _full_speed_journey)
+    from lift_kinematics.plan._quick_plan import sample as _compiled_sample
+    _sample = _sample_compiled
 except ImportError:  # a source tree used without a build
     _full_speed_journey = _full_speed_journey_python
     _four_jerk_journey = _four_jerk_journey_python
+    _sample = _sample_python
 
 
 def _plan_any(distance, limits):
