@@ -165,8 +165,10 @@ def write_five_arrays(size):
 
 
 def bench_sample(rounds, size):
-    """Print the rate of Journey.sample over sorted and unsorted times relative to writing
-    its outputs, compiled (when built) and in Python (journey._sample_python) side by side."""
+    """Print Journey.sample's rate over sorted and unsorted times against writing its outputs.
+
+    Compiled (when built) and in Python (``journey._sample_python``), side by side.
+    """
     plan = plan_journey(30.0, LIMITS)
     compiled = journey._sample is not journey._sample_python
     label = 'compiled' if compiled else 'NOT BUILT: in Python'
@@ -181,7 +183,8 @@ def bench_sample(rounds, size):
         wall = medians['sample'][0]
         print(f'sample, {size} {name} times: {size / wall * 1e3:.1f} million samples/s '
               f'({wall / 1e6:.2f} ms, {label}; wall), in Python '
-              f'{medians["python"][0] / 1e6:.2f} ms; five np.full {medians["full"][0] / 1e6:.2f} ms')
+              f'{medians["python"][0] / 1e6:.2f} ms; five np.full '
+              f'{medians["full"][0] / 1e6:.2f} ms')
         print(f'  ratio np.full / sample: {ratios(medians, "full", "sample")} (goal >= {goal}); '
               f'in Python {ratios(medians, "full", "python")}')
 

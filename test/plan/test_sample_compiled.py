@@ -34,7 +34,8 @@ SAMPLE = _compiled_sample()
 def _journeys(seed, count):
     """Random one-jerk and four-jerk journeys: distances 1e-6..1e4 m, both signs, and 0."""
     rng = np.random.default_rng(seed)
-    journeys = [plan_journey(8.0, LiftLimits(2.5, 1.0, 2.0)), plan_journey(0.0, LiftLimits(2.5, 1.0, 2.0))]
+    paper = LiftLimits(2.5, 1.0, 2.0)
+    journeys = [plan_journey(8.0, paper), plan_journey(0.0, paper)]
     for _ in range(count):
         v, a, j = (10.0 ** rng.uniform(-2.0, 2.0, 3)).tolist()
         if rng.random() < 0.5:
@@ -147,7 +148,7 @@ def test_compiled_sample_on_random_tables_is_the_reference_per_sample_path():
 
 
 def _adversarial(rng):
-    """An argument for _quick_plan.sample: arrays of any shape, dtype, order, or not arrays."""
+    """Return an argument for _quick_plan.sample: any shape, dtype, order, or not an array."""
     size = int(rng.choice([0, 1, 2, 12, 13, 24, 100, 4097]))
     kind = int(rng.integers(0, 12))
     if kind == 0:
