@@ -12,7 +12,7 @@
 uint8 JOURNEY=1   # a ~/plan_journey journey started with start: true (from rest)
 uint8 GOAL=2      # a ~/go_to_floor goal taken while the car was at rest
 uint8 RETARGET=3  # a goal taken while the car moved: it replaces the motion the car was on
-uint8 CANCEL=4    # a cancelled goal: to the next stoppable floor, under the goal's limits
+uint8 CANCEL=4    # a canceled goal: to the next stoppable floor, under the goal's limits
 uint8 STOP=5      # ~/stop: the shortest jerk-limited stop, under the ratings
 
 std_msgs/Header header      # stamp: the motion's start on the node clock; frame_id: the shaft frame

@@ -6,17 +6,12 @@ import subprocess
 from support.constants import REPO
 
 BRITISH = re.compile(r'cancell(ed|ing)', re.IGNORECASE)
-# The interface package's comments are left to its next change (a rebuild of the interfaces).
-NOT_HERE = ('lift_kinematics_interfaces/',)
-
 
 def test_canceled_is_spelt_one_way():
     files = subprocess.run(['git', 'ls-files'], cwd=REPO, capture_output=True, text=True,
                            check=True).stdout.split()
     found = []
     for name in files:
-        if name.startswith(NOT_HERE):
-            continue
         try:
             text = (REPO / name).read_text(encoding='utf-8')
         except (UnicodeDecodeError, IsADirectoryError, FileNotFoundError):
