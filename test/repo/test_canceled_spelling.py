@@ -7,6 +7,7 @@ from support.constants import REPO
 
 BRITISH = re.compile(r'cancell(ed|ing)', re.IGNORECASE)
 
+
 def test_canceled_is_spelt_one_way():
     files = subprocess.run(['git', 'ls-files'], cwd=REPO, capture_output=True, text=True,
                            check=True).stdout.split()
