@@ -2,15 +2,19 @@
 
 ``lift_sim_node`` (trajectory mode, lockstep, the rope on: 3 Hz at the bottom floor) and the
 lift node under sim time; ``lift-kinematics record --joint-states /joint_states --imu
-/lift_sim/imu`` records an up run and a down run B1 <-> 1 (8.5 m at v = 1.6 m/s, 3.3 s of
-cruise: V95 is computed) at each of two tunings that exist
-today, the rated jerk j = 2 m/s^3 and a gentle j = 1 m/s^3 (the four independent jerks of
-issue 24 will be compared here once the node has them); ``ride-quality`` must find the four
-runs in each source and show the gentler jerk's lower maximum jerk and lower vertical
-vibration. Before each run and after the last the car rests :data:`REST_S` of sim time, as
-a measurement does (the doors open and close between runs; this car has none): the report's
-B0 and filters' settling, the ringing's decay and the rest gravity is taken from. The tables
-are printed ([measure]) for docs/ride_quality.md.
+/lift_sim/imu`` records an up run and a down run B1 <-> 1 (8.5 m at v = 1.6 m/s, 3 s of
+cruise: V95 is computed) at each of two tunings: one jerk, the rated j = 2 m/s^3, and four
+jerks (issue 24) with a gentle start and stop, j1 = j4 = 1 and j2 = j3 = 1.5 m/s^3 (ramps of
+1 s and 0.67 s at a = 1 m/s^2: about three and two periods of the rope's 3 Hz at B1, where a
+ramp leaves the car ringing least). ``ride-quality`` must find the four runs in each source,
+read each phase's jerk near its own tuning's (j1..j4 within 10 %: the rope's ringing adds its
+slope to the ramp's) and show the four jerks' lower vertical vibration: a jerk ramp of
+length T leaves the car ringing at f with an amplitude of about 2 j |sin(pi f T)| / (2 pi f),
+at most 2 j / (2 pi f), so the lower jerks, nearer whole periods, ring less. Before each run
+and after the last the car rests :data:`REST_S` of sim time, as a measurement does (the doors
+open and close between runs; this car has none): the report's B0 and filters' settling, the
+ringing's decay and the rest gravity is taken from. The tables are printed ([measure]) for
+docs/ride_quality.md.
 """
 
 import json
@@ -28,7 +32,10 @@ pytest_plugins = ('support.sim_process',)
 
 MASS, H = 1000.0, 40.0
 EA = MASS * (2 * math.pi * 3.0) ** 2 * (H - -4.0)  # 3 Hz at B1 (-4 m)
-TUNINGS = (2.0, 1.0)  # j, m/s^3
+# The goals' limits (m/s^3) and each phase's jerk j1..j4 they give: one jerk, then four.
+TUNINGS = (({'max_jerk': 2.0}, (2.0, 2.0, 2.0, 2.0)),
+           ({'jerk_start': 1.0, 'jerk_end_accel': 1.5, 'jerk_start_decel': 1.5,
+             'jerk_stop': 1.0}, (1.0, 1.5, 1.5, 1.0)))
 IMU = '/lift_sim/imu'
 REST_S = 2.5  # s of sim time at rest before each run and after the last: B0 and the settling
 FLOORS, SPEED = ('1', 'B1'), 1.6  # B1 <-> 1: 8.5 m; m/s
@@ -112,10 +119,10 @@ def test_two_tunings_on_a_rope_in_the_report(ros_probe, start_module_sim, start_
     try:
         assert ros_probe.spin_until(lambda: 'first message on /joint_states' in (
             tmp_path / 'record.log').read_text(), START_TIMEOUT_S)
-        for jerk in TUNINGS:
+        for limits, _ in TUNINGS:
             for floor in FLOORS:
                 rest()
-                result = go(floor, max_jerk=jerk, max_velocity=SPEED)
+                result = go(floor, max_velocity=SPEED, **limits)
                 assert result is not None and result.success, result
         rest()  # after the last stop (B3, the ringing)
     finally:
@@ -129,26 +136,31 @@ def test_two_tunings_on_a_rope_in_the_report(ros_probe, start_module_sim, start_
     out = capsys.readouterr().out
     result = json.loads(out)
     runs = result['runs']
-    report(capsys, 'ride quality, rope 3 Hz at B1, j = 2 then j = 1 m/s^3:\n' + text(result))
+    report(capsys, 'ride quality, rope 3 Hz at B1, j = 2 m/s^3, then j1..j4 = 1, 1.5, 1.5, '
+           '1 m/s^3:\n' + text(result))
     assert [run['direction'] for run in runs] == ['up', 'down'] * 2, out
     assert status == 0, out
-    rated, gentle = runs[:2], runs[2:]
+    rated, four = runs[:2], runs[2:]
     compared = 0
-    for fast, slow in zip(rated, gentle):
-        for run, jerk in ((fast, TUNINGS[0]), (slow, TUNINGS[1])):
+    for fast, slow in zip(rated, four):
+        for run, (_, jerks) in ((fast, TUNINGS[0]), (slow, TUNINGS[1])):
             assert set(run['sources']) == {'reference', 'measured', 'imu'}
-            assert run['closed_form']['max_jerk'] == jerk
+            assert run['closed_form']['jerks'] == list(jerks)
+            assert run['closed_form']['max_jerk'] == max(jerks)
             # The car on its rope rings about the reference: its jerk reads a little more.
             # A recording that lost samples in a run (a loaded machine's recorder; gaps up
-            # to 0.1 s are bridged, the notes say so) may leave the figure not computable:
+            # to 0.1 s are bridged, the notes say so) may leave a figure not computable:
             # then the run's missing says why, never silence.
             if _known(run, 'max_jerk'):
-                assert run['max_jerk'] == pytest.approx(jerk, rel=0.1)
+                assert run['max_jerk'] == pytest.approx(max(jerks), rel=0.1)
+            for phase, jerk in enumerate(jerks):
+                if _known(run, f'j{phase + 1}'):
+                    assert run['jerks'][phase] == pytest.approx(jerk, rel=0.1), (phase, run)
         # The vertical vibration where the acceleration is constant (the issue's z): the
-        # ringing each jerk phase leaves, less after the gentler jerk. The gentle run's
-        # constant-acceleration region is short (its 1 s ramps and their padding leave
-        # about 1.5 s of the cruise), and Wk's tail after the speed-up can keep its signal
-        # from crossing 0 there: then the figure is marked not computed, never invented.
+        # ringing each jerk phase leaves, less after the lower jerks. The four-jerk run's
+        # constant-acceleration region is shorter (its 1 s ramps and their padding), and
+        # Wk's tail after the speed-up can keep its signal from crossing 0 there: then the
+        # figure is marked not computed, never invented.
         if not _known(fast, 'vibration z'):
             continue
         assert fast['vibration']['z'] is not None, fast
@@ -172,16 +184,19 @@ def _known(run, figure):
     """Return True unless the run's figures are refused for a gap (asserted with its reason).
 
     A figure a lost stretch of samples leaves uncomputed is None, and the run's missing says
-    so: its own reason (``max_jerk: the 0.5 s window ...``) or the gap the run's figures were
-    refused for.
+    so: its own reason (``max_jerk: the 0.5 s window ...``, ``j2: ...``) or the gap the run's
+    figures were refused for.
     """
     refused = [why for why in run['missing'] if why.startswith(LOST)
                and why.endswith('within the run: its figures are not computed')]
     if refused:
         assert run['max_jerk'] is None and run['vibration']['z'] is None, run
         return False
-    if figure == 'max_jerk' and run['max_jerk'] is None:
-        assert any(why.startswith('max_jerk: the 0.5 s window at ') for why in run['missing'])
+    value = (run['max_jerk'] if figure == 'max_jerk' else run['jerks'][int(figure[1]) - 1]
+             if figure in ('j1', 'j2', 'j3', 'j4') else True)
+    if value is None:
+        assert any(why.startswith(f'{figure}: the 0.5 s window at ')
+                   for why in run['missing']), (figure, run['missing'])
         return False
     return True
 

@@ -88,6 +88,47 @@ def test_four_jerks_each_is_found_in_its_phase():
     assert f['max_velocity'] == pytest.approx(v, rel=1e-3)
 
 
+# Four distinct jerks and b apart from a (m/s^3, m/s^2; j1..j4 = 0.6, 1.2, 1.0, 0.8): every
+# ramp 0.6 s or longer (a / j1 1.67 s, a / j2 0.83 s, b / j3 0.8 s, b / j4 1 s), so a 0.5 s
+# window lies within each.
+FOUR_JERKS = LiftLimits(2.5, 1.0, 1.2, jerk_start=0.6, jerk_end_accel=1.2, jerk_start_decel=1.0,
+                        jerk_stop=0.8, max_deceleration=0.8)
+
+
+@pytest.mark.parametrize('distance', [30.0, -30.0])
+def test_a_four_jerk_journey_from_the_closed_form_at_1_khz(distance, capsys):
+    """A FourJerkJourney sampled at 1 kHz: each phase's jerk its own, to the stated 0.2 %.
+
+    The tolerance is the filter's overshoot of a ramp's slope at its start (0.12 % at most)
+    with margin, as for one jerk; the maximum acceleration is a + j1 I (the plateau entered by
+    j1) and the maximum deceleration b + j3 I.
+    """
+    limits = FOUR_JERKS
+    journey = plan_journey(distance, limits)
+    assert journey.case == 'full speed'
+    jerks = [0.6, 1.2, 1.0, 0.8]  # j1..j4, FOUR_JERKS's (j2 is max_jerk, stored as None)
+    t, force, position, start = journey_signal(journey, RATE)
+    run, f = figures_of(t, force, position, distance)
+    report(capsys, f'ride, four-jerk journey {distance:g} m (j1..j4 {jerks}, a 1, b 0.8): '
+           f'j1..j4 {[round(j, 6) for j in f["jerks"]]}, max jerk {f["max_jerk"]:.6f}, '
+           f'max acceleration {f["max_acceleration"]:.6f}, max deceleration '
+           f'{f["max_deceleration"]:.6f}, flight time {f["flight_time"]:.6f} s (closed form '
+           f'{journey.duration:.6f})')
+    assert run.direction == ('up' if distance > 0 else 'down')
+    for found, jerk in zip(f['jerks'], jerks):
+        assert found == pytest.approx(jerk, rel=2e-3)
+    assert f['max_jerk'] == pytest.approx(max(jerks), rel=2e-3)
+    assert f['max_acceleration'] == pytest.approx(1.0 + jerks[0] * OVERSHOOT, abs=2e-5)
+    assert f['max_deceleration'] == pytest.approx(0.8 + jerks[2] * OVERSHOOT, abs=2e-5)
+    assert 1.0 - 1e-9 <= f['a95_acceleration'] <= 1.0 + jerks[0] * OVERSHOOT
+    assert 0.8 - 1e-9 <= f['a95_deceleration'] <= 0.8 + jerks[2] * OVERSHOOT
+    assert abs(run.start - start) < 1.0 / RATE
+    assert f['flight_time'] == pytest.approx(journey.duration, abs=1.0 / RATE)
+    assert f['v95'] == pytest.approx(2.5, rel=1e-4)
+    assert f['distance'] == pytest.approx(abs(distance), rel=1e-3)
+    assert f['levelling'] == pytest.approx(0.0, abs=1e-9)
+
+
 @pytest.mark.parametrize('axis, weighting, frequency, gain', [
     (0, 'Wd', 2.0, 0.890), (1, 'Wd', 1.0, 1.011), (2, 'Wk', 8.0, 1.036),
     (2, 'Wk', 4.0, 0.967)])
