@@ -1,6 +1,6 @@
 """Benchmark four-jerk plans against one-jerk plans and ruckig; verify them at scale. Prints.
 
-Run: .venv/bin/python bench/bench_four_jerks.py [--quick]
+Run: .venv/bin/python bench/bench_four_jerks.py [--quick] [--plans]
 
 As bench_kinematics.py: every figure a ratio of things timed in the same run, interleaved
 round by round, median over the rounds, wall and this thread's CPU time. Nothing gates on
@@ -12,7 +12,10 @@ time; the ratio issue 24 asks for is printed with its goal:
   min_acceleration) as a cost reference, goal ruckig / ours >= 2; the one-jerk plan_journey
   beside them; on distances 0.01-100 m (mostly at full speed), at full speed only, and on
   0.01 m to the full-speed distance (none at full speed: the closed forms and the mixed
-  case's solver; the one-jerk plan's cases B and C take its full path, in Python);
+  case's solver; the one-jerk plan's cases B and C take its full path, in Python); and case
+  by case of the template (full speed; no cruise with both constant phases, with one, the
+  speed-up's or the slow-down's (FOUR and its mirror MIRROR), and with none) against ruckig
+  with the same limits (--plans: these plan timings only);
 - ``journey_time`` over 10^6 distances with four jerks and with one;
 - ``plan_move`` from moving states (on running four-jerk motions) to random targets with
   four jerks, with one jerk (the same states), and ruckig ``calculate`` to rest at the
@@ -39,6 +42,10 @@ from support.four_jerk_reference import compare, library_cases  # noqa: E402
 FOUR = LiftLimits(1.6, 0.6, 1.4, jerk_start=0.5, jerk_end_accel=1.4, jerk_start_decel=1.4,
                   jerk_stop=0.8, max_deceleration=0.5)
 ONE = LiftLimits(1.6, 0.6, 1.4)
+# FOUR's mirror in time (j1 <-> j4, j2 <-> j3, a <-> b): its mixed case has the constant
+# phase in the speed-up (FOUR's: in the slow-down).
+MIRROR = LiftLimits(1.6, 0.5, 1.4, jerk_start=0.8, jerk_end_accel=1.4, jerk_start_decel=1.4,
+                    jerk_stop=0.5, max_deceleration=0.6)
 
 
 def ruckig_inputs(distances, limits):
@@ -89,6 +96,41 @@ def bench_plans(rounds, count, low, high, label):
           f'ns, ruckig calculate {per["ruckig"]:.0f} ns (wall per call; cases {cases})')
     print(f'  ratio ruckig / four-jerk plan: {ratios(medians, "ruckig", "four")} (goal >= 2); '
           f'four / one jerk: {ratios(medians, "four", "one")}')
+
+
+def case_ranges(limits):
+    """(label, lowest, highest distance in m) of each case of ``limits``' template."""
+    template = limits._template
+    flat = 'speed-up' if template.flat_first is template.up else 'slow-down'
+    return [('full speed (cruise; both constant phases)', template.full_speed_distance,
+             100.0),
+            ('both flat (no cruise; both constant phases)', template.both_flat_from,
+             template.full_speed_distance),
+            (f'mixed (no cruise; constant phase in the {flat} only)',
+             template.both_ramps_below, template.both_flat_from),
+            ('both ramps (no cruise; no constant phase)', 0.001, template.both_ramps_below)]
+
+
+def bench_cases(rounds, count):
+    """Print, case by case of the template, ns per four-jerk plan and per ruckig calculate."""
+    print('plan_journey with four jerks against ruckig calculate, case by case (wall ns per '
+          f'call, median of {rounds} rounds; goal ruckig / ours >= 2):')
+    for name, limits in (('FOUR', FOUR), ('MIRROR', MIRROR)):
+        for label, low, high in case_ranges(limits):
+            distances = np.random.default_rng(2).uniform(low, high, count)
+            distances = np.minimum(np.maximum(distances, low),
+                                   np.nextafter(high, 0.0)).tolist()
+            assert {plan_journey(d, limits).case for d in distances} == {
+                label.split(' (')[0]}, label
+            inputs = ruckig_inputs(distances, limits)
+            medians = interleaved(rounds, {
+                'four': lambda: time_plans(distances, limits),
+                'ruckig': lambda: time_ruckig(inputs),
+            })
+            per = {key: value[0] / count for key, value in medians.items()}
+            print(f'  {name} {label}, {low:.3g}-{high:.3g} m: four jerks {per["four"]:.0f} '
+                  f'ns, ruckig {per["ruckig"]:.0f} ns; ruckig / ours '
+                  f'{ratios(medians, "ruckig", "four")}')
 
 
 def bench_journey_time(rounds, size):
@@ -179,6 +221,9 @@ def main():
     bench_plans(rounds, 20_000, 0.01, 100.0, 'distances 0.01-100 m')
     bench_plans(rounds, 20_000, full, 100.0, f'distances {full:.2f}-100 m (full speed)')
     bench_plans(rounds, 20_000, 0.01, full, f'distances 0.01-{full:.2f} m (no cruise)')
+    bench_cases(rounds, 20_000)
+    if '--plans' in sys.argv[1:]:
+        return
     bench_journey_time(rounds, 1_000_000)
     bench_moves(rounds, 2_000)
     verify(2_000 if quick else 10_000)

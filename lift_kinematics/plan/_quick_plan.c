@@ -54,6 +54,7 @@ static PyObject *quick_name; /* "_quick_full_speed", interned */
 static PyObject *four_name;  /* "_quick_four_jerks", interned */
 static PyObject *safe_type;  /* the last journey_type that tuple.__new__ accepted */
 static PyObject *safe_four_type; /* the same for four_jerk_journey */
+static PyObject *zero;           /* 0.0: the phases of zero length share it */
 
 /* Return 0 if tuple.__new__ may make a journey_type (as tp_alloc does here), else -1 with
  * its TypeError: not a type, not a tuple, or a tuple type of its own layout (a struct
@@ -259,52 +260,33 @@ mixed_root(double d, const double *flat, const double *ramp, double lo, double h
     return s;
 }
 
-/* A new FourJerkJourney of `distance`: its phases (7 doubles, or 6 Python floats and the
- * cruise `cruise` at index 3 when `given` is not NULL) and its other fields. */
+/* A new FourJerkJourney of `distance`: its phase lengths `items` (7 new references), its
+ * peaks (new references) and its other fields; NULL, every new reference released, if any
+ * of them is NULL or an allocation fails. */
 static PyObject *
 new_four_jerk_journey(PyTypeObject *journey_type, PyObject *distance, PyObject *limits,
-                      PyObject *condition, PyObject *const *given, PyObject *cruise,
-                      const double *lengths, PyObject *peak_up, PyObject *peak_down,
-                      PyObject *peak_velocity, PyObject *case_name)
+                      PyObject *condition, PyObject **items, PyObject *peak_up,
+                      PyObject *peak_down, PyObject *peak_velocity, PyObject *case_name)
 {
-    PyObject *phases = PyTuple_New(PHASES);
-    if (phases == NULL) {
-        Py_XDECREF(cruise);
-        Py_XDECREF(peak_up);
-        Py_XDECREF(peak_down);
-        Py_XDECREF(peak_velocity);
-        return NULL;
-    }
-    int failed = 0;
+    int failed = peak_up == NULL || peak_down == NULL || peak_velocity == NULL;
     for (int i = 0; i < PHASES; i++) {
-        PyObject *item;
-        if (given != NULL) { /* the full-speed journey's: its lengths held, a new cruise */
-            item = i == 3 ? cruise : Py_NewRef(given[i]);
-        }
-        else {
-            item = PyFloat_FromDouble(lengths[i]);
-        }
-        if (item == NULL) {
-            failed = 1;
-            item = Py_NewRef(Py_None);
-        }
-        PyTuple_SET_ITEM(phases, i, item);
+        failed |= items[i] == NULL;
     }
-    /* References the journey takes over: the phases, and the peaks when new. */
-    if (failed || peak_up == NULL || peak_down == NULL || peak_velocity == NULL) {
-        Py_DECREF(phases);
+    PyObject *phases = failed ? NULL : PyTuple_New(PHASES);
+    PyObject *journey = phases == NULL ? NULL
+                        : journey_type->tp_alloc(journey_type, FOUR_JOURNEY_SIZE);
+    if (journey == NULL) {
+        Py_XDECREF(phases); /* still empty: its items are released below */
+        for (int i = 0; i < PHASES; i++) {
+            Py_XDECREF(items[i]);
+        }
         Py_XDECREF(peak_up);
         Py_XDECREF(peak_down);
         Py_XDECREF(peak_velocity);
         return NULL;
     }
-    PyObject *journey = journey_type->tp_alloc(journey_type, FOUR_JOURNEY_SIZE);
-    if (journey == NULL) {
-        Py_DECREF(phases);
-        Py_DECREF(peak_up);
-        Py_DECREF(peak_down);
-        Py_DECREF(peak_velocity);
-        return NULL;
+    for (int i = 0; i < PHASES; i++) {
+        PyTuple_SET_ITEM(phases, i, items[i]);
     }
     PyObject *fields[FOUR_JOURNEY_SIZE] = {
         Py_NewRef(distance), Py_NewRef(limits), Py_NewRef(condition), phases, peak_up,
@@ -318,6 +300,22 @@ new_four_jerk_journey(PyTypeObject *journey_type, PyObject *distance, PyObject *
     return journey;
 }
 
+/* A float object of x (a new reference): `held` or `other` itself if either holds x to the
+ * bit (a float the limits hold already: no allocation), else a new float; NULL if that
+ * fails. */
+static PyObject *
+float_of(double x, PyObject *held, PyObject *other)
+{
+    double h = PyFloat_AS_DOUBLE(held), o = PyFloat_AS_DOUBLE(other);
+    if (memcmp(&x, &h, sizeof x) == 0) {
+        return Py_NewRef(held);
+    }
+    if (memcmp(&x, &o, sizeof x) == 0) {
+        return Py_NewRef(other);
+    }
+    return PyFloat_FromDouble(x);
+}
+
 /* The four-jerk journey of `distance` at `quick`'s limits if it takes the quick path:
  * full speed up to the longest quick distance, and every case below full speed. */
 static PyObject *
@@ -327,17 +325,19 @@ quick_four_jerk_journey(PyTypeObject *journey_type, PyObject *distance, PyObject
     double full_speed = PyFloat_AS_DOUBLE(quick[FOUR_FULL_SPEED]);
     double longest = PyFloat_AS_DOUBLE(quick[FOUR_LONGEST]);
     double d = fabs(PyFloat_AS_DOUBLE(distance));
+    /* The full-speed journey's T1..T7, T4 a zero (a phase below full speed reuses them). */
+    PyObject *held[PHASES] = {quick[FOUR_T1], quick[FOUR_T2], quick[FOUR_T3], zero,
+                              quick[FOUR_T5], quick[FOUR_T6], quick[FOUR_T7]};
     if (full_speed <= d && d <= longest) {
-        PyObject *cruise = PyFloat_FromDouble(
-            (d - PyFloat_AS_DOUBLE(quick[FOUR_SPEED_CHANGE]))
-            / PyFloat_AS_DOUBLE(quick[FOUR_VELOCITY]));
-        if (cruise == NULL) {
-            return NULL;
+        PyObject *items[PHASES];
+        for (int i = 0; i < PHASES; i++) {
+            items[i] = Py_NewRef(held[i]);
         }
-        PyObject *given[PHASES] = {quick[FOUR_T1], quick[FOUR_T2], quick[FOUR_T3], NULL,
-                                   quick[FOUR_T5], quick[FOUR_T6], quick[FOUR_T7]};
+        Py_SETREF(items[3], PyFloat_FromDouble(
+            (d - PyFloat_AS_DOUBLE(quick[FOUR_SPEED_CHANGE]))
+            / PyFloat_AS_DOUBLE(quick[FOUR_VELOCITY])));
         return new_four_jerk_journey(
-            journey_type, distance, limits, quick[FOUR_CONDITION], given, cruise, NULL,
+            journey_type, distance, limits, quick[FOUR_CONDITION], items,
             Py_NewRef(quick[FOUR_PEAK_ACCELERATION]), Py_NewRef(quick[FOUR_PEAK_DECELERATION]),
             Py_NewRef(quick[FOUR_VELOCITY]), quick[FOUR_CASE]);
     }
@@ -384,10 +384,15 @@ quick_four_jerk_journey(PyTypeObject *journey_type, PyObject *distance, PyObject
     half_phases(down, vp, s, slow_down);
     double lengths[PHASES] = {speed_up[0], speed_up[1], speed_up[2], 0.0, slow_down[2],
                               slow_down[1], slow_down[0]};
+    PyObject *items[PHASES];
+    for (int i = 0; i < PHASES; i++) {
+        items[i] = float_of(lengths[i], held[i], zero);
+    }
     return new_four_jerk_journey(
-        journey_type, distance, limits, condition, NULL, NULL, lengths,
-        PyFloat_FromDouble(speed_up[3]), PyFloat_FromDouble(slow_down[3]),
-        PyFloat_FromDouble(vp), case_name);
+        journey_type, distance, limits, condition, items,
+        float_of(speed_up[3], quick[FOUR_PEAK_ACCELERATION], zero),
+        float_of(slow_down[3], quick[FOUR_PEAK_DECELERATION], zero),
+        float_of(vp, quick[FOUR_VELOCITY], zero), case_name);
 }
 
 static PyObject *
@@ -398,6 +403,31 @@ four_jerk_journey(PyObject *module, PyObject *const *args, Py_ssize_t nargs)
     return quick_path("four_jerk_journey", args, nargs, &safe_four_type, four_name,
                       FOUR_QUICK_SIZE, FOUR_CASE, FOUR_CONDITION, -1, quick_four_jerk_journey);
 }
+
+/* plan_journey's quick paths in one call: full_speed_journey's journey of journey_type, or,
+ * where that declines, four_jerk_journey's of four_jerk_type. */
+static PyObject *
+rest_journey(PyObject *module, PyObject *const *args, Py_ssize_t nargs)
+{
+    if (nargs != 4) {
+        PyErr_Format(PyExc_TypeError, "rest_journey takes 4 arguments (%zd given)", nargs);
+        return NULL;
+    }
+    PyObject *one[3] = {args[0], args[2], args[3]};
+    PyObject *journey = full_speed_journey(module, one, 3);
+    if (journey != Py_None) { /* a journey, or NULL with its error */
+        return journey;
+    }
+    Py_DECREF(journey);
+    PyObject *four[3] = {args[1], args[2], args[3]};
+    return four_jerk_journey(module, four, 3);
+}
+
+PyDoc_STRVAR(rest_journey_doc,
+"rest_journey($module, journey_type, four_jerk_type, distance, limits, /)\n--\n\n"
+"full_speed_journey(journey_type, distance, limits), or where it is None\n"
+"four_jerk_journey(four_jerk_type, distance, limits): plan_journey's quick paths in one\n"
+"call. lift_kinematics.plan.journey._rest_journey_python is the same function in Python.");
 
 PyDoc_STRVAR(four_jerk_journey_doc,
 "four_jerk_journey($module, journey_type, distance, limits, /)\n--\n\n"
@@ -739,6 +769,8 @@ static PyMethodDef quick_plan_methods[] = {
      full_speed_journey_doc},
     {"four_jerk_journey", (PyCFunction)(void (*)(void))four_jerk_journey, METH_FASTCALL,
      four_jerk_journey_doc},
+    {"rest_journey", (PyCFunction)(void (*)(void))rest_journey, METH_FASTCALL,
+     rest_journey_doc},
     {"sample", (PyCFunction)(void (*)(void))sample, METH_FASTCALL, sample_doc},
     {NULL, NULL, 0, NULL},
 };
@@ -763,10 +795,12 @@ PyInit__quick_plan(void)
         Py_CLEAR(quick_name);
         return NULL;
     }
-    PyObject *module = PyModule_Create(&quick_plan_module);
+    zero = PyFloat_FromDouble(0.0);
+    PyObject *module = zero == NULL ? NULL : PyModule_Create(&quick_plan_module);
     if (module == NULL) {
         Py_CLEAR(quick_name);
         Py_CLEAR(four_name);
+        Py_CLEAR(zero);
     }
     return module;
 }

@@ -730,11 +730,24 @@ def plan_journey(distance: float, limits: LiftLimits) -> RestJourney:
     # The quick path (issue 8 asks for a plan as quick as a ruckig calculate) takes a float
     # distance of condition A, most journeys in traffic studies and control loops; anything
     # else, errors included, takes the full path.
-    journey: RestJourney | None = _full_speed_journey(Journey, distance, limits)
-    if journey is None:  # the same for four jerks
-        journey = _four_jerk_journey(FourJerkJourney, distance, limits)
-        if journey is None:
-            journey = _plan_any(distance, limits)
+    # The same for four jerks, in the same call.
+    journey: RestJourney | None = _rest_journey(Journey, FourJerkJourney, distance, limits)
+    if journey is None:
+        journey = _plan_any(distance, limits)
+    return journey
+
+
+def _rest_journey_python(journey_type: type[Journey], four_jerk_type: type[FourJerkJourney],
+                         distance: object, limits: object) -> RestJourney | None:
+    """Return plan_journey's quick-path journey of ``distance`` m, or None.
+
+    :func:`_full_speed_journey_python`'s ``journey_type``, or where that is None,
+    :func:`_four_jerk_journey_python`'s ``four_jerk_type``. The reference of the compiled
+    ``_quick_plan.rest_journey`` (plan_journey's one call into the compiled quick paths).
+    """
+    journey: RestJourney | None = _full_speed_journey_python(journey_type, distance, limits)
+    if journey is None:
+        journey = _four_jerk_journey_python(four_jerk_type, distance, limits)
     return journey
 
 
@@ -796,13 +809,11 @@ def _four_jerk_journey_python(journey_type: type[FourJerkJourney], distance: obj
 
 
 try:  # the compiled quick path, which setup.py builds; without it, the same in Python
-    from lift_kinematics.plan._quick_plan import (four_jerk_journey as _four_jerk_journey,
-                                                  full_speed_journey as _full_speed_journey)
+    from lift_kinematics.plan._quick_plan import rest_journey as _rest_journey
     from lift_kinematics.plan._quick_plan import sample as _compiled_sample
     _sample = _sample_compiled
 except ImportError:  # a source tree used without a build
-    _full_speed_journey = _full_speed_journey_python
-    _four_jerk_journey = _four_jerk_journey_python
+    _rest_journey = _rest_journey_python
     _sample = _sample_python
 
 

@@ -19,25 +19,16 @@ from lift_kinematics.plan import journey as kinematics
 from lift_kinematics.plan.journey import FourJerkJourney, Journey, LiftLimits
 
 
-def _compiled_quick_path():
-    """Return the compiled full_speed_journey; fail (not skip) if it was not built."""
+def _compiled(name):
+    """Return the compiled _quick_plan function ``name``; fail (not skip) if it was not built."""
     try:
-        from lift_kinematics.plan._quick_plan import full_speed_journey
+        from lift_kinematics.plan import _quick_plan
     except ImportError as error:
         pytest.fail(f'lift_kinematics.plan._quick_plan is not built ({error}): run tools/setup.sh')
-    return full_speed_journey
+    return getattr(_quick_plan, name)
 
 
-def _compiled_four_jerk_quick_path():
-    """Return the compiled four_jerk_journey; fail if it was not built."""
-    try:
-        from lift_kinematics.plan._quick_plan import four_jerk_journey
-    except ImportError as error:
-        pytest.fail(f'lift_kinematics.plan._quick_plan is not built ({error}): run tools/setup.sh')
-    return four_jerk_journey
-
-
-QUICK = _compiled_quick_path()
+QUICK = _compiled('full_speed_journey')
 TWIN = kinematics._full_speed_journey_python
 
 
@@ -121,7 +112,7 @@ def test_a_quick_journey_is_the_full_paths_journey(seed):
 
 
 def test_plan_journey_uses_the_compiled_quick_path():
-    assert kinematics._full_speed_journey is QUICK
+    assert kinematics._rest_journey is _compiled('rest_journey')
 
 
 def test_plan_journey_is_the_same_with_the_python_quick_path(monkeypatch):
@@ -129,7 +120,7 @@ def test_plan_journey_is_the_same_with_the_python_quick_path(monkeypatch):
     distances = np.random.default_rng(7).uniform(-100.0, 100.0, 2_000).tolist()
     distances += [8.0, -8.0, 7.5, 8, np.float64(8.0), 1.0, 0.0]
     with_compiled = [_bits(kinematics.plan_journey(d, limits)) for d in distances]
-    monkeypatch.setattr(kinematics, '_full_speed_journey', TWIN)
+    monkeypatch.setattr(kinematics, '_rest_journey', kinematics._rest_journey_python)
     assert [_bits(kinematics.plan_journey(d, limits)) for d in distances] == with_compiled
     # The paper's example, through the quick path (condition A).
     assert kinematics.plan_journey(8.0, limits).switch_times.tolist() == pytest.approx(
@@ -245,7 +236,7 @@ def test_compiled_quick_path_keeps_reference_counts_when_it_declines():
 
 
 # The four-jerk quick path: _quick_plan.four_jerk_journey and its Python twin.
-QUICK_FOUR = _compiled_four_jerk_quick_path()
+QUICK_FOUR = _compiled('four_jerk_journey')
 TWIN_FOUR = kinematics._four_jerk_journey_python
 
 
@@ -358,5 +349,128 @@ def test_four_jerk_quick_path_keeps_reference_counts():
     assert [sys.getrefcount(value) for value in watched] == before
 
 
-def test_plan_journey_uses_the_compiled_four_jerk_quick_path():
-    assert kinematics._four_jerk_journey is QUICK_FOUR
+def test_four_jerk_plan_journey_is_the_same_with_the_python_quick_path(monkeypatch):
+    """Every case, its thresholds and a float step either side: plan_journey to the bit."""
+    rng = np.random.default_rng(8)
+    cases = [(limits, distance) for limits in _four_jerk_limit_sets(20, 3)
+             for distance in _four_jerk_distances(limits, rng)]
+    with_compiled = [_outcome(kinematics.plan_journey, d, limits) for limits, d in cases]
+    monkeypatch.setattr(kinematics, '_rest_journey', kinematics._rest_journey_python)
+    assert [_outcome(kinematics.plan_journey, d, limits)
+            for limits, d in cases] == with_compiled
+    assert {outcome[1][-1] for outcome in with_compiled if outcome[0] == 'ok'} == {
+        'full speed', 'both flat', 'mixed', 'both ramps'}
+    assert sum(outcome[0] == 'error' for outcome in with_compiled) > 50  # NaN, inf, overlong
+
+
+# plan_journey's one call into both quick paths: _quick_plan.rest_journey and its twin.
+REST_TWIN = kinematics._rest_journey_python
+
+REST = _compiled('rest_journey')
+
+
+def _rest_bits(journey):
+    """_bits of a Journey, _four_bits of a FourJerkJourney, None of None."""
+    return _four_bits(journey) if type(journey) is FourJerkJourney else _bits(journey)
+
+
+@pytest.mark.parametrize('seed', range(2))
+def test_rest_journey_is_both_quick_paths_in_turn_to_the_bit(seed):
+    """One jerk and four, every threshold and a float step either side, both signs."""
+    rng = np.random.default_rng(400 + seed)
+    cases = [(limits, distance) for limits in _limit_sets(20, seed)
+             for distance in _distances(limits, rng)]
+    cases += [(limits, distance) for limits in _four_jerk_limit_sets(20, seed)
+              for distance in _four_jerk_distances(limits, rng)]
+    kinds = set()
+    for limits, distance in cases:
+        journey = REST(Journey, FourJerkJourney, distance, limits)
+        expected = QUICK(Journey, distance, limits)
+        if expected is None:
+            expected = QUICK_FOUR(FourJerkJourney, distance, limits)
+        assert _rest_bits(journey) == _rest_bits(expected), (limits, distance)
+        assert _rest_bits(journey) == _rest_bits(REST_TWIN(Journey, FourJerkJourney, distance,
+                                                           limits)), (limits, distance)
+        kinds.add(type(journey).__name__ if journey is None or type(journey) is Journey
+                  else journey.case)
+    assert kinds == {'NoneType', 'Journey', 'full speed', 'both flat', 'mixed', 'both ramps'}
+
+
+def test_four_jerk_quick_path_shares_the_full_speed_floats_it_repeats():
+    """Below full speed a phase equal to the full-speed journey's holds that very float."""
+    limits = _four_jerk_limit_sets(1, 0)[0]
+    both_flat, full = limits._template.both_flat_from, limits._quick_four_jerks
+    journey = REST(Journey, FourJerkJourney, both_flat, limits)
+    assert journey.case == 'both flat'
+    for i in (0, 2, 4, 6):  # the rise and fall of each flat half: its full-speed ones
+        assert journey.phase_times[i] is full[(5, 6, 7, None, 8, 9, 10)[i]]
+    assert journey.peak_acceleration is full[11] and journey.peak_deceleration is full[12]
+    ramps = REST(Journey, FourJerkJourney, 1e-3, limits)
+    assert ramps.phase_times[1] is ramps.phase_times[3] is ramps.phase_times[5]
+    assert ramps.phase_times[3].hex() == '0x0.0p+0'
+
+
+class _FuzzQuick:
+    """A limits-like object with given quick tuples (or none)."""
+
+    def __init__(self, one, four):
+        if one is not None:
+            self._quick_full_speed = one
+        if four is not None:
+            self._quick_four_jerks = four
+
+
+def _outcome(function, *args):
+    """('ok', bits) of a call's result, or ('error', type, message) of what it raised."""
+    try:
+        return 'ok', _rest_bits(function(*args))
+    except Exception as error:  # noqa: BLE001 - the fuzz compares whatever is raised
+        return 'error', type(error), str(error)
+
+
+def test_rest_journey_fuzz_never_crashes_and_matches_both_quick_paths():
+    """Random and adversarial arguments: rest_journey does what the two calls in turn do."""
+    rng = np.random.default_rng(9)
+    one, four = LiftLimits(2.5, 1.0, 2.0), _four_jerk_limit_sets(1, 0)[0]
+    pool = [0.0, -0.0, 1.0, -1.0, 8.0, math.inf, -math.inf, math.nan, 1e308, 5e-324, 1, True,
+            None, 'A', (), [], object(), np.float64(2.0), _FloatSubclass(3.0)]
+    limits_pool = [one, four, None, _NoQuick(), _Raising(), object(), 8.0]
+    for _ in range(3_000):
+        size = int(rng.choice([0, 1, 7, 8, 9, 13, 14, 36, 37, 42, 43]))
+        base = list((four if rng.random() < 0.5 else one)._quick_four_jerks or
+                    four._quick_four_jerks)
+        items = [base[i] if i < len(base) and rng.random() < 0.8 else
+                 pool[int(rng.integers(len(pool)))] for i in range(size)]
+        quick = tuple(items) if rng.random() < 0.9 else items
+        choice = rng.random()
+        limits = (_FuzzQuick(quick[:8] if choice < 0.3 else None, quick) if choice < 0.7
+                  else limits_pool[int(rng.integers(len(limits_pool)))])
+        distance = (pool[int(rng.integers(len(pool)))] if rng.random() < 0.5
+                    else float(rng.uniform(-20.0, 20.0)))
+        types = [(Journey, FourJerkJourney), (Journey, FourJerkJourney), (list, FourJerkJourney),
+                 (Journey, None), (time.struct_time, FourJerkJourney)][int(rng.integers(5))]
+        compiled = _outcome(REST, *types, distance, limits)
+        first = _outcome(QUICK, types[0], distance, limits)
+        expected = (first if first[0] == 'error' or first[1] is not None
+                    else _outcome(QUICK_FOUR, types[1], distance, limits))
+        assert compiled == expected, (types, distance, quick)
+    for args in [(), (Journey, FourJerkJourney, 8.0), (Journey, FourJerkJourney, 8.0, one, 1)]:
+        with pytest.raises(TypeError, match=rf'rest_journey takes 4 arguments \({len(args)} '
+                                            r'given\)'):
+            REST(*args)
+
+
+def test_rest_journey_keeps_reference_counts():
+    """Many journeys of each case made and dropped: every held object's count as before."""
+    four = _four_jerk_limit_sets(1, 0)[0]
+    one = LiftLimits(2.5, 1.0, 2.0)
+    watched = [four, one, *{id(v): v for v in four._quick_four_jerks[:37]
+                            if type(v) is float}.values(),
+               *{id(v): v for v in one._quick_full_speed if type(v) is float}.values()]
+    before = [sys.getrefcount(value) for value in watched]
+    for distance in (0.0, 1e-3, 0.3, 2.0, 20.0, -20.0, math.nan, 1e300):
+        for limits in (four, one):
+            journeys = [REST(Journey, FourJerkJourney, distance, limits) for _ in range(300)]
+            del journeys
+    del limits
+    assert [sys.getrefcount(value) for value in watched] == before
