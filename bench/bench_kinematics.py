@@ -77,8 +77,8 @@ def time_plan_loop_python_quick_path(distances):
     """Time (wall, CPU; ns) the plan loop with the Python quick path instead of the compiled."""
     compiled = journey._rest_journey
     journey._rest_journey = journey._rest_journey_python
-    try:
-        return time_plan_loop(distances)
+    try:  # the Python plan_journey, which calls journey._rest_journey
+        return time_plan_loop(distances, plan=journey._plan_journey_python)
     finally:
         journey._rest_journey = compiled
 
@@ -151,7 +151,7 @@ def bench_plan_against_ruckig(rounds, count):
           f'{per_call["ruckig"]:.0f} ns/call; ruckig set target + calculate '
           f'{per_call["ruckig_set"]:.0f} ns/call (wall; {count} distances 0.01-100 m, median '
           f'of {rounds} rounds)')
-    compiled = journey._rest_journey is not journey._rest_journey_python
+    compiled = journey.plan_journey is not journey._plan_journey_python
     print(f'  ratio ruckig calculate / plan_journey: {ratios(medians, "ruckig", "ours")} '
           f'(goal >= 1; quick path {"compiled" if compiled else "in Python: NOT BUILT"}); '
           f'with set target: {ratios(medians, "ruckig_set", "ours")}')

@@ -423,6 +423,65 @@ rest_journey(PyObject *module, PyObject *const *args, Py_ssize_t nargs)
     return four_jerk_journey(module, four, 3);
 }
 
+/* plan_journey itself, compiled (bind_plan_journey gives it its types and reference): two
+ * positional arguments that a quick path takes make the journey here, anything else calls
+ * the reference, journey._plan_journey_python, with the same arguments. */
+static PyObject *plan_types[2];  /* Journey, FourJerkJourney */
+static PyObject *plan_reference; /* journey._plan_journey_python */
+
+static PyObject *
+plan_journey(PyObject *module, PyObject *const *args, Py_ssize_t nargs, PyObject *kwnames)
+{
+    if (plan_reference == NULL) {
+        PyErr_SetString(PyExc_RuntimeError, "plan_journey: bind_plan_journey was not called");
+        return NULL;
+    }
+    if (nargs == 2 && kwnames == NULL) {
+        PyObject *quick[4] = {plan_types[0], plan_types[1], args[0], args[1]};
+        PyObject *journey = rest_journey(module, quick, 4);
+        if (journey != Py_None) { /* a journey, or NULL with its error */
+            return journey;
+        }
+        Py_DECREF(journey);
+    }
+    return PyObject_Vectorcall(plan_reference, args, nargs, kwnames);
+}
+
+static PyObject *
+bind_plan_journey(PyObject *module, PyObject *const *args, Py_ssize_t nargs)
+{
+    (void)module;
+    if (nargs != 3) {
+        PyErr_Format(PyExc_TypeError, "bind_plan_journey takes 3 arguments (%zd given)",
+                     nargs);
+        return NULL;
+    }
+    if (check_journey_type(args[0], &safe_type) < 0
+            || check_journey_type(args[1], &safe_four_type) < 0) {
+        return NULL;
+    }
+    if (!PyCallable_Check(args[2])) {
+        PyErr_SetString(PyExc_TypeError, "reference must be callable");
+        return NULL;
+    }
+    Py_XSETREF(plan_types[0], Py_NewRef(args[0]));
+    Py_XSETREF(plan_types[1], Py_NewRef(args[1]));
+    Py_XSETREF(plan_reference, Py_NewRef(args[2]));
+    Py_RETURN_NONE;
+}
+
+PyDoc_STRVAR(plan_journey_doc,
+"plan_journey(distance, limits)\n--\n\n"
+"Plan the time-optimal journey of distance m (signed, up positive) under limits: a\n"
+"Journey, or for four-jerk limits a FourJerkJourney. The compiled quick paths\n"
+"(rest_journey), else lift_kinematics.plan.journey._plan_journey_python, the reference,\n"
+"whose docstring says more (its errors: ValueError for a distance that is not finite or a\n"
+"time that would overflow float64, TypeError for limits that are not a LiftLimits).");
+
+PyDoc_STRVAR(bind_plan_journey_doc,
+"bind_plan_journey($module, journey_type, four_jerk_type, reference, /)\n--\n\n"
+"Give plan_journey its journey types and the Python reference it falls back on.");
+
 PyDoc_STRVAR(rest_journey_doc,
 "rest_journey($module, journey_type, four_jerk_type, distance, limits, /)\n--\n\n"
 "full_speed_journey(journey_type, distance, limits), or where it is None\n"
@@ -771,6 +830,10 @@ static PyMethodDef quick_plan_methods[] = {
      four_jerk_journey_doc},
     {"rest_journey", (PyCFunction)(void (*)(void))rest_journey, METH_FASTCALL,
      rest_journey_doc},
+    {"plan_journey", (PyCFunction)(void (*)(void))plan_journey, METH_FASTCALL | METH_KEYWORDS,
+     plan_journey_doc},
+    {"bind_plan_journey", (PyCFunction)(void (*)(void))bind_plan_journey, METH_FASTCALL,
+     bind_plan_journey_doc},
     {"sample", (PyCFunction)(void (*)(void))sample, METH_FASTCALL, sample_doc},
     {NULL, NULL, 0, NULL},
 };

@@ -3,7 +3,9 @@
 # rest_journey's: both in one call, as _rest_journey_python); and
 # Journey.sample's loop (journey._sample_python's arithmetic), writing into out.
 
-from lift_kinematics.plan.journey import FourJerkJourney, Journey
+from typing import Callable
+
+from lift_kinematics.plan.journey import FourJerkJourney, Journey, LiftLimits
 
 def full_speed_journey(journey_type: type[Journey], distance: object, limits: object,
                        /) -> Journey | None: ...
@@ -13,6 +15,12 @@ def four_jerk_journey(journey_type: type[FourJerkJourney], distance: object, lim
 
 def rest_journey(journey_type: type[Journey], four_jerk_type: type[FourJerkJourney],
                  distance: object, limits: object, /) -> Journey | FourJerkJourney | None: ...
+
+def plan_journey(distance: float, limits: LiftLimits) -> Journey | FourJerkJourney: ...
+
+def bind_plan_journey(journey_type: type[Journey], four_jerk_type: type[FourJerkJourney],
+                      reference: Callable[[float, LiftLimits], Journey | FourJerkJourney],
+                      /) -> None: ...
 
 def sample(times: object, boundaries: object, jerks: object, starts: object, pieces: object,
            out: object, /) -> None: ...

@@ -808,10 +808,18 @@ def _four_jerk_journey_python(journey_type: type[FourJerkJourney], distance: obj
                                         case))
 
 
+_plan_journey_python = plan_journey
 try:  # the compiled quick path, which setup.py builds; without it, the same in Python
+    from lift_kinematics.plan._quick_plan import bind_plan_journey as _bind_plan_journey
+    from lift_kinematics.plan._quick_plan import plan_journey as _compiled_plan_journey
     from lift_kinematics.plan._quick_plan import rest_journey as _rest_journey
     from lift_kinematics.plan._quick_plan import sample as _compiled_sample
     _sample = _sample_compiled
+    # plan_journey compiled: the quick paths without a Python frame, else a call of the
+    # Python plan_journey above (the reference, kept as _plan_journey_python; its docstring
+    # is the documentation, and its errors are plan_journey's, messages included).
+    _bind_plan_journey(Journey, FourJerkJourney, _plan_journey_python)
+    plan_journey = _compiled_plan_journey
 except ImportError:  # a source tree used without a build
     _rest_journey = _rest_journey_python
     _sample = _sample_python

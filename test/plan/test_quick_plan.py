@@ -113,6 +113,33 @@ def test_a_quick_journey_is_the_full_paths_journey(seed):
 
 def test_plan_journey_uses_the_compiled_quick_path():
     assert kinematics._rest_journey is _compiled('rest_journey')
+    assert kinematics.plan_journey is _compiled('plan_journey')
+    assert kinematics._plan_journey_python.__name__ == 'plan_journey'
+
+
+def test_compiled_plan_journey_is_the_python_one_to_the_bit_and_in_its_errors():
+    """One jerk and four, every threshold +-3 ulps, bad inputs, keywords, wrong counts."""
+    rng = np.random.default_rng(11)
+    cases = [(limits, distance) for limits in _limit_sets(10, 5)
+             for distance in _distances(limits, rng)]
+    cases += [(limits, distance) for limits in _four_jerk_limit_sets(10, 5)
+              for distance in _four_jerk_distances(limits, rng)]
+    one = LiftLimits(2.5, 1.0, 2.0)
+    cases += [(limits, distance) for limits in (one, None, _NoQuick(), 8.0)
+              for distance in (8, True, np.float64(8.0), _FloatSubclass(8.0), '8', None, 8.0)]
+    compiled, python = kinematics.plan_journey, kinematics._plan_journey_python
+    errors = 0
+    for limits, distance in cases:
+        outcome = _outcome(compiled, distance, limits)
+        assert outcome == _outcome(python, distance, limits), (limits, distance)
+        errors += outcome[0] == 'error'
+    assert errors > 100
+    for args, kwargs in [((8.0,), {}), ((), {}), ((8.0, one, 1), {}),
+                         ((), {'distance': 8.0, 'limits': one}), ((8.0,), {'limits': one}),
+                         ((8.0,), {'distance': 8.0}), ((8.0, one), {'other': 1})]:
+        assert _outcome(compiled, *args, **kwargs) == _outcome(python, *args, **kwargs), (
+            args, kwargs)
+    assert _bits(compiled(limits=one, distance=8.0)) == _bits(python(8.0, one))
 
 
 def test_plan_journey_is_the_same_with_the_python_quick_path(monkeypatch):
@@ -121,7 +148,8 @@ def test_plan_journey_is_the_same_with_the_python_quick_path(monkeypatch):
     distances += [8.0, -8.0, 7.5, 8, np.float64(8.0), 1.0, 0.0]
     with_compiled = [_bits(kinematics.plan_journey(d, limits)) for d in distances]
     monkeypatch.setattr(kinematics, '_rest_journey', kinematics._rest_journey_python)
-    assert [_bits(kinematics.plan_journey(d, limits)) for d in distances] == with_compiled
+    assert [_bits(kinematics._plan_journey_python(d, limits))
+            for d in distances] == with_compiled
     # The paper's example, through the quick path (condition A).
     assert kinematics.plan_journey(8.0, limits).switch_times.tolist() == pytest.approx(
         [0.5, 2.5, 3.0, 3.2, 3.7, 5.7, 6.2], abs=1e-12)
@@ -356,7 +384,7 @@ def test_four_jerk_plan_journey_is_the_same_with_the_python_quick_path(monkeypat
              for distance in _four_jerk_distances(limits, rng)]
     with_compiled = [_outcome(kinematics.plan_journey, d, limits) for limits, d in cases]
     monkeypatch.setattr(kinematics, '_rest_journey', kinematics._rest_journey_python)
-    assert [_outcome(kinematics.plan_journey, d, limits)
+    assert [_outcome(kinematics._plan_journey_python, d, limits)
             for limits, d in cases] == with_compiled
     assert {outcome[1][-1] for outcome in with_compiled if outcome[0] == 'ok'} == {
         'full speed', 'both flat', 'mixed', 'both ramps'}
@@ -420,10 +448,10 @@ class _FuzzQuick:
             self._quick_four_jerks = four
 
 
-def _outcome(function, *args):
+def _outcome(function, *args, **kwargs):
     """('ok', bits) of a call's result, or ('error', type, message) of what it raised."""
     try:
-        return 'ok', _rest_bits(function(*args))
+        return 'ok', _rest_bits(function(*args, **kwargs))
     except Exception as error:  # noqa: BLE001 - the fuzz compares whatever is raised
         return 'error', type(error), str(error)
 
