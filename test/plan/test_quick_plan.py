@@ -502,3 +502,32 @@ def test_rest_journey_keeps_reference_counts():
             del journeys
     del limits
     assert [sys.getrefcount(value) for value in watched] == before
+
+
+def test_compiled_plan_journey_fuzz_matches_the_python_one():
+    """Random argument counts, types and keywords: the same outcome, never a crash."""
+    rng = np.random.default_rng(12)
+    compiled, python = kinematics.plan_journey, kinematics._plan_journey_python
+    pool = [8.0, -0.3, 0.0, math.nan, math.inf, 1e308, 8, None, 'x', np.float64(2.0),
+            _FloatSubclass(1.0), LiftLimits(2.5, 1.0, 2.0), _four_jerk_limit_sets(1, 0)[0],
+            _NoQuick(), _Raising(), _WrongQuick((1.0,) * 8)]
+    for _ in range(2_000):
+        args = [pool[int(i)] for i in rng.integers(len(pool), size=int(rng.integers(4)))]
+        names = [name for name in ('distance', 'limits', 'other') if rng.random() < 0.2]
+        kwargs = {name: pool[int(rng.integers(len(pool)))] for name in names}
+        assert _outcome(compiled, *args, **kwargs) == _outcome(python, *args, **kwargs), (
+            args, kwargs)
+
+
+@pytest.mark.parametrize('args, error, message', [
+    ((Journey, FourJerkJourney), TypeError, r'takes 3 arguments \(2 given\)'),
+    ((list, FourJerkJourney, print), TypeError, 'journey_type must be a subclass of tuple'),
+    ((Journey, time.struct_time, print), TypeError, 'is not safe'),
+    ((Journey, FourJerkJourney, 'not callable'), TypeError, 'reference must be callable'),
+])
+def test_bind_plan_journey_refuses_wrong_arguments_and_keeps_its_binding(args, error, message):
+    with pytest.raises(error, match=message):
+        _compiled('bind_plan_journey')(*args)
+    limits = LiftLimits(2.5, 1.0, 2.0)
+    assert _bits(kinematics.plan_journey(1.0, limits)) == _bits(
+        kinematics._plan_journey_python(1.0, limits))
