@@ -812,8 +812,12 @@ class Car:
         self.door = self.door.open(now_ns) if open_door else self.door.close(now_ns)
         ends = self.door.end_ns  # open, or closed
         where = f'floor {floor!r}' if floor else metres(position)
+        state = 'open' if open_door else 'closed'
+        if ends < now_ns:  # it was already so: no motion, nothing to wait for
+            return (f'door already {state} at {where} (since t = {ends * 1e-9:.9f} s on the '
+                    'node\'s clock)')
         return (f'door {"opening" if open_door else "closing"} at {where}: '
-                f'{"open" if open_door else "closed"} in {(ends - now_ns) * 1e-9:.1f} s '
+                f'{state} in {(ends - now_ns) * 1e-9:.1f} s '
                 f'(at t = {ends * 1e-9:.9f} s on the node\'s clock)')
 
     def door_to_level(self, now_ns: int) -> Optional[tuple[str, int]]:

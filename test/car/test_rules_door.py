@@ -168,6 +168,11 @@ def test_the_door_service_rules():
                                             "52.200000000 s on the node's clock)")
     # Closing from 0.4 open takes 0.4 * 3.0 s.
     assert car.door.when_closed() == T0 + NS + 1_200_000_000
+    # Asked again once it is so: said as it is, since when (not "closed in -0.8 s").
+    assert car.set_door(False, T0 + 3 * NS) == ("door already closed at floor 'G' (since t = "
+                                                "52.200000000 s on the node's clock)")
+    assert car.set_door(False, T0 + NS + 1_200_000_000).startswith(
+        "door closing at floor 'G': closed in 0.0 s")
     car.go_to_floor('g', '2', T0 + 5 * NS, open_door=True)
     with pytest.raises(Refused, match='the car is moving'):
         car.set_door(True, T0 + 6 * NS)

@@ -683,7 +683,8 @@ def test_garbage_and_missing_files_fail(tmp_path):
     assert report.problems == [f'{tmp_path / "nothing"} does not exist']
     (tmp_path / 'no_metadata').mkdir()
     report, _ = check_report(tmp_path / 'no_metadata')
-    assert 'has no metadata.yaml' in report.problems[0]
+    assert report.problems == [f'{tmp_path / "no_metadata"} holds no bag: no metadata.yaml and no '
+                               'storage file (.db3 or .mcap)']
 
 
 def test_corrupt_message_fails(recorded, tmp_path):
