@@ -80,6 +80,7 @@
     levelling_tolerance: 0.01   # a goal succeeds once the car is this close to the floor (m; lift standards: about +-10 mm)
     levelling_timeout: 1.0      # the car has this long after the reference arrived to level, else the goal is aborted (s)
     measurement_timeout: 0.5    # no measurement for longer than this is a fault (s, node clock)
+    door_lock_tolerance: 0.005  # with door_width > 0: the car starts only with every measured door panel this close to closed (m)
     # Before it serves, the node looks this long (wall s) for another node of its full name, and
     # as an RMF lift 1 s more for another lift of its rmf_lift_name, and refuses to start if
     # it finds one (docs/node.md); 0 skips the look.

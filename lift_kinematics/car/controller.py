@@ -281,7 +281,9 @@ class CarController:
     def _status(self, now_ns: int) -> CarStatus:
         """Return the car's CarStatus at ``now_ns``, the measured car's fault in it."""
         status = self._car.status(now_ns)
-        return status if self._measured is None else status._replace(fault=self._measured.fault)
+        if self._measured is None:
+            return status
+        return status._replace(fault=self._measured.fault or self._car.lock_wait(now_ns))
 
     @staticmethod
     def _said_form(status: CarStatus) -> CarStatus:
@@ -697,8 +699,12 @@ class CarController:
         raise error
 
     # ------------------------------------------------------------------ the measured car
-    def measured(self, position: float, velocity: float, stamp_ns: int) -> None:
+    def measured(self, position: float, velocity: float, stamp_ns: int,
+                 door: Optional[dict[str, float]] = None) -> None:
         """Take a measurement of the car: ``position`` m, ``velocity`` m/s at ``stamp_ns``.
+
+        ``door``: the measured door panels in it ({joint: travel m}), given to the car's
+        door lock (:mod:`lift_kinematics.car.door_lock`) if it has one.
 
         Ignored while the clock does not run. A ``stamp_ns`` of 0 (unstamped) is taken as
         now. The measured car (:class:`~lift_kinematics.car.measured.MeasuredCar`) decides:
@@ -721,6 +727,12 @@ class CarController:
             now_ns = self._now()
             if now_ns == 0 or self._closing:
                 return
+            lock = self._car.door_lock
+            if lock is not None:
+                before = lock.locked_since_ns
+                self._car.take_door_lock(door or {}, now_ns)
+                if lock.locked_since_ns != before:
+                    self._state_check_ns = 0  # the car state says the wait, or its end
             if m.waiting is START:
                 outside = outside_shaft(self.floors, position, m.settings.levelling_tolerance)
                 if outside:

@@ -46,6 +46,8 @@ DOOR_TYPES = {'center': 2, 'side': 1}
 # The door joints of each type (~/joint_states, ~/joint_trajectory, urdf/lift_car.urdf).
 DOOR_JOINTS = {'center': ('lift_car_door_left', 'lift_car_door_right'),
                'side': ('lift_car_door',)}
+# Every door type's joints: what a door joint may be named (the door lock, the simulator).
+DOOR_JOINT_NAMES = frozenset(name for joints in DOOR_JOINTS.values() for name in joints)
 # The door limits' defaults: RMF's simulated lifts give their doors 0.3 m/s and 0.1 m/s^2
 # (rmf_building_map_tools' lift door plugins); no standard gives a door jerk, so the jerk is
 # the paper's example's ratio: the acceleration builds in a / j = 0.5 s (1 m/s^2 at 2 m/s^3).
@@ -53,7 +55,8 @@ DOOR_MAX_VELOCITY = 0.3  # m/s
 DOOR_MAX_ACCELERATION = 0.1  # m/s^2
 DOOR_MAX_JERK = 0.2  # m/s^3
 # How far from closed (m) a panel may be for the door to count as locked (a door lock's
-# switch closes within a few mm): check-bag's --door-lock-tolerance default.
+# switch closes within a few mm): the door_lock_tolerance parameter's and check-bag's
+# --door-lock-tolerance default.
 DOOR_LOCK_TOLERANCE = 0.005
 # Widest clear opening accepted, m: a goods lift's door is at most a few metres.
 MAX_DOOR_WIDTH = 10.0

@@ -14,7 +14,8 @@ the sample period and the door times default to the library's
 from lift_kinematics.car.schema import (
     CAR, CAR_MOVES, DOOR_MOVES, NODE, OUTPUTS, Spec, STARTUP, STREAM)
 from lift_kinematics.car.door_motion import (
-    check_door_type, DOOR_MAX_ACCELERATION, DOOR_MAX_JERK, DOOR_MAX_VELOCITY, MAX_DOOR_WIDTH)
+    check_door_type, DOOR_LOCK_TOLERANCE, DOOR_MAX_ACCELERATION, DOOR_MAX_JERK,
+    DOOR_MAX_VELOCITY, MAX_DOOR_WIDTH)
 from lift_kinematics.plan import defaults
 from lift_kinematics.plan.door_times import check_door_time, MAX_DOOR_TIME
 
@@ -159,6 +160,11 @@ PARAMETERS = {
         1.0, 's', 600.0, 'time after the reference arrived for the car to level'),
     'measurement_timeout': _threshold(
         0.5, 's', 600.0, 'longest time without a measurement before it is a fault'),
+    'door_lock_tolerance': Spec(
+        type='double', default=DOOR_LOCK_TOLERANCE, unit='m', low=0.0, high=0.1,
+        low_open=True, applies=STARTUP,
+        description='with measured_joint_states and door_width > 0: the car starts a motion '
+        'only while every measured door panel is this close to closed (the door lock)'),
     'discovery_wait': Spec(
         type='double', default=DISCOVERY_WAIT_S, unit='s', low=0.0, high=60.0,
         applies=STARTUP,

@@ -35,6 +35,7 @@ from typing import Any, Hashable, Iterator, NamedTuple, Optional
 from lift_kinematics.plan.journey import LiftLimits, RestJourney
 from lift_kinematics.plan.move import MotionState, plan_move, plan_stop, stopping_position
 from lift_kinematics.car.door import CLOSED, Door, DoorState, OPEN
+from lift_kinematics.car.door_lock import DoorLock
 from lift_kinematics.car.door_motion import AnyDoor, door_panel, PanelDoor
 from lift_kinematics.plan.floors import Floors, ROUNDING_M, SHAFT_SLACK_M
 from lift_kinematics.plan.motion import CarMotion
@@ -276,6 +277,8 @@ class Car:
         # A goal's door opens only when told (:meth:`open_goal_door`): the controller, following
         # a measured car, opens it once that car is level at the floor.
         self.door_waits_level = False
+        # The measured door panels gate the car's starts (a power door, measured car), or None.
+        self.door_lock: Optional[DoorLock] = None
 
     # ------------------------------------------------------------------ queries
     def reference(self, now_ns: int) -> Reference:
@@ -360,7 +363,7 @@ class Car:
         goal, pending = self._goal, self._pending
         if pending is not None:
             assert pending.motion is not None  # a pending segment is a planned motion
-            left = (pending.start_ns - now_ns) * 1e-9 + pending.motion.duration
+            left = max(pending.start_ns - now_ns, 0) * 1e-9 + pending.motion.duration
         else:
             left = self.segment.remaining(now_ns)
         if goal is None or goal.canceled or goal.door != OPEN:
@@ -421,6 +424,9 @@ class Car:
         door = self.door.state(now_ns)
         if door != CLOSED:
             raise Refused(f'the door is {door}: a journey starts only with the door closed')
+        locked = self.lock_refusal()
+        if locked:
+            raise Refused(locked)
         try:
             resolve_limits(self.ratings, **limit_values(journey.limits))
         except ValueError as error:
@@ -545,7 +551,7 @@ class Car:
             start_ns = self.door.end_ns  # closed
         previous = self.segment
         self._begin(RETARGET if moving else GOAL, start_ns, state, motion, limits, target, floor)
-        if start_ns > now_ns:
+        if start_ns > now_ns or (not moving and self.lock_refusal()):  # or for the lock
             self.segment, self._pending = previous, self.segment
         self._goal = _Goal(token, floor, now_ns, door=OPEN if open_door else CLOSED)
         return None
@@ -898,10 +904,42 @@ class Car:
         return self.segment
 
     def _advance(self, now_ns: int) -> None:
-        """Start the motion that waited for the door once it is CLOSED (by ``now_ns``)."""
+        """Start the motion that waited for the door once it is CLOSED (by ``now_ns``).
+
+        With a :attr:`door_lock`, once it is locked too: at its planned instant if the lock
+        was taken by then, else at the instant the lock was taken (the car rested until then).
+        """
         pending = self._pending
-        if pending is not None and now_ns >= pending.start_ns:
-            self.segment, self._pending = pending, None
+        if pending is None or now_ns < pending.start_ns:
+            return
+        if self.door_lock is not None:
+            since_ns = self.door_lock.locked_since_ns
+            if since_ns is None or since_ns > now_ns:
+                return  # it waits for the lock
+            if since_ns > pending.start_ns:
+                pending = replace(pending, start_ns=since_ns)
+        self.segment, self._pending = pending, None
+
+    def lock_refusal(self) -> str:
+        """Return why the door lock keeps the car from starting ('' if it does not)."""
+        return '' if self.door_lock is None else self.door_lock.refusal()
+
+    def lock_wait(self, now_ns: int) -> str:
+        """Return the lock's text while a goal's motion waits for it at ``now_ns``, else ''."""
+        self._advance(now_ns)
+        pending = self._pending
+        if pending is None or now_ns < pending.start_ns:
+            return ''
+        return self.lock_refusal()
+
+    def take_door_lock(self, travels: dict[str, float], now_ns: int) -> None:
+        """Give the measured door panels ({joint: travel m}) at ``now_ns`` to the door lock.
+
+        A motion due by ``now_ns`` starts first (it was due under the lock as it was).
+        """
+        assert self.door_lock is not None  # the controller gives panels only with a lock
+        self._advance(now_ns)
+        self.door_lock.take(travels, now_ns)
 
     def _settle(self, now_ns: int) -> None:
         """End the goal the car served if it is done by ``now_ns``.

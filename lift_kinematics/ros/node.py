@@ -102,8 +102,10 @@ The measured car (``measured_joint_states``: a sensor_msgs/JointState topic; '' 
     reference arrived and the reference re-homes at the car; the door opens only with the
     measured car that close to the floor (``~/door`` refuses, giving the offset; a goal's
     ``open_door`` waits for it as arrival does); a simulator reset re-homes at
-    the first measurement stamped after the jump. The node refuses to start if the topic is
-    the one its own ``~/joint_states`` publishes to.
+    the first measurement stamped after the jump. With a power door (``door_width`` > 0)
+    the door joints there gate the car's starts (:mod:`lift_kinematics.car.door_lock`,
+    ``door_lock_tolerance``; a door joint missing: the commanded door is trusted). The node
+    refuses to start if the topic is the one its own ``~/joint_states`` publishes to.
 
 Parameters (one table: :data:`lift_kinematics.car.parameters.PARAMETERS`)
     Declared from it, each change checked against it and handed to who applies it (the
@@ -145,7 +147,8 @@ from lift_kinematics.car.rules import ABORTED, CANCELED, Car, Direction, Refused
 from lift_kinematics.car.startup import ignored_initial_floor, start_position, StartupError
 from lift_kinematics.car.controller import CarController, Listener
 from lift_kinematics.car.door import CLOSED, CLOSING, OPEN, OPENING
-from lift_kinematics.car.door_motion import make_door, PanelDoor
+from lift_kinematics.car.door_lock import DoorLock
+from lift_kinematics.car.door_motion import DOOR_JOINT_NAMES, make_door, PanelDoor
 from lift_kinematics.plan.floors import Floors
 from lift_kinematics.car.measured import MeasuredCar, SETTING_NAMES, Settings
 from lift_kinematics.ros.qos import (
@@ -250,6 +253,12 @@ def _aborted_goal(node, error, goal_handle):
                             journey_time=math.nan, measured_position=math.nan)
 
 
+def door_travels(message):
+    """Return the door joints' measured travels in a JointState message, {joint: m}."""
+    return {name: message.position[i] for i, name in enumerate(message.name)
+            if i < len(message.position) and name in DOOR_JOINT_NAMES}
+
+
 class LiftKinematicsNode(Node):
     """A lift car: ``~/go_to_floor``, ``~/stop``, ``~/plan_journey``, the reference stream.
 
@@ -275,6 +284,9 @@ class LiftKinematicsNode(Node):
         measured = None
         if self._measured_topic:
             measured = MeasuredCar(Settings(*(self._parameter(n) for n in SETTING_NAMES)))
+            if isinstance(car.door, PanelDoor):
+                car.door_lock = DoorLock(car.door.drive.joints,
+                                         self._parameter('door_lock_tolerance'))
             self._measured_topic = self._resolve_measured_topic()
         lift_name = self._parameter('rmf_lift_name')
         rmf = None
@@ -620,7 +632,8 @@ class LiftKinematicsNode(Node):
             index = message.name.index(self._joint_name)
             velocity = message.velocity[index] if index < len(message.velocity) else math.nan
             self._controller.measured(message.position[index], velocity,
-                                      Time.from_msg(message.header.stamp).nanoseconds)
+                                      Time.from_msg(message.header.stamp).nanoseconds,
+                                      door_travels(message))
         except (ValueError, IndexError) as error:
             self.get_logger().warning(
                 f'measured state skipped: {error} (joint {self._joint_name!r}, names '
