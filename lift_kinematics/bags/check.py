@@ -638,12 +638,12 @@ def _check_node(node, topics, measured, options, report):
             lost_ticks.append(check_velocity_topic(
                 stream, topic, np.array([m.data for m in topic.messages], dtype=np.float64),
                 restarts, references, options.tolerance, report))
-        lost_ticks.append(check_outputs(stream, car_only(topics, options.joint_name),
-                                        options, report, {
+        outputs = car_only(topics, options.joint_name)
+        lost_ticks.append(check_outputs(stream, outputs, options, report, {
             j.stamp_ns: j.planned for j in journeys.values()
             if j.planned is not None and j.trusted}, NodeReference(references)))
-        if 'velocity_command' in topics and topics['velocity_command'].messages:
-            topic = topics['velocity_command']
+        if 'velocity_command' in outputs and outputs['velocity_command'].messages:
+            topic = outputs['velocity_command']
             lost_ticks.append(check_velocity_topic(
                 stream, topic, command_values(topic, report), restarts, references,
                 options.tolerance, report, final_zero=True))

@@ -17,6 +17,8 @@ rest, ``plan_move`` from a moving state) to travel 0 or ``door_travel``. Then
 - each door motion's ``~/joint_trajectory`` (the car held: every point's car velocity 0,
   some panel position not 0) has the rebuilt motion's knots; the car's trajectories (the
   door held closed) are checked as every trajectory is;
+- each ``~/velocity_command`` message of one value a joint (the car's, then each
+  panel's) has its car's value checked as every command is; the panels' are not checked;
 - the car never moves while a panel is open by more than ``--door-lock-tolerance``
   (m; default :data:`~lift_kinematics.car.door_motion.DOOR_LOCK_TOLERANCE`, 5 mm): no
   ``~/reference`` set-point has a velocity or acceleration while the rebuilt panels are
@@ -33,7 +35,7 @@ import numpy as np
 from lift_kinematics.bags.read import num, out_of_tolerance, time_ns
 from lift_kinematics.car.door import CLOSING, OPENING
 from lift_kinematics.car.door_motion import (
-    DOOR_JOINTS, DOOR_LOCK_TOLERANCE, journey_ns, plan_panels)
+    DOOR_JOINTS, DOOR_LOCK_TOLERANCE, DOOR_TYPES, journey_ns, plan_panels)
 from lift_kinematics.plan.journey import LiftLimits
 from lift_kinematics.plan.knots import trajectory_knots
 from lift_kinematics.plan.move import MotionState
@@ -84,14 +86,27 @@ def _door_joints(names, joint_name):
     return None
 
 
+def power_door(topics):
+    """Return whether the node of ``topics`` has a power door (door_travel in ~/car_state)."""
+    states = topics['car_state'].messages if 'car_state' in topics else []
+    return bool(states) and all(getattr(m, 'door_travel', 0.0) > 0.0 for m in states)
+
+
 def car_only(topics, joint_name):
     """Return ``topics`` with ~/joint_states cut to the car's joint and without door motions.
 
     For :func:`.check_outputs.check_outputs`: a power door's joint states carry its joints
     after the car's, and its door motions' trajectories hold the car; both are checked here.
-    Messages naming no door joints are kept as they are (and checked there).
+    Messages naming no door joints are kept as they are (and checked there). A power door's
+    ~/velocity_command messages of one value a joint (the car's, then each panel's) are cut
+    to the car's (the panels' values are not checked).
     """
     cut = dict(topics)
+    if 'velocity_command' in topics and power_door(topics):
+        topic = topics['velocity_command']
+        messages = [SimpleNamespace(data=m.data[:1]) if len(m.data) - 1 in DOOR_TYPES.values()
+                    else m for m in topic.messages]
+        cut['velocity_command'] = _view(topic, messages, range(len(messages)))
     if 'joint_states' in topics:
         topic = topics['joint_states']
         messages = [SimpleNamespace(header=m.header, name=[joint_name],
@@ -137,10 +152,10 @@ def check_panels(stream, topics, options, report):
     :param options: check-bag's options (``tolerance``, ``joint_name``,
         ``door_lock_tolerance``)
     """
-    states = topics['car_state'].messages if 'car_state' in topics else []
-    if not states or not all(getattr(m, 'door_travel', 0.0) > 0.0 for m in states):
+    if not power_door(topics):
         report.info('  no power door (no door_travel in ~/car_state): panels not checked')
         return
+    states = topics['car_state'].messages
     door = DoorMotions(states)
     tolerance = options.tolerance
     problems, worst = [], 0.0

@@ -298,8 +298,10 @@ class LiftKinematicsNode(Node):
             rmf = RmfAdapter(lift_name, car.floors.names)
         # One lock orders what the car says and what the outputs send (see StandardOutputs).
         lock = threading.Condition()
-        door_joints = car.door.drive.joints if isinstance(car.door, PanelDoor) else ()
-        self._outputs = StandardOutputs(self, REFERENCE_QOS, lock, door_joints)
+        drive = car.door.drive if isinstance(car.door, PanelDoor) else None
+        self._outputs = StandardOutputs(self, REFERENCE_QOS, lock,
+                                        drive.joints if drive else (),
+                                        drive.width if drive else 0.0)
         self._publisher = self._build_publisher(car, measured, rmf)
         self._controller = CarController(
             car, lambda: self.get_clock().now().nanoseconds, self._publisher,

@@ -15,14 +15,18 @@
 ``~/joint_states`` (sensor_msgs/JointState)
     The reference car's position and velocity at every stream tick, stamped with the tick;
     with a power door, each panel's travel from closed (m, >= 0) and velocity too.
-``~/velocity_command`` (std_msgs/Float64MultiArray, one element)
+``~/velocity_command`` (std_msgs/Float64MultiArray, one element a joint)
     The reference velocity at every tick, for forward_command_controller /
-    JointGroupVelocityController ``~/commands``. They hold the last command, so a zero is
-    sent when the output is switched off and when the node shuts down.
+    JointGroupVelocityController ``~/commands``; with a power door each panel's velocity
+    after it, in ``~/joint_states``' order (lift_sim_node drives its panels with them).
+    They hold the last command, so zeros are sent when the output is switched off and when
+    the node shuts down.
 ``~/markers`` (visualization_msgs/MarkerArray, at most every MARKER_PERIOD_S of node time)
     The car at its reference position, coloured and labelled by its motion state, and its
-    door (a panel on the car's front, as wide as the door is shut, coloured by the door's
-    state, which the label says too), each time; the shaft and a labelled line at each
+    door on the car's front, coloured by the door's state (which the label says too): the
+    timed door one panel as wide as the door is shut; a power door its panels where they
+    are (:func:`place_panels`: a center door two, a side door one, each door_width / panels
+    wide, slid its travel from closed), each time; the shaft and a labelled line at each
     floor (parameter ``floor_heights``, if the node has it) when they change and every
     STATIC_PERIOD_S.
 
@@ -139,6 +143,35 @@ def place_door(marker, position, colour, fraction):
     return marker
 
 
+def panel_markers(door_joints, width):
+    """Return a power door's panel Markers (ids 0, 1, ...), each ``width`` / panels wide."""
+    panels = len(door_joints)
+    size = (width / panels, DOOR_SIZE[1], DOOR_SIZE[2])
+    markers = [_marker('door', index, Marker.CUBE, DOOR_COLOURS[CLOSED], size)
+               for index in range(panels)]
+    for marker in markers:
+        marker.pose.position.y = -0.5 * CAR_SIZE[1]
+    return markers
+
+
+def place_panels(markers, position, colour, travel, width):
+    """Place a power door's panel ``markers`` on the car at ``position`` (m), in place.
+
+    Across the front face (x), as urdf/lift_car.urdf's joints: closed, the panels share the
+    opening ``width`` (m: a center door's left one on -x, its right one on +x; a side
+    door's one centred); each slides ``travel`` (m, its travel from closed) outwards, the
+    left one towards -x, the others towards +x.
+    """
+    panels = len(markers)
+    for index, marker in enumerate(markers):
+        side = -1.0 if panels == 2 and index == 0 else 1.0
+        closed = 0.0 if panels == 1 else side * 0.25 * width
+        marker.pose.position.x = closed + side * travel
+        marker.pose.position.z = position + 0.5 * DOOR_SIZE[2]
+        marker.color = colour
+    return markers
+
+
 def floor_markers(floor_heights):
     """Return a line across the shaft and a text label for each floor height (m)."""
     half_x, half_y = 0.5 * CAR_SIZE[0] + SHAFT_MARGIN, 0.5 * CAR_SIZE[1] + SHAFT_MARGIN
@@ -159,14 +192,15 @@ def floor_markers(floor_heights):
 class StandardOutputs:
     """Publishers of the standard outputs of ``node`` and the messages they send."""
 
-    def __init__(self, node, stream_qos, lock, door_joints=()):
+    def __init__(self, node, stream_qos, lock, door_joints=(), door_width=0.0):
         """Create the publishers (``stream_qos`` for the per-tick and marker topics).
 
         The node must have declared ``joint_name`` and the switch parameters, hand their
         changes to :meth:`apply`, and call :meth:`tick` holding ``lock`` (a threading.Lock),
         which :meth:`apply` takes too: a switched-off velocity command's final 0 cannot be
         overtaken by a tick. ``door_joints``: a power door's joints (door_width > 0), in
-        ~/joint_states and ~/joint_trajectory after the car's.
+        ~/joint_states and ~/joint_trajectory after the car's; ``door_width`` (m) its clear
+        opening, which its panel markers share.
         """
         self._node = node
         self._lock = lock
@@ -185,13 +219,16 @@ class StandardOutputs:
         panels = len(self._door_joints)
         self._state = JointState(name=[self._joint_name, *self._door_joints],
                                  position=[0.0] * (1 + panels), velocity=[0.0] * (1 + panels))
-        self._command = Float64MultiArray(data=[0.0])
+        self._command = Float64MultiArray(data=[0.0] * (1 + panels))
         self._markers_ns = None  # stamp of the last markers sent, ns
         self._extent = None  # (lowest, highest) position the shaft marker spans, m
         # Kept and updated (see markers()): the car and its label, and the static markers.
         self._car = (_marker('car', 0, Marker.CUBE, COLOURS['at rest'], CAR_SIZE),
                      _marker('car_label', 0, Marker.TEXT_VIEW_FACING, COLOURS['at rest'],
-                             (0.0, 0.0, 0.35)), door_marker())
+                             (0.0, 0.0, 0.35)))
+        self._door_width = door_width
+        self._panels = panel_markers(self._door_joints, door_width) if self._door_joints \
+            else [door_marker()]
         self._colours = {state: ColorRGBA(**dict(zip('rgba', COLOURS[state])))
                          for state in ('at rest', 'up', 'down')}
         self._door_colours = {state: ColorRGBA(**dict(zip('rgba', colour)))
@@ -209,7 +246,7 @@ class StandardOutputs:
                     was = self._enabled[name]
                     self._enabled[name] = value
                     if name == SWITCHES['velocity_command'] and was and not value:
-                        self._command_pub.publish(Float64MultiArray(data=[0.0]))
+                        self._command_pub.publish(self._zero_command())
                 elif name == 'joint_name':
                     self._joint_name = value
                     self._state.name = [value, *self._door_joints]
@@ -255,17 +292,20 @@ class StandardOutputs:
         :param panel: returns a power door's panels' MotionState at the tick (travel from
             closed, m; m/s), called only with door joints
         """
+        doors = range(1, 1 + len(self._door_joints))
+        travel, speed = panel()[:2] if doors else (0.0, 0.0)
         if self._enabled[SWITCHES['joint_states']]:
             state = self._state
             state.header.stamp = reference.header.stamp
             state.position[0], state.velocity[0] = reference.position, reference.velocity
-            if self._door_joints:
-                travel, speed = panel()[:2]
-                for index in range(1, 1 + len(self._door_joints)):
-                    state.position[index], state.velocity[index] = travel, speed
+            for index in doors:
+                state.position[index], state.velocity[index] = travel, speed
             self._state_pub.publish(state)
         if self._enabled[SWITCHES['velocity_command']]:
-            self._command.data[0] = reference.velocity
+            command = self._command.data
+            command[0] = reference.velocity
+            for index in doors:
+                command[index] = speed
             self._command_pub.publish(self._command)
         if self._enabled[SWITCHES['markers']]:
             stamp = reference.header.stamp
@@ -274,13 +314,17 @@ class StandardOutputs:
             # Due, or the clock jumped back (a simulator restarted /clock).
             if last is None or not last <= now_ns < last + MARKER_PERIOD_S * NS_PER_S:
                 self._markers_ns = now_ns
-                self._marker_pub.publish(self.markers(reference, *door()))
+                self._marker_pub.publish(self.markers(reference, *door(), travel))
 
     def stop(self):
         """Send a zero velocity command (if that output is on) and wait for its acks."""
         if self._enabled[SWITCHES['velocity_command']]:
-            self._command_pub.publish(Float64MultiArray(data=[0.0]))
+            self._command_pub.publish(self._zero_command())
             self._command_pub.wait_for_all_acked(Duration(seconds=ZERO_COMMAND_ACK_TIMEOUT_S))
+
+    def _zero_command(self):
+        """Return a velocity command of 0 for every joint (the car's, the door's)."""
+        return Float64MultiArray(data=[0.0] * (1 + len(self._door_joints)))
 
     def _floor_heights(self):
         """Return the configured floor heights (m); none for a car without floors.
@@ -300,10 +344,11 @@ class StandardOutputs:
         else:
             self._extent = (min(self._extent[0], low), max(self._extent[1], high))
 
-    def markers(self, reference, door=CLOSED, fraction=0.0):
+    def markers(self, reference, door=CLOSED, fraction=0.0, travel=0.0):
         """Return the MarkerArray due at ``reference`` (its header's stamp and frame).
 
-        ``door`` is the door's state and ``fraction`` how far open it is (0.0 to 1.0).
+        ``door`` is the door's state and ``fraction`` how far open it is (0.0 to 1.0); with
+        door joints, ``travel`` is each panel's travel from closed (m).
         The car, its label and its door every time; the shaft and floors when they changed (after a
         DELETEALL if the floors did) and every STATIC_PERIOD_S, for an RViz that starts late.
         Messages are kept and updated: building and serialising markers is the costly part.
@@ -313,15 +358,19 @@ class StandardOutputs:
         stamp = reference.header.stamp
         now_ns = stamp.sec * NS_PER_S + stamp.nanosec
         state = motion_state(reference.velocity)
-        car, label, door_panel = self._car
+        car, label = self._car
         car.pose.position.z = reference.position + 0.5 * CAR_SIZE[2]
         label.pose.position.z = reference.position + CAR_SIZE[2] + 0.4
         car.color = label.color = self._colours[state]
         label.text = (f'journey {reference.journey_id}: {state}, '
                       f'{reference.position:.2f} m, {reference.velocity:+.2f} m/s, '
                       f'door {door}')
-        place_door(door_panel, reference.position, self._door_colours[door], fraction)
-        markers = [car, label, door_panel]
+        colour = self._door_colours[door]
+        if self._door_joints:
+            place_panels(self._panels, reference.position, colour, travel, self._door_width)
+        else:
+            place_door(self._panels[0], reference.position, colour, fraction)
+        markers = [car, label, *self._panels]
         key = (floors, self._extent, reference.header.frame_id)
         if key != self._static_key or not \
                 self._static_ns <= now_ns < self._static_ns + STATIC_PERIOD_S * NS_PER_S:

@@ -33,12 +33,24 @@ no travel limit then (a car ringing at an end floor would strike it: a real car 
 buffers beyond the end floors); its travel still bounds ``initial_position``. The measured
 car (position, velocity) is the car's joint; the effort is the motor's force on the sheave.
 
+The door panels (issue 26): each joint of the URDF named as a door joint
+(:data:`~lift_kinematics.car.door_motion.DOOR_JOINT_NAMES`: ``lift_car_door_left`` /
+``_right``, ``lift_car_door``) is a prismatic joint on the car, its position the panel's
+travel from closed, with a motor of its own (bounded by its URDF ``effort``) and the car's
+drive law on it, in the same mode and with the same natural frequency: trajectory, the
+quintic through the door joint's knots of the same trajectory (a trajectory without them
+holds the panels closed), with feed-forward m_p a_ref (m_p the panel's mass; gravity's
+share along its axis, 0 for a horizontal panel); velocity, the door joint's velocity command
+(:meth:`SimCar.set_velocity`'s ``doors``). The panels' masses are part of the car's
+(:attr:`SimCar.mass` is the car body's subtree): the URDF takes them from the car body.
+
 An accelerometer on the car floor (:mod:`lift_kinematics.sim.accelerometer`) samples the
 specific force every 1/``imu_rate`` s; :meth:`SimCar.take_imu` returns what it took.
 """
 
 import re
 
+from lift_kinematics.car.door_motion import DOOR_JOINT_NAMES
 from lift_kinematics.ros.topics import DEFAULT_JOINT_NAME
 from lift_kinematics.plan.knots import interpolate, Knots
 from lift_kinematics.sim.accelerometer import Accelerometer, add_accelerometer
@@ -56,6 +68,7 @@ DEFAULT_PHYSICS_RATE = 1000.0  # Hz
 # tracked the paper's 8 m journey to about 0.03 mm in trajectory mode.
 DEFAULT_NATURAL_FREQUENCY = 30.0
 ACTUATOR_NAME = 'lift_drive'
+DOOR_ACTUATOR_SUFFIX = '_drive'  # a door joint's motor: lift_car_door_left_drive, ...
 # Put before the URDF's links: MuJoCo's URDF import reads its compiler options at parse time
 # (setting them on the spec afterwards does nothing). No visuals (a headless simulation), and
 # the fixed shaft fused into the world body.
@@ -169,6 +182,8 @@ class SimCar:
         actuator.set_to_motor()
         actuator.ctrllimited = mujoco.mjtLimited.mjLIMITED_TRUE
         actuator.ctrlrange = [-self.force_limit, self.force_limit]
+        self.door_joints = tuple(j.name for j in spec.joints if j.name in DOOR_JOINT_NAMES)
+        door_limits = [_add_door_drive(spec, name) for name in self.door_joints]
         spec.option.timestep = self.step_ns / NS_PER_S
         spec.option.integrator = mujoco.mjtIntegrator.mjINT_IMPLICITFAST
         self._model = spec.compile()
@@ -200,6 +215,8 @@ class SimCar:
         self._kp, self._kd = loop_mass * w * w, 2.0 * loop_mass * w  # trajectory: PD
         self._kv, self._ki = 2.0 * loop_mass * w, loop_mass * w * w  # velocity: PI
         self.imu = Accelerometer(model, self.step_ns, imu_rate, imu_noise_density)
+        self._doors = [_DoorDrive(model, self._data, name, limit, float(natural_frequency))
+                       for name, limit in zip(self.door_joints, door_limits)]
         self.reset()
 
     # ------------------------------------------------------------------ state
@@ -217,6 +234,21 @@ class SimCar:
     def velocity(self):
         """The car's joint velocity, in m/s."""
         return float(self._data.qvel[self._dof])
+
+    @property
+    def door_positions(self):
+        """Each door joint's position (its panel's travel from closed), m, as door_joints."""
+        return [float(self._data.qpos[door.qpos]) for door in self._doors]
+
+    @property
+    def door_velocities(self):
+        """Each door joint's velocity, m/s, as door_joints."""
+        return [float(self._data.qvel[door.dof]) for door in self._doors]
+
+    @property
+    def door_efforts(self):
+        """Each door motor's force in the last step (N), as door_joints."""
+        return [float(self._data.actuator_force[door.actuator]) for door in self._doors]
 
     @property
     def effort(self):
@@ -239,57 +271,82 @@ class SimCar:
         # Velocity mode: the held command (m/s) and its integral, the commanded position (m).
         self._velocity_command = 0.0
         self._command_position = self.initial_position
+        for door in self._doors:  # closed, at rest, no command
+            door.velocity_command = door.command_position = 0.0
 
     # --------------------------------------------------------------- commands
-    def set_trajectory(self, knots, start_ns=0):
+    def set_trajectory(self, knots, start_ns=0, doors=None):
         """Follow ``knots`` from ``start_ns`` on (ns; 0: now), replacing what starts later.
 
         As joint_trajectory_controller: trajectories received earlier are followed until this
         one's start; one whose end lies in the past is refused.
 
         :param knots: :class:`~lift_kinematics.plan.knots.Knots` (see :func:`check_knots`)
+        :param doors: {door joint: Knots at the same times} (others ignored); a door joint
+            without them is held closed
         :return: the time its last point is reached (ns)
         :raises ValueError: in velocity mode, for bad knots, or a trajectory already ended
         """
         if self.command != 'trajectory':
             raise ValueError('this drive follows velocity commands, not trajectories')
         check_knots(knots)
+        doors = {name: knots for name, knots in (doors or {}).items()
+                 if name in self.door_joints}
+        for name, door_knots in doors.items():
+            check_knots(door_knots)
+            if not np.array_equal(door_knots.time_ns, knots.time_ns):
+                raise ValueError(f'door joint {name!r} needs a point at each time of the car')
         start_ns = int(start_ns) or self.time_ns
         end_ns = start_ns + int(knots.time_ns[-1])
         if end_ns < self.time_ns:
             raise ValueError(f'the trajectory ended at {end_ns * 1e-9:.9f} s, before now '
                              f'({self.time_ns * 1e-9:.9f} s)')
-        knots = Knots(*(np.array(x, dtype=dtype) for x, dtype in zip(
-            knots, (np.int64, np.float64, np.float64, np.float64))))
+        joints = {None: knots, **doors}  # None: the car's
+        joints = {name: Knots(*(np.array(x, dtype=dtype) for x, dtype in zip(
+            k, (np.int64, np.float64, np.float64, np.float64)))) for name, k in joints.items()}
         now_ns = self.time_ns
         kept = [(s, k) for s, k in self._trajectories if s < start_ns]
         # The one followed now and any starting later: older ones are done with.
         current = max((i for i, (s, _) in enumerate(kept) if s <= now_ns), default=0)
-        self._trajectories = kept[current:] + [(start_ns, knots)]
+        self._trajectories = kept[current:] + [(start_ns, joints)]
         return end_ns
 
-    def set_velocity(self, velocity):
-        """Hold velocity command ``velocity`` (m/s, finite) from now on."""
+    def set_velocity(self, velocity, doors=()):
+        """Hold velocity command ``velocity`` (m/s, finite) from now on.
+
+        :param doors: the door joints' velocity commands (m/s, as door_joints; none: those
+            held stay)
+        """
         if self.command != 'velocity':
             raise ValueError('this drive follows trajectories, not velocity commands')
-        if not np.isfinite(velocity):
-            raise ValueError(f'the velocity command must be finite, not {velocity!r}')
+        doors = list(doors)
+        if doors and len(doors) != len(self._doors):
+            raise ValueError(f'{len(doors)} door velocity commands for '
+                             f'{len(self._doors)} door joints')
+        if not all(np.isfinite(v) for v in [velocity, *doors]):
+            raise ValueError(f'the velocity command must be finite, not {[velocity, *doors]!r}')
         self._velocity_command = float(velocity)
+        for door, command in zip(self._doors, doors):
+            door.velocity_command = float(command)
 
-    def reference(self, t_ns):
+    def reference(self, t_ns, door=None):
         """Return the trajectory drive's p, v, a (arrays) at times ``t_ns`` (ns).
 
-        Before any trajectory: the initial position at rest.
+        The car's, or door joint ``door``'s. Before any trajectory: the initial position at
+        rest (a door joint: closed); a trajectory without the door joint holds it closed.
         """
         t_ns = np.atleast_1d(np.asarray(t_ns, dtype=np.int64))
-        p = np.full(t_ns.shape, self.initial_position)
+        p = np.full(t_ns.shape, self.initial_position if door is None else 0.0)
         v, a = np.zeros(t_ns.shape), np.zeros(t_ns.shape)
         starts = np.array([s for s, _ in self._trajectories], dtype=np.int64)
         active = np.searchsorted(starts, t_ns, side='right') - 1
         for index in np.unique(active[active >= 0]):
-            start_ns, knots = self._trajectories[index]
+            start_ns, joints = self._trajectories[index]
             now = active == index
-            p[now], v[now], a[now] = interpolate(knots, t_ns[now] - start_ns)
+            if door in joints:
+                p[now], v[now], a[now] = interpolate(joints[door], t_ns[now] - start_ns)
+            else:
+                p[now] = 0.0  # held closed
         return p, v, a
 
     # ---------------------------------------------------------------- physics
@@ -307,22 +364,30 @@ class SimCar:
             t_ns = self.time_ns + self.step_ns * np.arange(steps, dtype=np.int64)
             p_ref, v_ref, a_ref = (x.tolist() for x in self.reference(t_ns))
             feed, kp, kd = self._feed_mass, self._kp, self._kd
+            doors = [door.tracker(self.reference(t_ns, door.name)) for door in self._doors]
             for k in range(steps):
                 u = (feed * a_ref[k] + m_g + kp * (slope * p_ref[k] + offset - qpos[q])
                      + kd * (slope * v_ref[k] - qvel[dof]))
                 ctrl[0] = min(max(u, -limit), limit)
+                for track in doors:
+                    track(k)
                 step(first + k)
         else:
             v_cmd, kv, ki = self._velocity_command, self._kv, self._ki
             dt = self.step_ns / NS_PER_S
             command_position = self._command_position
+            doors = [door.follower(dt) for door in self._doors]
             for k in range(steps):
                 u = (m_g + kv * (slope * v_cmd - qvel[dof])
                      + ki * (slope * command_position + offset - qpos[q]))
                 ctrl[0] = min(max(u, -limit), limit)
+                for follow in doors:
+                    follow()
                 step(first + k)
                 command_position += v_cmd * dt
             self._command_position = command_position
+            for door, follow in zip(self._doors, doors):
+                door.command_position = follow.position()
         self._steps += steps
 
     def _stepper(self):
@@ -357,3 +422,68 @@ class SimCar:
         in the car's frame, x and y lateral, z along the joint (+g at rest).
         """
         return self.imu.take()
+
+
+def _add_door_drive(spec, name):
+    """Add door joint ``name``'s motor to ``spec``; return its force limit (URDF effort, N)."""
+    joint = spec.joint(name)
+    if joint.type != mujoco.mjtJoint.mjJNT_SLIDE:
+        raise ValueError(f'door joint {name!r} is not prismatic')
+    if joint.actfrclimited == mujoco.mjtLimited.mjLIMITED_FALSE or not joint.actfrcrange[1] > 0:
+        raise ValueError(f'door joint {name!r} has no effort limit')
+    limit = float(joint.actfrcrange[1])
+    actuator = spec.add_actuator(name=name + DOOR_ACTUATOR_SUFFIX, target=name,
+                                 trntype=mujoco.mjtTrn.mjTRN_JOINT)
+    actuator.set_to_motor()
+    actuator.ctrllimited = mujoco.mjtLimited.mjLIMITED_TRUE
+    actuator.ctrlrange = [-limit, limit]
+    return limit
+
+
+class _DoorDrive:
+    """One door panel's motor and the car's drive law on it (see the module docstring)."""
+
+    def __init__(self, model, data, name, limit, w):
+        """Find the joint and motor of door joint ``name``; gains from ``w`` (rad/s)."""
+        joint_id = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_JOINT, name)
+        self.name, self.limit, self._data = name, limit, data
+        self.qpos, self.dof = int(model.jnt_qposadr[joint_id]), int(model.jnt_dofadr[joint_id])
+        self.actuator = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_ACTUATOR,
+                                          name + DOOR_ACTUATOR_SUFFIX)
+        self.mass = float(model.body_subtreemass[model.jnt_bodyid[joint_id]])  # kg
+        mujoco.mj_forward(model, data)
+        self.gravity = float(-np.dot(model.opt.gravity, data.xaxis[joint_id]))  # along +axis
+        self.kp, self.kd = self.mass * w * w, 2.0 * self.mass * w  # trajectory: PD
+        self.kv, self.ki = 2.0 * self.mass * w, self.mass * w * w  # velocity: PI
+        self.velocity_command = self.command_position = 0.0
+
+    def tracker(self, reference):
+        """Return ``track(k)``: set the motor for step k of the reference arrays (p, v, a)."""
+        p_ref, v_ref, a_ref = (x.tolist() for x in reference)
+        qpos, qvel, ctrl, q, dof = self._data.qpos, self._data.qvel, self._data.ctrl, \
+            self.qpos, self.dof
+        m, m_g, kp, kd, limit, index = self.mass, self.mass * self.gravity, self.kp, self.kd, \
+            self.limit, self.actuator
+
+        def track(k):
+            u = m * a_ref[k] + m_g + kp * (p_ref[k] - qpos[q]) + kd * (v_ref[k] - qvel[dof])
+            ctrl[index] = min(max(u, -limit), limit)
+        return track
+
+    def follower(self, dt):
+        """Return ``follow()``: set the motor for one step of ``dt`` s on the velocity command.
+
+        ``follow.position()`` is the commanded position (the command's integral) reached.
+        """
+        qpos, qvel, ctrl, q, dof = self._data.qpos, self._data.qvel, self._data.ctrl, \
+            self.qpos, self.dof
+        v_cmd, m_g, kv, ki, limit, index = self.velocity_command, self.mass * self.gravity, \
+            self.kv, self.ki, self.limit, self.actuator
+        commanded = [self.command_position]
+
+        def follow():
+            u = m_g + kv * (v_cmd - qvel[dof]) + ki * (commanded[0] - qpos[q])
+            ctrl[index] = min(max(u, -limit), limit)
+            commanded[0] += v_cmd * dt
+        follow.position = lambda: commanded[0]
+        return follow

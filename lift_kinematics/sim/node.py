@@ -13,12 +13,17 @@ Interface
         another node name). A trajectory needs the joint's positions, velocities and
         accelerations, the first point at time_from_start 0; a zero stamp means now; one
         that ended before now is refused (a warning), as joint_trajectory_controller does.
-        A velocity command is held until the next one.
+        A velocity command is held until the next one. With door panels in the URDF
+        (:mod:`lift_kinematics.sim.car`), a trajectory's door joints drive them (a
+        trajectory without them holds them closed), and a velocity command of one value
+        per joint (the car's, then each door joint's, as ``joint_states`` orders them)
+        drives them too (one value: the car only, the panels hold their commands).
     ``/clock`` (rosgraph_msgs/Clock)
         The simulation time, every 1/``clock_rate`` of it, and whenever lockstep pauses.
     ``joint_states`` (sensor_msgs/JointState)
-        The measured joint (position, velocity, effort: the drive's force), stamped with the
-        simulation time, every 1/``joint_states_rate`` of it.
+        The measured joint (position, velocity, effort: the drive's force), then the URDF's
+        door joints (each panel's travel from closed, its velocity, its motor's force),
+        stamped with the simulation time, every 1/``joint_states_rate`` of it.
     ``~/imu`` (sensor_msgs/Imu)
         The accelerometer on the car floor (:mod:`lift_kinematics.sim.accelerometer`): the
         specific force (gravity included: +9.81 m/s^2 on z at rest) in the car's frame
@@ -229,8 +234,10 @@ class LiftSimNode(Node):
         self._period_ns = round(value['command_period'] * NS_PER_S)
         self._clock_pub = self.create_publisher(Clock, '/clock', CLOCK_QOS)
         self._states_pub = self.create_publisher(JointState, 'joint_states', JOINT_STATES_QOS)
-        self._state = JointState(name=[self._joint_name], position=[0.0], velocity=[0.0],
-                                 effort=[0.0])
+        joints = 1 + len(self.car.door_joints)
+        self._state = JointState(name=[self._joint_name, *self.car.door_joints],
+                                 position=[0.0] * joints, velocity=[0.0] * joints,
+                                 effort=[0.0] * joints)
         self._imu_pub = self.create_publisher(Imu, '~/imu', JOINT_STATES_QOS)
         self._imu = self._imu_message()
         # Lockstep: the lift node's ticks (its velocity commands) pace the simulation; in
@@ -333,8 +340,10 @@ class LiftSimNode(Node):
         self._on_rehomed(message)
         try:
             knots = self._knots(message)
+            doors = {name: self._knots(message, name) for name in self.car.door_joints
+                     if name in message.joint_names}
             start_ns = message.header.stamp.sec * NS_PER_S + message.header.stamp.nanosec
-            end_ns = self.car.set_trajectory(knots, start_ns)
+            end_ns = self.car.set_trajectory(knots, start_ns, doors)
         except ValueError as error:
             self.get_logger().warning(f'trajectory refused: {error}')
             return
@@ -343,11 +352,12 @@ class LiftSimNode(Node):
             wanted = -(-(end_ns + self._period_ns) // grid) * grid  # up to a /clock tick
             self._budget_ns = max(self._budget_ns, wanted)
 
-    def _knots(self, message):
-        """Return the Knots of this node's joint in ``message`` (ValueError if it lacks them)."""
-        if self._joint_name not in message.joint_names:
-            raise ValueError(f'no joint {self._joint_name!r} in {list(message.joint_names)}')
-        j = list(message.joint_names).index(self._joint_name)
+    def _knots(self, message, joint=None):
+        """Return the Knots of ``joint`` (None: this node's) in ``message`` (else ValueError)."""
+        joint = self._joint_name if joint is None else joint
+        if joint not in message.joint_names:
+            raise ValueError(f'no joint {joint!r} in {list(message.joint_names)}')
+        j = list(message.joint_names).index(joint)
         n = len(message.joint_names)
         points = message.points
         if any(len(point.positions) != n or len(point.velocities) != n
@@ -367,12 +377,14 @@ class LiftSimNode(Node):
             if not self._rehomed:
                 return
             self._on_tick()
-        if len(message.data) != 1:
+        joints = len(self._state.name)
+        if len(message.data) not in (1, joints):
             self.get_logger().warning(
-                f'velocity command refused: {len(message.data)} values for one joint')
+                f'velocity command refused: {len(message.data)} values for {joints} joints '
+                '(give 1, the car, or one a joint)')
             return
         try:
-            self.car.set_velocity(message.data[0])
+            self.car.set_velocity(message.data[0], message.data[1:])
         except ValueError as error:
             self.get_logger().warning(f'velocity command refused: {error}')
 
@@ -409,9 +421,10 @@ class LiftSimNode(Node):
         if now_ns >= self._next_states_ns:
             state = self._state
             state.header.stamp.sec, state.header.stamp.nanosec = divmod(now_ns, NS_PER_S)
-            state.position[0] = self.car.position
-            state.velocity[0] = self.car.velocity
-            state.effort[0] = self.car.effort
+            car = self.car
+            state.position = [car.position, *car.door_positions]
+            state.velocity = [car.velocity, *car.door_velocities]
+            state.effort = [car.effort, *car.door_efforts]
             self._states_pub.publish(state)
             self._state_sent = True
             self._next_states_ns = (now_ns // self._states_ns + 1) * self._states_ns
