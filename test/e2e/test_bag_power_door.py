@@ -3,14 +3,18 @@
 A real node with ``door_width`` (a center door, quick limits) recorded through a door cycle
 (a goal to floor 1 opening the door, a goal back to G): check-bag rebuilds both door motions
 from the car states at their start and passes the bag; the same bag with one joint state's
-panel moved by 1 mm, or one door trajectory's knot, fails there.
+panel moved by 1 mm, or one door trajectory's knot, fails there; with the closing said 1 s
+late (support.mutations.door_closed_late) it fails as a car that moved while the panels were
+open.
 """
 
 import dataclasses
 
 from lift_kinematics.ros import topics
 import pytest
+from support.bag_records import read_records, write_records
 from support.bags import check_report, copy_bag, fresh_lift, NODE, record_door_cycle
+from support.mutations import door_closed_late
 
 DOOR = {'door_width': 0.4, 'door_type': 'center', 'door_max_velocity': 0.5,
         'door_max_acceleration': 1.0, 'door_max_jerk': 10.0}
@@ -74,3 +78,14 @@ def test_a_door_trajectory_off_its_knots_fails(recorded, tmp_path):
     assert changed, text
     assert any('its points are not the knots of its door motion' in p
                for p in report.problems), text
+
+
+def test_a_car_that_moves_while_the_panels_are_open_fails(recorded, tmp_path):
+    records = read_records(recorded)
+    late = write_records(tmp_path / 'late', door_closed_late(1_000_000_000)(records))
+    report, text = check_report(late)
+    (moved,) = [p for p in report.problems if p.startswith(
+        '~/reference set-points that move while a door panel is open by more than the door '
+        'lock tolerance (')]
+    first = float(moved.split(': the panels ', 1)[1].split(' m open', 1)[0])
+    assert first > 0.005, text  # the car started with the rebuilt panels wide open

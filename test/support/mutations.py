@@ -414,6 +414,24 @@ def door_transition(code, nth=0, then=0):
     return pick
 
 
+def door_closed_late(delta_ns):
+    """Return a change that says a power door's last closing ``delta_ns`` later than it was.
+
+    The car states stamped from its CLOSING transition to its CLOSED one are stamped
+    ``delta_ns`` later (nothing else changes): check-bag rebuilds the closing from there, so
+    the car's motion that started at the real CLOSED instant moves while the rebuilt panels
+    are still open (issue 26's "the car never moved while the panels were open").
+    """
+    def change(records):
+        begin = _stamp(records[door_transition(3, nth=-1)(records)])  # DOOR_CLOSING
+        end = _stamp(records[door_transition(0, nth=-1)(records)])  # DOOR_CLOSED
+        for k in of_kind(records, 'car_state'):
+            if begin <= _stamp(records[k]) <= end:
+                records = _shift_stamp(records, k, delta_ns)
+        return records
+    return change
+
+
 def trajectory_of(journey_id):
     """Return a picker of the ~/joint_trajectory of motion ``journey_id``."""
     def pick(records):
