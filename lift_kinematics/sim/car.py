@@ -201,6 +201,12 @@ class SimCar:
         mujoco.mj_forward(model, self._data)
         # m/s^2: gravity's pull against the joint's +axis (9.81 for a joint along +z).
         self.gravity = float(-np.dot(model.opt.gravity, self._data.xaxis[joint_id]))
+        # N: the force that holds the car against gravity, m g. Without a rope it is
+        # MuJoCo's own gravity force on the car's joint (its bias at rest), the sum over the
+        # car's bodies (the body and its door panels), which may differ from m g by an ulp:
+        # the car at rest then stays exactly where it is.
+        self._weight = float(self._data.qfrc_bias[self._dof]) if not roped else \
+            self.mass * self.gravity
         self.rope = Rope(rope_stiffness, rope_damping, machine_room_height, self.mass,
                          self.gravity, self.upper) if roped else None
         driven_id = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_JOINT, driven)
@@ -357,7 +363,7 @@ class SimCar:
         data = self._data
         qpos, qvel, ctrl = data.qpos, data.qvel, data.ctrl
         q, dof = self._driven_qpos, self._driven_dof
-        limit, m_g = self.force_limit, self.mass * self.gravity
+        limit, m_g = self.force_limit, self._weight
         slope, offset = self._slope, self._offset
         step, first = self._stepper(), self._steps
         if self.command == 'trajectory':
