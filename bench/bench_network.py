@@ -1,6 +1,7 @@
 """Benchmark: the lift node across two hosts under packet loss and partitions (as root).
 
     python bench/bench_network.py [--loss 0 5 20 50] [--cuts 2 10] [--calls 20] [--domain 190]
+                                  [--rss-minutes 0] [--rss-loss 20]
 
 Two hosts are private network namespaces joined by a veth pair (``test/support/hosts.py``,
 Fast DDS on UDPv4, discovery over the subnet); the lift node runs on one, the clients of
@@ -12,14 +13,19 @@ sending to the result; and the ``~/reference`` stream as received on the far hos
 missing from the writer's sequence numbers (between the first and last received). For each
 partition length: one goal to 5 (18.5 m, 10.4 s) cut 1 s after its acceptance and again
 over its end (once if the first reaches so far: ``goal_cuts``): the result's delay, the
-``get_result`` asks, when feedback resumed. Prints figures, gates on nothing. Needs root,
-``ip`` and ``nft``.
+``get_result`` asks, when feedback resumed. With ``--rss-minutes M`` (> 0): a lossy run of M
+minutes under ``--rss-loss`` %, rounds of 20 plan calls and two goals (G to 5 and back) from
+the far host, the node's resident set size (``VmRSS`` of /proc) sampled every 10 s: printed
+after the first round, every minute and at the end, with the growth after the first round
+and its slope (least squares, kB/min). Prints figures, gates on nothing. Needs root, ``ip``
+and ``nft``.
 """
 
 import argparse
 from pathlib import Path
 import sys
 import tempfile
+import threading
 import time
 
 import numpy as np
@@ -31,6 +37,15 @@ from support.nodes import LiftNodeProcess  # noqa: E402
 
 NODE = '/bank/lift'
 RETRY = ('--timeout', 3.0, '--tries', 6)
+RSS_EVERY_S = 10.0  # s between samples of the node's resident set size
+
+
+def rss_kb(pid):
+    """Return the resident set size (kB) of process ``pid`` (VmRSS of /proc/PID/status)."""
+    for line in Path(f'/proc/{pid}/status').read_text().splitlines():
+        if line.startswith('VmRSS:'):
+            return int(line.split()[1])
+    raise RuntimeError(f'no VmRSS for process {pid}')
 
 
 def start_node(network, log_dir):
@@ -99,6 +114,47 @@ def cut_run(domain, cut_s, log_dir):
           f'first heal', flush=True)
 
 
+def rss_run(domain, minutes, percent, log_dir):
+    """Run rounds of plan calls and goals for ``minutes`` under loss; print the node's RSS."""
+    with Network(domain) as network:
+        node = start_node(network, log_dir)
+        network.set_loss(percent)
+        samples, done = [], threading.Event()  # (s since the start, kB)
+        started = time.monotonic()
+
+        def sample():
+            while not done.wait(RSS_EVERY_S if samples else 0.0):
+                samples.append((time.monotonic() - started, rss_kb(node.process.pid)))
+        sampler = threading.Thread(target=sample, daemon=True)
+        sampler.start()
+        rounds, calls, goals, first_round = 0, 0, 0, None
+        while time.monotonic() - started < minutes * 60.0:
+            plan = network['far'].client('plan', NODE, '--calls', 20, *RETRY,
+                                         '--linger', 0.5).result(timeout=600.0)['calls']
+            run = network['far'].client('goal', NODE, '--floors', '5', 'G', *RETRY,
+                                        '--result-timeout', 120.0).result(timeout=400.0)
+            rounds += 1
+            calls += sum(c['latency_s'] is not None for c in plan)
+            goals += sum(bool(g.get('result')) and g['result']['success']
+                         for g in run['goals'])
+            if first_round is None:
+                first_round = (time.monotonic() - started, rss_kb(node.process.pid))
+        done.set()
+        sampler.join()
+        end = (time.monotonic() - started, rss_kb(node.process.pid))
+        node.stop()
+    later = np.array([s for s in samples if s[0] >= first_round[0]] + [end])
+    slope = np.polyfit(later[:, 0] / 60.0, later[:, 1], 1)[0] if len(later) > 1 else 0.0
+    minute_marks = [f'{t / 60:.0f} min {kb / 1024:.1f}' for t, kb in samples
+                    if round(t) % 60 < RSS_EVERY_S and t >= 60.0]
+    print(f'rss {percent} % loss, {end[0] / 60:.1f} min, {rounds} rounds ({calls} calls '
+          f'answered, {goals} goals succeeded) | node RSS MiB: start {samples[0][1] / 1024:.1f}'
+          f', after the first round ({first_round[0]:.0f} s) {first_round[1] / 1024:.1f}, '
+          f'{", ".join(minute_marks)}, end {end[1] / 1024:.1f} | growth after the first '
+          f'round {(end[1] - first_round[1]) / 1024:+.1f} MiB, slope {slope:+.0f} kB/min '
+          f'({len(later)} samples)', flush=True)
+
+
 def main():
     """Parse the options; run every loss rate, then every partition length."""
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
@@ -106,11 +162,17 @@ def main():
     parser.add_argument('--cuts', type=float, nargs='*', default=[2.0, 10.0])
     parser.add_argument('--calls', type=int, default=20)
     parser.add_argument('--domain', type=int, default=190)
+    parser.add_argument('--rss-minutes', type=float, default=0.0,
+                        help='> 0: only the lossy run measuring the node\'s RSS')
+    parser.add_argument('--rss-loss', type=int, default=20)
     args = parser.parse_args()
     reason = unavailable()
     if reason:
         sys.exit(f'bench_network: {reason}')
     with tempfile.TemporaryDirectory() as log_dir:
+        if args.rss_minutes > 0:
+            rss_run(args.domain, args.rss_minutes, args.rss_loss, log_dir)
+            return
         for percent in args.loss:
             loss_run(args.domain, percent, args.calls, log_dir)
         for cut_s in args.cuts:

@@ -1,4 +1,4 @@
-"""The lift across two hosts on a bad network: loss, partitions, a measured car cut off.
+"""The lift across two hosts on a bad network: loss, partitions, a killed node, a lost car.
 
 The hosts are private network namespaces joined by a veth pair (``support/hosts.py``): the
 lift node on ``lift``, its clients (``support/net_client.py`` processes) on ``far``, Fast
@@ -8,14 +8,19 @@ partition that heals. What must hold (issue 27): every ``~/plan_journey`` call o
 that retries by docs/node.md's rule is answered exactly, none twice with different content;
 every ``~/go_to_floor`` goal ends with its exact result, its result asked for again while the
 network is cut, and its feedback resumes after the heal; a measured car cut off faults
-within ``measurement_timeout`` and the reference stops by itself, and the next goal succeeds.
+within ``measurement_timeout`` and the reference stops by itself, and the next goal succeeds;
+an RMF session cut by a partition converges after the heal, served once, no second session
+granted meanwhile, never a motion with the door open; the node SIGKILLed and restarted, the
+far clients' calls are answered again and a new goal succeeds.
 
-The default run keeps to 20 % loss and 2 s partitions (about a minute). 5 % and 50 % loss and
-10 s partitions run with ``LIFT_NETWORK_LONG=1`` (and in ``bench/bench_network.py``).
+The default run keeps to 20 % loss and 2 s partitions (four tests, 60-80 s on one worker of
+a busy machine). The plan calls alone at 5 %, 20 % and 50 % loss and the 10 s partition run
+with ``LIFT_NETWORK_LONG=1`` (and in ``bench/bench_network.py``).
 Needs root, ``ip``, ``unshare`` and ``nft``: otherwise every test is skipped saying which.
 """
 
 import os
+import signal
 import time
 
 from lift_kinematics.car.controller import CAR_STATE_CHECK_NS
@@ -38,7 +43,7 @@ START = FLOOR_HEIGHT[CONFIG_VALUES['initial_floor']]
 RETRY_TIMEOUT_S = 3.0  # docs/node.md's retry rule: no answer in 3 s, send again ...
 TRIES = 6  # ... up to 6 sends
 CALLS = 5
-SUCCEEDED, ABORTED = 4, 6  # action_msgs/GoalStatus
+UNKNOWN, SUCCEEDED, ABORTED = 0, 4, 6  # action_msgs/GoalStatus
 CAR_CUT_S = 2.0  # s the measured car's host is cut off (4 measurement_timeouts)
 MEASURED = '/car/joint_states'
 # s: what may pass, beyond measurement_timeout and the node's check period, between the last
@@ -47,6 +52,12 @@ SCHEDULING_S = 0.25
 # ns: how late after a motion's end its first set-point at rest may come: the stream's tick
 # on a busy machine (seen: 45 ms between set-points of the 100 Hz stream).
 STOP_SLACK_NS = 100_000_000
+LIFT = 'lift_1'  # the RMF lift's name
+ROBOT_A, ROBOT_B = 'tinyRobot/tinyRobot1', 'deliveryRobot/deliveryRobot1'  # RMF sessions
+STOPPED, DOOR_CLOSED = 0, 0  # lift_kinematics_interfaces/CarState's
+RESTART_LOSS = 20  # % of the datagrams lost while a node is killed and restarted
+ANSWER_IN_FLIGHT_S = 0.1  # s after a SIGKILL within which an answer may still arrive
+DOOR_OPEN_RMF = 2  # rmf_lift_msgs/LiftState.DOOR_OPEN
 
 
 def start_node(network, tmp_path, name='lift', **params):
@@ -72,6 +83,13 @@ def lift(network, tmp_path):
     process.stop().assert_clean(process.fqn)
 
 
+def assert_succeeded_at(goal, floor):
+    """Assert that a goal client's ``goal`` succeeded at ``floor``, exactly at its height."""
+    result = goal['result']
+    assert (result['status'], result['floor'], result['position']) == (
+        SUCCEEDED, floor, FLOOR_HEIGHT[floor]), goal
+
+
 def plan_calls(network, percent, calls=CALLS):
     """Run a retrying plan client on the far host under ``percent`` % loss; return its calls."""
     network.set_loss(percent)
@@ -94,26 +112,20 @@ def check_plan_calls(capsys, calls, label):
            f'{np.percentile(latencies, 50) * 1e3:.0f} ms, max {latencies.max() * 1e3:.0f} ms')
 
 
-@pytest.mark.parametrize('percent', [20, pytest.param(5, marks=LONG),
-                                     pytest.param(50, marks=LONG)])
+@pytest.mark.parametrize('percent', [pytest.param(percent, marks=LONG)
+                                     for percent in (5, 20, 50)])
 def test_plan_calls_under_loss(network, lift, capsys, percent):
-    """Every call of a retrying client is answered exactly under random loss."""
+    """Every call of a retrying client is answered exactly under random loss.
+
+    At 20 % the default run has this in test_node_killed_and_restarted (its calls, under
+    that loss, across the restart).
+    """
     check_plan_calls(capsys, plan_calls(network, percent), f'{percent} % loss')
 
 
-def test_static_peers_discovery(ros_domain_id, tmp_path, capsys):
-    """With ROS_STATIC_PEERS (no multicast discovery) the far host is served as well."""
-    with Network(ros_domain_id, discovery='static') as network:
-        assert network['far'].env['ROS_STATIC_PEERS'] == network['lift'].address
-        node = start_node(network, tmp_path)
-        check_plan_calls(capsys, plan_calls(network, 0, calls=3), 'static peers')
-        node.stop().assert_clean(node.fqn)
-    assert leftovers(network.tag) == []
-
-
 def goal_through_partitions(network, capsys, cut_s):
-    """Send a goal to '5' from the far host; cut the network mid-journey and over its end."""
-    floor = '5'
+    """Send a goal to '2' from the far host; cut the network mid-journey and over its end."""
+    floor = '2'
     duration = plan_journey(FLOOR_HEIGHT[floor] - START, PAPER_LIMITS).duration
     client = network['far'].client('goal', NODE, '--floors', floor, '--timeout',
                                    RETRY_TIMEOUT_S, '--result-timeout', 60.0 + 2 * cut_s)
@@ -136,10 +148,21 @@ def goal_through_partitions(network, capsys, cut_s):
            f'feedback resumed {resumed[0] - heal:.2f} s after the heal')
 
 
-@pytest.mark.parametrize('cut_s', [2.0, pytest.param(10.0, marks=LONG)])
-def test_goal_through_partitions(network, lift, capsys, cut_s):
-    """A goal's exact result reaches the far client across partitions; feedback resumes."""
-    goal_through_partitions(network, capsys, cut_s)
+@pytest.mark.parametrize('cut_s, discovery', [(2.0, 'static'),
+                                              pytest.param(10.0, 'subnet', marks=LONG)])
+def test_goal_through_partitions(ros_domain_id, tmp_path, capsys, cut_s, discovery):
+    """A goal's exact result reaches the far client across partitions; feedback resumes.
+
+    The default run's hosts find each other by ROS_STATIC_PEERS alone (no multicast
+    discovery), as across routed networks; the other tests' over the subnet.
+    """
+    with Network(ros_domain_id, discovery=discovery) as network:
+        peer = network['far'].env.get('ROS_STATIC_PEERS')
+        assert peer == (network['lift'].address if discovery == 'static' else None)
+        node = start_node(network, tmp_path)
+        goal_through_partitions(network, capsys, cut_s)
+        node.stop().assert_clean(node.fqn)
+    assert leftovers(network.tag) == []
 
 
 def test_measured_car_cut_off(network, tmp_path, capsys):
@@ -165,7 +188,7 @@ def test_measured_car_cut_off(network, tmp_path, capsys):
     seen = observer.result(timeout=30.0)
     node.stop().assert_clean(node.fqn)
     states = seen['car_state']
-    faults = [(t, fault) for t, fault, _ in states if fault and t > cut]
+    faults = [(t, fault) for t, fault, *_ in states if fault and t > cut]
     assert faults, 'no fault after the cut'
     fault_at, fault = faults[0]
     heard = [t for t in seen['joint_states'] if t < fault_at]
@@ -178,7 +201,7 @@ def test_measured_car_cut_off(network, tmp_path, capsys):
     # set-point on it is plan_stop's shortest stop, to rest at the stopping position.
     after = [r for r in seen['reference'] if r[0] > fault_at]
     stop = [r for r in after if r[1] == after[0][1]]
-    _, _, first_ns, position, velocity, acceleration, _ = stop[0]
+    _, _, first_ns, position, velocity, acceleration, *_ = stop[0]
     expected = plan_stop(MotionState(position, velocity, acceleration), PAPER_LIMITS)
     rest = next(r for r in stop if r[4] == 0.0)
     # The first set-point at rest: by the stop's planned end and the stream's next tick.
@@ -187,10 +210,119 @@ def test_measured_car_cut_off(network, tmp_path, capsys):
     first, second = goals
     assert first['result']['status'] == ABORTED and not first['result']['success']
     assert 'no measured state' in first['result']['message'], first
-    assert (second['result']['status'], second['result']['floor'],
-            second['result']['position']) == (SUCCEEDED, '3', FLOOR_HEIGHT['3']), second
+    assert_succeeded_at(second, '3')
     report(capsys, f'car cut off at {abs(moving[-1]):.2f} m/s: fault {fault_at - cut:.3f} s '
            f'after the cut, {silence:.3f} s after the last joint state heard (timeout '
            f'{timeout_s:g} s); the stop at rest {rest[0] - fault_at:.2f} s after the fault '
            f'(planned {expected.duration:.2f} s), at {rest[3]:.4f} m; '
            f'next goal succeeded in {second["done_at"] - second["accepted_at"]:.2f} s')
+
+
+def door_open_spans(car_states):
+    """Return the (begin, end) stamps (ns) over which the door is not CLOSED, from car_state.
+
+    Every door transition is said on ``~/car_state`` stamped with its exact instant; a span
+    still open at the last state ends at infinity.
+    """
+    spans, begin = [], None
+    for _, _, _, door, _, stamp, _ in car_states:
+        if door != DOOR_CLOSED and begin is None:
+            begin = stamp
+        elif door == DOOR_CLOSED and begin is not None:
+            spans.append((begin, stamp))
+            begin = None
+    return spans + ([(begin, np.inf)] if begin is not None else [])
+
+
+def test_rmf_session_across_partition(network, tmp_path, capsys):
+    """An RMF fleet's session cut by a partition converges after the heal, served once.
+
+    Fleet A (on the far host) asks lift_1 for '2' with the door open, re-sending every second
+    and on every LiftState; 1 s after it is granted the hosts are cut for CUT_S. Fleet B asks
+    for '1' from before the cut on. What the lift host sees (its ~/car_state, /lift_states,
+    ~/reference, none of them lossy there) must show: one motion in A's session (its
+    re-sends, also the ones queued over the cut, served once), A's arrival (door OPEN at '2'
+    in its session) seen by A itself after the heal, B granted only after A ended its
+    session, and no set-point in motion while the door is not closed.
+    """
+    node = start_node(network, tmp_path, rmf_lift_name=LIFT, door_open_time=0.5,
+                      door_close_time=0.5)
+    observer = network['lift'].client('observe', NODE, '--lift-states', '--duration', 60.0)
+    observer.wait_event('ready')
+    fleet_a = network['far'].client('fleet', NODE, '--lift-name', LIFT, '--session', ROBOT_A,
+                                    '--floors', '2', '--duration', 60.0)
+    granted = fleet_a.wait_event('granted')
+    fleet_b = network['far'].client('fleet', NODE, '--lift-name', LIFT, '--session', ROBOT_B,
+                                    '--floors', '1', '--duration', 60.0)
+    time.sleep(max(granted + 1.0 - time.monotonic(), 0))
+    network.cut_at([(time.monotonic(), time.monotonic() + CAR_CUT_S)])
+    healed = time.monotonic()
+    a, b = fleet_a.result(timeout=60.0), fleet_b.result(timeout=60.0)
+    observer.process.send_signal(2)
+    seen = observer.result(timeout=30.0)
+    node.stop().assert_clean(node.fqn)
+    assert a['arrived_at'] is not None and a['released_at'] is not None, a
+    assert b['arrived_at'] is not None, b
+    states = seen['car_state']
+    sessions = [s for _, _, _, _, s, _, _ in states if s]
+    assert [s for i, s in enumerate(sessions) if i == 0 or s != sessions[i - 1]] == [
+        ROBOT_A, ROBOT_B], 'a second session granted while one held the lift'
+    moving = np.array([motion != STOPPED for *_, motion in states])
+    starts = np.count_nonzero(moving[1:] & ~moving[:-1]) + int(moving[0])
+    assert starts == 2, f'{starts} motions, not one per session: a re-send served again'
+    a_states = [state for state in a['states'] if state[1] == ROBOT_A]
+    assert (a_states[-1][2], a_states[-1][3]) == ('2', DOOR_OPEN_RMF), a_states[-1]
+    spans = door_open_spans(states)
+    moving_open = [r for r in seen['reference'] if r[4] != 0.0 and any(
+        begin <= r[7] < end for begin, end in spans)]
+    assert spans and moving_open == [], f'moving with the door open: {moving_open[:3]}'
+    report(capsys, f'RMF session across a {CAR_CUT_S:g} s partition: arrival seen by the '
+           f'fleet {a["arrived_at"] - healed:.2f} s after the heal ({a["sends"]} requests '
+           f'sent, one motion); the second fleet granted {b["granted_at"] - a["arrived_at"]:.2f}'
+           f' s after the first arrived ({b["sends"]} requests); {len(seen["reference"])} '
+           f'set-points, none in motion over {len(spans)} door-open spans')
+
+
+def test_node_killed_and_restarted(network, tmp_path, capsys):
+    """The lift host's node SIGKILLed mid-goal and started again: the far clients recover.
+
+    Under 20 % loss, what a client on the far host sees: plan calls sent while no node runs
+    go unanswered and are sent again by the retry rule, answered exactly by the new node; the
+    goal in flight at the kill never gets its result (its get_result asks go unanswered, then
+    the new node, which knows no such goal, answers them with status UNKNOWN); a new goal is
+    accepted by the new node (the car starts again at its initial floor) and succeeds.
+    """
+    node = start_node(network, tmp_path)
+    network.set_loss(RESTART_LOSS)
+    goals = network['far'].client('goal', NODE, '--floors', '5', '1', '--timeout',
+                                  RETRY_TIMEOUT_S, '--tries', TRIES, '--result-timeout',
+                                  30.0)
+    # Its first call at about the kill, the second (1 s after its answer) while no node runs.
+    plan = network['far'].client('plan', NODE, '--calls', 3, '--pause', 1.0, '--timeout',
+                                 RETRY_TIMEOUT_S, '--tries', TRIES, '--linger', 1.0)
+    accepted = goals.wait_event('accepted')
+    plan.wait_event('ready')
+    node.send_signal(signal.SIGKILL)
+    killed = time.monotonic()
+    assert node.wait_exit().returncode == -signal.SIGKILL
+    (tmp_path / 'restart').mkdir()
+    restarted = start_node(network, tmp_path / 'restart')
+    calls = plan.result(timeout=200.0)['calls']
+    lost, second = goals.result(timeout=120.0)['goals']
+    restarted.stop().assert_clean(restarted.fqn)
+    check_plan_calls(capsys, calls, f'{RESTART_LOSS} % loss, node killed and restarted')
+    assert lost['result'] is not None and lost['result']['status'] == UNKNOWN, lost
+    # Unanswered over the outage (from the kill to the new node's first answer, the UNKNOWN):
+    # sent before the new node answered, answered more than ANSWER_IN_FLIGHT_S after the kill.
+    outage = [c for c in calls if c['sent'] <= lost['done_at']
+              and c['sent'] + c['latency_s'] > killed + ANSWER_IN_FLIGHT_S]
+    assert outage, f'no call unanswered over the outage: {calls}'
+    assert_succeeded_at(second, '1')
+    report(capsys, f'{RESTART_LOSS} % loss, node killed {killed - accepted:.2f} s into a '
+           f'goal, restarted: the calls unanswered over the outage took tries '
+           f'{[c["tries"] for c in outage]}, latency '
+           f'{[round(c["latency_s"], 2) for c in outage]} s; the lost goal\'s '
+           f'get_result answered UNKNOWN after {lost["result_asks"]} asks, '
+           f'{lost["done_at"] - killed:.2f} s after the kill; the next goal accepted after '
+           f'{second["sends"]} sends, succeeded in '
+           f'{second["done_at"] - second["accepted_at"]:.2f} s')

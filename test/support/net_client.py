@@ -8,7 +8,8 @@ Times are ``time.monotonic()`` s, the same clock in every namespace of the machi
     ``--calls`` ``~/plan_journey`` calls (the load clients' distances, in the shipped
     building, ``--samples`` samples each), each by the retry rule of docs/node.md: no answer
     within ``--timeout`` s, the same request is sent again, up to ``--tries`` sends, every
-    second one from a new client; an answer to any send of the call is taken. After the
+    second one from a new client; an answer to any send of the call is taken; ``--pause`` s
+    between one call's answer and the next call. After the
     last call it listens ``--linger`` s more, so that an answer that came twice is seen.
     Per call: tries, latency (first send to first answer), what is wrong with each answer
     received (``answer_problem``: '' = exact) and how many distinct answers came.
@@ -21,11 +22,21 @@ Times are ``time.monotonic()`` s, the same clock in every namespace of the machi
     a measured car that tracks exactly: for each of ``--node``'s ``~/reference`` set-points
     it publishes ``--topic`` (sensor_msgs/JointState, ``--joint``) at its position and stamp;
     before the first, at ``--start`` stamped now at 100 Hz (the node waits for it to start).
+``fleet``
+    an Open-RMF fleet adapter (docs/rmf.md): LiftRequest (REQUEST_AGV_MODE, DOOR_OPEN) of
+    ``--session`` for lift ``--lift-name`` to ``--floors[0]`` on ``/lift_requests``, re-sent
+    every second and on every LiftState, until a LiftState shows arrival (the lift, the
+    floor, door OPEN, this session); prints ``granted <t>`` at the first LiftState of its
+    session, ``arrived <t>``; then one END_SESSION, re-sent each second until a LiftState
+    no longer names its session, or gives up after ``--duration`` s. Reports its sends, the
+    times and the LiftStates it received (time, session_id, current_floor, door_state,
+    motion_state).
 ``observe``
     for ``--duration`` s (or until SIGINT) records the receipt times of the node's
-    ``~/car_state`` (with its fault and velocity), of its ``~/reference`` (journey_id,
-    time_from_start in ns, position, velocity, acceleration, the DDS sample's sequence
-    number) and of ``--topic`` (joint states).
+    ``~/car_state`` (with its fault, velocity, door state, with ``--lift-states`` the
+    session of the LiftState last heard, its stamp in ns and motion state), of its
+    ``~/reference`` (journey_id, time_from_start in ns, position, velocity, acceleration,
+    the DDS sample's sequence number, its stamp in ns) and of ``--topic`` (joint states).
 """
 
 import argparse
@@ -53,6 +64,11 @@ def _until_sigint():
     return lambda: bool(came)
 
 
+def _ns(stamp):
+    """Return a builtin_interfaces/Time ``stamp`` in whole ns."""
+    return stamp.sec * 10**9 + stamp.nanosec
+
+
 def _spin_until(ros, predicate, timeout):
     deadline = time.monotonic() + timeout
     while not predicate() and time.monotonic() < deadline:
@@ -68,6 +84,8 @@ def plan_main(args):
     print(f'ready {time.monotonic()}', flush=True)
     calls = []
     for index in range(args.calls):
+        if index:
+            time.sleep(args.pause)
         distance = load_distance(args.seed, index, room=(args.room_down, args.room_up))
         journey, period, expected = planned(distance, args.samples)
         request = PlanJourney.Request(distance=distance, sample_period=period, **LOAD_LIMITS)
@@ -80,6 +98,7 @@ def plan_main(args):
                 break
         answered = next((f for f in futures if f.done()), None)
         calls.append({'distance': distance, 'tries': len(futures), 'futures': futures,
+                      'sent': sent,
                       'journey': journey, 'expected': expected,
                       'latency_s': time.monotonic() - sent if answered else None})
     ros.executor.spin_once(timeout_sec=SPIN_S)
@@ -92,6 +111,7 @@ def plan_main(args):
         distinct = {repr((a.success, a.condition, a.journey_time, list(a.position)))
                     for a in answers}
         report.append({'distance': call['distance'], 'tries': call['tries'],
+                       'sent': call['sent'],
                        'latency_s': call['latency_s'], 'answers': len(answers),
                        'distinct': len(distinct),
                        'problems': [answer_problem(a, call['journey'], call['expected'])
@@ -174,6 +194,58 @@ def car_main(args):
     ros.close()
 
 
+def fleet_main(args):
+    """Mode ``fleet``."""
+    from rmf_lift_msgs.msg import LiftRequest, LiftState
+    from rclpy.qos import QoSProfile, ReliabilityPolicy
+    ros = RosProcess('net_fleet')
+    reliable = QoSProfile(depth=100, reliability=ReliabilityPolicy.RELIABLE)
+    requests = ros.node.create_publisher(LiftRequest, '/lift_requests', reliable)
+    request = LiftRequest(lift_name=args.lift_name, session_id=args.session,
+                          destination_floor=args.floors[0],
+                          request_type=LiftRequest.REQUEST_AGV_MODE,
+                          door_state=LiftRequest.DOOR_OPEN)
+    run = {'states': [], 'sends': 0, 'sent': -math.inf, 'granted_at': None,
+           'arrived_at': None, 'released_at': None}
+
+    def send():
+        request.request_time = ros.node.get_clock().now().to_msg()
+        requests.publish(request)
+        run['sends'] += 1
+        run['sent'] = time.monotonic()
+
+    def on_state(state):
+        now = time.monotonic()
+        if state.lift_name != args.lift_name:
+            return
+        run['states'].append((now, state.session_id, state.current_floor, state.door_state,
+                              state.motion_state))
+        mine = state.session_id == args.session
+        if mine and run['granted_at'] is None:
+            run['granted_at'] = now
+            print(f'granted {now}', flush=True)
+        if run['arrived_at'] is None and mine and (
+                state.current_floor, state.door_state) == (args.floors[0],
+                                                           LiftState.DOOR_OPEN):
+            run['arrived_at'] = now
+            print(f'arrived {now}', flush=True)
+            request.request_type = LiftRequest.REQUEST_END_SESSION
+        elif run['arrived_at'] is not None and not mine and run['released_at'] is None:
+            run['released_at'] = now
+        if run['released_at'] is None:
+            send()  # RMF re-sends on every LiftState
+    ros.node.create_subscription(LiftState, '/lift_states', on_state, reliable)
+    stopped = _until_sigint()
+    print(f'ready {time.monotonic()}', flush=True)
+    end = time.monotonic() + args.duration
+    while run['released_at'] is None and not stopped() and time.monotonic() < end:
+        if time.monotonic() - run['sent'] >= 1.0:  # and every second
+            send()
+        ros.executor.spin_once(timeout_sec=SPIN_S)
+    _result({key: value for key, value in run.items() if key != 'sent'})
+    ros.close()
+
+
 def observe_main(args):
     """Mode ``observe``."""
     from lift_kinematics_interfaces.msg import CarState, LiftReference
@@ -182,12 +254,19 @@ def observe_main(args):
     ros = RosProcess('net_observe')
     reliable = QoSProfile(depth=100, reliability=ReliabilityPolicy.RELIABLE)
     seen = {'car_state': [], 'reference': [], 'joint_states': []}
+    session = ['']
+    if args.lift_states:
+        from rmf_lift_msgs.msg import LiftState
+        ros.node.create_subscription(LiftState, '/lift_states', lambda m: session.__setitem__(
+            0, m.session_id), reliable)
     ros.node.create_subscription(CarState, f'{args.node}/car_state', lambda m: seen[
-        'car_state'].append((time.monotonic(), m.fault, m.velocity)), reliable)
+        'car_state'].append((time.monotonic(), m.fault, m.velocity, m.door_state,
+                             session[0], _ns(m.header.stamp), m.motion_state)), reliable)
     ros.node.create_subscription(LiftReference, f'{args.node}/reference', lambda m, info: seen[
         'reference'].append((time.monotonic(), m.journey_id, m.time_from_start.sec * 10**9
                              + m.time_from_start.nanosec, m.position, m.velocity,
-                             m.acceleration, info['publication_sequence_number'])), reliable)
+                             m.acceleration, info['publication_sequence_number'],
+                             _ns(m.header.stamp))), reliable)
     ros.node.create_subscription(JointState, args.topic, lambda m: seen[
         'joint_states'].append(time.monotonic()), QoSProfile(depth=10))
     stopped = _until_sigint()
@@ -200,7 +279,7 @@ def observe_main(args):
 def main(argv=None):
     """Parse the mode and its options; run it."""
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument('mode', choices=('plan', 'goal', 'car', 'observe'))
+    parser.add_argument('mode', choices=('plan', 'goal', 'car', 'fleet', 'observe'))
     parser.add_argument('--node', required=True, help="the lift node's full name")
     parser.add_argument('--discovery-timeout', type=float, default=60.0)
     parser.add_argument('--timeout', type=float, default=3.0, help='s before a retry')
@@ -211,15 +290,20 @@ def main(argv=None):
     parser.add_argument('--room-down', type=float, default=-4.0, help='m, <= 0')
     parser.add_argument('--room-up', type=float, default=36.0, help='m, >= 0')
     parser.add_argument('--linger', type=float, default=3.0)
+    parser.add_argument('--pause', type=float, default=0.0, help='s between calls')
     parser.add_argument('--floors', nargs='*', default=[])
     parser.add_argument('--result-timeout', type=float, default=60.0)
     parser.add_argument('--topic', default='/car/joint_states')
     parser.add_argument('--joint', default='lift_car_joint')
     parser.add_argument('--start', type=float, default=0.0)
     parser.add_argument('--duration', type=float, default=10.0)
+    parser.add_argument('--lift-name', default='lift_1')
+    parser.add_argument('--session', default='fleet/robot')
+    parser.add_argument('--lift-states', action='store_true')
     args = parser.parse_args(argv)
-    {'plan': plan_main, 'goal': goal_main, 'car': car_main, 'observe': observe_main}[
-        args.mode](args)
+    modes = {'plan': plan_main, 'goal': goal_main, 'car': car_main, 'fleet': fleet_main,
+             'observe': observe_main}
+    modes[args.mode](args)
 
 
 if __name__ == '__main__':
