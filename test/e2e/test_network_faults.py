@@ -177,6 +177,10 @@ def test_measured_car_cut_off(network, tmp_path, capsys):
     client = network['far'].client('goal', NODE, '--floors', '5', '3', '--timeout',
                                    RETRY_TIMEOUT_S, '--result-timeout', 30.0)
     accepted = client.wait_event('accepted')
+    # Cut 2 s after the acceptance (the observer has matched the far car by then) and once
+    # the car runs (its feedback faster than net_client.MOVING): on a loaded machine the
+    # journey may not have begun 2 s after its acceptance.
+    client.wait_event('moving')
     time.sleep(max(accepted + 2.0 - time.monotonic(), 0))
     network.partition()
     cut = time.monotonic()
@@ -188,18 +192,21 @@ def test_measured_car_cut_off(network, tmp_path, capsys):
     seen = observer.result(timeout=30.0)
     node.stop().assert_clean(node.fqn)
     states = seen['car_state']
-    faults = [(t, fault) for t, fault, *_ in states if fault and t > cut]
+    faults = [(t, fault, stamp) for t, fault, _, _, _, stamp, _ in states if fault and t > cut]
     assert faults, 'no fault after the cut'
-    fault_at, fault = faults[0]
+    fault_at, fault, fault_ns = faults[0]
     heard = [t for t in seen['joint_states'] if t < fault_at]
     silence = fault_at - heard[-1]
     assert 'no measured state' in fault, fault
     assert silence <= timeout_s + CAR_STATE_CHECK_NS / NS + SCHEDULING_S, silence
     moving = [r[4] for r in seen['reference'] if cut - 0.1 < r[0] < cut]
     assert moving and abs(moving[-1]) > 0.5, 'the car was not moving at the cut'
-    # The stop: the first motion the reference follows after the fault; from its first
-    # set-point on it is plan_stop's shortest stop, to rest at the stopping position.
-    after = [r for r in seen['reference'] if r[0] > fault_at]
+    # The stop: the first motion after the one cut, stamped from the fault on (by the node's
+    # clock: a set-point of the cut motion may arrive after the fault's car state); from
+    # its first set-point on it is plan_stop's shortest stop, to rest at the stopping position.
+    cut_id = [r[1] for r in seen['reference'] if r[0] < cut][-1]
+    after = [r for r in seen['reference'] if r[7] >= fault_ns and r[1] != cut_id]
+    assert after, f'no motion after journey {cut_id} from the fault on'
     stop = [r for r in after if r[1] == after[0][1]]
     _, _, first_ns, position, velocity, acceleration, *_ = stop[0]
     expected = plan_stop(MotionState(position, velocity, acceleration), PAPER_LIMITS)

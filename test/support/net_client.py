@@ -51,6 +51,7 @@ from support.load_clients import (
 
 SPIN_S = 0.01
 NEW_CLIENT_EVERY = 2  # sends: each second retry is sent from a new client
+MOVING = 0.5  # m/s: a goal's car counts as moving (the "moving" event) above this speed
 
 
 def _result(payload):
@@ -133,13 +134,20 @@ def goal_main(args):
     goals = []
     for floor in args.floors:
         feedback = []
+
+        def heard(message, feedback=feedback):
+            """Keep a feedback; say ``moving`` at the first faster than MOVING m/s."""
+            now = time.monotonic()
+            if abs(message.feedback.velocity) > MOVING and not any(
+                    abs(v) > MOVING for _, _, v in feedback):
+                print(f'moving {now}', flush=True)
+            feedback.append((now, message.feedback.position, message.feedback.velocity))
+
         sent, sends, handle = time.monotonic(), 0, None
         while handle is None and sends < args.tries:
             sends += 1
-            future = action.send_goal_async(
-                GoToFloor.Goal(floor=floor),
-                feedback_callback=lambda message: feedback.append(
-                    (time.monotonic(), message.feedback.position)))
+            future = action.send_goal_async(GoToFloor.Goal(floor=floor),
+                                            feedback_callback=heard)
             if _spin_until(ros, future.done, args.timeout):
                 handle = future.result()
         if handle is None or not handle.accepted:
@@ -156,7 +164,7 @@ def goal_main(args):
         goals.append({
             'floor': floor, 'sends': sends, 'accepted': True, 'sent': sent,
             'accepted_at': accepted, 'done_at': time.monotonic(), 'result_asks': asks,
-            'feedback_times': [t for t, _ in feedback],
+            'feedback_times': [t for t, *_ in feedback],
             'result': None if result is None else {
                 'status': result.status, 'success': result.result.success,
                 'message': result.result.message, 'floor': result.result.floor,
