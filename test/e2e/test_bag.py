@@ -1502,6 +1502,7 @@ def test_recorder_started_late_gets_the_journey(lift, tmp_path):
     assert f'journey {response.journey_id}: condition A' in text
     assert f'journey {response.journey_id} set-points:' in text
     assert 'set-points, t = 0.0' not in text  # it joined late
+    lift.wait_progress(response.journey_id, response.journey_time)  # free for the next test
 
 
 def test_record_stops_after_duration(lift, tmp_path):

@@ -12,6 +12,7 @@ import xml.etree.ElementTree as ElementTree
 
 from lift_kinematics.cli import main
 from lift_kinematics.ros.permissions import ACTION_SERVICES, ACTION_TOPICS, LIFT_STATES
+from rclpy.node import NodeNameNonExistentError
 
 NAMESPACE = '/lift_9'
 MEASURED = f'{NAMESPACE}/joint_states'
@@ -41,13 +42,19 @@ def graph(probe, namespace, name, expected):
     node = probe.node
 
     def names():
+        try:
+            return names_now()
+        except NodeNameNonExistentError:  # not discovered yet
+            return None
+
+    def names_now():
         return {
             'publish': {t for t, _ in node.get_publisher_names_and_types_by_node(name, namespace)},
             'subscribe': {t for t, _ in node.get_subscriber_names_and_types_by_node(
                 name, namespace)},
             'reply': {t for t, _ in node.get_service_names_and_types_by_node(name, namespace)}}
     probe.spin_until(lambda: names() == expected, GRAPH_WAIT_S)
-    return names()
+    return names_now()
 
 
 def expanded(kinds):
