@@ -174,13 +174,16 @@ def test_measured_car_cut_off(network, tmp_path, capsys):
     observer = network['lift'].client('observe', NODE, '--topic', MEASURED, '--duration',
                                       40.0)
     observer.wait_event('ready')
+    # The node may not have heard the far car yet: such a goal is aborted at once, and sent
+    # again (up to 20 times, 0.5 s apart) as a client should.
     client = network['far'].client('goal', NODE, '--floors', '5', '3', '--timeout',
-                                   RETRY_TIMEOUT_S, '--result-timeout', 30.0)
-    accepted = client.wait_event('accepted')
+                                   RETRY_TIMEOUT_S, '--result-timeout', 30.0,
+                                   '--unmeasured-tries', 20)
+    client.wait_event('moving')
+    accepted = float([when for word, when in client.events if word == 'accepted'][-1])
     # Cut 2 s after the acceptance (the observer has matched the far car by then) and once
     # the car runs (its feedback faster than net_client.MOVING): on a loaded machine the
     # journey may not have begun 2 s after its acceptance.
-    client.wait_event('moving')
     time.sleep(max(accepted + 2.0 - time.monotonic(), 0))
     network.partition()
     cut = time.monotonic()
@@ -222,7 +225,8 @@ def test_measured_car_cut_off(network, tmp_path, capsys):
            f'after the cut, {silence:.3f} s after the last joint state heard (timeout '
            f'{timeout_s:g} s); the stop at rest {rest[0] - fault_at:.2f} s after the fault '
            f'(planned {expected.duration:.2f} s), at {rest[3]:.4f} m; '
-           f'next goal succeeded in {second["done_at"] - second["accepted_at"]:.2f} s')
+           f'next goal succeeded in {second["done_at"] - second["accepted_at"]:.2f} s; the '
+           f'first sent again {first["unmeasured"]} times before the node heard the car')
 
 
 def door_open_spans(car_states):

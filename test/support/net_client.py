@@ -122,7 +122,13 @@ def plan_main(args):
 
 
 def goal_main(args):
-    """Mode ``goal``."""
+    """Mode ``goal``.
+
+    With ``--unmeasured-tries N``, a goal aborted at once because the node has not heard the
+    measured car yet (NOT_MEASURED_YET: the far car's joint states are still being
+    discovered) is sent again, 0.5 s later, up to N times; its record counts them.
+    """
+    from lift_kinematics.car.measured import NOT_MEASURED_YET
     from lift_kinematics_interfaces.action import GoToFloor
     from rclpy.action import ActionClient
     ros = RosProcess('net_goal')
@@ -133,45 +139,57 @@ def goal_main(args):
     print(f'ready {time.monotonic()}', flush=True)
     goals = []
     for floor in args.floors:
-        feedback = []
-
-        def heard(message, feedback=feedback):
-            """Keep a feedback; say ``moving`` at the first faster than MOVING m/s."""
-            now = time.monotonic()
-            if abs(message.feedback.velocity) > MOVING and not any(
-                    abs(v) > MOVING for _, _, v in feedback):
-                print(f'moving {now}', flush=True)
-            feedback.append((now, message.feedback.position, message.feedback.velocity))
-
-        sent, sends, handle = time.monotonic(), 0, None
-        while handle is None and sends < args.tries:
-            sends += 1
-            future = action.send_goal_async(GoToFloor.Goal(floor=floor),
-                                            feedback_callback=heard)
-            if _spin_until(ros, future.done, args.timeout):
-                handle = future.result()
-        if handle is None or not handle.accepted:
-            goals.append({'floor': floor, 'sends': sends, 'accepted': False})
-            continue
-        accepted = time.monotonic()
-        print(f'accepted {accepted}', flush=True)
-        asks, result = 0, None
-        while result is None and time.monotonic() - accepted < args.result_timeout:
-            asks += 1
-            future = handle.get_result_async()  # a new get_result request each time
-            if _spin_until(ros, future.done, args.timeout):
-                result = future.result()
-        goals.append({
-            'floor': floor, 'sends': sends, 'accepted': True, 'sent': sent,
-            'accepted_at': accepted, 'done_at': time.monotonic(), 'result_asks': asks,
-            'feedback_times': [t for t, *_ in feedback],
-            'result': None if result is None else {
-                'status': result.status, 'success': result.result.success,
-                'message': result.result.message, 'floor': result.result.floor,
-                'position': result.result.position,
-                'journey_time': result.result.journey_time}})
+        for unmeasured in range(args.unmeasured_tries + 1):
+            goal = _one_goal(ros, action, GoToFloor.Goal(floor=floor), args)
+            result = goal.get('result')
+            if not (result and not result['success']
+                    and result['message'] == NOT_MEASURED_YET):
+                break
+            time.sleep(0.5)
+        goals.append({**goal, 'unmeasured': unmeasured})
     _result({'goals': goals})
     ros.close()
+
+
+def _one_goal(ros, action, request, args):
+    """Send ``request`` (retrying as the rule says) and ask for its result; return its record.
+
+    Prints ``accepted`` once it is, and ``moving`` at its first feedback faster than MOVING.
+    """
+    feedback = []
+
+    def heard(message):
+        now = time.monotonic()
+        if abs(message.feedback.velocity) > MOVING and not any(
+                abs(v) > MOVING for _, _, v in feedback):
+            print(f'moving {now}', flush=True)
+        feedback.append((now, message.feedback.position, message.feedback.velocity))
+
+    sent, sends, handle = time.monotonic(), 0, None
+    while handle is None and sends < args.tries:
+        sends += 1
+        future = action.send_goal_async(request, feedback_callback=heard)
+        if _spin_until(ros, future.done, args.timeout):
+            handle = future.result()
+    if handle is None or not handle.accepted:
+        return {'floor': request.floor, 'sends': sends, 'accepted': False}
+    accepted = time.monotonic()
+    print(f'accepted {accepted}', flush=True)
+    asks, result = 0, None
+    while result is None and time.monotonic() - accepted < args.result_timeout:
+        asks += 1
+        future = handle.get_result_async()  # a new get_result request each time
+        if _spin_until(ros, future.done, args.timeout):
+            result = future.result()
+    return {
+        'floor': request.floor, 'sends': sends, 'accepted': True, 'sent': sent,
+        'accepted_at': accepted, 'done_at': time.monotonic(), 'result_asks': asks,
+        'feedback_times': [t for t, *_ in feedback],
+        'result': None if result is None else {
+            'status': result.status, 'success': result.result.success,
+            'message': result.result.message, 'floor': result.result.floor,
+            'position': result.result.position,
+            'journey_time': result.result.journey_time}}
 
 
 def car_main(args):
@@ -301,6 +319,7 @@ def main(argv=None):
     parser.add_argument('--pause', type=float, default=0.0, help='s between calls')
     parser.add_argument('--floors', nargs='*', default=[])
     parser.add_argument('--result-timeout', type=float, default=60.0)
+    parser.add_argument('--unmeasured-tries', type=int, default=0)
     parser.add_argument('--topic', default='/car/joint_states')
     parser.add_argument('--joint', default='lift_car_joint')
     parser.add_argument('--start', type=float, default=0.0)
