@@ -23,6 +23,11 @@ pytest_plugins = ('support.sim_process',)  # the start_sim fixture
 RUN_NODE = REPO / 'tools' / 'run_node.sh'
 # The parameter that makes a test's node look for another of its name (the default's look).
 LOOK = {'discovery_wait': DISCOVERY_WAIT_S}
+# A node that must refuse looks longer: it stops at the first sight, so this costs nothing
+# unless discovery is slow, and a loaded machine (a full suite on two workers) once took
+# longer than the default 3.5 s to show the first node (docs/node.md: slow network, raise it).
+REFUSING_LOOK_S = 15.0
+REFUSING_LOOK = {'discovery_wait': REFUSING_LOOK_S}
 
 # The user's arguments to tools/run_node.sh, the exit status and the one FATAL line's text.
 REFUSED = {
@@ -103,7 +108,7 @@ def test_the_executables_refuse_a_wrong_parameter_in_one_fatal_line(executable, 
 
 def refusal(process):
     """Return the one FATAL line of a node that ends by itself with status 1."""
-    result = process.wait_exit()
+    result = process.wait_exit(START_TIMEOUT_S + REFUSING_LOOK_S)
     assert result.returncode == 1, result.stderr
     (line,) = [line.split(']: ', 1)[1] for line in result.stderr.splitlines()
                if line.startswith('[FATAL]')]
@@ -114,13 +119,14 @@ def refusal(process):
 def test_the_same_node_twice_refuses_to_start(ros_probe, start_lift_node):
     """The second of one full name refuses; one of another name starts beside it."""
     first = start_lift_node('lift_twice', namespace='/bank_a')
-    second = start_lift_node('lift_twice', namespace='/bank_a', params=LOOK, wait=False)
+    second = start_lift_node('lift_twice', namespace='/bank_a', params=REFUSING_LOOK,
+                             wait=False)
     says = refusal(second)
     assert says.startswith('another node /bank_a/lift_twice is running (seen after '), says
     assert says.endswith(' s): this one does not start; to run a second lift beside it, give '
                          'this one a name of its own (-r __node:=lift_twice_2) or a namespace '
                          '(-r __ns:=/bank_b)'), says
-    assert float(says.split('seen after ')[1].split(' s)')[0]) <= DISCOVERY_WAIT_S
+    assert float(says.split('seen after ')[1].split(' s)')[0]) <= REFUSING_LOOK_S
     start_lift_node('lift_twice_2', namespace='/bank_a', params=LOOK)  # waits, then serves
     start_lift_node('lift_twice', namespace='/bank_b', params=LOOK)
     assert ros_probe.call(ros_probe.plan_client(first.topic('plan_journey')),
@@ -136,21 +142,21 @@ def _plan_request():
 def test_two_rmf_lifts_of_one_name_the_second_refuses(start_lift_node):
     """A lift name is a lift of the building: a second of it refuses; another name starts."""
     start_lift_node('rmf_first', params={'rmf_lift_name': 'lift_1'})
-    second = start_lift_node('rmf_second', params={'rmf_lift_name': 'lift_1', **LOOK},
-                             wait=False)
+    second = start_lift_node('rmf_second', params={'rmf_lift_name': 'lift_1',
+                                                   **REFUSING_LOOK}, wait=False)
     says = refusal(second)
     assert says.startswith("another RMF lift named 'lift_1' publishes /lift_states (seen "
                            'after '), says
     assert says.endswith(' s): this one does not start; a lift name is one lift of the '
                          'building: give each lift its own rmf_lift_name'), says
     assert float(says.split('seen after ')[1].split(' s)')[0]) <= \
-        DISCOVERY_WAIT_S + LIFT_STATE_PERIOD_S
+        REFUSING_LOOK_S + LIFT_STATE_PERIOD_S
     start_lift_node('rmf_third', params={'rmf_lift_name': 'lift_2', **LOOK})
 
 
 def test_the_same_simulator_twice_refuses_to_start(start_sim):
     start_sim('lift_sim')
-    second = start_sim('lift_sim', wait=False, **LOOK)
+    second = start_sim('lift_sim', wait=False, **REFUSING_LOOK)
     assert refusal(second).startswith('another node /lift_sim is running (seen after ')
 
 
