@@ -56,7 +56,6 @@ LIFT = 'lift_1'  # the RMF lift's name
 ROBOT_A, ROBOT_B = 'tinyRobot/tinyRobot1', 'deliveryRobot/deliveryRobot1'  # RMF sessions
 STOPPED, DOOR_CLOSED = 0, 0  # lift_kinematics_interfaces/CarState's
 RESTART_LOSS = 20  # % of the datagrams lost while a node is killed and restarted
-ANSWER_IN_FLIGHT_S = 0.1  # s after a SIGKILL within which an answer may still arrive
 DOOR_OPEN_RMF = 2  # rmf_lift_msgs/LiftState.DOOR_OPEN
 
 
@@ -308,31 +307,32 @@ def test_node_killed_and_restarted(network, tmp_path, capsys):
     goals = network['far'].client('goal', NODE, '--floors', '5', '1', '--timeout',
                                   RETRY_TIMEOUT_S, '--tries', TRIES, '--result-timeout',
                                   30.0)
-    # Its first call at about the kill, the second (1 s after its answer) while no node runs.
+    # Its first call sent just after the kill (SIGUSR1), while no node runs: under load the
+    # client's start can take longer than the goal's acceptance, so it waits to be told.
     plan = network['far'].client('plan', NODE, '--calls', 3, '--pause', 1.0, '--timeout',
-                                 RETRY_TIMEOUT_S, '--tries', TRIES, '--linger', 1.0)
+                                 RETRY_TIMEOUT_S, '--tries', TRIES, '--linger', 1.0,
+                                 '--go-signal')
     accepted = goals.wait_event('accepted')
     plan.wait_event('ready')
     node.send_signal(signal.SIGKILL)
     killed = time.monotonic()
     assert node.wait_exit().returncode == -signal.SIGKILL
+    plan.process.send_signal(signal.SIGUSR1)
     (tmp_path / 'restart').mkdir()
     restarted = start_node(network, tmp_path / 'restart')
     calls = plan.result(timeout=200.0)['calls']
     lost, second = goals.result(timeout=120.0)['goals']
     restarted.stop().assert_clean(restarted.fqn)
     check_plan_calls(capsys, calls, f'{RESTART_LOSS} % loss, node killed and restarted')
-    assert lost['result'] is not None and lost['result']['status'] == UNKNOWN, lost
-    # Unanswered over the outage (from the kill to the new node's first answer, the UNKNOWN):
-    # sent before the new node answered, answered more than ANSWER_IN_FLIGHT_S after the kill.
-    outage = [c for c in calls if c['sent'] <= lost['done_at']
-              and c['sent'] + c['latency_s'] > killed + ANSWER_IN_FLIGHT_S]
-    assert outage, f'no call unanswered over the outage: {calls}'
+    assert lost.get('result') is not None and lost['result']['status'] == UNKNOWN, lost
+    # The first call, sent after the kill and before the new node started, went nowhere (a
+    # volatile request reaches no reader matched later): answered after a re-send.
+    first = calls[0]
+    assert first['sent'] > killed and first['tries'] >= 2, first
     assert_succeeded_at(second, '1')
     report(capsys, f'{RESTART_LOSS} % loss, node killed {killed - accepted:.2f} s into a '
-           f'goal, restarted: the calls unanswered over the outage took tries '
-           f'{[c["tries"] for c in outage]}, latency '
-           f'{[round(c["latency_s"], 2) for c in outage]} s; the lost goal\'s '
+           f'goal, restarted: the call sent while no node ran took {first["tries"]} sends, '
+           f'answered {first["latency_s"]:.2f} s after it was sent; the lost goal\'s '
            f'get_result answered UNKNOWN after {lost["result_asks"]} asks, '
            f'{lost["done_at"] - killed:.2f} s after the kill; the next goal accepted after '
            f'{second["sends"]} sends, succeeded in '

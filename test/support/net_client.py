@@ -9,14 +9,15 @@ Times are ``time.monotonic()`` s, the same clock in every namespace of the machi
     building, ``--samples`` samples each), each by the retry rule of docs/node.md: no answer
     within ``--timeout`` s, the same request is sent again, up to ``--tries`` sends, every
     second one from a new client; an answer to any send of the call is taken; ``--pause`` s
-    between one call's answer and the next call. After the
+    between one call's answer and the next call; with ``--go-signal`` the first call waits
+    for a SIGUSR1 after ``ready`` (the test sends it at the instant it chooses). After the
     last call it listens ``--linger`` s more, so that an answer that came twice is seen.
     Per call: tries, latency (first send to first answer), what is wrong with each answer
     received (``answer_problem``: '' = exact) and how many distinct answers came.
 ``goal``
     ``~/go_to_floor`` goals to ``--floors`` one after another: the goal sent again if not
-    accepted within ``--timeout`` s; its result asked for (``get_result``) and asked again
-    each ``--timeout`` s until it comes. Prints ``accepted <t>`` per goal; reports each
+    accepted within ``--timeout`` s (every second send from a new client); its result asked for (``get_result``) by the retry rule
+    until it comes. Prints ``accepted <t>`` per goal; reports each
     result's fields, the times of its feedback, tries.
 ``car``
     a measured car that tracks exactly: for each of ``--node``'s ``~/reference`` set-points
@@ -82,7 +83,12 @@ def plan_main(args):
     from lift_kinematics_interfaces.srv import PlanJourney
     ros = RosProcess('net_plan')
     client = ros.plan_client(args.node, args.discovery_timeout)
+    go = []
+    if args.go_signal:
+        signal.signal(signal.SIGUSR1, lambda *_: go.append(time.monotonic()))
     print(f'ready {time.monotonic()}', flush=True)
+    while args.go_signal and not go:
+        ros.executor.spin_once(timeout_sec=SPIN_S)
     calls = []
     for index in range(args.calls):
         if index:
@@ -130,10 +136,9 @@ def goal_main(args):
     """
     from lift_kinematics.car.measured import NOT_MEASURED_YET
     from lift_kinematics_interfaces.action import GoToFloor
-    from rclpy.action import ActionClient
     ros = RosProcess('net_goal')
-    action = ActionClient(ros.node, GoToFloor, f'{args.node}/go_to_floor')
-    if not _spin_until(ros, action.server_is_ready, args.discovery_timeout):
+    action = _new_action_client(ros, args, args.discovery_timeout)
+    if not action.server_is_ready():
         print('no ~/go_to_floor', file=sys.stderr)
         sys.exit(3)
     print(f'ready {time.monotonic()}', flush=True)
@@ -151,6 +156,18 @@ def goal_main(args):
     ros.close()
 
 
+def _new_action_client(ros, args, timeout=None):
+    """Return a new ``~/go_to_floor`` client, once it found the server or after ``timeout`` s.
+
+    ``timeout`` defaults to ``--timeout``: a re-send from it goes out even if not yet found.
+    """
+    from lift_kinematics_interfaces.action import GoToFloor
+    from rclpy.action import ActionClient
+    action = ActionClient(ros.node, GoToFloor, f'{args.node}/go_to_floor')
+    _spin_until(ros, action.server_is_ready, args.timeout if timeout is None else timeout)
+    return action
+
+
 def _one_goal(ros, action, request, args):
     """Send ``request`` (retrying as the rule says) and ask for its result; return its record.
 
@@ -165,8 +182,12 @@ def _one_goal(ros, action, request, args):
             print(f'moving {now}', flush=True)
         feedback.append((now, message.feedback.position, message.feedback.velocity))
 
+    # Each send is a new goal (a new id) and a later one the node accepts preempts an earlier:
+    # the client follows its last send only (an earlier one's late acceptance is ignored).
     sent, sends, handle = time.monotonic(), 0, None
     while handle is None and sends < args.tries:
+        if sends and sends % NEW_CLIENT_EVERY == 0:  # the retry rule: a new client
+            action = _new_action_client(ros, args)
         sends += 1
         future = action.send_goal_async(request, feedback_callback=heard)
         if _spin_until(ros, future.done, args.timeout):
@@ -175,12 +196,7 @@ def _one_goal(ros, action, request, args):
         return {'floor': request.floor, 'sends': sends, 'accepted': False}
     accepted = time.monotonic()
     print(f'accepted {accepted}', flush=True)
-    asks, result = 0, None
-    while result is None and time.monotonic() - accepted < args.result_timeout:
-        asks += 1
-        future = handle.get_result_async()  # a new get_result request each time
-        if _spin_until(ros, future.done, args.timeout):
-            result = future.result()
+    asks, result = _ask_result(ros, handle.goal_id, accepted, args)
     return {
         'floor': request.floor, 'sends': sends, 'accepted': True, 'sent': sent,
         'accepted_at': accepted, 'done_at': time.monotonic(), 'result_asks': asks,
@@ -190,6 +206,30 @@ def _one_goal(ros, action, request, args):
             'message': result.result.message, 'floor': result.result.floor,
             'position': result.result.position,
             'journey_time': result.result.journey_time}}
+
+
+def _ask_result(ros, goal_id, accepted, args):
+    """Ask for goal ``goal_id``'s result by the retry rule; return (asks, the answer or None).
+
+    The retry rule of docs/node.md, as for a service call: a ``get_result`` request each
+    ``--timeout`` s without an answer (earlier ones kept pending, the first answer taken),
+    every second one from a new client of the action's ``_action/get_result`` service (an
+    old client can stop being answered after the node it called was killed), until
+    ``--result-timeout`` s after acceptance.
+    """
+    from lift_kinematics_interfaces.action import GoToFloor
+    service = GoToFloor.Impl.GetResultService
+    name = f'{args.node}/go_to_floor/_action/get_result'
+    request = service.Request(goal_id=goal_id)
+    futures, client = [], None
+    while time.monotonic() - accepted < args.result_timeout:
+        if len(futures) % NEW_CLIENT_EVERY == 0:
+            client = ros.node.create_client(service, name)
+        futures.append(client.call_async(request))
+        if _spin_until(ros, lambda: any(f.done() for f in futures), args.timeout):
+            break
+    answered = next((f for f in futures if f.done()), None)
+    return len(futures), None if answered is None else answered.result()
 
 
 def car_main(args):
@@ -317,6 +357,8 @@ def main(argv=None):
     parser.add_argument('--room-up', type=float, default=36.0, help='m, >= 0')
     parser.add_argument('--linger', type=float, default=3.0)
     parser.add_argument('--pause', type=float, default=0.0, help='s between calls')
+    parser.add_argument('--go-signal', action='store_true',
+                        help='plan: the first call waits for a SIGUSR1')
     parser.add_argument('--floors', nargs='*', default=[])
     parser.add_argument('--result-timeout', type=float, default=60.0)
     parser.add_argument('--unmeasured-tries', type=int, default=0)
