@@ -52,6 +52,7 @@ SCHEDULING_S = 0.25
 # ns: how late after a motion's end its first set-point at rest may come: the stream's tick
 # on a busy machine (seen: 45 ms between set-points of the 100 Hz stream).
 STOP_SLACK_NS = 100_000_000
+STOP_S = 4.0  # s: longer than any shortest stop on a journey at PAPER_LIMITS (3.5 s)
 LIFT = 'lift_1'  # the RMF lift's name
 ROBOT_A, ROBOT_B = 'tinyRobot/tinyRobot1', 'deliveryRobot/deliveryRobot1'  # RMF sessions
 STOPPED, DOOR_CLOSED = 0, 0  # lift_kinematics_interfaces/CarState's
@@ -174,10 +175,12 @@ def test_measured_car_cut_off(network, tmp_path, capsys):
                                       40.0)
     observer.wait_event('ready')
     # The node may not have heard the far car yet: such a goal is aborted at once, and sent
-    # again (up to 20 times, 0.5 s apart) as a client should.
+    # again (up to 20 times, 0.5 s apart) as a client should. The second goal goes
+    # STOP_S after the first's result (which comes after the fault): a goal preempts the
+    # fault's stop once the car is heard again, and the stop is checked to its rest here.
     client = network['far'].client('goal', NODE, '--floors', '5', '3', '--timeout',
                                    RETRY_TIMEOUT_S, '--result-timeout', 30.0,
-                                   '--unmeasured-tries', 20)
+                                   '--unmeasured-tries', 20, '--pause', STOP_S)
     client.wait_event('moving')
     accepted = float([when for word, when in client.events if word == 'accepted'][-1])
     # Cut 2 s after the acceptance (the observer has matched the far car by then) and once
@@ -212,7 +215,9 @@ def test_measured_car_cut_off(network, tmp_path, capsys):
     stop = [r for r in after if r[1] == after[0][1]]
     _, _, first_ns, position, velocity, acceleration, *_ = stop[0]
     expected = plan_stop(MotionState(position, velocity, acceleration), PAPER_LIMITS)
-    rest = next(r for r in stop if r[4] == 0.0)
+    rest = next((r for r in stop if r[4] == 0.0), None)
+    assert rest is not None, (f'the stop (journey {stop[0][1]}, {len(stop)} set-points) never '
+                              f'at rest; its last: {stop[-3:]}; next: {after[len(stop):][:3]}')
     # The first set-point at rest: by the stop's planned end and the stream's next tick.
     assert rest[2] - first_ns <= round(expected.duration * NS) + STOP_SLACK_NS
     assert rest[3] == pytest.approx(expected.end_position, abs=1e-9)

@@ -16,8 +16,9 @@ Times are ``time.monotonic()`` s, the same clock in every namespace of the machi
     received (``answer_problem``: '' = exact) and how many distinct answers came.
 ``goal``
     ``~/go_to_floor`` goals to ``--floors`` one after another: the goal sent again if not
-    accepted within ``--timeout`` s (every second send from a new client); its result asked for (``get_result``) by the retry rule
-    until it comes. Prints ``accepted <t>`` per goal; reports each
+    accepted within ``--timeout`` s (every second send from a new client); its result
+    asked for (``get_result``) by the retry rule until it comes; ``--pause`` s after a
+    goal's result before the next goal. Prints ``accepted <t>`` per goal; reports each
     result's fields, the times of its feedback, tries.
 ``car``
     a measured car that tracks exactly: for each of ``--node``'s ``~/reference`` set-points
@@ -143,7 +144,9 @@ def goal_main(args):
         sys.exit(3)
     print(f'ready {time.monotonic()}', flush=True)
     goals = []
-    for floor in args.floors:
+    for index, floor in enumerate(args.floors):
+        if index:
+            time.sleep(args.pause)
         for unmeasured in range(args.unmeasured_tries + 1):
             goal = _one_goal(ros, action, GoToFloor.Goal(floor=floor), args)
             result = goal.get('result')
@@ -223,8 +226,9 @@ def _ask_result(ros, goal_id, accepted, args):
     request = service.Request(goal_id=goal_id)
     futures, client = [], None
     while time.monotonic() - accepted < args.result_timeout:
-        if len(futures) % NEW_CLIENT_EVERY == 0:
+        if len(futures) % NEW_CLIENT_EVERY == 0:  # found (or --timeout s) before it asks
             client = ros.node.create_client(service, name)
+            _spin_until(ros, client.service_is_ready, args.timeout)
         futures.append(client.call_async(request))
         if _spin_until(ros, lambda: any(f.done() for f in futures), args.timeout):
             break
@@ -356,7 +360,7 @@ def main(argv=None):
     parser.add_argument('--room-down', type=float, default=-4.0, help='m, <= 0')
     parser.add_argument('--room-up', type=float, default=36.0, help='m, >= 0')
     parser.add_argument('--linger', type=float, default=3.0)
-    parser.add_argument('--pause', type=float, default=0.0, help='s between calls')
+    parser.add_argument('--pause', type=float, default=0.0, help='s between calls (goal: goals)')
     parser.add_argument('--go-signal', action='store_true',
                         help='plan: the first call waits for a SIGUSR1')
     parser.add_argument('--floors', nargs='*', default=[])
