@@ -16,14 +16,25 @@ Launch arguments:
 - ``sim`` (default ``false``): ``true`` starts a MuJoCo car (``lift_sim_node``) per lift in
   its namespace, following its ``~/joint_trajectory``; each simulator's clock is its lift's
   own (``/lift_<i>/clock``, remapped from ``/clock`` in both), the lift on sim time and
-  following its car's ``/lift_<i>/joint_states``.
+  following its car's ``/lift_<i>/joint_states``;
+- ``rviz`` (default ``false``): ``true`` shows the bank in RViz (``rviz2``, with ``tf2_ros``'s
+  ``static_transform_publisher``: both in a desktop install): lift i's ``frame_id`` is
+  ``lift_<i>_shaft``, placed in ``world`` at x = (i - 1) * ``spacing``, and RViz opens a
+  configuration for the N lifts (lift_kinematics/ros/bank_view.py; ``config/bank.rviz`` is
+  the 4-lift one) with each lift's ``~/markers``;
+- ``spacing`` (default ``3.0``, m, > 0): the distance between neighbouring shafts in RViz.
 """
+
+import tempfile
 
 from ament_index_python.packages import get_package_share_directory
 from launch import LaunchDescription
 from launch.actions import DeclareLaunchArgument, OpaqueFunction
 from launch.substitutions import LaunchConfiguration
 from launch_ros.actions import Node
+from lift_kinematics.ros.bank_view import (
+    bank_rviz_text, checked_spacing, DEFAULT_LIFTS, DEFAULT_SPACING_M, lift_namespace,
+    shaft_frame, shaft_offset, WORLD_FRAME)
 
 PACKAGE = 'lift_kinematics'
 NODE_NAME = 'lift_kinematics'  # every lift's node name; its namespace tells them apart
@@ -31,9 +42,22 @@ MAX_LIFTS = 32
 BOOLEANS = ['true', 'false']
 
 
-def lift_namespace(number):
-    """Return the namespace of lift ``number`` (1..N): ``lift_<number>``."""
-    return f'lift_{number}'
+def bank_view(lifts, spacing):
+    """Return the static transforms of the ``lifts`` shafts and RViz on their configuration.
+
+    The configuration is written for this launch to a file of its own (``/tmp``), kept.
+    """
+    transforms = [
+        Node(package='tf2_ros', executable='static_transform_publisher',
+             name=f'{lift_namespace(number)}_shaft_frame',
+             arguments=['--x', repr(shaft_offset(number, spacing)), '--frame-id', WORLD_FRAME,
+                        '--child-frame-id', shaft_frame(number)], output='screen')
+        for number in range(1, lifts + 1)]
+    with tempfile.NamedTemporaryFile('w', prefix='bank_', suffix='.rviz',
+                                     delete=False) as config:
+        config.write(bank_rviz_text(lifts, spacing, NODE_NAME))
+    return [*transforms, Node(package='rviz2', executable='rviz2', name='bank_rviz',
+                              arguments=['-d', config.name], output='screen')]
 
 
 def launch_lifts(context):
@@ -45,12 +69,16 @@ def launch_lifts(context):
         f'{get_package_share_directory(PACKAGE)}/config/lift_kinematics.yaml'
     rmf = LaunchConfiguration('rmf').perform(context) == 'true'
     sim = LaunchConfiguration('sim').perform(context) == 'true'
+    rviz = LaunchConfiguration('rviz').perform(context) == 'true'
+    spacing = checked_spacing(LaunchConfiguration('spacing').perform(context))
     nodes = []
     for number in range(1, int(text) + 1):
         namespace = lift_namespace(number)
         parameters = {}
         if rmf:
             parameters['rmf_lift_name'] = namespace
+        if rviz:
+            parameters['frame_id'] = shaft_frame(number)
         clock = []
         if sim:
             parameters.update(use_sim_time=True,
@@ -67,13 +95,13 @@ def launch_lifts(context):
             package=PACKAGE, executable='lift_kinematics_node', name=NODE_NAME,
             namespace=namespace, parameters=[config, parameters], remappings=clock,
             output='screen'))
-    return nodes
+    return nodes + (bank_view(int(text), spacing) if rviz else [])
 
 
 def generate_launch_description():
     """Return the launch description: the arguments, then the lifts."""
     return LaunchDescription([
-        DeclareLaunchArgument('lifts', default_value='4',
+        DeclareLaunchArgument('lifts', default_value=str(DEFAULT_LIFTS),
                               description=f'how many lifts (1 to {MAX_LIFTS})'),
         DeclareLaunchArgument('config', default_value='',
                               description='parameters file of every lift (default: the '
@@ -82,5 +110,9 @@ def generate_launch_description():
                               description='lift i is the Open-RMF lift lift_i'),
         DeclareLaunchArgument('sim', default_value='false', choices=BOOLEANS,
                               description='a MuJoCo car per lift, the lift following it'),
+        DeclareLaunchArgument('rviz', default_value='false', choices=BOOLEANS,
+                              description='the bank in RViz, shafts side by side'),
+        DeclareLaunchArgument('spacing', default_value=repr(DEFAULT_SPACING_M),
+                              description='m between neighbouring shafts in RViz (> 0)'),
         OpaqueFunction(function=launch_lifts),
     ])

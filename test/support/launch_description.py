@@ -73,6 +73,7 @@ class Node:
     namespace: Optional[str] = None
     parameters: list = field(default_factory=list)
     remappings: list = field(default_factory=list)
+    arguments: list = field(default_factory=list)
     output: Optional[str] = None
 
 
