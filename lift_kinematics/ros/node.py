@@ -10,15 +10,17 @@ and streaming. Every name is private (``~/``), so remapping, renaming
 
 Interface
     ``~/go_to_floor`` (lift_kinematics_interfaces/action/GoToFloor)
-        Sends the car to a floor from its exact current state. Every goal is accepted; one
-        the car cannot serve (unknown floor, a limit above a rating, limits below what the
-        car is doing now) is aborted at once with the reason in the result; the floor the car
-        rests at succeeds at once. A goal while the car moves preempts the goal (or journey)
-        it is on: that one ends aborted, "preempted by ...". A cancel takes the car to its
-        next stoppable floor (CANCELED there). Feedback every 50 ms of the node clock (at most
-        25 Hz of wall time; none while sim time is paused). A goal succeeds when the
-        reference arrives (open-loop: ``measured_joint_states`` '') or, following the
-        measured car, when it has arrived and the car is level (below).
+        Sends the car to a floor from its exact current state. Every goal is accepted, and
+        the car has it before the node answers "accepted" (:mod:`lift_kinematics.ros.goals`):
+        whatever the node answers after that (~/door, ~/estimate, a cancel, another goal,
+        ~/car_state) sees it. One the car cannot serve (unknown floor, a limit above a
+        rating, limits below what the car is doing now) is aborted at once with the reason in
+        the result; the floor the car rests at succeeds at once. A goal while the car moves
+        preempts the goal (or journey) it is on: that one ends aborted, "preempted by ...".
+        A cancel takes the car to its next stoppable floor (CANCELED there). Feedback every
+        50 ms of the node clock (at most 25 Hz of wall time; none while sim time is paused).
+        A goal succeeds when the reference arrives (open-loop: ``measured_joint_states`` '')
+        or, following the measured car, when it has arrived and the car is level (below).
     ``~/stop`` (std_srvs/srv/Trigger)
         The shortest jerk-limited stop of the reference under the ratings; a running goal is
         aborted with that reason; at rest it succeeds and does nothing. If that stop cannot
@@ -161,6 +163,7 @@ from lift_kinematics.car.parameters import PARAMETERS
 from lift_kinematics.car.rmf_adapter import RmfAdapter
 from lift_kinematics.car.rmf_session import Request
 from lift_kinematics.car.schema import CAR, NODE, OUTPUTS, STREAM
+from lift_kinematics.ros.goals import GoalTokens
 from lift_kinematics.ros.outputs import StandardOutputs
 from lift_kinematics.ros.parameters import NodeParameters
 from lift_kinematics.ros.run import run_node, StartupRefused
@@ -240,10 +243,10 @@ def _internal(error):
     return f'internal error: {error!r}'
 
 
-def _refused_goal(node, error, goal_handle):
-    """After a failed acceptance: end the goal, aborted, through its execute callback."""
-    node._controller.refuse_goal(bytes(goal_handle.goal_id.uuid), _internal(error))
-    goal_handle.execute()
+def _refused_goal(node, error, goal):
+    """After a failed acceptance: accept the goal, ended aborted (its execute says why)."""
+    node._controller.refuse_goal(node._goals.of(goal), _internal(error))
+    return GoalResponse.ACCEPT
 
 
 def _aborted_goal(node, error, goal_handle):
@@ -340,10 +343,13 @@ class LiftKinematicsNode(Node):
                 callback_group=MutuallyExclusiveCallbackGroup())
             rmf_line = (f"; an RMF lift, {lift_name!r}: requests on {requests.topic_name}, "
                         f"states on {self.resolve_topic_name('/lift_states')}")
+        # The car takes a goal in goal_callback, before rclpy answers "accepted" (then it
+        # calls the default handle_accepted_callback: execute), so every answer after that
+        # sees the goal; the car knows it by its token (lift_kinematics.ros.goals).
+        self._goals = GoalTokens()
         self._action_server = ActionServer(
             self, GoToFloor, '~/go_to_floor', execute_callback=self._execute_goal,
-            goal_callback=lambda request: GoalResponse.ACCEPT,
-            handle_accepted_callback=self._accept_goal, cancel_callback=self._cancel_goal,
+            goal_callback=self._take_goal, cancel_callback=self._cancel_goal,
             callback_group=car_group)
         rate = self._parameter('publish_rate')
         # The stream's timer is on a hidden node of its own (no parameters, no rosout, no
@@ -576,29 +582,34 @@ class LiftKinematicsNode(Node):
             self.get_logger().warning(f'RMF: {answer.reason}')
 
     @_guarded('accepting a goal', _refused_goal)
-    def _accept_goal(self, goal_handle):
-        """Give an accepted goal to the car at once (the instant it was accepted), then run it."""
-        goal = goal_handle.request
+    def _take_goal(self, goal):
+        """Give a goal to the car now, before the action server answers; accept it.
+
+        Every goal is accepted: one the car refuses ends aborted at once, saying why.
+        """
         outcome = self._controller.accept_goal(
-            bytes(goal_handle.goal_id.uuid), goal.floor, goal.max_velocity,
-            goal.max_acceleration, goal.max_jerk, goal.open_door, **_four_jerks(goal))
+            self._goals.new(goal), goal.floor, goal.max_velocity, goal.max_acceleration,
+            goal.max_jerk, goal.open_door, **_four_jerks(goal))
         if outcome is None:
             self.get_logger().info(f'goal to floor {goal.floor!r}: moving')
-        goal_handle.execute()
+        return GoalResponse.ACCEPT
 
     @_guarded('canceling a goal', lambda node, error, goal_handle: CancelResponse.REJECT)
     def _cancel_goal(self, goal_handle):
         """Cancel a goal: the car heads for its next stoppable floor (refused once it ended)."""
-        accepted = self._controller.cancel_goal(bytes(goal_handle.goal_id.uuid))
+        accepted = self._controller.cancel_goal(self._goals.of(goal_handle.request))
         return CancelResponse.ACCEPT if accepted else CancelResponse.REJECT
 
     @_guarded('a goal', _aborted_goal)
     def _execute_goal(self, goal_handle):
         """Publish a goal's feedback until it ends; end it as the car says; return the result."""
-        outcome = self._controller.follow_goal(
-            bytes(goal_handle.goal_id.uuid),
-            lambda f: goal_handle.publish_feedback(GoToFloor.Feedback(**f._asdict())),
-            lambda: goal_handle.is_cancel_requested)
+        try:
+            outcome = self._controller.follow_goal(
+                self._goals.of(goal_handle.request),
+                lambda f: goal_handle.publish_feedback(GoToFloor.Feedback(**f._asdict())),
+                lambda: goal_handle.is_cancel_requested)
+        finally:
+            self._goals.forget(goal_handle.request)
         getattr(goal_handle, _GOAL_STATUS[outcome.status])()
         self.get_logger().info(f'goal {outcome.status}: {outcome.message}')
         return GoToFloor.Result(

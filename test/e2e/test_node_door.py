@@ -44,9 +44,7 @@ def test_the_door_through_the_node(ros_probe, lift, car):
     assert not refused.success and 'the door is OPEN' in refused.message, refused.message
     # 2. A goal taken with the door open: it closes, then the car moves.
     goal = car.send('2')
-    # The action server answers "accepted" before it hands the goal over (rclpy's order):
-    # wait until the car has it, its door closing, before asking for the door.
-    assert car.probe.spin_until(lambda: door_log(car)[-1][1] == 'CLOSING')
+    # The car has the goal once it is accepted: ~/door is refused at once.
     moving = ros_probe.call(door, SetBool.Request(data=True))
     assert not moving.success and moving.message.startswith('door refused: '), moving.message
     status = car.wait_result(goal)

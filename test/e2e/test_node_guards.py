@@ -9,71 +9,24 @@ plan fails still stops the car (the controller's fall-backs), seen through ~/sto
 """
 
 import os
-import threading
 
 from support.car_client import CarClient
 from lift_kinematics import LiftLimits, plan_journey
 from lift_kinematics_interfaces.srv import PlanJourney
 import pytest
 from rclpy.parameter import Parameter
+from support.in_process import lift_in_process
 
 NAMESPACE = f'/guards_{os.getpid()}'
 RATINGS = LiftLimits(2.5, 1.0, 2.0)  # the default config's
 INJECTED = "internal error: RuntimeError('injected')"  # the answer to the injected failure
 
 
-class _Logger:
-    """Records the node's log lines by level; passes nothing on."""
-
-    def __init__(self):
-        self.lines = []
-
-    def __getattr__(self, level):
-        return lambda text, **kwargs: self.lines.append((level, text))
-
-    def errors(self):
-        return [text for level, text in self.lines if level == 'error']
-
-
-class _InProcess:
-    """The node of this module: its topic names, its controller, its log."""
-
-    def __init__(self, node):
-        self.node = node
-        self.log = _Logger()
-
-    def topic(self, name):
-        return f'{NAMESPACE}/lift_kinematics/{name}'
-
-
 @pytest.fixture(scope='module')
 def lift(rclpy_context):
     """Run a LiftKinematicsNode in this process on the default config (floors B1 .. 10)."""
-    from lift_kinematics.ros.node import LiftKinematicsNode
-    from lift_kinematics.ros.stream import StreamThread
-    from rclpy.executors import MultiThreadedExecutor
-    node = LiftKinematicsNode(context=rclpy_context, namespace=NAMESPACE)
-    lift = _InProcess(node)
-    logger = node.get_logger()  # the node's one logger, which its publisher logs on too
-    for level in ('debug', 'info', 'warning', 'error', 'fatal'):
-        setattr(logger, level, getattr(lift.log, level))
-    executor = MultiThreadedExecutor(num_threads=3, context=rclpy_context)
-    executor.add_node(node)
-    stream = StreamThread(node)
-    stopping = threading.Event()
-
-    def spin():
-        while not stopping.is_set():
-            executor.spin_once(timeout_sec=0.05)
-
-    thread = threading.Thread(target=spin, daemon=True)
-    thread.start()
-    yield lift
-    stopping.set()
-    thread.join()
-    stream.stop()
-    node.destroy_node()
-    executor.shutdown()
+    with lift_in_process(rclpy_context, NAMESPACE) as lift:
+        yield lift
 
 
 @pytest.fixture(scope='module')
