@@ -654,7 +654,7 @@ def _check_node(node, topics, measured, options, report):
                            'ticks whose value or joint state the bag holds without their '
                            'set-point, in the pairings found'))
         check_door(stream, topics.get('car_state'), restarts, report)
-        check_panels(stream, topics, options, report)
+        check_panels(stream, topics, options, report, restarts)
         _check_states(stream, topics.get('car_state'), restarts, references, table,
                       options.tolerance, report)
     else:

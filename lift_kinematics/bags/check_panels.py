@@ -18,7 +18,12 @@ rest, ``plan_move`` from a moving state) to travel 0 or ``door_travel``. Then
   some panel position not 0) has the rebuilt motion's knots; the car's trajectories (the
   door held closed) are checked as every trajectory is;
 - each ``~/velocity_command`` message of one value a joint (the car's, then each
-  panel's) has its car's value checked as every command is; the panels' are not checked;
+  panel's) has its car's value checked as every command is, and each panel's value is
+  paired with its tick's set-point by the same rules
+  (:func:`~lift_kinematics.bags.check_velocity.check_velocity_topic`, one panel's column at
+  a time) and must be the rebuilt panels' velocity at that set-point's stamp (a lost
+  tick's: within the panels' velocity between the set-points around it); before the first
+  door motion in the bag the panels rest closed;
 - the car never moves while a panel is open by more than ``--door-lock-tolerance``
   (m; default :data:`~lift_kinematics.car.door_motion.DOOR_LOCK_TOLERANCE`, 5 mm): no
   ``~/reference`` set-point has a velocity or acceleration while the rebuilt panels are
@@ -32,7 +37,9 @@ from types import SimpleNamespace
 
 import numpy as np
 
+from lift_kinematics.bags.check_velocity import check_velocity_topic
 from lift_kinematics.bags.read import num, out_of_tolerance, time_ns
+from lift_kinematics.bags.reference import Hold
 from lift_kinematics.car.door import CLOSING, OPENING
 from lift_kinematics.car.door_motion import (
     DOOR_JOINTS, DOOR_LOCK_TOLERANCE, DOOR_TYPES, journey_ns, plan_panels)
@@ -68,14 +75,39 @@ class DoorMotions:
 
     def panel(self, stamp_ns):
         """Return the panels' (travel m, velocity m/s) at ``stamp_ns``; None before any motion."""
+        state = self.state(stamp_ns)
+        return None if state is None else (state.position, state.velocity)
+
+    def state(self, stamp_ns):
+        """Return the panels' MotionState (travel m) at ``stamp_ns``; None before any motion."""
         k = int(np.searchsorted(self.starts, stamp_ns, side='right')) - 1
         if k < 0:
             return None
         motion, t = self.motions[k], (stamp_ns - int(self.starts[k])) / 1e9
         if motion is None or stamp_ns - int(self.starts[k]) >= journey_ns(motion.duration):
-            return self._ends[k], 0.0
-        state = motion.state_at(t)
-        return state.position, state.velocity
+            return MotionState(self._ends[k], 0.0, 0.0)
+        return motion.state_at(t)
+
+    def velocity_span(self, t0_ns, t1_ns):
+        """Return (lowest, highest) of the panels' velocity (m/s) over [t0_ns, t1_ns] (ns).
+
+        Each door motion's own span while it runs (a
+        :class:`~lift_kinematics.bags.reference.Hold`), 0 where the panels rest.
+        """
+        first = int(np.searchsorted(self.starts, t0_ns, side='right')) - 1
+        last = int(np.searchsorted(self.starts, t1_ns, side='right')) - 1
+        spans = []
+        for k in range(first, last + 1):
+            a = t0_ns if k == first else int(self.starts[k])
+            b = t1_ns if k == last else int(self.starts[k + 1])
+            motion = self.motions[k] if k >= 0 else None
+            end = a - 1 if motion is None else min(
+                b, int(self.starts[k]) + journey_ns(motion.duration) - 1)
+            if a <= end:
+                spans.append(Hold(motion, int(self.starts[k])).span(a, end, 'velocity'))
+            if end < b:
+                spans.append((0.0, 0.0))  # at rest from its end on
+        return min(low for low, _ in spans), max(high for _, high in spans)
 
 
 def _door_joints(names, joint_name):
@@ -144,13 +176,14 @@ def _car_trajectory(message, joint_name):
     return SimpleNamespace(header=message.header, joint_names=[joint_name], points=points)
 
 
-def check_panels(stream, topics, options, report):
+def check_panels(stream, topics, options, report, restarts=()):
     """Check a power door's motions against their closed form (module docstring).
 
     :param stream: the node's set-points (bag_check's stream of ~/reference), or None
     :param topics: the node's topics in the bag, {kind: bag_read Topic}
     :param options: check-bag's options (``tolerance``, ``joint_name``,
         ``door_lock_tolerance``)
+    :param restarts: the index of the first set-point of each restarted run of the node
     """
     if not power_door(topics):
         report.info('  no power door (no door_travel in ~/car_state): panels not checked')
@@ -174,6 +207,7 @@ def check_panels(stream, topics, options, report):
                                   tolerance, problems)
     trajectories = _check_trajectories(door, topics.get('joint_trajectory'),
                                        options.joint_name, tolerance, problems)
+    _check_commands(door, stream, topics.get('velocity_command'), restarts, tolerance, report)
     moved = _car_moved_open(door, stream, getattr(options, 'door_lock_tolerance',
                                                   DOOR_LOCK_TOLERANCE))
     report.info(f'  power door: {len(door.motions)} door motions rebuilt (travel '
@@ -236,6 +270,42 @@ def _check_trajectories(door, topic, joint_name, tolerance, problems):
             continue
         checked += 1
     return checked
+
+
+def _check_commands(door, stream, topic, restarts, tolerance, report):
+    """Check each panel's column of ~/velocity_command against the panels' velocity.
+
+    Each column is checked as the car's values are (its own pairing with the set-points), the
+    panels' velocity and acceleration at each set-point's stamp standing for the set-point's;
+    its report names the topic and the joint. A message with another number of values than
+    the car's and each panel's has none there (NaN: it fails, as the car's check says).
+    """
+    if stream is None or topic is None or not topic.messages:
+        return
+    counts = [len(m.data) - 1 for m in topic.messages if len(m.data) - 1 in DOOR_TYPES.values()]
+    if not counts:
+        return  # no message carries panels: the car's check fails them
+    panels = max(set(counts), key=counts.count)
+    joints = next(joints for joints in DOOR_JOINTS.values() if len(joints) == panels)
+    rest = MotionState(0.0, 0.0, 0.0)  # before the first door motion: closed
+    states = [door.state(int(t)) or rest for t in stream.stamp_ns]
+    panel_stream = SimpleNamespace(
+        topic=stream.topic, log_ns=stream.log_ns, stamp_ns=stream.stamp_ns,
+        run_splits=stream.run_splits,
+        values={'velocity': np.array([s.velocity for s in states], dtype=np.float64),
+                'acceleration': np.array([s.acceleration for s in states], dtype=np.float64)},
+        where=lambda i: f'{stream.where(i)}, stamp {int(stream.stamp_ns[i])} ns')
+    reference = SimpleNamespace(
+        motions={k: (int(start), motion) for k, (start, motion) in
+                 enumerate(zip(door.starts, door.motions))},
+        span=lambda t0_ns, t1_ns, quantity: door.velocity_span(t0_ns, t1_ns))
+    for column, joint in enumerate(joints, start=1):
+        values = np.array([m.data[column] if len(m.data) == 1 + panels else np.nan
+                           for m in topic.messages], dtype=np.float64)
+        check_velocity_topic(
+            panel_stream, SimpleNamespace(name=f'{topic.name} {joint}', log_ns=topic.log_ns),
+            values, restarts, [reference] * (len(restarts) + 1), tolerance, report,
+            final_zero=True)
 
 
 def _car_moved_open(door, stream, lock_tolerance):

@@ -9,10 +9,12 @@ open.
 """
 
 import dataclasses
+import re
 
+from lift_kinematics.bags.read import num
 from lift_kinematics.ros import topics
 import pytest
-from support.bag_records import read_records, write_records
+from support.bag_records import read_records, stamp_ns, write_records
 from support.bags import check_report, copy_bag, fresh_lift, NODE, record_door_cycle
 from support.mutations import door_closed_late
 
@@ -38,6 +40,12 @@ def test_a_recorded_power_door_passes(recorded):
     report, text = check_report(recorded)
     assert not report.problems, text
     assert 'power door: 2 door motions rebuilt (travel 0.2 m)' in text, text
+    # Each panel's ~/velocity_command column is paired and checked, exactly while it moves.
+    for joint in ('lift_car_door_left', 'lift_car_door_right'):
+        (line,) = [line for line in text.splitlines()
+                   if line.startswith(f'  {NODE}/velocity_command {joint}: ')
+                   and 'checked exactly' in line]
+        assert int(line.split(': ')[1].split(' checked exactly')[0]) > 0, line
 
 
 def test_a_panel_off_its_motion_fails(recorded, tmp_path):
@@ -89,3 +97,32 @@ def test_a_car_that_moves_while_the_panels_are_open_fails(recorded, tmp_path):
         'lock tolerance (')]
     first = float(moved.split(': the panels ', 1)[1].split(' m open', 1)[0])
     assert first > 0.005, text  # the car started with the rebuilt panels wide open
+
+
+def test_a_panel_velocity_command_off_its_motion_fails(recorded, tmp_path):
+    topic = NODE + '/velocity_command'
+    changed = []
+
+    def speed_up(name, index, message):
+        # Mid-motion, by more than the panels' velocity changes from a tick to the next: no
+        # tick the recorder might have lost between two set-points has it either.
+        if name != topic or changed or not message.data[1] > 0.1:
+            return message
+        changed.append((index, float(message.data[1])))
+        data = message.data.copy()
+        data[1] += 0.05
+        return dataclasses.replace(message, data=data)
+
+    report, text = check_report(copy_bag(recorded, tmp_path / 'sped_up', speed_up))
+    assert changed, text
+    (index, value), column = changed[0], f'{topic} lift_car_door_left'
+    (problem,) = report.problems  # the left panel's only: the car's and the right's pass
+    head = (f'{column} values that differ from the velocity of their own set-point (1): '
+            f'message #{index} on {column} (log time ')
+    assert problem.startswith(head), text
+    assert f'found {num(value + 0.05)} m/s, but its set-point has {num(value)} m/s' in problem
+    # The set-point named is the tick's: its joint state has that panel velocity.
+    stamp = int(re.search(r'stamp (\d+) ns\)$', problem).group(1))
+    (state,) = [r.message for r in read_records(recorded) if r.topic == NODE + '/joint_states'
+                and stamp_ns(r.message.header.stamp) == stamp]
+    assert state.velocity[1] == value
