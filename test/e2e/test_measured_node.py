@@ -22,7 +22,7 @@ import pytest
 from rclpy.action import ActionClient
 from support.car_client import DEEP, DEEP_TRAJECTORIES
 from sensor_msgs.msg import JointState
-from support.sim_clock import SimClock
+from support.sim_clock import SimClock, stamped_at
 from support.planner import Planner
 from trajectory_msgs.msg import JointTrajectory
 from support.constants import CONFIG_VALUES as CONFIG
@@ -79,10 +79,7 @@ class Rig:
 
     def reference_at(self, t_ns):
         """Return the latest ~/reference stamped ``t_ns``, or None."""
-        for message in reversed(self.references.messages[-5:]):
-            if stamp_ns(message.header.stamp) == t_ns:
-                return message
-        return None
+        return stamped_at(self.references, t_ns)
 
     def tick(self):
         """Move /clock on by STEP_NS (no wait)."""

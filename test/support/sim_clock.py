@@ -13,6 +13,14 @@ from support.constants import NS
 TICK_WAIT_S = 3.0
 
 
+def stamped_at(inbox, t_ns):
+    """Return the latest of ``inbox``'s last 5 messages stamped ``t_ns`` (ns), or None."""
+    for message in reversed(inbox.messages[-5:]):
+        if stamp_ns(message.header.stamp) == t_ns:
+            return message
+    return None
+
+
 class SimClock:
     """Publishes /clock from the test process; remembers every time it published (ns)."""
 
@@ -59,9 +67,8 @@ class SimClock:
         so everything the node published before it has arrived too.
         """
         t_ns = self.published[-1] if t_ns is None else t_ns
-        if not self.probe.spin_until(lambda: any(
-                stamp_ns(m.header.stamp) == t_ns for m in stamped.messages[-5:]),
-                START_TIMEOUT_S):
+        if not self.probe.spin_until(lambda: stamped_at(stamped, t_ns) is not None,
+                                     START_TIMEOUT_S):
             raise AssertionError(f'no message stamped {t_ns} ns on '
                                  f'{stamped.subscription.topic_name}')
 
