@@ -15,7 +15,12 @@ setup(
     ext_modules=[Extension(f'{package_name}.plan._quick_plan',
                            [f'{package_name}/plan/_quick_plan.c'],
                            extra_compile_args=['-ffp-contract=off'],
-                           libraries=['m'])],  # the four-jerk path's cbrt and sqrt
+                           libraries=['m']),  # the four-jerk path's cbrt and sqrt
+                 # arrival_times' loop (plan/arrival.py's _arrival_times_python is the
+                 # reference): the same flags, for the same reason.
+                 Extension(f'{package_name}.plan._quick_arrival',
+                           [f'{package_name}/plan/_quick_arrival.c'],
+                           extra_compile_args=['-ffp-contract=off'], libraries=['m'])],
     data_files=[
         ('share/ament_index/resource_index/packages', ['resource/' + package_name]),
         ('share/' + package_name, ['package.xml']),

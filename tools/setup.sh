@@ -138,7 +138,8 @@ else
 fi
 
 # ------------------------- 5. lift_kinematics itself (editable) and its data files
-PKG_FILES=(setup.py setup.cfg package.xml resource/lift_kinematics lift_kinematics/plan/_quick_plan.c)
+PKG_FILES=(setup.py setup.cfg package.xml resource/lift_kinematics lift_kinematics/plan/_quick_plan.c
+  lift_kinematics/plan/_quick_arrival.c)
 # setup.py's data_files: a new or changed one is installed again.
 mapfile -t DATA_FILES < <(find config launch urdf -maxdepth 1 \( -name '*.yaml' \
   -o -name '*.launch.py' -o -name '*.urdf' \) | LC_ALL=C sort)

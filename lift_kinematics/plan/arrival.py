@@ -49,7 +49,7 @@ from lift_kinematics.plan.floors import SHAFT_SLACK_M
 from lift_kinematics.plan.journey import _require_finite, journey_durations, LiftLimits
 from lift_kinematics.plan.move import checked_state, MotionState, plan_move, solve_piece
 from lift_kinematics.plan.profile import (
-    at_a1_array, at_peak_array, displacement, family_constants_array, member_array,
+    at_a1_array, at_peak_array, displacement, EDGE_RTOL, family_constants_array, member_array,
     member_vp_array, piece_array, planning_limits_array, stop_profile_array, TARGET_RTOL, VP)
 
 # Newton steps taken for all cases together; the scalar solver finishes those not converged
@@ -301,6 +301,64 @@ def arrival_times(states: MotionState, targets: ArrayLike, limits: LiftLimits,
         from a state, or a motion's time overflows float64: the message names the first
         such case (its index in the result) and why
     :raises TypeError: if ``states`` or ``limits`` has the wrong type
+
+    With one-jerk limits the compiled ``_quick_arrival.arrivals`` computes the cases, the
+    same floats as :func:`_arrival_times_python` (the reference, which also decides every
+    input the compiled loop declines: its errors are arrival_times' errors); without the
+    build, and with four-jerk limits, the reference runs.
+    """
+    if (_quick_arrival is None or type(limits) is not LiftLimits
+            or limits._template is not None or not isinstance(states, MotionState)):
+        return _arrival_times_python(states, targets, limits, shaft)
+    try:
+        p0, v0, a0 = (np.asarray(x, dtype=np.float64) for x in states)
+        target = np.asarray(targets, dtype=np.float64)
+        out = np.empty((3, *np.broadcast(p0, v0, a0, target).shape))
+        bounds = None if shaft is None else _shaft_bounds(shaft)
+    except (TypeError, ValueError, OverflowError):  # the reference says which and why
+        return _arrival_times_python(states, targets, limits, shaft)
+    left = _quick_arrival.arrivals(p0, v0, a0, target, _limit_items(limits), out)
+    if left < 0:  # a case the reference refuses
+        return _arrival_times_python(states, targets, limits, shaft)
+    duration, lowest, highest = out[0, ...], out[1, ...], out[2, ...]
+    if left:  # condition C from rest: 4 T1, T1 = cbrt((d/2)/j), as journey_durations
+        rest = duration < 0.0
+        duration[rest] = 4.0 * np.cbrt(-duration[rest])
+    if bounds is None:
+        leaves = np.zeros(duration.shape, dtype=bool)
+    else:
+        leaves = (lowest < bounds[0] - SHAFT_SLACK_M) | (highest > bounds[1] + SHAFT_SLACK_M)
+    return Arrivals(duration, lowest, highest, leaves)
+
+
+def _limit_items(limits):
+    """Return what ``_quick_arrival.arrivals`` reads of one-jerk ``limits``, a tuple of floats.
+
+    The limits, journey_durations' constants of them, profile.EDGE_RTOL and TARGET_RTOL;
+    _quick_arrival.c reads them by position: change both together.
+    """
+    return (limits.max_velocity, limits.max_acceleration, limits.max_jerk,
+            limits._speed_change_distance, limits.full_speed_distance,
+            limits.full_acceleration_distance, limits.full_speed_time,
+            limits.speed_up_jerk_time, EDGE_RTOL, TARGET_RTOL)
+
+
+def _shaft_bounds(shaft):
+    """Return ``(low, high)`` of ``shaft`` as floats (m), or raise ValueError saying why."""
+    try:
+        low, high = shaft
+    except (TypeError, ValueError):
+        raise ValueError(f'shaft must be (low, high) in m, got {shaft!r}') from None
+    low, high = _require_finite('shaft low', low), _require_finite('shaft high', high)
+    if not low <= high:
+        raise ValueError(f'shaft low {low!r} m is above its high {high!r} m')
+    return low, high
+
+
+def _arrival_times_python(states, targets, limits, shaft=None):
+    """Compute :func:`arrival_times` with numpy: the reference of ``_quick_arrival.arrivals``.
+
+    test/plan/test_arrival_compiled.py compares the two to the bit.
     """
     four_jerks = type(limits) is LiftLimits and limits._template is not None
     if not four_jerks:
@@ -308,13 +366,7 @@ def arrival_times(states: MotionState, targets: ArrayLike, limits: LiftLimits,
     elif not isinstance(states, MotionState):
         raise TypeError(f'states must be a MotionState, got {type(states).__name__}')
     if shaft is not None:
-        try:
-            low, high = shaft
-        except (TypeError, ValueError):
-            raise ValueError(f'shaft must be (low, high) in m, got {shaft!r}') from None
-        low, high = _require_finite('shaft low', low), _require_finite('shaft high', high)
-        if not low <= high:
-            raise ValueError(f'shaft low {low!r} m is above its high {high!r} m')
+        low, high = _shaft_bounds(shaft)
     if four_jerks:  # plan_move case by case
         extremes, target, shape = _four_jerk_arrivals(states, targets, limits)
         duration, lowest, highest = extremes
@@ -454,3 +506,9 @@ def _arrivals(p0, v0, a0, v, a, which, target, limits):
     lowest = np.minimum(np.minimum(start, target), np.minimum(rises, dips))
     highest = np.maximum(np.maximum(start, target), np.maximum(rises, dips))
     return duration, lowest, highest
+
+
+try:  # the compiled loop, which setup.py builds; without it, the reference above
+    from lift_kinematics.plan import _quick_arrival
+except ImportError:  # a source tree used without a build
+    _quick_arrival = None  # type: ignore[assignment]

@@ -18,6 +18,8 @@ import lift_kinematics.plan.arrival
 from lift_kinematics.plan.floors import SHAFT_SLACK_M
 from lift_kinematics.plan.profile import A1, A2, U, VP
 
+REFERENCE = lift_kinematics.plan.arrival._arrival_times_python
+
 
 def case_states(rng, limits):
     """States of every kind for one limit set: (kind, MotionState) pairs."""
@@ -100,15 +102,18 @@ def test_extreme_scales_equal_plan_move():
 
 
 def test_the_scalar_fallback_gives_the_same_durations(monkeypatch):
-    """With one vectorised Newton step, most pieces go to the scalar solver: same results."""
+    """With one vectorised Newton step, most pieces go to the scalar solver: same results.
+
+    (The reference, _arrival_times_python: the compiled loop has no vectorised steps.)
+    """
     limits, _, states, targets = next(random_groups(1, seed=5))
-    full = arrival_times(as_arrays(states), np.array(targets), limits)
+    full = REFERENCE(as_arrays(states), np.array(targets), limits)
     handed = []
     scalar = lift_kinematics.plan.arrival.solve_piece
     monkeypatch.setattr(lift_kinematics.plan.arrival, '_NEWTON_STEPS', 1)
     monkeypatch.setattr(lift_kinematics.plan.arrival, 'solve_piece',
                         lambda *arguments: handed.append(1) or scalar(*arguments))
-    short = arrival_times(as_arrays(states), np.array(targets), limits)
+    short = REFERENCE(as_arrays(states), np.array(targets), limits)
     assert len(handed) >= 10
     np.testing.assert_array_equal(short.duration, full.duration)
     np.testing.assert_array_equal(short.lowest, full.lowest)
@@ -118,7 +123,8 @@ def test_vectorised_and_scalar_newton_agree_bit_for_bit(monkeypatch):
     """Every piece through the vectorised Newton, then every one through the scalar solver.
 
     The vectorised steps are the scalar routine's, so the results are the same bits; the
-    pieces include every kind (u, a1 and a2 below the limit, vp with a1 = a2 = a).
+    pieces include every kind (u, a1 and a2 below the limit, vp with a1 = a2 = a). (The
+    reference, _arrival_times_python: the compiled loop has no vectorised steps.)
     """
     groups = list(random_groups(8, seed=23))
     newton, kinds = lift_kinematics.plan.arrival._newton, set()
@@ -129,7 +135,7 @@ def test_vectorised_and_scalar_newton_agree_bit_for_bit(monkeypatch):
 
     def run(vector_minimum):
         monkeypatch.setattr(lift_kinematics.plan.arrival, '_VECTOR_MINIMUM', vector_minimum)
-        return [arrival_times(as_arrays(states), np.array(targets), limits)
+        return [REFERENCE(as_arrays(states), np.array(targets), limits)
                 for limits, _, states, targets in groups]
     monkeypatch.setattr(lift_kinematics.plan.arrival, '_newton', recording)
     monkeypatch.setattr(lift_kinematics.plan.arrival, '_NEWTON_STEPS', 100)
