@@ -14,6 +14,7 @@ import math
 
 import numpy as np
 import pytest
+from support.adversarial import adversarial_argument
 
 from lift_kinematics.plan import journey as kinematics
 from lift_kinematics.plan.journey import LiftLimits, plan_journey
@@ -149,29 +150,10 @@ def test_compiled_sample_on_random_tables_is_the_reference_per_sample_path():
 
 def _adversarial(rng):
     """Return an argument for _quick_plan.sample: any shape, dtype, order, or not an array."""
-    size = int(rng.choice([0, 1, 2, 12, 13, 24, 100, 4097]))
-    kind = int(rng.integers(0, 12))
-    if kind == 0:
-        return rng.normal(size=size).astype(rng.choice([np.float32, np.int64, np.complex128]))
-    if kind == 1:
-        return rng.normal(size=2 * size + 1)[::2]  # not contiguous
-    if kind == 2:
-        return None
-    if kind == 3:
-        return [1.0] * size
-    if kind == 4:
-        return np.full(size, rng.choice([math.nan, math.inf, -math.inf, 0.0, -0.0, 1e308]))
-    if kind == 5:
-        array = rng.normal(size=size)
-        array.flags.writeable = False
-        return array
-    if kind == 6:
-        return bytes(8 * size)
-    if kind == 7:
-        return rng.normal(size=(size, 3))
-    if kind == 8:
-        return np.sort(rng.normal(size=size))[::-1].copy()  # decreasing
-    return rng.normal(size=size)
+    return adversarial_argument(rng, [0, 1, 2, 12, 13, 24, 100, 4097], extra=(
+        lambda rng, size: rng.normal(size=(size, 3)),
+        lambda rng, size: np.sort(rng.normal(size=size))[::-1].copy(),  # decreasing
+        lambda rng, size: rng.normal(size=size), lambda rng, size: rng.normal(size=size)))
 
 
 def test_fuzz_compiled_sample_never_crashes():
