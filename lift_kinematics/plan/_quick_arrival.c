@@ -52,16 +52,26 @@ typedef struct {
     double a1, h1, a2, h2;
 } Member;
 
+/* What the duration and the extent of a member from (v0, a0) take (arrival._summaries'
+ * rows): the phase times up to the cruise (s), the last phase's (s, summed twice, before
+ * and after the hold) and the hold at -a2 (s); the displacements (m) to the local maximum
+ * and minimum. */
+typedef struct {
+    double head, last, hold, rises, dips;
+} Summary;
+
 /* The points of one frame (a state, or its mirror image) along the family: arrival._points'
- * row. A point's member and displacement are computed on first use (bit i of ready). */
+ * row. A point's member and displacement are computed on first use (bit i of ready), its
+ * summary too (bit i of summarised): the cases that cruise share the last point's. */
 typedef struct {
     double v0, a0, vn, k;
     int count;
-    unsigned ready;
+    unsigned ready, summarised;
     double x[POINTS];
     int peak[POINTS]; /* 1: a peak point (a1 = a, x = vp), 0: an a1 point */
     Member member[POINTS];
     double moved[POINTS];
+    Summary summary[POINTS];
 } Frame;
 
 /* What the cases of one state share. */
@@ -71,6 +81,8 @@ typedef struct {
     double v0, a0, v, a;
     Member stop;
     double stop_distance;
+    int stop_summarised;
+    Summary stop_summary;
     int framed[2]; /* frame[i] tabulated */
     Frame frame[2];
 } State;
@@ -83,26 +95,31 @@ typedef struct {
 static inline double
 np_maximum(double x, double y)
 {
-    return isnan(x) ? x : isnan(y) ? y : x > y ? x : y;
+    return (x > y || isnan(x)) ? x : y;
 }
 
 static inline double
 np_minimum(double x, double y)
 {
-    return isnan(x) ? x : isnan(y) ? y : x < y ? x : y;
+    return (x < y || isnan(x)) ? x : y;
 }
 
 static inline double
 np_fmax(double x, double y)
 {
-    return isnan(y) ? x : isnan(x) ? y : x > y ? x : y;
+    return (x > y || isnan(y)) ? x : y;
 }
 
-/* numpy.spacing of x >= 0. */
+/* numpy.spacing of x >= +0 (or NaN): the next float up, less x. */
 static inline double
 spacing(double x)
 {
-    return nextafter(x, INFINITY) - x;
+    uint64_t bits;
+    memcpy(&bits, &x, sizeof x);
+    bits++;
+    double next;
+    memcpy(&next, &bits, sizeof next);
+    return next - x;
 }
 
 /* profile.displacement: the displacement (m) of member m from (v0, a0); given a direction d,
@@ -301,7 +318,7 @@ tabulate(Frame *f, double v, double a, double j)
         }
     }
     f->count = count;
-    f->ready = 0;
+    f->ready = f->summarised = 0;
 }
 
 /* Point i's displacement (its member, f->member[i], computed with it). */
@@ -316,16 +333,17 @@ moved(Frame *f, int i, double a, double j)
     return f->moved[i];
 }
 
-/* arrival._family_members for one case: its member and cruise time (s), distance m in the
- * frame, beyond the stopping point. */
-static Member
-family_member(Frame *f, double distance, double v, double a, double j, double *cruise)
+/* arrival._family_members for one case, distance m in the frame beyond the stopping point:
+ * its cruise time (s), and the point whose member it is, or -1 with the member in *found. */
+static int
+family_member(Frame *f, double distance, double v, double a, double j, double *cruise,
+              Member *found)
 {
     int last = f->count - 1;
     double gap_high = moved(f, last, a, j) - distance;
     if (gap_high < 0.0) { /* past the last point: cruise at v */
         *cruise = -gap_high / v;
-        return f->member[last];
+        return last;
     }
     *cruise = 0.0;
     int bottom = 0, top = last;
@@ -342,7 +360,7 @@ family_member(Frame *f, double distance, double v, double a, double j, double *c
     }
     double low = moved(f, bottom, a, j), high = moved(f, top, a, j);
     if (high == distance || low >= distance || f->peak[bottom] != f->peak[top]) {
-        return f->member[low < distance ? top : bottom]; /* a point itself */
+        return low < distance ? top : bottom; /* a point itself */
     }
     /* profile.piece_array */
     double x_low = f->x[bottom], x_high = f->x[top], k = f->k;
@@ -357,8 +375,9 @@ family_member(Frame *f, double distance, double v, double a, double j, double *c
     const Member *lm = &f->member[bottom], *hm = &f->member[top];
     double lo = kind == U ? lm->a1 + lm->a2 : kind == A2 ? lm->a2 : x_low;
     double hi = kind == U ? hm->a1 + hm->a2 : kind == A2 ? hm->a2 : x_high;
-    return solve_piece(kind, lo, hi, low - distance, high - distance, f->v0, f->a0, distance,
-                       a, j, k);
+    *found = solve_piece(kind, lo, hi, low - distance, high - distance, f->v0, f->a0,
+                         distance, a, j, k);
+    return -1;
 }
 
 /* arrival._turning_points of one member from (v0, a0): the local maximum and minimum. */
@@ -393,26 +412,34 @@ turning_points(double v0, double a0, double j, const Member *m, double *maximum,
     *minimum = isfinite(found) ? found : 0.0;
 }
 
-/* arrival._summaries and the sums of _arrivals: the duration (s) of a member from
- * (v0, a0), with a cruise (s) if moving; the turning points into *rises, *dips. */
-static double
-duration_of(double v0, double a0, double j, const Member *m, int moving, double cruise,
-            double *rises, double *dips)
+/* arrival._summaries of one member from (v0, a0). */
+static void
+summarise(double v0, double a0, double j, const Member *m, Summary *out)
 {
     double a1 = m->a1, h1 = m->h1, a2 = m->a2, h2 = m->h2;
     int rising = a1 >= 0.0;
     double last = np_fmax(a2 / j, 0.0);
-    double duration = np_fmax((a1 - a0) / j, 0.0);
-    duration += np_fmax(rising ? h1 : (a1 + a2) / j, 0.0);
-    duration += np_fmax(rising ? a1 / j : h2, 0.0);
-    duration += rising ? 0.0 : last;
+    double head = np_fmax((a1 - a0) / j, 0.0);
+    head += np_fmax(rising ? h1 : (a1 + a2) / j, 0.0);
+    head += np_fmax(rising ? a1 / j : h2, 0.0);
+    head += rising ? 0.0 : last;
+    out->head = head;
+    out->last = rising ? last : 0.0;
+    out->hold = rising ? np_fmax(h2, 0.0) : 0.0;
+    turning_points(v0, a0, j, m, &out->rises, &out->dips);
+}
+
+/* The duration (s) as arrival._arrivals sums it: with a cruise (s) if moving. */
+static inline double
+duration_of(const Summary *s, int moving, double cruise)
+{
+    double duration = s->head;
     if (moving) {
         duration += cruise;
     }
-    duration += rising ? last : 0.0;
-    duration += rising ? np_fmax(h2, 0.0) : 0.0;
-    duration += rising ? last : 0.0;
-    turning_points(v0, a0, j, m, rises, dips);
+    duration += s->last;
+    duration += s->hold;
+    duration += s->last;
     return duration;
 }
 
@@ -426,7 +453,7 @@ load_state(State *s, double v0, double a0, const Limits *lim)
     s->valid = 1;
     s->v0 = v0;
     s->a0 = a0;
-    s->framed[0] = s->framed[1] = 0;
+    s->framed[0] = s->framed[1] = s->stop_summarised = 0;
     double vn = v0 + 0.5 * a0 * fabs(a0) / j;
     double speed = fabs(v0), reach = fabs(vn), grip = fabs(a0);
     s->refused = !isfinite(v0) || !isfinite(a0) || speed > lim->v * lim->edge
@@ -509,7 +536,13 @@ one_case(State *s, double p0, double v0, double a0, double target, const Limits 
         double reach = s->stop_distance;
         if (fabs(distance - reach) <= lim->target_rtol * np_maximum(
                 np_maximum(fabs(start), fabs(target)), fabs(reach))) {
-            duration = duration_of(v0, a0, j, &s->stop, 0, 0.0, &rises, &dips);
+            if (!s->stop_summarised) {
+                summarise(v0, a0, j, &s->stop, &s->stop_summary);
+                s->stop_summarised = 1;
+            }
+            duration = duration_of(&s->stop_summary, 0, 0.0);
+            rises = s->stop_summary.rises;
+            dips = s->stop_summary.dips;
         }
         else {
             int behind = distance < reach;
@@ -524,8 +557,24 @@ one_case(State *s, double p0, double v0, double a0, double target, const Limits 
                 s->framed[behind] = 1;
             }
             double cruise;
-            Member m = family_member(f, behind ? -distance : distance, s->v, s->a, j, &cruise);
-            duration = duration_of(f->v0, f->a0, j, &m, 1, cruise, &rises, &dips);
+            Member found;
+            Summary solved;
+            const Summary *summary = &solved;
+            int point = family_member(f, behind ? -distance : distance, s->v, s->a, j, &cruise,
+                                      &found);
+            if (point < 0) {
+                summarise(f->v0, f->a0, j, &found, &solved);
+            }
+            else {
+                if (!(f->summarised & (1u << point))) {
+                    summarise(f->v0, f->a0, j, &f->member[point], &f->summary[point]);
+                    f->summarised |= 1u << point;
+                }
+                summary = &f->summary[point];
+            }
+            duration = duration_of(summary, 1, cruise);
+            rises = summary->rises;
+            dips = summary->dips;
             sign = behind ? -1.0 : 1.0;
         }
     }
