@@ -7,18 +7,21 @@ the shaft, moving or at rest: uniform in v0, a0 over the states the limits can b
 from, one in ten at rest), times in interleaved rounds, on this process's CPU time
 (``time.process_time``: on a shared machine wall time also counts other processes' turns):
 
-1. one ``arrival_times`` call for all cases;
-2. a loop of ruckig ``calculate`` per case (position control, target velocity and
+1. one ``arrival_times`` call for all cases (the compiled loop, ``_quick_arrival``, when
+   built);
+2. one call of its numpy reference, ``arrival._arrival_times_python`` (what arrival_times
+   was before it was compiled: the same floats);
+3. a loop of ruckig ``calculate`` per case (position control, target velocity and
    acceleration 0, set up as bench/bench_motion.py does), from numbers;
-3. a loop of ``plan_move(MotionState(p, v, a), target, limits).duration`` per case;
-4. one ``arrival_times`` call for the same cars with every floor 1 km higher: every case
+4. a loop of ``plan_move(MotionState(p, v, a), target, limits).duration`` per case;
+5. one ``arrival_times`` call for the same cars with every floor 1 km higher: every case
    then cruises (closed forms, no piece to solve), the cheapest mix of cases, so its ratio
-   bounds what the vectorised method can reach at this size.
+   bounds what the method can reach at this size.
 
 Prints the medians, the ratios loop_time / arrival_times_time (> 1: one call is faster),
-how many cases the vectorised Newton handed to the scalar solver, and the largest relative
-difference from plan_move's and from ruckig's durations. The machine is shared: compare the
-columns of one run, not absolute figures across runs.
+how many cases the reference's vectorised Newton handed to the scalar solver, and the
+largest relative difference from plan_move's and from ruckig's durations. The machine is
+shared: compare the columns of one run, not absolute figures across runs.
 """
 
 import statistics
@@ -45,7 +48,7 @@ def fleet(cars, seed):
 
 
 def count_fallbacks(states, targets):
-    """Return how many cases arrival_times hands to the scalar solver."""
+    """Return how many cases the numpy reference hands to the scalar solver."""
     scalar, calls = lift_kinematics.plan.arrival.solve_piece, []
 
     def counted(*arguments):
@@ -53,7 +56,7 @@ def count_fallbacks(states, targets):
         return scalar(*arguments)
     lift_kinematics.plan.arrival.solve_piece = counted
     try:
-        arrival_times(states, targets, LIMITS)
+        lift_kinematics.plan.arrival._arrival_times_python(states, targets, LIMITS)
     finally:
         lift_kinematics.plan.arrival.solve_piece = scalar
     return len(calls)
@@ -68,12 +71,18 @@ def bench(cars, rounds):
     generator, parameters, trajectory = ruckig_parts()
     parameters.target_velocity, parameters.target_acceleration = [0.0], [0.0]
     clock = time.process_time
-    times = {'arrival_times': [], 'ruckig loop': [], 'plan_move loop': [],
-             'closed forms': []}
+    times = {'arrival_times': [], 'numpy reference': [], 'ruckig loop': [],
+             'plan_move loop': [], 'closed forms': []}
+    reference = lift_kinematics.plan.arrival._arrival_times_python
     for _ in range(rounds):
         start = clock()
         ours = arrival_times(states, FLOORS, LIMITS).duration
         times['arrival_times'].append(clock() - start)
+        start = clock()
+        numpy_ours = reference(states, FLOORS, LIMITS).duration
+        times['numpy reference'].append(clock() - start)
+        if not np.array_equal(numpy_ours, ours):
+            raise RuntimeError('arrival_times and its numpy reference differ')
         start = clock()
         arrival_times(states, FLOORS + 1000.0, LIMITS)
         times['closed forms'].append(clock() - start)
@@ -99,12 +108,13 @@ def bench(cars, rounds):
     for name, value in medians.items():
         print(f'  {name:15s} median {value * 1e3:9.3f} ms  ({value / len(cases) * 1e9:7.0f} ns '
               'a case)')
-    for name in ('ruckig loop', 'plan_move loop'):
+    for name in ('ruckig loop', 'plan_move loop', 'numpy reference'):
         print(f'  ratio {name} / arrival_times = '
               f'{medians[name] / medians["arrival_times"]:.1f}')
     print(f'  ratio ruckig loop / closed forms = '
           f'{medians["ruckig loop"] / medians["closed forms"]:.1f} (the most these cars allow)')
-    print(f'  handed to the scalar solver: {count_fallbacks(states, FLOORS)} of {len(cases)}; '
+    print(f'  the reference handed to the scalar solver: {count_fallbacks(states, FLOORS)} of '
+          f'{len(cases)}; '
           f'largest relative difference from plan_move {versus_plan:.2g}, from ruckig '
           f'{versus_ruckig:.2g}')
 
