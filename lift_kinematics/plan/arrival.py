@@ -32,6 +32,16 @@ Matching operation for operation matters where the displacement is flat in the v
 solved for (a target just beyond the stopping point): there the root is ill-conditioned
 and plan_move's own steps decide which float it ends on, so those steps are repeated.
 
+This is :func:`_arrival_times_python`, the reference. With one-jerk limits
+:func:`arrival_times` runs the same floats compiled (``_quick_arrival.c``, which setup.py
+builds), case by case in C order: per state its stop and, on first use per frame, its
+points, each point's member, displacement and summary, shared by the cases of that state
+that follow each other (a car's floors, for states of shape (cars, 1)); per case the
+bisection and plan_move's own Newton steps (``solve_piece``'s, at most 100). It declines
+anything the reference refuses, and the reference then raises its error; the cube root of
+a short journey from rest (condition C) is left to numpy's, as here. Without the build,
+and with four-jerk limits, the reference runs.
+
 The lowest and highest positions of each motion are closed forms: in the up frame the
 velocity falls while A < 0 in the first phase, then rises to its peak and falls to rest
 without changing sign, so the position has at most a local maximum (where V first crosses 0
