@@ -15,6 +15,8 @@ BufferError (or declines a case with -1, for the reference to decide).
 """
 
 import math
+import subprocess
+import sys
 import threading
 import time
 
@@ -329,6 +331,23 @@ def test_cases_the_reference_refuses_are_declined_by_the_compiled_loop():
     assert _compiled_status(MotionState(0.0, 0.0, 0.0), 5e-308, PAPER_LIMITS) == -1
     assert _compiled_status(MotionState(0.0, 0.0, 0.0), 1e-300, PAPER_LIMITS) == 1
     assert arrival.arrival_times(MotionState(0.0, 0.0, 0.0), 5e-308, PAPER_LIMITS).duration > 0.0
+
+
+def test_an_unbuilt_tree_runs_the_reference():
+    """Without _quick_arrival (its import fails), arrival_times is the reference itself."""
+    code = ("import sys\n"
+            "sys.modules['lift_kinematics.plan._quick_arrival'] = None  # import fails\n"
+            "from lift_kinematics.plan import arrival\n"
+            "from lift_kinematics import LiftLimits, MotionState\n"
+            "assert arrival._quick_arrival is None\n"
+            "result = arrival.arrival_times(MotionState(0.0, 1.0, 0.0), [3.5, -3.5, 0.0],\n"
+            "                               LiftLimits(2.5, 1.0, 2.0))\n"
+            "print(repr(result.duration.tolist()))\n")
+    printed = subprocess.run([sys.executable, '-c', code], capture_output=True, text=True,
+                             check=True, timeout=120).stdout
+    expected = arrival._arrival_times_python(MotionState(0.0, 1.0, 0.0), [3.5, -3.5, 0.0],
+                                             PAPER_LIMITS).duration.tolist()
+    assert printed.strip() == repr(expected)
 
 
 def _adversarial(rng):
