@@ -8,22 +8,27 @@
  * _turning_points; journey.journey_durations), so it returns the same durations, lowest and
  * highest positions to the bit (test/plan/test_arrival_compiled.py compares them).
  * numpy's maximum and minimum (NaN if either is, else the second operand on a tie) and fmax
- * (the other operand of a NaN) are spelled out, as np_maximum, np_minimum and np_fmax.
+ * (the other operand of a NaN) are spelled out, as np_maximum, np_minimum and np_fmax. (On a
+ * tie of +0 and -0 numpy's fmax returns the first operand in arrays shorter than 16 and the
+ * second in longer ones; the second is taken here. It only sums phase times, and a duration
+ * from a moving state is > 0, so the sign of a zero term does not reach it.)
  *
  * What the reference vectorises over states and frames is computed here once per state, on
  * first use: the cases of one state that follow each other (a car's floors, with states of
  * shape (cars, 1) and targets of shape (floors,)) share its stop and, per frame (up; down,
  * the mirror image, for targets behind the stopping point), its points along the family,
- * each point's member and displacement evaluated only when a case's bisection reaches it.
+ * each point's member and displacement evaluated only when a case's bisection reaches it,
+ * its summary (phase times, turning points) when a case ends on it or cruises from it.
  * The Newton steps on a piece are move._solve_increasing's (the reference's vectorised
  * steps and its scalar fallback, solve_piece, end on the same floats): at most 100.
  *
  * It refuses nothing on its own: a case the reference would refuse (a state or target not
  * finite, limits that cannot be kept, a distance or a duration beyond float64) makes it return
  * -1 and the caller runs the reference, which raises its own error (or, for a journey from
- * rest shorter than some 1e-300 m, returns its result). A journey from rest in condition C
- * takes a cube root, numpy's in the reference (not libm's: they differ in the last bit): the
- * root's argument is returned negated in the duration, for the caller to finish.
+ * rest so short that (d/2)/j is not a normal float, returns its result). A journey from rest
+ * in condition C takes a cube root, numpy's in the reference (its SIMD one, which differs
+ * from libm's cbrt in the last bit for about half of all arguments): the root's argument is
+ * returned negated in the duration, for the caller to finish.
  *
  * Built with -ffp-contract=off (setup.py): no fused multiply-add may change a rounding.
  */
