@@ -69,6 +69,17 @@ Pacing and lockstep
     of wall time (rclpy's clock subscription and a lift node's measured states are best
     effort and may have joined late: a lift node waiting for its first measurement would
     otherwise wait for ever); their time does not change.
+
+The wall clock
+    With ``wall_clock`` the simulation's time is the system clock's (the ROS time of every
+    node without sim time): its time 0 is the system clock at the start (and at each reset),
+    it runs at real time and catches up when the machine held it back (never slower than
+    the wall), its joint_states and ``~/imu`` are stamped on the system clock, a
+    trajectory's stamp is read on it, and it publishes no /clock. For lift nodes on their
+    own clock, as with a real drive: a simulator on another host whose link is cut then
+    stops being heard while the lift node's time runs on (under sim time the lift node's
+    clock would stop with it). Refused with ``lockstep`` or a ``real_time_factor`` other
+    than 1.
 """
 
 from dataclasses import replace
@@ -186,6 +197,9 @@ PARAMETERS = {
                               description="the accelerometer's white noise on each axis "
                               "(standard deviation density * sqrt(imu_rate) a sample; fixed "
                               "seed)"),
+    'wall_clock': Spec(type='bool', default=False, applies=STARTUP,
+                       description='run on the system clock: real time, stamps on it, no '
+                       '/clock (see the module docstring)'),
     'discovery_wait': LIFT_PARAMETERS['discovery_wait'],  # one simulator of a name too
 }
 
@@ -208,6 +222,9 @@ class LiftSimNode(Node):
         if self.get_parameter('use_sim_time').value:
             raise StartupRefused('lift_sim_node publishes /clock and must not use sim time '
                                  '(use_sim_time: false)')
+        if value['wall_clock'] and (value['lockstep'] or value['real_time_factor'] != 1.0):
+            raise StartupRefused('wall_clock runs at real time: not with lockstep nor with '
+                                 f'real_time_factor {value["real_time_factor"]:g} (give 1)')
         if value['command'] not in COMMANDS:
             raise StartupRefused(f'command must be one of {COMMANDS}, not {value["command"]!r}')
         if not value['urdf']:
@@ -228,6 +245,7 @@ class LiftSimNode(Node):
             raise StartupRefused(f'cannot simulate {value["urdf"]}: {error}') from None
         self._joint_name = value['joint_name']
         self._rtf = value['real_time_factor']
+        self._wall = value['wall_clock']
         self._lockstep = value['lockstep']
         self._clock_ns = round(NS_PER_S / value['clock_rate'])
         self._states_ns = round(NS_PER_S / value['joint_states_rate'])
@@ -304,6 +322,10 @@ class LiftSimNode(Node):
         self._next_clock_ns, self._next_states_ns = self._clock_ns, self._states_ns
         self._state_sent = False  # a joint state went out since the start or the reset
         self._anchor = None  # (wall s, sim ns) the pace is measured from; None: from now
+        # ns: the system clock at the car's time 0 (wall_clock), added to every stamp.
+        self._epoch_ns = 0
+        if self._wall:
+            self._epoch_ns, self._anchor = time.time_ns(), (time.monotonic(), 0)
         self._resent_s = -math.inf  # when /clock was last sent again while waiting (wall s)
         # Lockstep: the simulation time it may advance to (ns); None: freely.
         if not self._lockstep or self.car.command == 'velocity' or self._paced:
@@ -343,6 +365,7 @@ class LiftSimNode(Node):
             doors = {name: self._knots(message, name) for name in self.car.door_joints
                      if name in message.joint_names}
             start_ns = message.header.stamp.sec * NS_PER_S + message.header.stamp.nanosec
+            start_ns = start_ns and start_ns - self._epoch_ns  # 0: now
             end_ns = self.car.set_trajectory(knots, start_ns, doors)
         except ValueError as error:
             self.get_logger().warning(f'trajectory refused: {error}')
@@ -420,7 +443,8 @@ class LiftSimNode(Node):
             self._next_clock_ns = (now_ns // self._clock_ns + 1) * self._clock_ns
         if now_ns >= self._next_states_ns:
             state = self._state
-            state.header.stamp.sec, state.header.stamp.nanosec = divmod(now_ns, NS_PER_S)
+            state.header.stamp.sec, state.header.stamp.nanosec = divmod(
+                now_ns + self._epoch_ns, NS_PER_S)
             car = self.car
             state.position = [car.position, *car.door_positions]
             state.velocity = [car.velocity, *car.door_velocities]
@@ -438,12 +462,14 @@ class LiftSimNode(Node):
         message = self._imu
         stamp, acceleration = message.header.stamp, message.linear_acceleration
         for t_ns, (x, y, z) in zip(times.tolist(), values.tolist()):
-            stamp.sec, stamp.nanosec = divmod(t_ns, NS_PER_S)
+            stamp.sec, stamp.nanosec = divmod(t_ns + self._epoch_ns, NS_PER_S)
             acceleration.x, acceleration.y, acceleration.z = x, y, z
             self._imu_pub.publish(message)
 
     def _publish_clock(self):
-        """Publish /clock = the car's time."""
+        """Publish /clock = the car's time (none on the wall clock)."""
+        if self._wall:
+            return
         message = Clock()
         message.clock.sec, message.clock.nanosec = divmod(self.car.time_ns, NS_PER_S)
         self._clock_pub.publish(message)
@@ -485,7 +511,7 @@ class LiftSimNode(Node):
         car.advance(-(-(target_ns - now_ns) // car.step_ns))
         # Where lockstep stops, /clock goes out: the lift node must see the time it waits at.
         self.publish_due(clock=self._budget_ns is not None and car.time_ns >= self._budget_ns)
-        if wall - due > MAX_LAG_S:
+        if wall - due > MAX_LAG_S and not self._wall:
             self._anchor = None  # too far behind: run as fast as possible from here
         return 0.0
 

@@ -7,13 +7,15 @@ Faults are nftables rules inside the two namespaces: random loss of DDS datagram
 partition that heals. What must hold (issue 27): every ``~/plan_journey`` call of a client
 that retries by docs/node.md's rule is answered exactly, none twice with different content;
 every ``~/go_to_floor`` goal ends with its exact result, its result asked for again while the
-network is cut, and its feedback resumes after the heal; a measured car cut off faults
-within ``measurement_timeout`` and the reference stops by itself, and the next goal succeeds;
+network is cut, and its feedback resumes after the heal; the MuJoCo simulator's host cut
+off (lift_sim_node on ``far``, both on the wall clock), the node faults within
+``measurement_timeout``, the reference takes the shortest stop by itself, re-homes at the
+simulated car once it is heard again, and the next goal succeeds level;
 an RMF session cut by a partition converges after the heal, served once, no second session
 granted meanwhile, never a motion with the door open; the node SIGKILLed and restarted, the
 far clients' calls are answered again and a new goal succeeds.
 
-The default run keeps to 20 % loss and 2 s partitions (four tests, 60-80 s on one worker of
+The default run keeps to 20 % loss and 2 s partitions (four tests, 60-85 s on one worker of
 a busy machine). The plan calls alone at 5 %, 20 % and 50 % loss and the 10 s partition run
 with ``LIFT_NETWORK_LONG=1`` (and in ``bench/bench_network.py``).
 Needs root, ``ip``, ``unshare`` and ``nft``: otherwise every test is skipped saying which.
@@ -31,6 +33,7 @@ import pytest
 from support.constants import CONFIG, CONFIG_VALUES, NS, PAPER_LIMITS
 from support.hosts import goal_cuts, leftovers, Network, unavailable
 from support.nodes import LiftNodeProcess, report
+from support.sim_process import SimProcess
 
 UNAVAILABLE = unavailable()
 pytestmark = pytest.mark.skipif(bool(UNAVAILABLE), reason=UNAVAILABLE or 'available')
@@ -44,8 +47,13 @@ RETRY_TIMEOUT_S = 3.0  # docs/node.md's retry rule: no answer in 3 s, send again
 TRIES = 6  # ... up to 6 sends
 CALLS = 5
 UNKNOWN, SUCCEEDED, ABORTED = 0, 4, 6  # action_msgs/GoalStatus
-CAR_CUT_S = 2.0  # s the measured car's host is cut off (4 measurement_timeouts)
-MEASURED = '/car/joint_states'
+CAR_CUT_S = 2.0  # s an RMF fleet's host is cut off
+# s the simulator's host is cut off: longer than the rest of the journey to CUT_FLOOR (at
+# most 4.2 s from its 2 s) and than the fault (0.5 s) and the stop (at most 3.5 s) together.
+SIM_CUT_S = 5.0
+CUT_FLOOR = '2'  # 8 m from the initial floor: the paper's journey, 6.2 s
+MEASURED = '/joint_states'  # the simulator's, in the root namespace
+SIM_TRAJECTORY = 'lift_kinematics/joint_trajectory'  # lift_sim_node's, before the remap
 # s: what may pass, beyond measurement_timeout and the node's check period, between the last
 # joint state heard on the lift's host and the fault there (two processes on a busy machine).
 SCHEDULING_S = 0.25
@@ -164,68 +172,115 @@ def test_goal_through_partitions(ros_domain_id, tmp_path, capsys, cut_s, discove
     assert leftovers(network.tag) == []
 
 
-def test_measured_car_cut_off(network, tmp_path, capsys):
-    """The car's host cut off mid-journey: fault within the watchdog, the reference stops."""
+def start_far_sim(network, tmp_path):
+    """Start lift_sim_node on the far host, on the wall clock, following the lift node."""
+    return SimProcess('lift_sim', {'wall_clock': True, 'initial_position': START},
+                      network['far'].env['ROS_DOMAIN_ID'], tmp_path,
+                      extra_args=['-r', f'{SIM_TRAJECTORY}:={NODE}/joint_trajectory'],
+                      command_prefix=network['far'].command([]))
+
+
+def test_simulator_cut_off(network, tmp_path, capsys):
+    """The MuJoCo car's host cut off mid-journey: fault, shortest stop, re-home, next goal.
+
+    The real simulator (lift_sim_node, trajectory mode) on the far host, the lift node and
+    its clients on the lift host. Both on the wall clock (the simulator's ``wall_clock``):
+    under sim time the cut would stop the lift node's clock with the simulator's /clock,
+    and its watchdog with it. The cut outlasts the simulated car's journey and the node's
+    stop, so the simulator is heard again with its car at rest at the goal's floor (it
+    followed the journey it had; the stop it is sent after the heal has ended and is
+    refused), where the node, its reference resting at the stop's end, re-homes.
+    """
     timeout_s = CONFIG_VALUES['measurement_timeout']
-    car = network['far'].client('car', NODE, '--topic', MEASURED, '--start', START)
-    car.wait_event('ready')
+    tolerance = CONFIG_VALUES['levelling_tolerance']
+    sim = start_far_sim(network, tmp_path)
     node = start_node(network, tmp_path, measured_joint_states=MEASURED)
     observer = network['lift'].client('observe', NODE, '--topic', MEASURED, '--duration',
-                                      40.0)
+                                      60.0)
     observer.wait_event('ready')
-    # The node may not have heard the far car yet: such a goal is aborted at once, and sent
-    # again (up to 20 times, 0.5 s apart) as a client should.
-    client = network['far'].client('goal', NODE, '--floors', '5', '3', '--timeout',
+    # The node may not have heard the far simulator yet (it starts MuJoCo, then DDS
+    # discovers it): such a goal is aborted at once, and sent again as a client should.
+    first = network['lift'].client('goal', NODE, '--floors', CUT_FLOOR, '--timeout',
                                    RETRY_TIMEOUT_S, '--result-timeout', 30.0,
-                                   '--unmeasured-tries', 20)
-    client.wait_event('moving')
-    accepted = float([when for word, when in client.events if word == 'accepted'][-1])
-    # Cut 2 s after the acceptance (the observer has matched the far car by then) and once
-    # the car runs (its feedback faster than net_client.MOVING): on a loaded machine the
-    # journey may not have begun 2 s after its acceptance.
+                                   '--unmeasured-tries', 60)
+    moving = first.wait_event('moving')
+    accepted = float([when for word, when in first.events if word == 'accepted'][-1])
     time.sleep(max(accepted + 2.0 - time.monotonic(), 0))
     network.partition()
     cut = time.monotonic()
-    time.sleep(CAR_CUT_S)
+    time.sleep(SIM_CUT_S)
     network.heal()
-    goals = client.result(timeout=90.0)['goals']
-    car.stop()
-    observer.process.send_signal(2)
+    healed = time.monotonic()
+    second = network['lift'].client('goal', NODE, '--floors', CONFIG_VALUES['initial_floor'],
+                                    '--timeout', RETRY_TIMEOUT_S, '--result-timeout', 30.0)
+    (aborted,) = first.result(timeout=60.0)['goals']
+    (back,) = second.result(timeout=60.0)['goals']
+    observer.process.send_signal(signal.SIGINT)
     seen = observer.result(timeout=30.0)
     node.stop().assert_clean(node.fqn)
-    states = seen['car_state']
-    faults = [(t, fault, stamp) for t, fault, _, _, _, stamp, _ in states if fault and t > cut]
+    sim.stop().assert_clean(sim.fqn)
+    # The fault: decided by the lift node's clock within measurement_timeout of the last
+    # joint state heard on its host, plus one tick of its stream (it looks at each) and what
+    # two processes on a busy machine add (SCHEDULING_S).
+    faults = [(t, fault, stamp) for t, fault, _, _, _, stamp, _ in seen['car_state']
+              if fault and t > cut]
     assert faults, 'no fault after the cut'
     fault_at, fault, fault_ns = faults[0]
-    heard = [t for t in seen['joint_states'] if t < fault_at]
-    silence = fault_at - heard[-1]
-    assert 'no measured state' in fault, fault
+    heard = [j for j in seen['joint_states'] if j[0] < fault_at]
+    silence = fault_at - heard[-1][0]
+    assert fault.startswith('no measured state for '), fault
+    said_s = float(fault.removeprefix('no measured state for ').split()[0])
+    tick_s = 1.0 / CONFIG_VALUES['publish_rate']
+    assert timeout_s < said_s <= timeout_s + tick_s + SCHEDULING_S, fault
     assert silence <= timeout_s + CAR_STATE_CHECK_NS / NS + SCHEDULING_S, silence
-    moving = [r[4] for r in seen['reference'] if cut - 0.1 < r[0] < cut]
-    assert moving and abs(moving[-1]) > 0.5, 'the car was not moving at the cut'
-    # The stop: the first motion after the one cut, stamped from the fault on (by the node's
-    # clock: a set-point of the cut motion may arrive after the fault's car state); from
-    # its first set-point on it is plan_stop's shortest stop, to rest at the stopping position.
-    cut_id = [r[1] for r in seen['reference'] if r[0] < cut][-1]
-    after = [r for r in seen['reference'] if r[7] >= fault_ns and r[1] != cut_id]
+    velocity = [r[4] for r in seen['reference'] if cut - 0.1 < r[0] < cut]
+    assert velocity and abs(velocity[-1]) > 0.5, 'the car was not moving at the cut'
+    stop, expected = shortest_stop(seen['reference'], cut, fault_ns)
+    rest = next(r for r in stop if r[4] == 0.0)
+    assert rest[2] - stop[0][2] <= round(expected.duration * NS) + STOP_SLACK_NS
+    assert rest[3] == pytest.approx(expected.end_position, abs=1e-9)
+    assert aborted['result']['status'] == ABORTED and not aborted['result']['success']
+    assert aborted['result']['message'].startswith('no measured state for '), aborted
+    # The design: the cut outlasts the journey and the stop (the simulator's car rests at
+    # the goal's floor when it is heard again; the node's reference rests at the stop's end).
+    after = [j for j in seen['joint_states'] if j[0] > healed]
+    assert after, 'the simulator was not heard again after the heal'
+    assert abs(after[0][2]) < 1e-3 and abs(after[0][1] - FLOOR_HEIGHT[CUT_FLOOR]) < tolerance, (
+        f'the cut did not outlast the journey: {after[0]}')
+    assert rest[0] < healed, 'the cut did not outlast the stop'
+    # The re-home: the reference at rest exactly at a measured position heard after the heal
+    # (journey_id 0), before the next goal's motion.
+    rehome = next((r for r in seen['reference'] if r[0] > healed and r[3] != rest[3]), None)
+    assert rehome is not None and (rehome[1], rehome[4]) == (0, 0.0), rehome
+    assert rehome[3] in {j[1] for j in after}, (rehome, after[:3])
+    assert_succeeded_at(back, CONFIG_VALUES['initial_floor'])
+    level = back['result']['measured_position'] - START
+    assert abs(level) <= tolerance, back
+    report(capsys, f'simulator cut off at {abs(velocity[-1]):.2f} m/s: fault '
+           f'{fault_at - cut:.3f} s after the cut, {silence:.3f} s after the last joint state '
+           f'heard (said {said_s:.3f} s; timeout {timeout_s:g} s); the stop at rest '
+           f'{(rest[2] - stop[0][2]) / NS:.2f} s after its start (planned '
+           f'{expected.duration:.2f} s) at {rest[3]:.4f} m; the simulator heard again '
+           f'{after[0][0] - healed:.3f} s after the heal at {after[0][1]:.6f} m, re-homed '
+           f'there {rehome[0] - healed:.3f} s after the heal; the next goal succeeded in '
+           f'{back["done_at"] - back["accepted_at"]:.2f} s, level to {level * 1e3:+.4f} mm; '
+           f'the first goal sent again {aborted["unmeasured"]} times before the node heard '
+           f'the simulator ({moving - accepted:.2f} s from acceptance to moving)')
+
+
+def shortest_stop(reference, cut, fault_ns):
+    """Return the stop's set-points after a fault at ``fault_ns`` and plan_stop's stop.
+
+    The stop is the first motion after the one cut at ``cut`` (s), stamped from the fault
+    on (by the node's clock: a set-point of the cut motion may arrive after the fault's car
+    state); from its first set-point on it is plan_stop's shortest stop.
+    """
+    cut_id = [r[1] for r in reference if r[0] < cut][-1]
+    after = [r for r in reference if r[7] >= fault_ns and r[1] != cut_id]
     assert after, f'no motion after journey {cut_id} from the fault on'
     stop = [r for r in after if r[1] == after[0][1]]
-    _, _, first_ns, position, velocity, acceleration, *_ = stop[0]
-    expected = plan_stop(MotionState(position, velocity, acceleration), PAPER_LIMITS)
-    rest = next(r for r in stop if r[4] == 0.0)
-    # The first set-point at rest: by the stop's planned end and the stream's next tick.
-    assert rest[2] - first_ns <= round(expected.duration * NS) + STOP_SLACK_NS
-    assert rest[3] == pytest.approx(expected.end_position, abs=1e-9)
-    first, second = goals
-    assert first['result']['status'] == ABORTED and not first['result']['success']
-    assert 'no measured state' in first['result']['message'], first
-    assert_succeeded_at(second, '3')
-    report(capsys, f'car cut off at {abs(moving[-1]):.2f} m/s: fault {fault_at - cut:.3f} s '
-           f'after the cut, {silence:.3f} s after the last joint state heard (timeout '
-           f'{timeout_s:g} s); the stop at rest {rest[0] - fault_at:.2f} s after the fault '
-           f'(planned {expected.duration:.2f} s), at {rest[3]:.4f} m; '
-           f'next goal succeeded in {second["done_at"] - second["accepted_at"]:.2f} s; the '
-           f'first sent again {first["unmeasured"]} times before the node heard the car')
+    _, _, _, position, velocity, acceleration, *_ = stop[0]
+    return stop, plan_stop(MotionState(position, velocity, acceleration), PAPER_LIMITS)
 
 
 def door_open_spans(car_states):

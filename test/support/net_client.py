@@ -19,10 +19,6 @@ Times are ``time.monotonic()`` s, the same clock in every namespace of the machi
     accepted within ``--timeout`` s (every second send from a new client); its result asked for (``get_result``) by the retry rule
     until it comes. Prints ``accepted <t>`` per goal; reports each
     result's fields, the times of its feedback, tries.
-``car``
-    a measured car that tracks exactly: for each of ``--node``'s ``~/reference`` set-points
-    it publishes ``--topic`` (sensor_msgs/JointState, ``--joint``) at its position and stamp;
-    before the first, at ``--start`` stamped now at 100 Hz (the node waits for it to start).
 ``fleet``
     an Open-RMF fleet adapter (docs/rmf.md): LiftRequest (REQUEST_AGV_MODE, DOOR_OPEN) of
     ``--session`` for lift ``--lift-name`` to ``--floors[0]`` on ``/lift_requests``, re-sent
@@ -37,7 +33,9 @@ Times are ``time.monotonic()`` s, the same clock in every namespace of the machi
     ``~/car_state`` (with its fault, velocity, door state, with ``--lift-states`` the
     session of the LiftState last heard, its stamp in ns and motion state), of its
     ``~/reference`` (journey_id, time_from_start in ns, position, velocity, acceleration,
-    the DDS sample's sequence number, its stamp in ns) and of ``--topic`` (joint states).
+    the DDS sample's sequence number, its stamp in ns) and of ``--topic`` (joint states:
+    the first joint's position and velocity, the stamp in ns; best effort, keep last 5, as
+    the lift node reads a measured car: what it hears, not a repaired backlog).
 """
 
 import argparse
@@ -205,6 +203,7 @@ def _one_goal(ros, action, request, args):
             'status': result.status, 'success': result.result.success,
             'message': result.result.message, 'floor': result.result.floor,
             'position': result.result.position,
+            'measured_position': result.result.measured_position,
             'journey_time': result.result.journey_time}}
 
 
@@ -230,34 +229,6 @@ def _ask_result(ros, goal_id, accepted, args):
             break
     answered = next((f for f in futures if f.done()), None)
     return len(futures), None if answered is None else answered.result()
-
-
-def car_main(args):
-    """Mode ``car``."""
-    from lift_kinematics_interfaces.msg import LiftReference
-    from sensor_msgs.msg import JointState
-    from rclpy.qos import QoSProfile, ReliabilityPolicy
-    ros = RosProcess('net_car')
-    publisher = ros.node.create_publisher(JointState, args.topic, 10)
-    heard = []
-
-    def publish(stamp, position):
-        message = JointState(name=[args.joint], position=[position], velocity=[0.0])
-        message.header.stamp = stamp
-        publisher.publish(message)
-
-    def on_reference(message):  # a car that tracks exactly: at the set-point, at its stamp
-        heard.append(True)
-        publish(message.header.stamp, message.position)
-    ros.node.create_subscription(
-        LiftReference, f'{args.node}/reference', on_reference,
-        QoSProfile(depth=10, reliability=ReliabilityPolicy.RELIABLE))
-    ros.node.create_timer(0.01, lambda: heard or publish(
-        ros.node.get_clock().now().to_msg(), args.start))
-    stopped = _until_sigint()
-    print(f'ready {time.monotonic()}', flush=True)
-    _spin_until(ros, stopped, math.inf)
-    ros.close()
 
 
 def fleet_main(args):
@@ -334,7 +305,9 @@ def observe_main(args):
                              m.acceleration, info['publication_sequence_number'],
                              _ns(m.header.stamp))), reliable)
     ros.node.create_subscription(JointState, args.topic, lambda m: seen[
-        'joint_states'].append(time.monotonic()), QoSProfile(depth=10))
+        'joint_states'].append((time.monotonic(), m.position[0], m.velocity[0],
+                                _ns(m.header.stamp))),
+        QoSProfile(depth=5, reliability=ReliabilityPolicy.BEST_EFFORT))  # as the node reads
     stopped = _until_sigint()
     print(f'ready {time.monotonic()}', flush=True)
     _spin_until(ros, stopped, args.duration)
@@ -345,7 +318,7 @@ def observe_main(args):
 def main(argv=None):
     """Parse the mode and its options; run it."""
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument('mode', choices=('plan', 'goal', 'car', 'fleet', 'observe'))
+    parser.add_argument('mode', choices=('plan', 'goal', 'fleet', 'observe'))
     parser.add_argument('--node', required=True, help="the lift node's full name")
     parser.add_argument('--discovery-timeout', type=float, default=60.0)
     parser.add_argument('--timeout', type=float, default=3.0, help='s before a retry')
@@ -363,14 +336,12 @@ def main(argv=None):
     parser.add_argument('--result-timeout', type=float, default=60.0)
     parser.add_argument('--unmeasured-tries', type=int, default=0)
     parser.add_argument('--topic', default='/car/joint_states')
-    parser.add_argument('--joint', default='lift_car_joint')
-    parser.add_argument('--start', type=float, default=0.0)
     parser.add_argument('--duration', type=float, default=10.0)
     parser.add_argument('--lift-name', default='lift_1')
     parser.add_argument('--session', default='fleet/robot')
     parser.add_argument('--lift-states', action='store_true')
     args = parser.parse_args(argv)
-    modes = {'plan': plan_main, 'goal': goal_main, 'car': car_main, 'fleet': fleet_main,
+    modes = {'plan': plan_main, 'goal': goal_main, 'fleet': fleet_main,
              'observe': observe_main}
     modes[args.mode](args)
 

@@ -21,10 +21,10 @@ class SimProcess(LiftNodeProcess):
 
     READY_SERVICE = ('std_srvs.srv', 'Trigger', 'reset')
 
-    def __init__(self, name, params, domain_id, log_dir, extra_args=()):
+    def __init__(self, name, params, domain_id, log_dir, extra_args=(), command_prefix=()):
         """Start the simulator ``name`` in the root namespace (see LiftNodeProcess)."""
         super().__init__(name, '', params, domain_id, log_dir, extra_args, config=None,
-                         executable=SIM_EXECUTABLE)
+                         executable=SIM_EXECUTABLE, command_prefix=command_prefix)
 
 
 @contextlib.contextmanager
