@@ -9,6 +9,15 @@ last set-point of its run is counted, not checked. With ``final_zero`` (``~/velo
 the node sends 0 when it shuts down or switches the output off), a 0 that is the last value
 of a run, logged after the run's last set-point and not paired with it (the last tick's
 value is another), is that zero, counted apart.
+
+A run whose values no pairing within the recorder's bounds holds is paired again with the
+values delivered apart from the set-points (:func:`~lift_kinematics.bags.pairing.delivered_apart`:
+one topic logged several messages between two of the other's, which a recorder that stalls
+does not do, DDS repairing one topic's lost datagram does) paired by their order only: over
+a lossy network, or to a recorder whose socket overflowed, each topic is held back apart
+and log times no longer place such a value against its set-point. If that pairing holds,
+those values are counted as paired by order, within bounds: a value one tick off its
+set-point cannot be told there. If not, the failures are those of the first pairing.
 """
 
 import collections
@@ -16,9 +25,11 @@ import collections
 import numpy as np
 
 from lift_kinematics.bags.pairing import (
-    AMBIGUOUS, EXACT, LOST, pair_values, Points, UNCHECKED)
+    AMBIGUOUS, delivered_apart, EXACT, LOST, pair_values, Points, UNCHECKED)
 from lift_kinematics.bags.read import num
 from lift_kinematics.bags.ticks import lost_tick_room, tick_periods
+
+ORDER = 'order'  # a value delivered apart, paired by order only (see the module docstring)
 
 
 def _points(stream, first, end, reference):
@@ -66,9 +77,21 @@ def check_velocity_topic(stream, topic, values, restarts, references, tolerance,
     problems, lost, lost_ticks = [], 0, 0
     for first, end, run, reference in zip(firsts, ends, runs, references):
         def pair(run, first=first, end=end, reference=reference):
-            return pair_values(log_ns[run], values[run], _points(stream, first, end, reference),
-                               lost_tick_room(stream.stamp_ns[first:end]),
-                               lambda t0, t1: reference.span(t0, t1, 'velocity'), tolerance)
+            points = _points(stream, first, end, reference)
+            room = lost_tick_room(stream.stamp_ns[first:end])
+
+            def span(t0, t1):
+                return reference.span(t0, t1, 'velocity')
+            pairing = pair_values(log_ns[run], values[run], points, room, span, tolerance)
+            apart = delivered_apart(points.log_ns, log_ns[run])
+            if pairing.ok or not apart.any():
+                return pairing
+            ordered = pair_values(log_ns[run], values[run], points, room, span, tolerance,
+                                  apart)
+            if not ordered.ok:
+                return pairing
+            kind = [ORDER if held else k for held, k in zip(apart, ordered.kind)]
+            return ordered._replace(kind=kind)
         pairing = pair(run) if run.size else None
         if final_zero and run.size and values[run[-1]] == 0.0 \
                 and log_ns[run[-1]] > stream.log_ns[end - 1] \
@@ -93,6 +116,10 @@ def check_velocity_topic(stream, topic, values, restarts, references, tolerance,
                        'leave possible: a delivery burst or a loss nearby)'
                        if kinds[AMBIGUOUS] else '')
         + (f', {kinds["zero"]} the zero at shutdown' if kinds['zero'] else '')
+        + (f', {kinds[ORDER]} paired by their order only (delivered apart from the '
+           'set-points, as DDS repairs lost datagrams one topic at a time over a lossy '
+           'network: log times do not place these values against their set-points, so one '
+           'a tick off would pass)' if kinds[ORDER] else '')
         + (f', {kinds[LOST] + kinds[UNCHECKED]} not paired ({kinds[LOST]} of a tick whose '
            f"set-point was lost, within the reference's velocity there; {kinds[UNCHECKED]} "
            'where the bag does not tell the reference, not checked)'
@@ -103,10 +130,11 @@ def check_velocity_topic(stream, topic, values, restarts, references, tolerance,
         report.fail_each(f'{topic.name} values that differ from the velocity of their own '
                          'set-point', problems)
     report.account(topic.name, exact=kinds[EXACT] + kinds['zero'],
-                   bounded=kinds[AMBIGUOUS] + kinds[LOST], unchecked=kinds[UNCHECKED],
-                   lost=lost, why=(
+                   bounded=kinds[AMBIGUOUS] + kinds[LOST] + kinds[ORDER],
+                   unchecked=kinds[UNCHECKED], lost=lost, why=(
                        'equal to each set-point their order leaves possible, or of a lost '
-                       "tick within the reference's velocity there",
+                       "tick within the reference's velocity there"
+                       + (', or paired by their order only' if kinds[ORDER] else ''),
                        'of a tick where the bag does not tell the reference',
                        'set-points without their value in the pairing found'))
     return lost_ticks

@@ -27,6 +27,15 @@ at rest, say). If none does, the failures reported are the values that differ fr
 set-point in the pairing closest to log-time order (the fewest values not settled, then the
 fewest that differ): a value that lags its set-point by one, or leads it, fails there,
 however the neighbours' values happen to match.
+
+Topics delivered apart break the second rule: DDS repairs a lost datagram of one topic while
+the others flow (a recorder across a lossy network, or one whose socket overflowed), so a
+topic comes late by up to the node's and the recorder's histories. :func:`delivered_apart`
+finds the values where the log times show it (one topic logged more than :data:`APART`
+messages between two of the other's: a recorder that stalls takes neither meanwhile);
+``pair_values`` with them pairs those by their order only: any tick within
+:data:`APART_LATENESS` set-points, before or after in log time, settled, their lost ticks
+at any log time.
 """
 
 import bisect
@@ -37,6 +46,13 @@ import numpy as np
 
 LATENESS = 16  # set-points a value may be logged away from its own tick's
 BURST = 50  # values after which a delayed topic has caught up again
+# Messages one topic may log between two consecutive messages of the other before the two
+# count as delivered apart there (a recorder that stalls takes neither meanwhile).
+APART = 3
+# Set-points a value delivered apart may be away from the one logged before it: more than
+# the recorder's history of a stream (100, RECORD_STREAM_QOS) and the node's (10) together,
+# so that no topic's message lags another's by more.
+APART_LATENESS = 128
 _INF = np.iinfo(np.int64).max // 4
 _UNSETTLED = 1 << 20  # the cost of an unsettled value where values may differ (outranks one)
 
@@ -142,26 +158,30 @@ class Slots:
         """Return whether a value logged at ``log_ns`` may be of each slot of ``slots``."""
         return log_ns >= self.earliest[slots]
 
-    def candidates(self, c, values, log_ns, check=True):
+    def candidates(self, c, values, log_ns, apart, check=True):
         """Return, per value, its candidate slots and whether each is settled there.
 
         :param c: per value, the set-point logged before it (-1: none)
         :param log_ns: per value, its log time (ns)
+        :param apart: per value, whether it was delivered apart (:func:`delivered_apart`):
+            then it may be of any tick within APART_LATENESS, logged before or after it,
+            and counts as settled
         :param check: only the slots whose range holds the value (else every slot in reach)
         :return: ([slot lists], [settled lists], [holds lists]), slots increasing
         """
         top = self.first.size - 2  # the last block, + 1
-        lo = self.first[np.maximum(c - LATENESS, -1) + 1]
-        hi = self.first[np.minimum(c + LATENESS, top - 1) + 2]
+        lateness = np.where(apart, APART_LATENESS, LATENESS)
+        lo = self.first[np.maximum(c - lateness, -1) + 1]
+        hi = self.first[np.minimum(c + lateness, top - 1) + 2]
         width = int(np.max(hi - lo)) if c.size else 0
         grid = lo[:, None] + np.arange(width)[None, :]
         inside = grid < hi[:, None]
         grid = np.minimum(grid, max(self.block.size - 1, 0))
-        inside &= self.in_time(grid, log_ns[:, None])
+        inside &= self.in_time(grid, log_ns[:, None]) | apart[:, None]
         fits = self.holds(grid, np.broadcast_to(values[:, None], grid.shape))
         if check:
             inside &= fits
-        calm = self.block[grid] == c[:, None]
+        calm = (self.block[grid] == c[:, None]) | apart[:, None]
         rows = np.split(np.arange(inside.size)[inside.ravel()],
                         np.cumsum(inside.sum(axis=1))[:-1])
         return tuple([flat[r].tolist() for r in rows]
@@ -233,7 +253,30 @@ class Pairing(NamedTuple):
     lost: int  # set-points without a value in the pairing reported, between its first and last
 
 
-def pair_values(log_ns, values, points, room, span, tolerance):
+def delivered_apart(points_log_ns, log_ns):
+    """Return, per value logged at ``log_ns``, whether it was delivered apart from the stream.
+
+    ``points_log_ns``: the set-points' log times; both ns arrays, in order. Apart: more
+    than APART values logged between two consecutive set-points (the stream was held back,
+    as by a repair: those values), or more than APART set-points between two consecutive
+    values (the values were: the value after the gap and those logged within the gap's
+    length after it, the held-back ones coming in a burst).
+    """
+    apart = np.zeros(log_ns.size, dtype=bool)
+    if points_log_ns.size < 2 or log_ns.size < 2:
+        return apart
+    at = np.searchsorted(log_ns, points_log_ns, side='right')
+    for begin, end in zip(at[:-1], at[1:]):
+        if end - begin > APART:
+            apart[begin:end] = True
+    at = np.searchsorted(points_log_ns, log_ns, side='right')
+    for k in np.flatnonzero(np.diff(at) > APART) + 1:
+        gap = log_ns[k] - log_ns[k - 1]
+        apart[k:np.searchsorted(log_ns, log_ns[k] + gap, side='right')] = True
+    return apart
+
+
+def pair_values(log_ns, values, points, room, span, tolerance, apart=None):
     """Pair one run's values with its set-points; return a :class:`Pairing`.
 
     :param log_ns: the values' log times (ns), in order; :param values: their m/s
@@ -242,14 +285,18 @@ def pair_values(log_ns, values, points, room, span, tolerance):
         (:func:`lift_kinematics.bags.ticks.lost_tick_room`)
     :param span: f(t0, t1) -> (lowest, highest) velocity (m/s) of the reference over
         [t0, t1] (ns), None where the bag does not tell it
+    :param apart: per value, whether it was delivered apart from the set-points
+        (:func:`delivered_apart`; None: none was)
     """
+    apart = np.zeros(values.size, dtype=bool) if apart is None else apart
     c = np.searchsorted(points.log_ns, log_ns, side='right') - 1  # the set-point logged before
     n = points.velocity.size
     reach = np.zeros(n + 1, dtype=np.int64)  # values that may be of each block (-1 first)
     np.add.at(reach, np.clip(c, -1, n - 1) + 1, 1)
-    near = np.convolve(reach, np.ones(2 * LATENESS + 1, dtype=np.int64), mode='same')
+    lateness = APART_LATENESS if apart.any() else LATENESS
+    near = np.convolve(reach, np.ones(2 * lateness + 1, dtype=np.int64), mode='same')
     slots = Slots(points, room, near, span, tolerance)
-    candidates, calm, _ = slots.candidates(c, values, log_ns)
+    candidates, calm, _ = slots.candidates(c, values, log_ns, apart)
     forward = _forward(candidates, calm, BURST)
     ok = bool(values.size == 0 or min(forward[-1], default=_INF) < _INF)
     if ok:
@@ -260,7 +307,7 @@ def pair_values(log_ns, values, points, room, span, tolerance):
         path = _path(candidates, forward, slots.lost)
         failed = []
     else:  # the pairing nearest to log order, whatever the values say
-        everywhere, quiet, fits = slots.candidates(c, values, log_ns, check=False)
+        everywhere, quiet, fits = slots.candidates(c, values, log_ns, apart, check=False)
         path = _path(everywhere, _forward(everywhere, quiet, None, fits), slots.lost)
         failed = np.flatnonzero(~slots.holds(np.array(path, dtype=np.int64), values)).tolist()
         kind = [EXACT] * values.size

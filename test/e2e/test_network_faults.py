@@ -22,6 +22,7 @@ Needs root, ``ip``, ``unshare`` and ``nft``: otherwise every test is skipped say
 """
 
 import os
+import re
 import signal
 import time
 
@@ -30,6 +31,7 @@ from lift_kinematics.plan.journey import plan_journey
 from lift_kinematics.plan.move import MotionState, plan_stop
 import numpy as np
 import pytest
+from support.bags import check_report, Recording
 from support.constants import CONFIG, CONFIG_VALUES, NS, PAPER_LIMITS
 from support.hosts import goal_cuts, leftovers, Network, unavailable
 from support.nodes import LiftNodeProcess, report
@@ -65,6 +67,9 @@ ROBOT_A, ROBOT_B = 'tinyRobot/tinyRobot1', 'deliveryRobot/deliveryRobot1'  # RMF
 STOPPED, DOOR_CLOSED = 0, 0  # lift_kinematics_interfaces/CarState's
 RESTART_LOSS = 20  # % of the datagrams lost while a node is killed and restarted
 DOOR_OPEN_RMF = 2  # rmf_lift_msgs/LiftState.DOOR_OPEN
+BAG_LOSS = 20  # % of the datagrams lost while bags are recorded on both hosts
+HOSTS = ('lift', 'far')
+BAG_STREAMS = ('reference', 'reference_velocity', 'velocity_command')
 
 
 def start_node(network, tmp_path, name='lift', **params):
@@ -392,3 +397,54 @@ def test_node_killed_and_restarted(network, tmp_path, capsys):
            f'{lost["done_at"] - killed:.2f} s after the kill; the next goal accepted after '
            f'{second["sends"]} sends, succeeded in '
            f'{second["done_at"] - second["accepted_at"]:.2f} s')
+
+
+def test_bags_on_both_hosts(network, lift, tmp_path, capsys):
+    """check-bag on bags recorded on the lift's host and on the far host, under loss.
+
+    Two goals (G to 2 and back) under BAG_LOSS % loss, recorded by ``lift-kinematics record``
+    on each host. Both bags pass: the lift host's with its losses (none on its own loopback;
+    a loaded recorder may still lose some), the far host's with the set-points the network
+    lost counted as lost and its velocity values delivered apart from the set-points paired
+    by their order only (docs/bags.md).
+    """
+    recordings = {role: Recording(tmp_path / f'{role}_bag', '--node', NODE,
+                                  command_prefix=network[role].command([]))
+                  for role in HOSTS}
+    for recording in recordings.values():
+        recording.wait_ready()
+    network.set_loss(BAG_LOSS)
+    goals = network['lift'].client('goal', NODE, '--floors', CUT_FLOOR,
+                                   CONFIG_VALUES['initial_floor'], '--timeout',
+                                   RETRY_TIMEOUT_S, '--result-timeout', 30.0)
+    there, back = goals.result(timeout=90.0)['goals']
+    network.set_loss(0)
+    for recording in recordings.values():
+        assert recording.stop() == 0, recording.output_text()
+    assert_succeeded_at(there, CUT_FLOOR)
+    assert_succeeded_at(back, CONFIG_VALUES['initial_floor'])
+    figures = {}
+    for role, recording in recordings.items():
+        result, text = check_report(recording.output)
+        assert not result.problems, f'{role} host bag:\n{text}'
+        accounts = {topic: account_line(text, topic) for topic in BAG_STREAMS}
+        figures[role] = {topic: (int(re.search(r'; lost: (\d+)', line).group(1)),
+                                 ordered(text, topic)) for topic, line in accounts.items()}
+    lost_far = figures['far']['reference'][0]
+    assert lost_far > 0, 'no set-point lost on the far host under loss'
+    report(capsys, f'bags under {BAG_LOSS} % loss, both passed: ' + '; '.join(
+        f'{role} host: ' + ', '.join(f'~/{topic} lost {lost}' + (
+            f' ({order} paired by order only)' if order else '')
+            for topic, (lost, order) in counts.items()) for role, counts in figures.items()))
+
+
+def account_line(text, topic):
+    """Return check-bag's per-topic account line of the node's ``~/topic`` in ``text``."""
+    return next(line for line in text.splitlines()
+                if line.startswith(f'  {NODE}/{topic}: ') and '; lost: ' in line)
+
+
+def ordered(text, topic):
+    """Return how many values of ``~/topic`` check-bag paired by their order only (0: none)."""
+    found = re.search(rf'  {NODE}/{topic}: .*?, (\d+) paired by their order only', text)
+    return int(found.group(1)) if found else 0

@@ -43,8 +43,10 @@ def _point(t_ns, position):
 
 
 def test_wall_clock_stamps_and_trajectory(rclpy_context):
-    """Joint states stamped on the system clock, at its pace; no /clock; a trajectory's stamp
-    read on it (the car rises RISE from its stamp, not 57 years of sim time later)."""
+    """Joint states stamped on the system clock; no /clock; a trajectory's stamp read on it.
+
+    The car rises RISE from the trajectory's stamp (not 57 years of sim time later).
+    """
     import rclpy
     from rclpy.executors import SingleThreadedExecutor
     from rclpy.qos import QoSProfile

@@ -215,7 +215,8 @@ class Recording:
     recorder as it runs, and the recorder is stopped once it has taken all the node published.
     """
 
-    def __init__(self, output, *options, driver=None):
+    def __init__(self, output, *options, driver=None, command_prefix=()):
+        """Start the recorder of ``output`` (``command_prefix``: e.g. a host's, see hosts.py)."""
         self.output = output
         self._clock = None  # the RecordedClock of the node, once known
         self.driver = driver
@@ -224,7 +225,8 @@ class Recording:
         self._changed = threading.Condition()
         self.started = time.monotonic()
         self.process = subprocess.Popen(
-            [sys.executable, '-m', 'lift_kinematics.cli', 'record', str(output), *options],
+            [*command_prefix, sys.executable, '-m', 'lift_kinematics.cli', 'record',
+             str(output), *options],
             stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True,
             stdin=subprocess.DEVNULL)
         self._reader = threading.Thread(target=self._read, daemon=True)

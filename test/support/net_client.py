@@ -16,9 +16,9 @@ Times are ``time.monotonic()`` s, the same clock in every namespace of the machi
     received (``answer_problem``: '' = exact) and how many distinct answers came.
 ``goal``
     ``~/go_to_floor`` goals to ``--floors`` one after another: the goal sent again if not
-    accepted within ``--timeout`` s (every second send from a new client); its result asked for (``get_result``) by the retry rule
-    until it comes. Prints ``accepted <t>`` per goal; reports each
-    result's fields, the times of its feedback, tries.
+    accepted within ``--timeout`` s (every second send from a new client); its result asked
+    for (``get_result``) by the retry rule until it comes. Prints ``accepted <t>`` per goal;
+    reports each result's fields, the times of its feedback, tries.
 ``fleet``
     an Open-RMF fleet adapter (docs/rmf.md): LiftRequest (REQUEST_AGV_MODE, DOOR_OPEN) of
     ``--session`` for lift ``--lift-name`` to ``--floors[0]`` on ``/lift_requests``, re-sent
