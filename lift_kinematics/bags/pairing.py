@@ -32,10 +32,10 @@ Topics delivered apart break the second rule: DDS repairs a lost datagram of one
 the others flow (a recorder across a lossy network, or one whose socket overflowed), so a
 topic comes late by up to the node's and the recorder's histories. :func:`delivered_apart`
 finds the values where the log times show it (one topic logged more than :data:`APART`
-messages between two of the other's: a recorder that stalls takes neither meanwhile);
-``pair_values`` with them pairs those by their order only: any tick within
-:data:`APART_LATENESS` set-points, before or after in log time, settled, their lost ticks
-at any log time.
+messages between two of the other's: a recorder that stalls takes neither meanwhile; and
+the values within :data:`APART_NS` of such a place); ``pair_values`` with them pairs those
+by their order only: any tick within :data:`APART_LATENESS` set-points, before or after in
+log time, settled, their lost ticks at any log time.
 """
 
 import bisect
@@ -53,6 +53,9 @@ APART = 3
 # the recorder's history of a stream (100, RECORD_STREAM_QOS) and the node's (10) together,
 # so that no topic's message lags another's by more.
 APART_LATENESS = 128
+# ns: how far in log time around where topics were delivered apart the values count as
+# delivered apart too (a repair holds a topic back for up to this; others follow it).
+APART_NS = 1_000_000_000
 _INF = np.iinfo(np.int64).max // 4
 _UNSETTLED = 1 << 20  # the cost of an unsettled value where values may differ (outranks one)
 
@@ -256,23 +259,22 @@ class Pairing(NamedTuple):
 def delivered_apart(points_log_ns, log_ns):
     """Return, per value logged at ``log_ns``, whether it was delivered apart from the stream.
 
-    ``points_log_ns``: the set-points' log times; both ns arrays, in order. Apart: more
-    than APART values logged between two consecutive set-points (the stream was held back,
-    as by a repair: those values), or more than APART set-points between two consecutive
-    values (the values were: the value after the gap and those logged within the gap's
-    length after it, the held-back ones coming in a burst).
+    ``points_log_ns``: the set-points' log times; both ns arrays, in order. Apart: logged
+    within APART_NS of a place where more than APART values were logged between two
+    consecutive set-points (the stream was held back, as by a repair) or more than APART
+    set-points between two consecutive values (the values were).
     """
     apart = np.zeros(log_ns.size, dtype=bool)
     if points_log_ns.size < 2 or log_ns.size < 2:
         return apart
     at = np.searchsorted(log_ns, points_log_ns, side='right')
-    for begin, end in zip(at[:-1], at[1:]):
-        if end - begin > APART:
-            apart[begin:end] = True
+    held = np.flatnonzero(np.diff(at) > APART)  # the stream held back: between set-points
     at = np.searchsorted(points_log_ns, log_ns, side='right')
-    for k in np.flatnonzero(np.diff(at) > APART) + 1:
-        gap = log_ns[k] - log_ns[k - 1]
-        apart[k:np.searchsorted(log_ns, log_ns[k] + gap, side='right')] = True
+    late = np.flatnonzero(np.diff(at) > APART)  # the values held back: between values
+    for begin, end in [(points_log_ns[k], points_log_ns[k + 1]) for k in held] + [
+            (log_ns[k], log_ns[k + 1]) for k in late]:
+        apart[np.searchsorted(log_ns, begin - APART_NS):
+              np.searchsorted(log_ns, end + APART_NS, side='right')] = True
     return apart
 
 
