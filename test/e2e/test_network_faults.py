@@ -237,7 +237,9 @@ def test_simulator_cut_off(network, tmp_path, capsys):
     assert fault.startswith('no measured state for '), fault
     said_s = float(fault.removeprefix('no measured state for ').split()[0])
     tick_s = 1.0 / CONFIG_VALUES['publish_rate']
-    assert timeout_s < said_s <= timeout_s + tick_s + SCHEDULING_S, fault
+    # The message says the silence to the ms (more than the timeout, one ns more suffices:
+    # test/car/test_measured.py): 0.500 s at the least.
+    assert timeout_s <= said_s <= timeout_s + tick_s + SCHEDULING_S, fault
     assert silence <= timeout_s + CAR_STATE_CHECK_NS / NS + SCHEDULING_S, silence
     velocity = [r[4] for r in seen['reference'] if cut - 0.1 < r[0] < cut]
     assert velocity and abs(velocity[-1]) > 0.5, 'the car was not moving at the cut'
