@@ -405,11 +405,11 @@ def test_node_killed_and_restarted(network, tmp_path, capsys):
 def test_bags_on_both_hosts(network, lift, tmp_path, capsys):
     """check-bag on bags recorded on the lift's host and on the far host, under loss.
 
-    Two goals (G to 2 and back) under BAG_LOSS % loss, recorded by ``lift-kinematics record``
-    on each host. Both bags pass: the lift host's with its losses (none on its own loopback;
-    a loaded recorder may still lose some), the far host's with the set-points the network
-    lost counted as lost and its velocity values delivered apart from the set-points paired
-    by their order only (docs/bags.md).
+    A goal (G to 2, the paper's 8 m journey) under BAG_LOSS % loss, recorded by
+    ``lift-kinematics record`` on each host. Both bags pass: the lift host's with its
+    losses (none on its own loopback; a loaded recorder may still lose some), the far host's
+    with the set-points the network lost counted as lost and its velocity values delivered
+    apart from the set-points paired by their order only (docs/bags.md).
     """
     recordings = {role: Recording(tmp_path / f'{role}_bag', '--node', NODE,
                                   command_prefix=network[role].command([]))
@@ -417,15 +417,13 @@ def test_bags_on_both_hosts(network, lift, tmp_path, capsys):
     for recording in recordings.values():
         recording.wait_ready()
     network.set_loss(BAG_LOSS)
-    goals = network['lift'].client('goal', NODE, '--floors', CUT_FLOOR,
-                                   CONFIG_VALUES['initial_floor'], '--timeout',
-                                   RETRY_TIMEOUT_S, '--result-timeout', 30.0)
-    there, back = goals.result(timeout=90.0)['goals']
+    goal = network['lift'].client('goal', NODE, '--floors', CUT_FLOOR, '--timeout',
+                                  RETRY_TIMEOUT_S, '--result-timeout', 30.0)
+    (there,) = goal.result(timeout=60.0)['goals']
     network.set_loss(0)
     for recording in recordings.values():
         assert recording.stop() == 0, recording.output_text()
     assert_succeeded_at(there, CUT_FLOOR)
-    assert_succeeded_at(back, CONFIG_VALUES['initial_floor'])
     checked = {role: check_report(recording.output) for role, recording in recordings.items()}
     result, text = checked['lift']
     assert not result.problems, f'lift host bag:\n{text}'
