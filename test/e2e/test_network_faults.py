@@ -244,7 +244,9 @@ def test_simulator_cut_off(network, tmp_path, capsys):
     velocity = [r[4] for r in seen['reference'] if cut - 0.1 < r[0] < cut]
     assert velocity and abs(velocity[-1]) > 0.5, 'the car was not moving at the cut'
     stop, expected = shortest_stop(seen['reference'], cut, fault_ns)
-    rest = next(r for r in stop if r[4] == 0.0)
+    rest = next((r for r in stop if r[4] == 0.0), None)
+    assert rest is not None, (f'the stop (journey {stop[0][1]}, {len(stop)} set-points) never '
+                              f'at rest; its last: {stop[-3:]}')
     assert rest[2] - stop[0][2] <= round(expected.duration * NS) + STOP_SLACK_NS
     assert rest[3] == pytest.approx(expected.end_position, abs=1e-9)
     assert aborted['result']['status'] == ABORTED and not aborted['result']['success']
