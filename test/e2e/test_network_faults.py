@@ -15,8 +15,8 @@ an RMF session cut by a partition converges after the heal, served once, no seco
 granted meanwhile, never a motion with the door open; the node SIGKILLed and restarted, the
 far clients' calls are answered again and a new goal succeeds.
 
-The default run keeps to 20 % loss and 2 s partitions (four tests, 60-85 s on one worker of
-a busy machine). The plan calls alone at 5 %, 20 % and 50 % loss and the 10 s partition run
+The default run keeps to 20 % loss and 2 s partitions (five tests, 75-130 s on one worker
+of a busy machine). The plan calls alone at 5 %, 20 % and 50 % loss and the 10 s partition run
 with ``LIFT_NETWORK_LONG=1`` (and in ``bench/bench_network.py``).
 Needs root, ``ip``, ``unshare`` and ``nft``: otherwise every test is skipped saying which.
 """
