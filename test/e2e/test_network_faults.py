@@ -361,14 +361,13 @@ def test_rmf_session_across_partition(network, tmp_path, capsys):
 def test_node_killed_and_restarted(network, tmp_path, capsys):
     """The lift host's node SIGKILLed mid-goal and started again: the far clients recover.
 
-    Under 20 % loss, what a client on the far host sees: plan calls sent while no node runs
+    Under 20 % loss from just before the kill on, what a client on the far host sees: plan calls sent while no node runs
     go unanswered and are sent again by the retry rule, answered exactly by the new node; the
     goal in flight at the kill never gets its result (its get_result asks go unanswered, then
     the new node, which knows no such goal, answers them with status UNKNOWN); a new goal is
     accepted by the new node (the car starts again at its initial floor) and succeeds.
     """
     node = start_node(network, tmp_path)
-    network.set_loss(RESTART_LOSS)
     goals = network['far'].client('goal', NODE, '--floors', '5', '1', '--timeout',
                                   RETRY_TIMEOUT_S, '--tries', TRIES, '--result-timeout',
                                   30.0)
@@ -379,6 +378,10 @@ def test_node_killed_and_restarted(network, tmp_path, capsys):
                                  '--go-signal')
     accepted = goals.wait_event('accepted')
     plan.wait_event('ready')
+    # The loss from here on: the kill, the outage, the new node's discovery and its answers.
+    # (From the start, the first goal was once not accepted in 6 sends: a fresh client's
+    # matching under loss, not what this test is about.)
+    network.set_loss(RESTART_LOSS)
     node.send_signal(signal.SIGKILL)
     killed = time.monotonic()
     assert node.wait_exit().returncode == -signal.SIGKILL
