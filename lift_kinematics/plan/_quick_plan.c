@@ -823,6 +823,632 @@ PyDoc_STRVAR(sample_doc,
 "C-contiguous. ValueError if a time is not finite. lift_kinematics.plan.journey._sample_python\n"
 "is the same function in Python.");
 
+/* plan_move's scalar core compiled: move.solve_piece, the member of move._plan_up and the
+ * phases of move._family_phases, float operation by float operation in the Python's order
+ * (the references: move._solve_piece_python, move._move_phases_python and
+ * move._stop_phases_python; test/plan/test_move_compiled.py compares them to the bit).
+ * Python's min(x, y) and max(x, y) are py_min and py_max; math.ulp is py_ulp; x ** 2 is
+ * pow(x, two) as float.__pow__ calls it (two volatile: gcc would fold pow(x, 2.0) to x*x).
+ * Where the Python would raise (a division by 0, the square root of a negative number, an
+ * overflowing power) or would sort a NaN, and for arguments that are not all exact floats
+ * (kind an exact int 0..3), the compiled function calls its Python reference instead
+ * (bind_move gives them), which returns or raises what it does: the two agree for every
+ * input by construction there. */
+static volatile double two = 2.0;
+static PyObject *move_references[3]; /* _solve_piece_python, _move_phases_python, _stop_phases_python */
+
+typedef struct {
+    double a1, h1, a2, h2;
+} Member;
+
+/* The first reason the Python would raise; the compiled result is then not used. */
+typedef struct {
+    int fault;
+} Guard;
+
+static inline double
+q_div(double x, double y, Guard *guard)
+{
+    if (y == 0.0) {
+        guard->fault = 1;
+        return 0.0;
+    }
+    return x / y;
+}
+
+static inline double
+q_sqrt(double x, Guard *guard)
+{
+    if (x < 0.0) {
+        guard->fault = 1;
+        return 0.0;
+    }
+    return sqrt(x);
+}
+
+/* math.ulp(x) */
+static double
+py_ulp(double x)
+{
+    if (isnan(x)) {
+        return x;
+    }
+    x = fabs(x);
+    if (isinf(x)) {
+        return x;
+    }
+    double next = nextafter(x, INFINITY);
+    if (isinf(next)) {
+        return x - nextafter(x, -INFINITY);
+    }
+    return next - x;
+}
+
+/* profile.displacement(v0, a0, j, *m) and, given `rate`, its derivative along it. */
+static double
+move_displacement(double v0, double a0, double j, Member m, const Member *rate, double *slope,
+                  Guard *guard)
+{
+    double a1 = m.a1, h1 = m.h1, a2 = m.a2, h2 = m.h2;
+    double t_a = q_div(a1 - a0, j, guard);
+    double v_a = v0 + 0.5 * t_a * (a0 + a1);
+    double v_b = v_a + a1 * h1;
+    double t_m = q_div(a1 + a2, j, guard);
+    double t_g = q_div(a2, j, guard);
+    double v_f = 0.5 * a2 * t_g;
+    double v_e = v_f + a2 * h2;
+    double moved = (
+        0.5 * t_a * (v0 + v_a) - j * t_a * t_a * t_a / 12.0 + 0.5 * h1 * (v_a + v_b)
+        + 0.5 * t_m * (v_b + v_e) + j * t_m * t_m * t_m / 12.0 + 0.5 * h2 * (v_e + v_f)
+        + 0.5 * t_g * v_f - j * t_g * t_g * t_g / 12.0);
+    if (rate == NULL) {
+        return moved;
+    }
+    double shared = q_div(0.5 * (v_b + v_e), j, guard) + 0.25 * t_m * t_m;
+    double d_a1 = (q_div(0.5 * (v0 + v_a + t_a * a1), j, guard) - 0.25 * t_a * t_a
+                   + h1 * (q_div(a1, j, guard) + 0.5 * h1) + shared
+                   + 0.5 * t_m * (q_div(a1, j, guard) + h1));
+    double d_a2 = (shared + 0.5 * t_m * (q_div(a2, j, guard) + h2)
+                   + h2 * (q_div(a2, j, guard) + 0.5 * h2)
+                   + q_div(0.5 * (v_f + t_g * a2), j, guard) - 0.25 * t_g * t_g);
+    *slope = (d_a1 * rate->a1 + (v_b + 0.5 * t_m * a1) * rate->h1 + d_a2 * rate->a2
+              + (v_e + 0.5 * t_m * a2) * rate->h2);
+    return moved;
+}
+
+/* profile.deceleration: peak |A| and hold from (vp, 0) to rest. */
+static void
+move_deceleration(double vp, double a, double j, double *peak, double *hold, Guard *guard)
+{
+    if (vp * j <= a * a) {
+        *peak = q_sqrt(vp * j, guard);
+        *hold = 0.0;
+        return;
+    }
+    *peak = a;
+    *hold = q_div(vp, a, guard) - q_div(a, j, guard);
+}
+
+/* profile.at_a1 */
+static Member
+move_at_a1(double a1, double a, double j, double k, Guard *guard)
+{
+    double a2 = q_sqrt(py_max(a1 * a1 - k, 0.0), guard);
+    if (a2 <= a) {
+        return (Member){a1, 0.0, a2, 0.0};
+    }
+    double peak = q_div(a1 * a1 - k, j, guard);
+    return (Member){a1, 0.0, a, py_max(q_div(peak, a, guard) - q_div(a, j, guard), 0.0)};
+}
+
+/* profile.at_peak */
+static Member
+move_at_peak(double vp, double a, double j, double k, Guard *guard)
+{
+    double h1 = py_max(q_div(vp - q_div(a * a - k, j, guard), a, guard), 0.0);
+    double a2, h2;
+    move_deceleration(vp, a, j, &a2, &h2, guard);
+    return (Member){a, h1, a2, h2};
+}
+
+/* profile.MEMBERS[kind](x, a, j, k): the member at x and its rate. */
+static Member
+move_member(int kind, double x, double a, double j, double k, Member *rate, Guard *guard)
+{
+    if (kind == 0) { /* member_u */
+        double ratio = q_div(k, x * x, guard);
+        *rate = (Member){0.5 - 0.5 * ratio, 0.0, 0.5 + 0.5 * ratio, 0.0};
+        return (Member){0.5 * (x + q_div(k, x, guard)), 0.0,
+                        py_max(0.5 * (x - q_div(k, x, guard)), 0.0), 0.0};
+    }
+    if (kind == 1) { /* member_a1 */
+        Member profile = move_at_a1(x, a, j, k, guard);
+        if (profile.h2 > 0.0) {
+            *rate = (Member){1.0, 0.0, 0.0, q_div(2.0 * x, j * a, guard)};
+        }
+        else {
+            *rate = (Member){1.0, 0.0, profile.a2 > 0.0 ? x / profile.a2 : 0.0, 0.0};
+        }
+        return profile;
+    }
+    if (kind == 2) { /* member_a2 */
+        Member member = {a, py_max(q_div(x * x - a * a + k, j * a, guard), 0.0), x, 0.0};
+        *rate = (Member){0.0, q_div(2.0 * x, j * a, guard), 1.0, 0.0};
+        return member;
+    }
+    double r = q_div(1.0, a, guard); /* member_vp */
+    Member member = move_at_peak(x, a, j, k, guard);
+    *rate = (Member){0.0, r, 0.0, r};
+    return member;
+}
+
+/* move._solve_increasing and solve_piece: the member of piece `kind` moving `distance`. */
+static Member
+move_solve_piece(int kind, double lo, double hi, double f_lo, double f_hi, double v0,
+                 double a0, double distance, double a, double j, double k, Guard *guard)
+{
+    double quadratic = kind == 3 ? q_div(1.0, a, guard) : 0.0;
+    double x;
+    Member member, rate;
+    if (quadratic > 0.0) {
+        double width = hi - lo;
+        double slope = q_div(f_hi - f_lo, width, guard) - quadratic * width;
+        x = lo - q_div(2.0 * f_lo,
+                       slope + q_sqrt(slope * slope - 4.0 * quadratic * f_lo, guard), guard);
+    }
+    else {
+        x = lo - q_div(f_lo * (hi - lo), f_hi - f_lo, guard);
+    }
+    for (int i = 0; i < 100 && !guard->fault; i++) {
+        if (!(lo < x && x < hi)) {
+            x = 0.5 * (lo + hi);
+        }
+        double slope;
+        member = move_member(kind, x, a, j, k, &rate, guard);
+        double value = move_displacement(v0, a0, j, member, &rate, &slope, guard);
+        value -= distance;
+        if (value < 0.0) {
+            lo = x;
+        }
+        else if (value > 0.0) {
+            hi = x;
+        }
+        else {
+            break;
+        }
+        double step = slope > 0.0 ? value / slope : INFINITY;
+        if (fabs(step) <= 2.0 * py_ulp(x)
+                || hi - lo <= 2.0 * py_ulp(py_max(fabs(lo), fabs(hi)))) {
+            x = py_min(py_max(x - step, lo), hi);
+            break;
+        }
+        x -= step;
+    }
+    return move_member(kind, x, a, j, k, &rate, guard);
+}
+
+/* The exact floats of args[from..from+n-1] into out, or 0 if one is not an exact float. */
+static int
+exact_floats(PyObject *const *args, int from, int n, double *out)
+{
+    for (int i = 0; i < n; i++) {
+        if (!PyFloat_CheckExact(args[from + i])) {
+            return 0;
+        }
+        out[i] = PyFloat_AS_DOUBLE(args[from + i]);
+    }
+    return 1;
+}
+
+static PyObject *
+member_tuple(Member m)
+{
+    return Py_BuildValue("(dddd)", m.a1, m.h1, m.a2, m.h2);
+}
+
+/* Call reference `which` with the arguments, where the compiled path declines. */
+static PyObject *
+move_reference(int which, const char *name, PyObject *const *args, Py_ssize_t nargs)
+{
+    if (move_references[which] == NULL) {
+        PyErr_Format(PyExc_RuntimeError, "%s: bind_move was not called", name);
+        return NULL;
+    }
+    return PyObject_Vectorcall(move_references[which], args, nargs, NULL);
+}
+
+static PyObject *
+solve_piece(PyObject *module, PyObject *const *args, Py_ssize_t nargs)
+{
+    (void)module;
+    double x[10];
+    if (nargs != 11 || !PyLong_CheckExact(args[0]) || !exact_floats(args, 1, 10, x)) {
+        return move_reference(0, "solve_piece", args, nargs);
+    }
+    long kind = PyLong_AsLong(args[0]);
+    if (kind < 0 || kind > 3) { /* -1 with an OverflowError too */
+        PyErr_Clear();
+        return move_reference(0, "solve_piece", args, nargs);
+    }
+    Guard guard = {0};
+    Member m = move_solve_piece((int)kind, x[0], x[1], x[2], x[3], x[4], x[5], x[6], x[7],
+                                x[8], x[9], &guard);
+    if (guard.fault) {
+        return move_reference(0, "solve_piece", args, nargs);
+    }
+    return member_tuple(m);
+}
+
+/* profile.family_constants */
+static void
+move_family_constants(double v0, double a0, double j, double *vn, double *k, Guard *guard)
+{
+    *vn = v0 + q_div(0.5 * a0 * fabs(a0), j, guard);
+    if (fabs(*vn) <= 1e-12 * (fabs(v0) + q_div(0.5 * a0 * a0, j, guard))) {
+        *vn = 0.0;
+    }
+    *k = (a0 > 0.0 ? a0 * a0 : 0.0) - j * *vn;
+}
+
+/* profile.stop_profile */
+static Member
+move_stop_profile(double a0, double a, double j, double vn, double k, Guard *guard)
+{
+    if (vn >= 0.0) {
+        double low = py_min(a0, 0.0);
+        double square = low < 0.0 ? pow(-low, two) : (low == 0.0 ? 0.0 : pow(low, two));
+        if (isinf(square) && isfinite(low)) {
+            guard->fault = 1; /* float.__pow__'s OverflowError */
+        }
+        double a2, h2;
+        move_deceleration(vn + q_div(square, j, guard), a, j, &a2, &h2, guard);
+        return (Member){a0, 0.0, a2, h2};
+    }
+    if (k <= a * a) {
+        return (Member){q_sqrt(k, guard), 0.0, 0.0, 0.0};
+    }
+    return (Member){a, py_max(q_div(k - a * a, j * a, guard), 0.0), 0.0, 0.0};
+}
+
+/* A point of move._plan_up: on_peak (kind 'vp', else 'a1'), x, member, gap. */
+typedef struct {
+    int on_peak;
+    double x;
+    Member member;
+    double gap;
+} Point;
+
+static Point
+move_point(int on_peak, double x, double v0, double a0, double distance, double a, double j,
+           double k, Guard *guard)
+{
+    Point p = {on_peak, x, {0.0, 0.0, 0.0, 0.0}, 0.0};
+    p.member = on_peak ? move_at_peak(x, a, j, k, guard) : move_at_a1(x, a, j, k, guard);
+    p.gap = move_displacement(v0, a0, j, p.member, NULL, NULL, guard) - distance;
+    return p;
+}
+
+/* sorted() of n non-NaN floats: a stable insertion sort (the same order as Python's). */
+static void
+sort_turns(double *x, int n)
+{
+    for (int i = 1; i < n; i++) {
+        double pivot = x[i];
+        int m = i;
+        while (m > 0 && pivot < x[m - 1]) {
+            x[m] = x[m - 1];
+            m--;
+        }
+        x[m] = pivot;
+    }
+}
+
+static int
+has_nan(const double *x, int n)
+{
+    for (int i = 0; i < n; i++) {
+        if (isnan(x[i])) {
+            return 1;
+        }
+    }
+    return 0;
+}
+
+/* move._plan_up: the up-frame member moving `distance` and the cruise time. */
+static Member
+move_plan_up(double v0, double a0, double distance, double v, double a, double j, double vn,
+             double k, double *cruise, Guard *guard)
+{
+    *cruise = 0.0;
+    double a1_cruise = q_sqrt(py_max(k + j * v, 0.0), guard);
+    double a1_low = 0.0, vp_low = 0.0;
+    int has_low = 1;
+    if (vn >= 0.0) {
+        a1_low = a0;
+    }
+    else if (k <= a * a) {
+        a1_low = q_sqrt(k, guard);
+    }
+    else {
+        has_low = 0;
+    }
+    int reaches_a = !has_low || a1_cruise > a;
+    if (reaches_a) {
+        vp_low = !has_low ? 0.0 : py_max(q_div(a * a - k, j, guard), 0.0);
+    }
+    Point high = reaches_a
+        ? move_point(1, py_max(vp_low, v), v0, a0, distance, a, j, k, guard)
+        : move_point(0, py_max(a1_low, a1_cruise), v0, a0, distance, a, j, k, guard);
+    if (high.gap < 0.0) {
+        *cruise = q_div(-high.gap, v, guard);
+        return high.member;
+    }
+    int kinds[8], n = 0;
+    double xs[8];
+    if (has_low) {
+        double a1_high = py_min(a, a1_cruise);
+        double turns[5] = {a1_low, a1_high};
+        int m = 2;
+        if (a1_low < 0.0 && 0.0 < a1_high) {
+            turns[m++] = 0.0;
+        }
+        if (a * a + k > 0.0) {
+            double edge = q_sqrt(a * a + k, guard);
+            if (a1_low < -edge && -edge < a1_high) {
+                turns[m++] = -edge;
+            }
+            if (a1_low < edge && edge < a1_high) {
+                turns[m++] = edge;
+            }
+        }
+        if (has_nan(turns, m)) {
+            guard->fault = 1;
+        }
+        sort_turns(turns, m);
+        for (int i = 0; i < m; i++) {
+            kinds[n] = 0;
+            xs[n++] = turns[i];
+        }
+    }
+    if (reaches_a) {
+        double turns[3] = {vp_low, v};
+        int m = 2;
+        double corner = q_div(a * a, j, guard);
+        if (vp_low < corner && corner < v) {
+            turns[m++] = q_div(a * a, j, guard);
+        }
+        if (has_nan(turns, m)) {
+            guard->fault = 1;
+        }
+        sort_turns(turns, m);
+        for (int i = 0; i < m; i++) {
+            kinds[n] = 1;
+            xs[n++] = turns[i];
+        }
+    }
+    if (guard->fault) {
+        return high.member;
+    }
+    Point low;
+    int has_low_point = 0, bottom = 0, top = n - 1;
+    while (top - bottom > 1) {
+        int middle_index = (bottom + top) / 2;
+        Point middle = move_point(kinds[middle_index], xs[middle_index], v0, a0, distance, a,
+                                  j, k, guard);
+        if (middle.gap >= 0.0) {
+            high = middle;
+            top = middle_index;
+        }
+        else {
+            low = middle;
+            has_low_point = 1;
+            bottom = middle_index;
+        }
+    }
+    if (!has_low_point) {
+        low = move_point(kinds[bottom], xs[bottom], v0, a0, distance, a, j, k, guard);
+    }
+    if (high.gap == 0.0 || low.gap >= 0.0 || low.on_peak != high.on_peak) {
+        return low.gap < 0.0 ? high.member : low.member;
+    }
+    /* profile.piece */
+    int kind;
+    double x_low = low.x, x_high = high.x;
+    double middle = 0.5 * (x_low + x_high);
+    if (!low.on_peak) {
+        if (k > 0.0 && x_low >= 0.0 && middle * middle - k < a * a) {
+            kind = 0;
+            x_low = low.member.a1 + low.member.a2;
+            x_high = high.member.a1 + high.member.a2;
+        }
+        else {
+            kind = 1;
+        }
+    }
+    else if (middle * j < a * a) {
+        kind = 2;
+        x_low = low.member.a2;
+        x_high = high.member.a2;
+    }
+    else {
+        kind = 3;
+    }
+    return move_solve_piece(kind, x_low, x_high, low.gap, high.gap, v0, a0, distance, a, j,
+                            k, guard);
+}
+
+/* One phase (length, jerk, A at start, forward, exact V if has_exact else None). */
+typedef struct {
+    double length, jerk, start;
+    int forward, has_exact;
+    double exact;
+} Phase;
+
+/* move._family_phases: the non-empty phases into `phases` (7 at most); returns how many. */
+static int
+move_family_phases(Member m, double cruise, double a0, double v, double j, double sign,
+                   Phase *phases, Guard *guard)
+{
+    double a1 = m.a1, h1 = m.h1, a2 = m.a2, h2 = m.h2;
+    double sj = sign * j;
+    int n = 0;
+    if (a1 >= 0.0) { /* A crosses 0 during the deceleration: split there for the cruise */
+        phases[n++] = (Phase){q_div(a1 - a0, j, guard), sj, sign * a0, 1, 0, 0.0};
+        phases[n++] = (Phase){h1, 0.0, sign * a1, 1, 0, 0.0};
+        phases[n++] = (Phase){q_div(a1, j, guard), -sj, sign * a1, 1, 0, 0.0};
+        phases[n++] = (Phase){cruise, 0.0, 0.0, 1, 1, sign * v};
+        phases[n++] = (Phase){q_div(a2, j, guard), -sj, 0.0, 0, 0, 0.0};
+    }
+    else { /* easing the braking, then a stop */
+        phases[n++] = (Phase){q_div(a1 - a0, j, guard), sj, sign * a0, 1, 0, 0.0};
+        phases[n++] = (Phase){q_div(a1 + a2, j, guard), -sj, sign * a1, 0, 0, 0.0};
+    }
+    phases[n++] = (Phase){h2, 0.0, -sign * a2, 0, 0, 0.0};
+    phases[n++] = (Phase){q_div(a2, j, guard), sj, -sign * a2, 0, 0, 0.0};
+    int kept = 0;
+    for (int i = 0; i < n; i++) {
+        if (phases[i].length > 0.0) {
+            phases[kept++] = phases[i];
+        }
+    }
+    if (kept) { /* the last phase is anchored at rest at the end in any case */
+        phases[kept - 1].forward = 0;
+        phases[kept - 1].has_exact = 0;
+    }
+    return kept;
+}
+
+/* The phases as Motion takes them: a list of (length, jerk, A, forward, exact or None). */
+static PyObject *
+phase_list(const Phase *phases, int n)
+{
+    PyObject *list = PyList_New(n);
+    if (list == NULL) {
+        return NULL;
+    }
+    for (int i = 0; i < n; i++) {
+        const Phase *p = &phases[i];
+        PyObject *item = p->has_exact
+            ? Py_BuildValue("(dddOd)", p->length, p->jerk, p->start,
+                            p->forward ? Py_True : Py_False, p->exact)
+            : Py_BuildValue("(dddOO)", p->length, p->jerk, p->start,
+                            p->forward ? Py_True : Py_False, Py_None);
+        if (item == NULL) {
+            Py_DECREF(list);
+            return NULL;
+        }
+        PyList_SET_ITEM(list, i, item);
+    }
+    return list;
+}
+
+static PyObject *
+move_phases(PyObject *module, PyObject *const *args, Py_ssize_t nargs)
+{
+    (void)module;
+    double x[7];
+    if (nargs != 7 || !exact_floats(args, 0, 7, x)) {
+        return move_reference(1, "move_phases", args, nargs);
+    }
+    double p0 = x[0], v0 = x[1], a0 = x[2], target = x[3], v = x[4], a = x[5], j = x[6];
+    Guard guard = {0};
+    double distance = target - p0, vn, k;
+    move_family_constants(v0, a0, j, &vn, &k, &guard);
+    Member stop = move_stop_profile(a0, a, j, vn, k, &guard);
+    double stop_distance = move_displacement(v0, a0, j, stop, NULL, NULL, &guard);
+    Phase phases[7];
+    int n;
+    if (fabs(distance - stop_distance)
+            <= 1e-12 * py_max(py_max(fabs(p0), fabs(target)), fabs(stop_distance))) {
+        n = move_family_phases(stop, 0.0, a0, v, j, 1.0, phases, &guard);
+    }
+    else {
+        double sign = 1.0, cruise;
+        if (distance < stop_distance) { /* behind the stopping point: the down frame */
+            sign = -1.0;
+            v0 = -v0;
+            a0 = -a0;
+            distance = -distance;
+            move_family_constants(v0, a0, j, &vn, &k, &guard);
+        }
+        Member member = move_plan_up(v0, a0, distance, v, a, j, vn, k, &cruise, &guard);
+        n = move_family_phases(member, cruise, a0, v, j, sign, phases, &guard);
+    }
+    if (guard.fault) {
+        return move_reference(1, "move_phases", args, nargs);
+    }
+    return phase_list(phases, n);
+}
+
+static PyObject *
+stop_phases(PyObject *module, PyObject *const *args, Py_ssize_t nargs)
+{
+    (void)module;
+    double x[5];
+    if (nargs != 5 || !exact_floats(args, 0, 5, x)) {
+        return move_reference(2, "stop_phases", args, nargs);
+    }
+    double v0 = x[0], a0 = x[1], v = x[2], a = x[3], j = x[4];
+    Guard guard = {0};
+    double vn, k;
+    move_family_constants(v0, a0, j, &vn, &k, &guard);
+    Member stop = move_stop_profile(a0, a, j, vn, k, &guard);
+    double moved = move_displacement(v0, a0, j, stop, NULL, NULL, &guard);
+    Phase phases[7];
+    int n = move_family_phases(stop, 0.0, a0, v, j, 1.0, phases, &guard);
+    if (guard.fault) {
+        return move_reference(2, "stop_phases", args, nargs);
+    }
+    PyObject *list = phase_list(phases, n);
+    if (list == NULL) {
+        return NULL;
+    }
+    return Py_BuildValue("(dN)", moved, list);
+}
+
+static PyObject *
+bind_move(PyObject *module, PyObject *const *args, Py_ssize_t nargs)
+{
+    (void)module;
+    if (nargs != 3) {
+        PyErr_Format(PyExc_TypeError, "bind_move takes 3 arguments (%zd given)", nargs);
+        return NULL;
+    }
+    for (int i = 0; i < 3; i++) {
+        if (!PyCallable_Check(args[i])) {
+            PyErr_SetString(PyExc_TypeError, "bind_move: references must be callable");
+            return NULL;
+        }
+    }
+    for (int i = 0; i < 3; i++) {
+        Py_XSETREF(move_references[i], Py_NewRef(args[i]));
+    }
+    Py_RETURN_NONE;
+}
+
+PyDoc_STRVAR(solve_piece_doc,
+"solve_piece(kind, x_low, x_high, gap_low, gap_high, v0, a0, distance, a, j, k)\n--\n\n"
+"Return the up-frame family member (a1, h1, a2, h2) on one piece that moves distance m.\n"
+"lift_kinematics.plan.move._solve_piece_python is the same function in Python, the\n"
+"reference, and its docstring says more; it is called instead for arguments that are not\n"
+"an exact int kind 0..3 and exact floats, and where it would raise.");
+
+PyDoc_STRVAR(move_phases_doc,
+"move_phases(p0, v0, a0, target, v, a, j)\n--\n\n"
+"Return plan_move's phases from a moving state (a list of (length, jerk, A, forward,\n"
+"exact V or None)). lift_kinematics.plan.move._move_phases_python is the same function in\n"
+"Python, the reference (called instead for arguments that are not exact floats and\n"
+"where it would raise).");
+
+PyDoc_STRVAR(stop_phases_doc,
+"stop_phases(v0, a0, v, a, j)\n--\n\n"
+"Return plan_stop's (displacement m, phases). lift_kinematics.plan.move._stop_phases_python\n"
+"is the same function in Python, the reference (called instead as for move_phases).");
+
+PyDoc_STRVAR(bind_move_doc,
+"bind_move($module, solve_piece, move_phases, stop_phases, /)\n--\n\n"
+"Give solve_piece, move_phases and stop_phases the Python references they fall back on.");
+
 static PyMethodDef quick_plan_methods[] = {
     {"full_speed_journey", (PyCFunction)(void (*)(void))full_speed_journey, METH_FASTCALL,
      full_speed_journey_doc},
@@ -835,6 +1461,10 @@ static PyMethodDef quick_plan_methods[] = {
     {"bind_plan_journey", (PyCFunction)(void (*)(void))bind_plan_journey, METH_FASTCALL,
      bind_plan_journey_doc},
     {"sample", (PyCFunction)(void (*)(void))sample, METH_FASTCALL, sample_doc},
+    {"solve_piece", (PyCFunction)(void (*)(void))solve_piece, METH_FASTCALL, solve_piece_doc},
+    {"move_phases", (PyCFunction)(void (*)(void))move_phases, METH_FASTCALL, move_phases_doc},
+    {"stop_phases", (PyCFunction)(void (*)(void))stop_phases, METH_FASTCALL, stop_phases_doc},
+    {"bind_move", (PyCFunction)(void (*)(void))bind_move, METH_FASTCALL, bind_move_doc},
     {NULL, NULL, 0, NULL},
 };
 

@@ -1,7 +1,8 @@
 # The compiled quick path's signature (_quick_plan.c), for the static type check: the same as
 # lift_kinematics.plan.journey._full_speed_journey_python's (and the four-jerk twin's, and
 # rest_journey's: both in one call, as _rest_journey_python); and
-# Journey.sample's loop (journey._sample_python's arithmetic), writing into out.
+# Journey.sample's loop (journey._sample_python's arithmetic), writing into out; and
+# plan_move's scalar core (move._solve_piece_python, _move_phases_python, _stop_phases_python).
 
 from typing import Callable
 
@@ -24,3 +25,16 @@ def bind_plan_journey(journey_type: type[Journey], four_jerk_type: type[FourJerk
 
 def sample(times: object, boundaries: object, jerks: object, starts: object, pieces: object,
            out: object, /) -> None: ...
+
+def solve_piece(kind: int, x_low: float, x_high: float, gap_low: float, gap_high: float,
+                v0: float, a0: float, distance: float, a: float, j: float,
+                k: float) -> tuple[float, float, float, float]: ...
+
+def move_phases(p0: float, v0: float, a0: float, target: float, v: float, a: float,
+                j: float) -> list: ...
+
+def stop_phases(v0: float, a0: float, v: float, a: float, j: float) -> tuple[float, list]: ...
+
+def bind_move(solve_piece: Callable[..., tuple[float, float, float, float]],
+              move_phases: Callable[..., list], stop_phases: Callable[..., tuple[float, list]],
+              /) -> None: ...

@@ -162,7 +162,8 @@ def solve_piece(kind: int, x_low: float, x_high: float, gap_low: float, gap_high
     """Return the up-frame family member on one piece that moves ``distance`` m.
 
     The scalar solver of a piece, plan_move's own (and arrival_times' for the cases its
-    vectorised Newton leaves).
+    vectorised Newton leaves). The reference of the compiled ``_quick_plan.solve_piece``
+    (what ``solve_piece`` is when the extension is built; test/plan/test_move_compiled.py).
 
     :param kind: the piece, :data:`~lift_kinematics.plan.profile.U`, ``A1``, ``A2`` or ``VP``
         (:func:`~lift_kinematics.plan.profile.piece`)
@@ -230,7 +231,8 @@ def _plan_up(v0, a0, distance, v, a, j, vn, k):
     if high[3] == 0.0 or low[3] >= 0.0 or low[0] != high[0]:
         return high[2] if low[3] < 0.0 else low[2], 0.0  # a point itself (two names of one)
     kind, x_low, x_high = piece(low[0] == 'vp', low[1], high[1], low[2], high[2], a, j, k)
-    return solve_piece(kind, x_low, x_high, low[3], high[3], v0, a0, distance, a, j, k), 0.0
+    return _solve_piece_python(kind, x_low, x_high, low[3], high[3], v0, a0, distance, a, j,
+                               k), 0.0
 
 
 class Motion:
@@ -541,18 +543,40 @@ def plan_move(state: MotionState, target: float, limits: LiftLimits) -> Motion:
         raise ValueError(f'target {target!r} m is too far from position {p0!r} m for float64')
     if v0 == 0.0 and a0 == 0.0:
         return _journey_motion(state, target, limits)
+    return Motion(state, target, limits, None, _move_phases(p0, v0, a0, target, v, a, j))
+
+
+def _move_phases_python(p0: float, v0: float, a0: float, target: float, v: float, a: float,
+                        j: float) -> list:
+    """Return plan_move's phases (Motion's) from the moving state (p0, v0, a0) to ``target``.
+
+    ``v``, ``a``: the limits to plan with (:func:`checked_state`), ``j``: max_jerk. The
+    reference of the compiled ``_quick_plan.move_phases``, which does the same float
+    operations in the same order (test/plan/test_move_compiled.py).
+    """
+    distance = target - p0
     vn, k = family_constants(v0, a0, j)
     stop = stop_profile(a0, a, j, vn, k)
     stop_distance = displacement(v0, a0, j, *stop)
     if abs(distance - stop_distance) <= TARGET_RTOL * max(abs(p0), abs(target),
                                                           abs(stop_distance)):
-        return Motion(state, target, limits, None, _family_phases(stop, 0.0, a0, v, j, 1.0))
+        return _family_phases(stop, 0.0, a0, v, j, 1.0)
     sign = 1.0
     if distance < stop_distance:  # behind the stopping point: the mirror image, down frame
         sign, v0, a0, distance = -1.0, -v0, -a0, -distance
         vn, k = family_constants(v0, a0, j)
     member, cruise = _plan_up(v0, a0, distance, v, a, j, vn, k)
-    return Motion(state, target, limits, None, _family_phases(member, cruise, a0, v, j, sign))
+    return _family_phases(member, cruise, a0, v, j, sign)
+
+
+def _stop_phases_python(v0: float, a0: float, v: float, a: float,
+                        j: float) -> tuple[float, list]:
+    """Return plan_stop's displacement (m) and phases from (v0, a0) (limits as plan_move's).
+
+    The reference of the compiled ``_quick_plan.stop_phases`` (as :func:`_move_phases_python`).
+    """
+    stop = stop_profile(a0, a, j, *family_constants(v0, a0, j))
+    return displacement(v0, a0, j, *stop), _family_phases(stop, 0.0, a0, v, j, 1.0)
 
 
 def _four_jerk_move(state, target, limits):
@@ -582,10 +606,8 @@ def plan_stop(state: MotionState, limits: LiftLimits) -> Motion:
     if type(limits) is LiftLimits and limits._template is not None:
         return _four_jerk_move(state, None, limits)
     state, p0, v0, a0, v, a = checked_state(state, limits)
-    j = limits.max_jerk
-    stop = stop_profile(a0, a, j, *family_constants(v0, a0, j))
-    end = p0 + displacement(v0, a0, j, *stop)
-    return Motion(state, end, limits, None, _family_phases(stop, 0.0, a0, v, j, 1.0))
+    moved, phases = _stop_phases(v0, a0, v, a, limits.max_jerk)
+    return Motion(state, p0 + moved, limits, None, phases)
 
 
 def stopping_position(state: MotionState, limits: LiftLimits) -> float | np.ndarray:
@@ -606,6 +628,20 @@ def stopping_position(state: MotionState, limits: LiftLimits) -> float | np.ndar
         stop = stop_profile(a0, a, j, *family_constants(v0, a0, j))
         return p0 + displacement(v0, a0, j, *stop)
     return _stopping_positions(state, limits)
+
+
+_solve_piece_python = solve_piece
+try:  # the scalar core compiled, which setup.py builds; without it, the same in Python
+    from lift_kinematics.plan._quick_plan import bind_move as _bind_move
+    from lift_kinematics.plan._quick_plan import move_phases as _move_phases
+    from lift_kinematics.plan._quick_plan import solve_piece as _compiled_solve_piece
+    from lift_kinematics.plan._quick_plan import stop_phases as _stop_phases
+    # Each compiled function calls its reference where it declines (arguments that are not
+    # floats, or where the Python would raise): the same results and errors.
+    _bind_move(_solve_piece_python, _move_phases_python, _stop_phases_python)
+    solve_piece = _compiled_solve_piece
+except ImportError:  # a source tree used without a build
+    _move_phases, _stop_phases = _move_phases_python, _stop_phases_python
 
 
 def _stopping_positions(state: MotionState, limits: LiftLimits) -> np.ndarray:
