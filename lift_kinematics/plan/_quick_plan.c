@@ -1318,6 +1318,16 @@ move_family_phases(Member m, double cruise, double a0, double v, double j, doubl
     return kept;
 }
 
+/* A float object of x: the shared 0.0 for +0.0 (the phases' many zeros), else a new one. */
+static PyObject *
+phase_float(double x)
+{
+    if (x == 0.0 && !signbit(x)) {
+        return Py_NewRef(zero);
+    }
+    return PyFloat_FromDouble(x);
+}
+
 /* The phases as Motion takes them: a list of (length, jerk, A, forward, exact or None). */
 static PyObject *
 phase_list(const Phase *phases, int n)
@@ -1328,18 +1338,65 @@ phase_list(const Phase *phases, int n)
     }
     for (int i = 0; i < n; i++) {
         const Phase *p = &phases[i];
-        PyObject *item = p->has_exact
-            ? Py_BuildValue("(dddOd)", p->length, p->jerk, p->start,
-                            p->forward ? Py_True : Py_False, p->exact)
-            : Py_BuildValue("(dddOO)", p->length, p->jerk, p->start,
-                            p->forward ? Py_True : Py_False, Py_None);
+        PyObject *item = PyTuple_New(5);
         if (item == NULL) {
             Py_DECREF(list);
             return NULL;
         }
         PyList_SET_ITEM(list, i, item);
+        PyObject *fields[5] = {
+            phase_float(p->length), phase_float(p->jerk), phase_float(p->start),
+            Py_NewRef(p->forward ? Py_True : Py_False),
+            p->has_exact ? phase_float(p->exact) : Py_NewRef(Py_None)};
+        int failed = 0;
+        for (int f = 0; f < 5; f++) {
+            failed |= fields[f] == NULL;
+            PyTuple_SET_ITEM(item, f, fields[f]); /* NULL items are safe to release */
+        }
+        if (failed) {
+            Py_DECREF(list);
+            return PyErr_NoMemory();
+        }
     }
     return list;
+}
+
+/* move._move_phases_python's phases into `phases`; returns how many. */
+static int
+move_core(double p0, double v0, double a0, double target, double v, double a, double j,
+          Phase *phases, Guard *guard)
+{
+    double distance = target - p0, vn, k;
+    move_family_constants(v0, a0, j, &vn, &k, guard);
+    Member stop = move_stop_profile(a0, a, j, vn, k, guard);
+    double stop_distance = move_displacement(v0, a0, j, stop, NULL, NULL, guard);
+    if (fabs(distance - stop_distance)
+            <= 1e-12 * py_max(py_max(fabs(p0), fabs(target)), fabs(stop_distance))) {
+        return move_family_phases(stop, 0.0, a0, v, j, 1.0, phases, guard);
+    }
+    double sign = 1.0, cruise;
+    if (distance < stop_distance) { /* behind the stopping point: the down frame */
+        sign = -1.0;
+        v0 = -v0;
+        a0 = -a0;
+        distance = -distance;
+        move_family_constants(v0, a0, j, &vn, &k, guard);
+    }
+    Member member = move_plan_up(v0, a0, distance, v, a, j, vn, k, &cruise, guard);
+    return move_family_phases(member, cruise, a0, v, j, sign, phases, guard);
+}
+
+/* move._stop_phases_python's phases into `phases`; returns how many, the displacement in
+ * *moved. */
+static int
+stop_core(double v0, double a0, double v, double a, double j, Phase *phases, double *moved,
+          Guard *guard)
+{
+    double vn, k;
+    move_family_constants(v0, a0, j, &vn, &k, guard);
+    Member stop = move_stop_profile(a0, a, j, vn, k, guard);
+    *moved = move_displacement(v0, a0, j, stop, NULL, NULL, guard);
+    return move_family_phases(stop, 0.0, a0, v, j, 1.0, phases, guard);
 }
 
 static PyObject *
@@ -1350,30 +1407,9 @@ move_phases(PyObject *module, PyObject *const *args, Py_ssize_t nargs)
     if (nargs != 7 || !exact_floats(args, 0, 7, x)) {
         return move_reference(1, "move_phases", args, nargs);
     }
-    double p0 = x[0], v0 = x[1], a0 = x[2], target = x[3], v = x[4], a = x[5], j = x[6];
     Guard guard = {0};
-    double distance = target - p0, vn, k;
-    move_family_constants(v0, a0, j, &vn, &k, &guard);
-    Member stop = move_stop_profile(a0, a, j, vn, k, &guard);
-    double stop_distance = move_displacement(v0, a0, j, stop, NULL, NULL, &guard);
     Phase phases[7];
-    int n;
-    if (fabs(distance - stop_distance)
-            <= 1e-12 * py_max(py_max(fabs(p0), fabs(target)), fabs(stop_distance))) {
-        n = move_family_phases(stop, 0.0, a0, v, j, 1.0, phases, &guard);
-    }
-    else {
-        double sign = 1.0, cruise;
-        if (distance < stop_distance) { /* behind the stopping point: the down frame */
-            sign = -1.0;
-            v0 = -v0;
-            a0 = -a0;
-            distance = -distance;
-            move_family_constants(v0, a0, j, &vn, &k, &guard);
-        }
-        Member member = move_plan_up(v0, a0, distance, v, a, j, vn, k, &cruise, &guard);
-        n = move_family_phases(member, cruise, a0, v, j, sign, phases, &guard);
-    }
+    int n = move_core(x[0], x[1], x[2], x[3], x[4], x[5], x[6], phases, &guard);
     if (guard.fault) {
         return move_reference(1, "move_phases", args, nargs);
     }
@@ -1384,18 +1420,13 @@ static PyObject *
 stop_phases(PyObject *module, PyObject *const *args, Py_ssize_t nargs)
 {
     (void)module;
-    double x[5];
+    double x[5], moved;
     if (nargs != 5 || !exact_floats(args, 0, 5, x)) {
         return move_reference(2, "stop_phases", args, nargs);
     }
-    double v0 = x[0], a0 = x[1], v = x[2], a = x[3], j = x[4];
     Guard guard = {0};
-    double vn, k;
-    move_family_constants(v0, a0, j, &vn, &k, &guard);
-    Member stop = move_stop_profile(a0, a, j, vn, k, &guard);
-    double moved = move_displacement(v0, a0, j, stop, NULL, NULL, &guard);
     Phase phases[7];
-    int n = move_family_phases(stop, 0.0, a0, v, j, 1.0, phases, &guard);
+    int n = stop_core(x[0], x[1], x[2], x[3], x[4], phases, &moved, &guard);
     if (guard.fault) {
         return move_reference(2, "stop_phases", args, nargs);
     }
@@ -1449,6 +1480,270 @@ PyDoc_STRVAR(bind_move_doc,
 "bind_move($module, solve_piece, move_phases, stop_phases, /)\n--\n\n"
 "Give solve_piece, move_phases and stop_phases the Python references they fall back on.");
 
+/* plan_move and plan_stop themselves, compiled (bind_plan_move gives them their types and
+ * references): a MotionState of finite floats (exact types), a finite float target and
+ * one-jerk LiftLimits the state can be planned from make the Motion here, without a
+ * Python frame: checked_state's planning_limits, move_phases and Motion.__init__'s running
+ * sum of the phase lengths, in the Python's order. Anything else (wrong types, a value that
+ * is not finite, a state at rest or beyond the limits, four jerks, keywords, a duration
+ * beyond float64) calls the reference, move._plan_move_python or _plan_stop_python, with
+ * the same arguments: its result and its errors, messages included. */
+static PyObject *plan_move_types[3]; /* MotionState, Motion, LiftLimits */
+static PyObject *plan_move_references[2]; /* _plan_move_python, _plan_stop_python */
+static PyObject *limit_names[4];   /* max_velocity, max_acceleration, max_jerk, _template */
+static PyObject *motion_slots[5];  /* _record, _phases, _boundaries, _arrays, _extent */
+static PyObject *empty_tuple;
+
+/* Read a finite exact float attribute of limits into *out; 0 if it is not one (or on an
+ * error, cleared: the reference says what is wrong). */
+static int
+limit_of(PyObject *limits, PyObject *name, double *out)
+{
+    PyObject *value = PyObject_GetAttr(limits, name);
+    if (value == NULL) {
+        PyErr_Clear();
+        return 0;
+    }
+    int ok = PyFloat_CheckExact(value) && isfinite(PyFloat_AS_DOUBLE(value));
+    if (ok) {
+        *out = PyFloat_AS_DOUBLE(value);
+    }
+    Py_DECREF(value);
+    return ok;
+}
+
+/* The state's fields and the limits (v, a, j as given, then widened as planning_limits
+ * widens them) if the compiled path takes them, else 0. */
+static int
+quick_state(PyObject *state, PyObject *limits, double *x, double *limit)
+{
+    if (plan_move_types[0] == NULL || (PyObject *)Py_TYPE(state) != plan_move_types[0]
+            || (PyObject *)Py_TYPE(limits) != plan_move_types[2]
+            || PyTuple_GET_SIZE(state) != 3) {
+        return 0;
+    }
+    for (int i = 0; i < 3; i++) {
+        PyObject *field = PyTuple_GET_ITEM(state, i);
+        if (!PyFloat_CheckExact(field) || !isfinite(PyFloat_AS_DOUBLE(field))) {
+            return 0;
+        }
+        x[i] = PyFloat_AS_DOUBLE(field);
+    }
+    PyObject *template = PyObject_GetAttr(limits, limit_names[3]);
+    if (template == NULL) {
+        PyErr_Clear();
+        return 0;
+    }
+    Py_DECREF(template);
+    if (template != Py_None) { /* four jerks */
+        return 0;
+    }
+    for (int i = 0; i < 3; i++) {
+        if (!limit_of(limits, limit_names[i], &limit[i])) {
+            return 0;
+        }
+    }
+    /* profile.planning_limits: refused states go to the reference, which says why. */
+    double v0 = x[1], a0 = x[2], v = limit[0], a = limit[1], j = limit[2];
+    if (!(v > 0.0 && a > 0.0 && j > 0.0)) { /* as LiftLimits keeps them */
+        return 0;
+    }
+    double vn = v0 + 0.5 * a0 * fabs(a0) / j;
+    double edge = 1.0 + 1e-12;
+    if (fabs(v0) > v * edge || fabs(a0) > a * edge || fabs(vn) > v * edge) {
+        return 0;
+    }
+    limit[3] = py_max(py_max(v, fabs(v0)), fabs(vn));
+    limit[4] = py_max(a, fabs(a0));
+    return 1;
+}
+
+/* A Motion (state, end, limits, None, phases) as Motion.__init__ makes it; NULL with no
+ * error set if its duration is not finite (the reference raises). */
+static PyObject *
+new_motion(PyObject *state, PyObject *end, PyObject *limits, const Phase *phases, int n)
+{
+    double duration = 0.0, ends[7];
+    for (int i = 0; i < n; i++) {
+        duration += phases[i].length;
+        ends[i] = duration;
+    }
+    if (!isfinite(duration)) {
+        return NULL;
+    }
+    PyObject *list = phase_list(phases, n);
+    PyObject *boundaries = list == NULL ? NULL : PyList_New(n);
+    PyObject *record = NULL, *motion = NULL;
+    if (boundaries == NULL) {
+        goto fail;
+    }
+    for (int i = 0; i < n; i++) {
+        PyObject *item = PyFloat_FromDouble(ends[i]);
+        if (item == NULL) {
+            goto fail;
+        }
+        PyList_SET_ITEM(boundaries, i, item);
+    }
+    record = Py_BuildValue("(OOOOd)", state, end, limits, Py_None, duration);
+    if (record == NULL) {
+        goto fail;
+    }
+    PyTypeObject *type = (PyTypeObject *)plan_move_types[1];
+    motion = type->tp_new(type, empty_tuple, NULL);
+    if (motion == NULL) {
+        goto fail;
+    }
+    PyObject *values[5] = {record, list, boundaries, Py_None, Py_None};
+    for (int i = 0; i < 5; i++) {
+        if (PyObject_GenericSetAttr(motion, motion_slots[i], values[i]) < 0) {
+            goto fail;
+        }
+    }
+    Py_DECREF(record);
+    Py_DECREF(list);
+    Py_DECREF(boundaries);
+    return motion;
+fail:
+    Py_XDECREF(motion);
+    Py_XDECREF(record);
+    Py_XDECREF(list);
+    Py_XDECREF(boundaries);
+    if (!PyErr_Occurred()) {
+        PyErr_NoMemory();
+    }
+    return NULL;
+}
+
+/* Call plan_move's (which 0) or plan_stop's (1) reference with the arguments. */
+static PyObject *
+plan_reference_call(int which, PyObject *const *args, Py_ssize_t nargs, PyObject *kwnames)
+{
+    if (plan_move_references[which] == NULL) {
+        PyErr_SetString(PyExc_RuntimeError, "plan_move: bind_plan_move was not called");
+        return NULL;
+    }
+    return PyObject_Vectorcall(plan_move_references[which], args, nargs, kwnames);
+}
+
+static PyObject *
+compiled_plan_move(PyObject *module, PyObject *const *args, Py_ssize_t nargs,
+                   PyObject *kwnames)
+{
+    (void)module;
+    double x[3], limit[5];
+    if (nargs != 3 || kwnames != NULL || !PyFloat_CheckExact(args[1])
+            || !quick_state(args[0], args[2], x, limit)) {
+        return plan_reference_call(0, args, nargs, kwnames);
+    }
+    double p0 = x[0], v0 = x[1], a0 = x[2], target = PyFloat_AS_DOUBLE(args[1]);
+    if (!isfinite(target) || !isfinite(target - p0) || (v0 == 0.0 && a0 == 0.0)) {
+        return plan_reference_call(0, args, nargs, kwnames);
+    }
+    Guard guard = {0};
+    Phase phases[7];
+    int n = move_core(p0, v0, a0, target, limit[3], limit[4], limit[2], phases, &guard);
+    PyObject *motion = guard.fault ? NULL : new_motion(args[0], args[1], args[2], phases, n);
+    if (motion == NULL && !PyErr_Occurred()) {
+        return plan_reference_call(0, args, nargs, kwnames);
+    }
+    return motion;
+}
+
+static PyObject *
+compiled_plan_stop(PyObject *module, PyObject *const *args, Py_ssize_t nargs,
+                   PyObject *kwnames)
+{
+    (void)module;
+    double x[3], limit[5];
+    if (nargs != 2 || kwnames != NULL || !quick_state(args[0], args[1], x, limit)) {
+        return plan_reference_call(1, args, nargs, kwnames);
+    }
+    Guard guard = {0};
+    Phase phases[7];
+    double moved;
+    int n = stop_core(x[1], x[2], limit[3], limit[4], limit[2], phases, &moved, &guard);
+    if (guard.fault) {
+        return plan_reference_call(1, args, nargs, kwnames);
+    }
+    PyObject *end = PyFloat_FromDouble(x[0] + moved);
+    if (end == NULL) {
+        return NULL;
+    }
+    PyObject *motion = new_motion(args[0], end, args[1], phases, n);
+    Py_DECREF(end);
+    if (motion == NULL && !PyErr_Occurred()) {
+        return plan_reference_call(1, args, nargs, kwnames);
+    }
+    return motion;
+}
+
+static PyObject *
+bind_plan_move(PyObject *module, PyObject *const *args, Py_ssize_t nargs)
+{
+    (void)module;
+    if (nargs != 5) {
+        PyErr_Format(PyExc_TypeError, "bind_plan_move takes 5 arguments (%zd given)", nargs);
+        return NULL;
+    }
+    for (int i = 0; i < 3; i++) {
+        if (!PyType_Check(args[i])) {
+            PyErr_SetString(PyExc_TypeError, "bind_plan_move: MotionState, Motion and "
+                            "LiftLimits must be types");
+            return NULL;
+        }
+    }
+    if (!PyType_IsSubtype((PyTypeObject *)args[0], &PyTuple_Type)
+            || !PyCallable_Check(args[3]) || !PyCallable_Check(args[4])) {
+        PyErr_SetString(PyExc_TypeError, "bind_plan_move: MotionState must be a tuple type "
+                        "and the references callable");
+        return NULL;
+    }
+    if (empty_tuple == NULL) {
+        const char *names[] = {"max_velocity", "max_acceleration", "max_jerk", "_template",
+                               "_record", "_phases", "_boundaries", "_arrays", "_extent"};
+        for (int i = 0; i < 9; i++) {
+            PyObject *name = PyUnicode_InternFromString(names[i]);
+            if (name == NULL) {
+                return NULL;
+            }
+            if (i < 4) {
+                limit_names[i] = name;
+            }
+            else {
+                motion_slots[i - 4] = name;
+            }
+        }
+        empty_tuple = PyTuple_New(0);
+        if (empty_tuple == NULL) {
+            return NULL;
+        }
+    }
+    for (int i = 0; i < 3; i++) {
+        Py_XSETREF(plan_move_types[i], Py_NewRef(args[i]));
+    }
+    for (int i = 0; i < 2; i++) {
+        Py_XSETREF(plan_move_references[i], Py_NewRef(args[3 + i]));
+    }
+    Py_RETURN_NONE;
+}
+
+PyDoc_STRVAR(plan_move_doc,
+"plan_move(state, target, limits)\n--\n\n"
+"Plan the time-optimal, jerk-limited motion from state (a MotionState) to rest at target m\n"
+"under limits (a LiftLimits): a Motion. Compiled for a moving state of floats and one jerk,\n"
+"else lift_kinematics.plan.move._plan_move_python, the reference, whose docstring says more\n"
+"(its errors: ValueError for a value that is not finite or limits that cannot be kept from\n"
+"the state, TypeError for wrong types).");
+
+PyDoc_STRVAR(plan_stop_doc,
+"plan_stop(state, limits)\n--\n\n"
+"Plan the shortest jerk-limited stop from state: a Motion to rest. Compiled as plan_move,\n"
+"else lift_kinematics.plan.move._plan_stop_python, the reference (its docstring says more).");
+
+PyDoc_STRVAR(bind_plan_move_doc,
+"bind_plan_move($module, motion_state, motion, lift_limits, plan_move, plan_stop, /)\n--\n\n"
+"Give plan_move and plan_stop their types and the Python references they fall back on.");
+
 static PyMethodDef quick_plan_methods[] = {
     {"full_speed_journey", (PyCFunction)(void (*)(void))full_speed_journey, METH_FASTCALL,
      full_speed_journey_doc},
@@ -1465,6 +1760,12 @@ static PyMethodDef quick_plan_methods[] = {
     {"move_phases", (PyCFunction)(void (*)(void))move_phases, METH_FASTCALL, move_phases_doc},
     {"stop_phases", (PyCFunction)(void (*)(void))stop_phases, METH_FASTCALL, stop_phases_doc},
     {"bind_move", (PyCFunction)(void (*)(void))bind_move, METH_FASTCALL, bind_move_doc},
+    {"plan_move", (PyCFunction)(void (*)(void))compiled_plan_move,
+     METH_FASTCALL | METH_KEYWORDS, plan_move_doc},
+    {"plan_stop", (PyCFunction)(void (*)(void))compiled_plan_stop,
+     METH_FASTCALL | METH_KEYWORDS, plan_stop_doc},
+    {"bind_plan_move", (PyCFunction)(void (*)(void))bind_plan_move, METH_FASTCALL,
+     bind_plan_move_doc},
     {NULL, NULL, 0, NULL},
 };
 

@@ -2,11 +2,13 @@
 # lift_kinematics.plan.journey._full_speed_journey_python's (and the four-jerk twin's, and
 # rest_journey's: both in one call, as _rest_journey_python); and
 # Journey.sample's loop (journey._sample_python's arithmetic), writing into out; and
-# plan_move's scalar core (move._solve_piece_python, _move_phases_python, _stop_phases_python).
+# plan_move's scalar core (move._solve_piece_python, _move_phases_python, _stop_phases_python)
+# and plan_move and plan_stop themselves (move._plan_move_python, _plan_stop_python).
 
 from typing import Callable
 
 from lift_kinematics.plan.journey import FourJerkJourney, Journey, LiftLimits
+from lift_kinematics.plan.move import Motion, MotionState
 
 def full_speed_journey(journey_type: type[Journey], distance: object, limits: object,
                        /) -> Journey | None: ...
@@ -38,3 +40,11 @@ def stop_phases(v0: float, a0: float, v: float, a: float, j: float) -> tuple[flo
 def bind_move(solve_piece: Callable[..., tuple[float, float, float, float]],
               move_phases: Callable[..., list], stop_phases: Callable[..., tuple[float, list]],
               /) -> None: ...
+
+def plan_move(state: MotionState, target: float, limits: LiftLimits) -> Motion: ...
+
+def plan_stop(state: MotionState, limits: LiftLimits) -> Motion: ...
+
+def bind_plan_move(motion_state: type[MotionState], motion: type[Motion],
+                   lift_limits: type[LiftLimits], plan_move: Callable[..., Motion],
+                   plan_stop: Callable[..., Motion], /) -> None: ...

@@ -630,20 +630,6 @@ def stopping_position(state: MotionState, limits: LiftLimits) -> float | np.ndar
     return _stopping_positions(state, limits)
 
 
-_solve_piece_python = solve_piece
-try:  # the scalar core compiled, which setup.py builds; without it, the same in Python
-    from lift_kinematics.plan._quick_plan import bind_move as _bind_move
-    from lift_kinematics.plan._quick_plan import move_phases as _move_phases
-    from lift_kinematics.plan._quick_plan import solve_piece as _compiled_solve_piece
-    from lift_kinematics.plan._quick_plan import stop_phases as _stop_phases
-    # Each compiled function calls its reference where it declines (arguments that are not
-    # floats, or where the Python would raise): the same results and errors.
-    _bind_move(_solve_piece_python, _move_phases_python, _stop_phases_python)
-    solve_piece = _compiled_solve_piece
-except ImportError:  # a source tree used without a build
-    _move_phases, _stop_phases = _move_phases_python, _stop_phases_python
-
-
 def _stopping_positions(state: MotionState, limits: LiftLimits) -> np.ndarray:
     """Return stopping_position of a state of arrays (float64, their broadcast shape)."""
     if type(limits) is not LiftLimits:
@@ -673,3 +659,25 @@ def _stopping_positions(state: MotionState, limits: LiftLimits) -> np.ndarray:
         checked_state(MotionState(*(float(x[index]) for x in (p0, v0, a0))), limits)
     return p0 + displacement(v0, a0, j, *stop_profile_array(
         a0, a, j, *family_constants_array(v0, a0, j)))
+
+
+_solve_piece_python, _plan_move_python, _plan_stop_python = solve_piece, plan_move, plan_stop
+try:  # the scalar core compiled, which setup.py builds; without it, the same in Python
+    from lift_kinematics.plan._quick_plan import bind_move as _bind_move
+    from lift_kinematics.plan._quick_plan import bind_plan_move as _bind_plan_move
+    from lift_kinematics.plan._quick_plan import move_phases as _move_phases
+    from lift_kinematics.plan._quick_plan import plan_move as _compiled_plan_move
+    from lift_kinematics.plan._quick_plan import plan_stop as _compiled_plan_stop
+    from lift_kinematics.plan._quick_plan import solve_piece as _compiled_solve_piece
+    from lift_kinematics.plan._quick_plan import stop_phases as _stop_phases
+    # Each compiled function calls its reference where it declines (arguments that are not
+    # floats, or where the Python would raise): the same results and errors. plan_move and
+    # plan_stop compiled: a moving state of floats at one jerk without a Python frame, else
+    # the Python functions above (kept as _plan_move_python and _plan_stop_python; their
+    # docstrings are the documentation, their errors plan_move's and plan_stop's).
+    _bind_move(_solve_piece_python, _move_phases_python, _stop_phases_python)
+    _bind_plan_move(MotionState, Motion, LiftLimits, _plan_move_python, _plan_stop_python)
+    solve_piece = _compiled_solve_piece
+    plan_move, plan_stop = _compiled_plan_move, _compiled_plan_stop
+except ImportError:  # a source tree used without a build
+    _move_phases, _stop_phases = _move_phases_python, _stop_phases_python

@@ -71,6 +71,16 @@ def _bits(value):
     return np.array(flat, dtype=np.float64).view(np.int64).tolist()
 
 
+def _motion_bits(motion):
+    """Return what a Motion holds (but its state and limits) as int64 bit patterns."""
+    _, end, _, condition, duration = motion._record
+    assert type(motion) is move.Motion and condition is None or type(condition) is str
+    boundaries = motion._boundaries  # from rest, the journey
+    if not isinstance(boundaries, list):
+        boundaries = boundaries.switch_times.tolist()
+    return _bits([end, duration, motion._phases, boundaries]), condition
+
+
 def _threshold_states(limits):
     """States exactly at each threshold of the planner and 1 ulp either side."""
     v, a, j = limits.max_velocity, limits.max_acceleration, limits.max_jerk
@@ -155,6 +165,13 @@ def test_compiled_move_and_stop_phases_are_the_python_ones_to_the_bit(seed):
         assert all(type(x) is float for phase in got for x in phase[:3])
         assert _bits(got) == _bits(expected), arguments
         kinds.add(tuple(phase[1] > 0.0 for phase in expected))
+        for compiled, reference, given in ((plan_move, move._plan_move_python,
+                                            (state, target, limits)),
+                                           (plan_stop, move._plan_stop_python, (state, limits))):
+            motion = compiled(*given)
+            assert motion._record[0] is state and motion._record[2] is limits
+            assert motion._arrays is None and motion._extent is None
+            assert _motion_bits(motion) == _motion_bits(reference(*given)), given
         stop_arguments = arguments[1:3] + arguments[4:]
         assert _bits(STOP(*stop_arguments)) == _bits(move._stop_phases_python(
             *stop_arguments)), stop_arguments
@@ -189,6 +206,10 @@ def test_compiled_solve_piece_is_the_python_one_to_the_bit(seed):
 
 
 def test_the_planner_and_arrival_times_use_the_compiled_core():
+    assert move.plan_move is plan_move is _compiled('plan_move')
+    assert move.plan_stop is plan_stop is _compiled('plan_stop')
+    assert move._plan_move_python.__name__ == 'plan_move'
+    assert move._plan_stop_python.__name__ == 'plan_stop'
     assert move.solve_piece is SOLVE
     assert lift_kinematics.plan.arrival.solve_piece is SOLVE
     assert move._move_phases is MOVE and move._stop_phases is STOP
@@ -198,27 +219,27 @@ def test_the_planner_and_arrival_times_use_the_compiled_core():
 @pytest.mark.parametrize('bad', [math.nan, math.inf, -math.inf, '1', None, [1.0], 10 ** 400])
 @pytest.mark.parametrize('field', range(4))
 def test_bad_input_errors_are_the_python_paths(bad, field, monkeypatch):
-    """plan_move and plan_stop say the same for bad input with the compiled core or without."""
+    """plan_move and plan_stop say the same for bad input compiled and in Python alone."""
     limits = LiftLimits(2.5, 1.0, 2.0)
 
-    def outcome():
+    def outcome(plan_move, plan_stop):
         values = [1.0, 0.5, -0.25, 7.0]
         values[field] = bad
         results = []
         for call in (lambda: plan_move(MotionState(*values[:3]), values[3], limits),
                      lambda: plan_stop(MotionState(*values[:3]), limits),
-                     lambda: plan_move(MotionState(1.0, 0.5, -0.25), 7.0, values[field])):
+                     lambda: plan_move(MotionState(1.0, 0.5, -0.25), 7.0, values[field]),
+                     lambda: plan_stop(tuple(values[:3]), limits)):
             try:
-                motion = call()
-                results.append(_bits([motion.duration, *motion.switch_times.tolist()]))
+                results.append(_motion_bits(call()))
             except (TypeError, ValueError, OverflowError) as error:
                 results.append((type(error), str(error)))
         return results
-    compiled = outcome()
+    compiled = outcome(plan_move, plan_stop)
     monkeypatch.setattr(move, '_move_phases', move._move_phases_python)
     monkeypatch.setattr(move, '_stop_phases', move._stop_phases_python)
-    assert compiled == outcome()
-    assert any(type(result) is tuple for result in compiled)
+    assert compiled == outcome(move._plan_move_python, move._plan_stop_python)
+    assert sum(type(result[0]) is type for result in compiled) >= 2
 
 
 # Adversarial numbers: signed zeros, the smallest and largest floats, infinities, NaN.
@@ -281,12 +302,66 @@ def test_fuzz_the_compiled_entry_points(name, count, kind_first):
     assert raised > 100 and returned > 1_000, (raised, returned)
 
 
+def _fuzz_state(rng):
+    """Return a random state: mostly a MotionState of floats, some of other types."""
+    fields = list(_fuzz_arguments(rng, 3, False))
+    if rng.random() < 0.5:  # within the limits more often than not
+        fields[1:] = rng.uniform(-1.0, 1.0, 2).tolist()
+    pick = rng.random()
+    if pick < 0.9:
+        return MotionState(*fields)
+    return tuple(fields) if pick < 0.95 else fields[0]
+
+
+def _fuzz_limits(rng):
+    """Return random limits: one jerk mostly, four jerks, extreme scales, or not limits."""
+    pick = rng.random()
+    v, a, j = (10.0 ** rng.uniform(-3.0, 3.0, 3)).tolist()
+    if pick < 0.7:
+        return LiftLimits(v, a, j)
+    if pick < 0.8:
+        return LiftLimits(v, a, j, jerk_start=0.5 * j, max_deceleration=0.8 * a)
+    if pick < 0.9:
+        try:
+            return LiftLimits(*(float(x) for x in rng.choice([1e-300, 1e300, 1e-5, 1.0], 3)))
+        except ValueError:  # too far apart for float64
+            return LiftLimits(1e-5, 1e5, 1e5)
+    return NOT_FLOATS[rng.integers(len(NOT_FLOATS))]
+
+
+def test_fuzz_the_compiled_plan_move_and_plan_stop():
+    """Random and adversarial states, targets and limits: the reference's Motion or error."""
+    rng = np.random.default_rng(77)
+    raised = returned = 0
+    with np.errstate(all='ignore'):
+        for _ in range(6000):
+            state, limits = _fuzz_state(rng), _fuzz_limits(rng)
+            target = _fuzz_arguments(rng, 1, False)[0]
+            for compiled, reference, given in (
+                    (plan_move, move._plan_move_python, (state, target, limits)),
+                    (plan_stop, move._plan_stop_python, (state, limits))):
+                outcomes = []
+                for function in (compiled, reference):
+                    try:
+                        outcomes.append(_motion_bits(function(*given)))
+                    except Exception as error:  # compared: the same type and message
+                        outcomes.append((type(error), str(error)))
+                assert outcomes[0] == outcomes[1], given
+                if type(outcomes[0][0]) is type:
+                    assert issubclass(outcomes[0][0], (TypeError, ValueError)), outcomes[0]
+                    raised += 1
+                else:
+                    returned += 1
+    assert raised > 1_000 and returned > 1_000, (raised, returned)
+
+
 UNBUILT = '''
 import sys
 sys.modules['lift_kinematics.plan._quick_plan'] = None  # import raises ImportError: unbuilt
 from lift_kinematics import LiftLimits, MotionState, plan_move, plan_stop
 from lift_kinematics.plan import move
 assert move._move_phases is move._move_phases_python
+assert move.plan_move is move._plan_move_python and move.plan_stop is move._plan_stop_python
 assert move.solve_piece is move._solve_piece_python
 limits = LiftLimits(2.5, 1.0, 2.0)
 for p, v, a, target in CASES:
