@@ -2,10 +2,15 @@
 
 Run: .venv/bin/python bench/bench_motion.py [cases]   (default 20000)
 
-1. One ``plan_move`` against one ruckig ``calculate``, case by case in a Python loop,
-   interleaved (ours, then ruckig's, on the same state and target), each call timed alone:
-   medians and the ratio ruckig_time / our_time (> 1: ours is faster). Both sides start
-   from numbers: ours builds the MotionState, ruckig's sets its input fields.
+1. The moving-state mix, ``cases`` cases of each kind: random states and targets (mixed),
+   targets ahead of the stopping point, behind it (a reversal), states at the speed limit
+   (over it by rounding, 1e-13 relative, as a running motion leaves them), and at rest. Per
+   case, interleaved and each call timed alone: one ``plan_move`` (one jerk), one ruckig
+   ``calculate`` to rest at the target, one ``plan_move`` with four jerks (the same state
+   and target; ruckig has one jerk, so its calculate is the yardstick), one ``plan_stop``
+   and one ruckig velocity-control calculate to rest. Medians, and ratios ruckig_time /
+   our_time side by side (> 1: ours is faster). Both sides start from numbers: ours builds
+   the MotionState, ruckig's sets its input fields.
 2. ``stopping_position`` over an array of states against a loop of ruckig's time-optimal
    stop (velocity control), per state.
 
@@ -19,7 +24,7 @@ import time
 import numpy as np
 from ruckig import ControlInterface, InputParameter, Result, Ruckig, Trajectory
 
-from lift_kinematics import LiftLimits, MotionState, plan_move, stopping_position
+from lift_kinematics import LiftLimits, MotionState, plan_move, plan_stop, stopping_position
 
 LIMITS = LiftLimits(max_velocity=2.5, max_acceleration=1.0, max_jerk=2.0)
 
@@ -43,33 +48,79 @@ def ruckig_parts(interface=ControlInterface.Position):
     return generator, parameters, trajectory
 
 
-def bench_plan_move(count):
-    """Print medians of one plan_move and one ruckig calculate per case, and their ratio."""
+# Four jerks, each at least max_jerk: every state of the mix can be planned with them too.
+FOUR_JERKS = LiftLimits(max_velocity=2.5, max_acceleration=1.0, max_jerk=2.0, jerk_start=2.5,
+                        jerk_end_accel=2.2, jerk_start_decel=3.0, jerk_stop=2.4)
+
+
+def mix(count):
+    """Return {kind: (positions, velocities, accelerations, targets)}, ``count`` cases each."""
     positions, velocities, accelerations = random_states(count)
     rng = np.random.default_rng(2)
-    targets = positions + rng.choice([-1.0, 1.0], count) * 10.0 ** rng.uniform(-1.0, 2.0, count)
+    steps = 10.0 ** rng.uniform(-1.0, 2.0, count)
+    stops = stopping_position(MotionState(positions, velocities, accelerations), LIMITS)
+    # the direction of travel at the stopping point: the sign of v0, else of a0
+    travel = np.where(velocities != 0.0, np.sign(velocities), np.sign(accelerations))
+    edge = rng.choice([-1.0, 1.0], count) * LIMITS.max_velocity * (1.0 + 1e-13)
+    rest = np.zeros(count)
+    return {
+        'mixed': (positions, velocities, accelerations,
+                  positions + rng.choice([-1.0, 1.0], count) * steps),
+        'ahead': (positions, velocities, accelerations, stops + travel * steps),
+        'behind (reversal)': (positions, velocities, accelerations, stops - travel * steps),
+        'at the speed limit': (positions, edge, rest, positions + np.sign(edge) * (
+            5.0 + steps)),
+        'at rest': (positions, rest, rest, positions + rng.choice([-1.0, 1.0], count) * steps),
+    }
+
+
+def time_kind(positions, velocities, accelerations, targets):
+    """Return the median times (us) of the five calls per case, and the worst duration gap."""
     generator, parameters, trajectory = ruckig_parts()
-    ours, theirs, worst = [], [], 0.0
+    stopper, stop_parameters, stop_trajectory = ruckig_parts(ControlInterface.Velocity)
+    stop_parameters.target_velocity, stop_parameters.target_acceleration = [0.0], [0.0]
+    times = [[], [], [], [], []]  # plan_move, ruckig, four-jerk plan_move, plan_stop, stop
+    worst = 0.0
     clock = time.perf_counter_ns
     for p, v, a, target in zip(positions.tolist(), velocities.tolist(),
                                accelerations.tolist(), targets.tolist()):
-        start = clock()
+        t0 = clock()
         motion = plan_move(MotionState(p, v, a), target, LIMITS)
-        middle = clock()
+        t1 = clock()
         parameters.current_position, parameters.current_velocity = [p], [v]
         parameters.current_acceleration, parameters.target_position = [a], [target]
         if generator.calculate(parameters, trajectory) != Result.Working:
             raise RuntimeError(f'ruckig failed for {(p, v, a, target)}')
-        end = clock()
-        ours.append(middle - start)
-        theirs.append(end - middle)
+        t2 = clock()
+        plan_move(MotionState(p, v, a), target, FOUR_JERKS)
+        t3 = clock()
+        plan_stop(MotionState(p, v, a), LIMITS)
+        t4 = clock()
+        stop_parameters.current_position, stop_parameters.current_velocity = [p], [v]
+        stop_parameters.current_acceleration = [a]
+        stopper.calculate(stop_parameters, stop_trajectory)
+        t5 = clock()
+        for column, (start, end) in zip(times, ((t0, t1), (t1, t2), (t2, t3), (t3, t4),
+                                                (t4, t5))):
+            column.append(end - start)
         worst = max(worst, abs(motion.duration - trajectory.duration) / trajectory.duration)
-    mine, reference = statistics.median(ours) / 1e3, statistics.median(theirs) / 1e3
-    print(f'plan_move vs ruckig calculate, {count} cases (v=2.5, a=1, j=2; 0.1..100 m):')
-    print(f'  plan_move        median {mine:8.2f} us')
-    print(f'  ruckig calculate median {reference:8.2f} us')
-    print(f'  ratio ruckig_time / our_time = {reference / mine:.3f}   '
-          f'(largest relative duration difference {worst:.2g})')
+    return [statistics.median(column) / 1e3 for column in times], worst
+
+
+def bench_plan_move(count):
+    """Print the medians of plan_move, plan_stop and ruckig per kind, and their ratios."""
+    print(f'moving-state mix, {count} cases a kind (v=2.5, a=1, j=2; four jerks '
+          'j1..j4 = 2.5, 2.2, 3.0, 2.4; 0.1..100 m): median us of one call,\n'
+          '  ratio = ruckig_time / our_time (> 1: ours is faster)')
+    print(f'  {"kind":20s} {"plan_move":>9s} {"ruckig":>7s} {"ratio":>6s} | {"4 jerks":>8s} '
+          f'{"ratio":>6s} | {"plan_stop":>9s} {"ruckig":>7s} {"ratio":>6s} | worst gap')  # noqa: E501
+    for kind, case in mix(count).items():
+        (move, ruckig, four, stop, ruckig_stop), worst = time_kind(*case)
+        print(f'  {kind:20s} {move:9.2f} {ruckig:7.2f} {ruckig / move:6.2f} | {four:8.2f} '
+              f'{ruckig / four:6.2f} | {stop:9.2f} {ruckig_stop:7.2f} '
+              f'{ruckig_stop / stop:6.2f} | {worst:.2g}')
+    print('  (worst gap: largest relative difference of the one-jerk plan_move duration from '
+          "ruckig's)")
 
 
 def bench_stopping_position(count):
