@@ -1484,7 +1484,8 @@ PyDoc_STRVAR(bind_move_doc,
  * references): a MotionState of finite floats (exact types), a finite float target and
  * one-jerk LiftLimits the state can be planned from make the Motion here, without a
  * Python frame: checked_state's planning_limits, move_phases and Motion.__init__'s running
- * sum of the phase lengths, in the Python's order. Anything else (wrong types, a value that
+ * sum of the phase lengths, in the Python's order; from rest, the compiled plan_journey's
+ * Journey and move._journey_motion's phases. Anything else (wrong types, a value that
  * is not finite, a state at rest or beyond the limits, four jerks, keywords, a duration
  * beyond float64) calls the reference, move._plan_move_python or _plan_stop_python, with
  * the same arguments: its result and its errors, messages included. */
@@ -1558,33 +1559,45 @@ quick_state(PyObject *state, PyObject *limits, double *x, double *limit)
     return 1;
 }
 
-/* A Motion (state, end, limits, None, phases) as Motion.__init__ makes it; NULL with no
- * error set if its duration is not finite (the reference raises). */
+/* A Motion (state, end, limits, condition, phases[, journey]) as Motion.__init__ makes it:
+ * from a moving state (journey NULL, condition None) the phase end times are the running
+ * sum of the lengths; from rest they are the journey's, its duration 4 T1 + 2 T2 + T4 as
+ * Journey.duration sums it. NULL with no error set if the duration is not finite (the
+ * reference raises). */
 static PyObject *
-new_motion(PyObject *state, PyObject *end, PyObject *limits, const Phase *phases, int n)
+new_motion(PyObject *state, PyObject *end, PyObject *limits, PyObject *condition,
+           const Phase *phases, int n, PyObject *journey)
 {
     double duration = 0.0, ends[7];
-    for (int i = 0; i < n; i++) {
-        duration += phases[i].length;
-        ends[i] = duration;
+    if (journey == NULL) {
+        for (int i = 0; i < n; i++) {
+            duration += phases[i].length;
+            ends[i] = duration;
+        }
+    }
+    else {
+        PyObject *const *fields = ((PyTupleObject *)journey)->ob_item;
+        duration = 4.0 * PyFloat_AS_DOUBLE(fields[3]) + 2.0 * PyFloat_AS_DOUBLE(fields[4])
+                   + PyFloat_AS_DOUBLE(fields[5]);
     }
     if (!isfinite(duration)) {
         return NULL;
     }
     PyObject *list = phase_list(phases, n);
-    PyObject *boundaries = list == NULL ? NULL : PyList_New(n);
+    PyObject *boundaries = list == NULL ? NULL
+                           : journey != NULL ? Py_NewRef(journey) : PyList_New(n);
     PyObject *record = NULL, *motion = NULL;
     if (boundaries == NULL) {
         goto fail;
     }
-    for (int i = 0; i < n; i++) {
+    for (int i = 0; journey == NULL && i < n; i++) {
         PyObject *item = PyFloat_FromDouble(ends[i]);
         if (item == NULL) {
             goto fail;
         }
         PyList_SET_ITEM(boundaries, i, item);
     }
-    record = Py_BuildValue("(OOOOd)", state, end, limits, Py_None, duration);
+    record = Py_BuildValue("(OOOOd)", state, end, limits, condition, duration);
     if (record == NULL) {
         goto fail;
     }
@@ -1614,6 +1627,57 @@ fail:
     return NULL;
 }
 
+/* move._journey_motion at one jerk: plan_journey's Journey of target - p0 and its phases
+ * +j, 0 (but in C), -j, cruise (in A), -j, 0 (but in C), +j; NULL with no error set where
+ * the reference is to say what happens (no Journey of floats, a duration beyond float64). */
+static PyObject *
+rest_motion(PyObject *module, PyObject *state, PyObject *target, PyObject *limits,
+            double distance, double j)
+{
+    PyObject *d = PyFloat_FromDouble(distance);
+    if (d == NULL) {
+        return NULL;
+    }
+    PyObject *journey_args[2] = {d, limits};
+    PyObject *journey = plan_journey(module, journey_args, 2, NULL);
+    Py_DECREF(d);
+    if (journey == NULL) {
+        PyErr_Clear(); /* the reference raises it again */
+        return NULL;
+    }
+    PyObject *const *fields = ((PyTupleObject *)journey)->ob_item;
+    if ((PyObject *)Py_TYPE(journey) != plan_types[0] || PyTuple_GET_SIZE(journey) != 8
+            || !PyUnicode_Check(fields[2]) || !holds_floats(fields + 3, 5, -1, -1)
+            || !PyFloat_CheckExact(fields[0])) {
+        Py_DECREF(journey);
+        return NULL;
+    }
+    double sign = PyFloat_AS_DOUBLE(fields[0]) < 0.0 ? -1.0 : 1.0;
+    double t1 = PyFloat_AS_DOUBLE(fields[3]), t2 = PyFloat_AS_DOUBLE(fields[4]);
+    double t4 = PyFloat_AS_DOUBLE(fields[5]);
+    double sj = sign * j, sa = sign * PyFloat_AS_DOUBLE(fields[6]);
+    int not_c = PyUnicode_CompareWithASCIIString(fields[2], "C") != 0;
+    int full_speed = PyUnicode_CompareWithASCIIString(fields[2], "A") == 0;
+    Phase phases[7];
+    int n = 0;
+    phases[n++] = (Phase){t1, sj, 0.0, 1, 0, 0.0};
+    if (not_c) {
+        phases[n++] = (Phase){t2, 0.0, sa, 1, 0, 0.0};
+    }
+    phases[n++] = (Phase){t1, -sj, sa, 1, 0, 0.0};
+    if (full_speed) {
+        phases[n++] = (Phase){t4, 0.0, 0.0, 1, 1, sign * PyFloat_AS_DOUBLE(fields[7])};
+    }
+    phases[n++] = (Phase){t1, -sj, 0.0, 0, 0, 0.0};
+    if (not_c) {
+        phases[n++] = (Phase){t2, 0.0, -sa, 0, 0, 0.0};
+    }
+    phases[n++] = (Phase){t1, sj, -sa, 0, 0, 0.0};
+    PyObject *motion = new_motion(state, target, limits, fields[2], phases, n, journey);
+    Py_DECREF(journey);
+    return motion;
+}
+
 /* Call plan_move's (which 0) or plan_stop's (1) reference with the arguments. */
 static PyObject *
 plan_reference_call(int which, PyObject *const *args, Py_ssize_t nargs, PyObject *kwnames)
@@ -1636,13 +1700,20 @@ compiled_plan_move(PyObject *module, PyObject *const *args, Py_ssize_t nargs,
         return plan_reference_call(0, args, nargs, kwnames);
     }
     double p0 = x[0], v0 = x[1], a0 = x[2], target = PyFloat_AS_DOUBLE(args[1]);
-    if (!isfinite(target) || !isfinite(target - p0) || (v0 == 0.0 && a0 == 0.0)) {
+    if (!isfinite(target) || !isfinite(target - p0)) {
         return plan_reference_call(0, args, nargs, kwnames);
     }
-    Guard guard = {0};
-    Phase phases[7];
-    int n = move_core(p0, v0, a0, target, limit[3], limit[4], limit[2], phases, &guard);
-    PyObject *motion = guard.fault ? NULL : new_motion(args[0], args[1], args[2], phases, n);
+    PyObject *motion;
+    if (v0 == 0.0 && a0 == 0.0) { /* from rest: Peters' journey */
+        motion = rest_motion(module, args[0], args[1], args[2], target - p0, limit[2]);
+    }
+    else {
+        Guard guard = {0};
+        Phase phases[7];
+        int n = move_core(p0, v0, a0, target, limit[3], limit[4], limit[2], phases, &guard);
+        motion = guard.fault ? NULL : new_motion(args[0], args[1], args[2], Py_None, phases,
+                                                 n, NULL);
+    }
     if (motion == NULL && !PyErr_Occurred()) {
         return plan_reference_call(0, args, nargs, kwnames);
     }
@@ -1669,7 +1740,7 @@ compiled_plan_stop(PyObject *module, PyObject *const *args, Py_ssize_t nargs,
     if (end == NULL) {
         return NULL;
     }
-    PyObject *motion = new_motion(args[0], end, args[1], phases, n);
+    PyObject *motion = new_motion(args[0], end, args[1], Py_None, phases, n, NULL);
     Py_DECREF(end);
     if (motion == NULL && !PyErr_Occurred()) {
         return plan_reference_call(1, args, nargs, kwnames);
