@@ -5,7 +5,7 @@
 # plan_move's scalar core (move._solve_piece_python, _move_phases_python, _stop_phases_python)
 # and plan_move and plan_stop themselves (move._plan_move_python, _plan_stop_python).
 
-from typing import Callable
+from typing import Any, Callable
 
 from lift_kinematics.plan.journey import FourJerkJourney, Journey, LiftLimits
 from lift_kinematics.plan.move import Motion, MotionState
@@ -48,3 +48,8 @@ def plan_stop(state: MotionState, limits: LiftLimits) -> Motion: ...
 def bind_plan_move(motion_state: type[MotionState], motion: type[Motion],
                    lift_limits: type[LiftLimits], plan_move: Callable[..., Motion],
                    plan_stop: Callable[..., Motion], /) -> None: ...
+
+def four_jerk_root(on_vp: bool, v0: float, a0: float, distance: float, lo: float, hi: float,
+                   f_lo: float, f_hi: float, frame: Any, /) -> float: ...
+
+def bind_four_jerk_root(reference: Callable[..., float], /) -> None: ...

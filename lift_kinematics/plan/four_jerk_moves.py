@@ -242,16 +242,13 @@ def stop_member(v0: float, a0: float, fr: Frame) -> Member:
 def move_member(v0: float, a0: float, distance: float, stop_distance: float,
                 fr: Frame) -> Member:
     """Return the family member moving ``distance`` m > ``stop_distance`` (travel frame)."""
-    def gap_vp(vp):
-        return displacement(v0, _member_vp(v0, a0, vp, fr)) - distance
-
     if a0 < 0.0:
         gap_zero = displacement(v0, _member_a1(v0, a0, 0.0, fr)) - distance
         if gap_zero >= 0.0:  # the car only eases its braking: a1 in [a0, 0]
             if gap_zero == 0.0:
                 return _member_a1(v0, a0, 0.0, fr)
-            a1 = _root(lambda x: displacement(v0, _member_a1(v0, a0, x, fr)) - distance,
-                       a0, 0.0, stop_distance - distance, gap_zero)
+            a1 = _member_root(False, v0, a0, distance, a0, 0.0, stop_distance - distance,
+                              gap_zero, fr)
             return _member_a1(v0, a0, a1, fr)
         low, gap_low = _ease_velocity(v0, a0, fr.j4), gap_zero
     else:
@@ -260,7 +257,21 @@ def move_member(v0: float, a0: float, distance: float, stop_distance: float,
     gap_top = displacement(v0, top) - distance
     if gap_top <= 0.0:  # full speed: cruise for the rest
         return top._replace(cruise=-gap_top / top.peak)
-    return _member_vp(v0, a0, _root(gap_vp, low, max(fr.v, low), gap_low, gap_top), fr)
+    return _member_vp(v0, a0, _member_root(True, v0, a0, distance, low, max(fr.v, low),
+                                           gap_low, gap_top, fr), fr)
+
+
+def _member_root_python(on_vp: bool, v0: float, a0: float, distance: float, lo: float,
+                        hi: float, f_lo: float, f_hi: float, fr: Frame) -> float:
+    """Return the peak speed vp (``on_vp``) or a1 in [lo, hi] of the member moving ``distance``.
+
+    :func:`_root` of the member's displacement - ``distance`` (f_lo, f_hi at lo, hi), along
+    :func:`_member_vp` or :func:`_member_a1`. The reference of the compiled
+    ``_quick_plan.four_jerk_root`` (test/plan/test_move_compiled.py).
+    """
+    member = _member_vp if on_vp else _member_a1
+    return _root(lambda x: displacement(v0, member(v0, a0, x, fr)) - distance, lo, hi, f_lo,
+                 f_hi)
 
 
 def motion_phases(member: Member, sign: float, then_more: bool = False) -> list:
@@ -342,3 +353,12 @@ def journey_phases(journey, limits: LiftLimits) -> list:
               (t4, 0.0, 0.0, True, sign * journey.peak_velocity), (t5, -j3, 0.0, False, None),
               (t6, 0.0, -down, False, None), (t7, j4, -down, False, None)]
     return [phase for phase in phases if phase[0] > 0.0]
+
+
+try:  # the root compiled, which setup.py builds; without it, the same in Python
+    from lift_kinematics.plan._quick_plan import bind_four_jerk_root as _bind_four_jerk_root
+    from lift_kinematics.plan._quick_plan import four_jerk_root as _member_root
+    # It calls the reference where it declines (other arguments, or where it would raise).
+    _bind_four_jerk_root(_member_root_python)
+except ImportError:  # a source tree used without a build
+    _member_root = _member_root_python

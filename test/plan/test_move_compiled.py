@@ -12,6 +12,7 @@ plan_stop for bad input are the Python path's, and a fuzz of the C entry points 
 and adversarial arguments checks they never crash and return or raise what the references do.
 """
 
+import itertools
 import math
 import subprocess
 import sys
@@ -23,7 +24,7 @@ from support.motion_cases import (edge_states, interior_states, journey_states,
 
 from lift_kinematics import LiftLimits, MotionState, plan_move, plan_stop
 import lift_kinematics.plan.arrival
-from lift_kinematics.plan import move
+from lift_kinematics.plan import four_jerk_moves, move
 from lift_kinematics.plan.profile import TARGET_RTOL
 
 
@@ -36,7 +37,8 @@ def _compiled(name):
     return getattr(_quick_plan, name)
 
 
-MOVE, STOP, SOLVE = (_compiled(name) for name in ('move_phases', 'stop_phases', 'solve_piece'))
+MOVE, STOP, SOLVE, ROOT = (_compiled(name) for name in (
+    'move_phases', 'stop_phases', 'solve_piece', 'four_jerk_root'))
 
 
 def _steps(x, count):
@@ -242,6 +244,49 @@ def test_bad_input_errors_are_the_python_paths(bad, field, monkeypatch):
     assert sum(type(result[0]) is type for result in compiled) >= 2
 
 
+def _four_jerk_limits(rng):
+    """Random four-jerk limits: each jerk and b within a factor 4 of j and a."""
+    v, a, j = rng.uniform(0.5, 6.0), rng.uniform(0.3, 2.0), rng.uniform(0.3, 3.0)
+    j1, j2, j3, j4 = (j * 4.0 ** rng.uniform(-1.0, 1.0, 4)).tolist()
+    return LiftLimits(v, a, j, jerk_start=j1, jerk_end_accel=j2, jerk_start_decel=j3,
+                      jerk_stop=j4, max_deceleration=float(a * 4.0 ** rng.uniform(-1.0, 1.0)))
+
+
+def _recorded_roots(seed, limit_sets=12, per_kind=16):
+    """Arguments four_jerk_moves' root gets from four-jerk plans of random states and targets."""
+    rng = np.random.default_rng(seed)
+    calls = []
+    reference = four_jerk_moves._member_root_python
+    recorder = pytest.MonkeyPatch()
+    recorder.setattr(four_jerk_moves, '_member_root',
+                     lambda *given: calls.append(given) or reference(*given))
+    try:
+        for _ in range(limit_sets):
+            limits = _four_jerk_limits(rng)
+            states = interior_states(rng, limits, per_kind) + edge_states(rng, limits, per_kind)
+            for state in states:
+                try:
+                    stop = float(move.stopping_position(state, limits))
+                except ValueError:  # beyond the four-jerk limits: refused alike
+                    continue
+                ahead = int(four_jerk_moves.travel_sign(state.velocity, state.acceleration))
+                steps = 10.0 ** rng.uniform(-6.0, 1.5, 6)
+                for target in (stop + ahead * steps).tolist() + [_steps(stop, 2 * ahead),
+                                                                 _steps(stop, 64 * ahead)]:
+                    move._plan_move_python(state, target, limits)
+    finally:
+        recorder.undo()
+    return calls
+
+
+def test_compiled_four_jerk_root_is_the_python_one_to_the_bit():
+    calls = _recorded_roots(500)
+    assert len(calls) > 500 and {call[0] for call in calls} == {True, False}, len(calls)
+    for given in calls:
+        assert _bits(ROOT(*given)) == _bits(four_jerk_moves._member_root_python(*given)), given
+    assert four_jerk_moves._member_root is ROOT
+
+
 # Adversarial numbers: signed zeros, the smallest and largest floats, infinities, NaN.
 SPECIAL = [0.0, -0.0, 5e-324, -5e-324, 2.2250738585072014e-308, 1e-300, 1e300, -1e300,
            1.7976931348623157e308, -1.7976931348623157e308, math.inf, -math.inf, math.nan,
@@ -302,6 +347,27 @@ def test_fuzz_the_compiled_entry_points(name, count, kind_first):
     assert raised > 100 and returned > 1_000, (raised, returned)
 
 
+def test_fuzz_the_compiled_four_jerk_root():
+    """Recorded arguments with random and adversarial numbers swapped in: as the reference."""
+    calls = _recorded_roots(600, limit_sets=3, per_kind=4)
+    rng = np.random.default_rng(9)
+    raised = 0
+    with np.errstate(all='ignore'):
+        for trial in range(4000):
+            given = list(calls[trial % len(calls)])
+            for index in rng.choice(8, rng.integers(1, 4), replace=False).tolist():
+                given[index] = _fuzz_arguments(rng, 1, False)[0] if index else bool(
+                    rng.random() < 0.5)
+            if rng.random() < 0.05:
+                frame = list(given[8])
+                frame[rng.integers(9)] = _fuzz_arguments(rng, 1, False)[0]
+                given[8] = four_jerk_moves.Frame(*frame)
+            got = _outcome(ROOT, given)
+            assert got == _outcome(four_jerk_moves._member_root_python, given), given
+            raised += type(got) is tuple
+    assert raised > 10
+
+
 def _fuzz_state(rng):
     """Return a random state: mostly a MotionState of floats, some of other types."""
     fields = list(_fuzz_arguments(rng, 3, False))
@@ -355,16 +421,20 @@ def test_fuzz_the_compiled_plan_move_and_plan_stop():
     assert raised > 1_000 and returned > 1_000, (raised, returned)
 
 
+LIMITS = [LiftLimits(2.5, 1.0, 2.0), LiftLimits(2.5, 1.0, 2.0, jerk_start=1.5, jerk_stop=3.0)]
 UNBUILT = '''
 import sys
 sys.modules['lift_kinematics.plan._quick_plan'] = None  # import raises ImportError: unbuilt
 from lift_kinematics import LiftLimits, MotionState, plan_move, plan_stop
-from lift_kinematics.plan import move
+from lift_kinematics.plan import four_jerk_moves, move
 assert move._move_phases is move._move_phases_python
 assert move.plan_move is move._plan_move_python and move.plan_stop is move._plan_stop_python
+from lift_kinematics.plan import four_jerk_moves
+assert four_jerk_moves._member_root is four_jerk_moves._member_root_python
 assert move.solve_piece is move._solve_piece_python
-limits = LiftLimits(2.5, 1.0, 2.0)
-for p, v, a, target in CASES:
+import itertools
+LIMITS = [LiftLimits(2.5, 1.0, 2.0), LiftLimits(2.5, 1.0, 2.0, jerk_start=1.5, jerk_stop=3.0)]
+for (p, v, a, target), limits in itertools.product(CASES, LIMITS):
     state = MotionState(p, v, a)
     for motion in (plan_move(state, target, limits), plan_stop(state, limits)):
         print(*(x.hex() for x in [motion.duration, motion.end_position,
@@ -375,9 +445,8 @@ for p, v, a, target in CASES:
 def test_an_unbuilt_tree_plans_the_same_in_python():
     cases = [(1.0, 0.5, -0.25, 7.0), (0.0, 2.5, 1e-9, -3.0), (-4.0, -1.2, 0.8, -4.1),
              (2.0, 0.0, 0.0, 9.0), (0.0, 1.0, -1.0, 0.1)]
-    limits = LiftLimits(2.5, 1.0, 2.0)
     expected = []
-    for p, v, a, target in cases:
+    for (p, v, a, target), limits in itertools.product(cases, LIMITS):
         state = MotionState(p, v, a)
         for motion in (plan_move(state, target, limits), plan_stop(state, limits)):
             values = [motion.duration, motion.end_position, *motion.switch_times.tolist()]
