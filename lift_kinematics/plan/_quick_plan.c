@@ -1627,19 +1627,94 @@ fail:
     return NULL;
 }
 
+/* journey._plan_any's conditions B and C at one jerk (below full_speed_distance), as a
+ * Journey of the float `distance` (|distance| = d), in its float operations and order; NULL
+ * with no error set where it declines (limits it cannot read, a time beyond float64: the
+ * full path decides). */
+static PyObject *short_names[3]; /* full_speed_distance, full_acceleration_distance,
+                                  * speed_up_jerk_time */
+static PyObject *condition_names[2]; /* "B", "C" */
+
+static PyObject *
+short_journey(PyObject *distance, PyObject *limits, double d, double a, double j)
+{
+    double full_speed, full_acceleration, t_jerk;
+    if (plan_types[0] == NULL || !limit_of(limits, short_names[0], &full_speed)
+            || !limit_of(limits, short_names[1], &full_acceleration)
+            || !limit_of(limits, short_names[2], &t_jerk) || !(d < full_speed)) {
+        return NULL;
+    }
+    double fields[5]; /* jerk_time, constant_acceleration_time, cruise_time, peaks */
+    PyObject *condition;
+    if (d >= full_acceleration) { /* B */
+        double t_const = (2.0 * (d / a - 2.0 * t_jerk * t_jerk)
+                          / (3.0 * t_jerk + sqrt(t_jerk * t_jerk + 4.0 * d / a)));
+        if (t_const < 0.0) {
+            t_const = 0.0;
+        }
+        if (!(4.0 * t_jerk + 2.0 * t_const <= DBL_MAX)) {
+            return NULL;
+        }
+        double values[5] = {t_jerk, t_const, 0.0, a, a * (t_jerk + t_const)};
+        memcpy(fields, values, sizeof fields);
+        condition = condition_names[0];
+    }
+    else { /* C */
+        double ratio = 0.5 * d / j;
+        t_jerk = ratio >= SMALLEST_NORMAL ? cbrt(ratio) : cbrt(d) / cbrt(2.0 * j);
+        if (!(4.0 * t_jerk <= DBL_MAX)) {
+            return NULL;
+        }
+        double values[5] = {t_jerk, 0.0, 0.0, j * t_jerk, j * t_jerk * t_jerk};
+        memcpy(fields, values, sizeof fields);
+        condition = condition_names[1];
+    }
+    PyTypeObject *type = (PyTypeObject *)plan_types[0];
+    PyObject *journey = type->tp_alloc(type, JOURNEY_SIZE);
+    if (journey == NULL) {
+        PyErr_Clear(); /* the full path tries again */
+        return NULL;
+    }
+    PyTuple_SET_ITEM(journey, 0, Py_NewRef(distance));
+    PyTuple_SET_ITEM(journey, 1, Py_NewRef(limits));
+    PyTuple_SET_ITEM(journey, 2, Py_NewRef(condition));
+    for (int i = 0; i < 5; i++) {
+        PyObject *item = phase_float(fields[i]);
+        if (item == NULL) {
+            PyErr_Clear();
+            Py_DECREF(journey); /* its unset items are NULL: safe to release */
+            return NULL;
+        }
+        PyTuple_SET_ITEM(journey, 3 + i, item);
+    }
+#if PY_VERSION_HEX >= 0x030E0000
+    ((PyTupleObject *)journey)->ob_hash = -1;
+#endif
+    return journey;
+}
+
 /* move._journey_motion at one jerk: plan_journey's Journey of target - p0 and its phases
  * +j, 0 (but in C), -j, cruise (in A), -j, 0 (but in C), +j; NULL with no error set where
  * the reference is to say what happens (no Journey of floats, a duration beyond float64). */
 static PyObject *
 rest_motion(PyObject *module, PyObject *state, PyObject *target, PyObject *limits,
-            double distance, double j)
+            double distance, double a, double j)
 {
     PyObject *d = PyFloat_FromDouble(distance);
     if (d == NULL) {
         return NULL;
     }
-    PyObject *journey_args[2] = {d, limits};
-    PyObject *journey = plan_journey(module, journey_args, 2, NULL);
+    /* plan_journey: its quick path, else B and C here, else its full path */
+    PyObject *quick_args[3] = {plan_types[0], d, limits};
+    PyObject *journey = plan_types[0] == NULL ? NULL : full_speed_journey(module, quick_args, 3);
+    if (journey == Py_None) {
+        Py_DECREF(journey);
+        journey = short_journey(d, limits, fabs(distance), a, j);
+        if (journey == NULL) {
+            PyObject *journey_args[2] = {d, limits};
+            journey = plan_journey(module, journey_args, 2, NULL);
+        }
+    }
     Py_DECREF(d);
     if (journey == NULL) {
         PyErr_Clear(); /* the reference raises it again */
@@ -1705,7 +1780,8 @@ compiled_plan_move(PyObject *module, PyObject *const *args, Py_ssize_t nargs,
     }
     PyObject *motion;
     if (v0 == 0.0 && a0 == 0.0) { /* from rest: Peters' journey */
-        motion = rest_motion(module, args[0], args[1], args[2], target - p0, limit[2]);
+        motion = rest_motion(module, args[0], args[1], args[2], target - p0, limit[1],
+                             limit[2]);
     }
     else {
         Guard guard = {0};
@@ -1771,17 +1847,18 @@ bind_plan_move(PyObject *module, PyObject *const *args, Py_ssize_t nargs)
     }
     if (empty_tuple == NULL) {
         const char *names[] = {"max_velocity", "max_acceleration", "max_jerk", "_template",
-                               "_record", "_phases", "_boundaries", "_arrays", "_extent"};
-        for (int i = 0; i < 9; i++) {
-            PyObject *name = PyUnicode_InternFromString(names[i]);
-            if (name == NULL) {
+                               "_record", "_phases", "_boundaries", "_arrays", "_extent",
+                               "full_speed_distance", "full_acceleration_distance",
+                               "speed_up_jerk_time", "B", "C"};
+        PyObject **homes[] = {
+            &limit_names[0], &limit_names[1], &limit_names[2], &limit_names[3],
+            &motion_slots[0], &motion_slots[1], &motion_slots[2], &motion_slots[3],
+            &motion_slots[4], &short_names[0], &short_names[1], &short_names[2],
+            &condition_names[0], &condition_names[1]};
+        for (int i = 0; i < 14; i++) {
+            *homes[i] = PyUnicode_InternFromString(names[i]);
+            if (*homes[i] == NULL) {
                 return NULL;
-            }
-            if (i < 4) {
-                limit_names[i] = name;
-            }
-            else {
-                motion_slots[i - 4] = name;
             }
         }
         empty_tuple = PyTuple_New(0);

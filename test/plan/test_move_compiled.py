@@ -181,6 +181,46 @@ def test_compiled_move_and_stop_phases_are_the_python_ones_to_the_bit(seed):
     assert compared > 5_000 and len(kinds) >= 8, (compared, len(kinds))
 
 
+def _journey_bits(motion):
+    """Return a Motion's bits and, from rest, its Journey's fields as bits (else None)."""
+    journey = motion.journey
+    fields = None if journey is None else (
+        type(journey), journey.condition,
+        _bits([x for x in journey if type(x) is float]), journey.limits)
+    return _motion_bits(motion), fields
+
+
+@pytest.mark.parametrize('seed', range(2))
+def test_compiled_plans_from_rest_are_the_python_ones_to_the_bit(seed):
+    """From rest at distances on each side of the conditions' thresholds, tiny and huge."""
+    rng = np.random.default_rng(700 + seed)
+    conditions = set()
+    for index in range(40):
+        limits = LiftLimits(2.5, 1.0, 2.0) if index == 0 else random_limits(rng)
+        if index % 10 == 9:  # extreme scales
+            limits = LiftLimits(*(10.0 ** rng.uniform(-6.0, 6.0, 3)).tolist())
+        edges = [limits.full_speed_distance, limits.full_acceleration_distance]
+        distances = [_steps(edge, n) for edge in edges for n in (-3, -1, 0, 1, 3)]
+        distances += (10.0 ** rng.uniform(-12.0, 3.0, 30)).tolist()
+        distances += [5e-324, 1e-310, 2.2250738585072014e-308, 1e-300, 0.0, 1e300]
+        for distance in distances:
+            for sign in (1.0, -1.0):
+                start = float(rng.uniform(-50.0, 50.0))
+                state, target = MotionState(start, 0.0, 0.0), start + sign * distance
+                if not math.isfinite(target):
+                    continue
+                outcomes = []
+                for plan in (plan_move, move._plan_move_python):
+                    try:
+                        outcomes.append(_journey_bits(plan(state, target, limits)))
+                    except ValueError as error:  # a journey too long for float64
+                        outcomes.append(str(error))
+                assert outcomes[0] == outcomes[1], (state, target, limits)
+                if type(outcomes[0]) is tuple:
+                    conditions.add(outcomes[0][1][1])
+    assert conditions == {'A', 'B', 'C'}
+
+
 def _recorded_pieces(seed):
     """Arguments solve_piece gets from plan_move's Python reference over random cases."""
     calls = []
