@@ -363,9 +363,10 @@ def test_node_killed_and_restarted(network, tmp_path, capsys):
 
     Under 20 % loss from just before the kill on, what a client on the far host sees: plan
     calls sent while no node runs go unanswered and are sent again by the retry rule,
-    answered exactly by the new node; the goal in flight at the kill never gets its result (its get_result asks go unanswered, then
-    the new node, which knows no such goal, answers them with status UNKNOWN); a new goal is
-    accepted by the new node (the car starts again at its initial floor) and succeeds.
+    answered exactly by the new node; the goal in flight at the kill never gets its result
+    (its get_result asks go unanswered, then the new node, which knows no such goal, answers
+    them with status UNKNOWN); a new goal is accepted by the new node (the car starts again
+    at its initial floor) and succeeds.
     """
     node = start_node(network, tmp_path)
     goals = network['far'].client('goal', NODE, '--floors', '5', '1', '--timeout',
