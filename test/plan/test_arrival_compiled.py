@@ -17,13 +17,12 @@ BufferError (or declines a case with -1, for the reference to decide).
 import math
 import subprocess
 import sys
-import threading
-import time
 
 import numpy as np
 import pytest
 from support.adversarial import adversarial_argument
 from support.constants import PAPER_LIMITS
+from support.gil import assert_runs_without_the_gil
 from support.motion_cases import (
     edge_states, edge_velocity, interior_states, journey_states, motion_states, random_limits)
 
@@ -429,32 +428,14 @@ def test_compiled_arrivals_refuses_wrong_arguments(args, error, message):
 
 
 def test_big_inputs_run_without_the_gil():
-    """Another thread runs while one call computes a million cases (1,000 x 1,000).
-
-    Holding the GIL, the call would let the other thread run only before it begins: its
-    stamps in the second half of the call show the GIL released.
-    """
+    """Another thread runs while one call computes a million cases (1,000 x 1,000)."""
     rng = np.random.default_rng(2)
     states = MotionState(rng.uniform(0.0, 40.0, (1000, 1)), rng.uniform(-2.0, 2.0, (1000, 1)),
                          rng.uniform(-0.5, 0.5, (1000, 1)))
     targets = np.linspace(0.0, 40.0, 1000)
     fields = [np.asarray(x, dtype=np.float64) for x in (*states, targets)]
     out = np.empty((3, 1000, 1000))
-    stamps, running, stop = [], threading.Event(), threading.Event()
-
-    def ticking():
-        running.set()
-        while not stop.is_set():
-            stamps.append(time.perf_counter())
-            time.sleep(0.0005)
-    thread = threading.Thread(target=ticking)
-    thread.start()
-    running.wait()
-    start = time.perf_counter()
-    assert ARRIVALS(*fields, arrival._limit_items(PAPER_LIMITS), out) == 0
-    end = time.perf_counter()
-    stop.set()
-    thread.join()
-    assert any(0.5 * (start + end) < t < end for t in stamps), (end - start, len(stamps))
+    limits = arrival._limit_items(PAPER_LIMITS)
+    assert assert_runs_without_the_gil(lambda: ARRIVALS(*fields, limits, out)) == 0
     expected = arrival._arrival_times_python(states, targets[:50], PAPER_LIMITS)
     assert np.array_equal(out[0, :, :50].view(np.int64), expected.duration.view(np.int64))

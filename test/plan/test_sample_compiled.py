@@ -15,6 +15,7 @@ import math
 import numpy as np
 import pytest
 from support.adversarial import adversarial_argument
+from support.gil import assert_runs_without_the_gil
 
 from lift_kinematics.plan import journey as kinematics
 from lift_kinematics.plan.journey import LiftLimits, plan_journey
@@ -196,3 +197,22 @@ def test_compiled_sample_refuses_wrong_arguments(args, error, message):
     readonly.flags.writeable = False
     with pytest.raises((BufferError, ValueError)):
         SAMPLE(np.zeros(1), np.zeros(1), np.zeros(2), np.zeros(1), np.zeros(12), readonly)
+
+
+def test_a_big_sample_runs_without_the_gil():
+    """Another thread runs while _quick_plan.sample evaluates 4 million times (> 4096).
+
+    The node's stream thread is that other thread while a 100,000-sample response is
+    computed. The entry point is called with its arrays made beforehand: numpy's own loops
+    release the GIL too.
+    """
+    journey = plan_journey(8.0, LiftLimits(2.5, 1.0, 2.0))
+    times = np.linspace(0.0, 6.2, 4_000_000)
+    boundaries, jerks, starts, table = journey._pieces()
+    table, values = np.ascontiguousarray(table.T), np.empty((4, times.size))
+    assert_runs_without_the_gil(lambda: SAMPLE(times, boundaries, jerks, starts, table, values))
+    every = slice(None, None, 9973)  # a spread of the times, against the reference
+    expected = kinematics._sample_python(journey._pieces(), times[every])
+    for row, name in enumerate(('jerk', 'acceleration', 'velocity', 'position')):
+        assert np.array_equal(values[row, every].view(np.int64),
+                              getattr(expected, name).view(np.int64)), name
