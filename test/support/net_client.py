@@ -15,8 +15,9 @@ Times are ``time.monotonic()`` s, the same clock in every namespace of the machi
     Per call: tries, latency (first send to first answer), what is wrong with each answer
     received (``answer_problem``: '' = exact) and how many distinct answers came.
 ``goal``
-    ``~/go_to_floor`` goals to ``--floors`` one after another: the goal sent again if not
-    accepted within ``--timeout`` s (every second send from a new client); its result
+    ``~/go_to_floor`` goals to ``--floors`` one after another: the goal sent again, with
+    the same goal id, if not answered within ``--timeout`` s (every second send from a new
+    client; a re-send answered "rejected" is one the node holds already); its result
     asked for (``get_result``) by the retry rule until it comes; ``--pause`` s after a
     goal's result before the next goal. Prints ``accepted <t>`` per goal; reports each
     result's fields, the times of its feedback, tries.
@@ -45,6 +46,7 @@ import math
 import signal
 import sys
 import time
+import uuid
 
 from support.load_clients import (
     answer_problem, LOAD_LIMITS, load_distance, planned, RosProcess)
@@ -183,21 +185,25 @@ def _one_goal(ros, action, request, args):
             print(f'moving {now}', flush=True)
         feedback.append((now, message.feedback.position, message.feedback.velocity))
 
-    # Each send is a new goal (a new id) and a later one the node accepts preempts an earlier:
-    # the client follows its last send only (an earlier one's late acceptance is ignored).
-    sent, sends, handle = time.monotonic(), 0, None
-    while handle is None and sends < args.tries:
-        if sends and sends % NEW_CLIENT_EVERY == 0:  # the retry rule: a new client
+    # Every send carries the same goal id (docs/node.md's rule for goals): the node accepts
+    # every goal, so a re-send it answers "rejected" is one whose id it holds already (rclpy
+    # refuses a known id): the goal is the node's either way, and never runs twice.
+    from unique_identifier_msgs.msg import UUID
+    goal_id = UUID(uuid=list(uuid.uuid4().bytes))
+    sent, futures, answer = time.monotonic(), [], None
+    while answer is None and len(futures) < args.tries:
+        if futures and len(futures) % NEW_CLIENT_EVERY == 0:  # the retry rule: a new client
             action = _new_action_client(ros, args)
-        sends += 1
-        future = action.send_goal_async(request, feedback_callback=heard)
-        if _spin_until(ros, future.done, args.timeout):
-            handle = future.result()
-    if handle is None or not handle.accepted:
+        futures.append(action.send_goal_async(request, feedback_callback=heard,
+                                              goal_uuid=goal_id))
+        if _spin_until(ros, lambda: any(f.done() for f in futures), args.timeout):
+            answer = next(f.result() for f in futures if f.done())
+    sends = len(futures)
+    if answer is None or not (answer.accepted or sends > 1):
         return {'floor': request.floor, 'sends': sends, 'accepted': False}
     accepted = time.monotonic()
     print(f'accepted {accepted}', flush=True)
-    asks, result = _ask_result(ros, handle.goal_id, accepted, args)
+    asks, result = _ask_result(ros, goal_id, accepted, args)
     return {
         'floor': request.floor, 'sends': sends, 'accepted': True, 'sent': sent,
         'accepted_at': accepted, 'done_at': time.monotonic(), 'result_asks': asks,
