@@ -211,6 +211,9 @@ def test_simulator_cut_off(network, tmp_path, capsys):
                                    '--unmeasured-tries', 60)
     moving = first.wait_event('moving')
     accepted = float([when for word, when in first.events if word == 'accepted'][-1])
+    # The observer must have heard the far simulator before the cut (across hosts, under
+    # load, its discovery took longer than the 2 s after acceptance once in CI).
+    observer.wait_event('heard', timeout=30.0)
     time.sleep(max(accepted + 2.0 - time.monotonic(), 0))
     network.partition()
     cut = time.monotonic()

@@ -37,7 +37,8 @@ Times are ``time.monotonic()`` s, the same clock in every namespace of the machi
     ``~/reference`` (journey_id, time_from_start in ns, position, velocity, acceleration,
     the DDS sample's sequence number, its stamp in ns) and of ``--topic`` (joint states:
     the first joint's position and velocity, the stamp in ns; best effort, keep last 5, as
-    the lift node reads a measured car: what it hears, not a repaired backlog).
+    the lift node reads a measured car: what it hears, not a repaired backlog; prints
+    ``heard <t>`` at the first).
 """
 
 import argparse
@@ -314,10 +315,15 @@ def observe_main(args):
                              + m.time_from_start.nanosec, m.position, m.velocity,
                              m.acceleration, info['publication_sequence_number'],
                              _ns(m.header.stamp))), reliable)
-    ros.node.create_subscription(JointState, args.topic, lambda m: seen[
-        'joint_states'].append((time.monotonic(), m.position[0], m.velocity[0],
-                                _ns(m.header.stamp))),
-        QoSProfile(depth=5, reliability=ReliabilityPolicy.BEST_EFFORT))  # as the node reads
+
+    def joint_state(message):
+        if not seen['joint_states']:
+            print(f'heard {time.monotonic()}', flush=True)
+        seen['joint_states'].append((time.monotonic(), message.position[0],
+                                     message.velocity[0], _ns(message.header.stamp)))
+
+    ros.node.create_subscription(JointState, args.topic, joint_state, QoSProfile(
+        depth=5, reliability=ReliabilityPolicy.BEST_EFFORT))  # as the node reads
     stopped = _until_sigint()
     print(f'ready {time.monotonic()}', flush=True)
     _spin_until(ros, stopped, args.duration)
