@@ -57,6 +57,23 @@ NEW_CLIENT_EVERY = 2  # sends: each second retry is sent from a new client
 MOVING = 0.5  # m/s: a goal's car counts as moving (the "moving" event) above this speed
 
 
+def _by_the_retry_rule(ros, client, new_client, send, more, timeout):
+    """Send by docs/node.md's retry rule; return (last client, futures, first answered or None).
+
+    ``send(client)`` sends once (a future); while ``more(sends so far)``: no answer within
+    ``timeout`` s, send again, every second send from ``new_client()``; the earlier sends
+    stay pending, an answer to any of them is taken.
+    """
+    futures = []
+    while more(len(futures)):
+        if futures and len(futures) % NEW_CLIENT_EVERY == 0:
+            client = new_client()
+        futures.append(send(client))
+        if _spin_until(ros, lambda: any(f.done() for f in futures), timeout):
+            break
+    return client, futures, next((f for f in futures if f.done()), None)
+
+
 def _result(payload):
     print('result ' + json.dumps(payload), flush=True)
 
@@ -98,14 +115,10 @@ def plan_main(args):
         distance = load_distance(args.seed, index, room=(args.room_down, args.room_up))
         journey, period, expected = planned(distance, args.samples)
         request = PlanJourney.Request(distance=distance, sample_period=period, **LOAD_LIMITS)
-        futures, sent = [], time.monotonic()
-        while len(futures) < args.tries:
-            if futures and len(futures) % NEW_CLIENT_EVERY == 0:  # docs/node.md: a new client
-                client = ros.plan_client(args.node, args.discovery_timeout)
-            futures.append(client.call_async(request))
-            if _spin_until(ros, lambda: any(f.done() for f in futures), args.timeout):
-                break
-        answered = next((f for f in futures if f.done()), None)
+        sent = time.monotonic()
+        client, futures, answered = _by_the_retry_rule(
+            ros, client, lambda: ros.plan_client(args.node, args.discovery_timeout),
+            lambda c: c.call_async(request), lambda sends: sends < args.tries, args.timeout)
         calls.append({'distance': distance, 'tries': len(futures), 'futures': futures,
                       'sent': sent,
                       'journey': journey, 'expected': expected,
@@ -191,15 +204,12 @@ def _one_goal(ros, action, request, args):
     # refuses a known id): the goal is the node's either way, and never runs twice.
     from unique_identifier_msgs.msg import UUID
     goal_id = UUID(uuid=list(uuid.uuid4().bytes))
-    sent, futures, answer = time.monotonic(), [], None
-    while answer is None and len(futures) < args.tries:
-        if futures and len(futures) % NEW_CLIENT_EVERY == 0:  # the retry rule: a new client
-            action = _new_action_client(ros, args)
-        futures.append(action.send_goal_async(request, feedback_callback=heard,
-                                              goal_uuid=goal_id))
-        if _spin_until(ros, lambda: any(f.done() for f in futures), args.timeout):
-            answer = next(f.result() for f in futures if f.done())
-    sends = len(futures)
+    sent = time.monotonic()
+    _, futures, answered = _by_the_retry_rule(
+        ros, action, lambda: _new_action_client(ros, args),
+        lambda c: c.send_goal_async(request, feedback_callback=heard, goal_uuid=goal_id),
+        lambda sends: sends < args.tries, args.timeout)
+    sends, answer = len(futures), None if answered is None else answered.result()
     if answer is None or not (answer.accepted or sends > 1):
         return {'floor': request.floor, 'sends': sends, 'accepted': False}
     accepted = time.monotonic()
@@ -230,15 +240,14 @@ def _ask_result(ros, goal_id, accepted, args):
     service = GoToFloor.Impl.GetResultService
     name = f'{args.node}/go_to_floor/_action/get_result'
     request = service.Request(goal_id=goal_id)
-    futures, client = [], None
-    while time.monotonic() - accepted < args.result_timeout:
-        if len(futures) % NEW_CLIENT_EVERY == 0:  # found (or --timeout s) before it asks
-            client = ros.node.create_client(service, name)
-            _spin_until(ros, client.service_is_ready, args.timeout)
-        futures.append(client.call_async(request))
-        if _spin_until(ros, lambda: any(f.done() for f in futures), args.timeout):
-            break
-    answered = next((f for f in futures if f.done()), None)
+
+    def new_client():  # found (or --timeout s) before it asks
+        client = ros.node.create_client(service, name)
+        _spin_until(ros, client.service_is_ready, args.timeout)
+        return client
+    _, futures, answered = _by_the_retry_rule(
+        ros, new_client(), new_client, lambda c: c.call_async(request),
+        lambda sends: time.monotonic() - accepted < args.result_timeout, args.timeout)
     return len(futures), None if answered is None else answered.result()
 
 
