@@ -7,6 +7,7 @@ its table of interfaces against a running node.
 """
 
 import json
+import os
 from pathlib import Path
 import re
 import shlex
@@ -17,6 +18,7 @@ import time
 
 from support.constants import CONFIG_VALUES as CONFIG, REPO
 from support.nodes import NODE_EXECUTABLE, START_TIMEOUT_S
+from support.sim_clock import RunningClock
 import numpy as np
 import pytest
 import yaml
@@ -292,18 +294,34 @@ def test_every_example_is_run_or_says_why_not():
     assert {client_name(block) for block in CLIENTS} == set(CHECKS)  # each checked below
 
 
+# The examples' journeys run under sim time this many times faster than real time: what they
+# show does not depend on the pace (the car's own tests check its timing).
+EXAMPLE_CLOCK_SPEED = 2.5
+
+
 @pytest.fixture
-def fresh_node(start_lift_node):
-    """Return ``start(params)``: the default node, stopped (cleanly) at the test's end."""
+def fresh_node(start_lift_node, ros_probe, rclpy_context):
+    """Return ``start(params)``: the default node, stopped (cleanly) at the test's end.
+
+    The node runs under sim time, on a clock EXAMPLE_CLOCK_SPEED times wall time; ``start``
+    returns once the node's clock runs (its ~/reference stamped by it), as a user's node's does.
+    """
+    from lift_kinematics_interfaces.msg import LiftReference
     started = []
 
     def start(params=None):
-        started.append(start_lift_node('lift_kinematics', params=params))
-        return started[-1]
+        node = start_lift_node('lift_kinematics', params={'use_sim_time': True, **(params or {})})
+        started.append(node)
+        references = ros_probe.subscribe(LiftReference, node.topic('reference'), 10)
+        assert ros_probe.spin_until(lambda: any(
+            message.header.stamp.sec > 0 for message in references.messages)), 'no clock'
+        references.close()
+        return node
 
-    yield start
-    for node in started:
-        node.stop().assert_clean(node.fqn)
+    with RunningClock(rclpy_context, f'readme_clock_{os.getpid()}', EXAMPLE_CLOCK_SPEED):
+        yield start
+        for node in started:
+            node.stop().assert_clean(node.fqn)
 
 
 def run_example(block):

@@ -1,6 +1,7 @@
 """/clock from the test process, for nodes under ``use_sim_time``."""
 
 import math
+import threading
 import time
 
 from lift_kinematics.ros.stream import stream_node_name
@@ -141,3 +142,47 @@ class SimClock:
     def close(self):
         """Destroy the publisher."""
         self.probe.node.destroy_publisher(self.publisher)
+
+
+class RunningClock:
+    """/clock run by a thread of its own, ``speed`` times wall time, while a ``with`` lasts.
+
+    For nodes under ``use_sim_time`` whose journeys are not the subject of a test (the docs'
+    examples): the node's timers and goals go ``speed`` times faster than real time, and no
+    tick is waited for. The clock starts at ``start_ns`` and steps by ``step_ns`` (one tick of
+    the node's stream at 100 Hz); each step is published ``step_ns / speed`` of wall time after
+    the one before.
+    """
+
+    def __init__(self, context, name, speed, start_ns=NS, step_ns=SimClock.STEP_NS,
+                 topic='/clock'):
+        """Create the clock's node ``name`` in ``context`` (an rclpy Context)."""
+        import rclpy
+        self.node = rclpy.create_node(name, context=context)
+        self.publisher = self.node.create_publisher(Clock, topic, 10)
+        self.now_ns = start_ns
+        self.step_ns = step_ns
+        self.period_s = step_ns / NS / speed
+        self._stop = threading.Event()
+        self._thread = threading.Thread(target=self._run, name=name, daemon=True)
+
+    def __enter__(self):
+        """Start the thread; return this clock."""
+        self._thread.start()
+        return self
+
+    def __exit__(self, *exc_info):
+        """Stop the thread, then destroy the node."""
+        self._stop.set()
+        self._thread.join()
+        self.node.destroy_node()
+
+    def _run(self):
+        message = Clock()
+        next_s = time.monotonic()
+        while not self._stop.is_set():
+            message.clock.sec, message.clock.nanosec = divmod(self.now_ns, NS)
+            self.publisher.publish(message)
+            self.now_ns += self.step_ns
+            next_s += self.period_s
+            self._stop.wait(max(0.0, next_s - time.monotonic()))
