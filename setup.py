@@ -14,6 +14,8 @@ setup(
     # No fused multiply-add may change a rounding: the two must agree to the bit.
     ext_modules=[Extension(f'{package_name}.plan._quick_plan',
                            [f'{package_name}/plan/_quick_plan.c'],
+                           # the four-jerk moves, which _quick_plan.c includes
+                           depends=[f'{package_name}/plan/_quick_four_jerk.c'],
                            extra_compile_args=['-ffp-contract=off'],
                            libraries=['m']),  # the four-jerk path's cbrt and sqrt
                  # arrival_times' loop (plan/arrival.py's _arrival_times_python is the

@@ -7,8 +7,9 @@ Run: .venv/bin/python bench/bench_motion.py [cases]   (default 20000)
    (over it by rounding, 1e-13 relative, as a running motion leaves them), and at rest. Per
    case, interleaved and each call timed alone: one ``plan_move`` (one jerk), one ruckig
    ``calculate`` to rest at the target, one ``plan_move`` with four jerks (the same state
-   and target; ruckig has one jerk, so its calculate is the yardstick), one ``plan_stop``
-   and one ruckig velocity-control calculate to rest. Medians, and ratios ruckig_time /
+   and target; ruckig has one jerk, so its calculate is the yardstick), one ``plan_stop``,
+   one ruckig velocity-control calculate to rest and one ``plan_stop`` with four jerks
+   (against the same velocity-control calculate). Medians, and ratios ruckig_time /
    our_time side by side (> 1: ours is faster). Both sides start from numbers: ours builds
    the MotionState, ruckig's sets its input fields.
 2. ``stopping_position`` over an array of states against a loop of ruckig's time-optimal
@@ -75,11 +76,12 @@ def mix(count):
 
 
 def time_kind(positions, velocities, accelerations, targets):
-    """Return the median times (us) of the five calls per case, and the worst duration gap."""
+    """Return the median times (us) of the six calls per case, and the worst duration gap."""
     generator, parameters, trajectory = ruckig_parts()
     stopper, stop_parameters, stop_trajectory = ruckig_parts(ControlInterface.Velocity)
     stop_parameters.target_velocity, stop_parameters.target_acceleration = [0.0], [0.0]
-    times = [[], [], [], [], []]  # plan_move, ruckig, four-jerk plan_move, plan_stop, stop
+    # plan_move, ruckig, four-jerk plan_move, plan_stop, ruckig stop, four-jerk plan_stop
+    times = [[], [], [], [], [], []]
     worst = 0.0
     clock = time.perf_counter_ns
     for p, v, a, target in zip(positions.tolist(), velocities.tolist(),
@@ -100,8 +102,10 @@ def time_kind(positions, velocities, accelerations, targets):
         stop_parameters.current_acceleration = [a]
         stopper.calculate(stop_parameters, stop_trajectory)
         t5 = clock()
+        plan_stop(MotionState(p, v, a), FOUR_JERKS)
+        t6 = clock()
         for column, (start, end) in zip(times, ((t0, t1), (t1, t2), (t2, t3), (t3, t4),
-                                                (t4, t5))):
+                                                (t4, t5), (t5, t6))):
             column.append(end - start)
         worst = max(worst, abs(motion.duration - trajectory.duration) / trajectory.duration)
     return [statistics.median(column) / 1e3 for column in times], worst
@@ -113,12 +117,14 @@ def bench_plan_move(count):
           'j1..j4 = 2.5, 2.2, 3.0, 2.4; 0.1..100 m): median us of one call,\n'
           '  ratio = ruckig_time / our_time (> 1: ours is faster)')
     print(f'  {"kind":20s} {"plan_move":>9s} {"ruckig":>7s} {"ratio":>6s} | {"4 jerks":>8s} '
-          f'{"ratio":>6s} | {"plan_stop":>9s} {"ruckig":>7s} {"ratio":>6s} | worst gap')  # noqa: E501
+          f'{"ratio":>6s} | {"plan_stop":>9s} {"ruckig":>7s} {"ratio":>6s} | {"4 jerks":>8s} '
+          f'{"ratio":>6s} | worst gap')
     for kind, case in mix(count).items():
-        (move, ruckig, four, stop, ruckig_stop), worst = time_kind(*case)
+        (move, ruckig, four, stop, ruckig_stop, four_stop), worst = time_kind(*case)
         print(f'  {kind:20s} {move:9.2f} {ruckig:7.2f} {ruckig / move:6.2f} | {four:8.2f} '
               f'{ruckig / four:6.2f} | {stop:9.2f} {ruckig_stop:7.2f} '
-              f'{ruckig_stop / stop:6.2f} | {worst:.2g}')
+              f'{ruckig_stop / stop:6.2f} | {four_stop:8.2f} {ruckig_stop / four_stop:6.2f} | '
+              f'{worst:.2g}')
     print('  (worst gap: largest relative difference of the one-jerk plan_move duration from '
           "ruckig's)")
 

@@ -1568,7 +1568,7 @@ static PyObject *
 new_motion(PyObject *state, PyObject *end, PyObject *limits, PyObject *condition,
            const Phase *phases, int n, PyObject *journey)
 {
-    double duration = 0.0, ends[7];
+    double duration = 0.0, ends[12]; /* 12 phases at most: four jerks' (FOUR_PHASES) */
     if (journey == NULL) {
         for (int i = 0; i < n; i++) {
             duration += phases[i].length;
@@ -1764,6 +1764,25 @@ plan_reference_call(int which, PyObject *const *args, Py_ssize_t nargs, PyObject
     return PyObject_Vectorcall(plan_move_references[which], args, nargs, kwnames);
 }
 
+/* plan_move's (which 0) or plan_stop's (1) four-jerk Motion (_quick_four_jerk.c), or the
+ * reference's answer where that declines. */
+static PyObject *four_jerk_motion(PyObject *module, PyObject *state, PyObject *target,
+                                  PyObject *limits);
+
+static PyObject *
+four_jerk_or_reference(PyObject *module, int which, PyObject *const *args, Py_ssize_t nargs,
+                       PyObject *kwnames)
+{
+    if (nargs == 3 - which && kwnames == NULL) {
+        PyObject *motion = four_jerk_motion(module, args[0], which ? NULL : args[1],
+                                            args[2 - which]);
+        if (motion != NULL || PyErr_Occurred()) {
+            return motion;
+        }
+    }
+    return plan_reference_call(which, args, nargs, kwnames);
+}
+
 static PyObject *
 compiled_plan_move(PyObject *module, PyObject *const *args, Py_ssize_t nargs,
                    PyObject *kwnames)
@@ -1772,7 +1791,7 @@ compiled_plan_move(PyObject *module, PyObject *const *args, Py_ssize_t nargs,
     double x[3], limit[5];
     if (nargs != 3 || kwnames != NULL || !PyFloat_CheckExact(args[1])
             || !quick_state(args[0], args[2], x, limit)) {
-        return plan_reference_call(0, args, nargs, kwnames);
+        return four_jerk_or_reference(module, 0, args, nargs, kwnames);
     }
     double p0 = x[0], v0 = x[1], a0 = x[2], target = PyFloat_AS_DOUBLE(args[1]);
     if (!isfinite(target) || !isfinite(target - p0)) {
@@ -1803,7 +1822,7 @@ compiled_plan_stop(PyObject *module, PyObject *const *args, Py_ssize_t nargs,
     (void)module;
     double x[3], limit[5];
     if (nargs != 2 || kwnames != NULL || !quick_state(args[0], args[1], x, limit)) {
-        return plan_reference_call(1, args, nargs, kwnames);
+        return four_jerk_or_reference(module, 1, args, nargs, kwnames);
     }
     Guard guard = {0};
     Phase phases[7];
@@ -1892,250 +1911,7 @@ PyDoc_STRVAR(bind_plan_move_doc,
 "bind_plan_move($module, motion_state, motion, lift_limits, plan_move, plan_stop, /)\n--\n\n"
 "Give plan_move and plan_stop their types and the Python references they fall back on.");
 
-/* four_jerk_moves.move_member's root, compiled: the member's parameter (vp, or a1 while the
- * car only eases its braking) where its displacement is `distance`, by four_jerk_moves._root
- * over four_jerk_moves' displacement of _member_vp or _member_a1, float operation by float
- * operation in the Python's order. The reference, four_jerk_moves._member_root_python, is
- * called instead for arguments it does not take (a Frame of 9 items, its SpeedChanges of 8,
- * exact floats) and where the Python would raise (test/plan/test_move_compiled.py). */
-static PyObject *four_root_reference; /* four_jerk_moves._member_root_python */
-
-enum { FR_V, FR_A, FR_B, FR_J1, FR_J2, FR_J3, FR_J4, FR_UP, FR_DOWN, FRAME_SIZE };
-enum { SC_RISE, SC_FALL, SC_LIMIT, SC_K, SC_ROOT_K, SC_FLAT, SPEED_CHANGE_SIZE = 8 };
-
-typedef struct {
-    double v, a, b, j1, j2, j3, j4, up_k, down[6];
-} FourFrame;
-
-/* four_jerk_moves._ease_velocity */
-static double
-ease_velocity(double v0, double a0, double j4, Guard *guard)
-{
-    double vn = v0 - q_div(0.5 * a0 * a0, j4, guard);
-    return fabs(vn) <= 1e-12 * (v0 + q_div(0.5 * a0 * a0, j4, guard)) ? 0.0 : vn;
-}
-
-/* SpeedChange.phases of the slow-down (fr.down): rise, constant, fall (s) and peak. */
-static void
-down_phases(const FourFrame *fr, double vp, double s, double *out, Guard *guard)
-{
-    const double *half = fr->down;
-    double peak, constant;
-    if (vp >= half[SC_FLAT]) {
-        peak = half[SC_LIMIT];
-        constant = q_div(vp - half[SC_FLAT], peak, guard);
-    }
-    else {
-        peak = py_min(q_div(s, half[SC_ROOT_K], guard), half[SC_LIMIT]);
-        constant = 0.0;
-    }
-    out[0] = q_div(peak, half[SC_RISE], guard);
-    out[1] = constant;
-    out[2] = q_div(peak, half[SC_FALL], guard);
-    out[3] = peak;
-}
-
-/* four_jerk_moves._forward's displacement of n phases (T, J, A at start) from V = v. */
-static double
-four_forward(double v, const double (*phases)[3], int n)
-{
-    double moved = 0.0;
-    for (int i = 0; i < n; i++) {
-        double length = phases[i][0], jerk = phases[i][1], acceleration = phases[i][2];
-        double end = v + length * (acceleration + 0.5 * jerk * length);
-        moved += 0.5 * length * (v + end) - jerk * length * length * length / 12.0;
-        v = end;
-    }
-    return moved;
-}
-
-/* four_jerk_moves._backward's displacement of n phases ending at rest. */
-static double
-four_backward(const double (*phases)[3], int n)
-{
-    double moved = 0.0, v = 0.0;
-    for (int i = n - 1; i >= 0; i--) {
-        double length = phases[i][0], jerk = phases[i][1], acceleration = phases[i][2];
-        double end_a = acceleration + jerk * length;
-        double start = v - 0.5 * length * (acceleration + end_a);
-        moved += 0.5 * length * (start + v) - jerk * length * length * length / 12.0;
-        v = start;
-    }
-    return moved;
-}
-
-/* displacement(v0, _member_vp(v0, a0, vp, fr)) - distance */
-static double
-gap_vp(double v0, double a0, double vp, double distance, const FourFrame *fr, Guard *guard)
-{
-    double forward[4][3];
-    int n = 0;
-    double v_start = v0, a_start = a0;
-    if (a0 < 0.0) {
-        forward[n][0] = q_div(-a0, fr->j4, guard);
-        forward[n][1] = fr->j4;
-        forward[n][2] = a0;
-        n++;
-        v_start = ease_velocity(v0, a0, fr->j4, guard);
-        a_start = 0.0;
-    }
-    /* _reach(v_start, a_start, vp, fr) */
-    double gain = vp - v_start;
-    double a1 = q_sqrt(py_max(q_div(gain + q_div(0.5 * a_start * a_start, fr->j1, guard),
-                                    fr->up_k, guard), 0.0), guard);
-    double hold = 0.0;
-    if (a1 >= fr->a) {
-        a1 = fr->a;
-        hold = py_max(q_div(gain - q_div(0.5 * (a1 * a1 - a_start * a_start), fr->j1, guard)
-                            - q_div(0.5 * a1 * a1, fr->j2, guard), a1, guard), 0.0);
-    }
-    a1 = py_max(a1, a_start);
-    double reach[3][3] = {{q_div(a1 - a_start, fr->j1, guard), fr->j1, a_start},
-                          {hold, 0.0, a1},
-                          {q_div(a1, fr->j2, guard), -fr->j2, a1}};
-    memcpy(forward[n], reach, sizeof reach);
-    n += 3;
-    /* _slow_down(vp, fr) */
-    double t[4];
-    down_phases(fr, vp, q_sqrt(vp, guard), t, guard);
-    double backward[3][3] = {{t[2], -fr->j3, 0.0}, {t[1], 0.0, -t[3]}, {t[0], fr->j4, -t[3]}};
-    return four_forward(v0, (const double (*)[3])forward, n)
-           + four_backward((const double (*)[3])backward, 3) - distance;
-}
-
-/* displacement(v0, _member_a1(v0, a0, a1, fr)) - distance */
-static double
-gap_a1(double v0, double a0, double a1, double distance, const FourFrame *fr, Guard *guard)
-{
-    double ease[1][3] = {{q_div(a1 - a0, fr->j4, guard), fr->j4, a0}};
-    double v1 = a1 == 0.0 ? ease_velocity(v0, a0, fr->j4, guard)
-                : py_max(v0 + q_div(0.5 * (a1 - a0), fr->j4, guard) * (a0 + a1), 0.0);
-    /* _brake(v1, a1, fr) */
-    double vq = py_max(v1 + q_div(0.5 * a1 * a1, fr->j3, guard), 0.0);
-    double t[4];
-    down_phases(fr, vq, q_sqrt(vq, guard), t, guard);
-    double peak = py_max(t[3], -a1);
-    double brake[3][3] = {{q_div(peak + a1, fr->j3, guard), -fr->j3, a1}, {t[1], 0.0, -peak},
-                          {q_div(peak, fr->j4, guard), fr->j4, -peak}};
-    return four_forward(v0, (const double (*)[3])ease, 1)
-           + four_backward((const double (*)[3])brake, 3) - distance;
-}
-
-/* four_jerk_moves._root of the gap of `on_vp` (else a1) members. */
-static double
-four_root(int on_vp, double v0, double a0, double distance, double lo, double hi,
-          double f_lo, double f_hi, const FourFrame *fr, Guard *guard)
-{
-    int kept = 0, slow = 0;
-    double width = hi - lo, w_lo = f_lo, w_hi = f_hi;
-    for (int i = 0; i < 2200 && !guard->fault; i++) {
-        double x = lo - q_div(w_lo * (hi - lo), w_hi - w_lo, guard);
-        if (slow >= 2 || !(lo < x && x < hi)) {
-            x = 0.5 * (lo + hi);
-            slow = 0;
-            if (!(lo < x && x < hi)) {
-                x = lo + 0.5 * (hi - lo);
-                if (!(lo < x && x < hi)) {
-                    return -f_lo <= f_hi ? lo : hi;
-                }
-            }
-        }
-        double value = on_vp ? gap_vp(v0, a0, x, distance, fr, guard)
-                             : gap_a1(v0, a0, x, distance, fr, guard);
-        if (value == 0.0) {
-            return x;
-        }
-        if (value < 0.0) {
-            lo = x;
-            f_lo = value;
-            w_lo = value;
-            w_hi = kept == -1 ? 0.5 * w_hi : f_hi;
-            kept = -1;
-        }
-        else {
-            hi = x;
-            f_hi = value;
-            w_hi = value;
-            w_lo = kept == 1 ? 0.5 * w_lo : f_lo;
-            kept = 1;
-        }
-        slow = hi - lo > 0.5 * width ? slow + 1 : 0;
-        width = py_min(width, hi - lo);
-    }
-    return -f_lo <= f_hi ? lo : hi;
-}
-
-/* The Frame's floats, or 0 if it is not a tuple of 9 with SpeedChanges of exact floats. */
-static int
-four_frame(PyObject *frame, FourFrame *fr)
-{
-    if (!PyTuple_Check(frame) || PyTuple_GET_SIZE(frame) != FRAME_SIZE) {
-        return 0;
-    }
-    PyObject *const *items = ((PyTupleObject *)frame)->ob_item;
-    PyObject *up = items[FR_UP], *down = items[FR_DOWN];
-    if (!holds_floats(items, FR_UP, -1, -1) || !PyTuple_Check(up) || !PyTuple_Check(down)
-            || PyTuple_GET_SIZE(up) != SPEED_CHANGE_SIZE
-            || PyTuple_GET_SIZE(down) != SPEED_CHANGE_SIZE
-            || !holds_floats(((PyTupleObject *)up)->ob_item, SC_FLAT + 1, -1, -1)
-            || !holds_floats(((PyTupleObject *)down)->ob_item, SC_FLAT + 1, -1, -1)) {
-        return 0;
-    }
-    double *fields[7] = {&fr->v, &fr->a, &fr->b, &fr->j1, &fr->j2, &fr->j3, &fr->j4};
-    for (int i = 0; i < 7; i++) {
-        *fields[i] = PyFloat_AS_DOUBLE(items[i]);
-    }
-    fr->up_k = PyFloat_AS_DOUBLE(PyTuple_GET_ITEM(up, SC_K));
-    for (int i = 0; i <= SC_FLAT; i++) {
-        fr->down[i] = PyFloat_AS_DOUBLE(PyTuple_GET_ITEM(down, i));
-    }
-    return 1;
-}
-
-static PyObject *
-four_jerk_root(PyObject *module, PyObject *const *args, Py_ssize_t nargs)
-{
-    (void)module;
-    double x[7];
-    FourFrame fr;
-    if (four_root_reference == NULL) {
-        PyErr_SetString(PyExc_RuntimeError, "four_jerk_root: bind_four_jerk_root was not called");
-        return NULL;
-    }
-    if (nargs != 9 || !PyBool_Check(args[0]) || !exact_floats(args, 1, 7, x)
-            || !four_frame(args[8], &fr)) {
-        return PyObject_Vectorcall(four_root_reference, args, nargs, NULL);
-    }
-    Guard guard = {0};
-    double root = four_root(args[0] == Py_True, x[0], x[1], x[2], x[3], x[4], x[5], x[6], &fr,
-                            &guard);
-    if (guard.fault) {
-        return PyObject_Vectorcall(four_root_reference, args, nargs, NULL);
-    }
-    return PyFloat_FromDouble(root);
-}
-
-static PyObject *
-bind_four_jerk_root(PyObject *module, PyObject *const *args, Py_ssize_t nargs)
-{
-    (void)module;
-    if (nargs != 1 || !PyCallable_Check(args[0])) {
-        PyErr_SetString(PyExc_TypeError, "bind_four_jerk_root takes one callable");
-        return NULL;
-    }
-    Py_XSETREF(four_root_reference, Py_NewRef(args[0]));
-    Py_RETURN_NONE;
-}
-
-PyDoc_STRVAR(four_jerk_root_doc,
-"four_jerk_root(on_vp, v0, a0, distance, lo, hi, f_lo, f_hi, frame)\n--\n\n"
-"Return the parameter in [lo, hi] (vp if on_vp, else a1) of the four-jerk member moving\n"
-"distance m. lift_kinematics.plan.four_jerk_moves._member_root_python is the same function\n"
-"in Python, the reference (called instead for other arguments and where it would raise).");
-
-PyDoc_STRVAR(bind_four_jerk_root_doc,
-"bind_four_jerk_root($module, reference, /)\n--\n\n"
-"Give four_jerk_root the Python reference it falls back on.");
+#include "_quick_four_jerk.c"
 
 static PyMethodDef quick_plan_methods[] = {
     {"full_speed_journey", (PyCFunction)(void (*)(void))full_speed_journey, METH_FASTCALL,
