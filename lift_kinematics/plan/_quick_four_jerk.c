@@ -480,38 +480,43 @@ member_phases(const FourMember *m, double sign, int then_more, Phase *phases, in
     return kept;
 }
 
-/* four_jerk_moves.journey_phases of plan_journey(distance, limits) appended to phases[n..];
- * -1 where the Python would raise (or the journey is not a FourJerkJourney of floats). */
-static int
-journey_phases(PyObject *module, double distance, PyObject *limits, const FourLimits *fl,
-               Phase *phases, int n)
+/* plan_journey(distance, limits) if it is a FourJerkJourney of floats (a new reference),
+ * else NULL (with plan_journey's error, if it raised). */
+static PyObject *
+four_journey(PyObject *module, double distance, PyObject *limits)
 {
     PyObject *d = PyFloat_FromDouble(distance);
     if (d == NULL) {
-        return -1;
+        return NULL;
     }
     PyObject *journey_args[2] = {d, limits};
     PyObject *journey = plan_journey(module, journey_args, 2, NULL);
     Py_DECREF(d);
     if (journey == NULL) {
-        return -1;
+        return NULL;
     }
-    if ((PyObject *)Py_TYPE(journey) != plan_types[1]
-            || PyTuple_GET_SIZE(journey) != FOUR_JOURNEY_SIZE) {
-        Py_DECREF(journey);
-        return -1;
+    if ((PyObject *)Py_TYPE(journey) == plan_types[1]
+            && PyTuple_GET_SIZE(journey) == FOUR_JOURNEY_SIZE) {
+        PyObject *const *fields = ((PyTupleObject *)journey)->ob_item;
+        PyObject *times = fields[3];
+        if (PyFloat_CheckExact(fields[0]) && holds_floats(fields + 4, 3, -1, -1)
+                && PyTuple_Check(times) && PyTuple_GET_SIZE(times) == PHASES
+                && holds_floats(((PyTupleObject *)times)->ob_item, PHASES, -1, -1)) {
+            return journey;
+        }
     }
+    Py_DECREF(journey);
+    return NULL;
+}
+
+/* four_jerk_moves.journey_phases of a four_journey appended to phases[n..]; the count. */
+static int
+journey_phases(PyObject *journey, const FourLimits *fl, Phase *phases, int n)
+{
     PyObject *const *fields = ((PyTupleObject *)journey)->ob_item;
-    PyObject *times = fields[3];
-    if (!PyFloat_CheckExact(fields[0]) || !holds_floats(fields + 4, 3, -1, -1)
-            || !PyTuple_Check(times) || PyTuple_GET_SIZE(times) != PHASES
-            || !holds_floats(((PyTupleObject *)times)->ob_item, PHASES, -1, -1)) {
-        Py_DECREF(journey);
-        return -1;
-    }
     double t[PHASES];
     for (int i = 0; i < PHASES; i++) {
-        t[i] = PyFloat_AS_DOUBLE(PyTuple_GET_ITEM(times, i));
+        t[i] = PyFloat_AS_DOUBLE(PyTuple_GET_ITEM(fields[3], i));
     }
     double sign = PyFloat_AS_DOUBLE(fields[0]) < 0.0 ? -1.0 : 1.0;
     double j1 = sign * fl->up[SC_RISE], j2 = sign * fl->up[SC_FALL];
@@ -522,7 +527,6 @@ journey_phases(PyObject *module, double distance, PyObject *limits, const FourLi
         {t[3], 0.0, 0.0, 1, 1, sign * PyFloat_AS_DOUBLE(fields[6])},
         {t[4], -j3, 0.0, 0, 0, 0.0}, {t[5], 0.0, -down, 0, 0, 0.0},
         {t[6], j4, -down, 0, 0, 0.0}};
-    Py_DECREF(journey);
     for (int i = 0; i < PHASES; i++) {
         if (all[i].length > 0.0) {
             phases[n++] = all[i];
@@ -593,20 +597,48 @@ four_plan(PyObject *module, double p0, double v0, double a0, int has_target, dou
         return member_phases(&stop, sign, 0, phases, 0);
     }
     if (distance < stop_distance) { /* behind: the stop, then the journey from rest there */
-        int n = member_phases(&stop, sign, 1, phases, 0);
-        double rest = *end;
+        PyObject *journey = four_journey(module, target - *end, limits);
+        if (journey == NULL) {
+            return -1;
+        }
+        int n = journey_phases(journey, fl, phases, member_phases(&stop, sign, 1, phases, 0));
+        Py_DECREF(journey);
         *end = target;
-        return journey_phases(module, target - rest, limits, fl, phases, n);
+        return n;
     }
     FourMember member = four_move_member(v0, a0, distance, stop_distance, &fr, &guard);
     *end = target;
     return guard.fault ? -1 : member_phases(&member, sign, 0, phases, 0);
 }
 
+/* move._four_jerk_journey_motion: the Motion of plan_journey(target - p0)'s phases, which
+ * holds the journey; NULL (an error set if it is one of memory) where it declines. Its
+ * duration, journey.duration, is T1 + ... + T7: the running sum of the non-empty phases
+ * that new_motion makes, as adding a length of +0.0 changes no sum of lengths >= 0. */
+static PyObject *
+four_rest_motion(PyObject *module, PyObject *state, PyObject *target, PyObject *limits,
+                 const FourLimits *fl, double distance)
+{
+    PyObject *journey = four_journey(module, distance, limits);
+    if (journey == NULL) {
+        PyErr_Clear(); /* the reference raises it again */
+        return NULL;
+    }
+    Phase phases[PHASES];
+    int n = journey_phases(journey, fl, phases, 0);
+    PyObject *motion = new_motion(state, target, limits,
+                                  ((PyTupleObject *)journey)->ob_item[2], phases, n, NULL);
+    if (motion != NULL && PyObject_GenericSetAttr(motion, motion_slots[2], journey) < 0) {
+        Py_CLEAR(motion);
+    }
+    Py_DECREF(journey);
+    return motion;
+}
+
 /* move._four_jerk_move of a MotionState of finite floats (their sum finite: checked_fields
- * keeps the state), a finite float target (NULL: plan_stop) and four-jerk LiftLimits, from
- * a moving state: the Motion; NULL with no error set where it declines (for plan_move, a
- * state at rest: _journey_motion), NULL with an error set on a failure of memory. */
+ * keeps the state), a finite float target (NULL: plan_stop) and four-jerk LiftLimits: the
+ * Motion; NULL with no error set where it declines, NULL with an error set on a failure of
+ * memory. */
 static PyObject *
 four_jerk_motion(PyObject *module, PyObject *state, PyObject *target, PyObject *limits)
 {
@@ -624,8 +656,11 @@ four_jerk_motion(PyObject *module, PyObject *state, PyObject *target, PyObject *
             return NULL;
         }
         goal = PyFloat_AS_DOUBLE(target);
-        if (!isfinite(goal) || !isfinite(goal - x[0]) || (x[1] == 0.0 && x[2] == 0.0)) {
+        if (!isfinite(goal) || !isfinite(goal - x[0])) {
             return NULL;
+        }
+        if (x[1] == 0.0 && x[2] == 0.0) { /* from rest: the journey */
+            return four_rest_motion(module, state, target, limits, &fl, goal - x[0]);
         }
     }
     Phase phases[FOUR_PHASES];
