@@ -14,6 +14,7 @@ from lift_kinematics import (arrival_times, LiftLimits, MotionState, plan_journe
                              plan_stop, stopping_position)
 from lift_kinematics.plan import four_jerk_moves
 from lift_kinematics.plan.floors import SHAFT_SLACK_M
+from support.four_jerk_cases import target_thresholds, turn_acceleration
 from support.four_jerk_move_reference import brute_force_time, check
 from support.motion_cases import refined_extremes
 
@@ -100,21 +101,12 @@ def _steps(x, count):
     return x
 
 
-def _turn_acceleration(state, limits):
-    """Return |A| where a reversing brake (V reaches 0 before A under +j4) turns, or None."""
-    sign = four_jerk_moves.travel_sign(state.velocity, state.acceleration)
-    v0, a0, j4 = sign * state.velocity, sign * state.acceleration, limits.jerks[3]
-    if a0 < 0.0 and v0 - 0.5 * a0 * a0 / j4 < -1e-12 * v0:
-        return math.sqrt(a0 * a0 - 2.0 * j4 * v0)
-    return None
-
-
 def _assert_kept(motion, target, limits, context):
     """Assert the integrated motion ends at (target, 0, 0), keeps the limits and the rule.
 
     A reversing brake turns with |A| up to b in the new direction: that is its a there.
     """
-    report = check(motion, target, limits, _turn_acceleration(motion.state, limits))
+    report = check(motion, target, limits, turn_acceleration(motion.state, limits))
     scale = 1.0 + abs(target) + abs(motion.state.position)
     assert report['end'] <= END_BOUND * scale, (context, report)
     for name in ('v_excess', 'a_excess', 'b_excess'):
@@ -199,27 +191,6 @@ def test_extent_is_the_sampled_extremes_and_holds_the_turn_of_a_reversal():
                 turn)
 
 
-def _thresholds(state, limits):
-    """Targets where the plan from ``state`` changes form, from the planner's own pieces."""
-    sign = four_jerk_moves.travel_sign(state.velocity, state.acceleration)
-    v0, a0 = sign * state.velocity, sign * state.acceleration
-    frame = four_jerk_moves.frame(v0, a0, limits)
-    if _turn_acceleration(state, limits) is not None:  # it turns first: its own thresholds
-        return [plan_stop(state, limits).end_position]
-    members = [four_jerk_moves.stop_member(v0, a0, frame)]
-    low = (v0 + 0.5 * a0 * a0 / frame.j2 if a0 >= 0.0
-           else max(v0 - 0.5 * a0 * a0 / frame.j4, 0.0))
-    if a0 < 0.0:
-        members.append(four_jerk_moves._member_a1(v0, a0, 0.0, frame))
-    speeds = [frame.v, frame.down.flat_speed]
-    a1_flat = frame.a * frame.a * frame.up.k + (low if a0 < 0.0 else v0 - 0.5 * a0 * a0
-                                                / frame.j1)
-    speeds.append(a1_flat)
-    members += [four_jerk_moves._member_vp(v0, a0, vp, frame) for vp in speeds
-                if low < vp <= frame.v]
-    return [state.position + sign * four_jerk_moves.displacement(v0, m) for m in members]
-
-
 def test_at_the_thresholds_and_one_float_step_either_side():
     """Targets at each threshold of the plan from a state and 1, 2 float steps either side.
 
@@ -231,7 +202,7 @@ def test_at_the_thresholds_and_one_float_step_either_side():
     for _ in range(20):
         limits = _random_limits(rng)
         for state in _states(rng, limits, 3):
-            for threshold in _thresholds(state, limits):
+            for threshold in target_thresholds(state, limits):
                 for n in (-2, -1, 0, 1, 2):
                     target = _steps(threshold, n)
                     _assert_kept(plan_move(state, target, limits), target, limits,
@@ -251,7 +222,7 @@ def test_no_slower_than_a_brute_force_search_of_the_template():
     for _ in range(6):
         limits = _random_limits(rng)
         for state in _states(rng, limits, 2)[::2]:
-            if _turn_acceleration(state, limits) is not None:
+            if turn_acceleration(state, limits) is not None:
                 continue  # a reversing brake: not the template ahead
             sign = four_jerk_moves.travel_sign(state.velocity, state.acceleration)
             v0, a0 = sign * state.velocity, sign * state.acceleration
@@ -297,7 +268,7 @@ def test_four_equal_jerks_agree_with_one_jerk_ahead_of_the_stopping_point():
         four = LiftLimits(v, a, 2.0 * j, jerk_start=j, jerk_end_accel=j, jerk_start_decel=j,
                           jerk_stop=j)
         for state in _states(rng, one, 4):
-            if _turn_acceleration(state, four) is not None:
+            if turn_acceleration(state, four) is not None:
                 continue
             stop_one, stop_four = plan_stop(state, one), plan_stop(state, four)
             assert abs(stop_one.end_position - stop_four.end_position) <= 1e-13 * (
