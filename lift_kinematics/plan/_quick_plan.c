@@ -1485,9 +1485,10 @@ PyDoc_STRVAR(bind_move_doc,
  * one-jerk LiftLimits the state can be planned from make the Motion here, without a
  * Python frame: checked_state's planning_limits, move_phases and Motion.__init__'s running
  * sum of the phase lengths, in the Python's order; from rest, the compiled plan_journey's
- * Journey and move._journey_motion's phases. Anything else (wrong types, a value that
- * is not finite, a state at rest or beyond the limits, four jerks, keywords, a duration
- * beyond float64) calls the reference, move._plan_move_python or _plan_stop_python, with
+ * Journey and move._journey_motion's phases. Four-jerk limits go to four_jerk_motion
+ * (_quick_four_jerk.c), which does the same for them. Anything else (wrong types, a value
+ * that is not finite, a state beyond the limits, keywords, a duration beyond float64) calls
+ * the reference, move._plan_move_python or _plan_stop_python, with
  * the same arguments: its result and its errors, messages included. */
 static PyObject *plan_move_types[3]; /* MotionState, Motion, LiftLimits */
 static PyObject *plan_move_references[2]; /* _plan_move_python, _plan_stop_python */
@@ -1897,7 +1898,7 @@ bind_plan_move(PyObject *module, PyObject *const *args, Py_ssize_t nargs)
 PyDoc_STRVAR(plan_move_doc,
 "plan_move(state, target, limits)\n--\n\n"
 "Plan the time-optimal, jerk-limited motion from state (a MotionState) to rest at target m\n"
-"under limits (a LiftLimits): a Motion. Compiled for a moving state of floats and one jerk,\n"
+"under limits (a LiftLimits): a Motion. Compiled for a state of floats (one jerk or four),\n"
 "else lift_kinematics.plan.move._plan_move_python, the reference, whose docstring says more\n"
 "(its errors: ValueError for a value that is not finite or limits that cannot be kept from\n"
 "the state, TypeError for wrong types).");

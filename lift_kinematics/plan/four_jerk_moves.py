@@ -267,7 +267,9 @@ def _member_root_python(on_vp: bool, v0: float, a0: float, distance: float, lo: 
 
     :func:`_root` of the member's displacement - ``distance`` (f_lo, f_hi at lo, hi), along
     :func:`_member_vp` or :func:`_member_a1`. The reference of the compiled
-    ``_quick_plan.four_jerk_root`` (test/plan/test_move_compiled.py).
+    ``_quick_plan.four_jerk_root`` (test/plan/test_move_compiled.py), which this module's
+    plan calls where the compiled plan_move declines (_quick_four_jerk.c has the whole plan:
+    :func:`plan` is its reference, test/plan/test_four_jerk_compiled.py).
     """
     member = _member_vp if on_vp else _member_a1
     return _root(lambda x: displacement(v0, member(v0, a0, x, fr)) - distance, lo, hi, f_lo,

@@ -672,7 +672,7 @@ try:  # the scalar core compiled, which setup.py builds; without it, the same in
     from lift_kinematics.plan._quick_plan import stop_phases as _stop_phases
     # Each compiled function calls its reference where it declines (arguments that are not
     # floats, or where the Python would raise): the same results and errors. plan_move and
-    # plan_stop compiled: a moving state of floats at one jerk without a Python frame, else
+    # plan_stop compiled: a state of floats at one jerk or four without a Python frame, else
     # the Python functions above (kept as _plan_move_python and _plan_stop_python; their
     # docstrings are the documentation, their errors plan_move's and plan_stop's).
     _bind_move(_solve_piece_python, _move_phases_python, _stop_phases_python)

@@ -157,7 +157,7 @@ def test_four_jerk_plans_are_the_python_ones_to_the_bit(seed, python_root):
                 assert _outcome(plan_move, given, compared % 4 == 0) == expected, given
                 kinds.add(len(expected[0][0]))  # the bits' count: the phases'
                 compared += 1
-    assert compared > 4_000 and refused > 20 and len(kinds) > 8, (compared, refused, kinds)
+    assert compared > 10_000 and refused > 300 and len(kinds) > 8, (compared, refused, kinds)
 
 
 def _python_calls(plan, arguments):

@@ -443,7 +443,7 @@ for (p, v, a, target), limits in itertools.product(CASES, LIMITS):
 
 def test_an_unbuilt_tree_plans_the_same_in_python():
     cases = [(1.0, 0.5, -0.25, 7.0), (0.0, 2.5, 1e-9, -3.0), (-4.0, -1.2, 0.8, -4.1),
-             (2.0, 0.0, 0.0, 9.0), (0.0, 1.0, -1.0, 0.1)]
+             (2.0, 0.0, 0.0, 9.0), (0.0, 1.0, -1.0, 0.1), (0.0, 0.1, -1.0, 5.0)]  # a turn
     expected = []
     for (p, v, a, target), limits in itertools.product(cases, LIMITS):
         state = MotionState(p, v, a)
