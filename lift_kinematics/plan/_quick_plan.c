@@ -559,6 +559,8 @@ non_decreasing(const double *values, Py_ssize_t n)
     return 1;
 }
 
+#include <emmintrin.h> /* SSE2, baseline x86-64: the unsorted samples two at a time */
+
 /* Above this many samples the loop runs without the GIL. */
 #define SAMPLE_GIL_FREE 4096
 #define PIECE_SIZE 12
@@ -703,8 +705,8 @@ sample_loop(const double *t, Py_ssize_t n, const Segment *segments, const double
     for (Py_ssize_t from = 0; from < n; from += BLOCK) {
         Py_ssize_t to = from + BLOCK < n ? from + BLOCK : n;
         int in_order = 1;
-        for (Py_ssize_t i = from + 1; i < to; i++) {
-            in_order &= t[i - 1] <= t[i];
+        for (Py_ssize_t i = from + 1; i < to && in_order; i++) { /* unsorted: out at once */
+            in_order = t[i - 1] <= t[i];
         }
         if (in_order) { /* runs of times in one segment each */
             for (Py_ssize_t i = from; i < to;) {
@@ -730,16 +732,25 @@ sample_loop(const double *t, Py_ssize_t n, const Segment *segments, const double
             bad += !isfinite(t[i]);
             which[i - from] = locate(locator, t[i]);
         }
-        for (Py_ssize_t i = from; i < to; i++) {
-            const Segment *segment = &segments[which[i - from]];
-            const double *c = segment->c;
-            double u = t[i] * c[0];
-            u += c[1];
-            u += c[2];
-            jerk[i] = segment->jerk;
-            acc[i] = u * c[4] + c[3];
-            vel[i] = (u * c[7] + c[6]) * u + c[5];
-            pos[i] = ((u * c[11] + c[10]) * u + c[9]) * u + c[8];
+        Py_ssize_t i = from;
+        for (; i + 1 < to; i += 2) { /* two samples a step, in the lanes of SSE2 */
+            const Segment *first = &segments[which[i - from]];
+            const Segment *second = &segments[which[i + 1 - from]];
+#define PAIR(field) _mm_loadh_pd(_mm_load_sd(&first->field), &second->field)
+            __m128d u = _mm_mul_pd(_mm_loadu_pd(t + i), PAIR(c[0]));
+            u = _mm_add_pd(u, PAIR(c[1]));
+            u = _mm_add_pd(u, PAIR(c[2]));
+            _mm_storeu_pd(jerk + i, PAIR(jerk));
+            _mm_storeu_pd(acc + i, _mm_add_pd(_mm_mul_pd(u, PAIR(c[4])), PAIR(c[3])));
+            __m128d v = _mm_add_pd(_mm_mul_pd(u, PAIR(c[7])), PAIR(c[6]));
+            _mm_storeu_pd(vel + i, _mm_add_pd(_mm_mul_pd(v, u), PAIR(c[5])));
+            __m128d d = _mm_add_pd(_mm_mul_pd(u, PAIR(c[11])), PAIR(c[10]));
+            d = _mm_add_pd(_mm_mul_pd(d, u), PAIR(c[9]));
+            _mm_storeu_pd(pos + i, _mm_add_pd(_mm_mul_pd(d, u), PAIR(c[8])));
+#undef PAIR
+        }
+        if (i < to) { /* the last of an odd block */
+            sample_run(t, i, to, &segments[which[i - from]], jerk, acc, vel, pos);
         }
     }
     free(locator);
