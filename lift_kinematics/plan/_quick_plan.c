@@ -511,7 +511,8 @@ PyDoc_STRVAR(full_speed_journey_doc,
  * (r - t) + q, with p = +-1 and r = 0 for p > 0, are the same floats). The boundaries and
  * starts together cut the time line into segments on which both look-ups are constant: one
  * search a sample finds its segment, and a run of times in the same segment (sorted times:
- * all of a segment's) is evaluated with that segment's constants in one tight loop.
+ * all of a segment's) is evaluated with that segment's constants in one tight loop; other
+ * times two at a time in the lanes of SSE2 (the same operations, each lane its segment's).
  */
 static int
 get_doubles(PyObject *object, Py_buffer *view, int writable, const char *name)
@@ -675,8 +676,9 @@ make_locator(Locator *locator, const double *cuts, Py_ssize_t n)
     }
 }
 
+/* The segment of t; counts t in *bad if it is not finite (a time on the grid is). */
 static inline Py_ssize_t
-locate(const Locator *locator, double t)
+locate(const Locator *locator, double t, Py_ssize_t *bad)
 {
     if (locator->lo <= t && t < locator->hi) {
         Py_ssize_t b = bucket_of(locator, t);
@@ -685,6 +687,7 @@ locate(const Locator *locator, double t)
             return locator->before[b] + (inside <= t);
         }
     }
+    *bad += !isfinite(t);
     return count_at_or_below(locator->cuts, locator->n, t); /* NaN too */
 }
 
@@ -710,9 +713,8 @@ sample_loop(const double *t, Py_ssize_t n, const Segment *segments, const double
         }
         if (in_order) { /* runs of times in one segment each */
             for (Py_ssize_t i = from; i < to;) {
-                const Segment *segment = &segments[locate(locator, t[i])];
+                const Segment *segment = &segments[locate(locator, t[i], &bad)];
                 double start = segment->start, end = segment->end;
-                bad += !isfinite(t[i]);
                 Py_ssize_t stop = i + 1;
                 while (stop < to && t[stop] < end) { /* in order: t[stop] >= t[i] >= start */
                     stop++;
@@ -729,8 +731,7 @@ sample_loop(const double *t, Py_ssize_t n, const Segment *segments, const double
         }
         Py_ssize_t which[BLOCK];
         for (Py_ssize_t i = from; i < to; i++) {
-            bad += !isfinite(t[i]);
-            which[i - from] = locate(locator, t[i]);
+            which[i - from] = locate(locator, t[i], &bad);
         }
         Py_ssize_t i = from;
         for (; i + 1 < to; i += 2) { /* two samples a step, in the lanes of SSE2 */
