@@ -566,9 +566,10 @@ non_decreasing(const double *values, Py_ssize_t n)
 #define SAMPLE_GIL_FREE 4096
 #define PIECE_SIZE 12
 
-/* One segment: times in [start, end) share the jerk and the piece's coefficients. */
+/* One segment: times in [start, end) share the jerk and the piece's coefficients. In this
+ * order, so that the unsorted loop loads c[2i], c[2i + 1] (and jerk, start) as one pair. */
 typedef struct {
-    double start, end, jerk, c[PIECE_SIZE];
+    double c[PIECE_SIZE], jerk, start, end;
 } Segment;
 
 /* segments[0] is below every value (and NaN's); segments[s + 1] starts at the s-th value of
@@ -735,20 +736,24 @@ sample_loop(const double *t, Py_ssize_t n, const Segment *segments, const double
         }
         Py_ssize_t i = from;
         for (; i + 1 < to; i += 2) { /* two samples a step, in the lanes of SSE2 */
-            const Segment *first = &segments[which[i - from]];
-            const Segment *second = &segments[which[i + 1 - from]];
-#define PAIR(field) _mm_loadh_pd(_mm_load_sd(&first->field), &second->field)
-            __m128d u = _mm_mul_pd(_mm_loadu_pd(t + i), PAIR(c[0]));
-            u = _mm_add_pd(u, PAIR(c[1]));
-            u = _mm_add_pd(u, PAIR(c[2]));
-            _mm_storeu_pd(jerk + i, PAIR(jerk));
-            _mm_storeu_pd(acc + i, _mm_add_pd(_mm_mul_pd(u, PAIR(c[4])), PAIR(c[3])));
-            __m128d v = _mm_add_pd(_mm_mul_pd(u, PAIR(c[7])), PAIR(c[6]));
-            _mm_storeu_pd(vel + i, _mm_add_pd(_mm_mul_pd(v, u), PAIR(c[5])));
-            __m128d d = _mm_add_pd(_mm_mul_pd(u, PAIR(c[11])), PAIR(c[10]));
-            d = _mm_add_pd(_mm_mul_pd(d, u), PAIR(c[9]));
-            _mm_storeu_pd(pos + i, _mm_add_pd(_mm_mul_pd(d, u), PAIR(c[8])));
-#undef PAIR
+            const double *first = segments[which[i - from]].c;
+            const double *second = segments[which[i + 1 - from]].c;
+            __m128d lane[PIECE_SIZE + 2]; /* c[0], ..., c[11], jerk, start of both */
+            for (int k = 0; k < PIECE_SIZE + 2; k += 2) {
+                __m128d one = _mm_loadu_pd(first + k), other = _mm_loadu_pd(second + k);
+                lane[k] = _mm_unpacklo_pd(one, other);
+                lane[k + 1] = _mm_unpackhi_pd(one, other);
+            }
+            __m128d u = _mm_mul_pd(_mm_loadu_pd(t + i), lane[0]);
+            u = _mm_add_pd(u, lane[1]);
+            u = _mm_add_pd(u, lane[2]);
+            _mm_storeu_pd(jerk + i, lane[PIECE_SIZE]);
+            _mm_storeu_pd(acc + i, _mm_add_pd(_mm_mul_pd(u, lane[4]), lane[3]));
+            __m128d v = _mm_add_pd(_mm_mul_pd(u, lane[7]), lane[6]);
+            _mm_storeu_pd(vel + i, _mm_add_pd(_mm_mul_pd(v, u), lane[5]));
+            __m128d d = _mm_add_pd(_mm_mul_pd(u, lane[11]), lane[10]);
+            d = _mm_add_pd(_mm_mul_pd(d, u), lane[9]);
+            _mm_storeu_pd(pos + i, _mm_add_pd(_mm_mul_pd(d, u), lane[8]));
         }
         if (i < to) { /* the last of an odd block */
             sample_run(t, i, to, &segments[which[i - from]], jerk, acc, vel, pos);
