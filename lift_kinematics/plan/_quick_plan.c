@@ -512,7 +512,8 @@ PyDoc_STRVAR(full_speed_journey_doc,
  * starts together cut the time line into segments on which both look-ups are constant: one
  * search a sample finds its segment, and a run of times in the same segment (sorted times:
  * all of a segment's) is evaluated with that segment's constants in one tight loop; other
- * times two at a time in the lanes of SSE2 (the same operations, each lane its segment's).
+ * times two at a time in the lanes of SSE2 (the same operations, each lane its segment's;
+ * a build without SSE2, not x86-64, evaluates them one by one with the same loop).
  */
 static int
 get_doubles(PyObject *object, Py_buffer *view, int writable, const char *name)
@@ -560,7 +561,9 @@ non_decreasing(const double *values, Py_ssize_t n)
     return 1;
 }
 
-#include <emmintrin.h> /* SSE2, baseline x86-64: the unsorted samples two at a time */
+#ifdef __SSE2__ /* baseline x86-64: the unsorted samples two at a time */
+#include <emmintrin.h>
+#endif
 
 /* Above this many samples the loop runs without the GIL. */
 #define SAMPLE_GIL_FREE 4096
@@ -735,6 +738,7 @@ sample_loop(const double *t, Py_ssize_t n, const Segment *segments, const double
             which[i - from] = locate(locator, t[i], &bad);
         }
         Py_ssize_t i = from;
+#ifdef __SSE2__
         for (; i + 1 < to; i += 2) { /* two samples a step, in the lanes of SSE2 */
             const double *first = segments[which[i - from]].c;
             const double *second = segments[which[i + 1 - from]].c;
@@ -755,8 +759,9 @@ sample_loop(const double *t, Py_ssize_t n, const Segment *segments, const double
             d = _mm_add_pd(_mm_mul_pd(d, u), lane[9]);
             _mm_storeu_pd(pos + i, _mm_add_pd(_mm_mul_pd(d, u), lane[8]));
         }
-        if (i < to) { /* the last of an odd block */
-            sample_run(t, i, to, &segments[which[i - from]], jerk, acc, vel, pos);
+#endif
+        for (; i < to; i++) { /* the last of an odd block (without SSE2: every sample) */
+            sample_run(t, i, i + 1, &segments[which[i - from]], jerk, acc, vel, pos);
         }
     }
     free(locator);
