@@ -237,7 +237,7 @@ def bench_estimate(probe):
         assert response.success and len(response.arrival_time) == FLOORS, response.message
     goal = probe.wait(probe.goals.send_goal_async(probe.goal_type(floor=names[-1])))
     assert goal.accepted
-    probe.spin(2.0)  # under way, at speed
+    probe.spin(2.0)  # under way
     moving = []
     for _ in range(ESTIMATE_CALLS):
         begin = time.perf_counter()
