@@ -511,7 +511,9 @@ PyDoc_STRVAR(full_speed_journey_doc,
  * (r - t) + q, with p = +-1 and r = 0 for p > 0, are the same floats). The boundaries and
  * starts together cut the time line into segments on which both look-ups are constant: one
  * search a sample finds its segment, and a run of times in the same segment (sorted times:
- * all of a segment's) is evaluated with that segment's constants in one tight loop.
+ * all of a segment's) is evaluated with that segment's constants in one tight loop; other
+ * times two at a time in the lanes of SSE2 (the same operations, each lane its segment's;
+ * a build without SSE2, not x86-64, evaluates them one by one with the same loop).
  */
 static int
 get_doubles(PyObject *object, Py_buffer *view, int writable, const char *name)
@@ -559,13 +561,18 @@ non_decreasing(const double *values, Py_ssize_t n)
     return 1;
 }
 
+#ifdef __SSE2__ /* baseline x86-64: the unsorted samples two at a time */
+#include <emmintrin.h>
+#endif
+
 /* Above this many samples the loop runs without the GIL. */
 #define SAMPLE_GIL_FREE 4096
 #define PIECE_SIZE 12
 
-/* One segment: times in [start, end) share the jerk and the piece's coefficients. */
+/* One segment: times in [start, end) share the jerk and the piece's coefficients. In this
+ * order, so that the unsorted loop loads c[2i], c[2i + 1] (and jerk, start) as one pair. */
 typedef struct {
-    double start, end, jerk, c[PIECE_SIZE];
+    double c[PIECE_SIZE], jerk, start, end;
 } Segment;
 
 /* segments[0] is below every value (and NaN's); segments[s + 1] starts at the s-th value of
@@ -673,8 +680,9 @@ make_locator(Locator *locator, const double *cuts, Py_ssize_t n)
     }
 }
 
+/* The segment of t; counts t in *bad if it is not finite (a time on the grid is). */
 static inline Py_ssize_t
-locate(const Locator *locator, double t)
+locate(const Locator *locator, double t, Py_ssize_t *bad)
 {
     if (locator->lo <= t && t < locator->hi) {
         Py_ssize_t b = bucket_of(locator, t);
@@ -683,6 +691,7 @@ locate(const Locator *locator, double t)
             return locator->before[b] + (inside <= t);
         }
     }
+    *bad += !isfinite(t);
     return count_at_or_below(locator->cuts, locator->n, t); /* NaN too */
 }
 
@@ -703,14 +712,13 @@ sample_loop(const double *t, Py_ssize_t n, const Segment *segments, const double
     for (Py_ssize_t from = 0; from < n; from += BLOCK) {
         Py_ssize_t to = from + BLOCK < n ? from + BLOCK : n;
         int in_order = 1;
-        for (Py_ssize_t i = from + 1; i < to; i++) {
-            in_order &= t[i - 1] <= t[i];
+        for (Py_ssize_t i = from + 1; i < to && in_order; i++) { /* unsorted: out at once */
+            in_order = t[i - 1] <= t[i];
         }
         if (in_order) { /* runs of times in one segment each */
             for (Py_ssize_t i = from; i < to;) {
-                const Segment *segment = &segments[locate(locator, t[i])];
+                const Segment *segment = &segments[locate(locator, t[i], &bad)];
                 double start = segment->start, end = segment->end;
-                bad += !isfinite(t[i]);
                 Py_ssize_t stop = i + 1;
                 while (stop < to && t[stop] < end) { /* in order: t[stop] >= t[i] >= start */
                     stop++;
@@ -727,19 +735,33 @@ sample_loop(const double *t, Py_ssize_t n, const Segment *segments, const double
         }
         Py_ssize_t which[BLOCK];
         for (Py_ssize_t i = from; i < to; i++) {
-            bad += !isfinite(t[i]);
-            which[i - from] = locate(locator, t[i]);
+            which[i - from] = locate(locator, t[i], &bad);
         }
-        for (Py_ssize_t i = from; i < to; i++) {
-            const Segment *segment = &segments[which[i - from]];
-            const double *c = segment->c;
-            double u = t[i] * c[0];
-            u += c[1];
-            u += c[2];
-            jerk[i] = segment->jerk;
-            acc[i] = u * c[4] + c[3];
-            vel[i] = (u * c[7] + c[6]) * u + c[5];
-            pos[i] = ((u * c[11] + c[10]) * u + c[9]) * u + c[8];
+        Py_ssize_t i = from;
+#ifdef __SSE2__
+        for (; i + 1 < to; i += 2) { /* two samples a step, in the lanes of SSE2 */
+            const double *first = segments[which[i - from]].c;
+            const double *second = segments[which[i + 1 - from]].c;
+            __m128d lane[PIECE_SIZE + 2]; /* c[0], ..., c[11], jerk, start of both */
+            for (int k = 0; k < PIECE_SIZE + 2; k += 2) {
+                __m128d one = _mm_loadu_pd(first + k), other = _mm_loadu_pd(second + k);
+                lane[k] = _mm_unpacklo_pd(one, other);
+                lane[k + 1] = _mm_unpackhi_pd(one, other);
+            }
+            __m128d u = _mm_mul_pd(_mm_loadu_pd(t + i), lane[0]);
+            u = _mm_add_pd(u, lane[1]);
+            u = _mm_add_pd(u, lane[2]);
+            _mm_storeu_pd(jerk + i, lane[PIECE_SIZE]);
+            _mm_storeu_pd(acc + i, _mm_add_pd(_mm_mul_pd(u, lane[4]), lane[3]));
+            __m128d v = _mm_add_pd(_mm_mul_pd(u, lane[7]), lane[6]);
+            _mm_storeu_pd(vel + i, _mm_add_pd(_mm_mul_pd(v, u), lane[5]));
+            __m128d d = _mm_add_pd(_mm_mul_pd(u, lane[11]), lane[10]);
+            d = _mm_add_pd(_mm_mul_pd(d, u), lane[9]);
+            _mm_storeu_pd(pos + i, _mm_add_pd(_mm_mul_pd(d, u), lane[8]));
+        }
+#endif
+        for (; i < to; i++) { /* the last of an odd block (without SSE2: every sample) */
+            sample_run(t, i, i + 1, &segments[which[i - from]], jerk, acc, vel, pos);
         }
     }
     free(locator);
