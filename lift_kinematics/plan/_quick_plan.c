@@ -17,6 +17,10 @@
 #include <math.h>
 #include <stdlib.h>
 #include <string.h>
+#ifndef Py_T_OBJECT_EX /* before 3.12 */
+#include <structmember.h>
+#define Py_T_OBJECT_EX T_OBJECT_EX
+#endif
 
 /* LiftLimits._quick_full_speed: its length and the position of each item (kinematics.py). */
 enum {
@@ -1488,29 +1492,51 @@ PyDoc_STRVAR(bind_move_doc,
  * Journey and move._journey_motion's phases. Anything else (wrong types, a value that
  * is not finite, a state at rest or beyond the limits, four jerks, keywords, a duration
  * beyond float64) calls the reference, move._plan_move_python or _plan_stop_python, with
- * the same arguments: its result and its errors, messages included. */
+ * the same arguments: its result and its errors, messages included.
+ *
+ * The slots of LiftLimits it reads and of Motion it fills are read and written in place, at
+ * the offsets of their member descriptors (bind_plan_move finds them; the types are checked
+ * exactly, so the offsets hold), and a Motion's phases are packed into one bytes object
+ * (unpack_phases makes the list of the Python path from it on first use): a plan makes four
+ * objects (the Motion, its duration, its packed phases, plan_stop's end), not some forty. */
 static PyObject *plan_move_types[3]; /* MotionState, Motion, LiftLimits */
 static PyObject *plan_move_references[2]; /* _plan_move_python, _plan_stop_python */
-static PyObject *limit_names[4];   /* max_velocity, max_acceleration, max_jerk, _template */
-static PyObject *motion_slots[5];  /* _record, _phases, _boundaries, _arrays, _extent */
-static PyObject *empty_tuple;
 
-/* Read a finite exact float attribute of limits into *out; 0 if it is not one (or on an
- * error, cleared: the reference says what is wrong). */
-static int
-limit_of(PyObject *limits, PyObject *name, double *out)
+/* LiftLimits' slots read here, and Motion's (move.Motion.__slots__, in its order). */
+enum {
+    L_VELOCITY, L_ACCELERATION, L_JERK, L_TEMPLATE, L_FULL_SPEED, L_FULL_ACCELERATION,
+    L_JERK_TIME, LIMIT_SLOTS
+};
+static const char *const limit_slot_names[LIMIT_SLOTS] = {
+    "max_velocity", "max_acceleration", "max_jerk", "_template", "full_speed_distance",
+    "full_acceleration_distance", "speed_up_jerk_time"};
+enum {
+    M_STATE, M_END, M_LIMITS, M_CONDITION, M_DURATION, M_PHASES, M_JOURNEY, M_ARRAYS,
+    M_EXTENT, MOTION_SLOTS
+};
+static const char *const motion_slot_names[MOTION_SLOTS] = {
+    "_state", "_end_position", "_limits", "_condition", "_duration", "_phases", "_journey",
+    "_arrays", "_extent"};
+static Py_ssize_t limit_offsets[LIMIT_SLOTS], motion_offsets[MOTION_SLOTS];
+
+/* The object slot `offset` of `object` holds (NULL if unset): a borrowed reference. */
+static PyObject *
+slot_item(PyObject *object, Py_ssize_t offset)
 {
-    PyObject *value = PyObject_GetAttr(limits, name);
-    if (value == NULL) {
-        PyErr_Clear();
+    return *(PyObject **)((char *)object + offset);
+}
+
+/* Read the LiftLimits slot `which`, a finite exact float, into *out; 0 if it is not one
+ * (the reference says what is wrong). */
+static int
+limit_of(PyObject *limits, int which, double *out)
+{
+    PyObject *value = slot_item(limits, limit_offsets[which]);
+    if (value == NULL || !PyFloat_CheckExact(value) || !isfinite(PyFloat_AS_DOUBLE(value))) {
         return 0;
     }
-    int ok = PyFloat_CheckExact(value) && isfinite(PyFloat_AS_DOUBLE(value));
-    if (ok) {
-        *out = PyFloat_AS_DOUBLE(value);
-    }
-    Py_DECREF(value);
-    return ok;
+    *out = PyFloat_AS_DOUBLE(value);
+    return 1;
 }
 
 /* The state's fields and the limits (v, a, j as given, then widened as planning_limits
@@ -1530,17 +1556,11 @@ quick_state(PyObject *state, PyObject *limits, double *x, double *limit)
         }
         x[i] = PyFloat_AS_DOUBLE(field);
     }
-    PyObject *template = PyObject_GetAttr(limits, limit_names[3]);
-    if (template == NULL) {
-        PyErr_Clear();
-        return 0;
-    }
-    Py_DECREF(template);
-    if (template != Py_None) { /* four jerks */
+    if (slot_item(limits, limit_offsets[L_TEMPLATE]) != Py_None) { /* four jerks, or unset */
         return 0;
     }
     for (int i = 0; i < 3; i++) {
-        if (!limit_of(limits, limit_names[i], &limit[i])) {
+        if (!limit_of(limits, L_VELOCITY + i, &limit[i])) {
             return 0;
         }
     }
@@ -1559,20 +1579,40 @@ quick_state(PyObject *state, PyObject *limits, double *x, double *limit)
     return 1;
 }
 
+/* Doubles a packed phase takes: length, jerk, A at start, forward, has exact, exact V. */
+enum { PACKED_PHASE = 6 };
+
+/* The phases packed as Motion's _phases holds them from here (a bytes object). */
+static PyObject *
+packed_phases(const Phase *phases, int n)
+{
+    PyObject *packed = PyBytes_FromStringAndSize(NULL, (Py_ssize_t)n * PACKED_PHASE
+                                                 * (Py_ssize_t)sizeof(double));
+    if (packed == NULL) {
+        return NULL;
+    }
+    char *out = PyBytes_AS_STRING(packed);
+    for (int i = 0; i < n; i++) {
+        const Phase *p = &phases[i];
+        double fields[PACKED_PHASE] = {p->length, p->jerk, p->start, p->forward ? 1.0 : 0.0,
+                                       p->has_exact ? 1.0 : 0.0, p->has_exact ? p->exact : 0.0};
+        memcpy(out + i * sizeof fields, fields, sizeof fields);
+    }
+    return packed;
+}
+
 /* A Motion (state, end, limits, condition, phases[, journey]) as Motion.__init__ makes it:
- * from a moving state (journey NULL, condition None) the phase end times are the running
- * sum of the lengths; from rest they are the journey's, its duration 4 T1 + 2 T2 + T4 as
- * Journey.duration sums it. NULL with no error set if the duration is not finite (the
- * reference raises). */
+ * from a moving state (journey NULL, condition None) the duration is the running sum of the
+ * phase lengths; from rest it is the journey's, 4 T1 + 2 T2 + T4 as Journey.duration sums
+ * it. NULL with no error set if the duration is not finite (the reference raises). */
 static PyObject *
 new_motion(PyObject *state, PyObject *end, PyObject *limits, PyObject *condition,
            const Phase *phases, int n, PyObject *journey)
 {
-    double duration = 0.0, ends[7];
+    double duration = 0.0;
     if (journey == NULL) {
         for (int i = 0; i < n; i++) {
             duration += phases[i].length;
-            ends[i] = duration;
         }
     }
     else {
@@ -1583,65 +1623,68 @@ new_motion(PyObject *state, PyObject *end, PyObject *limits, PyObject *condition
     if (!isfinite(duration)) {
         return NULL;
     }
-    PyObject *list = phase_list(phases, n);
-    PyObject *boundaries = list == NULL ? NULL
-                           : journey != NULL ? Py_NewRef(journey) : PyList_New(n);
-    PyObject *record = NULL, *motion = NULL;
-    if (boundaries == NULL) {
-        goto fail;
-    }
-    for (int i = 0; journey == NULL && i < n; i++) {
-        PyObject *item = PyFloat_FromDouble(ends[i]);
-        if (item == NULL) {
-            goto fail;
-        }
-        PyList_SET_ITEM(boundaries, i, item);
-    }
-    record = Py_BuildValue("(OOOOd)", state, end, limits, condition, duration);
-    if (record == NULL) {
-        goto fail;
-    }
     PyTypeObject *type = (PyTypeObject *)plan_move_types[1];
-    motion = type->tp_new(type, empty_tuple, NULL);
+    PyObject *time = PyFloat_FromDouble(duration);
+    PyObject *packed = time == NULL ? NULL : packed_phases(phases, n);
+    PyObject *motion = packed == NULL ? NULL : type->tp_alloc(type, 0);
     if (motion == NULL) {
-        goto fail;
+        Py_XDECREF(time);
+        Py_XDECREF(packed);
+        return NULL;
     }
-    PyObject *values[5] = {record, list, boundaries, Py_None, Py_None};
-    for (int i = 0; i < 5; i++) {
-        if (PyObject_GenericSetAttr(motion, motion_slots[i], values[i]) < 0) {
-            goto fail;
-        }
+    PyObject *values[MOTION_SLOTS] = {
+        Py_NewRef(state), Py_NewRef(end), Py_NewRef(limits), Py_NewRef(condition), time,
+        packed, Py_NewRef(journey == NULL ? Py_None : journey), Py_NewRef(Py_None),
+        Py_NewRef(Py_None)};
+    for (int i = 0; i < MOTION_SLOTS; i++) { /* tp_alloc left every slot NULL */
+        *(PyObject **)((char *)motion + motion_offsets[i]) = values[i];
     }
-    Py_DECREF(record);
-    Py_DECREF(list);
-    Py_DECREF(boundaries);
     return motion;
-fail:
-    Py_XDECREF(motion);
-    Py_XDECREF(record);
-    Py_XDECREF(list);
-    Py_XDECREF(boundaries);
-    if (!PyErr_Occurred()) {
-        PyErr_NoMemory();
-    }
-    return NULL;
 }
+
+static PyObject *
+unpack_phases(PyObject *module, PyObject *packed)
+{
+    (void)module;
+    if (!PyBytes_CheckExact(packed)) {
+        PyErr_Format(PyExc_TypeError, "unpack_phases takes bytes, not %s",
+                     Py_TYPE(packed)->tp_name);
+        return NULL;
+    }
+    Py_ssize_t size = PyBytes_GET_SIZE(packed), phase_size = PACKED_PHASE * sizeof(double);
+    if (size % phase_size != 0 || size / phase_size > 7) {
+        PyErr_SetString(PyExc_ValueError, "unpack_phases: not the packed phases of a Motion");
+        return NULL;
+    }
+    int n = (int)(size / phase_size);
+    Phase phases[7];
+    for (int i = 0; i < n; i++) {
+        double fields[PACKED_PHASE];
+        memcpy(fields, PyBytes_AS_STRING(packed) + i * phase_size, sizeof fields);
+        phases[i] = (Phase){fields[0], fields[1], fields[2], fields[3] != 0.0,
+                            fields[4] != 0.0, fields[5]};
+    }
+    return phase_list(phases, n);
+}
+
+PyDoc_STRVAR(unpack_phases_doc,
+"unpack_phases($module, packed, /)\n--\n\n"
+"Return the phases of a Motion the compiled plan_move made (its _phases, bytes) as\n"
+"Motion.__init__ takes them: a list of (length, jerk, A, forward, exact V or None).");
 
 /* journey._plan_any's conditions B and C at one jerk (below full_speed_distance), as a
  * Journey of the float `distance` (|distance| = d), in its float operations and order; NULL
  * with no error set where it declines (limits it cannot read, a time beyond float64: the
  * full path decides). */
-static PyObject *short_names[3]; /* full_speed_distance, full_acceleration_distance,
-                                  * speed_up_jerk_time */
 static PyObject *condition_names[2]; /* "B", "C" */
 
 static PyObject *
 short_journey(PyObject *distance, PyObject *limits, double d, double a, double j)
 {
     double full_speed, full_acceleration, t_jerk;
-    if (plan_types[0] == NULL || !limit_of(limits, short_names[0], &full_speed)
-            || !limit_of(limits, short_names[1], &full_acceleration)
-            || !limit_of(limits, short_names[2], &t_jerk) || !(d < full_speed)) {
+    if (plan_types[0] == NULL || !limit_of(limits, L_FULL_SPEED, &full_speed)
+            || !limit_of(limits, L_FULL_ACCELERATION, &full_acceleration)
+            || !limit_of(limits, L_JERK_TIME, &t_jerk) || !(d < full_speed)) {
         return NULL;
     }
     double fields[5]; /* jerk_time, constant_acceleration_time, cruise_time, peaks */
@@ -1824,6 +1867,30 @@ compiled_plan_stop(PyObject *module, PyObject *const *args, Py_ssize_t nargs,
     return motion;
 }
 
+/* The offset of `type`'s own object slot `name` (a member descriptor of type
+ * Py_T_OBJECT_EX), or -1 with a TypeError if it has no such slot. */
+static int
+slot_offset(PyObject *type, const char *name, Py_ssize_t *offset)
+{
+    PyObject *descriptor = PyObject_GetAttrString(type, name);
+    if (descriptor == NULL) {
+        return -1;
+    }
+    int slot = Py_IS_TYPE(descriptor, &PyMemberDescr_Type)
+               && PyDescr_TYPE(descriptor) == (PyTypeObject *)type
+               && ((PyMemberDescrObject *)descriptor)->d_member->type == Py_T_OBJECT_EX;
+    if (slot) {
+        *offset = ((PyMemberDescrObject *)descriptor)->d_member->offset;
+    }
+    Py_DECREF(descriptor);
+    if (!slot) {
+        PyErr_Format(PyExc_TypeError, "bind_plan_move: %s is not a slot of %s", name,
+                     ((PyTypeObject *)type)->tp_name);
+        return -1;
+    }
+    return 0;
+}
+
 static PyObject *
 bind_plan_move(PyObject *module, PyObject *const *args, Py_ssize_t nargs)
 {
@@ -1845,27 +1912,33 @@ bind_plan_move(PyObject *module, PyObject *const *args, Py_ssize_t nargs)
                         "and the references callable");
         return NULL;
     }
-    if (empty_tuple == NULL) {
-        const char *names[] = {"max_velocity", "max_acceleration", "max_jerk", "_template",
-                               "_record", "_phases", "_boundaries", "_arrays", "_extent",
-                               "full_speed_distance", "full_acceleration_distance",
-                               "speed_up_jerk_time", "B", "C"};
-        PyObject **homes[] = {
-            &limit_names[0], &limit_names[1], &limit_names[2], &limit_names[3],
-            &motion_slots[0], &motion_slots[1], &motion_slots[2], &motion_slots[3],
-            &motion_slots[4], &short_names[0], &short_names[1], &short_names[2],
-            &condition_names[0], &condition_names[1]};
-        for (int i = 0; i < 14; i++) {
-            *homes[i] = PyUnicode_InternFromString(names[i]);
-            if (*homes[i] == NULL) {
-                return NULL;
-            }
-        }
-        empty_tuple = PyTuple_New(0);
-        if (empty_tuple == NULL) {
+    Py_ssize_t limit_at[LIMIT_SLOTS], motion_at[MOTION_SLOTS];
+    for (int i = 0; i < LIMIT_SLOTS; i++) {
+        if (slot_offset(args[2], limit_slot_names[i], &limit_at[i]) < 0) {
             return NULL;
         }
     }
+    for (int i = 0; i < MOTION_SLOTS; i++) {
+        if (slot_offset(args[1], motion_slot_names[i], &motion_at[i]) < 0) {
+            return NULL;
+        }
+    }
+    if (((PyTypeObject *)args[1])->tp_alloc != PyType_GenericAlloc) {
+        PyErr_SetString(PyExc_TypeError, "bind_plan_move: Motion must be allocated as a "
+                        "plain class");
+        return NULL;
+    }
+    if (condition_names[0] == NULL) {
+        const char *names[] = {"B", "C"};
+        for (int i = 0; i < 2; i++) {
+            condition_names[i] = PyUnicode_InternFromString(names[i]);
+            if (condition_names[i] == NULL) {
+                return NULL;
+            }
+        }
+    }
+    memcpy(limit_offsets, limit_at, sizeof limit_offsets);
+    memcpy(motion_offsets, motion_at, sizeof motion_offsets);
     for (int i = 0; i < 3; i++) {
         Py_XSETREF(plan_move_types[i], Py_NewRef(args[i]));
     }
@@ -2159,6 +2232,7 @@ static PyMethodDef quick_plan_methods[] = {
      METH_FASTCALL | METH_KEYWORDS, plan_stop_doc},
     {"bind_plan_move", (PyCFunction)(void (*)(void))bind_plan_move, METH_FASTCALL,
      bind_plan_move_doc},
+    {"unpack_phases", unpack_phases, METH_O, unpack_phases_doc},
     {"four_jerk_root", (PyCFunction)(void (*)(void))four_jerk_root, METH_FASTCALL,
      four_jerk_root_doc},
     {"bind_four_jerk_root", (PyCFunction)(void (*)(void))bind_four_jerk_root, METH_FASTCALL,

@@ -44,6 +44,7 @@ widened to the state's own |v0|, |a0| and |vn| where these exceed them by roundi
 All quantities are SI (REP 103) and float64.
 """
 
+import itertools
 import math
 from typing import cast, NamedTuple
 
@@ -249,58 +250,65 @@ class Motion:
         plan_journey's switch times t1..tn exactly.
     """
 
-    __slots__ = ('_record', '_phases', '_boundaries', '_arrays', '_extent')
+    __slots__ = ('_state', '_end_position', '_limits', '_condition', '_duration', '_phases',
+                 '_journey', '_arrays', '_extent')
 
     def __init__(self, state: MotionState, end_position: float, limits: LiftLimits,
                  condition: str | None, phases: list, journey: RestJourney | None = None) -> None:
         """Store a motion of ``phases``: (length s, jerk, A at start, forward, exact V or None).
 
         The phase end times are the running sum of the lengths, or ``journey``'s switch
-        times (computed on first use: they cost more than planning).
+        times; both are computed on first use (they cost more than planning). The compiled
+        plan_move makes its Motions without this: ``_phases`` is then its packed form,
+        unpacked on first use (:meth:`_phase_list`).
         """
-        boundaries: list[float] | RestJourney
         if journey is None:
-            boundaries, duration = [], 0.0
+            duration = 0.0
             for phase in phases:
                 duration += phase[0]
-                boundaries.append(duration)
         else:
-            boundaries, duration = journey, journey.duration
+            duration = journey.duration
         if not math.isfinite(duration):
             raise ValueError(f'motion to {end_position!r} m takes longer than float64 can hold')
-        self._record = state, end_position, limits, condition, duration
-        self._phases, self._boundaries, self._arrays = phases, boundaries, None
+        self._state, self._end_position, self._limits = state, end_position, limits
+        self._condition, self._duration, self._phases = condition, duration, phases
+        self._journey, self._arrays = journey, None
         self._extent: tuple[float, float] | None = None
 
     @property
     def state(self) -> MotionState:
         """The MotionState at time 0."""
-        return self._record[0]
+        return self._state
 
     @property
     def end_position(self) -> float:
         """Where it ends at rest, m."""
-        return self._record[1]
+        return self._end_position
 
     @property
     def limits(self) -> LiftLimits:
         """The LiftLimits it keeps."""
-        return self._record[2]
+        return self._limits
 
     @property
     def condition(self) -> str | None:
         """'A', 'B', 'C' from rest, or None."""
-        return self._record[3]
+        return self._condition
 
     @property
     def duration(self) -> float:
         """Time to rest, s."""
-        return self._record[4]
+        return self._duration
 
     @property
     def journey(self) -> RestJourney | None:
         """From rest, the plan_journey journey it follows (a FourJerkJourney for four jerks)."""
-        return None if isinstance(self._boundaries, list) else self._boundaries
+        return self._journey
+
+    def _phase_list(self) -> list:
+        """Return the phases as Motion.__init__ takes them (the compiled plan's unpacked)."""
+        phases = self._phases
+        return phases if type(phases) is list else _unpack_phases(phases)
 
     def __repr__(self) -> str:
         """Show where the motion goes and how long it takes."""
@@ -315,10 +323,10 @@ class Motion:
         Built on first use.
         """
         if self._arrays is None:
-            boundaries = self._boundaries
-            if not isinstance(boundaries, list):  # a Journey
-                boundaries = boundaries.switch_times.tolist()
-            tables = _chain(self.state, self.end_position, self._phases, boundaries)
+            phases = self._phase_list()
+            boundaries = (list(itertools.accumulate(phase[0] for phase in phases))
+                          if self._journey is None else self._journey.switch_times.tolist())
+            tables = _chain(self.state, self.end_position, phases, boundaries)
             self._arrays = [np.array(column, dtype=np.float64) for column in tables]
             for table in self._arrays:
                 table.flags.writeable = False
@@ -387,7 +395,7 @@ class Motion:
         if self._extent is None:
             start, end = self.state.position, self.end_position
             self._extent = ((min(start, end), max(start, end)) if self.condition is not None
-                            else _extent(self.state, end, self._phases))
+                            else _extent(self.state, end, self._phase_list()))
         return self._extent
 
     def state_at(self, time: float) -> MotionState:
@@ -670,6 +678,7 @@ try:  # the scalar core compiled, which setup.py builds; without it, the same in
     from lift_kinematics.plan._quick_plan import plan_stop as _compiled_plan_stop
     from lift_kinematics.plan._quick_plan import solve_piece as _compiled_solve_piece
     from lift_kinematics.plan._quick_plan import stop_phases as _stop_phases
+    from lift_kinematics.plan._quick_plan import unpack_phases as _unpack_phases
     # Each compiled function calls its reference where it declines (arguments that are not
     # floats, or where the Python would raise): the same results and errors. plan_move and
     # plan_stop compiled: a moving state of floats at one jerk without a Python frame, else

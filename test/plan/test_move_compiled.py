@@ -73,14 +73,35 @@ def _bits(value):
     return np.array(flat, dtype=np.float64).view(np.int64).tolist()
 
 
-def _motion_bits(motion):
-    """Return what a Motion holds (but its state and limits) as int64 bit patterns."""
-    _, end, _, condition, duration = motion._record
-    assert type(motion) is move.Motion and condition is None or type(condition) is str
-    boundaries = motion._boundaries  # from rest, the journey
-    if not isinstance(boundaries, list):
-        boundaries = boundaries.switch_times.tolist()
-    return _bits([end, duration, motion._phases, boundaries]), condition
+def _motion_bits(motion, answers=True):
+    """Return all a Motion holds and answers as int64 bit patterns (its condition a string).
+
+    What it holds: its state, end, duration, phases (the compiled path's unpacked) and
+    journey (from rest: its type, condition, floats and limits). With ``answers``, what it
+    answers too: switch times, extent, repr, ``sample`` at every phase boundary and a float
+    step either side, midway between them, before and after the motion, ``stream_values``
+    there and ``state_at`` midway through the first phase.
+    """
+    assert type(motion) is move.Motion
+    condition = motion.condition
+    assert condition is None or type(condition) is str
+    assert type(motion.state) is MotionState and type(motion.limits) is LiftLimits
+    journey = motion.journey
+    held = (condition, None if journey is None else (
+        type(journey), journey.condition, journey.limits,
+        _bits([x for x in journey if type(x) is float])))
+    values = [*motion.state, motion.end_position, motion.duration, motion._phase_list()]
+    if answers:
+        switch_times = motion.switch_times.tolist()
+        starts = [0.0] + switch_times[:-1]
+        times = [-1.0, -0.0, motion.duration + 1.0] + [
+            0.5 * (start + end) for start, end in zip(starts, switch_times)]
+        times += [_steps(t, n) for t in switch_times for n in (-1, 0, 1)]
+        times = np.array([t for t in times if math.isfinite(t)])
+        values += [switch_times, motion.extent, motion.sample(times), motion.stream_values(times),
+                   motion.state_at(0.5 * switch_times[0] if switch_times else 0.0)]
+        held += (repr(motion),)
+    return _bits(values), held
 
 
 def _threshold_states(limits):
@@ -160,7 +181,7 @@ def _arguments(state, target, limits):
 @pytest.mark.parametrize('seed', range(3))
 def test_compiled_move_and_stop_phases_are_the_python_ones_to_the_bit(seed):
     compared, kinds = 0, set()
-    for state, target, limits in _cases(300 + seed, 3, 20):
+    for index, (state, target, limits) in enumerate(_cases(300 + seed, 3, 20)):
         arguments = _arguments(state, target, limits)
         expected = move._move_phases_python(*arguments)
         got = MOVE(*arguments)
@@ -171,23 +192,16 @@ def test_compiled_move_and_stop_phases_are_the_python_ones_to_the_bit(seed):
                                             (state, target, limits)),
                                            (plan_stop, move._plan_stop_python, (state, limits))):
             motion = compiled(*given)
-            assert motion._record[0] is state and motion._record[2] is limits
+            assert motion.state is state and motion.limits is limits
             assert motion._arrays is None and motion._extent is None
-            assert _motion_bits(motion) == _motion_bits(reference(*given)), given
+            answers = index % 8 == 0  # what a Motion answers is computed from what it holds
+            assert _motion_bits(motion, answers) == _motion_bits(reference(*given),
+                                                                 answers), given
         stop_arguments = arguments[1:3] + arguments[4:]
         assert _bits(STOP(*stop_arguments)) == _bits(move._stop_phases_python(
             *stop_arguments)), stop_arguments
         compared += 1
     assert compared > 5_000 and len(kinds) >= 8, (compared, len(kinds))
-
-
-def _journey_bits(motion):
-    """Return a Motion's bits and, from rest, its Journey's fields as bits (else None)."""
-    journey = motion.journey
-    fields = None if journey is None else (
-        type(journey), journey.condition,
-        _bits([x for x in journey if type(x) is float]), journey.limits)
-    return _motion_bits(motion), fields
 
 
 @pytest.mark.parametrize('seed', range(2))
@@ -212,12 +226,12 @@ def test_compiled_plans_from_rest_are_the_python_ones_to_the_bit(seed):
                 outcomes = []
                 for plan in (plan_move, move._plan_move_python):
                     try:
-                        outcomes.append(_journey_bits(plan(state, target, limits)))
+                        outcomes.append(_motion_bits(plan(state, target, limits)))
                     except ValueError as error:  # a journey too long for float64
                         outcomes.append(str(error))
                 assert outcomes[0] == outcomes[1], (state, target, limits)
                 if type(outcomes[0]) is tuple:
-                    conditions.add(outcomes[0][1][1])
+                    conditions.add(outcomes[0][1][0])
     assert conditions == {'A', 'B', 'C'}
 
 
@@ -459,6 +473,30 @@ def test_fuzz_the_compiled_plan_move_and_plan_stop():
                 else:
                     returned += 1
     assert raised > 1_000 and returned > 1_000, (raised, returned)
+
+
+def test_fuzz_unpack_phases():
+    """Bytes of whole phases (6 doubles each, up to 7) unpack to their numbers, to the bit.
+
+    Anything else is refused by name, never a crash.
+    """
+    unpack = _compiled('unpack_phases')
+    rng = np.random.default_rng(11)
+    for trial in range(6000):
+        count = int(rng.integers(0, 8))
+        fields = rng.choice(SPECIAL[:-6] + [math.nan], (count, 6)) if trial % 2 else (
+            rng.integers(-2 ** 63, 2 ** 63, (count, 6), dtype=np.int64).view(np.float64))
+        phases = unpack(fields.astype(np.float64).tobytes())
+        assert len(phases) == count
+        for phase, row in zip(phases, fields.tolist()):
+            length, jerk, start, forward, has_exact, exact = row
+            assert type(phase) is tuple and phase[3] is (forward != 0.0)
+            assert _bits([phase[:3], phase[4]]) == _bits([
+                (length, jerk, start), exact if has_exact != 0.0 else None])
+    for bad in [b'x', bytes(47), bytes(49), bytes(48 * 8), bytearray(48), memoryview(bytes(48)),
+                None, 1.0, [0.0] * 6, 'phases']:
+        with pytest.raises((TypeError, ValueError), match='unpack_phases'):
+            unpack(bad)
 
 
 LIMITS = [LiftLimits(2.5, 1.0, 2.0), LiftLimits(2.5, 1.0, 2.0, jerk_start=1.5, jerk_stop=3.0)]
