@@ -1501,6 +1501,7 @@ PyDoc_STRVAR(bind_move_doc,
  * objects (the Motion, its duration, its packed phases, plan_stop's end), not some forty. */
 static PyObject *plan_move_types[3]; /* MotionState, Motion, LiftLimits */
 static PyObject *plan_move_references[2]; /* _plan_move_python, _plan_stop_python */
+static PyObject *state_new_reference; /* MotionState's own __new__ (new_state's fallback) */
 
 /* LiftLimits' slots read here, and Motion's (move.Motion.__slots__, in its order). */
 enum {
@@ -1895,8 +1896,8 @@ static PyObject *
 bind_plan_move(PyObject *module, PyObject *const *args, Py_ssize_t nargs)
 {
     (void)module;
-    if (nargs != 5) {
-        PyErr_Format(PyExc_TypeError, "bind_plan_move takes 5 arguments (%zd given)", nargs);
+    if (nargs != 6) {
+        PyErr_Format(PyExc_TypeError, "bind_plan_move takes 6 arguments (%zd given)", nargs);
         return NULL;
     }
     for (int i = 0; i < 3; i++) {
@@ -1907,7 +1908,8 @@ bind_plan_move(PyObject *module, PyObject *const *args, Py_ssize_t nargs)
         }
     }
     if (!PyType_IsSubtype((PyTypeObject *)args[0], &PyTuple_Type)
-            || !PyCallable_Check(args[3]) || !PyCallable_Check(args[4])) {
+            || !PyCallable_Check(args[3]) || !PyCallable_Check(args[4])
+            || !PyCallable_Check(args[5])) {
         PyErr_SetString(PyExc_TypeError, "bind_plan_move: MotionState must be a tuple type "
                         "and the references callable");
         return NULL;
@@ -1945,8 +1947,43 @@ bind_plan_move(PyObject *module, PyObject *const *args, Py_ssize_t nargs)
     for (int i = 0; i < 2; i++) {
         Py_XSETREF(plan_move_references[i], Py_NewRef(args[3 + i]));
     }
+    Py_XSETREF(state_new_reference, Py_NewRef(args[5]));
     Py_RETURN_NONE;
 }
+
+/* MotionState.__new__ compiled (bind_plan_move installs it): MotionState itself and three
+ * positional fields make the tuple in one allocation, the fields as given, as the
+ * namedtuple's own __new__ (tuple.__new__ of a tuple of them) makes it in two; anything
+ * else (keywords, another count, a subclass) calls that __new__: its result and errors. */
+static PyObject *
+new_state(PyObject *module, PyObject *const *args, Py_ssize_t nargs, PyObject *kwnames)
+{
+    (void)module;
+    if (nargs != 4 || kwnames != NULL || plan_move_types[0] == NULL
+            || args[0] != plan_move_types[0]) {
+        if (state_new_reference == NULL) {
+            PyErr_SetString(PyExc_RuntimeError, "new_state: bind_plan_move was not called");
+            return NULL;
+        }
+        return PyObject_Vectorcall(state_new_reference, args, nargs, kwnames);
+    }
+    PyTypeObject *type = (PyTypeObject *)args[0];
+    PyObject *state = type->tp_alloc(type, 3);
+    if (state == NULL) {
+        return NULL;
+    }
+    for (int i = 0; i < 3; i++) {
+        PyTuple_SET_ITEM(state, i, Py_NewRef(args[1 + i]));
+    }
+#if PY_VERSION_HEX >= 0x030E0000
+    ((PyTupleObject *)state)->ob_hash = -1;
+#endif
+    return state;
+}
+
+PyDoc_STRVAR(new_state_doc,
+"new_state(cls, position, velocity, acceleration)\n--\n\n"
+"Create new instance of MotionState(position, velocity, acceleration).");
 
 PyDoc_STRVAR(plan_move_doc,
 "plan_move(state, target, limits)\n--\n\n"
@@ -1962,8 +1999,10 @@ PyDoc_STRVAR(plan_stop_doc,
 "else lift_kinematics.plan.move._plan_stop_python, the reference (its docstring says more).");
 
 PyDoc_STRVAR(bind_plan_move_doc,
-"bind_plan_move($module, motion_state, motion, lift_limits, plan_move, plan_stop, /)\n--\n\n"
-"Give plan_move and plan_stop their types and the Python references they fall back on.");
+"bind_plan_move($module, motion_state, motion, lift_limits, plan_move, plan_stop,\n"
+"               motion_state_new, /)\n--\n\n"
+"Give plan_move, plan_stop and new_state their types and the Python references they fall\n"
+"back on (motion_state_new: MotionState's own __new__).");
 
 /* four_jerk_moves.move_member's root, compiled: the member's parameter (vp, or a1 while the
  * car only eases its braking) where its displacement is `distance`, by four_jerk_moves._root
@@ -2233,6 +2272,8 @@ static PyMethodDef quick_plan_methods[] = {
     {"bind_plan_move", (PyCFunction)(void (*)(void))bind_plan_move, METH_FASTCALL,
      bind_plan_move_doc},
     {"unpack_phases", unpack_phases, METH_O, unpack_phases_doc},
+    {"new_state", (PyCFunction)(void (*)(void))new_state, METH_FASTCALL | METH_KEYWORDS,
+     new_state_doc},
     {"four_jerk_root", (PyCFunction)(void (*)(void))four_jerk_root, METH_FASTCALL,
      four_jerk_root_doc},
     {"bind_four_jerk_root", (PyCFunction)(void (*)(void))bind_four_jerk_root, METH_FASTCALL,

@@ -44,6 +44,7 @@ widened to the state's own |v0|, |a0| and |vn| where these exceed them by roundi
 All quantities are SI (REP 103) and float64.
 """
 
+import inspect
 import itertools
 import math
 from typing import cast, NamedTuple
@@ -670,10 +671,12 @@ def _stopping_positions(state: MotionState, limits: LiftLimits) -> np.ndarray:
 
 
 _solve_piece_python, _plan_move_python, _plan_stop_python = solve_piece, plan_move, plan_stop
+_new_state_python = MotionState.__new__
 try:  # the scalar core compiled, which setup.py builds; without it, the same in Python
     from lift_kinematics.plan._quick_plan import bind_move as _bind_move
     from lift_kinematics.plan._quick_plan import bind_plan_move as _bind_plan_move
     from lift_kinematics.plan._quick_plan import move_phases as _move_phases
+    from lift_kinematics.plan._quick_plan import new_state as _new_state
     from lift_kinematics.plan._quick_plan import plan_move as _compiled_plan_move
     from lift_kinematics.plan._quick_plan import plan_stop as _compiled_plan_stop
     from lift_kinematics.plan._quick_plan import solve_piece as _compiled_solve_piece
@@ -685,7 +688,12 @@ try:  # the scalar core compiled, which setup.py builds; without it, the same in
     # the Python functions above (kept as _plan_move_python and _plan_stop_python; their
     # docstrings are the documentation, their errors plan_move's and plan_stop's).
     _bind_move(_solve_piece_python, _move_phases_python, _stop_phases_python)
-    _bind_plan_move(MotionState, Motion, LiftLimits, _plan_move_python, _plan_stop_python)
+    _bind_plan_move(MotionState, Motion, LiftLimits, _plan_move_python, _plan_stop_python,
+                    _new_state_python)
+    # MotionState made in one allocation (else the namedtuple's __new__); help() and
+    # inspect still show its fields.
+    MotionState.__signature__ = inspect.signature(MotionState)  # type: ignore[attr-defined]
+    MotionState.__new__ = _new_state  # type: ignore[method-assign]
     solve_piece = _compiled_solve_piece
     plan_move, plan_stop = _compiled_plan_move, _compiled_plan_stop
 except ImportError:  # a source tree used without a build

@@ -12,6 +12,7 @@ plan_stop for bad input are the Python path's, and a fuzz of the C entry points 
 and adversarial arguments checks they never crash and return or raise what the references do.
 """
 
+import inspect
 import itertools
 import math
 import subprocess
@@ -270,6 +271,8 @@ def test_the_planner_and_arrival_times_use_the_compiled_core():
     assert lift_kinematics.plan.arrival.solve_piece is SOLVE
     assert move._move_phases is MOVE and move._stop_phases is STOP
     assert move._solve_piece_python.__name__ == 'solve_piece'
+    assert MotionState.__new__ is _compiled('new_state')
+    assert move._new_state_python.__qualname__ == 'MotionState.__new__'
 
 
 @pytest.mark.parametrize('bad', [math.nan, math.inf, -math.inf, '1', None, [1.0], 10 ** 400])
@@ -499,6 +502,37 @@ def test_fuzz_unpack_phases():
             unpack(bad)
 
 
+def test_fuzz_the_compiled_motion_state_new():
+    """MotionState(...) compiled: its own __new__'s result or error, field by field."""
+    class Subclass(MotionState):
+        """A subclass: made by the namedtuple's __new__."""
+
+    rng = np.random.default_rng(13)
+    made = raised = 0
+    for trial in range(6000):
+        cls = MotionState if trial % 10 else [Subclass, tuple, LiftLimits, 1.0][trial // 10 % 4]
+        fields = _fuzz_arguments(rng, int(rng.integers(0, 5)) if trial % 7 == 0 else 3, False)
+        names = ['position', 'velocity', 'acceleration', 'jerk'][:len(fields)]
+        keywords = dict(zip(names, fields)) if trial % 11 == 0 else {}
+        given = () if keywords else fields
+        outcomes = []
+        for new in (MotionState.__new__, move._new_state_python):
+            try:
+                state = new(cls, *given, **keywords)
+            except TypeError as error:
+                outcomes.append(str(error))
+            else:
+                outcomes.append((type(state), [id(x) for x in state]))
+        assert outcomes[0] == outcomes[1], (cls, given, keywords)
+        made += type(outcomes[0]) is tuple
+        raised += type(outcomes[0]) is str
+    assert made > 4000 and raised > 100, (made, raised)
+    state = MotionState(1.0, 2.0, 3.0)
+    assert type(state) is MotionState and tuple(state) == (1.0, 2.0, 3.0)
+    assert str(inspect.signature(MotionState)) == ('(position: float, velocity: float, '
+                                                   'acceleration: float)')
+
+
 LIMITS = [LiftLimits(2.5, 1.0, 2.0), LiftLimits(2.5, 1.0, 2.0, jerk_start=1.5, jerk_stop=3.0)]
 UNBUILT = '''
 import sys
@@ -510,6 +544,7 @@ assert move.plan_move is move._plan_move_python and move.plan_stop is move._plan
 from lift_kinematics.plan import four_jerk_moves
 assert four_jerk_moves._member_root is four_jerk_moves._member_root_python
 assert move.solve_piece is move._solve_piece_python
+assert MotionState.__new__ is move._new_state_python
 import itertools
 LIMITS = [LiftLimits(2.5, 1.0, 2.0), LiftLimits(2.5, 1.0, 2.0, jerk_start=1.5, jerk_stop=3.0)]
 for (p, v, a, target), limits in itertools.product(CASES, LIMITS):
