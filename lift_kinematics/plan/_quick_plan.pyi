@@ -3,7 +3,8 @@
 # rest_journey's: both in one call, as _rest_journey_python); and
 # Journey.sample's loop (journey._sample_python's arithmetic), writing into out; and
 # plan_move's scalar core (move._solve_piece_python, _move_phases_python, _stop_phases_python)
-# and plan_move and plan_stop themselves (move._plan_move_python, _plan_stop_python).
+# and plan_move and plan_stop themselves (move._plan_move_python, _plan_stop_python), the
+# Motion's packed phases they make, and MotionState.__new__ (move._new_state_python).
 
 from typing import Any, Callable
 
@@ -47,7 +48,13 @@ def plan_stop(state: MotionState, limits: LiftLimits) -> Motion: ...
 
 def bind_plan_move(motion_state: type[MotionState], motion: type[Motion],
                    lift_limits: type[LiftLimits], plan_move: Callable[..., Motion],
-                   plan_stop: Callable[..., Motion], /) -> None: ...
+                   plan_stop: Callable[..., Motion],
+                   motion_state_new: Callable[..., MotionState], /) -> None: ...
+
+def unpack_phases(packed: bytes, /) -> list: ...
+
+def new_state(cls: type[MotionState], position: float, velocity: float,
+              acceleration: float) -> MotionState: ...
 
 def four_jerk_root(on_vp: bool, v0: float, a0: float, distance: float, lo: float, hi: float,
                    f_lo: float, f_hi: float, frame: Any, /) -> float: ...

@@ -253,6 +253,7 @@ class Motion:
 
     __slots__ = ('_state', '_end_position', '_limits', '_condition', '_duration', '_phases',
                  '_journey', '_arrays', '_extent')
+    _phases: list | bytes  # bytes: the compiled plan's packed form
 
     def __init__(self, state: MotionState, end_position: float, limits: LiftLimits,
                  condition: str | None, phases: list, journey: RestJourney | None = None) -> None:
@@ -309,7 +310,7 @@ class Motion:
     def _phase_list(self) -> list:
         """Return the phases as Motion.__init__ takes them (the compiled plan's unpacked)."""
         phases = self._phases
-        return phases if type(phases) is list else _unpack_phases(phases)
+        return phases if isinstance(phases, list) else _unpack_phases(phases)
 
     def __repr__(self) -> str:
         """Show where the motion goes and how long it takes."""
@@ -693,7 +694,7 @@ try:  # the scalar core compiled, which setup.py builds; without it, the same in
     # MotionState made in one allocation (else the namedtuple's __new__); help() and
     # inspect still show its fields.
     MotionState.__signature__ = inspect.signature(MotionState)  # type: ignore[attr-defined]
-    MotionState.__new__ = _new_state  # type: ignore[method-assign]
+    MotionState.__new__ = _new_state  # type: ignore[method-assign, assignment]
     solve_piece = _compiled_solve_piece
     plan_move, plan_stop = _compiled_plan_move, _compiled_plan_stop
 except ImportError:  # a source tree used without a build
