@@ -227,9 +227,12 @@ def test_compiled_plans_from_rest_are_the_python_ones_to_the_bit(seed):
                 outcomes = []
                 for plan in (plan_move, move._plan_move_python):
                     try:
-                        outcomes.append(_motion_bits(plan(state, target, limits)))
+                        motion = plan(state, target, limits)
                     except ValueError as error:  # a journey too long for float64
                         outcomes.append(str(error))
+                        continue
+                    with np.errstate(over='ignore', invalid='ignore'):  # samples of 1e300 m
+                        outcomes.append(_motion_bits(motion))
                 assert outcomes[0] == outcomes[1], (state, target, limits)
                 if type(outcomes[0]) is tuple:
                     conditions.add(outcomes[0][1][0])
