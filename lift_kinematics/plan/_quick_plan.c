@@ -1497,8 +1497,9 @@ PyDoc_STRVAR(bind_move_doc,
  * The slots of LiftLimits it reads and of Motion it fills are read and written in place, at
  * the offsets of their member descriptors (bind_plan_move finds them; the types are checked
  * exactly, so the offsets hold), and a Motion's phases are packed into one bytes object
- * (unpack_phases makes the list of the Python path from it on first use): a plan makes four
- * objects (the Motion, its duration, its packed phases, plan_stop's end), not some forty. */
+ * (unpack_phases makes the list of the Python path from it on first use): a plan from a
+ * moving state makes three objects (the Motion, its duration, its packed phases; plan_stop
+ * its end too), not some forty. */
 static PyObject *plan_move_types[3]; /* MotionState, Motion, LiftLimits */
 static PyObject *plan_move_references[2]; /* _plan_move_python, _plan_stop_python */
 static PyObject *state_new_reference; /* MotionState's own __new__ (new_state's fallback) */
@@ -1951,7 +1952,7 @@ bind_plan_move(PyObject *module, PyObject *const *args, Py_ssize_t nargs)
     Py_RETURN_NONE;
 }
 
-/* MotionState.__new__ compiled (bind_plan_move installs it): MotionState itself and three
+/* MotionState.__new__ compiled (plan/move.py makes it that): MotionState itself and three
  * positional fields make the tuple in one allocation, the fields as given, as the
  * namedtuple's own __new__ (tuple.__new__ of a tuple of them) makes it in two; anything
  * else (keywords, another count, a subclass) calls that __new__: its result and errors. */
