@@ -1,5 +1,7 @@
 /* The four-jerk moves compiled (included by _quick_plan.c, whose helpers they use: Guard,
- * q_div, q_sqrt, py_min, py_max, Phase, new_motion, plan_journey).
+ * q_div, q_sqrt, py_min, py_max, Phase, MOTION_PHASES, slot_item, new_motion, plan_journey:
+ * the Motion made as the one-jerk plan makes it, its slots written in place, its phases
+ * packed).
  *
  * lift_kinematics.plan.four_jerk_moves is the reference: every function here is the twin of
  * the Python function it names, float operation by float operation in the Python's order
@@ -23,8 +25,6 @@ enum { FR_V, FR_A, FR_B, FR_J1, FR_J2, FR_J3, FR_J4, FR_UP, FR_DOWN, FRAME_SIZE 
 enum { SC_RISE, SC_FALL, SC_LIMIT, SC_K, SC_ROOT_K, SC_FLAT, SPEED_CHANGE_SIZE = 8 };
 /* Template's fields: max_velocity, up, down, ... (four_jerks.Template) */
 enum { TP_V, TP_UP, TP_DOWN, TEMPLATE_SIZE = 13 };
-/* Most phases of a four-jerk motion: the turn, the stop (4) and a journey (7). */
-#define FOUR_PHASES 12
 
 /* four_jerk_moves.Frame: down holds SpeedChange's first items, rise jerk to flat speed. */
 typedef struct {
@@ -323,14 +323,10 @@ four_limits(PyObject *limits, FourLimits *out)
         /* bind_plan_move was not called, or not LiftLimits */
         return 0;
     }
-    PyObject *template = PyObject_GetAttr(limits, limit_names[3]);
-    if (template == NULL) {
-        PyErr_Clear();
-        return 0;
-    }
-    Py_DECREF(template); /* the limits hold it */
-    if (!PyTuple_Check(template) || PyTuple_GET_SIZE(template) != TEMPLATE_SIZE) {
-        return 0; /* None: one jerk */
+    PyObject *template = slot_item(limits, limit_offsets[L_TEMPLATE]); /* the limits hold it */
+    if (template == NULL || !PyTuple_Check(template)
+            || PyTuple_GET_SIZE(template) != TEMPLATE_SIZE) {
+        return 0; /* None: one jerk (NULL: unset) */
     }
     PyObject *const *items = ((PyTupleObject *)template)->ob_item;
     PyObject *halves[2] = {items[TP_UP], items[TP_DOWN]};
@@ -628,11 +624,12 @@ four_rest_motion(PyObject *module, PyObject *state, PyObject *target, PyObject *
     int n = journey_phases(journey, fl, phases, 0);
     PyObject *motion = new_motion(state, target, limits,
                                   ((PyTupleObject *)journey)->ob_item[2], phases, n, NULL);
-    if (motion != NULL && PyObject_GenericSetAttr(motion, motion_slots[2], journey) < 0) {
-        Py_CLEAR(motion);
+    if (motion != NULL) { /* its journey, in the slot where new_motion put None */
+        Py_SETREF(*(PyObject **)((char *)motion + motion_offsets[M_JOURNEY]), journey);
+        return motion;
     }
     Py_DECREF(journey);
-    return motion;
+    return NULL;
 }
 
 /* move._four_jerk_move of a MotionState of finite floats (their sum finite: checked_fields
@@ -663,7 +660,7 @@ four_jerk_motion(PyObject *module, PyObject *state, PyObject *target, PyObject *
             return four_rest_motion(module, state, target, limits, &fl, goal - x[0]);
         }
     }
-    Phase phases[FOUR_PHASES];
+    Phase phases[MOTION_PHASES];
     double end;
     int n = four_plan(module, x[0], x[1], x[2], target != NULL, goal, limits, &fl, 0, phases,
                       &end);

@@ -50,19 +50,13 @@ def fixture_python_root(monkeypatch):
 
 
 def _outcome(plan, arguments, sampled=True):
-    """Return a Motion's bits (and, ``sampled``, its samples' and extent's), or its error."""
+    """Return a Motion's bits (``sampled``: all it answers too) and phase count, or its error."""
     try:
         motion = plan(*arguments)
     except (TypeError, ValueError) as error:
         return type(error), str(error)
-    result = [motion_bits(motion), motion._record[0] is arguments[0],
-              motion._record[2] is arguments[-1]]
-    if sampled:
-        times = np.concatenate((np.linspace(0.0, motion.duration, 9), motion.switch_times))
-        sample = motion.sample(times)
-        result.append(np.concatenate([sample.position, sample.velocity, sample.acceleration,
-                                      sample.jerk, motion.extent]).view(np.int64).tolist())
-    return result
+    return [motion_bits(motion, answers=sampled), motion.state is arguments[0],
+            motion.limits is arguments[-1], len(motion._phase_list())]
 
 
 def _state_thresholds(limits):
@@ -155,9 +149,19 @@ def test_four_jerk_plans_are_the_python_ones_to_the_bit(seed, python_root):
                 given = (state, target, limits)
                 expected = _outcome(move._plan_move_python, given, compared % 4 == 0)
                 assert _outcome(plan_move, given, compared % 4 == 0) == expected, given
-                kinds.add(len(expected[0][0]))  # the bits' count: the phases'
+                kinds.add(expected[3])  # the phase count
                 compared += 1
     assert compared > 10_000 and refused > 300 and len(kinds) > 8, (compared, refused, kinds)
+
+
+def test_a_plan_of_the_most_phases_is_the_python_one_to_the_bit(python_root):
+    """12 phases, the most (a turn, a stop of 4, a full-speed journey of 7), packed and back."""
+    limits = LiftLimits(2.5, 1.0, 2.0, jerk_start=2.5, jerk_end_accel=0.4, jerk_start_decel=3.0,
+                        jerk_stop=3.0, max_deceleration=0.8)
+    given = (MotionState(0.0, 0.00687774796225076, -0.508268726958867), 93.8308605636858, limits)
+    expected = _outcome(move._plan_move_python, given)
+    assert expected[3] == 12 and type(plan_move(*given)._phases) is bytes
+    assert _outcome(plan_move, given) == expected
 
 
 def _python_calls(plan, arguments):

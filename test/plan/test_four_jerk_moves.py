@@ -4,7 +4,6 @@ From rest, plan_move is plan_journey's four-jerk journey: the same phases and sw
 exactly, each phase with its own jerk (docs/four_jerks.md, "From a moving state").
 """
 
-import math
 from pathlib import Path
 
 import numpy as np
@@ -16,6 +15,7 @@ from lift_kinematics.plan import four_jerk_moves
 from lift_kinematics.plan.floors import SHAFT_SLACK_M
 from support.four_jerk_cases import target_thresholds, turn_acceleration
 from support.four_jerk_move_reference import brute_force_time, check
+from support.motion_bits import steps as _steps
 from support.motion_cases import refined_extremes
 
 GEFRAN = LiftLimits(1.6, 0.6, 1.4, jerk_start=0.5, jerk_end_accel=1.4, jerk_start_decel=1.4,
@@ -92,13 +92,6 @@ def _states(rng, limits, count):
         sign = float(rng.choice([-1.0, 1.0]))
         states.append(MotionState(float(rng.uniform(-20.0, 20.0)), sign * v0, sign * a0))
     return states
-
-
-def _steps(x, count):
-    """``x`` moved by ``count`` float steps."""
-    for _ in range(abs(count)):
-        x = math.nextafter(x, math.copysign(math.inf, count))
-    return x
 
 
 def _assert_kept(motion, target, limits, context):

@@ -12,6 +12,7 @@ plan_stop for bad input are the Python path's, and a fuzz of the C entry points 
 and adversarial arguments checks they never crash and return or raise what the references do.
 """
 
+import inspect
 import itertools
 import math
 import subprocess
@@ -119,7 +120,7 @@ def _arguments(state, target, limits):
 @pytest.mark.parametrize('seed', range(3))
 def test_compiled_move_and_stop_phases_are_the_python_ones_to_the_bit(seed):
     compared, kinds = 0, set()
-    for state, target, limits in _cases(300 + seed, 3, 20):
+    for index, (state, target, limits) in enumerate(_cases(300 + seed, 3, 20)):
         arguments = _arguments(state, target, limits)
         expected = move._move_phases_python(*arguments)
         got = MOVE(*arguments)
@@ -130,23 +131,16 @@ def test_compiled_move_and_stop_phases_are_the_python_ones_to_the_bit(seed):
                                             (state, target, limits)),
                                            (plan_stop, move._plan_stop_python, (state, limits))):
             motion = compiled(*given)
-            assert motion._record[0] is state and motion._record[2] is limits
+            assert motion.state is state and motion.limits is limits
             assert motion._arrays is None and motion._extent is None
-            assert _motion_bits(motion) == _motion_bits(reference(*given)), given
+            answers = index % 8 == 0  # what a Motion answers is computed from what it holds
+            assert _motion_bits(motion, answers) == _motion_bits(reference(*given),
+                                                                 answers), given
         stop_arguments = arguments[1:3] + arguments[4:]
         assert _bits(STOP(*stop_arguments)) == _bits(move._stop_phases_python(
             *stop_arguments)), stop_arguments
         compared += 1
     assert compared > 5_000 and len(kinds) >= 8, (compared, len(kinds))
-
-
-def _journey_bits(motion):
-    """Return a Motion's bits and, from rest, its Journey's fields as bits (else None)."""
-    journey = motion.journey
-    fields = None if journey is None else (
-        type(journey), journey.condition,
-        _bits([x for x in journey if type(x) is float]), journey.limits)
-    return _motion_bits(motion), fields
 
 
 @pytest.mark.parametrize('seed', range(2))
@@ -171,12 +165,15 @@ def test_compiled_plans_from_rest_are_the_python_ones_to_the_bit(seed):
                 outcomes = []
                 for plan in (plan_move, move._plan_move_python):
                     try:
-                        outcomes.append(_journey_bits(plan(state, target, limits)))
+                        motion = plan(state, target, limits)
                     except ValueError as error:  # a journey too long for float64
                         outcomes.append(str(error))
+                        continue
+                    with np.errstate(over='ignore', invalid='ignore'):  # samples of 1e300 m
+                        outcomes.append(_motion_bits(motion))
                 assert outcomes[0] == outcomes[1], (state, target, limits)
                 if type(outcomes[0]) is tuple:
-                    conditions.add(outcomes[0][1][1])
+                    conditions.add(outcomes[0][1][0])
     assert conditions == {'A', 'B', 'C'}
 
 
@@ -215,6 +212,8 @@ def test_the_planner_and_arrival_times_use_the_compiled_core():
     assert lift_kinematics.plan.arrival.solve_piece is SOLVE
     assert move._move_phases is MOVE and move._stop_phases is STOP
     assert move._solve_piece_python.__name__ == 'solve_piece'
+    assert MotionState.__new__ is _compiled('new_state')
+    assert move._new_state_python.__qualname__ == 'MotionState.__new__'
 
 
 @pytest.mark.parametrize('bad', [math.nan, math.inf, -math.inf, '1', None, [1.0], 10 ** 400])
@@ -420,6 +419,61 @@ def test_fuzz_the_compiled_plan_move_and_plan_stop():
     assert raised > 1_000 and returned > 1_000, (raised, returned)
 
 
+def test_fuzz_unpack_phases():
+    """Packed phases (6 doubles each, up to 12: four jerks') unpack to their numbers, to the bit.
+
+    Anything else is refused by name, never a crash.
+    """
+    unpack = _compiled('unpack_phases')
+    rng = np.random.default_rng(11)
+    for trial in range(6000):
+        count = int(rng.integers(0, 13))
+        fields = rng.choice(SPECIAL[:-6] + [math.nan], (count, 6)) if trial % 2 else (
+            rng.integers(-2 ** 63, 2 ** 63, (count, 6), dtype=np.int64).view(np.float64))
+        phases = unpack(fields.astype(np.float64).tobytes())
+        assert len(phases) == count
+        for phase, row in zip(phases, fields.tolist()):
+            length, jerk, start, forward, has_exact, exact = row
+            assert type(phase) is tuple and phase[3] is (forward != 0.0)
+            assert _bits([phase[:3], phase[4]]) == _bits([
+                (length, jerk, start), exact if has_exact != 0.0 else None])
+    for bad in [b'x', bytes(47), bytes(49), bytes(48 * 13), bytearray(48), memoryview(bytes(48)),
+                None, 1.0, [0.0] * 6, 'phases']:
+        with pytest.raises((TypeError, ValueError), match='unpack_phases'):
+            unpack(bad)
+
+
+def test_fuzz_the_compiled_motion_state_new():
+    """MotionState(...) compiled: its own __new__'s result or error, field by field."""
+    class Subclass(MotionState):
+        """A subclass: made by the namedtuple's __new__."""
+
+    rng = np.random.default_rng(13)
+    made = raised = 0
+    for trial in range(6000):
+        cls = MotionState if trial % 10 else [Subclass, tuple, LiftLimits, 1.0][trial // 10 % 4]
+        fields = _fuzz_arguments(rng, int(rng.integers(0, 5)) if trial % 7 == 0 else 3, False)
+        names = ['position', 'velocity', 'acceleration', 'jerk'][:len(fields)]
+        keywords = dict(zip(names, fields)) if trial % 11 == 0 else {}
+        given = () if keywords else fields
+        outcomes = []
+        for new in (MotionState.__new__, move._new_state_python):
+            try:
+                state = new(cls, *given, **keywords)
+            except TypeError as error:
+                outcomes.append(str(error))
+            else:
+                outcomes.append((type(state), [id(x) for x in state]))
+        assert outcomes[0] == outcomes[1], (cls, given, keywords)
+        made += type(outcomes[0]) is tuple
+        raised += type(outcomes[0]) is str
+    assert made > 4000 and raised > 100, (made, raised)
+    state = MotionState(1.0, 2.0, 3.0)
+    assert type(state) is MotionState and tuple(state) == (1.0, 2.0, 3.0)
+    assert str(inspect.signature(MotionState)) == ('(position: float, velocity: float, '
+                                                   'acceleration: float)')
+
+
 LIMITS = [LiftLimits(2.5, 1.0, 2.0), LiftLimits(2.5, 1.0, 2.0, jerk_start=1.5, jerk_stop=3.0)]
 UNBUILT = '''
 import sys
@@ -431,6 +485,7 @@ assert move.plan_move is move._plan_move_python and move.plan_stop is move._plan
 from lift_kinematics.plan import four_jerk_moves
 assert four_jerk_moves._member_root is four_jerk_moves._member_root_python
 assert move.solve_piece is move._solve_piece_python
+assert MotionState.__new__ is move._new_state_python
 import itertools
 LIMITS = [LiftLimits(2.5, 1.0, 2.0), LiftLimits(2.5, 1.0, 2.0, jerk_start=1.5, jerk_stop=3.0)]
 for (p, v, a, target), limits in itertools.product(CASES, LIMITS):

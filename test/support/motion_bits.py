@@ -8,6 +8,7 @@ import math
 
 import numpy as np
 
+from lift_kinematics import LiftLimits, MotionState
 from lift_kinematics.plan import move
 
 
@@ -43,11 +44,32 @@ def bits(value):
     return np.array(flat, dtype=np.float64).view(np.int64).tolist()
 
 
-def motion_bits(motion):
-    """Return what a Motion holds (but its state and limits) as int64 bit patterns."""
-    _, end, _, condition, duration = motion._record
-    assert type(motion) is move.Motion and condition is None or type(condition) is str
-    boundaries = motion._boundaries  # from rest, the journey
-    if not isinstance(boundaries, list):
-        boundaries = boundaries.switch_times.tolist()
-    return bits([end, duration, motion._phases, boundaries]), condition
+def motion_bits(motion, answers=True):
+    """Return all a Motion holds and answers as int64 bit patterns (its condition a string).
+
+    What it holds: its state, end, duration, phases (the compiled path's unpacked) and
+    journey (from rest: its type, condition, floats and limits). With ``answers``, what it
+    answers too: switch times, extent, repr, ``sample`` at every phase boundary and a float
+    step either side, midway between them, before and after the motion, ``stream_values``
+    there and ``state_at`` midway through the first phase.
+    """
+    assert type(motion) is move.Motion
+    condition = motion.condition
+    assert condition is None or type(condition) is str
+    assert type(motion.state) is MotionState and type(motion.limits) is LiftLimits
+    journey = motion.journey
+    held = (condition, None if journey is None else (
+        type(journey), journey.condition, journey.limits,
+        bits([x for x in journey if type(x) is float])))
+    values = [*motion.state, motion.end_position, motion.duration, motion._phase_list()]
+    if answers:
+        switch_times = motion.switch_times.tolist()
+        starts = [0.0] + switch_times[:-1]
+        times = [-1.0, -0.0, motion.duration + 1.0] + [
+            0.5 * (start + end) for start, end in zip(starts, switch_times)]
+        times += [steps(t, n) for t in switch_times for n in (-1, 0, 1)]
+        times = np.array([t for t in times if math.isfinite(t)])
+        values += [switch_times, motion.extent, motion.sample(times), motion.stream_values(times),
+                   motion.state_at(0.5 * switch_times[0] if switch_times else 0.0)]
+        held += (repr(motion),)
+    return bits(values), held
