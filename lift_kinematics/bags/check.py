@@ -58,7 +58,7 @@ from lift_kinematics.bags.floor_table import FloorTable
 from lift_kinematics.bags.read import (
     num as _num, out_of_tolerance as _bad, read_bag, Report, time_ns as _ns)
 from lift_kinematics.bags.reference import NodeReference, RunReference
-from lift_kinematics.bags.ticks import medians, NEIGHBOURS
+from lift_kinematics.bags.ticks import medians, missing_ticks, NEIGHBOURS, tick_periods
 from lift_kinematics.bags.typestore import BagError
 from lift_kinematics.plan.motion import CarMotion
 from lift_kinematics.plan.move import MotionState
@@ -529,6 +529,29 @@ def _check_timing(stream, restarts, max_gap, report):
                 f'{np.median(latency) * 1e3:.3f} ms, max {np.max(latency) * 1e3:.3f} ms')
 
 
+def _say_missing(stream, restarts, lost, report):
+    """Say how many ticks the stamps lack, and how many of them the recorder lost.
+
+    ``lost``: the ticks whose value or joint state the bag holds without their set-point
+    (the recorder lost those). The others have no message on any topic: the node's timer
+    skipped them (a tick late by more than a period skips the ticks it missed: a loaded
+    node's own loss), or the recorder lost every topic's message of them (which a bag of
+    the lift's host, where none is lost, tells apart).
+    """
+    bounds = list(zip([0] + list(restarts), list(restarts) + [stream.stamp_ns.size]))
+    missing = sum(missing_ticks(stream.stamp_ns[first:end]) for first, end in bounds)
+    if not missing:
+        return
+    periods = np.concatenate([tick_periods(stream.stamp_ns[first:end])
+                              for first, end in bounds])
+    report.info(f'  {stream.topic}: the stamps lack about {missing} tick(s) between set-points '
+                f'(period {np.median(periods) * 1e-6:.3f} ms, the median of the steps per tick): '
+                f'{min(lost, missing)} lost by the recorder (their value or joint state is in '
+                f'the bag), {max(missing - lost, 0)} with no message on any topic (skipped by '
+                "the node's timer, late by more than a period: a loaded node's own loss; or "
+                'lost on every topic)')
+
+
 def _check_stream(stream, journeys, options, report, state_stamps):
     """Check the set-points of one node.
 
@@ -647,6 +670,7 @@ def _check_node(node, topics, measured, options, report):
             lost_ticks.append(check_velocity_topic(
                 stream, topic, command_values(topic, report), restarts, references,
                 options.tolerance, report, final_zero=True))
+        _say_missing(stream, restarts, max(lost_ticks), report)
         report.account(stream.topic, exact=checked + resting,
                        unchecked=stream.journey_id.size - checked - resting,
                        lost=max(lost_ticks), why=(

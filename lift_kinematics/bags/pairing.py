@@ -81,11 +81,14 @@ class Slots:
     ticks lost after it (the last block: after the last set-point). A set-point's slot
     takes its velocity. The i-th tick lost after set-point b lies in (s_b + (i - 1) T,
     s_b + (i + 1) T] (T the stream's period: a tick is late by less than one), before the next
-    set-point, and is logged no earlier than set-point b plus (i - 1) T at the stream's least
-    log rate (:class:`Points`); it takes a velocity the reference takes there: between the
-    set-points' where its window is the whole gap (the reference is continuous), never
-    further from set-point b's than the acceleration allows, and within the reference's
-    exact span there (computed for the slots that need it only).
+    set-point (not so after a tick the node's timer skipped, which delays the ones after
+    it; so wide a window let a value off by 0.5 m/s pass as a lost tick's: not taken), and
+    is logged no earlier than
+    set-point b plus (i - 1) T at the stream's least log rate (:class:`Points`); it takes a
+    velocity the reference takes there: between the set-points' where its window is the
+    whole gap (the reference is continuous), never further from set-point b's than the
+    acceleration allows, and within the reference's exact span there (computed for the
+    slots that need it only).
     """
 
     def __init__(self, points, room, counts, span, tolerance):

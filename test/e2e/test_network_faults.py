@@ -70,7 +70,6 @@ DOOR_OPEN_RMF = 2  # rmf_lift_msgs/LiftState.DOOR_OPEN
 BAG_LOSS = 20  # % of the datagrams lost while bags are recorded on both hosts
 HOSTS = ('lift', 'far')
 BAG_STREAMS = ('reference', 'reference_velocity', 'velocity_command')
-PACED = 1.05  # the node keeps its pace: the median step of its stream within 5 % of its period
 
 
 def start_node(network, tmp_path, name='lift', **params):
@@ -434,19 +433,13 @@ def test_bags_on_both_hosts(network, lift, tmp_path, capsys):
         assert recording.stop() == 0, recording.output_text()
     assert_succeeded_at(there, CUT_FLOOR)
     checked = {role: check_report(recording.output) for role, recording in recordings.items()}
-    result, text = checked['lift']
-    assert not result.problems, f'lift host bag:\n{text}'
-    # check-bag takes the stream's period from its stamps (the median step, bags/ticks.py):
-    # a node so loaded that its timer skips ticks streams slower, and a far bag's lost
-    # set-points then seem to leave no room for a tick (docs/bags.md). The lift host's bag
-    # tells the node's own pace.
+    for role, (result, text) in checked.items():
+        assert not result.problems, f'{role} host bag:\n{text}'
+    # The node's own pace, from the lift host's bag: a loaded node's timer skips ticks (its
+    # own loss, which check-bag counts as ticks with no message on any topic: docs/bags.md).
+    own = checked['lift'][1]
     step_ms = float(re.search(r'stream by header stamps: .*?median step ([\d.]+) ms',
-                              text).group(1))
-    period_ms = 1e3 / CONFIG_VALUES['publish_rate']
-    paced = step_ms <= PACED * period_ms
-    result, text = checked['far']
-    if paced:
-        assert not result.problems, f'far host bag:\n{text}'
+                              own).group(1))
     figures = {role: {topic: (int(re.search(r'; lost: (\d+)', account_line(text, topic))
                                   .group(1)), ordered(text, topic)) for topic in BAG_STREAMS}
                for role, (_, text) in checked.items()}
@@ -456,9 +449,10 @@ def test_bags_on_both_hosts(network, lift, tmp_path, capsys):
                           f' ({order} paired by order only)' if order else '')
                           for topic, (lost, order) in counts.items())
                       for role, counts in figures.items())
-    pace = '' if paced else " (its timer skipped ticks: the far bag's verdict not asserted)"
+    lacks = [line.strip().removeprefix(f'{NODE}/reference: ') for line in own.splitlines()
+             if 'the stamps lack about' in line]
     report(capsys, f"bags under {BAG_LOSS} % loss: {hosts}; the node's median step "
-           f'{step_ms:.3f} ms{pace}')
+           f"{step_ms:.3f} ms; the lift host's bag: {lacks[0] if lacks else 'no tick lacking'}")
 
 
 def account_line(text, topic):

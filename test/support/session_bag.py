@@ -23,6 +23,7 @@ pass it, and every change the mutation tests make is a change of what the node w
 """
 
 import functools
+import random
 
 from lift_kinematics.car.announcement import KIND_CODES
 from lift_kinematics.car.controller import CarController, Listener
@@ -60,6 +61,14 @@ STALLS = ((1.04023, 0.045), (4.21, 0.015), (7.76023, 0.085), (10.31, 0.025),
           (13.52023, 0.045))
 # The recorder's subscriptions, in the order it creates them (lift_kinematics.bags.record).
 SUBSCRIPTION_ORDER = tuple(f'{NODE}/{kind}' for kind in topics.TOPIC_TYPES)
+# A recorder on another host under loss (network_delivery): the streams it takes apart.
+STREAMS = ('reference', 'reference_velocity', 'velocity_command', 'joint_states')
+HISTORY = 10  # the node's writer history of each stream (REFERENCE_QOS)
+LOSS = 0.04  # share of a topic's messages whose datagram is lost
+# s: how long a repair takes (uniform): the 25 Hz session's history holds 0.4 s, so the
+# longer repairs lose messages for good, and the gaps they leave stay shorter than check-bag's
+# --max-gap (0.5 s beyond the period; a longer one fails as a gap, "set-points missing").
+REPAIR_S = (0.3, 0.85)
 _MOTION_STATES = {0: 0, 1: 1, -1: 2}  # CarStatus.direction -> CarState.motion_state
 _DOOR_CODES = {CLOSED: 0, OPENING: 1, OPEN: 2, CLOSING: 3}
 
@@ -156,25 +165,38 @@ class NodeMessages(Listener):
 class Session:
     """The controller of a car of the shipped building, its clock and the node's messages."""
 
-    def __init__(self, ratings=RATINGS):
+    def __init__(self, ratings=RATINGS, timer=None):
+        """:param timer: a :class:`LoadedTimer`, or None: every tick at its grid instant."""
         self.now = START_NS
         self.messages = NodeMessages(lambda: self.now)
         self.car = Car(CONFIG_BUILDING, ratings, 0.0,
                        door=Door(DOOR_OPEN_S, DOOR_CLOSE_S, START_NS))
         self.controller = CarController(self.car, lambda: self.now, self.messages, 0.01,
                                         100_000)
-        self.tick_ns = START_NS
+        self.tick_ns = START_NS  # the grid instant of the next tick
+        self.timer = timer
+        self.fired_ns = 0  # the clock at the latest tick that fired
 
     def tick(self, count=1):
-        """Run ``count`` ticks of the stream (the clock at each tick's instant)."""
+        """Run ``count`` ticks of the stream (the clock at each tick's instant).
+
+        With a :class:`LoadedTimer`, each grid instant's tick comes late or is skipped.
+        """
         for _ in range(count):
-            self.now = self.tick_ns
-            self.controller.tick()
+            late_ns = 0 if self.timer is None else self.timer.lateness_ns()
+            if late_ns is not None:
+                self.now = self.fired_ns = self.tick_ns + late_ns
+                self.controller.tick()
             self.tick_ns += TICK_NS
 
     def at(self, offset_ns):
-        """Set the clock ``offset_ns`` after the latest tick: a request between two ticks."""
-        self.now = self.tick_ns - TICK_NS + offset_ns
+        """Set the clock ``offset_ns`` after the latest tick: a request between two ticks.
+
+        After a late tick, ``offset_ns`` (< TICK_NS) is scaled into what remains of its period,
+        so that the request still comes before the next tick.
+        """
+        base = max(self.fired_ns, self.tick_ns - TICK_NS)
+        self.now = base + offset_ns * (self.tick_ns - base) // TICK_NS
 
     def until(self, done, then=0):
         """Tick until ``done()`` holds at a tick, then ``then`` ticks more."""
@@ -194,6 +216,37 @@ class Session:
 
     def speed(self):
         return abs(self.car.reference(self.now).velocity)
+
+
+class LoadedTimer:
+    """The stream's timer on a loaded node: on its grid, each tick late or skipped (seeded).
+
+    rcl's timer keeps its next call on the grid of its period; a tick whose callback runs
+    more than a period late skips the grid instants it missed (seen: a node under three CPU
+    burners on two cores streamed at 75 Hz of its 100 Hz). Here each grid instant's tick
+    is skipped with probability ``skip``, else comes late by up to ``late`` periods
+    (uniform).
+    """
+
+    def __init__(self, seed, skip, late):
+        self._random = random.Random(seed)
+        self.skip, self.late = skip, late
+        self.fired = []  # per grid instant so far, whether its tick fired
+
+    def lateness_ns(self):
+        """Return how late the next grid instant's tick comes (ns), None if it is skipped."""
+        self.fired.append(self._random.random() >= self.skip)
+        return round(self._random.random() * self.late * TICK_NS) if self.fired[-1] else None
+
+
+def skipped_ticks(timer):
+    """Return how many ticks the session's :class:`LoadedTimer` ``(seed, skip, late)`` skipped.
+
+    Only those between its first and its last tick that fired (a bag shows no other).
+    """
+    fired = _session(RATINGS, timer).timer.fired
+    first, last = fired.index(True), len(fired) - 1 - fired[::-1].index(True)
+    return fired[first:last + 1].count(False)
 
 
 def _run(session):
@@ -236,7 +289,7 @@ def _run(session):
     s.at(8_000_000)
     c.plan_journey(-1.0, start=True)  # 9 JOURNEY, from where the stop left the car
     s.until(s.resting, 10)
-    s.now = s.tick_ns - TICK_NS + 3_000_000  # the node shuts down
+    s.at(3_000_000)  # the node shuts down
     s.messages.command(0.0)
 
 
@@ -269,6 +322,48 @@ def log_times(published):
     return logged
 
 
+def network_delivery(records, seed):
+    """Return ``records`` as a recorder on another host logs them under loss, and the lost.
+
+    Each stream topic (``~/reference``, ``~/reference_velocity``, ``~/velocity_command``,
+    ``~/joint_states``) is a reliable DDS writer with a history of :data:`HISTORY` of its own,
+    so a lost datagram (a share :data:`LOSS` of each topic's) stalls that topic alone until its
+    repair (:data:`REPAIR_S`), the messages published meanwhile then come at once, and those
+    pushed out of the writer's history before the repair are lost for good. Every topic keeps
+    its order.
+
+    :return: (the records logged, in log-time order; the records lost)
+    """
+    rng = random.Random(seed)
+    out, lost = [], []
+    for kind in STREAMS:
+        indices = [i for i, record in enumerate(records) if _kind(record) == kind]
+        stall_end, queued = -1, []
+        for i in indices:
+            record = records[i]
+            if record.log_ns >= stall_end:
+                out += [records[j].at(stall_end) for j in queued[-HISTORY:]]
+                lost += queued[:-HISTORY]
+                queued = []
+                if rng.random() < LOSS:  # this datagram is lost: the topic stalls
+                    stall_end = record.log_ns + round(rng.uniform(*REPAIR_S) * 1e9)
+                    queued.append(i)
+                    continue
+                out.append(record)
+            else:
+                queued.append(i)
+        out += [records[j].at(stall_end) for j in queued[-HISTORY:]]
+        lost += queued[:-HISTORY]
+    taken = {id(r) for r in out}
+    rest = [r for r in records if _kind(r) not in STREAMS]
+    assert not taken & {id(r) for r in rest}
+    return sorted(out + rest, key=lambda r: r.log_ns), [records[i] for i in lost]
+
+
+def _kind(record):
+    return record.topic.rsplit('/', 1)[1]
+
+
 def four_jerks_move():
     """Whether the library plans four jerks from a moving state (plan_stop), as the car needs.
 
@@ -287,18 +382,20 @@ WAITS_FOR_JMOVE = ('the library plans four jerks rest to rest only: plan_stop an
 
 
 @functools.lru_cache(maxsize=None)
-def _session(ratings):
-    session = Session(ratings)
+def _session(ratings, timer=None):
+    session = Session(ratings, None if timer is None else LoadedTimer(*timer))
     _run(session)
     return session
 
 
-def session_records(ratings=RATINGS):
+def session_records(ratings=RATINGS, timer=None):
     """Return the session's records (:class:`~support.bag_records.Record`) in log-time order.
 
     :param ratings: the car's (:data:`FOUR_JERK_RATINGS`: the session with four jerks)
+    :param timer: None, or (seed, skip, late): the session of a loaded node
+        (:class:`LoadedTimer`)
     """
-    published = _session(ratings).messages.published
+    published = _session(ratings, timer).messages.published
     records = [Record(topic, msgtype, log_ns, message)
                for (_, topic, msgtype, message), log_ns in zip(published, log_times(published))]
     return sorted(records, key=lambda r: r.log_ns)
