@@ -1,7 +1,7 @@
 """Benchmark: the lift node across two hosts under packet loss and partitions (as root).
 
     python bench/bench_network.py [--loss 0 5 20 50] [--cuts 2 10] [--calls 20] [--domain 190]
-                                  [--rss-minutes 0] [--rss-loss 20]
+                                  [--scenarios sim-cut bags] [--rss-minutes 0] [--rss-loss 20]
 
 Two hosts are private network namespaces joined by a veth pair (``test/support/hosts.py``,
 Fast DDS on UDPv4, discovery over the subnet); the lift node runs on one, the clients of
@@ -13,7 +13,12 @@ sending to the result; and the ``~/reference`` stream as received on the far hos
 missing from the writer's sequence numbers (between the first and last received). For each
 partition length: one goal to 5 (18.5 m, 10.4 s) cut 1 s after its acceptance and again
 over its end (once if the first reaches so far: ``goal_cuts``): the result's delay, the
-``get_result`` asks, when feedback resumed. With ``--rss-minutes M`` (> 0): a lossy run of M
+``get_result`` asks, when feedback resumed. Then (``--scenarios``) the two scenarios of
+``test/support/net_scenarios.py`` the tests assert: ``sim-cut``, the MuJoCo simulator's host
+cut off for 5 s while the car moves (the fault, the stop, the heal's re-home, the next
+goal's levelling), and ``bags``, a goal under 20 % loss recorded on both hosts and checked
+by check-bag (each host's verdict and losses per stream, the ticks the lift host's bag
+lacks). With ``--rss-minutes M`` (> 0): a lossy run of M
 minutes under ``--rss-loss`` %, rounds of 20 plan calls and two goals (G to 5 and back) from
 the far host, the node's resident set size (``VmRSS`` of /proc) sampled every 10 s: printed
 after the first round, every minute and at the end, with the growth after the first round
@@ -31,11 +36,10 @@ import time
 import numpy as np
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1] / 'test'))
-from support.constants import CONFIG  # noqa: E402 - the tests' helpers
-from support.hosts import goal_cuts, Network, unavailable  # noqa: E402
-from support.nodes import LiftNodeProcess  # noqa: E402
+from support.hosts import goal_cuts, Network, unavailable  # noqa: E402 - the tests' helpers
+from support.net_scenarios import (  # noqa: E402
+    BAG_LOSS, bags_on_both_hosts, NODE, simulator_cut_off, start_node)
 
-NODE = '/bank/lift'
 RETRY = ('--timeout', 3.0, '--tries', 6)
 RSS_EVERY_S = 10.0  # s between samples of the node's resident set size
 
@@ -46,12 +50,6 @@ def rss_kb(pid):
         if line.startswith('VmRSS:'):
             return int(line.split()[1])
     raise RuntimeError(f'no VmRSS for process {pid}')
-
-
-def start_node(network, log_dir):
-    """Start the lift node (shipped config) on the lift host."""
-    return LiftNodeProcess('lift', '/bank', {}, network['lift'].env['ROS_DOMAIN_ID'], log_dir,
-                           config=CONFIG, command_prefix=network['lift'].command([]))
 
 
 def percentiles_ms(values):
@@ -114,6 +112,25 @@ def cut_run(domain, cut_s, log_dir):
           f'first heal', flush=True)
 
 
+def sim_cut_run(domain, log_dir):
+    """Cut the simulator's host off while the car moves (test_simulator_cut_off); print a row."""
+    with Network(domain) as network:
+        run = simulator_cut_off(network, Path(log_dir))
+    exits = ', '.join(f'{name} exit {stopped.returncode}' for name, stopped in run.stopped)
+    print(f'sim cut | {run.summary()} | {exits}', flush=True)
+
+
+def bags_run(domain, log_dir):
+    """Record bags on both hosts under loss, check them (test_bags_on_both_hosts); a row."""
+    with Network(domain) as network:
+        node = start_node(network, Path(log_dir))
+        run = bags_on_both_hosts(network, Path(log_dir))
+        node.stop()
+    result = run.goal.get('result') or {}
+    print(f'bags {BAG_LOSS} % | goal {result.get("success")} at {result.get("floor")} | '
+          f'{run.summary()}', flush=True)
+
+
 def rss_run(domain, minutes, percent, log_dir):
     """Run rounds of plan calls and goals for ``minutes`` under loss; print the node's RSS."""
     with Network(domain) as network:
@@ -162,6 +179,9 @@ def main():
     parser.add_argument('--cuts', type=float, nargs='*', default=[2.0, 10.0])
     parser.add_argument('--calls', type=int, default=20)
     parser.add_argument('--domain', type=int, default=190)
+    parser.add_argument('--scenarios', nargs='*', default=['sim-cut', 'bags'],
+                        choices=['sim-cut', 'bags'],
+                        help='after the cuts: the simulator cut off, the bags on both hosts')
     parser.add_argument('--rss-minutes', type=float, default=0.0,
                         help='> 0: only the lossy run measuring the node\'s RSS')
     parser.add_argument('--rss-loss', type=int, default=20)
@@ -177,6 +197,10 @@ def main():
             loss_run(args.domain, percent, args.calls, log_dir)
         for cut_s in args.cuts:
             cut_run(args.domain, cut_s, log_dir)
+        if 'sim-cut' in args.scenarios:
+            sim_cut_run(args.domain, log_dir)
+        if 'bags' in args.scenarios:
+            bags_run(args.domain, log_dir)
 
 
 if __name__ == '__main__':

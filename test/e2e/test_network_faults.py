@@ -22,40 +22,29 @@ Needs root, ``ip``, ``unshare`` and ``nft``: otherwise every test is skipped say
 """
 
 import os
-import re
 import signal
 import time
 
 from lift_kinematics.car.controller import CAR_STATE_CHECK_NS
 from lift_kinematics.plan.journey import plan_journey
-from lift_kinematics.plan.move import MotionState, plan_stop
 import numpy as np
 import pytest
-from support.bags import check_report, Recording
-from support.constants import CONFIG, CONFIG_VALUES, NS, PAPER_LIMITS
+from support.constants import CONFIG_VALUES, NS, PAPER_LIMITS
 from support.hosts import goal_cuts, leftovers, Network, unavailable
-from support.nodes import LiftNodeProcess, report
-from support.sim_process import SimProcess
+from support.net_scenarios import (
+    BAG_LOSS, bags_on_both_hosts, CUT_FLOOR, FLOOR_HEIGHT, NODE, RETRY_TIMEOUT_S,
+    simulator_cut_off, START, start_node)
+from support.nodes import report
 
 UNAVAILABLE = unavailable()
 pytestmark = pytest.mark.skipif(bool(UNAVAILABLE), reason=UNAVAILABLE or 'available')
 LONG = pytest.mark.skipif(not os.environ.get('LIFT_NETWORK_LONG'),
                           reason='long network fault: set LIFT_NETWORK_LONG=1 '
                                  '(or run bench/bench_network.py)')
-NODE = '/bank/lift'
-FLOOR_HEIGHT = dict(zip(CONFIG_VALUES['floor_names'], CONFIG_VALUES['floor_heights']))
-START = FLOOR_HEIGHT[CONFIG_VALUES['initial_floor']]
-RETRY_TIMEOUT_S = 3.0  # docs/node.md's retry rule: no answer in 3 s, send again ...
-TRIES = 6  # ... up to 6 sends
+TRIES = 6  # docs/node.md's retry rule (RETRY_TIMEOUT_S): up to 6 sends
 CALLS = 5
 UNKNOWN, SUCCEEDED, ABORTED = 0, 4, 6  # action_msgs/GoalStatus
 CAR_CUT_S = 2.0  # s an RMF fleet's host is cut off
-# s the simulator's host is cut off: longer than the rest of the journey to CUT_FLOOR (at
-# most 4.2 s from its 2 s) and than the fault (0.5 s) and the stop (at most 3.5 s) together.
-SIM_CUT_S = 5.0
-CUT_FLOOR = '2'  # 8 m from the initial floor: the paper's journey, 6.2 s
-MEASURED = '/joint_states'  # the simulator's, in the root namespace
-SIM_TRAJECTORY = 'lift_kinematics/joint_trajectory'  # lift_sim_node's, before the remap
 # s: what may pass, beyond measurement_timeout and the node's check period, between the last
 # joint state heard on the lift's host and the fault there (two processes on a busy machine).
 SCHEDULING_S = 0.25
@@ -67,16 +56,6 @@ ROBOT_A, ROBOT_B = 'tinyRobot/tinyRobot1', 'deliveryRobot/deliveryRobot1'  # RMF
 STOPPED, DOOR_CLOSED = 0, 0  # lift_kinematics_interfaces/CarState's
 RESTART_LOSS = 20  # % of the datagrams lost while a node is killed and restarted
 DOOR_OPEN_RMF = 2  # rmf_lift_msgs/LiftState.DOOR_OPEN
-BAG_LOSS = 20  # % of the datagrams lost while bags are recorded on both hosts
-HOSTS = ('lift', 'far')
-BAG_STREAMS = ('reference', 'reference_velocity', 'velocity_command')
-
-
-def start_node(network, tmp_path, name='lift', **params):
-    """Start the lift node in the lift host (its clients wait for it themselves)."""
-    return LiftNodeProcess(name, '/bank', params, network['lift'].env['ROS_DOMAIN_ID'],
-                           tmp_path, config=CONFIG,
-                           command_prefix=network['lift'].command([]))
 
 
 @pytest.fixture
@@ -177,14 +156,6 @@ def test_goal_through_partitions(ros_domain_id, tmp_path, capsys, cut_s, discove
     assert leftovers(network.tag) == []
 
 
-def start_far_sim(network, tmp_path):
-    """Start lift_sim_node on the far host, on the wall clock, following the lift node."""
-    return SimProcess('lift_sim', {'wall_clock': True, 'initial_position': START},
-                      network['far'].env['ROS_DOMAIN_ID'], tmp_path,
-                      extra_args=['-r', f'{SIM_TRAJECTORY}:={NODE}/joint_trajectory'],
-                      command_prefix=network['far'].command([]))
-
-
 def test_simulator_cut_off(network, tmp_path, capsys):
     """The MuJoCo car's host cut off mid-journey: fault, shortest stop, re-home, next goal.
 
@@ -198,55 +169,23 @@ def test_simulator_cut_off(network, tmp_path, capsys):
     """
     timeout_s = CONFIG_VALUES['measurement_timeout']
     tolerance = CONFIG_VALUES['levelling_tolerance']
-    sim = start_far_sim(network, tmp_path)
-    node = start_node(network, tmp_path, measured_joint_states=MEASURED)
-    observer = network['lift'].client('observe', NODE, '--topic', MEASURED, '--duration',
-                                      60.0)
-    observer.wait_event('ready')
-    # The node may not have heard the far simulator yet (it starts MuJoCo, then DDS
-    # discovers it): such a goal is aborted at once, and sent again as a client should.
-    first = network['lift'].client('goal', NODE, '--floors', CUT_FLOOR, '--timeout',
-                                   RETRY_TIMEOUT_S, '--result-timeout', 30.0,
-                                   '--unmeasured-tries', 60)
-    moving = first.wait_event('moving')
-    accepted = float([when for word, when in first.events if word == 'accepted'][-1])
-    # The observer must have heard the far simulator before the cut (across hosts, under
-    # load, its discovery took longer than the 2 s after acceptance once in CI).
-    observer.wait_event('heard', timeout=30.0)
-    time.sleep(max(accepted + 2.0 - time.monotonic(), 0))
-    network.partition()
-    cut = time.monotonic()
-    time.sleep(SIM_CUT_S)
-    network.heal()
-    healed = time.monotonic()
-    second = network['lift'].client('goal', NODE, '--floors', CONFIG_VALUES['initial_floor'],
-                                    '--timeout', RETRY_TIMEOUT_S, '--result-timeout', 30.0)
-    (aborted,) = first.result(timeout=60.0)['goals']
-    (back,) = second.result(timeout=60.0)['goals']
-    observer.process.send_signal(signal.SIGINT)
-    seen = observer.result(timeout=30.0)
-    node.stop().assert_clean(node.fqn)
-    sim.stop().assert_clean(sim.fqn)
+    run = simulator_cut_off(network, tmp_path)
+    for name, stopped in run.stopped:
+        stopped.assert_clean(name)
+    healed, aborted, back, rest, after = run.healed, run.aborted, run.back, run.rest, run.after
     # The fault: decided by the lift node's clock within measurement_timeout of the last
     # joint state heard on its host, plus one tick of its stream (it looks at each) and what
     # two processes on a busy machine add (SCHEDULING_S).
-    faults = [(t, fault, stamp) for t, fault, _, _, _, stamp, _ in seen['car_state']
-              if fault and t > cut]
-    assert faults, 'no fault after the cut'
-    fault_at, fault, fault_ns = faults[0]
-    heard = [j for j in seen['joint_states'] if j[0] < fault_at]
-    silence = fault_at - heard[-1][0]
-    assert fault.startswith('no measured state for '), fault
-    said_s = float(fault.removeprefix('no measured state for ').split()[0])
+    assert run.fault is not None, 'no fault after the cut'
+    assert run.fault.startswith('no measured state for '), run.fault
     tick_s = 1.0 / CONFIG_VALUES['publish_rate']
     # The message says the silence to the ms (more than the timeout, one ns more suffices:
     # test/car/test_measured.py): 0.500 s at the least.
-    assert timeout_s <= said_s <= timeout_s + tick_s + SCHEDULING_S, fault
-    assert silence <= timeout_s + CAR_STATE_CHECK_NS / NS + SCHEDULING_S, silence
-    velocity = [r[4] for r in seen['reference'] if cut - 0.1 < r[0] < cut]
-    assert velocity and abs(velocity[-1]) > 0.5, 'the car was not moving at the cut'
-    stop, expected = shortest_stop(seen['reference'], cut, fault_ns)
-    rest = next((r for r in stop if r[4] == 0.0), None)
+    assert timeout_s <= run.said_s <= timeout_s + tick_s + SCHEDULING_S, run.fault
+    assert run.silence <= timeout_s + CAR_STATE_CHECK_NS / NS + SCHEDULING_S, run.silence
+    assert run.speed is not None and run.speed > 0.5, 'the car was not moving at the cut'
+    stop, expected = run.stop, run.expected
+    assert stop, f'no motion after the cut one from the fault on ({run.fault_ns} ns)'
     assert rest is not None, (f'the stop (journey {stop[0][1]}, {len(stop)} set-points) never '
                               f'at rest; its last: {stop[-3:]}')
     assert rest[2] - stop[0][2] <= round(expected.duration * NS) + STOP_SLACK_NS
@@ -255,44 +194,18 @@ def test_simulator_cut_off(network, tmp_path, capsys):
     assert aborted['result']['message'].startswith('no measured state for '), aborted
     # The design: the cut outlasts the journey and the stop (the simulator's car rests at
     # the goal's floor when it is heard again; the node's reference rests at the stop's end).
-    after = [j for j in seen['joint_states'] if j[0] > healed]
     assert after, 'the simulator was not heard again after the heal'
     assert abs(after[0][2]) < 1e-3 and abs(after[0][1] - FLOOR_HEIGHT[CUT_FLOOR]) < tolerance, (
         f'the cut did not outlast the journey: {after[0]}')
     assert rest[0] < healed, 'the cut did not outlast the stop'
     # The re-home: the reference at rest exactly at a measured position heard after the heal
     # (journey_id 0), before the next goal's motion.
-    rehome = next((r for r in seen['reference'] if r[0] > healed and r[3] != rest[3]), None)
+    rehome = run.rehome
     assert rehome is not None and (rehome[1], rehome[4]) == (0, 0.0), rehome
     assert rehome[3] in {j[1] for j in after}, (rehome, after[:3])
     assert_succeeded_at(back, CONFIG_VALUES['initial_floor'])
-    level = back['result']['measured_position'] - START
-    assert abs(level) <= tolerance, back
-    report(capsys, f'simulator cut off at {abs(velocity[-1]):.2f} m/s: fault '
-           f'{fault_at - cut:.3f} s after the cut, {silence:.3f} s after the last joint state '
-           f'heard (said {said_s:.3f} s; timeout {timeout_s:g} s); the stop at rest '
-           f'{(rest[2] - stop[0][2]) / NS:.2f} s after its start (planned '
-           f'{expected.duration:.2f} s) at {rest[3]:.4f} m; the simulator heard again '
-           f'{after[0][0] - healed:.3f} s after the heal at {after[0][1]:.6f} m, re-homed '
-           f'there {rehome[0] - healed:.3f} s after the heal; the next goal succeeded in '
-           f'{back["done_at"] - back["accepted_at"]:.2f} s, level to {level * 1e3:+.4f} mm; '
-           f'the first goal sent again {aborted["unmeasured"]} times before the node heard '
-           f'the simulator ({moving - accepted:.2f} s from acceptance to moving)')
-
-
-def shortest_stop(reference, cut, fault_ns):
-    """Return the stop's set-points after a fault at ``fault_ns`` and plan_stop's stop.
-
-    The stop is the first motion after the one cut at ``cut`` (s), stamped from the fault
-    on (by the node's clock: a set-point of the cut motion may arrive after the fault's car
-    state); from its first set-point on it is plan_stop's shortest stop.
-    """
-    cut_id = [r[1] for r in reference if r[0] < cut][-1]
-    after = [r for r in reference if r[7] >= fault_ns and r[1] != cut_id]
-    assert after, f'no motion after journey {cut_id} from the fault on'
-    stop = [r for r in after if r[1] == after[0][1]]
-    _, _, _, position, velocity, acceleration, *_ = stop[0]
-    return stop, plan_stop(MotionState(position, velocity, acceleration), PAPER_LIMITS)
+    assert abs(run.level) <= tolerance, back
+    report(capsys, f'simulator {run.summary()} (timeout {timeout_s:g} s)')
 
 
 def door_open_spans(car_states):
@@ -419,49 +332,11 @@ def test_bags_on_both_hosts(network, lift, tmp_path, capsys):
     with the set-points the network lost counted as lost and its velocity values delivered
     apart from the set-points paired by their order only (docs/bags.md).
     """
-    recordings = {role: Recording(tmp_path / f'{role}_bag', '--node', NODE,
-                                  command_prefix=network[role].command([]))
-                  for role in HOSTS}
-    for recording in recordings.values():
-        recording.wait_ready()
-    network.set_loss(BAG_LOSS)
-    goal = network['lift'].client('goal', NODE, '--floors', CUT_FLOOR, '--timeout',
-                                  RETRY_TIMEOUT_S, '--result-timeout', 30.0)
-    (there,) = goal.result(timeout=60.0)['goals']
-    network.set_loss(0)
-    for recording in recordings.values():
-        assert recording.stop() == 0, recording.output_text()
-    assert_succeeded_at(there, CUT_FLOOR)
-    checked = {role: check_report(recording.output) for role, recording in recordings.items()}
-    for role, (result, text) in checked.items():
+    run = bags_on_both_hosts(network, tmp_path)
+    assert_succeeded_at(run.goal, CUT_FLOOR)
+    for role, (result, text) in run.checked.items():
         assert not result.problems, f'{role} host bag:\n{text}'
-    # The node's own pace, from the lift host's bag: a loaded node's timer skips ticks (its
-    # own loss, which check-bag counts as ticks with no message on any topic: docs/bags.md).
-    own = checked['lift'][1]
-    step_ms = float(re.search(r'stream by header stamps: .*?median step ([\d.]+) ms',
-                              own).group(1))
-    figures = {role: {topic: (int(re.search(r'; lost: (\d+)', account_line(text, topic))
-                                  .group(1)), ordered(text, topic)) for topic in BAG_STREAMS}
-               for role, (_, text) in checked.items()}
-    assert figures['far']['reference'][0] > 0, 'no set-point lost on the far host under loss'
-    hosts = '; '.join(f'{role} host {"FAILED" if checked[role][0].problems else "passed"}: '
-                      + ', '.join(f'~/{topic} lost {lost}' + (
-                          f' ({order} paired by order only)' if order else '')
-                          for topic, (lost, order) in counts.items())
-                      for role, counts in figures.items())
-    lacks = [line.strip().removeprefix(f'{NODE}/reference: ') for line in own.splitlines()
-             if 'the stamps lack about' in line]
-    report(capsys, f"bags under {BAG_LOSS} % loss: {hosts}; the node's median step "
-           f"{step_ms:.3f} ms; the lift host's bag: {lacks[0] if lacks else 'no tick lacking'}")
-
-
-def account_line(text, topic):
-    """Return check-bag's per-topic account line of the node's ``~/topic`` in ``text``."""
-    return next(line for line in text.splitlines()
-                if line.startswith(f'  {NODE}/{topic}: ') and '; lost: ' in line)
-
-
-def ordered(text, topic):
-    """Return how many values of ``~/topic`` check-bag paired by their order only (0: none)."""
-    found = re.search(rf'  {NODE}/{topic}: .*?, (\d+) paired by their order only', text)
-    return int(found.group(1)) if found else 0
+    assert run.lost()['far']['reference'][0] > 0, 'no set-point lost on the far host under loss'
+    # A loaded node's timer skips ticks (its own loss, which check-bag counts as ticks with
+    # no message on any topic: docs/bags.md); the summary says the lift host's.
+    report(capsys, f'bags under {BAG_LOSS} % loss: {run.summary()}')
