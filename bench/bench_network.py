@@ -59,9 +59,9 @@ def percentiles_ms(values):
         np.percentile(values, 50), np.percentile(values, 99), values.max()))
 
 
-def loss_run(domain, percent, calls, log_dir):
+def loss_run(domain, percent, calls, log_dir, profile=None):
     """One loss rate: plan calls, two goals, the stream on the far host; print a row."""
-    with Network(domain) as network:
+    with Network(domain, profile=profile) as network:
         node = start_node(network, log_dir)
         network.set_loss(percent)
         started = time.monotonic()
@@ -179,6 +179,9 @@ def main():
     parser.add_argument('--cuts', type=float, nargs='*', default=[2.0, 10.0])
     parser.add_argument('--calls', type=int, default=20)
     parser.add_argument('--domain', type=int, default=190)
+    parser.add_argument('--profile', type=Path, default=None,
+                        help='a Fast DDS XML profiles file for every process of the loss runs '
+                             '(config/fastdds_lossy.xml: the one for a bad network)')
     parser.add_argument('--scenarios', nargs='*', default=['sim-cut', 'bags'],
                         choices=['sim-cut', 'bags'],
                         help='after the cuts: the simulator cut off, the bags on both hosts')
@@ -194,7 +197,7 @@ def main():
             rss_run(args.domain, args.rss_minutes, args.rss_loss, log_dir)
             return
         for percent in args.loss:
-            loss_run(args.domain, percent, args.calls, log_dir)
+            loss_run(args.domain, percent, args.calls, log_dir, args.profile)
         for cut_s in args.cuts:
             cut_run(args.domain, cut_s, log_dir)
         if 'sim-cut' in args.scenarios:

@@ -142,7 +142,7 @@ PKG_FILES=(setup.py setup.cfg package.xml resource/lift_kinematics lift_kinemati
   lift_kinematics/plan/_quick_arrival.c)
 # setup.py's data_files: a new or changed one is installed again.
 mapfile -t DATA_FILES < <(find config launch urdf -maxdepth 1 \( -name '*.yaml' \
-  -o -name '*.rviz' -o -name '*.launch.py' -o -name '*.urdf' \) | LC_ALL=C sort)
+  -o -name '*.rviz' -o -name '*.xml' -o -name '*.launch.py' -o -name '*.urdf' \) | LC_ALL=C sort)
 PKG_KEY=$(hash_text "$DEPS_KEY $(hash_files "${PKG_FILES[@]}" "${DATA_FILES[@]}")")
 if up_to_date package "$PKG_KEY"; then
   say "lift_kinematics: up to date"

@@ -146,8 +146,12 @@ class Host:
 class Network:
     """Two hosts, ``lift`` and ``far``, joined by a veth pair; faults between them."""
 
-    def __init__(self, domain_id, discovery='subnet'):
-        """Make both namespaces and the link (torn down again if any step fails)."""
+    def __init__(self, domain_id, discovery='subnet', profile=None):
+        """Make both namespaces and the link (torn down again if any step fails).
+
+        :param profile: a Fast DDS XML profiles file every process of both hosts loads
+            (``FASTRTPS_DEFAULT_PROFILES_FILE``), or None: Fast DDS's defaults
+        """
         if discovery not in DISCOVERY_MODES:
             raise ValueError(f'discovery must be one of {DISCOVERY_MODES}, not {discovery!r}')
         self.tag = f'{PREFIX}{os.getpid() % 100000}'  # <= 15 characters with a suffix
@@ -156,12 +160,12 @@ class Network:
         self.loss_percent = 0
         self.partitioned = False
         try:
-            self._make(domain_id, discovery)
+            self._make(domain_id, discovery, profile)
         except BaseException:
             self.close()
             raise
 
-    def _make(self, domain_id, discovery):
+    def _make(self, domain_id, discovery, profile):
         names = {'lift': (f'{self.tag}l', f'{self.subnet}.1'),
                  'far': (f'{self.tag}f', f'{self.subnet}.2')}
         for netns, _ in names.values():
@@ -181,6 +185,8 @@ class Network:
         for role, (netns, address) in names.items():
             peer = far_addr if role == 'lift' else lift_addr
             env = {'ROS_DOMAIN_ID': str(domain_id), 'FASTDDS_BUILTIN_TRANSPORTS': 'UDPv4'}
+            if profile is not None:
+                env['FASTRTPS_DEFAULT_PROFILES_FILE'] = str(profile)
             if discovery == 'subnet':
                 env['ROS_AUTOMATIC_DISCOVERY_RANGE'] = 'SUBNET'
             else:  # no multicast discovery: the peer by address, as across routed networks
