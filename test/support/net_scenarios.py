@@ -219,6 +219,11 @@ def bags_on_both_hosts(network, log_dir):
                                   RETRY_TIMEOUT_S, '--result-timeout', 30.0)
     (there,) = goal.result(timeout=60.0)['goals']
     network.set_loss(0)
+    # The goal's announcement is reliable and transient local: a far recorder whose copy
+    # was lost gets it at a heartbeat's repair (3 s) once the loss ends; stopped before, its
+    # bag had no ~/journey and failed (seen once in 8 runs of the network file).
+    for recording in recordings.values():
+        recording.wait_line('record: journey ')
     for recording in recordings.values():
         assert recording.stop() == 0, recording.output_text()
     return BothBags(there, {role: check_report(recording.output)
