@@ -7,7 +7,11 @@ tick late by more than a period skips the grid instants it missed (a loaded node
 node's own loss, which no recorder can bring back). So consecutive ticks' stamps lie more
 than ``(m - 1)`` periods apart when ``m`` grid instants separate them, and between two
 consecutive set-points of a bag ``step`` ns apart at most ``ceil(step / period) - 1`` ticks
-were published and lost, or skipped.
+were published and lost, or skipped. The node reads a tick's stamp in its callback, after
+rcl's timer call: on a wall clock a stamp may lie later than that by a part of a period
+(seen on a far host's bag: three ticks within 8.2 ms at 100 Hz), so a step that is not a
+whole number of periods (not sim time) is given half a period more: at most
+``ceil((step + period / 2) / period) - 1`` ticks.
 
 The period is taken from the stamps, around each step (the :data:`NEIGHBOURS` steps before
 and after: a stream's rate may change), as the median of the steps each divided by its
@@ -74,7 +78,11 @@ def lost_tick_room(stamps):
     :return: int64 array, one less long than ``stamps``
     """
     steps = np.diff(np.asarray(stamps, dtype=np.int64))
-    return np.maximum(-(-steps // tick_periods(stamps)) - 1, 0)
+    periods = tick_periods(stamps)
+    # A stamp is read after rcl's timer call: on a wall clock it may lie up to half a period
+    # beyond "late by less than a period" (seen: three ticks within 8.2 ms at 100 Hz).
+    slack = np.where(steps % periods == 0, 0, periods // 2)
+    return np.maximum(-(-(steps + slack) // periods) - 1, 0)
 
 
 def missing_ticks(stamps):
