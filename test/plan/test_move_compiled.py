@@ -140,15 +140,6 @@ def test_compiled_move_and_stop_phases_are_the_python_ones_to_the_bit(seed):
     assert compared > 5_000 and len(kinds) >= 8, (compared, len(kinds))
 
 
-def _journey_bits(motion):
-    """Return a Motion's bits and, from rest, its Journey's fields as bits (else None)."""
-    journey = motion.journey
-    fields = None if journey is None else (
-        type(journey), journey.condition,
-        _bits([x for x in journey if type(x) is float]), journey.limits)
-    return _motion_bits(motion), fields
-
-
 @pytest.mark.parametrize('seed', range(2))
 def test_compiled_plans_from_rest_are_the_python_ones_to_the_bit(seed):
     """From rest at distances on each side of the conditions' thresholds, tiny and huge."""
@@ -171,12 +162,12 @@ def test_compiled_plans_from_rest_are_the_python_ones_to_the_bit(seed):
                 outcomes = []
                 for plan in (plan_move, move._plan_move_python):
                     try:
-                        outcomes.append(_journey_bits(plan(state, target, limits)))
+                        outcomes.append(_motion_bits(plan(state, target, limits)))
                     except ValueError as error:  # a journey too long for float64
                         outcomes.append(str(error))
                 assert outcomes[0] == outcomes[1], (state, target, limits)
                 if type(outcomes[0]) is tuple:
-                    conditions.add(outcomes[0][1][1])
+                    conditions.add(outcomes[0][1])
     assert conditions == {'A', 'B', 'C'}
 
 

@@ -43,11 +43,29 @@ def bits(value):
     return np.array(flat, dtype=np.float64).view(np.int64).tolist()
 
 
+def journey_bits(journey, limits):
+    """Return a Motion's journey from rest (None, or plan_journey's) as bits.
+
+    Its type, its strings (condition, case), whether it keeps ``limits`` (the Motion's), its
+    other fields.
+    """
+    if journey is None:
+        return None
+    return (type(journey), [field for field in journey if type(field) is str],
+            journey.limits is limits, bits([field for field in journey
+                                            if type(field) is not str and field is not limits]))
+
+
 def motion_bits(motion):
-    """Return what a Motion holds (but its state and limits) as int64 bit patterns."""
+    """Return what a Motion holds (but its state and limits) as int64 bit patterns.
+
+    Its end, duration, phases and boundaries; its condition; its journey from rest
+    (:func:`journey_bits`).
+    """
     _, end, _, condition, duration = motion._record
     assert type(motion) is move.Motion and condition is None or type(condition) is str
     boundaries = motion._boundaries  # from rest, the journey
     if not isinstance(boundaries, list):
         boundaries = boundaries.switch_times.tolist()
-    return bits([end, duration, motion._phases, boundaries]), condition
+    return (bits([end, duration, motion._phases, boundaries]), condition,
+            journey_bits(motion.journey, motion.limits))
