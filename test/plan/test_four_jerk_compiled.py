@@ -29,13 +29,15 @@ from lift_kinematics.plan import four_jerk_moves, move
 from lift_kinematics.plan.profile import EDGE_RTOL, TARGET_RTOL
 
 # The bench's set (every jerk above max_jerk), the Gefran ADL300's, four equal jerks with
-# b < a and with b > a (a reversing brake turns with A up to b > a), and random sets.
+# b < a and with b > a (a reversing brake turns with A in (a, b]; and at its flat speed the
+# slow-down's peak sqrt(vp)/root_k rounds an ulp below b: the test vp >= flat shows), and
+# random sets.
 FIXED = [LiftLimits(2.5, 1.0, 2.0, jerk_start=2.5, jerk_end_accel=2.2, jerk_start_decel=3.0,
                     jerk_stop=2.4),
          LiftLimits(1.6, 0.6, 1.4, jerk_start=0.5, jerk_end_accel=1.4, jerk_start_decel=1.4,
                     jerk_stop=0.8, max_deceleration=0.5),
          LiftLimits(2.5, 1.0, 2.0, max_deceleration=0.7),
-         LiftLimits(2.5, 0.5, 2.0, max_deceleration=1.0)]
+         LiftLimits(2.5, 0.5, 2.0, max_deceleration=1.5)]
 RANDOM_SETS = 3
 
 
