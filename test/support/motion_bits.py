@@ -44,11 +44,24 @@ def bits(value):
     return np.array(flat, dtype=np.float64).view(np.int64).tolist()
 
 
+def journey_bits(journey, limits):
+    """Return a Motion's journey from rest (None, or plan_journey's) as bits.
+
+    Its type, its strings (condition, case), whether it keeps ``limits`` (the Motion's), its
+    other fields.
+    """
+    if journey is None:
+        return None
+    return (type(journey), [field for field in journey if type(field) is str],
+            journey.limits is limits, bits([field for field in journey
+                                            if type(field) is not str and field is not limits]))
+
+
 def motion_bits(motion, answers=True):
     """Return all a Motion holds and answers as int64 bit patterns (its condition a string).
 
     What it holds: its state, end, duration, phases (the compiled path's unpacked) and
-    journey (from rest: its type, condition, floats and limits). With ``answers``, what it
+    journey (from rest: :func:`journey_bits`). With ``answers``, what it
     answers too: switch times, extent, repr, ``sample`` at every phase boundary and a float
     step either side, midway between them, before and after the motion, ``stream_values``
     there and ``state_at`` midway through the first phase.
@@ -57,10 +70,7 @@ def motion_bits(motion, answers=True):
     condition = motion.condition
     assert condition is None or type(condition) is str
     assert type(motion.state) is MotionState and type(motion.limits) is LiftLimits
-    journey = motion.journey
-    held = (condition, None if journey is None else (
-        type(journey), journey.condition, journey.limits,
-        bits([x for x in journey if type(x) is float])))
+    held = (condition, journey_bits(motion.journey, motion.limits))
     values = [*motion.state, motion.end_position, motion.duration, motion._phase_list()]
     if answers:
         switch_times = motion.switch_times.tolist()
