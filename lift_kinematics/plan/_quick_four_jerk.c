@@ -447,11 +447,17 @@ four_move_member(double v0, double a0, double distance, double stop_distance,
                                        gap_top, fr, guard), fr, guard);
 }
 
-/* four_jerk_moves.motion_phases: the member's non-empty phases appended to phases[n..]. */
+/* four_jerk_moves.motion_phases: the member's non-empty phases appended to phases[n..],
+ * which holds `capacity`; the count, or -1 (nothing beyond capacity written) if they do not
+ * fit. */
 static int
-member_phases(const FourMember *m, double sign, int then_more, Phase *phases, int n)
+member_phases(const FourMember *m, double sign, int then_more, Phase *phases, int n,
+              int capacity)
 {
     int first = n;
+    if (n + m->n_forward + 1 + m->n_backward > capacity) {
+        return -1;
+    }
     for (int i = 0; i < m->n_forward; i++) {
         const double *p = m->forward[i];
         phases[n++] = (Phase){p[0], sign * p[1], sign * p[2], 1, 0, 0.0};
@@ -505,10 +511,14 @@ four_journey(PyObject *module, double distance, PyObject *limits)
     return NULL;
 }
 
-/* four_jerk_moves.journey_phases of a four_journey appended to phases[n..]; the count. */
+/* four_jerk_moves.journey_phases of a four_journey appended to phases[n..], which holds
+ * `capacity`; the count, or -1 (nothing beyond capacity written) if they do not fit. */
 static int
-journey_phases(PyObject *journey, const FourLimits *fl, Phase *phases, int n)
+journey_phases(PyObject *journey, const FourLimits *fl, Phase *phases, int n, int capacity)
 {
+    if (n < 0) {
+        return -1;
+    }
     PyObject *const *fields = ((PyTupleObject *)journey)->ob_item;
     double t[PHASES];
     for (int i = 0; i < PHASES; i++) {
@@ -525,6 +535,9 @@ journey_phases(PyObject *journey, const FourLimits *fl, Phase *phases, int n)
         {t[6], j4, -down, 0, 0, 0.0}};
     for (int i = 0; i < PHASES; i++) {
         if (all[i].length > 0.0) {
+            if (n >= capacity) {
+                return -1;
+            }
             phases[n++] = all[i];
         }
     }
@@ -542,10 +555,12 @@ travel_sign(double v0, double a0)
 }
 
 /* four_jerk_moves.plan from (p0, v0, a0) to `target` (the stop if !has_target): its phases
- * into `phases`, their count returned, the end position in *end; -1 where it raises. */
+ * into `phases`, which holds `capacity`, their count returned, the end position in *end; -1
+ * where it raises or they would not fit (then nothing is written beyond capacity). */
 static int
 four_plan(PyObject *module, double p0, double v0, double a0, int has_target, double target,
-          PyObject *limits, const FourLimits *fl, int turned, Phase *phases, double *end)
+          PyObject *limits, const FourLimits *fl, int turned, Phase *phases, int capacity,
+          double *end)
 {
     double sign = travel_sign(v0, a0);
     v0 = sign * v0;
@@ -561,11 +576,11 @@ four_plan(PyObject *module, double p0, double v0, double a0, int has_target, dou
         double turn[1][3] = {{length, fr.j4, a0}};
         double moved = four_forward(v0, (const double (*)[3])turn, 1);
         double a_turn = a0 + fr.j4 * length;
-        if (guard.fault) {
+        if (guard.fault || capacity < 1) {
             return -1;
         }
         int n = four_plan(module, p0 + sign * moved, 0.0, sign * a_turn, has_target, target,
-                          limits, fl, 1, phases + 1, end);
+                          limits, fl, 1, phases + 1, capacity - 1, end);
         if (n < 0) {
             return -1;
         }
@@ -584,27 +599,28 @@ four_plan(PyObject *module, double p0, double v0, double a0, int has_target, dou
         return -1;
     }
     if (!has_target) {
-        return member_phases(&stop, sign, 0, phases, 0);
+        return member_phases(&stop, sign, 0, phases, 0, capacity);
     }
     double distance = sign * (target - p0);
     if (fabs(distance - stop_distance) <= 1e-12 * py_max(py_max(fabs(p0), fabs(target)),
                                                            fabs(stop_distance))) {
         *end = target;
-        return member_phases(&stop, sign, 0, phases, 0);
+        return member_phases(&stop, sign, 0, phases, 0, capacity);
     }
     if (distance < stop_distance) { /* behind: the stop, then the journey from rest there */
         PyObject *journey = four_journey(module, target - *end, limits);
         if (journey == NULL) {
             return -1;
         }
-        int n = journey_phases(journey, fl, phases, member_phases(&stop, sign, 1, phases, 0));
+        int n = journey_phases(journey, fl, phases,
+                               member_phases(&stop, sign, 1, phases, 0, capacity), capacity);
         Py_DECREF(journey);
         *end = target;
         return n;
     }
     FourMember member = four_move_member(v0, a0, distance, stop_distance, &fr, &guard);
     *end = target;
-    return guard.fault ? -1 : member_phases(&member, sign, 0, phases, 0);
+    return guard.fault ? -1 : member_phases(&member, sign, 0, phases, 0, capacity);
 }
 
 /* move._four_jerk_journey_motion: the Motion of plan_journey(target - p0)'s phases, which
@@ -621,8 +637,8 @@ four_rest_motion(PyObject *module, PyObject *state, PyObject *target, PyObject *
         return NULL;
     }
     Phase phases[PHASES];
-    int n = journey_phases(journey, fl, phases, 0);
-    PyObject *motion = new_motion(state, target, limits,
+    int n = journey_phases(journey, fl, phases, 0, PHASES);
+    PyObject *motion = n < 0 ? NULL : new_motion(state, target, limits,
                                   ((PyTupleObject *)journey)->ob_item[2], phases, n, NULL);
     if (motion != NULL) { /* its journey, in the slot where new_motion put None */
         Py_SETREF(*(PyObject **)((char *)motion + motion_offsets[M_JOURNEY]), journey);
@@ -663,7 +679,7 @@ four_jerk_motion(PyObject *module, PyObject *state, PyObject *target, PyObject *
     Phase phases[MOTION_PHASES];
     double end;
     int n = four_plan(module, x[0], x[1], x[2], target != NULL, goal, limits, &fl, 0, phases,
-                      &end);
+                      MOTION_PHASES, &end);
     if (n < 0) {
         PyErr_Clear(); /* the reference raises it again */
         return NULL;

@@ -1633,11 +1633,15 @@ packed_phases(const Phase *phases, int n)
 /* A Motion (state, end, limits, condition, phases[, journey]) as Motion.__init__ makes it:
  * from a moving state (journey NULL, condition None) the duration is the running sum of the
  * phase lengths; from rest it is the journey's, 4 T1 + 2 T2 + T4 as Journey.duration sums
- * it. NULL with no error set if the duration is not finite (the reference raises). */
+ * it. NULL with no error set if the duration is not finite (the reference raises) or there
+ * are more than MOTION_PHASES phases (unpack_phases would refuse them). */
 static PyObject *
 new_motion(PyObject *state, PyObject *end, PyObject *limits, PyObject *condition,
            const Phase *phases, int n, PyObject *journey)
 {
+    if (n < 0 || n > MOTION_PHASES) {
+        return NULL;
+    }
     double duration = 0.0;
     if (journey == NULL) {
         for (int i = 0; i < n; i++) {
