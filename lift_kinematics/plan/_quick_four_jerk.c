@@ -633,7 +633,7 @@ four_rest_motion(PyObject *module, PyObject *state, PyObject *target, PyObject *
 {
     PyObject *journey = four_journey(module, distance, limits);
     if (journey == NULL) {
-        PyErr_Clear(); /* the reference raises it again */
+        clear_declined(); /* the reference raises it again, or another error propagates */
         return NULL;
     }
     Phase phases[PHASES];
@@ -681,7 +681,7 @@ four_jerk_motion(PyObject *module, PyObject *state, PyObject *target, PyObject *
     int n = four_plan(module, x[0], x[1], x[2], target != NULL, goal, limits, &fl, 0, phases,
                       MOTION_PHASES, &end);
     if (n < 0) {
-        PyErr_Clear(); /* the reference raises it again */
+        clear_declined(); /* the reference raises it again, or another error propagates */
         return NULL;
     }
     PyObject *end_position = target != NULL ? Py_NewRef(target) : PyFloat_FromDouble(end);

@@ -433,6 +433,20 @@ rest_journey(PyObject *module, PyObject *const *args, Py_ssize_t nargs)
 static PyObject *plan_types[2];  /* Journey, FourJerkJourney */
 static PyObject *plan_reference; /* journey._plan_journey_python */
 
+/* After a compiled plan failed: clear the error set if it is one the Python reference
+ * raises again for its own arguments (ValueError, ZeroDivisionError, OverflowError), so the
+ * plan declines to the reference; any other (MemoryError, KeyboardInterrupt, ...) stays
+ * set, and the caller propagates it. */
+static void
+clear_declined(void)
+{
+    if (PyErr_ExceptionMatches(PyExc_ValueError)
+            || PyErr_ExceptionMatches(PyExc_ZeroDivisionError)
+            || PyErr_ExceptionMatches(PyExc_OverflowError)) {
+        PyErr_Clear();
+    }
+}
+
 static PyObject *
 plan_journey(PyObject *module, PyObject *const *args, Py_ssize_t nargs, PyObject *kwnames)
 {
@@ -1708,7 +1722,7 @@ PyDoc_STRVAR(unpack_phases_doc,
 /* journey._plan_any's conditions B and C at one jerk (below full_speed_distance), as a
  * Journey of the float `distance` (|distance| = d), in its float operations and order; NULL
  * with no error set where it declines (limits it cannot read, a time beyond float64: the
- * full path decides). */
+ * full path decides), NULL with the error on a failure of memory. */
 static PyObject *condition_names[2]; /* "B", "C" */
 
 static PyObject *
@@ -1748,7 +1762,6 @@ short_journey(PyObject *distance, PyObject *limits, double d, double a, double j
     PyTypeObject *type = (PyTypeObject *)plan_types[0];
     PyObject *journey = type->tp_alloc(type, JOURNEY_SIZE);
     if (journey == NULL) {
-        PyErr_Clear(); /* the full path tries again */
         return NULL;
     }
     PyTuple_SET_ITEM(journey, 0, Py_NewRef(distance));
@@ -1757,7 +1770,6 @@ short_journey(PyObject *distance, PyObject *limits, double d, double a, double j
     for (int i = 0; i < 5; i++) {
         PyObject *item = phase_float(fields[i]);
         if (item == NULL) {
-            PyErr_Clear();
             Py_DECREF(journey); /* its unset items are NULL: safe to release */
             return NULL;
         }
@@ -1786,14 +1798,14 @@ rest_motion(PyObject *module, PyObject *state, PyObject *target, PyObject *limit
     if (journey == Py_None) {
         Py_DECREF(journey);
         journey = short_journey(d, limits, fabs(distance), a, j);
-        if (journey == NULL) {
+        if (journey == NULL && !PyErr_Occurred()) {
             PyObject *journey_args[2] = {d, limits};
             journey = plan_journey(module, journey_args, 2, NULL);
         }
     }
     Py_DECREF(d);
     if (journey == NULL) {
-        PyErr_Clear(); /* the reference raises it again */
+        clear_declined(); /* the reference raises it again, or another error propagates */
         return NULL;
     }
     PyObject *const *fields = ((PyTupleObject *)journey)->ob_item;
