@@ -53,22 +53,19 @@ def failing_reference():
                                       journey._plan_journey_python)
 
 
-@pytest.mark.parametrize('case', CASES)
-@pytest.mark.parametrize('error', [MemoryError, KeyboardInterrupt, RuntimeError])
-def test_other_errors_propagate_at_once(failing_reference, case, error):
-    failing = failing_reference(error)
-    with pytest.raises(error, match='planted by the test'):
-        plan_move(*CASES[case])
-    assert failing.calls == 1  # the compiled plan's own call: no Python re-run
+# Each error and how often plan_journey's full path runs: the compiled plan's own call, then
+# the Python reference's where the compiled plan declines (the three declining errors).
+CALLS = {MemoryError: 1, KeyboardInterrupt: 1, RuntimeError: 1, ValueError: 2,
+         ZeroDivisionError: 2, OverflowError: 2}
 
 
 @pytest.mark.parametrize('case', CASES)
-@pytest.mark.parametrize('error', [ValueError, ZeroDivisionError, OverflowError])
-def test_declining_errors_go_to_the_reference(failing_reference, case, error):
+@pytest.mark.parametrize('error', CALLS)
+def test_only_declining_errors_go_to_the_reference(failing_reference, case, error):
     failing = failing_reference(error)
     with pytest.raises(error, match='planted by the test'):
         plan_move(*CASES[case])
-    assert failing.calls == 2  # the compiled plan's call, then the reference's
+    assert failing.calls == CALLS[error]
 
 
 @pytest.mark.parametrize('case', CASES)
