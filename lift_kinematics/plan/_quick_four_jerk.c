@@ -26,9 +26,10 @@ enum { SC_RISE, SC_FALL, SC_LIMIT, SC_K, SC_ROOT_K, SC_FLAT, SPEED_CHANGE_SIZE =
 /* Template's fields: max_velocity, up, down, ... (four_jerks.Template) */
 enum { TP_V, TP_UP, TP_DOWN, TEMPLATE_SIZE = 13 };
 
-/* four_jerk_moves.Frame: down holds SpeedChange's first items, rise jerk to flat speed. */
+/* four_jerk_moves.Frame but b, which the plan does not read: down holds SpeedChange's first
+ * items, rise jerk to flat speed. */
 typedef struct {
-    double v, a, b, j1, j2, j3, j4, up_k, down[6];
+    double v, a, j1, j2, j3, j4, up_k, down[6];
 } FourFrame;
 
 /* A four_jerk_moves.Member: phases (T, J, A at start) forward and backward. */
@@ -254,10 +255,12 @@ four_frame(PyObject *frame, FourFrame *fr)
             || !holds_floats(((PyTupleObject *)down)->ob_item, SC_FLAT + 1, -1, -1)) {
         return 0;
     }
-    double *fields[7] = {&fr->v, &fr->a, &fr->b, &fr->j1, &fr->j2, &fr->j3, &fr->j4};
-    for (int i = 0; i < 7; i++) {
-        *fields[i] = PyFloat_AS_DOUBLE(items[i]);
-    }
+    fr->v = PyFloat_AS_DOUBLE(items[FR_V]); /* (not b: the plan does not read it) */
+    fr->a = PyFloat_AS_DOUBLE(items[FR_A]);
+    fr->j1 = PyFloat_AS_DOUBLE(items[FR_J1]);
+    fr->j2 = PyFloat_AS_DOUBLE(items[FR_J2]);
+    fr->j3 = PyFloat_AS_DOUBLE(items[FR_J3]);
+    fr->j4 = PyFloat_AS_DOUBLE(items[FR_J4]);
     fr->up_k = PyFloat_AS_DOUBLE(PyTuple_GET_ITEM(up, SC_K));
     for (int i = 0; i <= SC_FLAT; i++) {
         fr->down[i] = PyFloat_AS_DOUBLE(PyTuple_GET_ITEM(down, i));
@@ -374,7 +377,7 @@ four_frame_of(double v0, double a0, const FourLimits *limits, int turned, FourFr
     }
     double a_w = py_max(a, a0), b_w = py_max(b, -a0);
     double up[SC_FLAT + 1];
-    *fr = (FourFrame){py_max(py_max(v, v0), reach), a_w, b_w, j1, j2, j3, j4, 0.0, {0.0}};
+    *fr = (FourFrame){py_max(py_max(v, v0), reach), a_w, j1, j2, j3, j4, 0.0, {0.0}};
     if (a_w == a) {
         memcpy(up, limits->up, sizeof up);
     }
@@ -624,9 +627,7 @@ four_plan(PyObject *module, double p0, double v0, double a0, int has_target, dou
 }
 
 /* move._four_jerk_journey_motion: the Motion of plan_journey(target - p0)'s phases, which
- * holds the journey; NULL (an error set if it is one of memory) where it declines. Its
- * duration, journey.duration, is T1 + ... + T7: the running sum of the non-empty phases
- * that new_motion makes, as adding a length of +0.0 changes no sum of lengths >= 0. */
+ * holds the journey; NULL (an error set if it is one to propagate) where it declines. */
 static PyObject *
 four_rest_motion(PyObject *module, PyObject *state, PyObject *target, PyObject *limits,
                  const FourLimits *fl, double distance)
@@ -638,14 +639,10 @@ four_rest_motion(PyObject *module, PyObject *state, PyObject *target, PyObject *
     }
     Phase phases[PHASES];
     int n = journey_phases(journey, fl, phases, 0, PHASES);
-    PyObject *motion = n < 0 ? NULL : new_motion(state, target, limits,
-                                  ((PyTupleObject *)journey)->ob_item[2], phases, n, NULL);
-    if (motion != NULL) { /* its journey, in the slot where new_motion put None */
-        Py_SETREF(*(PyObject **)((char *)motion + motion_offsets[M_JOURNEY]), journey);
-        return motion;
-    }
+    PyObject *motion = new_motion(state, target, limits, ((PyTupleObject *)journey)->ob_item[2],
+                                  phases, n, journey);
     Py_DECREF(journey);
-    return NULL;
+    return motion;
 }
 
 /* move._four_jerk_move of a MotionState of finite floats (their sum finite: checked_fields

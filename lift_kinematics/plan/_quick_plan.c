@@ -1646,9 +1646,11 @@ packed_phases(const Phase *phases, int n)
 
 /* A Motion (state, end, limits, condition, phases[, journey]) as Motion.__init__ makes it:
  * from a moving state (journey NULL, condition None) the duration is the running sum of the
- * phase lengths; from rest it is the journey's, 4 T1 + 2 T2 + T4 as Journey.duration sums
- * it. NULL with no error set if the duration is not finite (the reference raises) or there
- * are more than MOTION_PHASES phases (unpack_phases would refuse them). */
+ * phase lengths; from rest it is the journey's: 4 T1 + 2 T2 + T4 as Journey.duration sums
+ * it, or a FourJerkJourney's T1 + ... + T7, which is that running sum of its non-empty
+ * phases (adding a length of +0.0 changes no sum of lengths >= 0). NULL with no error set
+ * if the duration is not finite (the reference raises) or there are more than
+ * MOTION_PHASES phases (unpack_phases would refuse them). */
 static PyObject *
 new_motion(PyObject *state, PyObject *end, PyObject *limits, PyObject *condition,
            const Phase *phases, int n, PyObject *journey)
@@ -1657,7 +1659,7 @@ new_motion(PyObject *state, PyObject *end, PyObject *limits, PyObject *condition
         return NULL;
     }
     double duration = 0.0;
-    if (journey == NULL) {
+    if (journey == NULL || (PyObject *)Py_TYPE(journey) == plan_types[1]) {
         for (int i = 0; i < n; i++) {
             duration += phases[i].length;
         }
