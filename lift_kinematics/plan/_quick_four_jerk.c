@@ -1,7 +1,7 @@
 /* The four-jerk moves compiled (included by _quick_plan.c, whose helpers they use: Guard,
- * q_div, q_sqrt, py_min, py_max, Phase, MOTION_PHASES, slot_item, new_motion, plan_journey:
- * the Motion made as the one-jerk plan makes it, its slots written in place, its phases
- * packed).
+ * q_div, q_sqrt, py_min, py_max, half_phases, keep_phases, Phase, MOTION_PHASES, slot_item,
+ * new_motion, plan_journey, clear_declined, EDGE, EDGE_RTOL, TARGET_RTOL: the Motion made as
+ * the one-jerk plan makes it, its slots written in place, its phases packed).
  *
  * lift_kinematics.plan.four_jerk_moves is the reference: every function here is the twin of
  * the Python function it names, float operation by float operation in the Python's order
@@ -26,10 +26,10 @@ enum { SC_RISE, SC_FALL, SC_LIMIT, SC_K, SC_ROOT_K, SC_FLAT, SPEED_CHANGE_SIZE =
 /* Template's fields: max_velocity, up, down, ... (four_jerks.Template) */
 enum { TP_V, TP_UP, TP_DOWN, TEMPLATE_SIZE = 13 };
 
-/* four_jerk_moves.Frame but b, which the plan does not read: down holds SpeedChange's first
- * items, rise jerk to flat speed. */
+/* four_jerk_moves.Frame but b, which the plan does not read: of its SpeedChanges the up's k
+ * and the down's items half_phases reads (RISE..FLAT_SPEED, read_speed_change). */
 typedef struct {
-    double v, a, j1, j2, j3, j4, up_k, down[6];
+    double v, a, j1, j2, j3, j4, up_k, down[FLAT_SPEED + 1];
 } FourFrame;
 
 /* A four_jerk_moves.Member: phases (T, J, A at start) forward and backward. */
@@ -46,27 +46,7 @@ static double
 ease_velocity(double v0, double a0, double j4, Guard *guard)
 {
     double vn = v0 - q_div(0.5 * a0 * a0, j4, guard);
-    return fabs(vn) <= 1e-12 * (v0 + q_div(0.5 * a0 * a0, j4, guard)) ? 0.0 : vn;
-}
-
-/* SpeedChange.phases of the slow-down (fr.down): rise, constant, fall (s) and peak. */
-static void
-down_phases(const FourFrame *fr, double vp, double s, double *out, Guard *guard)
-{
-    const double *half = fr->down;
-    double peak, constant;
-    if (vp >= half[SC_FLAT]) {
-        peak = half[SC_LIMIT];
-        constant = q_div(vp - half[SC_FLAT], peak, guard);
-    }
-    else {
-        peak = py_min(q_div(s, half[SC_ROOT_K], guard), half[SC_LIMIT]);
-        constant = 0.0;
-    }
-    out[0] = q_div(peak, half[SC_RISE], guard);
-    out[1] = constant;
-    out[2] = q_div(peak, half[SC_FALL], guard);
-    out[3] = peak;
+    return fabs(vn) <= EDGE_RTOL * (v0 + q_div(0.5 * a0 * a0, j4, guard)) ? 0.0 : vn;
 }
 
 /* four_jerk_moves._forward's displacement of n phases (T, J, A at start) from V = v. */
@@ -131,7 +111,7 @@ static void
 four_slow_down(double vp, const FourFrame *fr, double (*out)[3], Guard *guard)
 {
     double t[4];
-    down_phases(fr, vp, q_sqrt(vp, guard), t, guard);
+    half_phases(fr->down, vp, q_sqrt(vp, guard), t, guard);
     set_phase(out[0], t[2], -fr->j3, 0.0);
     set_phase(out[1], t[1], 0.0, -t[3]);
     set_phase(out[2], t[0], fr->j4, -t[3]);
@@ -143,7 +123,7 @@ four_brake(double v1, double a1, const FourFrame *fr, double (*out)[3], Guard *g
 {
     double vq = py_max(v1 + q_div(0.5 * a1 * a1, fr->j3, guard), 0.0);
     double t[4];
-    down_phases(fr, vq, q_sqrt(vq, guard), t, guard);
+    half_phases(fr->down, vq, q_sqrt(vq, guard), t, guard);
     double peak = py_max(t[3], -a1);
     set_phase(out[0], q_div(peak + a1, fr->j3, guard), -fr->j3, a1);
     set_phase(out[1], t[1], 0.0, -peak);
@@ -239,6 +219,28 @@ four_root(int on_vp, double v0, double a0, double distance, double lo, double hi
     return -f_lo <= f_hi ? lo : hi;
 }
 
+/* The SpeedChange `change`'s items that half_phases reads into half (RISE..FLAT_SPEED) and
+ * its k into *k (k NULL: not read), or 0 if it is not a tuple of 8, those exact floats. */
+static int
+read_speed_change(PyObject *change, double *half, double *k)
+{
+    if (!PyTuple_Check(change) || PyTuple_GET_SIZE(change) != SPEED_CHANGE_SIZE
+            || !holds_floats(((PyTupleObject *)change)->ob_item, SC_FLAT + 1, -1, -1)) {
+        return 0;
+    }
+    double x[SC_FLAT + 1];
+    for (int i = 0; i <= SC_FLAT; i++) {
+        x[i] = PyFloat_AS_DOUBLE(PyTuple_GET_ITEM(change, i));
+    }
+    double items[FLAT_SPEED + 1] = {x[SC_RISE], x[SC_FALL], x[SC_LIMIT], x[SC_ROOT_K],
+                                    x[SC_FLAT]};
+    memcpy(half, items, sizeof items);
+    if (k != NULL) {
+        *k = x[SC_K];
+    }
+    return 1;
+}
+
 /* The Frame's floats, or 0 if it is not a tuple of 9 with SpeedChanges of exact floats. */
 static int
 four_frame(PyObject *frame, FourFrame *fr)
@@ -247,12 +249,9 @@ four_frame(PyObject *frame, FourFrame *fr)
         return 0;
     }
     PyObject *const *items = ((PyTupleObject *)frame)->ob_item;
-    PyObject *up = items[FR_UP], *down = items[FR_DOWN];
-    if (!holds_floats(items, FR_UP, -1, -1) || !PyTuple_Check(up) || !PyTuple_Check(down)
-            || PyTuple_GET_SIZE(up) != SPEED_CHANGE_SIZE
-            || PyTuple_GET_SIZE(down) != SPEED_CHANGE_SIZE
-            || !holds_floats(((PyTupleObject *)up)->ob_item, SC_FLAT + 1, -1, -1)
-            || !holds_floats(((PyTupleObject *)down)->ob_item, SC_FLAT + 1, -1, -1)) {
+    double up[FLAT_SPEED + 1]; /* (the plan reads only its k) */
+    if (!holds_floats(items, FR_UP, -1, -1) || !read_speed_change(items[FR_UP], up, &fr->up_k)
+            || !read_speed_change(items[FR_DOWN], fr->down, NULL)) {
         return 0;
     }
     fr->v = PyFloat_AS_DOUBLE(items[FR_V]); /* (not b: the plan does not read it) */
@@ -261,10 +260,6 @@ four_frame(PyObject *frame, FourFrame *fr)
     fr->j2 = PyFloat_AS_DOUBLE(items[FR_J2]);
     fr->j3 = PyFloat_AS_DOUBLE(items[FR_J3]);
     fr->j4 = PyFloat_AS_DOUBLE(items[FR_J4]);
-    fr->up_k = PyFloat_AS_DOUBLE(PyTuple_GET_ITEM(up, SC_K));
-    for (int i = 0; i <= SC_FLAT; i++) {
-        fr->down[i] = PyFloat_AS_DOUBLE(PyTuple_GET_ITEM(down, i));
-    }
     return 1;
 }
 
@@ -313,9 +308,10 @@ PyDoc_STRVAR(bind_four_jerk_root_doc,
 "bind_four_jerk_root($module, reference, /)\n--\n\n"
 "Give four_jerk_root the Python reference it falls back on.");
 
-/* The limits of a four-jerk plan: LiftLimits._template's v, up and down halves. */
+/* The limits of a four-jerk plan: LiftLimits._template's v, the up half's k and both
+ * halves' items that half_phases reads (RISE..FLAT_SPEED). */
 typedef struct {
-    double v, up[SC_FLAT + 1], down[SC_FLAT + 1];
+    double v, up_k, up[FLAT_SPEED + 1], down[FLAT_SPEED + 1];
 } FourLimits;
 
 /* The template of `limits` (exact LiftLimits) if it has four jerks and holds floats, else 0. */
@@ -332,59 +328,44 @@ four_limits(PyObject *limits, FourLimits *out)
         return 0; /* None: one jerk (NULL: unset) */
     }
     PyObject *const *items = ((PyTupleObject *)template)->ob_item;
-    PyObject *halves[2] = {items[TP_UP], items[TP_DOWN]};
-    double *homes[2] = {out->up, out->down};
-    if (!PyFloat_CheckExact(items[TP_V])) {
+    if (!PyFloat_CheckExact(items[TP_V]) || !read_speed_change(items[TP_UP], out->up, &out->up_k)
+            || !read_speed_change(items[TP_DOWN], out->down, NULL)) {
         return 0;
     }
     out->v = PyFloat_AS_DOUBLE(items[TP_V]);
-    for (int h = 0; h < 2; h++) {
-        if (!PyTuple_Check(halves[h]) || PyTuple_GET_SIZE(halves[h]) != SPEED_CHANGE_SIZE
-                || !holds_floats(((PyTupleObject *)halves[h])->ob_item, SC_FLAT + 1, -1, -1)) {
-            return 0;
-        }
-        for (int i = 0; i <= SC_FLAT; i++) {
-            homes[h][i] = PyFloat_AS_DOUBLE(PyTuple_GET_ITEM(halves[h], i));
-        }
-    }
     return 1;
 }
 
-/* SpeedChange.of(rise, fall, limit)'s first items into half (rise jerk to flat speed). */
-static void
+/* SpeedChange.of(rise, fall, limit): its items that half_phases reads into half, its k
+ * returned. */
+static double
 speed_change_of(double rise, double fall, double limit, double *half)
 {
     double x = 1.0 / rise, y = 1.0 / fall; /* the limits' jerks are > 0 */
     double k = 0.5 * (x + y);
-    double values[SC_FLAT + 1] = {rise, fall, limit, k, sqrt(k), limit * limit * k};
-    memcpy(half, values, sizeof values);
+    double items[FLAT_SPEED + 1] = {rise, fall, limit, sqrt(k), limit * limit * k};
+    memcpy(half, items, sizeof items);
+    return k;
 }
 
 /* four_jerk_moves.frame of the travel-frame state, or 0 where it raises. */
 static int
 four_frame_of(double v0, double a0, const FourLimits *limits, int turned, FourFrame *fr)
 {
-    double v = limits->v, a = limits->up[SC_LIMIT], b = limits->down[SC_LIMIT];
-    double j1 = limits->up[SC_RISE], j2 = limits->up[SC_FALL];
-    double j3 = limits->down[SC_FALL], j4 = limits->down[SC_RISE];
-    double edge = 1.0 + 1e-12;
-    if (v0 > v * edge || a0 > (turned ? py_max(a, b) : a) * edge || -a0 > b * edge) {
+    double v = limits->v, a = limits->up[LIMIT], b = limits->down[LIMIT];
+    double j1 = limits->up[RISE], j2 = limits->up[FALL];
+    double j3 = limits->down[FALL], j4 = limits->down[RISE];
+    if (v0 > v * EDGE || a0 > (turned ? py_max(a, b) : a) * EDGE || -a0 > b * EDGE) {
         return 0;
     }
     double reach = a0 > 0.0 ? v0 + 0.5 * a0 * a0 / j2 : v0;
-    if (reach > v * edge) {
+    if (reach > v * EDGE) {
         return 0;
     }
     double a_w = py_max(a, a0), b_w = py_max(b, -a0);
-    double up[SC_FLAT + 1];
+    double up[FLAT_SPEED + 1]; /* (the plan reads only its k) */
     *fr = (FourFrame){py_max(py_max(v, v0), reach), a_w, j1, j2, j3, j4, 0.0, {0.0}};
-    if (a_w == a) {
-        memcpy(up, limits->up, sizeof up);
-    }
-    else {
-        speed_change_of(j1, j2, a_w, up);
-    }
-    fr->up_k = up[SC_K];
+    fr->up_k = a_w == a ? limits->up_k : speed_change_of(j1, j2, a_w, up);
     if (b_w == b) {
         memcpy(fr->down, limits->down, sizeof fr->down);
     }
@@ -472,17 +453,7 @@ member_phases(const FourMember *m, double sign, int then_more, Phase *phases, in
         const double *p = m->backward[i];
         phases[n++] = (Phase){p[0], sign * p[1], sign * p[2], then_more, 0, 0.0};
     }
-    int kept = first;
-    for (int i = first; i < n; i++) {
-        if (phases[i].length > 0.0) {
-            phases[kept++] = phases[i];
-        }
-    }
-    if (kept > first && !then_more) { /* the last phase is anchored at rest at the end */
-        phases[kept - 1].forward = 0;
-        phases[kept - 1].has_exact = 0;
-    }
-    return kept;
+    return keep_phases(phases, first, n, !then_more); /* anchored unless a journey follows */
 }
 
 /* plan_journey(distance, limits) if it is a FourJerkJourney of floats (a new reference),
@@ -528,8 +499,8 @@ journey_phases(PyObject *journey, const FourLimits *fl, Phase *phases, int n, in
         t[i] = PyFloat_AS_DOUBLE(PyTuple_GET_ITEM(fields[3], i));
     }
     double sign = PyFloat_AS_DOUBLE(fields[0]) < 0.0 ? -1.0 : 1.0;
-    double j1 = sign * fl->up[SC_RISE], j2 = sign * fl->up[SC_FALL];
-    double j3 = sign * fl->down[SC_FALL], j4 = sign * fl->down[SC_RISE];
+    double j1 = sign * fl->up[RISE], j2 = sign * fl->up[FALL];
+    double j3 = sign * fl->down[FALL], j4 = sign * fl->down[RISE];
     double up = sign * PyFloat_AS_DOUBLE(fields[4]), down = sign * PyFloat_AS_DOUBLE(fields[5]);
     Phase all[PHASES] = {
         {t[0], j1, 0.0, 1, 1, 0.0}, {t[1], 0.0, up, 1, 0, 0.0}, {t[2], -j2, up, 1, 0, 0.0},
@@ -605,8 +576,8 @@ four_plan(PyObject *module, double p0, double v0, double a0, int has_target, dou
         return member_phases(&stop, sign, 0, phases, 0, capacity);
     }
     double distance = sign * (target - p0);
-    if (fabs(distance - stop_distance) <= 1e-12 * py_max(py_max(fabs(p0), fabs(target)),
-                                                           fabs(stop_distance))) {
+    if (fabs(distance - stop_distance) <= TARGET_RTOL * py_max(py_max(fabs(p0), fabs(target)),
+                                                                 fabs(stop_distance))) {
         *end = target;
         return member_phases(&stop, sign, 0, phases, 0, capacity);
     }

@@ -49,6 +49,12 @@ enum { RISE, FALL, LIMIT, ROOT_K, FLAT_SPEED, RAMP, QUAD_A, QUAD_B, QUAD_C, HALF
 #define MAX_STEPS 1100
 /* sys.float_info.min */
 #define SMALLEST_NORMAL 2.2250738585072014e-308
+/* plan/profile.py's EDGE_RTOL (a state within it, relative, of a limit is planned as on it;
+ * a velocity within it of 0 is 0), its _EDGE (and four_jerk_moves._EDGE) and TARGET_RTOL (a
+ * target within it of the stopping point is reached by the stop). */
+#define EDGE_RTOL 1e-12
+#define EDGE (1.0 + EDGE_RTOL)
+#define TARGET_RTOL 1e-12
 /* FourJerkJourney's fields, in order: distance, limits, condition, phase_times,
  * peak_acceleration, peak_deceleration, peak_velocity, case; phase_times has 7. */
 #define FOUR_JOURNEY_SIZE 8
@@ -200,22 +206,48 @@ py_max(double x, double y)
     return y > x ? y : x;
 }
 
-/* four_jerks.SpeedChange.phases: rise, constant, fall (s) and peak |A| of a half to vp. */
+/* The first reason the Python would raise; the compiled result is then not used. */
+typedef struct {
+    int fault;
+} Guard;
+
+static inline double
+q_div(double x, double y, Guard *guard)
+{
+    if (y == 0.0) {
+        guard->fault = 1;
+        return 0.0;
+    }
+    return x / y;
+}
+
+static inline double
+q_sqrt(double x, Guard *guard)
+{
+    if (x < 0.0) {
+        guard->fault = 1;
+        return 0.0;
+    }
+    return sqrt(x);
+}
+
+/* four_jerks.SpeedChange.phases: rise, constant, fall (s) and peak |A| of a half to vp
+ * (its items RISE..FLAT_SPEED: the quick journey's halves, and the four-jerk moves'). */
 static void
-half_phases(const double *half, double vp, double s, double *out)
+half_phases(const double *half, double vp, double s, double *out, Guard *guard)
 {
     double peak, constant;
     if (vp >= half[FLAT_SPEED]) {
         peak = half[LIMIT];
-        constant = (vp - half[FLAT_SPEED]) / peak;
+        constant = q_div(vp - half[FLAT_SPEED], peak, guard);
     }
     else {
-        peak = py_min(s / half[ROOT_K], half[LIMIT]);
+        peak = py_min(q_div(s, half[ROOT_K], guard), half[LIMIT]);
         constant = 0.0;
     }
-    out[0] = peak / half[RISE];
+    out[0] = q_div(peak, half[RISE], guard);
     out[1] = constant;
-    out[2] = peak / half[FALL];
+    out[2] = q_div(peak, half[FALL], guard);
     out[3] = peak;
 }
 
@@ -384,8 +416,12 @@ quick_four_jerk_journey(PyTypeObject *journey_type, PyObject *distance, PyObject
         case_name = quick[FOUR_CASE_BOTH_RAMPS];
     }
     double speed_up[4], slow_down[4];
-    half_phases(up, vp, s, speed_up);
-    half_phases(down, vp, s, slow_down);
+    Guard guard = {0};
+    half_phases(up, vp, s, speed_up, &guard);
+    half_phases(down, vp, s, slow_down, &guard);
+    if (guard.fault) { /* a division by 0: the full path raises */
+        Py_RETURN_NONE;
+    }
     double lengths[PHASES] = {speed_up[0], speed_up[1], speed_up[2], 0.0, slow_down[2],
                               slow_down[1], slow_down[0]};
     PyObject *items[PHASES];
@@ -881,31 +917,6 @@ typedef struct {
     double a1, h1, a2, h2;
 } Member;
 
-/* The first reason the Python would raise; the compiled result is then not used. */
-typedef struct {
-    int fault;
-} Guard;
-
-static inline double
-q_div(double x, double y, Guard *guard)
-{
-    if (y == 0.0) {
-        guard->fault = 1;
-        return 0.0;
-    }
-    return x / y;
-}
-
-static inline double
-q_sqrt(double x, Guard *guard)
-{
-    if (x < 0.0) {
-        guard->fault = 1;
-        return 0.0;
-    }
-    return sqrt(x);
-}
-
 /* math.ulp(x) */
 static double
 py_ulp(double x)
@@ -1124,7 +1135,7 @@ static void
 move_family_constants(double v0, double a0, double j, double *vn, double *k, Guard *guard)
 {
     *vn = v0 + q_div(0.5 * a0 * fabs(a0), j, guard);
-    if (fabs(*vn) <= 1e-12 * (fabs(v0) + q_div(0.5 * a0 * a0, j, guard))) {
+    if (fabs(*vn) <= EDGE_RTOL * (fabs(v0) + q_div(0.5 * a0 * a0, j, guard))) {
         *vn = 0.0;
     }
     *k = (a0 > 0.0 ? a0 * a0 : 0.0) - j * *vn;
@@ -1328,6 +1339,25 @@ typedef struct {
  * one jerk's are 7 at most). */
 #define MOTION_PHASES 12
 
+/* The non-empty phases of phases[first..n) moved up to phases[first..], in order, the last
+ * of them anchored at rest at the end (not chained forward, no exact V) if `anchored`; the
+ * end of the kept ones. */
+static int
+keep_phases(Phase *phases, int first, int n, int anchored)
+{
+    int kept = first;
+    for (int i = first; i < n; i++) {
+        if (phases[i].length > 0.0) {
+            phases[kept++] = phases[i];
+        }
+    }
+    if (kept > first && anchored) {
+        phases[kept - 1].forward = 0;
+        phases[kept - 1].has_exact = 0;
+    }
+    return kept;
+}
+
 /* move._family_phases: the non-empty phases into `phases` (7 at most); returns how many. */
 static int
 move_family_phases(Member m, double cruise, double a0, double v, double j, double sign,
@@ -1349,17 +1379,7 @@ move_family_phases(Member m, double cruise, double a0, double v, double j, doubl
     }
     phases[n++] = (Phase){h2, 0.0, -sign * a2, 0, 0, 0.0};
     phases[n++] = (Phase){q_div(a2, j, guard), sj, -sign * a2, 0, 0, 0.0};
-    int kept = 0;
-    for (int i = 0; i < n; i++) {
-        if (phases[i].length > 0.0) {
-            phases[kept++] = phases[i];
-        }
-    }
-    if (kept) { /* the last phase is anchored at rest at the end in any case */
-        phases[kept - 1].forward = 0;
-        phases[kept - 1].has_exact = 0;
-    }
-    return kept;
+    return keep_phases(phases, 0, n, 1); /* anchored in any case */
 }
 
 /* A float object of x: the shared 0.0 for +0.0 (the phases' many zeros), else a new one. */
@@ -1415,7 +1435,7 @@ move_core(double p0, double v0, double a0, double target, double v, double a, do
     Member stop = move_stop_profile(a0, a, j, vn, k, guard);
     double stop_distance = move_displacement(v0, a0, j, stop, NULL, NULL, guard);
     if (fabs(distance - stop_distance)
-            <= 1e-12 * py_max(py_max(fabs(p0), fabs(target)), fabs(stop_distance))) {
+            <= TARGET_RTOL * py_max(py_max(fabs(p0), fabs(target)), fabs(stop_distance))) {
         return move_family_phases(stop, 0.0, a0, v, j, 1.0, phases, guard);
     }
     double sign = 1.0, cruise;
@@ -1613,8 +1633,7 @@ quick_state(PyObject *state, PyObject *limits, double *x, double *limit)
         return 0;
     }
     double vn = v0 + 0.5 * a0 * fabs(a0) / j;
-    double edge = 1.0 + 1e-12;
-    if (fabs(v0) > v * edge || fabs(a0) > a * edge || fabs(vn) > v * edge) {
+    if (fabs(v0) > v * EDGE || fabs(a0) > a * EDGE || fabs(vn) > v * EDGE) {
         return 0;
     }
     limit[3] = py_max(py_max(v, fabs(v0)), fabs(vn));
