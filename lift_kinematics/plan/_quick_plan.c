@@ -49,6 +49,12 @@ enum { RISE, FALL, LIMIT, ROOT_K, FLAT_SPEED, RAMP, QUAD_A, QUAD_B, QUAD_C, HALF
 #define MAX_STEPS 1100
 /* sys.float_info.min */
 #define SMALLEST_NORMAL 2.2250738585072014e-308
+/* plan/profile.py's EDGE_RTOL (a state within it, relative, of a limit is planned as on it;
+ * a velocity within it of 0 is 0), its _EDGE (and four_jerk_moves._EDGE) and TARGET_RTOL (a
+ * target within it of the stopping point is reached by the stop). */
+#define EDGE_RTOL 1e-12
+#define EDGE (1.0 + EDGE_RTOL)
+#define TARGET_RTOL 1e-12
 /* FourJerkJourney's fields, in order: distance, limits, condition, phase_times,
  * peak_acceleration, peak_deceleration, peak_velocity, case; phase_times has 7. */
 #define FOUR_JOURNEY_SIZE 8
@@ -200,22 +206,48 @@ py_max(double x, double y)
     return y > x ? y : x;
 }
 
-/* four_jerks.SpeedChange.phases: rise, constant, fall (s) and peak |A| of a half to vp. */
+/* The first reason the Python would raise; the compiled result is then not used. */
+typedef struct {
+    int fault;
+} Guard;
+
+static inline double
+q_div(double x, double y, Guard *guard)
+{
+    if (y == 0.0) {
+        guard->fault = 1;
+        return 0.0;
+    }
+    return x / y;
+}
+
+static inline double
+q_sqrt(double x, Guard *guard)
+{
+    if (x < 0.0) {
+        guard->fault = 1;
+        return 0.0;
+    }
+    return sqrt(x);
+}
+
+/* four_jerks.SpeedChange.phases: rise, constant, fall (s) and peak |A| of a half to vp
+ * (its items RISE..FLAT_SPEED: the quick journey's halves, and the four-jerk moves'). */
 static void
-half_phases(const double *half, double vp, double s, double *out)
+half_phases(const double *half, double vp, double s, double *out, Guard *guard)
 {
     double peak, constant;
     if (vp >= half[FLAT_SPEED]) {
         peak = half[LIMIT];
-        constant = (vp - half[FLAT_SPEED]) / peak;
+        constant = q_div(vp - half[FLAT_SPEED], peak, guard);
     }
     else {
-        peak = py_min(s / half[ROOT_K], half[LIMIT]);
+        peak = py_min(q_div(s, half[ROOT_K], guard), half[LIMIT]);
         constant = 0.0;
     }
-    out[0] = peak / half[RISE];
+    out[0] = q_div(peak, half[RISE], guard);
     out[1] = constant;
-    out[2] = peak / half[FALL];
+    out[2] = q_div(peak, half[FALL], guard);
     out[3] = peak;
 }
 
@@ -384,8 +416,12 @@ quick_four_jerk_journey(PyTypeObject *journey_type, PyObject *distance, PyObject
         case_name = quick[FOUR_CASE_BOTH_RAMPS];
     }
     double speed_up[4], slow_down[4];
-    half_phases(up, vp, s, speed_up);
-    half_phases(down, vp, s, slow_down);
+    Guard guard = {0};
+    half_phases(up, vp, s, speed_up, &guard);
+    half_phases(down, vp, s, slow_down, &guard);
+    if (guard.fault) { /* a division by 0: the full path raises */
+        Py_RETURN_NONE;
+    }
     double lengths[PHASES] = {speed_up[0], speed_up[1], speed_up[2], 0.0, slow_down[2],
                               slow_down[1], slow_down[0]};
     PyObject *items[PHASES];
@@ -432,6 +468,20 @@ rest_journey(PyObject *module, PyObject *const *args, Py_ssize_t nargs)
  * the reference, journey._plan_journey_python, with the same arguments. */
 static PyObject *plan_types[2];  /* Journey, FourJerkJourney */
 static PyObject *plan_reference; /* journey._plan_journey_python */
+
+/* After a compiled plan failed: clear the error set if it is one the Python reference
+ * raises again for its own arguments (ValueError, ZeroDivisionError, OverflowError), so the
+ * plan declines to the reference; any other (MemoryError, KeyboardInterrupt, ...) stays
+ * set, and the caller propagates it. */
+static void
+clear_declined(void)
+{
+    if (PyErr_ExceptionMatches(PyExc_ValueError)
+            || PyErr_ExceptionMatches(PyExc_ZeroDivisionError)
+            || PyErr_ExceptionMatches(PyExc_OverflowError)) {
+        PyErr_Clear();
+    }
+}
 
 static PyObject *
 plan_journey(PyObject *module, PyObject *const *args, Py_ssize_t nargs, PyObject *kwnames)
@@ -867,31 +917,6 @@ typedef struct {
     double a1, h1, a2, h2;
 } Member;
 
-/* The first reason the Python would raise; the compiled result is then not used. */
-typedef struct {
-    int fault;
-} Guard;
-
-static inline double
-q_div(double x, double y, Guard *guard)
-{
-    if (y == 0.0) {
-        guard->fault = 1;
-        return 0.0;
-    }
-    return x / y;
-}
-
-static inline double
-q_sqrt(double x, Guard *guard)
-{
-    if (x < 0.0) {
-        guard->fault = 1;
-        return 0.0;
-    }
-    return sqrt(x);
-}
-
 /* math.ulp(x) */
 static double
 py_ulp(double x)
@@ -1110,7 +1135,7 @@ static void
 move_family_constants(double v0, double a0, double j, double *vn, double *k, Guard *guard)
 {
     *vn = v0 + q_div(0.5 * a0 * fabs(a0), j, guard);
-    if (fabs(*vn) <= 1e-12 * (fabs(v0) + q_div(0.5 * a0 * a0, j, guard))) {
+    if (fabs(*vn) <= EDGE_RTOL * (fabs(v0) + q_div(0.5 * a0 * a0, j, guard))) {
         *vn = 0.0;
     }
     *k = (a0 > 0.0 ? a0 * a0 : 0.0) - j * *vn;
@@ -1314,6 +1339,25 @@ typedef struct {
  * one jerk's are 7 at most). */
 #define MOTION_PHASES 12
 
+/* The non-empty phases of phases[first..n) moved up to phases[first..], in order, the last
+ * of them anchored at rest at the end (not chained forward, no exact V) if `anchored`; the
+ * end of the kept ones. */
+static int
+keep_phases(Phase *phases, int first, int n, int anchored)
+{
+    int kept = first;
+    for (int i = first; i < n; i++) {
+        if (phases[i].length > 0.0) {
+            phases[kept++] = phases[i];
+        }
+    }
+    if (kept > first && anchored) {
+        phases[kept - 1].forward = 0;
+        phases[kept - 1].has_exact = 0;
+    }
+    return kept;
+}
+
 /* move._family_phases: the non-empty phases into `phases` (7 at most); returns how many. */
 static int
 move_family_phases(Member m, double cruise, double a0, double v, double j, double sign,
@@ -1335,17 +1379,7 @@ move_family_phases(Member m, double cruise, double a0, double v, double j, doubl
     }
     phases[n++] = (Phase){h2, 0.0, -sign * a2, 0, 0, 0.0};
     phases[n++] = (Phase){q_div(a2, j, guard), sj, -sign * a2, 0, 0, 0.0};
-    int kept = 0;
-    for (int i = 0; i < n; i++) {
-        if (phases[i].length > 0.0) {
-            phases[kept++] = phases[i];
-        }
-    }
-    if (kept) { /* the last phase is anchored at rest at the end in any case */
-        phases[kept - 1].forward = 0;
-        phases[kept - 1].has_exact = 0;
-    }
-    return kept;
+    return keep_phases(phases, 0, n, 1); /* anchored in any case */
 }
 
 /* A float object of x: the shared 0.0 for +0.0 (the phases' many zeros), else a new one. */
@@ -1401,7 +1435,7 @@ move_core(double p0, double v0, double a0, double target, double v, double a, do
     Member stop = move_stop_profile(a0, a, j, vn, k, guard);
     double stop_distance = move_displacement(v0, a0, j, stop, NULL, NULL, guard);
     if (fabs(distance - stop_distance)
-            <= 1e-12 * py_max(py_max(fabs(p0), fabs(target)), fabs(stop_distance))) {
+            <= TARGET_RTOL * py_max(py_max(fabs(p0), fabs(target)), fabs(stop_distance))) {
         return move_family_phases(stop, 0.0, a0, v, j, 1.0, phases, guard);
     }
     double sign = 1.0, cruise;
@@ -1599,8 +1633,7 @@ quick_state(PyObject *state, PyObject *limits, double *x, double *limit)
         return 0;
     }
     double vn = v0 + 0.5 * a0 * fabs(a0) / j;
-    double edge = 1.0 + 1e-12;
-    if (fabs(v0) > v * edge || fabs(a0) > a * edge || fabs(vn) > v * edge) {
+    if (fabs(v0) > v * EDGE || fabs(a0) > a * EDGE || fabs(vn) > v * EDGE) {
         return 0;
     }
     limit[3] = py_max(py_max(v, fabs(v0)), fabs(vn));
@@ -1632,14 +1665,20 @@ packed_phases(const Phase *phases, int n)
 
 /* A Motion (state, end, limits, condition, phases[, journey]) as Motion.__init__ makes it:
  * from a moving state (journey NULL, condition None) the duration is the running sum of the
- * phase lengths; from rest it is the journey's, 4 T1 + 2 T2 + T4 as Journey.duration sums
- * it. NULL with no error set if the duration is not finite (the reference raises). */
+ * phase lengths; from rest it is the journey's: 4 T1 + 2 T2 + T4 as Journey.duration sums
+ * it, or a FourJerkJourney's T1 + ... + T7, which is that running sum of its non-empty
+ * phases (adding a length of +0.0 changes no sum of lengths >= 0). NULL with no error set
+ * if the duration is not finite (the reference raises) or there are more than
+ * MOTION_PHASES phases (unpack_phases would refuse them). */
 static PyObject *
 new_motion(PyObject *state, PyObject *end, PyObject *limits, PyObject *condition,
            const Phase *phases, int n, PyObject *journey)
 {
+    if (n < 0 || n > MOTION_PHASES) {
+        return NULL;
+    }
     double duration = 0.0;
-    if (journey == NULL) {
+    if (journey == NULL || (PyObject *)Py_TYPE(journey) == plan_types[1]) {
         for (int i = 0; i < n; i++) {
             duration += phases[i].length;
         }
@@ -1704,7 +1743,7 @@ PyDoc_STRVAR(unpack_phases_doc,
 /* journey._plan_any's conditions B and C at one jerk (below full_speed_distance), as a
  * Journey of the float `distance` (|distance| = d), in its float operations and order; NULL
  * with no error set where it declines (limits it cannot read, a time beyond float64: the
- * full path decides). */
+ * full path decides), NULL with the error on a failure of memory. */
 static PyObject *condition_names[2]; /* "B", "C" */
 
 static PyObject *
@@ -1744,7 +1783,6 @@ short_journey(PyObject *distance, PyObject *limits, double d, double a, double j
     PyTypeObject *type = (PyTypeObject *)plan_types[0];
     PyObject *journey = type->tp_alloc(type, JOURNEY_SIZE);
     if (journey == NULL) {
-        PyErr_Clear(); /* the full path tries again */
         return NULL;
     }
     PyTuple_SET_ITEM(journey, 0, Py_NewRef(distance));
@@ -1753,7 +1791,6 @@ short_journey(PyObject *distance, PyObject *limits, double d, double a, double j
     for (int i = 0; i < 5; i++) {
         PyObject *item = phase_float(fields[i]);
         if (item == NULL) {
-            PyErr_Clear();
             Py_DECREF(journey); /* its unset items are NULL: safe to release */
             return NULL;
         }
@@ -1782,14 +1819,14 @@ rest_motion(PyObject *module, PyObject *state, PyObject *target, PyObject *limit
     if (journey == Py_None) {
         Py_DECREF(journey);
         journey = short_journey(d, limits, fabs(distance), a, j);
-        if (journey == NULL) {
+        if (journey == NULL && !PyErr_Occurred()) {
             PyObject *journey_args[2] = {d, limits};
             journey = plan_journey(module, journey_args, 2, NULL);
         }
     }
     Py_DECREF(d);
     if (journey == NULL) {
-        PyErr_Clear(); /* the reference raises it again */
+        clear_declined(); /* the reference raises it again, or another error propagates */
         return NULL;
     }
     PyObject *const *fields = ((PyTupleObject *)journey)->ob_item;
