@@ -138,8 +138,10 @@ def levelled(levelling: Levelling, measurement: Measurement, now_ns: int, tolera
     """Return a goal's final Outcome once it is decided at ``now_ns``, else None.
 
     SUCCEEDED when a measurement stamped since the reference arrived puts the car within
-    ``tolerance`` m of the floor; ABORTED, saying how far off the latest measurement is,
-    once ``timeout_s`` has passed since the arrival (the exact value included) and none did.
+    ``tolerance`` m of the floor; ABORTED, saying how far off the latest measurement is (and,
+    if it was stamped before the arrival, by how much: a measured car whose stamps lag the
+    node clock), once ``timeout_s`` has passed since the arrival (the exact value included)
+    and none did.
     """
     outcome, height, since_ns = levelling
     position = measurement.position
@@ -152,10 +154,12 @@ def levelled(levelling: Levelling, measurement: Measurement, now_ns: int, tolera
                     f'it', journey_time=journey_time)
     if now_ns - since_ns < round(timeout_s * NS_PER_S):
         return None
+    early_ns = since_ns - measurement.stamp_ns
+    early = f', stamped {early_ns * 1e-9:.3f} s before the arrival' if early_ns > 0 else ''
     return outcome._replace(
         status=ABORTED, journey_time=journey_time,
         message=f'not level at floor {outcome.floor!r}: the measured car is '
-                f'{error * 1e3:+.2f} mm off (at {position:.6g} m; levelling_tolerance '
+                f'{error * 1e3:+.2f} mm off (at {position:.6g} m{early}; levelling_tolerance '
                 f'{tolerance * 1e3:g} mm) {timeout_s:g} s after the reference arrived')
 
 

@@ -8,9 +8,10 @@ one ns) beyond.
 
 import math
 
-from lift_kinematics.car.rules import ABORTED, GOAL, REST, STOP, SUCCEEDED
+from lift_kinematics.car.rules import ABORTED, GOAL, Outcome, REST, STOP, SUCCEEDED
 from lift_kinematics.car.controller import MEASURED_START
-from lift_kinematics.car.measured import NOT_MEASURED_YET, RESET_WAIT
+from lift_kinematics.car.measured import (
+    levelled, Levelling, Measurement, NOT_MEASURED_YET, RESET_WAIT)
 import pytest
 from support.constants import NS
 from support.controller_setup import Setup, T0, TICK_NS
@@ -215,6 +216,25 @@ def test_a_goal_the_car_is_not_level_for_is_aborted_at_the_timeout_and_rehomed()
     (_, position, reason), = s.listener.of('rehomed')
     assert position == beyond(TOLERANCE) and reason == result.message
     assert s.reference().position == position and s.faults() == []
+
+
+def test_a_not_level_abort_says_how_long_before_the_arrival_its_measurement_was_stamped():
+    # A measured car whose stamps lag the node clock (a simulator slower than real time):
+    # its latest measurement, on the way, was taken before the reference arrived.
+    arrived = Outcome(SUCCEEDED, "arrived at floor 'G'", 'G', 0.0, 6.2)
+    since = 10 * NS
+    timeout_ns = round(SETTINGS['levelling_timeout'] * NS)
+    on_the_way = Measurement(0.25, -0.5, since - 1_700_000_000)
+    decided = [levelled(Levelling(arrived, 0.0, since), measurement, since + timeout_ns,
+                        TOLERANCE, SETTINGS['levelling_timeout'])
+               for measurement in (on_the_way, on_the_way._replace(stamp_ns=since - 1),
+                                   on_the_way._replace(stamp_ns=since))]
+    assert [d.status for d in decided] == [ABORTED] * 3
+    assert [d.message for d in decided] == [
+        f"not level at floor 'G': the measured car is +250.00 mm off (at 0.25 m{early}; "
+        'levelling_tolerance 10 mm) 1 s after the reference arrived'
+        for early in (', stamped 1.700 s before the arrival',
+                      ', stamped 0.000 s before the arrival', '')]
 
 
 def test_a_goal_levelling_is_preempted_by_the_next():

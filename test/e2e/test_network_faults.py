@@ -194,41 +194,43 @@ def test_simulator_cut_off(network, tmp_path, capsys):
     timeout_s = CONFIG_VALUES['measurement_timeout']
     tolerance = CONFIG_VALUES['levelling_tolerance']
     run = simulator_cut_off(network, tmp_path)
-    for name, stopped in run.stopped:
-        stopped.assert_clean(name)
-    healed, aborted, back, rest, after = run.healed, run.aborted, run.back, run.rest, run.after
-    # The fault: decided by the lift node's clock within measurement_timeout of the last
-    # joint state heard on its host, plus one tick of its stream (it looks at each) and what
-    # two processes on a busy machine add (SCHEDULING_S).
-    assert run.fault is not None, 'no fault after the cut'
-    assert run.fault.startswith('no measured state for '), run.fault
-    tick_s = 1.0 / CONFIG_VALUES['publish_rate']
-    # The message says the silence to the ms (more than the timeout, one ns more suffices:
-    # test/car/test_measured.py): 0.500 s at the least.
-    assert timeout_s <= run.said_s <= timeout_s + tick_s + SCHEDULING_S, run.fault
-    assert run.silence <= timeout_s + CAR_STATE_CHECK_NS / NS + SCHEDULING_S, run.silence
-    assert run.speed is not None and run.speed > 0.5, 'the car was not moving at the cut'
-    stop, expected = run.stop, run.expected
-    assert stop, f'no motion after the cut one from the fault on ({run.fault_ns} ns)'
-    assert rest is not None, (f'the stop (journey {stop[0][1]}, {len(stop)} set-points) never '
-                              f'at rest; its last: {stop[-3:]}')
-    assert rest[2] - stop[0][2] <= round(expected.duration * NS) + STOP_SLACK_NS
-    assert rest[3] == pytest.approx(expected.end_position, abs=1e-9)
-    assert aborted['result']['status'] == ABORTED and not aborted['result']['success']
-    assert aborted['result']['message'].startswith('no measured state for '), aborted
-    # The design: the cut outlasts the journey and the stop (the simulator's car rests at
-    # the goal's floor when it is heard again; the node's reference rests at the stop's end).
-    assert after, 'the simulator was not heard again after the heal'
-    assert abs(after[0][2]) < 1e-3 and abs(after[0][1] - FLOOR_HEIGHT[CUT_FLOOR]) < tolerance, (
-        f'the cut did not outlast the journey: {after[0]}')
-    assert rest[0] < healed, 'the cut did not outlast the stop'
-    # The re-home: the reference at rest exactly at a measured position heard after the heal
-    # (journey_id 0), before the next goal's motion.
-    rehome = run.rehome
-    assert rehome is not None and (rehome[1], rehome[4]) == (0, 0.0), rehome
-    assert rehome[3] in {j[1] for j in after}, (rehome, after[:3])
-    assert_succeeded_at(back, CONFIG_VALUES['initial_floor'])
-    assert abs(run.level) <= tolerance, back
+    with run.explained():  # a failure says every goal's result and the logs' tails
+        for name, stopped in run.stopped:
+            stopped.assert_clean(name)
+        healed, aborted, back, rest, after = run.healed, run.aborted, run.back, run.rest, run.after
+        # The fault: decided by the lift node's clock within measurement_timeout of the last
+        # joint state heard on its host, plus one tick of its stream (it looks at each) and what
+        # two processes on a busy machine add (SCHEDULING_S).
+        assert run.fault is not None, 'no fault after the cut'
+        assert run.fault.startswith('no measured state for '), run.fault
+        tick_s = 1.0 / CONFIG_VALUES['publish_rate']
+        # The message says the silence to the ms (more than the timeout, one ns more suffices:
+        # test/car/test_measured.py): 0.500 s at the least.
+        assert timeout_s <= run.said_s <= timeout_s + tick_s + SCHEDULING_S, run.fault
+        assert run.silence <= timeout_s + CAR_STATE_CHECK_NS / NS + SCHEDULING_S, run.silence
+        assert run.speed is not None and run.speed > 0.5, 'the car was not moving at the cut'
+        stop, expected = run.stop, run.expected
+        assert stop, f'no motion after the cut one from the fault on ({run.fault_ns} ns)'
+        assert rest is not None, (f'the stop (journey {stop[0][1]}, {len(stop)} set-points) never '
+                                  f'at rest; its last: {stop[-3:]}')
+        assert rest[2] - stop[0][2] <= round(expected.duration * NS) + STOP_SLACK_NS
+        assert rest[3] == pytest.approx(expected.end_position, abs=1e-9)
+        assert aborted['result']['status'] == ABORTED and not aborted['result']['success']
+        assert aborted['result']['message'].startswith('no measured state for '), aborted
+        # The design: the cut outlasts the journey and the stop (the simulator's car rests at
+        # the goal's floor when it is heard again; the node's reference rests at the stop's end).
+        assert after, 'the simulator was not heard again after the heal'
+        assert abs(after[0][2]) < 1e-3 and abs(
+            after[0][1] - FLOOR_HEIGHT[CUT_FLOOR]) < tolerance, (
+            f'the cut did not outlast the journey: {after[0]}')
+        assert rest[0] < healed, 'the cut did not outlast the stop'
+        # The re-home: the reference at rest exactly at a measured position heard after the heal
+        # (journey_id 0), before the next goal's motion.
+        rehome = run.rehome
+        assert rehome is not None and (rehome[1], rehome[4]) == (0, 0.0), rehome
+        assert rehome[3] in {j[1] for j in after}, (rehome, after[:3])
+        assert_succeeded_at(back, CONFIG_VALUES['initial_floor'])
+        assert abs(run.level) <= tolerance, back
     report(capsys, f'simulator {run.summary()} (timeout {timeout_s:g} s)')
 
 

@@ -8,6 +8,8 @@ under loss recorded on both hosts, then check-bag) a :class:`BothBags`. Each nee
 (:func:`start_node`).
 """
 
+from contextlib import contextmanager
+import json
 import re
 import signal
 import time
@@ -27,9 +29,23 @@ RETRY_TIMEOUT_S = 3.0  # docs/node.md's retry rule: no answer in 3 s, send again
 SIM_CUT_S = 5.0
 CUT_FLOOR = '2'  # 8 m from the initial floor: the paper's journey, 6.2 s
 MEASURED = '/joint_states'  # the simulator's, in the root namespace
+# s: levelling_timeout of the node following the far simulator (shipped: 1 s). On a busy
+# machine the simulator (MuJoCo on the wall clock) runs slower than real time: its stamps
+# were 0.4 s behind the lift host's clock at the goal back's start and 1.7-4 s at its end.
+# The node judges a goal's levelling from the reference's arrival by its own clock: with
+# 1 s it aborted the goal back "not level" (at 0.0 m, the reference's) while the simulated
+# car was still on its way, its latest measurement stamped before the arrival (3 of 4 runs
+# under 2 CPU burners); with 10 s one run waited about 9 s for a level one.
+SIM_LEVELLING_TIMEOUT_S = 20.0
+# s after acceptance the goal back's client asks for its result: the journey (6.2 s) and
+# the levelling's longest wait, with room.
+BACK_RESULT_S = 60.0
 SIM_TRAJECTORY = 'lift_kinematics/joint_trajectory'  # lift_sim_node's, before the remap
 BAG_LOSS = 20  # % of the datagrams lost while bags are recorded on both hosts
 HOSTS = ('lift', 'far')
+LOG_TAIL = 40  # lines of each process's stderr a failure of simulator_cut_off shows
+MOVED = 0.01  # m/s: the simulated car counts as moving (a failure's diagnosis)
+LAG_EVERY = 50  # a failure shows the simulator's lag at every LAG_EVERY-th joint state heard
 BAG_STREAMS = ('reference', 'reference_velocity', 'velocity_command')
 
 
@@ -53,13 +69,16 @@ class CutOff:
     ``seen``: the observer's record (net_client observe: ``car_state``, ``joint_states``,
     ``reference``); ``aborted`` and ``back``: the two goals' records; ``accepted``, ``moving``,
     ``cut``, ``healed``: monotonic s; ``stopped``: [(name, StopResult)] of the node and the
-    simulator. The figures (None where the run did not show one): ``fault_at``, ``fault``,
-    ``fault_ns`` (the first fault after the cut: monotonic s, its text, its stamp), ``said_s``
-    (the silence it says), ``silence`` (s since the last joint state heard), ``speed`` (the
-    reference's just before the cut, m/s), ``stop`` and ``expected`` (the stop's set-points
-    and plan_stop's stop), ``rest`` (the stop's first set-point at rest), ``after`` (the joint
-    states heard after the heal), ``rehome`` (the first set-point after the heal elsewhere
-    than ``rest``), ``level`` (the next goal's measured position - its floor's, m).
+    simulator; ``clients``: {name: stderr} of the net_client processes; ``clock_offset``: the
+    system clock - the monotonic one (s). The figures (None where the run did not show one):
+    ``fault_at``, ``fault``, ``fault_ns`` (the first fault after the cut: monotonic s, its
+    text, its stamp), ``said_s`` (the silence it says), ``silence`` (s since the last joint
+    state heard), ``speed`` (the reference's just before the cut, m/s), ``stop`` and
+    ``expected`` (the stop's set-points and plan_stop's stop), ``rest`` (the stop's first
+    set-point at rest), ``after`` (the joint states heard after the heal), ``rehome`` (the
+    first set-point after the heal elsewhere than ``rest``), ``level`` (the next goal's
+    measured position - its floor's, m), ``lags`` ([(monotonic s, s)]: how far each joint
+    state heard was stamped behind the clock, the observer's delay included).
     """
 
     def __init__(self, **fields):
@@ -80,6 +99,8 @@ class CutOff:
         velocity = [r[4] for r in seen['reference'] if cut - 0.1 < r[0] < cut]
         self.speed = abs(velocity[-1]) if velocity else None
         self.after = [j for j in seen['joint_states'] if j[0] > healed]
+        self.lags = [(t, t + self.clock_offset - stamp / NS)
+                     for t, _, _, stamp in seen['joint_states']]
         if self.rest is not None:
             self.rehome = next((r for r in seen['reference']
                                 if r[0] > healed and r[3] != self.rest[3]), None)
@@ -103,6 +124,57 @@ class CutOff:
         _, _, _, position, velocity, acceleration, *_ = stop[0]
         return stop, plan_stop(MotionState(position, velocity, acceleration), PAPER_LIMITS)
 
+    def diagnosis(self):
+        """Return what a failure needs to be read: the goals, the faults, the logs' tails.
+
+        Each goal's record (its result's status, message, floor, position, measured
+        position; its sends, result asks and instants relative to the cut), the faults the
+        car state said after the cut, the first joint states heard after the heal, when the
+        next motion's set-points and the simulated car started moving, how far behind the
+        clock the simulator was (:attr:`lags`), and the last LOG_TAIL lines of the node's,
+        the simulator's and each client's stderr.
+        """
+        cut = self.cut
+        lines = [f'instants in s after the cut: healed {self.healed - cut:.3f}, first goal '
+                 f'accepted {self.accepted - cut:.3f}, moving {self.moving - cut:.3f}']
+        for name, goal in (('first goal', self.aborted), ('goal back', self.back)):
+            record = {key: round(value - cut, 3) if key in ('sent', 'accepted_at', 'done_at')
+                      else value for key, value in goal.items() if key != 'feedback_times'}
+            times = goal.get('feedback_times') or []
+            record['feedback'] = (f'{len(times)}, {times[0] - cut:.3f} to {times[-1] - cut:.3f}'
+                                  if times else 0)
+            lines.append(f'{name}: {json.dumps(record)}')
+        faults = [(round(t - cut, 3), fault) for t, fault, *_ in self.seen['car_state']
+                  if fault and t > cut]
+        said = [f for i, f in enumerate(faults) if not i or f[1] != faults[i - 1][1]]
+        lines.append(f'faults said after the cut (s after it, text): {said}')
+        lines.append(f'joint states heard after the heal (first 3): {self.after[:3]}')
+        # A motion's trajectory late to the simulator shows as its car moving late.
+        healed = self.healed
+        start = next((r for r in self.seen['reference'] if r[0] > healed and r[4]), None)
+        moved = next((j for j in self.after if abs(j[2]) > MOVED), None)
+        lines.append(f'after the heal: the first set-point in motion {_since(start, cut)}, '
+                     f'the simulated car faster than {MOVED} m/s {_since(moved, cut)}')
+        # How far the simulator's time (its stamps) is behind the lift host's clock when heard:
+        # the node judges each measurement at its stamp, a goal's levelling by its own clock.
+        lines.append('the simulator behind the clock when heard (s after the cut: lag s): '
+                     + ', '.join(f'{t - cut:.1f}: {lag:.3f}'
+                                 for t, lag in self.lags[::LAG_EVERY]))
+        logs = [*((f'{name} stderr', stopped.stderr) for name, stopped in self.stopped),
+                *((f'{name} client stderr', text) for name, text in self.clients.items())]
+        for name, text in logs:
+            tail = text.splitlines()[-LOG_TAIL:]
+            lines.append(f'--- {name} (last {len(tail)} lines):\n' + '\n'.join(tail))
+        return '\n'.join(lines)
+
+    @contextmanager
+    def explained(self):
+        """Within it, an AssertionError carries :meth:`diagnosis` after its own message."""
+        try:
+            yield
+        except AssertionError as error:
+            raise AssertionError(f'{error}\n{self.diagnosis()}') from error
+
     def summary(self):
         """Return a line of the run's figures ('-' where the run did not show one)."""
         def f(value, form, scale=1.0):
@@ -120,10 +192,17 @@ class CutOff:
                 f'{f(after[0][0] - self.healed if after else None, ".3f")} s after the heal at '
                 f'{f(after[0][1] if after else None, ".6f")} m, re-homed '
                 f'{f(None if rehome is None else rehome[0] - self.healed, ".3f")} s after the '
-                f'heal; the next goal succeeded in {f(next_s, ".2f")} s, level to '
+                f'heal; the simulator at most '
+                f'{f(max((lag for _, lag in self.lags), default=None), ".3f")} s behind the '
+                f'clock; the next goal succeeded in {f(next_s, ".2f")} s, level to '
                 f'{f(self.level, "+.4f", 1e3)} mm; the first goal sent again '
                 f'{self.aborted.get("unmeasured")} times before the node heard the simulator '
                 f'({self.moving - self.accepted:.2f} s from acceptance to moving)')
+
+
+def _since(record, cut):
+    """Return 'at T s' for an observer's ``record`` (monotonic s first), T after ``cut``."""
+    return 'never' if record is None else f'at {record[0] - cut:.3f} s: {record}'
 
 
 def simulator_cut_off(network, log_dir):
@@ -133,10 +212,12 @@ def simulator_cut_off(network, log_dir):
     it as its measured car) and its clients on the lift host: a goal to CUT_FLOOR, the cut
     2 s after its acceptance, then a goal back to the initial floor.
     """
+    clock_offset = time.time() - time.monotonic()  # s: the system clock's, on both hosts
     sim = start_far_sim(network, log_dir)
-    node = start_node(network, log_dir, measured_joint_states=MEASURED)
+    node = start_node(network, log_dir, measured_joint_states=MEASURED,
+                      levelling_timeout=SIM_LEVELLING_TIMEOUT_S)
     observer = network['lift'].client('observe', NODE, '--topic', MEASURED, '--duration',
-                                      60.0)
+                                      3 * BACK_RESULT_S)
     observer.wait_event('ready')
     # The node may not have heard the far simulator yet (it starts MuJoCo, then DDS
     # discovers it): such a goal is aborted at once, and sent again as a client should.
@@ -155,14 +236,17 @@ def simulator_cut_off(network, log_dir):
     network.heal()
     healed = time.monotonic()
     second = network['lift'].client('goal', NODE, '--floors', CONFIG_VALUES['initial_floor'],
-                                    '--timeout', RETRY_TIMEOUT_S, '--result-timeout', 30.0)
+                                    '--timeout', RETRY_TIMEOUT_S, '--result-timeout',
+                                    BACK_RESULT_S)
     (aborted,) = first.result(timeout=60.0)['goals']
-    (back,) = second.result(timeout=60.0)['goals']
+    (back,) = second.result(timeout=2 * BACK_RESULT_S)['goals']
     observer.process.send_signal(signal.SIGINT)
     seen = observer.result(timeout=30.0)
     return CutOff(seen=seen, aborted=aborted, back=back, accepted=accepted, moving=moving,
-                  cut=cut, healed=healed,
-                  stopped=[(node.fqn, node.stop()), (sim.fqn, sim.stop())])
+                  cut=cut, healed=healed, clock_offset=clock_offset,
+                  stopped=[(node.fqn, node.stop()), (sim.fqn, sim.stop())],
+                  clients={'first goal': first.stderr(), 'goal back': second.stderr(),
+                           'observer': observer.stderr()})
 
 
 class BothBags:
