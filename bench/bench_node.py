@@ -31,7 +31,7 @@ And in this process, without ROS:
 
 6. ``in_process``: the planning call a goal makes on acceptance (``Car.go_to_floor``, on a
    car of the 64-floor building, each goal taken while the car travels to the one before)
-   and one ``Car.estimate`` of each of the 64 floors from such moving states.
+   and ``Car.estimates`` of the 64 floors (one call) from such moving states.
 
 Figures only; nothing gates. The machine is shared: compare figures of one run.
 DDS stays on loopback (ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST); the domain is ``--domain``,
@@ -279,7 +279,7 @@ def bench_goals(probe):
 
 
 def bench_in_process():
-    """Print Car.go_to_floor (a goal's planning) and Car.estimate, from moving states."""
+    """Print Car.go_to_floor (a goal's planning) and Car.estimates, from moving states."""
     from lift_kinematics import LiftLimits
     from lift_kinematics.car.rules import Car
     from lift_kinematics.plan.floors import Floors
@@ -296,11 +296,10 @@ def bench_in_process():
         assert car.go_to_floor(i, names[-1 - 8 * (i % 2)], now_ns) is None
         plans.append(time.perf_counter() - begin)
         begin = time.perf_counter()
-        for floor in names:
-            car.estimate(floor, now_ns)
+        car.estimates(names, now_ns)
         estimates.append(time.perf_counter() - begin)
     print(f'in process, {GOALS} goals while travelling: Car.go_to_floor {percentiles(plans)}; '
-          f'Car.estimate of all {FLOORS} floors {percentiles(estimates)}', flush=True)
+          f'Car.estimates of all {FLOORS} floors {percentiles(estimates)}', flush=True)
 
 
 def start_node(name, extra_parameters=None):

@@ -467,7 +467,7 @@ class CarController:
         the floor the car rests at (:meth:`Car.serve_level`: it preempts and closes the
         door); done at once, its outcome is the measured car's (held). Else the car takes it.
         """
-        level = self._level_outcome(floor, now_ns, limits)
+        level, = self._level_outcomes([floor], now_ns, limits)
         if level is None:
             # limits holds only limit names (mypy cannot tell them from open_door).
             return self._car.go_to_floor(token, floor, now_ns, **limits)  # type: ignore[arg-type]
@@ -477,20 +477,22 @@ class CarController:
         self._held[token] = level
         return level
 
-    def _level_outcome(self, floor: str, now_ns: int,
-                       limits: dict[str, float]) -> Optional[Outcome]:
-        """Return the SUCCEEDED outcome of a goal the measured car is level for, else None.
+    def _level_outcomes(self, floors: list[str], now_ns: int,
+                        limits: dict[str, float]) -> list[Optional[Outcome]]:
+        """Return per floor the SUCCEEDED outcome of a goal the measured car is level for.
 
-        Only at rest, for a known floor and limits the ratings allow (else the car answers).
+        Only at rest, for a known floor and limits the ratings allow (else None: the car
+        answers).
         """
         m = self._measured
         if m is None or self._car.moving(now_ns):
-            return None
+            return [None] * len(floors)
         try:
             resolve_limits(self._car.ratings, **limits)
         except ValueError:
-            return None
-        return m.level_at_once(self.floors, floor, self._car.reference(now_ns).position)
+            return [None] * len(floors)
+        position = self._car.reference(now_ns).position
+        return [m.level_at_once(self.floors, floor, position) for floor in floors]
 
     def estimate(self, floors: list[str], max_velocity: float = 0.0,
                  max_acceleration: float = 0.0,
@@ -498,11 +500,11 @@ class CarController:
         """Estimate goals to each of ``floors`` taken now; return (now_ns, [Estimate]).
 
         Each :class:`~lift_kinematics.car.rules.Estimate` is what :meth:`accept_goal` would do
-        with the goal at this instant (:meth:`Car.estimate`): arrival at the end of its
-        motion (measured: at once at a floor the measured car is level at, as a goal there
-        succeeds) and the door OPEN when a goal with ``open_door`` would succeed (measured:
-        the earliest, the car level at arrival). A read: answered while an RMF session holds
-        the lift, whose goals are refused then.
+        with the goal at this instant (:meth:`Car.estimates`, all floors in one call):
+        arrival at the end of its motion (measured: at once at a floor the measured car is
+        level at, as a goal there succeeds) and the door OPEN when a goal with ``open_door``
+        would succeed (measured: the earliest, the car level at arrival). A read: answered
+        while an RMF session holds the lift, whose goals are refused then.
 
         :raises Refused: before the clock runs, or measured, while motions wait for the
             measured car (every goal would be refused alike)
@@ -514,13 +516,10 @@ class CarController:
                 raise Refused(refusal)
             limits = dict(max_velocity=max_velocity, max_acceleration=max_acceleration,
                           max_jerk=max_jerk, **four_jerks)
-            estimates = []
-            for floor in floors:
-                estimate = self._car.estimate(floor, now_ns, **limits)
-                if not estimate.error and self._level_outcome(floor, now_ns, limits):
-                    estimate = estimate._replace(arrival_ns=now_ns)
-                estimates.append(estimate)
-            return now_ns, estimates
+            estimates = self._car.estimates(floors, now_ns, **limits)
+            return now_ns, [estimate._replace(arrival_ns=now_ns) if level and not estimate.error
+                            else estimate for estimate, level in zip(
+                                estimates, self._level_outcomes(floors, now_ns, limits))]
 
     def refuse_goal(self, token: Hashable, reason: str) -> Outcome:
         """End goal ``token`` at once, aborted with ``reason``; the car is not disturbed."""

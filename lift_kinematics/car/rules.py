@@ -26,12 +26,14 @@ Rules (each method's docstring has the detail):
   the current motion's limits; at rest it does nothing.
 """
 
-import copy
 from dataclasses import dataclass, replace
 from enum import IntEnum, StrEnum
 import math
-from typing import Any, Hashable, Iterator, NamedTuple, Optional
+from typing import Any, cast, Hashable, Iterator, NamedTuple, Optional, Union
 
+import numpy as np
+
+from lift_kinematics.plan.arrival import arrival_times
 from lift_kinematics.plan.journey import LiftLimits, RestJourney
 from lift_kinematics.plan.move import MotionState, plan_move, plan_stop, stopping_position
 from lift_kinematics.car.door import CLOSED, Door, DoorState, OPEN
@@ -50,6 +52,45 @@ def metres(position: float) -> str:
     not show (those are exact).
     """
     return f'{position:.3f} m'
+
+
+def motion_ns(duration: float) -> int:
+    """Return the ns a motion of ``duration`` s takes: the least t >= 0 with t * 1e-9 >= it.
+
+    The instant a segment started ``t`` ns ago has ended (:meth:`Segment.moving`).
+    """
+    t_ns = math.ceil(duration * 1e9)
+    while t_ns > 0 and (t_ns - 1) * 1e-9 >= duration:
+        t_ns -= 1
+    while t_ns * 1e-9 < duration:
+        t_ns += 1
+    return t_ns
+
+
+def motions_ns(durations: np.ndarray) -> list[int]:
+    """Return :func:`motion_ns` of each of ``durations`` (s, float64, finite, >= 0).
+
+    Vectorised below 1e6 s (1e15 ns: every int64 and product there is as exact as
+    motion_ns's Python ints and floats, so the same steps give the same ns); one by one
+    beyond.
+    """
+    short = durations < 1e6
+    kept = np.where(short, durations, 0.0)
+    t_ns = np.ceil(kept * 1e9).astype(np.int64)
+    while True:
+        late = (t_ns > 0) & ((t_ns - 1) * 1e-9 >= kept)
+        if not late.any():
+            break
+        t_ns -= late
+    while True:
+        early = t_ns * 1e-9 < kept
+        if not early.any():
+            break
+        t_ns += early
+    result: list[int] = t_ns.tolist()
+    for case in np.flatnonzero(~short).tolist():
+        result[case] = motion_ns(float(durations[case]))
+    return result
 
 
 class GoalStatus(StrEnum):
@@ -197,13 +238,7 @@ class Segment:
         """
         if self.motion is None:
             return self.start_ns
-        duration = self.motion.duration
-        t_ns = math.ceil(duration * 1e9)
-        while t_ns > 0 and (t_ns - 1) * 1e-9 >= duration:
-            t_ns -= 1
-        while t_ns * 1e-9 < duration:
-            t_ns += 1
-        return self.start_ns + t_ns
+        return self.start_ns + motion_ns(self.motion.duration)
 
     def remaining(self, now_ns: int) -> float:
         """Return the seconds of motion left at ``now_ns`` (0 at rest)."""
@@ -242,6 +277,11 @@ class _Goal:
 def _sign(value: float) -> int:
     """Return +1, -1 or 0 for the sign of ``value``."""
     return (value > 0.0) - (value < 0.0)
+
+
+def _refused(floor: str, reason: Refused) -> str:
+    """Return the message of a goal to ``floor`` refused for ``reason``."""
+    return f'goal to floor {floor!r} refused: {reason}'
 
 
 class Car:
@@ -525,30 +565,20 @@ class Car:
         self._settle(now_ns)
         reference = self.reference(now_ns)
         try:
-            target, limits = self._goal_target(floor, max_velocity, max_acceleration, max_jerk,
-                                               **four_jerks)
+            target, limits = self._goal_target(floor, self._goal_limits(
+                max_velocity, max_acceleration, max_jerk, **four_jerks))
             state = self._state(now_ns)
             moving = self.segment.moving(now_ns)
             if not moving and self.floors.at(reference.position) == floor:
                 return self._at_floor(token, floor, now_ns, open_door)
-            try:
-                motion = plan_move(state, target, limits)
-            except ValueError as error:
-                raise Refused(f'the car cannot keep these limits from its state now '
-                              f'({error})') from None
-            beyond = self._beyond_shaft(motion.extent)
-            if beyond:
-                raise Refused(f'its motion would leave the shaft: {beyond}')
+            motion = self._goal_motion(state, target, limits)
         except Refused as error:
             return self._end(token, Outcome(
-                ABORTED, f'goal to floor {floor!r} refused: {error}',
-                self.floors.nearest(reference.position), reference.position, 0.0))
+                ABORTED, _refused(floor, error), self.floors.nearest(reference.position),
+                reference.position, 0.0))
         self._end_goal(now_ns, f'preempted by a goal to floor {floor!r}')
         self._pending = None
-        start_ns = now_ns
-        if not moving and self.door.state(now_ns) != CLOSED:  # it waits for the door
-            self.door = self.door.close(now_ns)
-            start_ns = self.door.end_ns  # closed
+        self.door, start_ns = self._goal_door(moving, now_ns)
         previous = self.segment
         self._begin(RETARGET if moving else GOAL, start_ns, state, motion, limits, target, floor)
         if start_ns > now_ns or (not moving and self.lock_refusal()):  # or for the lock
@@ -561,26 +591,99 @@ class Car:
                  **four_jerks: float) -> Estimate:
         """Return the :class:`Estimate` of a goal to ``floor`` taken at ``now_ns``.
 
-        A copy of the car takes the goal, with ``open_door``, by :meth:`go_to_floor` itself
-        (the same plan from the exact state now, the same checks, the same door), and the
-        car is left as it was (settled at ``now_ns``, as any query does). Arrival is the end
-        of the goal's motion (:meth:`Segment.end_ns`, after the door closed if it had to),
-        or ``now_ns`` at the floor the car rests at; the door is OPEN when the copy's door,
-        told to open at arrival as :meth:`_settle` tells it (or at once at that floor),
-        says. A refused goal gives its refusal as the error.
+        :meth:`estimates` of that one floor.
+        """
+        return self.estimates([floor], now_ns, max_velocity, max_acceleration, max_jerk,
+                              **four_jerks)[0]
+
+    def estimates(self, floors: list[str], now_ns: int, max_velocity: float = 0.0,
+                  max_acceleration: float = 0.0, max_jerk: float = 0.0,
+                  **four_jerks: float) -> list[Estimate]:
+        """Return the :class:`Estimate` of a goal to each of ``floors`` taken at ``now_ns``.
+
+        Each is what :meth:`go_to_floor` with ``open_door`` does with the goal at this
+        instant, and the car is left as it was (settled at ``now_ns``, as any query does):
+        the same checks, in the same order, with the same refusals as the error (-1 for
+        the instants); at the floor the car rests at, arrival now and the door opening from
+        where it is now (OPEN now if it is); else the motion from the car's exact state
+        now, started at once or, at rest with the door not CLOSED, once it has closed:
+        arrival at the end of the motion (:meth:`Segment.end_ns`), and the door OPEN its
+        opening time after (it is CLOSED at rest by then, and :meth:`_settle` opens it at
+        arrival).
+
+        The motions of all floors are one :func:`~lift_kinematics.plan.arrival.arrival_times`
+        call; a floor where that does not give plan_move's result to the bit
+        (:meth:`_motion_times`) is planned by plan_move as the goal would be
+        (:meth:`_goal_motion`), so every result is the goal's own.
         """
         self._settle(now_ns)
-        trial = copy.copy(self)
-        trial._goal, trial._outcomes = copy.copy(self._goal), {}
-        outcome = trial.go_to_floor(object(), floor, now_ns, max_velocity, max_acceleration,
-                                    max_jerk, open_door=True, **four_jerks)
-        if outcome is not None:  # refused, or at the floor with the door open already
-            return Estimate(floor, outcome.message, -1, -1) if outcome.status != SUCCEEDED \
-                else Estimate(floor, '', now_ns, now_ns)
-        # At the floor already (no motion), the door opens from where it is now.
-        moves = trial._goal is not None and trial._goal.moves  # go_to_floor took the goal
-        arrival_ns = trial._segment().end_ns() if moves else now_ns
-        return Estimate(floor, '', arrival_ns, trial.door.open(arrival_ns).end_ns)
+        state = self._state(now_ns)
+        moving = self.segment.moving(now_ns)
+        resting_at = '' if moving else self.floors.at(state.position)
+        resolved = self._goal_limits(max_velocity, max_acceleration, max_jerk, **four_jerks)
+        answers: list[Optional[Estimate]] = []
+        planned: list[tuple[int, float]] = []  # (index in floors, target height m)
+        for floor in floors:
+            try:
+                target, limits = self._goal_target(floor, resolved)
+            except Refused as error:
+                answers.append(Estimate(floor, _refused(floor, error), -1, -1))
+                continue
+            if floor == resting_at:
+                answers.append(Estimate(floor, '', now_ns,
+                                        max(now_ns, self.door.open(now_ns).end_ns)))
+                continue
+            planned.append((len(answers), target))
+            answers.append(None)
+        if planned:
+            door, start_ns = self._goal_door(moving, now_ns)
+            closed_ns = door.when_closed()
+            assert closed_ns is not None and closed_ns <= start_ns  # (moving: it is closed)
+            for (index, target), motion_time in zip(planned, self._motion_times(
+                    state, [target for _, target in planned], limits)):
+                floor = floors[index]
+                if isinstance(motion_time, Refused):
+                    answers[index] = Estimate(floor, _refused(floor, motion_time), -1, -1)
+                else:
+                    arrival_ns = start_ns + motion_time
+                    answers[index] = Estimate(floor, '', arrival_ns,
+                                              arrival_ns + door.opening_ns)
+        return cast(list[Estimate], answers)
+
+    def _motion_times(self, state: MotionState, targets: list[float],
+                      limits: LiftLimits) -> list[Union[int, Refused]]:
+        """Return the ns of the goal motion to each target (m) from ``state``, or its Refused.
+
+        See :meth:`estimates`. arrival_times' durations are plan_move's to the bit (its
+        floats are plan_move's, operation for operation) but for journeys from rest shorter
+        than ``full_acceleration_distance`` (condition C: numpy's cube root, a few float
+        steps from plan_journey's); its extremes are plan_move's to 1e-12 of the positions'
+        scale. plan_move decides those journeys, a motion whose extreme lies within 4e-12
+        of the shaft's scale of the slack's edge or beyond it (its refusal gives the extreme
+        exactly), and every target if arrival_times refuses the state or limits.
+        """
+        heights = np.array(targets)
+        try:
+            arrivals = arrival_times(state, heights, limits)
+        except ValueError:  # the reference's error for the first case: each goal's own
+            durations, exact = np.zeros(heights.size), np.ones(heights.size, dtype=bool)
+        else:
+            (bottom, top), durations = self.floors.bounds, arrivals.duration
+            scale = max(abs(state.position), abs(bottom), abs(top), 1.0)
+            slack = SHAFT_SLACK_M - 4e-12 * scale  # inside by more than the extremes' error
+            exact = (arrivals.lowest < bottom - slack) | (arrivals.highest > top + slack)
+            if state.velocity == 0.0 and state.acceleration == 0.0:
+                exact |= np.abs(heights - state.position) <= limits.full_acceleration_distance
+        refused: dict[int, Refused] = {}
+        for case in np.flatnonzero(exact).tolist():
+            try:
+                durations[case] = self._goal_motion(state, targets[case], limits).duration
+            except Refused as error:
+                durations[case], refused[case] = 0.0, error
+        times: list[Union[int, Refused]] = list(motions_ns(durations))
+        for case, error in refused.items():
+            times[case] = error
+        return times
 
     def serve_level(self, token: Hashable, floor: str, now_ns: int) -> Optional[Outcome]:
         """Serve a goal to ``floor`` (door closed) as one for the floor the car rests at.
@@ -610,18 +713,57 @@ class Car:
         self._goal = _Goal(token, floor, now_ns, door=want, moves=False, door_asked=True)
         return None
 
-    def _goal_target(self, floor: str, max_velocity: float, max_acceleration: float,
-                     max_jerk: float, **four_jerks: float) -> tuple[float, LiftLimits]:
-        """Return (height m, LiftLimits) of a goal, or raise Refused saying why not."""
+    def _goal_limits(self, max_velocity: float, max_acceleration: float, max_jerk: float,
+                     **four_jerks: float) -> Union[LiftLimits, Refused]:
+        """Return a goal's LiftLimits (0 = the rating), or the Refused saying why not."""
+        try:
+            return resolve_limits(self.ratings, max_velocity, max_acceleration, max_jerk,
+                                  **four_jerks)
+        except ValueError as error:
+            return Refused(str(error))
+
+    def _goal_target(self, floor: str, limits: Union[LiftLimits, Refused]
+                     ) -> tuple[float, LiftLimits]:
+        """Return (height m, LiftLimits) of a goal (:meth:`_goal_limits`), or raise Refused.
+
+        The reason, first that applies: no floors, an unknown floor, the limits' refusal.
+        """
         if not self.floors:
             raise Refused('this car has no floors (set floor_names and floor_heights)')
         try:
             target = self.floors.height(floor)
-            limits = resolve_limits(self.ratings, max_velocity, max_acceleration, max_jerk,
-                                    **four_jerks)
         except ValueError as error:
             raise Refused(str(error)) from None
+        if isinstance(limits, Refused):
+            raise Refused(str(limits))
         return target, limits
+
+    def _goal_motion(self, state: MotionState, target: float, limits: LiftLimits) -> Any:
+        """Return a goal's motion from ``state`` to ``target`` (m), or raise Refused saying why.
+
+        Refused if the car cannot keep ``limits`` from ``state``, or if the motion would
+        leave the shaft.
+        """
+        try:
+            motion = plan_move(state, target, limits)
+        except ValueError as error:
+            raise Refused(f'the car cannot keep these limits from its state now '
+                          f'({error})') from None
+        beyond = self._beyond_shaft(motion.extent)
+        if beyond:
+            raise Refused(f'its motion would leave the shaft: {beyond}')
+        return motion
+
+    def _goal_door(self, moving: bool, now_ns: int) -> tuple[AnyDoor, int]:
+        """Return the door a goal taken at ``now_ns`` leaves, and when its motion starts (ns).
+
+        At rest with the door not CLOSED the door closes and the motion starts once it is
+        CLOSED; else the door is as it is and the motion starts now.
+        """
+        if not moving and self.door.state(now_ns) != CLOSED:  # it waits for the door
+            door = self.door.close(now_ns)
+            return door, door.end_ns
+        return self.door, now_ns
 
     def cancel(self, token: Hashable, now_ns: int) -> bool:
         """Cancel goal ``token``: the car goes to its next stoppable floor; True if accepted.
