@@ -245,7 +245,7 @@ def bench_estimate(probe):
         moving.append(time.perf_counter() - begin)
         assert response.success and not any(response.error), response.error
     travelled = probe.references[-1].position
-    assert travelled > heights[1], travelled  # the estimates were planned from a moving car
+    assert heights[0] < travelled < heights[-1], travelled  # planned from a moving car
     print(f'~/estimate of {FLOORS} floors, {ESTIMATE_CALLS} calls each: at rest '
           f'{percentiles(at_rest)}; travelling {percentiles(moving)}', flush=True)
     probe.wait(goal.cancel_goal_async())
