@@ -681,8 +681,8 @@ class Car:
             except Refused as error:
                 durations[case], refused[case] = 0.0, error
         times: list[Union[int, Refused]] = list(motions_ns(durations))
-        for case, error in refused.items():
-            times[case] = error
+        for case, reason in refused.items():
+            times[case] = reason
         return times
 
     def serve_level(self, token: Hashable, floor: str, now_ns: int) -> Optional[Outcome]:
