@@ -59,12 +59,29 @@ def motion_ns(duration: float) -> int:
 
     The instant a segment started ``t`` ns ago has ended (:meth:`Segment.moving`).
     """
-    t_ns = math.ceil(duration * 1e9)
-    while t_ns > 0 and (t_ns - 1) * 1e-9 >= duration:
-        t_ns -= 1
-    while t_ns * 1e-9 < duration:
-        t_ns += 1
-    return t_ns
+    def ended(t_ns):
+        return t_ns * 1e-9 >= duration  # monotone in t_ns (float(t_ns) is)
+
+    # ceil(duration * 1e9) is the answer or a few ns off; beyond 2**53 ns (104 days) the
+    # ints round to floats 2 ns apart or more, so the answer is bracketed in steps that
+    # double (not ns by ns: a duration of 1e15 s would take 1e8 steps), then bisected.
+    done = math.ceil(duration * 1e9)
+    step = 1
+    if ended(done):
+        not_done = done - step
+        while not_done >= 0 and ended(not_done):
+            done, step = not_done, 2 * step
+            not_done = done - step
+        not_done = max(not_done, -1)
+    else:
+        not_done = done
+        while not ended(not_done + step):
+            not_done, step = not_done + step, 2 * step
+        done = not_done + step
+    while done - not_done > 1:
+        middle = (done + not_done) // 2
+        done, not_done = (middle, not_done) if ended(middle) else (done, middle)
+    return done
 
 
 def motions_ns(durations: np.ndarray) -> list[int]:

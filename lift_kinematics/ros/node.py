@@ -193,6 +193,7 @@ SUMMARY = ('A lift car as a ROS 2 node (Peters\' ideal lift kinematics): it plan
            'goes to floors from any moving state, stops, and streams its reference.')
 # Longest wait of the spin loop (s): how late a SIGINT or SIGTERM may be acted on.
 _SIGNAL_POLL_S = 0.1
+MAX_STAMP_NS = 2**63 - 1  # the last instant a builtin_interfaces/Time holds (ns)
 
 # The car's state, published on every change and at least every second: reliable with depth
 # 10, so a subscriber that stalls briefly still sees every change; volatile, as Open-RMF's
@@ -236,6 +237,14 @@ def _guarded(what, failure):
 def _four_jerks(request):
     """Return a request's (or goal's) jerk_start .. max_deceleration as keyword arguments."""
     return {name: getattr(request, name) for name in FOUR_JERK_NAMES}
+
+
+def _beyond_stamps(instant_ns, now_ns):
+    """Return why ``instant_ns`` (ns) cannot be stamped (a ROS Time holds 2**63 - 1 ns), or ''."""
+    if instant_ns <= MAX_STAMP_NS:
+        return ''
+    return (f'the door would open {(instant_ns - now_ns) * 1e-9:.6g} s from now, beyond the '
+            f'last instant a ROS time stamp holds ({MAX_STAMP_NS} ns, in 2262)')
 
 
 def _internal(error):
@@ -557,14 +566,15 @@ class LiftKinematicsNode(Node):
             return response
         response.stamp = Time(nanoseconds=now_ns).to_msg()
         for estimate in estimates:
-            fine = not estimate.error
-            response.error.append(estimate.error)
+            error = estimate.error or _beyond_stamps(estimate.door_open_ns, now_ns)
+            fine = not error
+            response.error.append(error)
             for instant, times, stamps in (
                     (estimate.arrival_ns, response.arrival_time, response.arrival_stamp),
                     (estimate.door_open_ns, response.door_open_time, response.door_open_stamp)):
                 times.append((instant - now_ns) * 1e-9 if fine else math.nan)
                 stamps.append(Time(nanoseconds=instant if fine else 0).to_msg())
-        refused = sum(bool(e.error) for e in estimates)
+        refused = sum(bool(error) for error in response.error)
         response.success = True
         response.message = f'{len(estimates) - refused} of {len(estimates)} floors estimated' \
             + (f'; {refused} refused' if refused else '')

@@ -273,3 +273,30 @@ def test_motions_ns_is_motion_ns_of_each():
     for x in whole:
         durations += ulp_steps(x)
     assert motions_ns(np.array(durations)) == [motion_ns(d) for d in durations]
+
+
+def test_motion_ns_is_the_least_ns_that_has_ended_at_any_duration():
+    """Whole ns and ulps around them up to 1e299 s: n * 1e-9 >= d and (n - 1) * 1e-9 < d.
+
+    Beyond 2**53 ns (104 days) ints are floats 2 ns apart or more; a walk ns by ns took
+    about 1e8 steps at 1e15 s (a goal or estimate at max_velocity 1e-15 hung the node).
+    """
+    rng = np.random.default_rng(9)
+    durations = [0.0, 5e-324, 2.0 ** 53 * 1e-9, 1e15, 1e20, 1.7e299]
+    durations += [float(x) for x in 10.0 ** rng.uniform(-10.0, 299.0, 300)]
+    durations += [x for d in list(durations) for x in ulp_steps(d) if x >= 0.0]
+    for duration in durations:
+        n_ns = motion_ns(duration)
+        assert n_ns * 1e-9 >= duration and (n_ns == 0 or (n_ns - 1) * 1e-9 < duration), duration
+
+
+def test_an_estimate_at_an_absurdly_low_velocity_is_answered():
+    """max_velocity 1e-15 m/s: 8 m in 8e15 s; answered at once, exact, not hung."""
+    floors = Floors(['G', '1'], [0.0, 8.0])
+    ratings = LiftLimits(2.5, 1.0, 2.0)
+    car = Car(floors, ratings, 0.0)
+    (estimate,) = car.estimates(['1'], T0, max_velocity=1e-15)
+    duration = plan_move(MotionState(0.0, 0.0, 0.0), 8.0,
+                         LiftLimits(1e-15, 1.0, 2.0)).duration
+    assert estimate.error == '' and estimate.arrival_ns == T0 + motion_ns(duration)
+    assert duration > 7e15

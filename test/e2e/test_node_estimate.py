@@ -32,12 +32,14 @@ def lift(start_lift_node):
         'max_velocity': 3.0, 'max_acceleration': 2.0, 'max_jerk': 8.0})
 
 
-def estimated(probe, client, clock, floors):
+def estimated(probe, client, clock, floors, **limits):
     """Call ~/estimate for ``floors``; return {floor: (error, arrival ns, door open ns, s, s)}.
+
+    ``limits``: the request's limit fields (max_velocity, ...).
 
     The answer is stamped with the paused clock's time.
     """
-    answer = probe.call(client, EstimateArrival.Request(floors=floors))
+    answer = probe.call(client, EstimateArrival.Request(floors=floors, **limits))
     assert answer.success, answer.message
     stamp = stamp_ns(answer.stamp)
     assert stamp == clock.published[-1]
@@ -109,4 +111,12 @@ def test_the_estimate_is_what_the_node_then_does_to_the_nanosecond(ros_probe, li
     closed = door_log_to(ros_probe, car, 'CLOSED')
     assert closed[-2:] == [(stamp, 'CLOSING'), (stamp + CLOSE_NS, 'CLOSED')]
     assert car.states.messages[-1].door_state == CarState.DOOR_CLOSED
+    # 3. At 1e-15 m/s the door would open some 1e15 s on, beyond what a stamp holds (2262):
+    # that floor's error, the others estimated.
+    stamp, answer = estimated(ros_probe, client, clock, ['1', '2'], max_velocity=1e-15)
+    error, arrival, door_open, arrival_s, door_s = answer['1']
+    assert error.startswith('the door would open 3.5') and error.endswith(
+        'beyond the last instant a ROS time stamp holds (9223372036854775807 ns, in 2262)')
+    assert (arrival, door_open) == (0, 0) and math.isnan(arrival_s) and math.isnan(door_s)
+    assert answer['2'][:3] == ('', stamp, stamp + OPEN_NS)  # there, the door closed
     clock.close()
