@@ -7,10 +7,12 @@ Two hosts are private network namespaces joined by a veth pair (``test/support/h
 Fast DDS on UDPv4, discovery over the subnet); the lift node runs on one, the clients of
 ``test/support/net_client.py`` on the other. For each loss rate (nftables, random, every DDS
 datagram, both directions) on a fresh pair of hosts and node: ``--calls`` ``~/plan_journey``
-calls by docs/node.md's retry rule (3 s, up to 6 sends): answered, exact, tries, latency
-p50 / p99 / max; two ``~/go_to_floor`` goals (G to 2 and back, 8 m, 6.2 s each): time from
-sending to the result; and the ``~/reference`` stream as received on the far host: samples
-missing from the writer's sequence numbers (between the first and last received). For each
+calls by docs/node.md's retry rule (3 s, up to 6 sends, 16 above 20 % loss: ``--tries``,
+``--new-client-every`` to try others): answered, exact, tries, latency p50 / p99 / max,
+the calls re-sent; two ``~/go_to_floor`` goals (G to 2 and back, 8 m, 6.2 s each), sent
+by the same rule: time from sending to the result; and the ``~/reference`` stream as
+received on the far host: samples missing from the writer's sequence numbers (between the
+first and last received). For each
 partition length: one goal to 5 (18.5 m, 10.4 s) cut 1 s after its acceptance and again
 over its end (once if the first reaches so far: ``goal_cuts``): the result's delay, the
 ``get_result`` asks, when feedback resumed. Then (``--scenarios``) the two scenarios of
@@ -37,10 +39,11 @@ import numpy as np
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1] / 'test'))
 from support.hosts import goal_cuts, Network, unavailable  # noqa: E402 - the tests' helpers
+from support.net_client import NEW_CLIENT_EVERY, TRIES, tries_for  # noqa: E402
 from support.net_scenarios import (  # noqa: E402
     BAG_LOSS, bags_on_both_hosts, NODE, simulator_cut_off, start_node)
 
-RETRY = ('--timeout', 3.0, '--tries', 6)
+RETRY = ('--timeout', 3.0, '--tries', TRIES, '--new-client-every', NEW_CLIENT_EVERY)
 RSS_EVERY_S = 10.0  # s between samples of the node's resident set size
 
 
@@ -59,16 +62,19 @@ def percentiles_ms(values):
         np.percentile(values, 50), np.percentile(values, 99), values.max()))
 
 
-def loss_run(domain, percent, calls, log_dir, profile=None):
-    """One loss rate: plan calls, two goals, the stream on the far host; print a row."""
+def loss_run(domain, percent, calls, log_dir, profile=None, retry=RETRY):
+    """One loss rate: plan calls, two goals, the stream on the far host; print a row.
+
+    ``retry``: the clients' retry options (RETRY, or ``--tries`` and ``--new-client-every``).
+    """
     with Network(domain, profile=profile) as network:
         node = start_node(network, log_dir)
         network.set_loss(percent)
         started = time.monotonic()
         observer = network['far'].client('observe', NODE, '--duration', 600.0)
-        plan = network['far'].client('plan', NODE, '--calls', calls, *RETRY).result(
-            timeout=60.0 + calls * 18.0)['calls']
-        goals = network['far'].client('goal', NODE, '--floors', '2', 'G', *RETRY,
+        plan = network['far'].client('plan', NODE, '--calls', calls, *retry).result(
+            timeout=60.0 + calls * retry[1] * retry[3])['calls']
+        goals = network['far'].client('goal', NODE, '--floors', '2', 'G', *retry,
                                       '--result-timeout', 120.0).result(timeout=400.0)['goals']
         observer.process.send_signal(2)
         references = observer.result(timeout=30.0)['reference']
@@ -80,13 +86,18 @@ def loss_run(domain, percent, calls, log_dir, profile=None):
     expected = numbers[-1] - numbers[0] + 1 if numbers.size else 0
     goal_times = [f'{g["done_at"] - g["sent"]:.1f}' if g.get('result') else 'none'
                   for g in goals]
+    resent = [f'{index}: {c["tries"]}, '
+              + ('none' if c['latency_s'] is None else f'{c["latency_s"]:.1f}')
+              for index, c in enumerate(plan) if c['tries'] > 1]
     latency = percentiles_ms([c['latency_s'] for c in answered]) if answered else '-'
-    print(f'{percent:>4} % | {len(answered):>2}/{len(plan)} answered, {len(exact)} exact | '
+    print(f'{percent:>4} % | sends {retry[3]}, new client every {retry[5]} | '
+          f'{len(answered):>2}/{len(plan)} answered, {len(exact)} exact | '
           f'tries max {max(c["tries"] for c in plan)}, mean '
           f'{np.mean([c["tries"] for c in plan]):.2f} | latency ms p50/p99/max {latency} | '
           f'goals s {", ".join(goal_times)} | stream lost {expected - numbers.size} of '
           f'{expected} | node: {refused} "failed to send response" | run '
-          f'{time.monotonic() - started:.0f} s', flush=True)
+          f'{time.monotonic() - started:.0f} s | re-sent calls (index: sends, s) '
+          f'{", ".join(resent) or "none"}', flush=True)
 
 
 def cut_run(domain, cut_s, log_dir):
@@ -185,6 +196,11 @@ def main():
     parser.add_argument('--scenarios', nargs='*', default=['sim-cut', 'bags'],
                         choices=['sim-cut', 'bags'],
                         help='after the cuts: the simulator cut off, the bags on both hosts')
+    parser.add_argument('--tries', type=int, default=None,
+                        help="the loss runs' clients: sends per call (default: docs/node.md's "
+                             "rule for the loss rate)")
+    parser.add_argument('--new-client-every', type=int, default=NEW_CLIENT_EVERY,
+                        help="the loss runs' clients: each N-th send from a new client")
     parser.add_argument('--rss-minutes', type=float, default=0.0,
                         help='> 0: only the lossy run measuring the node\'s RSS')
     parser.add_argument('--rss-loss', type=int, default=20)
@@ -197,7 +213,9 @@ def main():
             rss_run(args.domain, args.rss_minutes, args.rss_loss, log_dir)
             return
         for percent in args.loss:
-            loss_run(args.domain, percent, args.calls, log_dir, args.profile)
+            retry = (*RETRY[:2], '--tries', args.tries or tries_for(percent),
+                     '--new-client-every', args.new_client_every)
+            loss_run(args.domain, percent, args.calls, log_dir, args.profile, retry)
         for cut_s in args.cuts:
             cut_run(args.domain, cut_s, log_dir)
         if 'sim-cut' in args.scenarios:

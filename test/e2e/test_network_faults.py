@@ -32,6 +32,7 @@ import numpy as np
 import pytest
 from support.constants import CONFIG_VALUES, NS, PAPER_LIMITS, REPO
 from support.hosts import goal_cuts, leftovers, Network, unavailable
+from support.net_client import TRIES, tries_for
 from support.net_scenarios import (
     BAG_LOSS, bags_on_both_hosts, CUT_FLOOR, FLOOR_HEIGHT, NODE, RETRY_TIMEOUT_S,
     simulator_cut_off, START, start_node)
@@ -42,12 +43,10 @@ pytestmark = pytest.mark.skipif(bool(UNAVAILABLE), reason=UNAVAILABLE or 'availa
 LONG = pytest.mark.skipif(not os.environ.get('LIFT_NETWORK_LONG'),
                           reason='long network fault: set LIFT_NETWORK_LONG=1 '
                                  '(or run bench/bench_network.py)')
-TRIES = 6  # docs/node.md's retry rule (RETRY_TIMEOUT_S): up to 6 sends
 CALLS = 5
 UNKNOWN, SUCCEEDED, ABORTED = 0, 4, 6  # action_msgs/GoalStatus
 # Fast DDS profiles for a lossy network (docs/node.md): 100 ms heartbeats, faster discovery.
 LOSSY_PROFILE = REPO / 'config' / 'fastdds_lossy.xml'
-PROFILE_LOSS = 20  # % of the datagrams lost in the test with that profile
 
 CAR_CUT_S = 2.0  # s an RMF fleet's host is cut off
 # s: what may pass, beyond measurement_timeout and the node's check period, between the last
@@ -87,18 +86,22 @@ def assert_succeeded_at(goal, floor):
 
 
 def plan_calls(network, percent, calls=CALLS):
-    """Run a retrying plan client on the far host under ``percent`` % loss; return its calls."""
+    """Run a retrying plan client on the far host under ``percent`` % loss; return its calls.
+
+    It sends up to as often as the retry rule says for that loss (``tries_for``).
+    """
+    tries = tries_for(percent)
     network.set_loss(percent)
     client = network['far'].client('plan', NODE, '--calls', calls, '--timeout',
-                                   RETRY_TIMEOUT_S, '--tries', TRIES, '--linger',
+                                   RETRY_TIMEOUT_S, '--tries', tries, '--linger',
                                    RETRY_TIMEOUT_S)
-    return client.result(timeout=120.0 + calls * RETRY_TIMEOUT_S * TRIES)['calls']
+    return client.result(timeout=120.0 + calls * RETRY_TIMEOUT_S * tries)['calls']
 
 
 def check_plan_calls(capsys, calls, label):
     """Assert every call answered exactly, none twice differently; report tries, latency."""
     for call in calls:
-        assert call['latency_s'] is not None, f'{call} not answered in {TRIES} tries'
+        assert call['latency_s'] is not None, f'{call} not answered in its {call["tries"]} sends'
         assert call['problems'] == [''] * call['answers'], call
         assert call['distinct'] == 1, f'answered twice with different content: {call}'
     latencies = np.array([call['latency_s'] for call in calls])
@@ -114,26 +117,26 @@ def test_plan_calls_under_loss(network, lift, capsys, percent):
 
     At 20 % the default run has this in test_node_killed_and_restarted (its calls, under
     that loss, across the restart). At 50 % Fast DDS's defaults do not keep the promise
-    (bench: 7 of 10 calls answered in 6 sends; docs/node.md's profile for a lossy network
-    answered 34 of 35, test_plan_calls_with_the_lossy_profile has it at 20 %).
+    (bench: 7 of 10 calls answered in 6 sends); with docs/node.md's profile for a lossy
+    network and the rule's 16 sends there, test_plan_calls_with_the_lossy_profile has it.
     """
     check_plan_calls(capsys, plan_calls(network, percent), f'{percent} % loss')
 
 
-@LONG
-def test_plan_calls_with_the_lossy_profile(ros_domain_id, tmp_path, capsys):
-    """The same calls at 20 %, every process of both hosts on config/fastdds_lossy.xml.
+@pytest.mark.parametrize('percent', [pytest.param(percent, marks=LONG) for percent in (20, 50)])
+def test_plan_calls_with_the_lossy_profile(ros_domain_id, tmp_path, capsys, percent):
+    """The same calls, every process of both hosts on config/fastdds_lossy.xml.
 
     Its 100 ms heartbeats repair a lost request or answer within a few hundred ms, where
     Fast DDS's default 3 s heartbeat costs a re-send of 3 s or more (docs/node.md). At 50 %
-    (bench/bench_network.py --profile, and three runs of this test at 50 %) it answered 34
-    of 35 calls within the rule's 18 s:
-    not a promise, so not asserted.
+    the retry rule sends up to 16 times (48 s): a fresh client process's first call there
+    went unanswered for up to about 30 s (docs/benchmarks.md: 10 sends missed it 2 times in
+    18), later calls took 1-4 sends.
     """
     with Network(ros_domain_id, profile=LOSSY_PROFILE) as network:
         node = start_node(network, tmp_path)
-        check_plan_calls(capsys, plan_calls(network, PROFILE_LOSS),
-                         f'{PROFILE_LOSS} % loss, {LOSSY_PROFILE.name}')
+        check_plan_calls(capsys, plan_calls(network, percent), f'{percent} % loss, '
+                         f'{LOSSY_PROFILE.name}, up to {tries_for(percent)} sends')
         node.stop().assert_clean(node.fqn)
     assert leftovers(network.tag) == []
 

@@ -53,11 +53,23 @@ from support.load_clients import (
     answer_problem, LOAD_LIMITS, load_distance, planned, RosProcess)
 
 SPIN_S = 0.01
-NEW_CLIENT_EVERY = 2  # sends: each second retry is sent from a new client
 MOVING = 0.5  # m/s: a goal's car counts as moving (the "moving" event) above this speed
+# docs/node.md's retry rule of a client, the tests' and benchmarks' one copy of it: no
+# answer within 3 s (--timeout), the same request again, up to TRIES sends on a network
+# losing up to 20 %, LOSSY_TRIES up to 50 % with config/fastdds_lossy.xml in every process;
+# each NEW_CLIENT_EVERY-th send (and each after as many more) from a new client (0: none).
+TRIES = 6
+LOSSY_TRIES = 16
+NEW_CLIENT_EVERY = 2
 
 
-def _by_the_retry_rule(ros, client, new_client, send, more, timeout):
+def tries_for(percent):
+    """Return the rule's sends on a network losing ``percent`` % (> 20: with the profile)."""
+    return TRIES if percent <= 20 else LOSSY_TRIES
+
+
+def _by_the_retry_rule(ros, client, new_client, send, more, timeout,
+                       new_client_every=NEW_CLIENT_EVERY):
     """Send by docs/node.md's retry rule; return (last client, futures, first answered or None).
 
     ``send(client)`` sends once (a future); while ``more(sends so far)``: no answer within
@@ -66,7 +78,7 @@ def _by_the_retry_rule(ros, client, new_client, send, more, timeout):
     """
     futures = []
     while more(len(futures)):
-        if futures and len(futures) % NEW_CLIENT_EVERY == 0:
+        if new_client_every and futures and len(futures) % new_client_every == 0:
             client = new_client()
         futures.append(send(client))
         if _spin_until(ros, lambda: any(f.done() for f in futures), timeout):
@@ -118,7 +130,8 @@ def plan_main(args):
         sent = time.monotonic()
         client, futures, answered = _by_the_retry_rule(
             ros, client, lambda: ros.plan_client(args.node, args.discovery_timeout),
-            lambda c: c.call_async(request), lambda sends: sends < args.tries, args.timeout)
+            lambda c: c.call_async(request), lambda sends: sends < args.tries, args.timeout,
+            args.new_client_every)
         calls.append({'distance': distance, 'tries': len(futures), 'futures': futures,
                       'sent': sent,
                       'journey': journey, 'expected': expected,
@@ -208,7 +221,7 @@ def _one_goal(ros, action, request, args):
     _, futures, answered = _by_the_retry_rule(
         ros, action, lambda: _new_action_client(ros, args),
         lambda c: c.send_goal_async(request, feedback_callback=heard, goal_uuid=goal_id),
-        lambda sends: sends < args.tries, args.timeout)
+        lambda sends: sends < args.tries, args.timeout, args.new_client_every)
     sends, answer = len(futures), None if answered is None else answered.result()
     if answer is None or not (answer.accepted or sends > 1):
         return {'floor': request.floor, 'sends': sends, 'accepted': False}
@@ -247,7 +260,8 @@ def _ask_result(ros, goal_id, accepted, args):
         return client
     _, futures, answered = _by_the_retry_rule(
         ros, new_client(), new_client, lambda c: c.call_async(request),
-        lambda sends: time.monotonic() - accepted < args.result_timeout, args.timeout)
+        lambda sends: time.monotonic() - accepted < args.result_timeout, args.timeout,
+        args.new_client_every)
     return len(futures), None if answered is None else answered.result()
 
 
@@ -347,7 +361,9 @@ def main(argv=None):
     parser.add_argument('--node', required=True, help="the lift node's full name")
     parser.add_argument('--discovery-timeout', type=float, default=60.0)
     parser.add_argument('--timeout', type=float, default=3.0, help='s before a retry')
-    parser.add_argument('--tries', type=int, default=6)
+    parser.add_argument('--tries', type=int, default=TRIES)
+    parser.add_argument('--new-client-every', type=int, default=NEW_CLIENT_EVERY,
+                        help='sends: each N-th send (N, 2N, ...) from a new client; 0: never')
     parser.add_argument('--calls', type=int, default=10)
     parser.add_argument('--samples', type=int, default=200)
     parser.add_argument('--seed', type=int, default=27)
