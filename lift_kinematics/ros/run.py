@@ -96,10 +96,15 @@ def run_node(program, name, create_node, executor, serve, args=None, parameters=
         rclpy.logging.get_logger(name).fatal(str(error))
         status = 1
     finally:
-        if node is not None:
-            node.destroy_node()
+        # The executor first: its last spin can leave its wait generator suspended at a
+        # callback it yielded, holding the handles of the node's entities, and destroy_node
+        # then waits for them for good (seen: a node hung at exit in destroy_node's
+        # destroy_when_not_in_use). shutdown() drops that generator and does not wait for
+        # callbacks still running (goals: destroy_node ends them).
         if spinner is not None:
             spinner.shutdown()
+        if node is not None:
+            node.destroy_node()
         rclpy.try_shutdown()
         # Ignored from here to the exit: the interpreter's finalization puts the default
         # handlers back, and a second SIGINT or SIGTERM then (a terminal's Ctrl-C and the one
