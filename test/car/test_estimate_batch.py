@@ -20,12 +20,13 @@ import math
 import numpy as np
 from support.controller_setup import started
 from support.estimate_reference import reference_controller_estimate, reference_estimate
+from support.motion_cases import threshold_bound
 
 from lift_kinematics import arrival_times, LiftLimits, MotionState, plan_journey, plan_move
 from lift_kinematics.car.door import Door
 from lift_kinematics.car.door_motion import DoorDrive, PanelDoor
 from lift_kinematics.car.rules import Car, motion_ns, motions_ns, Refused, Segment
-from lift_kinematics.plan.floors import Floors, SHAFT_SLACK_M
+from lift_kinematics.plan.floors import Floors
 
 T0 = 100_000_000_000
 DOOR_LIMITS = LiftLimits(0.3, 0.1, 0.2)
@@ -211,9 +212,7 @@ def test_an_extreme_at_the_shaft_slack_edge_and_ulps_around_it_is_the_goals_deci
     state = moving._state(now_ns)
     gentle = LiftLimits(2.5, 1.0, 1.0)
     high = plan_move(state, 0.0, gentle).extent[1]
-    edge = high - SHAFT_SLACK_M
-    while edge + SHAFT_SLACK_M != high:  # the top at which the extreme is exactly at the edge
-        edge = float(np.nextafter(edge, (high - (edge + SHAFT_SLACK_M)) * math.inf))
+    edge = threshold_bound(high, 1.0)  # the top at which the extreme is exactly at the edge
     decided = set()
     for top in [edge + k * math.ulp(edge) for k in range(-3, 4)]:
         car = Car(Floors(['B', 'M', 'T'], [0.0, 10.0, top]), ratings, 0.0)

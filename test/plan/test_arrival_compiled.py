@@ -24,11 +24,11 @@ from support.adversarial import adversarial_argument
 from support.constants import PAPER_LIMITS
 from support.gil import assert_runs_without_the_gil
 from support.motion_cases import (
-    edge_states, edge_velocity, interior_states, journey_states, motion_states, random_limits)
+    edge_states, edge_velocity, interior_states, journey_states, motion_states, random_limits,
+    threshold_bound)
 
 from lift_kinematics import LiftLimits, MotionState, stopping_position
 from lift_kinematics.plan import arrival
-from lift_kinematics.plan.floors import SHAFT_SLACK_M
 from lift_kinematics.plan.profile import (
     EDGE_RTOL, family_constants_array, planning_limits_array, TARGET_RTOL)
 
@@ -239,14 +239,6 @@ def test_layouts_equal_the_reference():
     assert assert_same(MotionState(1, 1, 0), [3, 4], limits)  # whole numbers
     assert_same(MotionState(np.zeros(0), 0.0, 0.0), 1.0, limits)
     assert_same(MotionState(np.zeros((3, 1)), 0.5, 0.0), np.zeros((1, 0)), limits)
-
-
-def threshold_bound(value, side):
-    """Return b with b -+ SHAFT_SLACK_M == value as float64 rounds it (side -1: low, +1: high)."""
-    bound = value - side * SHAFT_SLACK_M
-    while bound + side * SHAFT_SLACK_M != value:
-        bound = float(np.nextafter(bound, (value - (bound + side * SHAFT_SLACK_M)) * math.inf))
-    return bound
 
 
 def test_shaft_flags_at_the_threshold_and_ulps_around_it_equal_the_reference():

@@ -1,13 +1,15 @@
 """States and limits the motion tests draw, and the quadrature that integrates a profile.
 
 Seeded draws of moving states (interior, on a journey, on a motion, at the edge of what is
-valid), random limits, an extreme finder by refined sampling, and 3-point Gauss-Legendre
-nodes and weights on [0, 1].
+valid), random limits, an extreme finder by refined sampling, the shaft bound at which an
+extreme is exactly SHAFT_SLACK_M inside (to the float), and 3-point Gauss-Legendre nodes and
+weights on [0, 1].
 """
 
 import math
 
 from lift_kinematics import LiftLimits, MotionState, plan_journey, plan_move, plan_stop
+from lift_kinematics.plan.floors import SHAFT_SLACK_M
 import numpy as np
 
 
@@ -100,3 +102,11 @@ GL_NODES = 0.5 + 0.5 * np.array([-math.sqrt(0.6), 0.0, math.sqrt(0.6)])
 
 
 GL_WEIGHTS = np.array([5.0, 8.0, 5.0]) / 18.0
+
+
+def threshold_bound(value, side):
+    """Return b with b -+ SHAFT_SLACK_M == value as float64 rounds it (side -1: low, +1: high)."""
+    bound = value - side * SHAFT_SLACK_M
+    while bound + side * SHAFT_SLACK_M != value:
+        bound = float(np.nextafter(bound, (value - (bound + side * SHAFT_SLACK_M)) * math.inf))
+    return bound
