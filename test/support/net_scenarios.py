@@ -233,8 +233,8 @@ def simulator_cut_off(network, log_dir):
     network.partition()
     cut = time.monotonic()
     time.sleep(SIM_CUT_S)
+    healed = time.monotonic()  # before: the first datagrams pass before heal() returns
     network.heal()
-    healed = time.monotonic()
     second = network['lift'].client('goal', NODE, '--floors', CONFIG_VALUES['initial_floor'],
                                     '--timeout', RETRY_TIMEOUT_S, '--result-timeout',
                                     BACK_RESULT_S)
