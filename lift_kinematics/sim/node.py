@@ -41,9 +41,11 @@ Interface
 
 Pacing and lockstep
     The simulation runs ``real_time_factor`` simulated seconds per wall second, or as fast as
-    the machine allows when slower. With ``lockstep`` it also waits for the commands, so that
-    a command's latency costs no simulated time and the results do not depend on the
-    machine's load:
+    the machine allows when slower. Held back by up to :data:`MAX_LAG_S` of wall time, it
+    catches up (it runs faster until it is on its pace again, never ahead of it); further
+    behind, it goes on at its pace from where it is, the lost time not made up. With
+    ``lockstep`` it also waits for the commands, so that a command's latency costs no
+    simulated time and the results do not depend on the machine's load:
 
     - ``velocity``: each velocity command received lets it advance ``command_period`` (the
       lift node's 1/publish_rate: one command per tick of the lift node's stream). Until the

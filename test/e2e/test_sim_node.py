@@ -33,6 +33,9 @@ KNOTS = trajectory_knots(JOURNEY)
 DEEP = QoSProfile(depth=5000)
 PERIOD_NS = 10_000_000  # the simulator's default command period and /clock tick
 QUEUED_S = 0.3  # wall s for what queued up as the probe matched to arrive
+# wall s: a free-running simulation's steps between its looks at the wall clock (its batches
+# of sim.node.BATCH_S, and the scheduler's grain on a busy machine)
+PACE_JITTER_S = 0.02
 # The in-process bounds (test_sim_car.py): trajectory mode well under 1 mm; velocity mode the
 # 10 ms hold's T v / 2 plus the PI loop's a / w^2.
 TRAJECTORY_BOUND = 1e-4
@@ -259,20 +262,30 @@ def test_velocity_lockstep_one_period_per_command(ros_probe, start_sim, topics, 
 
 
 def test_free_running_clock_keeps_its_pace(ros_probe, start_sim, topics, capsys):
+    from lift_kinematics.sim.node import MAX_LAG_S
     clock, _, _, _ = topics
     rtf = 5.0
     sim = start_sim('lift_sim', real_time_factor=rtf)
     ros_probe.wait_for_publisher(clock, 2)
     ros_probe.spin_for(QUEUED_S)  # what queued up as the probe matched: its receipt times
-    first, first_wall = clock_now(clock), clock.received[-1]  # would run ahead of the sim
+    first = len(clock)  # would run ahead of the sim
     ros_probe.spin_for(1.0)
-    advanced_s = (clock_now(clock) - first) * 1e-9
-    wall = clock.received[-1] - first_wall
+    received = np.array(clock.received[first:])  # wall s
+    sim_s = np.array([stamp_ns(m.clock) for m in clock.messages[first:]]) * 1e-9
+    # The simulation never runs ahead of its pace line (sim time = its anchor's + rtf times
+    # the wall time since), and catches up at most MAX_LAG_S of lag behind it. A sample is
+    # received after it was published, so how far one lies behind the line is its receipt
+    # delay plus the simulation's lag then: measured from the early sample least behind
+    # (least receipt - sim / rtf), the simulated time gained is at most rtf times the wall
+    # time plus that sample's delay and lag. Slower is allowed: a loaded machine (a run
+    # beside five other test suites on 2 cores made 1.3 of the 5).
+    early = max(1, received.size // 5)
+    k = int(np.argmin(received[:early] - sim_s[:early] / rtf))
+    advanced_s, wall = sim_s[-1] - sim_s[k], received[-1] - received[k]
     report(capsys, f'lift_sim_node free-running at real_time_factor {rtf:g}: '
-           f'{advanced_s / wall:.2f} sim s per wall s')
-    # Never faster than asked (10 % for the jitter of the receipt times); slower on a loaded
-    # machine (a run beside five other test suites on 2 cores made 1.3 of the 5).
-    assert 0.0 < advanced_s <= 1.1 * rtf * wall
+           f'{advanced_s / wall:.2f} sim s per wall s over {wall:.2f} wall s '
+           f'({received.size} /clock messages)')
+    assert wall >= 0.5 and 0.0 < advanced_s <= rtf * (wall + MAX_LAG_S + PACE_JITTER_S)
     sim.stop().assert_clean('lift_sim')
 
 
