@@ -18,7 +18,9 @@ plan_move or plan_stop from the announced start state, target and limits), and c
   stamp (a re-target mid-motion, or at rest where the previous one ended), and after rest
   set-points (journey_id 0: before the first motion, after a re-home) where the car rested;
 - each ``~/reference_velocity`` and ``~/velocity_command`` value against the velocity of
-  its own set-point (:mod:`lift_kinematics.bags.check_velocity`);
+  its own set-point (:mod:`lift_kinematics.bags.check_velocity`; a power door's command,
+  the car's and each panel's values, paired once:
+  :func:`lift_kinematics.bags.check_panels.check_commands`);
 - the other standard outputs, where the bag has them, against those set-points and the
   announced motions (:mod:`lift_kinematics.bags.check_outputs`);
 - where the bag has ``~/car_state``, the door: no set-point moves while it is not CLOSED
@@ -49,11 +51,11 @@ from lift_kinematics.car.announcement import (
 from lift_kinematics.car.ratings import FOUR_JERK_NAMES
 from lift_kinematics.car.rules import CANCEL, GOAL, RETARGET, STOP
 from lift_kinematics.bags.check_door import check_door
-from lift_kinematics.bags.check_panels import car_only, check_panels
+from lift_kinematics.bags.check_panels import car_only, check_commands, check_panels
 from lift_kinematics.bags.check_measured import check_measured
-from lift_kinematics.bags.check_outputs import check_outputs, command_values
+from lift_kinematics.bags.check_outputs import check_outputs
 from lift_kinematics.bags.check_state import StateCheck
-from lift_kinematics.bags.check_velocity import check_velocity_topic
+from lift_kinematics.bags.check_velocity import check_velocity_topic, set_point_column
 from lift_kinematics.bags.floor_table import FloorTable
 from lift_kinematics.bags.read import (
     num as _num, out_of_tolerance as _bad, read_bag, Report, time_ns as _ns)
@@ -660,16 +662,15 @@ def _check_node(node, topics, measured, options, report):
             topic = topics['reference_velocity']
             lost_ticks.append(check_velocity_topic(
                 stream, topic, np.array([m.data for m in topic.messages], dtype=np.float64),
-                restarts, references, options.tolerance, report))
+                restarts, [set_point_column(stream, topic.name, references)],
+                options.tolerance, report))
         outputs = car_only(topics, options.joint_name)
         lost_ticks.append(check_outputs(stream, outputs, options, report, {
             j.stamp_ns: j.planned for j in journeys.values()
             if j.planned is not None and j.trusted}, NodeReference(references)))
-        if 'velocity_command' in outputs and outputs['velocity_command'].messages:
-            topic = outputs['velocity_command']
-            lost_ticks.append(check_velocity_topic(
-                stream, topic, command_values(topic, report), restarts, references,
-                options.tolerance, report, final_zero=True))
+        if 'velocity_command' in topics and topics['velocity_command'].messages:
+            lost_ticks.append(check_commands(stream, topics, restarts, references,
+                                             options.tolerance, report))
         _say_missing(stream, restarts, max(lost_ticks), report)
         report.account(stream.topic, exact=checked + resting,
                        unchecked=stream.journey_id.size - checked - resting,

@@ -8,9 +8,11 @@ so through them against the closed form too:
   with the same tick), ``name == [joint_name]``, and exactly that set-point's position (m)
   and velocity (m/s) (:func:`check_outputs`); one whose set-point the recorder lost has a
   stamp where a tick may lie, and the reference's position and velocity at its stamp;
-- ``~/velocity_command``: :func:`command_values` gives each message's one value (m/s);
-  bag_check pairs them with their own set-points by publication order, as
-  ``~/reference_velocity``, and accepts the zero the node sends at shutdown;
+- ``~/velocity_command``: :func:`command_values` gives each message's values (m/s): one,
+  the car's (a power door's node: then one a door panel,
+  :func:`lift_kinematics.bags.check_panels.check_commands`); bag_check pairs them with
+  their own set-points by publication order, as ``~/reference_velocity``, and accepts the
+  zero the node sends at shutdown;
 - ``~/joint_trajectory``: each message's header.stamp is the start of a motion in the stream
   (a set-point's stamp - time_from_start), its ``joint_names == [joint_name]``, its points
   carry one position, velocity and acceleration each at time_from_start 0 and then strictly
@@ -51,17 +53,20 @@ def _one_each(message, fields):
     return [float(array[0]) for array in arrays]
 
 
-def command_values(topic, report):
-    """Return the value (m/s) of each ~/velocity_command message; NaN where it has not one.
+def command_values(topic, report, columns=1):
+    """Return the values (m/s) of each ~/velocity_command message, NaN where not ``columns``.
 
-    A message with other than one element fails here (and, as NaN, its pairing too).
+    Shape (messages, columns). A message with another number of elements fails here (and,
+    as NaN, its pairing too).
     """
-    values = np.array([m.data[0] if len(m.data) == 1 else np.nan for m in topic.messages],
-                      dtype=np.float64)
+    values = np.array([m.data if len(m.data) == columns else [np.nan] * columns
+                       for m in topic.messages], dtype=np.float64).reshape(-1, columns)
     bad = [f'{_where(topic, k)}: {len(topic.messages[k].data)} elements'
-           for k in np.flatnonzero(np.isnan(values))]
+           for k, message in enumerate(topic.messages) if len(message.data) != columns]
     if bad:
-        report.fail_each(f'{topic.name} messages with other than one element', bad)
+        report.fail_each(f'{topic.name} messages with other than '
+                         + ('one element' if columns == 1 else
+                            f"{columns} elements (the car's, then one a door panel)"), bad)
     return values
 
 
@@ -324,7 +329,8 @@ def _check_trajectories(stream, topic, joint_name, tolerance, report, announced)
 def check_outputs(stream, topics, options, report, announced, reference):
     """Check ~/joint_states and ~/joint_trajectory of one node; say which outputs are absent.
 
-    ``~/velocity_command`` is checked by bag_check (:func:`command_values`).
+    ``~/velocity_command`` is checked by bag_check
+    (:func:`lift_kinematics.bags.check_panels.check_commands`).
 
     :param stream: the node's set-points (bag_check's stream of ~/reference)
     :param topics: the node's topics in the bag, {kind: bag_read Topic}

@@ -18,12 +18,12 @@ rest, ``plan_move`` from a moving state) to travel 0 or ``door_travel``. Then
   some panel position not 0) has the rebuilt motion's knots; the car's trajectories (the
   door held closed) are checked as every trajectory is;
 - each ``~/velocity_command`` message of one value a joint (the car's, then each
-  panel's) has its car's value checked as every command is, and each panel's value is
-  paired with its tick's set-point by the same rules
-  (:func:`~lift_kinematics.bags.check_velocity.check_velocity_topic`, one panel's column at
-  a time) and must be the rebuilt panels' velocity at that set-point's stamp (a lost
-  tick's: within the panels' velocity between the set-points around it); before the first
-  door motion in the bag the panels rest closed;
+  panel's) is of one tick: the message is paired once, all its columns together, with its
+  tick's set-point (:func:`check_commands`, by the rules of
+  :func:`~lift_kinematics.bags.check_velocity.check_velocity_topic`), and there its car's
+  value is the set-point's velocity and each panel's the rebuilt panels' velocity at the
+  set-point's stamp (a lost tick's: each within its own column's velocity between the
+  set-points around it); before the first door motion in the bag the panels rest closed;
 - the car never moves while a panel is open by more than ``--door-lock-tolerance``
   (m; default :data:`~lift_kinematics.car.door_motion.DOOR_LOCK_TOLERANCE`, 5 mm): no
   ``~/reference`` set-point has a velocity or acceleration while the rebuilt panels are
@@ -37,7 +37,8 @@ from types import SimpleNamespace
 
 import numpy as np
 
-from lift_kinematics.bags.check_velocity import check_velocity_topic
+from lift_kinematics.bags.check_outputs import command_values
+from lift_kinematics.bags.check_velocity import check_velocity_topic, Column, set_point_column
 from lift_kinematics.bags.read import num, out_of_tolerance, time_ns
 from lift_kinematics.bags.reference import Hold
 from lift_kinematics.car.door import CLOSING, OPENING
@@ -129,16 +130,9 @@ def car_only(topics, joint_name):
 
     For :func:`.check_outputs.check_outputs`: a power door's joint states carry its joints
     after the car's, and its door motions' trajectories hold the car; both are checked here.
-    Messages naming no door joints are kept as they are (and checked there). A power door's
-    ~/velocity_command messages of one value a joint (the car's, then each panel's) are cut
-    to the car's (the panels' values are not checked).
+    Messages naming no door joints are kept as they are (and checked there).
     """
     cut = dict(topics)
-    if 'velocity_command' in topics and power_door(topics):
-        topic = topics['velocity_command']
-        messages = [SimpleNamespace(data=m.data[:1]) if len(m.data) - 1 in DOOR_TYPES.values()
-                    else m for m in topic.messages]
-        cut['velocity_command'] = _view(topic, messages, range(len(messages)))
     if 'joint_states' in topics:
         topic = topics['joint_states']
         messages = [SimpleNamespace(header=m.header, name=[joint_name],
@@ -207,7 +201,6 @@ def check_panels(stream, topics, options, report, restarts=()):
                                   tolerance, problems)
     trajectories = _check_trajectories(door, topics.get('joint_trajectory'),
                                        options.joint_name, tolerance, problems)
-    _check_commands(door, stream, topics.get('velocity_command'), restarts, tolerance, report)
     moved = _car_moved_open(door, stream, getattr(options, 'door_lock_tolerance',
                                                   DOOR_LOCK_TOLERANCE))
     report.info(f'  power door: {len(door.motions)} door motions rebuilt (travel '
@@ -272,40 +265,51 @@ def _check_trajectories(door, topic, joint_name, tolerance, problems):
     return checked
 
 
-def _check_commands(door, stream, topic, restarts, tolerance, report):
-    """Check each panel's column of ~/velocity_command against the panels' velocity.
+def check_commands(stream, topics, restarts, references, tolerance, report):
+    """Check ~/velocity_command: each message, all its columns, against its tick's set-point.
 
-    Each column is checked as the car's values are (its own pairing with the set-points), the
-    panels' velocity and acceleration at each set-point's stamp standing for the set-point's;
-    its report names the topic and the joint. A message with another number of values than
-    the car's and each panel's has none there (NaN: it fails, as the car's check says).
+    A node sends one value a message, the car's velocity; a power door's node one a joint: the
+    car's, then each panel's (the most common count of the bag's messages tells the door
+    type). Each message is paired once, with all its columns
+    (:func:`~lift_kinematics.bags.check_velocity.check_velocity_topic`): the car's against the
+    set-point's velocity (reported as the topic), each panel's against the rebuilt panels'
+    velocity and acceleration at the set-point's stamp (reported as the topic and the
+    joint). A message with another number of values fails
+    (:func:`~lift_kinematics.bags.check_outputs.command_values`), and so does its pairing.
+
+    :param stream: the node's set-points (check.py's stream of ~/reference)
+    :param references: the :class:`~lift_kinematics.bags.reference.RunReference` of each run
+    :return: how many values the pairing found are of ticks whose set-point the bag lacks
     """
-    if stream is None or topic is None or not topic.messages:
-        return
+    topic = topics['velocity_command']
+    columns = [set_point_column(stream, topic.name, references)]
     counts = [len(m.data) - 1 for m in topic.messages if len(m.data) - 1 in DOOR_TYPES.values()]
-    if not counts:
-        return  # no message carries panels: the car's check fails them
-    panels = max(set(counts), key=counts.count)
-    joints = next(joints for joints in DOOR_JOINTS.values() if len(joints) == panels)
+    if power_door(topics) and counts:
+        panels = max(set(counts), key=counts.count)
+        joints = next(joints for joints in DOOR_JOINTS.values() if len(joints) == panels)
+        columns += _panel_columns(DoorMotions(topics['car_state'].messages), stream,
+                                  topic.name, joints, len(references))
+    return check_velocity_topic(stream, topic, command_values(topic, report, len(columns)),
+                                restarts, columns, tolerance, report, final_zero=True)
+
+
+def _panel_columns(door, stream, name, joints, runs):
+    """Return the :class:`~lift_kinematics.bags.check_velocity.Column` of each door joint.
+
+    The panels' velocity and acceleration at each set-point's stamp stand for the
+    set-point's; a column is reported as ``name`` and the joint.
+    """
     rest = MotionState(0.0, 0.0, 0.0)  # before the first door motion: closed
     states = [door.state(int(t)) or rest for t in stream.stamp_ns]
-    panel_stream = SimpleNamespace(
-        topic=stream.topic, log_ns=stream.log_ns, stamp_ns=stream.stamp_ns,
-        run_splits=stream.run_splits,
-        values={'velocity': np.array([s.velocity for s in states], dtype=np.float64),
-                'acceleration': np.array([s.acceleration for s in states], dtype=np.float64)},
-        where=lambda i: f'{stream.where(i)}, stamp {int(stream.stamp_ns[i])} ns')
+    velocity = np.array([s.velocity for s in states], dtype=np.float64)
+    acceleration = np.array([s.acceleration for s in states], dtype=np.float64)
     reference = SimpleNamespace(
         motions={k: (int(start), motion) for k, (start, motion) in
                  enumerate(zip(door.starts, door.motions))},
         span=lambda t0_ns, t1_ns, quantity: door.velocity_span(t0_ns, t1_ns))
-    for column, joint in enumerate(joints, start=1):
-        values = np.array([m.data[column] if len(m.data) == 1 + panels else np.nan
-                           for m in topic.messages], dtype=np.float64)
-        check_velocity_topic(
-            panel_stream, SimpleNamespace(name=f'{topic.name} {joint}', log_ns=topic.log_ns),
-            values, restarts, [reference] * (len(restarts) + 1), tolerance, report,
-            final_zero=True)
+    return [Column(f'{name} {joint}', velocity, acceleration, [reference] * runs,
+                   lambda i: f'{stream.where(i)}, stamp {int(stream.stamp_ns[i])} ns')
+            for joint in joints]
 
 
 def _car_moved_open(door, stream, lock_tolerance):
