@@ -8,16 +8,17 @@ its table of interfaces against a running node.
 
 import json
 import os
-from pathlib import Path
 import re
 import shlex
 import signal
 import subprocess
 import sys
-import time
 
 from support.constants import CONFIG_VALUES as CONFIG, REPO
-from support.nodes import NODE_EXECUTABLE, START_TIMEOUT_S
+from support.doc_pages import (
+    code_blocks, command_lines, COMMANDS, fenced, how_run, NOT_RUN, PAGES, README, SHELL_BLOCKS,
+    TRANSCRIPT_PREFIX)
+from support.nodes import START_TIMEOUT_S
 from support.sim_clock import RunningClock
 import numpy as np
 import pytest
@@ -26,24 +27,8 @@ import yaml
 from lift_kinematics import LiftLimits, MotionState, plan_move
 from lift_kinematics.cli import build_parser
 
-# Each page (README.md and docs/*.md) by its path from the repo root.
-PAGES = {path.relative_to(REPO).as_posix(): path.read_text()
-         for path in [REPO / 'README.md', *sorted((REPO / 'docs').glob('*.md'))]}
-README = PAGES['README.md']
 README_MAX_LINES = 75  # the first screen, the table of interfaces, the links
 FIRST_SCREEN_LINES = 30  # what a terminal shows without scrolling
-# A fenced block that is a terminal transcript: '$ lift-kinematics ...', then its output.
-TRANSCRIPT_PREFIX = '$ lift-kinematics '
-
-
-def fenced(text):
-    """Return ``[(language, block)]`` of a page's fenced blocks, in order ('' for untagged)."""
-    return re.findall(r'^```(\w*)\n(.*?)^```\n', text, flags=re.S | re.M)
-
-
-def code_blocks(language):
-    """Return every fenced code block of ``language`` ('' for untagged) of every page."""
-    return [block for text in PAGES.values() for tag, block in fenced(text) if tag == language]
 
 
 def the_block(language, keyword):
@@ -219,64 +204,13 @@ def test_cli_synopsis_lists_every_bag_option():
 # ---------------------------------------------------------------- every example, run
 # Each Python example that talks to a node, and each block of ros2 commands, runs twice in a
 # row against a fresh node (default name, the config; an RMF lift, lift_1, for rmf.md's):
-# what a new user meets, and what the first run leaves behind for the second. Each command
-# that starts nodes is started, seen ready, stopped with SIGINT (exit 0), twice.
+# what a new user meets, and what the first run leaves behind for the second. The commands
+# that start nodes: test_readme_starts.py.
 EXAMPLE_TIMEOUT_S = 4 * START_TIMEOUT_S
 RMF_PARAMS = {'rmf_lift_name': 'lift_1'}
-# Commands that start nodes: the command's first words, and how many ready lines it says.
-STARTS = {'tools/run_node.sh': 1, 'tools/run_sim.sh': 2, 'lift_kinematics_node': 1,
-          'ros2 run lift_kinematics': 1}
-# Commands the ros2 CLI stand-in runs (support/ros2_cli.py).
-ROS2_VERBS = ('ros2 service call ', 'ros2 action send_goal ', 'ros2 topic pub ',
-              'ros2 topic echo ', 'ros2 param set ')
-# What is not run here, by the command's first words, and why.
-NOT_RUN = {
-    'tools/run_tests.sh': 'the whole suite: .ci/run runs it',
-    'lift-kinematics record ': 'records for 20 or 30 s of journeys: test/e2e/test_bag.py and '
-                               'test_sim_launch.py record and check bags so',
-    'lift-kinematics check-bag ': 'the bag of the record before it',
-    'lift-kinematics reindex ': 'the bag of a recorder killed',
-    'lift-kinematics ride-quality ': 'the bag of a recorded run: test/e2e/'
-                                     'test_ride_quality_sim.py records one and reports it',
-    'wait': 'for the record before it',
-    'ros2 bag record ': 'rosbag2 is not on PyPI (lift-kinematics record is)',
-    'ros2 launch ': 'no ros2 launch on PyPI: tools/run_sim.sh starts what sim.launch.py does '
-                    '(test/sim/test_files.py)',
-    'ros2 security ': 'SROS2 needs Fast DDS security plugins, which the PyPI build lacks '
-                      '(docs/security.md; test/e2e/test_permissions.py checks the policy)',
-    'ros2 run robot_state_publisher ': 'ros2_control and its nodes are not on PyPI',
-    'ros2 run controller_manager ': 'ros2_control is not on PyPI',
-    'ros2 control ': 'ros2_control is not on PyPI',
-}
-
-
-def command_lines(block):
-    """Return a shell block's commands: continued lines joined, comments cut."""
-    joined = re.sub(r'\\\n\s*', ' ', block)
-    return [command for command in (re.split(r'\s+#|^#', line)[0].strip()
-                                    for line in joined.splitlines()) if command]
-
-
-def kind(command):
-    """Return how ``command`` is run: 'start', 'ros2', 'cli', 'transcript' or 'not run'."""
-    if command.startswith(TRANSCRIPT_PREFIX):
-        return 'transcript'
-    if any(command.startswith(prefix) for prefix in NOT_RUN):
-        return 'not run'
-    if any(command.startswith(prefix) for prefix in STARTS):
-        return 'start'
-    if command.startswith(ROS2_VERBS):
-        return 'ros2'
-    if command.startswith('lift-kinematics '):
-        return 'cli'
-    return 'unknown'
-
-
-SHELL_BLOCKS = [block for block in code_blocks('') if not block.startswith(TRANSCRIPT_PREFIX)]
-COMMANDS = [command for block in SHELL_BLOCKS for command in command_lines(block)]
 CLIENTS = [block for block in code_blocks('python') if 'import rclpy' in block]
 ROS2_BLOCKS = [block for block in SHELL_BLOCKS
-               if any(kind(command) == 'ros2' for command in command_lines(block))]
+               if any(how_run(command) == 'ros2' for command in command_lines(block))]
 
 
 def client_name(block):
@@ -285,8 +219,8 @@ def client_name(block):
 
 
 def test_every_example_is_run_or_says_why_not():
-    """Every block of every page: a runner below (or above), or a reason in NOT_RUN."""
-    assert [command for command in COMMANDS if kind(command) == 'unknown'] == []
+    """Every block of every page: a runner here or in test_readme_starts, or a NOT_RUN reason."""
+    assert [command for command in COMMANDS if how_run(command) == 'unknown'] == []
     used = {prefix for prefix in NOT_RUN for command in COMMANDS if command.startswith(prefix)}
     assert used == set(NOT_RUN)  # no reason left for an example that is gone
     languages = {language for text in PAGES.values() for language, _ in fenced(text)}
@@ -296,7 +230,7 @@ def test_every_example_is_run_or_says_why_not():
 
 # The examples' journeys run under sim time this many times faster than real time: what they
 # show does not depend on the pace (the car's own tests check its timing).
-EXAMPLE_CLOCK_SPEED = 2.5
+EXAMPLE_CLOCK_SPEED = 4.0
 
 
 @pytest.fixture
@@ -419,7 +353,7 @@ def test_a_block_of_ros2_commands_runs_twice_against_a_fresh_node(fresh_node, ro
     states = ros_probe.subscribe(CarState, node.topic('car_state'), 10)
     for _ in range(2):
         for command in command_lines(block):
-            if kind(command) == 'ros2':
+            if how_run(command) == 'ros2':
                 answer = run(ros_probe, command)
                 assert getattr(answer, 'success', True), (command, answer)
         # At rest again, as a person would find it next (a journey refuses another start).
@@ -428,42 +362,7 @@ def test_a_block_of_ros2_commands_runs_twice_against_a_fresh_node(fresh_node, ro
                                     .motion_state == CarState.STOPPED)
 
 
-START_COMMANDS = [command for command in COMMANDS if kind(command) == 'start']
-
-
-def start_words(command):
-    """Return the command line of a start command as run here (ros2 run: the venv's lib/)."""
-    words = shlex.split(command)
-    if words[:3] == ['ros2', 'run', 'lift_kinematics']:
-        return [str(Path(sys.executable).parent.parent / 'lib' / 'lift_kinematics' / words[3]),
-                *words[4:]]
-    if words[0] == 'lift_kinematics_node':
-        return [str(NODE_EXECUTABLE), *words[1:]]
-    return words
-
-
-@pytest.mark.parametrize('command', START_COMMANDS)
-def test_a_command_that_starts_nodes_does_twice(command, tmp_path):
-    """Started as written (from the repo root): its nodes say ready, SIGINT ends it with 0."""
-    ready = next(count for prefix, count in STARTS.items() if command.startswith(prefix))
-    for run in range(2):
-        log = tmp_path / f'{run}.log'
-        with open(log, 'w') as out:
-            process = subprocess.Popen(start_words(command), stdout=out,
-                                       stderr=subprocess.STDOUT, stdin=subprocess.DEVNULL,
-                                       cwd=REPO)
-        deadline = time.monotonic() + START_TIMEOUT_S
-        while log.read_text().count(']: ready: ') < ready and process.poll() is None \
-                and time.monotonic() < deadline:
-            time.sleep(0.05)
-        process.send_signal(signal.SIGINT)
-        status = process.wait(timeout=START_TIMEOUT_S)
-        output = log.read_text()
-        assert output.count(']: ready: ') == ready, output
-        assert status == 0 and 'Traceback' not in output, output
-
-
-CLI_COMMANDS = [command for command in COMMANDS if kind(command) == 'cli']
+CLI_COMMANDS = [command for command in COMMANDS if how_run(command) == 'cli']
 
 
 @pytest.mark.parametrize('command', CLI_COMMANDS)

@@ -7,8 +7,9 @@
 - the rest, one concern each: a car's action client (``car_client``), a hand-driven sim clock
   (``sim_clock``), the simulator as a subprocess (``sim_process``), the load and fault client
   processes (``load_clients``), joint_trajectory_controller's quintic (``jtc_quintic``), a
-  launch file's nodes without the launch packages (``launch_description``), the docs' ros2
-  commands without ros2cli (``ros2_cli``), two network-fault scenarios the tests assert and
-  the benchmark prints (``net_scenarios``), and the helpers of the in-process controller
-  tests, of the motion tests and of the node tests.
+  launch file's nodes without the launch packages (``launch_description``), the docs' pages
+  and their commands (``doc_pages``), the docs' ros2 commands without ros2cli
+  (``ros2_cli``), two network-fault scenarios the tests assert and the benchmark prints
+  (``net_scenarios``), and the helpers of the in-process controller tests, of the motion
+  tests and of the node tests.
 """
