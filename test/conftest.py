@@ -40,6 +40,17 @@ import yaml  # noqa: E402
 FIRST = ('e2e', 'repo')
 
 
+def pytest_configure(config):
+    """Let the processes the tests start take SIGINT, even if this one was started ignoring it.
+
+    A shell without job control starts a background job (``cmd &``, ``nohup``) with SIGINT
+    ignored, and every process started from it inherits that: the tests stop their nodes and
+    scripts with SIGINT (as Ctrl-C would), and a script that ignores it would run on.
+    """
+    if signal.getsignal(signal.SIGINT) is signal.SIG_IGN:
+        signal.signal(signal.SIGINT, signal.default_int_handler)
+
+
 def pytest_collection_modifyitems(items):
     """Put the tests of FIRST's folders first, each file's tests still in their order."""
     first = [Path(__file__).parent / folder for folder in FIRST]

@@ -6,6 +6,7 @@ of the same name still on the graph, which the second would refuse) must not sto
 second. Its own file, apart from test_readme.py, so two workers share the docs' tests.
 """
 
+import os
 from pathlib import Path
 import shlex
 import signal
@@ -47,13 +48,18 @@ def test_a_command_that_starts_nodes_does_twice(command, tmp_path):
         with open(log, 'w') as out:
             process = subprocess.Popen(start_words(command), stdout=out,
                                        stderr=subprocess.STDOUT, stdin=subprocess.DEVNULL,
-                                       cwd=REPO)
-        deadline = time.monotonic() + START_TIMEOUT_S
-        while log.read_text().count(']: ready: ') < ready and process.poll() is None \
-                and time.monotonic() < deadline:
-            time.sleep(0.05)
-        process.send_signal(signal.SIGINT)
-        status = process.wait(timeout=START_TIMEOUT_S)
+                                       cwd=REPO, start_new_session=True)
+        try:
+            deadline = time.monotonic() + START_TIMEOUT_S
+            while log.read_text().count(']: ready: ') < ready and process.poll() is None \
+                    and time.monotonic() < deadline:
+                time.sleep(0.05)
+            process.send_signal(signal.SIGINT)
+            status = process.wait(timeout=START_TIMEOUT_S)
+        finally:  # not ended by SIGINT: its nodes must not outlive the test (nor meet the next)
+            if process.poll() is None:
+                os.killpg(process.pid, signal.SIGKILL)
+                process.wait()
         output = log.read_text()
         assert output.count(']: ready: ') == ready, output
         assert status == 0 and 'Traceback' not in output, output
