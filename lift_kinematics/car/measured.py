@@ -317,11 +317,14 @@ class MeasuredCar:
 
         Return the verdict on the first measurement (the reference rests there) or on a
         reset (the goals end, the reference re-homes at it): while motions wait for one
-        (:data:`RESET`), a stamp before the previous one; else, one more than
-        ``measurement_timeout`` before it. A stamp at or before the previous one by no more
-        than that is late (or a duplicate): dropped and counted, and None is returned. None
-        for any other: judge it (:meth:`rested`, :meth:`tracking`) when :attr:`waiting` is
-        None.
+        (:data:`RESET`), a stamp before the previous one, or one the node clock has reached
+        (at or before ``now_ns``: a new simulator's car may have run past the old one's
+        time before the node heard it, while one in flight from before the jump is stamped
+        more than ``measurement_timeout`` after the clock's new now); else, one more than
+        ``measurement_timeout`` before the previous. A stamp at or before the previous one by
+        no more than that is late (or a duplicate): dropped and counted, and None is
+        returned. None for any other: judge it (:meth:`rested`, :meth:`tracking`) when
+        :attr:`waiting` is None.
         """
         previous = self._latest
         back_ns = 0 if previous is None else previous.stamp_ns - measurement.stamp_ns
@@ -332,7 +335,8 @@ class MeasuredCar:
         self._received_ns, self._stale = now_ns, False
         if self._waiting is START:
             return self._rehome('', now_ns, first=True)
-        if previous is None or back_ns <= 0:
+        reached = self._waiting is RESET and measurement.stamp_ns <= now_ns
+        if previous is None or (back_ns <= 0 and not reached):
             return None
         aborted: dict[Hashable, Outcome] = {}
         if self._waiting is not RESET:  # the node clock has not gone back yet

@@ -11,7 +11,7 @@ import math
 from lift_kinematics.car.rules import ABORTED, GOAL, Outcome, REST, STOP, SUCCEEDED
 from lift_kinematics.car.controller import MEASURED_START
 from lift_kinematics.car.measured import (
-    levelled, Levelling, Measurement, NOT_MEASURED_YET, RESET_WAIT)
+    levelled, Levelling, Measurement, NOT_MEASURED_YET, RESET, RESET_WAIT)
 import pytest
 from support.constants import NS
 from support.controller_setup import Setup, T0, TICK_NS
@@ -288,6 +288,57 @@ def test_a_reset_measured_first_rehomes_at_once_and_the_clock_jump_does_not_wait
     after = s.listener.of('reference')[count:]
     assert len(after) == 5 and {r.position for _, r in after} == {0.3}
     assert s.faults() == []
+
+
+def test_a_new_simulator_heard_by_its_clock_first_rehomes_once_the_clock_reaches_a_stamp():
+    """A measurement past the old timeline's latest ends the reset wait once the clock reached it.
+
+    The node clock went back (a new simulator's /clock, its time from 0) by more than
+    measurement_timeout; the first joint states heard from it are stamped past the old
+    simulator's latest, the new one having run freely before they matched: not in flight
+    from before the jump once the clock has reached them. The wait ends there (it waited for
+    a stamp before the previous one, for ever: nothing streamed, goals refused), and a car
+    that then stands while the reference rises is a tracking fault.
+    """
+    s = MeasuredSetup(now=NS)  # the old simulator's time: 1 s
+    s.measure(0.0)  # at rest at 0 m, stamped 1 s
+    s.step()
+    old = s.measured.latest.stamp_ns
+    s.now = TICK_NS  # the new simulator's first /clock
+    s.controller.tick()
+    assert s.measured.waiting == RESET
+    s.now = old + 20 * TICK_NS  # its clock ran on past the old time, with no measurement
+    s.controller.tick()
+    silence = f'no measured state for {(s.now - TICK_NS) * 1e-9:.3f} s (more than measurement'
+    assert [fault[:len(silence)] for fault in s.faults()] == [silence]
+    count = len(s.listener.of('reference'))
+    s.measure(0.0, stamp_ns=s.now + 1)  # one ns ahead of the node clock: still waiting
+    s.controller.tick()
+    assert s.measured.waiting == RESET and s.listener.of('rehomed') == []
+    assert s.controller.accept_goal('x', '1').message == RESET_WAIT
+    s.now += TICK_NS
+    s.measure(0.0, stamp_ns=s.now)  # stamped at the node clock's now: after the jump
+    (at_ns, position, reason), = s.listener.of('rehomed')
+    assert (at_ns, position, reason) == (s.now, 0.0, 'after a simulator reset')
+    assert s.measured.waiting is None
+    s.follower = lambda now_ns, reference: 0.0  # the car stands
+    s.run(0.05)
+    after = s.listener.of('reference')[count:]
+    assert len(after) == 5 and {r.position for _, r in after} == {0.0}
+    assert s.controller.accept_goal('g', '1') is None
+    journey = s.car.segment
+    thread, _, outcome = s.follow('g')
+    s.run_until(lambda: outcome)
+    thread.join(5.0)
+    # At the first tick whose set-point is more than max_tracking_error above the car.
+    at_ns = next(t for t in range(journey.start_ns, s.now + 1, TICK_NS)
+                 if journey.reference(t).position > MAX)
+    reference = journey.reference(at_ns).position
+    assert outcome[0].status == ABORTED and outcome[0].message.startswith(
+        f'tracking error {-reference * 1e3:+.1f} mm (more than max_tracking_error 20 mm): '
+        f'the measured car at 0 m, 0 m/s, the reference at {reference:.6g} m, at t = '
+        f'{at_ns * 1e-9:.3f} s'), outcome[0].message
+    assert s.faults()[1:] == [outcome[0].message]
 
 
 def test_settings_are_checked_and_applied_and_start_position_refused():
