@@ -65,6 +65,11 @@ Pacing and lockstep
       let the simulation run on to the old motion's end, real_time_factor times the
       latency ahead of the lift node.
 
+    The first tick that paces it (since the start or a reset) is logged at info level,
+    "lockstep: paced by the lift node's ticks from t = ... s": the lift node's commands reach
+    the simulator from then on (one sent before its subscription matched is lost, and until
+    this line a simulator that runs freely follows none).
+
     While it waits, /clock and the latest joint_states are sent again every CLOCK_RESEND_S
     of wall time (rclpy's clock subscription and a lift node's measured states are best
     effort and may have joined late: a lift node waiting for its first measurement would
@@ -120,6 +125,9 @@ VELOCITY_TOPIC = f'{DEFAULT_NODE.lstrip("/")}/velocity_command'
 # (depth 100 lost some in a whole-suite run on the loaded 2-core machine).
 CLOCK_QOS = JOINT_STATES_QOS = QoSProfile(
     depth=1000, reliability=REFERENCE_QOS.reliability, durability=REFERENCE_QOS.durability)
+# Logged (info) at the first tick of the lift node that paces the simulation, since the start
+# or a reset (see the module docstring): its commands reach the simulator from then on.
+PACED_LINE = "lockstep: paced by the lift node's ticks"
 # Wall seconds: how often a waiting simulator sends /clock and joint_states again, and the
 # longest wait of the main loop (how late a SIGINT or SIGTERM may be acted on).
 CLOCK_RESEND_S = 0.1
@@ -414,11 +422,14 @@ class LiftSimNode(Node):
     def _on_tick(self):
         """Lockstep: a tick of the lift node lets the simulation advance one command period.
 
-        The first (since the start or a reset) counts from the car's time now.
+        The first (since the start or a reset) counts from the car's time now, and is logged
+        (PACED_LINE): from then on the simulator takes the lift node's commands.
         """
         if not self._rehomed:
             return
         first = self._budget_ns is None or not self._paced
+        if first:
+            self.get_logger().info(f'{PACED_LINE} from t = {self.car.time_ns / NS_PER_S:.3f} s')
         self._paced = True
         self._budget_ns = (self.car.time_ns if first else self._budget_ns) + self._period_ns
 

@@ -84,7 +84,8 @@ class Rig:
         self.sound = True  # the simulator's drive is rated for the car
         node.wait_ready(probe)
         self.states = probe.subscribe(JointState, '/joint_states', DEEP)
-        self.references = probe.subscribe(LiftReference, node.topic('reference'), DEEP)
+        self.references = probe.subscribe(LiftReference, node.topic('reference'), DEEP,
+                                          with_info=True)  # replace_sim: source stamps
         self.journeys = probe.subscribe(Journey, node.topic('journey'), DEEP_JOURNEYS)
         self.car_states = probe.subscribe(CarState, node.topic('car_state'), DEEP)
         self.action = ActionClient(probe.node, GoToFloor, node.topic('go_to_floor'))
@@ -124,26 +125,33 @@ class Rig:
     def replace_sim(self, **params):
         """Replace the simulator by a new one with ``params``: its car at 0 m, its time from 0.
 
-        Return once the node streams on it at 0 m (the new car's position: the node
-        re-homes there if it sees its clock go back) and it takes the node's commands.
+        Return once the node streams on the new simulator's clock at 0 m (the new car's
+        position: the node re-homes there if it sees its clock go back) and the new simulator
+        takes the node's commands.
         """
+        from lift_kinematics.sim.node import PACED_LINE
         self.sim.stop().assert_clean('lift_sim')
-        count = len(self.references)
+        # The node's clock stood still with the old simulator: a set-point it published since
+        # this instant (wall ns, the publisher's source timestamp) is a tick on the new one's.
+        # Counting set-points received is not enough: those the old run published may still
+        # be on their way (seen: they met the count, a goal was taken on the old clock, and
+        # the node's clock then leapt past the whole journey to the new simulator's time, the
+        # car at 0 m, the goal ending not level instead of in a tracking fault).
+        started_ns = time.time_ns()
         self.sim = self.new_sim(**params)
         self.sound = 'force_limit' not in params
-        assert self.probe.spin_until(lambda: len(self.references) > count + 10
-                                     and self.references.messages[-1].position == 0.0,
+        references = self.references
+        assert self.probe.spin_until(lambda: len(references) > 10
+                                     and references.infos[-11]['source_timestamp'] >= started_ns
+                                     and references.messages[-1].position == 0.0,
                                      TIMEOUT_S), 'the node did not stream on the new simulator'
         # The new simulator must take the node's commands before a goal: a per-tick velocity
-        # command sent before it matched is lost, and it ran its car on none (seen once: the
-        # car stood at 0 m while the reference rose, so a goal back to G did not move it).
-        from lift_kinematics.sim import node as sim_node
-        command = '/' + (sim_node.VELOCITY_TOPIC if self.mode == 'velocity' else
-                         sim_node.TRAJECTORY_TOPIC)  # the simulator's, in the root namespace
-        assert self.probe.spin_until(lambda: any(
-            info.node_name == 'lift_sim'
-            for info in self.probe.node.get_subscriptions_info_by_topic(command)), TIMEOUT_S)
-        self.settle(0.2)
+        # command sent before its subscription matched the node's publisher is lost, and it
+        # ran its car on none (seen: the car stood at 0 m while the reference rose). It says
+        # when the node's ticks begin to pace it (seeing its subscription in the graph, from
+        # the probe, did not tell: the node's publisher may match it later).
+        assert self.probe.spin_until(lambda: PACED_LINE in self.sim.stderr(), TIMEOUT_S), \
+            f'the new simulator was not paced by the node:\n{self.sim.stderr()}'
 
     def start_at(self, floor):
         """Bring the car level at ``floor``, at rest, on a sound drive (a new one if need be)."""
@@ -233,10 +241,24 @@ class Rig:
         self.settle(0.2)
 
     def settle(self, seconds):
-        """Let ``seconds`` of sim time pass (the node's clock ticks on at rest)."""
-        until = stamp_ns(self.states.messages[-1].header.stamp) + round(seconds * 1e9)
-        assert self.probe.spin_until(lambda: stamp_ns(
-            self.states.messages[-1].header.stamp) >= until, TIMEOUT_S), 'the sim stood still'
+        """Let ``seconds`` of sim time pass (the node's clock ticks on at rest).
+
+        Counted from the latest joint state, or from the first of a later epoch (a reset
+        starts the stamps again, and those from before it may still be arriving: counted
+        from one of them, the new epoch's stamps could not reach it for minutes).
+        """
+        messages, span_ns = self.states.messages, round(seconds * 1e9)
+        epoch = {'next': len(messages) - 1, 'first': None, 'last': None}  # stamps, ns
+
+        def passed():
+            for message in messages[epoch['next']:]:
+                t_ns = stamp_ns(message.header.stamp)
+                if epoch['last'] is None or t_ns < epoch['last']:
+                    epoch['first'] = t_ns
+                epoch['last'] = t_ns
+            epoch['next'] = len(messages)
+            return epoch['last'] is not None and epoch['last'] - epoch['first'] >= span_ns
+        assert self.probe.spin_until(passed, TIMEOUT_S), 'the sim stood still'
 
     # ------------------------------------------------------------ tracking
     def tracking(self, since):
