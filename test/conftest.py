@@ -19,7 +19,6 @@ Fixtures (see each docstring):
 """
 
 import os
-from pathlib import Path
 import signal
 
 import pytest
@@ -33,13 +32,6 @@ from support.nodes import DOMAIN_ID, LiftNodeProcess, probe_on_domain, RosProbe 
 import yaml  # noqa: E402
 
 
-# The folders whose files start nodes or other processes (tens of seconds a file), run before
-# the in-process files of the quick lane (seconds each). tools/run_tests.sh hands the files to
-# its workers in this order (--dist loadfile, xdist's reordering by test count off): the many
-# short files come last, so the workers end together, never one of them alone on a long file.
-FIRST = ('e2e', 'repo')
-
-
 def pytest_configure(config):
     """Let the processes the tests start take SIGINT, even if this one was started ignoring it.
 
@@ -49,12 +41,6 @@ def pytest_configure(config):
     """
     if signal.getsignal(signal.SIGINT) is signal.SIG_IGN:
         signal.signal(signal.SIGINT, signal.default_int_handler)
-
-
-def pytest_collection_modifyitems(items):
-    """Put the tests of FIRST's folders first, each file's tests still in their order."""
-    first = [Path(__file__).parent / folder for folder in FIRST]
-    items.sort(key=lambda item: not any(item.path.is_relative_to(f) for f in first))
 
 
 @pytest.fixture(scope='session')

@@ -6,9 +6,7 @@
 # Extra arguments go to pytest, e.g.  tools/run_tests.sh -m 'not linter' -x test/e2e/test_node.py
 # The test files run on LIFT_TEST_WORKERS pytest-xdist workers (default 2, one a core here),
 # each file whole on one worker (its module fixtures, the nodes they start, are shared by its
-# tests), handed out in test/conftest.py's order (the files that start nodes first, the
-# in-process ones last, so both workers finish together); -n 0 as an argument runs them in
-# this process, one after another.
+# tests); -n 0 as an argument runs them in this process, one after another.
 # Exit code: pytest's, except that "no tests collected" (pytest's 5) is a failure too.
 set -euo pipefail
 ROOT=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
@@ -29,8 +27,7 @@ if [ "${1:-}" = --quick ]; then
   set -- "${QUICK_LANE[@]}" "$@"
 fi
 status=0
-"$ROOT/.venv/bin/python" -m pytest -q -ra -n "${LIFT_TEST_WORKERS:-2}" --dist loadfile \
-  --no-loadscope-reorder "$@" \
+"$ROOT/.venv/bin/python" -m pytest -q -ra -n "${LIFT_TEST_WORKERS:-2}" --dist loadfile "$@" \
   || status=$?
 if [ "$status" -eq 5 ]; then
   echo "run_tests: pytest collected no tests: counted as a failure" >&2
