@@ -81,8 +81,10 @@ def lift(network, tmp_path):
 def assert_succeeded_at(goal, floor):
     """Assert that a goal client's ``goal`` succeeded at ``floor``, exactly at its height."""
     result = goal['result']
+    assert result is not None, f'no result: {goal}'
+    # The message first: pytest cuts a long dict short (seen: an ABORTED goal's why lost).
     assert (result['status'], result['floor'], result['position']) == (
-        SUCCEEDED, floor, FLOOR_HEIGHT[floor]), goal
+        SUCCEEDED, floor, FLOOR_HEIGHT[floor]), f'{result["message"]!r}; {goal}'
 
 
 def plan_calls(network, percent, calls=CALLS):
