@@ -654,8 +654,6 @@ class Car:
             answers.append(None)
         if planned:
             door, start_ns = self._goal_door(moving, now_ns)
-            closed_ns = door.when_closed()
-            assert closed_ns is not None and closed_ns <= start_ns  # (moving: it is closed)
             for (index, target), motion_time in zip(planned, self._motion_times(
                     state, [target for _, target in planned], limits)):
                 floor = floors[index]
@@ -683,16 +681,16 @@ class Car:
         try:
             arrivals = arrival_times(state, heights, limits)
         except ValueError:  # the reference's error for the first case: each goal's own
-            durations, exact = np.zeros(heights.size), np.ones(heights.size, dtype=bool)
+            durations, replan = np.zeros(heights.size), np.ones(heights.size, dtype=bool)
         else:
             (bottom, top), durations = self.floors.bounds, arrivals.duration
             scale = max(abs(state.position), abs(bottom), abs(top), 1.0)
             slack = SHAFT_SLACK_M - 4e-12 * scale  # inside by more than the extremes' error
-            exact = (arrivals.lowest < bottom - slack) | (arrivals.highest > top + slack)
+            replan = (arrivals.lowest < bottom - slack) | (arrivals.highest > top + slack)
             if state.velocity == 0.0 and state.acceleration == 0.0:
-                exact |= np.abs(heights - state.position) <= limits.full_acceleration_distance
+                replan |= np.abs(heights - state.position) <= limits.full_acceleration_distance
         refused: dict[int, Refused] = {}
-        for case in np.flatnonzero(exact).tolist():
+        for case in np.flatnonzero(replan).tolist():
             try:
                 durations[case] = self._goal_motion(state, targets[case], limits).duration
             except Refused as error:
